@@ -1,0 +1,67 @@
+//! The one error type of the crate.
+
+use thiserror::Error;
+
+/// Everything that can go wrong when configuring or stepping a chain.
+///
+/// Every variant names the offending field or index, so a command-line front end can
+/// print it as a one-line message.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum PhysicsError {
+    /// A parameter is out of its admissible range.
+    #[error("invalid parameter `{field}`: {reason}")]
+    InvalidParam {
+        /// Name of the field, as spelled in configuration files.
+        field: &'static str,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A chain needs at least three spheres (two arms) to be able to swim.
+    #[error("a chain needs at least 3 spheres (2 arms), got {spheres} sphere(s)")]
+    TooFewSpheres {
+        /// Number of spheres that was asked for.
+        spheres: usize,
+    },
+    /// A per-sphere list (friction coefficients, contacts) has the wrong length.
+    #[error("`{what}` has {got} entries but the chain has {expected} spheres")]
+    LengthMismatch {
+        /// Which list.
+        what: &'static str,
+        /// Entries expected (number of spheres).
+        expected: usize,
+        /// Entries given.
+        got: usize,
+    },
+    /// An arm length lies outside `[arm_min, arm_max]` or is not finite.
+    #[error("arm {index} has length {length}, outside [{min}, {max}]")]
+    ArmOutOfBounds {
+        /// Arm index, starting at 1 as in the paper.
+        index: usize,
+        /// The offending length.
+        length: f64,
+        /// Lower bound.
+        min: f64,
+        /// Upper bound.
+        max: f64,
+    },
+    /// An action has the wrong number of arm rates.
+    #[error("action has {got} arm rates but the chain has {expected} arms")]
+    ActionLength {
+        /// Number of arms.
+        expected: usize,
+        /// Number of rates given.
+        got: usize,
+    },
+    /// An arm rate is NaN or infinite.
+    #[error("arm rate {index} is not finite ({value})")]
+    NonFiniteAction {
+        /// Arm index, starting at 1.
+        index: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// The Oseen mobility matrix lost positive definiteness (spheres too close for the
+    /// point-force approximation at this radius).
+    #[error("the Oseen mobility matrix is not positive definite (radius too large for the arm lengths)")]
+    MobilityNotPositive,
+}

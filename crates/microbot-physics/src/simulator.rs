@@ -1,0 +1,353 @@
+//! One action step: clip, integrate, report.
+//!
+//! During a step of duration `Δt` the arm rates are uniform, so every arm length is linear in
+//! time, `L_i(t) = L_i + a_i t`, and so are all sphere separations. The velocity `v(t)` of
+//! sphere 1 depends only on those lengths, which makes the step's displacement a 1D integral:
+//!
+//! ```text
+//!     Δx_1 = ∫_0^Δt v(L(t)) dt,        Δx̄ = Δx_1 + Σ_j (N − j) ΔL_j / N.
+//! ```
+//!
+//! * viscous: `v(t)` is a rational function of `t` with poles far from the step; `n`-point
+//!   Gauss–Legendre quadrature converges exponentially (≤ 1e-10 absolute per step with the
+//!   default 6 nodes, proven against an independent RK4 integration in the tests);
+//! * friction: `v` depends on the rates only, constant over the step: exact;
+//! * mixed: piecewise smooth in `t`; the step is bisected where the stick/slip regime changes
+//!   and each smooth piece is integrated by Gauss–Legendre.
+//!
+//! **Bounds.** Each rate is clipped to `[−a_max, a_max]`, then reduced so that the arm lands
+//! exactly on its bound at the end of the step, keeping the rate uniform:
+//! `a_eff = (clamp(L + a Δt, L_min, L_max) − L) / Δt`.
+
+use crate::friction;
+use crate::mixed;
+use crate::oseen::{self, OseenSolver};
+use crate::quadrature::Rule;
+use crate::{Chain, Medium, Params, PhysicsError};
+
+/// What one step did (borrowed from the simulator's buffers: nothing is allocated).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport<'a> {
+    /// Centroid displacement `x̄(t + Δt) − x̄(t)` (the paper's reward).
+    pub reward: f64,
+    /// Arm rates actually applied after clipping.
+    pub rates: &'a [f64],
+    /// Step-averaged force of the medium on each sphere (impulse over `Δt`, units `μ L V_c`).
+    /// Their sum vanishes: the chain is force-free.
+    pub forces: &'a [f64],
+}
+
+/// Advances chains of a fixed number of spheres in one medium; owns every scratch buffer, so
+/// stepping allocates nothing.
+///
+/// ```
+/// use microbot_physics::{Chain, Medium, Params, Simulator};
+/// let p = Params::default();
+/// let mut sim = Simulator::new(p, Medium::uniform_friction(3), 3).unwrap();
+/// let mut chain = Chain::from_arms(0.0, &[1.0, 1.0], &p).unwrap();
+/// // The contraction wave: contract arm 1; extend it while contracting arm 2; extend arm 2.
+/// let gait = [[-1.0, 0.0]; 4].into_iter().chain([[1.0, -1.0]; 4]).chain([[0.0, 1.0]; 4]);
+/// let x0 = chain.centroid();
+/// for a in gait {
+///     sim.step(&mut chain, &a).unwrap();
+/// }
+/// assert!((chain.centroid() - x0 - 0.4).abs() < 1e-12);
+/// ```
+#[derive(Debug)]
+pub struct Simulator {
+    params: Params,
+    medium: Medium,
+    n: usize,
+    rule: Rule,
+    rates: Vec<f64>,
+    b: Vec<f64>,
+    forces: Vec<f64>,
+    acc: Vec<f64>,
+    order: Vec<usize>,
+    oseen: OseenSolver,
+    pos: Vec<f64>,
+    y: Vec<f64>,
+    z: Vec<f64>,
+    mix: MixedBuffers,
+}
+
+#[derive(Debug, Default)]
+struct MixedBuffers {
+    fluid: Vec<usize>,
+    sub: Vec<usize>,
+    w_sub: Vec<f64>,
+    c_sub: Vec<f64>,
+    b_f: Vec<f64>,
+    hyd: Vec<f64>,
+    w_all: Vec<f64>,
+    piece_f: Vec<f64>,
+    total_f: Vec<f64>,
+}
+
+/// Largest bisection depth of a mixed-medium step (pieces shorter than `Δt / 2^48` are
+/// integrated by the midpoint rule; their contribution is below round-off).
+const MAX_DEPTH: u32 = 48;
+
+
+impl Simulator {
+    /// A simulator for chains of `n_spheres` spheres in `medium`.
+    pub fn new(params: Params, medium: Medium, n_spheres: usize) -> Result<Self, PhysicsError> {
+        if n_spheres < 3 {
+            return Err(PhysicsError::TooFewSpheres { spheres: n_spheres });
+        }
+        medium.validate(n_spheres)?;
+        let n = n_spheres;
+        let mut mix = MixedBuffers::default();
+        if let Medium::Mixed { contacts, coefficients } = &medium {
+            mix.fluid = (0..n).filter(|&i| contacts[i].in_fluid()).collect();
+            mix.sub = (0..n).filter(|&i| contacts[i].on_substrate()).collect();
+            mix.w_sub = mix.sub.iter().map(|&i| coefficients[i]).collect();
+            mix.c_sub = vec![0.0; mix.sub.len()];
+            mix.b_f = vec![0.0; mix.fluid.len()];
+            mix.hyd = vec![0.0; n];
+            mix.piece_f = vec![0.0; n];
+            mix.total_f = vec![0.0; n];
+            mix.w_all = (0..n).map(|i| if contacts[i].on_substrate() { coefficients[i] } else { 0.0 }).collect();
+        }
+        Ok(Self {
+            params,
+            medium,
+            n,
+            rule: Rule::new(params.quadrature_nodes()),
+            rates: vec![0.0; n - 1],
+            b: vec![0.0; n],
+            forces: vec![0.0; n],
+            acc: vec![0.0; n],
+            order: vec![0; n],
+            oseen: OseenSolver::new(n),
+            pos: vec![0.0; n],
+            y: vec![0.0; n],
+            z: vec![0.0; n],
+            mix,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// The medium.
+    pub fn medium(&self) -> &Medium {
+        &self.medium
+    }
+
+    /// Number of spheres.
+    pub fn n_spheres(&self) -> usize {
+        self.n
+    }
+
+    /// Clip the rates of `action` (NOTES §1) for a chain with arms `arms`, into `self.rates`.
+    fn clip(&mut self, arms: &[f64], action: &[f64]) -> Result<(), PhysicsError> {
+        if action.len() != self.n - 1 {
+            return Err(PhysicsError::ActionLength { expected: self.n - 1, got: action.len() });
+        }
+        if arms.len() != self.n - 1 {
+            return Err(PhysicsError::LengthMismatch { what: "chain", expected: self.n, got: arms.len() + 1 });
+        }
+        let (amax, dt) = (self.params.rate_max(), self.params.dt());
+        for (i, (&a, &l)) in action.iter().zip(arms).enumerate() {
+            if !a.is_finite() {
+                return Err(PhysicsError::NonFiniteAction { index: i + 1, value: a });
+            }
+            let target = (l + a.clamp(-amax, amax) * dt).clamp(self.params.arm_min(), self.params.arm_max());
+            self.rates[i] = (target - l) / dt;
+        }
+        Ok(())
+    }
+
+    /// Advance `chain` by one action step with arm rates `action` (clipped as documented in the
+    /// module). On error the chain is left unchanged.
+    pub fn step(&mut self, chain: &mut Chain, action: &[f64]) -> Result<StepReport<'_>, PhysicsError> {
+        self.clip(chain.arms(), action)?;
+        let dt = self.params.dt();
+        self.b[0] = 0.0;
+        for i in 1..self.n {
+            self.b[i] = self.b[i - 1] + self.rates[i - 1];
+        }
+        let mean_v = match self.medium {
+            Medium::Viscous if self.n == 3 => self.viscous3(chain.arms()),
+            Medium::Viscous => self.viscous(chain.arms())?,
+            Medium::Friction { ref coefficients } => {
+                friction::solve(&self.b, coefficients, &mut self.forces, &mut self.order)
+            }
+            Medium::Mixed { .. } => self.mixed(chain.arms())?,
+        };
+        let before = chain.centroid_offset();
+        let (lmin, lmax) = (self.params.arm_min(), self.params.arm_max());
+        for (l, a) in chain.arms_mut().iter_mut().zip(&self.rates) {
+            *l = (*l + a * dt).clamp(lmin, lmax);
+        }
+        let dx1 = mean_v * dt;
+        chain.set_x1(chain.x1() + dx1);
+        let reward = dx1 + (chain.centroid_offset() - before);
+        Ok(StepReport { reward, rates: &self.rates, forces: &self.forces })
+    }
+
+    /// Three spheres in the fluid: adjugate closed form at each node. Returns the mean `v`.
+    fn viscous3(&mut self, arms: &[f64]) -> f64 {
+        let dt = self.params.dt();
+        let (l1, l2, a1, a2) = (arms[0], arms[1], self.rates[0], self.rates[1]);
+        let b = [0.0, self.b[1], self.b[2]];
+        let r = self.params.radius();
+        let (mut mv, mut f) = (0.0, [0.0; 3]);
+        for (&s, &w) in self.rule.fractions.iter().zip(&self.rule.weights) {
+            let t = s * dt;
+            let (y, z) = oseen::resistance3(l1 + a1 * t, l2 + a2 * t, b, r);
+            let v = -(z[0] + z[1] + z[2]) / (y[0] + y[1] + y[2]);
+            mv += w * v;
+            for i in 0..3 {
+                f[i] += w * (v * y[i] + z[i]);
+            }
+        }
+        for i in 0..3 {
+            self.forces[i] = -f[i];
+        }
+        mv
+    }
+
+    /// Any number of spheres in the fluid: faer Cholesky at each node. Returns the mean `v`.
+    fn viscous(&mut self, arms: &[f64]) -> Result<f64, PhysicsError> {
+        let dt = self.params.dt();
+        let r = self.params.radius();
+        self.acc.iter_mut().for_each(|f| *f = 0.0);
+        let mut mv = 0.0;
+        for k in 0..self.rule.fractions.len() {
+            let (s, w) = (self.rule.fractions[k], self.rule.weights[k]);
+            let t = s * dt;
+            self.pos[0] = 0.0;
+            for i in 1..self.n {
+                self.pos[i] = self.pos[i - 1] + arms[i - 1] + self.rates[i - 1] * t;
+            }
+            self.oseen.resistance(&self.pos, &self.b, r, &mut self.y, &mut self.z)?;
+            let v = -self.z.iter().sum::<f64>() / self.y.iter().sum::<f64>();
+            mv += w * v;
+            for i in 0..self.n {
+                self.acc[i] += w * (v * self.y[i] + self.z[i]);
+            }
+        }
+        for i in 0..self.n {
+            self.forces[i] = -self.acc[i];
+        }
+        Ok(mv)
+    }
+
+    /// Velocity of sphere 1 at time `t` of the step in the mixed medium, its regime, and (into
+    /// `mix.hyd`) the hydrodynamic force of each sphere on the fluid.
+    fn mixed_at(&mut self, arms: &[f64], t: f64) -> Result<(f64, usize), PhysicsError> {
+        let r = self.params.radius();
+        let mix = &mut self.mix;
+        let m = mix.fluid.len();
+        let (mut a, mut bq) = (0.0, 0.0);
+        mix.hyd.iter_mut().for_each(|h| *h = 0.0);
+        if m > 0 {
+            // Positions at time t of all spheres, then gather the fluid ones.
+            self.acc[0] = 0.0;
+            for i in 1..self.n {
+                self.acc[i] = self.acc[i - 1] + arms[i - 1] + self.rates[i - 1] * t;
+            }
+            for (k, &i) in mix.fluid.iter().enumerate() {
+                self.pos[k] = self.acc[i];
+                mix.b_f[k] = self.b[i];
+            }
+            self.oseen.resistance(&self.pos[..m], &mix.b_f, r, &mut self.y[..m], &mut self.z[..m])?;
+            a = self.y[..m].iter().sum::<f64>();
+            bq = self.z[..m].iter().sum::<f64>();
+        }
+        for (k, &i) in mix.sub.iter().enumerate() {
+            mix.c_sub[k] = -self.b[i];
+        }
+        let (v, regime) = mixed::minimise(a, bq, &mix.c_sub, &mix.w_sub, &mut self.order);
+        for (k, &i) in mix.fluid.iter().enumerate() {
+            mix.hyd[i] = v * self.y[k] + self.z[k];
+        }
+        Ok((v, regime))
+    }
+
+    /// Mixed medium: Gauss–Legendre on pieces of constant stick/slip regime. A piece whose
+    /// endpoints and nodes share a regime is integrated directly; one with a single regime change
+    /// has its switching instant located by bisection (to `Δt·2⁻⁴⁸`) and is integrated on both
+    /// sides; anything else is halved.
+    fn mixed(&mut self, arms: &[f64]) -> Result<f64, PhysicsError> {
+        let dt = self.params.dt();
+        let nq = self.rule.fractions.len();
+        // (t0, t1, depth, trusted): a trusted piece is known to have one regime.
+        let mut stack = [(0.0f64, 0.0f64, 0u32, false); 2 * MAX_DEPTH as usize + 4];
+        let mut top = 1;
+        stack[0] = (0.0, dt, 0, false);
+        let mut integral = 0.0;
+        self.mix.total_f.iter_mut().for_each(|f| *f = 0.0);
+        while top > 0 {
+            top -= 1;
+            let (t0, t1, depth, trusted) = stack[top];
+            let h = t1 - t0;
+            let (r0, r1) = if trusted { (0, 0) } else { (self.mixed_at(arms, t0)?.1, self.mixed_at(arms, t1)?.1) };
+            let mut same = r0 == r1;
+            // Single change r0 → r1 between node `last0` and node `last0 + 1`?
+            let (mut last0, mut monotone) = (None, true);
+            let mut piece = 0.0;
+            self.mix.piece_f.iter_mut().for_each(|f| *f = 0.0);
+            for k in 0..nq {
+                let t = t0 + self.rule.fractions[k] * h;
+                let (v, rk) = self.mixed_at(arms, t)?;
+                if !trusted {
+                    same &= rk == r0;
+                    if rk == r0 {
+                        monotone &= last0 == Some(k.wrapping_sub(1)) || (k == 0 && last0.is_none());
+                        last0 = Some(k);
+                    } else {
+                        monotone &= rk == r1;
+                    }
+                }
+                let wk = self.rule.weights[k] * h;
+                piece += wk * v;
+                let mix = &mut self.mix;
+                let hyd = &mix.hyd;
+                friction::coulomb_forces(v, &self.b, &mix.w_all, &mut self.forces, |i| -hyd[i]);
+                for i in 0..self.n {
+                    mix.piece_f[i] += wk * (self.forces[i] - hyd[i]);
+                }
+            }
+            if trusted || same || depth >= MAX_DEPTH {
+                integral += piece;
+                for i in 0..self.n {
+                    self.mix.total_f[i] += self.mix.piece_f[i];
+                }
+            } else if monotone {
+                // Locate the switch between the last r0 sample and the next (an r1 sample).
+                let frac = |k: Option<usize>| k.map_or(0.0, |k| self.rule.fractions[k]);
+                let mut lo = t0 + frac(last0) * h;
+                let mut hi = match last0 {
+                    Some(k) if k + 1 < nq => t0 + self.rule.fractions[k + 1] * h,
+                    _ => t1,
+                };
+                for _ in 0..MAX_DEPTH {
+                    let mid = 0.5 * (lo + hi);
+                    if self.mixed_at(arms, mid)?.1 == r0 {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                let ts = 0.5 * (lo + hi);
+                stack[top] = (ts, t1, depth + 1, true);
+                stack[top + 1] = (t0, ts, depth + 1, true);
+                top += 2;
+            } else {
+                let mid = 0.5 * (t0 + t1);
+                stack[top] = (mid, t1, depth + 1, false);
+                stack[top + 1] = (t0, mid, depth + 1, false);
+                top += 2;
+            }
+        }
+        for i in 0..self.n {
+            self.forces[i] = self.mix.total_f[i] / dt;
+        }
+        Ok(integral / dt)
+    }
+}
