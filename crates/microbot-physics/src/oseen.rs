@@ -72,11 +72,7 @@ pub fn resistance3(l1: f64, l2: f64, b: [f64; 3], radius: f64) -> ([f64; 3], [f6
     let c13 = g12 * g23 - g13 * d;
     let c23 = g12 * g13 - d * g23;
     let inv_det = 1.0 / (d * c11 + g12 * c12 + g13 * c13);
-    let y = [
-        (c11 + c12 + c13) * inv_det,
-        (c12 + c22 + c23) * inv_det,
-        (c13 + c23 + c33) * inv_det,
-    ];
+    let y = [(c11 + c12 + c13) * inv_det, (c12 + c22 + c23) * inv_det, (c13 + c23 + c33) * inv_det];
     let z = [
         (c11 * b[0] + c12 * b[1] + c13 * b[2]) * inv_det,
         (c12 * b[0] + c22 * b[1] + c23 * b[2]) * inv_det,

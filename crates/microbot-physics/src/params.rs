@@ -38,14 +38,7 @@ pub struct RobotParams {
 
 impl Default for RobotParams {
     fn default() -> Self {
-        Self {
-            radius: 0.1,
-            arm_min: 0.6,
-            arm_max: 1.0,
-            rate_max: 1.0,
-            dt: 0.1,
-            quadrature_nodes: 6,
-        }
+        Self { radius: 0.1, arm_min: 0.6, arm_max: 1.0, rate_max: 1.0, dt: 0.1, quadrature_nodes: 6 }
     }
 }
 

@@ -77,10 +77,7 @@ impl Rule {
     /// The `n`-point Gauss–Legendre rule on `[0, 1]`.
     pub fn new(n: usize) -> Self {
         let (x, w) = gauss_legendre(n);
-        Self {
-            fractions: x.iter().map(|x| 0.5 * (1.0 + x)).collect(),
-            weights: w.iter().map(|w| 0.5 * w).collect(),
-        }
+        Self { fractions: x.iter().map(|x| 0.5 * (1.0 + x)).collect(), weights: w.iter().map(|w| 0.5 * w).collect() }
     }
 }
 

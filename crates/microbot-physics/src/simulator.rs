@@ -88,7 +88,6 @@ struct MixedBuffers {
 /// integrated by the midpoint rule; their contribution is below round-off).
 const MAX_DEPTH: u32 = 48;
 
-
 impl Simulator {
     /// A simulator for chains of `n_spheres` spheres in `medium`.
     pub fn new(params: Params, medium: Medium, n_spheres: usize) -> Result<Self, PhysicsError> {
@@ -155,8 +154,11 @@ impl Simulator {
             if !a.is_finite() {
                 return Err(PhysicsError::NonFiniteAction { index: i + 1, value: a });
             }
-            let target = (l + a.clamp(-amax, amax) * dt).clamp(self.params.arm_min(), self.params.arm_max());
-            self.rates[i] = (target - l) / dt;
+            let a = a.clamp(-amax, amax);
+            let free = l + a * dt;
+            let target = free.clamp(self.params.arm_min(), self.params.arm_max());
+            // Unclipped rates are kept bit-exact; a clipped one lands its arm on the bound.
+            self.rates[i] = if target == free { a } else { (target - l) / dt };
         }
         Ok(())
     }

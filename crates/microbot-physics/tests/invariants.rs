@@ -15,7 +15,11 @@ fn reference_velocity(arms: &[f64], rates: &[f64], radius: f64) -> f64 {
         x[i] = x[i - 1] + arms[i - 1];
     }
     let g = |i: usize, j: usize| {
-        if i == j { 1.0 / (6.0 * std::f64::consts::PI * radius) } else { 1.0 / (4.0 * std::f64::consts::PI * (x[i] - x[j]).abs()) }
+        if i == j {
+            1.0 / (6.0 * std::f64::consts::PI * radius)
+        } else {
+            1.0 / (4.0 * std::f64::consts::PI * (x[i] - x[j]).abs())
+        }
     };
     let mut m = vec![vec![0.0; n + 1]; n];
     for i in 0..n - 1 {
@@ -162,7 +166,11 @@ fn reference_mixed_velocity(arms: &[f64], rates: &[f64], contacts: &[Contact], w
     // K_ff by Gauss–Jordan inversion of the fluid block of G.
     let m = fl.len();
     let g = |i: usize, j: usize| {
-        if i == j { 1.0 / (6.0 * std::f64::consts::PI * radius) } else { 1.0 / (4.0 * std::f64::consts::PI * (x[i] - x[j]).abs()) }
+        if i == j {
+            1.0 / (6.0 * std::f64::consts::PI * radius)
+        } else {
+            1.0 / (4.0 * std::f64::consts::PI * (x[i] - x[j]).abs())
+        }
     };
     let mut aug = vec![vec![0.0; 2 * m]; m];
     for r in 0..m {
@@ -214,7 +222,8 @@ fn reference_mixed_velocity(arms: &[f64], rates: &[f64], contacts: &[Contact], w
 fn mixed_step_matches_brute_force_minimisation() {
     use Contact::*;
     let p = Params::default();
-    let cases: [(&[Contact], &[f64], &[f64], &[f64]); 4] = [
+    type Case<'a> = (&'a [Contact], &'a [f64], &'a [f64], &'a [f64]);
+    let cases: [Case; 4] = [
         (&[Fluid, Substrate, Fluid], &[0.6, 0.6], &[1.0, 1.0], &[0.3; 3]),
         (&[Both, Fluid, Substrate], &[0.9, 0.7], &[-1.0, 0.4], &[0.05, 0.05, 0.05]),
         (&[Fluid, Fluid, Both], &[0.6, 1.0], &[1.0, -1.0], &[0.2, 0.2, 0.11]),
@@ -244,11 +253,13 @@ fn mixed_medium_reduces_to_pure_media() {
     let p = Params::default();
     let (arms, rates) = ([0.7, 0.9], [0.8, -0.6]);
     let mut visc = Simulator::new(p, Medium::Viscous, 3).unwrap();
-    let mut mixf = Simulator::new(p, Medium::Mixed { contacts: vec![Contact::Fluid; 3], coefficients: vec![1.0; 3] }, 3).unwrap();
+    let mut mixf =
+        Simulator::new(p, Medium::Mixed { contacts: vec![Contact::Fluid; 3], coefficients: vec![1.0; 3] }, 3).unwrap();
     assert_abs_diff_eq!(dx1_of_step(&mut visc, &arms, &rates), dx1_of_step(&mut mixf, &arms, &rates), epsilon = 1e-13);
     let w = vec![1.0, 2.0, 0.7];
     let mut fric = Simulator::new(p, Medium::Friction { coefficients: w.clone() }, 3).unwrap();
-    let mut mixs = Simulator::new(p, Medium::Mixed { contacts: vec![Contact::Substrate; 3], coefficients: w }, 3).unwrap();
+    let mut mixs =
+        Simulator::new(p, Medium::Mixed { contacts: vec![Contact::Substrate; 3], coefficients: w }, 3).unwrap();
     assert_abs_diff_eq!(dx1_of_step(&mut fric, &arms, &rates), dx1_of_step(&mut mixs, &arms, &rates), epsilon = 1e-15);
 }
 

@@ -1,0 +1,141 @@
+//! `microbot simulate`: run a chain through a table of arm rates and report every step.
+//!
+//! Input: a CSV with header `a1,…,a(N−1)`, one row per action step. Output: a CSV with header
+//! `step,x1,…,xN,L1,…,L(N−1),reward`, the initial state as step 0 (reward 0), then one row per
+//! action; floats in Rust's shortest round-trip form, so the output re-reads bit-exactly.
+
+use std::fmt::Write as _;
+
+use microbot_physics::{Chain, Contact, Medium, PhysicsError, RobotParams, Simulator};
+use thiserror::Error;
+
+use crate::csvio::Table;
+
+/// Which medium to simulate, as named on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MediumKind {
+    /// `viscous`
+    Viscous,
+    /// `friction`
+    Friction,
+    /// `mixed`
+    Mixed,
+}
+
+/// Everything `microbot simulate` needs besides the action table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulateSpec {
+    /// The medium.
+    pub medium: MediumKind,
+    /// Per-sphere contacts (mixed only).
+    pub contacts: Option<Vec<Contact>>,
+    /// Sphere radius (default: the paper's 0.1).
+    pub radius: Option<f64>,
+    /// Per-sphere friction coefficients (default 1 each).
+    pub friction: Option<Vec<f64>>,
+    /// Initial arm lengths; sphere 1 starts at `x = 0`.
+    pub init: Vec<f64>,
+}
+
+/// Why a simulation could not run; every message is one line naming the problem.
+#[derive(Debug, Error)]
+pub enum SimulateError {
+    /// A physics parameter or the medium is invalid.
+    #[error(transparent)]
+    Physics(#[from] PhysicsError),
+    /// An option does not fit the medium.
+    #[error("{0}")]
+    Usage(String),
+    /// The action table's header does not match the chain.
+    #[error("actions header: expected columns {expected}, found {found}")]
+    Header {
+        /// The expected header.
+        expected: String,
+        /// The header given.
+        found: String,
+    },
+    /// A step failed (the line of the action table is named).
+    #[error("actions line {line}: {error}")]
+    Step {
+        /// 1-based line of the action table.
+        line: u64,
+        /// The physics error.
+        error: PhysicsError,
+    },
+}
+
+/// Build the simulator and initial chain described by `spec`.
+pub fn build(spec: &SimulateSpec) -> Result<(Simulator, Chain), SimulateError> {
+    let n = spec.init.len() + 1;
+    let mut raw = RobotParams::default();
+    if let Some(r) = spec.radius {
+        raw.radius = r;
+    }
+    let params = raw.check()?;
+    let coefficients = spec.friction.clone().unwrap_or_else(|| vec![1.0; n]);
+    if spec.contacts.is_some() && spec.medium != MediumKind::Mixed {
+        return Err(SimulateError::Usage("--contacts is only meaningful with --medium mixed".into()));
+    }
+    if spec.friction.is_some() && spec.medium == MediumKind::Viscous {
+        return Err(SimulateError::Usage("--friction is not meaningful with --medium viscous".into()));
+    }
+    let medium = match spec.medium {
+        MediumKind::Viscous => Medium::Viscous,
+        MediumKind::Friction => Medium::Friction { coefficients },
+        MediumKind::Mixed => Medium::Mixed {
+            contacts: spec
+                .contacts
+                .clone()
+                .ok_or_else(|| SimulateError::Usage("--medium mixed needs --contacts (f, s or b per sphere)".into()))?,
+            coefficients,
+        },
+    };
+    let chain = Chain::from_arms(0.0, &spec.init, &params)?;
+    let sim = Simulator::new(params, medium, n)?;
+    Ok((sim, chain))
+}
+
+fn push_row(out: &mut String, step: usize, chain: &Chain, reward: f64) {
+    let _ = write!(out, "{step}");
+    for x in chain.positions() {
+        let _ = write!(out, ",{x}");
+    }
+    for l in chain.arms() {
+        let _ = write!(out, ",{l}");
+    }
+    let _ = writeln!(out, ",{reward}");
+}
+
+/// Run the whole simulation and return the output CSV (nothing is printed until every step has
+/// succeeded, so an error never leaves partial output).
+///
+/// ```
+/// use experiments::simulate::{run, MediumKind, SimulateSpec};
+/// let spec = SimulateSpec { medium: MediumKind::Friction, contacts: None, radius: None, friction: None, init: vec![1.0, 1.0] };
+/// let actions = experiments::csvio::parse_table("a1,a2\n-1,0\n", "actions").unwrap();
+/// let out = run(&spec, &actions).unwrap();
+/// assert_eq!(out, "step,x1,x2,x3,L1,L2,reward\n0,0,1,2,1,1,0\n1,0.1,1,2,0.9,1,0.03333333333333324\n");
+/// ```
+pub fn run(spec: &SimulateSpec, actions: &Table) -> Result<String, SimulateError> {
+    let (mut sim, mut chain) = build(spec)?;
+    let n = chain.n_spheres();
+    let expected: Vec<String> = (1..n).map(|i| format!("a{i}")).collect();
+    if actions.header != expected {
+        return Err(SimulateError::Header { expected: expected.join(","), found: actions.header.join(",") });
+    }
+    let mut out = String::with_capacity(64 * (actions.rows.len() + 1));
+    out.push_str("step");
+    for i in 1..=n {
+        let _ = write!(out, ",x{i}");
+    }
+    for i in 1..n {
+        let _ = write!(out, ",L{i}");
+    }
+    out.push_str(",reward\n");
+    push_row(&mut out, 0, &chain, 0.0);
+    for (k, (row, &line)) in actions.rows.iter().zip(&actions.lines).enumerate() {
+        let reward = sim.step(&mut chain, row).map_err(|error| SimulateError::Step { line, error })?.reward;
+        push_row(&mut out, k + 1, &chain, reward);
+    }
+    Ok(out)
+}

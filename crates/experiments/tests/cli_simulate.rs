@@ -1,0 +1,105 @@
+//! `microbot simulate` as a user runs it: output format, and one-line errors on bad input.
+
+use std::io::Write;
+use std::process::{Command, Stdio};
+
+fn microbot(args: &[&str], stdin: &str) -> (i32, String, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_microbot"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The program may exit before reading its input (bad options): a broken pipe is fine.
+    let _ = child.stdin.take().unwrap().write_all(stdin.as_bytes());
+    let out = child.wait_with_output().unwrap();
+    (out.status.code().unwrap_or(-1), String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap())
+}
+
+/// The contraction wave on friction crawls 0.4 in 12 steps; the output has the documented
+/// header, a step-0 row and one row per action, and re-reads exactly.
+#[test]
+fn simulate_prints_every_step_in_round_trip_form() {
+    let mut actions = String::from("a1,a2\n");
+    for _ in 0..4 {
+        actions.push_str("-1,0\n");
+    }
+    for _ in 0..4 {
+        actions.push_str("1,-1\n");
+    }
+    for _ in 0..4 {
+        actions.push_str("0,1\n");
+    }
+    let (code, out, err) = microbot(&["simulate", "--medium", "friction", "--init", "1,1", "--actions", "-"], &actions);
+    assert_eq!(code, 0, "{err}");
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines[0], "step,x1,x2,x3,L1,L2,reward");
+    assert_eq!(lines[1], "0,0,1,2,1,1,0");
+    assert_eq!(lines.len(), 14);
+    let last: Vec<f64> = lines[13].split(',').map(|c| c.parse().unwrap()).collect();
+    let centroid = (last[1] + last[2] + last[3]) / 3.0;
+    approx::assert_abs_diff_eq!(centroid - 1.0, 0.4, epsilon = 1e-12);
+    let total: f64 = lines[2..].iter().map(|l| l.rsplit(',').next().unwrap().parse::<f64>().unwrap()).sum();
+    approx::assert_abs_diff_eq!(total, 0.4, epsilon = 1e-12);
+}
+
+/// Four spheres in a mixed medium: N follows from --init, contacts and friction are per sphere.
+#[test]
+fn simulate_mixed_medium_with_four_spheres() {
+    let (code, out, err) = microbot(
+        &[
+            "simulate",
+            "--medium",
+            "mixed",
+            "--contacts",
+            "f,s,b,f",
+            "--friction",
+            "0.2,0.2,0.3,1",
+            "--init",
+            "0.8,0.8,0.8",
+            "--actions",
+            "-",
+        ],
+        "a1,a2,a3\n1,-1,0.5\n",
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(out.starts_with("step,x1,x2,x3,x4,L1,L2,L3,reward\n"));
+    assert_eq!(out.lines().count(), 3);
+}
+
+/// Every kind of bad input gives exactly one line on standard error naming the problem, no
+/// standard output, and a non-zero exit.
+#[test]
+fn bad_input_is_one_line_and_non_zero() {
+    let cases: [(&[&str], &str, &str); 8] = [
+        (&["simulate", "--medium", "water", "--init", "1,1", "--actions", "-"], "a1,a2\n", "water"),
+        (&["simulate", "--medium", "viscous", "--init", "1,1", "--actions", "-"], "a1\n0\n", "expected columns a1,a2"),
+        (
+            &["simulate", "--medium", "viscous", "--init", "1,1", "--actions", "-"],
+            "a1,a2\n0,zero\n",
+            "line 2, column `a2`",
+        ),
+        (&["simulate", "--medium", "viscous", "--init", "1,1", "--actions", "-"], "a1,a2\n0,1\n0\n", "line 3"),
+        (&["simulate", "--medium", "viscous", "--init", "1,1.3", "--actions", "-"], "a1,a2\n", "arm 2 has length 1.3"),
+        (
+            &["simulate", "--medium", "viscous", "--init", "1,1", "--actions", "/no/such/file.csv"],
+            "",
+            "/no/such/file.csv",
+        ),
+        (&["simulate", "--medium", "mixed", "--init", "1,1", "--actions", "-"], "a1,a2\n", "--contacts"),
+        (
+            &["simulate", "--medium", "friction", "--friction", "1,1", "--init", "1,1", "--actions", "-"],
+            "a1,a2\n",
+            "coefficients",
+        ),
+    ];
+    for (args, stdin, needle) in cases {
+        let (code, out, err) = microbot(args, stdin);
+        assert_ne!(code, 0, "{args:?}");
+        assert!(out.is_empty(), "{args:?} printed {out}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: `{err}` lacks `{needle}`");
+        assert!(!err.contains("panicked"));
+    }
+}
