@@ -1,5 +1,44 @@
-//! # context-detect
+//! # context-detect — high-confidence change-point detection with partial models
 //!
-//! Will hold a reusable high-confidence MCUSUM change-point detector with partial models
-//! (Alegre, Bazzan & da Silva, AAMAS 2021), independent of any learner or simulator.
-//! Not implemented yet: see the project's issue tracker.
+//! Which world am I in? Given a stream of transitions `(x, y)` — for a robot, the state and
+//! action as `x`, the reward (and next state) as `y` — keep one *partial model* per context and
+//! tell, within a few steps, that the stream changed and whether it changed to a known context
+//! or to a new one. The detector is the multivariate CUSUM of Alegre, Bazzan & da Silva (AAMAS
+//! 2021, "MBCD"), exactly as their public code runs it; [`detector`] states every rule.
+//!
+//! Independent of any learner or simulator: anything that predicts a Gaussian implements
+//! [`PartialModel`]. Shipped models: [`LinearGaussian`] (Bayesian linear regression on raw,
+//! polynomial or user-supplied features, built on faer) and [`FixedGaussian`] (a known
+//! distribution). [`calibration`] measures run lengths to false alarm and detection delays.
+//!
+//! ```
+//! use context_detect::{Detector, DetectorParams, Event, Features, LinearGaussian, LinearParams};
+//! let proto = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default()).unwrap();
+//! let params = DetectorParams { min_samples: 200, threshold: 20.0, ..DetectorParams::default() };
+//! let mut det = Detector::new(params, proto).unwrap();
+//! let mut events = vec![];
+//! for t in 0..2000 {
+//!     let x = ((t * 37) % 100) as f64 / 50.0 - 1.0;
+//!     let noise = 0.01 * (((t * 7919) % 13) as f64 - 6.0);
+//!     let y = if t < 1000 { 2.0 * x + noise } else { 1.0 - x + noise }; // the world changes at t = 1000
+//!     let e = det.observe(&[x], &[y]).unwrap();
+//!     if e != Event::Stay { events.push((t, e)); }
+//! }
+//! assert_eq!(events.len(), 1);
+//! let (t, e) = events[0];
+//! assert_eq!(e, Event::Created { from: 0, id: 1 });
+//! assert!((1000..1005).contains(&t), "detected within a few steps, at {t}");
+//! ```
+
+pub mod calibration;
+pub mod detector;
+pub mod error;
+pub mod linear;
+pub mod model;
+pub mod params;
+
+pub use detector::{Detector, Event, Statistics};
+pub use error::DetectError;
+pub use linear::{FeatureFn, Features, LinearGaussian, LinearParams};
+pub use model::{FixedGaussian, PartialModel};
+pub use params::DetectorParams;

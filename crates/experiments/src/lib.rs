@@ -1,7 +1,9 @@
 //! # experiments — the paper's experiments and the `microbot` program
 //!
 //! The only crate that wires the others together. So far it holds the physicist's entry
-//! point, [`simulate`]: run a sphere chain through a CSV of arm rates.
+//! point, [`simulate`] (run a sphere chain through a CSV of arm rates), and [`detect`] (the
+//! change-point detector of `context-detect` on any CSV).
 
 pub mod csvio;
+pub mod detect;
 pub mod simulate;

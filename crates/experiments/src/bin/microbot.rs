@@ -6,7 +6,9 @@ use std::process::ExitCode;
 
 use anyhow::Context as _;
 use clap::{Parser, Subcommand, ValueEnum};
+use context_detect::DetectorParams;
 use experiments::csvio;
+use experiments::detect::{self, DetectSpec};
 use experiments::simulate::{self, MediumKind, SimulateSpec};
 use microbot_physics::Contact;
 
@@ -56,6 +58,49 @@ enum Command {
         #[arg(long)]
         actions: String,
     },
+    /// Detect changes of context in the rows of a CSV file (high-confidence MCUSUM).
+    ///
+    /// Each row is a transition; the --x columns are the inputs and the --y columns the targets of
+    /// one Bayesian linear-Gaussian partial model (polynomial features up to --degree) per context.
+    /// Standard output is CSV `step,context,event,w_max`: one row per input row (step counts from
+    /// 1), event is none, switch (back to a known context) or new (a new context was created),
+    /// context is the active context after the row (the first is 0), and w_max the largest CUSUM
+    /// statistic. Statistics move only once the current model has more than --min-samples samples
+    /// and epistemic uncertainty below --sigma-max.
+    #[command(verbatim_doc_comment)]
+    Detect {
+        /// CSV file with a header, or `-` for standard input.
+        #[arg(long)]
+        input: String,
+        /// Input columns, comma-separated (e.g. L1,L2,a1,a2).
+        #[arg(long)]
+        x: String,
+        /// Target columns, comma-separated (e.g. reward).
+        #[arg(long)]
+        y: String,
+        /// Target columns that enter the likelihood (default: all of --y).
+        #[arg(long)]
+        likelihood_on: Option<String>,
+        /// Threshold h on the CUSUM statistics.
+        #[arg(long, default_value_t = 100.0)]
+        threshold: f64,
+        /// Sensitivity of the new-context hypothesis, in standard deviations.
+        #[arg(long, default_value_t = 2.0)]
+        kappa: f64,
+        /// Samples a context's model needs before its statistics move.
+        #[arg(long, default_value_t = 5000)]
+        min_samples: u64,
+        /// Largest epistemic uncertainty of a trusted model.
+        #[arg(long, default_value_t = 0.5)]
+        sigma_max: f64,
+        /// Degree of the polynomial features.
+        #[arg(long, default_value_t = 2)]
+        degree: usize,
+    },
+}
+
+fn names(list: &str) -> Vec<String> {
+    list.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect()
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
@@ -88,6 +133,25 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             simulate::build(&spec)?; // report bad options before reading the input
             let table = csvio::read_table(&actions)?;
             let out = simulate::run(&spec, &table)?;
+            use std::io::Write;
+            std::io::stdout().lock().write_all(out.as_bytes()).context("writing standard output")?;
+            Ok(())
+        }
+        Command::Detect { input, x, y, likelihood_on, threshold, kappa, min_samples, sigma_max, degree } => {
+            let params = DetectorParams { threshold, kappa, min_samples, sigma_max, ..DetectorParams::default() };
+            params.check()?; // report bad options before reading the input
+            if degree > 8 {
+                anyhow::bail!("--degree must be at most 8, got {degree}");
+            }
+            let spec = DetectSpec {
+                x: names(&x),
+                y: names(&y),
+                likelihood_on: likelihood_on.map(|l| names(&l)),
+                degree,
+                params,
+            };
+            let table = csvio::read_table(&input)?;
+            let out = detect::run(&spec, &table)?;
             use std::io::Write;
             std::io::stdout().lock().write_all(out.as_bytes()).context("writing standard output")?;
             Ok(())

@@ -1,0 +1,361 @@
+//! The high-confidence MCUSUM detector (Alegre, Bazzan & da Silva 2021; NOTES §2).
+//!
+//! For each transition `(x, y)` and each known context `k` with predictive Gaussian
+//! `N(μ_k(x), diag σ_k²(x) + ε)` over the likelihood dimensions `D` (`d = |D|`):
+//!
+//! ```text
+//!     ℓ_k   = log( N(y_D; μ_k, σ_k²) + φ )                                  (φ = 10⁻⁸ floor)
+//!     ℓ_new = log( exp(−½ [d log 2π + Σ_{j∈D} log σ_{c,j}² + d κ²]) + φ )
+//!     W_k   ← max(0, W_k + ℓ_k − ℓ_c)   (k ≠ c),     W_new ← max(0, W_new + ℓ_new − ℓ_c)
+//! ```
+//!
+//! computed stably as `log(e^a + e^b)`. `ℓ_new` is the density of the current model `κ`
+//! standard deviations away in every dimension: a transition that the current model explains
+//! worse than that counts for an unseen context. The statistics move only while the gate is
+//! open — the current model is trusted: epistemic uncertainty `u_c < σ_max` and `n_c > N_min`
+//! samples — and are frozen, not reset, while it is closed. When `max W > h` the detector
+//! switches to the argmax (a tie goes to the new context): a new context gets a fresh model
+//! (its policy starts as a copy of the current one, which is the caller's business); all `W`
+//! are reset; the old context's model forgets its last `n` transitions (they most likely came
+//! after the true change); the triggering transition belongs to the new context. A known context
+//! that recurs is re-selected.
+//!
+//! Without the floor and with exact models this is Page's CUSUM on log-likelihood ratios:
+//! false-alarm run length `≥ e^h` (Lorden), mean delay `≈ h / KL` (see [`crate::calibration`]).
+
+use crate::params::Checked;
+use crate::{DetectError, DetectorParams, PartialModel};
+
+/// What one observation did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Event {
+    /// No change detected.
+    Stay,
+    /// Switched to the known context `to`.
+    Switched {
+        /// Previous context.
+        from: usize,
+        /// The recurring context now active.
+        to: usize,
+    },
+    /// Created the new context `id` (ids count up from 0) and switched to it.
+    Created {
+        /// Previous context.
+        from: usize,
+        /// The new context.
+        id: usize,
+    },
+}
+
+impl Event {
+    /// `none`, `switch` or `new` (the `microbot detect` spelling).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Event::Stay => "none",
+            Event::Switched { .. } => "switch",
+            Event::Created { .. } => "new",
+        }
+    }
+}
+
+/// A snapshot of the detector's statistics after the last observation (for plots of W).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Statistics<'a> {
+    /// `W_k` for every known context (0 for the current one).
+    pub w: &'a [f64],
+    /// `W_new`.
+    pub w_new: f64,
+    /// `ℓ_k` of the last transition for every known context.
+    pub log_lik: &'a [f64],
+    /// `ℓ_new` of the last transition.
+    pub log_lik_new: f64,
+    /// Whether the gate was open for the last transition.
+    pub gate_open: bool,
+}
+
+impl Statistics<'_> {
+    /// `max(W_new, max_k W_k)`.
+    pub fn w_max(&self) -> f64 {
+        self.w.iter().copied().fold(self.w_new, f64::max)
+    }
+}
+
+/// The detector, generic over the partial model (new contexts start from a clone of the
+/// prototype).
+///
+/// ```
+/// use context_detect::{Detector, DetectorParams, Event, FixedGaussian};
+/// // Two known contexts, N(0, 1) (current) and N(3, 1); a stream from the second.
+/// let params = DetectorParams { threshold: 10.0, density_floor: None, ..DetectorParams::default() };
+/// let proto = FixedGaussian::new(1, vec![0.0], vec![1.0]);
+/// let mut det = Detector::with_models(params, proto.clone(), vec![proto, FixedGaussian::new(1, vec![3.0], vec![1.0])]).unwrap();
+/// let mut events = vec![];
+/// for _ in 0..5 {
+///     events.push(det.observe(&[0.0], &[3.0]).unwrap());
+/// }
+/// assert_eq!(events[..2], [Event::Stay, Event::Stay]);
+/// assert_eq!(events[2], Event::Switched { from: 0, to: 1 }); // 3 × 4.5 nats > 10
+/// assert_eq!(det.current(), 1);
+/// ```
+#[derive(Debug, Clone)]
+pub struct Detector<M> {
+    params: Checked,
+    prototype: M,
+    models: Vec<M>,
+    current: usize,
+    w: Vec<f64>,
+    w_new: f64,
+    ll: Vec<f64>,
+    ll_new: f64,
+    gate_open: bool,
+    dims: Vec<usize>,
+    mean: Vec<f64>,
+    var: Vec<f64>,
+    /// Ring buffer of the current context's last transitions (x then y, flat).
+    recent: Vec<f64>,
+    recent_len: usize,
+    recent_head: usize,
+    steps: u64,
+}
+
+/// `log(e^a + e^b)` without overflow or underflow.
+fn log_add_exp(a: f64, b: f64) -> f64 {
+    let (hi, lo) = if a >= b { (a, b) } else { (b, a) };
+    let gap = lo - hi;
+    // Both −∞, or e^{gap} < e^{-40} ≈ 4e-18: below half an ulp of the sum.
+    if hi == f64::NEG_INFINITY || gap < -40.0 { hi } else { hi + gap.exp().ln_1p() }
+}
+
+impl<M: PartialModel + Clone> Detector<M> {
+    /// A detector with one fresh context (id 0) cloned from `prototype`.
+    pub fn new(params: DetectorParams, prototype: M) -> Result<Self, DetectError> {
+        let first = prototype.clone();
+        Self::with_models(params, prototype, vec![first])
+    }
+
+    /// A detector that already knows `models` (context `i` = `models[i]`; context 0 is current).
+    pub fn with_models(params: DetectorParams, prototype: M, models: Vec<M>) -> Result<Self, DetectError> {
+        let params = params.check()?;
+        let (dx, dy) = (prototype.input_dim(), prototype.output_dim());
+        if models.is_empty() {
+            return Err(DetectError::InvalidParam { field: "models", reason: "at least one context is needed".into() });
+        }
+        if let Some(m) = models.iter().find(|m| m.input_dim() != dx || m.output_dim() != dy) {
+            return Err(DetectError::Dimension { what: "model", expected: dy, got: m.output_dim() });
+        }
+        let dims: Vec<usize> = params.raw().likelihood_on.clone().unwrap_or_else(|| (0..dy).collect());
+        if let Some(&j) = dims.iter().find(|&&j| j >= dy) {
+            return Err(DetectError::InvalidParam {
+                field: "likelihood_on",
+                reason: format!("target dimension {j} does not exist (targets have {dy} dimensions)"),
+            });
+        }
+        let k = models.len();
+        let cap = params.raw().forget_on_switch;
+        Ok(Self {
+            prototype,
+            current: 0,
+            w: vec![0.0; k],
+            w_new: 0.0,
+            ll: vec![0.0; k],
+            ll_new: 0.0,
+            gate_open: false,
+            dims,
+            mean: vec![0.0; dy],
+            var: vec![0.0; dy],
+            recent: vec![0.0; cap * (dx + dy)],
+            recent_len: 0,
+            recent_head: 0,
+            steps: 0,
+            models,
+            params,
+        })
+    }
+
+    /// The active context.
+    pub fn current(&self) -> usize {
+        self.current
+    }
+
+    /// Number of contexts known.
+    pub fn n_contexts(&self) -> usize {
+        self.models.len()
+    }
+
+    /// The partial model of context `k`.
+    pub fn model(&self, k: usize) -> &M {
+        &self.models[k]
+    }
+
+    /// The validated parameters.
+    pub fn params(&self) -> &DetectorParams {
+        self.params.raw()
+    }
+
+    /// Statistics after the last observation.
+    pub fn statistics(&self) -> Statistics<'_> {
+        Statistics {
+            w: &self.w,
+            w_new: self.w_new,
+            log_lik: &self.ll,
+            log_lik_new: self.ll_new,
+            gate_open: self.gate_open,
+        }
+    }
+
+    /// Observations processed so far.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// `log N(y_D; μ, σ²)` of model `k` at `x`, floored as configured, and the normalising
+    /// part `d log 2π + Σ log σ²`.
+    fn log_lik(&mut self, k: usize, x: &[f64], y: &[f64]) -> (f64, f64) {
+        self.models[k].predict(x, &mut self.mean, &mut self.var);
+        self.log_lik_of_prediction(y)
+    }
+
+    /// As [`Self::log_lik`], for the prediction already in `self.mean`, `self.var`.
+    fn log_lik_of_prediction(&self, y: &[f64]) -> (f64, f64) {
+        let eps = self.params.raw().variance_epsilon;
+        let (mut quad, mut logdet) = (0.0, 0.0);
+        for &j in &self.dims {
+            let v = self.var[j] + eps;
+            let r = y[j] - self.mean[j];
+            quad += r * r / v;
+            logdet += v.ln();
+        }
+        let d = self.dims.len() as f64;
+        let base = d * (2.0 * std::f64::consts::PI).ln() + logdet;
+        let ld = -0.5 * (base + quad);
+        (self.floor(ld), base)
+    }
+
+    fn floor(&self, log_density: f64) -> f64 {
+        match self.params.raw().density_floor {
+            Some(f) => log_add_exp(log_density, f.ln()),
+            None => log_density,
+        }
+    }
+
+    fn check(&self, x: &[f64], y: &[f64]) -> Result<(), DetectError> {
+        let (dx, dy) = (self.prototype.input_dim(), self.prototype.output_dim());
+        if x.len() != dx {
+            return Err(DetectError::Dimension { what: "input", expected: dx, got: x.len() });
+        }
+        if y.len() != dy {
+            return Err(DetectError::Dimension { what: "target", expected: dy, got: y.len() });
+        }
+        for (what, v) in [("input", x), ("target", y)] {
+            if let Some((index, &value)) = v.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return Err(DetectError::NonFinite { what, index, value });
+            }
+        }
+        Ok(())
+    }
+
+    /// Process one transition: update the statistics (if the gate is open), switch if one
+    /// exceeds the threshold, then add the transition to the (possibly new) current model.
+    pub fn observe(&mut self, x: &[f64], y: &[f64]) -> Result<Event, DetectError> {
+        self.check(x, y)?;
+        self.steps += 1;
+        let raw = self.params.raw();
+        let (min_samples, sigma_max, kappa) = (raw.min_samples, raw.sigma_max, raw.kappa);
+        let c = self.current;
+        let mut event = Event::Stay;
+        // The current model's prediction serves both the gate and ℓ_c.
+        let u = self.models[c].predict_with_epistemic(x, &mut self.mean, &mut self.var);
+        self.gate_open = self.models[c].samples() > min_samples && u < sigma_max;
+        if self.gate_open {
+            let (lc, base_c) = self.log_lik_of_prediction(y);
+            let d = self.dims.len() as f64;
+            self.ll[c] = lc;
+            self.ll_new = self.floor(-0.5 * (base_c + d * kappa * kappa));
+            for k in 0..self.models.len() {
+                if k != c {
+                    let (lk, _) = self.log_lik(k, x, y);
+                    self.ll[k] = lk;
+                    self.w[k] = (self.w[k] + lk - lc).max(0.0);
+                }
+            }
+            let can_create = self.params.raw().max_contexts.is_none_or(|m| self.models.len() < m);
+            if can_create {
+                self.w_new = (self.w_new + self.ll_new - lc).max(0.0);
+            }
+            let h = self.params.threshold();
+            let (mut best, mut best_w) = (None, self.w_new);
+            for (k, &wk) in self.w.iter().enumerate() {
+                if k != c && wk > best_w {
+                    best = Some(k);
+                    best_w = wk;
+                }
+            }
+            if best_w > h {
+                event = match best {
+                    None if can_create => {
+                        let id = self.models.len();
+                        self.models.push(self.prototype.clone());
+                        self.w.push(0.0);
+                        self.ll.push(0.0);
+                        Event::Created { from: c, id }
+                    }
+                    None => Event::Stay,
+                    Some(k) => Event::Switched { from: c, to: k },
+                };
+                if let Event::Switched { to: next, .. } | Event::Created { id: next, .. } = event {
+                    self.switch_to(next);
+                }
+            }
+        }
+        self.models[self.current].observe(x, y);
+        self.remember(x, y);
+        Ok(event)
+    }
+
+    fn switch_to(&mut self, next: usize) {
+        let (dx, dy) = (self.prototype.input_dim(), self.prototype.output_dim());
+        let cap = self.params.raw().forget_on_switch;
+        let stride = dx + dy;
+        let old = self.current;
+        for i in 0..self.recent_len {
+            let slot = (self.recent_head + cap - 1 - i) % cap;
+            let rec = &self.recent[slot * stride..(slot + 1) * stride];
+            self.models[old].forget(&rec[..dx], &rec[dx..]);
+        }
+        self.recent_len = 0;
+        self.recent_head = 0;
+        self.w.iter_mut().for_each(|w| *w = 0.0);
+        self.w_new = 0.0;
+        self.current = next;
+    }
+
+    fn remember(&mut self, x: &[f64], y: &[f64]) {
+        let cap = self.params.raw().forget_on_switch;
+        if cap == 0 {
+            return;
+        }
+        let dx = x.len();
+        let stride = dx + y.len();
+        let slot = self.recent_head;
+        self.recent[slot * stride..slot * stride + dx].copy_from_slice(x);
+        self.recent[slot * stride + dx..(slot + 1) * stride].copy_from_slice(y);
+        self.recent_head = (self.recent_head + 1) % cap;
+        self.recent_len = (self.recent_len + 1).min(cap);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::log_add_exp;
+
+    /// log-add-exp agrees with the naive formula where that is representable, and stays finite
+    /// where it is not.
+    #[test]
+    fn log_add_exp_is_stable() {
+        for (a, b) in [(0.0f64, 0.0f64), (-3.0, 2.0), (10.0, -30.0), (-700.0, -701.0)] {
+            approx::assert_abs_diff_eq!(log_add_exp(a, b), (a.exp() + b.exp()).ln(), epsilon = 1e-12);
+        }
+        approx::assert_abs_diff_eq!(log_add_exp(-2000.0, 1e-8f64.ln()), 1e-8f64.ln(), epsilon = 0.0);
+        assert_eq!(log_add_exp(f64::NEG_INFINITY, -1.0), -1.0);
+    }
+}

@@ -1,0 +1,616 @@
+//! Bayesian linear-Gaussian regression on a feature map, fitted by recursive least squares.
+//!
+//! With features `φ(x) ∈ ℝᵖ` and independent outputs `y_j = w_jᵀ φ(x) + ε_j`,
+//! `ε_j ~ N(0, σ_j²)`, and a Gaussian prior `w_j ~ N(0, σ_j² / λ₀ I)`, the posterior after `n`
+//! pairs is
+//!
+//! ```text
+//!     Λ = λ₀ I + Σ φ φᵀ,    P = Λ⁻¹,    W = P Σ φ yᵀ,
+//!     predictive:  y_j | x ~ N(w_jᵀ φ,  σ_j² (1 + φᵀ P φ)),
+//! ```
+//!
+//! and `σ_j²` is estimated from the regularised residual sum `S_j = Σ y_j² − b_jᵀ w_j`
+//! (`b_j = Σ φ y_j`) as `σ_j² = max(floor, (S_j + n₀ s₀) / (n + n₀))`. An observation updates `P`
+//! and `W` by the Sherman–Morrison (RLS) recursion in `O(p²)`, and `S_j += e_j² / (1 + φᵀPφ)`
+//! with `e_j` the a-priori error. Forgetting a pair subtracts it from the sufficient statistics
+//! `(Λ, Σ φ yᵀ, Σ y²)` and refactorises `Λ` with faer (Cholesky), which also runs every
+//! `refresh_every` updates to keep round-off from accumulating. The epistemic uncertainty is the
+//! posterior standard deviation of the mean, `sqrt(mean_j σ_j² · φᵀPφ)`.
+
+use std::sync::Arc;
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt;
+use faer::{Mat, Par};
+use serde::{Deserialize, Serialize};
+
+use crate::{DetectError, PartialModel};
+
+/// A user-supplied feature map: writes `φ(x)` into the slice (of the declared dimension).
+pub type FeatureFn = Arc<dyn Fn(&[f64], &mut [f64]) + Send + Sync>;
+
+/// The feature map `φ` of a [`LinearGaussian`] model.
+#[derive(Clone, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum Features {
+    /// `φ(x) = (1, x_1, …, x_m)`.
+    Raw,
+    /// Every monomial of the inputs of total degree `0 ≤ k ≤ degree` (`C(m + degree, degree)`
+    /// features, the constant included).
+    Polynomial {
+        /// Highest total degree.
+        degree: usize,
+    },
+    /// A closure and its output dimension (not serialisable).
+    #[serde(skip)]
+    Custom {
+        /// Number of features written.
+        dim: usize,
+        /// The map.
+        map: FeatureFn,
+    },
+}
+
+impl std::fmt::Debug for Features {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Features::Raw => write!(f, "Raw"),
+            Features::Polynomial { degree } => write!(f, "Polynomial {{ degree: {degree} }}"),
+            Features::Custom { dim, .. } => write!(f, "Custom {{ dim: {dim} }}"),
+        }
+    }
+}
+
+/// Hyper-parameters of a [`LinearGaussian`] model (serde).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LinearParams {
+    /// Prior precision `λ₀` of the weights (default 1e-3).
+    pub prior_precision: f64,
+    /// Prior noise variance `s₀` (default 1).
+    pub prior_variance: f64,
+    /// Prior pseudo-count `n₀` of that variance (default 0: the residuals alone, once there are
+    /// any — a unit prior variance would swamp targets as small as a micro-robot's reward).
+    pub prior_count: f64,
+    /// Smallest noise variance (default 1e-8).
+    pub variance_floor: f64,
+    /// Refactorise `Λ` every this many updates (default 4096).
+    pub refresh_every: u64,
+}
+
+impl Default for LinearParams {
+    fn default() -> Self {
+        Self { prior_precision: 1e-3, prior_variance: 1.0, prior_count: 0.0, variance_floor: 1e-8, refresh_every: 4096 }
+    }
+}
+
+/// Monomial features built incrementally: feature `k` = feature `parent[k]` × `x[var[k]]`.
+#[derive(Debug, Clone)]
+struct Monomials {
+    parent: Vec<usize>,
+    var: Vec<usize>,
+}
+
+impl Monomials {
+    fn new(inputs: usize, degree: usize) -> Self {
+        // Graded order; each monomial extends a lower one by a variable index ≥ its last one.
+        let (mut parent, mut var, mut last) = (vec![0], vec![0], vec![0usize]);
+        let mut level = vec![0usize];
+        for _ in 0..degree {
+            let mut next = vec![];
+            for &k in &level {
+                let start = if k == 0 { 0 } else { last[k] };
+                for v in start..inputs {
+                    parent.push(k);
+                    var.push(v);
+                    last.push(v);
+                    next.push(parent.len() - 1);
+                }
+            }
+            level = next;
+        }
+        Self { parent, var }
+    }
+    fn eval(&self, x: &[f64], out: &mut [f64]) {
+        out[0] = 1.0;
+        for k in 1..self.parent.len() {
+            out[k] = out[self.parent[k]] * x[self.var[k]];
+        }
+    }
+}
+
+#[derive(Clone)]
+enum Map {
+    Raw,
+    Poly(Monomials),
+    Custom(FeatureFn),
+}
+
+/// Bayesian linear-Gaussian regression (see the module documentation).
+///
+/// ```
+/// use context_detect::{Features, LinearGaussian, LinearParams, PartialModel};
+/// let mut m = LinearGaussian::new(1, 1, Features::Polynomial { degree: 2 }, LinearParams::default()).unwrap();
+/// for k in 0..200 {
+///     let x = k as f64 / 100.0 - 1.0;
+///     m.observe(&[x], &[1.0 + 2.0 * x * x]);
+/// }
+/// let (mut mu, mut var) = ([0.0], [0.0]);
+/// m.predict(&[0.5], &mut mu, &mut var);
+/// assert!((mu[0] - 1.5).abs() < 1e-3); // the weak prior (λ₀ = 1e-3) shrinks a little
+/// // Epistemic spread of the mean: σ² φᵀPφ with σ² ≈ s₀/(n+1) for noise-free data.
+/// assert!(m.epistemic(&[0.5]) < 0.01);
+/// ```
+#[derive(Clone)]
+pub struct LinearGaussian {
+    inputs: usize,
+    outputs: usize,
+    p: usize,
+    map: Map,
+    params: LinearParams,
+    /// `Λ` (p×p, row-major).
+    lambda: Vec<f64>,
+    /// `P = Λ⁻¹` (p×p; only the upper triangle is kept current).
+    cov: Vec<f64>,
+    /// `W` (p×d).
+    w: Vec<f64>,
+    /// `Σ φ yᵀ` (p×d).
+    b: Vec<f64>,
+    /// `Σ y²` (d).
+    yy: Vec<f64>,
+    /// Regularised residual sums `S_j` (d).
+    sse: Vec<f64>,
+    n: u64,
+    since_refresh: u64,
+    /// Features observed but not yet added to `Λ` (`p × PENDING`, feature-major).
+    pending: Vec<f64>,
+    n_pending: usize,
+    scratch: std::cell::RefCell<Scratch>,
+}
+
+/// Feature rows batched before `Λ += ΦᵀΦ`.
+const PENDING: usize = 32;
+
+#[derive(Clone)]
+struct Scratch {
+    phi: Vec<f64>,
+    pphi: Vec<f64>,
+    e: Vec<f64>,
+    /// `x` whose `φ`, `Pφ` and `φᵀPφ` are in `phi`, `pphi` and `s` (valid until `P` changes), so
+    /// that `observe` after `predict_with_epistemic` at the same `x` reuses them.
+    cached_x: Vec<f64>,
+    cached: bool,
+    s: f64,
+}
+
+impl std::fmt::Debug for LinearGaussian {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LinearGaussian")
+            .field("inputs", &self.inputs)
+            .field("outputs", &self.outputs)
+            .field("features", &self.p)
+            .field("samples", &self.n)
+            .finish_non_exhaustive()
+    }
+}
+
+impl LinearGaussian {
+    /// A fresh model (the prior) for `inputs`-dimensional `x` and `outputs`-dimensional `y`.
+    pub fn new(inputs: usize, outputs: usize, features: Features, params: LinearParams) -> Result<Self, DetectError> {
+        let bad = |field, reason: String| Err(DetectError::InvalidParam { field, reason });
+        if inputs == 0 || outputs == 0 {
+            return bad("inputs", format!("inputs and outputs must be ≥ 1, got {inputs} and {outputs}"));
+        }
+        for (field, v) in [
+            ("prior_precision", params.prior_precision),
+            ("prior_variance", params.prior_variance),
+            ("variance_floor", params.variance_floor),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(field, format!("must be finite and > 0, got {v}"));
+            }
+        }
+        if !(params.prior_count.is_finite() && params.prior_count >= 0.0) {
+            return bad("prior_count", format!("must be finite and ≥ 0, got {}", params.prior_count));
+        }
+        if params.refresh_every == 0 {
+            return bad("refresh_every", "must be ≥ 1".into());
+        }
+        let (p, map) = match features {
+            Features::Raw => (inputs + 1, Map::Raw),
+            Features::Polynomial { degree } => {
+                if degree > 8 {
+                    return bad("degree", format!("must be ≤ 8, got {degree}"));
+                }
+                let m = Monomials::new(inputs, degree);
+                (m.parent.len(), Map::Poly(m))
+            }
+            Features::Custom { dim, map } => {
+                if dim == 0 {
+                    return bad("dim", "a custom feature map needs ≥ 1 feature".into());
+                }
+                (dim, Map::Custom(map))
+            }
+        };
+        let mut lambda = vec![0.0; p * p];
+        let mut cov = vec![0.0; p * p];
+        for i in 0..p {
+            lambda[i * p + i] = params.prior_precision;
+            cov[i * p + i] = 1.0 / params.prior_precision;
+        }
+        Ok(Self {
+            inputs,
+            outputs,
+            p,
+            map,
+            params,
+            lambda,
+            cov,
+            w: vec![0.0; p * outputs],
+            b: vec![0.0; p * outputs],
+            yy: vec![0.0; outputs],
+            sse: vec![0.0; outputs],
+            n: 0,
+            since_refresh: 0,
+            pending: vec![0.0; PENDING * p],
+            n_pending: 0,
+            scratch: std::cell::RefCell::new(Scratch {
+                phi: vec![0.0; p],
+                pphi: vec![0.0; p],
+                e: vec![0.0; outputs],
+                cached_x: vec![0.0; inputs],
+                cached: false,
+                s: 0.0,
+            }),
+        })
+    }
+
+    /// Number of features `p`.
+    pub fn feature_dim(&self) -> usize {
+        self.p
+    }
+
+    /// Noise variance estimate `σ_j²` of output `j` (the prior `s₀` before any data).
+    pub fn noise_variance(&self, j: usize) -> f64 {
+        let n0 = self.params.prior_count;
+        let count = self.n as f64 + n0;
+        if count <= 0.0 {
+            return self.params.prior_variance;
+        }
+        ((self.sse[j].max(0.0) + n0 * self.params.prior_variance) / count).max(self.params.variance_floor)
+    }
+
+    /// Posterior mean weights of output `j` (one per feature).
+    pub fn weights(&self, j: usize) -> Vec<f64> {
+        (0..self.p).map(|i| self.w[i * self.outputs + j]).collect()
+    }
+
+    fn features(&self, x: &[f64], phi: &mut [f64]) {
+        match &self.map {
+            Map::Raw => {
+                phi[0] = 1.0;
+                phi[1..].copy_from_slice(x);
+            }
+            Map::Poly(m) => m.eval(x, phi),
+            Map::Custom(f) => f(x, phi),
+        }
+    }
+
+    /// `φᵀ P φ` and `P φ` (into `pphi`), reading only the upper triangle of the symmetric `P`
+    /// (the only part the updates maintain): row `i` gives `Σ_{j≥i} P_ij φ_j` to `(Pφ)_i` and
+    /// `P_ij φ_i` to every `(Pφ)_j`, `j > i`.
+    fn quad(cov: &[f64], p: usize, phi: &[f64], pphi: &mut [f64]) -> f64 {
+        pphi.iter_mut().for_each(|v| *v = 0.0);
+        for i in 0..p {
+            let row = &cov[i * p + i..(i + 1) * p];
+            pphi[i] += dot(row, &phi[i..]);
+            let fi = phi[i];
+            for (acc, pij) in pphi[i + 1..].iter_mut().zip(&row[1..]) {
+                *acc += pij * fi;
+            }
+        }
+        dot(pphi, phi)
+    }
+
+    /// `φᵀPφ` from the upper triangle of the symmetric `P` (half the work of [`Self::quad`]).
+    fn half_quad(cov: &[f64], p: usize, phi: &[f64]) -> f64 {
+        let mut s = 0.0;
+        for i in 0..p {
+            let off = dot(&cov[i * p + i + 1..(i + 1) * p], &phi[i + 1..]);
+            s += phi[i] * (cov[i * p + i] * phi[i] + 2.0 * off);
+        }
+        s
+    }
+
+    /// Predictive mean and variance (into the slices) and the epistemic uncertainty, sharing
+    /// one evaluation of the features and of `φᵀPφ`. With `keep`, `Pφ` is computed too and
+    /// cached for an `observe` at the same `x`.
+    fn predict_inner(&self, x: &[f64], mean: &mut [f64], var: &mut [f64], keep: bool) -> f64 {
+        let (p, d) = (self.p, self.outputs);
+        let mut scratch = self.scratch.borrow_mut();
+        let sc = &mut *scratch;
+        self.features(x, &mut sc.phi);
+        let s = if keep {
+            let s = Self::quad(&self.cov, p, &sc.phi, &mut sc.pphi);
+            sc.cached_x.copy_from_slice(x);
+            sc.cached = true;
+            sc.s = s;
+            s
+        } else {
+            sc.cached = false;
+            Self::half_quad(&self.cov, p, &sc.phi)
+        }
+        .max(0.0);
+        let phi = &sc.phi;
+        let mut mean_var = 0.0;
+        for j in 0..d {
+            let nv = self.noise_variance(j);
+            mean[j] = if d == 1 { dot(&self.w, phi) } else { (0..p).map(|i| self.w[i * d + j] * phi[i]).sum() };
+            var[j] = nv * (1.0 + s);
+            mean_var += nv;
+        }
+        (mean_var / d as f64 * s).sqrt()
+    }
+
+    /// Add the batched feature vectors to `Λ`: `Λ += ΦᵀΦ`.
+    fn flush(&mut self) {
+        if self.n_pending == 0 {
+            return;
+        }
+        let (p, m) = (self.p, self.n_pending);
+        // `pending` is feature-major (row i holds feature i of the batch): Λ_ij += ⟨row_i, row_j⟩.
+        for i in 0..p {
+            let ri = &self.pending[i * PENDING..i * PENDING + m];
+            for j in i..p {
+                let v = dot(ri, &self.pending[j * PENDING..j * PENDING + m]);
+                self.lambda[i * p + j] += v;
+                if j != i {
+                    self.lambda[j * p + i] += v;
+                }
+            }
+        }
+        self.n_pending = 0;
+    }
+
+    /// Recompute `P`, `W` and `S` from the sufficient statistics (faer Cholesky of `Λ`).
+    fn refresh(&mut self) {
+        self.flush();
+        let p = self.p;
+        let d = self.outputs;
+        let mut l = Mat::<f64>::from_fn(p, p, |i, j| self.lambda[i * p + j]);
+        let req = llt::factor::cholesky_in_place_scratch::<f64>(p, Par::Seq, Default::default());
+        let mut mem = MemBuffer::new(req);
+        if llt::factor::cholesky_in_place(
+            l.as_mut(),
+            Default::default(),
+            Par::Seq,
+            MemStack::new(&mut mem),
+            Default::default(),
+        )
+        .is_err()
+        {
+            // Λ ⪰ λ₀ I in exact arithmetic; if round-off broke it, keep the recursive estimates.
+            return;
+        }
+        let mut rhs =
+            Mat::<f64>::from_fn(
+                p,
+                p + d,
+                |i, j| {
+                    if j < p { if i == j { 1.0 } else { 0.0 } } else { self.b[i * d + (j - p)] }
+                },
+            );
+        llt::solve::solve_in_place(l.as_ref(), rhs.as_mut(), Par::Seq, MemStack::new(&mut mem));
+        for i in 0..p {
+            for j in 0..p {
+                self.cov[i * p + j] = rhs[(i, j)];
+            }
+            for j in 0..d {
+                self.w[i * d + j] = rhs[(i, p + j)];
+            }
+        }
+        for j in 0..d {
+            let bw: f64 = (0..p).map(|i| self.b[i * d + j] * self.w[i * d + j]).sum();
+            self.sse[j] = (self.yy[j] - bw).max(0.0);
+        }
+        self.since_refresh = 0;
+        self.scratch.get_mut().cached = false;
+    }
+}
+
+impl PartialModel for LinearGaussian {
+    fn input_dim(&self) -> usize {
+        self.inputs
+    }
+    fn output_dim(&self) -> usize {
+        self.outputs
+    }
+
+    fn observe(&mut self, x: &[f64], y: &[f64]) {
+        let (p, d) = (self.p, self.outputs);
+        let scratch = self.scratch.get_mut();
+        let reuse = scratch.cached && scratch.cached_x == x;
+        scratch.cached = false; // P changes below
+        let (phi, pphi, e) = (&mut scratch.phi, &mut scratch.pphi, &mut scratch.e);
+        let s = if reuse {
+            scratch.s
+        } else {
+            match &self.map {
+                Map::Raw => {
+                    phi[0] = 1.0;
+                    phi[1..].copy_from_slice(x);
+                }
+                Map::Poly(m) => m.eval(x, phi),
+                Map::Custom(f) => f(x, phi),
+            }
+            Self::quad(&self.cov, p, phi, pphi)
+        };
+        let denom = 1.0 + s;
+        for j in 0..d {
+            let pred: f64 = if d == 1 { dot(&self.w, phi) } else { (0..p).map(|i| self.w[i * d + j] * phi[i]).sum() };
+            e[j] = y[j] - pred;
+            self.sse[j] += e[j] * e[j] / denom;
+            self.yy[j] += y[j] * y[j];
+        }
+        for i in 0..p {
+            let k = pphi[i] / denom;
+            for j in 0..d {
+                self.w[i * d + j] += k * e[j];
+                self.b[i * d + j] += phi[i] * y[j];
+            }
+            // Upper triangle only: P stays symmetric in exact arithmetic.
+            let row = &mut self.cov[i * p + i..(i + 1) * p];
+            for (c, pj) in row.iter_mut().zip(pphi[i..].iter()) {
+                *c -= k * pj;
+            }
+        }
+        // Λ += φφᵀ is deferred: feature vectors are batched and added as one ΦᵀΦ product.
+        for (i, f) in scratch.phi.iter().enumerate() {
+            self.pending[i * PENDING + self.n_pending] = *f;
+        }
+        self.n_pending += 1;
+        if self.n_pending == PENDING {
+            self.flush();
+        }
+        self.n += 1;
+        self.since_refresh += 1;
+        if self.since_refresh >= self.params.refresh_every {
+            self.refresh();
+        }
+    }
+
+    fn forget(&mut self, x: &[f64], y: &[f64]) {
+        if self.n == 0 {
+            return;
+        }
+        self.flush();
+        let (p, d) = (self.p, self.outputs);
+        let mut phi = std::mem::take(&mut self.scratch.get_mut().phi);
+        self.features(x, &mut phi);
+        for i in 0..p {
+            for j in 0..p {
+                self.lambda[i * p + j] -= phi[i] * phi[j];
+            }
+            for j in 0..d {
+                self.b[i * d + j] -= phi[i] * y[j];
+            }
+        }
+        for j in 0..d {
+            self.yy[j] -= y[j] * y[j];
+        }
+        self.scratch.get_mut().phi = phi;
+        self.scratch.get_mut().cached = false;
+        self.n -= 1;
+        self.refresh();
+    }
+
+    fn predict(&self, x: &[f64], mean: &mut [f64], var: &mut [f64]) {
+        self.predict_inner(x, mean, var, false);
+    }
+
+    fn predict_with_epistemic(&self, x: &[f64], mean: &mut [f64], var: &mut [f64]) -> f64 {
+        self.predict_inner(x, mean, var, true)
+    }
+
+    fn epistemic(&self, x: &[f64]) -> f64 {
+        let p = self.p;
+        let mut scratch = self.scratch.borrow_mut();
+        scratch.cached = false;
+        let Scratch { phi, pphi, .. } = &mut *scratch;
+        self.features(x, phi);
+        let s = Self::quad(&self.cov, p, phi, pphi);
+        let mean_var = (0..self.outputs).map(|j| self.noise_variance(j)).sum::<f64>() / self.outputs as f64;
+        (mean_var * s.max(0.0)).sqrt()
+    }
+
+    fn samples(&self) -> u64 {
+        self.n
+    }
+}
+
+/// Dot product with eight independent accumulators (lets the compiler use SIMD lanes).
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let tail: f64 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| x * y).sum();
+    let mut acc = [0.0f64; 8];
+    for (x, y) in ca.zip(cb) {
+        for k in 0..8 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7])) + tail
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_abs_diff_eq;
+
+    /// Polynomial features of 4 inputs up to degree 3: C(7, 3) = 35 distinct monomials.
+    #[test]
+    fn polynomial_feature_count_is_binomial() {
+        for (m, deg, count) in [(4, 3, 35), (2, 2, 6), (1, 5, 6), (3, 0, 1)] {
+            assert_eq!(Monomials::new(m, deg).parent.len(), count);
+        }
+        let mono = Monomials::new(2, 2);
+        let mut out = [0.0; 6];
+        mono.eval(&[2.0, 3.0], &mut out);
+        let mut sorted = out.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        assert_eq!(sorted, vec![1.0, 2.0, 3.0, 4.0, 6.0, 9.0]); // 1, x, y, x², xy, y²
+    }
+
+    /// The recursive update equals the batch ridge solution (refactorised from Λ), and
+    /// forgetting the last pairs gives back the fit without them.
+    #[test]
+    fn recursion_equals_batch_and_forgetting_is_exact() {
+        let params = LinearParams { refresh_every: u64::MAX, ..LinearParams::default() };
+        let mut m = LinearGaussian::new(2, 2, Features::Polynomial { degree: 2 }, params).unwrap();
+        let mut reference = m.clone();
+        let data: Vec<([f64; 2], [f64; 2])> = (0..300)
+            .map(|k| {
+                let (a, b) = ((k as f64 * 0.37).sin(), (k as f64 * 0.11).cos());
+                ([a, b], [1.0 + a - 2.0 * b * b + 0.01 * (k as f64 * 1.7).sin(), a * b])
+            })
+            .collect();
+        for (x, y) in &data {
+            m.observe(x, y);
+        }
+        for (x, y) in &data[..250] {
+            reference.observe(x, y);
+        }
+        let mut batch = m.clone();
+        batch.refresh();
+        for i in 0..m.w.len() {
+            assert_abs_diff_eq!(m.w[i], batch.w[i], epsilon = 1e-8);
+        }
+        for j in 0..2 {
+            assert_abs_diff_eq!(m.sse[j], batch.sse[j], epsilon = 1e-8);
+        }
+        for (x, y) in data[250..].iter().rev() {
+            m.forget(x, y);
+        }
+        assert_eq!(m.samples(), 250);
+        for i in 0..m.w.len() {
+            assert_abs_diff_eq!(m.w[i], reference.w[i], epsilon = 1e-7);
+        }
+    }
+
+    /// The noise variance converges to the true one for a correctly specified model.
+    #[test]
+    fn noise_variance_is_estimated_from_residuals() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, StandardNormal};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        let mut m = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default()).unwrap();
+        for k in 0..20000 {
+            let x = (k as f64 * 0.001).sin();
+            let eps: f64 = StandardNormal.sample(&mut rng);
+            m.observe(&[x], &[0.3 - x + 0.2 * eps]);
+        }
+        assert_abs_diff_eq!(m.noise_variance(0), 0.04, epsilon = 0.002);
+    }
+}

@@ -1,0 +1,234 @@
+//! The detector's rules one by one, its likelihood against statrs, and an end-to-end run on
+//! piecewise linear-Gaussian streams.
+
+use approx::assert_abs_diff_eq;
+use context_detect::{
+    DetectError, Detector, DetectorParams, Event, Features, FixedGaussian, LinearGaussian, LinearParams, PartialModel,
+};
+use rand::SeedableRng;
+use rand_distr::{Distribution, StandardNormal};
+use rand_pcg::Pcg64;
+use statrs::distribution::{Continuous, Normal};
+
+fn exact(threshold: f64) -> DetectorParams {
+    DetectorParams { threshold, density_floor: None, variance_epsilon: 0.0, ..DetectorParams::default() }
+}
+
+/// ℓ_k is the log of the diagonal Gaussian density (statrs), and with the floor it is
+/// log(p + 1e-8) — equal to ln(1e-8) far in the tails instead of −∞.
+#[test]
+fn log_likelihood_is_the_diagonal_gaussian_density() {
+    let (mu, var) = (vec![0.3, -1.0], vec![0.5, 2.0]);
+    let y = [0.9, 0.2];
+    let m = FixedGaussian::new(1, mu.clone(), var.clone());
+    let mut det = Detector::new(exact(1e9), m.clone()).unwrap();
+    det.observe(&[0.0], &y).unwrap();
+    let closed: f64 = (0..2).map(|j| Normal::new(mu[j], var[j].sqrt()).unwrap().ln_pdf(y[j])).sum();
+    assert_abs_diff_eq!(det.statistics().log_lik[0], closed, epsilon = 1e-12);
+
+    let floored = DetectorParams { threshold: 1e9, variance_epsilon: 0.0, ..DetectorParams::default() };
+    let mut det = Detector::new(floored, m).unwrap();
+    det.observe(&[0.0], &y).unwrap();
+    let p: f64 = (0..2).map(|j| Normal::new(mu[j], var[j].sqrt()).unwrap().pdf(y[j])).product();
+    assert_abs_diff_eq!(det.statistics().log_lik[0], (p + 1e-8).ln(), epsilon = 1e-12);
+    det.observe(&[0.0], &[1e6, 1e6]).unwrap(); // density underflows to 0
+    assert_abs_diff_eq!(det.statistics().log_lik[0], 1e-8f64.ln(), epsilon = 1e-12);
+}
+
+/// Only the configured target dimensions enter the likelihood.
+#[test]
+fn likelihood_uses_only_the_selected_dimensions() {
+    let m = FixedGaussian::new(1, vec![0.0, 0.0], vec![1.0, 1.0]);
+    let params = DetectorParams { likelihood_on: Some(vec![1]), ..exact(1e9) };
+    let mut det = Detector::new(params, m).unwrap();
+    det.observe(&[0.0], &[1e3, 0.5]).unwrap();
+    let closed = Normal::new(0.0, 1.0).unwrap().ln_pdf(0.5);
+    assert_abs_diff_eq!(det.statistics().log_lik[0], closed, epsilon = 1e-12);
+    let bad = DetectorParams { likelihood_on: Some(vec![2]), ..exact(1e9) };
+    assert!(matches!(
+        Detector::new(bad, FixedGaussian::new(1, vec![0.0; 2], vec![1.0; 2])),
+        Err(DetectError::InvalidParam { field: "likelihood_on", .. })
+    ));
+}
+
+/// Gate closed (too few samples) → statistics frozen, not reset; once open they move again.
+#[test]
+fn closed_gate_freezes_statistics() {
+    let proto = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default()).unwrap();
+    let params = DetectorParams { min_samples: 50, threshold: 1e9, ..DetectorParams::default() };
+    let mut det = Detector::new(params, proto).unwrap();
+    // The gate needs n_c > 50 before an observation: the first 51 find it closed.
+    for t in 0..51 {
+        det.observe(&[t as f64 / 50.0], &[t as f64 / 50.0]).unwrap();
+        assert!(!det.statistics().gate_open);
+        assert_eq!(det.statistics().w_new, 0.0);
+    }
+    det.observe(&[0.5], &[7.0]).unwrap(); // the gate is open now: a surprising target moves W_new
+    let s = det.statistics();
+    assert!(s.gate_open);
+    assert!(s.w_new > 0.0);
+}
+
+/// σ_max closes the gate on a model that is not yet sure of its mean.
+#[test]
+fn epistemic_uncertainty_closes_the_gate() {
+    let proto = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default()).unwrap();
+    let params = DetectorParams { min_samples: 0, sigma_max: 1e-9, threshold: 1e9, ..DetectorParams::default() };
+    let mut det = Detector::new(params, proto).unwrap();
+    for t in 0..100 {
+        det.observe(&[t as f64], &[1.0]).unwrap();
+        assert!(!det.statistics().gate_open);
+    }
+}
+
+/// On a switch every W is reset, the triggering transition trains the new context, and the
+/// old context's model forgets its last `forget_on_switch` transitions.
+#[test]
+fn switch_resets_statistics_and_assigns_the_trigger() {
+    let proto = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default()).unwrap();
+    let params = DetectorParams { min_samples: 100, threshold: 30.0, forget_on_switch: 7, ..DetectorParams::default() };
+    let mut det = Detector::new(params, proto).unwrap();
+    let mut t = 0;
+    loop {
+        let x = (t % 20) as f64 / 10.0 - 1.0;
+        let y = if t < 300 { x } else { 5.0 - x };
+        let e = det.observe(&[x], &[y]).unwrap();
+        t += 1;
+        if e != Event::Stay {
+            assert_eq!(e, Event::Created { from: 0, id: 1 });
+            break;
+        }
+        assert!(t < 400, "no detection");
+    }
+    let detected_after = t - 300;
+    assert!(detected_after <= 7, "more steps after the change than the forget window");
+    // Context 0 saw t − 1 transitions before the trigger, then forgot the last 7 of them.
+    assert_eq!(det.model(0).samples(), (t - 1 - 7) as u64);
+    assert_eq!(det.model(1).samples(), 1, "the trigger belongs to the new context");
+    let s = det.statistics();
+    assert!(s.w.iter().all(|w| *w == 0.0) && s.w_new == 0.0);
+    assert_eq!(det.current(), 1);
+}
+
+/// A tie between a known context and the new-context hypothesis goes to the new context.
+#[test]
+fn ties_go_to_the_new_context() {
+    // Current N(0,1); known N(2,1). With κ = 2 and y = 2: ℓ_known = −½ log 2π and
+    // ℓ_new = −½(log 2π + 4) ... not a tie; build one: known model with variance e^{-4}·…
+    // Simpler: make the known context identical to the new hypothesis at y by choosing
+    // its variance so both densities coincide at every step.
+    let kappa = 2.0f64;
+    // ℓ_new = −½(log 2π + log 1 + κ²); a known N(μ, 1) at y = μ + κ gives the same value.
+    let cur = FixedGaussian::new(1, vec![0.0], vec![1.0]);
+    let known = FixedGaussian::new(1, vec![0.0], vec![1.0]);
+    let params = DetectorParams { kappa, threshold: 5.0, ..exact(5.0) };
+    let mut det = Detector::with_models(params, cur.clone(), vec![cur, known]).unwrap();
+    let mut e = Event::Stay;
+    // y = κ + 1 = 3: ℓ_known = ℓ_c, so W_known stays 0; W_new grows by ½(9 − 4) = 2.5.
+    for _ in 0..3 {
+        e = det.observe(&[0.0], &[3.0]).unwrap();
+    }
+    assert_eq!(e, Event::Created { from: 0, id: 2 });
+    // Now an exact tie: two identical known alternatives and the new one can't win (κ huge).
+    let a = FixedGaussian::new(1, vec![0.0], vec![1.0]);
+    let b = FixedGaussian::new(1, vec![3.0], vec![1.0]);
+    let params = DetectorParams { kappa: 1e3, threshold: 5.0, ..exact(5.0) };
+    let mut det = Detector::with_models(params, a.clone(), vec![a, b.clone(), b]).unwrap();
+    let mut e = Event::Stay;
+    while e == Event::Stay {
+        e = det.observe(&[0.0], &[3.0]).unwrap();
+    }
+    assert_eq!(e, Event::Switched { from: 0, to: 1 }, "between equal known contexts the first wins");
+}
+
+/// The new-context hypothesis itself, tied with a known context, wins the tie.
+#[test]
+fn exact_tie_with_new_context_creates() {
+    // Known context: N(0, σ²) with ℓ_known(y) = ℓ_new for every y would need a flat density;
+    // instead feed y where both increments are equal: ℓ_known − ℓ_c = ℓ_new − ℓ_c.
+    // Current N(0,1), known N(μ,1): ℓ_known − ℓ_c = μ y − μ²/2; ℓ_new − ℓ_c = (y² − κ²)/2.
+    // With μ = 4, κ = 2 and y = 4 ± … take y = 4: 16 − 8 = 8 and (16 − 4)/2 = 6 — choose κ so
+    // they are equal: (16 − κ²)/2 = 8 ⇒ κ = 0 … use μ = 2, y = 3: 6 − 2 = 4, (9 − κ²)/2 = 4 ⇒ κ = 1.
+    let cur = FixedGaussian::new(1, vec![0.0], vec![1.0]);
+    let known = FixedGaussian::new(1, vec![2.0], vec![1.0]);
+    let params = DetectorParams { kappa: 1.0, ..exact(10.0) };
+    let mut det = Detector::with_models(params, cur.clone(), vec![cur, known]).unwrap();
+    let mut e = Event::Stay;
+    for _ in 0..3 {
+        e = det.observe(&[0.0], &[3.0]).unwrap();
+        let s = det.statistics();
+        assert_abs_diff_eq!(s.w[1], s.w_new, epsilon = 0.0);
+    }
+    assert_eq!(e, Event::Created { from: 0, id: 2 });
+}
+
+/// Bad input is an error value naming the problem.
+#[test]
+fn bad_observations_are_errors() {
+    let mut det = Detector::new(DetectorParams::default(), FixedGaussian::new(2, vec![0.0], vec![1.0])).unwrap();
+    assert_eq!(det.observe(&[0.0], &[0.0]), Err(DetectError::Dimension { what: "input", expected: 2, got: 1 }));
+    assert!(matches!(
+        det.observe(&[0.0, f64::NAN], &[0.0]),
+        Err(DetectError::NonFinite { what: "input", index: 1, .. })
+    ));
+    assert!(matches!(
+        DetectorParams { threshold: 0.0, ..DetectorParams::default() }.check(),
+        Err(DetectError::InvalidParam { field: "threshold", .. })
+    ));
+}
+
+/// End to end on linear-Gaussian streams A, B, A, B, C (2 inputs, 1 target, noise 0.2):
+/// exactly three contexts, every change detected, A and B re-identified, no alarm inside a
+/// stationary segment, and delays close to CUSUM theory (floor off, so each step counts its
+/// full log-likelihood ratio): h / KL for a known context, h / (KL − ½(κ² − 1)) for a new one
+/// (the drift of W_new). Delays run up to ≈ 1.5× the prediction because, as in the original
+/// algorithm, the current model keeps training on the transitions after the change while they
+/// are being detected, which inflates its variance and slows its own rejection.
+#[test]
+fn piecewise_streams_are_segmented_and_recurring_contexts_reidentified() {
+    let coeffs: [[f64; 3]; 3] = [[0.0, 0.5, -0.3], [0.4, 0.3, 0.2], [-0.3, -0.4, 0.1]];
+    let sigma = 0.2;
+    let schedule = [0usize, 1, 0, 1, 2];
+    let seg = 3000;
+    let proto = LinearGaussian::new(2, 1, Features::Raw, LinearParams::default()).unwrap();
+    let params =
+        DetectorParams { min_samples: 1000, threshold: 100.0, density_floor: None, ..DetectorParams::default() };
+    let mut det = Detector::new(params.clone(), proto).unwrap();
+    let mut rng = Pcg64::seed_from_u64(11);
+    let mut events = vec![];
+    let mut kl_sum = vec![0.0; schedule.len()];
+    for (s, &ctx) in schedule.iter().enumerate() {
+        for t in 0..seg {
+            let x = [rand::RngExt::random_range(&mut rng, -1.0..1.0), rand::RngExt::random_range(&mut rng, -1.0..1.0)];
+            let mean = |c: usize| coeffs[c][0] + coeffs[c][1] * x[0] + coeffs[c][2] * x[1];
+            let z: f64 = StandardNormal.sample(&mut rng);
+            let y = mean(ctx) + sigma * z;
+            if s > 0 {
+                let prev = schedule[s - 1];
+                kl_sum[s] += (mean(ctx) - mean(prev)).powi(2) / (2.0 * sigma * sigma);
+            }
+            let e = det.observe(&x, &[y]).unwrap();
+            if e != Event::Stay {
+                events.push((s, t, e));
+            }
+        }
+    }
+    println!("{events:?}");
+    assert_eq!(det.n_contexts(), 3);
+    assert_eq!(events.len(), 4, "one detection per change, none inside a segment");
+    let expect = [
+        Event::Created { from: 0, id: 1 },
+        Event::Switched { from: 1, to: 0 },
+        Event::Switched { from: 0, to: 1 },
+        Event::Created { from: 1, id: 2 },
+    ];
+    for (i, (s, t, e)) in events.iter().enumerate() {
+        assert_eq!(*s, i + 1, "detected in the segment after change {}", i + 1);
+        assert_eq!(*e, expect[i]);
+        let kl = kl_sum[*s] / seg as f64;
+        let drift = if matches!(e, Event::Created { .. }) { kl - 0.5 * (params.kappa.powi(2) - 1.0) } else { kl };
+        let predicted = params.threshold / drift;
+        println!("change {}: delay {} steps, predicted {predicted:.1} (KL {kl:.2})", i + 1, t + 1);
+        assert!((t + 1) as f64 <= 1.6 * predicted + 5.0 && (t + 1) as f64 >= 0.6 * predicted);
+    }
+}

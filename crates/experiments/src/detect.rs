@@ -1,0 +1,126 @@
+//! `microbot detect`: the context detector on the columns of any CSV file.
+//!
+//! Each row is one transition: the `--x` columns are the model inputs, the `--y` columns the
+//! targets; one [`LinearGaussian`] partial model (polynomial features of degree `--degree`) per
+//! context. Output: CSV `step,context,event,w_max`, one row per input row (`step` counts rows
+//! from 1), `event` ∈ {`none`, `switch`, `new`}, `context` the active context after that row
+//! (the first is 0), `w_max` the largest CUSUM statistic after it.
+
+use std::fmt::Write as _;
+
+use context_detect::{DetectError, Detector, DetectorParams, Features, LinearGaussian, LinearParams};
+use thiserror::Error;
+
+use crate::csvio::Table;
+
+/// Options of `microbot detect` (the detector's own are in [`DetectorParams`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DetectSpec {
+    /// Input column names.
+    pub x: Vec<String>,
+    /// Target column names.
+    pub y: Vec<String>,
+    /// Target columns that enter the likelihood (default: all of `y`).
+    pub likelihood_on: Option<Vec<String>>,
+    /// Polynomial degree of the features.
+    pub degree: usize,
+    /// Detector parameters (`likelihood_on` is filled from the column names).
+    pub params: DetectorParams,
+}
+
+/// Why detection could not run.
+#[derive(Debug, Error)]
+pub enum DetectCliError {
+    /// A column named on the command line is not in the header.
+    #[error("column `{name}` (from {flag}) is not in the header ({header})")]
+    UnknownColumn {
+        /// The flag that named it.
+        flag: &'static str,
+        /// The column.
+        name: String,
+        /// The header, comma-separated.
+        header: String,
+    },
+    /// An option is inconsistent.
+    #[error("{0}")]
+    Usage(String),
+    /// The detector rejected a parameter.
+    #[error(transparent)]
+    Detector(#[from] DetectError),
+    /// An observation was rejected (the line of the input is named).
+    #[error("line {line}: {error}")]
+    Row {
+        /// 1-based line.
+        line: u64,
+        /// The detector's error.
+        error: DetectError,
+    },
+}
+
+fn columns(table: &Table, flag: &'static str, names: &[String]) -> Result<Vec<usize>, DetectCliError> {
+    names
+        .iter()
+        .map(|n| {
+            table.column(n).ok_or_else(|| DetectCliError::UnknownColumn {
+                flag,
+                name: n.clone(),
+                header: table.header.join(","),
+            })
+        })
+        .collect()
+}
+
+/// Run the detector over every row and return the output CSV.
+///
+/// ```
+/// use experiments::detect::{run, DetectSpec};
+/// use context_detect::DetectorParams;
+/// let mut csv = String::from("u,r\n");
+/// for t in 0..600 {
+///     let u = ((t * 37) % 100) as f64 / 50.0 - 1.0;
+///     let r = if t < 300 { u } else { 2.0 - u };
+///     csv.push_str(&format!("{u},{r}\n"));
+/// }
+/// let table = experiments::csvio::parse_table(&csv, "example").unwrap();
+/// let params = DetectorParams { min_samples: 100, threshold: 20.0, ..DetectorParams::default() };
+/// let spec = DetectSpec { x: vec!["u".into()], y: vec!["r".into()], likelihood_on: None, degree: 1, params };
+/// let out = run(&spec, &table).unwrap();
+/// let new_rows: Vec<&str> = out.lines().filter(|l| l.contains(",new,")).collect();
+/// assert_eq!(new_rows.len(), 1);
+/// assert!(new_rows[0].starts_with("30")); // detected within a few rows of row 301
+/// ```
+pub fn run(spec: &DetectSpec, table: &Table) -> Result<String, DetectCliError> {
+    if spec.x.is_empty() || spec.y.is_empty() {
+        return Err(DetectCliError::Usage("--x and --y must each name at least one column".into()));
+    }
+    let xi = columns(table, "--x", &spec.x)?;
+    let yi = columns(table, "--y", &spec.y)?;
+    let mut params = spec.params.clone();
+    if let Some(names) = &spec.likelihood_on {
+        let dims = names
+            .iter()
+            .map(|n| {
+                spec.y.iter().position(|y| y == n).ok_or_else(|| {
+                    DetectCliError::Usage(format!("--likelihood-on: `{n}` is not one of the --y columns"))
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        params.likelihood_on = Some(dims);
+    }
+    let proto =
+        LinearGaussian::new(xi.len(), yi.len(), Features::Polynomial { degree: spec.degree }, LinearParams::default())?;
+    let mut det = Detector::new(params, proto)?;
+    let (mut x, mut y) = (vec![0.0; xi.len()], vec![0.0; yi.len()]);
+    let mut out = String::from("step,context,event,w_max\n");
+    for (k, (row, &line)) in table.rows.iter().zip(&table.lines).enumerate() {
+        for (v, &c) in x.iter_mut().zip(&xi) {
+            *v = row[c];
+        }
+        for (v, &c) in y.iter_mut().zip(&yi) {
+            *v = row[c];
+        }
+        let e = det.observe(&x, &y).map_err(|error| DetectCliError::Row { line, error })?;
+        let _ = writeln!(out, "{},{},{},{}", k + 1, det.current(), e.name(), det.statistics().w_max());
+    }
+    Ok(out)
+}
