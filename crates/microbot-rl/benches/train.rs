@@ -1,0 +1,91 @@
+//! Training throughput of the PPO learner (`cargo bench -p microbot-rl [--features flex]`).
+//!
+//! The paper's schedule: 20 environments × 100 steps per update (2000 samples), 10 epochs,
+//! 64-64 tanh networks, on a trivial environment (2-d observation, 2-d action, constant cost)
+//! so that the learner's own cost is what is measured. Reports environment steps per second of
+//! full training (rollout + update), the rollout's share, and the raw burn train-step rate
+//! (forward + backward + host Adam on one minibatch) for comparison.
+
+use std::time::{Duration, Instant};
+
+use microbot_rl::{BackendKind, Ppo, PpoConfig, RolloutBuffer, StepBatch, VecEnv};
+
+struct Trivial {
+    n: usize,
+    t: u64,
+}
+
+impl VecEnv for Trivial {
+    fn num_envs(&self) -> usize {
+        self.n
+    }
+    fn obs_dim(&self) -> usize {
+        2
+    }
+    fn act_dim(&self) -> usize {
+        2
+    }
+    fn reset(&mut self, obs: &mut [f32]) {
+        obs.iter_mut().for_each(|o| *o = 0.8);
+    }
+    fn step(&mut self, a: &[f32], out: &mut StepBatch) {
+        self.t += 1;
+        for e in 0..self.n {
+            out.rewards[e] = -(a[2 * e] * a[2 * e] + a[2 * e + 1] * a[2 * e + 1]) * 0.01;
+            out.truncated[e] = self.t.is_multiple_of(100);
+            out.terminated[e] = false;
+            out.obs[2 * e] = 0.6 + 0.4 * ((self.t + e as u64) % 7) as f32 / 7.0;
+            out.obs[2 * e + 1] = 0.6 + 0.4 * ((self.t * 3 + e as u64) % 5) as f32 / 5.0;
+            out.final_obs[2 * e..2 * e + 2].copy_from_slice(&[0.7, 0.7]);
+        }
+    }
+}
+
+fn measure(backend: BackendKind, minibatch: usize, updates: usize) {
+    let cfg =
+        PpoConfig { backend, minibatch_size: minibatch, total_updates: updates as u64 + 1, ..PpoConfig::default() };
+    let mut ppo = Ppo::new(cfg, 2, 2).unwrap();
+    let mut env = Trivial { n: 20, t: 0 };
+    let mut buf = RolloutBuffer::new(20, 2, 2);
+    // Warm-up update (allocations, lazy initialisation).
+    ppo.collect(&mut env, 100, &mut buf).unwrap();
+    ppo.update(&buf).unwrap();
+    let (mut t_roll, mut t_upd) = (Duration::ZERO, Duration::ZERO);
+    for _ in 0..updates {
+        let t0 = Instant::now();
+        ppo.collect(&mut env, 100, &mut buf).unwrap();
+        let t1 = Instant::now();
+        ppo.update(&buf).unwrap();
+        t_roll += t1 - t0;
+        t_upd += t1.elapsed();
+    }
+    let total = (t_roll + t_upd).as_secs_f64();
+    let steps = (updates * 2000) as f64;
+    println!(
+        "{backend:?} minibatch {minibatch:>4}: {:>8.0} env steps/s of full training; rollout {:.1} % of the time, update {:.1} ms",
+        steps / total,
+        100.0 * t_roll.as_secs_f64() / total,
+        1e3 * t_upd.as_secs_f64() / updates as f64
+    );
+    // Raw train-step rate: one update's minibatch steps over its duration.
+    let mb_steps = 10 * 2000usize.div_ceil(minibatch);
+    println!(
+        "{backend:?} minibatch {minibatch:>4}: {:>8.0} µs per train step (forward + backward + Adam), {:.0} samples/s",
+        1e6 * t_upd.as_secs_f64() / (updates * mb_steps) as f64,
+        (updates * 10 * 2000) as f64 / t_upd.as_secs_f64()
+    );
+}
+
+fn main() {
+    // `cargo bench` passes `--bench`; any other argument filters nothing here.
+    let updates = std::env::var("PPO_BENCH_UPDATES").ok().and_then(|v| v.parse().ok()).unwrap_or(5);
+    let mut backends = vec![BackendKind::Ndarray];
+    if cfg!(feature = "flex") {
+        backends.push(BackendKind::Flex);
+    }
+    for b in backends {
+        for mb in [64, 500] {
+            measure(b, mb, updates);
+        }
+    }
+}

@@ -1,0 +1,193 @@
+//! Rollout storage and generalised advantage estimation.
+//!
+//! Transitions are stored per *stream* (one per environment). Each stream is a sequence of
+//! segments; a segment ends with a bootstrap value `V_end`: 0 after a termination, `V(s_final)`
+//! after a time-limit truncation, `V(s_next)` where the rollout (or a context switch) cuts it.
+//! Within a segment
+//!
+//! ```text
+//!     δ_t = r_t + γ V_{t+1} − V_t,       Â_t = δ_t + γ λ Â_{t+1},       R_t = Â_t + V_t,
+//! ```
+//!
+//! with `V_{t+1} = V_end` and `Â_{t+1} = 0` at the segment's last transition.
+
+use serde::{Deserialize, Serialize};
+
+use crate::RlError;
+
+/// Transitions of one stream, flat.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+struct Stream {
+    obs: Vec<f32>,
+    act: Vec<f32>,
+    logp: Vec<f32>,
+    value: Vec<f32>,
+    reward: Vec<f32>,
+    /// `Some(V_end)` where a segment ends after this transition.
+    end: Vec<Option<f32>>,
+}
+
+/// A PPO rollout: the data of one update.
+///
+/// ```
+/// use microbot_rl::RolloutBuffer;
+/// let mut buf = RolloutBuffer::new(1, 1, 1);
+/// buf.push(0, &[0.0], &[0.5], -1.0, 0.2, 1.0);
+/// buf.push(0, &[1.0], &[0.1], -1.0, 0.4, 1.0);
+/// buf.end_segment(0, 0.0); // terminated
+/// let (adv, ret) = buf.advantages(0.5, 1.0).unwrap();
+/// // δ_1 = 1 + 0 − 0.4 = 0.6; δ_0 = 1 + 0.5·0.4 − 0.2 = 1.0; Â_0 = 1.0 + 0.5·0.6.
+/// assert!((adv[1] - 0.6).abs() < 1e-6 && (adv[0] - 1.3).abs() < 1e-6);
+/// assert!((ret[0] - 1.5).abs() < 1e-6);
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RolloutBuffer {
+    obs_dim: usize,
+    act_dim: usize,
+    streams: Vec<Stream>,
+}
+
+impl RolloutBuffer {
+    /// An empty buffer with `streams` streams.
+    pub fn new(streams: usize, obs_dim: usize, act_dim: usize) -> Self {
+        Self { obs_dim, act_dim, streams: vec![Stream::default(); streams] }
+    }
+
+    /// Observation dimension.
+    pub fn obs_dim(&self) -> usize {
+        self.obs_dim
+    }
+
+    /// Action dimension.
+    pub fn act_dim(&self) -> usize {
+        self.act_dim
+    }
+
+    /// Number of stored transitions.
+    pub fn len(&self) -> usize {
+        self.streams.iter().map(|s| s.reward.len()).sum()
+    }
+
+    /// Whether no transition is stored.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Remove every transition (keeping the allocations).
+    pub fn clear(&mut self) {
+        for s in &mut self.streams {
+            s.obs.clear();
+            s.act.clear();
+            s.logp.clear();
+            s.value.clear();
+            s.reward.clear();
+            s.end.clear();
+        }
+    }
+
+    /// Append a transition to `stream`: the (normalised) observation the policy saw, the sampled
+    /// action, its log-probability, the value estimate and the reward.
+    pub fn push(&mut self, stream: usize, obs: &[f32], act: &[f32], logp: f32, value: f32, reward: f32) {
+        let s = &mut self.streams[stream];
+        s.obs.extend_from_slice(obs);
+        s.act.extend_from_slice(act);
+        s.logp.push(logp);
+        s.value.push(value);
+        s.reward.push(reward);
+        s.end.push(None);
+    }
+
+    /// End the current segment of `stream` with bootstrap value `v_end` (no-op on an empty
+    /// stream).
+    pub fn end_segment(&mut self, stream: usize, v_end: f32) {
+        if let Some(e) = self.streams[stream].end.last_mut() {
+            *e = Some(v_end);
+        }
+    }
+
+    /// Whether every stream's last transition ends a segment (required before an update).
+    pub fn is_closed(&self) -> bool {
+        self.streams.iter().all(|s| s.end.last().is_none_or(|e| e.is_some()))
+    }
+
+    /// Advantages and returns of every transition, streams concatenated in order.
+    pub fn advantages(&self, gamma: f64, lambda: f64) -> Result<(Vec<f32>, Vec<f32>), RlError> {
+        if !self.is_closed() {
+            return Err(RlError::Buffer("a stream's last segment has no bootstrap value".into()));
+        }
+        let (g, l) = (gamma as f32, lambda as f32);
+        let mut adv = Vec::with_capacity(self.len());
+        let mut ret = Vec::with_capacity(self.len());
+        for s in &self.streams {
+            let n = s.reward.len();
+            let mut a = vec![0.0f32; n];
+            let (mut next_adv, mut next_v) = (0.0f32, 0.0f32);
+            for t in (0..n).rev() {
+                if let Some(v_end) = s.end[t] {
+                    next_adv = 0.0;
+                    next_v = v_end;
+                }
+                let delta = s.reward[t] + g * next_v - s.value[t];
+                next_adv = delta + g * l * next_adv;
+                a[t] = next_adv;
+                next_v = s.value[t];
+            }
+            ret.extend(a.iter().zip(&s.value).map(|(a, v)| a + v));
+            adv.extend(a);
+        }
+        Ok((adv, ret))
+    }
+
+    /// Observations, actions, log-probabilities and values, streams concatenated.
+    pub(crate) fn flat(&self) -> (Vec<f32>, Vec<f32>, Vec<f32>, Vec<f32>) {
+        let mut o = vec![];
+        let mut a = vec![];
+        let mut lp = vec![];
+        let mut v = vec![];
+        for s in &self.streams {
+            o.extend_from_slice(&s.obs);
+            a.extend_from_slice(&s.act);
+            lp.extend_from_slice(&s.logp);
+            v.extend_from_slice(&s.value);
+        }
+        (o, a, lp, v)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// GAE against a hand computation over two segments (a truncation bootstrapped with
+    /// V(s_final) = 2, then a termination), γ = 0.9, λ = 0.8.
+    #[test]
+    fn gae_matches_hand_computation() {
+        let mut b = RolloutBuffer::new(1, 1, 1);
+        let (r, v) = ([1.0f32, 0.0, 2.0, -1.0], [0.5f32, 1.0, 0.2, 0.3]);
+        for t in 0..4 {
+            b.push(0, &[0.0], &[0.0], 0.0, v[t], r[t]);
+            if t == 1 {
+                b.end_segment(0, 2.0);
+            }
+        }
+        b.end_segment(0, 0.0);
+        let (adv, ret) = b.advantages(0.9, 0.8).unwrap();
+        let d1 = 0.0 + 0.9 * 2.0 - 1.0; // 0.8
+        let d0 = 1.0 + 0.9 * 1.0 - 0.5; // 1.4
+        let d3 = -1.0 + 0.0 - 0.3; // -1.3
+        let d2 = 2.0 + 0.9 * 0.3 - 0.2; // 2.07
+        let want = [d0 + 0.72 * d1, d1, d2 + 0.72 * d3, d3];
+        for t in 0..4 {
+            approx::assert_abs_diff_eq!(adv[t], want[t], epsilon = 1e-6);
+            approx::assert_abs_diff_eq!(ret[t], want[t] + v[t], epsilon = 1e-6);
+        }
+    }
+
+    /// An open segment is an error, not a silent zero bootstrap.
+    #[test]
+    fn open_segment_is_rejected() {
+        let mut b = RolloutBuffer::new(2, 1, 1);
+        b.push(1, &[0.0], &[0.0], 0.0, 0.0, 1.0);
+        assert!(b.advantages(0.99, 0.95).is_err());
+    }
+}

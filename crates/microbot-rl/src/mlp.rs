@@ -1,0 +1,221 @@
+//! Multi-layer perceptrons whose parameters live in one flat host vector.
+//!
+//! Layer `l` maps `h_l → h_{l+1}`: `y = act(x W_l + b_l)` (no activation after the last
+//! layer). Keeping `θ` flat on the host makes the global gradient norm, Adam and checkpoints
+//! plain loops over one slice; the forward/backward pass of training is built on burn from
+//! `θ` for every minibatch, and rollout inference runs on the host.
+
+use burn::tensor::{Device, Tensor, TensorData};
+use rand::RngExt;
+use rand_distr::StandardNormal;
+use rand_pcg::Pcg64;
+
+use crate::Activation;
+
+/// Shapes and offsets of an MLP's parameters inside a flat vector.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Layout {
+    sizes: Vec<usize>,
+    /// `(offset of W, offset of b)` per layer.
+    offsets: Vec<(usize, usize)>,
+    start: usize,
+    len: usize,
+    activation: Activation,
+}
+
+impl Layout {
+    /// An MLP `sizes[0] → … → sizes[last]` whose parameters start at `start` in `θ`.
+    pub fn new(sizes: &[usize], activation: Activation, start: usize) -> Self {
+        let mut offsets = vec![];
+        let mut at = start;
+        for w in sizes.windows(2) {
+            offsets.push((at, at + w[0] * w[1]));
+            at += w[0] * w[1] + w[1];
+        }
+        Self { sizes: sizes.to_vec(), offsets, start, len: at - start, activation }
+    }
+
+    /// Number of parameters.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether the network has no parameters (never, for a valid MLP).
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// First index after this network's parameters.
+    pub fn end(&self) -> usize {
+        self.start + self.len
+    }
+
+    /// Output dimension.
+    pub fn out_dim(&self) -> usize {
+        *self.sizes.last().expect("an MLP has layers")
+    }
+
+    /// CleanRL initialisation: orthogonal weights with gain √2 on hidden layers and `head_gain`
+    /// on the output layer, zero biases.
+    pub fn init(&self, theta: &mut [f32], head_gain: f64, rng: &mut Pcg64) {
+        let last = self.offsets.len() - 1;
+        for (l, w) in self.sizes.windows(2).enumerate() {
+            let gain = if l == last { head_gain } else { 2f64.sqrt() };
+            let (wo, bo) = self.offsets[l];
+            let q = orthogonal(w[0], w[1], rng);
+            for (dst, v) in theta[wo..wo + w[0] * w[1]].iter_mut().zip(q) {
+                *dst = (gain * v) as f32;
+            }
+            theta[bo..bo + w[1]].iter_mut().for_each(|b| *b = 0.0);
+        }
+    }
+
+    /// Host forward pass for a batch (`input` row-major `n × in`); returns `n × out`.
+    pub fn forward_host(&self, theta: &[f32], input: &[f32], n: usize, out: &mut Vec<f32>) {
+        let mut x = input.to_vec();
+        let last = self.offsets.len() - 1;
+        for (l, w) in self.sizes.windows(2).enumerate() {
+            let (fan_in, fan_out) = (w[0], w[1]);
+            let (wo, bo) = self.offsets[l];
+            let wm = &theta[wo..wo + fan_in * fan_out];
+            let b = &theta[bo..bo + fan_out];
+            let mut y = vec![0.0f32; n * fan_out];
+            for r in 0..n {
+                let yr = &mut y[r * fan_out..(r + 1) * fan_out];
+                yr.copy_from_slice(b);
+                for (k, &xk) in x[r * fan_in..(r + 1) * fan_in].iter().enumerate() {
+                    for (yj, wkj) in yr.iter_mut().zip(&wm[k * fan_out..(k + 1) * fan_out]) {
+                        *yj += xk * wkj;
+                    }
+                }
+                if l != last {
+                    for v in yr.iter_mut() {
+                        *v = match self.activation {
+                            Activation::Tanh => v.tanh(),
+                            Activation::Relu => v.max(0.0),
+                        };
+                    }
+                }
+            }
+            x = y;
+        }
+        *out = x;
+    }
+
+    /// The parameters as burn tensors requiring gradients: `[(W, b)]` per layer.
+    pub fn upload(&self, theta: &[f32], device: &Device) -> Vec<(Tensor<2>, Tensor<1>)> {
+        self.sizes
+            .windows(2)
+            .zip(&self.offsets)
+            .map(|(w, &(wo, bo))| {
+                let wt =
+                    Tensor::<2>::from_data(TensorData::new(theta[wo..wo + w[0] * w[1]].to_vec(), [w[0], w[1]]), device)
+                        .require_grad();
+                let bt = Tensor::<1>::from_data(TensorData::new(theta[bo..bo + w[1]].to_vec(), [w[1]]), device)
+                    .require_grad();
+                (wt, bt)
+            })
+            .collect()
+    }
+
+    /// burn forward pass with uploaded parameters.
+    pub fn forward(&self, params: &[(Tensor<2>, Tensor<1>)], x: Tensor<2>) -> Tensor<2> {
+        let last = params.len() - 1;
+        let mut h = x;
+        for (l, (w, b)) in params.iter().enumerate() {
+            h = h.matmul(w.clone()) + b.clone().unsqueeze_dim(0);
+            if l != last {
+                h = match self.activation {
+                    Activation::Tanh => h.tanh(),
+                    Activation::Relu => burn::tensor::activation::relu(h),
+                };
+            }
+        }
+        h
+    }
+
+    /// Copy the gradients of uploaded parameters into `grad` (same layout as `θ`).
+    pub fn download_grads(&self, params: &[(Tensor<2>, Tensor<1>)], grads: &burn::tensor::Gradients, grad: &mut [f32]) {
+        for ((w, b), &(wo, bo)) in params.iter().zip(&self.offsets) {
+            for (t, off) in [(w.grad(grads).map(|g| g.into_data()), wo), (b.grad(grads).map(|g| g.into_data()), bo)] {
+                if let Some(data) = t {
+                    let v = data.try_to_vec::<f32>().expect("f32 gradients");
+                    grad[off..off + v.len()].copy_from_slice(&v);
+                }
+            }
+        }
+    }
+}
+
+/// A `rows × cols` matrix with orthonormal rows or columns (Gram–Schmidt on a Gaussian matrix),
+/// row-major.
+fn orthogonal(rows: usize, cols: usize, rng: &mut Pcg64) -> Vec<f64> {
+    let (n, m) = if rows >= cols { (rows, cols) } else { (cols, rows) }; // n ≥ m: m orthonormal n-vectors
+    let mut q: Vec<Vec<f64>> = Vec::with_capacity(m);
+    while q.len() < m {
+        let mut v: Vec<f64> = (0..n).map(|_| rng.sample(StandardNormal)).collect();
+        for u in &q {
+            let d: f64 = v.iter().zip(u).map(|(a, b)| a * b).sum();
+            v.iter_mut().zip(u).for_each(|(a, b)| *a -= d * b);
+        }
+        let norm = v.iter().map(|a| a * a).sum::<f64>().sqrt();
+        if norm > 1e-8 {
+            v.iter_mut().for_each(|a| *a /= norm);
+            q.push(v);
+        }
+    }
+    let mut out = vec![0.0; rows * cols];
+    for r in 0..rows {
+        for c in 0..cols {
+            out[r * cols + c] = if rows >= cols { q[c][r] } else { q[r][c] };
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    /// Orthogonal initialisation: WᵀW = I (tall) or WWᵀ = I (wide).
+    #[test]
+    fn orthogonal_matrices_are_orthonormal() {
+        let mut rng = Pcg64::seed_from_u64(1);
+        for (r, c) in [(5, 3), (3, 5), (4, 4)] {
+            let q = orthogonal(r, c, &mut rng);
+            let k = r.min(c);
+            for i in 0..k {
+                for j in 0..k {
+                    let d: f64 = if r >= c {
+                        (0..r).map(|t| q[t * c + i] * q[t * c + j]).sum()
+                    } else {
+                        (0..c).map(|t| q[i * c + t] * q[j * c + t]).sum()
+                    };
+                    approx::assert_abs_diff_eq!(d, if i == j { 1.0 } else { 0.0 }, epsilon = 1e-12);
+                }
+            }
+        }
+    }
+
+    /// The host forward pass and the burn forward pass compute the same function.
+    #[test]
+    fn host_and_burn_forward_agree() {
+        let mut rng = Pcg64::seed_from_u64(2);
+        let layout = Layout::new(&[3, 8, 8, 2], Activation::Tanh, 0);
+        let mut theta = vec![0.0; layout.len()];
+        layout.init(&mut theta, 1.0, &mut rng);
+        theta.iter_mut().enumerate().for_each(|(i, t)| *t += 0.01 * (i as f32).sin());
+        let x = vec![0.1f32, -0.4, 0.7, 1.0, 0.0, -1.0];
+        let mut host = vec![];
+        layout.forward_host(&theta, &x, 2, &mut host);
+        #[allow(deprecated)]
+        let dev = Device::ndarray().autodiff();
+        let params = layout.upload(&theta, &dev);
+        let out = layout.forward(&params, Tensor::<2>::from_data(TensorData::new(x, [2, 3]), &dev));
+        let burn_out = out.into_data().try_to_vec::<f32>().unwrap();
+        for (a, b) in host.iter().zip(&burn_out) {
+            approx::assert_abs_diff_eq!(a, b, epsilon = 1e-6);
+        }
+    }
+}
