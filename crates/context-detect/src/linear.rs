@@ -286,7 +286,11 @@ impl LinearGaussian {
     }
 
     fn features(&self, x: &[f64], phi: &mut [f64]) {
-        match &self.map {
+        Self::map_features(&self.map, x, phi);
+    }
+
+    fn map_features(map: &Map, x: &[f64], phi: &mut [f64]) {
+        match map {
             Map::Raw => {
                 phi[0] = 1.0;
                 phi[1..].copy_from_slice(x);
@@ -435,14 +439,7 @@ impl PartialModel for LinearGaussian {
         let s = if reuse {
             scratch.s
         } else {
-            match &self.map {
-                Map::Raw => {
-                    phi[0] = 1.0;
-                    phi[1..].copy_from_slice(x);
-                }
-                Map::Poly(m) => m.eval(x, phi),
-                Map::Custom(f) => f(x, phi),
-            }
+            Self::map_features(&self.map, x, phi);
             Self::quad(&self.cov, p, phi, pphi)
         };
         let denom = 1.0 + s;

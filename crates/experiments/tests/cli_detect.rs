@@ -1,22 +1,9 @@
 //! `microbot detect` end to end: a robot stream that switches medium, and bad input.
 
-use std::io::Write;
-use std::process::{Command, Stdio};
+mod common;
+use common::microbot;
 
 use microbot_physics::{Chain, Medium, Params, Simulator};
-
-fn microbot(args: &[&str], stdin: &str) -> (i32, String, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_microbot"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let _ = child.stdin.take().unwrap().write_all(stdin.as_bytes());
-    let out = child.wait_with_output().unwrap();
-    (out.status.code().unwrap_or(-1), String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap())
-}
 
 /// A three-sphere robot driven by fixed pseudo-random rates swims for 3000 steps, crawls for
 /// 2000, swims again: the reward as a function of (L1, L2, a1, a2) tells the media apart, the
