@@ -78,6 +78,15 @@ pub struct Ppo {
     actor: Layout,
     critic: Layout,
     log_std_at: usize,
+    /// Everything that changes while learning (and is checkpointed).
+    s: LearnerState,
+    device: Device,
+}
+
+/// The mutable state of a learner: exactly what a checkpoint stores besides the configuration.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct LearnerState {
+    /// Parameters: actor, critic, log-std.
     theta: Vec<f32>,
     adam_m: Vec<f32>,
     adam_v: Vec<f32>,
@@ -89,7 +98,6 @@ pub struct Ppo {
     /// Observations the next rollout continues from (raw) and per-env running returns.
     pending_obs: Option<Vec<f32>>,
     running_returns: Vec<f64>,
-    device: Device,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -98,16 +106,7 @@ struct Checkpoint {
     config: PpoConfig,
     obs_dim: usize,
     act_dim: usize,
-    theta: Vec<f32>,
-    adam_m: Vec<f32>,
-    adam_v: Vec<f32>,
-    adam_t: u64,
-    rng: Pcg64,
-    norm: Option<RunningNorm>,
-    updates: u64,
-    env_steps: u64,
-    pending_obs: Option<Vec<f32>>,
-    running_returns: Vec<f64>,
+    state: LearnerState,
 }
 
 const FORMAT: &str = "microbot-rl ppo checkpoint v1";
@@ -155,16 +154,18 @@ impl Ppo {
             actor,
             critic,
             log_std_at,
-            adam_m: vec![0.0; n],
-            adam_v: vec![0.0; n],
-            theta,
-            adam_t: 0,
-            rng,
-            norm,
-            updates: 0,
-            env_steps: 0,
-            pending_obs: None,
-            running_returns: vec![],
+            s: LearnerState {
+                adam_m: vec![0.0; n],
+                adam_v: vec![0.0; n],
+                theta,
+                adam_t: 0,
+                rng,
+                norm,
+                updates: 0,
+                env_steps: 0,
+                pending_obs: None,
+                running_returns: vec![],
+            },
             device,
             cfg,
         })
@@ -177,27 +178,27 @@ impl Ppo {
 
     /// All parameters, flat: actor, critic, log-std.
     pub fn parameters(&self) -> &[f32] {
-        &self.theta
+        &self.s.theta
     }
 
     /// Updates done so far.
     pub fn updates(&self) -> u64 {
-        self.updates
+        self.s.updates
     }
 
     /// Environment steps collected so far by [`Ppo::collect`].
     pub fn env_steps(&self) -> u64 {
-        self.env_steps
+        self.s.env_steps
     }
 
     /// The state-independent log standard deviations of the policy.
     pub fn log_std(&self) -> &[f32] {
-        &self.theta[self.log_std_at..]
+        &self.s.theta[self.log_std_at..]
     }
 
     fn normalized(&self, obs: &[f32]) -> Vec<f32> {
         let mut x = obs.to_vec();
-        if let Some(n) = &self.norm {
+        if let Some(n) = &self.s.norm {
             n.normalize(&mut x);
         }
         x
@@ -206,7 +207,7 @@ impl Ppo {
     /// Update the observation normaliser with raw observations (`n` rows); a no-op without
     /// normalisation. [`Ppo::collect`] does this itself.
     pub fn observe_raw(&mut self, obs: &[f32], n: usize) {
-        if let Some(norm) = &mut self.norm {
+        if let Some(norm) = &mut self.s.norm {
             norm.update(obs, n);
         }
     }
@@ -215,7 +216,7 @@ impl Ppo {
     pub fn mean_action(&self, obs: &[f32], n: usize) -> Vec<f32> {
         let x = self.normalized(obs);
         let mut out = vec![];
-        self.actor.forward_host(&self.theta, &x, n, &mut out);
+        self.actor.forward_host(&self.s.theta, &x, n, &mut out);
         out
     }
 
@@ -223,7 +224,7 @@ impl Ppo {
     pub fn value(&self, obs: &[f32], n: usize) -> Vec<f32> {
         let x = self.normalized(obs);
         let mut out = vec![];
-        self.critic.forward_host(&self.theta, &x, n, &mut out);
+        self.critic.forward_host(&self.s.theta, &x, n, &mut out);
         out
     }
 
@@ -232,10 +233,10 @@ impl Ppo {
     pub fn act(&mut self, obs: &[f32], n: usize, deterministic: bool) -> Acted {
         let x = self.normalized(obs);
         let (mut mean, mut values) = (vec![], vec![]);
-        self.actor.forward_host(&self.theta, &x, n, &mut mean);
-        self.critic.forward_host(&self.theta, &x, n, &mut values);
+        self.actor.forward_host(&self.s.theta, &x, n, &mut mean);
+        self.critic.forward_host(&self.s.theta, &x, n, &mut values);
         let d = self.act_dim;
-        let log_std: Vec<f32> = self.theta[self.log_std_at..].to_vec();
+        let log_std: Vec<f32> = self.s.theta[self.log_std_at..].to_vec();
         let log_std_sum: f32 = log_std.iter().sum();
         let mut actions = mean;
         let mut logp = vec![0.0f32; n];
@@ -243,7 +244,7 @@ impl Ppo {
             let mut quad = 0.0f32;
             if !deterministic {
                 for j in 0..d {
-                    let z: f64 = self.rng.sample(StandardNormal);
+                    let z: f64 = self.s.rng.sample(StandardNormal);
                     let z = z as f32;
                     actions[r * d + j] += log_std[j].exp() * z;
                     quad += z * z;
@@ -273,17 +274,17 @@ impl Ppo {
             )));
         }
         buffer.clear();
-        let mut obs = match self.pending_obs.take() {
+        let mut obs = match self.s.pending_obs.take() {
             Some(o) if o.len() == n * od => o,
             _ => {
                 let mut o = vec![0.0; n * od];
                 env.reset(&mut o);
-                self.running_returns = vec![0.0; n];
+                self.s.running_returns = vec![0.0; n];
                 o
             }
         };
-        if self.running_returns.len() != n {
-            self.running_returns = vec![0.0; n];
+        if self.s.running_returns.len() != n {
+            self.s.running_returns = vec![0.0; n];
         }
         let mut out = StepBatch::new(n, od);
         let mut stats = RolloutStats::default();
@@ -307,13 +308,13 @@ impl Ppo {
                     acted.values[e],
                     r,
                 );
-                self.running_returns[e] += r as f64;
+                self.s.running_returns[e] += r as f64;
                 if out.terminated[e] || out.truncated[e] {
                     let v_end =
                         if out.terminated[e] { 0.0 } else { self.value(&out.final_obs[e * od..(e + 1) * od], 1)[0] };
                     buffer.end_segment(e, v_end);
-                    stats.episode_returns.push(self.running_returns[e]);
-                    self.running_returns[e] = 0.0;
+                    stats.episode_returns.push(self.s.running_returns[e]);
+                    self.s.running_returns[e] = 0.0;
                 }
             }
             obs.copy_from_slice(&out.obs);
@@ -322,9 +323,9 @@ impl Ppo {
         for (e, v) in v_next.iter().enumerate() {
             buffer.end_segment(e, *v);
         }
-        self.pending_obs = Some(obs);
+        self.s.pending_obs = Some(obs);
         stats.steps = steps * n;
-        self.env_steps += (steps * n) as u64;
+        self.s.env_steps += (steps * n) as u64;
         Ok(stats)
     }
 
@@ -338,7 +339,7 @@ impl Ppo {
             return Err(RlError::Buffer("no transitions to learn from".into()));
         }
         let lr = if cfg.anneal_lr {
-            cfg.learning_rate * (1.0 - self.updates as f64 / cfg.total_updates as f64).max(0.0)
+            cfg.learning_rate * (1.0 - self.s.updates as f64 / cfg.total_updates as f64).max(0.0)
         } else {
             cfg.learning_rate
         };
@@ -346,11 +347,11 @@ impl Ppo {
         let mut idx: Vec<usize> = (0..total).collect();
         let mut sums = UpdateStats { learning_rate: lr, ..UpdateStats::default() };
         let mut batches = 0usize;
-        let mut grad = vec![0.0f32; self.theta.len()];
+        let mut grad = vec![0.0f32; self.s.theta.len()];
         for epoch in 0..cfg.epochs {
             // Fisher–Yates shuffle from the learner's stream.
             for i in (1..total).rev() {
-                let j = self.rng.random_range(0..=i);
+                let j = self.s.rng.random_range(0..=i);
                 idx.swap(i, j);
             }
             let (mut kl_sum, mut kl_n) = (0.0, 0usize);
@@ -405,9 +406,9 @@ impl Ppo {
         let resid: Vec<f32> = ret.iter().zip(&old_v).map(|(r, v)| r - v).collect();
         let _ = rm;
         sums.explained_variance = if vm == 0.0 { f64::NAN } else { 1.0 - variance(&resid) / vm };
-        self.updates += 1;
+        self.s.updates += 1;
         tracing::debug!(
-            update = self.updates,
+            update = self.s.updates,
             policy_loss = sums.policy_loss,
             value_loss = sums.value_loss,
             entropy = sums.entropy,
@@ -448,9 +449,9 @@ impl Ppo {
         let (old_shift, adv, ret, old_v, old_minus_ret) =
             (t1(old_shift), t1(adv), t1(ret), t1(old_v), t1(old_minus_ret));
         let log_std =
-            Tensor::<1>::from_data(TensorData::new(self.theta[self.log_std_at..].to_vec(), [ad]), dev).require_grad();
-        let actor = self.actor.upload(&self.theta, dev);
-        let critic = self.critic.upload(&self.theta, dev);
+            Tensor::<1>::from_data(TensorData::new(self.s.theta[self.log_std_at..].to_vec(), [ad]), dev).require_grad();
+        let actor = self.actor.upload(&self.s.theta, dev);
+        let critic = self.critic.upload(&self.s.theta, dev);
         let mean = self.actor.forward(&actor, obs_t.clone());
         let v = self.critic.forward(&critic, obs_t).reshape([b]);
         let z = (act_t - mean) * log_std.clone().neg().exp().unsqueeze_dim::<2>(0);
@@ -495,18 +496,18 @@ impl Ppo {
         let norm = grad.iter().map(|g| (*g as f64).powi(2)).sum::<f64>().sqrt();
         *norm_acc += norm;
         clip_global_norm(grad, norm, self.cfg.max_grad_norm);
-        self.adam_t += 1;
+        self.s.adam_t += 1;
         let (b1, b2) = (0.9f64, 0.999f64);
-        let t = self.adam_t as i32;
+        let t = self.s.adam_t as i32;
         let (c1, c2) = (1.0 - b1.powi(t), 1.0 - b2.powi(t));
         let step = (lr / c1) as f32;
         let c2s = c2.sqrt() as f32;
         let eps = self.cfg.adam_eps as f32;
-        for i in 0..self.theta.len() {
+        for i in 0..self.s.theta.len() {
             let g = grad[i];
-            self.adam_m[i] = 0.9 * self.adam_m[i] + 0.1 * g;
-            self.adam_v[i] = 0.999 * self.adam_v[i] + 0.001 * g * g;
-            self.theta[i] -= step * self.adam_m[i] / (self.adam_v[i].sqrt() / c2s + eps);
+            self.s.adam_m[i] = 0.9 * self.s.adam_m[i] + 0.1 * g;
+            self.s.adam_v[i] = 0.999 * self.s.adam_v[i] + 0.001 * g * g;
+            self.s.theta[i] -= step * self.s.adam_m[i] / (self.s.adam_v[i].sqrt() / c2s + eps);
         }
     }
 
@@ -518,16 +519,7 @@ impl Ppo {
             config: self.cfg.clone(),
             obs_dim: self.obs_dim,
             act_dim: self.act_dim,
-            theta: self.theta.clone(),
-            adam_m: self.adam_m.clone(),
-            adam_v: self.adam_v.clone(),
-            adam_t: self.adam_t,
-            rng: self.rng.clone(),
-            norm: self.norm.clone(),
-            updates: self.updates,
-            env_steps: self.env_steps,
-            pending_obs: self.pending_obs.clone(),
-            running_returns: self.running_returns.clone(),
+            state: self.s.clone(),
         };
         let err = |m: String| RlError::Checkpoint { path: path.display().to_string(), message: m };
         let text = serde_json::to_vec(&ck).map_err(|e| err(e.to_string()))?;
@@ -546,25 +538,17 @@ impl Ppo {
             return Err(err(format!("unknown format `{}` (expected `{FORMAT}`)", ck.format)));
         }
         let mut ppo = Ppo::new(ck.config, ck.obs_dim, ck.act_dim).map_err(|e| err(e.to_string()))?;
-        let n = ppo.theta.len();
-        for (what, len) in [("theta", ck.theta.len()), ("adam_m", ck.adam_m.len()), ("adam_v", ck.adam_v.len())] {
+        let n = ppo.s.theta.len();
+        let st = &ck.state;
+        for (what, len) in [("theta", st.theta.len()), ("adam_m", st.adam_m.len()), ("adam_v", st.adam_v.len())] {
             if len != n {
                 return Err(err(format!("`{what}` has {len} values, the configured networks have {n}")));
             }
         }
-        if ck.norm.is_some() != ppo.norm.is_some() {
+        if st.norm.is_some() != ppo.s.norm.is_some() {
             return Err(err("observation normaliser does not match the configuration".into()));
         }
-        ppo.theta = ck.theta;
-        ppo.adam_m = ck.adam_m;
-        ppo.adam_v = ck.adam_v;
-        ppo.adam_t = ck.adam_t;
-        ppo.rng = ck.rng;
-        ppo.norm = ck.norm;
-        ppo.updates = ck.updates;
-        ppo.env_steps = ck.env_steps;
-        ppo.pending_obs = ck.pending_obs;
-        ppo.running_returns = ck.running_returns;
+        ppo.s = ck.state;
         Ok(ppo)
     }
 }
