@@ -8,7 +8,68 @@
 
 use std::time::{Duration, Instant};
 
+use burn::module::Module;
+use burn::nn::{Linear, LinearConfig};
+use burn::optim::{AdamConfig, GradientsParams};
+use burn::tensor::{Device, Tensor, TensorData};
 use microbot_rl::{BackendKind, Ppo, PpoConfig, RolloutBuffer, StepBatch, VecEnv};
+
+/// A plain burn 64-64 tanh MLP (burn's `Linear` modules), the baseline the learner is compared to.
+#[derive(Module, Debug)]
+struct Mlp {
+    l1: Linear,
+    l2: Linear,
+    l3: Linear,
+}
+
+/// Actor and critic as one module, so one backward and one optimiser serve both.
+#[derive(Module, Debug)]
+struct Pair {
+    actor: Mlp,
+    critic: Mlp,
+}
+
+impl Mlp {
+    fn new(out: usize, device: &Device) -> Self {
+        Self {
+            l1: LinearConfig::new(2, 64).init(device),
+            l2: LinearConfig::new(64, 64).init(device),
+            l3: LinearConfig::new(64, out).init(device),
+        }
+    }
+    fn forward(&self, x: Tensor<2>) -> Tensor<2> {
+        self.l3.forward(self.l2.forward(self.l1.forward(x).tanh()).tanh())
+    }
+}
+
+/// Raw burn train step for the same two networks (actor 2→64→64→2 and critic 2→64→64→1):
+/// forward, an MSE loss, backward and burn's own Adam, per minibatch.
+#[allow(deprecated)]
+fn raw_burn(backend: BackendKind, batch: usize, steps: usize) {
+    let device = match backend {
+        BackendKind::Ndarray => Device::ndarray().autodiff(),
+        #[cfg(feature = "flex")]
+        BackendKind::Flex => Device::flex().autodiff(),
+        #[cfg(not(feature = "flex"))]
+        BackendKind::Flex => return,
+    };
+    let mut pair = Pair { actor: Mlp::new(2, &device), critic: Mlp::new(1, &device) };
+    let mut optim = AdamConfig::new().init();
+    let x = Tensor::<2>::from_data(TensorData::new(vec![0.7f32; batch * 2], [batch, 2]), &device);
+    let ya = Tensor::<2>::from_data(TensorData::new(vec![0.1f32; batch * 2], [batch, 2]), &device);
+    let yc = Tensor::<2>::from_data(TensorData::new(vec![0.3f32; batch], [batch, 1]), &device);
+    let t0 = Instant::now();
+    for _ in 0..steps {
+        let la = (pair.actor.forward(x.clone()) - ya.clone()).square().mean();
+        let lc = (pair.critic.forward(x.clone()) - yc.clone()).square().mean();
+        let grads = GradientsParams::from_grads((la + lc).backward(), &pair);
+        pair = optim.step(3e-4, pair, grads);
+    }
+    println!(
+        "{backend:?} minibatch {batch:>4}: {:>8.0} µs per raw burn train step (two Linear MLPs, MSE, burn Adam)",
+        1e6 * t0.elapsed().as_secs_f64() / steps as f64
+    );
+}
 
 struct Trivial {
     n: usize,
@@ -86,6 +147,7 @@ fn main() {
     for b in backends {
         for mb in [64, 500] {
             measure(b, mb, updates);
+            raw_burn(b, mb, 300);
         }
     }
 }
