@@ -402,9 +402,8 @@ impl Ppo {
         sums.entropy /= nb;
         sums.clip_fraction /= nb;
         sums.grad_norm /= nb;
-        let (rm, vm) = (mean(&ret), variance(&ret));
+        let vm = variance(&ret);
         let resid: Vec<f32> = ret.iter().zip(&old_v).map(|(r, v)| r - v).collect();
-        let _ = rm;
         sums.explained_variance = if vm == 0.0 { f64::NAN } else { 1.0 - variance(&resid) / vm };
         self.s.updates += 1;
         tracing::debug!(
