@@ -105,6 +105,47 @@ impl RolloutBuffer {
         }
     }
 
+    /// Number of transitions stored in `stream`.
+    pub fn stream_len(&self, stream: usize) -> usize {
+        self.streams[stream].reward.len()
+    }
+
+    /// Keep only the first `keep` transitions of `stream` (a no-op if it holds no more). The
+    /// kept part ends a segment at the cut, bootstrapped with the stored value estimate of the
+    /// first removed transition: that is `V(s_next)` of the last kept one. Used to discard data
+    /// that came after a detected change of the environment.
+    ///
+    /// ```
+    /// use microbot_rl::RolloutBuffer;
+    /// let mut buf = RolloutBuffer::new(1, 1, 1);
+    /// for k in 0..4 {
+    ///     buf.push(0, &[k as f32], &[0.0], 0.0, 10.0 + k as f32, 1.0);
+    /// }
+    /// buf.truncate(0, 2);
+    /// assert_eq!(buf.stream_len(0), 2);
+    /// assert!(buf.is_closed());
+    /// let (adv, _) = buf.advantages(1.0, 1.0).unwrap();
+    /// // Â_1 = r_1 + V(s_2) − V(s_1) = 1 + 12 − 11, with V(s_2) the stored value of transition 2.
+    /// assert!((adv[1] - 2.0).abs() < 1e-6);
+    /// ```
+    pub fn truncate(&mut self, stream: usize, keep: usize) {
+        let (od, ad) = (self.obs_dim, self.act_dim);
+        let s = &mut self.streams[stream];
+        if keep >= s.reward.len() {
+            return;
+        }
+        let v_cut = s.value[keep];
+        s.obs.truncate(keep * od);
+        s.act.truncate(keep * ad);
+        s.logp.truncate(keep);
+        s.value.truncate(keep);
+        s.reward.truncate(keep);
+        s.end.truncate(keep);
+        if let Some(e) = s.end.last_mut() {
+            *e = Some(v_cut);
+        }
+    }
+
     /// Whether every stream's last transition ends a segment (required before an update).
     pub fn is_closed(&self) -> bool {
         self.streams.iter().all(|s| s.end.last().is_none_or(|e| e.is_some()))

@@ -196,6 +196,12 @@ impl Ppo {
         &self.s.theta[self.log_std_at..]
     }
 
+    /// Restart the learner's sampling stream from `seed` (for example after cloning a learner,
+    /// so that the copy explores independently of the original).
+    pub fn reseed(&mut self, seed: u64) {
+        self.s.rng = Pcg64::seed_from_u64(seed);
+    }
+
     fn normalized(&self, obs: &[f32]) -> Vec<f32> {
         let mut x = obs.to_vec();
         if let Some(n) = &self.s.norm {
