@@ -118,6 +118,91 @@ pub struct Detector<M> {
     steps: u64,
 }
 
+/// The whole state of a [`Detector`] (serde), its models converted to a serialisable form `S`
+/// (for [`LinearGaussian`], [`crate::LinearState`]): restoring it with [`Detector::from_state`]
+/// continues bit-identically.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DetectorState<S> {
+    params: DetectorParams,
+    prototype: S,
+    models: Vec<S>,
+    current: usize,
+    w: Vec<f64>,
+    w_new: f64,
+    ll: Vec<f64>,
+    ll_new: f64,
+    gate_open: bool,
+    recent: Vec<f64>,
+    recent_len: usize,
+    recent_head: usize,
+    steps: u64,
+}
+
+impl<M: PartialModel + Clone> Detector<M> {
+    /// Snapshot of the detector, each model converted by `save`.
+    ///
+    /// ```
+    /// use context_detect::{Detector, DetectorParams, Features, LinearGaussian, LinearParams};
+    /// let proto = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default()).unwrap();
+    /// let mut det = Detector::new(DetectorParams { min_samples: 1, ..DetectorParams::default() }, proto).unwrap();
+    /// det.observe(&[0.5], &[1.0]).unwrap();
+    /// let json = serde_json::to_string(&det.state(LinearGaussian::state)).unwrap();
+    /// let restore = |s| LinearGaussian::from_state(s, Features::Raw);
+    /// let mut back = Detector::from_state(serde_json::from_str(&json).unwrap(), restore).unwrap();
+    /// for k in 0..50 {
+    ///     let (x, y) = ([k as f64 / 50.0], [if k < 25 { 1.0 } else { 5.0 }]);
+    ///     assert_eq!(det.observe(&x, &y).unwrap(), back.observe(&x, &y).unwrap());
+    /// }
+    /// ```
+    pub fn state<S>(&self, save: impl Fn(&M) -> S) -> DetectorState<S> {
+        DetectorState {
+            params: self.params.raw().clone(),
+            prototype: save(&self.prototype),
+            models: self.models.iter().map(&save).collect(),
+            current: self.current,
+            w: self.w.clone(),
+            w_new: self.w_new,
+            ll: self.ll.clone(),
+            ll_new: self.ll_new,
+            gate_open: self.gate_open,
+            recent: self.recent.clone(),
+            recent_len: self.recent_len,
+            recent_head: self.recent_head,
+            steps: self.steps,
+        }
+    }
+
+    /// A detector restored from [`Detector::state`], each model rebuilt by `load`.
+    pub fn from_state<S>(
+        state: DetectorState<S>,
+        load: impl Fn(S) -> Result<M, DetectError>,
+    ) -> Result<Self, DetectError> {
+        let prototype = load(state.prototype)?;
+        let models = state.models.into_iter().map(&load).collect::<Result<Vec<_>, _>>()?;
+        let k = models.len();
+        let mut det = Self::with_models(state.params, prototype, models)?;
+        let bad = |reason: String| Err(DetectError::InvalidParam { field: "state", reason });
+        if state.current >= k || state.w.len() != k || state.ll.len() != k {
+            return bad(format!("{k} contexts, but current {} and {} statistics", state.current, state.w.len()));
+        }
+        if state.recent.len() != det.recent.len() || state.recent_len > det.params.raw().forget_on_switch {
+            return bad("the buffer of recent transitions does not match forget_on_switch".into());
+        }
+        det.current = state.current;
+        det.w = state.w;
+        det.w_new = state.w_new;
+        det.ll = state.ll;
+        det.ll_new = state.ll_new;
+        det.gate_open = state.gate_open;
+        det.recent = state.recent;
+        det.recent_len = state.recent_len;
+        det.recent_head = state.recent_head;
+        det.steps = state.steps;
+        Ok(det)
+    }
+}
+
 /// `log(e^a + e^b)` without overflow or underflow.
 fn log_add_exp(a: f64, b: f64) -> f64 {
     let (hi, lo) = if a >= b { (a, b) } else { (b, a) };

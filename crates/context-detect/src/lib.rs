@@ -37,8 +37,8 @@ pub mod linear;
 pub mod model;
 pub mod params;
 
-pub use detector::{Detector, Event, Statistics};
+pub use detector::{Detector, DetectorState, Event, Statistics};
 pub use error::DetectError;
-pub use linear::{FeatureFn, Features, LinearGaussian, LinearParams};
+pub use linear::{FeatureFn, Features, LinearGaussian, LinearParams, LinearState};
 pub use model::{FixedGaussian, PartialModel};
 pub use params::DetectorParams;

@@ -194,6 +194,104 @@ impl std::fmt::Debug for LinearGaussian {
     }
 }
 
+/// The learned state of a [`LinearGaussian`] (serde), without its feature map: what a
+/// checkpoint stores. Restore it with [`LinearGaussian::from_state`] and the same features.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinearState {
+    inputs: usize,
+    outputs: usize,
+    features: usize,
+    params: LinearParams,
+    lambda: Vec<f64>,
+    cov: Vec<f64>,
+    w: Vec<f64>,
+    b: Vec<f64>,
+    yy: Vec<f64>,
+    sse: Vec<f64>,
+    n: u64,
+    since_refresh: u64,
+    pending: Vec<f64>,
+    n_pending: usize,
+}
+
+impl LinearGaussian {
+    /// Snapshot of everything learned (exact: restoring it continues bit-identically).
+    ///
+    /// ```
+    /// use context_detect::{Features, LinearGaussian, LinearParams, PartialModel};
+    /// let mut m = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default()).unwrap();
+    /// m.observe(&[1.0], &[2.0]);
+    /// let json = serde_json::to_string(&m.state()).unwrap();
+    /// let back = LinearGaussian::from_state(serde_json::from_str(&json).unwrap(), Features::Raw).unwrap();
+    /// let (mut a, mut va, mut b, mut vb) = ([0.0], [0.0], [0.0], [0.0]);
+    /// m.predict(&[0.5], &mut a, &mut va);
+    /// back.predict(&[0.5], &mut b, &mut vb);
+    /// assert_eq!((a, va), (b, vb));
+    /// ```
+    pub fn state(&self) -> LinearState {
+        LinearState {
+            inputs: self.inputs,
+            outputs: self.outputs,
+            features: self.p,
+            params: self.params,
+            lambda: self.lambda.clone(),
+            cov: self.cov.clone(),
+            w: self.w.clone(),
+            b: self.b.clone(),
+            yy: self.yy.clone(),
+            sse: self.sse.clone(),
+            n: self.n,
+            since_refresh: self.since_refresh,
+            pending: self.pending.clone(),
+            n_pending: self.n_pending,
+        }
+    }
+
+    /// A model restored from [`LinearGaussian::state`] with the feature map it was built with;
+    /// an error names any mismatch.
+    pub fn from_state(state: LinearState, features: Features) -> Result<Self, DetectError> {
+        let mut m = Self::new(state.inputs, state.outputs, features, state.params)?;
+        let bad = |what: &str, expected: usize, got: usize| {
+            Err(DetectError::InvalidParam {
+                field: "state",
+                reason: format!("{what}: expected {expected} values, the saved state has {got}"),
+            })
+        };
+        let (p, d) = (m.p, m.outputs);
+        if state.features != p {
+            return bad("feature count", p, state.features);
+        }
+        for (what, expected, got) in [
+            ("lambda", p * p, state.lambda.len()),
+            ("cov", p * p, state.cov.len()),
+            ("w", p * d, state.w.len()),
+            ("b", p * d, state.b.len()),
+            ("yy", d, state.yy.len()),
+            ("sse", d, state.sse.len()),
+            ("pending", PENDING * p, state.pending.len()),
+        ] {
+            if expected != got {
+                return bad(what, expected, got);
+            }
+        }
+        if state.n_pending > PENDING {
+            return bad("pending rows", PENDING, state.n_pending);
+        }
+        m.lambda = state.lambda;
+        m.cov = state.cov;
+        m.w = state.w;
+        m.b = state.b;
+        m.yy = state.yy;
+        m.sse = state.sse;
+        m.n = state.n;
+        m.since_refresh = state.since_refresh;
+        m.pending = state.pending;
+        m.n_pending = state.n_pending;
+        Ok(m)
+    }
+}
+
 impl LinearGaussian {
     /// A fresh model (the prior) for `inputs`-dimensional `x` and `outputs`-dimensional `y`.
     pub fn new(inputs: usize, outputs: usize, features: Features, params: LinearParams) -> Result<Self, DetectError> {
