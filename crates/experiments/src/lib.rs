@@ -1,11 +1,63 @@
 //! # experiments — the paper's experiments and the `microbot` program
 //!
-//! The only crate that wires the others together. So far it holds the physicist's entry
-//! point, [`simulate`] (run a sphere chain through a CSV of arm rates), and [`detect`] (the
-//! change-point detector of `context-detect` on any CSV), and [`env`]: the robot as a batched
-//! PPO environment under the paper's schedules of media (groundwork for the experiments).
+//! The only crate that wires the others together:
+//!
+//! * [`simulate`] — run a sphere chain through a CSV of arm rates (the physicist's entry point);
+//! * [`detect`] — the change-point detector of `context-detect` on any CSV;
+//! * [`env`] — the robot as a batched PPO environment under the paper's schedules of media;
+//! * [`features`] — the detector's partial models of the reward;
+//! * [`agent`] — the specialists and the context-detecting agent (one PPO learner per context);
+//! * [`run`] — one job: train an agent, score it, record its gaits, run the test schedules;
+//! * [`config`] — the TOML experiment description, validated once;
+//! * [`reproduce`] — every job of a configuration, in parallel, cached, sharded; then
+//!   [`outputs`] (CSV, `summary.json`) and [`figures`] (SVG, `REPORT.md`).
 
+pub mod agent;
+pub mod config;
 pub mod csvio;
 pub mod detect;
 pub mod env;
+pub mod features;
+pub mod figures;
+pub mod outputs;
+pub mod reproduce;
+pub mod run;
 pub mod simulate;
+
+use std::path::PathBuf;
+
+/// Errors of the experiment drivers.
+#[derive(Debug, thiserror::Error)]
+pub enum ExperimentError {
+    /// A configuration key is unknown or out of range (the message names it).
+    #[error("configuration: {0}")]
+    Config(String),
+    /// The physics rejected a parameter.
+    #[error(transparent)]
+    Physics(#[from] microbot_physics::PhysicsError),
+    /// The learner failed.
+    #[error(transparent)]
+    Rl(#[from] microbot_rl::RlError),
+    /// The detector failed.
+    #[error(transparent)]
+    Detect(#[from] context_detect::DetectError),
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A saved file does not parse or does not belong to this configuration.
+    #[error("{path}: {reason}")]
+    Corrupt {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// Anything else the user asked for that cannot be done (message says why).
+    #[error("{0}")]
+    Usage(String),
+}

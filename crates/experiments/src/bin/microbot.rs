@@ -2,13 +2,19 @@
 //!
 //! Errors are printed as one line on standard error with a non-zero exit status.
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context as _;
 use clap::{Parser, Subcommand, ValueEnum};
 use context_detect::DetectorParams;
+use experiments::agent::{Agent, AgentKind};
+use experiments::config::ExperimentConfig;
 use experiments::csvio;
 use experiments::detect::{self, DetectSpec};
+use experiments::env::MediumId;
+use experiments::reproduce::{self, Shard};
+use experiments::run::{self, Job, TestId};
 use experiments::simulate::{self, MediumKind, SimulateSpec};
 use microbot_physics::Contact;
 
@@ -97,6 +103,126 @@ enum Command {
         #[arg(long, default_value_t = 2)]
         degree: usize,
     },
+    /// Reproduce the paper: train every agent, evaluate it, write CSVs, SVGs and REPORT.md.
+    ///
+    /// Runs the paper-scale profile unless --profile quick or --config FILE is given. Finished
+    /// jobs are kept under OUT/jobs and not run again when the command is repeated.
+    Reproduce {
+        /// A shipped profile: paper (default) or quick (a smoke run of a few minutes).
+        #[arg(long, conflicts_with = "config")]
+        profile: Option<Profile>,
+        /// An experiment configuration (TOML; see configs/paper.toml for every knob).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Output folder.
+        #[arg(long, default_value = "results")]
+        out: PathBuf,
+        /// Run only slice I of N of the (kind, seed) jobs, e.g. 2/5; assemble with `merge`.
+        #[arg(long)]
+        shard: Option<String>,
+        /// Worker threads (overrides run.threads; results do not depend on it).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Train one agent (a kind and a seed index of a configuration), score it and run it through
+    /// the test schedules; the result and the agent are saved under OUT/jobs.
+    Train {
+        /// A shipped profile: paper (default) or quick.
+        #[arg(long, conflicts_with = "config")]
+        profile: Option<Profile>,
+        /// An experiment configuration (TOML).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Agent kind.
+        #[arg(long, value_enum)]
+        kind: KindArg,
+        /// Seed index (0 ≤ SEED < run.seeds).
+        #[arg(long, default_value_t = 0)]
+        seed: usize,
+        /// Output folder.
+        #[arg(long, default_value = "results")]
+        out: PathBuf,
+    },
+    /// Run a trained agent (deterministic policy, detector live, no learning) through a test
+    /// schedule; standard output is CSV `step,medium,displacement,context,event`.
+    Evaluate {
+        /// The output folder of `train` or `reproduce`.
+        #[arg(long, default_value = "results")]
+        run: PathBuf,
+        /// The job, e.g. cd-s0, viscous_specialist-s2.
+        #[arg(long)]
+        job: String,
+        /// The test schedule.
+        #[arg(long, value_enum, default_value = "fig4a")]
+        test: TestArg,
+        /// Number of steps (default: evaluation.steps of the run's configuration).
+        #[arg(long)]
+        steps: Option<u64>,
+    },
+    /// Redraw the SVG figures and REPORT.md of an output folder from its CSV and JSON files.
+    Figures {
+        /// Output folder of a reproduction.
+        #[arg(long, default_value = "results")]
+        out: PathBuf,
+    },
+    /// Assemble the outputs from the folders of shard runs (same configuration).
+    Merge {
+        /// Folder to write the assembled outputs to.
+        #[arg(long, default_value = "results")]
+        out: PathBuf,
+        /// The shard output folders.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+    },
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum KindArg {
+    Cd,
+    ViscousSpecialist,
+    FrictionSpecialist,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum TestArg {
+    Fig4a,
+    Fig4b,
+    Fig5,
+}
+
+/// The configuration of --config FILE or --profile.
+fn load_config(profile: Option<Profile>, config: Option<&PathBuf>) -> anyhow::Result<ExperimentConfig> {
+    let text = match config {
+        Some(path) => std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?,
+        None => profile_text(profile.unwrap_or(Profile::Paper)).to_string(),
+    };
+    Ok(ExperimentConfig::from_toml(&text)?)
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum Profile {
+    Paper,
+    Quick,
+}
+
+/// The shipped profiles, embedded so the program runs from any folder.
+fn profile_text(p: Profile) -> &'static str {
+    match p {
+        Profile::Paper => include_str!("../../../../configs/paper.toml"),
+        Profile::Quick => include_str!("../../../../configs/quick.toml"),
+    }
+}
+
+fn init_tracing(quiet_on_terminal: bool) {
+    use std::io::IsTerminal;
+    let default = if quiet_on_terminal && std::io::stderr().is_terminal() { "warn" } else { "info" };
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(default));
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_ansi(std::io::stderr().is_terminal())
+        .with_writer(std::io::stderr)
+        .try_init();
 }
 
 fn names(list: &str) -> Vec<String> {
@@ -154,6 +280,93 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let out = detect::run(&spec, &table)?;
             use std::io::Write;
             std::io::stdout().lock().write_all(out.as_bytes()).context("writing standard output")?;
+            Ok(())
+        }
+        Command::Reproduce { profile, config, out, shard, threads } => {
+            init_tracing(true);
+            let mut cfg = load_config(profile, config.as_ref())?;
+            if let Some(t) = threads {
+                cfg.run.threads = t;
+            }
+            let exp = cfg.check()?;
+            let shard = shard.map(|s| s.parse::<Shard>()).transpose()?;
+            let timing = reproduce::reproduce(&exp, &out, shard)?;
+            let what = if shard.is_some() { "shard finished; assemble with `microbot merge`" } else { "done" };
+            eprintln!(
+                "{what}: {} jobs ({} resumed) in {:.1} s on {} threads; outputs in {}",
+                timing.jobs.len(),
+                timing.resumed.len(),
+                timing.total_seconds,
+                timing.threads,
+                out.display()
+            );
+            Ok(())
+        }
+        Command::Train { profile, config, kind, seed, out } => {
+            init_tracing(true);
+            let exp = load_config(profile, config.as_ref())?.check()?;
+            if seed >= exp.config().run.seeds {
+                anyhow::bail!("--seed {seed}: the configuration has run.seeds = {}", exp.config().run.seeds);
+            }
+            let kind = match kind {
+                KindArg::Cd => AgentKind::ContextDetecting,
+                KindArg::ViscousSpecialist => AgentKind::ViscousSpecialist,
+                KindArg::FrictionSpecialist => AgentKind::FrictionSpecialist,
+            };
+            let job = Job { kind, seed_index: seed };
+            let (results, timing) = reproduce::run_selected(&exp, &out, &[job])?;
+            let r = &results[0];
+            let mean = |v: &[f32]| v.iter().map(|&x| x as f64).sum::<f64>() / v.len().max(1) as f64;
+            println!("job {} ({:.1} s)", job.name(), timing.total_seconds);
+            println!(
+                "deterministic episode reward: viscous {:.4}, friction {:.4}",
+                mean(&r.scores[0]),
+                mean(&r.scores[1])
+            );
+            println!("contexts: {}", r.training.context_media.len());
+            let delays: Vec<String> =
+                r.training.detection.delays().iter().map(|d| d.map_or("missed".into(), |d| d.to_string())).collect();
+            if kind == AgentKind::ContextDetecting {
+                println!("training detection delays (steps): {}", delays.join(" "));
+            }
+            for (id, tr) in &r.tests {
+                println!("{}: final displacement {:.3}", id.name(), tr.displacement.last().copied().unwrap_or(0.0));
+            }
+            println!("saved under {}", out.join("jobs").display());
+            Ok(())
+        }
+        Command::Evaluate { run, job, test, steps } => {
+            let path = run.join("config.toml");
+            let text = std::fs::read_to_string(&path).with_context(|| format!("{}", path.display()))?;
+            let mut cfg = ExperimentConfig::from_toml(&text)?;
+            if let Some(n) = steps {
+                cfg.evaluation.steps = n;
+            }
+            let exp = cfg.check()?;
+            let parsed = Job::from_name(&job).with_context(|| {
+                format!("--job {job}: expected KIND-sSEED with KIND cd, viscous_specialist or friction_specialist")
+            })?;
+            let agent = Agent::load(parsed.kind, &exp, &run.join("jobs").join(&job))?;
+            let test = match test {
+                TestArg::Fig4a => TestId::Fig4a,
+                TestArg::Fig4b => TestId::Fig4b,
+                TestArg::Fig5 => TestId::Fig5,
+            };
+            let tr = run::trace(&agent, MediumId::Viscous, test, &exp)?;
+            use std::io::Write;
+            std::io::stdout().lock().write_all(run::trace_csv(&tr).as_bytes()).context("writing standard output")?;
+            Ok(())
+        }
+        Command::Figures { out } => {
+            init_tracing(false);
+            experiments::figures::draw_all(&out)?;
+            eprintln!("figures and REPORT.md redrawn in {}", out.display());
+            Ok(())
+        }
+        Command::Merge { out, shards } => {
+            init_tracing(false);
+            reproduce::merge(&shards, &out)?;
+            eprintln!("merged {} shard folders into {}", shards.len(), out.display());
             Ok(())
         }
     }

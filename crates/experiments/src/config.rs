@@ -1,0 +1,306 @@
+//! The experiment configuration: one TOML file describes a whole reproduction.
+//!
+//! Every section has the paper's values as defaults (`configs/paper.toml` writes them all out,
+//! with a comment per knob); unknown keys are rejected by serde with the key named, and
+//! [`ExperimentConfig::check`] rejects out-of-range values naming the key (`training.episodes`,
+//! `ppo.gamma`, …). A checked [`Experiment`] is what the drivers take.
+
+use context_detect::{DetectorParams, LinearParams};
+use microbot_physics::{Params, RobotParams};
+use microbot_rl::PpoConfig;
+use serde::{Deserialize, Serialize};
+
+use crate::ExperimentError;
+use crate::env::MediumId;
+
+/// The whole experiment (serde; defaults = the paper's scale).
+///
+/// ```
+/// use experiments::config::ExperimentConfig;
+/// let cfg = ExperimentConfig::from_toml("[run]\nseeds = 2\n").unwrap();
+/// assert_eq!(cfg.run.seeds, 2);
+/// assert_eq!(cfg.training.episodes, 20_000);
+/// let err = ExperimentConfig::from_toml("[training]\nepisodez = 3\n").unwrap_err();
+/// assert!(err.to_string().contains("episodez"));
+/// let err = ExperimentConfig::from_toml("[training]\nepisodes = 0\n").unwrap().check().unwrap_err();
+/// assert!(err.to_string().contains("training.episodes"));
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct ExperimentConfig {
+    /// Seeds, labels, threads.
+    pub run: RunConfig,
+    /// The robot (`microbot_physics::RobotParams`).
+    pub robot: RobotParams,
+    /// Training schedule of every agent.
+    pub training: TrainingConfig,
+    /// PPO hyper-parameters shared by every learner (`microbot_rl::PpoConfig`; its `seed` is
+    /// ignored: each learner's seed derives from `run.base_seed`).
+    pub ppo: PpoConfig,
+    /// The context-detecting agent: detector and partial models.
+    pub detection: DetectionConfig,
+    /// Scores, gaits and the three test schedules.
+    pub evaluation: EvaluationConfig,
+}
+
+/// `[run]`: what is run and how.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RunConfig {
+    /// Name printed in the report (e.g. "paper", "quick").
+    pub label: String,
+    /// A smoke run: the report says so prominently.
+    pub smoke: bool,
+    /// Seeds per agent kind (paper: 5).
+    pub seeds: usize,
+    /// Every random stream derives from this.
+    pub base_seed: u64,
+    /// Worker threads for the (kind, seed) jobs; 0 = one per core. Results do not depend on it.
+    pub threads: usize,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        Self { label: "paper".into(), smoke: false, seeds: 5, base_seed: 2023, threads: 0 }
+    }
+}
+
+/// `[training]`: episodes, schedule and update cadence.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainingConfig {
+    /// Training episodes per agent (paper: 2·10⁴).
+    pub episodes: u64,
+    /// Steps per episode (paper: 100).
+    pub episode_steps: u64,
+    /// The detecting agent's medium alternates every this many episodes (paper: 100).
+    pub switch_every_episodes: u64,
+    /// Medium of the first training segment.
+    pub first_medium: MediumId,
+    /// A learner updates once it holds this many transitions (paper: 20 episodes = 2000).
+    pub update_every: usize,
+}
+
+impl Default for TrainingConfig {
+    fn default() -> Self {
+        Self {
+            episodes: 20_000,
+            episode_steps: 100,
+            switch_every_episodes: 100,
+            first_medium: MediumId::Viscous,
+            update_every: 2000,
+        }
+    }
+}
+
+/// How the learner of a newly created context starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NewContextPolicy {
+    /// A copy of the current context's learner (weights and optimiser; NOTES §2, as MBCD).
+    Copy,
+    /// A freshly initialised learner.
+    Fresh,
+}
+
+/// Feature map of the partial models (inputs `x = (L_1, L_2, L̇_1, L̇_2)`, target the reward).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ModelFeatures {
+    /// Every monomial of `x` up to `degree`.
+    Polynomial {
+        /// Highest total degree.
+        degree: usize,
+    },
+    /// Monomials of the arm lengths up to `degree` times `(1, L̇, L̇ L̇ᵀ, order statistics of the
+    /// sphere velocities relative to sphere 1)`: smooth in the shape, piecewise linear in the
+    /// rates, as the viscous (linear in `L̇`) and Coulomb (piecewise linear) rewards are. See
+    /// [`crate::features`].
+    Kinematic {
+        /// Degree of the shape monomials.
+        degree: usize,
+    },
+}
+
+/// `[detection]`: the detector and its partial models.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DetectionConfig {
+    /// The MCUSUM detector (`context_detect::DetectorParams`).
+    pub detector: DetectorParams,
+    /// Features of the linear-Gaussian partial models.
+    pub features: ModelFeatures,
+    /// Their priors (`context_detect::LinearParams`).
+    pub model: LinearParams,
+    /// How a new context's learner starts.
+    pub new_context_policy: NewContextPolicy,
+    /// On a switch, drop from the old context's rollout the transitions after the estimated
+    /// change point (the last time the winning CUSUM statistic was zero).
+    pub drop_after_change: bool,
+}
+
+impl Default for DetectionConfig {
+    fn default() -> Self {
+        Self {
+            detector: DetectorParams::default(),
+            features: ModelFeatures::Kinematic { degree: 2 },
+            model: LinearParams::default(),
+            new_context_policy: NewContextPolicy::Copy,
+            drop_after_change: true,
+        }
+    }
+}
+
+/// A test schedule alternating by steps (Figs 4a, 4b).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PeriodicTest {
+    /// Steps per viscous + friction period.
+    pub period: u64,
+    /// Fraction of each period on friction.
+    pub friction_fraction: f64,
+}
+
+/// The non-periodic test schedule (Fig 5).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RandomTest {
+    /// Seed of the segment lengths.
+    pub seed: u64,
+    /// Shortest segment.
+    pub min_segment: u64,
+    /// Longest segment.
+    pub max_segment: u64,
+}
+
+/// `[evaluation]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EvaluationConfig {
+    /// Fixed random initial states per medium for the deterministic score.
+    pub score_states: usize,
+    /// Seed of those states (the same for every agent).
+    pub state_seed: u64,
+    /// Steps of each gait record (Figs 3b, 3c).
+    pub gait_steps: u64,
+    /// Steps of each test schedule (Figs 4a, 4b, 5).
+    pub steps: u64,
+    /// Fig 4a.
+    pub fig4a: PeriodicTest,
+    /// Fig 4b.
+    pub fig4b: PeriodicTest,
+    /// Fig 5.
+    pub fig5: RandomTest,
+}
+
+impl Default for EvaluationConfig {
+    fn default() -> Self {
+        Self {
+            score_states: 100,
+            state_seed: 7,
+            gait_steps: 60,
+            steps: 5000,
+            fig4a: PeriodicTest { period: 1000, friction_fraction: 0.1 },
+            fig4b: PeriodicTest { period: 1000, friction_fraction: 0.5 },
+            fig5: RandomTest { seed: 5, min_segment: 200, max_segment: 1200 },
+        }
+    }
+}
+
+/// A checked configuration: what every driver takes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Experiment {
+    cfg: ExperimentConfig,
+    params: Params,
+}
+
+impl Experiment {
+    /// The configuration as written.
+    pub fn config(&self) -> &ExperimentConfig {
+        &self.cfg
+    }
+    /// The checked robot parameters.
+    pub fn params(&self) -> Params {
+        self.params
+    }
+    /// Number of worker threads to use.
+    pub fn threads(&self) -> usize {
+        match self.cfg.run.threads {
+            0 => std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+            n => n,
+        }
+    }
+}
+
+impl ExperimentConfig {
+    /// Parse TOML (unknown keys are errors naming the key).
+    pub fn from_toml(text: &str) -> Result<Self, ExperimentError> {
+        toml::from_str(text).map_err(|e| ExperimentError::Config(e.message().to_string() + &span_hint(text, &e)))
+    }
+
+    /// The configuration as TOML (what `config.toml` of an output folder holds).
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).expect("every field is representable in TOML")
+    }
+
+    /// Validate every value, naming the offending key.
+    pub fn check(&self) -> Result<Experiment, ExperimentError> {
+        let bad = |key: &str, why: &str| Err(ExperimentError::Config(format!("{key}: {why}")));
+        let (r, t, e) = (&self.run, &self.training, &self.evaluation);
+        if r.seeds == 0 {
+            return bad("run.seeds", "must be at least 1");
+        }
+        if t.episodes == 0 {
+            return bad("training.episodes", "must be at least 1");
+        }
+        if t.episode_steps == 0 {
+            return bad("training.episode_steps", "must be at least 1");
+        }
+        if t.switch_every_episodes == 0 {
+            return bad("training.switch_every_episodes", "must be at least 1");
+        }
+        if t.update_every < 2 {
+            return bad("training.update_every", "must be at least 2 transitions");
+        }
+        if self.ppo.minibatch_size > t.update_every {
+            return bad("ppo.minibatch_size", "must not exceed training.update_every");
+        }
+        if e.score_states == 0 {
+            return bad("evaluation.score_states", "must be at least 1");
+        }
+        if e.steps == 0 || e.gait_steps == 0 {
+            return bad("evaluation.steps", "evaluation.steps and evaluation.gait_steps must be at least 1");
+        }
+        for (key, p) in [("evaluation.fig4a", &e.fig4a), ("evaluation.fig4b", &e.fig4b)] {
+            if p.period < 2 {
+                return bad(&format!("{key}.period"), "must be at least 2 steps");
+            }
+            if !(0.0..=1.0).contains(&p.friction_fraction) {
+                return bad(&format!("{key}.friction_fraction"), "must lie in [0, 1]");
+            }
+        }
+        if e.fig5.min_segment == 0 || e.fig5.max_segment < e.fig5.min_segment {
+            return bad("evaluation.fig5", "need 1 ≤ min_segment ≤ max_segment");
+        }
+        match self.detection.features {
+            ModelFeatures::Polynomial { degree } | ModelFeatures::Kinematic { degree } if degree > 6 => {
+                return bad("detection.features.degree", "at most 6");
+            }
+            _ => {}
+        }
+        let params = self.robot.check().map_err(|err| ExperimentError::Config(format!("robot: {err}")))?;
+        self.ppo.check().map_err(|err| ExperimentError::Config(format!("ppo: {err}")))?;
+        self.detection.detector.check().map_err(|err| ExperimentError::Config(format!("detection.detector: {err}")))?;
+        let probe = crate::features::partial_model(self);
+        probe.map_err(|err| ExperimentError::Config(format!("detection.model: {err}")))?;
+        Ok(Experiment { cfg: self.clone(), params })
+    }
+}
+
+/// ` (line L)` for a TOML error with a span.
+fn span_hint(text: &str, e: &toml::de::Error) -> String {
+    match e.span() {
+        Some(span) => format!(" (line {})", text[..span.start.min(text.len())].matches('\n').count() + 1),
+        None => String::new(),
+    }
+}

@@ -1,0 +1,322 @@
+//! The output contract: one CSV per figure and `summary.json`, written atomically.
+//!
+//! | file | columns |
+//! |---|---|
+//! | `fig3a.csv` | `kind,seed,episode,medium,reward,context` — every training episode |
+//! | `fig3b.csv`, `fig3c.csv` | `kind,seed,step,l1,l2,displacement` — gaits in the fluid / on friction |
+//! | `fig4a.csv`, `fig4b.csv`, `fig5.csv` | `kind,seed,step,medium,displacement,context,event` |
+//!
+//! `kind` is `cd`, `viscous_specialist` or `friction_specialist`; `seed` the seed index; `event`
+//! is `none`, `switch` or `new` (a detection at that step). `summary.json` holds the key numbers
+//! (see [`Summary`]).
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::ExperimentError;
+use crate::agent::AgentKind;
+use crate::env::MediumId;
+use crate::run::{DetectionLog, JobResult, TestId};
+
+/// Write `bytes` to `path` atomically: a temporary file in the same folder, then a rename, so
+/// that an interrupted run never leaves a half-written file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ExperimentError> {
+    let io = |source| ExperimentError::Io { path: path.to_path_buf(), source };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(io)?;
+    }
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(format!(".tmp{}", std::process::id()));
+    let tmp = PathBuf::from(tmp);
+    std::fs::write(&tmp, bytes).map_err(|source| ExperimentError::Io { path: tmp.clone(), source })?;
+    std::fs::rename(&tmp, path).map_err(io)
+}
+
+/// Mean, sample standard deviation and the values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Spread {
+    /// Mean over seeds.
+    pub mean: f64,
+    /// Sample standard deviation over seeds (0 for one seed).
+    pub std: f64,
+    /// One value per seed.
+    pub per_seed: Vec<f64>,
+}
+
+impl Spread {
+    /// Of the given values.
+    pub fn of(values: Vec<f64>) -> Self {
+        let n = values.len().max(1) as f64;
+        let mean = values.iter().sum::<f64>() / n;
+        let var = if values.len() > 1 {
+            values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (values.len() - 1) as f64
+        } else {
+            0.0
+        };
+        Self { mean, std: var.sqrt(), per_seed: values }
+    }
+}
+
+/// Order statistics of detection delays (steps).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Delays {
+    /// Median (`null` when nothing was detected).
+    pub median: Option<f64>,
+    /// 95th percentile (nearest rank).
+    pub p95: Option<f64>,
+    /// Largest.
+    pub max: Option<f64>,
+    /// Every delay, sorted.
+    pub all: Vec<u64>,
+    /// True switches not detected before the next one.
+    pub missed: usize,
+}
+
+impl Delays {
+    fn of(delays: impl IntoIterator<Item = Option<u64>>) -> Self {
+        let (mut all, mut missed) = (vec![], 0);
+        for d in delays {
+            match d {
+                Some(d) => all.push(d),
+                None => missed += 1,
+            }
+        }
+        all.sort_unstable();
+        let rank = |q: f64| {
+            (!all.is_empty()).then(|| all[((q * all.len() as f64).ceil() as usize).clamp(1, all.len()) - 1] as f64)
+        };
+        Self { median: rank(0.5), p95: rank(0.95), max: all.last().map(|&m| m as f64), all, missed }
+    }
+}
+
+/// False alarms over the steps spent in a stationary medium.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FalseAlarms {
+    /// Detections no true switch claims.
+    pub count: usize,
+    /// Steps observed outside the detection windows (switch → its detection).
+    pub stationary_steps: u64,
+}
+
+impl FalseAlarms {
+    fn of<'a>(logs: impl IntoIterator<Item = (&'a DetectionLog, u64)>) -> Self {
+        let (mut count, mut stationary_steps) = (0, 0);
+        for (log, steps) in logs {
+            count += log.false_alarms();
+            let in_windows: u64 = log.delays().iter().map(|d| d.unwrap_or(0)).sum();
+            stationary_steps += steps.saturating_sub(in_windows);
+        }
+        Self { count, stationary_steps }
+    }
+}
+
+/// Final displacement of each kind in one test.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TestSummary {
+    /// The context-detecting agents.
+    pub cd: Spread,
+    /// The fluid specialists.
+    pub viscous_specialist: Spread,
+    /// The friction specialists.
+    pub friction_specialist: Spread,
+    /// `cd` mean over `viscous_specialist` mean (paper, Fig 4a: ≈ 6).
+    pub cd_over_viscous: f64,
+    /// `cd` mean over `friction_specialist` mean (paper, Fig 4a: ≈ 2).
+    pub cd_over_friction: f64,
+    /// Detection delays of the detecting agents in this test.
+    pub detection_delay_steps: Delays,
+}
+
+/// `summary.json`: the key numbers of a reproduction.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// The configuration's label.
+    pub label: String,
+    /// A smoke run, not the paper's scale.
+    pub smoke: bool,
+    /// Seeds per kind.
+    pub seeds: usize,
+    /// Training episodes per agent.
+    pub episodes: u64,
+    /// Deterministic episode reward on the fixed initial states: `viscous_specialist`,
+    /// `friction_specialist`, `cd_in_viscous`, `cd_in_friction`, and each specialist in the
+    /// other medium.
+    pub episode_reward: BTreeMap<String, Spread>,
+    /// Mean stochastic training reward of the last `switch_every_episodes` episodes in each
+    /// medium (what the paper's Fig 3a shows at the end).
+    pub final_training_reward: BTreeMap<String, Spread>,
+    /// Contexts the detecting agent created, per seed.
+    pub contexts_created: Vec<usize>,
+    /// Share of training steps in which the acting context was the one mapped to the medium.
+    pub context_purity: Spread,
+    /// Detection delays of the trained detecting agents over the three test schedules.
+    pub detection_delay_steps: Delays,
+    /// False alarms over the three test schedules.
+    pub false_alarms: FalseAlarms,
+    /// Detection delays during training (every true switch of the training schedule).
+    pub training_detection_delay_steps: Delays,
+    /// False alarms during training.
+    pub training_false_alarms: FalseAlarms,
+    /// Fig 4a (10 % friction).
+    pub fig4a: TestSummary,
+    /// Fig 4b (50 % friction).
+    pub fig4b: TestSummary,
+    /// Fig 5 (non-periodic).
+    pub fig5: TestSummary,
+}
+
+fn medium_name(m: MediumId) -> &'static str {
+    match m {
+        MediumId::Viscous => "viscous",
+        MediumId::Friction => "friction",
+    }
+}
+
+fn of_kind(results: &[JobResult], kind: AgentKind) -> impl Iterator<Item = &JobResult> {
+    results.iter().filter(move |r| r.kind == kind)
+}
+
+fn mean(v: &[f32]) -> f64 {
+    v.iter().map(|&x| x as f64).sum::<f64>() / v.len().max(1) as f64
+}
+
+/// The summary of finished jobs (every kind present).
+pub fn summarize(results: &[JobResult], label: &str, smoke: bool, window: u64) -> Summary {
+    use AgentKind::*;
+    let seeds = of_kind(results, ContextDetecting).count();
+    let mut episode_reward = BTreeMap::new();
+    let score = |kind, m: usize| Spread::of(of_kind(results, kind).map(|r| mean(&r.scores[m])).collect());
+    episode_reward.insert("viscous_specialist".into(), score(ViscousSpecialist, 0));
+    episode_reward.insert("friction_specialist".into(), score(FrictionSpecialist, 1));
+    episode_reward.insert("cd_in_viscous".into(), score(ContextDetecting, 0));
+    episode_reward.insert("cd_in_friction".into(), score(ContextDetecting, 1));
+    episode_reward.insert("viscous_specialist_in_friction".into(), score(ViscousSpecialist, 1));
+    episode_reward.insert("friction_specialist_in_viscous".into(), score(FrictionSpecialist, 0));
+    let mut final_training_reward = BTreeMap::new();
+    for kind in AgentKind::ALL {
+        for m in [MediumId::Viscous, MediumId::Friction] {
+            let per_seed: Vec<f64> = of_kind(results, kind)
+                .filter_map(|r| {
+                    let t = &r.training;
+                    let last: Vec<f32> = (0..t.episode_rewards.len())
+                        .rev()
+                        .filter(|&e| t.episode_media[e] == m)
+                        .take(window as usize)
+                        .map(|e| t.episode_rewards[e])
+                        .collect();
+                    (!last.is_empty()).then(|| mean(&last))
+                })
+                .collect();
+            if !per_seed.is_empty() {
+                final_training_reward.insert(format!("{}_in_{}", kind.name(), medium_name(m)), Spread::of(per_seed));
+            }
+        }
+    }
+    let cd: Vec<&JobResult> = of_kind(results, ContextDetecting).collect();
+    let contexts_created = cd.iter().map(|r| r.training.context_media.len()).collect();
+    let purity = cd
+        .iter()
+        .map(|r| {
+            let t = &r.training;
+            let (v, f) = (t.context_for(MediumId::Viscous), t.context_for(MediumId::Friction));
+            let total: u64 = t.context_media.iter().map(|c| c[0] + c[1]).sum();
+            (t.context_media[v][0] + if f != v { t.context_media[f][1] } else { 0 }) as f64 / total.max(1) as f64
+        })
+        .collect();
+    let test_logs = || cd.iter().flat_map(|r| r.tests.iter().map(|(_, tr)| (&tr.detection, tr.media.len() as u64)));
+    let training_logs =
+        cd.iter().map(|r| (&r.training.detection, r.training.context_media.iter().map(|c| c[0] + c[1]).sum()));
+    let test = |id: TestId| {
+        let final_of = |kind| {
+            Spread::of(
+                of_kind(results, kind)
+                    .filter_map(|r| r.tests.iter().find(|t| t.0 == id))
+                    .map(|(_, tr)| tr.displacement.last().copied().unwrap_or(0.0) as f64)
+                    .collect(),
+            )
+        };
+        let (c, v, f) = (final_of(ContextDetecting), final_of(ViscousSpecialist), final_of(FrictionSpecialist));
+        let delays = Delays::of(
+            cd.iter().filter_map(|r| r.tests.iter().find(|t| t.0 == id)).flat_map(|(_, tr)| tr.detection.delays()),
+        );
+        TestSummary {
+            cd_over_viscous: c.mean / v.mean,
+            cd_over_friction: c.mean / f.mean,
+            cd: c,
+            viscous_specialist: v,
+            friction_specialist: f,
+            detection_delay_steps: delays,
+        }
+    };
+    Summary {
+        label: label.into(),
+        smoke,
+        seeds,
+        episodes: cd.first().map_or(0, |r| r.training.episode_rewards.len() as u64),
+        episode_reward,
+        final_training_reward,
+        contexts_created,
+        context_purity: Spread::of(purity),
+        detection_delay_steps: Delays::of(test_logs().flat_map(|(l, _)| l.delays())),
+        false_alarms: FalseAlarms::of(test_logs()),
+        training_detection_delay_steps: Delays::of(cd.iter().flat_map(|r| r.training.detection.delays())),
+        training_false_alarms: FalseAlarms::of(training_logs),
+        fig4a: test(TestId::Fig4a),
+        fig4b: test(TestId::Fig4b),
+        fig5: test(TestId::Fig5),
+    }
+}
+
+/// Write every CSV and `summary.json` of `results` into `dir`.
+pub fn write_outputs(dir: &Path, results: &[JobResult], summary: &Summary) -> Result<(), ExperimentError> {
+    let mut s = String::from("kind,seed,episode,medium,reward,context\n");
+    for r in results {
+        let t = &r.training;
+        for (e, reward) in t.episode_rewards.iter().enumerate() {
+            let (m, c) = (medium_name(t.episode_media[e]), t.episode_contexts[e]);
+            let _ = writeln!(s, "{},{},{e},{m},{reward},{c}", r.kind.name(), r.seed_index);
+        }
+    }
+    write_atomic(&dir.join("fig3a.csv"), s.as_bytes())?;
+    for (m, file) in [(0, "fig3b.csv"), (1, "fig3c.csv")] {
+        let mut s = String::from("kind,seed,step,l1,l2,displacement\n");
+        for r in results {
+            let g = &r.gaits[m];
+            for (k, (a, x)) in g.arms.iter().zip(&g.displacement).enumerate() {
+                let _ = writeln!(s, "{},{},{k},{},{},{x}", r.kind.name(), r.seed_index, a[0], a[1]);
+            }
+        }
+        write_atomic(&dir.join(file), s.as_bytes())?;
+    }
+    for id in TestId::ALL {
+        let mut s = String::from("kind,seed,step,medium,displacement,context,event\n");
+        for r in results {
+            let Some((_, tr)) = r.tests.iter().find(|t| t.0 == id) else { continue };
+            let mut det = tr.detection.detections.iter().peekable();
+            for (k, (m, x)) in tr.media.iter().zip(&tr.displacement).enumerate() {
+                let event = match det.peek() {
+                    Some(d) if d.step == k as u64 => {
+                        let e = if d.created { "new" } else { "switch" };
+                        det.next();
+                        e
+                    }
+                    _ => "none",
+                };
+                let _ = writeln!(
+                    s,
+                    "{},{},{k},{},{x},{},{event}",
+                    r.kind.name(),
+                    r.seed_index,
+                    medium_name(*m),
+                    tr.contexts[k]
+                );
+            }
+        }
+        write_atomic(&dir.join(format!("{}.csv", id.name())), s.as_bytes())?;
+    }
+    let json = serde_json::to_string_pretty(summary).expect("summary serialises");
+    write_atomic(&dir.join("summary.json"), json.as_bytes())
+}

@@ -1,0 +1,266 @@
+//! Every job of a configuration: run in parallel, cached, optionally sharded, then assembled.
+//!
+//! Layout of an output folder:
+//!
+//! ```text
+//! config.toml            the configuration actually used
+//! jobs/<job>.json        one finished job (its configuration and its JobResult)
+//! jobs/<job>/ctx<k>.json the PPO learner of each context (microbot-rl checkpoints)
+//! jobs/<job>/detector.json the detecting agent's detector (context-detect state)
+//! fig*.csv, summary.json the output contract (crate::outputs)
+//! fig*.svg, REPORT.md    drawn from the CSV/JSON (crate::figures)
+//! timing.json            wall-clock seconds (the only file that differs between runs)
+//! ```
+//!
+//! Each job is a pure function of the configuration and its (kind, seed): jobs run on a rayon
+//! pool of `run.threads` workers and the outputs are bit-identical whatever the thread count or
+//! the order in which jobs finish. A job whose file exists with the same configuration is not
+//! run again, so an interrupted reproduction resumes where it stopped. `--shard I/N` runs only
+//! the jobs with index `≡ I−1 (mod N)`; [`merge`] assembles the shards' `jobs/` folders.
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::ExperimentError;
+use crate::config::{Experiment, ExperimentConfig};
+use crate::outputs::{summarize, write_atomic, write_outputs};
+use crate::run::{Job, JobResult, run_job};
+
+/// A slice `index/count` (1-based) of the job list.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// Which slice, `1..=count`.
+    pub index: usize,
+    /// How many slices.
+    pub count: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = ExperimentError;
+    /// `I/N` with `1 ≤ I ≤ N`.
+    ///
+    /// ```
+    /// use experiments::reproduce::Shard;
+    /// assert_eq!("2/3".parse::<Shard>().unwrap(), Shard { index: 2, count: 3 });
+    /// assert!("0/3".parse::<Shard>().is_err() && "4/3".parse::<Shard>().is_err());
+    /// ```
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let bad = || ExperimentError::Usage(format!("--shard {s}: expected I/N with 1 ≤ I ≤ N"));
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let (index, count) = (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+        if index == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+}
+
+/// The file of a finished job.
+#[derive(Serialize, Deserialize)]
+struct JobFile {
+    format: String,
+    /// The configuration (TOML, `run.threads` zeroed) the job ran with.
+    config: String,
+    result: JobResult,
+    seconds: f64,
+}
+
+const JOB_FORMAT: &str = "microbot job v1";
+
+/// The configuration text jobs are keyed by (everything that can change a result).
+fn fingerprint(cfg: &ExperimentConfig) -> String {
+    let mut c = cfg.clone();
+    c.run.threads = 0;
+    c.run.label = String::new();
+    c.run.smoke = false;
+    c.to_toml()
+}
+
+fn job_path(dir: &Path, job: &Job) -> PathBuf {
+    dir.join("jobs").join(format!("{}.json", job.name()))
+}
+
+/// Load a finished job if its file exists and matches the configuration.
+fn load_job(dir: &Path, job: &Job, cfg: &ExperimentConfig) -> Result<Option<(JobResult, f64)>, ExperimentError> {
+    let path = job_path(dir, job);
+    let Ok(text) = std::fs::read_to_string(&path) else { return Ok(None) };
+    let file: JobFile = serde_json::from_str(&text)
+        .map_err(|e| ExperimentError::Corrupt { path: path.clone(), reason: format!("not a job file: {e}") })?;
+    if file.format != JOB_FORMAT {
+        return Err(ExperimentError::Corrupt {
+            path,
+            reason: format!("format {:?}, expected {JOB_FORMAT:?}", file.format),
+        });
+    }
+    if file.config != fingerprint(cfg) {
+        tracing::warn!(job = %job.name(), "saved job was run with another configuration: running it again");
+        return Ok(None);
+    }
+    Ok(Some((file.result, file.seconds)))
+}
+
+/// Wall-clock figures of a run.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Timing {
+    /// Whole command, seconds.
+    pub total_seconds: f64,
+    /// Worker threads.
+    pub threads: usize,
+    /// Per job: name, seconds (as measured when it ran).
+    pub jobs: Vec<(String, f64)>,
+    /// Jobs loaded from a previous run instead of trained.
+    pub resumed: Vec<String>,
+}
+
+fn progress_style() -> ProgressStyle {
+    ProgressStyle::with_template("{prefix:>24} [{bar:30}] {pos}/{len} episodes  {elapsed_precise} ETA {eta_precise}")
+        .expect("valid template")
+        .progress_chars("=> ")
+}
+
+/// Run (or load) the jobs of `shard` (all jobs when `None`), in parallel, writing each finished
+/// job under `dir/jobs/`. Returns the results in job order and the timing.
+pub fn run_jobs(
+    exp: &Experiment,
+    dir: &Path,
+    shard: Option<Shard>,
+) -> Result<(Vec<JobResult>, Timing), ExperimentError> {
+    let jobs: Vec<Job> = Job::all(exp)
+        .into_iter()
+        .enumerate()
+        .filter(|(i, _)| shard.is_none_or(|s| i % s.count == s.index - 1))
+        .map(|(_, j)| j)
+        .collect();
+    run_selected(exp, dir, &jobs)
+}
+
+/// Run (or load) the given jobs, in parallel (see [`run_jobs`]).
+pub fn run_selected(exp: &Experiment, dir: &Path, jobs: &[Job]) -> Result<(Vec<JobResult>, Timing), ExperimentError> {
+    let start = Instant::now();
+    let cfg = exp.config();
+    write_atomic(&dir.join("config.toml"), cfg.to_toml().as_bytes())?;
+    let threads = exp.threads();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| ExperimentError::Usage(format!("cannot start {threads} threads: {e}")))?;
+    let multi = MultiProgress::with_draw_target(ProgressDrawTarget::stderr());
+    let on_terminal = !multi.is_hidden();
+    let episodes = cfg.training.episodes;
+    let timing = Mutex::new(Timing { threads, ..Timing::default() });
+    tracing::info!(jobs = jobs.len(), threads, episodes, "starting");
+    let results: Vec<Result<JobResult, ExperimentError>> = pool.install(|| {
+        jobs.par_iter()
+            .map(|job| {
+                if let Some((result, seconds)) = load_job(dir, job, cfg)? {
+                    tracing::info!(job = %job.name(), "already finished: loaded");
+                    let mut t = timing.lock().expect("no panics while locked");
+                    t.resumed.push(job.name());
+                    t.jobs.push((job.name(), seconds));
+                    return Ok(result);
+                }
+                let bar = multi.add(ProgressBar::new(episodes));
+                bar.set_style(progress_style());
+                bar.set_prefix(job.name());
+                let job_start = Instant::now();
+                let tick = (episodes / 10).max(1);
+                let report = |done: u64| {
+                    bar.set_position(done);
+                    if !on_terminal && done.is_multiple_of(tick) {
+                        let secs = job_start.elapsed().as_secs_f64();
+                        let eta = secs / done as f64 * (episodes - done) as f64;
+                        tracing::info!(job = %job.name(), done, of = episodes, elapsed_s = secs.round(), eta_s = eta.round(), "training");
+                    }
+                };
+                let (agent, result) = run_job(*job, exp, &report)?;
+                bar.finish_and_clear();
+                let seconds = job_start.elapsed().as_secs_f64();
+                agent.save(&dir.join("jobs").join(job.name()))?;
+                let file =
+                    JobFile { format: JOB_FORMAT.into(), config: fingerprint(cfg), result: result.clone(), seconds };
+                let json = serde_json::to_string(&file).expect("job results serialise");
+                write_atomic(&job_path(dir, job), json.as_bytes())?;
+                tracing::info!(job = %job.name(), seconds = seconds.round(), contexts = agent.n_contexts(), "finished");
+                timing.lock().expect("no panics while locked").jobs.push((job.name(), seconds));
+                Ok(result)
+            })
+            .collect()
+    });
+    let results = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let mut timing = timing.into_inner().expect("no panics while locked");
+    timing.jobs.sort_by(|a, b| a.0.cmp(&b.0));
+    timing.resumed.sort();
+    timing.total_seconds = start.elapsed().as_secs_f64();
+    Ok((results, timing))
+}
+
+/// Write the CSVs, `summary.json` and `timing.json` of a complete set of results, then draw the
+/// figures and the report.
+pub fn assemble(exp: &Experiment, dir: &Path, results: &[JobResult], timing: &Timing) -> Result<(), ExperimentError> {
+    let cfg = exp.config();
+    let summary = summarize(results, &cfg.run.label, cfg.run.smoke, cfg.training.switch_every_episodes);
+    write_outputs(dir, results, &summary)?;
+    let json = serde_json::to_string_pretty(timing).expect("timing serialises");
+    write_atomic(&dir.join("timing.json"), json.as_bytes())?;
+    crate::figures::draw_all(dir)
+}
+
+/// The whole reproduction: every job, then the outputs. With a shard, only that shard's jobs
+/// (assemble them with [`merge`]).
+pub fn reproduce(exp: &Experiment, dir: &Path, shard: Option<Shard>) -> Result<Timing, ExperimentError> {
+    let (results, timing) = run_jobs(exp, dir, shard)?;
+    if shard.is_none() {
+        assemble(exp, dir, &results, &timing)?;
+    } else {
+        let json = serde_json::to_string_pretty(&timing).expect("timing serialises");
+        write_atomic(&dir.join("timing.json"), json.as_bytes())?;
+    }
+    Ok(timing)
+}
+
+/// Assemble the outputs in `out` from the `jobs/` folders of shard output folders `inputs` (all
+/// run with the same configuration); every job must be present exactly as configured.
+pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<(), ExperimentError> {
+    let first = inputs.first().ok_or_else(|| ExperimentError::Usage("merge needs at least one folder".into()))?;
+    let path = first.join("config.toml");
+    let text = std::fs::read_to_string(&path).map_err(|source| ExperimentError::Io { path: path.clone(), source })?;
+    let exp = ExperimentConfig::from_toml(&text)?.check()?;
+    let mut timing = Timing::default();
+    let mut results = vec![];
+    for job in Job::all(&exp) {
+        let mut found = None;
+        for dir in inputs {
+            if let Some(r) = load_job(dir, &job, exp.config())? {
+                found = Some((dir, r));
+                break;
+            }
+        }
+        let (dir, (result, seconds)) = found.ok_or_else(|| {
+            ExperimentError::Usage(format!("job {} is in none of the folders (is a shard missing?)", job.name()))
+        })?;
+        for entry in std::fs::read_dir(dir.join("jobs").join(job.name())).into_iter().flatten().flatten() {
+            let to = out.join("jobs").join(job.name()).join(entry.file_name());
+            if to != entry.path() {
+                let bytes =
+                    std::fs::read(entry.path()).map_err(|source| ExperimentError::Io { path: entry.path(), source })?;
+                write_atomic(&to, &bytes)?;
+            }
+        }
+        let src = job_path(dir, &job);
+        let dst = job_path(out, &job);
+        if src != dst {
+            let bytes = std::fs::read(&src).map_err(|source| ExperimentError::Io { path: src.clone(), source })?;
+            write_atomic(&dst, &bytes)?;
+        }
+        timing.jobs.push((job.name(), seconds));
+        results.push(result);
+    }
+    timing.total_seconds = timing.jobs.iter().map(|j| j.1).sum();
+    write_atomic(&out.join("config.toml"), text.as_bytes())?;
+    assemble(&exp, out, &results, &timing)
+}

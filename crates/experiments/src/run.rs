@@ -1,0 +1,398 @@
+//! One job of the reproduction: train one agent (a kind and a seed), then score it, record its
+//! gaits and run it through the three test schedules. The [`JobResult`] holds everything the
+//! figures need; it is a pure function of the configuration and the job (no wall-clock data).
+//!
+//! Detection delays: a true switch at step `s` (the first step in the new medium) is detected by
+//! the first detector switch at a step `t ∈ [s, s')`, `s'` the next true switch; its delay is
+//! `t − s + 1`, the number of steps taken in the new medium up to and including the one that
+//! triggered the detection. A switch with no detection before the next one is *missed*; a
+//! detection that no true switch claims is a *false alarm*.
+
+use context_detect::Event;
+use microbot_rl::{StepBatch, VecEnv};
+use serde::{Deserialize, Serialize};
+
+use crate::ExperimentError;
+use crate::agent::{Agent, AgentKind, Transition, derive_seed};
+use crate::config::Experiment;
+use crate::env::{MediumId, RobotEnv, Schedule};
+
+/// The three test schedules.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TestId {
+    /// Periodic, 10 % friction.
+    Fig4a,
+    /// Periodic, 50 % friction.
+    Fig4b,
+    /// Non-periodic.
+    Fig5,
+}
+
+impl TestId {
+    /// All tests in figure order.
+    pub const ALL: [TestId; 3] = [TestId::Fig4a, TestId::Fig4b, TestId::Fig5];
+    /// `fig4a`, `fig4b`, `fig5`.
+    pub fn name(self) -> &'static str {
+        match self {
+            TestId::Fig4a => "fig4a",
+            TestId::Fig4b => "fig4b",
+            TestId::Fig5 => "fig5",
+        }
+    }
+    /// The schedule of the test.
+    pub fn schedule(self, exp: &Experiment) -> Schedule {
+        let e = &exp.config().evaluation;
+        match self {
+            TestId::Fig4a => {
+                Schedule::PeriodicSteps { period: e.fig4a.period, friction_fraction: e.fig4a.friction_fraction }
+            }
+            TestId::Fig4b => {
+                Schedule::PeriodicSteps { period: e.fig4b.period, friction_fraction: e.fig4b.friction_fraction }
+            }
+            TestId::Fig5 => Schedule::random_segments(e.fig5.seed, e.steps, e.fig5.min_segment, e.fig5.max_segment),
+        }
+    }
+}
+
+/// A detector switch.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Detection {
+    /// Step of the triggering transition.
+    pub step: u64,
+    /// Context before.
+    pub from: usize,
+    /// Context after.
+    pub to: usize,
+    /// Whether the context was created.
+    pub created: bool,
+}
+
+/// True switches and detections of one run, and their matching (see the module documentation).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct DetectionLog {
+    /// First step of every new medium.
+    pub true_switches: Vec<u64>,
+    /// Every detector switch.
+    pub detections: Vec<Detection>,
+}
+
+impl DetectionLog {
+    /// Delay of each true switch (`None`: missed).
+    pub fn delays(&self) -> Vec<Option<u64>> {
+        let mut out = vec![];
+        for (i, &s) in self.true_switches.iter().enumerate() {
+            let end = self.true_switches.get(i + 1).copied().unwrap_or(u64::MAX);
+            out.push(self.detections.iter().find(|d| d.step >= s && d.step < end).map(|d| d.step - s + 1));
+        }
+        out
+    }
+    /// Detections no true switch claims.
+    pub fn false_alarms(&self) -> usize {
+        let claimed = self.delays().iter().filter(|d| d.is_some()).count();
+        self.detections.len() - claimed
+    }
+    fn record(&mut self, step: u64, medium: MediumId, previous: &mut Option<MediumId>, event: Event) {
+        if previous.is_some_and(|p| p != medium) {
+            self.true_switches.push(step);
+        }
+        *previous = Some(medium);
+        match event {
+            Event::Stay => {}
+            Event::Switched { from, to } => self.detections.push(Detection { step, from, to, created: false }),
+            Event::Created { from, id } => self.detections.push(Detection { step, from, to: id, created: true }),
+        }
+    }
+}
+
+/// Training record of one agent.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct TrainingRecord {
+    /// Undiscounted reward of every training episode (stochastic policy).
+    pub episode_rewards: Vec<f32>,
+    /// Medium of every episode.
+    pub episode_media: Vec<MediumId>,
+    /// Context active at the end of every episode.
+    pub episode_contexts: Vec<u16>,
+    /// Steps each context was active in each medium (`[viscous, friction]`).
+    pub context_media: Vec<[u64; 2]>,
+    /// Switches and detections.
+    pub detection: DetectionLog,
+    /// Transitions dropped from rollouts at switches.
+    pub dropped_transitions: u64,
+    /// Updates of each context's learner.
+    pub updates: Vec<u64>,
+}
+
+impl TrainingRecord {
+    /// The context most active in `medium` during training (the agent's policy for it).
+    pub fn context_for(&self, medium: MediumId) -> usize {
+        let m = medium_index(medium);
+        (0..self.context_media.len()).max_by_key(|&k| (self.context_media[k][m], std::cmp::Reverse(k))).unwrap_or(0)
+    }
+}
+
+fn medium_index(m: MediumId) -> usize {
+    match m {
+        MediumId::Viscous => 0,
+        MediumId::Friction => 1,
+    }
+}
+
+/// Arm lengths and displacement over a few cycles of a deterministic policy.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Gait {
+    /// `(L_1, L_2)` before each step, then after the last.
+    pub arms: Vec<[f32; 2]>,
+    /// Centroid displacement since the start, same indexing.
+    pub displacement: Vec<f32>,
+}
+
+/// One agent in one test schedule (deterministic actions, no learning, detector live).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Trace {
+    /// Medium of every step.
+    pub media: Vec<MediumId>,
+    /// Centroid displacement after every step.
+    pub displacement: Vec<f32>,
+    /// Context acting at every step.
+    pub contexts: Vec<u16>,
+    /// Switches and detections (the last training medium counts as the one before step 0).
+    pub detection: DetectionLog,
+}
+
+/// Everything one job produces.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JobResult {
+    /// Agent kind.
+    pub kind: AgentKind,
+    /// Seed index `0..run.seeds`.
+    pub seed_index: usize,
+    /// The job's root seed.
+    pub seed: u64,
+    /// Training record.
+    pub training: TrainingRecord,
+    /// Deterministic episode reward on the fixed initial states, `[viscous, friction]`.
+    pub scores: [Vec<f32>; 2],
+    /// Gaits `[viscous, friction]` of the policy the agent uses in each medium.
+    pub gaits: [Gait; 2],
+    /// Figs 4a, 4b, 5.
+    pub tests: Vec<(TestId, Trace)>,
+}
+
+/// A job: which agent, which seed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct Job {
+    /// Agent kind.
+    pub kind: AgentKind,
+    /// Seed index.
+    pub seed_index: usize,
+}
+
+impl Job {
+    /// `cd-s0`, `viscous_specialist-s3`, …
+    pub fn name(&self) -> String {
+        format!("{}-s{}", self.kind.name(), self.seed_index)
+    }
+    /// Parse [`Job::name`].
+    ///
+    /// ```
+    /// use experiments::agent::AgentKind;
+    /// use experiments::run::Job;
+    /// let job = Job::from_name("cd-s3").unwrap();
+    /// assert_eq!((job.kind, job.seed_index), (AgentKind::ContextDetecting, 3));
+    /// assert_eq!(job.name(), "cd-s3");
+    /// assert!(Job::from_name("cd").is_none());
+    /// ```
+    pub fn from_name(name: &str) -> Option<Job> {
+        let (kind, seed) = name.rsplit_once("-s")?;
+        Some(Job { kind: AgentKind::from_name(kind)?, seed_index: seed.parse().ok()? })
+    }
+
+    /// The job's root seed.
+    pub fn seed(&self, exp: &Experiment) -> u64 {
+        let kind = AgentKind::ALL.iter().position(|k| *k == self.kind).unwrap_or(0) as u64;
+        derive_seed(derive_seed(exp.config().run.base_seed, kind), self.seed_index as u64)
+    }
+    /// Every job of the experiment, in output order (kinds, then seeds).
+    pub fn all(exp: &Experiment) -> Vec<Job> {
+        AgentKind::ALL
+            .iter()
+            .flat_map(|&kind| (0..exp.config().run.seeds).map(move |seed_index| Job { kind, seed_index }))
+            .collect()
+    }
+}
+
+/// Train the job's agent; `progress(episodes_done)` is called after every episode.
+pub fn train(job: Job, exp: &Experiment, progress: &dyn Fn(u64)) -> Result<(Agent, TrainingRecord), ExperimentError> {
+    let cfg = exp.config();
+    let seed = job.seed(exp);
+    let mut agent = Agent::new(job.kind, exp, seed)?;
+    let t = cfg.training;
+    let mut env =
+        RobotEnv::new(exp.params(), 2, 1, t.episode_steps, job.kind.training_schedule(exp), derive_seed(seed, 2))?;
+    let mut obs = vec![0.0f32; 2];
+    env.reset(&mut obs);
+    let mut out = StepBatch::new(1, 2);
+    let mut rec = TrainingRecord::default();
+    let (mut ret, mut previous) = (0.0f64, None);
+    for step in 0..t.episodes * t.episode_steps {
+        let acted = agent.act(&obs, false);
+        env.step(&acted.actions, &mut out);
+        let medium = env.last_media()[0];
+        let truncated = out.truncated[0];
+        let next = if truncated { out.final_obs.clone() } else { out.obs.clone() };
+        let tr = Transition {
+            acted: &acted,
+            obs: &obs,
+            next_obs: &next,
+            reward: out.rewards[0],
+            truncated,
+            reset_obs: &out.obs,
+        };
+        let o = agent.observe(tr, true)?;
+        rec.context_media.resize(agent.n_contexts().max(rec.context_media.len()), [0, 0]);
+        rec.context_media[o.context][medium_index(medium)] += 1;
+        rec.detection.record(step, medium, &mut previous, o.event);
+        rec.dropped_transitions += o.dropped as u64;
+        ret += out.rewards[0] as f64;
+        if truncated {
+            rec.episode_rewards.push(ret as f32);
+            rec.episode_media.push(medium);
+            rec.episode_contexts.push(agent.current() as u16);
+            ret = 0.0;
+            progress(rec.episode_rewards.len() as u64);
+        }
+        obs.copy_from_slice(&out.obs);
+    }
+    rec.updates = (0..agent.n_contexts()).map(|k| agent.learner(k).updates()).collect();
+    Ok((agent, rec))
+}
+
+/// Deterministic episode rewards of context `k`'s policy from the fixed initial states.
+pub fn score(agent: &Agent, k: usize, medium: MediumId, exp: &Experiment) -> Result<Vec<f32>, ExperimentError> {
+    let e = &exp.config().evaluation;
+    let n = e.score_states;
+    let steps = exp.config().training.episode_steps;
+    let mut env = RobotEnv::new(exp.params(), 2, n, steps, Schedule::Fixed { medium }, e.state_seed)?;
+    let mut obs = vec![0.0f32; 2 * n];
+    env.reset(&mut obs);
+    let mut out = StepBatch::new(n, 2);
+    let mut total = vec![0.0f64; n];
+    for _ in 0..steps {
+        let a = agent.learner(k).mean_action(&obs, n);
+        env.step(&a, &mut out);
+        for (t, r) in total.iter_mut().zip(&out.rewards) {
+            *t += *r as f64;
+        }
+        obs.copy_from_slice(&out.obs);
+    }
+    Ok(total.into_iter().map(|t| t as f32).collect())
+}
+
+/// The arm lengths of context `k`'s deterministic policy over `evaluation.gait_steps` steps in
+/// `medium`, from the first scoring state.
+pub fn gait(agent: &Agent, k: usize, medium: MediumId, exp: &Experiment) -> Result<Gait, ExperimentError> {
+    let e = &exp.config().evaluation;
+    let mut env = RobotEnv::new(exp.params(), 2, 1, u64::MAX, Schedule::Fixed { medium }, e.state_seed)?;
+    let mut obs = vec![0.0f32; 2];
+    env.reset(&mut obs);
+    let mut out = StepBatch::new(1, 2);
+    let mut g = Gait { arms: vec![[obs[0], obs[1]]], displacement: vec![0.0] };
+    let mut x = 0.0f64;
+    for _ in 0..e.gait_steps {
+        let a = agent.learner(k).mean_action(&obs, 1);
+        env.step(&a, &mut out);
+        x += out.rewards[0] as f64;
+        obs.copy_from_slice(&out.obs);
+        g.arms.push([obs[0], obs[1]]);
+        g.displacement.push(x as f32);
+    }
+    Ok(g)
+}
+
+/// `step,medium,displacement,context,event` rows of a trace (what `microbot evaluate` prints).
+pub fn trace_csv(tr: &Trace) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::from("step,medium,displacement,context,event\n");
+    for (k, (m, x)) in tr.media.iter().zip(&tr.displacement).enumerate() {
+        let event = match tr.detection.detections.iter().find(|d| d.step == k as u64) {
+            Some(d) if d.created => "new",
+            Some(_) => "switch",
+            None => "none",
+        };
+        let m = if *m == MediumId::Viscous { "viscous" } else { "friction" };
+        let _ = writeln!(s, "{k},{m},{x},{},{event}", tr.contexts[k]);
+    }
+    s
+}
+
+/// Run a copy of the trained agent through `test` (deterministic, detector live, no learning).
+pub fn trace(agent: &Agent, last_medium: MediumId, test: TestId, exp: &Experiment) -> Result<Trace, ExperimentError> {
+    let e = &exp.config().evaluation;
+    let mut agent = agent.clone();
+    let mut env = RobotEnv::new(exp.params(), 2, 1, u64::MAX, test.schedule(exp), derive_seed(e.state_seed, 3))?;
+    let mut obs = vec![0.0f32; 2];
+    env.reset(&mut obs);
+    let mut out = StepBatch::new(1, 2);
+    let mut tr = Trace::default();
+    let (mut x, mut previous) = (0.0f64, Some(last_medium));
+    for step in 0..e.steps {
+        let acted = agent.act(&obs, true);
+        env.step(&acted.actions, &mut out);
+        let medium = env.last_media()[0];
+        let seen = Transition {
+            acted: &acted,
+            obs: &obs,
+            next_obs: &out.obs,
+            reward: out.rewards[0],
+            truncated: false,
+            reset_obs: &out.obs,
+        };
+        let o = agent.observe(seen, false)?;
+        x += out.rewards[0] as f64;
+        tr.media.push(medium);
+        tr.displacement.push(x as f32);
+        tr.contexts.push(o.context as u16);
+        tr.detection.record(step, medium, &mut previous, o.event);
+        obs.copy_from_slice(&out.obs);
+    }
+    Ok(tr)
+}
+
+/// Train, score, record gaits and run the tests of one job.
+pub fn run_job(job: Job, exp: &Experiment, progress: &dyn Fn(u64)) -> Result<(Agent, JobResult), ExperimentError> {
+    let (agent, training) = train(job, exp, progress)?;
+    let media = [MediumId::Viscous, MediumId::Friction];
+    let ctx = media.map(|m| training.context_for(m));
+    let scores = [score(&agent, ctx[0], media[0], exp)?, score(&agent, ctx[1], media[1], exp)?];
+    let gaits = [gait(&agent, ctx[0], media[0], exp)?, gait(&agent, ctx[1], media[1], exp)?];
+    let last = training.episode_media.last().copied().unwrap_or(MediumId::Viscous);
+    let tests =
+        TestId::ALL.iter().map(|&t| Ok((t, trace(&agent, last, t, exp)?))).collect::<Result<_, ExperimentError>>()?;
+    let result =
+        JobResult { kind: job.kind, seed_index: job.seed_index, seed: job.seed(exp), training, scores, gaits, tests };
+    Ok((agent, result))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Delays count the steps taken in the new medium up to the detection; a switch detected
+    /// only after the next one is missed; unclaimed detections are false alarms.
+    #[test]
+    fn detection_log_matches_switches_and_detections() {
+        let d = |step| Detection { step, from: 0, to: 1, created: false };
+        let log = DetectionLog { true_switches: vec![100, 200, 300], detections: vec![d(50), d(104), d(110), d(305)] };
+        assert_eq!(log.delays(), vec![Some(5), None, Some(6)]);
+        assert_eq!(log.false_alarms(), 2); // steps 50 and 110
+    }
+
+    /// The context used for a medium is the one most active in it during training.
+    #[test]
+    fn context_for_a_medium_is_the_majority_context() {
+        let rec = TrainingRecord { context_media: vec![[900, 10], [5, 1000], [95, 0]], ..TrainingRecord::default() };
+        assert_eq!((rec.context_for(MediumId::Viscous), rec.context_for(MediumId::Friction)), (0, 1));
+    }
+}

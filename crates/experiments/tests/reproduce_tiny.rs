@@ -1,0 +1,154 @@
+//! The whole reproduction pipeline at a tiny scale (`tests/data/tiny.toml`): every output of
+//! the contract is written; the outputs do not depend on the thread count, on an interruption
+//! and resumption, or on running in shards; the figures are redrawn from the saved files alone;
+//! a saved agent evaluated again acts and detects exactly as in the reproduction.
+
+use std::path::{Path, PathBuf};
+
+use experiments::agent::{Agent, AgentKind};
+use experiments::config::{Experiment, ExperimentConfig};
+use experiments::env::MediumId;
+use experiments::reproduce::{self, Shard};
+use experiments::run::{self, TestId};
+
+const DATA: [&str; 7] = ["fig3a.csv", "fig3b.csv", "fig3c.csv", "fig4a.csv", "fig4b.csv", "fig5.csv", "summary.json"];
+const SVGS: [&str; 6] = ["fig3a.svg", "fig3b.svg", "fig3c.svg", "fig4a.svg", "fig4b.svg", "fig5.svg"];
+
+fn tiny(threads: usize) -> Experiment {
+    let mut cfg = ExperimentConfig::from_toml(include_str!("data/tiny.toml")).unwrap();
+    cfg.run.threads = threads;
+    cfg.check().unwrap()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("microbot-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn read(dir: &Path, file: &str) -> Vec<u8> {
+    std::fs::read(dir.join(file)).unwrap_or_else(|e| panic!("{}: {e}", dir.join(file).display()))
+}
+
+fn assert_same_outputs(a: &Path, b: &Path) {
+    for f in DATA.iter().chain(&SVGS) {
+        assert!(read(a, f) == read(b, f), "{f} differs between {} and {}", a.display(), b.display());
+    }
+}
+
+#[test]
+fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
+    let serial = scratch("serial");
+    let timing = reproduce::reproduce(&tiny(1), &serial, None).unwrap();
+    assert_eq!((timing.jobs.len(), timing.resumed.len()), (3, 0));
+    for f in DATA.iter().chain(&SVGS).chain(&["REPORT.md", "config.toml", "timing.json"]) {
+        assert!(serial.join(f).is_file(), "{f} missing");
+    }
+    let report = String::from_utf8(read(&serial, "REPORT.md")).unwrap();
+    assert!(report.contains("SMOKE RUN"), "a smoke run is labelled as such");
+
+    // The summary carries the fields other tools read.
+    let s: serde_json::Value = serde_json::from_slice(&read(&serial, "summary.json")).unwrap();
+    for k in ["viscous_specialist", "friction_specialist", "cd_in_viscous", "cd_in_friction"] {
+        for f in ["mean", "std", "per_seed"] {
+            assert!(!s["episode_reward"][k][f].is_null(), "episode_reward.{k}.{f}");
+        }
+    }
+    assert_eq!(s["contexts_created"].as_array().unwrap().len(), 1);
+    for f in ["median", "p95", "max", "all"] {
+        assert!(s["detection_delay_steps"].get(f).is_some(), "detection_delay_steps.{f}");
+    }
+    assert!(s["false_alarms"]["count"].is_u64() && s["false_alarms"]["stationary_steps"].is_u64());
+    for fig in ["fig4a", "fig4b", "fig5"] {
+        for k in ["cd", "viscous_specialist", "friction_specialist"] {
+            assert!(s[fig][k]["mean"].is_f64() && s[fig][k]["per_seed"].is_array(), "{fig}.{k}");
+        }
+    }
+    // fig3a: one row per training episode of each of the three agents.
+    let fig3a = String::from_utf8(read(&serial, "fig3a.csv")).unwrap();
+    assert_eq!(fig3a.lines().count(), 1 + 3 * 40);
+
+    // Two worker threads: bit-identical outputs.
+    let parallel = scratch("parallel");
+    reproduce::reproduce(&tiny(2), &parallel, None).unwrap();
+    assert_same_outputs(&serial, &parallel);
+
+    // Interrupted after two jobs (the third job's file is gone): the rerun trains only that job
+    // and the outputs are identical.
+    std::fs::remove_file(serial.join("jobs/friction_specialist-s0.json")).unwrap();
+    for f in DATA.iter().chain(&SVGS) {
+        std::fs::remove_file(serial.join(f)).unwrap();
+    }
+    let timing = reproduce::reproduce(&tiny(1), &serial, None).unwrap();
+    assert_eq!(timing.resumed.len(), 2);
+    assert_same_outputs(&serial, &parallel);
+
+    // Shards 1/2 and 2/2, merged.
+    let (s1, s2, merged) = (scratch("shard1"), scratch("shard2"), scratch("merged"));
+    reproduce::reproduce(&tiny(1), &s1, Some(Shard { index: 1, count: 2 })).unwrap();
+    reproduce::reproduce(&tiny(1), &s2, Some(Shard { index: 2, count: 2 })).unwrap();
+    assert!(!s1.join("fig3a.csv").exists(), "a shard writes only its jobs");
+    let missing = reproduce::merge(std::slice::from_ref(&s1), &merged);
+    assert!(missing.unwrap_err().to_string().contains("shard"), "a missing shard is named");
+    reproduce::merge(&[s1.clone(), s2.clone()], &merged).unwrap();
+    assert_same_outputs(&serial, &merged);
+
+    // Figures and report redrawn from the CSV/JSON files alone.
+    for f in SVGS.iter().chain(&["REPORT.md"]) {
+        std::fs::remove_file(merged.join(f)).unwrap();
+    }
+    std::fs::remove_dir_all(merged.join("jobs")).unwrap();
+    experiments::figures::draw_all(&merged).unwrap();
+    assert_same_outputs(&serial, &merged);
+
+    // The saved detecting agent, evaluated again, gives the reproduction's Fig 4a rows.
+    let exp = tiny(1);
+    let agent = Agent::load(AgentKind::ContextDetecting, &exp, &serial.join("jobs/cd-s0")).unwrap();
+    let trace = run::trace(&agent, MediumId::Viscous, TestId::Fig4a, &exp).unwrap();
+    let again: Vec<String> = run::trace_csv(&trace).lines().skip(1).map(|l| format!("cd,0,{l}")).collect();
+    let fig4a = String::from_utf8(read(&serial, "fig4a.csv")).unwrap();
+    let saved: Vec<String> = fig4a.lines().filter(|l| l.starts_with("cd,0,")).map(String::from).collect();
+    assert_eq!(again, saved);
+
+    for d in [serial, parallel, s1, s2, merged] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+/// The shipped profiles parse, validate and say what they are.
+#[test]
+fn shipped_profiles_are_valid() {
+    let paper = ExperimentConfig::from_toml(include_str!("../../../configs/paper.toml")).unwrap();
+    paper.check().unwrap();
+    let t = paper.training;
+    // The paper's scale: 5 seeds × 2·10⁴ episodes of 100 steps, switch every 100 episodes,
+    // an update every 20 episodes, γ = 0.99.
+    assert_eq!(
+        (paper.run.seeds, t.episodes, t.episode_steps, t.switch_every_episodes, t.update_every),
+        (5, 20_000, 100, 100, 2000)
+    );
+    assert_eq!(paper.ppo.gamma, 0.99);
+    assert!(!paper.run.smoke);
+    let quick = ExperimentConfig::from_toml(include_str!("../../../configs/quick.toml")).unwrap();
+    quick.check().unwrap();
+    assert!(quick.run.smoke && quick.run.seeds == 1 && quick.training.episodes < 10_000);
+}
+
+/// Unknown keys and out-of-range values are rejected with the key named.
+#[test]
+fn bad_configurations_name_the_key() {
+    let unknown = ExperimentConfig::from_toml("[evaluation]\nstepz = 3\n").unwrap_err().to_string();
+    assert!(unknown.contains("stepz") && unknown.contains("line 2"), "{unknown}");
+    let cases = [
+        ("[run]\nseeds = 0\n", "run.seeds"),
+        ("[training]\nupdate_every = 1\n", "training.update_every"),
+        ("[evaluation.fig4a]\nperiod = 100\nfriction_fraction = 1.5\n", "evaluation.fig4a.friction_fraction"),
+        ("[ppo]\ngamma = 2.0\n", "gamma"),
+        ("[robot]\ndt = -1.0\n", "dt"),
+        ("[detection.detector]\nkappa = -1.0\n", "kappa"),
+    ];
+    for (text, key) in cases {
+        let err = ExperimentConfig::from_toml(text).unwrap().check().unwrap_err().to_string();
+        assert!(err.contains(key), "{text:?} → {err}");
+    }
+}
