@@ -1,30 +1,50 @@
 //! `cargo xtask`: project automation.
 //!
-//! * `cargo xtask reproduce` — regenerate every figure of the paper from real runs (needs the
-//!   experiments of the project's experiments issue; until they exist it says so and fails).
+//! * `cargo xtask reproduce [--profile quick|paper] [--config FILE] [--out DIR] [--shard I/N]
+//!   [--threads N]` — regenerate every figure of the paper from real training runs (default: the
+//!   paper-scale profile `configs/paper.toml`, outputs in `results/`);
+//! * `cargo xtask figures [--out DIR]` — redraw the SVGs and `REPORT.md` from saved CSV/JSON;
+//! * `cargo xtask merge --out DIR SHARD_DIR…` — assemble the outputs of `--shard` runs;
 //! * `cargo xtask bench` — run the benchmarks of every crate.
+//!
+//! The experiment commands build the `microbot` program in release mode and pass the arguments
+//! on (`microbot reproduce --help` documents them).
 
 use std::process::{Command, ExitCode};
+
+fn cargo() -> Command {
+    Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+}
+
+fn status(mut cmd: Command) -> ExitCode {
+    match cmd.status() {
+        Ok(s) if s.success() => ExitCode::SUCCESS,
+        Ok(s) => ExitCode::from(s.code().map_or(1, |c| c.clamp(1, 255) as u8)),
+        Err(e) => {
+            eprintln!("error: cannot run cargo: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         Some("bench") => {
-            let status = Command::new(env!("CARGO")).args(["bench", "--workspace"]).status();
-            match status {
-                Ok(s) if s.success() => ExitCode::SUCCESS,
-                _ => ExitCode::FAILURE,
-            }
+            let mut cmd = cargo();
+            cmd.args(["bench", "--workspace"]).args(&args[1..]);
+            status(cmd)
         }
-        Some("reproduce") => {
-            eprintln!(
-                "error: the paper's experiments are not built yet (crates/experiments holds only `microbot simulate` so far); \
-                 see the open experiments issue"
-            );
-            ExitCode::FAILURE
+        Some(sub @ ("reproduce" | "figures" | "merge")) => {
+            let mut cmd = cargo();
+            cmd.args(["run", "--quiet", "--release", "--package", "experiments", "--bin", "microbot", "--", sub])
+                .args(&args[1..]);
+            status(cmd)
         }
         _ => {
-            eprintln!("usage: cargo xtask <reproduce|bench>");
+            eprintln!(
+                "usage: cargo xtask <reproduce|figures|merge|bench> [ARGS]  (see `cargo xtask reproduce --help`)"
+            );
             ExitCode::from(2)
         }
     }
