@@ -134,6 +134,17 @@ pub fn derive_seed(seed: u64, k: u64) -> u64 {
 
 impl Agent {
     /// A fresh agent of `kind` whose random streams derive from `seed`.
+    ///
+    /// ```
+    /// use experiments::agent::{Agent, AgentKind};
+    /// use experiments::config::ExperimentConfig;
+    /// let exp = ExperimentConfig::default().check().unwrap();
+    /// let mut agent = Agent::new(AgentKind::ContextDetecting, &exp, 7).unwrap();
+    /// let acted = agent.act(&[0.8, 0.9], false); // sampled, with log-probability and value
+    /// assert_eq!((acted.actions.len(), acted.logp.len()), (2, 1));
+    /// assert_eq!((agent.n_contexts(), agent.current()), (1, 0));
+    /// assert!(agent.detector().is_some());
+    /// ```
     pub fn new(kind: AgentKind, exp: &Experiment, seed: u64) -> Result<Self, ExperimentError> {
         let cfg = exp.config();
         let ppo = PpoConfig { seed: derive_seed(seed, 1), ..cfg.ppo.clone() };

@@ -18,6 +18,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use serde::Deserialize;
 
@@ -157,6 +158,29 @@ fn by_kind<R>(
     m.into_iter().map(|(k, s)| (k, s.into_values().collect())).collect()
 }
 
+/// Each kind's mean line (width `width`) over its shaded range, with a legend entry.
+fn draw_bands<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    bands: &[(usize, Band)],
+    width: u32,
+) -> Result<(), String> {
+    for (i, band) in bands {
+        let (_, label, color) = KINDS[*i];
+        let points = thin(band);
+        let outline: Vec<(f64, f64)> =
+            points.iter().map(|(x, p)| (*x, p.2)).chain(points.iter().rev().map(|(x, p)| (*x, p.1))).collect();
+        chart
+            .draw_series(std::iter::once(Polygon::new(outline, color.mix(0.2).filled())))
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(LineSeries::new(points.iter().map(|(x, p)| (*x, p.0)), color.stroke_width(width)))
+            .map_err(|e| e.to_string())?
+            .label(label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+    }
+    Ok(())
+}
+
 fn draw_fig3a(dir: &Path, window: usize) -> Result<(), ExperimentError> {
     let rows: Vec<EpisodeRow> = read_csv(&dir.join("fig3a.csv"))?;
     let series = by_kind(&rows, |r| (r.kind.as_str(), r.seed), |r| r.reward);
@@ -185,24 +209,7 @@ fn draw_fig3a(dir: &Path, window: usize) -> Result<(), ExperimentError> {
             .light_line_style(WHITE)
             .draw()
             .map_err(|e| e.to_string())?;
-        for (i, band) in &bands {
-            let (_, label, color) = KINDS[*i];
-            chart
-                .draw_series(std::iter::once(Polygon::new(
-                    thin(band)
-                        .iter()
-                        .map(|(x, p)| (*x, p.2))
-                        .chain(thin(band).iter().rev().map(|(x, p)| (*x, p.1)))
-                        .collect::<Vec<_>>(),
-                    color.mix(0.2).filled(),
-                )))
-                .map_err(|e| e.to_string())?;
-            chart
-                .draw_series(LineSeries::new(thin(band).into_iter().map(|(x, p)| (x, p.0)), color.stroke_width(1)))
-                .map_err(|e| e.to_string())?
-                .label(label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
-        }
+        draw_bands(&mut chart, &bands, 1)?;
         chart
             .configure_series_labels()
             .background_style(WHITE.mix(0.9))
@@ -300,24 +307,7 @@ fn draw_trace(dir: &Path, file: &str, title: &str) -> Result<(), ExperimentError
                 Rectangle::new([(a as f64, lo), (b as f64, hi)], RGBColor(200, 200, 200).mix(0.5).filled())
             }))
             .map_err(|e| e.to_string())?;
-        for (i, band) in &bands {
-            let (_, label, color) = KINDS[*i];
-            chart
-                .draw_series(std::iter::once(Polygon::new(
-                    thin(band)
-                        .iter()
-                        .map(|(x, p)| (*x, p.2))
-                        .chain(thin(band).iter().rev().map(|(x, p)| (*x, p.1)))
-                        .collect::<Vec<_>>(),
-                    color.mix(0.2).filled(),
-                )))
-                .map_err(|e| e.to_string())?;
-            chart
-                .draw_series(LineSeries::new(thin(band).into_iter().map(|(x, p)| (x, p.0)), color.stroke_width(2)))
-                .map_err(|e| e.to_string())?
-                .label(label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
-        }
+        draw_bands(&mut chart, &bands, 2)?;
         let blue = KINDS[0].2;
         chart
             .draw_series(
@@ -447,8 +437,8 @@ fn write_report(
     }
     for (name, t, paper_v, paper_f) in [
         ("4a", &s.fig4a, "≈ 6", "≈ 2"),
-        ("4b", &s.fig4b, "< 0 for the fluid specialist", "> 1, smaller than in 4a"),
-        ("5", &s.fig5, "> 1", "> 1"),
+        ("4b", &s.fig4b, "fluid specialist ends < 0", "> 1, smaller than in 4a"),
+        ("5", &s.fig5, "> 1 (detecting agent ahead)", "> 1 (detecting agent ahead)"),
     ] {
         let _ = writeln!(
             r,
@@ -457,8 +447,19 @@ fn write_report(
             spread(&t.viscous_specialist),
             spread(&t.friction_specialist)
         );
-        let _ = writeln!(r, "| {name} | detecting ÷ fluid specialist | {paper_v} | {:.2} |", t.cd_over_viscous);
-        let _ = writeln!(r, "| {name} | detecting ÷ friction specialist | {paper_f} | {:.2} |", t.cd_over_friction);
+        let ratio = |q: f64, specialist: &Spread| {
+            if specialist.mean <= 0.0 { format!("{q:.2} (the specialist moves backwards)") } else { format!("{q:.2}") }
+        };
+        let _ = writeln!(
+            r,
+            "| {name} | detecting ÷ fluid specialist | {paper_v} | {} |",
+            ratio(t.cd_over_viscous, &t.viscous_specialist)
+        );
+        let _ = writeln!(
+            r,
+            "| {name} | detecting ÷ friction specialist | {paper_f} | {} |",
+            ratio(t.cd_over_friction, &t.friction_specialist)
+        );
     }
     let _ = writeln!(
         r,
@@ -495,11 +496,23 @@ fn write_report(
         s.fig4b.viscous_specialist.mean,
         check(s.fig4b.viscous_specialist.mean < 0.0)
     );
-    let _ = writeln!(
-        r,
-        "- Fig 5: the detecting agent ends at {:.2}, the specialists at {:.2} (fluid) and {:.2} (friction).",
-        s.fig5.cd.mean, s.fig5.viscous_specialist.mean, s.fig5.friction_specialist.mean
-    );
+    for (name, t) in [("4b", &s.fig4b), ("5", &s.fig5)] {
+        let ahead = t.cd.mean > t.viscous_specialist.mean && t.cd.mean > t.friction_specialist.mean;
+        let _ = writeln!(
+            r,
+            "- Fig {name}: the detecting agent ends at {:.2}, the fluid specialist at {:.2}, the friction specialist at {:.2}; \
+             the paper has the detecting agent ahead of both — {}.",
+            t.cd.mean,
+            t.viscous_specialist.mean,
+            t.friction_specialist.mean,
+            if ahead {
+                "agrees".to_string()
+            } else {
+                let who = if t.friction_specialist.mean >= t.viscous_specialist.mean { "friction" } else { "fluid" };
+                format!("differs: the {who} specialist ends ahead")
+            }
+        );
+    }
     let _ = writeln!(r, "\n## Figures\n");
     for (f, cap) in [
         ("fig3a", "Fig 3a — training curves (moving mean, range over seeds shaded)"),

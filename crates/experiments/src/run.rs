@@ -361,6 +361,24 @@ pub fn trace(agent: &Agent, last_medium: MediumId, test: TestId, exp: &Experimen
 }
 
 /// Train, score, record gaits and run the tests of one job.
+///
+/// ```
+/// use experiments::agent::AgentKind;
+/// use experiments::config::ExperimentConfig;
+/// use experiments::run::{Job, run_job};
+/// let cfg = ExperimentConfig::from_toml(
+///     "[training]\nepisodes = 4\nepisode_steps = 25\nupdate_every = 50\n\
+///      [ppo]\nminibatch_size = 25\nepochs = 1\n\
+///      [evaluation]\nscore_states = 2\nsteps = 40\ngait_steps = 5",
+/// )
+/// .unwrap();
+/// let exp = cfg.check().unwrap();
+/// let job = Job { kind: AgentKind::FrictionSpecialist, seed_index: 0 };
+/// let (agent, result) = run_job(job, &exp, &|_episodes_done| {}).unwrap();
+/// assert_eq!(result.training.episode_rewards.len(), 4);
+/// assert_eq!(agent.learner(0).updates(), 2); // 100 transitions, one update per 50
+/// assert_eq!(result.tests.len(), 3); // Figs 4a, 4b, 5
+/// ```
 pub fn run_job(job: Job, exp: &Experiment, progress: &dyn Fn(u64)) -> Result<(Agent, JobResult), ExperimentError> {
     let (agent, training) = train(job, exp, progress)?;
     let media = [MediumId::Viscous, MediumId::Friction];
