@@ -21,6 +21,16 @@ pub enum MediumId {
     Friction,
 }
 
+impl MediumId {
+    /// `viscous` or `friction` (the spelling of the CSV files).
+    pub fn name(self) -> &'static str {
+        match self {
+            MediumId::Viscous => "viscous",
+            MediumId::Friction => "friction",
+        }
+    }
+}
+
 /// Which medium an environment is in, as a function of its episode and step counters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]

@@ -168,13 +168,6 @@ pub struct Summary {
     pub fig5: TestSummary,
 }
 
-fn medium_name(m: MediumId) -> &'static str {
-    match m {
-        MediumId::Viscous => "viscous",
-        MediumId::Friction => "friction",
-    }
-}
-
 fn of_kind(results: &[JobResult], kind: AgentKind) -> impl Iterator<Item = &JobResult> {
     results.iter().filter(move |r| r.kind == kind)
 }
@@ -211,7 +204,7 @@ pub fn summarize(results: &[JobResult], label: &str, smoke: bool, window: u64) -
                 })
                 .collect();
             if !per_seed.is_empty() {
-                final_training_reward.insert(format!("{}_in_{}", kind.name(), medium_name(m)), Spread::of(per_seed));
+                final_training_reward.insert(format!("{}_in_{}", kind.name(), m.name()), Spread::of(per_seed));
             }
         }
     }
@@ -276,7 +269,7 @@ pub fn write_outputs(dir: &Path, results: &[JobResult], summary: &Summary) -> Re
     for r in results {
         let t = &r.training;
         for (e, reward) in t.episode_rewards.iter().enumerate() {
-            let (m, c) = (medium_name(t.episode_media[e]), t.episode_contexts[e]);
+            let (m, c) = (t.episode_media[e].name(), t.episode_contexts[e]);
             let _ = writeln!(s, "{},{},{e},{m},{reward},{c}", r.kind.name(), r.seed_index);
         }
     }
@@ -295,24 +288,10 @@ pub fn write_outputs(dir: &Path, results: &[JobResult], summary: &Summary) -> Re
         let mut s = String::from("kind,seed,step,medium,displacement,context,event\n");
         for r in results {
             let Some((_, tr)) = r.tests.iter().find(|t| t.0 == id) else { continue };
-            let mut det = tr.detection.detections.iter().peekable();
+            let events = tr.events();
             for (k, (m, x)) in tr.media.iter().zip(&tr.displacement).enumerate() {
-                let event = match det.peek() {
-                    Some(d) if d.step == k as u64 => {
-                        let e = if d.created { "new" } else { "switch" };
-                        det.next();
-                        e
-                    }
-                    _ => "none",
-                };
-                let _ = writeln!(
-                    s,
-                    "{},{},{k},{},{x},{},{event}",
-                    r.kind.name(),
-                    r.seed_index,
-                    medium_name(*m),
-                    tr.contexts[k]
-                );
+                let (kind, seed, c, e) = (r.kind.name(), r.seed_index, tr.contexts[k], events[k]);
+                let _ = writeln!(s, "{kind},{seed},{k},{},{x},{c},{e}", m.name());
             }
         }
         write_atomic(&dir.join(format!("{}.csv", id.name())), s.as_bytes())?;

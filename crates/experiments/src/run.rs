@@ -161,6 +161,19 @@ pub struct Trace {
     pub detection: DetectionLog,
 }
 
+impl Trace {
+    /// The detector's verdict at every step: `none`, `switch` or `new`.
+    pub fn events(&self) -> Vec<&'static str> {
+        let mut e = vec!["none"; self.media.len()];
+        for d in &self.detection.detections {
+            if let Some(slot) = e.get_mut(d.step as usize) {
+                *slot = if d.created { "new" } else { "switch" };
+            }
+        }
+        e
+    }
+}
+
 /// Everything one job produces.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct JobResult {
@@ -315,14 +328,8 @@ pub fn gait(agent: &Agent, k: usize, medium: MediumId, exp: &Experiment) -> Resu
 pub fn trace_csv(tr: &Trace) -> String {
     use std::fmt::Write as _;
     let mut s = String::from("step,medium,displacement,context,event\n");
-    for (k, (m, x)) in tr.media.iter().zip(&tr.displacement).enumerate() {
-        let event = match tr.detection.detections.iter().find(|d| d.step == k as u64) {
-            Some(d) if d.created => "new",
-            Some(_) => "switch",
-            None => "none",
-        };
-        let m = if *m == MediumId::Viscous { "viscous" } else { "friction" };
-        let _ = writeln!(s, "{k},{m},{x},{},{event}", tr.contexts[k]);
+    for (k, ((m, x), e)) in tr.media.iter().zip(&tr.displacement).zip(tr.events()).enumerate() {
+        let _ = writeln!(s, "{k},{},{x},{},{e}", m.name(), tr.contexts[k]);
     }
     s
 }
