@@ -246,7 +246,7 @@ impl Agent {
         Ok(agent)
     }
 
-    /// The action of context `k`'s policy at observation `obs`: sampled (with its log-probability
+    /// The action of the current context's policy at observation `obs`: sampled (with its log-probability
     /// and value, for learning) or the mean.
     pub fn act(&mut self, obs: &[f32], deterministic: bool) -> microbot_rl::Acted {
         let k = self.current();
