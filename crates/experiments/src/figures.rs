@@ -181,6 +181,20 @@ fn draw_bands<DB: DrawingBackend>(
     Ok(())
 }
 
+/// The legend box of a chart's labelled series.
+fn draw_legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    position: SeriesLabelPosition,
+) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .position(position)
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
 fn draw_fig3a(dir: &Path, window: usize) -> Result<(), ExperimentError> {
     let rows: Vec<EpisodeRow> = read_csv(&dir.join("fig3a.csv"))?;
     let series = by_kind(&rows, |r| (r.kind.as_str(), r.seed), |r| r.reward);
@@ -210,13 +224,7 @@ fn draw_fig3a(dir: &Path, window: usize) -> Result<(), ExperimentError> {
             .draw()
             .map_err(|e| e.to_string())?;
         draw_bands(&mut chart, &bands, 1)?;
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperLeft)
-            .draw()
-            .map_err(|e| e.to_string())
+        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)
     })
 }
 
@@ -252,12 +260,7 @@ fn draw_gait(dir: &Path, file: &str, title: &str) -> Result<(), ExperimentError>
                 .label(name)
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| e.to_string())
+        draw_legend(&mut chart, SeriesLabelPosition::MiddleRight)
     })
 }
 
@@ -319,13 +322,7 @@ fn draw_trace(dir: &Path, file: &str, title: &str) -> Result<(), ExperimentError
             .map_err(|e| e.to_string())?
             .label("detection (first detecting agent)")
             .legend(move |(x, y)| TriangleMarker::new((x + 10, y), 5, blue.filled()));
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperLeft)
-            .draw()
-            .map_err(|e| e.to_string())
+        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)
     })
 }
 
