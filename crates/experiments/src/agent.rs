@@ -272,26 +272,28 @@ impl Agent {
                 (next_obs[0] as f64 - obs[0] as f64) / self.dt,
                 (next_obs[1] as f64 - obs[1] as f64) / self.dt,
             ];
-            let prev_zero = (self.last_zero.clone(), self.last_zero_new);
             event = det.observe(&self.x, &[reward as f64])?;
-            let st = det.statistics();
-            self.last_zero.resize(st.w.len(), t);
-            for (k, w) in st.w.iter().enumerate() {
-                if *w == 0.0 {
-                    self.last_zero[k] = t;
-                }
-            }
-            if st.w_new == 0.0 {
-                self.last_zero_new = t;
-            }
             // The change-point estimate: one step after the winner's statistic was last zero
-            // (read before this step's reset of the statistics).
+            // (`last_zero` still holds the steps before this one).
             let change_at = match event {
                 Event::Stay => None,
-                Event::Switched { to, .. } => Some(prev_zero.0[to] + 1),
-                Event::Created { .. } => Some(prev_zero.1 + 1),
+                Event::Switched { to, .. } => Some(self.last_zero[to] + 1),
+                Event::Created { .. } => Some(self.last_zero_new + 1),
             };
+            let st = det.statistics();
+            self.last_zero.resize(st.w.len(), t);
+            if change_at.is_none() {
+                for (k, w) in st.w.iter().enumerate() {
+                    if *w == 0.0 {
+                        self.last_zero[k] = t;
+                    }
+                }
+                if st.w_new == 0.0 {
+                    self.last_zero_new = t;
+                }
+            }
             if let Some(change_at) = change_at {
+                // The statistics were reset by the switch.
                 self.last_zero.fill(t);
                 self.last_zero_new = t;
                 let mut dropped = 0;

@@ -254,11 +254,11 @@ pub fn train(job: Job, exp: &Experiment, progress: &dyn Fn(u64)) -> Result<(Agen
         env.step(&acted.actions, &mut out);
         let medium = env.last_media()[0];
         let truncated = out.truncated[0];
-        let next = if truncated { out.final_obs.clone() } else { out.obs.clone() };
+        let next: &[f32] = if truncated { &out.final_obs } else { &out.obs };
         let tr = Transition {
             acted: &acted,
             obs: &obs,
-            next_obs: &next,
+            next_obs: next,
             reward: out.rewards[0],
             truncated,
             reset_obs: &out.obs,
