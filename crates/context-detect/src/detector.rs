@@ -14,7 +14,8 @@
 //! worse than that counts for an unseen context. The statistics move only while the gate is
 //! open — the current model is trusted: epistemic uncertainty `u_c < σ_max` and `n_c > N_min`
 //! samples — and are frozen, not reset, while it is closed. When `max W > h` the detector
-//! switches to the argmax (a tie goes to the new context): a new context gets a fresh model
+//! switches to the argmax (a tie goes to the new context) and reports the change point, the
+//! first transition after the winner's statistic was last zero (Page's estimate); a new context gets a fresh model
 //! (its policy starts as a copy of the current one, which is the caller's business); all `W`
 //! are reset; the old context's model forgets its last `n` transitions (they most likely came
 //! after the true change); the triggering transition belongs to the new context. A known context
@@ -37,6 +38,9 @@ pub enum Event {
         from: usize,
         /// The recurring context now active.
         to: usize,
+        /// Estimated change point: the index (0-based, counting every observation) of the
+        /// first transition after the winning statistic `W_to` was last zero.
+        change_at: u64,
     },
     /// Created the new context `id` (ids count up from 0) and switched to it.
     Created {
@@ -44,6 +48,9 @@ pub enum Event {
         from: usize,
         /// The new context.
         id: usize,
+        /// Estimated change point: the index of the first transition after `W_new` was last
+        /// zero.
+        change_at: u64,
     },
 }
 
@@ -87,14 +94,15 @@ impl Statistics<'_> {
 /// use context_detect::{Detector, DetectorParams, Event, FixedGaussian};
 /// // Two known contexts, N(0, 1) (current) and N(3, 1); a stream from the second.
 /// let params = DetectorParams { threshold: 10.0, density_floor: None, ..DetectorParams::default() };
-/// let proto = FixedGaussian::new(1, vec![0.0], vec![1.0]);
-/// let mut det = Detector::with_models(params, proto.clone(), vec![proto, FixedGaussian::new(1, vec![3.0], vec![1.0])]).unwrap();
+/// let proto = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
+/// let mut det = Detector::with_models(params, proto.clone(), vec![proto, FixedGaussian::new(1, vec![3.0], vec![1.0]).unwrap()]).unwrap();
 /// let mut events = vec![];
 /// for _ in 0..5 {
 ///     events.push(det.observe(&[0.0], &[3.0]).unwrap());
 /// }
 /// assert_eq!(events[..2], [Event::Stay, Event::Stay]);
-/// assert_eq!(events[2], Event::Switched { from: 0, to: 1 }); // 3 × 4.5 nats > 10
+/// // 3 × 4.5 nats > 10; W_1 was zero before the first observation, so the change is at 0.
+/// assert_eq!(events[2], Event::Switched { from: 0, to: 1, change_at: 0 });
 /// assert_eq!(det.current(), 1);
 /// ```
 #[derive(Debug, Clone)]
@@ -116,6 +124,10 @@ pub struct Detector<M> {
     recent_len: usize,
     recent_head: usize,
     steps: u64,
+    /// Per context (and for `W_new`): the index of the first observation after the statistic
+    /// was last zero (0 while it has not left zero since the start).
+    since_zero: Vec<u64>,
+    since_zero_new: u64,
 }
 
 /// The whole state of a [`Detector`] (serde), its models converted to a serialisable form `S`
@@ -137,6 +149,8 @@ pub struct DetectorState<S> {
     recent_len: usize,
     recent_head: usize,
     steps: u64,
+    since_zero: Vec<u64>,
+    since_zero_new: u64,
 }
 
 impl<M: PartialModel + Clone> Detector<M> {
@@ -170,6 +184,8 @@ impl<M: PartialModel + Clone> Detector<M> {
             recent_len: self.recent_len,
             recent_head: self.recent_head,
             steps: self.steps,
+            since_zero: self.since_zero.clone(),
+            since_zero_new: self.since_zero_new,
         }
     }
 
@@ -183,7 +199,7 @@ impl<M: PartialModel + Clone> Detector<M> {
         let k = models.len();
         let mut det = Self::with_models(state.params, prototype, models)?;
         let bad = |reason: String| Err(DetectError::InvalidParam { field: "state", reason });
-        if state.current >= k || state.w.len() != k || state.ll.len() != k {
+        if state.current >= k || state.w.len() != k || state.ll.len() != k || state.since_zero.len() != k {
             return bad(format!("{k} contexts, but current {} and {} statistics", state.current, state.w.len()));
         }
         if state.recent.len() != det.recent.len() || state.recent_len > det.params.raw().forget_on_switch {
@@ -199,6 +215,8 @@ impl<M: PartialModel + Clone> Detector<M> {
         det.recent_len = state.recent_len;
         det.recent_head = state.recent_head;
         det.steps = state.steps;
+        det.since_zero = state.since_zero;
+        det.since_zero_new = state.since_zero_new;
         Ok(det)
     }
 }
@@ -252,6 +270,8 @@ impl<M: PartialModel + Clone> Detector<M> {
             recent_len: 0,
             recent_head: 0,
             steps: 0,
+            since_zero: vec![0; k],
+            since_zero_new: 0,
             models,
             params,
         })
@@ -343,6 +363,7 @@ impl<M: PartialModel + Clone> Detector<M> {
     /// exceeds the threshold, then add the transition to the (possibly new) current model.
     pub fn observe(&mut self, x: &[f64], y: &[f64]) -> Result<Event, DetectError> {
         self.check(x, y)?;
+        let t = self.steps;
         self.steps += 1;
         let raw = self.params.raw();
         let (min_samples, sigma_max, kappa) = (raw.min_samples, raw.sigma_max, raw.kappa);
@@ -382,15 +403,25 @@ impl<M: PartialModel + Clone> Detector<M> {
                         self.models.push(self.prototype.clone());
                         self.w.push(0.0);
                         self.ll.push(0.0);
-                        Event::Created { from: c, id }
+                        self.since_zero.push(t + 1);
+                        Event::Created { from: c, id, change_at: self.since_zero_new }
                     }
                     None => Event::Stay,
-                    Some(k) => Event::Switched { from: c, to: k },
+                    Some(k) => Event::Switched { from: c, to: k, change_at: self.since_zero[k] },
                 };
                 if let Event::Switched { to: next, .. } | Event::Created { id: next, .. } = event {
                     self.switch_to(next);
                 }
             }
+        }
+        // Every statistic at zero now (all of them after a switch) restarts its change point.
+        for (k, &w) in self.w.iter().enumerate() {
+            if w == 0.0 {
+                self.since_zero[k] = t + 1;
+            }
+        }
+        if self.w_new == 0.0 {
+            self.since_zero_new = t + 1;
         }
         self.models[self.current].observe(x, y);
         self.remember(x, y);

@@ -26,7 +26,7 @@
 //! }
 //! assert_eq!(events.len(), 1);
 //! let (t, e) = events[0];
-//! assert_eq!(e, Event::Created { from: 0, id: 1 });
+//! assert!(matches!(e, Event::Created { from: 0, id: 1, .. }));
 //! assert!((1000..1005).contains(&t), "detected within a few steps, at {t}");
 //! ```
 

@@ -38,10 +38,11 @@ pub trait PartialModel {
 ///
 /// ```
 /// use context_detect::{FixedGaussian, PartialModel};
-/// let m = FixedGaussian::new(1, vec![0.5], vec![4.0]);
+/// let m = FixedGaussian::new(1, vec![0.5], vec![4.0]).unwrap();
 /// let (mut mu, mut var) = ([0.0], [0.0]);
 /// m.predict(&[3.0], &mut mu, &mut var);
 /// assert_eq!((mu[0], var[0]), (0.5, 4.0));
+/// assert!(FixedGaussian::new(1, vec![0.0], vec![-1.0]).is_err());
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct FixedGaussian {
@@ -51,14 +52,22 @@ pub struct FixedGaussian {
 }
 
 impl FixedGaussian {
-    /// A fixed model for inputs of length `input_dim`.
-    ///
-    /// # Panics
-    /// If `mean` and `var` differ in length or a variance is not positive.
-    pub fn new(input_dim: usize, mean: Vec<f64>, var: Vec<f64>) -> Self {
-        assert_eq!(mean.len(), var.len(), "mean and variance must have the same length");
-        assert!(var.iter().all(|v| *v > 0.0), "variances must be positive");
-        Self { input_dim, mean, var }
+    /// A fixed model for inputs of length `input_dim`; `mean` and `var` must have the same
+    /// length and every variance must be finite and positive.
+    pub fn new(input_dim: usize, mean: Vec<f64>, var: Vec<f64>) -> Result<Self, crate::DetectError> {
+        if mean.len() != var.len() {
+            return Err(crate::DetectError::Dimension { what: "variance", expected: mean.len(), got: var.len() });
+        }
+        if let Some(v) = var.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+            return Err(crate::DetectError::InvalidParam {
+                field: "var",
+                reason: format!("variances must be finite and positive, got {v}"),
+            });
+        }
+        if let Some(m) = mean.iter().find(|m| !m.is_finite()) {
+            return Err(crate::DetectError::InvalidParam { field: "mean", reason: format!("must be finite, got {m}") });
+        }
+        Ok(Self { input_dim, mean, var })
     }
 }
 

@@ -16,8 +16,8 @@ fn classic(h: f64) -> impl Fn() -> Detector<FixedGaussian> {
             kappa: 1e3,
             ..DetectorParams::default()
         };
-        let a = FixedGaussian::new(1, vec![0.0], vec![1.0]);
-        let b = FixedGaussian::new(1, vec![1.0], vec![1.0]);
+        let a = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
+        let b = FixedGaussian::new(1, vec![1.0], vec![1.0]).unwrap();
         Detector::with_models(params, a.clone(), vec![a, b]).unwrap()
     }
 }
@@ -43,7 +43,7 @@ fn false_alarm_run_length_matches_siegmund_and_lorden() {
 #[test]
 fn detection_delay_matches_cusum_theory() {
     let d = detection_delays(classic(5.0), gaussian(0.0), gaussian(1.0), 0, 4000, 10_000, 7, |e| {
-        e == Event::Switched { from: 0, to: 1 }
+        matches!(e, Event::Switched { from: 0, to: 1, .. })
     });
     let (mean, se) = (d.delays.mean(), d.delays.std_err());
     println!("delay = {mean:.2} ± {se:.2} (theory ≈ 10.3)");
@@ -60,7 +60,7 @@ fn new_context_statistic_drifts_down_without_change() {
     for d in [1usize, 3] {
         let params =
             DetectorParams { density_floor: None, variance_epsilon: 0.0, threshold: 1e9, ..DetectorParams::default() };
-        let m = FixedGaussian::new(1, vec![0.0; d], vec![0.25; d]);
+        let m = FixedGaussian::new(1, vec![0.0; d], vec![0.25; d]).unwrap();
         let mut det = Detector::new(params, m).unwrap();
         let mut rng = Pcg64::seed_from_u64(d as u64);
         let n = 20000;
@@ -90,7 +90,7 @@ fn new_context_statistic_drifts_down_without_change() {
 fn shift_below_sensitivity_never_fires() {
     let make = || {
         let params = DetectorParams { density_floor: None, variance_epsilon: 0.0, ..DetectorParams::default() };
-        Detector::new(params, FixedGaussian::new(1, vec![0.0], vec![1.0])).unwrap()
+        Detector::new(params, FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap()).unwrap()
     };
     let rl = run_lengths(make, gaussian(1.0), 20, 20_000, 3);
     assert_eq!(rl.censored, 20, "fired on a sub-threshold shift: {:?}", rl.lengths);

@@ -20,7 +20,7 @@ fn exact(threshold: f64) -> DetectorParams {
 fn log_likelihood_is_the_diagonal_gaussian_density() {
     let (mu, var) = (vec![0.3, -1.0], vec![0.5, 2.0]);
     let y = [0.9, 0.2];
-    let m = FixedGaussian::new(1, mu.clone(), var.clone());
+    let m = FixedGaussian::new(1, mu.clone(), var.clone()).unwrap();
     let mut det = Detector::new(exact(1e9), m.clone()).unwrap();
     det.observe(&[0.0], &y).unwrap();
     let closed: f64 = (0..2).map(|j| Normal::new(mu[j], var[j].sqrt()).unwrap().ln_pdf(y[j])).sum();
@@ -38,7 +38,7 @@ fn log_likelihood_is_the_diagonal_gaussian_density() {
 /// Only the configured target dimensions enter the likelihood.
 #[test]
 fn likelihood_uses_only_the_selected_dimensions() {
-    let m = FixedGaussian::new(1, vec![0.0, 0.0], vec![1.0, 1.0]);
+    let m = FixedGaussian::new(1, vec![0.0, 0.0], vec![1.0, 1.0]).unwrap();
     let params = DetectorParams { likelihood_on: Some(vec![1]), ..exact(1e9) };
     let mut det = Detector::new(params, m).unwrap();
     det.observe(&[0.0], &[1e3, 0.5]).unwrap();
@@ -46,7 +46,7 @@ fn likelihood_uses_only_the_selected_dimensions() {
     assert_abs_diff_eq!(det.statistics().log_lik[0], closed, epsilon = 1e-12);
     let bad = DetectorParams { likelihood_on: Some(vec![2]), ..exact(1e9) };
     assert!(matches!(
-        Detector::new(bad, FixedGaussian::new(1, vec![0.0; 2], vec![1.0; 2])),
+        Detector::new(bad, FixedGaussian::new(1, vec![0.0; 2], vec![1.0; 2]).unwrap()),
         Err(DetectError::InvalidParam { field: "likelihood_on", .. })
     ));
 }
@@ -95,7 +95,9 @@ fn switch_resets_statistics_and_assigns_the_trigger() {
         let e = det.observe(&[x], &[y]).unwrap();
         t += 1;
         if e != Event::Stay {
-            assert_eq!(e, Event::Created { from: 0, id: 1 });
+            // W_new was zero up to the last transition of the old world: Page's estimate of
+            // the change point is exact here.
+            assert_eq!(e, Event::Created { from: 0, id: 1, change_at: 300 });
             break;
         }
         assert!(t < 400, "no detection");
@@ -119,8 +121,8 @@ fn ties_go_to_the_new_context() {
     // its variance so both densities coincide at every step.
     let kappa = 2.0f64;
     // ℓ_new = −½(log 2π + log 1 + κ²); a known N(μ, 1) at y = μ + κ gives the same value.
-    let cur = FixedGaussian::new(1, vec![0.0], vec![1.0]);
-    let known = FixedGaussian::new(1, vec![0.0], vec![1.0]);
+    let cur = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
+    let known = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
     let params = DetectorParams { kappa, threshold: 5.0, ..exact(5.0) };
     let mut det = Detector::with_models(params, cur.clone(), vec![cur, known]).unwrap();
     let mut e = Event::Stay;
@@ -128,17 +130,17 @@ fn ties_go_to_the_new_context() {
     for _ in 0..3 {
         e = det.observe(&[0.0], &[3.0]).unwrap();
     }
-    assert_eq!(e, Event::Created { from: 0, id: 2 });
+    assert!(matches!(e, Event::Created { from: 0, id: 2, .. }), "{e:?}");
     // Now an exact tie: two identical known alternatives and the new one can't win (κ huge).
-    let a = FixedGaussian::new(1, vec![0.0], vec![1.0]);
-    let b = FixedGaussian::new(1, vec![3.0], vec![1.0]);
+    let a = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
+    let b = FixedGaussian::new(1, vec![3.0], vec![1.0]).unwrap();
     let params = DetectorParams { kappa: 1e3, threshold: 5.0, ..exact(5.0) };
     let mut det = Detector::with_models(params, a.clone(), vec![a, b.clone(), b]).unwrap();
     let mut e = Event::Stay;
     while e == Event::Stay {
         e = det.observe(&[0.0], &[3.0]).unwrap();
     }
-    assert_eq!(e, Event::Switched { from: 0, to: 1 }, "between equal known contexts the first wins");
+    assert!(matches!(e, Event::Switched { from: 0, to: 1, .. }), "between equal known contexts the first wins: {e:?}");
 }
 
 /// The new-context hypothesis itself, tied with a known context, wins the tie.
@@ -149,8 +151,8 @@ fn exact_tie_with_new_context_creates() {
     // Current N(0,1), known N(μ,1): ℓ_known − ℓ_c = μ y − μ²/2; ℓ_new − ℓ_c = (y² − κ²)/2.
     // With μ = 4, κ = 2 and y = 4 ± … take y = 4: 16 − 8 = 8 and (16 − 4)/2 = 6 — choose κ so
     // they are equal: (16 − κ²)/2 = 8 ⇒ κ = 0 … use μ = 2, y = 3: 6 − 2 = 4, (9 − κ²)/2 = 4 ⇒ κ = 1.
-    let cur = FixedGaussian::new(1, vec![0.0], vec![1.0]);
-    let known = FixedGaussian::new(1, vec![2.0], vec![1.0]);
+    let cur = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
+    let known = FixedGaussian::new(1, vec![2.0], vec![1.0]).unwrap();
     let params = DetectorParams { kappa: 1.0, ..exact(10.0) };
     let mut det = Detector::with_models(params, cur.clone(), vec![cur, known]).unwrap();
     let mut e = Event::Stay;
@@ -159,13 +161,14 @@ fn exact_tie_with_new_context_creates() {
         let s = det.statistics();
         assert_abs_diff_eq!(s.w[1], s.w_new, epsilon = 0.0);
     }
-    assert_eq!(e, Event::Created { from: 0, id: 2 });
+    assert_eq!(e, Event::Created { from: 0, id: 2, change_at: 0 });
 }
 
 /// Bad input is an error value naming the problem.
 #[test]
 fn bad_observations_are_errors() {
-    let mut det = Detector::new(DetectorParams::default(), FixedGaussian::new(2, vec![0.0], vec![1.0])).unwrap();
+    let mut det =
+        Detector::new(DetectorParams::default(), FixedGaussian::new(2, vec![0.0], vec![1.0]).unwrap()).unwrap();
     assert_eq!(det.observe(&[0.0], &[0.0]), Err(DetectError::Dimension { what: "input", expected: 2, got: 1 }));
     assert!(matches!(
         det.observe(&[0.0, f64::NAN], &[0.0]),
@@ -216,15 +219,18 @@ fn piecewise_streams_are_segmented_and_recurring_contexts_reidentified() {
     println!("{events:?}");
     assert_eq!(det.n_contexts(), 3);
     assert_eq!(events.len(), 4, "one detection per change, none inside a segment");
-    let expect = [
-        Event::Created { from: 0, id: 1 },
-        Event::Switched { from: 1, to: 0 },
-        Event::Switched { from: 0, to: 1 },
-        Event::Created { from: 1, id: 2 },
-    ];
+    let expect = [(0, 1, true), (1, 0, false), (0, 1, false), (1, 2, true)];
     for (i, (s, t, e)) in events.iter().enumerate() {
         assert_eq!(*s, i + 1, "detected in the segment after change {}", i + 1);
-        assert_eq!(*e, expect[i]);
+        let (from, to, created, change_at) = match *e {
+            Event::Created { from, id, change_at } => (from, id, true, change_at),
+            Event::Switched { from, to, change_at } => (from, to, false, change_at),
+            Event::Stay => unreachable!(),
+        };
+        assert_eq!((from, to, created), expect[i]);
+        // The change-point estimate lands within a few steps of the true change.
+        let true_change = (s * seg) as i64;
+        assert!((change_at as i64 - true_change).abs() <= 10, "change {} estimated at {change_at}", true_change);
         let kl = kl_sum[*s] / seg as f64;
         let drift = if matches!(e, Event::Created { .. }) { kl - 0.5 * (params.kappa.powi(2) - 1.0) } else { kl };
         let predicted = params.threshold / drift;
