@@ -176,6 +176,16 @@ impl Ppo {
         &self.cfg
     }
 
+    /// Observation dimension.
+    pub fn obs_dim(&self) -> usize {
+        self.obs_dim
+    }
+
+    /// Action dimension.
+    pub fn act_dim(&self) -> usize {
+        self.act_dim
+    }
+
     /// All parameters, flat: actor, critic, log-std.
     pub fn parameters(&self) -> &[f32] {
         &self.s.theta

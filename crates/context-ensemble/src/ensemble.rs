@@ -1,0 +1,547 @@
+//! The ensemble partial model: memory, fitting schedule, moment-matched prediction.
+
+use std::time::{Duration, Instant};
+
+use burn::tensor::Device;
+use context_detect::PartialModel;
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64;
+use serde::{Deserialize, Serialize};
+
+use crate::net::Layout;
+use crate::params::{Backend, Checked, MAX_OUTPUT, MAX_WIDTH, MemoryKind};
+use crate::{EnsembleError, EnsembleParams};
+
+/// Per-dimension standardisation `z = (v − mean) / std`, fitted on the memory at every fit
+/// (MBPO's scaler; a standard deviation below 10⁻¹² counts as 1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Scaler {
+    /// Mean of each input.
+    pub x_mean: Vec<f64>,
+    /// Standard deviation of each input.
+    pub x_std: Vec<f64>,
+    /// Mean of each target.
+    pub y_mean: Vec<f64>,
+    /// Standard deviation of each target.
+    pub y_std: Vec<f64>,
+}
+
+fn moments(data: &[f64], dim: usize) -> (Vec<f64>, Vec<f64>) {
+    let n = (data.len() / dim) as f64;
+    let mut mean = vec![0.0; dim];
+    for (i, v) in data.iter().enumerate() {
+        mean[i % dim] += v;
+    }
+    mean.iter_mut().for_each(|m| *m /= n);
+    let mut var = vec![0.0; dim];
+    for (i, v) in data.iter().enumerate() {
+        var[i % dim] += (v - mean[i % dim]).powi(2);
+    }
+    let std = var.into_iter().map(|v| (v / n).sqrt()).map(|s| if s < 1e-12 { 1.0 } else { s }).collect();
+    (mean, std)
+}
+
+/// What the last fit did (in standardised target units).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FitReport {
+    /// Transitions in the memory at the fit.
+    pub samples: usize,
+    /// Of which held out.
+    pub holdout: usize,
+    /// Epochs run.
+    pub epochs: usize,
+    /// Best holdout mean squared error of each member.
+    pub holdout_mse: Vec<f64>,
+    /// Mean Gaussian negative log-likelihood per target value of the holdout under the mixture
+    /// `N(μ̄, σ̄²)` of the kept members (nats, `½ log 2π` included).
+    pub holdout_nll: f64,
+}
+
+/// Everything that changes while the model learns.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Learned {
+    theta: Vec<f32>,
+    adam_m: Vec<f32>,
+    adam_v: Vec<f32>,
+    adam_t: u64,
+    rng: Pcg64,
+    scaler: Option<Scaler>,
+    /// The stored transitions, flat (see [`MemoryKind`] for which ones).
+    memory_x: Vec<f64>,
+    memory_y: Vec<f64>,
+    /// `Newest`: the slot the next transition overwrites once the memory is full.
+    head: usize,
+    seen: u64,
+    next_fit: u64,
+    fits: u64,
+    last_fit: Option<FitReport>,
+}
+
+/// The whole state of an [`Ensemble`] (serde): restoring it with [`Ensemble::from_state`]
+/// continues bit-identically.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnsembleState {
+    format: String,
+    params: EnsembleParams,
+    input_dim: usize,
+    output_dim: usize,
+    learned: Learned,
+}
+
+const FORMAT: &str = "context-ensemble state v1";
+
+#[allow(deprecated)] // burn 0.22 prefers flex; ndarray stays the default device (see the crate docs)
+fn device_for(backend: Backend) -> Device {
+    match backend {
+        Backend::Ndarray => Device::ndarray().autodiff(),
+        #[cfg(feature = "flex")]
+        Backend::Flex => Device::flex().autodiff(),
+        #[cfg(not(feature = "flex"))]
+        Backend::Flex => unreachable!("rejected by EnsembleParams::check"),
+    }
+}
+
+/// A probabilistic ensemble of MLPs predicting a Gaussian over `y` given `x`, learned from the
+/// transitions it observes (see the crate documentation for the model and its training).
+///
+/// ```
+/// use context_detect::PartialModel;
+/// use context_ensemble::{Ensemble, EnsembleParams};
+/// let params = EnsembleParams { first_fit: 1000, max_epochs: 100, ..EnsembleParams::default() };
+/// let mut model = Ensemble::new(1, 1, &params.check().unwrap()).unwrap();
+/// for k in 0..1000 {
+///     let x = ((k * 379) % 1000) as f64 / 500.0 - 1.0;
+///     model.observe(&[x], &[x.abs()]); // fitted once the 1000th pair arrives
+/// }
+/// let (mut mean, mut var) = ([0.0], [0.0]);
+/// model.predict(&[0.5], &mut mean, &mut var);
+/// assert!((mean[0] - 0.5).abs() < 0.1 && var[0] < 0.01, "{mean:?} {var:?}");
+/// ```
+#[derive(Debug, Clone)]
+pub struct Ensemble {
+    cfg: Checked,
+    input_dim: usize,
+    output_dim: usize,
+    layout: Layout,
+    s: Learned,
+    device: Device,
+    /// Wall time spent fitting (not part of the state).
+    fit_time: Duration,
+}
+
+impl Ensemble {
+    /// An untrained ensemble for inputs of length `input_dim` (at most [`MAX_WIDTH`]) and targets
+    /// of length `output_dim` (at most [`MAX_OUTPUT`]).
+    pub fn new(input_dim: usize, output_dim: usize, params: &Checked) -> Result<Self, EnsembleError> {
+        let bad = |field, reason: String| Err(EnsembleError::InvalidParam { field, reason });
+        if !(1..=MAX_WIDTH).contains(&input_dim) {
+            return bad("input_dim", format!("must be in 1..={MAX_WIDTH}, got {input_dim}"));
+        }
+        if !(1..=MAX_OUTPUT).contains(&output_dim) {
+            return bad("output_dim", format!("must be in 1..={MAX_OUTPUT}, got {output_dim}"));
+        }
+        let p = params.raw();
+        let layout = Layout::new(p.members, input_dim, &p.hidden, output_dim);
+        let mut rng = Pcg64::seed_from_u64(p.seed);
+        let mut theta = vec![0.0; layout.len()];
+        layout.init(&mut theta, p.max_logvar, p.min_logvar, &mut rng);
+        let n = theta.len();
+        Ok(Self {
+            input_dim,
+            output_dim,
+            layout,
+            s: Learned {
+                theta,
+                adam_m: vec![0.0; n],
+                adam_v: vec![0.0; n],
+                adam_t: 0,
+                rng,
+                scaler: None,
+                memory_x: Vec::new(),
+                memory_y: Vec::new(),
+                head: 0,
+                seen: 0,
+                next_fit: p.first_fit,
+                fits: 0,
+                last_fit: None,
+            },
+            device: device_for(p.backend),
+            cfg: params.clone(),
+            fit_time: Duration::ZERO,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &EnsembleParams {
+        self.cfg.raw()
+    }
+
+    /// Fits done so far.
+    pub fn fits(&self) -> u64 {
+        self.s.fits
+    }
+
+    /// The report of the last fit.
+    pub fn last_fit(&self) -> Option<&FitReport> {
+        self.s.last_fit.as_ref()
+    }
+
+    /// The scaler of the last fit (`None` before the first).
+    pub fn scaler(&self) -> Option<&Scaler> {
+        self.s.scaler.as_ref()
+    }
+
+    /// Wall time spent in fits since this value was created or restored (not saved).
+    pub fn fit_time(&self) -> Duration {
+        self.fit_time
+    }
+
+    /// Transitions currently in the memory.
+    pub fn memory_len(&self) -> usize {
+        self.s.memory_y.len() / self.output_dim
+    }
+
+    /// All parameters, flat (layer by layer, each layer's members together, then the
+    /// log-variance bounds).
+    pub fn parameters(&self) -> &[f32] {
+        &self.s.theta
+    }
+
+    /// Snapshot of the whole model.
+    pub fn state(&self) -> EnsembleState {
+        EnsembleState {
+            format: FORMAT.into(),
+            params: self.cfg.raw().clone(),
+            input_dim: self.input_dim,
+            output_dim: self.output_dim,
+            learned: self.s.clone(),
+        }
+    }
+
+    /// A model restored from [`Ensemble::state`]; a state that does not fit its own
+    /// configuration is an error naming the mismatch.
+    pub fn from_state(state: EnsembleState) -> Result<Self, EnsembleError> {
+        if state.format != FORMAT {
+            return Err(EnsembleError::Corrupt(format!("unknown format `{}` (expected `{FORMAT}`)", state.format)));
+        }
+        let mut model = Self::new(state.input_dim, state.output_dim, &state.params.check()?)?;
+        let l = &state.learned;
+        let n = model.s.theta.len();
+        for (what, len) in [("theta", l.theta.len()), ("adam_m", l.adam_m.len()), ("adam_v", l.adam_v.len())] {
+            if len != n {
+                return Err(EnsembleError::Corrupt(format!("`{what}` has {len} values, the configured members {n}")));
+            }
+        }
+        let (dx, dy) = (state.input_dim, state.output_dim);
+        let rows = l.memory_y.len() / dy;
+        if l.memory_y.len() % dy != 0
+            || l.memory_x.len() != rows * dx
+            || rows > state.params.capacity
+            || l.head >= state.params.capacity
+        {
+            return Err(EnsembleError::Corrupt("memory does not hold whole transitions within the capacity".into()));
+        }
+        if let Some(s) = &l.scaler
+            && (s.x_mean.len() != dx || s.x_std.len() != dx || s.y_mean.len() != dy || s.y_std.len() != dy)
+        {
+            return Err(EnsembleError::Corrupt("scaler dimensions do not match the model".into()));
+        }
+        model.s = state.learned;
+        Ok(model)
+    }
+
+    /// Fit the members to the memory now (the schedule calls this by itself from
+    /// [`PartialModel::observe`]). Does nothing with fewer than two transitions.
+    pub fn fit(&mut self) {
+        let start = Instant::now();
+        self.fit_inner();
+        self.fit_time += start.elapsed();
+    }
+
+    fn fit_inner(&mut self) {
+        let p = self.cfg.raw().clone();
+        let (dx, dy, e) = (self.input_dim, self.output_dim, p.members);
+        let n = self.memory_len();
+        if n < 2 {
+            return;
+        }
+        let (x_mean, x_std) = moments(&self.s.memory_x, dx);
+        let (y_mean, y_std) = moments(&self.s.memory_y, dy);
+        let xs: Vec<f32> =
+            self.s.memory_x.iter().enumerate().map(|(i, v)| ((v - x_mean[i % dx]) / x_std[i % dx]) as f32).collect();
+        let ys: Vec<f32> =
+            self.s.memory_y.iter().enumerate().map(|(i, v)| ((v - y_mean[i % dy]) / y_std[i % dy]) as f32).collect();
+        self.s.scaler = Some(Scaler { x_mean, x_std, y_mean, y_std });
+
+        let rng = &mut self.s.rng;
+        let mut perm: Vec<usize> = (0..n).collect();
+        shuffle(&mut perm, rng);
+        let n_hold = ((n as f64 * p.holdout_fraction) as usize).clamp(1, p.max_holdout.min(n - 1));
+        let (hold, train) = perm.split_at(n_hold);
+        let n_train = train.len();
+        // Each member trains on its own bootstrap resample of the training part.
+        let mut boot: Vec<Vec<usize>> =
+            (0..e).map(|_| (0..n_train).map(|_| train[rng.random_range(0..n_train)]).collect()).collect();
+
+        let mut best = vec![f64::INFINITY; e];
+        let mut best_theta = self.s.theta.clone();
+        let mut grad = vec![0.0f32; self.s.theta.len()];
+        let (mut since, mut epochs) = (0usize, 0usize);
+        let bsz = p.batch_size.min(n_train);
+        for _ in 0..p.max_epochs {
+            epochs += 1;
+            for b in boot.iter_mut() {
+                shuffle(b, &mut self.s.rng);
+            }
+            for start in (0..n_train).step_by(bsz) {
+                let end = (start + bsz).min(n_train);
+                let rows = end - start;
+                let mut xb = Vec::with_capacity(e * rows * dx);
+                let mut yb = Vec::with_capacity(e * rows * dy);
+                for b in &boot {
+                    for &i in &b[start..end] {
+                        xb.extend_from_slice(&xs[i * dx..(i + 1) * dx]);
+                        yb.extend_from_slice(&ys[i * dy..(i + 1) * dy]);
+                    }
+                }
+                self.layout.train_step(&self.s.theta, xb, yb, rows, &self.device, &mut grad);
+                for (range, l) in self.layout.weight_ranges() {
+                    let decay = p.weight_decay[l] as f32;
+                    for i in range {
+                        grad[i] += decay * self.s.theta[i];
+                    }
+                }
+                self.adam(&grad, p.learning_rate);
+            }
+            let mse = self.holdout_mse(hold, &xs, &ys);
+            let mut improved = false;
+            for m in 0..e {
+                if best[m].is_infinite() || (best[m] - mse[m]) / best[m] > 0.01 {
+                    best[m] = mse[m];
+                    self.layout.copy_member(m, &self.s.theta, &mut best_theta);
+                    improved = true;
+                }
+            }
+            if improved {
+                let bounds = self.layout.len() - 2 * dy;
+                best_theta[bounds..].copy_from_slice(&self.s.theta[bounds..]);
+                since = 0;
+            } else {
+                since += 1;
+                if since > p.patience {
+                    break;
+                }
+            }
+        }
+        self.s.theta = best_theta;
+        let holdout_nll = self.holdout_nll(hold, &xs, &ys);
+        self.s.fits += 1;
+        tracing::debug!(fit = self.s.fits, samples = n, epochs, holdout_nll, "ensemble fit");
+        self.s.last_fit = Some(FitReport { samples: n, holdout: n_hold, epochs, holdout_mse: best, holdout_nll });
+    }
+
+    /// Adam (PyTorch's bias correction, ε = 10⁻⁸).
+    fn adam(&mut self, grad: &[f32], lr: f64) {
+        self.s.adam_t += 1;
+        let t = self.s.adam_t as i32;
+        let (b1, b2) = (0.9f64, 0.999f64);
+        let step = (lr / (1.0 - b1.powi(t))) as f32;
+        let c2s = (1.0 - b2.powi(t)).sqrt() as f32;
+        let (b1, b2) = (b1 as f32, b2 as f32);
+        for (((th, m), v), &g) in self.s.theta.iter_mut().zip(&mut self.s.adam_m).zip(&mut self.s.adam_v).zip(grad) {
+            *m = b1 * *m + (1.0 - b1) * g;
+            *v = b2 * *v + (1.0 - b2) * g * g;
+            *th -= step * *m / (v.sqrt() / c2s + 1e-8);
+        }
+    }
+
+    fn holdout_mse(&self, hold: &[usize], xs: &[f32], ys: &[f32]) -> Vec<f64> {
+        let (dx, dy) = (self.input_dim, self.output_dim);
+        let mut mse = vec![0.0; self.cfg.raw().members];
+        let (mut mu, mut lv) = ([0.0f32; MAX_OUTPUT], [0.0f32; MAX_OUTPUT]);
+        let mut scratch = [0.0f32; 2 * MAX_WIDTH];
+        for (m, acc) in mse.iter_mut().enumerate() {
+            for &i in hold {
+                let x = &xs[i * dx..(i + 1) * dx];
+                self.layout.forward_member(&self.s.theta, m, x, &mut scratch, &mut mu[..dy], &mut lv[..dy]);
+                *acc += (0..dy).map(|j| ((mu[j] - ys[i * dy + j]) as f64).powi(2)).sum::<f64>();
+            }
+            *acc /= (hold.len() * dy) as f64;
+        }
+        mse
+    }
+
+    fn holdout_nll(&self, hold: &[usize], xs: &[f32], ys: &[f32]) -> f64 {
+        let (dx, dy) = (self.input_dim, self.output_dim);
+        let (mut mean, mut var) = ([0.0f64; MAX_OUTPUT], [0.0f64; MAX_OUTPUT]);
+        let mut nll = 0.0;
+        for &i in hold {
+            let mut epi = [0.0f64; MAX_OUTPUT];
+            self.mixture(&xs[i * dx..(i + 1) * dx], &mut mean[..dy], &mut var[..dy], &mut epi[..dy]);
+            for j in 0..dy {
+                let r = ys[i * dy + j] as f64 - mean[j];
+                nll += 0.5 * ((2.0 * std::f64::consts::PI * var[j]).ln() + r * r / var[j]);
+            }
+        }
+        nll / (hold.len() * dy) as f64
+    }
+
+    /// Moment-matched mixture at a standardised input, in standardised units; `epi` receives
+    /// the members' variance of the mean, `Var_m μ̃_{m,j}`, per dimension.
+    fn mixture(&self, xs: &[f32], mean: &mut [f64], var: &mut [f64], epi: &mut [f64]) {
+        let dy = self.output_dim;
+        let e = self.cfg.raw().members;
+        let (mut mu, mut lv) = ([0.0f32; MAX_OUTPUT], [0.0f32; MAX_OUTPUT]);
+        let (mut s1, mut s2, mut sv) = ([0.0f64; MAX_OUTPUT], [0.0f64; MAX_OUTPUT], [0.0f64; MAX_OUTPUT]);
+        let mut scratch = [0.0f32; 2 * MAX_WIDTH];
+        for m in 0..e {
+            self.layout.forward_member(&self.s.theta, m, xs, &mut scratch, &mut mu[..dy], &mut lv[..dy]);
+            for j in 0..dy {
+                let u = mu[j] as f64;
+                s1[j] += u;
+                s2[j] += u * u;
+                sv[j] += (lv[j] as f64).exp();
+            }
+        }
+        let en = e as f64;
+        for j in 0..dy {
+            mean[j] = s1[j] / en;
+            epi[j] = (s2[j] / en - mean[j] * mean[j]).max(0.0);
+            var[j] = sv[j] / en + epi[j];
+        }
+    }
+
+    fn standardise(&self, x: &[f64], out: &mut [f32]) -> bool {
+        match &self.s.scaler {
+            Some(s) => {
+                for (i, v) in x.iter().enumerate() {
+                    out[i] = ((v - s.x_mean[i]) / s.x_std[i]) as f32;
+                }
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Prediction in the units of `y`; before the first fit `N(0, 1)` with infinite epistemic
+    /// uncertainty (the model knows nothing).
+    fn predict_units(&self, x: &[f64], mean: &mut [f64], var: &mut [f64]) -> f64 {
+        let mut xs = [0.0f32; MAX_WIDTH];
+        if !self.standardise(x, &mut xs[..self.input_dim]) {
+            mean.fill(0.0);
+            var.fill(1.0);
+            return f64::INFINITY;
+        }
+        let mut epi = [0.0f64; MAX_OUTPUT];
+        self.mixture(&xs[..self.input_dim], mean, var, &mut epi[..self.output_dim]);
+        let s = self.s.scaler.as_ref().expect("standardised above");
+        let mut spread = 0.0;
+        for j in 0..self.output_dim {
+            let sd = s.y_std[j];
+            mean[j] = s.y_mean[j] + sd * mean[j];
+            var[j] *= sd * sd;
+            spread += sd * sd * epi[j];
+        }
+        spread.sqrt()
+    }
+}
+
+fn shuffle(v: &mut [usize], rng: &mut Pcg64) {
+    for i in (1..v.len()).rev() {
+        let j = rng.random_range(0..=i);
+        v.swap(i, j);
+    }
+}
+
+impl PartialModel for Ensemble {
+    fn input_dim(&self) -> usize {
+        self.input_dim
+    }
+
+    fn output_dim(&self) -> usize {
+        self.output_dim
+    }
+
+    /// Store the pair (see [`MemoryKind`]) and fit when the schedule says so: at `first_fit`
+    /// observations, then each time the count doubles, at most `max_fit_interval` apart.
+    fn observe(&mut self, x: &[f64], y: &[f64]) {
+        let (dx, dy) = (self.input_dim, self.output_dim);
+        let p = self.cfg.raw();
+        self.s.seen += 1;
+        let n = self.memory_len();
+        let slot = if n < p.capacity {
+            Some(n)
+        } else {
+            match p.memory {
+                MemoryKind::Newest => {
+                    let h = self.s.head;
+                    self.s.head = (h + 1) % p.capacity;
+                    Some(h)
+                }
+                // Algorithm R: the n-th pair replaces a random slot with probability capacity/n.
+                MemoryKind::Reservoir => {
+                    let j = self.s.rng.random_range(0..self.s.seen) as usize;
+                    (j < p.capacity).then_some(j)
+                }
+            }
+        };
+        match slot {
+            Some(i) if i == n => {
+                self.s.memory_x.extend_from_slice(x);
+                self.s.memory_y.extend_from_slice(y);
+            }
+            Some(i) => {
+                self.s.memory_x[i * dx..(i + 1) * dx].copy_from_slice(x);
+                self.s.memory_y[i * dy..(i + 1) * dy].copy_from_slice(y);
+            }
+            None => {}
+        }
+        if self.s.seen >= self.s.next_fit {
+            self.fit();
+            let p = self.cfg.raw();
+            self.s.next_fit = self.s.seen + self.s.seen.min(p.max_fit_interval).max(1);
+        }
+    }
+
+    /// Remove a stored copy of the pair from the memory, if it holds one (the weights keep what
+    /// the last fit learned; the next fit no longer sees it), and count it as not observed.
+    fn forget(&mut self, x: &[f64], y: &[f64]) {
+        let (dx, dy) = (self.input_dim, self.output_dim);
+        let n = self.memory_len();
+        let found = (0..n)
+            .rev()
+            .find(|&i| self.s.memory_x[i * dx..(i + 1) * dx] == *x && self.s.memory_y[i * dy..(i + 1) * dy] == *y);
+        if let Some(i) = found {
+            // Move the last slot into the hole: the memory stays compact.
+            for (mem, d) in [(&mut self.s.memory_x, dx), (&mut self.s.memory_y, dy)] {
+                let last = mem.len() - d;
+                mem.copy_within(last.., i * d);
+                mem.truncate(last);
+            }
+            self.s.head = 0;
+        }
+        self.s.seen = self.s.seen.saturating_sub(1);
+    }
+
+    /// The mixture `N(μ̄, σ̄²)`: `μ̄ = mean_m μ_m`, `σ̄² = mean_m(μ_m² + σ_m²) − μ̄²` (MBCD's
+    /// `get_logprob2`; its `+ 10⁻⁶` is the detector's `variance_epsilon`).
+    fn predict(&self, x: &[f64], mean: &mut [f64], var: &mut [f64]) {
+        self.predict_units(x, mean, var);
+    }
+
+    fn predict_with_epistemic(&self, x: &[f64], mean: &mut [f64], var: &mut [f64]) -> f64 {
+        self.predict_units(x, mean, var)
+    }
+
+    /// `‖std_m μ_m‖` over the members, in the units of `y`.
+    fn epistemic(&self, x: &[f64]) -> f64 {
+        let (mut mean, mut var) = ([0.0f64; MAX_OUTPUT], [0.0f64; MAX_OUTPUT]);
+        self.predict_units(x, &mut mean[..self.output_dim], &mut var[..self.output_dim])
+    }
+
+    /// Pairs observed and not forgotten (including those that left the memory).
+    fn samples(&self) -> u64 {
+        self.s.seen
+    }
+}

@@ -1,0 +1,298 @@
+//! The context-switching learner (see the crate documentation for its rules).
+
+use std::time::{Duration, Instant};
+
+use context_detect::{Detector, Event, PartialModel};
+use microbot_rl::{Acted, Ppo, PpoConfig, RolloutBuffer, UpdateStats};
+
+use crate::ContextError;
+use crate::params::{Checked, NewContext};
+
+/// One step of the environment, as the agent saw and did it.
+#[derive(Debug, Clone, Copy)]
+pub struct Transition<'a> {
+    /// What the policy did at `obs` ([`ContextualPpo::act`]).
+    pub acted: &'a Acted,
+    /// Observation before the step.
+    pub obs: &'a [f32],
+    /// Observation after it (the final observation when the episode ended here).
+    pub next_obs: &'a [f32],
+    /// Reward of the step.
+    pub reward: f32,
+    /// The episode ended in a terminal state (bootstrap 0).
+    pub terminated: bool,
+    /// The episode was cut by a time limit (bootstrap `V(next_obs)`).
+    pub truncated: bool,
+    /// Where the next step starts (the next episode's first observation after an episode end,
+    /// `next_obs` otherwise).
+    pub reset_obs: &'a [f32],
+}
+
+/// What one step did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepOutcome {
+    /// Context whose policy acted.
+    pub context: usize,
+    /// The detector's verdict on this transition (`Stay` without a detector).
+    pub event: Event,
+    /// Transitions removed from the old context's rollout at a switch, the trigger included.
+    pub dropped: usize,
+    /// Statistics of the update this step triggered.
+    pub update: Option<UpdateStats>,
+}
+
+/// A seed for stream `k` derived from `seed` (SplitMix64 of both): independent streams from one
+/// root seed.
+///
+/// ```
+/// use context_ppo::derive_seed;
+/// assert_ne!(derive_seed(1, 0), derive_seed(1, 1));
+/// assert_eq!(derive_seed(1, 0), derive_seed(1, 0));
+/// ```
+pub fn derive_seed(seed: u64, k: u64) -> u64 {
+    let mut z = seed ^ k.wrapping_mul(0x9e37_79b9_7f4a_7c15).wrapping_add(0x6a09_e667_f3bc_c909);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// One PPO learner per detected context, fed one transition at a time (see the crate
+/// documentation). The first learner is seeded with `ppo.seed`; the learner of a context created
+/// later, `k`, samples from `derive_seed(seed, 100 + k)`.
+#[derive(Debug, Clone)]
+pub struct ContextualPpo<M> {
+    ppo: PpoConfig,
+    obs_dim: usize,
+    act_dim: usize,
+    learners: Vec<Ppo>,
+    buffers: Vec<RolloutBuffer>,
+    /// Index of every transition in each rollout (as the detector counts them).
+    buffer_steps: Vec<Vec<u64>>,
+    detector: Option<Detector<M>>,
+    params: Checked,
+    seed: u64,
+    steps: u64,
+    detector_time: Duration,
+}
+
+impl<M: PartialModel + Clone> ContextualPpo<M> {
+    /// A fresh agent: one learner (context 0) and, optionally, a detector. A detector that
+    /// already knows several contexts gets a fresh learner for each.
+    pub fn new(
+        ppo: PpoConfig,
+        obs_dim: usize,
+        act_dim: usize,
+        detector: Option<Detector<M>>,
+        params: Checked,
+        seed: u64,
+    ) -> Result<Self, ContextError> {
+        let first = Ppo::new(ppo.clone(), obs_dim, act_dim)?;
+        let mut agent = Self {
+            learners: vec![first],
+            buffers: vec![RolloutBuffer::new(1, obs_dim, act_dim)],
+            buffer_steps: vec![vec![]],
+            detector,
+            ppo,
+            obs_dim,
+            act_dim,
+            params,
+            seed,
+            steps: 0,
+            detector_time: Duration::ZERO,
+        };
+        let known = agent.detector.as_ref().map_or(1, |d| d.n_contexts());
+        for id in 1..known {
+            agent.push_learner(Ppo::new(
+                PpoConfig { seed: derive_seed(seed, 100 + id as u64), ..agent.ppo.clone() },
+                obs_dim,
+                act_dim,
+            )?);
+        }
+        Ok(agent)
+    }
+
+    /// An agent from saved learners (context `k` = `learners[k]`) and detector, with empty
+    /// rollouts. The detector must know exactly as many contexts as there are learners.
+    pub fn from_parts(
+        learners: Vec<Ppo>,
+        detector: Option<Detector<M>>,
+        params: Checked,
+        seed: u64,
+    ) -> Result<Self, ContextError> {
+        let first = learners.first().ok_or_else(|| ContextError::InvalidParam {
+            field: "learners",
+            reason: "at least one learner is needed".into(),
+        })?;
+        let (ppo, obs_dim, act_dim) = (first.config().clone(), first.obs_dim(), first.act_dim());
+        if let Some(d) = &detector
+            && d.n_contexts() != learners.len()
+        {
+            return Err(ContextError::InvalidParam {
+                field: "learners",
+                reason: format!(
+                    "the detector knows {} contexts but {} learners were given",
+                    d.n_contexts(),
+                    learners.len()
+                ),
+            });
+        }
+        if let Some(l) = learners.iter().find(|l| l.obs_dim() != obs_dim || l.act_dim() != act_dim) {
+            return Err(ContextError::InvalidParam {
+                field: "learners",
+                reason: format!(
+                    "learners disagree on dimensions: ({obs_dim}, {act_dim}) and ({}, {})",
+                    l.obs_dim(),
+                    l.act_dim()
+                ),
+            });
+        }
+        let k = learners.len();
+        Ok(Self {
+            buffers: vec![RolloutBuffer::new(1, obs_dim, act_dim); k],
+            buffer_steps: vec![vec![]; k],
+            learners,
+            detector,
+            ppo,
+            obs_dim,
+            act_dim,
+            params,
+            seed,
+            steps: 0,
+            detector_time: Duration::ZERO,
+        })
+    }
+
+    /// The context whose policy acts now.
+    pub fn current(&self) -> usize {
+        self.detector.as_ref().map_or(0, |d| d.current())
+    }
+
+    /// Number of contexts (learners).
+    pub fn n_contexts(&self) -> usize {
+        self.learners.len()
+    }
+
+    /// The learner of context `k`.
+    pub fn learner(&self, k: usize) -> &Ppo {
+        &self.learners[k]
+    }
+
+    /// The rollout context `k` is filling.
+    pub fn rollout(&self, k: usize) -> &RolloutBuffer {
+        &self.buffers[k]
+    }
+
+    /// The detector, if the agent has one.
+    pub fn detector(&self) -> Option<&Detector<M>> {
+        self.detector.as_ref()
+    }
+
+    /// Wall time spent inside the detector so far (not saved).
+    pub fn detector_time(&self) -> Duration {
+        self.detector_time
+    }
+
+    /// The action of the current context's policy at observation `obs`: sampled (with its
+    /// log-probability and value, for learning; the observation normaliser, if any, is updated)
+    /// or the mean.
+    pub fn act(&mut self, obs: &[f32], deterministic: bool) -> Acted {
+        let k = self.current();
+        let learner = &mut self.learners[k];
+        if !deterministic {
+            learner.observe_raw(obs, 1);
+        }
+        learner.act(obs, 1, deterministic)
+    }
+
+    /// Feed one transition and what the detector sees of it, `(x, y)`. With `learn`, the
+    /// transition is stored and learners update when their rollout is full; without, only the
+    /// detector follows it.
+    pub fn observe(
+        &mut self,
+        tr: Transition<'_>,
+        x: &[f64],
+        y: &[f64],
+        learn: bool,
+    ) -> Result<StepOutcome, ContextError> {
+        let Transition { acted, obs, next_obs, reward, terminated, truncated, reset_obs } = tr;
+        let mut t = self.steps;
+        self.steps += 1;
+        let c = self.current();
+        let mut event = Event::Stay;
+        if let Some(det) = &mut self.detector {
+            // Transitions are indexed as the detector counts them, so that its change-point
+            // estimate applies to the rollouts directly.
+            t = det.steps();
+            let start = Instant::now();
+            event = det.observe(x, y)?;
+            self.detector_time += start.elapsed();
+            if let Event::Switched { change_at, .. } | Event::Created { change_at, .. } = event {
+                let mut dropped = 0;
+                if learn && self.params.raw().drop_after_change {
+                    let steps = &mut self.buffer_steps[c];
+                    let keep = steps.partition_point(|&s| s < change_at);
+                    dropped = steps.len() - keep;
+                    steps.truncate(keep);
+                    self.buffers[c].truncate(0, keep);
+                }
+                if learn {
+                    // Nothing dropped: the last kept transition led to `obs`.
+                    self.close_open_segment(c, obs);
+                }
+                if let Event::Created { id, .. } = event {
+                    self.create_context(id, c)?;
+                }
+                // The triggering transition was taken by the old policy: it trains neither.
+                return Ok(StepOutcome { context: c, event, dropped: dropped + 1, update: None });
+            }
+        }
+        let mut update = None;
+        if learn {
+            self.buffers[c].push(0, &acted.obs, &acted.actions, acted.logp[0], acted.values[0], reward);
+            self.buffer_steps[c].push(t);
+            if terminated {
+                self.buffers[c].end_segment(0, 0.0);
+            } else if truncated {
+                let v = self.learners[c].value(next_obs, 1)[0];
+                self.buffers[c].end_segment(0, v);
+            }
+            if self.buffers[c].len() >= self.params.raw().update_every {
+                self.close_open_segment(c, if terminated || truncated { reset_obs } else { next_obs });
+                let stats = self.learners[c].update(&self.buffers[c])?;
+                self.buffers[c].clear();
+                self.buffer_steps[c].clear();
+                update = Some(stats);
+            }
+        }
+        Ok(StepOutcome { context: c, event, dropped: 0, update })
+    }
+
+    /// Close context `k`'s open segment (if any) with `V_k(obs)`.
+    fn close_open_segment(&mut self, k: usize, obs: &[f32]) {
+        if !self.buffers[k].is_closed() {
+            let v = self.learners[k].value(obs, 1)[0];
+            self.buffers[k].end_segment(0, v);
+        }
+    }
+
+    fn push_learner(&mut self, learner: Ppo) {
+        self.learners.push(learner);
+        self.buffers.push(RolloutBuffer::new(1, self.obs_dim, self.act_dim));
+        self.buffer_steps.push(vec![]);
+    }
+
+    fn create_context(&mut self, id: usize, from: usize) -> Result<(), ContextError> {
+        debug_assert_eq!(id, self.learners.len());
+        let seed = derive_seed(self.seed, 100 + id as u64);
+        let learner = match self.params.raw().new_context {
+            NewContext::Copy => {
+                let mut l = self.learners[from].clone();
+                l.reseed(seed);
+                l
+            }
+            NewContext::Fresh => Ppo::new(PpoConfig { seed, ..self.ppo.clone() }, self.obs_dim, self.act_dim)?,
+        };
+        self.push_learner(learner);
+        Ok(())
+    }
+}

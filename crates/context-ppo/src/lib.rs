@@ -1,0 +1,56 @@
+//! # context-ppo — PPO with context detection
+//!
+//! The learning rule of Zou et al. (CNSNS 2023), after Alegre et al.'s MBCD (AAMAS 2021) with PPO
+//! in place of SAC: a [`context_detect::Detector`] watches every transition and keeps one
+//! [`microbot_rl::Ppo`] learner per context it has detected; the agent acts with the learner of
+//! the context the detector currently believes in. The rules, each unit-tested:
+//!
+//! 1. **Routing.** A transition is stored in the rollout of the context that was active when it
+//!    was taken, and a context's learner updates once its rollout holds `update_every`
+//!    transitions, the open segment bootstrapped with `V(s_{t+1})`.
+//! 2. **Cut at the change point.** When the detector switches (or creates a context) it reports
+//!    its change-point estimate `τ̂` (the first transition after the winning statistic was last
+//!    zero). With `drop_after_change`, the old context's rollout drops what it received from
+//!    `τ̂` on — taken, most likely, in the other environment — and the kept part ends a segment
+//!    bootstrapped with the stored value of the first dropped state, `V(s_τ̂)`.
+//! 3. **The trigger trains nobody.** The transition that triggered the switch was taken by the old
+//!    policy in the new environment: it is stored in neither rollout.
+//! 4. **New contexts.** A created context's learner starts as a copy of the current one (weights
+//!    and optimiser state, as MBCD copies its policy) with its own sampling stream, or fresh, as
+//!    configured.
+//! 5. **Recurring contexts.** A context the detector re-selects resumes its own learner and
+//!    rollout.
+//!
+//! Without a detector the agent is a single PPO learner fed one transition at a time.
+//! Nothing here knows the environment: the caller chooses what the detector sees, `(x, y)`, for
+//! each transition (for a robot, its shape and arm rates as `x`, the reward as `y`).
+//!
+//! ```
+//! use context_detect::{Detector, DetectorParams, FixedGaussian};
+//! use context_ppo::{ContextualPpo, SwitchingParams, Transition};
+//! use microbot_rl::PpoConfig;
+//! // Two known contexts whose "reward model" is N(0, 1) and N(5, 1).
+//! let a = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
+//! let b = FixedGaussian::new(1, vec![5.0], vec![1.0]).unwrap();
+//! let det = Detector::with_models(DetectorParams { threshold: 10.0, density_floor: None, ..DetectorParams::default() }, a.clone(), vec![a, b]).unwrap();
+//! let params = SwitchingParams { update_every: 8, ..SwitchingParams::default() };
+//! let mut agent = ContextualPpo::new(PpoConfig { minibatch_size: 4, ..PpoConfig::default() }, 1, 1, Some(det), params.check().unwrap(), 7).unwrap();
+//! let mut obs = [0.0f32];
+//! for t in 0..20 {
+//!     let reward = if t < 10 { 0.0 } else { 5.0 };
+//!     let acted = agent.act(&obs, false);
+//!     let next = [obs[0] + 0.1];
+//!     let tr = Transition { acted: &acted, obs: &obs, next_obs: &next, reward, terminated: false, truncated: false, reset_obs: &next };
+//!     agent.observe(tr, &[0.0], &[reward as f64], true).unwrap();
+//!     obs = next;
+//! }
+//! assert_eq!(agent.current(), 1); // the detector moved to context 1 and its learner acts
+//! ```
+
+pub mod agent;
+pub mod error;
+pub mod params;
+
+pub use agent::{ContextualPpo, StepOutcome, Transition, derive_seed};
+pub use error::ContextError;
+pub use params::{NewContext, SwitchingParams};

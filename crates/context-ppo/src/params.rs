@@ -1,0 +1,68 @@
+//! Parameters of the context-switching learner, validated once.
+
+use serde::{Deserialize, Serialize};
+
+use crate::ContextError;
+
+/// How the learner of a newly created context starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum NewContext {
+    /// A copy of the current context's learner (weights and optimiser), as MBCD copies its
+    /// policy, with a sampling stream of its own.
+    #[default]
+    Copy,
+    /// A freshly initialised learner.
+    Fresh,
+}
+
+/// User-facing parameters (serde).
+///
+/// ```
+/// use context_ppo::SwitchingParams;
+/// assert!(SwitchingParams::default().check().is_ok());
+/// let err = SwitchingParams { update_every: 1, ..SwitchingParams::default() }.check().unwrap_err();
+/// assert!(err.to_string().contains("update_every"));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SwitchingParams {
+    /// A context's learner updates once its rollout holds this many transitions (default 2000,
+    /// the paper's 20 episodes of 100 steps).
+    pub update_every: usize,
+    /// On a switch, drop from the old context's rollout what it received from the detector's
+    /// change-point estimate on (default true).
+    pub drop_after_change: bool,
+    /// How a created context's learner starts (default: a copy).
+    pub new_context: NewContext,
+}
+
+impl Default for SwitchingParams {
+    fn default() -> Self {
+        Self { update_every: 2000, drop_after_change: true, new_context: NewContext::Copy }
+    }
+}
+
+/// Validated [`SwitchingParams`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Checked(SwitchingParams);
+
+impl Checked {
+    /// The parameters.
+    pub fn raw(&self) -> &SwitchingParams {
+        &self.0
+    }
+}
+
+impl SwitchingParams {
+    /// Validate every field.
+    pub fn check(&self) -> Result<Checked, ContextError> {
+        if self.update_every < 2 {
+            return Err(ContextError::InvalidParam {
+                field: "update_every",
+                reason: format!("must be at least 2 transitions, got {}", self.update_every),
+            });
+        }
+        Ok(Checked(*self))
+    }
+}

@@ -1,0 +1,197 @@
+//! Each rule of the context-switching learner, on streams whose contexts are known exactly
+//! (fixed Gaussian models: the detector is a classical CUSUM whose decisions are computed by
+//! hand in each test).
+
+use context_detect::{Detector, DetectorParams, Event, FixedGaussian};
+use context_ppo::{ContextualPpo, NewContext, SwitchingParams, Transition, derive_seed};
+use microbot_rl::{Ppo, PpoConfig};
+
+/// Context models: N(0, 1) and N(5, 1). A transition with y = 5 adds 12.5 nats to W_1 while
+/// context 0 is current, so with h = 20 the second such transition switches, and the first one
+/// is the change point.
+fn two_contexts() -> Detector<FixedGaussian> {
+    let a = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
+    let b = FixedGaussian::new(1, vec![5.0], vec![1.0]).unwrap();
+    // κ large: the new-context hypothesis never wins.
+    let params = DetectorParams { threshold: 20.0, kappa: 100.0, density_floor: None, ..DetectorParams::default() };
+    Detector::with_models(params, a.clone(), vec![a, b]).unwrap()
+}
+
+fn ppo() -> PpoConfig {
+    PpoConfig {
+        actor_hidden: vec![8],
+        critic_hidden: vec![8],
+        minibatch_size: 4,
+        epochs: 1,
+        seed: 3,
+        ..PpoConfig::default()
+    }
+}
+
+fn agent(
+    det: Option<Detector<FixedGaussian>>,
+    update_every: usize,
+    new_context: NewContext,
+) -> ContextualPpo<FixedGaussian> {
+    let params = SwitchingParams { update_every, drop_after_change: true, new_context };
+    ContextualPpo::new(ppo(), 1, 1, det, params.check().unwrap(), 42).unwrap()
+}
+
+/// Feed one transition whose detector target is `y`; returns the outcome.
+fn step(agent: &mut ContextualPpo<FixedGaussian>, t: usize, y: f64) -> context_ppo::StepOutcome {
+    let obs = [t as f32 / 100.0];
+    let next = [(t + 1) as f32 / 100.0];
+    let acted = agent.act(&obs, false);
+    let tr = Transition {
+        acted: &acted,
+        obs: &obs,
+        next_obs: &next,
+        reward: y as f32,
+        terminated: false,
+        truncated: false,
+        reset_obs: &next,
+    };
+    agent.observe(tr, &[0.0], &[y], true).unwrap()
+}
+
+/// Routing: every transition goes to the rollout of the context that was active when it was
+/// taken; after the switch, to the new context's.
+#[test]
+fn transitions_are_routed_to_the_active_context() {
+    let mut a = agent(Some(two_contexts()), 1000, NewContext::Copy);
+    for t in 0..10 {
+        assert_eq!(step(&mut a, t, 0.0).context, 0);
+    }
+    assert_eq!((a.rollout(0).len(), a.rollout(1).len()), (10, 0));
+    step(&mut a, 10, 5.0);
+    let o = step(&mut a, 11, 5.0);
+    assert_eq!(o.event, Event::Switched { from: 0, to: 1, change_at: 10 });
+    for t in 12..20 {
+        assert_eq!(step(&mut a, t, 5.0).context, 1);
+    }
+    assert_eq!(a.rollout(1).len(), 8);
+}
+
+/// Cut at the change point: the old rollout keeps exactly the transitions before the
+/// detector's estimate (10 of the 11 it received), closed with a bootstrap; the trigger is in
+/// neither rollout, so 2 transitions are dropped in all.
+#[test]
+fn the_old_rollout_is_cut_at_the_change_point_and_the_trigger_dropped() {
+    let mut a = agent(Some(two_contexts()), 1000, NewContext::Copy);
+    for t in 0..10 {
+        step(&mut a, t, 0.0);
+    }
+    assert_eq!(step(&mut a, 10, 5.0).event, Event::Stay);
+    assert_eq!(a.rollout(0).len(), 11, "the first transition of the new world is stored, not yet known");
+    let o = step(&mut a, 11, 5.0);
+    assert_eq!(o.dropped, 2);
+    assert_eq!(a.rollout(0).len(), 10);
+    assert!(a.rollout(0).is_closed(), "the kept part ends a segment with V(s_τ̂)");
+    assert_eq!(a.rollout(1).len(), 0, "the trigger was taken by the old policy");
+}
+
+/// Without `drop_after_change` the old rollout keeps everything it received, still closed.
+#[test]
+fn dropping_is_optional() {
+    let params = SwitchingParams { update_every: 1000, drop_after_change: false, new_context: NewContext::Copy };
+    let mut a = ContextualPpo::new(ppo(), 1, 1, Some(two_contexts()), params.check().unwrap(), 42).unwrap();
+    for t in 0..10 {
+        step(&mut a, t, 0.0);
+    }
+    step(&mut a, 10, 5.0);
+    let o = step(&mut a, 11, 5.0);
+    assert_eq!((o.dropped, a.rollout(0).len()), (1, 11));
+    assert!(a.rollout(0).is_closed());
+}
+
+/// One known context N(0, 1); y = 10 adds −κ²/2 + y²/2 = 48 nats to W_new (κ = 2), so the first
+/// such transition creates context 1.
+fn one_context() -> Detector<FixedGaussian> {
+    let a = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
+    let params = DetectorParams { threshold: 20.0, density_floor: None, ..DetectorParams::default() };
+    Detector::new(params, a).unwrap()
+}
+
+/// A created context's learner is a copy of the current one — same weights and optimiser — with
+/// its own sampling stream.
+#[test]
+fn a_new_context_starts_as_a_copy_with_its_own_stream() {
+    let mut a = agent(Some(one_context()), 8, NewContext::Copy);
+    for t in 0..12 {
+        step(&mut a, t, 0.0); // one update of context 0 at 8 transitions
+    }
+    assert_eq!(a.learner(0).updates(), 1);
+    let o = step(&mut a, 12, 10.0);
+    assert!(matches!(o.event, Event::Created { from: 0, id: 1, .. }), "{o:?}");
+    assert_eq!(a.n_contexts(), 2);
+    assert_eq!(a.learner(1).parameters(), a.learner(0).parameters());
+    assert_eq!(a.learner(1).updates(), 1, "the optimiser state is copied too");
+    let (mut l0, mut l1) = (a.learner(0).clone(), a.learner(1).clone());
+    assert_ne!(l0.act(&[0.5], 1, false).actions, l1.act(&[0.5], 1, false).actions, "independent sampling");
+}
+
+/// With `fresh`, a created context's learner is a new initialisation, seeded from the agent's
+/// seed and the context id.
+#[test]
+fn a_fresh_context_is_a_new_learner() {
+    let mut a = agent(Some(one_context()), 1000, NewContext::Fresh);
+    for t in 0..5 {
+        step(&mut a, t, 0.0);
+    }
+    step(&mut a, 5, 10.0);
+    let expected = Ppo::new(PpoConfig { seed: derive_seed(42, 101), ..ppo() }, 1, 1).unwrap();
+    assert_eq!(a.learner(1).parameters(), expected.parameters());
+    assert_ne!(a.learner(1).parameters(), a.learner(0).parameters());
+}
+
+/// A recurring context resumes its own learner and rollout: after A, B, A the first context's
+/// rollout continues from what it kept before the switch, and its learner was not touched while
+/// B was active.
+#[test]
+fn a_recurring_context_resumes_its_learner() {
+    let mut a = agent(Some(two_contexts()), 1000, NewContext::Copy);
+    for t in 0..10 {
+        step(&mut a, t, 0.0);
+    }
+    step(&mut a, 10, 5.0);
+    step(&mut a, 11, 5.0); // switch to 1
+    let before = a.learner(0).parameters().to_vec();
+    for t in 12..20 {
+        step(&mut a, t, 5.0);
+    }
+    step(&mut a, 20, 0.0);
+    let o = step(&mut a, 21, 0.0);
+    assert!(matches!(o.event, Event::Switched { from: 1, to: 0, change_at: 20 }), "{o:?}");
+    assert_eq!(a.current(), 0);
+    assert_eq!(a.learner(0).parameters(), before.as_slice());
+    assert_eq!(a.rollout(0).len(), 10);
+    step(&mut a, 22, 0.0);
+    assert_eq!(a.rollout(0).len(), 11, "context 0's rollout continues");
+}
+
+/// A learner updates when its rollout holds `update_every` transitions, then starts a new
+/// rollout; without a detector everything is context 0.
+#[test]
+fn a_learner_updates_when_its_rollout_is_full() {
+    let mut a = agent(None, 8, NewContext::Copy);
+    let mut updates = vec![];
+    for t in 0..20 {
+        let o = step(&mut a, t, 1.0);
+        assert_eq!((o.context, o.event), (0, Event::Stay));
+        if o.update.is_some() {
+            updates.push(t);
+        }
+    }
+    assert_eq!(updates, vec![7, 15]);
+    assert_eq!((a.learner(0).updates(), a.rollout(0).len()), (2, 4));
+}
+
+/// Saved parts rebuild an agent only when the detector and the learners agree.
+#[test]
+fn from_parts_checks_the_contexts() {
+    let params = SwitchingParams::default().check().unwrap();
+    let l = Ppo::new(ppo(), 1, 1).unwrap();
+    let err = ContextualPpo::from_parts(vec![l.clone()], Some(two_contexts()), params, 0).unwrap_err();
+    assert!(err.to_string().contains("2 contexts"), "{err}");
+    assert_eq!(ContextualPpo::from_parts(vec![l.clone(), l], Some(two_contexts()), params, 0).unwrap().n_contexts(), 2);
+}
