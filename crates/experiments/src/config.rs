@@ -6,6 +6,8 @@
 //! `ppo.gamma`, …). A checked [`Experiment`] is what the drivers take.
 
 use context_detect::{DetectorParams, LinearParams};
+use context_ensemble::EnsembleParams;
+use context_ppo::NewContext;
 use microbot_physics::{Params, RobotParams};
 use microbot_rl::PpoConfig;
 use serde::{Deserialize, Serialize};
@@ -93,33 +95,36 @@ impl Default for TrainingConfig {
     }
 }
 
-/// How the learner of a newly created context starts.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum NewContextPolicy {
-    /// A copy of the current context's learner (weights and optimiser; NOTES §2, as MBCD).
-    Copy,
-    /// A freshly initialised learner.
-    Fresh,
-}
-
-/// Feature map of the partial models (inputs `x = (L_1, L_2, L̇_1, L̇_2)`, target the reward).
+/// The partial model of each context, `r ~ x = (L_1, L_2, L̇_1, L̇_2)` ([`crate::models`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum ModelFeatures {
-    /// Every monomial of `x` up to `degree`.
+pub enum PartialModelKind {
+    /// A probabilistic ensemble of neural networks learned from the context's transitions
+    /// (`[detection.ensemble]`): the paper's method, and the default.
+    Ensemble,
+    /// Bayesian linear regression on every monomial of `x` up to `degree` (`[detection.linear]`).
     Polynomial {
         /// Highest total degree.
         degree: usize,
     },
-    /// Monomials of the arm lengths up to `degree` times `(1, L̇, L̇ L̇ᵀ, order statistics of the
-    /// sphere velocities relative to sphere 1)`: smooth in the shape, piecewise linear in the
-    /// rates, as the viscous (linear in `L̇`) and Coulomb (piecewise linear) rewards are. See
-    /// [`crate::features`].
+    /// Bayesian linear regression on features that encode both media's physics: monomials of
+    /// the arm lengths up to `degree` times `(1, L̇, L̇ L̇ᵀ, order statistics of the sphere
+    /// velocities)` ([`crate::features`]). An ablation: it is handed the friction law.
     Kinematic {
         /// Degree of the shape monomials.
         degree: usize,
     },
+}
+
+impl PartialModelKind {
+    /// `ensemble`, `polynomial` or `kinematic`.
+    pub fn name(self) -> &'static str {
+        match self {
+            PartialModelKind::Ensemble => "ensemble",
+            PartialModelKind::Polynomial { .. } => "polynomial",
+            PartialModelKind::Kinematic { .. } => "kinematic",
+        }
+    }
 }
 
 /// `[detection]`: the detector and its partial models.
@@ -128,12 +133,15 @@ pub enum ModelFeatures {
 pub struct DetectionConfig {
     /// The MCUSUM detector (`context_detect::DetectorParams`).
     pub detector: DetectorParams,
-    /// Features of the linear-Gaussian partial models.
-    pub features: ModelFeatures,
-    /// Their priors (`context_detect::LinearParams`).
-    pub model: LinearParams,
+    /// Which partial model each context has.
+    pub partial_model: PartialModelKind,
+    /// The ensemble's hyper-parameters (`context_ensemble::EnsembleParams`; its `seed` is
+    /// ignored: it derives from the job's seed).
+    pub ensemble: EnsembleParams,
+    /// The linear-Gaussian models' priors (`context_detect::LinearParams`).
+    pub linear: LinearParams,
     /// How a new context's learner starts.
-    pub new_context_policy: NewContextPolicy,
+    pub new_context_policy: NewContext,
     /// On a switch, drop from the old context's rollout the transitions after the estimated
     /// change point (the last time the winning CUSUM statistic was zero).
     pub drop_after_change: bool,
@@ -143,9 +151,10 @@ impl Default for DetectionConfig {
     fn default() -> Self {
         Self {
             detector: DetectorParams::default(),
-            features: ModelFeatures::Kinematic { degree: 2 },
-            model: LinearParams::default(),
-            new_context_policy: NewContextPolicy::Copy,
+            partial_model: PartialModelKind::Ensemble,
+            ensemble: EnsembleParams::default(),
+            linear: LinearParams::default(),
+            new_context_policy: NewContext::Copy,
             drop_after_change: true,
         }
     }
@@ -282,17 +291,18 @@ impl ExperimentConfig {
         if e.fig5.min_segment == 0 || e.fig5.max_segment < e.fig5.min_segment {
             return bad("evaluation.fig5", "need 1 ≤ min_segment ≤ max_segment");
         }
-        match self.detection.features {
-            ModelFeatures::Polynomial { degree } | ModelFeatures::Kinematic { degree } if degree > 6 => {
-                return bad("detection.features.degree", "at most 6");
+        match self.detection.partial_model {
+            PartialModelKind::Polynomial { degree } | PartialModelKind::Kinematic { degree } if degree > 6 => {
+                return bad("detection.partial_model.degree", "at most 6");
             }
             _ => {}
         }
         let params = self.robot.check().map_err(|err| ExperimentError::Config(format!("robot: {err}")))?;
         self.ppo.check().map_err(|err| ExperimentError::Config(format!("ppo: {err}")))?;
         self.detection.detector.check().map_err(|err| ExperimentError::Config(format!("detection.detector: {err}")))?;
-        let probe = crate::features::partial_model(self);
-        probe.map_err(|err| ExperimentError::Config(format!("detection.model: {err}")))?;
+        self.detection.ensemble.check().map_err(|err| ExperimentError::Config(format!("detection.ensemble: {err}")))?;
+        let probe = crate::models::partial_model(self, 0);
+        probe.map_err(|err| ExperimentError::Config(format!("detection.linear: {err}")))?;
         Ok(Experiment { cfg: self.clone(), params })
     }
 }

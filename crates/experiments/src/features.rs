@@ -1,12 +1,6 @@
-//! The partial models of the context-detecting agent.
-//!
-//! Each detected context has a Bayesian linear-Gaussian model (`context_detect::LinearGaussian`)
-//! of the reward `r` given `x = (L_1, L_2, L̇_1, L̇_2)`, where `L̇ = (L_{t+1} − L_t)/Δt` are the
-//! rates the arms actually moved at (the policy's action after the physics' clipping; the robot
-//! knows them from its own shape). Only the reward carries the medium: the next shape is the same
-//! in every medium (NOTES §2).
-//!
-//! The `kinematic` feature map follows the structure of the two rewards:
+//! The `kinematic` feature map: an ablation of the partial models ([`crate::models`]) that is
+//! handed the physics of both media — it is not learned, and the detector's paper profile does not
+//! use it. It follows the structure of the two rewards, for `x = (L_1, L_2, L̇_1, L̇_2)`:
 //!
 //! * viscous (Stokes): the centroid velocity is linear in the rates with coefficients smooth in
 //!   the shape, `ẋ_c = Σ_i c_i(L) L̇_i`, so over a step `r ≈ Σ_i c_i(L) L̇_i Δt + O(L̇² Δt²)`;
@@ -16,14 +10,11 @@
 //!
 //! Features: every monomial `m(L)` of the arm lengths up to `degree`, times each of
 //! `1, L̇_1, L̇_2, L̇_1², L̇_1 L̇_2, L̇_2², median(s), max(s)` (`min(s)` is linear in the others).
-//! The `polynomial` map (every monomial of `x`) is the generic alternative; the report measures
-//! both.
+//! The report measures it beside the learned ensemble and the generic `polynomial` map.
 
 use std::sync::Arc;
 
-use context_detect::{DetectError, Features, LinearGaussian};
-
-use crate::config::{ExperimentConfig, ModelFeatures};
+use context_detect::Features;
 
 /// Rate features per shape monomial.
 const RATE_FEATURES: usize = 8;
@@ -68,20 +59,12 @@ pub fn kinematic_dim(degree: usize) -> usize {
     (degree + 1) * (degree + 2) / 2 * RATE_FEATURES
 }
 
-/// The feature map the configuration describes.
-pub fn features(cfg: &ExperimentConfig) -> Features {
-    match cfg.detection.features {
-        ModelFeatures::Polynomial { degree } => Features::Polynomial { degree },
-        ModelFeatures::Kinematic { degree } => Features::Custom {
-            dim: kinematic_dim(degree),
-            map: Arc::new(move |x: &[f64], out: &mut [f64]| kinematic_features(degree, x, out)),
-        },
+/// The kinematic feature map of shape degree `degree`, as a `context_detect` feature closure.
+pub fn kinematic(degree: usize) -> Features {
+    Features::Custom {
+        dim: kinematic_dim(degree),
+        map: Arc::new(move |x: &[f64], out: &mut [f64]| kinematic_features(degree, x, out)),
     }
-}
-
-/// A fresh partial model (the prior) as the configuration describes.
-pub fn partial_model(cfg: &ExperimentConfig) -> Result<LinearGaussian, DetectError> {
-    LinearGaussian::new(4, 1, features(cfg), cfg.detection.model)
 }
 
 #[cfg(test)]

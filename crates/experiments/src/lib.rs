@@ -5,7 +5,8 @@
 //! * [`simulate`] — run a sphere chain through a CSV of arm rates (the physicist's entry point);
 //! * [`detect`] — the change-point detector of `context-detect` on any CSV;
 //! * [`env`] — the robot as a batched PPO environment under the paper's schedules of media;
-//! * [`features`] — the detector's partial models of the reward;
+//! * [`models`] — the detector's partial models of the reward (learned ensemble; linear-Gaussian
+//!   ablations with [`features`]);
 //! * [`agent`] — the specialists and the context-detecting agent (one PPO learner per context);
 //! * [`run`] — one job: train an agent, score it, record its gaits, run the test schedules;
 //! * [`config`] — the TOML experiment description, validated once;
@@ -19,6 +20,7 @@ pub mod detect;
 pub mod env;
 pub mod features;
 pub mod figures;
+pub mod models;
 pub mod outputs;
 pub mod reproduce;
 pub mod run;
@@ -41,6 +43,9 @@ pub enum ExperimentError {
     /// The detector failed.
     #[error(transparent)]
     Detect(#[from] context_detect::DetectError),
+    /// The context-switching learner failed.
+    #[error(transparent)]
+    Context(#[from] context_ppo::ContextError),
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {

@@ -27,6 +27,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::ExperimentError;
+use crate::agent::DetectorCost;
 use crate::config::{Experiment, ExperimentConfig};
 use crate::outputs::{summarize, write_atomic, write_outputs};
 use crate::run::{Job, JobResult, run_job};
@@ -68,6 +69,9 @@ struct JobFile {
     config: String,
     result: JobResult,
     seconds: f64,
+    /// What the detector cost during training (absent for jobs without one).
+    #[serde(default)]
+    detector: Option<DetectorCost>,
 }
 
 const JOB_FORMAT: &str = "microbot job v1";
@@ -86,7 +90,11 @@ fn job_path(dir: &Path, job: &Job) -> PathBuf {
 }
 
 /// Load a finished job if its file exists and matches the configuration.
-fn load_job(dir: &Path, job: &Job, cfg: &ExperimentConfig) -> Result<Option<(JobResult, f64)>, ExperimentError> {
+fn load_job(
+    dir: &Path,
+    job: &Job,
+    cfg: &ExperimentConfig,
+) -> Result<Option<(JobResult, f64, Option<DetectorCost>)>, ExperimentError> {
     let path = job_path(dir, job);
     let Ok(text) = std::fs::read_to_string(&path) else { return Ok(None) };
     let file: JobFile = serde_json::from_str(&text)
@@ -101,7 +109,7 @@ fn load_job(dir: &Path, job: &Job, cfg: &ExperimentConfig) -> Result<Option<(Job
         tracing::warn!(job = %job.name(), "saved job was run with another configuration: running it again");
         return Ok(None);
     }
-    Ok(Some((file.result, file.seconds)))
+    Ok(Some((file.result, file.seconds, file.detector)))
 }
 
 /// Wall-clock figures of a run.
@@ -115,6 +123,9 @@ pub struct Timing {
     pub jobs: Vec<(String, f64)>,
     /// Jobs loaded from a previous run instead of trained.
     pub resumed: Vec<String>,
+    /// Per detecting job: name, what its detector cost during training.
+    #[serde(default)]
+    pub detectors: Vec<(String, DetectorCost)>,
 }
 
 fn progress_style() -> ProgressStyle {
@@ -157,11 +168,12 @@ pub fn run_selected(exp: &Experiment, dir: &Path, jobs: &[Job]) -> Result<(Vec<J
     let results: Vec<Result<JobResult, ExperimentError>> = pool.install(|| {
         jobs.par_iter()
             .map(|job| {
-                if let Some((result, seconds)) = load_job(dir, job, cfg)? {
+                if let Some((result, seconds, detector)) = load_job(dir, job, cfg)? {
                     tracing::info!(job = %job.name(), "already finished: loaded");
                     let mut t = timing.lock().expect("no panics while locked");
                     t.resumed.push(job.name());
                     t.jobs.push((job.name(), seconds));
+                    t.detectors.extend(detector.map(|d| (job.name(), d)));
                     return Ok(result);
                 }
                 let bar = multi.add(ProgressBar::new(episodes));
@@ -181,12 +193,20 @@ pub fn run_selected(exp: &Experiment, dir: &Path, jobs: &[Job]) -> Result<(Vec<J
                 bar.finish_and_clear();
                 let seconds = job_start.elapsed().as_secs_f64();
                 agent.save(&dir.join("jobs").join(job.name()))?;
-                let file =
-                    JobFile { format: JOB_FORMAT.into(), config: fingerprint(cfg), result: result.clone(), seconds };
+                let detector = agent.detector().map(|_| agent.detector_cost());
+                let file = JobFile {
+                    format: JOB_FORMAT.into(),
+                    config: fingerprint(cfg),
+                    result: result.clone(),
+                    seconds,
+                    detector,
+                };
                 let json = serde_json::to_string(&file).expect("job results serialise");
                 write_atomic(&job_path(dir, job), json.as_bytes())?;
                 tracing::info!(job = %job.name(), seconds = seconds.round(), contexts = agent.n_contexts(), "finished");
-                timing.lock().expect("no panics while locked").jobs.push((job.name(), seconds));
+                let mut t = timing.lock().expect("no panics while locked");
+                t.jobs.push((job.name(), seconds));
+                t.detectors.extend(detector.map(|d| (job.name(), d)));
                 Ok(result)
             })
             .collect()
@@ -194,6 +214,7 @@ pub fn run_selected(exp: &Experiment, dir: &Path, jobs: &[Job]) -> Result<(Vec<J
     let results = results.into_iter().collect::<Result<Vec<_>, _>>()?;
     let mut timing = timing.into_inner().expect("no panics while locked");
     timing.jobs.sort_by(|a, b| a.0.cmp(&b.0));
+    timing.detectors.sort_by(|a, b| a.0.cmp(&b.0));
     timing.resumed.sort();
     timing.total_seconds = start.elapsed().as_secs_f64();
     Ok((results, timing))
@@ -240,7 +261,7 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<(), ExperimentError> {
                 break;
             }
         }
-        let (dir, (result, seconds)) = found.ok_or_else(|| {
+        let (dir, (result, seconds, detector)) = found.ok_or_else(|| {
             ExperimentError::Usage(format!("job {} is in none of the folders (is a shard missing?)", job.name()))
         })?;
         for entry in std::fs::read_dir(dir.join("jobs").join(job.name())).into_iter().flatten().flatten() {
@@ -258,6 +279,7 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<(), ExperimentError> {
             write_atomic(&dst, &bytes)?;
         }
         timing.jobs.push((job.name(), seconds));
+        timing.detectors.extend(detector.map(|d| (job.name(), d)));
         results.push(result);
     }
     timing.total_seconds = timing.jobs.iter().map(|j| j.1).sum();

@@ -99,8 +99,8 @@ impl DetectionLog {
         *previous = Some(medium);
         match event {
             Event::Stay => {}
-            Event::Switched { from, to } => self.detections.push(Detection { step, from, to, created: false }),
-            Event::Created { from, id } => self.detections.push(Detection { step, from, to: id, created: true }),
+            Event::Switched { from, to, .. } => self.detections.push(Detection { step, from, to, created: false }),
+            Event::Created { from, id, .. } => self.detections.push(Detection { step, from, to: id, created: true }),
         }
     }
 }
@@ -267,6 +267,9 @@ pub fn train(job: Job, exp: &Experiment, progress: &dyn Fn(u64)) -> Result<(Agen
         rec.context_media.resize(agent.n_contexts().max(rec.context_media.len()), [0, 0]);
         rec.context_media[o.context][medium_index(medium)] += 1;
         rec.detection.record(step, medium, &mut previous, o.event);
+        if o.event != Event::Stay {
+            tracing::debug!(step, medium = medium.name(), event = ?o.event, "detection");
+        }
         rec.dropped_transitions += o.dropped as u64;
         ret += out.rewards[0] as f64;
         if truncated {

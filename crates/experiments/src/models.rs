@@ -1,0 +1,145 @@
+//! The context-detecting agent's partial models of the reward, `r ~ x = (L_1, L_2, L̇_1, L̇_2)`.
+//!
+//! `L̇ = (L_{t+1} − L_t)/Δt` are the rates the arms actually moved at (the policy's action after
+//! the physics' clipping): what the robot knows of itself, nothing of the medium. Only the reward
+//! carries the medium — the next shape is the same in every medium (the arm rates are
+//! prescribed) — so the models predict the reward alone.
+//!
+//! * `ensemble` (the default, the paper's method): a probabilistic ensemble of ReLU networks
+//!   learned from each context's own transitions ([`context_ensemble::Ensemble`]);
+//! * `polynomial`: Bayesian linear regression on every monomial of `x` (a generic baseline);
+//! * `kinematic`: Bayesian linear regression on features built from the physics of both media
+//!   ([`crate::features`]) — an ablation that is handed the friction law, not a learned model.
+//!
+//! [`AnyModel`] puts the three behind one [`PartialModel`], so the agent and the saved files do
+//! not depend on the choice.
+
+use context_detect::{DetectError, Features, LinearGaussian, LinearState, PartialModel};
+use context_ensemble::{Ensemble, EnsembleParams, EnsembleState};
+use serde::{Deserialize, Serialize};
+
+use crate::config::{ExperimentConfig, PartialModelKind};
+
+/// Inputs of every partial model: `(L_1, L_2, L̇_1, L̇_2)`.
+pub const INPUT_DIM: usize = 4;
+
+/// One of the configured partial models.
+#[derive(Debug, Clone)]
+pub enum AnyModel {
+    /// A linear-Gaussian model (`polynomial` or `kinematic` features).
+    Linear(LinearGaussian),
+    /// A learned ensemble.
+    Ensemble(Ensemble),
+}
+
+/// The saved form of an [`AnyModel`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AnyModelState {
+    /// A linear-Gaussian model (its feature map comes from the configuration).
+    Linear(LinearState),
+    /// A learned ensemble.
+    Ensemble(EnsembleState),
+}
+
+impl AnyModel {
+    /// The saved form (exact: restoring continues bit-identically).
+    pub fn state(&self) -> AnyModelState {
+        match self {
+            AnyModel::Linear(m) => AnyModelState::Linear(m.state()),
+            AnyModel::Ensemble(m) => AnyModelState::Ensemble(m.state()),
+        }
+    }
+
+    /// Restore a model saved by [`AnyModel::state`] under configuration `cfg`.
+    pub fn from_state(state: AnyModelState, cfg: &ExperimentConfig) -> Result<Self, DetectError> {
+        match (state, cfg.detection.partial_model) {
+            (AnyModelState::Ensemble(s), PartialModelKind::Ensemble) => {
+                Ok(AnyModel::Ensemble(Ensemble::from_state(s)?))
+            }
+            (AnyModelState::Linear(s), PartialModelKind::Kinematic { .. } | PartialModelKind::Polynomial { .. }) => {
+                Ok(AnyModel::Linear(LinearGaussian::from_state(s, features(cfg))?))
+            }
+            _ => Err(DetectError::InvalidParam {
+                field: "detection.partial_model",
+                reason: "the saved model is of another kind than the configuration's".into(),
+            }),
+        }
+    }
+
+    /// Wall time spent fitting (ensembles; zero for the recursive linear models, whose updates
+    /// are part of every observation).
+    pub fn fit_time(&self) -> std::time::Duration {
+        match self {
+            AnyModel::Linear(_) => std::time::Duration::ZERO,
+            AnyModel::Ensemble(m) => m.fit_time(),
+        }
+    }
+}
+
+macro_rules! delegate {
+    ($self:ident, $m:ident => $e:expr) => {
+        match $self {
+            AnyModel::Linear($m) => $e,
+            AnyModel::Ensemble($m) => $e,
+        }
+    };
+}
+
+impl PartialModel for AnyModel {
+    fn input_dim(&self) -> usize {
+        delegate!(self, m => m.input_dim())
+    }
+    fn output_dim(&self) -> usize {
+        delegate!(self, m => m.output_dim())
+    }
+    fn observe(&mut self, x: &[f64], y: &[f64]) {
+        delegate!(self, m => m.observe(x, y))
+    }
+    fn forget(&mut self, x: &[f64], y: &[f64]) {
+        delegate!(self, m => m.forget(x, y))
+    }
+    fn predict(&self, x: &[f64], mean: &mut [f64], var: &mut [f64]) {
+        delegate!(self, m => m.predict(x, mean, var))
+    }
+    fn predict_with_epistemic(&self, x: &[f64], mean: &mut [f64], var: &mut [f64]) -> f64 {
+        delegate!(self, m => m.predict_with_epistemic(x, mean, var))
+    }
+    fn epistemic(&self, x: &[f64]) -> f64 {
+        delegate!(self, m => m.epistemic(x))
+    }
+    fn samples(&self) -> u64 {
+        delegate!(self, m => m.samples())
+    }
+}
+
+/// The feature map of the linear-Gaussian kinds (`Raw` for the ensemble, which has none).
+pub fn features(cfg: &ExperimentConfig) -> Features {
+    match cfg.detection.partial_model {
+        PartialModelKind::Polynomial { degree } => Features::Polynomial { degree },
+        PartialModelKind::Kinematic { degree } => crate::features::kinematic(degree),
+        PartialModelKind::Ensemble => Features::Raw,
+    }
+}
+
+/// A fresh partial model (the prior of every new context) as the configuration describes;
+/// `seed` seeds an ensemble (its configured `seed` is ignored, as every stream of a job derives
+/// from the job's seed).
+///
+/// ```
+/// use context_detect::PartialModel;
+/// use experiments::config::ExperimentConfig;
+/// let model = experiments::models::partial_model(&ExperimentConfig::default(), 1).unwrap();
+/// assert!(matches!(model, experiments::models::AnyModel::Ensemble(_)));
+/// assert_eq!((model.input_dim(), model.output_dim(), model.samples()), (4, 1, 0));
+/// ```
+pub fn partial_model(cfg: &ExperimentConfig, seed: u64) -> Result<AnyModel, DetectError> {
+    let d = &cfg.detection;
+    Ok(match d.partial_model {
+        PartialModelKind::Ensemble => {
+            let params = EnsembleParams { seed, ..d.ensemble.clone() }.check()?;
+            AnyModel::Ensemble(Ensemble::new(INPUT_DIM, 1, &params)?)
+        }
+        _ => AnyModel::Linear(LinearGaussian::new(INPUT_DIM, 1, features(cfg), d.linear)?),
+    })
+}
