@@ -96,7 +96,7 @@ impl Default for TrainingConfig {
 }
 
 /// The partial model of each context, `r ~ x = (L_1, L_2, L̇_1, L̇_2)` ([`crate::models`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum PartialModelKind {
     /// A probabilistic ensemble of neural networks learned from the context's transitions
@@ -125,6 +125,36 @@ impl PartialModelKind {
             PartialModelKind::Kinematic { .. } => "kinematic",
         }
     }
+
+    /// The name with the degree: `ensemble`, `polynomial3`, `kinematic2` (job names use it).
+    ///
+    /// ```
+    /// use experiments::config::PartialModelKind;
+    /// let k = PartialModelKind::Polynomial { degree: 3 };
+    /// assert_eq!(k.label(), "polynomial3");
+    /// assert_eq!(PartialModelKind::from_label("polynomial3"), Some(k));
+    /// assert_eq!(PartialModelKind::from_label("ensemble"), Some(PartialModelKind::Ensemble));
+    /// assert_eq!(PartialModelKind::from_label("cubic"), None);
+    /// ```
+    pub fn label(self) -> String {
+        match self {
+            PartialModelKind::Ensemble => "ensemble".into(),
+            PartialModelKind::Polynomial { degree } | PartialModelKind::Kinematic { degree } => {
+                format!("{}{degree}", self.name())
+            }
+        }
+    }
+
+    /// Parse [`PartialModelKind::label`].
+    pub fn from_label(label: &str) -> Option<Self> {
+        if label == "ensemble" {
+            return Some(PartialModelKind::Ensemble);
+        }
+        let degree = |prefix: &str| label.strip_prefix(prefix).and_then(|d| d.parse::<usize>().ok());
+        degree("polynomial")
+            .map(|degree| PartialModelKind::Polynomial { degree })
+            .or_else(|| degree("kinematic").map(|degree| PartialModelKind::Kinematic { degree }))
+    }
 }
 
 /// `[detection]`: the detector and its partial models.
@@ -145,6 +175,10 @@ pub struct DetectionConfig {
     /// On a switch, drop from the old context's rollout the transitions after the estimated
     /// change point (the last time the winning CUSUM statistic was zero).
     pub drop_after_change: bool,
+    /// Other partial models to run the detecting agent with, for comparison (each adds one
+    /// detecting job per seed, `cd+<label>-s<i>`, with the same seeds as the main ones; they
+    /// enter the report's ablation table, not the figures).
+    pub ablation: Vec<PartialModelKind>,
 }
 
 impl Default for DetectionConfig {
@@ -156,6 +190,7 @@ impl Default for DetectionConfig {
             linear: LinearParams::default(),
             new_context_policy: NewContext::Copy,
             drop_after_change: true,
+            ablation: vec![],
         }
     }
 }
@@ -232,6 +267,13 @@ impl Experiment {
     pub fn params(&self) -> Params {
         self.params
     }
+    /// The same experiment with another partial model (for the ablation jobs).
+    pub fn with_partial_model(&self, model: PartialModelKind) -> Experiment {
+        let mut cfg = self.cfg.clone();
+        cfg.detection.partial_model = model;
+        Experiment { cfg, params: self.params }
+    }
+
     /// Number of worker threads to use.
     pub fn threads(&self) -> usize {
         match self.cfg.run.threads {
@@ -291,11 +333,18 @@ impl ExperimentConfig {
         if e.fig5.min_segment == 0 || e.fig5.max_segment < e.fig5.min_segment {
             return bad("evaluation.fig5", "need 1 ≤ min_segment ≤ max_segment");
         }
-        match self.detection.partial_model {
-            PartialModelKind::Polynomial { degree } | PartialModelKind::Kinematic { degree } if degree > 6 => {
-                return bad("detection.partial_model.degree", "at most 6");
+        let d = &self.detection;
+        for (i, m) in std::iter::once(&d.partial_model).chain(&d.ablation).enumerate() {
+            let key =
+                if i == 0 { "detection.partial_model".to_string() } else { format!("detection.ablation[{}]", i - 1) };
+            if let PartialModelKind::Polynomial { degree } | PartialModelKind::Kinematic { degree } = m
+                && *degree > 6
+            {
+                return bad(&format!("{key}.degree"), "at most 6");
             }
-            _ => {}
+            if d.ablation[..i.saturating_sub(1)].contains(m) || (i > 0 && *m == d.partial_model) {
+                return bad(&key, &format!("`{}` is listed twice (main model and ablations must differ)", m.label()));
+            }
         }
         let params = self.robot.check().map_err(|err| ExperimentError::Config(format!("robot: {err}")))?;
         self.ppo.check().map_err(|err| ExperimentError::Config(format!("ppo: {err}")))?;

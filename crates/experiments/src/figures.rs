@@ -510,6 +510,7 @@ fn write_report(
             }
         );
     }
+    write_ablation(&mut r, s, cfg, timing);
     let _ = writeln!(r, "\n## Figures\n");
     for (f, cap) in [
         ("fig3a", "Fig 3a — training curves (moving mean, range over seeds shaded)"),
@@ -522,6 +523,80 @@ fn write_report(
         let _ = writeln!(r, "**{cap}** (data: `{f}.csv`)\n\n![{cap}]({f}.svg)\n");
     }
     write_atomic(&dir.join("REPORT.md"), r.as_bytes())
+}
+
+/// The partial-model table: the detecting agent with each model (same seeds).
+fn write_ablation(r: &mut String, s: &Summary, cfg: &ExperimentConfig, timing: Option<&Timing>) {
+    if s.partial_models.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        r,
+        "\n## Partial models\n\nThe detecting agent with each partial model of the reward `r ~ (L1, L2, dL1/dt, dL2/dt)`, \
+         the same {} seed(s) (`{}` is the configured one; the others are `detection.ablation`). `ensemble` is learned from each \
+         context's transitions; `polynomial` is a generic Bayesian linear regression; `kinematic` is a linear regression on \
+         features that contain the friction law (median and maximum of the sphere velocities) — given physics, not learned. \
+         False alarms are per 10⁴ stationary steps (outside the windows switch → detection). The cost is wall time inside \
+         the detector during training, from `timing.json` (it differs between runs; everything else is exact).\n",
+        s.seeds,
+        cfg.detection.partial_model.label()
+    );
+    let _ = writeln!(
+        r,
+        "| model | contexts per seed | training delay median / p95 / max | missed (training) | false alarms / 10⁴ (training) \
+         | test delay median / p95 / max | missed (tests) | false alarms / 10⁴ (tests) | reward fluid | reward friction \
+         | Fig 4a | Fig 4b | Fig 5 | µs per step | fit s per job | share of job time |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    let opt = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v}"));
+    let per_1e4 = |f: &crate::outputs::FalseAlarms| 1e4 * f.count as f64 / f.stationary_steps.max(1) as f64;
+    for m in &s.partial_models {
+        let is_main = m.model == cfg.detection.partial_model.label();
+        let cost = timing.map(|t| {
+            let of_model = |name: &str| match name.split_once('+') {
+                Some((_, rest)) => rest.rsplit_once("-s").is_some_and(|(label, _)| label == m.model),
+                None => is_main && name.starts_with("cd-s"),
+            };
+            let costs: Vec<_> = t.detectors.iter().filter(|(n, _)| of_model(n)).map(|(_, c)| *c).collect();
+            let secs: f64 = t.jobs.iter().filter(|(n, _)| of_model(n)).map(|(_, s)| s).sum();
+            let obs: u64 = costs.iter().map(|c| c.observations).sum();
+            let det: f64 = costs.iter().map(|c| c.seconds).sum();
+            let fit: f64 = costs.iter().map(|c| c.fit_seconds).sum();
+            let n = costs.len().max(1) as f64;
+            (1e6 * (det - fit) / obs.max(1) as f64, fit / n, det / secs.max(1e-9))
+        });
+        let (us, fit, share) = match cost {
+            Some((us, fit, share)) if share.is_finite() && share > 0.0 => {
+                (format!("{us:.1}"), format!("{fit:.1}"), format!("{:.1} %", 100.0 * share))
+            }
+            _ => ("—".into(), "—".into(), "—".into()),
+        };
+        let d = |x: &crate::outputs::Delays| format!("{} / {} / {}", opt(x.median), opt(x.p95), opt(x.max));
+        let fd = |k: &str| m.final_displacement.get(k).map(spread).unwrap_or_else(|| "—".into());
+        let _ = writeln!(
+            r,
+            "| `{}` | {:?} | {} | {} | {:.2} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {us} | {fit} | {share} |",
+            m.model,
+            m.contexts_created,
+            d(&m.training_detection_delay_steps),
+            m.training_detection_delay_steps.missed,
+            per_1e4(&m.training_false_alarms),
+            d(&m.detection_delay_steps),
+            m.detection_delay_steps.missed,
+            per_1e4(&m.false_alarms),
+            spread(&m.episode_reward_viscous),
+            spread(&m.episode_reward_friction),
+            fd("fig4a"),
+            fd("fig4b"),
+            fd("fig5"),
+        );
+    }
+    let _ = writeln!(
+        r,
+        "\n`µs per step`: detector time minus fitting, per observed transition (predictions of every context's model, \
+         the statistics, the models' online updates); `fit s per job`: seconds fitting ensembles per detecting job; \
+         `share`: detector time over the jobs' wall time."
+    );
 }
 
 /// Draw every SVG and write `REPORT.md` from the CSV/JSON files in `dir`.

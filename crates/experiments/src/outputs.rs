@@ -18,6 +18,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::ExperimentError;
 use crate::agent::AgentKind;
+use crate::config::ExperimentConfig;
 use crate::env::MediumId;
 use crate::run::{DetectionLog, JobResult, TestId};
 
@@ -166,19 +167,99 @@ pub struct Summary {
     pub fig4b: TestSummary,
     /// Fig 5 (non-periodic).
     pub fig5: TestSummary,
+    /// The detecting agent with each partial model: the configured one first, then the
+    /// ablations (`detection.ablation`), same seeds.
+    #[serde(default)]
+    pub partial_models: Vec<ModelSummary>,
 }
 
+/// The detecting agents of one partial model (a row of the report's ablation table).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelSummary {
+    /// The model's label (`ensemble`, `polynomial3`, `kinematic2`).
+    pub model: String,
+    /// Contexts created, per seed.
+    pub contexts_created: Vec<usize>,
+    /// Detection delays during training.
+    pub training_detection_delay_steps: Delays,
+    /// False alarms during training.
+    pub training_false_alarms: FalseAlarms,
+    /// Detection delays over the three test schedules.
+    pub detection_delay_steps: Delays,
+    /// False alarms over the three test schedules.
+    pub false_alarms: FalseAlarms,
+    /// Deterministic episode reward in the fluid (the policy of the fluid's context).
+    pub episode_reward_viscous: Spread,
+    /// … and on friction.
+    pub episode_reward_friction: Spread,
+    /// Final displacement in Fig 4a, 4b and 5.
+    pub final_displacement: BTreeMap<String, Spread>,
+}
+
+impl ModelSummary {
+    fn of(model: String, cd: &[&JobResult]) -> Self {
+        let score = |m: usize| Spread::of(cd.iter().map(|r| mean(&r.scores[m])).collect());
+        let d = cd_detection(cd);
+        ModelSummary {
+            model,
+            contexts_created: cd.iter().map(|r| r.training.context_media.len()).collect(),
+            training_detection_delay_steps: d.training_delays,
+            training_false_alarms: d.training_false_alarms,
+            detection_delay_steps: d.test_delays,
+            false_alarms: d.test_false_alarms,
+            episode_reward_viscous: score(0),
+            episode_reward_friction: score(1),
+            final_displacement: TestId::ALL
+                .iter()
+                .map(|&id| (id.name().to_string(), final_displacement(cd, id)))
+                .collect(),
+        }
+    }
+}
+
+/// Detection figures of a set of detecting agents.
+struct CdDetection {
+    test_delays: Delays,
+    test_false_alarms: FalseAlarms,
+    training_delays: Delays,
+    training_false_alarms: FalseAlarms,
+}
+
+fn cd_detection(cd: &[&JobResult]) -> CdDetection {
+    let test_logs = || cd.iter().flat_map(|r| r.tests.iter().map(|(_, tr)| (&tr.detection, tr.media.len() as u64)));
+    let training_logs =
+        cd.iter().map(|r| (&r.training.detection, r.training.context_media.iter().map(|c| c[0] + c[1]).sum()));
+    CdDetection {
+        test_delays: Delays::of(test_logs().flat_map(|(l, _)| l.delays())),
+        test_false_alarms: FalseAlarms::of(test_logs()),
+        training_delays: Delays::of(cd.iter().flat_map(|r| r.training.detection.delays())),
+        training_false_alarms: FalseAlarms::of(training_logs),
+    }
+}
+
+fn final_displacement(results: &[&JobResult], id: TestId) -> Spread {
+    Spread::of(
+        results
+            .iter()
+            .filter_map(|r| r.tests.iter().find(|t| t.0 == id))
+            .map(|(_, tr)| tr.displacement.last().copied().unwrap_or(0.0) as f64)
+            .collect(),
+    )
+}
+
+/// The main (non-ablation) jobs of `kind`.
 fn of_kind(results: &[JobResult], kind: AgentKind) -> impl Iterator<Item = &JobResult> {
-    results.iter().filter(move |r| r.kind == kind)
+    results.iter().filter(move |r| r.kind == kind && r.model.is_none())
 }
 
 fn mean(v: &[f32]) -> f64 {
     v.iter().map(|&x| x as f64).sum::<f64>() / v.len().max(1) as f64
 }
 
-/// The summary of finished jobs (every kind present).
-pub fn summarize(results: &[JobResult], label: &str, smoke: bool, window: u64) -> Summary {
+/// The summary of finished jobs (every kind present) of configuration `cfg`.
+pub fn summarize(results: &[JobResult], cfg: &ExperimentConfig) -> Summary {
     use AgentKind::*;
+    let (label, smoke, window) = (cfg.run.label.as_str(), cfg.run.smoke, cfg.training.switch_every_episodes);
     let seeds = of_kind(results, ContextDetecting).count();
     let mut episode_reward = BTreeMap::new();
     let score = |kind, m: usize| Spread::of(of_kind(results, kind).map(|r| mean(&r.scores[m])).collect());
@@ -209,6 +290,12 @@ pub fn summarize(results: &[JobResult], label: &str, smoke: bool, window: u64) -
         }
     }
     let cd: Vec<&JobResult> = of_kind(results, ContextDetecting).collect();
+    let d = cd_detection(&cd);
+    let mut partial_models = vec![ModelSummary::of(cfg.detection.partial_model.label(), &cd)];
+    for m in &cfg.detection.ablation {
+        let of_model: Vec<&JobResult> = results.iter().filter(|r| r.model == Some(*m)).collect();
+        partial_models.push(ModelSummary::of(m.label(), &of_model));
+    }
     let contexts_created = cd.iter().map(|r| r.training.context_media.len()).collect();
     let purity = cd
         .iter()
@@ -219,18 +306,8 @@ pub fn summarize(results: &[JobResult], label: &str, smoke: bool, window: u64) -
             (t.context_media[v][0] + if f != v { t.context_media[f][1] } else { 0 }) as f64 / total.max(1) as f64
         })
         .collect();
-    let test_logs = || cd.iter().flat_map(|r| r.tests.iter().map(|(_, tr)| (&tr.detection, tr.media.len() as u64)));
-    let training_logs =
-        cd.iter().map(|r| (&r.training.detection, r.training.context_media.iter().map(|c| c[0] + c[1]).sum()));
     let test = |id: TestId| {
-        let final_of = |kind| {
-            Spread::of(
-                of_kind(results, kind)
-                    .filter_map(|r| r.tests.iter().find(|t| t.0 == id))
-                    .map(|(_, tr)| tr.displacement.last().copied().unwrap_or(0.0) as f64)
-                    .collect(),
-            )
-        };
+        let final_of = |kind| final_displacement(&of_kind(results, kind).collect::<Vec<_>>(), id);
         let (c, v, f) = (final_of(ContextDetecting), final_of(ViscousSpecialist), final_of(FrictionSpecialist));
         let delays = Delays::of(
             cd.iter().filter_map(|r| r.tests.iter().find(|t| t.0 == id)).flat_map(|(_, tr)| tr.detection.delays()),
@@ -253,18 +330,22 @@ pub fn summarize(results: &[JobResult], label: &str, smoke: bool, window: u64) -
         final_training_reward,
         contexts_created,
         context_purity: Spread::of(purity),
-        detection_delay_steps: Delays::of(test_logs().flat_map(|(l, _)| l.delays())),
-        false_alarms: FalseAlarms::of(test_logs()),
-        training_detection_delay_steps: Delays::of(cd.iter().flat_map(|r| r.training.detection.delays())),
-        training_false_alarms: FalseAlarms::of(training_logs),
+        detection_delay_steps: d.test_delays,
+        false_alarms: d.test_false_alarms,
+        training_detection_delay_steps: d.training_delays,
+        training_false_alarms: d.training_false_alarms,
         fig4a: test(TestId::Fig4a),
         fig4b: test(TestId::Fig4b),
         fig5: test(TestId::Fig5),
+        partial_models,
     }
 }
 
 /// Write every CSV and `summary.json` of `results` into `dir`.
 pub fn write_outputs(dir: &Path, results: &[JobResult], summary: &Summary) -> Result<(), ExperimentError> {
+    // The figures show the main jobs; ablations enter the summary only.
+    let results: Vec<&JobResult> = results.iter().filter(|r| r.model.is_none()).collect();
+    let results = results.as_slice();
     let mut s = String::from("kind,seed,episode,medium,reward,context\n");
     for r in results {
         let t = &r.training;

@@ -224,7 +224,7 @@ pub fn run_selected(exp: &Experiment, dir: &Path, jobs: &[Job]) -> Result<(Vec<J
 /// figures and the report.
 pub fn assemble(exp: &Experiment, dir: &Path, results: &[JobResult], timing: &Timing) -> Result<(), ExperimentError> {
     let cfg = exp.config();
-    let summary = summarize(results, &cfg.run.label, cfg.run.smoke, cfg.training.switch_every_episodes);
+    let summary = summarize(results, cfg);
     write_outputs(dir, results, &summary)?;
     let json = serde_json::to_string_pretty(timing).expect("timing serialises");
     write_atomic(&dir.join("timing.json"), json.as_bytes())?;

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::ExperimentError;
 use crate::agent::{Agent, AgentKind, Transition, derive_seed};
-use crate::config::Experiment;
+use crate::config::{Experiment, PartialModelKind};
 use crate::env::{MediumId, RobotEnv, Schedule};
 
 /// The three test schedules.
@@ -191,21 +191,43 @@ pub struct JobResult {
     pub gaits: [Gait; 2],
     /// Figs 4a, 4b, 5.
     pub tests: Vec<(TestId, Trace)>,
+    /// The partial model of an ablation job (`None`: the configured one).
+    #[serde(default)]
+    pub model: Option<PartialModelKind>,
 }
 
-/// A job: which agent, which seed.
+/// A job: which agent, which seed, and (for an ablation) which partial model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct Job {
     /// Agent kind.
     pub kind: AgentKind,
     /// Seed index.
     pub seed_index: usize,
+    /// An ablation job: the detecting agent with this partial model instead of the configured
+    /// one (`None` for the main jobs).
+    pub model: Option<PartialModelKind>,
 }
 
 impl Job {
-    /// `cd-s0`, `viscous_specialist-s3`, …
+    /// A main job (the configured partial model).
+    pub fn main(kind: AgentKind, seed_index: usize) -> Job {
+        Job { kind, seed_index, model: None }
+    }
+
+    /// `cd-s0`, `viscous_specialist-s3`, `cd+polynomial3-s1` (an ablation), …
     pub fn name(&self) -> String {
-        format!("{}-s{}", self.kind.name(), self.seed_index)
+        match self.model {
+            None => format!("{}-s{}", self.kind.name(), self.seed_index),
+            Some(m) => format!("{}+{}-s{}", self.kind.name(), m.label(), self.seed_index),
+        }
+    }
+
+    /// The experiment this job runs (the configuration, with the ablation's partial model).
+    pub fn experiment(&self, exp: &Experiment) -> Experiment {
+        match self.model {
+            None => exp.clone(),
+            Some(m) => exp.with_partial_model(m),
+        }
     }
     /// Parse [`Job::name`].
     ///
@@ -216,23 +238,38 @@ impl Job {
     /// assert_eq!((job.kind, job.seed_index), (AgentKind::ContextDetecting, 3));
     /// assert_eq!(job.name(), "cd-s3");
     /// assert!(Job::from_name("cd").is_none());
+    /// let ablation = Job::from_name("cd+kinematic2-s1").unwrap();
+    /// assert_eq!(ablation.name(), "cd+kinematic2-s1");
+    /// assert!(Job::from_name("viscous_specialist+kinematic2-s1").is_none(), "only detecting agents have models");
     /// ```
     pub fn from_name(name: &str) -> Option<Job> {
         let (kind, seed) = name.rsplit_once("-s")?;
-        Some(Job { kind: AgentKind::from_name(kind)?, seed_index: seed.parse().ok()? })
+        let seed_index = seed.parse().ok()?;
+        match kind.split_once('+') {
+            None => Some(Job::main(AgentKind::from_name(kind)?, seed_index)),
+            Some(("cd", label)) => Some(Job {
+                kind: AgentKind::ContextDetecting,
+                seed_index,
+                model: Some(PartialModelKind::from_label(label)?),
+            }),
+            Some(_) => None,
+        }
     }
 
-    /// The job's root seed.
+    /// The job's root seed (an ablation job shares it with the main job of its seed index:
+    /// the comparison is paired).
     pub fn seed(&self, exp: &Experiment) -> u64 {
         let kind = AgentKind::ALL.iter().position(|k| *k == self.kind).unwrap_or(0) as u64;
         derive_seed(derive_seed(exp.config().run.base_seed, kind), self.seed_index as u64)
     }
-    /// Every job of the experiment, in output order (kinds, then seeds).
+    /// Every job of the experiment, in output order (kinds, then seeds; then the ablations).
     pub fn all(exp: &Experiment) -> Vec<Job> {
-        AgentKind::ALL
-            .iter()
-            .flat_map(|&kind| (0..exp.config().run.seeds).map(move |seed_index| Job { kind, seed_index }))
-            .collect()
+        let seeds = exp.config().run.seeds;
+        let main = AgentKind::ALL.iter().flat_map(|&kind| (0..seeds).map(move |i| Job::main(kind, i)));
+        let ablation = exp.config().detection.ablation.iter().flat_map(move |&m| {
+            (0..seeds).map(move |i| Job { kind: AgentKind::ContextDetecting, seed_index: i, model: Some(m) })
+        });
+        main.chain(ablation).collect()
     }
 }
 
@@ -390,6 +427,7 @@ pub fn trace(agent: &Agent, last_medium: MediumId, test: TestId, exp: &Experimen
 /// assert_eq!(result.tests.len(), 3); // Figs 4a, 4b, 5
 /// ```
 pub fn run_job(job: Job, exp: &Experiment, progress: &dyn Fn(u64)) -> Result<(Agent, JobResult), ExperimentError> {
+    let exp = &job.experiment(exp);
     let (agent, training) = train(job, exp, progress)?;
     let media = [MediumId::Viscous, MediumId::Friction];
     let ctx = media.map(|m| training.context_for(m));
@@ -398,8 +436,16 @@ pub fn run_job(job: Job, exp: &Experiment, progress: &dyn Fn(u64)) -> Result<(Ag
     let last = training.episode_media.last().copied().unwrap_or(MediumId::Viscous);
     let tests =
         TestId::ALL.iter().map(|&t| Ok((t, trace(&agent, last, t, exp)?))).collect::<Result<_, ExperimentError>>()?;
-    let result =
-        JobResult { kind: job.kind, seed_index: job.seed_index, seed: job.seed(exp), training, scores, gaits, tests };
+    let result = JobResult {
+        kind: job.kind,
+        seed_index: job.seed_index,
+        seed: job.seed(exp),
+        training,
+        scores,
+        gaits,
+        tests,
+        model: job.model,
+    };
     Ok((agent, result))
 }
 

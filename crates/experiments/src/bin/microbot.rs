@@ -9,7 +9,7 @@ use anyhow::Context as _;
 use clap::{Parser, Subcommand, ValueEnum};
 use context_detect::DetectorParams;
 use experiments::agent::{Agent, AgentKind};
-use experiments::config::ExperimentConfig;
+use experiments::config::{ExperimentConfig, PartialModelKind};
 use experiments::csvio;
 use experiments::detect::{self, DetectSpec};
 use experiments::env::MediumId;
@@ -136,6 +136,10 @@ enum Command {
         /// Agent kind.
         #[arg(long, value_enum)]
         kind: KindArg,
+        /// Partial model of a detecting agent instead of the configured one: ensemble,
+        /// polynomialN or kinematicN (an ablation job, `cd+MODEL-sSEED`).
+        #[arg(long)]
+        model: Option<String>,
         /// Seed index (0 ≤ SEED < run.seeds).
         #[arg(long, default_value_t = 0)]
         seed: usize,
@@ -302,7 +306,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             );
             Ok(())
         }
-        Command::Train { profile, config, kind, seed, out } => {
+        Command::Train { profile, config, kind, model, seed, out } => {
             init_tracing(true);
             let exp = load_config(profile, config.as_ref())?.check()?;
             if seed >= exp.config().run.seeds {
@@ -313,7 +317,16 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 KindArg::ViscousSpecialist => AgentKind::ViscousSpecialist,
                 KindArg::FrictionSpecialist => AgentKind::FrictionSpecialist,
             };
-            let job = Job { kind, seed_index: seed };
+            let model = match model {
+                None => None,
+                Some(_) if kind != AgentKind::ContextDetecting => {
+                    anyhow::bail!("--model: only the detecting agent (--kind cd) has a partial model")
+                }
+                Some(label) => Some(PartialModelKind::from_label(&label).with_context(|| {
+                    format!("--model {label}: expected ensemble, polynomialN or kinematicN (N the degree)")
+                })?),
+            };
+            let job = Job { kind, seed_index: seed, model };
             let (results, timing) = reproduce::run_selected(&exp, &out, &[job])?;
             let r = &results[0];
             let mean = |v: &[f32]| v.iter().map(|&x| x as f64).sum::<f64>() / v.len().max(1) as f64;
@@ -344,8 +357,12 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
             let exp = cfg.check()?;
             let parsed = Job::from_name(&job).with_context(|| {
-                format!("--job {job}: expected KIND-sSEED with KIND cd, viscous_specialist or friction_specialist")
+                format!(
+                    "--job {job}: expected KIND-sSEED with KIND cd, viscous_specialist or friction_specialist, \
+                     or cd+MODEL-sSEED for an ablation"
+                )
             })?;
+            let exp = parsed.experiment(&exp);
             let agent = Agent::load(parsed.kind, &exp, &run.join("jobs").join(&job))?;
             let test = match test {
                 TestArg::Fig4a => TestId::Fig4a,
