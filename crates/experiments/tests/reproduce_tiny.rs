@@ -40,7 +40,11 @@ fn assert_same_outputs(a: &Path, b: &Path) {
 fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
     let serial = scratch("serial");
     let timing = reproduce::reproduce(&tiny(1), &serial, None).unwrap();
-    assert_eq!((timing.jobs.len(), timing.resumed.len()), (3, 0));
+    // Three agents and one ablation of the detecting agent (kinematic partial model).
+    assert_eq!((timing.jobs.len(), timing.resumed.len()), (4, 0));
+    assert!(serial.join("jobs/cd+kinematic1-s0.json").is_file());
+    // Every detecting job's detector cost is recorded.
+    assert_eq!(timing.detectors.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>(), ["cd+kinematic1-s0", "cd-s0"]);
     for f in DATA.iter().chain(&SVGS).chain(&["REPORT.md", "config.toml", "timing.json"]) {
         assert!(serial.join(f).is_file(), "{f} missing");
     }
@@ -59,6 +63,10 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
         assert!(s["detection_delay_steps"].get(f).is_some(), "detection_delay_steps.{f}");
     }
     assert!(s["false_alarms"]["count"].is_u64() && s["false_alarms"]["stationary_steps"].is_u64());
+    // One row of the partial-model table per model, the configured (learned) one first.
+    let models: Vec<&str> = s["partial_models"].as_array().unwrap().iter().map(|m| m["model"].as_str().unwrap()).collect();
+    assert_eq!(models, ["ensemble", "kinematic1"]);
+    assert!(report.contains("## Partial models") && report.contains("`kinematic1`"));
     for fig in ["fig4a", "fig4b", "fig5"] {
         for k in ["cd", "viscous_specialist", "friction_specialist"] {
             assert!(s[fig][k]["mean"].is_f64() && s[fig][k]["per_seed"].is_array(), "{fig}.{k}");
@@ -80,7 +88,7 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
         std::fs::remove_file(serial.join(f)).unwrap();
     }
     let timing = reproduce::reproduce(&tiny(1), &serial, None).unwrap();
-    assert_eq!(timing.resumed.len(), 2);
+    assert_eq!(timing.resumed.len(), 3);
     assert_same_outputs(&serial, &parallel);
 
     // Shards 1/2 and 2/2, merged.
@@ -101,8 +109,10 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
     experiments::figures::draw_all(&merged).unwrap();
     assert_same_outputs(&serial, &merged);
 
-    // The saved detecting agent, evaluated again, gives the reproduction's Fig 4a rows.
+    // The saved detecting agent (its learned models included), evaluated again, gives the
+    // reproduction's Fig 4a rows.
     let exp = tiny(1);
+    assert!(agent_models_were_fitted(&exp, &serial.join("jobs/cd-s0")));
     let agent = Agent::load(AgentKind::ContextDetecting, &exp, &serial.join("jobs/cd-s0")).unwrap();
     let trace = run::trace(&agent, MediumId::Viscous, TestId::Fig4a, &exp).unwrap();
     let again: Vec<String> = run::trace_csv(&trace).lines().skip(1).map(|l| format!("cd,0,{l}")).collect();
@@ -113,6 +123,12 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
     for d in [serial, parallel, s1, s2, merged] {
         let _ = std::fs::remove_dir_all(d);
     }
+}
+
+fn agent_models_were_fitted(exp: &Experiment, dir: &Path) -> bool {
+    let agent = Agent::load(AgentKind::ContextDetecting, exp, dir).unwrap();
+    let det = agent.detector().unwrap();
+    matches!(det.model(0), experiments::models::AnyModel::Ensemble(e) if e.fits() > 0)
 }
 
 /// The shipped profiles parse, validate and say what they are.
@@ -146,6 +162,9 @@ fn bad_configurations_name_the_key() {
         ("[ppo]\ngamma = 2.0\n", "gamma"),
         ("[robot]\ndt = -1.0\n", "dt"),
         ("[detection.detector]\nkappa = -1.0\n", "kappa"),
+        ("[detection.ensemble]\nmembers = 0\n", "detection.ensemble"),
+        ("[detection.partial_model]\nkind = \"polynomial\"\ndegree = 9\n", "detection.partial_model.degree"),
+        ("[detection]\nablation = [{ kind = \"ensemble\" }]\n", "detection.ablation[0]"),
     ];
     for (text, key) in cases {
         let err = ExperimentConfig::from_toml(text).unwrap().check().unwrap_err().to_string();
