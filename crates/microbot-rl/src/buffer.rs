@@ -146,6 +146,16 @@ impl RolloutBuffer {
         }
     }
 
+    /// Number of streams.
+    pub fn streams(&self) -> usize {
+        self.streams.len()
+    }
+
+    /// Whether `stream`'s last transition ends a segment (an empty stream counts as closed).
+    pub fn is_stream_closed(&self, stream: usize) -> bool {
+        self.streams[stream].end.last().is_none_or(|e| e.is_some())
+    }
+
     /// Whether every stream's last transition ends a segment (required before an update).
     pub fn is_closed(&self) -> bool {
         self.streams.iter().all(|s| s.end.last().is_none_or(|e| e.is_some()))
@@ -180,7 +190,7 @@ impl RolloutBuffer {
     }
 
     /// Observations, actions, log-probabilities and values, streams concatenated.
-    pub(crate) fn flat(&self) -> (Vec<f32>, Vec<f32>, Vec<f32>, Vec<f32>) {
+    pub fn flat(&self) -> (Vec<f32>, Vec<f32>, Vec<f32>, Vec<f32>) {
         let mut o = vec![];
         let mut a = vec![];
         let mut lp = vec![];

@@ -25,6 +25,11 @@ impl RunningNorm {
         Self { mean: vec![0.0; dim], var: vec![1.0; dim], count: 1e-4 }
     }
 
+    /// Dimension of the observations it normalises.
+    pub fn dim(&self) -> usize {
+        self.mean.len()
+    }
+
     /// Merge a batch of `n` rows (row-major).
     pub fn update(&mut self, batch: &[f32], n: usize) {
         if n == 0 {

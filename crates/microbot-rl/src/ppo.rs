@@ -280,6 +280,12 @@ impl Ppo {
         buffer: &mut RolloutBuffer,
     ) -> Result<RolloutStats, RlError> {
         let (n, od, ad) = (env.num_envs(), env.obs_dim(), env.act_dim());
+        if buffer.streams() != n {
+            return Err(RlError::Dimension(format!(
+                "the rollout buffer has {} streams but the environment {n} environments",
+                buffer.streams()
+            )));
+        }
         if od != self.obs_dim || ad != self.act_dim || buffer.obs_dim() != od || buffer.act_dim() != ad {
             return Err(RlError::Dimension(format!(
                 "environment ({od} obs, {ad} act), buffer ({}, {}) and learner ({}, {}) must agree",
@@ -326,8 +332,11 @@ impl Ppo {
                 );
                 self.s.running_returns[e] += r as f64;
                 if out.terminated[e] || out.truncated[e] {
-                    let v_end =
-                        if out.terminated[e] { 0.0 } else { self.value(&out.final_obs[e * od..(e + 1) * od], 1)[0] };
+                    let final_obs = &out.final_obs[e * od..(e + 1) * od];
+                    if out.truncated[e] && !out.terminated[e] && final_obs.iter().any(|v| !v.is_finite()) {
+                        return Err(RlError::NonFinite { what: "final observation" });
+                    }
+                    let v_end = if out.terminated[e] { 0.0 } else { self.value(final_obs, 1)[0] };
                     buffer.end_segment(e, v_end);
                     stats.episode_returns.push(self.s.running_returns[e]);
                     self.s.running_returns[e] = 0.0;
@@ -335,9 +344,13 @@ impl Ppo {
             }
             obs.copy_from_slice(&out.obs);
         }
+        // Close the segments still open with V(s_next); one that ended on the last step keeps
+        // its own bootstrap (0 after a termination, V(final_obs) after a truncation).
         let v_next = self.value(&obs, n);
         for (e, v) in v_next.iter().enumerate() {
-            buffer.end_segment(e, *v);
+            if !buffer.is_stream_closed(e) {
+                buffer.end_segment(e, *v);
+            }
         }
         self.s.pending_obs = Some(obs);
         stats.steps = steps * n;
@@ -562,6 +575,15 @@ impl Ppo {
         }
         if st.norm.is_some() != ppo.s.norm.is_some() {
             return Err(err("observation normaliser does not match the configuration".into()));
+        }
+        if let Some(norm) = &st.norm
+            && norm.dim() != ck.obs_dim
+        {
+            return Err(err(format!(
+                "the observation normaliser has dimension {}, the observations {}",
+                norm.dim(),
+                ck.obs_dim
+            )));
         }
         ppo.s = ck.state;
         Ok(ppo)
