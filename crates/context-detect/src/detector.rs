@@ -1,4 +1,5 @@
-//! The high-confidence MCUSUM detector (Alegre, Bazzan & da Silva 2021; NOTES §2).
+//! The high-confidence MCUSUM detector (Alegre, Bazzan & da Silva 2021, as their public code
+//! `mbcd/mbcd.py` runs it; docs/context-detection.md).
 //!
 //! For each transition `(x, y)` and each known context `k` with predictive Gaussian
 //! `N(μ_k(x), diag σ_k²(x) + ε)` over the likelihood dimensions `D` (`d = |D|`):

@@ -102,7 +102,7 @@ mod tests {
     use approx::assert_abs_diff_eq;
 
     /// With equal weights and three spheres, the sphere whose velocity would be the median
-    /// stays at rest (NOTES §1).
+    /// stays at rest (the weighted median of docs/physics.md, dry friction).
     #[test]
     fn equal_weights_median_sphere_sticks() {
         let (mut f, mut o) = ([0.0; 3], [0; 3]);

@@ -22,7 +22,7 @@ use crate::PhysicsError;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RobotParams {
-    /// Sphere radius `R` (default 0.1; NOTES §1, inferred from the group's earlier papers).
+    /// Sphere radius `R` (default 0.1, inferred: the group's earlier three-sphere papers use arms 10 ↔ 6 with radius 1, and it gives the paper's ≈ 0.1 episode reward in the fluid; docs/physics.md).
     pub radius: f64,
     /// Shortest arm length (default 0.6).
     pub arm_min: f64,

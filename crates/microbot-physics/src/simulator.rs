@@ -141,7 +141,7 @@ impl Simulator {
         self.n
     }
 
-    /// Clip the rates of `action` (NOTES §1) for a chain with arms `arms`, into `self.rates`.
+    /// Clip the rates of `action` (docs/physics.md, bounds) for a chain with arms `arms`, into `self.rates`.
     fn clip(&mut self, arms: &[f64], action: &[f64]) -> Result<(), PhysicsError> {
         if action.len() != self.n - 1 {
             return Err(PhysicsError::ActionLength { expected: self.n - 1, got: action.len() });

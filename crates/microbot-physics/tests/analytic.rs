@@ -61,7 +61,7 @@ fn square_cycle(sim: &mut Simulator, eps: f64) -> f64 {
     net
 }
 
-/// The square gait's leading-order displacement, exact in ε (NOTES §1):
+/// The square gait's leading-order displacement, exact in ε (docs/physics.md, analytic checks):
 /// `Δ = (R/3)[2ε²/(1−ε) − ln((2−ε)²/(4(1−ε)))]`, towards arm 2; the exact chain converges to it
 /// as `R → 0`.
 #[test]
@@ -80,7 +80,7 @@ fn square_gait_matches_leading_order_formula_as_radius_vanishes() {
     }
     assert!(errors.windows(2).all(|w| w[1] < w[0]), "must converge monotonically: {errors:?}");
     assert!(errors[4] < 0.005, "{errors:?}");
-    // At the paper's radius the exact value is about 10 % above the leading order (NOTES §1).
+    // At the paper's radius the exact value is about 10 % above the leading order (the next order in R/ℓ).
     assert!(errors[0] > 0.05 && errors[0] < 0.15, "{errors:?}");
 }
 
