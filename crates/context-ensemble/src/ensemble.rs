@@ -235,7 +235,7 @@ impl Ensemble {
         }
         let (dx, dy) = (state.input_dim, state.output_dim);
         let rows = l.memory_y.len() / dy;
-        if l.memory_y.len() % dy != 0
+        if !l.memory_y.len().is_multiple_of(dy)
             || l.memory_x.len() != rows * dx
             || rows > state.params.capacity
             || l.head >= state.params.capacity

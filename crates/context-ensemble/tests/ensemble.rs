@@ -81,7 +81,7 @@ fn predictive_intervals_are_calibrated() {
     let p = EnsembleParams { first_fit: 4000, ..params() };
     let mut model = Ensemble::new(3, 1, &p.check().unwrap()).unwrap();
     let mut rng = Pcg64::seed_from_u64(3);
-    let mut noisy = |rng: &mut Pcg64| {
+    let noisy = |rng: &mut Pcg64| {
         let x = sample(rng);
         let z: f64 = rng.sample(StandardNormal);
         (x, median3(&x) + sigma * z)

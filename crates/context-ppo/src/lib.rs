@@ -22,6 +22,7 @@
 //!    rollout.
 //!
 //! Without a detector the agent is a single PPO learner fed one transition at a time.
+//! [`ContextualPpo::train_on`] drives it on any single-environment `microbot_rl::VecEnv`.
 //! Nothing here knows the environment: the caller chooses what the detector sees, `(x, y)`, for
 //! each transition (for a robot, its shape and arm rates as `x`, the reward as `y`).
 //!
@@ -51,6 +52,6 @@ pub mod agent;
 pub mod error;
 pub mod params;
 
-pub use agent::{ContextualPpo, StepOutcome, Transition, derive_seed};
+pub use agent::{ContextualPpo, StepOutcome, TrainLog, Transition, derive_seed};
 pub use error::ContextError;
 pub use params::{NewContext, SwitchingParams};

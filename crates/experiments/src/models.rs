@@ -27,9 +27,9 @@ pub const INPUT_DIM: usize = 4;
 #[derive(Debug, Clone)]
 pub enum AnyModel {
     /// A linear-Gaussian model (`polynomial` or `kinematic` features).
-    Linear(LinearGaussian),
+    Linear(Box<LinearGaussian>),
     /// A learned ensemble.
-    Ensemble(Ensemble),
+    Ensemble(Box<Ensemble>),
 }
 
 /// The saved form of an [`AnyModel`].
@@ -37,17 +37,17 @@ pub enum AnyModel {
 #[serde(rename_all = "snake_case")]
 pub enum AnyModelState {
     /// A linear-Gaussian model (its feature map comes from the configuration).
-    Linear(LinearState),
+    Linear(Box<LinearState>),
     /// A learned ensemble.
-    Ensemble(EnsembleState),
+    Ensemble(Box<EnsembleState>),
 }
 
 impl AnyModel {
     /// The saved form (exact: restoring continues bit-identically).
     pub fn state(&self) -> AnyModelState {
         match self {
-            AnyModel::Linear(m) => AnyModelState::Linear(m.state()),
-            AnyModel::Ensemble(m) => AnyModelState::Ensemble(m.state()),
+            AnyModel::Linear(m) => AnyModelState::Linear(Box::new(m.state())),
+            AnyModel::Ensemble(m) => AnyModelState::Ensemble(Box::new(m.state())),
         }
     }
 
@@ -55,10 +55,10 @@ impl AnyModel {
     pub fn from_state(state: AnyModelState, cfg: &ExperimentConfig) -> Result<Self, DetectError> {
         match (state, cfg.detection.partial_model) {
             (AnyModelState::Ensemble(s), PartialModelKind::Ensemble) => {
-                Ok(AnyModel::Ensemble(Ensemble::from_state(s)?))
+                Ok(AnyModel::Ensemble(Box::new(Ensemble::from_state(*s)?)))
             }
             (AnyModelState::Linear(s), PartialModelKind::Kinematic { .. } | PartialModelKind::Polynomial { .. }) => {
-                Ok(AnyModel::Linear(LinearGaussian::from_state(s, features(cfg))?))
+                Ok(AnyModel::Linear(Box::new(LinearGaussian::from_state(*s, features(cfg))?)))
             }
             _ => Err(DetectError::InvalidParam {
                 field: "detection.partial_model",
@@ -138,8 +138,8 @@ pub fn partial_model(cfg: &ExperimentConfig, seed: u64) -> Result<AnyModel, Dete
     Ok(match d.partial_model {
         PartialModelKind::Ensemble => {
             let params = EnsembleParams { seed, ..d.ensemble.clone() }.check()?;
-            AnyModel::Ensemble(Ensemble::new(INPUT_DIM, 1, &params)?)
+            AnyModel::Ensemble(Box::new(Ensemble::new(INPUT_DIM, 1, &params)?))
         }
-        _ => AnyModel::Linear(LinearGaussian::new(INPUT_DIM, 1, features(cfg), d.linear)?),
+        _ => AnyModel::Linear(Box::new(LinearGaussian::new(INPUT_DIM, 1, features(cfg), d.linear)?)),
     })
 }

@@ -420,7 +420,7 @@ pub fn trace(agent: &Agent, last_medium: MediumId, test: TestId, exp: &Experimen
 /// )
 /// .unwrap();
 /// let exp = cfg.check().unwrap();
-/// let job = Job { kind: AgentKind::FrictionSpecialist, seed_index: 0 };
+/// let job = Job::main(AgentKind::FrictionSpecialist, 0);
 /// let (agent, result) = run_job(job, &exp, &|_episodes_done| {}).unwrap();
 /// assert_eq!(result.training.episode_rewards.len(), 4);
 /// assert_eq!(agent.learner(0).updates(), 2); // 100 transitions, one update per 50

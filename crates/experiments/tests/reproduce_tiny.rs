@@ -64,7 +64,8 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
     }
     assert!(s["false_alarms"]["count"].is_u64() && s["false_alarms"]["stationary_steps"].is_u64());
     // One row of the partial-model table per model, the configured (learned) one first.
-    let models: Vec<&str> = s["partial_models"].as_array().unwrap().iter().map(|m| m["model"].as_str().unwrap()).collect();
+    let models: Vec<&str> =
+        s["partial_models"].as_array().unwrap().iter().map(|m| m["model"].as_str().unwrap()).collect();
     assert_eq!(models, ["ensemble", "kinematic1"]);
     assert!(report.contains("## Partial models") && report.contains("`kinematic1`"));
     for fig in ["fig4a", "fig4b", "fig5"] {
