@@ -86,28 +86,17 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
         params: Checked,
         seed: u64,
     ) -> Result<Self, ContextError> {
-        let first = Ppo::new(ppo.clone(), obs_dim, act_dim)?;
-        let mut agent = Self {
-            learners: vec![first],
-            buffers: vec![RolloutBuffer::new(1, obs_dim, act_dim)],
-            buffer_steps: vec![vec![]],
-            detector,
-            ppo,
-            obs_dim,
-            act_dim,
-            params,
-            seed,
-            steps: 0,
-            detector_time: Duration::ZERO,
-        };
-        let known = agent.detector.as_ref().map_or(1, |d| d.n_contexts());
+        let known = detector.as_ref().map_or(1, |d| d.n_contexts());
+        let mut learners = vec![Ppo::new(ppo.clone(), obs_dim, act_dim)?];
         for id in 1..known {
-            agent.push_learner(Ppo::new(
-                PpoConfig { seed: derive_seed(seed, 100 + id as u64), ..agent.ppo.clone() },
+            learners.push(Ppo::new(
+                PpoConfig { seed: derive_seed(seed, 100 + id as u64), ..ppo.clone() },
                 obs_dim,
                 act_dim,
             )?);
         }
+        let mut agent = Self::from_parts(learners, detector, params, seed)?;
+        agent.ppo = ppo;
         Ok(agent)
     }
 

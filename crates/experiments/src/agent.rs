@@ -15,7 +15,7 @@ use context_ppo::{ContextualPpo, SwitchingParams};
 use microbot_rl::{Acted, Ppo, PpoConfig};
 use serde::{Deserialize, Serialize};
 
-pub use context_ppo::{StepOutcome, derive_seed};
+pub use context_ppo::{StepOutcome, Transition, derive_seed};
 
 use crate::ExperimentError;
 use crate::config::Experiment;
@@ -64,23 +64,6 @@ impl AgentKind {
             }
         }
     }
-}
-
-/// One step of the robot, as the agent saw and did it.
-#[derive(Debug, Clone, Copy)]
-pub struct Transition<'a> {
-    /// What the policy did at `obs`.
-    pub acted: &'a Acted,
-    /// Observation before the step.
-    pub obs: &'a [f32],
-    /// Observation after it (the final observation when the episode was truncated).
-    pub next_obs: &'a [f32],
-    /// Centroid displacement.
-    pub reward: f32,
-    /// The episode ended here (time limit).
-    pub truncated: bool,
-    /// Where the next step starts (the new episode's first observation after a truncation).
-    pub reset_obs: &'a [f32],
 }
 
 /// A multi-context PPO agent of one of the paper's kinds (see the module documentation).
@@ -227,17 +210,17 @@ impl Agent {
         self.inner.act(obs, deterministic)
     }
 
-    /// Feed one transition (see [`Transition`]). With `learn`, the transition is stored and
-    /// learners update when their rollout is full; without, only the detector follows it.
+    /// Feed one transition (the robot's episodes end by time limit only: `terminated` is
+    /// false). With `learn`, the transition is stored and learners update when their rollout is
+    /// full; without, only the detector follows it.
     pub fn observe(&mut self, tr: Transition<'_>, learn: bool) -> Result<StepOutcome, ExperimentError> {
-        let Transition { acted, obs, next_obs, reward, truncated, reset_obs } = tr;
+        let (obs, next_obs) = (tr.obs, tr.next_obs);
         let x = [
             obs[0] as f64,
             obs[1] as f64,
             (next_obs[0] as f64 - obs[0] as f64) / self.dt,
             (next_obs[1] as f64 - obs[1] as f64) / self.dt,
         ];
-        let tr = context_ppo::Transition { acted, obs, next_obs, reward, terminated: false, truncated, reset_obs };
-        Ok(self.inner.observe(tr, &x, &[reward as f64], learn)?)
+        Ok(self.inner.observe(tr, &x, &[tr.reward as f64], learn)?)
     }
 }

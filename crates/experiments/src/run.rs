@@ -297,6 +297,7 @@ pub fn train(job: Job, exp: &Experiment, progress: &dyn Fn(u64)) -> Result<(Agen
             obs: &obs,
             next_obs: next,
             reward: out.rewards[0],
+            terminated: false,
             truncated,
             reset_obs: &out.obs,
         };
@@ -393,6 +394,7 @@ pub fn trace(agent: &Agent, last_medium: MediumId, test: TestId, exp: &Experimen
             obs: &obs,
             next_obs: &out.obs,
             reward: out.rewards[0],
+            terminated: false,
             truncated: false,
             reset_obs: &out.obs,
         };
