@@ -111,7 +111,7 @@ struct Checkpoint {
 
 const FORMAT: &str = "microbot-rl ppo checkpoint v1";
 
-// burn 0.22 marks ndarray deprecated in favour of flex; the design card keeps ndarray as the
+// burn 0.22 marks ndarray deprecated in favour of flex; this crate keeps ndarray as the
 // default (it is the measured, stable path) and flex one setting away.
 #[allow(deprecated)]
 fn device_for(kind: BackendKind) -> Device {
