@@ -54,6 +54,15 @@ fn detect_bad_input_is_one_line() {
     for (args, needle) in [
         (vec!["detect", "--input", "-", "--x", "a", "--y", "c"], "column `c`"),
         (vec!["detect", "--input", "-", "--x", "a", "--y", "b", "--threshold", "0"], "threshold"),
+        // A negative value after its flag is read as the value and rejected for its range.
+        (
+            vec!["detect", "--input", "-", "--x", "a", "--y", "b", "--threshold", "-5"],
+            "threshold`: must be finite and > 0, got -5",
+        ),
+        (
+            vec!["detect", "--input", "-", "--x", "a", "--y", "b", "--kappa", "-2"],
+            "kappa`: must be finite and > 0, got -2",
+        ),
         (vec!["detect", "--input", "-", "--x", "a", "--y", "b", "--likelihood-on", "a"], "--likelihood-on"),
         (vec!["detect", "--input", "/no/such.csv", "--x", "a", "--y", "b"], "/no/such.csv"),
     ] {

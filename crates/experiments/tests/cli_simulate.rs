@@ -58,7 +58,18 @@ fn simulate_mixed_medium_with_four_spheres() {
 /// standard output, and a non-zero exit.
 #[test]
 fn bad_input_is_one_line_and_non_zero() {
-    let cases: [(&[&str], &str, &str); 8] = [
+    let cases: [(&[&str], &str, &str); 10] = [
+        // A negative number after its flag is the flag's value, rejected for its range.
+        (
+            &["simulate", "--medium", "viscous", "--radius", "-0.1", "--init", "1,1", "--actions", "-"],
+            "a1,a2\n",
+            "radius",
+        ),
+        (
+            &["simulate", "--medium", "friction", "--friction", "-1,1,1", "--init", "1,1", "--actions", "-"],
+            "a1,a2\n",
+            "friction coefficients must be finite and > 0, got -1",
+        ),
         (&["simulate", "--medium", "water", "--init", "1,1", "--actions", "-"], "a1,a2\n", "water"),
         (&["simulate", "--medium", "viscous", "--init", "1,1", "--actions", "-"], "a1\n0\n", "expected columns a1,a2"),
         (

@@ -52,13 +52,13 @@ enum Command {
         #[arg(long)]
         contacts: Option<String>,
         /// Sphere radius in units of the full arm length (default 0.1).
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         radius: Option<f64>,
         /// Friction coefficient per sphere, in units of μ L V_c (default 1 each), e.g. 1,1,2.
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         friction: Option<String>,
         /// Initial arm lengths L1,L2[,…] in [0.6, 1]; the chain has one more sphere than arms.
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         init: String,
         /// CSV file of arm rates, or `-` for standard input.
         #[arg(long)]
@@ -88,19 +88,19 @@ enum Command {
         #[arg(long)]
         likelihood_on: Option<String>,
         /// Threshold h on the CUSUM statistics.
-        #[arg(long, default_value_t = 100.0)]
+        #[arg(long, default_value_t = 100.0, allow_hyphen_values = true)]
         threshold: f64,
         /// Sensitivity of the new-context hypothesis, in standard deviations.
-        #[arg(long, default_value_t = 2.0)]
+        #[arg(long, default_value_t = 2.0, allow_hyphen_values = true)]
         kappa: f64,
         /// Samples a context's model needs before its statistics move.
-        #[arg(long, default_value_t = 5000)]
+        #[arg(long, default_value_t = 5000, allow_hyphen_values = true)]
         min_samples: u64,
         /// Largest epistemic uncertainty of a trusted model.
-        #[arg(long, default_value_t = 0.5)]
+        #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
         sigma_max: f64,
         /// Degree of the polynomial features.
-        #[arg(long, default_value_t = 2)]
+        #[arg(long, default_value_t = 2, allow_hyphen_values = true)]
         degree: usize,
     },
     /// Reproduce the paper: train every agent, evaluate it, write CSVs, SVGs and REPORT.md.
