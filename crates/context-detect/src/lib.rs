@@ -39,6 +39,6 @@ pub mod params;
 
 pub use detector::{Detector, DetectorState, Event, Statistics};
 pub use error::DetectError;
-pub use linear::{FeatureFn, Features, LinearGaussian, LinearParams, LinearState};
+pub use linear::{FeatureFn, Features, LinearGaussian, LinearParams, LinearState, MAX_FEATURES};
 pub use model::{FixedGaussian, PartialModel};
 pub use params::DetectorParams;

@@ -26,6 +26,24 @@ use serde::{Deserialize, Serialize};
 
 use crate::{DetectError, PartialModel};
 
+/// Most features a [`LinearGaussian`] model may have: it keeps two `p × p` matrices of `f64`
+/// (2048² · 8 B = 32 MiB each).
+pub const MAX_FEATURES: usize = 2048;
+
+/// `C(inputs + degree, degree)`, the number of monomials of total degree ≤ `degree`, saturating
+/// at `usize::MAX`.
+fn monomial_count(inputs: usize, degree: usize) -> usize {
+    let mut c: u128 = 1;
+    for i in 0..degree as u128 {
+        // C(n, i + 1) = C(n, i) · (n − i) / (i + 1), exact at every step.
+        c = c.saturating_mul(inputs as u128 + degree as u128 - i) / (i + 1);
+        if c > usize::MAX as u128 {
+            return usize::MAX;
+        }
+    }
+    c as usize
+}
+
 /// A user-supplied feature map: writes `φ(x)` into the slice (of the declared dimension).
 pub type FeatureFn = Arc<dyn Fn(&[f64], &mut [f64]) + Send + Sync>;
 
@@ -314,11 +332,29 @@ impl LinearGaussian {
         if params.refresh_every == 0 {
             return bad("refresh_every", "must be ≥ 1".into());
         }
+        let too_many = |what: &str, p: usize| {
+            bad(
+                "features",
+                format!("{what} give {p} features, more than the {MAX_FEATURES} a model can hold (its p × p matrices)"),
+            )
+        };
         let (p, map) = match features {
+            Features::Raw if inputs + 1 > MAX_FEATURES => return too_many(&format!("{inputs} raw inputs"), inputs + 1),
             Features::Raw => (inputs + 1, Map::Raw),
             Features::Polynomial { degree } => {
                 if degree > 8 {
                     return bad("degree", format!("must be ≤ 8, got {degree}"));
+                }
+                let count = monomial_count(inputs, degree);
+                if count > MAX_FEATURES {
+                    let shown = if count == usize::MAX { "more than 2⁶⁴".to_string() } else { count.to_string() };
+                    return bad(
+                        "features",
+                        format!(
+                            "{inputs} inputs at degree {degree} give {shown} monomials, more than the {MAX_FEATURES} \
+                             a model can hold (its p × p matrices); use fewer inputs or a lower degree"
+                        ),
+                    );
                 }
                 let m = Monomials::new(inputs, degree);
                 (m.parent.len(), Map::Poly(m))
@@ -326,6 +362,9 @@ impl LinearGaussian {
             Features::Custom { dim, map } => {
                 if dim == 0 {
                     return bad("dim", "a custom feature map needs ≥ 1 feature".into());
+                }
+                if dim > MAX_FEATURES {
+                    return too_many("the custom map's dimension", dim);
                 }
                 (dim, Map::Custom(map))
             }
@@ -647,6 +686,10 @@ mod tests {
     /// Polynomial features of 4 inputs up to degree 3: C(7, 3) = 35 distinct monomials.
     #[test]
     fn polynomial_feature_count_is_binomial() {
+        assert_eq!(super::monomial_count(4, 3), 35);
+        assert_eq!(super::monomial_count(10, 2), 66);
+        // C(100 008, 8) ≈ 2.5·10³⁵ does not fit a usize: the count saturates instead of overflowing.
+        assert_eq!(super::monomial_count(100_000, 8), usize::MAX);
         for (m, deg, count) in [(4, 3, 35), (2, 2, 6), (1, 5, 6), (3, 0, 1)] {
             assert_eq!(Monomials::new(m, deg).parent.len(), count);
         }

@@ -251,6 +251,26 @@ impl Default for EvaluationConfig {
     }
 }
 
+/// The largest sizes a configuration may ask for (checked by [`ExperimentConfig::check`]
+/// before any work starts; a user-typed size beyond them is an error naming the key and the
+/// limit, never an allocation failure hours into a run).
+pub mod limits {
+    /// `run.seeds`.
+    pub const SEEDS: u64 = 1000;
+    /// `run.threads` (and `--threads`).
+    pub const THREADS: u64 = 256;
+    /// `training.episodes`.
+    pub const EPISODES: u64 = 10_000_000;
+    /// `training.episode_steps`.
+    pub const EPISODE_STEPS: u64 = 1_000_000;
+    /// `training.update_every` (a rollout is held in memory).
+    pub const UPDATE_EVERY: u64 = 10_000_000;
+    /// `evaluation.score_states`.
+    pub const SCORE_STATES: u64 = 100_000;
+    /// `evaluation.steps` and `evaluation.gait_steps`.
+    pub const TEST_STEPS: u64 = 100_000_000;
+}
+
 /// A checked configuration: what every driver takes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Experiment {
@@ -300,6 +320,21 @@ impl ExperimentConfig {
         let (r, t, e) = (&self.run, &self.training, &self.evaluation);
         if r.seeds == 0 {
             return bad("run.seeds", "must be at least 1");
+        }
+        // Sizes are bounded before any work starts (docs/experiments.md, *Limits*).
+        for (key, value, max) in [
+            ("run.seeds", r.seeds as u64, limits::SEEDS),
+            ("run.threads", r.threads as u64, limits::THREADS),
+            ("training.episodes", t.episodes, limits::EPISODES),
+            ("training.episode_steps", t.episode_steps, limits::EPISODE_STEPS),
+            ("training.update_every", t.update_every as u64, limits::UPDATE_EVERY),
+            ("evaluation.score_states", e.score_states as u64, limits::SCORE_STATES),
+            ("evaluation.steps", e.steps, limits::TEST_STEPS),
+            ("evaluation.gait_steps", e.gait_steps, limits::TEST_STEPS),
+        ] {
+            if value > max {
+                return bad(key, &format!("at most {max}, got {value}"));
+            }
         }
         if t.episodes == 0 {
             return bad("training.episodes", "must be at least 1");

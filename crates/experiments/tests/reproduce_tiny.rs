@@ -163,6 +163,11 @@ fn bad_configurations_name_the_key() {
         ("[ppo]\ngamma = 2.0\n", "gamma"),
         ("[robot]\ndt = -1.0\n", "dt"),
         ("[detection.detector]\nkappa = -1.0\n", "kappa"),
+        // Sizes beyond the documented limits are refused before any work starts.
+        ("[run]\nseeds = 100000000000000\n", "run.seeds: at most 1000"),
+        ("[run]\nthreads = 100000\n", "run.threads: at most 256"),
+        ("[evaluation]\nscore_states = 1000000000\n", "evaluation.score_states: at most 100000"),
+        ("[ppo]\nactor_hidden = [1000000000]\n", "actor_hidden"),
         ("[detection.ensemble]\nmembers = 0\n", "detection.ensemble"),
         ("[detection.partial_model]\nkind = \"polynomial\"\ndegree = 9\n", "detection.partial_model.degree"),
         ("[detection]\nablation = [{ kind = \"ensemble\" }]\n", "detection.ablation[0]"),

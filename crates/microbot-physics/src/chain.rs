@@ -4,6 +4,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::{Params, PhysicsError};
 
+/// Most spheres a chain may have: the viscous step factorises an `N × N` mobility matrix
+/// (1024² · 8 B = 8 MiB) several times per step, so larger chains are not a simulation this
+/// crate can run in useful time.
+pub const MAX_SPHERES: usize = 1024;
+
 /// Positions of a chain of `N` spheres on the line, stored as the position of sphere 1 and the
 /// `N − 1` arm lengths `L_i = x_{i+1} − x_i` (so an arm that lands on a bound is exactly on it).
 ///
@@ -25,6 +30,9 @@ impl Chain {
     pub fn from_arms(x1: f64, arms: &[f64], params: &Params) -> Result<Self, PhysicsError> {
         if arms.len() < 2 {
             return Err(PhysicsError::TooFewSpheres { spheres: arms.len() + 1 });
+        }
+        if arms.len() + 1 > MAX_SPHERES {
+            return Err(PhysicsError::TooManySpheres { spheres: arms.len() + 1, max: MAX_SPHERES });
         }
         if !x1.is_finite() {
             return Err(PhysicsError::InvalidParam { field: "x1", reason: format!("must be finite, got {x1}") });

@@ -22,6 +22,14 @@ pub enum PhysicsError {
         /// Number of spheres that was asked for.
         spheres: usize,
     },
+    /// More spheres than a chain may have ([`crate::MAX_SPHERES`]).
+    #[error("a chain may have at most {max} spheres, got {spheres}")]
+    TooManySpheres {
+        /// Number of spheres that was asked for.
+        spheres: usize,
+        /// The limit.
+        max: usize,
+    },
     /// A per-sphere list (friction coefficients, contacts) has the wrong length.
     #[error("`{what}` has {got} entries but the chain has {expected} spheres")]
     LengthMismatch {

@@ -50,7 +50,7 @@ pub mod params;
 pub mod quadrature;
 pub mod simulator;
 
-pub use chain::Chain;
+pub use chain::{Chain, MAX_SPHERES};
 pub use error::PhysicsError;
 pub use medium::{Contact, Medium};
 pub use params::{Params, RobotParams};

@@ -94,6 +94,9 @@ impl Simulator {
         if n_spheres < 3 {
             return Err(PhysicsError::TooFewSpheres { spheres: n_spheres });
         }
+        if n_spheres > crate::MAX_SPHERES {
+            return Err(PhysicsError::TooManySpheres { spheres: n_spheres, max: crate::MAX_SPHERES });
+        }
         medium.validate(n_spheres)?;
         let n = n_spheres;
         let mut mix = MixedBuffers::default();

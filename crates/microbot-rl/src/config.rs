@@ -4,6 +4,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::RlError;
 
+/// Widest hidden layer a learner may have (a 4096 × 4096 layer already holds 16·10⁶ weights).
+pub const MAX_WIDTH: usize = 4096;
+/// Most hidden layers per network.
+pub const MAX_LAYERS: usize = 16;
+
 /// Hidden-layer activation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -118,6 +123,12 @@ impl PpoConfig {
         for (field, h) in [("actor_hidden", &self.actor_hidden), ("critic_hidden", &self.critic_hidden)] {
             if h.contains(&0) {
                 return bad(field, "layer sizes must be ≥ 1".into());
+            }
+            if h.len() > MAX_LAYERS {
+                return bad(field, format!("at most {MAX_LAYERS} hidden layers, got {}", h.len()));
+            }
+            if let Some(w) = h.iter().find(|w| **w > MAX_WIDTH) {
+                return bad(field, format!("layer sizes must be at most {MAX_WIDTH}, got {w}"));
             }
         }
         if !pos(self.learning_rate) {
