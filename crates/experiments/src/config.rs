@@ -309,6 +309,19 @@ impl ExperimentConfig {
         toml::from_str(text).map_err(|e| ExperimentError::Config(e.message().to_string() + &span_hint(text, &e)))
     }
 
+    /// Read the `config.toml` of a run folder: a file that is missing, empty (a run always writes
+    /// every key) or invalid is an error naming the file.
+    pub fn from_run_folder(dir: &std::path::Path) -> Result<Self, ExperimentError> {
+        let path = dir.join("config.toml");
+        let text =
+            std::fs::read_to_string(&path).map_err(|source| ExperimentError::Io { path: path.clone(), source })?;
+        let corrupt = |reason: String| ExperimentError::Corrupt { path: path.clone(), reason };
+        if text.trim().is_empty() {
+            return Err(corrupt("the file is empty (a run writes its whole configuration here)".into()));
+        }
+        Self::from_toml(&text).map_err(|e| corrupt(e.to_string()))
+    }
+
     /// The configuration as TOML (what `config.toml` of an output folder holds).
     pub fn to_toml(&self) -> String {
         toml::to_string_pretty(self).expect("every field is representable in TOML")

@@ -604,10 +604,7 @@ pub fn draw_all(dir: &Path) -> Result<(), ExperimentError> {
     // Registering the same font twice is harmless (the map entry is kept).
     let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
     let summary: Summary = read_json(&dir.join("summary.json"))?;
-    let cfg_path = dir.join("config.toml");
-    let text =
-        std::fs::read_to_string(&cfg_path).map_err(|source| ExperimentError::Io { path: cfg_path.clone(), source })?;
-    let cfg = ExperimentConfig::from_toml(&text)?;
+    let cfg = ExperimentConfig::from_run_folder(dir)?;
     let timing: Option<Timing> = read_json(&dir.join("timing.json")).ok();
     draw_fig3a(dir, (cfg.training.switch_every_episodes as usize / 5).max(1))?;
     draw_gait(dir, "fig3b", "Fig 3b: swimming gait (detecting agent, viscous fluid)")?;

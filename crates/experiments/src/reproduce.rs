@@ -248,9 +248,9 @@ pub fn reproduce(exp: &Experiment, dir: &Path, shard: Option<Shard>) -> Result<T
 /// run with the same configuration); every job must be present exactly as configured.
 pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<(), ExperimentError> {
     let first = inputs.first().ok_or_else(|| ExperimentError::Usage("merge needs at least one folder".into()))?;
-    let path = first.join("config.toml");
-    let text = std::fs::read_to_string(&path).map_err(|source| ExperimentError::Io { path: path.clone(), source })?;
-    let exp = ExperimentConfig::from_toml(&text)?.check()?;
+    let cfg = ExperimentConfig::from_run_folder(first)?;
+    let text = cfg.to_toml();
+    let exp = cfg.check()?;
     let mut timing = Timing::default();
     let mut results = vec![];
     for job in Job::all(&exp) {

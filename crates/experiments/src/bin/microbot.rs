@@ -349,9 +349,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Evaluate { run, job, test, steps } => {
-            let path = run.join("config.toml");
-            let text = std::fs::read_to_string(&path).with_context(|| format!("{}", path.display()))?;
-            let mut cfg = ExperimentConfig::from_toml(&text)?;
+            let mut cfg = ExperimentConfig::from_run_folder(&run)?;
             if let Some(n) = steps {
                 cfg.evaluation.steps = n;
             }
@@ -398,17 +396,36 @@ fn main() -> ExitCode {
             return ExitCode::SUCCESS;
         }
         Err(e) => {
-            let text = e.render().to_string();
-            let first = text.lines().next().unwrap_or("invalid arguments");
-            eprintln!("{first}");
+            eprintln!("{}", one_line_usage_error(&e.render().to_string()));
             return ExitCode::from(2);
         }
     };
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", one_line_error(&e));
             ExitCode::FAILURE
         }
     }
+}
+
+/// clap's message up to its usage block, on one line: "the following required arguments were
+/// not provided:" keeps the arguments' names that clap puts on the next lines.
+fn one_line_usage_error(text: &str) -> String {
+    let lines: Vec<&str> =
+        text.lines().map(str::trim).take_while(|l| !l.starts_with("Usage:")).filter(|l| !l.is_empty()).collect();
+    if lines.is_empty() { "error: invalid arguments".into() } else { lines.join(" ") }
+}
+
+/// The error and its causes on one line, each cause once: a cause whose text the message
+/// already holds (an error that prints its source) is not repeated.
+fn one_line_error(e: &anyhow::Error) -> String {
+    let mut msg = e.to_string();
+    for cause in e.chain().skip(1) {
+        let c = cause.to_string();
+        if !msg.contains(&c) {
+            msg = format!("{msg}: {c}");
+        }
+    }
+    msg
 }
