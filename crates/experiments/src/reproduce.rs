@@ -29,7 +29,7 @@ use serde::{Deserialize, Serialize};
 use crate::ExperimentError;
 use crate::agent::DetectorCost;
 use crate::config::{Experiment, ExperimentConfig};
-use crate::outputs::{summarize, write_atomic, write_outputs};
+use crate::outputs::{lock_folder, summarize, write_atomic, write_outputs};
 use crate::run::{Job, JobResult, run_job};
 
 /// A slice `index/count` (1-based) of the job list.
@@ -96,8 +96,14 @@ fn load_job(
     cfg: &ExperimentConfig,
 ) -> Result<Option<(JobResult, f64, Option<DetectorCost>)>, ExperimentError> {
     let path = job_path(dir, job);
-    let Ok(text) = std::fs::read_to_string(&path) else { return Ok(None) };
-    let file: JobFile = serde_json::from_str(&text)
+    let bytes = match std::fs::read(&path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(source) => return Err(ExperimentError::Io { path, source }),
+    };
+    // A file that is there but unreadable as a job (random bytes, not UTF-8, truncated) is
+    // corrupt, not missing.
+    let file: JobFile = serde_json::from_slice(&bytes)
         .map_err(|e| ExperimentError::Corrupt { path: path.clone(), reason: format!("not a job file: {e}") })?;
     if file.format != JOB_FORMAT {
         return Err(ExperimentError::Corrupt {
@@ -134,24 +140,35 @@ fn progress_style() -> ProgressStyle {
         .progress_chars("=> ")
 }
 
+/// The jobs of `shard` (all jobs when `None`).
+fn shard_jobs(exp: &Experiment, shard: Option<Shard>) -> Vec<Job> {
+    Job::all(exp)
+        .into_iter()
+        .enumerate()
+        .filter(|(i, _)| shard.is_none_or(|s| i % s.count == s.index - 1))
+        .map(|(_, j)| j)
+        .collect()
+}
+
 /// Run (or load) the jobs of `shard` (all jobs when `None`), in parallel, writing each finished
-/// job under `dir/jobs/`. Returns the results in job order and the timing.
+/// job under `dir/jobs/`. Returns the results in job order and the timing. The folder is locked
+/// for the call ([`crate::outputs::lock_folder`]): a second run into it is refused.
 pub fn run_jobs(
     exp: &Experiment,
     dir: &Path,
     shard: Option<Shard>,
 ) -> Result<(Vec<JobResult>, Timing), ExperimentError> {
-    let jobs: Vec<Job> = Job::all(exp)
-        .into_iter()
-        .enumerate()
-        .filter(|(i, _)| shard.is_none_or(|s| i % s.count == s.index - 1))
-        .map(|(_, j)| j)
-        .collect();
-    run_selected(exp, dir, &jobs)
+    let _lock = lock_folder(dir)?;
+    run_unlocked(exp, dir, &shard_jobs(exp, shard))
 }
 
 /// Run (or load) the given jobs, in parallel (see [`run_jobs`]).
 pub fn run_selected(exp: &Experiment, dir: &Path, jobs: &[Job]) -> Result<(Vec<JobResult>, Timing), ExperimentError> {
+    let _lock = lock_folder(dir)?;
+    run_unlocked(exp, dir, jobs)
+}
+
+fn run_unlocked(exp: &Experiment, dir: &Path, jobs: &[Job]) -> Result<(Vec<JobResult>, Timing), ExperimentError> {
     let start = Instant::now();
     let cfg = exp.config();
     write_atomic(&dir.join("config.toml"), cfg.to_toml().as_bytes())?;
@@ -234,7 +251,8 @@ pub fn assemble(exp: &Experiment, dir: &Path, results: &[JobResult], timing: &Ti
 /// The whole reproduction: every job, then the outputs. With a shard, only that shard's jobs
 /// (assemble them with [`merge`]).
 pub fn reproduce(exp: &Experiment, dir: &Path, shard: Option<Shard>) -> Result<Timing, ExperimentError> {
-    let (results, timing) = run_jobs(exp, dir, shard)?;
+    let _lock = lock_folder(dir)?;
+    let (results, timing) = run_unlocked(exp, dir, &shard_jobs(exp, shard))?;
     if shard.is_none() {
         assemble(exp, dir, &results, &timing)?;
     } else {
@@ -248,6 +266,7 @@ pub fn reproduce(exp: &Experiment, dir: &Path, shard: Option<Shard>) -> Result<T
 /// run with the same configuration); every job must be present exactly as configured.
 pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<(), ExperimentError> {
     let first = inputs.first().ok_or_else(|| ExperimentError::Usage("merge needs at least one folder".into()))?;
+    let _lock = lock_folder(out)?;
     let cfg = ExperimentConfig::from_run_folder(first)?;
     let text = cfg.to_toml();
     let exp = cfg.check()?;

@@ -75,3 +75,20 @@ fn bad_job_names_are_named() {
     );
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// A job file of random bytes is reported as corrupt with its path, not as a missing shard.
+#[test]
+fn a_corrupt_job_file_is_named() {
+    let dir = scratch("corrupt");
+    std::fs::write(dir.join("config.toml"), include_str!("data/tiny.toml")).unwrap();
+    std::fs::create_dir_all(dir.join("jobs")).unwrap();
+    let bytes: Vec<u8> = (0..300u32).map(|i| (i.wrapping_mul(2654435761) >> 13) as u8).collect();
+    std::fs::write(dir.join("jobs/cd-s0.json"), bytes).unwrap();
+    let out = dir.join("merged");
+    let job = dir.join("jobs/cd-s0.json");
+    assert_one_line(
+        &["merge", "--out", out.to_str().unwrap(), dir.to_str().unwrap()],
+        &[job.to_str().unwrap(), "not a job file"],
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}

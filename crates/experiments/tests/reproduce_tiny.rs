@@ -77,19 +77,32 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
     let fig3a = String::from_utf8(read(&serial, "fig3a.csv")).unwrap();
     assert_eq!(fig3a.lines().count(), 1 + 3 * 40);
 
+    // A second run into a folder that a run holds is refused, naming the reason.
+    {
+        let _held = experiments::outputs::lock_folder(&serial).unwrap();
+        let err = reproduce::reproduce(&tiny(1), &serial, None).unwrap_err().to_string();
+        assert!(err.contains("another microbot run"), "{err}");
+    }
+
     // Two worker threads: bit-identical outputs.
     let parallel = scratch("parallel");
     reproduce::reproduce(&tiny(2), &parallel, None).unwrap();
     assert_same_outputs(&serial, &parallel);
 
-    // Interrupted after two jobs (the third job's file is gone): the rerun trains only that job
-    // and the outputs are identical.
+    // Interrupted after two jobs (the third job's file is gone, a killed writer's temporaries
+    // are left behind): the rerun trains only that job, removes the temporaries and the outputs
+    // are identical.
     std::fs::remove_file(serial.join("jobs/friction_specialist-s0.json")).unwrap();
+    let stale = [serial.join("fig4a.svg.tmp3272-0"), serial.join("jobs/cd-s0/ctx0.json.tmp3272-5")];
+    for f in &stale {
+        std::fs::write(f, "half a file").unwrap();
+    }
     for f in DATA.iter().chain(&SVGS) {
         std::fs::remove_file(serial.join(f)).unwrap();
     }
     let timing = reproduce::reproduce(&tiny(1), &serial, None).unwrap();
     assert_eq!(timing.resumed.len(), 3);
+    assert!(stale.iter().all(|f| !f.exists()), "stale temporaries are removed");
     assert_same_outputs(&serial, &parallel);
 
     // Shards 1/2 and 2/2, merged.

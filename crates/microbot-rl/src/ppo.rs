@@ -540,7 +540,8 @@ impl Ppo {
     }
 
     /// Save the whole learner (weights, optimiser, RNG, normaliser, counters, the rollout it will
-    /// continue from) to `path`, atomically (temporary file, then rename).
+    /// continue from) to `path`, atomically (a temporary `<path>.tmp<pid>-<n>` unique to this
+    /// writer, then a rename).
     pub fn save(&self, path: &Path) -> Result<(), RlError> {
         let ck = Checkpoint {
             format: FORMAT.into(),
@@ -551,7 +552,12 @@ impl Ppo {
         };
         let err = |m: String| RlError::Checkpoint { path: path.display().to_string(), message: m };
         let text = serde_json::to_vec(&ck).map_err(|e| err(e.to_string()))?;
-        let tmp = path.with_extension("tmp");
+        // A temporary unique to this writer (process and call), in the same folder.
+        static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+        let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let mut tmp = path.as_os_str().to_owned();
+        tmp.push(format!(".tmp{}-{n}", std::process::id()));
+        let tmp = std::path::PathBuf::from(tmp);
         std::fs::write(&tmp, text).map_err(|e| err(e.to_string()))?;
         std::fs::rename(&tmp, path).map_err(|e| err(e.to_string()))
     }

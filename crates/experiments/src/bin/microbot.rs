@@ -374,6 +374,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         }
         Command::Figures { out } => {
             init_tracing(false);
+            let _lock = experiments::outputs::lock_folder(&out)?;
             experiments::figures::draw_all(&out)?;
             eprintln!("figures and REPORT.md redrawn in {}", out.display());
             Ok(())
