@@ -95,9 +95,7 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
                 act_dim,
             )?);
         }
-        let mut agent = Self::from_parts(learners, detector, params, seed)?;
-        agent.ppo = ppo;
-        Ok(agent)
+        Self::from_parts(learners, detector, params, seed)
     }
 
     /// An agent from saved learners (context `k` = `learners[k]`) and detector, with empty

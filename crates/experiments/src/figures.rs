@@ -23,9 +23,11 @@ use plotters::prelude::*;
 use serde::Deserialize;
 
 use crate::ExperimentError;
+use crate::agent::AgentKind;
 use crate::config::ExperimentConfig;
 use crate::outputs::{Delays, Spread, Summary, write_atomic};
 use crate::reproduce::Timing;
+use crate::run::Job;
 
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
@@ -551,11 +553,13 @@ fn write_ablation(r: &mut String, s: &Summary, cfg: &ExperimentConfig, timing: O
     let opt = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v}"));
     let per_1e4 = |f: &crate::outputs::FalseAlarms| 1e4 * f.count as f64 / f.stationary_steps.max(1) as f64;
     for m in &s.partial_models {
-        let is_main = m.model == cfg.detection.partial_model.label();
         let cost = timing.map(|t| {
-            let of_model = |name: &str| match name.split_once('+') {
-                Some((_, rest)) => rest.rsplit_once("-s").is_some_and(|(label, _)| label == m.model),
-                None => is_main && name.starts_with("cd-s"),
+            // A detecting job of this model: an ablation job names it, a main job uses the configured one.
+            let of_model = |name: &str| {
+                Job::from_name(name).is_some_and(|j| {
+                    j.kind == AgentKind::ContextDetecting
+                        && j.model.unwrap_or(cfg.detection.partial_model).label() == m.model
+                })
             };
             let costs: Vec<_> = t.detectors.iter().filter(|(n, _)| of_model(n)).map(|(_, c)| *c).collect();
             let secs: f64 = t.jobs.iter().filter(|(n, _)| of_model(n)).map(|(_, s)| s).sum();
