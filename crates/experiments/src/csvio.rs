@@ -69,14 +69,14 @@ impl Table {
 /// Read all of `path` (`-` for standard input) as a CSV table of finite numbers.
 pub fn read_table(path: &str) -> Result<Table, CsvError> {
     let source_name = if path == "-" { "standard input".to_string() } else { path.to_string() };
-    let mut text = String::new();
+    let mut bytes = Vec::new();
     let io = |e: std::io::Error| CsvError::Io { source_name: source_name.clone(), message: e.to_string() };
     if path == "-" {
-        std::io::stdin().read_to_string(&mut text).map_err(io)?;
+        std::io::stdin().read_to_end(&mut bytes).map_err(io)?;
     } else {
-        std::fs::File::open(path).and_then(|mut f| f.read_to_string(&mut text)).map_err(io)?;
+        std::fs::File::open(path).and_then(|mut f| f.read_to_end(&mut bytes)).map_err(io)?;
     }
-    parse_table(&text, &source_name)
+    parse_bytes(&bytes, &source_name)
 }
 
 /// Parse CSV text (see [`read_table`]).
@@ -86,9 +86,22 @@ pub fn read_table(path: &str) -> Result<Table, CsvError> {
 /// assert_eq!(t.rows, vec![vec![1.0, -0.5]]);
 /// let e = experiments::csvio::parse_table("a1,a2\n1,x\n", "example").unwrap_err();
 /// assert_eq!(e.to_string(), "example: line 2, column `a2`: `x` is not a finite number");
+/// // A header that names a column twice is refused: which of the two would `a1` mean?
+/// let e = experiments::csvio::parse_table("a1,a1\n1,2\n", "example").unwrap_err();
+/// assert_eq!(e.to_string(), "example: header: column `a1` is named twice (columns 1 and 2)");
 /// ```
 pub fn parse_table(text: &str, source_name: &str) -> Result<Table, CsvError> {
-    let mut rdr = csv::ReaderBuilder::new().has_headers(true).trim(csv::Trim::All).from_reader(text.as_bytes());
+    parse_bytes(text.as_bytes(), source_name)
+}
+
+/// Parse CSV bytes (see [`read_table`]): text that is not UTF-8 is an error naming its line.
+///
+/// ```
+/// let e = experiments::csvio::parse_bytes(b"a1\n0\n\xff\n", "example").unwrap_err();
+/// assert_eq!(e.to_string(), "example: line 3: invalid UTF-8 in field 1");
+/// ```
+pub fn parse_bytes(text: &[u8], source_name: &str) -> Result<Table, CsvError> {
+    let mut rdr = csv::ReaderBuilder::new().has_headers(true).trim(csv::Trim::All).from_reader(text);
     let malformed = |e: csv::Error| CsvError::Malformed {
         source_name: source_name.to_string(),
         line: e.position().map_or(0, |p| p.line()),
@@ -96,12 +109,28 @@ pub fn parse_table(text: &str, source_name: &str) -> Result<Table, CsvError> {
             csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
                 format!("{len} fields where the header has {expected_len}")
             }
+            csv::ErrorKind::Utf8 { err, .. } => format!("invalid UTF-8 in field {}", err.field() + 1),
             _ => e.to_string(),
         },
     };
     let header: Vec<String> = rdr.headers().map_err(malformed)?.iter().map(str::to_string).collect();
+    let header_error = |message: String| CsvError::Header { source_name: source_name.to_string(), message };
     if header.is_empty() || header.iter().all(|h| h.is_empty()) {
-        return Err(CsvError::Header { source_name: source_name.to_string(), message: "missing header line".into() });
+        return Err(header_error("missing header line".into()));
+    }
+    let mut seen = std::collections::HashMap::with_capacity(header.len());
+    for (i, name) in header.iter().enumerate() {
+        if name.is_empty() {
+            return Err(header_error(format!("column {} has no name", i + 1)));
+        }
+        if let Some(j) = seen.insert(name.as_str(), i) {
+            return Err(header_error(format!(
+                "column `{}` is named twice (columns {} and {})",
+                shown(name),
+                j + 1,
+                i + 1
+            )));
+        }
     }
     let mut rows = vec![];
     let mut lines = vec![];
@@ -116,8 +145,8 @@ pub fn parse_table(text: &str, source_name: &str) -> Result<Table, CsvError> {
                     return Err(CsvError::NotANumber {
                         source_name: source_name.to_string(),
                         line,
-                        column: name.clone(),
-                        cell: cell.to_string(),
+                        column: shown(name),
+                        cell: shown(cell),
                     });
                 }
             }
@@ -138,7 +167,25 @@ pub fn parse_list(flag: &str, text: &str) -> Result<Vec<f64>, String> {
     text.split(',')
         .map(|s| match s.trim().parse::<f64>() {
             Ok(v) if v.is_finite() => Ok(v),
-            _ => Err(format!("{flag}: `{}` is not a finite number", s.trim())),
+            _ => Err(format!("{flag}: `{}` is not a finite number", shown(s.trim()))),
         })
         .collect()
+}
+
+/// Longest text echoed back in a message, in characters.
+pub const SHOWN_CHARS: usize = 60;
+
+/// `text` as an error message shows it: whole when short, else its first [`SHOWN_CHARS`]
+/// characters and its length, so that a 50 MB cell does not become a 50 MB message.
+///
+/// ```
+/// use experiments::csvio::shown;
+/// assert_eq!(shown("0.5x"), "0.5x");
+/// assert_eq!(shown(&"9".repeat(1000)), format!("{}… (1000 bytes)", "9".repeat(60)));
+/// ```
+pub fn shown(text: &str) -> String {
+    match text.char_indices().nth(SHOWN_CHARS) {
+        None => text.to_string(),
+        Some((cut, _)) => format!("{}… ({} bytes)", &text[..cut], text.len()),
+    }
 }

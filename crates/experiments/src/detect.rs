@@ -63,11 +63,67 @@ fn columns(table: &Table, flag: &'static str, names: &[String]) -> Result<Vec<us
         .map(|n| {
             table.column(n).ok_or_else(|| DetectCliError::UnknownColumn {
                 flag,
-                name: n.clone(),
-                header: table.header.join(","),
+                name: crate::csvio::shown(n),
+                header: crate::csvio::shown(&table.header.join(",")),
             })
         })
         .collect()
+}
+
+impl DetectSpec {
+    /// The detector this spec describes, before any row is read: the column lists are non-empty
+    /// and name no column twice, `likelihood_on` names `y` columns, and the feature map's size
+    /// is within [`context_detect::MAX_FEATURES`] (counted, not allocated).
+    ///
+    /// ```
+    /// use experiments::detect::DetectSpec;
+    /// let spec = DetectSpec {
+    ///     x: vec!["u".into(), "u".into()],
+    ///     y: vec!["r".into()],
+    ///     likelihood_on: None,
+    ///     degree: 2,
+    ///     params: context_detect::DetectorParams::default(),
+    /// };
+    /// assert_eq!(spec.detector().unwrap_err().to_string(), "--x: column `u` is named twice (items 1 and 2)");
+    /// ```
+    pub fn detector(&self) -> Result<Detector<LinearGaussian>, DetectCliError> {
+        if self.x.is_empty() || self.y.is_empty() {
+            return Err(DetectCliError::Usage("--x and --y must each name at least one column".into()));
+        }
+        let mut y_index = std::collections::HashMap::new();
+        for (flag, names) in [("--x", &self.x), ("--y", &self.y)] {
+            let mut seen = std::collections::HashMap::with_capacity(names.len());
+            for (i, n) in names.iter().enumerate() {
+                if let Some(j) = seen.insert(n.as_str(), i) {
+                    return Err(DetectCliError::Usage(format!(
+                        "{flag}: column `{}` is named twice (items {} and {})",
+                        crate::csvio::shown(n),
+                        j + 1,
+                        i + 1
+                    )));
+                }
+            }
+            y_index = seen;
+        }
+        let mut params = self.params.clone();
+        if let Some(names) = &self.likelihood_on {
+            let dims = names
+                .iter()
+                .map(|n| {
+                    y_index.get(n.as_str()).copied().ok_or_else(|| {
+                        DetectCliError::Usage(format!(
+                            "--likelihood-on: `{}` is not one of the --y columns",
+                            crate::csvio::shown(n)
+                        ))
+                    })
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            params.likelihood_on = Some(dims);
+        }
+        let features = Features::Polynomial { degree: self.degree };
+        let proto = LinearGaussian::new(self.x.len(), self.y.len(), features, LinearParams::default())?;
+        Ok(Detector::new(params, proto)?)
+    }
 }
 
 /// Run the detector over every row and return the output CSV.
@@ -90,26 +146,9 @@ fn columns(table: &Table, flag: &'static str, names: &[String]) -> Result<Vec<us
 /// assert!(new_rows[0].starts_with("30")); // detected within a few rows of row 301
 /// ```
 pub fn run(spec: &DetectSpec, table: &Table) -> Result<String, DetectCliError> {
-    if spec.x.is_empty() || spec.y.is_empty() {
-        return Err(DetectCliError::Usage("--x and --y must each name at least one column".into()));
-    }
+    let mut det = spec.detector()?;
     let xi = columns(table, "--x", &spec.x)?;
     let yi = columns(table, "--y", &spec.y)?;
-    let mut params = spec.params.clone();
-    if let Some(names) = &spec.likelihood_on {
-        let dims = names
-            .iter()
-            .map(|n| {
-                spec.y.iter().position(|y| y == n).ok_or_else(|| {
-                    DetectCliError::Usage(format!("--likelihood-on: `{n}` is not one of the --y columns"))
-                })
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        params.likelihood_on = Some(dims);
-    }
-    let proto =
-        LinearGaussian::new(xi.len(), yi.len(), Features::Polynomial { degree: spec.degree }, LinearParams::default())?;
-    let mut det = Detector::new(params, proto)?;
     let (mut x, mut y) = (vec![0.0; xi.len()], vec![0.0; yi.len()]);
     let mut out = String::from("step,context,event,w_max\n");
     for (k, (row, &line)) in table.rows.iter().zip(&table.lines).enumerate() {

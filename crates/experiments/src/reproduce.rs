@@ -51,7 +51,7 @@ impl std::str::FromStr for Shard {
     /// assert!("0/3".parse::<Shard>().is_err() && "4/3".parse::<Shard>().is_err());
     /// ```
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        let bad = || ExperimentError::Usage(format!("--shard {s}: expected I/N with 1 ≤ I ≤ N"));
+        let bad = || ExperimentError::Usage(format!("--shard {}: expected I/N with 1 ≤ I ≤ N", crate::csvio::shown(s)));
         let (i, n) = s.split_once('/').ok_or_else(bad)?;
         let (index, count) = (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
         if index == 0 || index > count {
@@ -266,23 +266,40 @@ pub fn reproduce(exp: &Experiment, dir: &Path, shard: Option<Shard>) -> Result<T
 /// run with the same configuration); every job must be present exactly as configured.
 pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<(), ExperimentError> {
     let first = inputs.first().ok_or_else(|| ExperimentError::Usage("merge needs at least one folder".into()))?;
-    let _lock = lock_folder(out)?;
+    // Everything is read and checked before anything is written: a refused merge leaves `out`
+    // as it was (not even created).
     let cfg = ExperimentConfig::from_run_folder(first)?;
     let text = cfg.to_toml();
     let exp = cfg.check()?;
-    let mut timing = Timing::default();
-    let mut results = vec![];
+    for dir in &inputs[1..] {
+        if fingerprint(&ExperimentConfig::from_run_folder(dir)?) != fingerprint(&cfg) {
+            return Err(ExperimentError::Usage(format!(
+                "{} was run with another configuration than {} (shards of one run share config.toml)",
+                dir.display(),
+                first.display()
+            )));
+        }
+    }
+    let mut found = vec![];
     for job in Job::all(&exp) {
-        let mut found = None;
+        let mut hit = None;
         for dir in inputs {
             if let Some(r) = load_job(dir, &job, exp.config())? {
-                found = Some((dir, r));
+                hit = Some((dir, r));
                 break;
             }
         }
-        let (dir, (result, seconds, detector)) = found.ok_or_else(|| {
-            ExperimentError::Usage(format!("job {} is in none of the folders (is a shard missing?)", job.name()))
-        })?;
+        found.push((
+            job,
+            hit.ok_or_else(|| {
+                ExperimentError::Usage(format!("job {} is in none of the folders (is a shard missing?)", job.name()))
+            })?,
+        ));
+    }
+    let _lock = lock_folder(out)?;
+    let mut timing = Timing::default();
+    let mut results = vec![];
+    for (job, (dir, (result, seconds, detector))) in found {
         for entry in std::fs::read_dir(dir.join("jobs").join(job.name())).into_iter().flatten().flatten() {
             let to = out.join("jobs").join(job.name()).join(entry.file_name());
             if to != entry.path() {

@@ -121,7 +121,10 @@ pub fn run(spec: &SimulateSpec, actions: &Table) -> Result<String, SimulateError
     let n = chain.n_spheres();
     let expected: Vec<String> = (1..n).map(|i| format!("a{i}")).collect();
     if actions.header != expected {
-        return Err(SimulateError::Header { expected: expected.join(","), found: actions.header.join(",") });
+        return Err(SimulateError::Header {
+            expected: expected.join(","),
+            found: crate::csvio::shown(&actions.header.join(",")),
+        });
     }
     let mut out = String::with_capacity(64 * (actions.rows.len() + 1));
     out.push_str("step");

@@ -8,6 +8,8 @@ use crate::RlError;
 pub const MAX_WIDTH: usize = 4096;
 /// Most hidden layers per network.
 pub const MAX_LAYERS: usize = 16;
+/// Most passes over a rollout per update ([`PpoConfig::epochs`]; PPO uses 3–30).
+pub const MAX_EPOCHS: usize = 1000;
 
 /// Hidden-layer activation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -143,8 +145,8 @@ impl PpoConfig {
         if !(0.0..=1.0).contains(&self.gae_lambda) {
             return bad("gae_lambda", format!("must be in [0, 1], got {}", self.gae_lambda));
         }
-        if self.epochs == 0 {
-            return bad("epochs", "must be ≥ 1".into());
+        if !(1..=MAX_EPOCHS).contains(&self.epochs) {
+            return bad("epochs", format!("must be in 1..={MAX_EPOCHS}, got {}", self.epochs));
         }
         if self.minibatch_size == 0 {
             return bad("minibatch_size", "must be ≥ 1".into());

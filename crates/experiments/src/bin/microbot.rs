@@ -121,7 +121,7 @@ enum Command {
         #[arg(long)]
         shard: Option<String>,
         /// Worker threads (overrides run.threads; results do not depend on it).
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         threads: Option<usize>,
     },
     /// Train one agent (a kind and a seed index of a configuration), score it and run it through
@@ -141,7 +141,7 @@ enum Command {
         #[arg(long)]
         model: Option<String>,
         /// Seed index (0 ≤ SEED < run.seeds).
-        #[arg(long, default_value_t = 0)]
+        #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
         seed: usize,
         /// Output folder.
         #[arg(long, default_value = "results")]
@@ -160,7 +160,7 @@ enum Command {
         #[arg(long, value_enum, default_value = "fig4a")]
         test: TestArg,
         /// Number of steps (default: evaluation.steps of the run's configuration).
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         steps: Option<u64>,
     },
     /// Redraw the SVG figures and REPORT.md of an output folder from its CSV and JSON files.
@@ -196,11 +196,21 @@ enum TestArg {
 
 /// The configuration of --config FILE or --profile.
 fn load_config(profile: Option<Profile>, config: Option<&PathBuf>) -> anyhow::Result<ExperimentConfig> {
-    let text = match config {
-        Some(path) => std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?,
-        None => profile_text(profile.unwrap_or(Profile::Paper)).to_string(),
-    };
-    Ok(ExperimentConfig::from_toml(&text)?)
+    match config {
+        Some(path) => {
+            let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
+            ExperimentConfig::from_toml(&text).with_context(|| format!("{}", path.display()))
+        }
+        None => Ok(ExperimentConfig::from_toml(profile_text(profile.unwrap_or(Profile::Paper)))?),
+    }
+}
+
+/// The configuration's name in a message: its file, or the shipped profile.
+fn config_name(profile: Option<Profile>, config: Option<&PathBuf>) -> String {
+    match config {
+        Some(p) => p.display().to_string(),
+        None => format!("profile {:?}", profile.unwrap_or(Profile::Paper)).to_lowercase(),
+    }
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -244,7 +254,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     c.split(',')
                         .map(|s| {
                             Contact::from_code(s)
-                                .with_context(|| format!("--contacts: `{}` is not f, s or b", s.trim()))
+                                .with_context(|| format!("--contacts: `{}` is not f, s or b", csvio::shown(s.trim())))
                         })
                         .collect::<anyhow::Result<Vec<_>>>()
                 })
@@ -263,9 +273,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             simulate::build(&spec)?; // report bad options before reading the input
             let table = csvio::read_table(&actions)?;
             let out = simulate::run(&spec, &table)?;
-            use std::io::Write;
-            std::io::stdout().lock().write_all(out.as_bytes()).context("writing standard output")?;
-            Ok(())
+            print_stdout(&out)
         }
         Command::Detect { input, x, y, likelihood_on, threshold, kappa, min_samples, sigma_max, degree } => {
             let params = DetectorParams { threshold, kappa, min_samples, sigma_max, ..DetectorParams::default() };
@@ -280,11 +288,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 degree,
                 params,
             };
+            spec.detector()?; // report bad options and sizes before reading the input
             let table = csvio::read_table(&input)?;
             let out = detect::run(&spec, &table)?;
-            use std::io::Write;
-            std::io::stdout().lock().write_all(out.as_bytes()).context("writing standard output")?;
-            Ok(())
+            print_stdout(&out)
         }
         Command::Reproduce { profile, config, out, shard, threads } => {
             init_tracing(true);
@@ -292,7 +299,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             if let Some(t) = threads {
                 cfg.run.threads = t;
             }
-            let exp = cfg.check()?;
+            let exp = cfg.check().with_context(|| config_name(profile, config.as_ref()))?;
             let shard = shard.map(|s| s.parse::<Shard>()).transpose()?;
             let timing = reproduce::reproduce(&exp, &out, shard)?;
             let what = if shard.is_some() { "shard finished; assemble with `microbot merge`" } else { "done" };
@@ -308,7 +315,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         }
         Command::Train { profile, config, kind, model, seed, out } => {
             init_tracing(true);
-            let exp = load_config(profile, config.as_ref())?.check()?;
+            let exp = load_config(profile, config.as_ref())?
+                .check()
+                .with_context(|| config_name(profile, config.as_ref()))?;
             if seed >= exp.config().run.seeds {
                 anyhow::bail!("--seed {seed}: the configuration has run.seeds = {}", exp.config().run.seeds);
             }
@@ -323,30 +332,44 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     anyhow::bail!("--model: only the detecting agent (--kind cd) has a partial model")
                 }
                 Some(label) => Some(PartialModelKind::from_label(&label).with_context(|| {
-                    format!("--model {label}: expected ensemble, polynomialN or kinematicN (N the degree)")
+                    format!(
+                        "--model {}: expected ensemble, polynomialN or kinematicN (N the degree)",
+                        csvio::shown(&label)
+                    )
                 })?),
             };
             let job = Job { kind, seed_index: seed, model };
+            if let Some(label) = model.map(|m| m.label()) {
+                job.experiment(&exp).config().check().with_context(|| format!("--model {label}"))?;
+            }
             let (results, timing) = reproduce::run_selected(&exp, &out, &[job])?;
             let r = &results[0];
+            use std::fmt::Write as _;
+            let mut report = String::new();
             let mean = |v: &[f32]| v.iter().map(|&x| x as f64).sum::<f64>() / v.len().max(1) as f64;
-            println!("job {} ({:.1} s)", job.name(), timing.total_seconds);
-            println!(
+            let _ = writeln!(report, "job {} ({:.1} s)", job.name(), timing.total_seconds);
+            let _ = writeln!(
+                report,
                 "deterministic episode reward: viscous {:.4}, friction {:.4}",
                 mean(&r.scores[0]),
                 mean(&r.scores[1])
             );
-            println!("contexts: {}", r.training.context_media.len());
+            let _ = writeln!(report, "contexts: {}", r.training.context_media.len());
             let delays: Vec<String> =
                 r.training.detection.delays().iter().map(|d| d.map_or("missed".into(), |d| d.to_string())).collect();
             if kind == AgentKind::ContextDetecting {
-                println!("training detection delays (steps): {}", delays.join(" "));
+                let _ = writeln!(report, "training detection delays (steps): {}", delays.join(" "));
             }
             for (id, tr) in &r.tests {
-                println!("{}: final displacement {:.3}", id.name(), tr.displacement.last().copied().unwrap_or(0.0));
+                let _ = writeln!(
+                    report,
+                    "{}: final displacement {:.3}",
+                    id.name(),
+                    tr.displacement.last().copied().unwrap_or(0.0)
+                );
             }
-            println!("saved under {}", out.join("jobs").display());
-            Ok(())
+            let _ = writeln!(report, "saved under {}", out.join("jobs").display());
+            print_stdout(&report)
         }
         Command::Evaluate { run, job, test, steps } => {
             let mut cfg = ExperimentConfig::from_run_folder(&run)?;
@@ -356,8 +379,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let exp = cfg.check()?;
             let parsed = Job::from_name(&job).with_context(|| {
                 format!(
-                    "--job {job}: expected KIND-sSEED with KIND cd, viscous_specialist or friction_specialist, \
-                     or cd+MODEL-sSEED for an ablation"
+                    "--job {}: expected KIND-sSEED with KIND cd, viscous_specialist or friction_specialist, \
+                     or cd+MODEL-sSEED for an ablation",
+                    csvio::shown(&job)
                 )
             })?;
             let exp = parsed.experiment(&exp);
@@ -368,12 +392,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 TestArg::Fig5 => TestId::Fig5,
             };
             let tr = run::trace(&agent, MediumId::Viscous, test, &exp)?;
-            use std::io::Write;
-            std::io::stdout().lock().write_all(run::trace_csv(&tr).as_bytes()).context("writing standard output")?;
-            Ok(())
+            print_stdout(&run::trace_csv(&tr))
         }
         Command::Figures { out } => {
             init_tracing(false);
+            // A folder without a run's configuration is not an output folder: refused before
+            // anything (the lock file included) is written into it.
+            ExperimentConfig::from_run_folder(&out)?;
             let _lock = experiments::outputs::lock_folder(&out)?;
             experiments::figures::draw_all(&out)?;
             eprintln!("figures and REPORT.md redrawn in {}", out.display());
@@ -397,17 +422,49 @@ fn main() -> ExitCode {
             return ExitCode::SUCCESS;
         }
         Err(e) => {
-            eprintln!("{}", one_line_usage_error(&e.render().to_string()));
+            eprintln!("{}", bounded(&one_line_usage_error(&e.render().to_string())));
             return ExitCode::from(2);
         }
     };
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {}", one_line_error(&e));
+            eprintln!("error: {}", bounded(&one_line_error(&e)));
             ExitCode::FAILURE
         }
     }
+}
+
+/// Write a command's output to standard output. A reader that stops early (`microbot evaluate … |
+/// head`) closes the pipe: that is the reader's choice, not an error, so the rest is dropped
+/// quietly and the exit status is 0.
+fn print_stdout(text: &str) -> anyhow::Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e).context("writing standard output"),
+        _ => Ok(()),
+    }
+}
+
+/// Longest error line printed, in bytes; a longer one keeps its head and tail (what the message
+/// says, and the value that ends it) around a note of how much was left out.
+const MAX_MESSAGE: usize = 2000;
+
+/// Every word longer than [`csvio::SHOWN_CHARS`]·4 characters (an echoed value; paths are shorter)
+/// shortened with [`csvio::shown`], then the whole line bounded by [`MAX_MESSAGE`]: the error of a
+/// 50 MB argument or cell is a line of at most a few kB that still names the argument.
+fn bounded(line: &str) -> String {
+    let long = 4 * csvio::SHOWN_CHARS;
+    let words: Vec<String> =
+        line.split(' ').map(|w| if w.chars().count() > long { csvio::shown(w) } else { w.to_string() }).collect();
+    let line = words.join(" ");
+    if line.len() <= MAX_MESSAGE {
+        return line;
+    }
+    let head = line.floor_char_boundary(MAX_MESSAGE / 2);
+    let tail = line.ceil_char_boundary(line.len() - MAX_MESSAGE / 4);
+    format!("{} … ({} bytes left out) … {}", &line[..head], tail - head, &line[tail..])
 }
 
 /// clap's message up to its usage block, on one line: "the following required arguments were
