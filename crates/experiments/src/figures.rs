@@ -524,6 +524,18 @@ fn write_report(
     ] {
         let _ = writeln!(r, "**{cap}** (data: `{f}.csv`)\n\n![{cap}]({f}.svg)\n");
     }
+    let _ = writeln!(
+        r,
+        "## Movies\n\nThe paper's supplementary movies, remade from the saved detecting agent of the first seed (`cd-s0`) \
+         acting deterministically with its detector live (`microbot animate`). Animated SVG: they play in a browser (open the file \
+         if the viewer shows a still). Positions come from the physics, interpolated within each step by sub-steps with the \
+         step's rates; everything is true to scale (the scale is printed in each picture; Movie 1 is magnified 1.6×). Sphere \
+         colour: blue in fluid, brown on the substrate; the red bar is the centroid's path since the start; the strip below \
+         plots the centroid's displacement against time.\n"
+    );
+    for m in &crate::run::MOVIES {
+        let _ = writeln!(r, "**{}** (`{}`, {} steps)\n\n![{}]({})\n", m.title, m.file, m.steps, m.title, m.file);
+    }
     write_atomic(&dir.join("REPORT.md"), r.as_bytes())
 }
 

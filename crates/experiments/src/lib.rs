@@ -21,6 +21,7 @@ pub mod env;
 pub mod features;
 pub mod figures;
 pub mod models;
+pub mod movie;
 pub mod outputs;
 pub mod reproduce;
 pub mod run;
@@ -46,6 +47,9 @@ pub enum ExperimentError {
     /// The context-switching learner failed.
     #[error(transparent)]
     Context(#[from] context_ppo::ContextError),
+    /// A movie could not be made.
+    #[error(transparent)]
+    Movie(#[from] movie::MovieError),
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {

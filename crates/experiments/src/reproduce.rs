@@ -9,6 +9,7 @@
 //! jobs/<job>/detector.json the detecting agent's detector (context-detect state)
 //! fig*.csv, summary.json the output contract (crate::outputs)
 //! fig*.svg, REPORT.md    drawn from the CSV/JSON (crate::figures)
+//! movie1.svg … movie3.svg the paper's supplementary movies, from the saved agent cd-s0 (run::MOVIES)
 //! timing.json            wall-clock seconds (the only file that differs between runs)
 //! ```
 //!
@@ -27,10 +28,10 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::ExperimentError;
-use crate::agent::DetectorCost;
+use crate::agent::{Agent, AgentKind, DetectorCost};
 use crate::config::{Experiment, ExperimentConfig};
 use crate::outputs::{lock_folder, summarize, write_atomic, write_outputs};
-use crate::run::{Job, JobResult, run_job};
+use crate::run::{Job, JobResult, MOVIES, run_job};
 
 /// A slice `index/count` (1-based) of the job list.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -245,7 +246,21 @@ pub fn assemble(exp: &Experiment, dir: &Path, results: &[JobResult], timing: &Ti
     write_outputs(dir, results, &summary)?;
     let json = serde_json::to_string_pretty(timing).expect("timing serialises");
     write_atomic(&dir.join("timing.json"), json.as_bytes())?;
+    write_movies(exp, dir)?;
     crate::figures::draw_all(dir)
+}
+
+/// Write [`MOVIES`] into `dir` (which holds the saved agent `jobs/cd-s0`).
+pub fn write_movies(exp: &Experiment, dir: &Path) -> Result<(), ExperimentError> {
+    use crate::movie::{Movie, MovieOptions};
+    let job = Job::main(AgentKind::ContextDetecting, 0);
+    let agent = Agent::load(job.kind, exp, &dir.join("jobs").join(job.name()))?;
+    for m in &MOVIES {
+        let film = crate::run::film(&agent, m.schedule.clone(), m.steps, exp, m.title)?;
+        let movie = Movie::new(film, MovieOptions { zoom: m.zoom, ..MovieOptions::default() })?;
+        write_atomic(&dir.join(m.file), movie.svg().as_bytes())?;
+    }
+    Ok(())
 }
 
 /// The whole reproduction: every job, then the outputs. With a shard, only that shard's jobs

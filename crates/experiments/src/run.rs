@@ -55,6 +55,47 @@ impl TestId {
     }
 }
 
+/// One of the paper's supplementary movies: the first seed's detecting agent (`cd-s0`, loaded
+/// from the output folder) acting deterministically, its detector live.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MovieSpec {
+    /// Output file.
+    pub file: &'static str,
+    /// Title in the picture.
+    pub title: &'static str,
+    /// The media the agent moves through.
+    pub schedule: Schedule,
+    /// Action steps.
+    pub steps: u64,
+    /// Magnification (the fluid gait moves little: see it larger).
+    pub zoom: f64,
+}
+
+/// SI Movies 1–3 of the paper: swimming, crawling, and switching gaits as the medium changes.
+pub const MOVIES: [MovieSpec; 3] = [
+    MovieSpec {
+        file: "movie1.svg",
+        title: "Movie 1 — swimming: the detecting agent (cd-s0) in the viscous fluid",
+        schedule: Schedule::Fixed { medium: MediumId::Viscous },
+        steps: 200,
+        zoom: 1.6,
+    },
+    MovieSpec {
+        file: "movie2.svg",
+        title: "Movie 2 — crawling: the detecting agent (cd-s0) on dry friction",
+        schedule: Schedule::Fixed { medium: MediumId::Friction },
+        steps: 200,
+        zoom: 1.0,
+    },
+    MovieSpec {
+        file: "movie3.svg",
+        title: "Movie 3 — switching: cd-s0 through fluid and friction, 200 steps each",
+        schedule: Schedule::PeriodicSteps { period: 400, friction_fraction: 0.5 },
+        steps: 800,
+        zoom: 1.0,
+    },
+];
+
 /// A detector switch.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Detection {
@@ -377,15 +418,45 @@ pub fn trace_csv(tr: &Trace) -> String {
 
 /// Run a copy of the trained agent through `test` (deterministic, detector live, no learning).
 pub fn trace(agent: &Agent, last_medium: MediumId, test: TestId, exp: &Experiment) -> Result<Trace, ExperimentError> {
+    let steps = exp.config().evaluation.steps;
+    let mut tr = Trace::default();
+    let mut previous = Some(last_medium);
+    drive(agent, test.schedule(exp), steps, exp, |step, d| {
+        tr.media.push(d.medium);
+        tr.displacement.push(d.displacement as f32);
+        tr.contexts.push(d.context as u16);
+        tr.detection.record(step, d.medium, &mut previous, d.event);
+    })?;
+    Ok(tr)
+}
+
+/// One step of [`drive`].
+struct Driven<'a> {
+    medium: MediumId,
+    displacement: f64,
+    context: usize,
+    event: Event,
+    chain: &'a microbot_physics::Chain,
+}
+
+/// A copy of the agent acting deterministically (detector live, no learning) for `steps` steps
+/// of `schedule`, from the evaluation's initial state; `each(step, what happened)`.
+fn drive(
+    agent: &Agent,
+    schedule: Schedule,
+    steps: u64,
+    exp: &Experiment,
+    mut each: impl FnMut(u64, Driven<'_>),
+) -> Result<microbot_physics::Chain, ExperimentError> {
     let e = &exp.config().evaluation;
     let mut agent = agent.clone();
-    let mut env = RobotEnv::new(exp.params(), 2, 1, u64::MAX, test.schedule(exp), derive_seed(e.state_seed, 3))?;
+    let mut env = RobotEnv::new(exp.params(), 2, 1, u64::MAX, schedule, derive_seed(e.state_seed, 3))?;
     let mut obs = vec![0.0f32; 2];
     env.reset(&mut obs);
+    let start = env.chains()[0].clone();
     let mut out = StepBatch::new(1, 2);
-    let mut tr = Trace::default();
-    let (mut x, mut previous) = (0.0f64, Some(last_medium));
-    for step in 0..e.steps {
+    let mut x = 0.0f64;
+    for step in 0..steps {
         let acted = agent.act(&obs, true);
         env.step(&acted.actions, &mut out);
         let medium = env.last_media()[0];
@@ -400,13 +471,48 @@ pub fn trace(agent: &Agent, last_medium: MediumId, test: TestId, exp: &Experimen
         };
         let o = agent.observe(seen, false)?;
         x += out.rewards[0] as f64;
-        tr.media.push(medium);
-        tr.displacement.push(x as f32);
-        tr.contexts.push(o.context as u16);
-        tr.detection.record(step, medium, &mut previous, o.event);
+        each(step, Driven { medium, displacement: x, context: o.context, event: o.event, chain: &env.chains()[0] });
         obs.copy_from_slice(&out.obs);
     }
-    Ok(tr)
+    Ok(start)
+}
+
+/// A film of a copy of the trained agent acting for `steps` steps of `schedule` (as in
+/// [`trace`]): every step's medium, applied rates, state, acting context and detection.
+///
+/// The rates are recovered from the arm lengths, `(L(t + Δt) − L(t)) / Δt`: constant over a
+/// step, they are what the physics applied after clipping (to round-off).
+pub fn film(
+    agent: &Agent,
+    schedule: Schedule,
+    steps: u64,
+    exp: &Experiment,
+    title: &str,
+) -> Result<crate::movie::Film, ExperimentError> {
+    use microbot_physics::Medium;
+    let p = exp.params();
+    let detecting = agent.detector().is_some();
+    let mut shots = vec![];
+    let start = drive(agent, schedule, steps, exp, |_, d| {
+        let medium = match d.medium {
+            MediumId::Viscous => Medium::Viscous,
+            MediumId::Friction => Medium::uniform_friction(3),
+        };
+        let event = match d.event {
+            Event::Stay => None,
+            Event::Switched { to, .. } => Some(("switch", to)),
+            Event::Created { id, .. } => Some(("new", id)),
+        };
+        shots.push((medium, d.chain.clone(), detecting.then_some(d.context), event));
+    })?;
+    let mut film = crate::movie::Film::new(p, start.clone(), title);
+    let mut before = start;
+    for (medium, end, context, event) in shots {
+        let rates = end.arms().iter().zip(before.arms()).map(|(b, a)| (b - a) / p.dt()).collect();
+        before = end.clone();
+        film.push(medium, rates, end, context, event);
+    }
+    Ok(film)
 }
 
 /// Train, score, record gaits and run the tests of one job.

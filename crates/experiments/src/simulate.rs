@@ -106,6 +106,18 @@ fn push_row(out: &mut String, step: usize, chain: &Chain, reward: f64) {
     let _ = writeln!(out, ",{reward}");
 }
 
+/// The action table of a chain of `n` spheres has the columns `a1,…,a(n−1)`.
+fn check_header(n: usize, actions: &Table) -> Result<(), SimulateError> {
+    let expected: Vec<String> = (1..n).map(|i| format!("a{i}")).collect();
+    if actions.header != expected {
+        return Err(SimulateError::Header {
+            expected: expected.join(","),
+            found: crate::csvio::shown(&actions.header.join(",")),
+        });
+    }
+    Ok(())
+}
+
 /// Run the whole simulation and return the output CSV (nothing is printed until every step has
 /// succeeded, so an error never leaves partial output).
 ///
@@ -119,13 +131,7 @@ fn push_row(out: &mut String, step: usize, chain: &Chain, reward: f64) {
 pub fn run(spec: &SimulateSpec, actions: &Table) -> Result<String, SimulateError> {
     let (mut sim, mut chain) = build(spec)?;
     let n = chain.n_spheres();
-    let expected: Vec<String> = (1..n).map(|i| format!("a{i}")).collect();
-    if actions.header != expected {
-        return Err(SimulateError::Header {
-            expected: expected.join(","),
-            found: crate::csvio::shown(&actions.header.join(",")),
-        });
-    }
+    check_header(n, actions)?;
     let mut out = String::with_capacity(64 * (actions.rows.len() + 1));
     out.push_str("step");
     for i in 1..=n {
@@ -141,4 +147,24 @@ pub fn run(spec: &SimulateSpec, actions: &Table) -> Result<String, SimulateError
         push_row(&mut out, k + 1, &chain, reward);
     }
     Ok(out)
+}
+
+/// The simulation of [`run`] as a [`Film`](crate::movie::Film) (`microbot animate --actions`).
+///
+/// ```
+/// use experiments::simulate::{film, MediumKind, SimulateSpec};
+/// let spec = SimulateSpec { medium: MediumKind::Friction, contacts: None, radius: None, friction: None, init: vec![1.0, 1.0] };
+/// let actions = experiments::csvio::parse_table("a1,a2\n-1,0\n1,-1\n", "actions").unwrap();
+/// assert_eq!(film(&spec, &actions, "crawl").unwrap().steps(), 2);
+/// ```
+pub fn film(spec: &SimulateSpec, actions: &Table, title: &str) -> Result<crate::movie::Film, SimulateError> {
+    let (mut sim, mut chain) = build(spec)?;
+    let n = chain.n_spheres();
+    check_header(n, actions)?;
+    let mut film = crate::movie::Film::new(*sim.params(), chain.clone(), title);
+    for (row, &line) in actions.rows.iter().zip(&actions.lines) {
+        let rates = sim.step(&mut chain, row).map_err(|error| SimulateError::Step { line, error })?.rates.to_vec();
+        film.push(sim.medium().clone(), rates, chain.clone(), None, None);
+    }
+    Ok(film)
 }

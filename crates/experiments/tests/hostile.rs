@@ -418,6 +418,72 @@ fn evaluate_figures_and_merge_refuse_bad_folders() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
+/// `animate` of a prescribed gait on friction, from standard input, with `extra` options.
+fn g<'a>(extra: &[&'a str]) -> Vec<&'a str> {
+    let mut v = vec!["animate", "--medium", "friction", "--init", "1,1", "--actions", "-"];
+    v.extend_from_slice(extra);
+    v
+}
+
+/// `microbot animate`: a gait or an agent, and the movie's options.
+#[test]
+fn animate_refuses_hostile_input() {
+    let dir = scratch("animate");
+    let run = dir.join("run");
+    std::fs::create_dir_all(run.join("jobs")).unwrap();
+    std::fs::write(run.join("config.toml"), include_str!("data/tiny.toml")).unwrap();
+    let r = run.to_str().unwrap();
+    let svg = dir.join("never.svg");
+    let o = svg.to_str().unwrap();
+    let gait = "a1,a2\n-1,0\n1,-1\n";
+    let cases: Vec<(Vec<&str>, &str, Vec<&str>)> = vec![
+        (vec!["animate", "--out", o], "", vec!["--actions", "--run"]),
+        (vec!["animate", "--actions", "-", "--out", o], gait, vec!["--init"]),
+        (vec!["animate", "--actions", "-", "--init", "1,1", "--out", o], gait, vec!["--medium"]),
+        (vec!["animate", "--run", r, "--out", o], "", vec!["--job"]),
+        (vec!["animate", "--job", "cd-s0", "--out", o], "", vec!["--run"]),
+        (vec!["animate", "--run", r, "--job", "cd-s0", "--out", o], "", vec!["--test or --medium"]),
+        (
+            vec!["animate", "--run", r, "--job", "cd-s0", "--test", "fig4a", "--medium", "viscous", "--out", o],
+            "",
+            vec!["--test", "--medium"],
+        ),
+        (vec!["animate", "--run", r, "--job", "cd-s0", "--medium", "mixed", "--out", o], "", vec!["--medium mixed"]),
+        (vec!["animate", "--run", r, "--job", "cd-q", "--medium", "viscous", "--out", o], "", vec!["--job cd-q"]),
+        (vec!["animate", "--run", r, "--job", "cd-s0", "--medium", "viscous", "--out", o], "", vec!["jobs/cd-s0"]),
+        (
+            vec!["animate", "--run", r, "--job", "cd-s0", "--medium", "viscous", "--steps", "0", "--out", o],
+            "",
+            vec!["--steps"],
+        ),
+        (
+            vec!["animate", "--run", r, "--job", "cd-s0", "--medium", "viscous", "--steps", "100000000", "--out", o],
+            "",
+            vec!["--steps", "20000"],
+        ),
+        (
+            vec!["animate", "--run", r, "--job", "cd-s0", "--medium", "viscous", "--init", "1,1", "--out", o],
+            "",
+            vec!["--init"],
+        ),
+        (g(&["--frames-per-step", "0", "--out", o]), gait, vec!["frames_per_step"]),
+        (g(&["--frames-per-step", "-3", "--out", o]), gait, vec!["--frames-per-step"]),
+        (g(&["--zoom", "-1", "--out", o]), gait, vec!["zoom"]),
+        (g(&["--zoom", "NaN", "--out", o]), gait, vec!["zoom"]),
+        (g(&["--seconds-per-step", "0", "--out", o]), gait, vec!["seconds_per_step"]),
+        (g(&["--width", "5", "--out", o]), gait, vec!["width"]),
+        (g(&["--frame", "9", "--out", o]), gait, vec!["--frame 9", "0 to 8"]),
+        (g(&["--out", o]), "a1,a2\n", vec!["empty"]),
+        (g(&["--out", o]), "a1,a2\n0,x\n", vec!["line 2, column `a2`"]),
+        (g(&["--out", "/no/such/folder/m.svg"]), gait, vec!["/no/such/folder/m.svg"]),
+    ];
+    for (args, stdin, needles) in &cases {
+        refused(&dir, args, stdin, needles);
+    }
+    println!("animate: {} cases", cases.len());
+    let _ = std::fs::remove_dir_all(dir);
+}
+
 /// A reader that stops early closes the pipe: the program stops quietly (exit 0, no panic, no
 /// error), as `head` expects.
 #[test]

@@ -13,6 +13,8 @@ use experiments::run::{self, TestId};
 
 const DATA: [&str; 7] = ["fig3a.csv", "fig3b.csv", "fig3c.csv", "fig4a.csv", "fig4b.csv", "fig5.csv", "summary.json"];
 const SVGS: [&str; 6] = ["fig3a.svg", "fig3b.svg", "fig3c.svg", "fig4a.svg", "fig4b.svg", "fig5.svg"];
+/// Made from the saved agent, not from the CSV/JSON.
+const MOVIES: [&str; 3] = ["movie1.svg", "movie2.svg", "movie3.svg"];
 
 fn tiny(threads: usize) -> Experiment {
     let mut cfg = ExperimentConfig::from_toml(include_str!("data/tiny.toml")).unwrap();
@@ -31,7 +33,7 @@ fn read(dir: &Path, file: &str) -> Vec<u8> {
 }
 
 fn assert_same_outputs(a: &Path, b: &Path) {
-    for f in DATA.iter().chain(&SVGS) {
+    for f in DATA.iter().chain(&SVGS).chain(&MOVIES) {
         assert!(read(a, f) == read(b, f), "{f} differs between {} and {}", a.display(), b.display());
     }
 }
@@ -45,10 +47,14 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
     assert!(serial.join("jobs/cd+kinematic1-s0.json").is_file());
     // Every detecting job's detector cost is recorded.
     assert_eq!(timing.detectors.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>(), ["cd+kinematic1-s0", "cd-s0"]);
-    for f in DATA.iter().chain(&SVGS).chain(&["REPORT.md", "config.toml", "timing.json"]) {
+    for f in DATA.iter().chain(&SVGS).chain(&MOVIES).chain(&["REPORT.md", "config.toml", "timing.json"]) {
         assert!(serial.join(f).is_file(), "{f} missing");
     }
     let report = String::from_utf8(read(&serial, "REPORT.md")).unwrap();
+    for m in MOVIES {
+        assert!(report.contains(&format!("]({m})")), "REPORT.md shows {m}");
+        roxmltree::Document::parse(&String::from_utf8(read(&serial, m)).unwrap()).expect("well-formed SVG");
+    }
     assert!(report.contains("SMOKE RUN"), "a smoke run is labelled as such");
 
     // The summary carries the fields other tools read.
@@ -97,7 +103,7 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
     for f in &stale {
         std::fs::write(f, "half a file").unwrap();
     }
-    for f in DATA.iter().chain(&SVGS) {
+    for f in DATA.iter().chain(&SVGS).chain(&MOVIES) {
         std::fs::remove_file(serial.join(f)).unwrap();
     }
     let timing = reproduce::reproduce(&tiny(1), &serial, None).unwrap();

@@ -12,7 +12,7 @@ use experiments::agent::{Agent, AgentKind};
 use experiments::config::{ExperimentConfig, PartialModelKind};
 use experiments::csvio;
 use experiments::detect::{self, DetectSpec};
-use experiments::env::MediumId;
+use experiments::env::{MediumId, Schedule};
 use experiments::reproduce::{self, Shard};
 use experiments::run::{self, Job, TestId};
 use experiments::simulate::{self, MediumKind, SimulateSpec};
@@ -163,6 +163,69 @@ enum Command {
         #[arg(long, allow_hyphen_values = true)]
         steps: Option<u64>,
     },
+    /// Animate the robot as an SVG movie that plays in any browser (no JavaScript).
+    ///
+    /// Either a prescribed gait (--actions FILE with --medium, --init, … as for `simulate`), or a
+    /// trained agent (--run DIR --job ID) driven deterministically through a test schedule (--test)
+    /// or one medium (--medium viscous|friction), its detector live. Frames are interpolated within
+    /// each step by the physics itself; displacements are true to scale (--zoom magnifies).
+    ///
+    /// Example: printf 'a1,a2\n-1,0\n1,-1\n0,1\n' | microbot animate --medium friction --init 1,1 --actions - --out crawl.svg
+    #[command(verbatim_doc_comment)]
+    Animate {
+        /// CSV file of arm rates (as `simulate`), or `-` for standard input.
+        #[arg(long, conflicts_with_all = ["run", "job", "test"], requires = "init")]
+        actions: Option<String>,
+        /// The medium: of the prescribed gait (viscous, friction, mixed), or the one medium the
+        /// agent moves in.
+        #[arg(long, value_enum)]
+        medium: Option<MediumArg>,
+        /// Mixed medium only: one contact per sphere, `f`, `s` or `b`.
+        #[arg(long)]
+        contacts: Option<String>,
+        /// Sphere radius in units of the full arm length (default 0.1).
+        #[arg(long, allow_hyphen_values = true)]
+        radius: Option<f64>,
+        /// Friction coefficient per sphere (default 1 each).
+        #[arg(long, allow_hyphen_values = true)]
+        friction: Option<String>,
+        /// Initial arm lengths of the prescribed gait.
+        #[arg(long, allow_hyphen_values = true)]
+        init: Option<String>,
+        /// The output folder of `train` or `reproduce` holding the agent.
+        #[arg(long, requires = "job")]
+        run: Option<PathBuf>,
+        /// The job, e.g. cd-s0.
+        #[arg(long, requires = "run")]
+        job: Option<String>,
+        /// The test schedule the agent follows (instead of --medium).
+        #[arg(long, value_enum, conflicts_with = "medium")]
+        test: Option<TestArg>,
+        /// Steps the agent takes (default: evaluation.steps for --test, 200 in one medium).
+        #[arg(long, allow_hyphen_values = true)]
+        steps: Option<u64>,
+        /// Output SVG file, or `-` for standard output.
+        #[arg(long, default_value = "-")]
+        out: String,
+        /// Frames per action step.
+        #[arg(long, default_value_t = 4, allow_hyphen_values = true)]
+        frames_per_step: usize,
+        /// Playing time of one action step, in seconds.
+        #[arg(long, default_value_t = 0.05, allow_hyphen_values = true)]
+        seconds_per_step: f64,
+        /// Magnification over the default scale (twice the chain fits the width).
+        #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+        zoom: f64,
+        /// Picture width in pixels.
+        #[arg(long, default_value_t = 960, allow_hyphen_values = true)]
+        width: u32,
+        /// Title shown in the picture.
+        #[arg(long)]
+        title: Option<String>,
+        /// Write only frame K as a still picture (frame 0 is the start; FRAMES_PER_STEP per step).
+        #[arg(long, allow_hyphen_values = true)]
+        frame: Option<usize>,
+    },
     /// Redraw the SVG figures and REPORT.md of an output folder from its CSV and JSON files.
     Figures {
         /// Output folder of a reproduction.
@@ -239,6 +302,55 @@ fn init_tracing(quiet_on_terminal: bool) {
         .try_init();
 }
 
+/// The simulation described by the `simulate` (and `animate --actions`) options.
+fn simulate_spec(
+    medium: MediumArg,
+    contacts: Option<String>,
+    radius: Option<f64>,
+    friction: Option<String>,
+    init: &str,
+) -> anyhow::Result<SimulateSpec> {
+    let init = csvio::parse_list("--init", init).map_err(anyhow::Error::msg)?;
+    let friction = friction.map(|f| csvio::parse_list("--friction", &f)).transpose().map_err(anyhow::Error::msg)?;
+    let contacts = contacts
+        .map(|c| {
+            c.split(',')
+                .map(|s| {
+                    Contact::from_code(s)
+                        .with_context(|| format!("--contacts: `{}` is not f, s or b", csvio::shown(s.trim())))
+                })
+                .collect::<anyhow::Result<Vec<_>>>()
+        })
+        .transpose()?;
+    Ok(SimulateSpec {
+        medium: match medium {
+            MediumArg::Viscous => MediumKind::Viscous,
+            MediumArg::Friction => MediumKind::Friction,
+            MediumArg::Mixed => MediumKind::Mixed,
+        },
+        contacts,
+        radius,
+        friction,
+        init,
+    })
+}
+
+fn medium_name(m: MediumArg) -> &'static str {
+    match m {
+        MediumArg::Viscous => "viscous fluid",
+        MediumArg::Friction => "dry friction",
+        MediumArg::Mixed => "mixed contacts",
+    }
+}
+
+fn test_id(t: TestArg) -> TestId {
+    match t {
+        TestArg::Fig4a => TestId::Fig4a,
+        TestArg::Fig4b => TestId::Fig4b,
+        TestArg::Fig5 => TestId::Fig5,
+    }
+}
+
 fn names(list: &str) -> Vec<String> {
     list.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect()
 }
@@ -246,30 +358,7 @@ fn names(list: &str) -> Vec<String> {
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Simulate { medium, contacts, radius, friction, init, actions } => {
-            let init = csvio::parse_list("--init", &init).map_err(anyhow::Error::msg)?;
-            let friction =
-                friction.map(|f| csvio::parse_list("--friction", &f)).transpose().map_err(anyhow::Error::msg)?;
-            let contacts = contacts
-                .map(|c| {
-                    c.split(',')
-                        .map(|s| {
-                            Contact::from_code(s)
-                                .with_context(|| format!("--contacts: `{}` is not f, s or b", csvio::shown(s.trim())))
-                        })
-                        .collect::<anyhow::Result<Vec<_>>>()
-                })
-                .transpose()?;
-            let spec = SimulateSpec {
-                medium: match medium {
-                    MediumArg::Viscous => MediumKind::Viscous,
-                    MediumArg::Friction => MediumKind::Friction,
-                    MediumArg::Mixed => MediumKind::Mixed,
-                },
-                contacts,
-                radius,
-                friction,
-                init,
-            };
+            let spec = simulate_spec(medium, contacts, radius, friction, &init)?;
             simulate::build(&spec)?; // report bad options before reading the input
             let table = csvio::read_table(&actions)?;
             let out = simulate::run(&spec, &table)?;
@@ -386,13 +475,93 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             })?;
             let exp = parsed.experiment(&exp);
             let agent = Agent::load(parsed.kind, &exp, &run.join("jobs").join(&job))?;
-            let test = match test {
-                TestArg::Fig4a => TestId::Fig4a,
-                TestArg::Fig4b => TestId::Fig4b,
-                TestArg::Fig5 => TestId::Fig5,
-            };
-            let tr = run::trace(&agent, MediumId::Viscous, test, &exp)?;
+            let tr = run::trace(&agent, MediumId::Viscous, test_id(test), &exp)?;
             print_stdout(&run::trace_csv(&tr))
+        }
+        Command::Animate {
+            actions,
+            medium,
+            contacts,
+            radius,
+            friction,
+            init,
+            run,
+            job,
+            test,
+            steps,
+            out,
+            frames_per_step,
+            seconds_per_step,
+            zoom,
+            width,
+            title,
+            frame,
+        } => {
+            use experiments::movie::{Movie, MovieOptions};
+            let opts = MovieOptions { frames_per_step, seconds_per_step, zoom, width };
+            let out = (out != "-").then(|| PathBuf::from(&out));
+            if let Some(dir) = out.as_ref().and_then(|p| p.parent()).filter(|d| !d.as_os_str().is_empty())
+                && !dir.is_dir()
+            {
+                anyhow::bail!("--out {}: the folder {} does not exist", out.as_ref().unwrap().display(), dir.display());
+            }
+            let film = match (actions, run, job) {
+                (Some(actions), _, _) => {
+                    let medium = medium.context("--actions needs --medium (viscous, friction or mixed)")?;
+                    let spec = simulate_spec(medium, contacts, radius, friction, init.as_deref().unwrap_or(""))?;
+                    simulate::build(&spec)?; // report bad options before reading the input
+                    let table = csvio::read_table(&actions)?;
+                    let title = title.unwrap_or_else(|| format!("prescribed gait, {}", medium_name(medium)));
+                    simulate::film(&spec, &table, &title)?
+                }
+                (None, Some(run), Some(job)) => {
+                    if contacts.is_some() || radius.is_some() || friction.is_some() || init.is_some() {
+                        anyhow::bail!(
+                            "--contacts, --radius, --friction and --init describe a prescribed gait (--actions), not an agent"
+                        );
+                    }
+                    let cfg = ExperimentConfig::from_run_folder(&run)?;
+                    let exp = cfg.check()?;
+                    let parsed = Job::from_name(&job)
+                        .with_context(|| format!("--job {}: not a job name", csvio::shown(&job)))?;
+                    let exp = parsed.experiment(&exp);
+                    let (schedule, default_steps, what) = match (test, medium) {
+                        (Some(t), _) => {
+                            let t = test_id(t);
+                            (t.schedule(&exp), exp.config().evaluation.steps, t.name().to_string())
+                        }
+                        (None, Some(MediumArg::Viscous)) => {
+                            (Schedule::Fixed { medium: MediumId::Viscous }, 200, "viscous fluid".into())
+                        }
+                        (None, Some(MediumArg::Friction)) => {
+                            (Schedule::Fixed { medium: MediumId::Friction }, 200, "dry friction".into())
+                        }
+                        (None, Some(MediumArg::Mixed)) => {
+                            anyhow::bail!("--medium mixed: a trained agent moves in viscous or friction")
+                        }
+                        (None, None) => anyhow::bail!("--run needs --test or --medium"),
+                    };
+                    let steps = steps.unwrap_or(default_steps);
+                    if steps == 0 || steps > experiments::movie::MAX_STEPS as u64 {
+                        anyhow::bail!("--steps: must be in 1..={}, got {steps}", experiments::movie::MAX_STEPS);
+                    }
+                    let agent = Agent::load(parsed.kind, &exp, &run.join("jobs").join(&job))?;
+                    let title = title.unwrap_or_else(|| format!("{job} in {what}"));
+                    run::film(&agent, schedule, steps, &exp, &title)?
+                }
+                _ => anyhow::bail!("animate needs --actions FILE, or --run DIR with --job ID"),
+            };
+            let movie = Movie::new(film, opts)?;
+            let svg = match frame {
+                None => movie.svg(),
+                Some(k) => movie
+                    .still(k)
+                    .with_context(|| format!("--frame {k}: the movie has frames 0 to {}", movie.frames().len() - 1))?,
+            };
+            match out {
+                None => print_stdout(&svg),
+                Some(path) => Ok(experiments::outputs::write_atomic(&path, svg.as_bytes())?),
+            }
         }
         Command::Figures { out } => {
             init_tracing(false);
