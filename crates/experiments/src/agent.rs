@@ -5,8 +5,9 @@
 //! stated and tested there. A specialist has a single context and no detector. The
 //! context-detecting agent (Zou et al. 2023, after Alegre et al.'s MBCD) runs the MCUSUM
 //! detector of `context-detect` on every transition with the partial models of
-//! [`crate::models`], fed `x = (L_1, L_2, L̇_1, L̇_2) → r`: the shape before the step and the
-//! rates the arms actually moved at, `L̇ = (L_{t+1} − L_t)/Δt`.
+//! [`crate::models`], fed `x = (L_1, L_2, L̇_1, L̇_2) → r`: the shape before the step, the rates
+//! the physics applied (the policy's action after clipping) and the reward, all exact (`f64`,
+//! [`RobotEnv::model_transition`](crate::env::RobotEnv::model_transition)).
 
 use std::path::Path;
 
@@ -71,7 +72,6 @@ impl AgentKind {
 pub struct Agent {
     kind: AgentKind,
     inner: ContextualPpo<AnyModel>,
-    dt: f64,
 }
 
 /// What an agent's detector cost (wall time; see [`Agent::detector_cost`]).
@@ -119,7 +119,7 @@ impl Agent {
             _ => None,
         };
         let inner = ContextualPpo::new(ppo, 2, 2, detector, switching(exp)?, seed)?;
-        Ok(Self { kind, inner, dt: exp.params().dt() })
+        Ok(Self { kind, inner })
     }
 
     /// The agent's kind.
@@ -201,7 +201,7 @@ impl Agent {
             _ => None,
         };
         let inner = ContextualPpo::from_parts(learners, detector, switching(exp)?, 0)?;
-        Ok(Self { kind, inner, dt: exp.params().dt() })
+        Ok(Self { kind, inner })
     }
 
     /// The action of the current context's policy at observation `obs`: sampled (with its log-probability
@@ -211,16 +211,16 @@ impl Agent {
     }
 
     /// Feed one transition (the robot's episodes end by time limit only: `terminated` is
-    /// false). With `learn`, the transition is stored and learners update when their rollout is
-    /// full; without, only the detector follows it.
-    pub fn observe(&mut self, tr: Transition<'_>, learn: bool) -> Result<StepOutcome, ExperimentError> {
-        let (obs, next_obs) = (tr.obs, tr.next_obs);
-        let x = [
-            obs[0] as f64,
-            obs[1] as f64,
-            (next_obs[0] as f64 - obs[0] as f64) / self.dt,
-            (next_obs[1] as f64 - obs[1] as f64) / self.dt,
-        ];
-        Ok(self.inner.observe(tr, &x, &[tr.reward as f64], learn)?)
+    /// false), with what the partial models see of it: `(x, y)` from
+    /// [`RobotEnv::model_transition`](crate::env::RobotEnv::model_transition) — the arm lengths,
+    /// the applied rates and the reward, exact. With `learn`, the transition is stored and
+    /// learners update when their rollout is full; without, only the detector follows it.
+    pub fn observe(
+        &mut self,
+        tr: Transition<'_>,
+        (x, y): (&[f64], f64),
+        learn: bool,
+    ) -> Result<StepOutcome, ExperimentError> {
+        Ok(self.inner.observe(tr, x, &[y], learn)?)
     }
 }

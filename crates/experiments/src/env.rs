@@ -131,6 +131,10 @@ pub struct RobotEnv {
     rng: Pcg64,
     rates: Vec<f64>,
     last_media: Vec<MediumId>,
+    /// Per env: the last step's arm lengths before it, then the rates the physics applied.
+    model_x: Vec<f64>,
+    /// Per env: the last step's exact reward.
+    model_y: Vec<f64>,
 }
 
 impl RobotEnv {
@@ -157,6 +161,8 @@ impl RobotEnv {
             rng: Pcg64::new(seed as u128, 0xa02b_dbf7_bb3c_0a7a),
             rates: vec![0.0; n_arms],
             last_media: vec![MediumId::Viscous; num_envs],
+            model_x: vec![0.0; 2 * n_arms * num_envs],
+            model_y: vec![0.0; num_envs],
         };
         for e in 0..num_envs {
             env.new_episode(e);
@@ -174,6 +180,14 @@ impl RobotEnv {
     /// The medium each environment stepped in at its last step.
     pub fn last_media(&self) -> &[MediumId] {
         &self.last_media
+    }
+
+    /// What a partial model sees of environment `e`'s last step, exactly (in `f64`, as the
+    /// physics computed it): the input `(L_1, …, L_k, a_1, …, a_k)` — the arm lengths before the
+    /// step and the rates actually applied after clipping — and the reward.
+    pub fn model_transition(&self, e: usize) -> (&[f64], f64) {
+        let k = 2 * self.rates.len();
+        (&self.model_x[e * k..(e + 1) * k], self.model_y[e])
     }
 
     /// The chains (for gait plots).
@@ -218,7 +232,12 @@ impl VecEnv for RobotEnv {
                 MediumId::Viscous => &mut self.viscous,
                 MediumId::Friction => &mut self.friction,
             };
-            let reward = sim.step(&mut self.chains[e], &self.rates).expect("finite, well-sized actions").reward;
+            let x = &mut self.model_x[2 * k * e..2 * k * (e + 1)];
+            x[..k].copy_from_slice(self.chains[e].arms());
+            let rep = sim.step(&mut self.chains[e], &self.rates).expect("finite, well-sized actions");
+            x[k..].copy_from_slice(rep.rates);
+            let reward = rep.reward;
+            self.model_y[e] = reward;
             out.rewards[e] = reward as f32;
             out.terminated[e] = false;
             self.t_in_episode[e] += 1;

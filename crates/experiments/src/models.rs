@@ -1,7 +1,8 @@
 //! The context-detecting agent's partial models of the reward, `r ~ x = (L_1, L_2, L̇_1, L̇_2)`.
 //!
-//! `L̇ = (L_{t+1} − L_t)/Δt` are the rates the arms actually moved at (the policy's action after
-//! the physics' clipping): what the robot knows of itself, nothing of the medium. Only the reward
+//! `L̇` are the rates the arms actually moved at (the policy's action after the physics'
+//! clipping, as the physics returns them, so `L_{t+1} = L_t + L̇ Δt`): what the robot knows of
+//! itself, nothing of the medium. Only the reward
 //! carries the medium — the next shape is the same in every medium (the arm rates are
 //! prescribed) — so the models predict the reward alone.
 //!

@@ -342,7 +342,7 @@ pub fn train(job: Job, exp: &Experiment, progress: &dyn Fn(u64)) -> Result<(Agen
             truncated,
             reset_obs: &out.obs,
         };
-        let o = agent.observe(tr, true)?;
+        let o = agent.observe(tr, env.model_transition(0), true)?;
         rec.context_media.resize(agent.n_contexts().max(rec.context_media.len()), [0, 0]);
         rec.context_media[o.context][medium_index(medium)] += 1;
         rec.detection.record(step, medium, &mut previous, o.event);
@@ -469,7 +469,7 @@ fn drive(
             truncated: false,
             reset_obs: &out.obs,
         };
-        let o = agent.observe(seen, false)?;
+        let o = agent.observe(seen, env.model_transition(0), false)?;
         x += out.rewards[0] as f64;
         each(step, Driven { medium, displacement: x, context: o.context, event: o.event, chain: &env.chains()[0] });
         obs.copy_from_slice(&out.obs);
