@@ -113,7 +113,8 @@ impl Agent {
         let ppo = PpoConfig { seed: derive_seed(seed, 1), ..cfg.ppo.clone() };
         let detector = match kind {
             AgentKind::ContextDetecting => {
-                let model = crate::models::partial_model(cfg, derive_seed(seed, 3))?;
+                let d = &cfg.detection;
+                let model = d.partial_model.build(&d.ensemble, d.linear, derive_seed(seed, 3))?;
                 Some(Detector::new(cfg.detection.detector.clone(), model)?)
             }
             _ => None,
@@ -168,7 +169,7 @@ impl Agent {
         }
         if let Some(det) = self.detector() {
             let json = serde_json::to_string(&det.state(AnyModel::state)).expect("detector state serialises");
-            crate::outputs::write_atomic(&dir.join("detector.json"), json.as_bytes())?;
+            crate::fsio::write_atomic(&dir.join("detector.json"), json.as_bytes())?;
         }
         Ok(())
     }
@@ -191,7 +192,7 @@ impl Agent {
                 let corrupt = |reason: String| ExperimentError::Corrupt { path: path.clone(), reason };
                 let state: DetectorState<AnyModelState> =
                     serde_json::from_str(&text).map_err(|e| corrupt(e.to_string()))?;
-                let det = Detector::from_state(state, |s| AnyModel::from_state(s, exp.config()))
+                let det = Detector::from_state(state, |s| AnyModel::from_state(s, exp.config().detection.partial_model))
                     .map_err(|e| corrupt(e.to_string()))?;
                 if det.n_contexts() != learners.len() {
                     return Err(corrupt(format!("{} contexts but {} learners", det.n_contexts(), learners.len())));

@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::ExperimentError;
 use crate::env::MediumId;
+use crate::models::PartialModelKind;
 
 /// The whole experiment (serde; defaults = the paper's scale).
 ///
@@ -92,68 +93,6 @@ impl Default for TrainingConfig {
             first_medium: MediumId::Viscous,
             update_every: 2000,
         }
-    }
-}
-
-/// The partial model of each context, `r ~ x = (L_1, L_2, L̇_1, L̇_2)` ([`crate::models`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum PartialModelKind {
-    /// A probabilistic ensemble of neural networks learned from the context's transitions
-    /// (`[detection.ensemble]`): the paper's method, and the default.
-    Ensemble,
-    /// Bayesian linear regression on every monomial of `x` up to `degree` (`[detection.linear]`).
-    Polynomial {
-        /// Highest total degree.
-        degree: usize,
-    },
-    /// Bayesian linear regression on features that encode both media's physics: monomials of
-    /// the arm lengths up to `degree` times `(1, L̇, L̇ L̇ᵀ, order statistics of the sphere
-    /// velocities)` ([`crate::features`]). An ablation: it is handed the friction law.
-    Kinematic {
-        /// Degree of the shape monomials.
-        degree: usize,
-    },
-}
-
-impl PartialModelKind {
-    /// `ensemble`, `polynomial` or `kinematic`.
-    pub fn name(self) -> &'static str {
-        match self {
-            PartialModelKind::Ensemble => "ensemble",
-            PartialModelKind::Polynomial { .. } => "polynomial",
-            PartialModelKind::Kinematic { .. } => "kinematic",
-        }
-    }
-
-    /// The name with the degree: `ensemble`, `polynomial3`, `kinematic2` (job names use it).
-    ///
-    /// ```
-    /// use experiments::config::PartialModelKind;
-    /// let k = PartialModelKind::Polynomial { degree: 3 };
-    /// assert_eq!(k.label(), "polynomial3");
-    /// assert_eq!(PartialModelKind::from_label("polynomial3"), Some(k));
-    /// assert_eq!(PartialModelKind::from_label("ensemble"), Some(PartialModelKind::Ensemble));
-    /// assert_eq!(PartialModelKind::from_label("cubic"), None);
-    /// ```
-    pub fn label(self) -> String {
-        match self {
-            PartialModelKind::Ensemble => "ensemble".into(),
-            PartialModelKind::Polynomial { degree } | PartialModelKind::Kinematic { degree } => {
-                format!("{}{degree}", self.name())
-            }
-        }
-    }
-
-    /// Parse [`PartialModelKind::label`].
-    pub fn from_label(label: &str) -> Option<Self> {
-        if label == "ensemble" {
-            return Some(PartialModelKind::Ensemble);
-        }
-        let degree = |prefix: &str| label.strip_prefix(prefix).and_then(|d| d.parse::<usize>().ok());
-        degree("polynomial")
-            .map(|degree| PartialModelKind::Polynomial { degree })
-            .or_else(|| degree("kinematic").map(|degree| PartialModelKind::Kinematic { degree }))
     }
 }
 
@@ -398,8 +337,10 @@ impl ExperimentConfig {
         self.ppo.check().map_err(|err| ExperimentError::Config(format!("ppo: {err}")))?;
         self.detection.detector.check().map_err(|err| ExperimentError::Config(format!("detection.detector: {err}")))?;
         self.detection.ensemble.check().map_err(|err| ExperimentError::Config(format!("detection.ensemble: {err}")))?;
-        let probe = crate::models::partial_model(self, 0);
-        probe.map_err(|err| ExperimentError::Config(format!("detection.linear: {err}")))?;
+        for m in std::iter::once(&d.partial_model).chain(&d.ablation) {
+            m.build(&d.ensemble, d.linear, 0)
+                .map_err(|err| ExperimentError::Config(format!("detection.{}: {err}", m.name())))?;
+        }
         Ok(Experiment { cfg: self.clone(), params })
     }
 }

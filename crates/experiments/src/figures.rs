@@ -25,9 +25,10 @@ use serde::Deserialize;
 use crate::ExperimentError;
 use crate::agent::AgentKind;
 use crate::config::ExperimentConfig;
-use crate::outputs::{Delays, Spread, Summary, write_atomic};
-use crate::reproduce::Timing;
-use crate::run::Job;
+use crate::fsio::write_atomic;
+use crate::outputs::{Delays, Spread, Summary};
+use crate::records::Job;
+use crate::records::Timing;
 
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 

@@ -15,11 +15,10 @@
 //! [`AnyModel`] puts the three behind one [`PartialModel`], so the agent and the saved files do
 //! not depend on the choice.
 
-use context_detect::{DetectError, Features, LinearGaussian, LinearState, PartialModel};
+use context_detect::{DetectError, Features, LinearGaussian, LinearParams, LinearState, PartialModel};
 use context_ensemble::{Ensemble, EnsembleParams, EnsembleState};
 use serde::{Deserialize, Serialize};
 
-use crate::config::{ExperimentConfig, PartialModelKind};
 
 /// Inputs of every partial model: `(L_1, L_2, L̇_1, L̇_2)`.
 pub const INPUT_DIM: usize = 4;
@@ -52,14 +51,14 @@ impl AnyModel {
         }
     }
 
-    /// Restore a model saved by [`AnyModel::state`] under configuration `cfg`.
-    pub fn from_state(state: AnyModelState, cfg: &ExperimentConfig) -> Result<Self, DetectError> {
-        match (state, cfg.detection.partial_model) {
+    /// Restore a model of kind `kind` saved by [`AnyModel::state`].
+    pub fn from_state(state: AnyModelState, kind: PartialModelKind) -> Result<Self, DetectError> {
+        match (state, kind) {
             (AnyModelState::Ensemble(s), PartialModelKind::Ensemble) => {
                 Ok(AnyModel::Ensemble(Box::new(Ensemble::from_state(*s)?)))
             }
             (AnyModelState::Linear(s), PartialModelKind::Kinematic { .. } | PartialModelKind::Polynomial { .. }) => {
-                Ok(AnyModel::Linear(Box::new(LinearGaussian::from_state(*s, features(cfg))?)))
+                Ok(AnyModel::Linear(Box::new(LinearGaussian::from_state(*s, kind.features())?)))
             }
             _ => Err(DetectError::InvalidParam {
                 field: "detection.partial_model",
@@ -114,33 +113,96 @@ impl PartialModel for AnyModel {
     }
 }
 
-/// The feature map of the linear-Gaussian kinds (`Raw` for the ensemble, which has none).
-pub fn features(cfg: &ExperimentConfig) -> Features {
-    match cfg.detection.partial_model {
-        PartialModelKind::Polynomial { degree } => Features::Polynomial { degree },
-        PartialModelKind::Kinematic { degree } => crate::features::kinematic(degree),
-        PartialModelKind::Ensemble => Features::Raw,
-    }
+/// The partial model of each context, `r ~ x = (L_1, L_2, L̇_1, L̇_2)` (this module).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum PartialModelKind {
+    /// A probabilistic ensemble of neural networks learned from the context's transitions
+    /// (`[detection.ensemble]`): the paper's method, and the default.
+    Ensemble,
+    /// Bayesian linear regression on every monomial of `x` up to `degree` (`[detection.linear]`).
+    Polynomial {
+        /// Highest total degree.
+        degree: usize,
+    },
+    /// Bayesian linear regression on features that encode both media's physics: monomials of
+    /// the arm lengths up to `degree` times `(1, L̇, L̇ L̇ᵀ, order statistics of the sphere
+    /// velocities)` ([`crate::features`]). An ablation: it is handed the friction law.
+    Kinematic {
+        /// Degree of the shape monomials.
+        degree: usize,
+    },
 }
 
-/// A fresh partial model (the prior of every new context) as the configuration describes;
-/// `seed` seeds an ensemble (its configured `seed` is ignored, as every stream of a job derives
-/// from the job's seed).
-///
-/// ```
-/// use context_detect::PartialModel;
-/// use experiments::config::ExperimentConfig;
-/// let model = experiments::models::partial_model(&ExperimentConfig::default(), 1).unwrap();
-/// assert!(matches!(model, experiments::models::AnyModel::Ensemble(_)));
-/// assert_eq!((model.input_dim(), model.output_dim(), model.samples()), (4, 1, 0));
-/// ```
-pub fn partial_model(cfg: &ExperimentConfig, seed: u64) -> Result<AnyModel, DetectError> {
-    let d = &cfg.detection;
-    Ok(match d.partial_model {
-        PartialModelKind::Ensemble => {
-            let params = EnsembleParams { seed, ..d.ensemble.clone() }.check()?;
-            AnyModel::Ensemble(Box::new(Ensemble::new(INPUT_DIM, 1, &params)?))
+impl PartialModelKind {
+    /// `ensemble`, `polynomial` or `kinematic`.
+    pub fn name(self) -> &'static str {
+        match self {
+            PartialModelKind::Ensemble => "ensemble",
+            PartialModelKind::Polynomial { .. } => "polynomial",
+            PartialModelKind::Kinematic { .. } => "kinematic",
         }
-        _ => AnyModel::Linear(Box::new(LinearGaussian::new(INPUT_DIM, 1, features(cfg), d.linear)?)),
-    })
+    }
+
+    /// The name with the degree: `ensemble`, `polynomial3`, `kinematic2` (job names use it).
+    ///
+    /// ```
+    /// use experiments::models::PartialModelKind;
+    /// let k = PartialModelKind::Polynomial { degree: 3 };
+    /// assert_eq!(k.label(), "polynomial3");
+    /// assert_eq!(PartialModelKind::from_label("polynomial3"), Some(k));
+    /// assert_eq!(PartialModelKind::from_label("ensemble"), Some(PartialModelKind::Ensemble));
+    /// assert_eq!(PartialModelKind::from_label("cubic"), None);
+    /// ```
+    pub fn label(self) -> String {
+        match self {
+            PartialModelKind::Ensemble => "ensemble".into(),
+            PartialModelKind::Polynomial { degree } | PartialModelKind::Kinematic { degree } => {
+                format!("{}{degree}", self.name())
+            }
+        }
+    }
+
+    /// The feature map of the linear-Gaussian kinds (`Raw` for the ensemble, which has none).
+    pub fn features(self) -> Features {
+        match self {
+            PartialModelKind::Polynomial { degree } => Features::Polynomial { degree },
+            PartialModelKind::Kinematic { degree } => crate::features::kinematic(degree),
+            PartialModelKind::Ensemble => Features::Raw,
+        }
+    }
+
+    /// A fresh partial model of this kind (the prior of every new context): an ensemble with
+    /// `ensemble`'s parameters seeded by `seed` (their own `seed` is ignored, as every stream of a
+    /// job derives from the job's seed), or a linear-Gaussian model with `linear`'s.
+    ///
+    /// ```
+    /// use context_detect::PartialModel;
+    /// use experiments::config::ExperimentConfig;
+    /// use experiments::models::PartialModelKind;
+    /// let d = ExperimentConfig::default().detection;
+    /// let model = PartialModelKind::Ensemble.build(&d.ensemble, d.linear, 1).unwrap();
+    /// assert!(matches!(model, experiments::models::AnyModel::Ensemble(_)));
+    /// assert_eq!((model.input_dim(), model.output_dim(), model.samples()), (4, 1, 0));
+    /// ```
+    pub fn build(self, ensemble: &EnsembleParams, linear: LinearParams, seed: u64) -> Result<AnyModel, DetectError> {
+        Ok(match self {
+            PartialModelKind::Ensemble => {
+                let params = EnsembleParams { seed, ..ensemble.clone() }.check()?;
+                AnyModel::Ensemble(Box::new(Ensemble::new(INPUT_DIM, 1, &params)?))
+            }
+            _ => AnyModel::Linear(Box::new(LinearGaussian::new(INPUT_DIM, 1, self.features(), linear)?)),
+        })
+    }
+
+    /// Parse [`PartialModelKind::label`].
+    pub fn from_label(label: &str) -> Option<Self> {
+        if label == "ensemble" {
+            return Some(PartialModelKind::Ensemble);
+        }
+        let degree = |prefix: &str| label.strip_prefix(prefix).and_then(|d| d.parse::<usize>().ok());
+        degree("polynomial")
+            .map(|degree| PartialModelKind::Polynomial { degree })
+            .or_else(|| degree("kinematic").map(|degree| PartialModelKind::Kinematic { degree }))
+    }
 }

@@ -30,8 +30,10 @@ use serde::{Deserialize, Serialize};
 use crate::ExperimentError;
 use crate::agent::{Agent, AgentKind, DetectorCost};
 use crate::config::{Experiment, ExperimentConfig};
-use crate::outputs::{lock_folder, summarize, write_atomic, write_outputs};
-use crate::run::{Job, JobResult, MOVIES, run_job};
+use crate::fsio::{lock_folder, write_atomic};
+use crate::outputs::{summarize, write_outputs};
+use crate::records::{Job, JobResult, Timing};
+use crate::run::{MOVIES, run_job};
 
 /// A slice `index/count` (1-based) of the job list.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -117,22 +119,6 @@ fn load_job(
         return Ok(None);
     }
     Ok(Some((file.result, file.seconds, file.detector)))
-}
-
-/// Wall-clock figures of a run.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct Timing {
-    /// Whole command, seconds.
-    pub total_seconds: f64,
-    /// Worker threads.
-    pub threads: usize,
-    /// Per job: name, seconds (as measured when it ran).
-    pub jobs: Vec<(String, f64)>,
-    /// Jobs loaded from a previous run instead of trained.
-    pub resumed: Vec<String>,
-    /// Per detecting job: name, what its detector cost during training.
-    #[serde(default)]
-    pub detectors: Vec<(String, DetectorCost)>,
 }
 
 fn progress_style() -> ProgressStyle {

@@ -3,10 +3,11 @@
 //! configurations — the paper's file with random values put in random places — through parsing
 //! *and* validation. What they accept satisfies the documented bounds.
 
-use experiments::config::{ExperimentConfig, PartialModelKind, limits};
+use experiments::config::{ExperimentConfig, limits};
 use experiments::csvio;
+use experiments::models::PartialModelKind;
+use experiments::records::Job;
 use experiments::reproduce::Shard;
-use experiments::run::Job;
 use proptest::prelude::*;
 
 const PAPER: &str = include_str!("../../../configs/paper.toml");

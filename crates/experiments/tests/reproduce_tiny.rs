@@ -8,8 +8,9 @@ use std::path::{Path, PathBuf};
 use experiments::agent::{Agent, AgentKind};
 use experiments::config::{Experiment, ExperimentConfig};
 use experiments::env::MediumId;
+use experiments::records::TestId;
 use experiments::reproduce::{self, Shard};
-use experiments::run::{self, TestId};
+use experiments::run;
 
 const DATA: [&str; 7] = ["fig3a.csv", "fig3b.csv", "fig3c.csv", "fig4a.csv", "fig4b.csv", "fig5.csv", "summary.json"];
 const SVGS: [&str; 6] = ["fig3a.svg", "fig3b.svg", "fig3c.svg", "fig4a.svg", "fig4b.svg", "fig5.svg"];
@@ -85,7 +86,7 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
 
     // A second run into a folder that a run holds is refused, naming the reason.
     {
-        let _held = experiments::outputs::lock_folder(&serial).unwrap();
+        let _held = experiments::fsio::lock_folder(&serial).unwrap();
         let err = reproduce::reproduce(&tiny(1), &serial, None).unwrap_err().to_string();
         assert!(err.contains("another microbot run"), "{err}");
     }

@@ -9,12 +9,14 @@ use anyhow::Context as _;
 use clap::{Parser, Subcommand, ValueEnum};
 use context_detect::DetectorParams;
 use experiments::agent::{Agent, AgentKind};
-use experiments::config::{ExperimentConfig, PartialModelKind};
+use experiments::config::ExperimentConfig;
 use experiments::csvio;
 use experiments::detect::{self, DetectSpec};
 use experiments::env::{MediumId, Schedule};
+use experiments::models::PartialModelKind;
+use experiments::records::{Job, TestId};
 use experiments::reproduce::{self, Shard};
-use experiments::run::{self, Job, TestId};
+use experiments::run;
 use experiments::simulate::{self, MediumKind, SimulateSpec};
 use microbot_physics::Contact;
 
@@ -560,7 +562,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             };
             match out {
                 None => print_stdout(&svg),
-                Some(path) => Ok(experiments::outputs::write_atomic(&path, svg.as_bytes())?),
+                Some(path) => Ok(experiments::fsio::write_atomic(&path, svg.as_bytes())?),
             }
         }
         Command::Figures { out } => {
@@ -568,7 +570,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             // A folder without a run's configuration is not an output folder: refused before
             // anything (the lock file included) is written into it.
             ExperimentConfig::from_run_folder(&out)?;
-            let _lock = experiments::outputs::lock_folder(&out)?;
+            let _lock = experiments::fsio::lock_folder(&out)?;
             experiments::figures::draw_all(&out)?;
             eprintln!("figures and REPORT.md redrawn in {}", out.display());
             Ok(())

@@ -1,0 +1,313 @@
+//! The records of a run: what a job is ([`Job`], [`TestId`]), what it produced ([`JobResult`]:
+//! the training record, scores, gaits, test traces, detections) and what the run cost
+//! ([`Timing`]). Plain data, serialised into the job files; the code that produces them is in
+//! [`crate::run`], the code that writes and plots them in [`crate::outputs`] and
+//! [`crate::figures`].
+//!
+//! Detection delays: a true switch at step `s` (the first step in the new medium) is detected by
+//! the first detector switch at a step `t ∈ [s, s')`, `s'` the next true switch; its delay is
+//! `t − s + 1`, the number of steps taken in the new medium up to and including the one that
+//! triggered the detection. A switch with no detection before the next one is *missed*; a
+//! detection that no true switch claims is a *false alarm*.
+
+use context_detect::Event;
+use serde::{Deserialize, Serialize};
+
+use crate::agent::{AgentKind, DetectorCost, derive_seed};
+use crate::config::Experiment;
+use crate::env::{MediumId, Schedule};
+use crate::models::PartialModelKind;
+
+/// The three test schedules.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TestId {
+    /// Periodic, 10 % friction.
+    Fig4a,
+    /// Periodic, 50 % friction.
+    Fig4b,
+    /// Non-periodic.
+    Fig5,
+}
+
+impl TestId {
+    /// All tests in figure order.
+    pub const ALL: [TestId; 3] = [TestId::Fig4a, TestId::Fig4b, TestId::Fig5];
+    /// `fig4a`, `fig4b`, `fig5`.
+    pub fn name(self) -> &'static str {
+        match self {
+            TestId::Fig4a => "fig4a",
+            TestId::Fig4b => "fig4b",
+            TestId::Fig5 => "fig5",
+        }
+    }
+    /// The schedule of the test.
+    pub fn schedule(self, exp: &Experiment) -> Schedule {
+        let e = &exp.config().evaluation;
+        match self {
+            TestId::Fig4a => {
+                Schedule::PeriodicSteps { period: e.fig4a.period, friction_fraction: e.fig4a.friction_fraction }
+            }
+            TestId::Fig4b => {
+                Schedule::PeriodicSteps { period: e.fig4b.period, friction_fraction: e.fig4b.friction_fraction }
+            }
+            TestId::Fig5 => Schedule::random_segments(e.fig5.seed, e.steps, e.fig5.min_segment, e.fig5.max_segment),
+        }
+    }
+}
+
+/// A detector switch.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Detection {
+    /// Step of the triggering transition.
+    pub step: u64,
+    /// Context before.
+    pub from: usize,
+    /// Context after.
+    pub to: usize,
+    /// Whether the context was created.
+    pub created: bool,
+}
+
+/// True switches and detections of one run, and their matching (see the module documentation).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct DetectionLog {
+    /// First step of every new medium.
+    pub true_switches: Vec<u64>,
+    /// Every detector switch.
+    pub detections: Vec<Detection>,
+}
+
+impl DetectionLog {
+    /// Delay of each true switch (`None`: missed).
+    pub fn delays(&self) -> Vec<Option<u64>> {
+        let mut out = vec![];
+        for (i, &s) in self.true_switches.iter().enumerate() {
+            let end = self.true_switches.get(i + 1).copied().unwrap_or(u64::MAX);
+            out.push(self.detections.iter().find(|d| d.step >= s && d.step < end).map(|d| d.step - s + 1));
+        }
+        out
+    }
+    /// Detections no true switch claims.
+    pub fn false_alarms(&self) -> usize {
+        let claimed = self.delays().iter().filter(|d| d.is_some()).count();
+        self.detections.len() - claimed
+    }
+    pub(crate) fn record(&mut self, step: u64, medium: MediumId, previous: &mut Option<MediumId>, event: Event) {
+        if previous.is_some_and(|p| p != medium) {
+            self.true_switches.push(step);
+        }
+        *previous = Some(medium);
+        match event {
+            Event::Stay => {}
+            Event::Switched { from, to, .. } => self.detections.push(Detection { step, from, to, created: false }),
+            Event::Created { from, id, .. } => self.detections.push(Detection { step, from, to: id, created: true }),
+        }
+    }
+}
+
+/// Training record of one agent.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct TrainingRecord {
+    /// Undiscounted reward of every training episode (stochastic policy).
+    pub episode_rewards: Vec<f32>,
+    /// Medium of every episode.
+    pub episode_media: Vec<MediumId>,
+    /// Context active at the end of every episode.
+    pub episode_contexts: Vec<u16>,
+    /// Steps each context was active in each medium (`[viscous, friction]`).
+    pub context_media: Vec<[u64; 2]>,
+    /// Switches and detections.
+    pub detection: DetectionLog,
+    /// Transitions dropped from rollouts at switches.
+    pub dropped_transitions: u64,
+    /// Updates of each context's learner.
+    pub updates: Vec<u64>,
+}
+
+impl TrainingRecord {
+    /// The context most active in `medium` during training (the agent's policy for it).
+    pub fn context_for(&self, medium: MediumId) -> usize {
+        let m = medium_index(medium);
+        (0..self.context_media.len()).max_by_key(|&k| (self.context_media[k][m], std::cmp::Reverse(k))).unwrap_or(0)
+    }
+}
+
+pub(crate) fn medium_index(m: MediumId) -> usize {
+    match m {
+        MediumId::Viscous => 0,
+        MediumId::Friction => 1,
+    }
+}
+
+/// Arm lengths and displacement over a few cycles of a deterministic policy.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Gait {
+    /// `(L_1, L_2)` before each step, then after the last.
+    pub arms: Vec<[f32; 2]>,
+    /// Centroid displacement since the start, same indexing.
+    pub displacement: Vec<f32>,
+}
+
+/// One agent in one test schedule (deterministic actions, no learning, detector live).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Trace {
+    /// Medium of every step.
+    pub media: Vec<MediumId>,
+    /// Centroid displacement after every step.
+    pub displacement: Vec<f32>,
+    /// Context acting at every step.
+    pub contexts: Vec<u16>,
+    /// Switches and detections (the last training medium counts as the one before step 0).
+    pub detection: DetectionLog,
+}
+
+impl Trace {
+    /// The detector's verdict at every step: `none`, `switch` or `new`.
+    pub fn events(&self) -> Vec<&'static str> {
+        let mut e = vec!["none"; self.media.len()];
+        for d in &self.detection.detections {
+            if let Some(slot) = e.get_mut(d.step as usize) {
+                *slot = if d.created { "new" } else { "switch" };
+            }
+        }
+        e
+    }
+}
+
+/// Everything one job produces.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JobResult {
+    /// Agent kind.
+    pub kind: AgentKind,
+    /// Seed index `0..run.seeds`.
+    pub seed_index: usize,
+    /// The job's root seed.
+    pub seed: u64,
+    /// Training record.
+    pub training: TrainingRecord,
+    /// Deterministic episode reward on the fixed initial states, `[viscous, friction]`.
+    pub scores: [Vec<f32>; 2],
+    /// Gaits `[viscous, friction]` of the policy the agent uses in each medium.
+    pub gaits: [Gait; 2],
+    /// Figs 4a, 4b, 5.
+    pub tests: Vec<(TestId, Trace)>,
+    /// The partial model of an ablation job (`None`: the configured one).
+    #[serde(default)]
+    pub model: Option<PartialModelKind>,
+}
+
+/// A job: which agent, which seed, and (for an ablation) which partial model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct Job {
+    /// Agent kind.
+    pub kind: AgentKind,
+    /// Seed index.
+    pub seed_index: usize,
+    /// An ablation job: the detecting agent with this partial model instead of the configured
+    /// one (`None` for the main jobs).
+    pub model: Option<PartialModelKind>,
+}
+
+impl Job {
+    /// A main job (the configured partial model).
+    pub fn main(kind: AgentKind, seed_index: usize) -> Job {
+        Job { kind, seed_index, model: None }
+    }
+
+    /// `cd-s0`, `viscous_specialist-s3`, `cd+polynomial3-s1` (an ablation), …
+    pub fn name(&self) -> String {
+        match self.model {
+            None => format!("{}-s{}", self.kind.name(), self.seed_index),
+            Some(m) => format!("{}+{}-s{}", self.kind.name(), m.label(), self.seed_index),
+        }
+    }
+
+    /// The experiment this job runs (the configuration, with the ablation's partial model).
+    pub fn experiment(&self, exp: &Experiment) -> Experiment {
+        match self.model {
+            None => exp.clone(),
+            Some(m) => exp.with_partial_model(m),
+        }
+    }
+    /// Parse [`Job::name`].
+    ///
+    /// ```
+    /// use experiments::agent::AgentKind;
+    /// use experiments::records::Job;
+    /// let job = Job::from_name("cd-s3").unwrap();
+    /// assert_eq!((job.kind, job.seed_index), (AgentKind::ContextDetecting, 3));
+    /// assert_eq!(job.name(), "cd-s3");
+    /// assert!(Job::from_name("cd").is_none());
+    /// let ablation = Job::from_name("cd+kinematic2-s1").unwrap();
+    /// assert_eq!(ablation.name(), "cd+kinematic2-s1");
+    /// assert!(Job::from_name("viscous_specialist+kinematic2-s1").is_none(), "only detecting agents have models");
+    /// ```
+    pub fn from_name(name: &str) -> Option<Job> {
+        let (kind, seed) = name.rsplit_once("-s")?;
+        let seed_index = seed.parse().ok()?;
+        match kind.split_once('+') {
+            None => Some(Job::main(AgentKind::from_name(kind)?, seed_index)),
+            Some(("cd", label)) => Some(Job {
+                kind: AgentKind::ContextDetecting,
+                seed_index,
+                model: Some(PartialModelKind::from_label(label)?),
+            }),
+            Some(_) => None,
+        }
+    }
+
+    /// The job's root seed (an ablation job shares it with the main job of its seed index:
+    /// the comparison is paired).
+    pub fn seed(&self, exp: &Experiment) -> u64 {
+        let kind = AgentKind::ALL.iter().position(|k| *k == self.kind).unwrap_or(0) as u64;
+        derive_seed(derive_seed(exp.config().run.base_seed, kind), self.seed_index as u64)
+    }
+    /// Every job of the experiment, in output order (kinds, then seeds; then the ablations).
+    pub fn all(exp: &Experiment) -> Vec<Job> {
+        let seeds = exp.config().run.seeds;
+        let main = AgentKind::ALL.iter().flat_map(|&kind| (0..seeds).map(move |i| Job::main(kind, i)));
+        let ablation = exp.config().detection.ablation.iter().flat_map(move |&m| {
+            (0..seeds).map(move |i| Job { kind: AgentKind::ContextDetecting, seed_index: i, model: Some(m) })
+        });
+        main.chain(ablation).collect()
+    }
+}
+
+/// Wall-clock figures of a run.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Timing {
+    /// Whole command, seconds.
+    pub total_seconds: f64,
+    /// Worker threads.
+    pub threads: usize,
+    /// Per job: name, seconds (as measured when it ran).
+    pub jobs: Vec<(String, f64)>,
+    /// Jobs loaded from a previous run instead of trained.
+    pub resumed: Vec<String>,
+    /// Per detecting job: name, what its detector cost during training.
+    #[serde(default)]
+    pub detectors: Vec<(String, DetectorCost)>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Delays count the steps taken in the new medium up to the detection; a switch detected
+    /// only after the next one is missed; unclaimed detections are false alarms.
+    #[test]
+    fn detection_log_matches_switches_and_detections() {
+        let d = |step| Detection { step, from: 0, to: 1, created: false };
+        let log = DetectionLog { true_switches: vec![100, 200, 300], detections: vec![d(50), d(104), d(110), d(305)] };
+        assert_eq!(log.delays(), vec![Some(5), None, Some(6)]);
+        assert_eq!(log.false_alarms(), 2); // steps 50 and 110
+    }
+
+    /// The context used for a medium is the one most active in it during training.
+    #[test]
+    fn context_for_a_medium_is_the_majority_context() {
+        let rec = TrainingRecord { context_media: vec![[900, 10], [5, 1000], [95, 0]], ..TrainingRecord::default() };
+        assert_eq!((rec.context_for(MediumId::Viscous), rec.context_for(MediumId::Friction)), (0, 1));
+    }
+}
