@@ -26,7 +26,7 @@ use crate::ExperimentError;
 use crate::agent::AgentKind;
 use crate::config::ExperimentConfig;
 use crate::fsio::write_atomic;
-use crate::outputs::{Delays, Spread, Summary};
+use crate::outputs::{Delays, EpisodeRow, GaitRow, Spread, Summary, TraceRow};
 use crate::records::Job;
 use crate::records::Timing;
 
@@ -37,32 +37,6 @@ const KINDS: [(&str, &str, RGBColor); 3] = [
     ("viscous_specialist", "viscous only", RGBColor(40, 150, 60)),
     ("friction_specialist", "friction only", RGBColor(210, 50, 40)),
 ];
-
-#[derive(Deserialize)]
-struct EpisodeRow {
-    kind: String,
-    seed: usize,
-    reward: f64,
-}
-
-#[derive(Deserialize)]
-struct GaitRow {
-    kind: String,
-    seed: usize,
-    step: usize,
-    l1: f64,
-    l2: f64,
-}
-
-#[derive(Deserialize)]
-struct TraceRow {
-    kind: String,
-    seed: usize,
-    step: usize,
-    medium: String,
-    displacement: f64,
-    event: String,
-}
 
 fn read_csv<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<Vec<T>, ExperimentError> {
     let corrupt = |reason: String| ExperimentError::Corrupt { path: path.to_path_buf(), reason };

@@ -19,7 +19,6 @@ use context_detect::{DetectError, Features, LinearGaussian, LinearParams, Linear
 use context_ensemble::{Ensemble, EnsembleParams, EnsembleState};
 use serde::{Deserialize, Serialize};
 
-
 /// Inputs of every partial model: `(L_1, L_2, L̇_1, L̇_2)`.
 pub const INPUT_DIM: usize = 4;
 

@@ -21,7 +21,7 @@ use crate::agent::AgentKind;
 use crate::config::ExperimentConfig;
 use crate::env::MediumId;
 use crate::fsio::write_atomic;
-use crate::records::{DetectionLog, JobResult, TestId};
+use crate::records::{DetectionLog, JobResult, TestId, Trace};
 
 /// Mean, sample standard deviation and the values.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -328,12 +328,100 @@ pub fn summarize(results: &[JobResult], cfg: &ExperimentConfig) -> Summary {
     }
 }
 
+/// One row of `fig3a.csv`: a training episode.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct EpisodeRow {
+    /// Agent kind.
+    pub kind: String,
+    /// Seed index.
+    pub seed: usize,
+    /// Episode index.
+    pub episode: usize,
+    /// Medium of the episode.
+    pub medium: String,
+    /// Undiscounted reward.
+    pub reward: f64,
+    /// Context active at the episode's end.
+    pub context: u16,
+}
+
+impl EpisodeRow {
+    /// The header, in field order.
+    pub const HEADER: &str = "kind,seed,episode,medium,reward,context";
+}
+
+/// One row of `fig3b.csv` / `fig3c.csv`: a step of a gait.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct GaitRow {
+    /// Agent kind.
+    pub kind: String,
+    /// Seed index.
+    pub seed: usize,
+    /// Step (0: the initial state).
+    pub step: usize,
+    /// Arm 1's length.
+    pub l1: f64,
+    /// Arm 2's length.
+    pub l2: f64,
+    /// Centroid displacement since the start.
+    pub displacement: f64,
+}
+
+impl GaitRow {
+    /// The header, in field order.
+    pub const HEADER: &str = "kind,seed,step,l1,l2,displacement";
+}
+
+/// One row of `fig4a.csv`, `fig4b.csv`, `fig5.csv`: a step of a test trace, after the agent's
+/// `kind,seed` ([`TRACE_COLUMNS`] alone is what `microbot evaluate` prints).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct TraceRow {
+    /// Agent kind.
+    pub kind: String,
+    /// Seed index.
+    pub seed: usize,
+    /// Step (0-based).
+    pub step: usize,
+    /// Medium of the step.
+    pub medium: String,
+    /// Centroid displacement after the step.
+    pub displacement: f64,
+    /// Context acting at the step.
+    pub context: u16,
+    /// `none`, `switch` or `new`.
+    pub event: String,
+}
+
+/// The columns of a test trace.
+pub const TRACE_COLUMNS: &str = "step,medium,displacement,context,event";
+
+impl TraceRow {
+    /// The header, in field order: `kind,seed,` then [`TRACE_COLUMNS`].
+    pub fn header() -> String {
+        format!("kind,seed,{TRACE_COLUMNS}")
+    }
+}
+
+/// Append the rows of `tr` in [`TRACE_COLUMNS`], each after `prefix` (e.g. `cd,0,`).
+fn push_trace(s: &mut String, prefix: &str, tr: &Trace) {
+    for (k, ((m, x), e)) in tr.media.iter().zip(&tr.displacement).zip(tr.events()).enumerate() {
+        let _ = writeln!(s, "{prefix}{k},{},{x},{},{e}", m.name(), tr.contexts[k]);
+    }
+}
+
+/// A trace as CSV with the header [`TRACE_COLUMNS`] (what `microbot evaluate` prints).
+pub fn trace_csv(tr: &Trace) -> String {
+    let mut s = format!("{TRACE_COLUMNS}\n");
+    push_trace(&mut s, "", tr);
+    s
+}
+
 /// Write every CSV and `summary.json` of `results` into `dir`.
 pub fn write_outputs(dir: &Path, results: &[JobResult], summary: &Summary) -> Result<(), ExperimentError> {
     // The figures show the main jobs; ablations enter the summary only.
     let results: Vec<&JobResult> = results.iter().filter(|r| r.model.is_none()).collect();
     let results = results.as_slice();
-    let mut s = String::from("kind,seed,episode,medium,reward,context\n");
+    let mut s = format!("{}\n", EpisodeRow::HEADER);
     for r in results {
         let t = &r.training;
         for (e, reward) in t.episode_rewards.iter().enumerate() {
@@ -343,7 +431,7 @@ pub fn write_outputs(dir: &Path, results: &[JobResult], summary: &Summary) -> Re
     }
     write_atomic(&dir.join("fig3a.csv"), s.as_bytes())?;
     for (m, file) in [(0, "fig3b.csv"), (1, "fig3c.csv")] {
-        let mut s = String::from("kind,seed,step,l1,l2,displacement\n");
+        let mut s = format!("{}\n", GaitRow::HEADER);
         for r in results {
             let g = &r.gaits[m];
             for (k, (a, x)) in g.arms.iter().zip(&g.displacement).enumerate() {
@@ -353,14 +441,10 @@ pub fn write_outputs(dir: &Path, results: &[JobResult], summary: &Summary) -> Re
         write_atomic(&dir.join(file), s.as_bytes())?;
     }
     for id in TestId::ALL {
-        let mut s = String::from("kind,seed,step,medium,displacement,context,event\n");
+        let mut s = format!("{}\n", TraceRow::header());
         for r in results {
             let Some((_, tr)) = r.tests.iter().find(|t| t.0 == id) else { continue };
-            let events = tr.events();
-            for (k, (m, x)) in tr.media.iter().zip(&tr.displacement).enumerate() {
-                let (kind, seed, c, e) = (r.kind.name(), r.seed_index, tr.contexts[k], events[k]);
-                let _ = writeln!(s, "{kind},{seed},{k},{},{x},{c},{e}", m.name());
-            }
+            push_trace(&mut s, &format!("{},{},", r.kind.name(), r.seed_index), tr);
         }
         write_atomic(&dir.join(format!("{}.csv", id.name())), s.as_bytes())?;
     }

@@ -145,16 +145,6 @@ pub fn gait(agent: &Agent, k: usize, medium: MediumId, exp: &Experiment) -> Resu
     Ok(g)
 }
 
-/// `step,medium,displacement,context,event` rows of a trace (what `microbot evaluate` prints).
-pub fn trace_csv(tr: &Trace) -> String {
-    use std::fmt::Write as _;
-    let mut s = String::from("step,medium,displacement,context,event\n");
-    for (k, ((m, x), e)) in tr.media.iter().zip(&tr.displacement).zip(tr.events()).enumerate() {
-        let _ = writeln!(s, "{k},{},{x},{},{e}", m.name(), tr.contexts[k]);
-    }
-    s
-}
-
 /// Run a copy of the trained agent through `test` (deterministic, detector live, no learning).
 pub fn trace(agent: &Agent, last_medium: MediumId, test: TestId, exp: &Experiment) -> Result<Trace, ExperimentError> {
     let steps = exp.config().evaluation.steps;

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use experiments::agent::{Agent, AgentKind};
 use experiments::config::{Experiment, ExperimentConfig};
 use experiments::env::MediumId;
+use experiments::outputs::{EpisodeRow, GaitRow, TraceRow};
 use experiments::records::TestId;
 use experiments::reproduce::{self, Shard};
 use experiments::run;
@@ -83,6 +84,22 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
     // fig3a: one row per training episode of each of the three agents.
     let fig3a = String::from_utf8(read(&serial, "fig3a.csv")).unwrap();
     assert_eq!(fig3a.lines().count(), 1 + 3 * 40);
+    // Every CSV reads back into its row type of the output contract (the one definition of
+    // its columns), with the header the type declares.
+    fn rows<T: serde::de::DeserializeOwned>(dir: &Path, file: &str, header: &str) -> Vec<T> {
+        let mut rd = csv::Reader::from_path(dir.join(file)).unwrap();
+        assert_eq!(rd.headers().unwrap().iter().collect::<Vec<_>>().join(","), header, "{file}");
+        rd.deserialize().collect::<Result<Vec<T>, _>>().unwrap()
+    }
+    let episodes: Vec<EpisodeRow> = rows(&serial, "fig3a.csv", EpisodeRow::HEADER);
+    assert_eq!(episodes.len(), 3 * 40);
+    assert!(episodes.iter().all(|r| r.medium == "viscous" || r.medium == "friction"));
+    let gait: Vec<GaitRow> = rows(&serial, "fig3b.csv", GaitRow::HEADER);
+    assert_eq!(gait.len(), 3 * 11); // gait_steps = 10, plus the initial state
+    for f in ["fig4a.csv", "fig4b.csv", "fig5.csv"] {
+        let trace: Vec<TraceRow> = rows(&serial, f, &TraceRow::header());
+        assert_eq!(trace.len(), 3 * 300, "{f}");
+    }
 
     // A second run into a folder that a run holds is refused, naming the reason.
     {
@@ -136,7 +153,8 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
     assert!(agent_models_were_fitted(&exp, &serial.join("jobs/cd-s0")));
     let agent = Agent::load(AgentKind::ContextDetecting, &exp, &serial.join("jobs/cd-s0")).unwrap();
     let trace = run::trace(&agent, MediumId::Viscous, TestId::Fig4a, &exp).unwrap();
-    let again: Vec<String> = run::trace_csv(&trace).lines().skip(1).map(|l| format!("cd,0,{l}")).collect();
+    let again: Vec<String> =
+        experiments::outputs::trace_csv(&trace).lines().skip(1).map(|l| format!("cd,0,{l}")).collect();
     let fig4a = String::from_utf8(read(&serial, "fig4a.csv")).unwrap();
     let saved: Vec<String> = fig4a.lines().filter(|l| l.starts_with("cd,0,")).map(String::from).collect();
     assert_eq!(again, saved);

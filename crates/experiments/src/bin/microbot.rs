@@ -478,7 +478,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let exp = parsed.experiment(&exp);
             let agent = Agent::load(parsed.kind, &exp, &run.join("jobs").join(&job))?;
             let tr = run::trace(&agent, MediumId::Viscous, test_id(test), &exp)?;
-            print_stdout(&run::trace_csv(&tr))
+            print_stdout(&experiments::outputs::trace_csv(&tr))
         }
         Command::Animate {
             actions,
