@@ -25,6 +25,7 @@ pub mod models;
 pub mod movie;
 pub mod outputs;
 pub mod records;
+pub mod report;
 pub mod reproduce;
 pub mod run;
 pub mod simulate;
