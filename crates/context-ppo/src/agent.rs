@@ -3,7 +3,9 @@
 use std::time::{Duration, Instant};
 
 use context_detect::{Detector, Event, PartialModel};
-use microbot_rl::{Acted, Ppo, PpoConfig, RolloutBuffer, StepBatch, UpdateStats, VecEnv};
+use microbot_rl::buffer::Sample;
+use microbot_rl::config::Checked as CheckedPpo;
+use microbot_rl::{Acted, Ppo, RolloutBuffer, StepBatch, UpdateStats, VecEnv};
 
 use crate::ContextError;
 use crate::params::{Checked, NewContext};
@@ -61,7 +63,7 @@ pub fn derive_seed(seed: u64, k: u64) -> u64 {
 /// later, `k`, samples from `derive_seed(seed, 100 + k)`.
 #[derive(Debug, Clone)]
 pub struct ContextualPpo<M> {
-    ppo: PpoConfig,
+    ppo: CheckedPpo,
     obs_dim: usize,
     act_dim: usize,
     learners: Vec<Ppo>,
@@ -79,7 +81,7 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
     /// A fresh agent: one learner (context 0) and, optionally, a detector. A detector that
     /// already knows several contexts gets a fresh learner for each.
     pub fn new(
-        ppo: PpoConfig,
+        ppo: CheckedPpo,
         obs_dim: usize,
         act_dim: usize,
         detector: Option<Detector<M>>,
@@ -89,11 +91,7 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
         let known = detector.as_ref().map_or(1, |d| d.n_contexts());
         let mut learners = vec![Ppo::new(ppo.clone(), obs_dim, act_dim)?];
         for id in 1..known {
-            learners.push(Ppo::new(
-                PpoConfig { seed: derive_seed(seed, 100 + id as u64), ..ppo.clone() },
-                obs_dim,
-                act_dim,
-            )?);
+            learners.push(Ppo::new(ppo.clone().with_seed(derive_seed(seed, 100 + id as u64)), obs_dim, act_dim)?);
         }
         Self::from_parts(learners, detector, params, seed)
     }
@@ -110,7 +108,7 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
             field: "learners",
             reason: "at least one learner is needed".into(),
         })?;
-        let (ppo, obs_dim, act_dim) = (first.config().clone(), first.obs_dim(), first.act_dim());
+        let (ppo, obs_dim, act_dim) = (first.checked_config(), first.obs_dim(), first.act_dim());
         if let Some(d) = &detector
             && d.n_contexts() != learners.len()
         {
@@ -235,7 +233,9 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
         }
         let mut update = None;
         if learn {
-            self.buffers[c].push(0, &acted.obs, &acted.actions, acted.logp[0], acted.values[0], reward);
+            let sample =
+                Sample { obs: &acted.obs, act: &acted.actions, logp: acted.logp[0], value: acted.values[0], reward };
+            self.buffers[c].push(0, sample);
             self.buffer_steps[c].push(t);
             if terminated {
                 self.buffers[c].end_segment(0, 0.0);
@@ -277,7 +277,7 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
                 l.reseed(seed);
                 l
             }
-            NewContext::Fresh => Ppo::new(PpoConfig { seed, ..self.ppo.clone() }, self.obs_dim, self.act_dim)?,
+            NewContext::Fresh => Ppo::new(self.ppo.clone().with_seed(seed), self.obs_dim, self.act_dim)?,
         };
         self.push_learner(learner);
         Ok(())
@@ -327,7 +327,7 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
     /// let det = Detector::new(DetectorParams { min_samples: 500, ..DetectorParams::default() }, model).unwrap();
     /// let params = SwitchingParams { update_every: 1000, ..SwitchingParams::default() }.check().unwrap();
     /// let ppo = PpoConfig { actor_hidden: vec![16], critic_hidden: vec![16], ..PpoConfig::default() };
-    /// let mut agent = ContextualPpo::new(ppo, 1, 1, Some(det), params, 1).unwrap();
+    /// let mut agent = ContextualPpo::new(ppo.check().unwrap(), 1, 1, Some(det), params, 1).unwrap();
     /// let mut env = Flip { s: 0.3, t: 0 };
     /// let log = agent
     ///     .train_on(&mut env, 4000, |obs, a, _next, r, x, y| {

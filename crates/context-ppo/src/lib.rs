@@ -35,7 +35,7 @@
 //! let b = FixedGaussian::new(1, vec![5.0], vec![1.0]).unwrap();
 //! let det = Detector::with_models(DetectorParams { threshold: 10.0, density_floor: None, ..DetectorParams::default() }, a.clone(), vec![a, b]).unwrap();
 //! let params = SwitchingParams { update_every: 8, ..SwitchingParams::default() };
-//! let mut agent = ContextualPpo::new(PpoConfig { minibatch_size: 4, ..PpoConfig::default() }, 1, 1, Some(det), params.check().unwrap(), 7).unwrap();
+//! let mut agent = ContextualPpo::new(PpoConfig { minibatch_size: 4, ..PpoConfig::default() }.check().unwrap(), 1, 1, Some(det), params.check().unwrap(), 7).unwrap();
 //! let mut obs = [0.0f32];
 //! for t in 0..20 {
 //!     let reward = if t < 10 { 0.0 } else { 5.0 };

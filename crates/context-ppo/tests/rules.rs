@@ -34,7 +34,7 @@ fn agent(
     new_context: NewContext,
 ) -> ContextualPpo<FixedGaussian> {
     let params = SwitchingParams { update_every, drop_after_change: true, new_context };
-    ContextualPpo::new(ppo(), 1, 1, det, params.check().unwrap(), 42).unwrap()
+    ContextualPpo::new(ppo().check().unwrap(), 1, 1, det, params.check().unwrap(), 42).unwrap()
 }
 
 /// Feed one transition whose detector target is `y`; returns the outcome.
@@ -94,7 +94,8 @@ fn the_old_rollout_is_cut_at_the_change_point_and_the_trigger_dropped() {
 #[test]
 fn dropping_is_optional() {
     let params = SwitchingParams { update_every: 1000, drop_after_change: false, new_context: NewContext::Copy };
-    let mut a = ContextualPpo::new(ppo(), 1, 1, Some(two_contexts()), params.check().unwrap(), 42).unwrap();
+    let mut a =
+        ContextualPpo::new(ppo().check().unwrap(), 1, 1, Some(two_contexts()), params.check().unwrap(), 42).unwrap();
     for t in 0..10 {
         step(&mut a, t, 0.0);
     }
@@ -139,7 +140,7 @@ fn a_fresh_context_is_a_new_learner() {
         step(&mut a, t, 0.0);
     }
     step(&mut a, 5, 10.0);
-    let expected = Ppo::new(PpoConfig { seed: derive_seed(42, 101), ..ppo() }, 1, 1).unwrap();
+    let expected = Ppo::new(PpoConfig { seed: derive_seed(42, 101), ..ppo() }.check().unwrap(), 1, 1).unwrap();
     assert_eq!(a.learner(1).parameters(), expected.parameters());
     assert_ne!(a.learner(1).parameters(), a.learner(0).parameters());
 }
@@ -190,7 +191,7 @@ fn a_learner_updates_when_its_rollout_is_full() {
 #[test]
 fn from_parts_checks_the_contexts() {
     let params = SwitchingParams::default().check().unwrap();
-    let l = Ppo::new(ppo(), 1, 1).unwrap();
+    let l = Ppo::new(ppo().check().unwrap(), 1, 1).unwrap();
     let err = ContextualPpo::from_parts(vec![l.clone()], Some(two_contexts()), params, 0).unwrap_err();
     assert!(err.to_string().contains("2 contexts"), "{err}");
     assert_eq!(ContextualPpo::from_parts(vec![l.clone(), l], Some(two_contexts()), params, 0).unwrap().n_contexts(), 2);

@@ -15,7 +15,7 @@ fn main() {
     let seed: u64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(0);
     let mut env = RobotEnv::new(Params::default(), 2, 20, 100, Schedule::Fixed { medium }, seed).unwrap();
     let cfg = PpoConfig { seed, total_updates: updates, ..PpoConfig::default() };
-    let mut ppo = Ppo::new(cfg, 2, 2).unwrap();
+    let mut ppo = Ppo::new(cfg.check().unwrap(), 2, 2).unwrap();
     let mut buf = RolloutBuffer::new(20, 2, 2);
     let t0 = std::time::Instant::now();
     for u in 1..=updates {

@@ -119,7 +119,7 @@ impl Agent {
             }
             _ => None,
         };
-        let inner = ContextualPpo::new(ppo, 2, 2, detector, switching(exp)?, seed)?;
+        let inner = ContextualPpo::new(ppo.check()?, 2, 2, detector, switching(exp)?, seed)?;
         Ok(Self { kind, inner })
     }
 

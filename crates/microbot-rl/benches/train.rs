@@ -5,6 +5,11 @@
 //! so that the learner's own cost is what is measured. Reports environment steps per second of
 //! full training (rollout + update), the rollout's share, and the raw burn train-step rate
 //! (forward + backward + host Adam on one minibatch) for comparison.
+//!
+//! Timed by hand, not with criterion: each measurement is a whole training run of seconds
+//! (rollouts and updates interleaved, the learner's state moving on), reported as environment
+//! steps per second of training — a throughput of a long, stateful process rather than the
+//! repeated short routine criterion's sampling is built for.
 
 use std::time::{Duration, Instant};
 
@@ -105,7 +110,7 @@ impl VecEnv for Trivial {
 fn measure(backend: BackendKind, minibatch: usize, updates: usize) {
     let cfg =
         PpoConfig { backend, minibatch_size: minibatch, total_updates: updates as u64 + 1, ..PpoConfig::default() };
-    let mut ppo = Ppo::new(cfg, 2, 2).unwrap();
+    let mut ppo = Ppo::new(cfg.check().unwrap(), 2, 2).unwrap();
     let mut env = Trivial { n: 20, t: 0 };
     let mut buf = RolloutBuffer::new(20, 2, 2);
     // Warm-up update (allocations, lazy initialisation).

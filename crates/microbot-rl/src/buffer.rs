@@ -31,9 +31,10 @@ struct Stream {
 ///
 /// ```
 /// use microbot_rl::RolloutBuffer;
+/// use microbot_rl::buffer::Sample;
 /// let mut buf = RolloutBuffer::new(1, 1, 1);
-/// buf.push(0, &[0.0], &[0.5], -1.0, 0.2, 1.0);
-/// buf.push(0, &[1.0], &[0.1], -1.0, 0.4, 1.0);
+/// buf.push(0, Sample { obs: &[0.0], act: &[0.5], logp: -1.0, value: 0.2, reward: 1.0 });
+/// buf.push(0, Sample { obs: &[1.0], act: &[0.1], logp: -1.0, value: 0.4, reward: 1.0 });
 /// buf.end_segment(0, 0.0); // terminated
 /// let (adv, ret) = buf.advantages(0.5, 1.0).unwrap();
 /// // δ_1 = 1 + 0 − 0.4 = 0.6; δ_0 = 1 + 0.5·0.4 − 0.2 = 1.0; Â_0 = 1.0 + 0.5·0.6.
@@ -45,6 +46,22 @@ pub struct RolloutBuffer {
     obs_dim: usize,
     act_dim: usize,
     streams: Vec<Stream>,
+}
+
+/// One transition as the buffer stores it: the (normalised) observation the policy saw, the
+/// sampled action, its log-probability, the value estimate and the reward.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample<'a> {
+    /// Observation (what the networks saw).
+    pub obs: &'a [f32],
+    /// Action.
+    pub act: &'a [f32],
+    /// Log-probability of the action.
+    pub logp: f32,
+    /// Value estimate of the observation.
+    pub value: f32,
+    /// Reward.
+    pub reward: f32,
 }
 
 impl RolloutBuffer {
@@ -85,9 +102,9 @@ impl RolloutBuffer {
         }
     }
 
-    /// Append a transition to `stream`: the (normalised) observation the policy saw, the sampled
-    /// action, its log-probability, the value estimate and the reward.
-    pub fn push(&mut self, stream: usize, obs: &[f32], act: &[f32], logp: f32, value: f32, reward: f32) {
+    /// Append a transition to `stream`.
+    pub fn push(&mut self, stream: usize, sample: Sample<'_>) {
+        let Sample { obs, act, logp, value, reward } = sample;
         let s = &mut self.streams[stream];
         s.obs.extend_from_slice(obs);
         s.act.extend_from_slice(act);
@@ -117,9 +134,10 @@ impl RolloutBuffer {
     ///
     /// ```
     /// use microbot_rl::RolloutBuffer;
+    /// use microbot_rl::buffer::Sample;
     /// let mut buf = RolloutBuffer::new(1, 1, 1);
     /// for k in 0..4 {
-    ///     buf.push(0, &[k as f32], &[0.0], 0.0, 10.0 + k as f32, 1.0);
+    ///     buf.push(0, Sample { obs: &[k as f32], act: &[0.0], logp: 0.0, value: 10.0 + k as f32, reward: 1.0 });
     /// }
     /// buf.truncate(0, 2);
     /// assert_eq!(buf.stream_len(0), 2);
@@ -216,7 +234,7 @@ mod tests {
         let mut b = RolloutBuffer::new(1, 1, 1);
         let (r, v) = ([1.0f32, 0.0, 2.0, -1.0], [0.5f32, 1.0, 0.2, 0.3]);
         for t in 0..4 {
-            b.push(0, &[0.0], &[0.0], 0.0, v[t], r[t]);
+            b.push(0, Sample { obs: &[0.0], act: &[0.0], logp: 0.0, value: v[t], reward: r[t] });
             if t == 1 {
                 b.end_segment(0, 2.0);
             }
@@ -238,7 +256,7 @@ mod tests {
     #[test]
     fn open_segment_is_rejected() {
         let mut b = RolloutBuffer::new(2, 1, 1);
-        b.push(1, &[0.0], &[0.0], 0.0, 0.0, 1.0);
+        b.push(1, Sample { obs: &[0.0], act: &[0.0], logp: 0.0, value: 0.0, reward: 1.0 });
         assert!(b.advantages(0.99, 0.95).is_err());
     }
 }

@@ -189,4 +189,14 @@ impl Checked {
     pub fn get(&self) -> &PpoConfig {
         &self.0
     }
+
+    /// The same configuration with another seed (every seed is valid).
+    ///
+    /// ```
+    /// let c = microbot_rl::PpoConfig::default().check().unwrap().with_seed(7);
+    /// assert_eq!(c.get().seed, 7);
+    /// ```
+    pub fn with_seed(self, seed: u64) -> Checked {
+        Checked(PpoConfig { seed, ..self.0 })
+    }
 }

@@ -52,7 +52,7 @@
 //!     }
 //! }
 //! let mut env = Match { s: vec![0.0; 8], t: 0 };
-//! let mut ppo = Ppo::new(PpoConfig { total_updates: 2, ..PpoConfig::default() }, 1, 1).unwrap();
+//! let mut ppo = Ppo::new(PpoConfig { total_updates: 2, ..PpoConfig::default() }.check().unwrap(), 1, 1).unwrap();
 //! let mut buf = RolloutBuffer::new(8, 1, 1);
 //! let rollout = ppo.collect(&mut env, 16, &mut buf).unwrap();
 //! assert_eq!(rollout.steps, 128);

@@ -85,7 +85,7 @@ fn train(ppo: &mut Ppo, env: &mut Target, updates: usize, steps: usize) {
 #[test]
 fn gaussian_log_prob_and_entropy_match_statrs() {
     let cfg = PpoConfig { init_log_std: -0.7, seed: 3, ..PpoConfig::default() };
-    let mut ppo = Ppo::new(cfg, 2, 2).unwrap();
+    let mut ppo = Ppo::new(cfg.check().unwrap(), 2, 2).unwrap();
     let obs = [0.3f32, -0.2];
     let mean = ppo.mean_action(&obs, 1);
     let acted = ppo.act(&obs, 1, false);
@@ -106,7 +106,8 @@ fn gaussian_log_prob_and_entropy_match_statrs() {
 #[test]
 fn same_seed_gives_bit_identical_parameters() {
     let run = |seed| {
-        let mut ppo = Ppo::new(PpoConfig { seed, total_updates: 3, ..PpoConfig::default() }, 2, 2).unwrap();
+        let mut ppo =
+            Ppo::new(PpoConfig { seed, total_updates: 3, ..PpoConfig::default() }.check().unwrap(), 2, 2).unwrap();
         let mut env = Target::new(8);
         train(&mut ppo, &mut env, 3, 16);
         ppo.parameters().to_vec()
@@ -124,11 +125,11 @@ fn checkpoint_resume_is_bit_identical() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("ppo.json");
 
-    let mut straight = Ppo::new(cfg.clone(), 2, 2).unwrap();
+    let mut straight = Ppo::new(cfg.clone().check().unwrap(), 2, 2).unwrap();
     let mut env_a = Target::new(8);
     train(&mut straight, &mut env_a, 3, 16);
 
-    let mut first = Ppo::new(cfg, 2, 2).unwrap();
+    let mut first = Ppo::new(cfg.check().unwrap(), 2, 2).unwrap();
     let mut env_b = Target::new(8);
     train(&mut first, &mut env_b, 1, 16);
     first.save(&path).unwrap();
@@ -144,7 +145,7 @@ fn checkpoint_resume_is_bit_identical() {
 fn bad_checkpoints_are_reported() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("ppo.json");
-    let ppo = Ppo::new(PpoConfig::default(), 2, 2).unwrap();
+    let ppo = Ppo::new(PpoConfig::default().check().unwrap(), 2, 2).unwrap();
     ppo.save(&path).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
 
@@ -165,7 +166,7 @@ fn bad_checkpoints_are_reported() {
 #[test]
 fn ppo_learns_a_known_optimum() {
     let cfg = PpoConfig { seed: 1, total_updates: 40, ..PpoConfig::default() };
-    let mut ppo = Ppo::new(cfg, 2, 2).unwrap();
+    let mut ppo = Ppo::new(cfg.check().unwrap(), 2, 2).unwrap();
     let before = policy_error(&ppo);
     let mut env = Target::new(32);
     train(&mut ppo, &mut env, 40, 16);
@@ -183,7 +184,7 @@ fn invalid_config_names_the_field() {
         (PpoConfig { actor_hidden: vec![64, 0], ..PpoConfig::default() }, "actor_hidden"),
         (PpoConfig { max_grad_norm: -1.0, ..PpoConfig::default() }, "max_grad_norm"),
     ] {
-        let e = Ppo::new(cfg, 2, 2).unwrap_err().to_string();
+        let e = cfg.check().unwrap_err().to_string();
         assert!(e.contains(field), "{e}");
     }
 }

@@ -58,7 +58,7 @@ fn cfg() -> PpoConfig {
 #[test]
 fn an_episode_ending_on_the_last_step_keeps_its_bootstrap() {
     for terminate in [true, false] {
-        let mut ppo = Ppo::new(cfg(), 1, 1).unwrap();
+        let mut ppo = Ppo::new(cfg().check().unwrap(), 1, 1).unwrap();
         let mut env = Line::new(1, 4, terminate);
         let mut buf = RolloutBuffer::new(1, 1, 1);
         ppo.collect(&mut env, 4, &mut buf).unwrap();
@@ -78,7 +78,7 @@ fn an_episode_ending_on_the_last_step_keeps_its_bootstrap() {
 /// Bug 2: a non-finite final observation is an error, not a silent NaN in every parameter.
 #[test]
 fn a_nan_final_observation_is_an_error() {
-    let mut ppo = Ppo::new(cfg(), 1, 1).unwrap();
+    let mut ppo = Ppo::new(cfg().check().unwrap(), 1, 1).unwrap();
     let mut env = Line { final_nan: true, ..Line::new(2, 3, false) };
     let mut buf = RolloutBuffer::new(2, 1, 1);
     let err = ppo.collect(&mut env, 6, &mut buf).unwrap_err();
@@ -89,7 +89,7 @@ fn a_nan_final_observation_is_an_error() {
 /// Bug 3: a rollout buffer with fewer streams than environments is an error, not a panic.
 #[test]
 fn a_buffer_with_too_few_streams_is_an_error() {
-    let mut ppo = Ppo::new(cfg(), 1, 1).unwrap();
+    let mut ppo = Ppo::new(cfg().check().unwrap(), 1, 1).unwrap();
     let mut env = Line::new(3, 5, true);
     let mut buf = RolloutBuffer::new(2, 1, 1);
     let err = ppo.collect(&mut env, 4, &mut buf).unwrap_err();
@@ -101,7 +101,7 @@ fn a_buffer_with_too_few_streams_is_an_error() {
 fn a_checkpoint_with_a_mismatched_normaliser_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("ppo.json");
-    let mut ppo = Ppo::new(PpoConfig { normalize_obs: true, ..cfg() }, 2, 1).unwrap();
+    let mut ppo = Ppo::new(PpoConfig { normalize_obs: true, ..cfg() }.check().unwrap(), 2, 1).unwrap();
     ppo.observe_raw(&[0.5, 1.0], 1);
     ppo.save(&path).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();

@@ -1,0 +1,79 @@
+//! Checkpoints: the whole learner as one JSON file, written atomically; loading checks that the
+//! file matches its own configuration.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::{LearnerState, Ppo};
+use crate::{PpoConfig, RlError};
+
+#[derive(Serialize, Deserialize)]
+struct Checkpoint {
+    format: String,
+    config: PpoConfig,
+    obs_dim: usize,
+    act_dim: usize,
+    state: LearnerState,
+}
+
+const FORMAT: &str = "microbot-rl ppo checkpoint v1";
+
+impl Ppo {
+    /// Save the whole learner (weights, optimiser, RNG, normaliser, counters, the rollout it will
+    /// continue from) to `path`, atomically (a temporary `<path>.tmp<pid>-<n>` unique to this
+    /// writer, then a rename).
+    pub fn save(&self, path: &Path) -> Result<(), RlError> {
+        let ck = Checkpoint {
+            format: FORMAT.into(),
+            config: self.cfg.clone(),
+            obs_dim: self.obs_dim,
+            act_dim: self.act_dim,
+            state: self.s.clone(),
+        };
+        let err = |m: String| RlError::Checkpoint { path: path.display().to_string(), message: m };
+        let text = serde_json::to_vec(&ck).map_err(|e| err(e.to_string()))?;
+        // A temporary unique to this writer (process and call), in the same folder.
+        static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+        let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let mut tmp = path.as_os_str().to_owned();
+        tmp.push(format!(".tmp{}-{n}", std::process::id()));
+        let tmp = std::path::PathBuf::from(tmp);
+        std::fs::write(&tmp, text).map_err(|e| err(e.to_string()))?;
+        std::fs::rename(&tmp, path).map_err(|e| err(e.to_string()))
+    }
+
+    /// Load a learner saved by [`Ppo::save`]; a corrupt or mismatched file is an error naming
+    /// the problem.
+    pub fn load(path: &Path) -> Result<Self, RlError> {
+        let err = |m: String| RlError::Checkpoint { path: path.display().to_string(), message: m };
+        let bytes = std::fs::read(path).map_err(|e| err(e.to_string()))?;
+        let ck: Checkpoint = serde_json::from_slice(&bytes).map_err(|e| err(format!("corrupt file: {e}")))?;
+        if ck.format != FORMAT {
+            return Err(err(format!("unknown format `{}` (expected `{FORMAT}`)", ck.format)));
+        }
+        let config = ck.config.check().map_err(|e| err(e.to_string()))?;
+        let mut ppo = Ppo::new(config, ck.obs_dim, ck.act_dim).map_err(|e| err(e.to_string()))?;
+        let n = ppo.s.theta.len();
+        let st = &ck.state;
+        for (what, len) in [("theta", st.theta.len()), ("adam_m", st.adam_m.len()), ("adam_v", st.adam_v.len())] {
+            if len != n {
+                return Err(err(format!("`{what}` has {len} values, the configured networks have {n}")));
+            }
+        }
+        if st.norm.is_some() != ppo.s.norm.is_some() {
+            return Err(err("observation normaliser does not match the configuration".into()));
+        }
+        if let Some(norm) = &st.norm
+            && norm.dim() != ck.obs_dim
+        {
+            return Err(err(format!(
+                "the observation normaliser has dimension {}, the observations {}",
+                norm.dim(),
+                ck.obs_dim
+            )));
+        }
+        ppo.s = ck.state;
+        Ok(ppo)
+    }
+}

@@ -1,0 +1,382 @@
+//! The PPO learner: acting and the update loop here; rollout collection ([`rollout`]), the
+//! minibatch loss on burn ([`loss`]), Adam and gradient clipping ([`adam`]) and checkpoints
+//! ([`checkpoint`]) in their own files.
+
+mod adam;
+mod checkpoint;
+mod loss;
+mod rollout;
+
+pub use adam::{AdamParams, clip_global_norm};
+
+use adam::AdamSlots;
+use loss::Minibatch;
+
+use burn::tensor::Device;
+use rand::{RngExt, SeedableRng};
+use rand_distr::StandardNormal;
+use rand_pcg::Pcg64;
+use serde::{Deserialize, Serialize};
+
+use crate::config::Checked;
+use crate::mlp::Layout;
+use crate::{BackendKind, PpoConfig, RlError, RolloutBuffer, RunningNorm};
+
+const LN_2PI: f32 = 1.837_877_1;
+
+/// Statistics of one update (means over the minibatches of all epochs run).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct UpdateStats {
+    /// Clipped surrogate loss.
+    pub policy_loss: f64,
+    /// Value loss (½ squared error, clipped if configured).
+    pub value_loss: f64,
+    /// Policy entropy (nats).
+    pub entropy: f64,
+    /// Approximate KL `E[(r − 1) − log r]` of the last epoch.
+    pub approx_kl: f64,
+    /// Fraction of samples whose ratio left `[1 − ε, 1 + ε]`.
+    pub clip_fraction: f64,
+    /// `1 − Var[R − V] / Var[R]` of the rollout's values.
+    pub explained_variance: f64,
+    /// Global gradient norm before clipping.
+    pub grad_norm: f64,
+    /// Learning rate used.
+    pub learning_rate: f64,
+    /// Epochs run (fewer than configured after a KL early stop).
+    pub epochs: usize,
+}
+
+/// Statistics of one rollout.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct RolloutStats {
+    /// Undiscounted returns of the episodes that ended during the rollout.
+    pub episode_returns: Vec<f64>,
+    /// Environment steps collected.
+    pub steps: usize,
+}
+
+/// What the policy did for a batch of observations.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Acted {
+    /// Normalised observations (what the networks saw; store these in the buffer).
+    pub obs: Vec<f32>,
+    /// Sampled (or mean) actions, unclipped.
+    pub actions: Vec<f32>,
+    /// Log-probabilities of the actions.
+    pub logp: Vec<f32>,
+    /// Value estimates.
+    pub values: Vec<f32>,
+}
+
+/// A PPO learner for continuous actions: Gaussian actor with state-independent log-std and a
+/// separate critic, trained on burn (see the crate documentation for the objective).
+///
+/// ```
+/// use microbot_rl::{Ppo, PpoConfig};
+/// let cfg = PpoConfig { seed: 1, ..PpoConfig::default() };
+/// let mut ppo = Ppo::new(cfg.check().unwrap(), 2, 1).unwrap();
+/// let acted = ppo.act(&[0.5, -0.5, 0.1, 0.2], 2, false);
+/// assert_eq!(acted.actions.len(), 2);
+/// assert_eq!(ppo.mean_action(&[0.5, -0.5], 1).len(), 1);
+/// ```
+#[derive(Debug, Clone)]
+pub struct Ppo {
+    cfg: PpoConfig,
+    obs_dim: usize,
+    act_dim: usize,
+    actor: Layout,
+    critic: Layout,
+    log_std_at: usize,
+    /// Everything that changes while learning (and is checkpointed).
+    s: LearnerState,
+    device: Device,
+}
+
+/// The mutable state of a learner: exactly what a checkpoint stores besides the configuration.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct LearnerState {
+    /// Parameters: actor, critic, log-std.
+    theta: Vec<f32>,
+    adam_m: Vec<f32>,
+    adam_v: Vec<f32>,
+    adam_t: u64,
+    rng: Pcg64,
+    norm: Option<RunningNorm>,
+    updates: u64,
+    env_steps: u64,
+    /// Observations the next rollout continues from (raw) and per-env running returns.
+    pending_obs: Option<Vec<f32>>,
+    running_returns: Vec<f64>,
+}
+
+// burn 0.22 marks ndarray deprecated in favour of flex; this crate keeps ndarray as the
+// default (it is the measured, stable path) and flex one setting away.
+#[allow(deprecated)]
+fn device_for(kind: BackendKind) -> Device {
+    match kind {
+        BackendKind::Ndarray => Device::ndarray().autodiff(),
+        #[cfg(feature = "flex")]
+        BackendKind::Flex => Device::flex().autodiff(),
+        #[cfg(not(feature = "flex"))]
+        BackendKind::Flex => unreachable!("rejected by PpoConfig::check"),
+    }
+}
+
+impl Ppo {
+    /// A learner for `obs_dim`-dimensional observations and `act_dim`-dimensional actions.
+    pub fn new(config: Checked, obs_dim: usize, act_dim: usize) -> Result<Self, RlError> {
+        let Checked(cfg) = config;
+        if obs_dim == 0 || act_dim == 0 {
+            return Err(RlError::Dimension(format!("obs_dim = {obs_dim} and act_dim = {act_dim} must be ≥ 1")));
+        }
+        let sizes = |hidden: &[usize], out: usize| {
+            let mut s = vec![obs_dim];
+            s.extend_from_slice(hidden);
+            s.push(out);
+            s
+        };
+        let actor = Layout::new(&sizes(&cfg.actor_hidden, act_dim), cfg.activation, 0);
+        let critic = Layout::new(&sizes(&cfg.critic_hidden, 1), cfg.activation, actor.end());
+        let log_std_at = critic.end();
+        let n = log_std_at + act_dim;
+        let mut theta = vec![0.0f32; n];
+        let mut rng = Pcg64::seed_from_u64(cfg.seed);
+        actor.init(&mut theta, 0.01, &mut rng);
+        critic.init(&mut theta, 1.0, &mut rng);
+        theta[log_std_at..].iter_mut().for_each(|v| *v = cfg.init_log_std as f32);
+        let norm = cfg.normalize_obs.then(|| RunningNorm::new(obs_dim));
+        let device = device_for(cfg.backend);
+        Ok(Self {
+            obs_dim,
+            act_dim,
+            actor,
+            critic,
+            log_std_at,
+            s: LearnerState {
+                adam_m: vec![0.0; n],
+                adam_v: vec![0.0; n],
+                theta,
+                adam_t: 0,
+                rng,
+                norm,
+                updates: 0,
+                env_steps: 0,
+                pending_obs: None,
+                running_returns: vec![],
+            },
+            device,
+            cfg,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &PpoConfig {
+        &self.cfg
+    }
+
+    /// The configuration as the checked type (valid: the learner was built from it).
+    pub fn checked_config(&self) -> Checked {
+        Checked(self.cfg.clone())
+    }
+
+    /// Observation dimension.
+    pub fn obs_dim(&self) -> usize {
+        self.obs_dim
+    }
+
+    /// Action dimension.
+    pub fn act_dim(&self) -> usize {
+        self.act_dim
+    }
+
+    /// All parameters, flat: actor, critic, log-std.
+    pub fn parameters(&self) -> &[f32] {
+        &self.s.theta
+    }
+
+    /// Updates done so far.
+    pub fn updates(&self) -> u64 {
+        self.s.updates
+    }
+
+    /// Environment steps collected so far by [`Ppo::collect`].
+    pub fn env_steps(&self) -> u64 {
+        self.s.env_steps
+    }
+
+    /// The state-independent log standard deviations of the policy.
+    pub fn log_std(&self) -> &[f32] {
+        &self.s.theta[self.log_std_at..]
+    }
+
+    /// Restart the learner's sampling stream from `seed` (for example after cloning a learner,
+    /// so that the copy explores independently of the original).
+    pub fn reseed(&mut self, seed: u64) {
+        self.s.rng = Pcg64::seed_from_u64(seed);
+    }
+
+    fn normalized(&self, obs: &[f32]) -> Vec<f32> {
+        let mut x = obs.to_vec();
+        if let Some(n) = &self.s.norm {
+            n.normalize(&mut x);
+        }
+        x
+    }
+
+    /// Update the observation normaliser with raw observations (`n` rows); a no-op without
+    /// normalisation. [`Ppo::collect`] does this itself.
+    pub fn observe_raw(&mut self, obs: &[f32], n: usize) {
+        if let Some(norm) = &mut self.s.norm {
+            norm.update(obs, n);
+        }
+    }
+
+    /// Mean action of the policy for `n` raw observations (deterministic policy).
+    pub fn mean_action(&self, obs: &[f32], n: usize) -> Vec<f32> {
+        let x = self.normalized(obs);
+        let mut out = vec![];
+        self.actor.forward_host(&self.s.theta, &x, n, &mut out);
+        out
+    }
+
+    /// Value estimates for `n` raw observations.
+    pub fn value(&self, obs: &[f32], n: usize) -> Vec<f32> {
+        let x = self.normalized(obs);
+        let mut out = vec![];
+        self.critic.forward_host(&self.s.theta, &x, n, &mut out);
+        out
+    }
+
+    /// Act on `n` raw observations: sample `a = μ + σ z` from the learner's seeded stream (or take
+    /// `μ` when `deterministic`), with log-probabilities of the unclipped sample and values.
+    pub fn act(&mut self, obs: &[f32], n: usize, deterministic: bool) -> Acted {
+        let x = self.normalized(obs);
+        let (mut mean, mut values) = (vec![], vec![]);
+        self.actor.forward_host(&self.s.theta, &x, n, &mut mean);
+        self.critic.forward_host(&self.s.theta, &x, n, &mut values);
+        let d = self.act_dim;
+        let log_std: Vec<f32> = self.s.theta[self.log_std_at..].to_vec();
+        let log_std_sum: f32 = log_std.iter().sum();
+        let mut actions = mean;
+        let mut logp = vec![0.0f32; n];
+        for r in 0..n {
+            let mut quad = 0.0f32;
+            if !deterministic {
+                for j in 0..d {
+                    let z: f64 = self.s.rng.sample(StandardNormal);
+                    let z = z as f32;
+                    actions[r * d + j] += log_std[j].exp() * z;
+                    quad += z * z;
+                }
+            }
+            logp[r] = -0.5 * quad - log_std_sum - 0.5 * d as f32 * LN_2PI;
+        }
+        Acted { obs: x, actions, logp, values }
+    }
+
+    /// One PPO update on `buffer` (every segment must be closed).
+    pub fn update(&mut self, buffer: &RolloutBuffer) -> Result<UpdateStats, RlError> {
+        let cfg = self.cfg.clone();
+        let (adv, ret) = buffer.advantages(cfg.gamma, cfg.gae_lambda)?;
+        let (obs, act, old_logp, old_v) = buffer.flat();
+        let total = adv.len();
+        if total == 0 {
+            return Err(RlError::Buffer("no transitions to learn from".into()));
+        }
+        let lr = if cfg.anneal_lr {
+            cfg.learning_rate * (1.0 - self.s.updates as f64 / cfg.total_updates as f64).max(0.0)
+        } else {
+            cfg.learning_rate
+        };
+        let (od, ad) = (self.obs_dim, self.act_dim);
+        let mut idx: Vec<usize> = (0..total).collect();
+        let mut sums = UpdateStats { learning_rate: lr, ..UpdateStats::default() };
+        let mut batches = 0usize;
+        let mut grad = vec![0.0f32; self.s.theta.len()];
+        for epoch in 0..cfg.epochs {
+            // Fisher–Yates shuffle from the learner's stream.
+            for i in (1..total).rev() {
+                let j = self.s.rng.random_range(0..=i);
+                idx.swap(i, j);
+            }
+            let (mut kl_sum, mut kl_n) = (0.0, 0usize);
+            for chunk in idx.chunks(cfg.minibatch_size) {
+                let b = chunk.len();
+                let gather = |src: &[f32], w: usize| -> Vec<f32> {
+                    let mut v = Vec::with_capacity(b * w);
+                    for &i in chunk {
+                        v.extend_from_slice(&src[i * w..(i + 1) * w]);
+                    }
+                    v
+                };
+                let mut mb_adv = gather(&adv, 1);
+                if cfg.norm_adv && b > 1 {
+                    let m = mb_adv.iter().map(|&a| a as f64).sum::<f64>() / b as f64;
+                    let s = (mb_adv.iter().map(|&a| (a as f64 - m).powi(2)).sum::<f64>() / (b - 1) as f64).sqrt();
+                    mb_adv.iter_mut().for_each(|a| *a = ((*a as f64 - m) / (s + 1e-8)) as f32);
+                }
+                let mb = Minibatch {
+                    obs: gather(&obs, od),
+                    act: gather(&act, ad),
+                    old_logp: gather(&old_logp, 1),
+                    adv: mb_adv,
+                    ret: gather(&ret, 1),
+                    old_v: gather(&old_v, 1),
+                };
+                let out = self.minibatch_step(mb, &mut grad);
+                let norm = grad.iter().map(|g| (*g as f64).powi(2)).sum::<f64>().sqrt();
+                sums.grad_norm += norm;
+                clip_global_norm(&mut grad, norm, cfg.max_grad_norm);
+                let adam = AdamParams { eps: cfg.adam_eps, ..AdamParams::PYTORCH };
+                let mut slots = AdamSlots { m: &mut self.s.adam_m, v: &mut self.s.adam_v, t: &mut self.s.adam_t };
+                adam.step(&mut self.s.theta, &grad, &mut slots, lr);
+                sums.policy_loss += out.policy_loss;
+                sums.value_loss += out.value_loss;
+                sums.entropy += out.entropy;
+                kl_sum += out.approx_kl * b as f64;
+                sums.clip_fraction += out.clip_fraction;
+                kl_n += b;
+                batches += 1;
+            }
+            sums.approx_kl = kl_sum / kl_n as f64;
+            sums.epochs = epoch + 1;
+            if let Some(target) = cfg.target_kl
+                && sums.approx_kl > target
+            {
+                break;
+            }
+        }
+        let nb = batches as f64;
+        sums.policy_loss /= nb;
+        sums.value_loss /= nb;
+        sums.entropy /= nb;
+        sums.clip_fraction /= nb;
+        sums.grad_norm /= nb;
+        let vm = variance(&ret);
+        let resid: Vec<f32> = ret.iter().zip(&old_v).map(|(r, v)| r - v).collect();
+        sums.explained_variance = if vm == 0.0 { f64::NAN } else { 1.0 - variance(&resid) / vm };
+        self.s.updates += 1;
+        tracing::debug!(
+            update = self.s.updates,
+            policy_loss = sums.policy_loss,
+            value_loss = sums.value_loss,
+            entropy = sums.entropy,
+            approx_kl = sums.approx_kl,
+            clip_fraction = sums.clip_fraction,
+            explained_variance = sums.explained_variance,
+            grad_norm = sums.grad_norm,
+            "ppo update"
+        );
+        Ok(sums)
+    }
+}
+
+fn mean(v: &[f32]) -> f64 {
+    v.iter().map(|&x| x as f64).sum::<f64>() / v.len().max(1) as f64
+}
+
+fn variance(v: &[f32]) -> f64 {
+    let m = mean(v);
+    v.iter().map(|&x| (x as f64 - m).powi(2)).sum::<f64>() / v.len().max(1) as f64
+}
