@@ -337,6 +337,7 @@ impl ExperimentConfig {
         self.ppo.check().map_err(|err| ExperimentError::Config(format!("ppo: {err}")))?;
         self.detection.detector.check().map_err(|err| ExperimentError::Config(format!("detection.detector: {err}")))?;
         self.detection.ensemble.check().map_err(|err| ExperimentError::Config(format!("detection.ensemble: {err}")))?;
+        self.detection.linear.check().map_err(|err| ExperimentError::Config(format!("detection.linear: {err}")))?;
         for m in std::iter::once(&d.partial_model).chain(&d.ablation) {
             m.build(&d.ensemble, d.linear, 0)
                 .map_err(|err| ExperimentError::Config(format!("detection.{}: {err}", m.name())))?;

@@ -17,7 +17,13 @@
 //! `refresh_every` updates to keep round-off from accumulating. The epistemic uncertainty is the
 //! posterior standard deviation of the mean, `sqrt(mean_j σ_j² · φᵀPφ)`.
 
-use std::sync::Arc;
+mod features;
+mod state;
+
+pub use features::{FeatureFn, Features, MAX_FEATURES};
+pub use state::LinearState;
+
+pub(crate) use features::monomial_count;
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt;
@@ -25,59 +31,7 @@ use faer::{Mat, Par};
 use serde::{Deserialize, Serialize};
 
 use crate::{DetectError, PartialModel};
-
-/// Most features a [`LinearGaussian`] model may have: it keeps two `p × p` matrices of `f64`
-/// (2048² · 8 B = 32 MiB each).
-pub const MAX_FEATURES: usize = 2048;
-
-/// `C(inputs + degree, degree)`, the number of monomials of total degree ≤ `degree`, saturating
-/// at `usize::MAX`.
-fn monomial_count(inputs: usize, degree: usize) -> usize {
-    let mut c: u128 = 1;
-    for i in 0..degree as u128 {
-        // C(n, i + 1) = C(n, i) · (n − i) / (i + 1), exact at every step.
-        c = c.saturating_mul(inputs as u128 + degree as u128 - i) / (i + 1);
-        if c > usize::MAX as u128 {
-            return usize::MAX;
-        }
-    }
-    c as usize
-}
-
-/// A user-supplied feature map: writes `φ(x)` into the slice (of the declared dimension).
-pub type FeatureFn = Arc<dyn Fn(&[f64], &mut [f64]) + Send + Sync>;
-
-/// The feature map `φ` of a [`LinearGaussian`] model.
-#[derive(Clone, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
-pub enum Features {
-    /// `φ(x) = (1, x_1, …, x_m)`.
-    Raw,
-    /// Every monomial of the inputs of total degree `0 ≤ k ≤ degree` (`C(m + degree, degree)`
-    /// features, the constant included).
-    Polynomial {
-        /// Highest total degree.
-        degree: usize,
-    },
-    /// A closure and its output dimension (not serialisable).
-    #[serde(skip)]
-    Custom {
-        /// Number of features written.
-        dim: usize,
-        /// The map.
-        map: FeatureFn,
-    },
-}
-
-impl std::fmt::Debug for Features {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Features::Raw => write!(f, "Raw"),
-            Features::Polynomial { degree } => write!(f, "Polynomial {{ degree: {degree} }}"),
-            Features::Custom { dim, .. } => write!(f, "Custom {{ dim: {dim} }}"),
-        }
-    }
-}
+use features::{Map, Monomials};
 
 /// Hyper-parameters of a [`LinearGaussian`] model (serde).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -96,52 +50,41 @@ pub struct LinearParams {
     pub refresh_every: u64,
 }
 
+impl LinearParams {
+    /// The parameters, validated: `λ₀`, `s₀` and the floor finite and > 0, `n₀` finite and ≥ 0,
+    /// `refresh_every ≥ 1` ([`LinearGaussian::new`] checks them so).
+    ///
+    /// ```
+    /// use context_detect::LinearParams;
+    /// assert!(LinearParams::default().check().is_ok());
+    /// let bad = LinearParams { prior_precision: 0.0, ..LinearParams::default() };
+    /// assert!(bad.check().unwrap_err().to_string().contains("prior_precision"));
+    /// ```
+    pub fn check(self) -> Result<LinearParams, DetectError> {
+        let bad = |field, reason: String| Err(DetectError::InvalidParam { field, reason });
+        for (field, v) in [
+            ("prior_precision", self.prior_precision),
+            ("prior_variance", self.prior_variance),
+            ("variance_floor", self.variance_floor),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(field, format!("must be finite and > 0, got {v}"));
+            }
+        }
+        if !(self.prior_count.is_finite() && self.prior_count >= 0.0) {
+            return bad("prior_count", format!("must be finite and ≥ 0, got {}", self.prior_count));
+        }
+        if self.refresh_every == 0 {
+            return bad("refresh_every", "must be ≥ 1".into());
+        }
+        Ok(self)
+    }
+}
+
 impl Default for LinearParams {
     fn default() -> Self {
         Self { prior_precision: 1e-3, prior_variance: 1.0, prior_count: 0.0, variance_floor: 1e-8, refresh_every: 4096 }
     }
-}
-
-/// Monomial features built incrementally: feature `k` = feature `parent[k]` × `x[var[k]]`.
-#[derive(Debug, Clone)]
-struct Monomials {
-    parent: Vec<usize>,
-    var: Vec<usize>,
-}
-
-impl Monomials {
-    fn new(inputs: usize, degree: usize) -> Self {
-        // Graded order; each monomial extends a lower one by a variable index ≥ its last one.
-        let (mut parent, mut var, mut last) = (vec![0], vec![0], vec![0usize]);
-        let mut level = vec![0usize];
-        for _ in 0..degree {
-            let mut next = vec![];
-            for &k in &level {
-                let start = if k == 0 { 0 } else { last[k] };
-                for v in start..inputs {
-                    parent.push(k);
-                    var.push(v);
-                    last.push(v);
-                    next.push(parent.len() - 1);
-                }
-            }
-            level = next;
-        }
-        Self { parent, var }
-    }
-    fn eval(&self, x: &[f64], out: &mut [f64]) {
-        out[0] = 1.0;
-        for k in 1..self.parent.len() {
-            out[k] = out[self.parent[k]] * x[self.var[k]];
-        }
-    }
-}
-
-#[derive(Clone)]
-enum Map {
-    Raw,
-    Poly(Monomials),
-    Custom(FeatureFn),
 }
 
 /// Bayesian linear-Gaussian regression (see the module documentation).
@@ -161,29 +104,36 @@ enum Map {
 /// ```
 #[derive(Clone)]
 pub struct LinearGaussian {
-    inputs: usize,
-    outputs: usize,
-    p: usize,
+    /// Everything learned: `Λ` (p×p, row-major), `P = Λ⁻¹` (only the upper triangle kept
+    /// current), `W` (p×d), `Σ φ yᵀ` (p×d), `Σ y²`, the residual sums `S_j`, the counts, and the
+    /// features observed but not yet added to `Λ` (`p × PENDING`, feature-major).
+    s: LinearState,
     map: Map,
-    params: LinearParams,
-    /// `Λ` (p×p, row-major).
-    lambda: Vec<f64>,
-    /// `P = Λ⁻¹` (p×p; only the upper triangle is kept current).
-    cov: Vec<f64>,
-    /// `W` (p×d).
-    w: Vec<f64>,
-    /// `Σ φ yᵀ` (p×d).
-    b: Vec<f64>,
-    /// `Σ y²` (d).
-    yy: Vec<f64>,
-    /// Regularised residual sums `S_j` (d).
-    sse: Vec<f64>,
-    n: u64,
-    since_refresh: u64,
-    /// Features observed but not yet added to `Λ` (`p × PENDING`, feature-major).
-    pending: Vec<f64>,
-    n_pending: usize,
     scratch: std::cell::RefCell<Scratch>,
+    /// The Cholesky factor, right-hand sides and faer's workspace of [`Self::refresh`], sized
+    /// once.
+    chol: Refactor,
+}
+
+/// Workspace of a refactorisation: `L` (p×p), `[I | B]` (p×(p+d)) and faer's scratch.
+struct Refactor {
+    l: Mat<f64>,
+    rhs: Mat<f64>,
+    mem: MemBuffer,
+}
+
+impl Refactor {
+    fn new(p: usize, d: usize) -> Self {
+        let req = llt::factor::cholesky_in_place_scratch::<f64>(p, Par::Seq, Default::default())
+            .or(llt::solve::solve_in_place_scratch::<f64>(p, p + d, Par::Seq));
+        Self { l: Mat::zeros(p, p), rhs: Mat::zeros(p, p + d), mem: MemBuffer::new(req) }
+    }
+}
+
+impl Clone for Refactor {
+    fn clone(&self) -> Self {
+        Self::new(self.l.nrows(), self.rhs.ncols() - self.l.nrows())
+    }
 }
 
 /// Feature rows batched before `Λ += ΦᵀΦ`.
@@ -204,109 +154,11 @@ struct Scratch {
 impl std::fmt::Debug for LinearGaussian {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("LinearGaussian")
-            .field("inputs", &self.inputs)
-            .field("outputs", &self.outputs)
-            .field("features", &self.p)
-            .field("samples", &self.n)
+            .field("inputs", &self.s.inputs)
+            .field("outputs", &self.s.outputs)
+            .field("features", &self.s.p)
+            .field("samples", &self.s.n)
             .finish_non_exhaustive()
-    }
-}
-
-/// The learned state of a [`LinearGaussian`] (serde), without its feature map: what a
-/// checkpoint stores. Restore it with [`LinearGaussian::from_state`] and the same features.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LinearState {
-    inputs: usize,
-    outputs: usize,
-    features: usize,
-    params: LinearParams,
-    lambda: Vec<f64>,
-    cov: Vec<f64>,
-    w: Vec<f64>,
-    b: Vec<f64>,
-    yy: Vec<f64>,
-    sse: Vec<f64>,
-    n: u64,
-    since_refresh: u64,
-    pending: Vec<f64>,
-    n_pending: usize,
-}
-
-impl LinearGaussian {
-    /// Snapshot of everything learned (exact: restoring it continues bit-identically).
-    ///
-    /// ```
-    /// use context_detect::{Features, LinearGaussian, LinearParams, PartialModel};
-    /// let mut m = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default()).unwrap();
-    /// m.observe(&[1.0], &[2.0]);
-    /// let json = serde_json::to_string(&m.state()).unwrap();
-    /// let back = LinearGaussian::from_state(serde_json::from_str(&json).unwrap(), Features::Raw).unwrap();
-    /// let (mut a, mut va, mut b, mut vb) = ([0.0], [0.0], [0.0], [0.0]);
-    /// m.predict(&[0.5], &mut a, &mut va);
-    /// back.predict(&[0.5], &mut b, &mut vb);
-    /// assert_eq!((a, va), (b, vb));
-    /// ```
-    pub fn state(&self) -> LinearState {
-        LinearState {
-            inputs: self.inputs,
-            outputs: self.outputs,
-            features: self.p,
-            params: self.params,
-            lambda: self.lambda.clone(),
-            cov: self.cov.clone(),
-            w: self.w.clone(),
-            b: self.b.clone(),
-            yy: self.yy.clone(),
-            sse: self.sse.clone(),
-            n: self.n,
-            since_refresh: self.since_refresh,
-            pending: self.pending.clone(),
-            n_pending: self.n_pending,
-        }
-    }
-
-    /// A model restored from [`LinearGaussian::state`] with the feature map it was built with;
-    /// an error names any mismatch.
-    pub fn from_state(state: LinearState, features: Features) -> Result<Self, DetectError> {
-        let mut m = Self::new(state.inputs, state.outputs, features, state.params)?;
-        let bad = |what: &str, expected: usize, got: usize| {
-            Err(DetectError::InvalidParam {
-                field: "state",
-                reason: format!("{what}: expected {expected} values, the saved state has {got}"),
-            })
-        };
-        let (p, d) = (m.p, m.outputs);
-        if state.features != p {
-            return bad("feature count", p, state.features);
-        }
-        for (what, expected, got) in [
-            ("lambda", p * p, state.lambda.len()),
-            ("cov", p * p, state.cov.len()),
-            ("w", p * d, state.w.len()),
-            ("b", p * d, state.b.len()),
-            ("yy", d, state.yy.len()),
-            ("sse", d, state.sse.len()),
-            ("pending", PENDING * p, state.pending.len()),
-        ] {
-            if expected != got {
-                return bad(what, expected, got);
-            }
-        }
-        if state.n_pending > PENDING {
-            return bad("pending rows", PENDING, state.n_pending);
-        }
-        m.lambda = state.lambda;
-        m.cov = state.cov;
-        m.w = state.w;
-        m.b = state.b;
-        m.yy = state.yy;
-        m.sse = state.sse;
-        m.n = state.n;
-        m.since_refresh = state.since_refresh;
-        m.pending = state.pending;
-        m.n_pending = state.n_pending;
-        Ok(m)
     }
 }
 
@@ -317,21 +169,7 @@ impl LinearGaussian {
         if inputs == 0 || outputs == 0 {
             return bad("inputs", format!("inputs and outputs must be ≥ 1, got {inputs} and {outputs}"));
         }
-        for (field, v) in [
-            ("prior_precision", params.prior_precision),
-            ("prior_variance", params.prior_variance),
-            ("variance_floor", params.variance_floor),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return bad(field, format!("must be finite and > 0, got {v}"));
-            }
-        }
-        if !(params.prior_count.is_finite() && params.prior_count >= 0.0) {
-            return bad("prior_count", format!("must be finite and ≥ 0, got {}", params.prior_count));
-        }
-        if params.refresh_every == 0 {
-            return bad("refresh_every", "must be ≥ 1".into());
-        }
+        let params = params.check()?;
         let too_many = |what: &str, p: usize| {
             bad(
                 "features",
@@ -376,21 +214,23 @@ impl LinearGaussian {
             cov[i * p + i] = 1.0 / params.prior_precision;
         }
         Ok(Self {
-            inputs,
-            outputs,
-            p,
+            s: LinearState {
+                inputs,
+                outputs,
+                p,
+                params,
+                lambda,
+                cov,
+                w: vec![0.0; p * outputs],
+                b: vec![0.0; p * outputs],
+                yy: vec![0.0; outputs],
+                sse: vec![0.0; outputs],
+                n: 0,
+                since_refresh: 0,
+                pending: vec![0.0; PENDING * p],
+                n_pending: 0,
+            },
             map,
-            params,
-            lambda,
-            cov,
-            w: vec![0.0; p * outputs],
-            b: vec![0.0; p * outputs],
-            yy: vec![0.0; outputs],
-            sse: vec![0.0; outputs],
-            n: 0,
-            since_refresh: 0,
-            pending: vec![0.0; PENDING * p],
-            n_pending: 0,
             scratch: std::cell::RefCell::new(Scratch {
                 phi: vec![0.0; p],
                 pphi: vec![0.0; p],
@@ -399,42 +239,32 @@ impl LinearGaussian {
                 cached: false,
                 s: 0.0,
             }),
+            chol: Refactor::new(p, outputs),
         })
     }
 
     /// Number of features `p`.
     pub fn feature_dim(&self) -> usize {
-        self.p
+        self.s.p
     }
 
     /// Noise variance estimate `σ_j²` of output `j` (the prior `s₀` before any data).
     pub fn noise_variance(&self, j: usize) -> f64 {
-        let n0 = self.params.prior_count;
-        let count = self.n as f64 + n0;
+        let n0 = self.s.params.prior_count;
+        let count = self.s.n as f64 + n0;
         if count <= 0.0 {
-            return self.params.prior_variance;
+            return self.s.params.prior_variance;
         }
-        ((self.sse[j].max(0.0) + n0 * self.params.prior_variance) / count).max(self.params.variance_floor)
+        ((self.s.sse[j].max(0.0) + n0 * self.s.params.prior_variance) / count).max(self.s.params.variance_floor)
     }
 
     /// Posterior mean weights of output `j` (one per feature).
     pub fn weights(&self, j: usize) -> Vec<f64> {
-        (0..self.p).map(|i| self.w[i * self.outputs + j]).collect()
+        (0..self.s.p).map(|i| self.s.w[i * self.s.outputs + j]).collect()
     }
 
     fn features(&self, x: &[f64], phi: &mut [f64]) {
-        Self::map_features(&self.map, x, phi);
-    }
-
-    fn map_features(map: &Map, x: &[f64], phi: &mut [f64]) {
-        match map {
-            Map::Raw => {
-                phi[0] = 1.0;
-                phi[1..].copy_from_slice(x);
-            }
-            Map::Poly(m) => m.eval(x, phi),
-            Map::Custom(f) => f(x, phi),
-        }
+        self.map.eval(x, phi);
     }
 
     /// `φᵀ P φ` and `P φ` (into `pphi`), reading only the upper triangle of the symmetric `P`
@@ -467,26 +297,26 @@ impl LinearGaussian {
     /// one evaluation of the features and of `φᵀPφ`. With `keep`, `Pφ` is computed too and
     /// cached for an `observe` at the same `x`.
     fn predict_inner(&self, x: &[f64], mean: &mut [f64], var: &mut [f64], keep: bool) -> f64 {
-        let (p, d) = (self.p, self.outputs);
+        let (p, d) = (self.s.p, self.s.outputs);
         let mut scratch = self.scratch.borrow_mut();
         let sc = &mut *scratch;
         self.features(x, &mut sc.phi);
         let s = if keep {
-            let s = Self::quad(&self.cov, p, &sc.phi, &mut sc.pphi);
+            let s = Self::quad(&self.s.cov, p, &sc.phi, &mut sc.pphi);
             sc.cached_x.copy_from_slice(x);
             sc.cached = true;
             sc.s = s;
             s
         } else {
             sc.cached = false;
-            Self::half_quad(&self.cov, p, &sc.phi)
+            Self::half_quad(&self.s.cov, p, &sc.phi)
         }
         .max(0.0);
         let phi = &sc.phi;
         let mut mean_var = 0.0;
         for j in 0..d {
             let nv = self.noise_variance(j);
-            mean[j] = if d == 1 { dot(&self.w, phi) } else { (0..p).map(|i| self.w[i * d + j] * phi[i]).sum() };
+            mean[j] = if d == 1 { dot(&self.s.w, phi) } else { (0..p).map(|i| self.s.w[i * d + j] * phi[i]).sum() };
             var[j] = nv * (1.0 + s);
             mean_var += nv;
         }
@@ -495,37 +325,40 @@ impl LinearGaussian {
 
     /// Add the batched feature vectors to `Λ`: `Λ += ΦᵀΦ`.
     fn flush(&mut self) {
-        if self.n_pending == 0 {
+        if self.s.n_pending == 0 {
             return;
         }
-        let (p, m) = (self.p, self.n_pending);
+        let (p, m) = (self.s.p, self.s.n_pending);
         // `pending` is feature-major (row i holds feature i of the batch): Λ_ij += ⟨row_i, row_j⟩.
         for i in 0..p {
-            let ri = &self.pending[i * PENDING..i * PENDING + m];
+            let ri = &self.s.pending[i * PENDING..i * PENDING + m];
             for j in i..p {
-                let v = dot(ri, &self.pending[j * PENDING..j * PENDING + m]);
-                self.lambda[i * p + j] += v;
+                let v = dot(ri, &self.s.pending[j * PENDING..j * PENDING + m]);
+                self.s.lambda[i * p + j] += v;
                 if j != i {
-                    self.lambda[j * p + i] += v;
+                    self.s.lambda[j * p + i] += v;
                 }
             }
         }
-        self.n_pending = 0;
+        self.s.n_pending = 0;
     }
 
     /// Recompute `P`, `W` and `S` from the sufficient statistics (faer Cholesky of `Λ`).
     fn refresh(&mut self) {
         self.flush();
-        let p = self.p;
-        let d = self.outputs;
-        let mut l = Mat::<f64>::from_fn(p, p, |i, j| self.lambda[i * p + j]);
-        let req = llt::factor::cholesky_in_place_scratch::<f64>(p, Par::Seq, Default::default());
-        let mut mem = MemBuffer::new(req);
+        let p = self.s.p;
+        let d = self.s.outputs;
+        let Refactor { l, rhs, mem } = &mut self.chol;
+        for i in 0..p {
+            for j in 0..p {
+                l[(i, j)] = self.s.lambda[i * p + j];
+            }
+        }
         if llt::factor::cholesky_in_place(
             l.as_mut(),
             Default::default(),
             Par::Seq,
-            MemStack::new(&mut mem),
+            MemStack::new(mem),
             Default::default(),
         )
         .is_err()
@@ -533,42 +366,39 @@ impl LinearGaussian {
             // Λ ⪰ λ₀ I in exact arithmetic; if round-off broke it, keep the recursive estimates.
             return;
         }
-        let mut rhs =
-            Mat::<f64>::from_fn(
-                p,
-                p + d,
-                |i, j| {
-                    if j < p { if i == j { 1.0 } else { 0.0 } } else { self.b[i * d + (j - p)] }
-                },
-            );
-        llt::solve::solve_in_place(l.as_ref(), rhs.as_mut(), Par::Seq, MemStack::new(&mut mem));
+        for i in 0..p {
+            for j in 0..p + d {
+                rhs[(i, j)] = if j < p { if i == j { 1.0 } else { 0.0 } } else { self.s.b[i * d + (j - p)] };
+            }
+        }
+        llt::solve::solve_in_place(l.as_ref(), rhs.as_mut(), Par::Seq, MemStack::new(mem));
         for i in 0..p {
             for j in 0..p {
-                self.cov[i * p + j] = rhs[(i, j)];
+                self.s.cov[i * p + j] = rhs[(i, j)];
             }
             for j in 0..d {
-                self.w[i * d + j] = rhs[(i, p + j)];
+                self.s.w[i * d + j] = rhs[(i, p + j)];
             }
         }
         for j in 0..d {
-            let bw: f64 = (0..p).map(|i| self.b[i * d + j] * self.w[i * d + j]).sum();
-            self.sse[j] = (self.yy[j] - bw).max(0.0);
+            let bw: f64 = (0..p).map(|i| self.s.b[i * d + j] * self.s.w[i * d + j]).sum();
+            self.s.sse[j] = (self.s.yy[j] - bw).max(0.0);
         }
-        self.since_refresh = 0;
+        self.s.since_refresh = 0;
         self.scratch.get_mut().cached = false;
     }
 }
 
 impl PartialModel for LinearGaussian {
     fn input_dim(&self) -> usize {
-        self.inputs
+        self.s.inputs
     }
     fn output_dim(&self) -> usize {
-        self.outputs
+        self.s.outputs
     }
 
     fn observe(&mut self, x: &[f64], y: &[f64]) {
-        let (p, d) = (self.p, self.outputs);
+        let (p, d) = (self.s.p, self.s.outputs);
         let scratch = self.scratch.get_mut();
         let reuse = scratch.cached && scratch.cached_x == x;
         scratch.cached = false; // P changes below
@@ -576,65 +406,66 @@ impl PartialModel for LinearGaussian {
         let s = if reuse {
             scratch.s
         } else {
-            Self::map_features(&self.map, x, phi);
-            Self::quad(&self.cov, p, phi, pphi)
+            self.map.eval(x, phi);
+            Self::quad(&self.s.cov, p, phi, pphi)
         };
         let denom = 1.0 + s;
         for j in 0..d {
-            let pred: f64 = if d == 1 { dot(&self.w, phi) } else { (0..p).map(|i| self.w[i * d + j] * phi[i]).sum() };
+            let pred: f64 =
+                if d == 1 { dot(&self.s.w, phi) } else { (0..p).map(|i| self.s.w[i * d + j] * phi[i]).sum() };
             e[j] = y[j] - pred;
-            self.sse[j] += e[j] * e[j] / denom;
-            self.yy[j] += y[j] * y[j];
+            self.s.sse[j] += e[j] * e[j] / denom;
+            self.s.yy[j] += y[j] * y[j];
         }
         for i in 0..p {
             let k = pphi[i] / denom;
             for j in 0..d {
-                self.w[i * d + j] += k * e[j];
-                self.b[i * d + j] += phi[i] * y[j];
+                self.s.w[i * d + j] += k * e[j];
+                self.s.b[i * d + j] += phi[i] * y[j];
             }
             // Upper triangle only: P stays symmetric in exact arithmetic.
-            let row = &mut self.cov[i * p + i..(i + 1) * p];
+            let row = &mut self.s.cov[i * p + i..(i + 1) * p];
             for (c, pj) in row.iter_mut().zip(pphi[i..].iter()) {
                 *c -= k * pj;
             }
         }
         // Λ += φφᵀ is deferred: feature vectors are batched and added as one ΦᵀΦ product.
         for (i, f) in scratch.phi.iter().enumerate() {
-            self.pending[i * PENDING + self.n_pending] = *f;
+            self.s.pending[i * PENDING + self.s.n_pending] = *f;
         }
-        self.n_pending += 1;
-        if self.n_pending == PENDING {
+        self.s.n_pending += 1;
+        if self.s.n_pending == PENDING {
             self.flush();
         }
-        self.n += 1;
-        self.since_refresh += 1;
-        if self.since_refresh >= self.params.refresh_every {
+        self.s.n += 1;
+        self.s.since_refresh += 1;
+        if self.s.since_refresh >= self.s.params.refresh_every {
             self.refresh();
         }
     }
 
     fn forget(&mut self, x: &[f64], y: &[f64]) {
-        if self.n == 0 {
+        if self.s.n == 0 {
             return;
         }
         self.flush();
-        let (p, d) = (self.p, self.outputs);
+        let (p, d) = (self.s.p, self.s.outputs);
         let mut phi = std::mem::take(&mut self.scratch.get_mut().phi);
         self.features(x, &mut phi);
         for i in 0..p {
             for j in 0..p {
-                self.lambda[i * p + j] -= phi[i] * phi[j];
+                self.s.lambda[i * p + j] -= phi[i] * phi[j];
             }
             for j in 0..d {
-                self.b[i * d + j] -= phi[i] * y[j];
+                self.s.b[i * d + j] -= phi[i] * y[j];
             }
         }
         for j in 0..d {
-            self.yy[j] -= y[j] * y[j];
+            self.s.yy[j] -= y[j] * y[j];
         }
         self.scratch.get_mut().phi = phi;
         self.scratch.get_mut().cached = false;
-        self.n -= 1;
+        self.s.n -= 1;
         self.refresh();
     }
 
@@ -647,18 +478,18 @@ impl PartialModel for LinearGaussian {
     }
 
     fn epistemic(&self, x: &[f64]) -> f64 {
-        let p = self.p;
+        let p = self.s.p;
         let mut scratch = self.scratch.borrow_mut();
         scratch.cached = false;
         let Scratch { phi, pphi, .. } = &mut *scratch;
         self.features(x, phi);
-        let s = Self::quad(&self.cov, p, phi, pphi);
-        let mean_var = (0..self.outputs).map(|j| self.noise_variance(j)).sum::<f64>() / self.outputs as f64;
+        let s = Self::quad(&self.s.cov, p, phi, pphi);
+        let mean_var = (0..self.s.outputs).map(|j| self.noise_variance(j)).sum::<f64>() / self.s.outputs as f64;
         (mean_var * s.max(0.0)).sqrt()
     }
 
     fn samples(&self) -> u64 {
-        self.n
+        self.s.n
     }
 }
 
@@ -722,18 +553,18 @@ mod tests {
         }
         let mut batch = m.clone();
         batch.refresh();
-        for i in 0..m.w.len() {
-            assert_abs_diff_eq!(m.w[i], batch.w[i], epsilon = 1e-8);
+        for i in 0..m.s.w.len() {
+            assert_abs_diff_eq!(m.s.w[i], batch.s.w[i], epsilon = 1e-8);
         }
         for j in 0..2 {
-            assert_abs_diff_eq!(m.sse[j], batch.sse[j], epsilon = 1e-8);
+            assert_abs_diff_eq!(m.s.sse[j], batch.s.sse[j], epsilon = 1e-8);
         }
         for (x, y) in data[250..].iter().rev() {
             m.forget(x, y);
         }
         assert_eq!(m.samples(), 250);
-        for i in 0..m.w.len() {
-            assert_abs_diff_eq!(m.w[i], reference.w[i], epsilon = 1e-7);
+        for i in 0..m.s.w.len() {
+            assert_abs_diff_eq!(m.s.w[i], reference.s.w[i], epsilon = 1e-7);
         }
     }
 
