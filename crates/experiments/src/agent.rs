@@ -226,3 +226,69 @@ impl Agent {
         Ok(self.inner.observe(tr, x, &[y], learn)?)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::ExperimentConfig;
+
+    fn exp() -> Experiment {
+        ExperimentConfig::from_toml(include_str!("../tests/data/tiny.toml")).unwrap().check().unwrap()
+    }
+
+    /// Names round-trip; the specialists train in one medium, the detecting agent alternates
+    /// every `switch_every_episodes` episodes from `first_medium`.
+    #[test]
+    fn kinds_have_names_and_training_schedules() {
+        for k in AgentKind::ALL {
+            assert_eq!(AgentKind::from_name(k.name()), Some(k));
+        }
+        assert_eq!(AgentKind::from_name("robot"), None);
+        let exp = exp();
+        let s = AgentKind::ContextDetecting.training_schedule(&exp);
+        let every = exp.config().training.switch_every_episodes;
+        assert_eq!(s.medium_at(0, 0), MediumId::Viscous);
+        assert_eq!(s.medium_at(every - 1, 0), MediumId::Viscous);
+        assert_eq!(s.medium_at(every, 0), MediumId::Friction);
+        assert_eq!(s.medium_at(2 * every, 0), MediumId::Viscous);
+        let f = AgentKind::FrictionSpecialist.training_schedule(&exp);
+        assert!((0..5 * every).all(|e| f.medium_at(e, 0) == MediumId::Friction));
+    }
+
+    /// Only the detecting agent has a detector; a saved agent loads back acting and detecting as
+    /// before (a deterministic action is the same bits; the detector's verdicts on the same
+    /// transitions are the same); a folder without a learner is named.
+    #[test]
+    fn an_agent_saves_and_loads_exactly() {
+        let exp = exp();
+        assert!(Agent::new(AgentKind::ViscousSpecialist, &exp, 3).unwrap().detector().is_none());
+        let mut a = Agent::new(AgentKind::ContextDetecting, &exp, 3).unwrap();
+        let dir = std::env::temp_dir().join(format!("microbot-agent-unit-{}", std::process::id()));
+        a.save(&dir).unwrap();
+        let mut b = Agent::load(AgentKind::ContextDetecting, &exp, &dir).unwrap();
+        for k in 0..40 {
+            let obs = [0.6 + 0.01 * k as f32, 0.9 - 0.005 * k as f32];
+            let (x, y) = (a.act(&obs, true), b.act(&obs, true));
+            assert_eq!(x.actions, y.actions);
+            let acted = x;
+            let tr = Transition {
+                acted: &acted,
+                obs: &obs,
+                next_obs: &obs,
+                reward: 0.01,
+                terminated: false,
+                truncated: false,
+                reset_obs: &obs,
+            };
+            let model_x = [obs[0] as f64, obs[1] as f64, 0.1, -0.1];
+            let (oa, ob) =
+                (a.observe(tr, (&model_x, 0.01), false).unwrap(), b.observe(tr, (&model_x, 0.01), false).unwrap());
+            assert_eq!((oa.context, oa.event), (ob.context, ob.event));
+        }
+        let empty = dir.join("empty");
+        std::fs::create_dir_all(&empty).unwrap();
+        let err = Agent::load(AgentKind::ContextDetecting, &exp, &empty).unwrap_err().to_string();
+        assert!(err.contains("ctx0.json"), "{err}");
+        let _ = std::fs::remove_dir_all(dir);
+    }
+}

@@ -55,8 +55,11 @@ impl Contact {
 /// use microbot_physics::Medium;
 /// let m: Medium = toml::from_str("kind = \"friction\"\ncoefficients = [1.0, 1.0, 2.0]").unwrap();
 /// assert_eq!(m, Medium::Friction { coefficients: vec![1.0, 1.0, 2.0] });
-/// assert!(Medium::uniform_friction(3).validate(3).is_ok());
-/// assert!(Medium::uniform_friction(3).validate(4).is_err());
+/// // A medium is validated where it is used, by the constructor that takes it:
+/// use microbot_physics::{Params, Simulator};
+/// assert!(Simulator::new(Params::default(), Medium::uniform_friction(3), 3).is_ok());
+/// let err = Simulator::new(Params::default(), Medium::uniform_friction(3), 4).unwrap_err();
+/// assert!(err.to_string().contains("coefficients"));
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
@@ -94,8 +97,9 @@ impl Medium {
         }
     }
 
-    /// Check the medium against a chain of `n` spheres.
-    pub fn validate(&self, n: usize) -> Result<(), PhysicsError> {
+    /// Check the medium against a chain of `n` spheres ([`crate::Simulator::new`] does, and
+    /// is the one way to use a medium).
+    pub(crate) fn validate(&self, n: usize) -> Result<(), PhysicsError> {
         let check_coeffs = |c: &[f64]| -> Result<(), PhysicsError> {
             if c.len() != n {
                 return Err(PhysicsError::LengthMismatch { what: "coefficients", expected: n, got: c.len() });
