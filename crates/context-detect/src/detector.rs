@@ -111,15 +111,24 @@ pub struct Detector<M> {
     params: Checked,
     prototype: M,
     models: Vec<M>,
-    current: usize,
-    w: Vec<f64>,
-    w_new: f64,
-    ll: Vec<f64>,
-    ll_new: f64,
-    gate_open: bool,
+    /// Everything that evolves besides the models (saved as it is in [`DetectorState`]).
+    c: Cusum,
     dims: Vec<usize>,
     mean: Vec<f64>,
     var: Vec<f64>,
+}
+
+/// The detector's evolving state besides its models.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+struct Cusum {
+    current: usize,
+    /// `W_k` per context.
+    w: Vec<f64>,
+    w_new: f64,
+    /// The last step's `ℓ_k` and `ℓ_new`.
+    ll: Vec<f64>,
+    ll_new: f64,
+    gate_open: bool,
     /// Ring buffer of the current context's last transitions (x then y, flat).
     recent: Vec<f64>,
     recent_len: usize,
@@ -134,24 +143,17 @@ pub struct Detector<M> {
 /// The whole state of a [`Detector`] (serde), its models converted to a serialisable form `S`
 /// (for [`LinearGaussian`], [`crate::LinearState`]): restoring it with [`Detector::from_state`]
 /// continues bit-identically.
+///
+/// Its JSON is flat (`params`, `prototype`, `models`, then the statistics); serde cannot deny
+/// unknown keys in a flattened struct, so extra keys are ignored, while a missing or mistyped
+/// one is an error and [`Detector::from_state`] checks every size.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct DetectorState<S> {
     params: DetectorParams,
     prototype: S,
     models: Vec<S>,
-    current: usize,
-    w: Vec<f64>,
-    w_new: f64,
-    ll: Vec<f64>,
-    ll_new: f64,
-    gate_open: bool,
-    recent: Vec<f64>,
-    recent_len: usize,
-    recent_head: usize,
-    steps: u64,
-    since_zero: Vec<u64>,
-    since_zero_new: u64,
+    #[serde(flatten)]
+    c: Cusum,
 }
 
 impl<M: PartialModel + Clone> Detector<M> {
@@ -175,18 +177,7 @@ impl<M: PartialModel + Clone> Detector<M> {
             params: self.params.raw().clone(),
             prototype: save(&self.prototype),
             models: self.models.iter().map(&save).collect(),
-            current: self.current,
-            w: self.w.clone(),
-            w_new: self.w_new,
-            ll: self.ll.clone(),
-            ll_new: self.ll_new,
-            gate_open: self.gate_open,
-            recent: self.recent.clone(),
-            recent_len: self.recent_len,
-            recent_head: self.recent_head,
-            steps: self.steps,
-            since_zero: self.since_zero.clone(),
-            since_zero_new: self.since_zero_new,
+            c: self.c.clone(),
         }
     }
 
@@ -200,24 +191,13 @@ impl<M: PartialModel + Clone> Detector<M> {
         let k = models.len();
         let mut det = Self::with_models(state.params, prototype, models)?;
         let bad = |reason: String| Err(DetectError::InvalidParam { field: "state", reason });
-        if state.current >= k || state.w.len() != k || state.ll.len() != k || state.since_zero.len() != k {
-            return bad(format!("{k} contexts, but current {} and {} statistics", state.current, state.w.len()));
+        if state.c.current >= k || state.c.w.len() != k || state.c.ll.len() != k || state.c.since_zero.len() != k {
+            return bad(format!("{k} contexts, but current {} and {} statistics", state.c.current, state.c.w.len()));
         }
-        if state.recent.len() != det.recent.len() || state.recent_len > det.params.raw().forget_on_switch {
+        if state.c.recent.len() != det.c.recent.len() || state.c.recent_len > det.params.raw().forget_on_switch {
             return bad("the buffer of recent transitions does not match forget_on_switch".into());
         }
-        det.current = state.current;
-        det.w = state.w;
-        det.w_new = state.w_new;
-        det.ll = state.ll;
-        det.ll_new = state.ll_new;
-        det.gate_open = state.gate_open;
-        det.recent = state.recent;
-        det.recent_len = state.recent_len;
-        det.recent_head = state.recent_head;
-        det.steps = state.steps;
-        det.since_zero = state.since_zero;
-        det.since_zero_new = state.since_zero_new;
+        det.c = state.c;
         Ok(det)
     }
 }
@@ -258,21 +238,23 @@ impl<M: PartialModel + Clone> Detector<M> {
         let cap = params.raw().forget_on_switch;
         Ok(Self {
             prototype,
-            current: 0,
-            w: vec![0.0; k],
-            w_new: 0.0,
-            ll: vec![0.0; k],
-            ll_new: 0.0,
-            gate_open: false,
+            c: Cusum {
+                current: 0,
+                w: vec![0.0; k],
+                w_new: 0.0,
+                ll: vec![0.0; k],
+                ll_new: 0.0,
+                gate_open: false,
+                recent: vec![0.0; cap * (dx + dy)],
+                recent_len: 0,
+                recent_head: 0,
+                steps: 0,
+                since_zero: vec![0; k],
+                since_zero_new: 0,
+            },
             dims,
             mean: vec![0.0; dy],
             var: vec![0.0; dy],
-            recent: vec![0.0; cap * (dx + dy)],
-            recent_len: 0,
-            recent_head: 0,
-            steps: 0,
-            since_zero: vec![0; k],
-            since_zero_new: 0,
             models,
             params,
         })
@@ -280,7 +262,7 @@ impl<M: PartialModel + Clone> Detector<M> {
 
     /// The active context.
     pub fn current(&self) -> usize {
-        self.current
+        self.c.current
     }
 
     /// Number of contexts known.
@@ -301,17 +283,17 @@ impl<M: PartialModel + Clone> Detector<M> {
     /// Statistics after the last observation.
     pub fn statistics(&self) -> Statistics<'_> {
         Statistics {
-            w: &self.w,
-            w_new: self.w_new,
-            log_lik: &self.ll,
-            log_lik_new: self.ll_new,
-            gate_open: self.gate_open,
+            w: &self.c.w,
+            w_new: self.c.w_new,
+            log_lik: &self.c.ll,
+            log_lik_new: self.c.ll_new,
+            gate_open: self.c.gate_open,
         }
     }
 
     /// Observations processed so far.
     pub fn steps(&self) -> u64 {
-        self.steps
+        self.c.steps
     }
 
     /// `log N(y_D; μ, σ²)` of model `k` at `x`, floored as configured, and the normalising
@@ -364,34 +346,34 @@ impl<M: PartialModel + Clone> Detector<M> {
     /// exceeds the threshold, then add the transition to the (possibly new) current model.
     pub fn observe(&mut self, x: &[f64], y: &[f64]) -> Result<Event, DetectError> {
         self.check(x, y)?;
-        let t = self.steps;
-        self.steps += 1;
+        let t = self.c.steps;
+        self.c.steps += 1;
         let raw = self.params.raw();
         let (min_samples, sigma_max, kappa) = (raw.min_samples, raw.sigma_max, raw.kappa);
-        let c = self.current;
+        let c = self.c.current;
         let mut event = Event::Stay;
         // The current model's prediction serves both the gate and ℓ_c.
         let u = self.models[c].predict_with_epistemic(x, &mut self.mean, &mut self.var);
-        self.gate_open = self.models[c].samples() > min_samples && u < sigma_max;
-        if self.gate_open {
+        self.c.gate_open = self.models[c].samples() > min_samples && u < sigma_max;
+        if self.c.gate_open {
             let (lc, base_c) = self.log_lik_of_prediction(y);
             let d = self.dims.len() as f64;
-            self.ll[c] = lc;
-            self.ll_new = self.floor(-0.5 * (base_c + d * kappa * kappa));
+            self.c.ll[c] = lc;
+            self.c.ll_new = self.floor(-0.5 * (base_c + d * kappa * kappa));
             for k in 0..self.models.len() {
                 if k != c {
                     let (lk, _) = self.log_lik(k, x, y);
-                    self.ll[k] = lk;
-                    self.w[k] = (self.w[k] + lk - lc).max(0.0);
+                    self.c.ll[k] = lk;
+                    self.c.w[k] = (self.c.w[k] + lk - lc).max(0.0);
                 }
             }
             let can_create = self.params.raw().max_contexts.is_none_or(|m| self.models.len() < m);
             if can_create {
-                self.w_new = (self.w_new + self.ll_new - lc).max(0.0);
+                self.c.w_new = (self.c.w_new + self.c.ll_new - lc).max(0.0);
             }
             let h = self.params.threshold();
-            let (mut best, mut best_w) = (None, self.w_new);
-            for (k, &wk) in self.w.iter().enumerate() {
+            let (mut best, mut best_w) = (None, self.c.w_new);
+            for (k, &wk) in self.c.w.iter().enumerate() {
                 if k != c && wk > best_w {
                     best = Some(k);
                     best_w = wk;
@@ -402,13 +384,13 @@ impl<M: PartialModel + Clone> Detector<M> {
                     None if can_create => {
                         let id = self.models.len();
                         self.models.push(self.prototype.clone());
-                        self.w.push(0.0);
-                        self.ll.push(0.0);
-                        self.since_zero.push(t + 1);
-                        Event::Created { from: c, id, change_at: self.since_zero_new }
+                        self.c.w.push(0.0);
+                        self.c.ll.push(0.0);
+                        self.c.since_zero.push(t + 1);
+                        Event::Created { from: c, id, change_at: self.c.since_zero_new }
                     }
                     None => Event::Stay,
-                    Some(k) => Event::Switched { from: c, to: k, change_at: self.since_zero[k] },
+                    Some(k) => Event::Switched { from: c, to: k, change_at: self.c.since_zero[k] },
                 };
                 if let Event::Switched { to: next, .. } | Event::Created { id: next, .. } = event {
                     self.switch_to(next);
@@ -416,15 +398,15 @@ impl<M: PartialModel + Clone> Detector<M> {
             }
         }
         // Every statistic at zero now (all of them after a switch) restarts its change point.
-        for (k, &w) in self.w.iter().enumerate() {
+        for (k, &w) in self.c.w.iter().enumerate() {
             if w == 0.0 {
-                self.since_zero[k] = t + 1;
+                self.c.since_zero[k] = t + 1;
             }
         }
-        if self.w_new == 0.0 {
-            self.since_zero_new = t + 1;
+        if self.c.w_new == 0.0 {
+            self.c.since_zero_new = t + 1;
         }
-        self.models[self.current].observe(x, y);
+        self.models[self.c.current].observe(x, y);
         self.remember(x, y);
         Ok(event)
     }
@@ -433,17 +415,17 @@ impl<M: PartialModel + Clone> Detector<M> {
         let (dx, dy) = (self.prototype.input_dim(), self.prototype.output_dim());
         let cap = self.params.raw().forget_on_switch;
         let stride = dx + dy;
-        let old = self.current;
-        for i in 0..self.recent_len {
-            let slot = (self.recent_head + cap - 1 - i) % cap;
-            let rec = &self.recent[slot * stride..(slot + 1) * stride];
+        let old = self.c.current;
+        for i in 0..self.c.recent_len {
+            let slot = (self.c.recent_head + cap - 1 - i) % cap;
+            let rec = &self.c.recent[slot * stride..(slot + 1) * stride];
             self.models[old].forget(&rec[..dx], &rec[dx..]);
         }
-        self.recent_len = 0;
-        self.recent_head = 0;
-        self.w.iter_mut().for_each(|w| *w = 0.0);
-        self.w_new = 0.0;
-        self.current = next;
+        self.c.recent_len = 0;
+        self.c.recent_head = 0;
+        self.c.w.iter_mut().for_each(|w| *w = 0.0);
+        self.c.w_new = 0.0;
+        self.c.current = next;
     }
 
     fn remember(&mut self, x: &[f64], y: &[f64]) {
@@ -453,11 +435,11 @@ impl<M: PartialModel + Clone> Detector<M> {
         }
         let dx = x.len();
         let stride = dx + y.len();
-        let slot = self.recent_head;
-        self.recent[slot * stride..slot * stride + dx].copy_from_slice(x);
-        self.recent[slot * stride + dx..(slot + 1) * stride].copy_from_slice(y);
-        self.recent_head = (self.recent_head + 1) % cap;
-        self.recent_len = (self.recent_len + 1).min(cap);
+        let slot = self.c.recent_head;
+        self.c.recent[slot * stride..slot * stride + dx].copy_from_slice(x);
+        self.c.recent[slot * stride + dx..(slot + 1) * stride].copy_from_slice(y);
+        self.c.recent_head = (self.c.recent_head + 1) % cap;
+        self.c.recent_len = (self.c.recent_len + 1).min(cap);
     }
 }
 
