@@ -12,8 +12,8 @@
 use std::path::Path;
 
 use context_detect::{Detector, DetectorState};
-use context_ppo::{ContextualPpo, SwitchingParams};
-use microbot_rl::{Acted, Ppo, PpoConfig};
+use context_ppo::ContextualPpo;
+use microbot_rl::{Acted, Ppo};
 use serde::{Deserialize, Serialize};
 
 pub use context_ppo::{StepOutcome, Transition, derive_seed};
@@ -85,16 +85,6 @@ pub struct DetectorCost {
     pub fit_seconds: f64,
 }
 
-fn switching(exp: &Experiment) -> Result<context_ppo::params::Checked, ExperimentError> {
-    let cfg = exp.config();
-    let params = SwitchingParams {
-        update_every: cfg.training.update_every,
-        drop_after_change: cfg.detection.drop_after_change,
-        new_context: cfg.detection.new_context_policy,
-    };
-    params.check().map_err(|e| ExperimentError::Config(format!("training/detection: {e}")))
-}
-
 impl Agent {
     /// A fresh agent of `kind` whose random streams derive from `seed`.
     ///
@@ -110,7 +100,7 @@ impl Agent {
     /// ```
     pub fn new(kind: AgentKind, exp: &Experiment, seed: u64) -> Result<Self, ExperimentError> {
         let cfg = exp.config();
-        let ppo = PpoConfig { seed: derive_seed(seed, 1), ..cfg.ppo.clone() };
+        let ppo = exp.ppo().clone().with_seed(derive_seed(seed, 1));
         let detector = match kind {
             AgentKind::ContextDetecting => {
                 let d = &cfg.detection;
@@ -119,7 +109,7 @@ impl Agent {
             }
             _ => None,
         };
-        let inner = ContextualPpo::new(ppo.check()?, 2, 2, detector, switching(exp)?, seed)?;
+        let inner = ContextualPpo::new(ppo, 2, 2, detector, exp.switching().clone(), seed)?;
         Ok(Self { kind, inner })
     }
 
@@ -202,7 +192,7 @@ impl Agent {
             }
             _ => None,
         };
-        let inner = ContextualPpo::from_parts(learners, detector, switching(exp)?, 0)?;
+        let inner = ContextualPpo::from_parts(learners, detector, exp.switching().clone(), 0)?;
         Ok(Self { kind, inner })
     }
 

@@ -215,6 +215,8 @@ pub mod limits {
 pub struct Experiment {
     cfg: ExperimentConfig,
     params: Params,
+    ppo: microbot_rl::config::Checked,
+    switching: context_ppo::params::Checked,
 }
 
 impl Experiment {
@@ -226,11 +228,20 @@ impl Experiment {
     pub fn params(&self) -> Params {
         self.params
     }
+    /// The checked PPO configuration of every learner (each gets its own seed).
+    pub fn ppo(&self) -> &microbot_rl::config::Checked {
+        &self.ppo
+    }
+    /// The checked rules of the detecting agent's learners (`training.update_every`,
+    /// `detection.drop_after_change`, `detection.new_context_policy`).
+    pub fn switching(&self) -> &context_ppo::params::Checked {
+        &self.switching
+    }
     /// The same experiment with another partial model (for the ablation jobs).
     pub fn with_partial_model(&self, model: PartialModelKind) -> Experiment {
         let mut cfg = self.cfg.clone();
         cfg.detection.partial_model = model;
-        Experiment { cfg, params: self.params }
+        Experiment { cfg, ..self.clone() }
     }
 
     /// Number of worker threads to use.
@@ -334,7 +345,14 @@ impl ExperimentConfig {
             }
         }
         let params = self.robot.check().map_err(|err| ExperimentError::Config(format!("robot: {err}")))?;
-        self.ppo.check().map_err(|err| ExperimentError::Config(format!("ppo: {err}")))?;
+        let ppo = self.ppo.check().map_err(|err| ExperimentError::Config(format!("ppo: {err}")))?;
+        let switching = context_ppo::SwitchingParams {
+            update_every: t.update_every,
+            drop_after_change: self.detection.drop_after_change,
+            new_context: self.detection.new_context_policy,
+        }
+        .check()
+        .map_err(|err| ExperimentError::Config(format!("training/detection: {err}")))?;
         self.detection.detector.check().map_err(|err| ExperimentError::Config(format!("detection.detector: {err}")))?;
         self.detection.ensemble.check().map_err(|err| ExperimentError::Config(format!("detection.ensemble: {err}")))?;
         self.detection.linear.check().map_err(|err| ExperimentError::Config(format!("detection.linear: {err}")))?;
@@ -342,7 +360,7 @@ impl ExperimentConfig {
             m.build(&d.ensemble, d.linear, 0)
                 .map_err(|err| ExperimentError::Config(format!("detection.{}: {err}", m.name())))?;
         }
-        Ok(Experiment { cfg: self.clone(), params })
+        Ok(Experiment { cfg: self.clone(), params, ppo, switching })
     }
 }
 
