@@ -109,7 +109,7 @@ impl Agent {
             }
             _ => None,
         };
-        let inner = ContextualPpo::new(ppo, 2, 2, detector, exp.switching().clone(), seed)?;
+        let inner = ContextualPpo::new(ppo, 2, 2, detector, exp.switching(), seed)?;
         Ok(Self { kind, inner })
     }
 
@@ -192,7 +192,7 @@ impl Agent {
             }
             _ => None,
         };
-        let inner = ContextualPpo::from_parts(learners, detector, exp.switching().clone(), 0)?;
+        let inner = ContextualPpo::from_parts(learners, detector, exp.switching(), 0)?;
         Ok(Self { kind, inner })
     }
 

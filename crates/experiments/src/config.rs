@@ -234,8 +234,8 @@ impl Experiment {
     }
     /// The checked rules of the detecting agent's learners (`training.update_every`,
     /// `detection.drop_after_change`, `detection.new_context_policy`).
-    pub fn switching(&self) -> &context_ppo::params::Checked {
-        &self.switching
+    pub fn switching(&self) -> context_ppo::params::Checked {
+        self.switching
     }
     /// The same experiment with another partial model (for the ablation jobs).
     pub fn with_partial_model(&self, model: PartialModelKind) -> Experiment {
