@@ -25,7 +25,7 @@
 //! Without the floor and with exact models this is Page's CUSUM on log-likelihood ratios:
 //! false-alarm run length `≥ e^h` (Lorden), mean delay `≈ h / KL` (see [`crate::calibration`]).
 
-use crate::params::Checked;
+use crate::params::{Checked, IntoChecked};
 use crate::{DetectError, DetectorParams, PartialModel};
 
 /// What one observation did.
@@ -212,14 +212,14 @@ fn log_add_exp(a: f64, b: f64) -> f64 {
 
 impl<M: PartialModel + Clone> Detector<M> {
     /// A detector with one fresh context (id 0) cloned from `prototype`.
-    pub fn new(params: DetectorParams, prototype: M) -> Result<Self, DetectError> {
+    pub fn new(params: impl IntoChecked, prototype: M) -> Result<Self, DetectError> {
         let first = prototype.clone();
         Self::with_models(params, prototype, vec![first])
     }
 
     /// A detector that already knows `models` (context `i` = `models[i]`; context 0 is current).
-    pub fn with_models(params: DetectorParams, prototype: M, models: Vec<M>) -> Result<Self, DetectError> {
-        let params = params.check()?;
+    pub fn with_models(params: impl IntoChecked, prototype: M, models: Vec<M>) -> Result<Self, DetectError> {
+        let params = params.into_checked()?;
         let (dx, dy) = (prototype.input_dim(), prototype.output_dim());
         if models.is_empty() {
             return Err(DetectError::InvalidParam { field: "models", reason: "at least one context is needed".into() });

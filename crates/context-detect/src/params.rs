@@ -100,6 +100,27 @@ pub struct Checked {
     raw: DetectorParams,
 }
 
+/// Detector parameters, checked or not: [`Detector::new`](crate::Detector::new) and
+/// [`Detector::with_models`](crate::Detector::with_models) take either — raw
+/// [`DetectorParams`] are checked there, [`Checked`] ones (from [`DetectorParams::check`], done
+/// once, e.g. when a configuration is read) are taken as they are.
+pub trait IntoChecked {
+    /// The checked parameters.
+    fn into_checked(self) -> Result<Checked, DetectError>;
+}
+
+impl IntoChecked for DetectorParams {
+    fn into_checked(self) -> Result<Checked, DetectError> {
+        self.check()
+    }
+}
+
+impl IntoChecked for Checked {
+    fn into_checked(self) -> Result<Checked, DetectError> {
+        Ok(self)
+    }
+}
+
 impl Checked {
     /// `h`.
     pub fn threshold(&self) -> f64 {

@@ -134,6 +134,16 @@ impl Checked {
     pub fn raw(&self) -> &EnsembleParams {
         &self.raw
     }
+
+    /// The same parameters with another seed (every seed is valid).
+    ///
+    /// ```
+    /// let c = context_ensemble::EnsembleParams::default().check().unwrap().with_seed(9);
+    /// assert_eq!(c.raw().seed, 9);
+    /// ```
+    pub fn with_seed(self, seed: u64) -> Checked {
+        Checked { raw: EnsembleParams { seed, ..self.raw } }
+    }
 }
 
 impl EnsembleParams {

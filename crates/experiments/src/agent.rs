@@ -99,13 +99,11 @@ impl Agent {
     /// assert!(agent.detector().is_some());
     /// ```
     pub fn new(kind: AgentKind, exp: &Experiment, seed: u64) -> Result<Self, ExperimentError> {
-        let cfg = exp.config();
         let ppo = exp.ppo().clone().with_seed(derive_seed(seed, 1));
         let detector = match kind {
             AgentKind::ContextDetecting => {
-                let d = &cfg.detection;
-                let model = d.partial_model.build(&d.ensemble, d.linear, derive_seed(seed, 3))?;
-                Some(Detector::new(cfg.detection.detector.clone(), model)?)
+                let model = exp.partial_model(derive_seed(seed, 3))?;
+                Some(Detector::new(exp.detector().clone(), model)?)
             }
             _ => None,
         };

@@ -217,6 +217,9 @@ pub struct Experiment {
     params: Params,
     ppo: microbot_rl::config::Checked,
     switching: context_ppo::params::Checked,
+    detector: context_detect::params::Checked,
+    ensemble: context_ensemble::params::Checked,
+    linear: LinearParams,
 }
 
 impl Experiment {
@@ -236,6 +239,15 @@ impl Experiment {
     /// `detection.drop_after_change`, `detection.new_context_policy`).
     pub fn switching(&self) -> context_ppo::params::Checked {
         self.switching
+    }
+    /// The checked detector parameters of the detecting agents.
+    pub fn detector(&self) -> &context_detect::params::Checked {
+        &self.detector
+    }
+    /// A fresh partial model of the configured kind (`detection.partial_model`), from the checked
+    /// `[detection.ensemble]` or `[detection.linear]` parameters, its streams seeded by `seed`.
+    pub fn partial_model(&self, seed: u64) -> Result<crate::models::AnyModel, context_detect::DetectError> {
+        self.cfg.detection.partial_model.build(&self.ensemble, self.linear, seed)
     }
     /// The same experiment with another partial model (for the ablation jobs).
     pub fn with_partial_model(&self, model: PartialModelKind) -> Experiment {
@@ -353,14 +365,19 @@ impl ExperimentConfig {
         }
         .check()
         .map_err(|err| ExperimentError::Config(format!("training/detection: {err}")))?;
-        self.detection.detector.check().map_err(|err| ExperimentError::Config(format!("detection.detector: {err}")))?;
-        self.detection.ensemble.check().map_err(|err| ExperimentError::Config(format!("detection.ensemble: {err}")))?;
-        self.detection.linear.check().map_err(|err| ExperimentError::Config(format!("detection.linear: {err}")))?;
+        let detector = self
+            .detection
+            .detector
+            .check()
+            .map_err(|err| ExperimentError::Config(format!("detection.detector: {err}")))?;
+        let ensemble =
+            d.ensemble.check().map_err(|err| ExperimentError::Config(format!("detection.ensemble: {err}")))?;
+        let linear = d.linear.check().map_err(|err| ExperimentError::Config(format!("detection.linear: {err}")))?;
         for m in std::iter::once(&d.partial_model).chain(&d.ablation) {
-            m.build(&d.ensemble, d.linear, 0)
+            m.build(&ensemble, linear, 0)
                 .map_err(|err| ExperimentError::Config(format!("detection.{}: {err}", m.name())))?;
         }
-        Ok(Experiment { cfg: self.clone(), params, ppo, switching })
+        Ok(Experiment { cfg: self.clone(), params, ppo, switching, detector, ensemble, linear })
     }
 }
 

@@ -16,7 +16,7 @@
 //! not depend on the choice.
 
 use context_detect::{DetectError, Features, LinearGaussian, LinearParams, LinearState, PartialModel};
-use context_ensemble::{Ensemble, EnsembleParams, EnsembleState};
+use context_ensemble::{Ensemble, EnsembleState};
 use serde::{Deserialize, Serialize};
 
 /// Inputs of every partial model: `(L_1, L_2, L̇_1, L̇_2)`.
@@ -172,23 +172,27 @@ impl PartialModelKind {
     }
 
     /// A fresh partial model of this kind (the prior of every new context): an ensemble with
-    /// `ensemble`'s parameters seeded by `seed` (their own `seed` is ignored, as every stream of a
-    /// job derives from the job's seed), or a linear-Gaussian model with `linear`'s.
+    /// `ensemble`'s parameters seeded by `seed` (their own `seed` is replaced, as every stream of
+    /// a job derives from the job's seed), or a linear-Gaussian model with `linear`'s.
     ///
     /// ```
     /// use context_detect::PartialModel;
     /// use experiments::config::ExperimentConfig;
     /// use experiments::models::PartialModelKind;
     /// let d = ExperimentConfig::default().detection;
-    /// let model = PartialModelKind::Ensemble.build(&d.ensemble, d.linear, 1).unwrap();
+    /// let model = PartialModelKind::Ensemble.build(&d.ensemble.check().unwrap(), d.linear, 1).unwrap();
     /// assert!(matches!(model, experiments::models::AnyModel::Ensemble(_)));
     /// assert_eq!((model.input_dim(), model.output_dim(), model.samples()), (4, 1, 0));
     /// ```
-    pub fn build(self, ensemble: &EnsembleParams, linear: LinearParams, seed: u64) -> Result<AnyModel, DetectError> {
+    pub fn build(
+        self,
+        ensemble: &context_ensemble::params::Checked,
+        linear: LinearParams,
+        seed: u64,
+    ) -> Result<AnyModel, DetectError> {
         Ok(match self {
             PartialModelKind::Ensemble => {
-                let params = EnsembleParams { seed, ..ensemble.clone() }.check()?;
-                AnyModel::Ensemble(Box::new(Ensemble::new(INPUT_DIM, 1, &params)?))
+                AnyModel::Ensemble(Box::new(Ensemble::new(INPUT_DIM, 1, &ensemble.clone().with_seed(seed))?))
             }
             _ => AnyModel::Linear(Box::new(LinearGaussian::new(INPUT_DIM, 1, self.features(), linear)?)),
         })
