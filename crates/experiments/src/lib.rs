@@ -9,9 +9,18 @@
 //!   ablations with [`features`]);
 //! * [`agent`] — the specialists and the context-detecting agent (one PPO learner per context);
 //! * [`run`] — one job: train an agent, score it, record its gaits, run the test schedules;
-//! * [`config`] — the TOML experiment description, validated once;
+//!   a trained agent through any schedule, as a trace or a film;
+//! * [`records`] — what a job is and what it produced (plain data, saved in the job files);
+//! * [`config`] — the TOML experiment description, validated once into an [`config::Experiment`];
 //! * [`reproduce`] — every job of a configuration, in parallel, cached, sharded; then
-//!   [`outputs`] (CSV, `summary.json`) and [`figures`] (SVG, `REPORT.md`).
+//!   [`outputs`] (the CSV contract, `summary.json`), [`figures`] (SVG), [`report`]
+//!   (`REPORT.md`) and the movies ([`movie`]: `microbot animate`);
+//! * [`fsio`] — atomic writes, one run per folder; [`csvio`] — reading user CSV.
+//!
+//! Dependencies between these modules go one way: `fsio`, `csvio`, `env`, `features` and
+//! `movie` stand alone; `models` → `features`; `config` → `env`, `models`; `agent` → `config`;
+//! `records` → `agent`; `run` and `outputs` → `records`; `figures`, `report` → `outputs`; and
+//! `reproduce` ties them together.
 
 pub mod agent;
 pub mod config;
