@@ -6,59 +6,10 @@
 //! The cases are tables, one per subcommand (configuration files through `train` and
 //! `reproduce`); each test prints how many cases it ran (`--nocapture`).
 
+mod common;
+use common::{microbot, microbot_bytes};
+
 use std::path::{Path, PathBuf};
-
-/// A refused command returns at once; one that is still running after this long was accepted and
-/// started real work (a hang, for this suite), and is killed so that the failure is reported.
-const HANG: std::time::Duration = std::time::Duration::from_secs(120);
-
-/// Run `microbot` with `args` and raw `stdin`; returns (exit code, stdout, stderr). A run that
-/// outlives [`HANG`] is killed and reported as a failure.
-fn microbot_bytes(args: &[&str], stdin: &[u8]) -> (i32, String, String) {
-    use std::io::{Read, Write};
-    use std::process::{Command, Stdio};
-    let mut child = Command::new(env!("CARGO_BIN_EXE_microbot"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let (mut so, mut se) = (child.stdout.take().unwrap(), child.stderr.take().unwrap());
-    let out = std::thread::spawn(move || {
-        let mut b = vec![];
-        let _ = so.read_to_end(&mut b);
-        b
-    });
-    let err = std::thread::spawn(move || {
-        let mut b = vec![];
-        let _ = se.read_to_end(&mut b);
-        b
-    });
-    // The program may exit before reading its input (bad options): a broken pipe is fine.
-    let _ = child.stdin.take().unwrap().write_all(stdin);
-    let start = std::time::Instant::now();
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        if start.elapsed() > HANG {
-            let _ = child.kill();
-            panic!("{:?} was still running after {HANG:?}: accepted instead of refused", &args[..args.len().min(4)]);
-        }
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    };
-    let (out, err) = (out.join().unwrap(), err.join().unwrap());
-    (
-        status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out).into_owned(),
-        String::from_utf8_lossy(&err).into_owned(),
-    )
-}
-
-fn microbot(args: &[&str], stdin: &str) -> (i32, String, String) {
-    microbot_bytes(args, stdin.as_bytes())
-}
 
 /// Longest acceptable error line, in bytes.
 const MAX_LINE: usize = 4096;

@@ -34,6 +34,26 @@ enum MediumArg {
     Mixed,
 }
 
+/// The chain and medium options shared by `simulate` and `animate --actions`.
+#[derive(clap::Args, Debug)]
+struct ChainArgs {
+    /// Mixed medium only: one contact per sphere, `f` fluid, `s` substrate, `b` both (e.g. f,s,b).
+    #[arg(long)]
+    contacts: Option<String>,
+    /// Sphere radius in units of the full arm length (default 0.1).
+    #[arg(long, allow_hyphen_values = true)]
+    radius: Option<f64>,
+    /// Friction coefficient per sphere, in units of μ L V_c (default 1 each), e.g. 1,1,2.
+    #[arg(long, allow_hyphen_values = true)]
+    friction: Option<String>,
+}
+
+impl ChainArgs {
+    fn given(&self) -> bool {
+        self.contacts.is_some() || self.radius.is_some() || self.friction.is_some()
+    }
+}
+
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Simulate a sphere chain driven by a table of arm rates.
@@ -50,15 +70,8 @@ enum Command {
         /// The medium: viscous fluid (1D Oseen), dry Coulomb friction, or mixed per-sphere contacts.
         #[arg(long, value_enum)]
         medium: MediumArg,
-        /// Mixed medium only: one contact per sphere, `f` fluid, `s` substrate, `b` both (e.g. f,s,b).
-        #[arg(long)]
-        contacts: Option<String>,
-        /// Sphere radius in units of the full arm length (default 0.1).
-        #[arg(long, allow_hyphen_values = true)]
-        radius: Option<f64>,
-        /// Friction coefficient per sphere, in units of μ L V_c (default 1 each), e.g. 1,1,2.
-        #[arg(long, allow_hyphen_values = true)]
-        friction: Option<String>,
+        #[command(flatten)]
+        chain: ChainArgs,
         /// Initial arm lengths L1,L2[,…] in [0.6, 1]; the chain has one more sphere than arms.
         #[arg(long, allow_hyphen_values = true)]
         init: String,
@@ -182,15 +195,8 @@ enum Command {
         /// agent moves in.
         #[arg(long, value_enum)]
         medium: Option<MediumArg>,
-        /// Mixed medium only: one contact per sphere, `f`, `s` or `b`.
-        #[arg(long)]
-        contacts: Option<String>,
-        /// Sphere radius in units of the full arm length (default 0.1).
-        #[arg(long, allow_hyphen_values = true)]
-        radius: Option<f64>,
-        /// Friction coefficient per sphere (default 1 each).
-        #[arg(long, allow_hyphen_values = true)]
-        friction: Option<String>,
+        #[command(flatten)]
+        chain: ChainArgs,
         /// Initial arm lengths of the prescribed gait.
         #[arg(long, allow_hyphen_values = true)]
         init: Option<String>,
@@ -305,13 +311,8 @@ fn init_tracing(quiet_on_terminal: bool) {
 }
 
 /// The simulation described by the `simulate` (and `animate --actions`) options.
-fn simulate_spec(
-    medium: MediumArg,
-    contacts: Option<String>,
-    radius: Option<f64>,
-    friction: Option<String>,
-    init: &str,
-) -> anyhow::Result<SimulateSpec> {
+fn simulate_spec(medium: MediumArg, chain: ChainArgs, init: &str) -> anyhow::Result<SimulateSpec> {
+    let ChainArgs { contacts, radius, friction } = chain;
     let init = csvio::parse_list("--init", init).map_err(anyhow::Error::msg)?;
     let friction = friction.map(|f| csvio::parse_list("--friction", &f)).transpose().map_err(anyhow::Error::msg)?;
     let contacts = contacts
@@ -359,8 +360,8 @@ fn names(list: &str) -> Vec<String> {
 
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Command::Simulate { medium, contacts, radius, friction, init, actions } => {
-            let spec = simulate_spec(medium, contacts, radius, friction, &init)?;
+        Command::Simulate { medium, chain, init, actions } => {
+            let spec = simulate_spec(medium, chain, &init)?;
             simulate::build(&spec)?; // report bad options before reading the input
             let table = csvio::read_table(&actions)?;
             let out = simulate::run(&spec, &table)?;
@@ -483,9 +484,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Animate {
             actions,
             medium,
-            contacts,
-            radius,
-            friction,
+            chain,
             init,
             run,
             job,
@@ -510,14 +509,14 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let film = match (actions, run, job) {
                 (Some(actions), _, _) => {
                     let medium = medium.context("--actions needs --medium (viscous, friction or mixed)")?;
-                    let spec = simulate_spec(medium, contacts, radius, friction, init.as_deref().unwrap_or(""))?;
+                    let spec = simulate_spec(medium, chain, init.as_deref().unwrap_or(""))?;
                     simulate::build(&spec)?; // report bad options before reading the input
                     let table = csvio::read_table(&actions)?;
                     let title = title.unwrap_or_else(|| format!("prescribed gait, {}", medium_name(medium)));
                     simulate::film(&spec, &table, &title)?
                 }
                 (None, Some(run), Some(job)) => {
-                    if contacts.is_some() || radius.is_some() || friction.is_some() || init.is_some() {
+                    if chain.given() || init.is_some() {
                         anyhow::bail!(
                             "--contacts, --radius, --friction and --init describe a prescribed gait (--actions), not an agent"
                         );
