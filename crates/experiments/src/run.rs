@@ -166,6 +166,8 @@ struct Driven<'a> {
     context: usize,
     event: Event,
     chain: &'a microbot_physics::Chain,
+    /// The arm rates the physics applied (after clipping).
+    rates: &'a [f64],
 }
 
 /// A copy of the agent acting deterministically (detector live, no learning) for `steps` steps
@@ -200,17 +202,17 @@ fn drive(
         };
         let o = agent.observe(seen, env.model_transition(0), false)?;
         x += out.rewards[0] as f64;
-        each(step, Driven { medium, displacement: x, context: o.context, event: o.event, chain: &env.chains()[0] });
+        let rates = &env.model_transition(0).0[2..];
+        let (context, event, chain) = (o.context, o.event, &env.chains()[0]);
+        each(step, Driven { medium, displacement: x, context, event, chain, rates });
         obs.copy_from_slice(&out.obs);
     }
     Ok(start)
 }
 
 /// A film of a copy of the trained agent acting for `steps` steps of `schedule` (as in
-/// [`trace`]): every step's medium, applied rates, state, acting context and detection.
-///
-/// The rates are recovered from the arm lengths, `(L(t + Δt) − L(t)) / Δt`: constant over a
-/// step, they are what the physics applied after clipping (to round-off).
+/// [`trace`]): every step's medium, the rates the physics applied, state, acting context and
+/// detection.
 pub fn film(
     agent: &Agent,
     schedule: Schedule,
@@ -219,7 +221,6 @@ pub fn film(
     title: &str,
 ) -> Result<crate::movie::Film, ExperimentError> {
     use microbot_physics::Medium;
-    let p = exp.params();
     let detecting = agent.detector().is_some();
     let mut shots = vec![];
     let start = drive(agent, schedule, steps, exp, |_, d| {
@@ -232,13 +233,10 @@ pub fn film(
             Event::Switched { to, .. } => Some(("switch", to)),
             Event::Created { id, .. } => Some(("new", id)),
         };
-        shots.push((medium, d.chain.clone(), detecting.then_some(d.context), event));
+        shots.push((medium, d.rates.to_vec(), d.chain.clone(), detecting.then_some(d.context), event));
     })?;
-    let mut film = crate::movie::Film::new(p, start.clone(), title);
-    let mut before = start;
-    for (medium, end, context, event) in shots {
-        let rates = end.arms().iter().zip(before.arms()).map(|(b, a)| (b - a) / p.dt()).collect();
-        before = end.clone();
+    let mut film = crate::movie::Film::new(exp.params(), start, title);
+    for (medium, rates, end, context, event) in shots {
         film.push(medium, rates, end, context, event);
     }
     Ok(film)
