@@ -186,8 +186,8 @@ impl Layout {
         let logvar = lo.clone() + sp(s - lo.clone());
         let nll = ((mean - target).square() * logvar.clone().neg().exp() + logvar).mean_dim(2).mean_dim(1).sum();
         let loss = nll + (hi.clone().sum() - lo.clone().sum()).mul_scalar(0.01);
-        let grads = loss.clone().backward();
-        self.download(&params, &hi, &lo, &grads, grad);
+        let mut grads = loss.clone().backward();
+        self.download(&params, &hi, &lo, &mut grads, grad);
         loss.into_scalar::<f32>() as f64
     }
 
@@ -196,9 +196,11 @@ impl Layout {
         params: &[(Tensor<3>, Tensor<3>)],
         hi: &Tensor<3>,
         lo: &Tensor<3>,
-        grads: &Gradients,
+        grads: &mut Gradients,
         grad: &mut [f32],
     ) {
+        // Each gradient is moved out of the map (not read as a shared copy), so the backend
+        // hands over its buffer without an element-by-element copy.
         let mut put = |t: Option<Tensor<3>>, off: usize| {
             if let Some(g) = t {
                 let v = g.into_data().try_to_vec::<f32>().expect("f32 gradients");
@@ -206,11 +208,11 @@ impl Layout {
             }
         };
         for ((w, b), &(wo, bo)) in params.iter().zip(&self.offsets) {
-            put(w.grad(grads), wo);
-            put(b.grad(grads), bo);
+            put(w.grad_remove(grads), wo);
+            put(b.grad_remove(grads), bo);
         }
-        put(hi.grad(grads), self.hi);
-        put(lo.grad(grads), self.lo);
+        put(hi.grad_remove(grads), self.hi);
+        put(lo.grad_remove(grads), self.lo);
     }
 }
 

@@ -17,7 +17,7 @@ use burn::module::Module;
 use burn::nn::{Linear, LinearConfig};
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::{Device, Tensor, TensorData};
-use microbot_rl::{BackendKind, Ppo, PpoConfig, RolloutBuffer, StepBatch, VecEnv};
+use microbot_rl::{Activation, BackendKind, Ppo, PpoConfig, RolloutBuffer, StepBatch, VecEnv};
 
 /// A plain burn 64-64 tanh MLP (burn's `Linear` modules), the baseline the learner is compared to.
 #[derive(Module, Debug)]
@@ -42,15 +42,19 @@ impl Mlp {
             l3: LinearConfig::new(64, out).init(device),
         }
     }
-    fn forward(&self, x: Tensor<2>) -> Tensor<2> {
-        self.l3.forward(self.l2.forward(self.l1.forward(x).tanh()).tanh())
+    fn forward(&self, x: Tensor<2>, act: Activation) -> Tensor<2> {
+        let f = |h: Tensor<2>| match act {
+            Activation::Tanh => h.tanh(),
+            Activation::Relu => burn::tensor::activation::relu(h),
+        };
+        self.l3.forward(f(self.l2.forward(f(self.l1.forward(x)))))
     }
 }
 
 /// Raw burn train step for the same two networks (actor 2→64→64→2 and critic 2→64→64→1):
 /// forward, an MSE loss, backward and burn's own Adam, per minibatch.
 #[allow(deprecated)]
-fn raw_burn(backend: BackendKind, batch: usize, steps: usize) {
+fn raw_burn(backend: BackendKind, act: Activation, batch: usize, steps: usize) {
     let device = match backend {
         BackendKind::Ndarray => Device::ndarray().autodiff(),
         #[cfg(feature = "flex")]
@@ -65,13 +69,25 @@ fn raw_burn(backend: BackendKind, batch: usize, steps: usize) {
     let yc = Tensor::<2>::from_data(TensorData::new(vec![0.3f32; batch], [batch, 1]), &device);
     let t0 = Instant::now();
     for _ in 0..steps {
-        let la = (pair.actor.forward(x.clone()) - ya.clone()).square().mean();
-        let lc = (pair.critic.forward(x.clone()) - yc.clone()).square().mean();
+        let la = (pair.actor.forward(x.clone(), act) - ya.clone()).square().mean();
+        let lc = (pair.critic.forward(x.clone(), act) - yc.clone()).square().mean();
         let grads = GradientsParams::from_grads((la + lc).backward(), &pair);
         pair = optim.step(3e-4, pair, grads);
     }
     println!(
-        "{backend:?} minibatch {batch:>4}: {:>8.0} µs per raw burn train step (two Linear MLPs, MSE, burn Adam)",
+        "{backend:?} {act:?} minibatch {batch:>4}: {:>8.0} µs per raw burn train step (two Linear MLPs, MSE, burn Adam)",
+        1e6 * t0.elapsed().as_secs_f64() / steps as f64
+    );
+    // The floor of any burn autodiff program for these networks: forward and backward only.
+    let t0 = Instant::now();
+    for _ in 0..steps {
+        let la = (pair.actor.forward(x.clone(), act) - ya.clone()).square().mean();
+        let lc = (pair.critic.forward(x.clone(), act) - yc.clone()).square().mean();
+        let grads = (la + lc).backward();
+        std::hint::black_box(pair.actor.l1.weight.grad(&grads));
+    }
+    println!(
+        "{backend:?} {act:?} minibatch {batch:>4}: {:>8.0} µs per raw burn forward + backward (no optimiser step)",
         1e6 * t0.elapsed().as_secs_f64() / steps as f64
     );
 }
@@ -107,9 +123,14 @@ impl VecEnv for Trivial {
     }
 }
 
-fn measure(backend: BackendKind, minibatch: usize, updates: usize) {
-    let cfg =
-        PpoConfig { backend, minibatch_size: minibatch, total_updates: updates as u64 + 1, ..PpoConfig::default() };
+fn measure(backend: BackendKind, activation: Activation, minibatch: usize, updates: usize) {
+    let cfg = PpoConfig {
+        backend,
+        activation,
+        minibatch_size: minibatch,
+        total_updates: updates as u64 + 1,
+        ..PpoConfig::default()
+    };
     let mut ppo = Ppo::new(cfg.check().unwrap(), 2, 2).unwrap();
     let mut env = Trivial { n: 20, t: 0 };
     let mut buf = RolloutBuffer::new(20, 2, 2);
@@ -128,15 +149,22 @@ fn measure(backend: BackendKind, minibatch: usize, updates: usize) {
     let total = (t_roll + t_upd).as_secs_f64();
     let steps = (updates * 2000) as f64;
     println!(
-        "{backend:?} minibatch {minibatch:>4}: {:>8.0} env steps/s of full training; rollout {:.1} % of the time, update {:.1} ms",
+        "{backend:?} {activation:?} minibatch {minibatch:>4}: {:>8.0} env steps/s of full training; rollout {:.1} % of the time, update {:.1} ms",
         steps / total,
         100.0 * t_roll.as_secs_f64() / total,
         1e3 * t_upd.as_secs_f64() / updates as f64
     );
+    // The parameters' fingerprint: the same seed and schedule must give the same bits (an
+    // optimisation of the learner that changes it changed the arithmetic).
+    let fnv = ppo
+        .parameters()
+        .iter()
+        .fold(0xcbf2_9ce4_8422_2325u64, |h, p| (h ^ u64::from(p.to_bits())).wrapping_mul(0x0100_0000_01b3));
+    println!("{backend:?} {activation:?} minibatch {minibatch:>4}: parameters after {updates} updates: fnv {fnv:016x}");
     // Raw train-step rate: one update's minibatch steps over its duration.
     let mb_steps = 10 * 2000usize.div_ceil(minibatch);
     println!(
-        "{backend:?} minibatch {minibatch:>4}: {:>8.0} µs per train step (forward + backward + Adam), {:.0} samples/s",
+        "{backend:?} {activation:?} minibatch {minibatch:>4}: {:>8.0} µs per train step (forward + backward + Adam), {:.0} samples/s",
         1e6 * t_upd.as_secs_f64() / (updates * mb_steps) as f64,
         (updates * 10 * 2000) as f64 / t_upd.as_secs_f64()
     );
@@ -149,10 +177,22 @@ fn main() {
     if cfg!(feature = "flex") {
         backends.push(BackendKind::Flex);
     }
+    // PPO_BENCH_MINIBATCH=64 (say) measures one minibatch size only.
+    let sizes: Vec<usize> = match std::env::var("PPO_BENCH_MINIBATCH").ok().and_then(|v| v.parse().ok()) {
+        Some(mb) => vec![mb],
+        None => vec![64, 500],
+    };
+    // PPO_BENCH_ONLY="Flex Relu" (say) measures the lines whose label contains the words.
+    let only = std::env::var("PPO_BENCH_ONLY").unwrap_or_default();
     for b in backends {
-        for mb in [64, 500] {
-            measure(b, mb, updates);
-            raw_burn(b, mb, 300);
+        for act in [Activation::Tanh, Activation::Relu] {
+            if !only.split_whitespace().all(|w| format!("{b:?} {act:?}").contains(w)) {
+                continue;
+            }
+            for &mb in &sizes {
+                measure(b, act, mb, updates);
+                raw_burn(b, act, mb, 300);
+            }
         }
     }
 }

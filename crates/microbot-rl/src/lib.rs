@@ -66,6 +66,7 @@ pub mod env;
 pub mod error;
 pub mod mlp;
 pub mod norm;
+pub mod ops;
 pub mod ppo;
 
 pub use buffer::RolloutBuffer;

@@ -102,8 +102,9 @@ impl Layout {
         *out = x;
     }
 
-    /// The parameters as burn tensors requiring gradients: `[(W, b)]` per layer.
-    pub fn upload(&self, theta: &[f32], device: &Device) -> Vec<(Tensor<2>, Tensor<1>)> {
+    /// The parameters as burn tensors requiring gradients: `[(W, b)]` per layer, each bias as a
+    /// `1 × out` row (broadcast over the batch without a reshape in the graph).
+    pub fn upload(&self, theta: &[f32], device: &Device) -> Vec<(Tensor<2>, Tensor<2>)> {
         self.sizes
             .windows(2)
             .zip(&self.offsets)
@@ -111,7 +112,7 @@ impl Layout {
                 let wt =
                     Tensor::<2>::from_data(TensorData::new(theta[wo..wo + w[0] * w[1]].to_vec(), [w[0], w[1]]), device)
                         .require_grad();
-                let bt = Tensor::<1>::from_data(TensorData::new(theta[bo..bo + w[1]].to_vec(), [w[1]]), device)
+                let bt = Tensor::<2>::from_data(TensorData::new(theta[bo..bo + w[1]].to_vec(), [1, w[1]]), device)
                     .require_grad();
                 (wt, bt)
             })
@@ -119,14 +120,14 @@ impl Layout {
     }
 
     /// burn forward pass with uploaded parameters.
-    pub fn forward(&self, params: &[(Tensor<2>, Tensor<1>)], x: Tensor<2>) -> Tensor<2> {
+    pub fn forward(&self, params: &[(Tensor<2>, Tensor<2>)], x: Tensor<2>) -> Tensor<2> {
         let last = params.len() - 1;
         let mut h = x;
         for (l, (w, b)) in params.iter().enumerate() {
-            h = h.matmul(w.clone()) + b.clone().unsqueeze_dim(0);
+            h = h.matmul(w.clone()) + b.clone();
             if l != last {
                 h = match self.activation {
-                    Activation::Tanh => h.tanh(),
+                    Activation::Tanh => crate::ops::tanh(h),
                     Activation::Relu => burn::tensor::activation::relu(h),
                 };
             }
@@ -134,10 +135,19 @@ impl Layout {
         h
     }
 
-    /// Copy the gradients of uploaded parameters into `grad` (same layout as `θ`).
-    pub fn download_grads(&self, params: &[(Tensor<2>, Tensor<1>)], grads: &burn::tensor::Gradients, grad: &mut [f32]) {
+    /// Move the gradients of uploaded parameters out of `grads` into `grad` (same layout as `θ`).
+    ///
+    /// Taking each gradient out of the map (rather than reading a shared copy) lets the backend
+    /// hand over its buffer without an element-by-element copy.
+    pub fn download_grads(
+        &self,
+        params: &[(Tensor<2>, Tensor<2>)],
+        grads: &mut burn::tensor::Gradients,
+        grad: &mut [f32],
+    ) {
         for ((w, b), &(wo, bo)) in params.iter().zip(&self.offsets) {
-            for (t, off) in [(w.grad(grads).map(|g| g.into_data()), wo), (b.grad(grads).map(|g| g.into_data()), bo)] {
+            let (gw, gb) = (w.grad_remove(grads), b.grad_remove(grads));
+            for (t, off) in [(gw.map(|g| g.into_data()), wo), (gb.map(|g| g.into_data()), bo)] {
                 if let Some(data) = t {
                     let v = data.try_to_vec::<f32>().expect("f32 gradients");
                     grad[off..off + v.len()].copy_from_slice(&v);

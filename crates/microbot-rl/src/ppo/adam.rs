@@ -43,11 +43,14 @@ impl AdamParams {
         let eps = self.eps as f32;
         let (b1, b2) = (self.beta1 as f32, self.beta2 as f32);
         let (a1, a2) = ((1.0 - self.beta1) as f32, (1.0 - self.beta2) as f32);
-        for i in 0..theta.len() {
-            let g = grad[i];
-            s.m[i] = b1 * s.m[i] + a1 * g;
-            s.v[i] = b2 * s.v[i] + a2 * g * g;
-            theta[i] -= step * s.m[i] / (s.v[i].sqrt() / c2s + eps);
+        let n = theta.len();
+        let (m, v, grad) = (&mut s.m[..n], &mut s.v[..n], &grad[..n]);
+        // One pass, element by element (the same arithmetic per element as the formula above;
+        // equal lengths let the compiler vectorise the loop).
+        for (((t, m), v), &g) in theta.iter_mut().zip(m.iter_mut()).zip(v.iter_mut()).zip(grad) {
+            *m = b1 * *m + a1 * g;
+            *v = b2 * *v + a2 * g * g;
+            *t -= step * *m / (v.sqrt() / c2s + eps);
         }
     }
 }

@@ -54,13 +54,14 @@ impl Ppo {
         let (obs_t, act_t) = (t2(obs, od), t2(act, ad));
         let (old_shift, adv, ret, old_v, old_minus_ret) =
             (t1(old_shift), t1(adv), t1(ret), t1(old_v), t1(old_minus_ret));
-        let log_std =
-            Tensor::<1>::from_data(TensorData::new(self.s.theta[self.log_std_at..].to_vec(), [ad]), dev).require_grad();
+        // log σ as a 1 × d row, broadcast over the batch without a reshape in the graph.
+        let log_std = Tensor::<2>::from_data(TensorData::new(self.s.theta[self.log_std_at..].to_vec(), [1, ad]), dev)
+            .require_grad();
         let actor = self.actor.upload(&self.s.theta, dev);
         let critic = self.critic.upload(&self.s.theta, dev);
         let mean = self.actor.forward(&actor, obs_t.clone());
         let v = self.critic.forward(&critic, obs_t).reshape([b]);
-        let z = (act_t - mean) * log_std.clone().neg().exp().unsqueeze_dim::<2>(0);
+        let z = (act_t - mean) * log_std.clone().neg().exp();
         let log_std_sum = log_std.clone().sum();
         // log r = log π_θ − log π_old = −½ Σ z² − Σ log σ − (log π_old + ½ d log 2π)
         let logratio = z.square().sum_dim(1).reshape([b]).mul_scalar(-0.5) - log_std_sum.clone() - old_shift;
@@ -79,10 +80,10 @@ impl Ppo {
         };
         let loss = pg_loss.clone() - entropy.clone().mul_scalar(cfg.ent_coef as f32)
             + v_loss.clone().mul_scalar(cfg.vf_coef as f32);
-        let grads = loss.backward();
-        self.actor.download_grads(&actor, &grads, grad);
-        self.critic.download_grads(&critic, &grads, grad);
-        if let Some(g) = log_std.grad(&grads) {
+        let mut grads = loss.backward();
+        self.actor.download_grads(&actor, &mut grads, grad);
+        self.critic.download_grads(&critic, &mut grads, grad);
+        if let Some(g) = log_std.grad_remove(&mut grads) {
             let g = g.into_data().try_to_vec::<f32>().expect("f32 gradient");
             grad[self.log_std_at..].copy_from_slice(&g);
         }
