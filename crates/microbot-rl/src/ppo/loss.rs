@@ -1,10 +1,29 @@
-//! One minibatch of the PPO objective on burn (the crate documentation writes it out): the
-//! networks uploaded from `θ`, the clipped surrogate, the (optionally clipped) value loss and the
-//! entropy bonus, one backward pass, the gradient downloaded into the flat `∂L/∂θ`.
+//! One minibatch of the PPO objective (the crate documentation writes it out).
+//!
+//! The networks run forward and backward on burn; the objective's *head* — everything after
+//! the actor's mean `μ` and the critic's value `V` — is computed on the host ([`head`]), in
+//! `f64`, together with its gradients `∂L/∂μ`, `∂L/∂V` and `∂L/∂log σ`. With `z = (a − μ)/σ`,
+//! `log r = −½ Σ_j z_j² − Σ_j log σ_j − (log π_old + ½ d log 2π)` and `g_i = ∂L/∂log r_i`:
+//!
+//! ```text
+//! g_i        = −Â_i r_i / b  where the unclipped surrogate is the larger term, else 0
+//! ∂L/∂μ_ij   = g_i z_ij / σ_j
+//! ∂L/∂log σ_j = Σ_i g_i (z_ij² − 1) − c_ent
+//! ∂L/∂V_i    = c_vf (V_i − R_i) / b                       (unclipped value loss larger)
+//!            = c_vf (V_old,i + clip(V_i − V_old,i, ±ε) − R_i) / b · [|V_i − V_old,i| < ε]
+//! ```
+//!
+//! burn then back-propagates the surrogate `Σ μ ⊙ ∂L/∂μ + Σ V ⊙ ∂L/∂V` (the host gradients as
+//! constants) through the two networks, which gives exactly `∂L/∂θ` for the network weights.
+//! The head is about 40 small element-wise operations on `b`-long vectors: as burn operations
+//! each costs a graph node and an allocation (they were a third of a training step); on the host
+//! they cost about a microsecond. The test below checks the head against the same objective
+//! differentiated by burn's autodiff.
 
 use burn::tensor::{Tensor, TensorData};
 
 use super::{LN_2PI, Ppo};
+use crate::PpoConfig;
 
 /// The samples of one minibatch, gathered from the rollout (advantages already normalised).
 pub(super) struct Minibatch {
@@ -23,6 +42,7 @@ pub(super) struct Minibatch {
 }
 
 /// What one minibatch step measured.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct MinibatchLoss {
     /// Clipped surrogate loss.
     pub policy_loss: f64,
@@ -36,71 +56,202 @@ pub(super) struct MinibatchLoss {
     pub clip_fraction: f64,
 }
 
-impl Ppo {
-    /// Forward + backward of one minibatch on burn; writes `∂loss/∂θ` into `grad`.
-    pub(super) fn minibatch_step(&self, mb: Minibatch, grad: &mut [f32]) -> MinibatchLoss {
-        let Minibatch { obs, act, old_logp, adv, ret, old_v } = mb;
-        let cfg = &self.cfg;
-        let dev = &self.device;
-        let (b, od, ad) = (adv.len(), self.obs_dim, self.act_dim);
+/// The objective's head at `(μ, V, log σ)` and its gradients.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct Head {
+    /// The loss and its parts.
+    pub loss: MinibatchLoss,
+    /// `∂L/∂μ`, `b × act_dim`.
+    pub d_mean: Vec<f32>,
+    /// `∂L/∂V`, `b`.
+    pub d_value: Vec<f32>,
+    /// `∂L/∂log σ`, `act_dim`.
+    pub d_log_std: Vec<f32>,
+}
 
-        let t2 = |v: Vec<f32>, c: usize| Tensor::<2>::from_data(TensorData::new(v, [b, c]), dev);
-        let t1 = |v: Vec<f32>| Tensor::<1>::from_data(TensorData::new(v, [b]), dev);
-        let c = cfg.clip_coef as f32;
-        // Host-side constants: log π_old + ½ d log 2π, and V_old − R.
-        let half_d_ln2pi = 0.5 * ad as f32 * LN_2PI;
-        let old_shift: Vec<f32> = old_logp.iter().map(|l| l + half_d_ln2pi).collect();
-        let old_minus_ret: Vec<f32> = old_v.iter().zip(&ret).map(|(v, r)| v - r).collect();
-        let (obs_t, act_t) = (t2(obs, od), t2(act, ad));
-        let (old_shift, adv, ret, old_v, old_minus_ret) =
-            (t1(old_shift), t1(adv), t1(ret), t1(old_v), t1(old_minus_ret));
-        // log σ as a 1 × d row, broadcast over the batch without a reshape in the graph.
-        let log_std = Tensor::<2>::from_data(TensorData::new(self.s.theta[self.log_std_at..].to_vec(), [1, ad]), dev)
-            .require_grad();
+/// The PPO objective after the networks: loss, statistics and gradients (module docs).
+pub(super) fn head(cfg: &PpoConfig, mb: &Minibatch, mean: &[f32], value: &[f32], log_std: &[f32]) -> Head {
+    let (b, ad) = (mb.adv.len(), log_std.len());
+    let (bf, c) = (b as f64, cfg.clip_coef);
+    let inv_sigma: Vec<f64> = log_std.iter().map(|&s| (-(s as f64)).exp()).collect();
+    let sum_log_std: f64 = log_std.iter().map(|&s| s as f64).sum();
+    let half_d_ln2pi = 0.5 * ad as f64 * LN_2PI as f64;
+    let mut d_mean = vec![0.0f32; b * ad];
+    let mut d_value = vec![0.0f32; b];
+    let mut d_log_std = vec![-cfg.ent_coef; ad];
+    let (mut pg, mut vl, mut kl, mut clipped) = (0.0f64, 0.0f64, 0.0f64, 0usize);
+    let mut z = vec![0.0f64; ad];
+    for i in 0..b {
+        let mut quad = 0.0;
+        for j in 0..ad {
+            z[j] = (mb.act[i * ad + j] as f64 - mean[i * ad + j] as f64) * inv_sigma[j];
+            quad += z[j] * z[j];
+        }
+        let log_r = -0.5 * quad - sum_log_std - (mb.old_logp[i] as f64 + half_d_ln2pi);
+        let r = log_r.exp();
+        let a = mb.adv[i] as f64;
+        let (unclipped, clipped_term) = (-a * r, -a * r.clamp(1.0 - c, 1.0 + c));
+        pg += unclipped.max(clipped_term);
+        // ∂L/∂log r: the clipped term is constant in r where it is the larger one.
+        let g = if unclipped >= clipped_term { -a * r / bf } else { 0.0 };
+        for j in 0..ad {
+            d_mean[i * ad + j] = (g * z[j] * inv_sigma[j]) as f32;
+            d_log_std[j] += g * (z[j] * z[j] - 1.0);
+        }
+        kl += (r - 1.0) - log_r;
+        clipped += usize::from((r - 1.0).abs() > c);
+
+        let (v, ret, old_v) = (value[i] as f64, mb.ret[i] as f64, mb.old_v[i] as f64);
+        let (loss_i, dv) = {
+            let unclipped = (v - ret) * (v - ret);
+            if cfg.clip_value_loss {
+                let vc = old_v + (v - old_v).clamp(-c, c) - ret;
+                if unclipped >= vc * vc {
+                    (unclipped, v - ret)
+                } else {
+                    (vc * vc, if (v - old_v).abs() < c { vc } else { 0.0 })
+                }
+            } else {
+                (unclipped, v - ret)
+            }
+        };
+        vl += 0.5 * loss_i;
+        d_value[i] = (cfg.vf_coef * dv / bf) as f32;
+    }
+    Head {
+        loss: MinibatchLoss {
+            policy_loss: pg / bf,
+            value_loss: vl / bf,
+            entropy: sum_log_std + ad as f64 * 0.5 * (1.0 + LN_2PI as f64),
+            approx_kl: kl / bf,
+            clip_fraction: clipped as f64 / bf,
+        },
+        d_mean,
+        d_value,
+        d_log_std: d_log_std.into_iter().map(|g| g as f32).collect(),
+    }
+}
+
+impl Ppo {
+    /// Forward + backward of one minibatch; writes `∂loss/∂θ` into `grad`.
+    pub(super) fn minibatch_step(&self, mut mb: Minibatch, grad: &mut [f32]) -> MinibatchLoss {
+        let dev = &self.device;
+        let (b, od, ad) = (mb.adv.len(), self.obs_dim, self.act_dim);
+        let obs = Tensor::<2>::from_data(TensorData::new(std::mem::take(&mut mb.obs), [b, od]), dev);
         let actor = self.actor.upload(&self.s.theta, dev);
         let critic = self.critic.upload(&self.s.theta, dev);
-        let mean = self.actor.forward(&actor, obs_t.clone());
-        let v = self.critic.forward(&critic, obs_t).reshape([b]);
-        let z = (act_t - mean) * log_std.clone().neg().exp();
-        let log_std_sum = log_std.clone().sum();
-        // log r = log π_θ − log π_old = −½ Σ z² − Σ log σ − (log π_old + ½ d log 2π)
-        let logratio = z.square().sum_dim(1).reshape([b]).mul_scalar(-0.5) - log_std_sum.clone() - old_shift;
-        let entropy = log_std_sum + ad as f32 * 0.5 * (1.0 + LN_2PI);
-        let ratio = logratio.clone().exp();
-        let neg_adv = adv.neg();
-        let pg_loss = (neg_adv.clone() * ratio.clone()).max_pair(neg_adv * ratio.clamp(1.0 - c, 1.0 + c)).mean();
-
-        let v_unclipped = (v.clone() - ret).square();
-        let v_loss = if cfg.clip_value_loss {
-            // V_clipped − R = (V_old − R) + clip(V − V_old, −ε, ε)
-            let v_clipped = old_minus_ret + (v - old_v).clamp(-c, c);
-            v_unclipped.max_pair(v_clipped.square()).mean().mul_scalar(0.5)
-        } else {
-            v_unclipped.mean().mul_scalar(0.5)
-        };
-        let loss = pg_loss.clone() - entropy.clone().mul_scalar(cfg.ent_coef as f32)
-            + v_loss.clone().mul_scalar(cfg.vf_coef as f32);
-        let mut grads = loss.backward();
+        let mean = self.actor.forward(&actor, obs.clone());
+        let value = self.critic.forward(&critic, obs);
+        let host = |t: &Tensor<2>| t.clone().into_data().try_to_vec::<f32>().expect("f32 outputs");
+        let h = head(&self.cfg, &mb, &host(&mean), &host(&value), &self.s.theta[self.log_std_at..]);
+        let d_mean = Tensor::<2>::from_data(TensorData::new(h.d_mean, [b, ad]), dev);
+        let d_value = Tensor::<2>::from_data(TensorData::new(h.d_value, [b, 1]), dev);
+        let surrogate = (mean * d_mean).sum() + (value * d_value).sum();
+        let mut grads = surrogate.backward();
         self.actor.download_grads(&actor, &mut grads, grad);
         self.critic.download_grads(&critic, &mut grads, grad);
-        if let Some(g) = log_std.grad_remove(&mut grads) {
-            let g = g.into_data().try_to_vec::<f32>().expect("f32 gradient");
-            grad[self.log_std_at..].copy_from_slice(&g);
-        }
-        let lr_host = logratio.into_data().try_to_vec::<f32>().expect("f32");
-        let (mut kl, mut clipped) = (0.0f64, 0usize);
-        for &l in &lr_host {
-            let r = (l as f64).exp();
-            kl += (r - 1.0) - l as f64;
-            clipped += usize::from((r - 1.0).abs() > cfg.clip_coef);
-        }
-        let scalar = |t: Tensor<1>| t.into_scalar::<f32>() as f64;
-        MinibatchLoss {
-            policy_loss: scalar(pg_loss),
-            value_loss: scalar(v_loss),
-            entropy: scalar(entropy),
-            approx_kl: kl / b as f64,
-            clip_fraction: clipped as f64 / b as f64,
+        grad[self.log_std_at..].copy_from_slice(&h.d_log_std);
+        h.loss
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use burn::tensor::Device;
+
+    /// The objective written with burn operations and differentiated by burn's autodiff (the
+    /// learner's implementation before the head moved to the host): loss parts and gradients
+    /// with respect to `μ`, `V` and `log σ`.
+    #[allow(clippy::type_complexity)]
+    fn autodiff_reference(
+        cfg: &PpoConfig,
+        mb: &Minibatch,
+        mean: &[f32],
+        value: &[f32],
+        log_std: &[f32],
+    ) -> ((f64, f64, f64), Vec<f32>, Vec<f32>, Vec<f32>) {
+        #[allow(deprecated)]
+        let dev = Device::ndarray().autodiff();
+        let (b, ad) = (mb.adv.len(), log_std.len());
+        let t2 = |v: &[f32], c: usize| Tensor::<2>::from_data(TensorData::new(v.to_vec(), [b, c]), &dev);
+        let t1 = |v: Vec<f32>| Tensor::<1>::from_data(TensorData::new(v, [b]), &dev);
+        let c = cfg.clip_coef as f32;
+        let half_d_ln2pi = 0.5 * ad as f32 * LN_2PI;
+        let old_shift: Vec<f32> = mb.old_logp.iter().map(|l| l + half_d_ln2pi).collect();
+        let old_minus_ret: Vec<f32> = mb.old_v.iter().zip(&mb.ret).map(|(v, r)| v - r).collect();
+        let mean_t = t2(mean, ad).require_grad();
+        let v_t = t1(value.to_vec()).require_grad();
+        let ls = Tensor::<1>::from_data(TensorData::new(log_std.to_vec(), [ad]), &dev).require_grad();
+        let z = (t2(&mb.act, ad) - mean_t.clone()) * ls.clone().neg().exp().unsqueeze_dim::<2>(0);
+        let ls_sum = ls.clone().sum();
+        let logratio = z.square().sum_dim(1).reshape([b]).mul_scalar(-0.5) - ls_sum.clone() - t1(old_shift);
+        let entropy = ls_sum + ad as f32 * 0.5 * (1.0 + LN_2PI);
+        let ratio = logratio.exp();
+        let neg_adv = t1(mb.adv.clone()).neg();
+        let pg = (neg_adv.clone() * ratio.clone()).max_pair(neg_adv * ratio.clamp(1.0 - c, 1.0 + c)).mean();
+        let (ret, old_v) = (t1(mb.ret.clone()), t1(mb.old_v.clone()));
+        let unclipped = (v_t.clone() - ret).square();
+        let vl = if cfg.clip_value_loss {
+            let v_clipped = t1(old_minus_ret) + (v_t.clone() - old_v).clamp(-c, c);
+            unclipped.max_pair(v_clipped.square()).mean().mul_scalar(0.5)
+        } else {
+            unclipped.mean().mul_scalar(0.5)
+        };
+        let loss =
+            pg.clone() - entropy.clone().mul_scalar(cfg.ent_coef as f32) + vl.clone().mul_scalar(cfg.vf_coef as f32);
+        let grads = loss.backward();
+        let v = |d: TensorData| d.try_to_vec::<f32>().unwrap();
+        let s = |t: Tensor<1>| t.into_scalar::<f32>() as f64;
+        (
+            (s(pg), s(vl), s(entropy)),
+            v(mean_t.grad(&grads).unwrap().into_data()),
+            v(v_t.grad(&grads).unwrap().into_data()),
+            v(ls.grad(&grads).unwrap().into_data()),
+        )
+    }
+
+    /// The host head is the PPO objective: its loss parts and its gradients agree with burn's
+    /// autodiff of the same objective, with and without value clipping and an entropy bonus,
+    /// for minibatches where many ratios and values are clipped.
+    #[test]
+    fn the_host_head_is_the_autodiff_objective() {
+        let (b, ad) = (37, 3);
+        let wave = |k: usize, s: f32| -> Vec<f32> { (0..k).map(|i| (i as f32 * s).sin() * 1.3).collect() };
+        let mean = wave(b * ad, 0.7);
+        let act = wave(b * ad, 1.9);
+        let log_std = vec![-0.3f32, 0.1, 0.4];
+        // Old log-probabilities near the new ones, so that ratios fall on both sides of the clip.
+        let old_logp: Vec<f32> = (0..b)
+            .map(|i| {
+                let q: f32 =
+                    (0..ad).map(|j| ((act[i * ad + j] - mean[i * ad + j]) * (-log_std[j]).exp()).powi(2)).sum();
+                -0.5 * q - log_std.iter().sum::<f32>() - 0.5 * ad as f32 * LN_2PI + 0.4 * (i as f32 * 2.3).sin()
+            })
+            .collect();
+        let value = wave(b, 0.9);
+        let mb = Minibatch {
+            obs: vec![],
+            act,
+            old_logp,
+            adv: wave(b, 1.1),
+            ret: wave(b, 0.4),
+            old_v: value.iter().enumerate().map(|(i, v)| v + 0.3 * (i as f32 * 1.7).cos()).collect(),
+        };
+        for (clip_value_loss, ent_coef) in [(true, 0.0), (false, 0.01), (true, 0.05)] {
+            let cfg = PpoConfig { clip_value_loss, ent_coef, ..PpoConfig::default() };
+            let h = head(&cfg, &mb, &mean, &value, &log_std);
+            assert!(h.loss.clip_fraction > 0.1 && h.loss.clip_fraction < 0.9, "{}", h.loss.clip_fraction);
+            let ((pg, vl, ent), d_mean, d_value, d_ls) = autodiff_reference(&cfg, &mb, &mean, &value, &log_std);
+            approx::assert_relative_eq!(h.loss.policy_loss, pg, max_relative = 1e-5, epsilon = 1e-7);
+            approx::assert_relative_eq!(h.loss.value_loss, vl, max_relative = 1e-5, epsilon = 1e-7);
+            approx::assert_relative_eq!(h.loss.entropy, ent, max_relative = 1e-6);
+            for (got, want) in [(&h.d_mean, &d_mean), (&h.d_value, &d_value), (&h.d_log_std, &d_ls)] {
+                assert_eq!(got.len(), want.len());
+                for (g, w) in got.iter().zip(want.iter()) {
+                    approx::assert_abs_diff_eq!(g, w, epsilon = 2e-6 + 1e-4 * w.abs());
+                }
+            }
         }
     }
 }
