@@ -5,6 +5,14 @@
 //! m ← β₁ m + (1 − β₁) g,   v ← β₂ v + (1 − β₂) g²,
 //! θ ← θ − (η / (1 − β₁ᵗ)) · m / (√v / √(1 − β₂ᵗ) + ε)
 //! ```
+//!
+//! A moment that underflows to a subnormal number is set to zero. Under a gradient that stays
+//! zero (a dead ReLU unit, an unused input) `m` decays by 0.9 and `v` by 0.999 per step and
+//! pass through the subnormal range for hundreds (`m`) to thousands (`v`) of steps, and x86
+//! processors compute on subnormals in microcode: an Adam step over 8,900 parameters whose
+//! moments are subnormal took 467 µs instead of 6 µs here. A subnormal moment moves no
+//! parameter: its step, at most `η · 1.2·10⁻³⁸ / ε`, is below half an ulp of any parameter
+//! larger than about 10⁻³⁰ in magnitude.
 
 /// Adam's constants.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -47,9 +55,10 @@ impl AdamParams {
         let (m, v, grad) = (&mut s.m[..n], &mut s.v[..n], &grad[..n]);
         // One pass, element by element (the same arithmetic per element as the formula above;
         // equal lengths let the compiler vectorise the loop).
+        let normal_or_zero = |x: f32| if x.abs() < f32::MIN_POSITIVE { 0.0 } else { x };
         for (((t, m), v), &g) in theta.iter_mut().zip(m.iter_mut()).zip(v.iter_mut()).zip(grad) {
-            *m = b1 * *m + a1 * g;
-            *v = b2 * *v + a2 * g * g;
+            *m = normal_or_zero(b1 * *m + a1 * g);
+            *v = normal_or_zero(b2 * *v + a2 * g * g);
             *t -= step * *m / (v.sqrt() / c2s + eps);
         }
     }
@@ -67,5 +76,40 @@ pub fn clip_global_norm(grad: &mut [f32], norm: f64, max_norm: f64) {
     let coef = max_norm / (norm + 1e-6);
     if coef < 1.0 {
         grad.iter_mut().for_each(|g| *g = (*g as f64 * coef) as f32);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Under a zero gradient the moments decay to exactly zero without ever holding a
+    /// subnormal number, and the parameters stop where the unflushed update would leave them
+    /// (a subnormal moment's step is below half an ulp of the parameter).
+    #[test]
+    fn moments_never_hold_subnormals_and_flushing_moves_no_parameter() {
+        let adam = AdamParams { eps: 1e-5, ..AdamParams::PYTORCH };
+        let mut theta = vec![0.37f32, -1.5e-3, 2.0];
+        let (mut m, mut v, mut t) = (vec![0.0f32; 3], vec![0.0f32; 3], 0u64);
+        let mut slots = AdamSlots { m: &mut m, v: &mut v, t: &mut t };
+        adam.step(&mut theta, &[1e-3, -2e-4, 5e-2], &mut slots, 3e-4);
+        let mut reference = theta.clone(); // the same steps without flushing, in f64 moments
+        let (mut rm, mut rv): (Vec<f64>, Vec<f64>) =
+            (slots.m.iter().map(|&x| x as f64).collect(), slots.v.iter().map(|&x| x as f64).collect());
+        for k in 2..=100_000u64 {
+            adam.step(&mut theta, &[0.0; 3], &mut slots, 3e-4);
+            let c1 = 1.0 - 0.9f64.powi(k as i32);
+            let c2 = (1.0 - 0.999f64.powi(k as i32)).sqrt();
+            for i in 0..3 {
+                rm[i] *= 0.9;
+                rv[i] *= 0.999;
+                reference[i] -= (3e-4 / c1 * rm[i] / (rv[i].sqrt() / c2 + 1e-5)) as f32;
+            }
+            assert!(slots.m.iter().chain(slots.v.iter()).all(|x| !x.is_subnormal()), "step {k}");
+        }
+        assert!(slots.m.iter().chain(slots.v.iter()).all(|&x| x == 0.0));
+        for (a, b) in theta.iter().zip(&reference) {
+            approx::assert_relative_eq!(a, b, max_relative = 1e-5);
+        }
     }
 }
