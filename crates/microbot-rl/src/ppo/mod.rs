@@ -1,6 +1,7 @@
-//! The PPO learner: acting and the update loop here; rollout collection ([`rollout`]), the
-//! minibatch loss on burn ([`loss`]), Adam and gradient clipping ([`adam`]) and checkpoints
-//! ([`checkpoint`]) in their own files.
+//! The PPO learner: acting and the update loop here; rollout collection (`rollout.rs`), the
+//! minibatch objective (`loss.rs`: the networks on burn, the objective's head and its gradient
+//! on the host), Adam and gradient clipping (`adam.rs`) and checkpoints (`checkpoint.rs`) in
+//! their own files.
 
 mod adam;
 mod checkpoint;
