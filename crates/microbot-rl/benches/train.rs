@@ -11,6 +11,11 @@
 //! steps per second of training — a throughput of a long, stateful process rather than the
 //! repeated short routine criterion's sampling is built for.
 
+// The allocator of the `microbot` program (see crates/experiments/src/bin/microbot.rs): burn
+// allocates a tensor per operation, and glibc's malloc made the step 25 % slower.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use std::time::{Duration, Instant};
 
 use burn::module::Module;

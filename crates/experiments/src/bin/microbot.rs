@@ -2,6 +2,12 @@
 //!
 //! Errors are printed as one line on standard error with a non-zero exit status.
 
+// mimalloc instead of the system allocator: burn allocates a tensor per operation, and with
+// glibc's malloc a training step at minibatch 64 took 25 % longer (flex, ReLU: 201–224 µs
+// against 157 µs, `cargo bench -p microbot-rl`); allocation changes no result.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 
