@@ -1,10 +1,17 @@
 //! Training throughput of the PPO learner (`cargo bench -p microbot-rl [--features flex]`).
 //!
 //! The paper's schedule: 20 environments × 100 steps per update (2000 samples), 10 epochs,
-//! 64-64 tanh networks, on a trivial environment (2-d observation, 2-d action, constant cost)
-//! so that the learner's own cost is what is measured. Reports environment steps per second of
-//! full training (rollout + update), the rollout's share, and the raw burn train-step rate
-//! (forward + backward + host Adam on one minibatch) for comparison.
+//! 64-64 networks (tanh and ReLU), on a trivial environment (2-d observation, 2-d action,
+//! constant cost) so that the learner's own cost is what is measured. Reports environment steps
+//! per second of full training (rollout + update), the rollout's share, the µs per minibatch
+//! step, a fingerprint of the trained parameters (the same bits for the same seed: how an
+//! optimisation is checked to change no result), and for comparison the same two networks as
+//! burn `Linear` modules: one training step with burn's Adam, and forward + backward alone.
+//! `benches/compare_sb3.sh` runs this bench and Stable-Baselines3 on the same task side by side.
+//!
+//! Environment variables: `PPO_BENCH_UPDATES` (timed updates, default 5),
+//! `PPO_BENCH_MINIBATCH` (one minibatch size instead of 64 and 500), `PPO_BENCH_ONLY` (words the
+//! device and activation label must contain, e.g. `"Flex Relu"`).
 //!
 //! Timed by hand, not with criterion: each measurement is a whole training run of seconds
 //! (rollouts and updates interleaved, the learner's state moving on), reported as environment
