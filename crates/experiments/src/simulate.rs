@@ -35,6 +35,17 @@ pub struct SimulateSpec {
     pub friction: Option<Vec<f64>>,
     /// Initial arm lengths; sphere 1 starts at `x = 0`.
     pub init: Vec<f64>,
+    /// Brownian noise (viscous medium only), or none.
+    pub noise: Option<Noise>,
+}
+
+/// Thermal noise of a simulation (`microbot_physics::Simulator::with_thermal_noise`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Noise {
+    /// `k_BT` in units of `μ L² V_c`.
+    pub kt: f64,
+    /// Seed of the noise stream.
+    pub seed: u64,
 }
 
 /// Why a simulation could not run; every message is one line naming the problem.
@@ -91,7 +102,10 @@ pub fn build(spec: &SimulateSpec) -> Result<(Simulator, Chain), SimulateError> {
         },
     };
     let chain = Chain::from_arms(0.0, &spec.init, &params)?;
-    let sim = Simulator::new(params, medium, n)?;
+    let mut sim = Simulator::new(params, medium, n)?;
+    if let Some(Noise { kt, seed }) = spec.noise {
+        sim = sim.with_thermal_noise(kt, seed)?;
+    }
     Ok((sim, chain))
 }
 
@@ -123,7 +137,7 @@ fn check_header(n: usize, actions: &Table) -> Result<(), SimulateError> {
 ///
 /// ```
 /// use experiments::simulate::{run, MediumKind, SimulateSpec};
-/// let spec = SimulateSpec { medium: MediumKind::Friction, contacts: None, radius: None, friction: None, init: vec![1.0, 1.0] };
+/// let spec = SimulateSpec { medium: MediumKind::Friction, contacts: None, radius: None, friction: None, init: vec![1.0, 1.0], noise: None };
 /// let actions = experiments::csvio::parse_table("a1,a2\n-1,0\n", "actions").unwrap();
 /// let out = run(&spec, &actions).unwrap();
 /// assert_eq!(out, "step,x1,x2,x3,L1,L2,reward\n0,0,1,2,1,1,0\n1,0.1,1,2,0.9,1,0.03333333333333324\n");
@@ -153,7 +167,7 @@ pub fn run(spec: &SimulateSpec, actions: &Table) -> Result<String, SimulateError
 ///
 /// ```
 /// use experiments::simulate::{film, MediumKind, SimulateSpec};
-/// let spec = SimulateSpec { medium: MediumKind::Friction, contacts: None, radius: None, friction: None, init: vec![1.0, 1.0] };
+/// let spec = SimulateSpec { medium: MediumKind::Friction, contacts: None, radius: None, friction: None, init: vec![1.0, 1.0], noise: None };
 /// let actions = experiments::csvio::parse_table("a1,a2\n-1,0\n1,-1\n", "actions").unwrap();
 /// assert_eq!(film(&spec, &actions, "crawl").unwrap().steps(), 2);
 /// ```

@@ -100,3 +100,35 @@ fn bad_input_is_one_line_and_non_zero() {
         assert!(!err.contains("panicked"));
     }
 }
+
+/// Brownian noise (`--kt`, viscous medium): `--kt 0` prints exactly the deterministic output; with
+/// noise the arm columns are unchanged, every sphere moves by the same random amount, the same
+/// seed repeats the output and another seed changes it.
+#[test]
+fn simulate_with_brownian_noise() {
+    let actions = "a1,a2\n-1,0\n0,-1\n1,0\n0,1\n0,0\n0,0\n";
+    let run = |extra: &[&str]| {
+        let mut args = vec!["simulate", "--medium", "viscous", "--init", "1,1", "--actions", "-"];
+        args.extend_from_slice(extra);
+        let (code, out, err) = microbot(&args, actions);
+        assert_eq!(code, 0, "{err}");
+        out
+    };
+    let rows = |out: &str| -> Vec<Vec<f64>> {
+        out.lines().skip(1).map(|l| l.split(',').map(|c| c.parse().unwrap()).collect()).collect()
+    };
+    let plain = run(&[]);
+    assert_eq!(run(&["--kt", "0"]), plain);
+    let noisy = run(&["--kt", "0.01", "--noise-seed", "3"]);
+    assert_eq!(run(&["--kt", "0.01", "--noise-seed", "3"]), noisy);
+    assert_ne!(run(&["--kt", "0.01", "--noise-seed", "4"]), noisy);
+    let (p, q) = (rows(&plain), rows(&noisy));
+    for (a, b) in p.iter().zip(&q).skip(1) {
+        assert_eq!(a[4..6], b[4..6], "arm lengths follow the rates");
+        let shift = b[1] - a[1];
+        assert!(shift != 0.0);
+        for i in 1..3 {
+            approx::assert_abs_diff_eq!(b[1 + i] - a[1 + i], shift, epsilon = 1e-12);
+        }
+    }
+}

@@ -87,6 +87,10 @@ fn simulate_refuses_hostile_input() {
             vec!["radius"],
         ),
         (with(&["simulate", "--medium", "viscous", "--radius", "big", "--init", "1,1"]), "".into(), vec!["--radius"]),
+        (with(&["simulate", "--medium", "viscous", "--kt", "-1", "--init", "1,1"]), "a1,a2\n".into(), vec!["kt"]),
+        (with(&["simulate", "--medium", "viscous", "--kt", "NaN", "--init", "1,1"]), "a1,a2\n".into(), vec!["kt"]),
+        (with(&["simulate", "--medium", "friction", "--kt", "0.1", "--init", "1,1"]), "a1,a2\n".into(), vec!["kt"]),
+        (with(&["simulate", "--medium", "viscous", "--noise-seed", "3", "--init", "1,1"]), "".into(), vec!["--kt"]),
         (
             with(&["simulate", "--medium", "friction", "--friction", "-1,1,1", "--init", "1,1"]),
             "a1,a2\n".into(),

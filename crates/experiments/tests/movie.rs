@@ -21,7 +21,7 @@ fn wave(periods: usize) -> String {
 }
 
 fn spec(medium: MediumKind) -> SimulateSpec {
-    SimulateSpec { medium, contacts: None, radius: None, friction: None, init: vec![1.0, 1.0] }
+    SimulateSpec { medium, contacts: None, radius: None, friction: None, init: vec![1.0, 1.0], noise: None }
 }
 
 /// Rows of `microbot simulate`'s output as numbers.
@@ -46,6 +46,7 @@ fn frames_are_the_simulation_and_sub_steps_compose_to_the_step() {
         radius: None,
         friction: Some(vec![0.2, 0.2, 0.3, 1.0]),
         init: vec![0.8, 0.8, 0.8],
+        noise: None,
     };
     let mixed_actions = "a1,a2,a3\n1,-1,0.5\n-1,1,0\n0.3,0.3,-1\n1,1,1\n";
     for (spec, actions) in [
@@ -127,6 +128,7 @@ fn the_svg_animates_the_frames() {
         radius: Some(0.05),
         friction: None,
         init: vec![0.8, 0.8, 0.8],
+        noise: None,
     };
     let m = movie(&mixed, "a1,a2,a3\n1,-1,0.5\n-1,1,0\n", 2);
     let svg = m.svg();

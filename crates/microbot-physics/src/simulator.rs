@@ -15,9 +15,28 @@
 //! * mixed: piecewise smooth in `t`; the step is bisected where the stick/slip regime changes
 //!   and each smooth piece is integrated by Gauss–Legendre.
 //!
+//! **Brownian noise** ([`Simulator::with_thermal_noise`], viscous medium). Thermal forces `ξ_i` of
+//! the fluid at temperature `T` act on every sphere, white in time with the covariance the
+//! fluctuation–dissipation theorem gives the resistance `K = G⁻¹`: `⟨ξ(t) ξ(t')ᵀ⟩ = 2 k_BT K
+//! δ(t − t')`. The arms are prescribed, so the chain's only free coordinate is its translation, and
+//! the force balance `1ᵀ(F + ξ) = 0` adds `1ᵀξ/(1ᵀK1)` to `v`: overdamped Langevin dynamics
+//!
+//! ```text
+//!     dx_1 = v(t) dt + √(2 D(t)) dW,     D(t) = k_BT / (1ᵀ K(t) 1),
+//! ```
+//!
+//! with the Stokes–Einstein diffusivity of the rigid chain at the step's instantaneous shape. `D`
+//! depends on `t` only through the prescribed arm lengths, so the noise of a step is Gaussian with
+//! variance `2 ∫_0^Δt D dt` — the limit of Euler–Maruyama sub-steps, sampled exactly here (the
+//! integral by the step's Gauss–Legendre rule). `k_BT = 0` is the deterministic step bit for bit.
+//!
 //! **Bounds.** Each rate is clipped to `[−a_max, a_max]`, then reduced so that the arm lands
 //! exactly on its bound at the end of the step, keeping the rate uniform:
 //! `a_eff = (clamp(L + a Δt, L_min, L_max) − L) / Δt`.
+
+use rand::{RngExt, SeedableRng};
+use rand_distr::StandardNormal;
+use rand_pcg::Pcg64;
 
 use crate::friction;
 use crate::mixed;
@@ -69,6 +88,16 @@ pub struct Simulator {
     y: Vec<f64>,
     z: Vec<f64>,
     mix: MixedBuffers,
+    thermal: Option<Thermal>,
+    /// Step mean of the chain's translational mobility `1/(1ᵀK1)` (viscous steps).
+    mobility: f64,
+}
+
+/// Thermal noise: `k_BT` and the seeded stream of its Gaussian increments.
+#[derive(Debug, Clone)]
+struct Thermal {
+    kt: f64,
+    rng: Pcg64,
 }
 
 #[derive(Debug, Default)]
@@ -126,7 +155,47 @@ impl Simulator {
             y: vec![0.0; n],
             z: vec![0.0; n],
             mix,
+            thermal: None,
+            mobility: 0.0,
         })
+    }
+
+    /// The same simulator with Brownian noise of strength `kt` (`k_BT` in units of `μ L² V_c`,
+    /// the energy scale of the scaled units) from a stream seeded by `seed` (module docs). `kt = 0`
+    /// is no noise: the steps are bit for bit those without it. Noise is modelled in the viscous
+    /// medium; on the substrate and in mixed media it is refused.
+    ///
+    /// ```
+    /// use microbot_physics::{Chain, Medium, Params, Simulator};
+    /// let p = Params::default();
+    /// let mut sim = Simulator::new(p, Medium::Viscous, 3).unwrap().with_thermal_noise(0.01, 7).unwrap();
+    /// let mut chain = Chain::from_arms(0.0, &[1.0, 1.0], &p).unwrap();
+    /// let r = sim.step(&mut chain, &[0.0, 0.0]).unwrap().reward; // a rigid chain diffuses
+    /// assert!(r != 0.0 && r.abs() < 0.1);
+    /// assert!(Simulator::new(p, Medium::uniform_friction(3), 3).unwrap().with_thermal_noise(0.01, 7).is_err());
+    /// ```
+    pub fn with_thermal_noise(mut self, kt: f64, seed: u64) -> Result<Self, PhysicsError> {
+        if !(kt.is_finite() && kt >= 0.0) {
+            return Err(PhysicsError::InvalidParam {
+                field: "kt",
+                reason: format!("must be finite and ≥ 0, got {kt}"),
+            });
+        }
+        if kt > 0.0 && !matches!(self.medium, Medium::Viscous) {
+            return Err(PhysicsError::InvalidParam {
+                field: "kt",
+                reason:
+                    "Brownian noise is modelled in the viscous medium only (not yet on a substrate or in mixed media)"
+                        .into(),
+            });
+        }
+        self.thermal = (kt > 0.0).then(|| Thermal { kt, rng: Pcg64::seed_from_u64(seed) });
+        Ok(self)
+    }
+
+    /// `k_BT` of the thermal noise (0 without noise).
+    pub fn kt(&self) -> f64 {
+        self.thermal.as_ref().map_or(0.0, |t| t.kt)
     }
 
     /// The parameters.
@@ -188,7 +257,12 @@ impl Simulator {
         for (l, a) in chain.arms_mut().iter_mut().zip(&self.rates) {
             *l = (*l + a * dt).clamp(lmin, lmax);
         }
-        let dx1 = mean_v * dt;
+        let mut dx1 = mean_v * dt;
+        if let Some(th) = &mut self.thermal {
+            // Exact Gaussian increment of variance 2 ∫ D dt = 2 k_BT ⟨1/(1ᵀK1)⟩ Δt (module docs).
+            let z: f64 = th.rng.sample(StandardNormal);
+            dx1 += (2.0 * th.kt * self.mobility * dt).sqrt() * z;
+        }
         chain.set_x1(chain.x1() + dx1);
         let reward = dx1 + (chain.centroid_offset() - before);
         Ok(StepReport { reward, rates: &self.rates, forces: &self.forces })
@@ -200,12 +274,14 @@ impl Simulator {
         let (l1, l2, a1, a2) = (arms[0], arms[1], self.rates[0], self.rates[1]);
         let b = [0.0, self.b[1], self.b[2]];
         let r = self.params.radius();
-        let (mut mv, mut f) = (0.0, [0.0; 3]);
+        let (mut mv, mut f, mut mob) = (0.0, [0.0; 3], 0.0);
         for (&s, &w) in self.rule.fractions.iter().zip(&self.rule.weights) {
             let t = s * dt;
             let (y, z) = oseen::resistance3(l1 + a1 * t, l2 + a2 * t, b, r);
-            let v = -(z[0] + z[1] + z[2]) / (y[0] + y[1] + y[2]);
+            let sy = y[0] + y[1] + y[2];
+            let v = -(z[0] + z[1] + z[2]) / sy;
             mv += w * v;
+            mob += w / sy;
             for i in 0..3 {
                 f[i] += w * (v * y[i] + z[i]);
             }
@@ -213,6 +289,7 @@ impl Simulator {
         for i in 0..3 {
             self.forces[i] = -f[i];
         }
+        self.mobility = mob;
         mv
     }
 
@@ -221,7 +298,7 @@ impl Simulator {
         let dt = self.params.dt();
         let r = self.params.radius();
         self.acc.iter_mut().for_each(|f| *f = 0.0);
-        let mut mv = 0.0;
+        let (mut mv, mut mob) = (0.0, 0.0);
         for k in 0..self.rule.fractions.len() {
             let (s, w) = (self.rule.fractions[k], self.rule.weights[k]);
             let t = s * dt;
@@ -230,8 +307,10 @@ impl Simulator {
                 self.pos[i] = self.pos[i - 1] + arms[i - 1] + self.rates[i - 1] * t;
             }
             self.oseen.resistance(&self.pos, &self.b, r, &mut self.y, &mut self.z)?;
-            let v = -self.z.iter().sum::<f64>() / self.y.iter().sum::<f64>();
+            let sy = self.y.iter().sum::<f64>();
+            let v = -self.z.iter().sum::<f64>() / sy;
             mv += w * v;
+            mob += w / sy;
             for i in 0..self.n {
                 self.acc[i] += w * (v * self.y[i] + self.z[i]);
             }
@@ -239,6 +318,7 @@ impl Simulator {
         for i in 0..self.n {
             self.forces[i] = -self.acc[i];
         }
+        self.mobility = mob;
         Ok(mv)
     }
 

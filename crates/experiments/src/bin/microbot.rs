@@ -84,6 +84,13 @@ enum Command {
         /// CSV file of arm rates, or `-` for standard input.
         #[arg(long)]
         actions: String,
+        /// Brownian noise of strength k_BT (units μ L² V_c; viscous medium only): the chain
+        /// diffuses as a whole with the Stokes–Einstein diffusivity k_BT / (1ᵀK1).
+        #[arg(long, allow_hyphen_values = true)]
+        kt: Option<f64>,
+        /// Seed of the noise stream (with --kt; the same seed gives the same output).
+        #[arg(long, requires = "kt", default_value_t = 0)]
+        noise_seed: u64,
     },
     /// Detect changes of context in the rows of a CSV file (high-confidence MCUSUM).
     ///
@@ -341,6 +348,7 @@ fn simulate_spec(medium: MediumArg, chain: ChainArgs, init: &str) -> anyhow::Res
         radius,
         friction,
         init,
+        noise: None,
     })
 }
 
@@ -366,8 +374,9 @@ fn names(list: &str) -> Vec<String> {
 
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Command::Simulate { medium, chain, init, actions } => {
-            let spec = simulate_spec(medium, chain, &init)?;
+        Command::Simulate { medium, chain, init, actions, kt, noise_seed } => {
+            let mut spec = simulate_spec(medium, chain, &init)?;
+            spec.noise = kt.map(|kt| simulate::Noise { kt, seed: noise_seed });
             simulate::build(&spec)?; // report bad options before reading the input
             let table = csvio::read_table(&actions)?;
             let out = simulate::run(&spec, &table)?;
