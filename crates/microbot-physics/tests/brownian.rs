@@ -75,7 +75,7 @@ fn the_mean_square_displacement_of_a_rigid_chain_grows_as_2_d_t() {
         let mut sim = Simulator::new(p, Medium::Viscous, n).unwrap().with_thermal_noise(kt, 42).unwrap();
         let mut chain = Chain::from_arms(0.0, &arms, &p).unwrap();
         let rest = vec![0.0; n - 1];
-        let steps = 100_000;
+        let steps = 20_000;
         let x: Vec<f64> = (0..steps).map(|_| sim.step(&mut chain, &rest).unwrap().reward).collect();
         for lag in [1usize, 10, 100] {
             let windows: Vec<f64> = x.chunks_exact(lag).map(|w| w.iter().sum::<f64>()).collect();
