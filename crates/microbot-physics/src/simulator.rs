@@ -275,13 +275,16 @@ impl Simulator {
         let b = [0.0, self.b[1], self.b[2]];
         let r = self.params.radius();
         let (mut mv, mut f, mut mob) = (0.0, [0.0; 3], 0.0);
+        let noisy = self.thermal.is_some(); // the mobility is only needed for the noise
         for (&s, &w) in self.rule.fractions.iter().zip(&self.rule.weights) {
             let t = s * dt;
             let (y, z) = oseen::resistance3(l1 + a1 * t, l2 + a2 * t, b, r);
             let sy = y[0] + y[1] + y[2];
             let v = -(z[0] + z[1] + z[2]) / sy;
             mv += w * v;
-            mob += w / sy;
+            if noisy {
+                mob += w / sy;
+            }
             for i in 0..3 {
                 f[i] += w * (v * y[i] + z[i]);
             }
@@ -299,6 +302,7 @@ impl Simulator {
         let r = self.params.radius();
         self.acc.iter_mut().for_each(|f| *f = 0.0);
         let (mut mv, mut mob) = (0.0, 0.0);
+        let noisy = self.thermal.is_some(); // the mobility is only needed for the noise
         for k in 0..self.rule.fractions.len() {
             let (s, w) = (self.rule.fractions[k], self.rule.weights[k]);
             let t = s * dt;
@@ -310,7 +314,9 @@ impl Simulator {
             let sy = self.y.iter().sum::<f64>();
             let v = -self.z.iter().sum::<f64>() / sy;
             mv += w * v;
-            mob += w / sy;
+            if noisy {
+                mob += w / sy;
+            }
             for i in 0..self.n {
                 self.acc[i] += w * (v * self.y[i] + self.z[i]);
             }
