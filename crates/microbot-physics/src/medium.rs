@@ -6,12 +6,19 @@
 //!   (see [`crate::friction`]).
 //! * [`Medium::Mixed`] — each sphere in the fluid, on the substrate, or both: the transition
 //!   phase the paper leaves to future work (see [`crate::mixed`]).
+//! * [`Medium::Interface`] — a map along `x` of regions, each a [`Contact`]: every sphere's
+//!   contact follows its own position, so a chain crossing a shoreline goes through the mixed
+//!   configurations one sphere at a time. Sphere `i` at `x_i` lies in region `k` when
+//!   `b_{k−1} ≤ x_i < b_k` (`b_{−1} = −∞`, `b_K = +∞`); contacts are taken at the start of each
+//!   step and held during it (a step moves a sphere by at most `a_max Δt` + the step's
+//!   displacement, small against the regions).
 
 use serde::{Deserialize, Serialize};
 
 use crate::PhysicsError;
 
-/// How one sphere touches its surroundings in a [`Medium::Mixed`] medium.
+/// How one sphere touches its surroundings in a [`Medium::Mixed`] medium (or a region of a
+/// [`Medium::Interface`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Contact {
@@ -79,7 +86,20 @@ pub enum Medium {
         /// `Fc_i > 0`, one per sphere (ignored for fluid-only spheres).
         coefficients: Vec<f64>,
     },
+    /// Regions along `x` separated by `boundaries` (strictly increasing), region `k` with
+    /// contact `regions[k]`; `coefficients` as in [`Medium::Mixed`] (a sphere carries its own).
+    Interface {
+        /// `b_0 < b_1 < …`, finite (at most [`MAX_BOUNDARIES`]).
+        boundaries: Vec<f64>,
+        /// One contact per region: `boundaries.len() + 1` of them.
+        regions: Vec<Contact>,
+        /// `Fc_i > 0`, one per sphere.
+        coefficients: Vec<f64>,
+    },
 }
+
+/// Most boundaries a [`Medium::Interface`] may have.
+pub const MAX_BOUNDARIES: usize = 1024;
 
 impl Medium {
     /// Friction with the same coefficient 1 on each of `n` spheres (the paper's substrate;
@@ -88,12 +108,37 @@ impl Medium {
         Medium::Friction { coefficients: vec![1.0; n] }
     }
 
-    /// Short name: `viscous`, `friction` or `mixed`.
+    /// Short name: `viscous`, `friction`, `mixed` or `interface`.
     pub fn name(&self) -> &'static str {
         match self {
             Medium::Viscous => "viscous",
             Medium::Friction { .. } => "friction",
             Medium::Mixed { .. } => "mixed",
+            Medium::Interface { .. } => "interface",
+        }
+    }
+
+    /// The contact of a sphere at `x` (for [`Medium::Interface`]; the fixed contact of the
+    /// other media, `None` for [`Medium::Mixed`], whose contacts are per sphere).
+    ///
+    /// ```
+    /// use microbot_physics::{Contact, Medium};
+    /// // Fluid for x < 0, substrate for x ≥ 0: a shoreline.
+    /// let shore = Medium::Interface {
+    ///     boundaries: vec![0.0],
+    ///     regions: vec![Contact::Fluid, Contact::Substrate],
+    ///     coefficients: vec![1.0; 3],
+    /// };
+    /// assert_eq!(shore.contact_at(-0.5), Some(Contact::Fluid));
+    /// assert_eq!(shore.contact_at(0.0), Some(Contact::Substrate));
+    /// assert_eq!(Medium::Viscous.contact_at(3.0), Some(Contact::Fluid));
+    /// ```
+    pub fn contact_at(&self, x: f64) -> Option<Contact> {
+        match self {
+            Medium::Viscous => Some(Contact::Fluid),
+            Medium::Friction { .. } => Some(Contact::Substrate),
+            Medium::Mixed { .. } => None,
+            Medium::Interface { boundaries, regions, .. } => Some(regions[boundaries.partition_point(|&b| b <= x)]),
         }
     }
 
@@ -118,6 +163,26 @@ impl Medium {
             Medium::Mixed { contacts, coefficients } => {
                 if contacts.len() != n {
                     return Err(PhysicsError::LengthMismatch { what: "contacts", expected: n, got: contacts.len() });
+                }
+                check_coeffs(coefficients)
+            }
+            Medium::Interface { boundaries, regions, coefficients } => {
+                let bad = |field, reason: String| Err(PhysicsError::InvalidParam { field, reason });
+                if boundaries.len() > MAX_BOUNDARIES {
+                    return bad("boundaries", format!("at most {MAX_BOUNDARIES}, got {}", boundaries.len()));
+                }
+                if let Some(b) = boundaries.iter().find(|b| !b.is_finite()) {
+                    return bad("boundaries", format!("must be finite, got {b}"));
+                }
+                if let Some(w) = boundaries.windows(2).find(|w| w[0] >= w[1]) {
+                    return bad("boundaries", format!("must increase strictly, got {} then {}", w[0], w[1]));
+                }
+                if regions.len() != boundaries.len() + 1 {
+                    return Err(PhysicsError::LengthMismatch {
+                        what: "regions (one more than boundaries)",
+                        expected: boundaries.len() + 1,
+                        got: regions.len(),
+                    });
                 }
                 check_coeffs(coefficients)
             }

@@ -42,7 +42,7 @@ use crate::friction;
 use crate::mixed;
 use crate::oseen::{self, OseenSolver};
 use crate::quadrature::Rule;
-use crate::{Chain, Medium, Params, PhysicsError};
+use crate::{Chain, Contact, Medium, Params, PhysicsError};
 
 /// What one step did (borrowed from the simulator's buffers: nothing is allocated).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -88,6 +88,8 @@ pub struct Simulator {
     y: Vec<f64>,
     z: Vec<f64>,
     mix: MixedBuffers,
+    /// Each sphere's contact during the last step (fixed except in an interface medium).
+    contacts: Vec<Contact>,
     thermal: Option<Thermal>,
     /// Step mean of the chain's translational mobility `1/(1ᵀK1)` (viscous steps).
     mobility: f64,
@@ -100,7 +102,7 @@ struct Thermal {
     rng: Pcg64,
 }
 
-#[derive(Debug, Default)]
+#[derive(Debug)]
 struct MixedBuffers {
     fluid: Vec<usize>,
     sub: Vec<usize>,
@@ -111,6 +113,45 @@ struct MixedBuffers {
     w_all: Vec<f64>,
     piece_f: Vec<f64>,
     total_f: Vec<f64>,
+    /// `A = 1ᵀ K_ff 1` at the last evaluation (for the noise's strength).
+    last_a: f64,
+    /// Step-averaged thermal force on the chain (0 without noise).
+    noise_force: f64,
+}
+
+impl MixedBuffers {
+    fn with_capacity(n: usize) -> Self {
+        Self {
+            fluid: Vec::with_capacity(n),
+            sub: Vec::with_capacity(n),
+            w_sub: Vec::with_capacity(n),
+            c_sub: Vec::with_capacity(n),
+            b_f: Vec::with_capacity(n),
+            hyd: vec![0.0; n],
+            w_all: Vec::with_capacity(n),
+            piece_f: vec![0.0; n],
+            total_f: vec![0.0; n],
+            last_a: 0.0,
+            noise_force: 0.0,
+        }
+    }
+
+    /// Index the fluid and substrate spheres of `contacts` (within the capacity: no allocation).
+    fn set(&mut self, contacts: &[Contact], coefficients: &[f64]) {
+        let n = contacts.len();
+        self.fluid.clear();
+        self.fluid.extend((0..n).filter(|&i| contacts[i].in_fluid()));
+        self.sub.clear();
+        self.sub.extend((0..n).filter(|&i| contacts[i].on_substrate()));
+        self.w_sub.clear();
+        self.w_sub.extend(self.sub.iter().map(|&i| coefficients[i]));
+        self.c_sub.clear();
+        self.c_sub.resize(self.sub.len(), 0.0);
+        self.b_f.clear();
+        self.b_f.resize(self.fluid.len(), 0.0);
+        self.w_all.clear();
+        self.w_all.extend((0..n).map(|i| if contacts[i].on_substrate() { coefficients[i] } else { 0.0 }));
+    }
 }
 
 /// Largest bisection depth of a mixed-medium step (pieces shorter than `Δt / 2^48` are
@@ -128,18 +169,17 @@ impl Simulator {
         }
         medium.validate(n_spheres)?;
         let n = n_spheres;
-        let mut mix = MixedBuffers::default();
-        if let Medium::Mixed { contacts, coefficients } = &medium {
-            mix.fluid = (0..n).filter(|&i| contacts[i].in_fluid()).collect();
-            mix.sub = (0..n).filter(|&i| contacts[i].on_substrate()).collect();
-            mix.w_sub = mix.sub.iter().map(|&i| coefficients[i]).collect();
-            mix.c_sub = vec![0.0; mix.sub.len()];
-            mix.b_f = vec![0.0; mix.fluid.len()];
-            mix.hyd = vec![0.0; n];
-            mix.piece_f = vec![0.0; n];
-            mix.total_f = vec![0.0; n];
-            mix.w_all = (0..n).map(|i| if contacts[i].on_substrate() { coefficients[i] } else { 0.0 }).collect();
-        }
+        let mut mix = MixedBuffers::with_capacity(n);
+        let contacts = match &medium {
+            Medium::Viscous => vec![Contact::Fluid; n],
+            Medium::Friction { .. } => vec![Contact::Substrate; n],
+            Medium::Mixed { contacts, coefficients } => {
+                mix.set(contacts, coefficients);
+                contacts.clone()
+            }
+            // Set from the spheres' positions at every step.
+            Medium::Interface { regions, .. } => vec![regions[0]; n],
+        };
         Ok(Self {
             params,
             medium,
@@ -155,6 +195,7 @@ impl Simulator {
             y: vec![0.0; n],
             z: vec![0.0; n],
             mix,
+            contacts,
             thermal: None,
             mobility: 0.0,
         })
@@ -162,8 +203,9 @@ impl Simulator {
 
     /// The same simulator with Brownian noise of strength `kt` (`k_BT` in units of `μ L² V_c`,
     /// the energy scale of the scaled units) from a stream seeded by `seed` (module docs). `kt = 0`
-    /// is no noise: the steps are bit for bit those without it. Noise is modelled in the viscous
-    /// medium; on the substrate and in mixed media it is refused.
+    /// is no noise: the steps are bit for bit those without it. The thermal forces act on the
+    /// spheres in the fluid; the dry contact is athermal, so a chain wholly on the substrate
+    /// moves as without noise (docs/physics.md §6).
     ///
     /// ```
     /// use microbot_physics::{Chain, Medium, Params, Simulator};
@@ -172,21 +214,13 @@ impl Simulator {
     /// let mut chain = Chain::from_arms(0.0, &[1.0, 1.0], &p).unwrap();
     /// let r = sim.step(&mut chain, &[0.0, 0.0]).unwrap().reward; // a rigid chain diffuses
     /// assert!(r != 0.0 && r.abs() < 0.1);
-    /// assert!(Simulator::new(p, Medium::uniform_friction(3), 3).unwrap().with_thermal_noise(0.01, 7).is_err());
+    /// assert!(Simulator::new(p, Medium::Viscous, 3).unwrap().with_thermal_noise(-1.0, 7).is_err());
     /// ```
     pub fn with_thermal_noise(mut self, kt: f64, seed: u64) -> Result<Self, PhysicsError> {
         if !(kt.is_finite() && kt >= 0.0) {
             return Err(PhysicsError::InvalidParam {
                 field: "kt",
                 reason: format!("must be finite and ≥ 0, got {kt}"),
-            });
-        }
-        if kt > 0.0 && !matches!(self.medium, Medium::Viscous) {
-            return Err(PhysicsError::InvalidParam {
-                field: "kt",
-                reason:
-                    "Brownian noise is modelled in the viscous medium only (not yet on a substrate or in mixed media)"
-                        .into(),
             });
         }
         self.thermal = (kt > 0.0).then(|| Thermal { kt, rng: Pcg64::seed_from_u64(seed) });
@@ -211,6 +245,26 @@ impl Simulator {
     /// Number of spheres.
     pub fn n_spheres(&self) -> usize {
         self.n
+    }
+
+    /// Each sphere's contact during the last step (in an interface medium, where each sphere
+    /// was at the step's start; before any step, the first region's).
+    ///
+    /// ```
+    /// use microbot_physics::{Chain, Contact, Medium, Params, Simulator};
+    /// let p = Params::default();
+    /// let shore = Medium::Interface {
+    ///     boundaries: vec![1.5],
+    ///     regions: vec![Contact::Fluid, Contact::Substrate],
+    ///     coefficients: vec![1.0; 3],
+    /// };
+    /// let mut sim = Simulator::new(p, shore, 3).unwrap();
+    /// let mut chain = Chain::from_arms(0.0, &[1.0, 1.0], &p).unwrap(); // spheres at 0, 1, 2
+    /// sim.step(&mut chain, &[0.0, 0.0]).unwrap();
+    /// assert_eq!(sim.contacts(), &[Contact::Fluid, Contact::Fluid, Contact::Substrate]);
+    /// ```
+    pub fn contacts(&self) -> &[Contact] {
+        &self.contacts
     }
 
     /// Clip the rates of `action` (docs/physics.md, bounds) for a chain with arms `arms`, into `self.rates`.
@@ -244,13 +298,38 @@ impl Simulator {
         for i in 1..self.n {
             self.b[i] = self.b[i - 1] + self.rates[i - 1];
         }
-        let mean_v = match self.medium {
-            Medium::Viscous if self.n == 3 => self.viscous3(chain.arms()),
-            Medium::Viscous => self.viscous(chain.arms())?,
+        // (mean v, whether the step was the viscous one, whose noise is added exactly below)
+        let (mean_v, viscous) = match self.medium {
+            Medium::Viscous if self.n == 3 => (self.viscous3(chain.arms()), true),
+            Medium::Viscous => (self.viscous(chain.arms())?, true),
             Medium::Friction { ref coefficients } => {
-                friction::solve(&self.b, coefficients, &mut self.forces, &mut self.order)
+                (friction::solve(&self.b, coefficients, &mut self.forces, &mut self.order), false)
             }
-            Medium::Mixed { .. } => self.mixed(chain.arms())?,
+            Medium::Mixed { .. } => (self.mixed(chain.arms())?, false),
+            Medium::Interface { ref boundaries, ref regions, ref coefficients } => {
+                // Each sphere's contact where it stands at the step's start.
+                let (mut x, mut changed) = (chain.x1(), false);
+                for i in 0..self.n {
+                    if i > 0 {
+                        x += chain.arms()[i - 1];
+                    }
+                    let c = regions[boundaries.partition_point(|&b| b <= x)];
+                    changed |= self.contacts[i] != c;
+                    self.contacts[i] = c;
+                }
+                let fluid = self.contacts.iter().filter(|c| c.in_fluid()).count();
+                let sub = self.contacts.iter().filter(|c| c.on_substrate()).count();
+                if sub == 0 {
+                    (if self.n == 3 { self.viscous3(chain.arms()) } else { self.viscous(chain.arms())? }, true)
+                } else if fluid == 0 {
+                    (friction::solve(&self.b, coefficients, &mut self.forces, &mut self.order), false)
+                } else {
+                    if changed || self.mix.w_all.is_empty() {
+                        self.mix.set(&self.contacts, coefficients);
+                    }
+                    (self.mixed(chain.arms())?, false)
+                }
+            }
         };
         let before = chain.centroid_offset();
         let (lmin, lmax) = (self.params.arm_min(), self.params.arm_max());
@@ -258,7 +337,9 @@ impl Simulator {
             *l = (*l + a * dt).clamp(lmin, lmax);
         }
         let mut dx1 = mean_v * dt;
-        if let Some(th) = &mut self.thermal {
+        if let Some(th) = &mut self.thermal
+            && viscous
+        {
             // Exact Gaussian increment of variance 2 ∫ D dt = 2 k_BT ⟨1/(1ᵀK1)⟩ Δt (module docs).
             let z: f64 = th.rng.sample(StandardNormal);
             dx1 += (2.0 * th.kt * self.mobility * dt).sqrt() * z;
@@ -353,7 +434,9 @@ impl Simulator {
         for (k, &i) in mix.sub.iter().enumerate() {
             mix.c_sub[k] = -self.b[i];
         }
-        let (v, regime) = mixed::minimise(a, bq, &mix.c_sub, &mix.w_sub, &mut self.order);
+        mix.last_a = a;
+        // The step's thermal force F enters the force balance A v + B + Σ Fc sign(·) = F.
+        let (v, regime) = mixed::minimise(a, bq - mix.noise_force, &mix.c_sub, &mix.w_sub, &mut self.order);
         for (k, &i) in mix.fluid.iter().enumerate() {
             mix.hyd[i] = v * self.y[k] + self.z[k];
         }
@@ -372,6 +455,15 @@ impl Simulator {
         let mut top = 1;
         stack[0] = (0.0, dt, 0, false);
         let mut integral = 0.0;
+        self.mix.noise_force = 0.0;
+        if let Some(th) = &mut self.thermal {
+            // Euler–Maruyama over the step: one step-averaged thermal force of variance
+            // 2 k_BT (1ᵀ K_ff 1) / Δt from the fluid spheres at the step's start (module docs).
+            let z: f64 = th.rng.sample(StandardNormal);
+            self.mixed_at(arms, 0.0)?;
+            let th = self.thermal.as_ref().expect("checked above");
+            self.mix.noise_force = (2.0 * th.kt * self.mix.last_a / dt).sqrt() * z;
+        }
         self.mix.total_f.iter_mut().for_each(|f| *f = 0.0);
         while top > 0 {
             top -= 1;

@@ -103,7 +103,7 @@ fn the_noise_is_seeded() {
     assert_ne!(run(3), run(4));
 }
 
-/// Invalid strengths, and noise where no model is implemented, are errors naming `kt`.
+/// Invalid strengths are errors naming `kt`.
 #[test]
 fn noise_is_validated() {
     let p = Params::default();
@@ -111,9 +111,65 @@ fn noise_is_validated() {
     for kt in [-1e-3, f64::NAN, f64::INFINITY] {
         assert!(matches!(viscous().with_thermal_noise(kt, 0), Err(PhysicsError::InvalidParam { field: "kt", .. })));
     }
-    let friction = Simulator::new(p, Medium::uniform_friction(3), 3).unwrap();
-    let err = friction.with_thermal_noise(0.1, 0).unwrap_err();
-    assert!(err.to_string().contains("kt") && err.to_string().contains("viscous"), "{err}");
-    // Zero noise is accepted everywhere (it is no noise).
-    assert!(Simulator::new(p, Medium::uniform_friction(3), 3).unwrap().with_thermal_noise(0.0, 0).is_ok());
+}
+
+/// The dry Coulomb contact is athermal (docs/physics.md §6): a chain wholly on the substrate
+/// moves exactly as without noise.
+#[test]
+fn a_chain_on_the_dry_substrate_feels_no_thermal_noise() {
+    let p = Params::default();
+    let medium = Medium::Friction { coefficients: vec![1.0, 2.0, 1.5] };
+    let mut plain = Simulator::new(p, medium.clone(), 3).unwrap();
+    let mut noisy = Simulator::new(p, medium, 3).unwrap().with_thermal_noise(1.0, 5).unwrap();
+    let (mut a, mut b) =
+        (Chain::from_arms(0.0, &[0.9, 0.7], &p).unwrap(), Chain::from_arms(0.0, &[0.9, 0.7], &p).unwrap());
+    for k in 0..200 {
+        let act = gait(k, 2);
+        let (ra, rb) = (plain.step(&mut a, &act).unwrap().reward, noisy.step(&mut b, &act).unwrap().reward);
+        assert_eq!(ra.to_bits(), rb.to_bits());
+    }
+}
+
+/// In a mixed medium the thermal forces of the fluid spheres enter the force balance as one
+/// step-averaged force of variance `2 k_BT (1ᵀK_ff1)/Δt`. With every sphere in the fluid and the
+/// arms at rest, the chain diffuses with the Stokes–Einstein `D = k_BT/(1ᵀK1)`: the MSD at lag 1
+/// and 10 steps is `2 D t` within 5 standard errors. With a sphere on the substrate, thermal
+/// forces below its friction threshold cannot move the chain (it sticks), and zero noise is the
+/// deterministic mixed step bit for bit.
+#[test]
+fn mixed_media_noise_is_the_fluid_spheres_thermal_force() {
+    use microbot_physics::Contact::{Both, Fluid, Substrate};
+    let p = Params::default();
+    let kt = 0.02;
+    let arms = [0.8, 0.9];
+    let y = resistance3(arms[0], arms[1], [0.0; 3], p.radius()).0;
+    let d = kt / y.iter().sum::<f64>();
+    let fluid = Medium::Mixed { contacts: vec![Fluid; 3], coefficients: vec![1.0; 3] };
+    let mut sim = Simulator::new(p, fluid, 3).unwrap().with_thermal_noise(kt, 8).unwrap();
+    let mut chain = Chain::from_arms(0.0, &arms, &p).unwrap();
+    let x: Vec<f64> = (0..20_000).map(|_| sim.step(&mut chain, &[0.0, 0.0]).unwrap().reward).collect();
+    for lag in [1usize, 10] {
+        let windows: Vec<f64> = x.chunks_exact(lag).map(|w| w.iter().sum::<f64>()).collect();
+        let m = windows.len() as f64;
+        let ratio = windows.iter().map(|s| s * s).sum::<f64>() / m / (2.0 * d * lag as f64 * p.dt());
+        assert!((ratio - 1.0).abs() < 5.0 * (2.0 / m).sqrt(), "lag {lag}: MSD / 2Dt = {ratio}");
+    }
+    // One sphere on a substrate with a threshold far above the thermal force: stuck.
+    let anchored = Medium::Mixed { contacts: vec![Fluid, Both, Fluid], coefficients: vec![1e6; 3] };
+    let mut sim = Simulator::new(p, anchored.clone(), 3).unwrap().with_thermal_noise(kt, 8).unwrap();
+    let mut chain = Chain::from_arms(0.0, &arms, &p).unwrap();
+    for _ in 0..100 {
+        assert_eq!(sim.step(&mut chain, &[0.0, 0.0]).unwrap().reward, 0.0);
+    }
+    let mixed = Medium::Mixed { contacts: vec![Fluid, Substrate, Both], coefficients: vec![0.3, 0.5, 0.2] };
+    let mut plain = Simulator::new(p, mixed.clone(), 3).unwrap();
+    let mut quiet = Simulator::new(p, mixed, 3).unwrap().with_thermal_noise(0.0, 1).unwrap();
+    let (mut a, mut b) = (Chain::from_arms(0.0, &arms, &p).unwrap(), Chain::from_arms(0.0, &arms, &p).unwrap());
+    for k in 0..200 {
+        let act = gait(k, 2);
+        assert_eq!(
+            plain.step(&mut a, &act).unwrap().reward.to_bits(),
+            quiet.step(&mut b, &act).unwrap().reward.to_bits()
+        );
+    }
 }

@@ -349,6 +349,7 @@ proptest! {
                 contacts: contacts.iter().rev().copied().collect(),
                 coefficients: coefficients.iter().rev().copied().collect(),
             },
+            Medium::Interface { .. } => unreachable!("media(n) has no interface map"),
         };
         for m in media(n) {
             let mut s1 = Simulator::new(Params::default(), m.clone(), n).unwrap();
