@@ -1,19 +1,17 @@
 //! Train one specialist (fixed medium) with the paper's schedule and print its learning curve:
 //! `cargo run --release -p experiments --example specialist -- friction 100`.
 
-use experiments::env::{MediumId, RobotEnv, Schedule};
+use experiments::env::{MediumDef, RobotEnv, Schedule};
 use microbot_physics::Params;
 use microbot_rl::{Ppo, PpoConfig, RolloutBuffer};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let medium = match args.get(1).map(String::as_str) {
-        Some("viscous") => MediumId::Viscous,
-        _ => MediumId::Friction,
-    };
+    let media = MediumDef::paper(3);
+    let medium = media.iter().position(|m| Some(m.name.as_str()) == args.get(1).map(String::as_str)).unwrap_or(1);
     let updates: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(100);
     let seed: u64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(0);
-    let mut env = RobotEnv::new(Params::default(), 2, 20, 100, Schedule::Fixed { medium }, seed).unwrap();
+    let mut env = RobotEnv::new(Params::default(), &media, 2, 20, 100, Schedule::Fixed { medium }, seed).unwrap();
     let cfg = PpoConfig { seed, total_updates: updates, ..PpoConfig::default() };
     let mut ppo = Ppo::new(cfg.check().unwrap(), 2, 2).unwrap();
     let mut buf = RolloutBuffer::new(20, 2, 2);

@@ -1,11 +1,11 @@
-//! The agents of the paper: two specialists and the context-detecting agent.
+//! The agents of the paper: a specialist per medium and the context-detecting agent.
 //!
 //! Every agent is a [`context_ppo::ContextualPpo`]: one PPO learner per context, the rules of
 //! routing, cutting at the change point, dropping the trigger and copying or resuming learners
 //! stated and tested there. A specialist has a single context and no detector. The
 //! context-detecting agent (Zou et al. 2023, after Alegre et al.'s MBCD) runs the MCUSUM
 //! detector of `context-detect` on every transition with the partial models of
-//! [`crate::models`], fed `x = (L_1, L_2, L̇_1, L̇_2) → r`: the shape before the step, the rates
+//! [`crate::models`], fed `x = (L_1, …, L_k, L̇_1, …, L̇_k) → r`: the shape before the step, the rates
 //! the physics applied (the policy's action after clipping) and the reward, all exact (`f64`,
 //! [`RobotEnv::model_transition`](crate::env::RobotEnv::model_transition)).
 
@@ -20,49 +20,86 @@ pub use context_ppo::{StepOutcome, Transition, derive_seed};
 
 use crate::ExperimentError;
 use crate::config::Experiment;
-use crate::env::{MediumId, Schedule};
+use crate::env::{MediumIx, Schedule};
 use crate::models::{AnyModel, AnyModelState};
 
-/// The three kinds of agent of the paper.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+/// The kinds of agent: the context-detecting agent, and one specialist per training medium.
+///
+/// Serialised (and in files) by name: `cd`, `<medium>_specialist`.
+///
+/// ```
+/// use experiments::agent::AgentKind;
+/// let k = AgentKind::from_name("friction_specialist").unwrap();
+/// assert_eq!(k, AgentKind::Specialist("friction".into()));
+/// assert_eq!(k.name(), "friction_specialist");
+/// assert_eq!(AgentKind::from_name("cd"), Some(AgentKind::ContextDetecting));
+/// assert_eq!(AgentKind::from_name("robot"), None);
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(into = "String", try_from = "String")]
 pub enum AgentKind {
-    /// Trained only in the viscous fluid, no detection (green in the paper).
-    ViscousSpecialist,
-    /// Trained only on the frictional substrate, no detection (red).
-    FrictionSpecialist,
-    /// Trained in the alternating schedule with context detection (blue).
+    /// Trained in the training cycle with context detection (blue in the paper).
     ContextDetecting,
+    /// Trained only in the named medium, no detection (the paper's green fluid and red
+    /// friction specialists).
+    Specialist(String),
+}
+
+impl From<AgentKind> for String {
+    fn from(k: AgentKind) -> String {
+        k.name()
+    }
+}
+
+impl TryFrom<String> for AgentKind {
+    type Error = String;
+    fn try_from(s: String) -> Result<Self, String> {
+        AgentKind::from_name(&s).ok_or_else(|| format!("unknown agent kind {s:?}"))
+    }
 }
 
 impl AgentKind {
-    /// Every kind, in report order.
-    pub const ALL: [AgentKind; 3] =
-        [AgentKind::ContextDetecting, AgentKind::ViscousSpecialist, AgentKind::FrictionSpecialist];
+    /// Every kind of an experiment, in report order: the detecting agent, then the specialist of
+    /// each training medium.
+    pub fn all(exp: &Experiment) -> Vec<AgentKind> {
+        std::iter::once(AgentKind::ContextDetecting)
+            .chain(exp.training_media().iter().map(|&m| AgentKind::Specialist(exp.media()[m].name.clone())))
+            .collect()
+    }
 
-    /// Short name used in files (`cd`, `viscous_specialist`, `friction_specialist`).
-    pub fn name(self) -> &'static str {
+    /// Name used in files (`cd`, `viscous_specialist`, …).
+    pub fn name(&self) -> String {
         match self {
-            AgentKind::ViscousSpecialist => "viscous_specialist",
-            AgentKind::FrictionSpecialist => "friction_specialist",
-            AgentKind::ContextDetecting => "cd",
+            AgentKind::ContextDetecting => "cd".into(),
+            AgentKind::Specialist(m) => format!("{m}_specialist"),
         }
     }
 
-    /// Parse [`AgentKind::name`].
+    /// Parse [`AgentKind::name`] (the medium is checked against an experiment elsewhere).
     pub fn from_name(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|k| k.name() == name)
+        match name {
+            "cd" => Some(AgentKind::ContextDetecting),
+            _ => name.strip_suffix("_specialist").filter(|m| !m.is_empty()).map(|m| AgentKind::Specialist(m.into())),
+        }
+    }
+
+    /// The specialist's medium (`None` for the detecting agent or a medium `exp` lacks).
+    pub fn medium(&self, exp: &Experiment) -> Option<MediumIx> {
+        match self {
+            AgentKind::ContextDetecting => None,
+            AgentKind::Specialist(m) => exp.medium_index(m),
+        }
     }
 
     /// The medium schedule the agent trains in.
-    pub fn training_schedule(self, exp: &Experiment) -> Schedule {
-        let t = exp.config().training;
+    pub fn training_schedule(&self, exp: &Experiment) -> Result<Schedule, ExperimentError> {
+        let every = exp.config().training.switch_every_episodes;
         match self {
-            AgentKind::ViscousSpecialist => Schedule::Fixed { medium: MediumId::Viscous },
-            AgentKind::FrictionSpecialist => Schedule::Fixed { medium: MediumId::Friction },
-            AgentKind::ContextDetecting => {
-                Schedule::PeriodicEpisodes { episodes: t.switch_every_episodes, first: t.first_medium }
-            }
+            AgentKind::ContextDetecting => Ok(Schedule::CycleEpisodes { episodes: every, cycle: exp.cycle().to_vec() }),
+            AgentKind::Specialist(_) => self
+                .medium(exp)
+                .map(|medium| Schedule::Fixed { medium })
+                .ok_or_else(|| ExperimentError::Usage(format!("{}: no such medium in the configuration", self.name()))),
         }
     }
 }
@@ -107,13 +144,13 @@ impl Agent {
             }
             _ => None,
         };
-        let inner = ContextualPpo::new(ppo, 2, 2, detector, exp.switching(), seed)?;
+        let inner = ContextualPpo::new(ppo, exp.arms(), exp.arms(), detector, exp.switching(), seed)?;
         Ok(Self { kind, inner })
     }
 
     /// The agent's kind.
-    pub fn kind(&self) -> AgentKind {
-        self.kind
+    pub fn kind(&self) -> &AgentKind {
+        &self.kind
     }
 
     /// The context whose policy acts now.
@@ -224,23 +261,31 @@ mod tests {
         ExperimentConfig::from_toml(include_str!("../tests/data/tiny.toml")).unwrap().check().unwrap()
     }
 
-    /// Names round-trip; the specialists train in one medium, the detecting agent alternates
-    /// every `switch_every_episodes` episodes from `first_medium`.
+    /// Names round-trip; the specialists train in one medium, the detecting agent goes through
+    /// `training.cycle`, `switch_every_episodes` episodes each.
     #[test]
     fn kinds_have_names_and_training_schedules() {
-        for k in AgentKind::ALL {
-            assert_eq!(AgentKind::from_name(k.name()), Some(k));
+        let exp = exp();
+        let kinds = AgentKind::all(&exp);
+        assert_eq!(
+            kinds.iter().map(AgentKind::name).collect::<Vec<_>>(),
+            ["cd", "viscous_specialist", "friction_specialist"]
+        );
+        for k in &kinds {
+            assert_eq!(AgentKind::from_name(&k.name()).as_ref(), Some(k));
         }
         assert_eq!(AgentKind::from_name("robot"), None);
-        let exp = exp();
-        let s = AgentKind::ContextDetecting.training_schedule(&exp);
+        assert_eq!(AgentKind::from_name("_specialist"), None);
+        let (viscous, friction) = (exp.medium_index("viscous").unwrap(), exp.medium_index("friction").unwrap());
+        let s = AgentKind::ContextDetecting.training_schedule(&exp).unwrap();
         let every = exp.config().training.switch_every_episodes;
-        assert_eq!(s.medium_at(0, 0), MediumId::Viscous);
-        assert_eq!(s.medium_at(every - 1, 0), MediumId::Viscous);
-        assert_eq!(s.medium_at(every, 0), MediumId::Friction);
-        assert_eq!(s.medium_at(2 * every, 0), MediumId::Viscous);
-        let f = AgentKind::FrictionSpecialist.training_schedule(&exp);
-        assert!((0..5 * every).all(|e| f.medium_at(e, 0) == MediumId::Friction));
+        assert_eq!(s.medium_at(0, 0), viscous);
+        assert_eq!(s.medium_at(every - 1, 0), viscous);
+        assert_eq!(s.medium_at(every, 0), friction);
+        assert_eq!(s.medium_at(2 * every, 0), viscous);
+        let f = kinds[2].training_schedule(&exp).unwrap();
+        assert!((0..5 * every).all(|e| f.medium_at(e, 0) == friction));
+        assert!(AgentKind::Specialist("honey".into()).training_schedule(&exp).is_err());
     }
 
     /// Only the detecting agent has a detector; a saved agent loads back acting and detecting as
@@ -249,7 +294,7 @@ mod tests {
     #[test]
     fn an_agent_saves_and_loads_exactly() {
         let exp = exp();
-        assert!(Agent::new(AgentKind::ViscousSpecialist, &exp, 3).unwrap().detector().is_none());
+        assert!(Agent::new(AgentKind::Specialist("viscous".into()), &exp, 3).unwrap().detector().is_none());
         let mut a = Agent::new(AgentKind::ContextDetecting, &exp, 3).unwrap();
         let dir = std::env::temp_dir().join(format!("microbot-agent-unit-{}", std::process::id()));
         a.save(&dir).unwrap();

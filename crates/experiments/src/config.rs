@@ -13,8 +13,9 @@ use microbot_rl::PpoConfig;
 use serde::{Deserialize, Serialize};
 
 use crate::ExperimentError;
-use crate::env::MediumId;
+use crate::env::{MediumDef, MediumIx, Schedule};
 use crate::models::PartialModelKind;
+use microbot_physics::{Contact, Medium};
 
 /// The whole experiment (serde; defaults = the paper's scale).
 ///
@@ -28,13 +29,18 @@ use crate::models::PartialModelKind;
 /// let err = ExperimentConfig::from_toml("[training]\nepisodes = 0\n").unwrap().check().unwrap_err();
 /// assert!(err.to_string().contains("training.episodes"));
 /// ```
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ExperimentConfig {
+    /// Spheres of the robot (the paper: 3); the policy drives `spheres − 1` arms.
+    pub spheres: usize,
     /// Seeds, labels, threads.
     pub run: RunConfig,
     /// The robot (`microbot_physics::RobotParams`).
     pub robot: RobotParams,
+    /// `[[media]]`: the named media the schedules refer to (default: the paper's `viscous` and
+    /// `friction`).
+    pub media: Vec<MediumConfig>,
     /// Training schedule of every agent.
     pub training: TrainingConfig,
     /// PPO hyper-parameters shared by every learner (`microbot_rl::PpoConfig`; its `seed` is
@@ -44,6 +50,167 @@ pub struct ExperimentConfig {
     pub detection: DetectionConfig,
     /// Scores, gaits and the three test schedules.
     pub evaluation: EvaluationConfig,
+}
+
+impl Default for ExperimentConfig {
+    fn default() -> Self {
+        Self {
+            spheres: 3,
+            run: RunConfig::default(),
+            robot: RobotParams::default(),
+            media: MediumConfig::paper(),
+            training: TrainingConfig::default(),
+            ppo: PpoConfig::default(),
+            detection: DetectionConfig::default(),
+            evaluation: EvaluationConfig::default(),
+        }
+    }
+}
+
+/// The physics of a `[[media]]` entry.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MediumKind {
+    /// Viscous fluid (1D Oseen, force-free).
+    Viscous,
+    /// Dry Coulomb friction (`coefficients`, default 1 on every sphere).
+    Friction,
+    /// Per-sphere `contacts` (`fluid`, `substrate`, `both`: a lubricated substrate is `both`) and
+    /// `coefficients`.
+    Mixed,
+    /// Regions along x: `boundaries` and one contact per region (`regions`), `coefficients`.
+    Interface,
+}
+
+/// `[[media]]`: one named medium.
+///
+/// ```
+/// use experiments::config::ExperimentConfig;
+/// let cfg = ExperimentConfig::from_toml(
+///     "[[media]]\nname = \"fluid\"\nkind = \"viscous\"\n\
+///      [[media]]\nname = \"shore\"\nkind = \"interface\"\nboundaries = [0.0]\nregions = [\"fluid\", \"substrate\"]\n\
+///      [training]\ncycle = [\"fluid\"]\n\
+///      [[evaluation.tests]]\nname = \"crossing\"\ntitle = \"crossing\"\nschedule = { kind = \"fixed\", medium = \"shore\" }\n",
+/// )
+/// .unwrap();
+/// let exp = cfg.check().unwrap();
+/// assert_eq!(exp.media()[1].medium.name(), "interface");
+/// // A medium the schedules do not know is named with its key:
+/// let err = ExperimentConfig::from_toml("[training]\ncycle = [\"honey\"]\n").unwrap().check().unwrap_err();
+/// assert!(err.to_string().contains("training.cycle[0]") && err.to_string().contains("honey"), "{err}");
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MediumConfig {
+    /// How schedules refer to it (letters, digits, `_`, `-`).
+    pub name: String,
+    /// Its physics.
+    pub kind: MediumKind,
+    /// What figures call it (default: from the kind).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    /// Per-sphere friction coefficients `Fc_i > 0` (friction, mixed, interface; default 1 each).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coefficients: Option<Vec<f64>>,
+    /// Per-sphere contacts (mixed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contacts: Option<Vec<Contact>>,
+    /// Region boundaries along x, strictly increasing (interface).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub boundaries: Option<Vec<f64>>,
+    /// One contact per region (interface).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub regions: Option<Vec<Contact>>,
+    /// `k_BT` of the Brownian noise in this medium, scaled units (default 0: none).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub kt: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
+impl MediumConfig {
+    /// A medium of `kind` named `name` with every option at its default.
+    pub fn new(name: &str, kind: MediumKind) -> Self {
+        Self {
+            name: name.into(),
+            kind,
+            description: None,
+            coefficients: None,
+            contacts: None,
+            boundaries: None,
+            regions: None,
+            kt: 0.0,
+        }
+    }
+
+    /// The paper's media: `viscous` and `friction`.
+    pub fn paper() -> Vec<MediumConfig> {
+        vec![MediumConfig::new("viscous", MediumKind::Viscous), MediumConfig::new("friction", MediumKind::Friction)]
+    }
+
+    /// The checked medium for a robot of `n` spheres; errors name `key` (`media[i]`).
+    fn check(&self, key: &str, n: usize, params: Params) -> Result<MediumDef, ExperimentError> {
+        let bad = |field: &str, why: String| Err(ExperimentError::Config(format!("{key}.{field}: {why}")));
+        let name_ok = !self.name.is_empty()
+            && self.name.len() <= 64
+            && self.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+        if !name_ok {
+            return bad("name", format!("{:?}: 1 to 64 letters, digits, `_` or `-`", crate::csvio::shown(&self.name)));
+        }
+        let unused = |field: &str, set: bool| -> Result<(), ExperimentError> {
+            if set {
+                return Err(ExperimentError::Config(format!(
+                    "{key}.{field}: not used by a `{}` medium",
+                    serde_json::to_value(self.kind)
+                        .ok()
+                        .and_then(|v| v.as_str().map(str::to_string))
+                        .unwrap_or_default()
+                )));
+            }
+            Ok(())
+        };
+        let coefficients = self.coefficients.clone().unwrap_or_else(|| vec![1.0; n]);
+        let (medium, description) = match self.kind {
+            MediumKind::Viscous => {
+                unused("coefficients", self.coefficients.is_some())?;
+                unused("contacts", self.contacts.is_some())?;
+                unused("boundaries", self.boundaries.is_some())?;
+                unused("regions", self.regions.is_some())?;
+                (Medium::Viscous, "viscous fluid")
+            }
+            MediumKind::Friction => {
+                unused("contacts", self.contacts.is_some())?;
+                unused("boundaries", self.boundaries.is_some())?;
+                unused("regions", self.regions.is_some())?;
+                (Medium::Friction { coefficients }, "dry friction")
+            }
+            MediumKind::Mixed => {
+                unused("boundaries", self.boundaries.is_some())?;
+                unused("regions", self.regions.is_some())?;
+                let Some(contacts) = self.contacts.clone() else {
+                    return bad("contacts", "a mixed medium needs one contact per sphere".into());
+                };
+                (Medium::Mixed { contacts, coefficients }, "mixed contacts")
+            }
+            MediumKind::Interface => {
+                unused("contacts", self.contacts.is_some())?;
+                let (Some(boundaries), Some(regions)) = (self.boundaries.clone(), self.regions.clone()) else {
+                    return bad("boundaries", "an interface needs `boundaries` and `regions`".into());
+                };
+                (Medium::Interface { boundaries, regions, coefficients }, "interface")
+            }
+        };
+        if !(self.kt.is_finite() && self.kt >= 0.0) {
+            return bad("kt", format!("must be finite and ≥ 0, got {}", self.kt));
+        }
+        microbot_physics::Simulator::new(params, medium.clone(), n)
+            .and_then(|s| s.with_thermal_noise(self.kt, 0))
+            .map_err(|e| ExperimentError::Config(format!("{key} ({}): {e}", self.name)))?;
+        let description = self.description.clone().unwrap_or_else(|| description.into());
+        Ok(MediumDef { name: self.name.clone(), description, medium, kt: self.kt })
+    }
 }
 
 /// `[run]`: what is run and how.
@@ -69,17 +236,18 @@ impl Default for RunConfig {
 }
 
 /// `[training]`: episodes, schedule and update cadence.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TrainingConfig {
     /// Training episodes per agent (paper: 2·10⁴).
     pub episodes: u64,
     /// Steps per episode (paper: 100).
     pub episode_steps: u64,
-    /// The detecting agent's medium alternates every this many episodes (paper: 100).
+    /// The detecting agent's medium changes every this many episodes (paper: 100).
     pub switch_every_episodes: u64,
-    /// Medium of the first training segment.
-    pub first_medium: MediumId,
+    /// The media the detecting agent trains in, in turn (by name; paper: `["viscous",
+    /// "friction"]`). Each distinct one also has its specialist, trained in it alone.
+    pub cycle: Vec<String>,
     /// A learner updates once it holds this many transitions (paper: 20 episodes = 2000).
     pub update_every: usize,
 }
@@ -90,7 +258,7 @@ impl Default for TrainingConfig {
             episodes: 20_000,
             episode_steps: 100,
             switch_every_episodes: 100,
-            first_medium: MediumId::Viscous,
+            cycle: vec!["viscous".into(), "friction".into()],
             update_every: 2000,
         }
     }
@@ -134,26 +302,55 @@ impl Default for DetectionConfig {
     }
 }
 
-/// A test schedule alternating by steps (Figs 4a, 4b).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PeriodicTest {
-    /// Steps per viscous + friction period.
-    pub period: u64,
-    /// Fraction of each period on friction.
-    pub friction_fraction: f64,
+/// A test schedule, media by name.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ScheduleConfig {
+    /// One medium throughout (e.g. an interface: the robot crosses it).
+    Fixed {
+        /// The medium.
+        medium: String,
+    },
+    /// Segments `[medium, steps]`, repeated (Figs 4a, 4b: one period).
+    Cycle {
+        /// The segments of one period.
+        segments: Vec<(String, u64)>,
+    },
+    /// Seeded random segment lengths in `[min_segment, max_segment]`, cycling through `media`
+    /// (Fig 5).
+    Random {
+        /// The media, in order.
+        media: Vec<String>,
+        /// Seed of the lengths.
+        seed: u64,
+        /// Shortest segment.
+        min_segment: u64,
+        /// Longest segment.
+        max_segment: u64,
+    },
 }
 
-/// The non-periodic test schedule (Fig 5).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// `[[evaluation.tests]]`: a test schedule every trained agent runs through.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RandomTest {
-    /// Seed of the segment lengths.
-    pub seed: u64,
-    /// Shortest segment.
-    pub min_segment: u64,
-    /// Longest segment.
-    pub max_segment: u64,
+pub struct TestConfig {
+    /// File name of its CSV and SVG (`fig4a` writes `fig4a.csv`, `fig4a.svg`).
+    pub name: String,
+    /// Title of its figure.
+    pub title: String,
+    /// The media it goes through.
+    pub schedule: ScheduleConfig,
+}
+
+/// A checked test: its name, title and schedule (media as indices).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TestDef {
+    /// File name.
+    pub name: String,
+    /// Figure title.
+    pub title: String,
+    /// The schedule.
+    pub schedule: Schedule,
 }
 
 /// `[evaluation]`.
@@ -168,24 +365,44 @@ pub struct EvaluationConfig {
     pub gait_steps: u64,
     /// Steps of each test schedule (Figs 4a, 4b, 5).
     pub steps: u64,
-    /// Fig 4a.
-    pub fig4a: PeriodicTest,
-    /// Fig 4b.
-    pub fig4b: PeriodicTest,
-    /// Fig 5.
-    pub fig5: RandomTest,
+    /// Where the tests' robot starts: `x` of its first sphere (an interface is crossed from it).
+    pub start_x: f64,
+    /// The test schedules (default: the paper's Figs 4a, 4b and 5).
+    pub tests: Vec<TestConfig>,
 }
 
 impl Default for EvaluationConfig {
     fn default() -> Self {
+        let cycle =
+            |v: u64, f: u64| ScheduleConfig::Cycle { segments: vec![("viscous".into(), v), ("friction".into(), f)] };
         Self {
             score_states: 100,
             state_seed: 7,
             gait_steps: 60,
             steps: 5000,
-            fig4a: PeriodicTest { period: 1000, friction_fraction: 0.1 },
-            fig4b: PeriodicTest { period: 1000, friction_fraction: 0.5 },
-            fig5: RandomTest { seed: 5, min_segment: 200, max_segment: 1200 },
+            start_x: 0.0,
+            tests: vec![
+                TestConfig {
+                    name: "fig4a".into(),
+                    title: "Fig 4a: periodic switching, 10% friction".into(),
+                    schedule: cycle(900, 100),
+                },
+                TestConfig {
+                    name: "fig4b".into(),
+                    title: "Fig 4b: periodic switching, 50% friction".into(),
+                    schedule: cycle(500, 500),
+                },
+                TestConfig {
+                    name: "fig5".into(),
+                    title: "Fig 5: non-periodic switching".into(),
+                    schedule: ScheduleConfig::Random {
+                        media: vec!["viscous".into(), "friction".into()],
+                        seed: 5,
+                        min_segment: 200,
+                        max_segment: 1200,
+                    },
+                },
+            ],
         }
     }
 }
@@ -208,6 +425,12 @@ pub mod limits {
     pub const SCORE_STATES: u64 = 100_000;
     /// `evaluation.steps` and `evaluation.gait_steps`.
     pub const TEST_STEPS: u64 = 100_000_000;
+    /// `[[media]]` entries.
+    pub const MEDIA: u64 = 64;
+    /// `training.cycle` entries, test schedule segments and media.
+    pub const SEGMENTS: u64 = 100_000;
+    /// `[[evaluation.tests]]` entries.
+    pub const TESTS: u64 = 64;
 }
 
 /// A checked configuration: what every driver takes.
@@ -215,6 +438,10 @@ pub mod limits {
 pub struct Experiment {
     cfg: ExperimentConfig,
     params: Params,
+    media: Vec<MediumDef>,
+    cycle: Vec<MediumIx>,
+    training_media: Vec<MediumIx>,
+    tests: Vec<TestDef>,
     ppo: microbot_rl::config::Checked,
     switching: context_ppo::params::Checked,
     detector: context_detect::params::Checked,
@@ -230,6 +457,35 @@ impl Experiment {
     /// The checked robot parameters.
     pub fn params(&self) -> Params {
         self.params
+    }
+    /// Spheres of the robot.
+    pub fn spheres(&self) -> usize {
+        self.cfg.spheres
+    }
+    /// Arms of the robot (`spheres − 1`): the policy's observation and action dimension.
+    pub fn arms(&self) -> usize {
+        self.cfg.spheres - 1
+    }
+    /// The media, in `[[media]]` order (schedules index them).
+    pub fn media(&self) -> &[MediumDef] {
+        &self.media
+    }
+    /// The medium named `name`.
+    pub fn medium_index(&self, name: &str) -> Option<MediumIx> {
+        self.media.iter().position(|m| m.name == name)
+    }
+    /// The detecting agent's training cycle (`training.cycle`).
+    pub fn cycle(&self) -> &[MediumIx] {
+        &self.cycle
+    }
+    /// The distinct media of the training cycle, in order of first appearance: each has a
+    /// specialist, a score and a gait.
+    pub fn training_media(&self) -> &[MediumIx] {
+        &self.training_media
+    }
+    /// The test schedules.
+    pub fn tests(&self) -> &[TestDef] {
+        &self.tests
     }
     /// The checked PPO configuration of every learner (each gets its own seed).
     pub fn ppo(&self) -> &microbot_rl::config::Checked {
@@ -332,17 +588,6 @@ impl ExperimentConfig {
         if e.steps == 0 || e.gait_steps == 0 {
             return bad("evaluation.steps", "evaluation.steps and evaluation.gait_steps must be at least 1");
         }
-        for (key, p) in [("evaluation.fig4a", &e.fig4a), ("evaluation.fig4b", &e.fig4b)] {
-            if p.period < 2 {
-                return bad(&format!("{key}.period"), "must be at least 2 steps");
-            }
-            if !(0.0..=1.0).contains(&p.friction_fraction) {
-                return bad(&format!("{key}.friction_fraction"), "must lie in [0, 1]");
-            }
-        }
-        if e.fig5.min_segment == 0 || e.fig5.max_segment < e.fig5.min_segment {
-            return bad("evaluation.fig5", "need 1 ≤ min_segment ≤ max_segment");
-        }
         let d = &self.detection;
         for (i, m) in std::iter::once(&d.partial_model).chain(&d.ablation).enumerate() {
             let key =
@@ -357,6 +602,7 @@ impl ExperimentConfig {
             }
         }
         let params = self.robot.check().map_err(|err| ExperimentError::Config(format!("robot: {err}")))?;
+        let (media, cycle, training_media, tests) = self.check_media(params)?;
         let ppo = self.ppo.check().map_err(|err| ExperimentError::Config(format!("ppo: {err}")))?;
         let switching = context_ppo::SwitchingParams {
             update_every: t.update_every,
@@ -377,7 +623,135 @@ impl ExperimentConfig {
             m.build(&ensemble, linear, 0)
                 .map_err(|err| ExperimentError::Config(format!("detection.{}: {err}", m.name())))?;
         }
-        Ok(Experiment { cfg: self.clone(), params, ppo, switching, detector, ensemble, linear })
+        Ok(Experiment {
+            cfg: self.clone(),
+            params,
+            media,
+            cycle,
+            training_media,
+            tests,
+            ppo,
+            switching,
+            detector,
+            ensemble,
+            linear,
+        })
+    }
+
+    /// The media, the training cycle, its distinct media and the tests, every name resolved.
+    #[allow(clippy::type_complexity)]
+    fn check_media(
+        &self,
+        params: Params,
+    ) -> Result<(Vec<MediumDef>, Vec<MediumIx>, Vec<MediumIx>, Vec<TestDef>), ExperimentError> {
+        let bad = |key: &str, why: String| Err(ExperimentError::Config(format!("{key}: {why}")));
+        let n = self.spheres;
+        if !(3..=microbot_physics::MAX_SPHERES).contains(&n) {
+            return bad("spheres", format!("must be in 3..={}, got {n}", microbot_physics::MAX_SPHERES));
+        }
+        for (key, len, max) in [
+            ("media", self.media.len() as u64, limits::MEDIA),
+            ("training.cycle", self.training.cycle.len() as u64, limits::SEGMENTS),
+            ("evaluation.tests", self.evaluation.tests.len() as u64, limits::TESTS),
+        ] {
+            if len > max {
+                return bad(key, format!("at most {max} entries, got {len}"));
+            }
+        }
+        if self.media.is_empty() {
+            return bad("media", "at least one medium".into());
+        }
+        let mut media = vec![];
+        for (i, m) in self.media.iter().enumerate() {
+            let def = m.check(&format!("media[{i}]"), n, params)?;
+            if media.iter().any(|d: &MediumDef| d.name == def.name) {
+                return bad(&format!("media[{i}].name"), format!("`{}` is defined twice", def.name));
+            }
+            media.push(def);
+        }
+        let find = |key: String, name: &str| -> Result<MediumIx, ExperimentError> {
+            media.iter().position(|m| m.name == name).ok_or_else(|| {
+                let known: Vec<&str> = media.iter().map(|m| m.name.as_str()).collect();
+                ExperimentError::Config(format!(
+                    "{key}: no medium named `{}` (the media are {known:?})",
+                    crate::csvio::shown(name)
+                ))
+            })
+        };
+        if self.training.cycle.is_empty() {
+            return bad("training.cycle", "at least one medium".into());
+        }
+        let cycle = self
+            .training
+            .cycle
+            .iter()
+            .enumerate()
+            .map(|(i, name)| find(format!("training.cycle[{i}]"), name))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut training_media = vec![];
+        for &m in &cycle {
+            if !training_media.contains(&m) {
+                training_media.push(m);
+            }
+        }
+        let e = &self.evaluation;
+        if !e.start_x.is_finite() || e.start_x.abs() > 1e6 {
+            return bad("evaluation.start_x", format!("must be finite and within ±1e6, got {}", e.start_x));
+        }
+        let mut tests: Vec<TestDef> = vec![];
+        for (i, t) in e.tests.iter().enumerate() {
+            let key = format!("evaluation.tests[{i}]");
+            let name_ok = !t.name.is_empty()
+                && t.name.len() <= 64
+                && t.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+            if !name_ok {
+                return bad(&format!("{key}.name"), "1 to 64 letters, digits, `_` or `-`".into());
+            }
+            if tests.iter().any(|d| d.name == t.name) || ["fig3a", "fig3b", "fig3c"].contains(&t.name.as_str()) {
+                return bad(&format!("{key}.name"), format!("`{}` is taken", t.name));
+            }
+            let schedule = match &t.schedule {
+                ScheduleConfig::Fixed { medium } => {
+                    Schedule::Fixed { medium: find(format!("{key}.schedule.medium"), medium)? }
+                }
+                ScheduleConfig::Cycle { segments } => {
+                    if segments.is_empty() || segments.len() as u64 > limits::SEGMENTS {
+                        return bad(&format!("{key}.schedule.segments"), format!("1 to {} segments", limits::SEGMENTS));
+                    }
+                    if segments.iter().all(|s| s.1 == 0) {
+                        return bad(&format!("{key}.schedule.segments"), "at least one segment of ≥ 1 step".into());
+                    }
+                    let segments = segments
+                        .iter()
+                        .enumerate()
+                        .map(|(k, (m, len))| Ok((find(format!("{key}.schedule.segments[{k}]"), m)?, *len)))
+                        .collect::<Result<Vec<_>, ExperimentError>>()?;
+                    Schedule::Segments { segments }
+                }
+                ScheduleConfig::Random { media: names, seed, min_segment, max_segment } => {
+                    if *min_segment == 0 || max_segment < min_segment {
+                        return bad(&format!("{key}.schedule"), "need 1 ≤ min_segment ≤ max_segment".into());
+                    }
+                    if e.steps / min_segment > limits::SEGMENTS {
+                        return bad(
+                            &format!("{key}.schedule.min_segment"),
+                            format!("evaluation.steps / min_segment must be at most {} segments", limits::SEGMENTS),
+                        );
+                    }
+                    if names.is_empty() || names.len() as u64 > limits::SEGMENTS {
+                        return bad(&format!("{key}.schedule.media"), format!("1 to {} media", limits::SEGMENTS));
+                    }
+                    let ix = names
+                        .iter()
+                        .enumerate()
+                        .map(|(k, m)| find(format!("{key}.schedule.media[{k}]"), m))
+                        .collect::<Result<Vec<_>, _>>()?;
+                    Schedule::random_segments(*seed, e.steps, *min_segment, *max_segment, &ix)
+                }
+            };
+            tests.push(TestDef { name: t.name.clone(), title: t.title.clone(), schedule });
+        }
+        Ok((media, cycle, training_media, tests))
     }
 }
 

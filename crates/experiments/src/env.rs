@@ -1,91 +1,87 @@
-//! The three-sphere robot as a batched PPO environment, in a fixed medium or a non-stationary
+//! The N-sphere robot as a batched PPO environment, in a fixed medium or a non-stationary
 //! schedule of media.
 //!
 //! Observation `(L_1, …, L_{N−1})`, action the arm rates (clipped by the physics), reward the
 //! centroid displacement, episodes of `episode_steps` steps (100 in the paper) starting from
-//! arm lengths drawn uniformly in `[L_min, L_max]`. The agent is never told the medium.
+//! arm lengths drawn uniformly in `[L_min, L_max]`. The agent is never told the medium. The media
+//! are the experiment's named list ([`MediumDef`]); a schedule refers to them by index.
 
 use microbot_physics::{Chain, Medium, Params, PhysicsError, Simulator};
 use microbot_rl::{StepBatch, VecEnv};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
-use serde::{Deserialize, Serialize};
 
-/// The two media of the paper.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum MediumId {
-    /// Viscous fluid.
-    Viscous,
-    /// Dry friction.
-    Friction,
+use crate::agent::derive_seed;
+
+/// A medium of the experiment, checked: its name (how configurations, schedules and CSV files
+/// refer to it), a description for figures, the physics and its temperature.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MediumDef {
+    /// Name, e.g. `viscous` (unique within an experiment).
+    pub name: String,
+    /// What figures call it, e.g. `viscous fluid`.
+    pub description: String,
+    /// The physics (validated against the robot's number of spheres).
+    pub medium: Medium,
+    /// `k_BT` of its Brownian noise (0: none; docs/physics.md §6).
+    pub kt: f64,
 }
 
-impl MediumId {
-    /// `viscous` or `friction` (the spelling of the CSV files).
-    pub fn name(self) -> &'static str {
-        match self {
-            MediumId::Viscous => "viscous",
-            MediumId::Friction => "friction",
-        }
+impl MediumDef {
+    /// The paper's two media, `viscous` and `friction` (uniform coefficients), for `n` spheres.
+    pub fn paper(n: usize) -> Vec<MediumDef> {
+        vec![
+            MediumDef { name: "viscous".into(), description: "viscous fluid".into(), medium: Medium::Viscous, kt: 0.0 },
+            MediumDef {
+                name: "friction".into(),
+                description: "dry friction".into(),
+                medium: Medium::uniform_friction(n),
+                kt: 0.0,
+            },
+        ]
     }
 }
 
-/// Which medium an environment is in, as a function of its episode and step counters.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+/// A medium of the experiment, by its index in the experiment's list of media.
+pub type MediumIx = usize;
+
+/// Which medium an environment is in, as a function of its episode and step counters (media are
+/// indices into the experiment's list).
+#[derive(Debug, Clone, PartialEq)]
 pub enum Schedule {
     /// Always the same medium.
     Fixed {
         /// The medium.
-        medium: MediumId,
+        medium: MediumIx,
     },
-    /// Alternate every `episodes` episodes, starting with `first` (training: 100).
-    PeriodicEpisodes {
+    /// The media of `cycle` in turn, `episodes` episodes each, repeated (training: the paper's
+    /// 100 episodes of fluid, then of friction).
+    CycleEpisodes {
         /// Episodes per segment.
         episodes: u64,
-        /// Medium of the first segment.
-        first: MediumId,
+        /// The media, in order.
+        cycle: Vec<MediumIx>,
     },
-    /// Alternate by steps: a period of `period` steps of which the last `friction_fraction` is
-    /// friction (Figs 4a, 4b).
-    PeriodicSteps {
-        /// Steps per period.
-        period: u64,
-        /// Fraction of each period on friction.
-        friction_fraction: f64,
-    },
-    /// Explicit segments `(medium, steps)`, repeated (Fig 5: seeded random lengths).
+    /// Explicit segments `(medium, steps)`, repeated (Figs 4a, 4b: one period; Fig 5: seeded
+    /// random lengths).
     Segments {
         /// The segments, in order.
-        segments: Vec<(MediumId, u64)>,
+        segments: Vec<(MediumIx, u64)>,
     },
 }
 
 impl Schedule {
     /// The medium at global step `step` of episode `episode`.
-    pub fn medium_at(&self, episode: u64, step: u64) -> MediumId {
-        use MediumId::*;
+    pub fn medium_at(&self, episode: u64, step: u64) -> MediumIx {
         match self {
             Schedule::Fixed { medium } => *medium,
-            Schedule::PeriodicEpisodes { episodes, first } => {
-                if (episode / episodes.max(&1)).is_multiple_of(2) {
-                    *first
-                } else if *first == Viscous {
-                    Friction
-                } else {
-                    Viscous
-                }
-            }
-            Schedule::PeriodicSteps { period, friction_fraction } => {
-                let p = (*period).max(1);
-                let viscous_steps = ((1.0 - friction_fraction) * p as f64).round() as u64;
-                if step % p < viscous_steps { Viscous } else { Friction }
+            Schedule::CycleEpisodes { episodes, cycle } => {
+                cycle[((episode / (*episodes).max(1)) % cycle.len().max(1) as u64) as usize]
             }
             Schedule::Segments { segments } => {
                 let total: u64 = segments.iter().map(|s| s.1).sum();
                 if total == 0 {
-                    return Viscous;
+                    return segments.first().map_or(0, |s| s.0);
                 }
                 let mut t = step % total;
                 for &(m, len) in segments {
@@ -94,33 +90,56 @@ impl Schedule {
                     }
                     t -= len;
                 }
-                Viscous
+                unreachable!("t < total")
             }
         }
     }
 
-    /// Seeded random segments alternating from viscous, lengths uniform in `[min, max]`, until
-    /// `total` steps are covered (Fig 5).
-    pub fn random_segments(seed: u64, total: u64, min: u64, max: u64) -> Self {
+    /// One period of `period` steps of which the last `fraction` is on `second` (Figs 4a, 4b:
+    /// fluid then friction).
+    pub fn periodic(first: MediumIx, second: MediumIx, period: u64, fraction: f64) -> Self {
+        let p = period.max(1);
+        let first_steps = ((1.0 - fraction) * p as f64).round() as u64;
+        Schedule::Segments { segments: vec![(first, first_steps), (second, p - first_steps)] }
+    }
+
+    /// Seeded random segments cycling through `media` in order, lengths uniform in `[min, max]`,
+    /// until `total` steps are covered (Fig 5: fluid, friction, fluid, …).
+    pub fn random_segments(seed: u64, total: u64, min: u64, max: u64, media: &[MediumIx]) -> Self {
         let mut rng = Pcg64::seed_from_u64(seed);
         let mut segments = vec![];
-        let (mut covered, mut m) = (0, MediumId::Viscous);
-        while covered < total {
+        let mut covered = 0;
+        for k in 0.. {
+            if covered >= total || media.is_empty() {
+                break;
+            }
             let len = rng.random_range(min..=max.max(min));
-            segments.push((m, len));
+            segments.push((media[k % media.len()], len));
             covered += len;
-            m = if m == MediumId::Viscous { MediumId::Friction } else { MediumId::Viscous };
         }
         Schedule::Segments { segments }
     }
+
+    /// Every medium the schedule visits.
+    pub fn media(&self) -> Vec<MediumIx> {
+        let mut out: Vec<MediumIx> = match self {
+            Schedule::Fixed { medium } => vec![*medium],
+            Schedule::CycleEpisodes { cycle, .. } => cycle.clone(),
+            Schedule::Segments { segments } => segments.iter().map(|s| s.0).collect(),
+        };
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
 }
 
-/// `num_envs` three-sphere robots stepped in lockstep (see the module documentation).
+/// `num_envs` robots stepped in lockstep (see the module documentation).
 #[derive(Debug)]
 pub struct RobotEnv {
     params: Params,
-    viscous: Simulator,
-    friction: Simulator,
+    start_x: f64,
+    /// One simulator per medium of the experiment.
+    sims: Vec<Simulator>,
     chains: Vec<Chain>,
     episode_steps: u64,
     schedule: Schedule,
@@ -130,7 +149,9 @@ pub struct RobotEnv {
     t_total: Vec<u64>,
     rng: Pcg64,
     rates: Vec<f64>,
-    last_media: Vec<MediumId>,
+    last_media: Vec<MediumIx>,
+    /// Per env: spheres touching the substrate during the last step.
+    last_on_substrate: Vec<u8>,
     /// Per env: the last step's arm lengths before it, then the rates the physics applied.
     model_x: Vec<f64>,
     /// Per env: the last step's exact reward.
@@ -138,9 +159,24 @@ pub struct RobotEnv {
 }
 
 impl RobotEnv {
-    /// Robots with `n_arms` arms (the paper: 2) following `schedule`.
+    /// Robots with `n_arms` arms (the paper: 2) following `schedule` through `media`; the
+    /// initial states and each medium's noise stream derive from `seed`.
+    ///
+    /// ```
+    /// use experiments::env::{MediumDef, RobotEnv, Schedule};
+    /// use microbot_physics::Params;
+    /// use microbot_rl::{StepBatch, VecEnv};
+    /// let media = MediumDef::paper(3);
+    /// let mut env = RobotEnv::new(Params::default(), &media, 2, 1, 100, Schedule::Fixed { medium: 1 }, 0).unwrap();
+    /// let mut obs = vec![0.0; 2];
+    /// env.reset(&mut obs);
+    /// let mut out = StepBatch::new(1, 2);
+    /// env.step(&[-1.0, 0.0], &mut out);
+    /// assert_eq!((env.last_media()[0], env.last_on_substrate()[0]), (1, 3));
+    /// ```
     pub fn new(
         params: Params,
+        media: &[MediumDef],
         n_arms: usize,
         num_envs: usize,
         episode_steps: u64,
@@ -148,19 +184,28 @@ impl RobotEnv {
         seed: u64,
     ) -> Result<Self, PhysicsError> {
         let n = n_arms + 1;
+        let sims = media
+            .iter()
+            .enumerate()
+            .map(|(i, m)| {
+                let sim = Simulator::new(params, m.medium.clone(), n)?;
+                if m.kt > 0.0 { sim.with_thermal_noise(m.kt, derive_seed(seed, 1000 + i as u64)) } else { Ok(sim) }
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         let mut env = Self {
-            viscous: Simulator::new(params, Medium::Viscous, n)?,
-            friction: Simulator::new(params, Medium::uniform_friction(n), n)?,
+            start_x: 0.0,
+            sims,
             chains: vec![Chain::from_arms(0.0, &vec![params.arm_max(); n_arms], &params)?; num_envs],
             params,
             episode_steps: episode_steps.max(1),
-            schedule,
             episode: vec![0; num_envs],
             t_in_episode: vec![0; num_envs],
             t_total: vec![0; num_envs],
             rng: Pcg64::new(seed as u128, 0xa02b_dbf7_bb3c_0a7a),
             rates: vec![0.0; n_arms],
-            last_media: vec![MediumId::Viscous; num_envs],
+            last_media: vec![schedule.medium_at(0, 0); num_envs],
+            last_on_substrate: vec![0; num_envs],
+            schedule,
             model_x: vec![0.0; 2 * n_arms * num_envs],
             model_y: vec![0.0; num_envs],
         };
@@ -170,16 +215,37 @@ impl RobotEnv {
         Ok(env)
     }
 
+    /// The same environment with every episode starting with the first sphere at `x` (where an
+    /// interface is crossed from; the default is 0).
+    pub fn starting_at(mut self, x: f64) -> Self {
+        self.start_x = x;
+        for c in &mut self.chains {
+            c.translate(x);
+        }
+        self
+    }
+
     fn new_episode(&mut self, e: usize) {
         let (lo, hi) = (self.params.arm_min(), self.params.arm_max());
         let arms: Vec<f64> = (0..self.rates.len()).map(|_| self.rng.random_range(lo..=hi)).collect();
-        self.chains[e] = Chain::from_arms(0.0, &arms, &self.params).expect("drawn inside the bounds");
+        self.chains[e] = Chain::from_arms(self.start_x, &arms, &self.params).expect("drawn inside the bounds");
         self.t_in_episode[e] = 0;
     }
 
     /// The medium each environment stepped in at its last step.
-    pub fn last_media(&self) -> &[MediumId] {
+    pub fn last_media(&self) -> &[MediumIx] {
         &self.last_media
+    }
+
+    /// How many spheres of each environment touched the substrate during its last step (in an
+    /// interface medium this follows the chain across the shoreline).
+    pub fn last_on_substrate(&self) -> &[u8] {
+        &self.last_on_substrate
+    }
+
+    /// The simulator of medium `m` (its contacts are those of the last step taken in it).
+    pub fn simulator(&self, m: MediumIx) -> &Simulator {
+        &self.sims[m]
     }
 
     /// What a partial model sees of environment `e`'s last step, exactly (in `f64`, as the
@@ -228,15 +294,13 @@ impl VecEnv for RobotEnv {
             }
             let medium = self.schedule.medium_at(self.episode[e], self.t_total[e]);
             self.last_media[e] = medium;
-            let sim = match medium {
-                MediumId::Viscous => &mut self.viscous,
-                MediumId::Friction => &mut self.friction,
-            };
+            let sim = &mut self.sims[medium];
             let x = &mut self.model_x[2 * k * e..2 * k * (e + 1)];
             x[..k].copy_from_slice(self.chains[e].arms());
             let rep = sim.step(&mut self.chains[e], &self.rates).expect("finite, well-sized actions");
             x[k..].copy_from_slice(rep.rates);
             let reward = rep.reward;
+            self.last_on_substrate[e] = sim.contacts().iter().filter(|c| c.on_substrate()).count() as u8;
             self.model_y[e] = reward;
             out.rewards[e] = reward as f32;
             out.terminated[e] = false;
@@ -257,44 +321,54 @@ impl VecEnv for RobotEnv {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use MediumId::*;
+    const VISCOUS: MediumIx = 0;
+    const FRICTION: MediumIx = 1;
 
-    /// Training schedule: 100 episodes of each medium in turn.
+    /// Training schedule: 100 episodes of each medium in turn, repeated; three media cycle.
     #[test]
-    fn periodic_episode_schedule_alternates() {
-        let s = Schedule::PeriodicEpisodes { episodes: 100, first: Viscous };
+    fn episode_cycles_visit_the_media_in_turn() {
+        let s = Schedule::CycleEpisodes { episodes: 100, cycle: vec![VISCOUS, FRICTION] };
         assert_eq!(
             (s.medium_at(0, 0), s.medium_at(99, 0), s.medium_at(100, 0), s.medium_at(200, 0)),
-            (Viscous, Viscous, Friction, Viscous)
+            (VISCOUS, VISCOUS, FRICTION, VISCOUS)
         );
+        let three = Schedule::CycleEpisodes { episodes: 10, cycle: vec![2, 0, 1] };
+        assert_eq!((0..4).map(|k| three.medium_at(10 * k, 0)).collect::<Vec<_>>(), vec![2, 0, 1, 2]);
     }
 
     /// Fig 4a: 10 % of every period on friction.
     #[test]
     fn periodic_step_schedule_has_the_friction_fraction() {
-        let s = Schedule::PeriodicSteps { period: 200, friction_fraction: 0.1 };
-        let friction = (0..2000).filter(|&t| s.medium_at(0, t) == Friction).count();
+        let s = Schedule::periodic(VISCOUS, FRICTION, 200, 0.1);
+        let friction = (0..2000).filter(|&t| s.medium_at(0, t) == FRICTION).count();
         assert_eq!(friction, 200);
-        assert_eq!(s.medium_at(0, 179), Viscous);
-        assert_eq!(s.medium_at(0, 180), Friction);
+        assert_eq!(s.medium_at(0, 179), VISCOUS);
+        assert_eq!(s.medium_at(0, 180), FRICTION);
+        assert_eq!(s.media(), vec![VISCOUS, FRICTION]);
     }
 
-    /// Fig 5: seeded random segments, reproducible, alternating, covering the horizon.
+    /// Fig 5: seeded random segments, reproducible, cycling through the media, covering the horizon.
     #[test]
-    fn random_segments_are_seeded_and_alternate() {
-        let a = Schedule::random_segments(7, 5000, 100, 900);
-        assert_eq!(a, Schedule::random_segments(7, 5000, 100, 900));
+    fn random_segments_are_seeded_and_cycle() {
+        let a = Schedule::random_segments(7, 5000, 100, 900, &[VISCOUS, FRICTION]);
+        assert_eq!(a, Schedule::random_segments(7, 5000, 100, 900, &[VISCOUS, FRICTION]));
         let Schedule::Segments { segments } = &a else { unreachable!() };
         assert!(segments.iter().map(|s| s.1).sum::<u64>() >= 5000);
         assert!(segments.windows(2).all(|w| w[0].0 != w[1].0));
         assert!(segments.iter().all(|s| (100..=900).contains(&s.1)));
+        let Schedule::Segments { segments } = Schedule::random_segments(7, 5000, 100, 900, &[2, 0, 1]) else {
+            unreachable!()
+        };
+        assert!(segments.iter().enumerate().all(|(k, s)| s.0 == [2, 0, 1][k % 3]));
     }
 
     /// Episodes are truncated after 100 steps, restart inside the bounds, and the crawl gait
     /// earns the physics' reward through the environment.
     #[test]
     fn robot_env_truncates_and_rewards_displacement() {
-        let mut env = RobotEnv::new(Params::default(), 2, 3, 100, Schedule::Fixed { medium: Friction }, 1).unwrap();
+        let media = MediumDef::paper(3);
+        let mut env =
+            RobotEnv::new(Params::default(), &media, 2, 3, 100, Schedule::Fixed { medium: FRICTION }, 1).unwrap();
         let mut obs = vec![0.0; 6];
         env.reset(&mut obs);
         assert!(obs.iter().all(|l| (0.6..=1.0).contains(l)));

@@ -4,11 +4,11 @@
 //! * `fig3a.svg` — training episode reward (stochastic policy) against episode: per kind, the
 //!   mean over seeds of a moving average over `switch_every_episodes / 5` episodes, with the
 //!   range over seeds shaded;
-//! * `fig3b.svg`, `fig3c.svg` — arm lengths of the first detecting agent's deterministic gait in
-//!   the fluid and on friction;
-//! * `fig4a.svg`, `fig4b.svg`, `fig5.svg` — centroid displacement in the test schedules, mean
-//!   over seeds (range shaded), friction periods in grey, the first detecting agent's detections
-//!   marked;
+//! * `fig3b.svg`, `fig3c.svg`, … — arm lengths of the first detecting agent's deterministic gait
+//!   in each training medium (the paper: the fluid and friction);
+//! * `<test>.svg` (`fig4a`, `fig4b`, `fig5`, …) — centroid displacement in the test schedules,
+//!   mean over seeds (range shaded), the periods of every medium but the first shaded (the
+//!   paper: friction in grey), the first detecting agent's detections marked;
 //! * `REPORT.md` — the key numbers next to the paper's, and the figures ([`crate::report`]).
 //!
 //! Text is laid out with an embedded DejaVu Sans (plotters' `ab_glyph`), so no system font is
@@ -22,18 +22,47 @@ use plotters::prelude::*;
 use serde::Deserialize;
 
 use crate::ExperimentError;
-use crate::config::ExperimentConfig;
+use crate::config::{Experiment, ExperimentConfig};
 use crate::fsio::write_atomic;
-use crate::outputs::{EpisodeRow, GaitRow, Summary, TraceRow};
+use crate::outputs::{EpisodeRow, GaitRow, Summary, TraceRow, gait_file};
 use crate::records::Timing;
 
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
-const KINDS: [(&str, &str, RGBColor); 3] = [
-    ("cd", "context detection", RGBColor(31, 90, 200)),
-    ("viscous_specialist", "viscous only", RGBColor(40, 150, 60)),
-    ("friction_specialist", "friction only", RGBColor(210, 50, 40)),
+/// Colours of the specialists, in training-medium order (the paper's green fluid and red friction
+/// specialists first).
+const SPECIALIST_COLOURS: [RGBColor; 6] = [
+    RGBColor(40, 150, 60),
+    RGBColor(210, 50, 40),
+    RGBColor(230, 140, 20),
+    RGBColor(130, 60, 170),
+    RGBColor(140, 90, 40),
+    RGBColor(20, 150, 150),
 ];
+
+/// Shades of the media in a trace, by medium index (the first medium unshaded; the paper's
+/// friction grey).
+const MEDIUM_SHADES: [(RGBColor, &str); 5] = [
+    (RGBColor(200, 200, 200), "grey"),
+    (RGBColor(150, 190, 240), "blue"),
+    (RGBColor(240, 200, 140), "orange"),
+    (RGBColor(190, 150, 220), "violet"),
+    (RGBColor(160, 220, 170), "green"),
+];
+
+/// `(kind, legend, colour)` of every agent kind of `exp`.
+fn kinds(exp: &Experiment) -> Vec<(String, String, RGBColor)> {
+    let mut out = vec![("cd".to_string(), "context detection".to_string(), RGBColor(31, 90, 200))];
+    for (p, &m) in exp.training_media().iter().enumerate() {
+        let name = &exp.media()[m].name;
+        out.push((
+            format!("{name}_specialist"),
+            format!("{name} only"),
+            SPECIALIST_COLOURS[p % SPECIALIST_COLOURS.len()],
+        ));
+    }
+    out
+}
 
 fn read_csv<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<Vec<T>, ExperimentError> {
     let corrupt = |reason: String| ExperimentError::Corrupt { path: path.to_path_buf(), reason };
@@ -137,9 +166,10 @@ fn draw_bands<DB: DrawingBackend>(
     chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
     bands: &[(usize, Band)],
     width: u32,
+    kinds: &[(String, String, RGBColor)],
 ) -> Result<(), String> {
     for (i, band) in bands {
-        let (_, label, color) = KINDS[*i];
+        let (label, color) = (kinds[*i].1.clone(), kinds[*i].2);
         let points = thin(band);
         let outline: Vec<(f64, f64)> =
             points.iter().map(|(x, p)| (*x, p.2)).chain(points.iter().rev().map(|(x, p)| (*x, p.1))).collect();
@@ -169,14 +199,16 @@ fn draw_legend<'a, DB: DrawingBackend + 'a>(
         .map_err(|e| e.to_string())
 }
 
-fn draw_fig3a(dir: &Path, window: usize) -> Result<(), ExperimentError> {
+fn draw_fig3a(dir: &Path, window: usize, kinds: &[(String, String, RGBColor)]) -> Result<(), ExperimentError> {
     let rows: Vec<EpisodeRow> = read_csv(&dir.join("fig3a.csv"))?;
     let series = by_kind(&rows, |r| (r.kind.as_str(), r.seed), |r| r.reward);
-    let bands: Vec<(usize, Band)> = KINDS
+    let bands: Vec<(usize, Band)> = kinds
         .iter()
         .enumerate()
         .filter_map(|(i, (k, _, _))| {
-            series.get(*k).map(|s| (i, mean_band(&s.iter().map(|v| moving_average(v, window)).collect::<Vec<_>>())))
+            series
+                .get(k.as_str())
+                .map(|s| (i, mean_band(&s.iter().map(|v| moving_average(v, window)).collect::<Vec<_>>())))
         })
         .collect();
     let n = bands.iter().map(|b| b.1.len()).max().unwrap_or(1);
@@ -197,17 +229,22 @@ fn draw_fig3a(dir: &Path, window: usize) -> Result<(), ExperimentError> {
             .light_line_style(WHITE)
             .draw()
             .map_err(|e| e.to_string())?;
-        draw_bands(&mut chart, &bands, 1)?;
+        draw_bands(&mut chart, &bands, 1, kinds)?;
         draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)
     })
 }
 
+/// Colours of the arm lengths in a gait figure.
+const ARM_COLOURS: [RGBColor; 4] =
+    [RGBColor(31, 90, 200), RGBColor(230, 140, 20), RGBColor(40, 150, 60), RGBColor(130, 60, 170)];
+
 fn draw_gait(dir: &Path, file: &str, title: &str) -> Result<(), ExperimentError> {
-    let rows: Vec<GaitRow> = read_csv(&dir.join(format!("{file}.csv")))?;
+    let rows: Vec<GaitRow> = GaitRow::read(&dir.join(format!("{file}.csv")))?;
     let first_seed = rows.iter().filter(|r| r.kind == "cd").map(|r| r.seed).min();
     let rows: Vec<&GaitRow> = rows.iter().filter(|r| r.kind == "cd" && Some(r.seed) == first_seed).collect();
     let n = rows.iter().map(|r| r.step).max().unwrap_or(1) as f64;
-    let (lo, hi) = bounds(rows.iter().flat_map(|r| [r.l1, r.l2]));
+    let (lo, hi) = bounds(rows.iter().flat_map(|r| r.arms.iter().copied()));
+    let k = rows.first().map_or(0, |r| r.arms.len());
     let path = dir.join(format!("{file}.svg"));
     svg(&path, (900, 400), |root| {
         let mut chart = ChartBuilder::on(&root)
@@ -224,12 +261,10 @@ fn draw_gait(dir: &Path, file: &str, title: &str) -> Result<(), ExperimentError>
             .light_line_style(WHITE)
             .draw()
             .map_err(|e| e.to_string())?;
-        for (name, color, pick) in [("L1", RGBColor(31, 90, 200), 0), ("L2", RGBColor(230, 140, 20), 1)] {
+        for pick in 0..k {
+            let (name, color) = (format!("L{}", pick + 1), ARM_COLOURS[pick % ARM_COLOURS.len()]);
             chart
-                .draw_series(LineSeries::new(
-                    rows.iter().map(|r| (r.step as f64, if pick == 0 { r.l1 } else { r.l2 })),
-                    color.stroke_width(2),
-                ))
+                .draw_series(LineSeries::new(rows.iter().map(|r| (r.step as f64, r.arms[pick])), color.stroke_width(2)))
                 .map_err(|e| e.to_string())?
                 .label(name)
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
@@ -238,31 +273,48 @@ fn draw_gait(dir: &Path, file: &str, title: &str) -> Result<(), ExperimentError>
     })
 }
 
-fn draw_trace(dir: &Path, file: &str, title: &str) -> Result<(), ExperimentError> {
+fn draw_trace(
+    dir: &Path,
+    file: &str,
+    title: &str,
+    exp: &Experiment,
+    kinds: &[(String, String, RGBColor)],
+) -> Result<(), ExperimentError> {
     let rows: Vec<TraceRow> = read_csv(&dir.join(format!("{file}.csv")))?;
     let series = by_kind(&rows, |r| (r.kind.as_str(), r.seed), |r| r.displacement);
     let first_seed = rows.iter().filter(|r| r.kind == "cd").map(|r| r.seed).min();
     let first: Vec<&TraceRow> = rows.iter().filter(|r| r.kind == "cd" && Some(r.seed) == first_seed).collect();
-    let bands: Vec<(usize, Band)> =
-        KINDS.iter().enumerate().filter_map(|(i, (k, _, _))| series.get(*k).map(|s| (i, mean_band(s)))).collect();
+    let bands: Vec<(usize, Band)> = kinds
+        .iter()
+        .enumerate()
+        .filter_map(|(i, (k, _, _))| series.get(k.as_str()).map(|s| (i, mean_band(s))))
+        .collect();
     let n = bands.iter().map(|b| b.1.len()).max().unwrap_or(1) as f64;
     let (lo, hi) = bounds(bands.iter().flat_map(|b| b.1.iter().flat_map(|p| [p.1, p.2])));
-    // Friction periods as [start, end) step ranges.
+    // The periods of every medium but the first as [start, end) step ranges, with its shade.
+    let shade = |m: &str| exp.medium_index(m).filter(|&i| i > 0).map(|i| MEDIUM_SHADES[(i - 1) % MEDIUM_SHADES.len()]);
     let mut grey = vec![];
-    let mut start = None;
+    let mut start: Option<(usize, &str)> = None;
     for r in &first {
-        match (r.medium == "friction", start) {
-            (true, None) => start = Some(r.step),
-            (false, Some(s)) => {
-                grey.push((s, r.step));
-                start = None;
-            }
-            _ => {}
+        if start.is_some_and(|(_, m)| m != r.medium) {
+            let (s, m) = start.take().expect("checked");
+            grey.push((s, r.step, shade(m)));
+        }
+        if start.is_none() && shade(&r.medium).is_some() {
+            start = Some((r.step, r.medium.as_str()));
         }
     }
-    if let Some(s) = start {
-        grey.push((s, first.len()));
+    if let Some((s, m)) = start {
+        grey.push((s, first.len(), shade(m)));
     }
+    let shown: Vec<String> = exp.media()[1..]
+        .iter()
+        .enumerate()
+        .filter(|(_, m)| first.iter().any(|r| r.medium == m.name))
+        .map(|(i, m)| format!("{}: {}", MEDIUM_SHADES[i % MEDIUM_SHADES.len()].1, m.name))
+        .collect();
+    let x_desc =
+        if shown.is_empty() { "action step".to_string() } else { format!("action step ({})", shown.join("; ")) };
     let path = dir.join(format!("{file}.svg"));
     svg(&path, (900, 520), |root| {
         let mut chart = ChartBuilder::on(&root)
@@ -274,18 +326,18 @@ fn draw_trace(dir: &Path, file: &str, title: &str) -> Result<(), ExperimentError
             .map_err(|e| e.to_string())?;
         chart
             .configure_mesh()
-            .x_desc("action step (grey: friction)")
+            .x_desc(x_desc)
             .y_desc("centroid displacement")
             .light_line_style(WHITE)
             .draw()
             .map_err(|e| e.to_string())?;
         chart
-            .draw_series(grey.iter().map(|&(a, b)| {
-                Rectangle::new([(a as f64, lo), (b as f64, hi)], RGBColor(200, 200, 200).mix(0.5).filled())
+            .draw_series(grey.iter().filter_map(|&(a, b, shade)| {
+                shade.map(|(c, _)| Rectangle::new([(a as f64, lo), (b as f64, hi)], c.mix(0.5).filled()))
             }))
             .map_err(|e| e.to_string())?;
-        draw_bands(&mut chart, &bands, 2)?;
-        let blue = KINDS[0].2;
+        draw_bands(&mut chart, &bands, 2, kinds)?;
+        let blue = kinds[0].2;
         chart
             .draw_series(
                 first
@@ -305,21 +357,23 @@ pub fn draw_all(dir: &Path) -> Result<(), ExperimentError> {
     let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
     let summary: Summary = read_json(&dir.join("summary.json"))?;
     let cfg = ExperimentConfig::from_run_folder(dir)?;
+    let exp = cfg.check()?;
     let timing: Option<Timing> = read_json(&dir.join("timing.json")).ok();
-    draw_fig3a(dir, (cfg.training.switch_every_episodes as usize / 5).max(1))?;
-    draw_gait(dir, "fig3b", "Fig 3b: swimming gait (detecting agent, viscous fluid)")?;
-    draw_gait(dir, "fig3c", "Fig 3c: crawling gait (detecting agent, dry friction)")?;
-    let e = &cfg.evaluation;
-    draw_trace(
-        dir,
-        "fig4a",
-        &format!("Fig 4a: periodic switching, {:.0}% friction", 100.0 * e.fig4a.friction_fraction),
-    )?;
-    draw_trace(
-        dir,
-        "fig4b",
-        &format!("Fig 4b: periodic switching, {:.0}% friction", 100.0 * e.fig4b.friction_fraction),
-    )?;
-    draw_trace(dir, "fig5", "Fig 5: non-periodic switching")?;
-    crate::report::write_report(dir, &summary, &cfg, timing.as_ref())
+    let kinds = kinds(&exp);
+    draw_fig3a(dir, (cfg.training.switch_every_episodes as usize / 5).max(1), &kinds)?;
+    for (p, &m) in exp.training_media().iter().enumerate() {
+        let file = gait_file(p);
+        let def = &exp.media()[m];
+        let verb = match def.medium {
+            microbot_physics::Medium::Viscous => "swimming ",
+            microbot_physics::Medium::Friction { .. } => "crawling ",
+            _ => "",
+        };
+        let title = format!("Fig 3{}: {verb}gait (detecting agent, {})", &file[4..], def.description);
+        draw_gait(dir, &file, &title)?;
+    }
+    for t in exp.tests() {
+        draw_trace(dir, &t.name, &t.title, &exp, &kinds)?;
+    }
+    crate::report::write_report(dir, &summary, &exp, timing.as_ref())
 }

@@ -106,6 +106,15 @@ impl Film {
         context: Option<usize>,
         event: Option<(&'static str, usize)>,
     ) {
+        // An interface is recorded as the mixed medium of the contacts at the step's start.
+        let medium = match medium {
+            Medium::Interface { ref coefficients, .. } => {
+                let start = self.shots.last().map_or(&self.start, |s| &s.end);
+                let contacts = start.positions().map(|x| medium.contact_at(x).expect("an interface map")).collect();
+                Medium::Mixed { contacts, coefficients: coefficients.clone() }
+            }
+            m => m,
+        };
         self.shots.push(Shot { medium, rates, end, context, event });
     }
 
@@ -291,6 +300,7 @@ fn contacts(m: &Medium, n: usize) -> Vec<Contact> {
         Medium::Viscous => vec![Contact::Fluid; n],
         Medium::Friction { .. } => vec![Contact::Substrate; n],
         Medium::Mixed { contacts, .. } => contacts.clone(),
+        Medium::Interface { regions, .. } => vec![regions[0]; n], // never stored: push() resolves it
     }
 }
 
@@ -544,6 +554,7 @@ fn render(movie: &Movie, at: Option<usize>) -> String {
                 Medium::Mixed { contacts, .. } => {
                     format!("mixed ({})", contacts.iter().map(code).collect::<Vec<_>>().join(","))
                 }
+                Medium::Interface { .. } => "interface".to_string(),
             };
             match sh.context {
                 Some(c) => format!("medium: {m} · acting context: {c}"),

@@ -3,12 +3,14 @@
 //! | file | columns |
 //! |---|---|
 //! | `fig3a.csv` | `kind,seed,episode,medium,reward,context` — every training episode |
-//! | `fig3b.csv`, `fig3c.csv` | `kind,seed,step,l1,l2,displacement` — gaits in the fluid / on friction |
-//! | `fig4a.csv`, `fig4b.csv`, `fig5.csv` | `kind,seed,step,medium,displacement,context,event` |
+//! | `fig3b.csv`, `fig3c.csv`, … | `kind,seed,step,l1,…,lk,displacement` — gaits in each training medium, in order (the paper: fluid, friction) |
+//! | `<test>.csv` (`fig4a`, `fig4b`, `fig5`, …) | `kind,seed,step,medium,displacement,context,event` |
 //!
-//! `kind` is `cd`, `viscous_specialist` or `friction_specialist`; `seed` the seed index; `event`
-//! is `none`, `switch` or `new` (a detection at that step). `summary.json` holds the key numbers
-//! (see [`Summary`]).
+//! `kind` is `cd` or `<medium>_specialist` (the paper: `viscous_specialist`,
+//! `friction_specialist`); `seed` the seed index; `medium` a medium's name; `event` is `none`,
+//! `switch` or `new` (a detection at that step). `summary.json` holds the key numbers (see
+//! [`Summary`]); its per-medium and per-test keys are built from the names (`cd_in_viscous`,
+//! `fig4a`, …), in the configuration's order.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -18,10 +20,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::ExperimentError;
 use crate::agent::AgentKind;
-use crate::config::ExperimentConfig;
-use crate::env::MediumId;
+use crate::config::Experiment;
 use crate::fsio::write_atomic;
-use crate::records::{DetectionLog, JobResult, TestId, Trace};
+use crate::records::{DetectionLog, JobResult, Trace};
 
 /// Mean, sample standard deviation and the values.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -101,21 +102,123 @@ impl FalseAlarms {
     }
 }
 
+/// Entries of a JSON object kept in order (`"<key>": value`; serialised as map entries, so that
+/// `#[serde(flatten)]` puts them inline).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Ordered<T>(pub Vec<(String, T)>);
+
+impl<T> Ordered<T> {
+    /// The value of `key`.
+    pub fn get(&self, key: &str) -> Option<&T> {
+        self.0.iter().find(|e| e.0 == key).map(|e| &e.1)
+    }
+}
+
+impl<T: Serialize> Serialize for Ordered<T> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = s.serialize_map(Some(self.0.len()))?;
+        for (k, v) in &self.0 {
+            m.serialize_entry(k, v)?;
+        }
+        m.end()
+    }
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for Ordered<T> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> serde::de::Visitor<'de> for V<T> {
+            type Value = Ordered<T>;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a map")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, mut a: A) -> Result<Self::Value, A::Error> {
+                let mut out = vec![];
+                while let Some((k, v)) = a.next_entry::<String, T>()? {
+                    out.push((k, v));
+                }
+                Ok(Ordered(out))
+            }
+        }
+        d.deserialize_map(V(std::marker::PhantomData))
+    }
+}
+
+/// The specialists' entries of a [`TestSummary`]: `"<medium>_specialist"` (final displacement)
+/// for each training medium, then `"cd_over_<medium>"` (the detecting agent's mean over it).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Specialists {
+    /// Per training medium (name): the specialist's final displacement.
+    pub finals: Vec<(String, Spread)>,
+    /// Per training medium: `cd` mean over the specialist's mean (paper, Fig 4a: ≈ 6 fluid, ≈ 2
+    /// friction).
+    pub cd_over: Vec<(String, f64)>,
+}
+
+impl Serialize for Specialists {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = s.serialize_map(Some(2 * self.finals.len()))?;
+        for (k, v) in &self.finals {
+            m.serialize_entry(&format!("{k}_specialist"), v)?;
+        }
+        for (k, v) in &self.cd_over {
+            m.serialize_entry(&format!("cd_over_{k}"), v)?;
+        }
+        m.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for Specialists {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = Specialists;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("`<medium>_specialist` and `cd_over_<medium>` entries")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, mut a: A) -> Result<Self::Value, A::Error> {
+                let mut out = Specialists::default();
+                while let Some(k) = a.next_key::<String>()? {
+                    if let Some(m) = k.strip_suffix("_specialist") {
+                        out.finals.push((m.to_string(), a.next_value()?));
+                    } else if let Some(m) = k.strip_prefix("cd_over_") {
+                        // A ratio over a zero mean is written as null.
+                        let v: Option<f64> = a.next_value()?;
+                        out.cd_over.push((m.to_string(), v.unwrap_or(f64::NAN)));
+                    } else {
+                        a.next_value::<serde::de::IgnoredAny>()?;
+                    }
+                }
+                Ok(out)
+            }
+        }
+        d.deserialize_map(V)
+    }
+}
+
 /// Final displacement of each kind in one test.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TestSummary {
     /// The context-detecting agents.
     pub cd: Spread,
-    /// The fluid specialists.
-    pub viscous_specialist: Spread,
-    /// The friction specialists.
-    pub friction_specialist: Spread,
-    /// `cd` mean over `viscous_specialist` mean (paper, Fig 4a: ≈ 6).
-    pub cd_over_viscous: f64,
-    /// `cd` mean over `friction_specialist` mean (paper, Fig 4a: ≈ 2).
-    pub cd_over_friction: f64,
+    /// Each specialist, and the detecting agent over it.
+    #[serde(flatten)]
+    pub specialists: Specialists,
     /// Detection delays of the detecting agents in this test.
     pub detection_delay_steps: Delays,
+}
+
+impl TestSummary {
+    /// The final displacement of the specialist of `medium`.
+    pub fn specialist(&self, medium: &str) -> Option<&Spread> {
+        self.specialists.finals.iter().find(|e| e.0 == medium).map(|e| &e.1)
+    }
+    /// `cd` over the specialist of `medium` (NaN when absent).
+    pub fn cd_over(&self, medium: &str) -> f64 {
+        self.specialists.cd_over.iter().find(|e| e.0 == medium).map_or(f64::NAN, |e| e.1)
+    }
 }
 
 /// `summary.json`: the key numbers of a reproduction.
@@ -129,9 +232,8 @@ pub struct Summary {
     pub seeds: usize,
     /// Training episodes per agent.
     pub episodes: u64,
-    /// Deterministic episode reward on the fixed initial states: `viscous_specialist`,
-    /// `friction_specialist`, `cd_in_viscous`, `cd_in_friction`, and each specialist in the
-    /// other medium.
+    /// Deterministic episode reward on the fixed initial states, per training medium `m`:
+    /// `<m>_specialist` (in its own medium), `cd_in_<m>`, and `<m>_specialist_in_<other>`.
     pub episode_reward: BTreeMap<String, Spread>,
     /// Mean stochastic training reward of the last `switch_every_episodes` episodes in each
     /// medium (what the paper's Fig 3a shows at the end).
@@ -148,12 +250,9 @@ pub struct Summary {
     pub training_detection_delay_steps: Delays,
     /// False alarms during training.
     pub training_false_alarms: FalseAlarms,
-    /// Fig 4a (10 % friction).
-    pub fig4a: TestSummary,
-    /// Fig 4b (50 % friction).
-    pub fig4b: TestSummary,
-    /// Fig 5 (non-periodic).
-    pub fig5: TestSummary,
+    /// Each test by name, in configuration order (the paper: `fig4a`, `fig4b`, `fig5`).
+    #[serde(flatten)]
+    pub tests: Ordered<TestSummary>,
     /// The detecting agent with each partial model: the configured one first, then the
     /// ablations (`detection.ablation`), same seeds.
     #[serde(default)]
@@ -175,17 +274,17 @@ pub struct ModelSummary {
     pub detection_delay_steps: Delays,
     /// False alarms over the three test schedules.
     pub false_alarms: FalseAlarms,
-    /// Deterministic episode reward in the fluid (the policy of the fluid's context).
-    pub episode_reward_viscous: Spread,
-    /// … and on friction.
-    pub episode_reward_friction: Spread,
-    /// Final displacement in Fig 4a, 4b and 5.
+    /// `episode_reward_<m>`: deterministic episode reward in each training medium `m` (the policy
+    /// of its context).
+    #[serde(flatten)]
+    pub episode_reward: Ordered<Spread>,
+    /// Final displacement in each test.
     pub final_displacement: BTreeMap<String, Spread>,
 }
 
 impl ModelSummary {
-    fn of(model: String, cd: &[&JobResult]) -> Self {
-        let score = |m: usize| Spread::of(cd.iter().map(|r| mean(&r.scores[m])).collect());
+    fn of(model: String, cd: &[&JobResult], exp: &Experiment) -> Self {
+        let score = |p: usize| Spread::of(cd.iter().map(|r| mean(&r.scores[p])).collect());
         let d = cd_detection(cd);
         ModelSummary {
             model,
@@ -194,12 +293,14 @@ impl ModelSummary {
             training_false_alarms: d.training_false_alarms,
             detection_delay_steps: d.test_delays,
             false_alarms: d.test_false_alarms,
-            episode_reward_viscous: score(0),
-            episode_reward_friction: score(1),
-            final_displacement: TestId::ALL
-                .iter()
-                .map(|&id| (id.name().to_string(), final_displacement(cd, id)))
-                .collect(),
+            episode_reward: Ordered(
+                exp.training_media()
+                    .iter()
+                    .enumerate()
+                    .map(|(p, &m)| (format!("episode_reward_{}", exp.media()[m].name), score(p)))
+                    .collect(),
+            ),
+            final_displacement: exp.tests().iter().map(|t| (t.name.clone(), final_displacement(cd, &t.name))).collect(),
         }
     }
 }
@@ -214,8 +315,7 @@ struct CdDetection {
 
 fn cd_detection(cd: &[&JobResult]) -> CdDetection {
     let test_logs = || cd.iter().flat_map(|r| r.tests.iter().map(|(_, tr)| (&tr.detection, tr.media.len() as u64)));
-    let training_logs =
-        cd.iter().map(|r| (&r.training.detection, r.training.context_media.iter().map(|c| c[0] + c[1]).sum()));
+    let training_logs = cd.iter().map(|r| (&r.training.detection, r.training.steps()));
     CdDetection {
         test_delays: Delays::of(test_logs().flat_map(|(l, _)| l.delays())),
         test_false_alarms: FalseAlarms::of(test_logs()),
@@ -224,18 +324,19 @@ fn cd_detection(cd: &[&JobResult]) -> CdDetection {
     }
 }
 
-fn final_displacement(results: &[&JobResult], id: TestId) -> Spread {
+fn final_displacement(results: &[&JobResult], test: &str) -> Spread {
     Spread::of(
         results
             .iter()
-            .filter_map(|r| r.tests.iter().find(|t| t.0 == id))
+            .filter_map(|r| r.tests.iter().find(|t| t.0 == test))
             .map(|(_, tr)| tr.displacement.last().copied().unwrap_or(0.0) as f64)
             .collect(),
     )
 }
 
 /// The main (non-ablation) jobs of `kind`.
-fn of_kind(results: &[JobResult], kind: AgentKind) -> impl Iterator<Item = &JobResult> {
+fn of_kind<'a>(results: &'a [JobResult], kind: &AgentKind) -> impl Iterator<Item = &'a JobResult> {
+    let kind = kind.clone();
     results.iter().filter(move |r| r.kind == kind && r.model.is_none())
 }
 
@@ -243,28 +344,35 @@ fn mean(v: &[f32]) -> f64 {
     v.iter().map(|&x| x as f64).sum::<f64>() / v.len().max(1) as f64
 }
 
-/// The summary of finished jobs (every kind present) of configuration `cfg`.
-pub fn summarize(results: &[JobResult], cfg: &ExperimentConfig) -> Summary {
-    use AgentKind::*;
+/// The summary of finished jobs (every kind present) of experiment `exp`.
+pub fn summarize(results: &[JobResult], exp: &Experiment) -> Summary {
+    let cfg = exp.config();
     let (label, smoke, window) = (cfg.run.label.as_str(), cfg.run.smoke, cfg.training.switch_every_episodes);
-    let seeds = of_kind(results, ContextDetecting).count();
+    let cd_kind = AgentKind::ContextDetecting;
+    let seeds = of_kind(results, &cd_kind).count();
+    let name = |m: usize| exp.media()[m].name.as_str();
+    let specialist = |m: usize| AgentKind::Specialist(name(m).to_string());
     let mut episode_reward = BTreeMap::new();
-    let score = |kind, m: usize| Spread::of(of_kind(results, kind).map(|r| mean(&r.scores[m])).collect());
-    episode_reward.insert("viscous_specialist".into(), score(ViscousSpecialist, 0));
-    episode_reward.insert("friction_specialist".into(), score(FrictionSpecialist, 1));
-    episode_reward.insert("cd_in_viscous".into(), score(ContextDetecting, 0));
-    episode_reward.insert("cd_in_friction".into(), score(ContextDetecting, 1));
-    episode_reward.insert("viscous_specialist_in_friction".into(), score(ViscousSpecialist, 1));
-    episode_reward.insert("friction_specialist_in_viscous".into(), score(FrictionSpecialist, 0));
+    let score = |kind: &AgentKind, p: usize| Spread::of(of_kind(results, kind).map(|r| mean(&r.scores[p])).collect());
+    let media = exp.training_media();
+    for (p, &m) in media.iter().enumerate() {
+        episode_reward.insert(format!("{}_specialist", name(m)), score(&specialist(m), p));
+        episode_reward.insert(format!("cd_in_{}", name(m)), score(&cd_kind, p));
+        for (q, &other) in media.iter().enumerate() {
+            if q != p {
+                episode_reward.insert(format!("{}_specialist_in_{}", name(m), name(other)), score(&specialist(m), q));
+            }
+        }
+    }
     let mut final_training_reward = BTreeMap::new();
-    for kind in AgentKind::ALL {
-        for m in [MediumId::Viscous, MediumId::Friction] {
-            let per_seed: Vec<f64> = of_kind(results, kind)
+    for kind in AgentKind::all(exp) {
+        for &m in media {
+            let per_seed: Vec<f64> = of_kind(results, &kind)
                 .filter_map(|r| {
                     let t = &r.training;
                     let last: Vec<f32> = (0..t.episode_rewards.len())
                         .rev()
-                        .filter(|&e| t.episode_media[e] == m)
+                        .filter(|&e| t.episode_media[e] as usize == m)
                         .take(window as usize)
                         .map(|e| t.episode_rewards[e])
                         .collect();
@@ -272,42 +380,56 @@ pub fn summarize(results: &[JobResult], cfg: &ExperimentConfig) -> Summary {
                 })
                 .collect();
             if !per_seed.is_empty() {
-                final_training_reward.insert(format!("{}_in_{}", kind.name(), m.name()), Spread::of(per_seed));
+                final_training_reward.insert(format!("{}_in_{}", kind.name(), name(m)), Spread::of(per_seed));
             }
         }
     }
-    let cd: Vec<&JobResult> = of_kind(results, ContextDetecting).collect();
+    let cd: Vec<&JobResult> = of_kind(results, &cd_kind).collect();
     let d = cd_detection(&cd);
-    let mut partial_models = vec![ModelSummary::of(cfg.detection.partial_model.label(), &cd)];
+    let mut partial_models = vec![ModelSummary::of(cfg.detection.partial_model.label(), &cd, exp)];
     for m in &cfg.detection.ablation {
         let of_model: Vec<&JobResult> = results.iter().filter(|r| r.model == Some(*m)).collect();
-        partial_models.push(ModelSummary::of(m.label(), &of_model));
+        partial_models.push(ModelSummary::of(m.label(), &of_model, exp));
     }
     let contexts_created = cd.iter().map(|r| r.training.context_media.len()).collect();
+    // Share of training steps acting with the medium's own context: each medium's majority
+    // context, counted once (a context two media share counts for the first).
     let purity = cd
         .iter()
         .map(|r| {
             let t = &r.training;
-            let (v, f) = (t.context_for(MediumId::Viscous), t.context_for(MediumId::Friction));
-            let total: u64 = t.context_media.iter().map(|c| c[0] + c[1]).sum();
-            (t.context_media[v][0] + if f != v { t.context_media[f][1] } else { 0 }) as f64 / total.max(1) as f64
+            let mut used = vec![];
+            let mut own = 0;
+            for &m in media {
+                let c = t.context_for(m);
+                if !used.contains(&c) {
+                    own += t.context_media.get(c).and_then(|cm| cm.get(m)).copied().unwrap_or(0);
+                    used.push(c);
+                }
+            }
+            own as f64 / t.steps().max(1) as f64
         })
         .collect();
-    let test = |id: TestId| {
-        let final_of = |kind| final_displacement(&of_kind(results, kind).collect::<Vec<_>>(), id);
-        let (c, v, f) = (final_of(ContextDetecting), final_of(ViscousSpecialist), final_of(FrictionSpecialist));
-        let delays = Delays::of(
-            cd.iter().filter_map(|r| r.tests.iter().find(|t| t.0 == id)).flat_map(|(_, tr)| tr.detection.delays()),
-        );
-        TestSummary {
-            cd_over_viscous: c.mean / v.mean,
-            cd_over_friction: c.mean / f.mean,
-            cd: c,
-            viscous_specialist: v,
-            friction_specialist: f,
-            detection_delay_steps: delays,
-        }
-    };
+    let tests = exp
+        .tests()
+        .iter()
+        .map(|t| {
+            let final_of = |kind: &AgentKind| final_displacement(&of_kind(results, kind).collect::<Vec<_>>(), &t.name);
+            let c = final_of(&cd_kind);
+            let mut specialists = Specialists::default();
+            for &m in media {
+                let v = final_of(&specialist(m));
+                specialists.cd_over.push((name(m).to_string(), c.mean / v.mean));
+                specialists.finals.push((name(m).to_string(), v));
+            }
+            let delays = Delays::of(
+                cd.iter()
+                    .filter_map(|r| r.tests.iter().find(|x| x.0 == t.name))
+                    .flat_map(|(_, tr)| tr.detection.delays()),
+            );
+            (t.name.clone(), TestSummary { cd: c, specialists, detection_delay_steps: delays })
+        })
+        .collect();
     Summary {
         label: label.into(),
         smoke,
@@ -321,9 +443,7 @@ pub fn summarize(results: &[JobResult], cfg: &ExperimentConfig) -> Summary {
         false_alarms: d.test_false_alarms,
         training_detection_delay_steps: d.training_delays,
         training_false_alarms: d.training_false_alarms,
-        fig4a: test(TestId::Fig4a),
-        fig4b: test(TestId::Fig4b),
-        fig5: test(TestId::Fig5),
+        tests: Ordered(tests),
         partial_models,
     }
 }
@@ -350,8 +470,9 @@ impl EpisodeRow {
     pub const HEADER: &str = "kind,seed,episode,medium,reward,context";
 }
 
-/// One row of `fig3b.csv` / `fig3c.csv`: a step of a gait.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+/// One row of `fig3b.csv`, `fig3c.csv`, …: a step of a gait (read by
+/// [`GaitRow::read`]: the number of arm columns follows the robot).
+#[derive(Debug, Clone, PartialEq)]
 pub struct GaitRow {
     /// Agent kind.
     pub kind: String,
@@ -359,17 +480,47 @@ pub struct GaitRow {
     pub seed: usize,
     /// Step (0: the initial state).
     pub step: usize,
-    /// Arm 1's length.
-    pub l1: f64,
-    /// Arm 2's length.
-    pub l2: f64,
+    /// Arm lengths `L_1, …, L_k`.
+    pub arms: Vec<f64>,
     /// Centroid displacement since the start.
     pub displacement: f64,
 }
 
 impl GaitRow {
-    /// The header, in field order.
-    pub const HEADER: &str = "kind,seed,step,l1,l2,displacement";
+    /// The header for a robot of `k` arms: `kind,seed,step,l1,…,lk,displacement`.
+    pub fn header(k: usize) -> String {
+        let arms: Vec<String> = (1..=k).map(|i| format!("l{i}")).collect();
+        format!("kind,seed,step,{},displacement", arms.join(","))
+    }
+
+    /// The rows of a gait file (its header names the arm columns).
+    pub fn read(path: &Path) -> Result<Vec<GaitRow>, ExperimentError> {
+        let corrupt = |reason: String| ExperimentError::Corrupt { path: path.to_path_buf(), reason };
+        let mut rd = csv::Reader::from_path(path).map_err(|e| corrupt(e.to_string()))?;
+        let header = rd.headers().map_err(|e| corrupt(e.to_string()))?.clone();
+        let k = header.len().saturating_sub(4);
+        if header.len() < 5 || header.iter().collect::<Vec<_>>().join(",") != GaitRow::header(k) {
+            return Err(corrupt(format!(
+                "header {:?}, expected {:?}",
+                header.iter().collect::<Vec<_>>(),
+                GaitRow::header(k)
+            )));
+        }
+        let mut rows = vec![];
+        for (line, rec) in rd.records().enumerate() {
+            let rec = rec.map_err(|e| corrupt(e.to_string()))?;
+            let bad = |what: &str| corrupt(format!("row {}: bad {what}", line + 2));
+            let num = |i: usize, what: &str| rec.get(i).and_then(|v| v.parse::<f64>().ok()).ok_or_else(|| bad(what));
+            rows.push(GaitRow {
+                kind: rec.get(0).unwrap_or_default().to_string(),
+                seed: rec.get(1).and_then(|v| v.parse().ok()).ok_or_else(|| bad("seed"))?,
+                step: rec.get(2).and_then(|v| v.parse().ok()).ok_or_else(|| bad("step"))?,
+                arms: (0..k).map(|i| num(3 + i, "arm length")).collect::<Result<_, _>>()?,
+                displacement: num(3 + k, "displacement")?,
+            });
+        }
+        Ok(rows)
+    }
 }
 
 /// One row of `fig4a.csv`, `fig4b.csv`, `fig5.csv`: a step of a test trace, after the agent's
@@ -403,21 +554,31 @@ impl TraceRow {
 }
 
 /// Append the rows of `tr` in [`TRACE_COLUMNS`], each after `prefix` (e.g. `cd,0,`).
-fn push_trace(s: &mut String, prefix: &str, tr: &Trace) {
+fn push_trace(s: &mut String, prefix: &str, tr: &Trace, exp: &Experiment) {
     for (k, ((m, x), e)) in tr.media.iter().zip(&tr.displacement).zip(tr.events()).enumerate() {
-        let _ = writeln!(s, "{prefix}{k},{},{x},{},{e}", m.name(), tr.contexts[k]);
+        let _ = writeln!(s, "{prefix}{k},{},{x},{},{e}", exp.media()[*m as usize].name, tr.contexts[k]);
     }
 }
 
 /// A trace as CSV with the header [`TRACE_COLUMNS`] (what `microbot evaluate` prints).
-pub fn trace_csv(tr: &Trace) -> String {
+pub fn trace_csv(tr: &Trace, exp: &Experiment) -> String {
     let mut s = format!("{TRACE_COLUMNS}\n");
-    push_trace(&mut s, "", tr);
+    push_trace(&mut s, "", tr, exp);
     s
 }
 
+/// The file of the gait in training medium number `p` (0-based): `fig3b`, `fig3c`, …
+pub fn gait_file(p: usize) -> String {
+    format!("fig3{}", (b'b' + p.min(24) as u8) as char)
+}
+
 /// Write every CSV and `summary.json` of `results` into `dir`.
-pub fn write_outputs(dir: &Path, results: &[JobResult], summary: &Summary) -> Result<(), ExperimentError> {
+pub fn write_outputs(
+    dir: &Path,
+    results: &[JobResult],
+    summary: &Summary,
+    exp: &Experiment,
+) -> Result<(), ExperimentError> {
     // The figures show the main jobs; ablations enter the summary only.
     let results: Vec<&JobResult> = results.iter().filter(|r| r.model.is_none()).collect();
     let results = results.as_slice();
@@ -425,28 +586,29 @@ pub fn write_outputs(dir: &Path, results: &[JobResult], summary: &Summary) -> Re
     for r in results {
         let t = &r.training;
         for (e, reward) in t.episode_rewards.iter().enumerate() {
-            let (m, c) = (t.episode_media[e].name(), t.episode_contexts[e]);
+            let (m, c) = (&exp.media()[t.episode_media[e] as usize].name, t.episode_contexts[e]);
             let _ = writeln!(s, "{},{},{e},{m},{reward},{c}", r.kind.name(), r.seed_index);
         }
     }
     write_atomic(&dir.join("fig3a.csv"), s.as_bytes())?;
-    for (m, file) in [(0, "fig3b.csv"), (1, "fig3c.csv")] {
-        let mut s = format!("{}\n", GaitRow::HEADER);
+    for p in 0..exp.training_media().len() {
+        let mut s = format!("{}\n", GaitRow::header(exp.arms()));
         for r in results {
-            let g = &r.gaits[m];
+            let g = &r.gaits[p];
             for (k, (a, x)) in g.arms.iter().zip(&g.displacement).enumerate() {
-                let _ = writeln!(s, "{},{},{k},{},{},{x}", r.kind.name(), r.seed_index, a[0], a[1]);
+                let arms: Vec<String> = a.iter().map(|l| l.to_string()).collect();
+                let _ = writeln!(s, "{},{},{k},{},{x}", r.kind.name(), r.seed_index, arms.join(","));
             }
         }
-        write_atomic(&dir.join(file), s.as_bytes())?;
+        write_atomic(&dir.join(format!("{}.csv", gait_file(p))), s.as_bytes())?;
     }
-    for id in TestId::ALL {
+    for test in exp.tests() {
         let mut s = format!("{}\n", TraceRow::header());
         for r in results {
-            let Some((_, tr)) = r.tests.iter().find(|t| t.0 == id) else { continue };
-            push_trace(&mut s, &format!("{},{},", r.kind.name(), r.seed_index), tr);
+            let Some((_, tr)) = r.tests.iter().find(|t| t.0 == test.name) else { continue };
+            push_trace(&mut s, &format!("{},{},", r.kind.name(), r.seed_index), tr, exp);
         }
-        write_atomic(&dir.join(format!("{}.csv", id.name())), s.as_bytes())?;
+        write_atomic(&dir.join(format!("{}.csv", test.name)), s.as_bytes())?;
     }
     let json = serde_json::to_string_pretty(summary).expect("summary serialises");
     write_atomic(&dir.join("summary.json"), json.as_bytes())

@@ -15,46 +15,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::agent::{AgentKind, DetectorCost, derive_seed};
 use crate::config::Experiment;
-use crate::env::{MediumId, Schedule};
+use crate::env::MediumIx;
 use crate::models::PartialModelKind;
-
-/// The three test schedules.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum TestId {
-    /// Periodic, 10 % friction.
-    Fig4a,
-    /// Periodic, 50 % friction.
-    Fig4b,
-    /// Non-periodic.
-    Fig5,
-}
-
-impl TestId {
-    /// All tests in figure order.
-    pub const ALL: [TestId; 3] = [TestId::Fig4a, TestId::Fig4b, TestId::Fig5];
-    /// `fig4a`, `fig4b`, `fig5`.
-    pub fn name(self) -> &'static str {
-        match self {
-            TestId::Fig4a => "fig4a",
-            TestId::Fig4b => "fig4b",
-            TestId::Fig5 => "fig5",
-        }
-    }
-    /// The schedule of the test.
-    pub fn schedule(self, exp: &Experiment) -> Schedule {
-        let e = &exp.config().evaluation;
-        match self {
-            TestId::Fig4a => {
-                Schedule::PeriodicSteps { period: e.fig4a.period, friction_fraction: e.fig4a.friction_fraction }
-            }
-            TestId::Fig4b => {
-                Schedule::PeriodicSteps { period: e.fig4b.period, friction_fraction: e.fig4b.friction_fraction }
-            }
-            TestId::Fig5 => Schedule::random_segments(e.fig5.seed, e.steps, e.fig5.min_segment, e.fig5.max_segment),
-        }
-    }
-}
 
 /// A detector switch.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -93,7 +55,7 @@ impl DetectionLog {
         let claimed = self.delays().iter().filter(|d| d.is_some()).count();
         self.detections.len() - claimed
     }
-    pub(crate) fn record(&mut self, step: u64, medium: MediumId, previous: &mut Option<MediumId>, event: Event) {
+    pub(crate) fn record(&mut self, step: u64, medium: MediumIx, previous: &mut Option<MediumIx>, event: Event) {
         if previous.is_some_and(|p| p != medium) {
             self.true_switches.push(step);
         }
@@ -111,12 +73,12 @@ impl DetectionLog {
 pub struct TrainingRecord {
     /// Undiscounted reward of every training episode (stochastic policy).
     pub episode_rewards: Vec<f32>,
-    /// Medium of every episode.
-    pub episode_media: Vec<MediumId>,
+    /// Medium of every episode (index into the experiment's media).
+    pub episode_media: Vec<u16>,
     /// Context active at the end of every episode.
     pub episode_contexts: Vec<u16>,
-    /// Steps each context was active in each medium (`[viscous, friction]`).
-    pub context_media: Vec<[u64; 2]>,
+    /// Steps each context was active in each medium (indexed by the experiment's media).
+    pub context_media: Vec<Vec<u64>>,
     /// Switches and detections.
     pub detection: DetectionLog,
     /// Transitions dropped from rollouts at switches.
@@ -127,24 +89,22 @@ pub struct TrainingRecord {
 
 impl TrainingRecord {
     /// The context most active in `medium` during training (the agent's policy for it).
-    pub fn context_for(&self, medium: MediumId) -> usize {
-        let m = medium_index(medium);
-        (0..self.context_media.len()).max_by_key(|&k| (self.context_media[k][m], std::cmp::Reverse(k))).unwrap_or(0)
+    pub fn context_for(&self, medium: MediumIx) -> usize {
+        let steps = |k: usize| self.context_media[k].get(medium).copied().unwrap_or(0);
+        (0..self.context_media.len()).max_by_key(|&k| (steps(k), std::cmp::Reverse(k))).unwrap_or(0)
     }
-}
 
-pub(crate) fn medium_index(m: MediumId) -> usize {
-    match m {
-        MediumId::Viscous => 0,
-        MediumId::Friction => 1,
+    /// Training steps taken (by every context, in every medium).
+    pub fn steps(&self) -> u64 {
+        self.context_media.iter().flatten().sum()
     }
 }
 
 /// Arm lengths and displacement over a few cycles of a deterministic policy.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Gait {
-    /// `(L_1, L_2)` before each step, then after the last.
-    pub arms: Vec<[f32; 2]>,
+    /// `(L_1, …, L_k)` before each step, then after the last.
+    pub arms: Vec<Vec<f32>>,
     /// Centroid displacement since the start, same indexing.
     pub displacement: Vec<f32>,
 }
@@ -152,14 +112,17 @@ pub struct Gait {
 /// One agent in one test schedule (deterministic actions, no learning, detector live).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Trace {
-    /// Medium of every step.
-    pub media: Vec<MediumId>,
+    /// Medium of every step (index into the experiment's media).
+    pub media: Vec<u16>,
     /// Centroid displacement after every step.
     pub displacement: Vec<f32>,
     /// Context acting at every step.
     pub contexts: Vec<u16>,
     /// Switches and detections (the last training medium counts as the one before step 0).
     pub detection: DetectionLog,
+    /// Spheres on the substrate at every step (recorded when the test crosses an interface).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub on_substrate: Vec<u8>,
 }
 
 impl Trace {
@@ -186,19 +149,20 @@ pub struct JobResult {
     pub seed: u64,
     /// Training record.
     pub training: TrainingRecord,
-    /// Deterministic episode reward on the fixed initial states, `[viscous, friction]`.
-    pub scores: [Vec<f32>; 2],
-    /// Gaits `[viscous, friction]` of the policy the agent uses in each medium.
-    pub gaits: [Gait; 2],
-    /// Figs 4a, 4b, 5.
-    pub tests: Vec<(TestId, Trace)>,
+    /// Deterministic episode reward on the fixed initial states, per training medium
+    /// ([`Experiment::training_media`] order).
+    pub scores: Vec<Vec<f32>>,
+    /// Gaits of the policy the agent uses in each training medium, same order.
+    pub gaits: Vec<Gait>,
+    /// Every test schedule (by name): Figs 4a, 4b, 5 in the paper's profile.
+    pub tests: Vec<(String, Trace)>,
     /// The partial model of an ablation job (`None`: the configured one).
     #[serde(default)]
     pub model: Option<PartialModelKind>,
 }
 
 /// A job: which agent, which seed, and (for an ablation) which partial model.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct Job {
     /// Agent kind.
     pub kind: AgentKind,
@@ -236,7 +200,7 @@ impl Job {
     /// use experiments::agent::AgentKind;
     /// use experiments::records::Job;
     /// let job = Job::from_name("cd-s3").unwrap();
-    /// assert_eq!((job.kind, job.seed_index), (AgentKind::ContextDetecting, 3));
+    /// assert_eq!((job.kind.clone(), job.seed_index), (AgentKind::ContextDetecting, 3));
     /// assert_eq!(job.name(), "cd-s3");
     /// assert!(Job::from_name("cd").is_none());
     /// let ablation = Job::from_name("cd+kinematic2-s1").unwrap();
@@ -258,15 +222,15 @@ impl Job {
     }
 
     /// The job's root seed (an ablation job shares it with the main job of its seed index:
-    /// the comparison is paired).
+    /// the comparison is paired). The kind enters by its place in [`AgentKind::all`].
     pub fn seed(&self, exp: &Experiment) -> u64 {
-        let kind = AgentKind::ALL.iter().position(|k| *k == self.kind).unwrap_or(0) as u64;
+        let kind = AgentKind::all(exp).iter().position(|k| *k == self.kind).unwrap_or(0) as u64;
         derive_seed(derive_seed(exp.config().run.base_seed, kind), self.seed_index as u64)
     }
     /// Every job of the experiment, in output order (kinds, then seeds; then the ablations).
     pub fn all(exp: &Experiment) -> Vec<Job> {
         let seeds = exp.config().run.seeds;
-        let main = AgentKind::ALL.iter().flat_map(|&kind| (0..seeds).map(move |i| Job::main(kind, i)));
+        let main = AgentKind::all(exp).into_iter().flat_map(|kind| (0..seeds).map(move |i| Job::main(kind.clone(), i)));
         let ablation = exp.config().detection.ablation.iter().flat_map(move |&m| {
             (0..seeds).map(move |i| Job { kind: AgentKind::ContextDetecting, seed_index: i, model: Some(m) })
         });
@@ -307,7 +271,11 @@ mod tests {
     /// The context used for a medium is the one most active in it during training.
     #[test]
     fn context_for_a_medium_is_the_majority_context() {
-        let rec = TrainingRecord { context_media: vec![[900, 10], [5, 1000], [95, 0]], ..TrainingRecord::default() };
-        assert_eq!((rec.context_for(MediumId::Viscous), rec.context_for(MediumId::Friction)), (0, 1));
+        let rec = TrainingRecord {
+            context_media: vec![vec![900, 10], vec![5, 1000], vec![95, 0]],
+            ..TrainingRecord::default()
+        };
+        assert_eq!((rec.context_for(0), rec.context_for(1)), (0, 1));
+        assert_eq!(rec.steps(), 2010);
     }
 }

@@ -7,9 +7,9 @@ use std::path::Path;
 
 use crate::ExperimentError;
 use crate::agent::AgentKind;
-use crate::config::ExperimentConfig;
+use crate::config::{Experiment, ExperimentConfig};
 use crate::fsio::write_atomic;
-use crate::outputs::{Delays, Spread, Summary};
+use crate::outputs::{Delays, Spread, Summary, TestSummary, gait_file};
 use crate::records::{Job, Timing};
 
 /// What the paper reports (Zou et al. 2023: Figs 3a, 4a and the detection delays of its text),
@@ -46,9 +46,10 @@ fn delays(d: &Delays) -> String {
 pub(crate) fn write_report(
     dir: &Path,
     s: &Summary,
-    cfg: &ExperimentConfig,
+    exp: &Experiment,
     timing: Option<&Timing>,
 ) -> Result<(), ExperimentError> {
+    let cfg = exp.config();
     let mut r = String::new();
     let _ = writeln!(r, "# Reproduction report — profile `{}`\n", s.label);
     if s.smoke {
@@ -83,6 +84,57 @@ pub(crate) fn write_report(
             }
         );
     }
+    if paper_shaped(exp) {
+        write_paper_numbers(&mut r, s, cfg);
+    } else {
+        write_numbers(&mut r, s, exp);
+    }
+    write_ablation(&mut r, s, exp, timing);
+    let _ = writeln!(r, "\n## Figures\n");
+    let mut figures =
+        vec![("fig3a".to_string(), "Fig 3a — training curves (moving mean, range over seeds shaded)".to_string())];
+    for (p, &m) in exp.training_media().iter().enumerate() {
+        let f = gait_file(p);
+        let cap = format!("Fig 3{} — gait of the detecting agent in the {}", &f[4..], exp.media()[m].description);
+        figures.push((f, cap));
+    }
+    figures.extend(exp.tests().iter().map(|t| (t.name.clone(), t.title.clone())));
+    for (f, cap) in figures {
+        let _ = writeln!(r, "**{cap}** (data: `{f}.csv`)\n\n![{cap}]({f}.svg)\n");
+    }
+    let _ = writeln!(
+        r,
+        "## Movies\n\nThe paper's supplementary movies, remade from the saved detecting agent of the first seed (`cd-s0`) \
+         acting deterministically with its detector live (`microbot animate`). Animated SVG: they play in a browser (open the file \
+         if the viewer shows a still). Positions come from the physics, interpolated within each step by sub-steps with the \
+         step's rates; everything is true to scale (the scale is printed in each picture; Movie 1 is magnified 1.6×). Sphere \
+         colour: blue in fluid, brown on the substrate; the red bar is the centroid's path since the start; the strip below \
+         plots the centroid's displacement against time.\n"
+    );
+    for m in &crate::run::movies(exp) {
+        let _ = writeln!(r, "**{}** (`{}`, {} steps)\n\n![{}]({})\n", m.title, m.file, m.steps, m.title, m.file);
+    }
+    write_atomic(&dir.join("REPORT.md"), r.as_bytes())
+}
+
+/// Whether the experiment is the paper's: media `viscous` and `friction`, tests `fig4a`, `fig4b`,
+/// `fig5` (its report then quotes the paper's numbers).
+fn paper_shaped(exp: &Experiment) -> bool {
+    let media: Vec<&str> = exp.training_media().iter().map(|&m| exp.media()[m].name.as_str()).collect();
+    let tests: Vec<&str> = exp.tests().iter().map(|t| t.name.as_str()).collect();
+    media == ["viscous", "friction"] && tests == ["fig4a", "fig4b", "fig5"]
+}
+
+fn empty_test() -> TestSummary {
+    TestSummary {
+        cd: Spread::of(vec![f64::NAN]),
+        specialists: Default::default(),
+        detection_delay_steps: Delays { median: None, p95: None, max: None, all: vec![], missed: 0 },
+    }
+}
+
+/// The paper's key numbers next to the measured ones, and how they compare.
+fn write_paper_numbers(r: &mut String, s: &Summary, cfg: &ExperimentConfig) {
     let er = |k: &str| s.episode_reward.get(k).map(spread).unwrap_or_else(|| "—".into());
     let _ = writeln!(r, "## Key numbers\n\n| figure | quantity | paper | measured |\n|---|---|---|---|");
     let rows = [
@@ -135,17 +187,20 @@ pub(crate) fn write_report(
     for (f, q, p, m) in rows {
         let _ = writeln!(r, "| {f} | {q} | {p} | {m} |");
     }
+    let test = |name: &str| s.tests.get(name).cloned().unwrap_or_else(empty_test);
+    let (fig4a, fig4b, fig5) = (test("fig4a"), test("fig4b"), test("fig5"));
+    let sp = |t: &TestSummary, m: &str| t.specialist(m).cloned().unwrap_or_else(|| Spread::of(vec![f64::NAN]));
     for (name, t, paper_v, paper_f) in [
-        ("4a", &s.fig4a, paper::FIG4A_OVER_FLUID, paper::FIG4A_OVER_FRICTION),
-        ("4b", &s.fig4b, "fluid specialist ends < 0", "> 1, smaller than in 4a"),
-        ("5", &s.fig5, "> 1 (detecting agent ahead)", "> 1 (detecting agent ahead)"),
+        ("4a", &fig4a, paper::FIG4A_OVER_FLUID, paper::FIG4A_OVER_FRICTION),
+        ("4b", &fig4b, "fluid specialist ends < 0", "> 1, smaller than in 4a"),
+        ("5", &fig5, "> 1 (detecting agent ahead)", "> 1 (detecting agent ahead)"),
     ] {
         let _ = writeln!(
             r,
             "| {name} | final displacement: detecting / fluid specialist / friction specialist | — | {} / {} / {} |",
             spread(&t.cd),
-            spread(&t.viscous_specialist),
-            spread(&t.friction_specialist)
+            spread(&sp(t, "viscous")),
+            spread(&sp(t, "friction"))
         );
         let ratio = |q: f64, specialist: &Spread| {
             if specialist.mean <= 0.0 { format!("{q:.2} (the specialist moves backwards)") } else { format!("{q:.2}") }
@@ -153,12 +208,12 @@ pub(crate) fn write_report(
         let _ = writeln!(
             r,
             "| {name} | detecting ÷ fluid specialist | {paper_v} | {} |",
-            ratio(t.cd_over_viscous, &t.viscous_specialist)
+            ratio(t.cd_over("viscous"), &sp(t, "viscous"))
         );
         let _ = writeln!(
             r,
             "| {name} | detecting ÷ friction specialist | {paper_f} | {} |",
-            ratio(t.cd_over_friction, &t.friction_specialist)
+            ratio(t.cd_over("friction"), &sp(t, "friction"))
         );
     }
     let _ = writeln!(
@@ -191,63 +246,123 @@ pub(crate) fn write_report(
     let _ = writeln!(
         r,
         "- Fig 4a: the detecting agent travels {:.2}× as far as the fluid specialist (paper {}) and {:.2}× the friction specialist (paper {}). The ratios depend on how far each specialist moves in the medium it was not trained for, which differs between our agents and the paper's (see the episode rewards of the specialists in the other medium above).",
-        s.fig4a.cd_over_viscous,
+        fig4a.cd_over("viscous"),
         paper::FIG4A_OVER_FLUID,
-        s.fig4a.cd_over_friction,
+        fig4a.cd_over("friction"),
         paper::FIG4A_OVER_FRICTION
     );
     let _ = writeln!(
         r,
         "- Fig 4b: the fluid specialist ends at {:.2} (paper: below zero) — {}.",
-        s.fig4b.viscous_specialist.mean,
-        check(s.fig4b.viscous_specialist.mean < 0.0)
+        sp(&fig4b, "viscous").mean,
+        check(sp(&fig4b, "viscous").mean < 0.0)
     );
-    for (name, t) in [("4b", &s.fig4b), ("5", &s.fig5)] {
-        let ahead = t.cd.mean > t.viscous_specialist.mean && t.cd.mean > t.friction_specialist.mean;
+    for (name, t) in [("4b", &fig4b), ("5", &fig5)] {
+        let (v, f) = (sp(t, "viscous").mean, sp(t, "friction").mean);
+        let ahead = t.cd.mean > v && t.cd.mean > f;
         let _ = writeln!(
             r,
             "- Fig {name}: the detecting agent ends at {:.2}, the fluid specialist at {:.2}, the friction specialist at {:.2}; \
              the paper has the detecting agent ahead of both — {}.",
             t.cd.mean,
-            t.viscous_specialist.mean,
-            t.friction_specialist.mean,
+            v,
+            f,
             if ahead {
                 "agrees".to_string()
             } else {
-                let who = if t.friction_specialist.mean >= t.viscous_specialist.mean { "friction" } else { "fluid" };
+                let who = if f >= v { "friction" } else { "fluid" };
                 format!("differs: the {who} specialist ends ahead")
             }
         );
     }
-    write_ablation(&mut r, s, cfg, timing);
-    let _ = writeln!(r, "\n## Figures\n");
-    for (f, cap) in [
-        ("fig3a", "Fig 3a — training curves (moving mean, range over seeds shaded)"),
-        ("fig3b", "Fig 3b — swimming gait of the detecting agent in the fluid"),
-        ("fig3c", "Fig 3c — crawling gait of the detecting agent on friction"),
-        ("fig4a", "Fig 4a — periodic switching (paper: 10 % friction)"),
-        ("fig4b", "Fig 4b — periodic switching (paper: 50 % friction)"),
-        ("fig5", "Fig 5 — non-periodic switching"),
-    ] {
-        let _ = writeln!(r, "**{cap}** (data: `{f}.csv`)\n\n![{cap}]({f}.svg)\n");
+}
+
+/// The key numbers of an experiment other than the paper's: rewards per agent and medium,
+/// detection, and every test's final displacements.
+fn write_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
+    let cfg = exp.config();
+    let names: Vec<&str> = exp.training_media().iter().map(|&m| exp.media()[m].name.as_str()).collect();
+    let _ = writeln!(
+        r,
+        "## Key numbers\n\nDeterministic episode reward ({} fixed initial states, {} steps) of each agent (rows) in each training \
+         medium (columns); the detecting agent acts with the context it uses most in that medium during training.\n",
+        cfg.evaluation.score_states, cfg.training.episode_steps
+    );
+    let _ = writeln!(r, "| agent | {} |\n|---|{}", names.join(" | "), "---|".repeat(names.len()));
+    let mut rows = vec![("cd".to_string(), names.iter().map(|m| format!("cd_in_{m}")).collect::<Vec<_>>())];
+    for m in &names {
+        let keys = names
+            .iter()
+            .map(|o| if o == m { format!("{m}_specialist") } else { format!("{m}_specialist_in_{o}") })
+            .collect();
+        rows.push((format!("{m}_specialist"), keys));
+    }
+    for (agent, keys) in rows {
+        let cells: Vec<String> =
+            keys.iter().map(|k| s.episode_reward.get(k).map(spread).unwrap_or_else(|| "—".into())).collect();
+        let _ = writeln!(r, "| `{agent}` | {} |", cells.join(" | "));
+    }
+    let per_1e4 = |f: &crate::outputs::FalseAlarms| 1e4 * f.count as f64 / f.stationary_steps.max(1) as f64;
+    let _ = writeln!(
+        r,
+        "\n| quantity | measured |\n|---|---|\n\
+         | contexts created by the detecting agent (media: {}) | {:?} |\n\
+         | training steps acting with the medium's own context | {:.2} % |\n\
+         | detection delay during training (steps) | {} |\n\
+         | false alarms during training | {} in {} stationary steps ({:.2} per 10⁴) |\n\
+         | detection delay, trained agents, every test (steps) | {} |\n\
+         | false alarms, trained agents | {} in {} stationary steps ({:.2} per 10⁴) |",
+        names.len(),
+        s.contexts_created,
+        100.0 * s.context_purity.mean,
+        delays(&s.training_detection_delay_steps),
+        s.training_false_alarms.count,
+        s.training_false_alarms.stationary_steps,
+        per_1e4(&s.training_false_alarms),
+        delays(&s.detection_delay_steps),
+        s.false_alarms.count,
+        s.false_alarms.stationary_steps,
+        per_1e4(&s.false_alarms),
+    );
+    let _ = writeln!(
+        r,
+        "\nFinal displacement in each test schedule (detecting agent, then each specialist; ratio = detecting ÷ specialist):\n"
+    );
+    let _ = writeln!(
+        r,
+        "| test | detecting | {} | detection delay |\n|---|---|{}---|",
+        names.iter().map(|m| format!("{m} specialist (ratio)")).collect::<Vec<_>>().join(" | "),
+        "---|".repeat(names.len())
+    );
+    for (name, t) in &s.tests.0 {
+        let cells: Vec<String> = names
+            .iter()
+            .map(|m| match t.specialist(m) {
+                Some(v) => format!("{} ({:.2})", spread(v), t.cd_over(m)),
+                None => "—".into(),
+            })
+            .collect();
+        let _ = writeln!(
+            r,
+            "| `{name}` | {} | {} | {} |",
+            spread(&t.cd),
+            cells.join(" | "),
+            delays(&t.detection_delay_steps)
+        );
     }
     let _ = writeln!(
         r,
-        "## Movies\n\nThe paper's supplementary movies, remade from the saved detecting agent of the first seed (`cd-s0`) \
-         acting deterministically with its detector live (`microbot animate`). Animated SVG: they play in a browser (open the file \
-         if the viewer shows a still). Positions come from the physics, interpolated within each step by sub-steps with the \
-         step's rates; everything is true to scale (the scale is printed in each picture; Movie 1 is magnified 1.6×). Sphere \
-         colour: blue in fluid, brown on the substrate; the red bar is the centroid's path since the start; the strip below \
-         plots the centroid's displacement against time.\n"
+        "\nTraining rewards of the stochastic policy over the last {} episodes in each medium (the right end of Fig 3a):\n",
+        cfg.training.switch_every_episodes
     );
-    for m in &crate::run::MOVIES {
-        let _ = writeln!(r, "**{}** (`{}`, {} steps)\n\n![{}]({})\n", m.title, m.file, m.steps, m.title, m.file);
+    for (k, v) in &s.final_training_reward {
+        let _ = writeln!(r, "- `{k}`: {}", spread(v));
     }
-    write_atomic(&dir.join("REPORT.md"), r.as_bytes())
 }
 
 /// The partial-model table: the detecting agent with each model (same seeds).
-fn write_ablation(r: &mut String, s: &Summary, cfg: &ExperimentConfig, timing: Option<&Timing>) {
+fn write_ablation(r: &mut String, s: &Summary, exp: &Experiment, timing: Option<&Timing>) {
+    let cfg = exp.config();
     if s.partial_models.is_empty() {
         return;
     }
@@ -265,9 +380,12 @@ fn write_ablation(r: &mut String, s: &Summary, cfg: &ExperimentConfig, timing: O
     let _ = writeln!(
         r,
         "| model | contexts per seed | training delay median / p95 / max | missed (training) | false alarms / 10⁴ (training) \
-         | test delay median / p95 / max | missed (tests) | false alarms / 10⁴ (tests) | reward fluid | reward friction \
-         | Fig 4a | Fig 4b | Fig 5 | µs per step | fit s per job | share of job time |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+         | test delay median / p95 / max | missed (tests) | false alarms / 10⁴ (tests) | {} | {} | µs per step | fit s per job | share of job time |\n\
+         |---|---|---|---|---|---|---|---|{}{}---|---|---|",
+        exp.training_media().iter().map(|&m| format!("reward {}", exp.media()[m].name)).collect::<Vec<_>>().join(" | "),
+        exp.tests().iter().map(|t| t.name.as_str()).collect::<Vec<_>>().join(" | "),
+        "---|".repeat(exp.training_media().len()),
+        "---|".repeat(exp.tests().len()),
     );
     let opt = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v}"));
     let per_1e4 = |f: &crate::outputs::FalseAlarms| 1e4 * f.count as f64 / f.stationary_steps.max(1) as f64;
@@ -298,7 +416,7 @@ fn write_ablation(r: &mut String, s: &Summary, cfg: &ExperimentConfig, timing: O
         let fd = |k: &str| m.final_displacement.get(k).map(spread).unwrap_or_else(|| "—".into());
         let _ = writeln!(
             r,
-            "| `{}` | {:?} | {} | {} | {:.2} | {} | {} | {:.2} | {} | {} | {} | {} | {} | {us} | {fit} | {share} |",
+            "| `{}` | {:?} | {} | {} | {:.2} | {} | {} | {:.2} | {} | {} | {us} | {fit} | {share} |",
             m.model,
             m.contexts_created,
             d(&m.training_detection_delay_steps),
@@ -307,11 +425,8 @@ fn write_ablation(r: &mut String, s: &Summary, cfg: &ExperimentConfig, timing: O
             d(&m.detection_delay_steps),
             m.detection_delay_steps.missed,
             per_1e4(&m.false_alarms),
-            spread(&m.episode_reward_viscous),
-            spread(&m.episode_reward_friction),
-            fd("fig4a"),
-            fd("fig4b"),
-            fd("fig5"),
+            m.episode_reward.0.iter().map(|(_, v)| spread(v)).collect::<Vec<_>>().join(" | "),
+            exp.tests().iter().map(|t| fd(&t.name)).collect::<Vec<_>>().join(" | "),
         );
     }
     let _ = writeln!(

@@ -9,7 +9,7 @@
 //! jobs/<job>/detector.json the detecting agent's detector (context-detect state)
 //! fig*.csv, summary.json the output contract (crate::outputs)
 //! fig*.svg, REPORT.md    drawn from the CSV/JSON (crate::figures)
-//! movie1.svg … movie3.svg the paper's supplementary movies, from the saved agent cd-s0 (run::MOVIES)
+//! movie1.svg …          the paper's supplementary movies, from the saved agent cd-s0 (run::movies)
 //! timing.json            wall-clock seconds (the only file that differs between runs)
 //! ```
 //!
@@ -33,7 +33,7 @@ use crate::config::{Experiment, ExperimentConfig};
 use crate::fsio::{lock_folder, write_atomic};
 use crate::outputs::{summarize, write_outputs};
 use crate::records::{Job, JobResult, Timing};
-use crate::run::{MOVIES, run_job};
+use crate::run::{movies, run_job};
 
 /// A slice `index/count` (1-based) of the job list.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -193,7 +193,7 @@ fn run_unlocked(exp: &Experiment, dir: &Path, jobs: &[Job]) -> Result<(Vec<JobRe
                         tracing::info!(job = %job.name(), done, of = episodes, elapsed_s = secs.round(), eta_s = eta.round(), "training");
                     }
                 };
-                let (agent, result) = run_job(*job, exp, &report)?;
+                let (agent, result) = run_job(job.clone(), exp, &report)?;
                 bar.finish_and_clear();
                 let seconds = job_start.elapsed().as_secs_f64();
                 agent.save(&dir.join("jobs").join(job.name()))?;
@@ -227,24 +227,23 @@ fn run_unlocked(exp: &Experiment, dir: &Path, jobs: &[Job]) -> Result<(Vec<JobRe
 /// Write the CSVs, `summary.json` and `timing.json` of a complete set of results, then draw the
 /// figures and the report.
 pub fn assemble(exp: &Experiment, dir: &Path, results: &[JobResult], timing: &Timing) -> Result<(), ExperimentError> {
-    let cfg = exp.config();
-    let summary = summarize(results, cfg);
-    write_outputs(dir, results, &summary)?;
+    let summary = summarize(results, exp);
+    write_outputs(dir, results, &summary, exp)?;
     let json = serde_json::to_string_pretty(timing).expect("timing serialises");
     write_atomic(&dir.join("timing.json"), json.as_bytes())?;
     write_movies(exp, dir)?;
     crate::figures::draw_all(dir)
 }
 
-/// Write [`MOVIES`] into `dir` (which holds the saved agent `jobs/cd-s0`).
+/// Write the [`movies`] into `dir` (which holds the saved agent `jobs/cd-s0`).
 pub fn write_movies(exp: &Experiment, dir: &Path) -> Result<(), ExperimentError> {
     use crate::movie::{Movie, MovieOptions};
     let job = Job::main(AgentKind::ContextDetecting, 0);
-    let agent = Agent::load(job.kind, exp, &dir.join("jobs").join(job.name()))?;
-    for m in &MOVIES {
-        let film = crate::run::film(&agent, m.schedule.clone(), m.steps, exp, m.title)?;
+    let agent = Agent::load(job.kind.clone(), exp, &dir.join("jobs").join(job.name()))?;
+    for m in &movies(exp) {
+        let film = crate::run::film(&agent, m.schedule.clone(), m.steps, exp, &m.title)?;
         let movie = Movie::new(film, MovieOptions { zoom: m.zoom, ..MovieOptions::default() })?;
-        write_atomic(&dir.join(m.file), movie.svg().as_bytes())?;
+        write_atomic(&dir.join(&m.file), movie.svg().as_bytes())?;
     }
     Ok(())
 }
@@ -290,10 +289,11 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<(), ExperimentError> {
                 break;
             }
         }
+        let name = job.name();
         found.push((
             job,
             hit.ok_or_else(|| {
-                ExperimentError::Usage(format!("job {} is in none of the folders (is a shard missing?)", job.name()))
+                ExperimentError::Usage(format!("job {name} is in none of the folders (is a shard missing?)"))
             })?,
         ));
     }

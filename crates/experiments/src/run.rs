@@ -8,18 +8,18 @@ use microbot_rl::{StepBatch, VecEnv};
 
 use crate::ExperimentError;
 use crate::agent::{Agent, Transition, derive_seed};
-use crate::config::Experiment;
-use crate::env::{MediumId, RobotEnv, Schedule};
-use crate::records::{Gait, Job, JobResult, TestId, Trace, TrainingRecord, medium_index};
+use crate::config::{Experiment, TestDef};
+use crate::env::{MediumIx, RobotEnv, Schedule};
+use crate::records::{Gait, Job, JobResult, Trace, TrainingRecord};
 
 /// One of the paper's supplementary movies: the first seed's detecting agent (`cd-s0`, loaded
 /// from the output folder) acting deterministically, its detector live.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MovieSpec {
     /// Output file.
-    pub file: &'static str,
+    pub file: String,
     /// Title in the picture.
-    pub title: &'static str,
+    pub title: String,
     /// The media the agent moves through.
     pub schedule: Schedule,
     /// Action steps.
@@ -28,42 +28,55 @@ pub struct MovieSpec {
     pub zoom: f64,
 }
 
-/// SI Movies 1–3 of the paper: swimming, crawling, and switching gaits as the medium changes.
-pub const MOVIES: [MovieSpec; 3] = [
-    MovieSpec {
-        file: "movie1.svg",
-        title: "Movie 1 — swimming: the detecting agent (cd-s0) in the viscous fluid",
-        schedule: Schedule::Fixed { medium: MediumId::Viscous },
-        steps: 200,
-        zoom: 1.6,
-    },
-    MovieSpec {
-        file: "movie2.svg",
-        title: "Movie 2 — crawling: the detecting agent (cd-s0) on dry friction",
-        schedule: Schedule::Fixed { medium: MediumId::Friction },
-        steps: 200,
-        zoom: 1.0,
-    },
-    MovieSpec {
-        file: "movie3.svg",
-        title: "Movie 3 — switching: cd-s0 through fluid and friction, 200 steps each",
-        schedule: Schedule::PeriodicSteps { period: 400, friction_fraction: 0.5 },
-        steps: 800,
-        zoom: 1.0,
-    },
-];
+/// The movies of an experiment, after the paper's SI Movies 1–3: the detecting agent in each
+/// training medium (200 steps; magnified 1.6× in a fluid), then switching through them all,
+/// 200 steps each.
+pub fn movies(exp: &Experiment) -> Vec<MovieSpec> {
+    let media = exp.training_media();
+    let mut out: Vec<MovieSpec> = media
+        .iter()
+        .enumerate()
+        .map(|(k, &m)| {
+            let def = &exp.media()[m];
+            MovieSpec {
+                file: format!("movie{}.svg", k + 1),
+                title: format!(
+                    "Movie {} — the detecting agent (cd-s0) in the {} (`{}`)",
+                    k + 1,
+                    def.description,
+                    def.name
+                ),
+                schedule: Schedule::Fixed { medium: m },
+                steps: 200,
+                zoom: if matches!(def.medium, microbot_physics::Medium::Viscous) { 1.6 } else { 1.0 },
+            }
+        })
+        .collect();
+    if media.len() > 1 {
+        let names: Vec<&str> = media.iter().map(|&m| exp.media()[m].name.as_str()).collect();
+        out.push(MovieSpec {
+            file: format!("movie{}.svg", media.len() + 1),
+            title: format!("Movie {} — switching: cd-s0 through {}, 200 steps each", media.len() + 1, names.join(", ")),
+            schedule: Schedule::Segments { segments: media.iter().map(|&m| (m, 200)).collect() },
+            steps: 200 * media.len() as u64 * 2,
+            zoom: 1.0,
+        });
+    }
+    out
+}
 
 /// Train the job's agent; `progress(episodes_done)` is called after every episode.
-pub fn train(job: Job, exp: &Experiment, progress: &dyn Fn(u64)) -> Result<(Agent, TrainingRecord), ExperimentError> {
+pub fn train(job: &Job, exp: &Experiment, progress: &dyn Fn(u64)) -> Result<(Agent, TrainingRecord), ExperimentError> {
     let cfg = exp.config();
     let seed = job.seed(exp);
-    let mut agent = Agent::new(job.kind, exp, seed)?;
-    let t = cfg.training;
-    let mut env =
-        RobotEnv::new(exp.params(), 2, 1, t.episode_steps, job.kind.training_schedule(exp), derive_seed(seed, 2))?;
-    let mut obs = vec![0.0f32; 2];
+    let mut agent = Agent::new(job.kind.clone(), exp, seed)?;
+    let t = &cfg.training;
+    let k = exp.arms();
+    let schedule = job.kind.training_schedule(exp)?;
+    let mut env = RobotEnv::new(exp.params(), exp.media(), k, 1, t.episode_steps, schedule, derive_seed(seed, 2))?;
+    let mut obs = vec![0.0f32; k];
     env.reset(&mut obs);
-    let mut out = StepBatch::new(1, 2);
+    let mut out = StepBatch::new(1, k);
     let mut rec = TrainingRecord::default();
     let (mut ret, mut previous) = (0.0f64, None);
     for step in 0..t.episodes * t.episode_steps {
@@ -82,17 +95,18 @@ pub fn train(job: Job, exp: &Experiment, progress: &dyn Fn(u64)) -> Result<(Agen
             reset_obs: &out.obs,
         };
         let o = agent.observe(tr, env.model_transition(0), true)?;
-        rec.context_media.resize(agent.n_contexts().max(rec.context_media.len()), [0, 0]);
-        rec.context_media[o.context][medium_index(medium)] += 1;
+        let n_media = exp.media().len();
+        rec.context_media.resize(agent.n_contexts().max(rec.context_media.len()), vec![0; n_media]);
+        rec.context_media[o.context][medium] += 1;
         rec.detection.record(step, medium, &mut previous, o.event);
         if o.event != Event::Stay {
-            tracing::debug!(step, medium = medium.name(), event = ?o.event, "detection");
+            tracing::debug!(step, medium = exp.media()[medium].name, event = ?o.event, "detection");
         }
         rec.dropped_transitions += o.dropped as u64;
         ret += out.rewards[0] as f64;
         if truncated {
             rec.episode_rewards.push(ret as f32);
-            rec.episode_media.push(medium);
+            rec.episode_media.push(medium as u16);
             rec.episode_contexts.push(agent.current() as u16);
             ret = 0.0;
             progress(rec.episode_rewards.len() as u64);
@@ -104,14 +118,15 @@ pub fn train(job: Job, exp: &Experiment, progress: &dyn Fn(u64)) -> Result<(Agen
 }
 
 /// Deterministic episode rewards of context `k`'s policy from the fixed initial states.
-pub fn score(agent: &Agent, k: usize, medium: MediumId, exp: &Experiment) -> Result<Vec<f32>, ExperimentError> {
+pub fn score(agent: &Agent, k: usize, medium: MediumIx, exp: &Experiment) -> Result<Vec<f32>, ExperimentError> {
     let e = &exp.config().evaluation;
     let n = e.score_states;
     let steps = exp.config().training.episode_steps;
-    let mut env = RobotEnv::new(exp.params(), 2, n, steps, Schedule::Fixed { medium }, e.state_seed)?;
-    let mut obs = vec![0.0f32; 2 * n];
+    let arms = exp.arms();
+    let mut env = RobotEnv::new(exp.params(), exp.media(), arms, n, steps, Schedule::Fixed { medium }, e.state_seed)?;
+    let mut obs = vec![0.0f32; arms * n];
     env.reset(&mut obs);
-    let mut out = StepBatch::new(n, 2);
+    let mut out = StepBatch::new(n, arms);
     let mut total = vec![0.0f64; n];
     for _ in 0..steps {
         let a = agent.learner(k).mean_action(&obs, n);
@@ -126,42 +141,55 @@ pub fn score(agent: &Agent, k: usize, medium: MediumId, exp: &Experiment) -> Res
 
 /// The arm lengths of context `k`'s deterministic policy over `evaluation.gait_steps` steps in
 /// `medium`, from the first scoring state.
-pub fn gait(agent: &Agent, k: usize, medium: MediumId, exp: &Experiment) -> Result<Gait, ExperimentError> {
+pub fn gait(agent: &Agent, k: usize, medium: MediumIx, exp: &Experiment) -> Result<Gait, ExperimentError> {
     let e = &exp.config().evaluation;
-    let mut env = RobotEnv::new(exp.params(), 2, 1, u64::MAX, Schedule::Fixed { medium }, e.state_seed)?;
-    let mut obs = vec![0.0f32; 2];
+    let arms = exp.arms();
+    let mut env =
+        RobotEnv::new(exp.params(), exp.media(), arms, 1, u64::MAX, Schedule::Fixed { medium }, e.state_seed)?;
+    let mut obs = vec![0.0f32; arms];
     env.reset(&mut obs);
-    let mut out = StepBatch::new(1, 2);
-    let mut g = Gait { arms: vec![[obs[0], obs[1]]], displacement: vec![0.0] };
+    let mut out = StepBatch::new(1, arms);
+    let mut g = Gait { arms: vec![obs.clone()], displacement: vec![0.0] };
     let mut x = 0.0f64;
     for _ in 0..e.gait_steps {
         let a = agent.learner(k).mean_action(&obs, 1);
         env.step(&a, &mut out);
         x += out.rewards[0] as f64;
         obs.copy_from_slice(&out.obs);
-        g.arms.push([obs[0], obs[1]]);
+        g.arms.push(obs.clone());
         g.displacement.push(x as f32);
     }
     Ok(g)
 }
 
 /// Run a copy of the trained agent through `test` (deterministic, detector live, no learning).
-pub fn trace(agent: &Agent, last_medium: MediumId, test: TestId, exp: &Experiment) -> Result<Trace, ExperimentError> {
+/// A test through an interface medium also records the spheres on the substrate at every step.
+pub fn trace(agent: &Agent, last_medium: MediumIx, test: &TestDef, exp: &Experiment) -> Result<Trace, ExperimentError> {
     let steps = exp.config().evaluation.steps;
     let mut tr = Trace::default();
     let mut previous = Some(last_medium);
-    drive(agent, test.schedule(exp), steps, exp, |step, d| {
-        tr.media.push(d.medium);
+    let crossing = test
+        .schedule
+        .media()
+        .iter()
+        .any(|&m| matches!(exp.media()[m].medium, microbot_physics::Medium::Interface { .. }));
+    drive(agent, test.schedule.clone(), steps, exp, |step, d| {
+        tr.media.push(d.medium as u16);
         tr.displacement.push(d.displacement as f32);
         tr.contexts.push(d.context as u16);
         tr.detection.record(step, d.medium, &mut previous, d.event);
+        if crossing {
+            tr.on_substrate.push(d.contacts.iter().filter(|c| c.on_substrate()).count() as u8);
+        }
     })?;
     Ok(tr)
 }
 
 /// One step of [`drive`].
 struct Driven<'a> {
-    medium: MediumId,
+    medium: MediumIx,
+    /// Each sphere's contact during the step.
+    contacts: &'a [microbot_physics::Contact],
     displacement: f64,
     context: usize,
     event: Event,
@@ -181,11 +209,13 @@ fn drive(
 ) -> Result<microbot_physics::Chain, ExperimentError> {
     let e = &exp.config().evaluation;
     let mut agent = agent.clone();
-    let mut env = RobotEnv::new(exp.params(), 2, 1, u64::MAX, schedule, derive_seed(e.state_seed, 3))?;
-    let mut obs = vec![0.0f32; 2];
+    let arms = exp.arms();
+    let mut env = RobotEnv::new(exp.params(), exp.media(), arms, 1, u64::MAX, schedule, derive_seed(e.state_seed, 3))?
+        .starting_at(e.start_x);
+    let mut obs = vec![0.0f32; arms];
     env.reset(&mut obs);
     let start = env.chains()[0].clone();
-    let mut out = StepBatch::new(1, 2);
+    let mut out = StepBatch::new(1, arms);
     let mut x = 0.0f64;
     for step in 0..steps {
         let acted = agent.act(&obs, true);
@@ -202,9 +232,10 @@ fn drive(
         };
         let o = agent.observe(seen, env.model_transition(0), false)?;
         x += out.rewards[0] as f64;
-        let rates = &env.model_transition(0).0[2..];
+        let rates = &env.model_transition(0).0[arms..];
         let (context, event, chain) = (o.context, o.event, &env.chains()[0]);
-        each(step, Driven { medium, displacement: x, context, event, chain, rates });
+        let contacts = env.simulator(medium).contacts();
+        each(step, Driven { medium, contacts, displacement: x, context, event, chain, rates });
         obs.copy_from_slice(&out.obs);
     }
     Ok(start)
@@ -224,9 +255,12 @@ pub fn film(
     let detecting = agent.detector().is_some();
     let mut shots = vec![];
     let start = drive(agent, schedule, steps, exp, |_, d| {
-        let medium = match d.medium {
-            MediumId::Viscous => Medium::Viscous,
-            MediumId::Friction => Medium::uniform_friction(3),
+        // An interface is filmed as the mixed medium of each step's contacts.
+        let medium = match &exp.media()[d.medium].medium {
+            Medium::Interface { coefficients, .. } => {
+                Medium::Mixed { contacts: d.contacts.to_vec(), coefficients: coefficients.clone() }
+            }
+            m => m.clone(),
         };
         let event = match d.event {
             Event::Stay => None,
@@ -256,7 +290,7 @@ pub fn film(
 /// )
 /// .unwrap();
 /// let exp = cfg.check().unwrap();
-/// let job = Job::main(AgentKind::FrictionSpecialist, 0);
+/// let job = Job::main(AgentKind::Specialist("friction".into()), 0);
 /// let (agent, result) = run_job(job, &exp, &|_episodes_done| {}).unwrap();
 /// assert_eq!(result.training.episode_rewards.len(), 4);
 /// assert_eq!(agent.learner(0).updates(), 2); // 100 transitions, one update per 50
@@ -264,16 +298,22 @@ pub fn film(
 /// ```
 pub fn run_job(job: Job, exp: &Experiment, progress: &dyn Fn(u64)) -> Result<(Agent, JobResult), ExperimentError> {
     let exp = &job.experiment(exp);
-    let (agent, training) = train(job, exp, progress)?;
-    let media = [MediumId::Viscous, MediumId::Friction];
-    let ctx = media.map(|m| training.context_for(m));
-    let scores = [score(&agent, ctx[0], media[0], exp)?, score(&agent, ctx[1], media[1], exp)?];
-    let gaits = [gait(&agent, ctx[0], media[0], exp)?, gait(&agent, ctx[1], media[1], exp)?];
-    let last = training.episode_media.last().copied().unwrap_or(MediumId::Viscous);
-    let tests =
-        TestId::ALL.iter().map(|&t| Ok((t, trace(&agent, last, t, exp)?))).collect::<Result<_, ExperimentError>>()?;
+    let (agent, training) = train(&job, exp, progress)?;
+    let mut scores = vec![];
+    let mut gaits = vec![];
+    for &m in exp.training_media() {
+        let ctx = training.context_for(m);
+        scores.push(score(&agent, ctx, m, exp)?);
+        gaits.push(gait(&agent, ctx, m, exp)?);
+    }
+    let last = training.episode_media.last().map_or(exp.cycle()[0], |&m| m as MediumIx);
+    let tests = exp
+        .tests()
+        .iter()
+        .map(|t| Ok((t.name.clone(), trace(&agent, last, t, exp)?)))
+        .collect::<Result<_, ExperimentError>>()?;
     let result = JobResult {
-        kind: job.kind,
+        kind: job.kind.clone(),
         seed_index: job.seed_index,
         seed: job.seed(exp),
         training,

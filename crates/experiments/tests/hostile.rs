@@ -89,7 +89,7 @@ fn simulate_refuses_hostile_input() {
         (with(&["simulate", "--medium", "viscous", "--radius", "big", "--init", "1,1"]), "".into(), vec!["--radius"]),
         (with(&["simulate", "--medium", "viscous", "--kt", "-1", "--init", "1,1"]), "a1,a2\n".into(), vec!["kt"]),
         (with(&["simulate", "--medium", "viscous", "--kt", "NaN", "--init", "1,1"]), "a1,a2\n".into(), vec!["kt"]),
-        (with(&["simulate", "--medium", "friction", "--kt", "0.1", "--init", "1,1"]), "a1,a2\n".into(), vec!["kt"]),
+        (with(&["simulate", "--medium", "viscous", "--kt", "1e400", "--init", "1,1"]), "a1,a2\n".into(), vec!["kt"]),
         (with(&["simulate", "--medium", "viscous", "--noise-seed", "3", "--init", "1,1"]), "".into(), vec!["--kt"]),
         (
             with(&["simulate", "--medium", "friction", "--friction", "-1,1,1", "--init", "1,1"]),
@@ -231,7 +231,16 @@ fn configurations_with_hostile_values_are_refused() {
         ("[training]\nepisodes = 1000000000000\n".into(), vec!["training.episodes", "at most"]),
         ("[training]\nepisode_steps = 1000000000000\n".into(), vec!["training.episode_steps", "at most"]),
         ("[training]\nupdate_every = 1\n".into(), vec!["training.update_every"]),
-        ("[training]\nfirst_medium = \"honey\"\n".into(), vec!["honey"]),
+        ("[training]\ncycle = [\"honey\"]\n".into(), vec!["training.cycle[0]", "honey"]),
+        ("[training]\ncycle = []\n".into(), vec!["training.cycle"]),
+        ("[training]\nfirst_medium = \"viscous\"\n".into(), vec!["first_medium"]),
+        ("media = []\n".into(), vec!["media"]),
+        ("spheres = 1000000\n".into(), vec!["spheres"]),
+        (format!("[[media]]\nname = \"v\"\nkind = \"viscous\"\n{}", "[[media]]\nname = \"w\"\nkind = \"viscous\"\n".repeat(64)), vec!["media", "at most 64"]),
+        ("[[media]]\nname = \"x\"\nkind = \"plasma\"\n".into(), vec!["plasma"]),
+        ("[[media]]\nname = \"x\"\nkind = \"interface\"\nboundaries = [0.0]\nregions = [\"fluid\"]\n".into(), vec!["media[0]", "regions"]),
+        (format!("[[media]]\nname = \"x\"\nkind = \"interface\"\nboundaries = [{}]\nregions = [\"fluid\"]\n", (0..2000).map(|i| i.to_string()).collect::<Vec<_>>().join(",")), vec!["media[0]", "boundaries", "at most"]),
+        ("[[media]]\nname = \"x\"\nkind = \"friction\"\ncoefficients = [1.0]\n".into(), vec!["media[0]", "coefficients"]),
         ("[ppo]\nactor_hidden = [1000000000]\n".into(), vec!["actor_hidden", "4096"]),
         ("[ppo]\ncritic_hidden = [0]\n".into(), vec!["critic_hidden"]),
         (
@@ -261,10 +270,26 @@ fn configurations_with_hostile_values_are_refused() {
         ("[evaluation]\nscore_states = 1000000000\n".into(), vec!["evaluation.score_states", "100000"]),
         ("[evaluation]\nsteps = 1000000000000\n".into(), vec!["evaluation.steps", "at most"]),
         (
-            "[evaluation]\nfig4a = { period = 100, friction_fraction = 2.0 }\n".into(),
-            vec!["evaluation.fig4a.friction_fraction"],
+            "[[evaluation.tests]]\nname = \"t\"\ntitle = \"t\"\nschedule = { kind = \"cycle\", segments = [[\"viscous\", 0]] }\n".into(),
+            vec!["evaluation.tests[0].schedule.segments"],
         ),
-        ("[evaluation]\nfig5 = { seed = 1, min_segment = 10, max_segment = 5 }\n".into(), vec!["evaluation.fig5"]),
+        (
+            "[[evaluation.tests]]\nname = \"t\"\ntitle = \"t\"\nschedule = { kind = \"random\", media = [\"viscous\"], seed = 1, min_segment = 10, max_segment = 5 }\n".into(),
+            vec!["evaluation.tests[0].schedule", "min_segment"],
+        ),
+        (
+            "[[evaluation.tests]]\nname = \"t\"\ntitle = \"t\"\nschedule = { kind = \"random\", media = [\"viscous\"], seed = 1, min_segment = 1, max_segment = 5 }\n[evaluation]\nsteps = 100000000\n".into(),
+            vec!["min_segment", "at most"],
+        ),
+        (
+            "[[evaluation.tests]]\nname = \"fig3b\"\ntitle = \"t\"\nschedule = { kind = \"fixed\", medium = \"viscous\" }\n".into(),
+            vec!["evaluation.tests[0].name", "taken"],
+        ),
+        (
+            "[[evaluation.tests]]\nname = \"../x\"\ntitle = \"t\"\nschedule = { kind = \"fixed\", medium = \"viscous\" }\n".into(),
+            vec!["evaluation.tests[0].name"],
+        ),
+        ("[evaluation]\nstart_x = 1e300\n".into(), vec!["evaluation.start_x"]),
         ("[run\nseeds = 1\n".into(), vec!["line 1"]),
         (long_key, vec!["bytes", "line 2"]),
     ];
@@ -306,7 +331,7 @@ fn reproduce_and_train_refuse_hostile_options() {
         (vec!["train", "--profile", "quick", "--kind", "cd", "--model", "cubic", "--out", o], vec!["--model cubic"]),
         (vec!["train", "--profile", "quick", "--kind", "cd", "--model", "polynomial99", "--out", o], vec!["degree"]),
         (
-            vec!["train", "--profile", "quick", "--kind", "viscous-specialist", "--model", "ensemble", "--out", o],
+            vec!["train", "--profile", "quick", "--kind", "viscous_specialist", "--model", "ensemble", "--out", o],
             vec!["--model"],
         ),
         (vec!["train", "--profile", "quick", "--kind", "cd", "--out", f], vec![f]),

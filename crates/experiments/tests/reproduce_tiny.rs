@@ -7,9 +7,7 @@ use std::path::{Path, PathBuf};
 
 use experiments::agent::{Agent, AgentKind};
 use experiments::config::{Experiment, ExperimentConfig};
-use experiments::env::MediumId;
 use experiments::outputs::{EpisodeRow, GaitRow, TraceRow};
-use experiments::records::TestId;
 use experiments::reproduce::{self, Shard};
 use experiments::run;
 
@@ -58,6 +56,13 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
         roxmltree::Document::parse(&String::from_utf8(read(&serial, m)).unwrap()).expect("well-formed SVG");
     }
     assert!(report.contains("SMOKE RUN"), "a smoke run is labelled as such");
+    // Regression: the output contract is byte for byte what the code wrote before the media
+    // and schedules came from configuration (tests/data/tiny-expected, written by the two-media
+    // code at commit 25b87bf).
+    for f in DATA {
+        let expected = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny-expected");
+        assert!(read(&serial, f) == read(&expected, f), "{f} differs from tests/data/tiny-expected/{f}");
+    }
 
     // The summary carries the fields other tools read.
     let s: serde_json::Value = serde_json::from_slice(&read(&serial, "summary.json")).unwrap();
@@ -94,8 +99,9 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
     let episodes: Vec<EpisodeRow> = rows(&serial, "fig3a.csv", EpisodeRow::HEADER);
     assert_eq!(episodes.len(), 3 * 40);
     assert!(episodes.iter().all(|r| r.medium == "viscous" || r.medium == "friction"));
-    let gait: Vec<GaitRow> = rows(&serial, "fig3b.csv", GaitRow::HEADER);
+    let gait = GaitRow::read(&serial.join("fig3b.csv")).unwrap();
     assert_eq!(gait.len(), 3 * 11); // gait_steps = 10, plus the initial state
+    assert!(gait.iter().all(|g| g.arms.len() == 2));
     for f in ["fig4a.csv", "fig4b.csv", "fig5.csv"] {
         let trace: Vec<TraceRow> = rows(&serial, f, &TraceRow::header());
         assert_eq!(trace.len(), 3 * 300, "{f}");
@@ -152,9 +158,9 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
     let exp = tiny(1);
     assert!(agent_models_were_fitted(&exp, &serial.join("jobs/cd-s0")));
     let agent = Agent::load(AgentKind::ContextDetecting, &exp, &serial.join("jobs/cd-s0")).unwrap();
-    let trace = run::trace(&agent, MediumId::Viscous, TestId::Fig4a, &exp).unwrap();
+    let trace = run::trace(&agent, exp.medium_index("viscous").unwrap(), &exp.tests()[0], &exp).unwrap();
     let again: Vec<String> =
-        experiments::outputs::trace_csv(&trace).lines().skip(1).map(|l| format!("cd,0,{l}")).collect();
+        experiments::outputs::trace_csv(&trace, &exp).lines().skip(1).map(|l| format!("cd,0,{l}")).collect();
     let fig4a = String::from_utf8(read(&serial, "fig4a.csv")).unwrap();
     let saved: Vec<String> = fig4a.lines().filter(|l| l.starts_with("cd,0,")).map(String::from).collect();
     assert_eq!(again, saved);
@@ -197,7 +203,25 @@ fn bad_configurations_name_the_key() {
     let cases = [
         ("[run]\nseeds = 0\n", "run.seeds"),
         ("[training]\nupdate_every = 1\n", "training.update_every"),
-        ("[evaluation.fig4a]\nperiod = 100\nfriction_fraction = 1.5\n", "evaluation.fig4a.friction_fraction"),
+        (
+            "[[evaluation.tests]]\nname = \"t\"\ntitle = \"t\"\nschedule = { kind = \"cycle\", segments = [[\"honey\", 9]] }\n",
+            "evaluation.tests[0].schedule.segments[0]: no medium named `honey`",
+        ),
+        ("[training]\ncycle = [\"viscous\", \"lava\"]\n", "training.cycle[1]: no medium named `lava`"),
+        ("[[media]]\nname = \"a\"\nkind = \"friction\"\ncoefficients = [1.0, -2.0, 1.0]\n", "media[0] (a)"),
+        ("[[media]]\nname = \"a\"\nkind = \"viscous\"\ncontacts = [\"fluid\"]\n", "media[0].contacts: not used"),
+        ("[[media]]\nname = \"a\"\nkind = \"mixed\"\n", "media[0].contacts"),
+        ("[[media]]\nname = \"a b\"\nkind = \"viscous\"\n", "media[0].name"),
+        (
+            "[[media]]\nname = \"a\"\nkind = \"viscous\"\n[[media]]\nname = \"a\"\nkind = \"viscous\"\n",
+            "media[1].name: `a` is defined twice",
+        ),
+        (
+            "[[media]]\nname = \"s\"\nkind = \"interface\"\nboundaries = [1.0, 0.0]\nregions = [\"fluid\", \"substrate\", \"fluid\"]\n",
+            "boundaries",
+        ),
+        ("[[media]]\nname = \"v\"\nkind = \"viscous\"\nkt = -1.0\n", "media[0].kt"),
+        ("spheres = 2\n", "spheres: must be in 3..="),
         ("[ppo]\ngamma = 2.0\n", "gamma"),
         ("[robot]\ndt = -1.0\n", "dt"),
         ("[detection.detector]\nkappa = -1.0\n", "kappa"),
@@ -214,4 +238,66 @@ fn bad_configurations_name_the_key() {
         let err = ExperimentConfig::from_toml(text).unwrap().check().unwrap_err().to_string();
         assert!(err.contains(key), "{text:?} → {err}");
     }
+}
+
+/// Three media — fluid, dry friction and a lubricated substrate (every sphere in the fluid and on
+/// the substrate) — from configuration: three specialists, the detecting agent cycling through all
+/// three, a test visiting each; every file of the contract is written, one gait per medium, and
+/// the detecting agent has opened contexts.
+#[test]
+fn a_three_medium_tiny_run_writes_every_file() {
+    let mut text = include_str!("data/tiny.toml").to_string();
+    let i = text.find("[training]").unwrap();
+    text.insert_str(
+        i,
+        "[[media]]\nname = \"viscous\"\nkind = \"viscous\"\n\n[[media]]\nname = \"friction\"\nkind = \"friction\"\n\n\
+         [[media]]\nname = \"lubricated\"\nkind = \"mixed\"\ncontacts = [\"both\", \"both\", \"both\"]\n\
+         coefficients = [0.3, 0.3, 0.3]\ndescription = \"lubricated substrate\"\n\n",
+    );
+    let text = text.replace("[training]\n", "[training]\ncycle = [\"viscous\", \"friction\", \"lubricated\"]\n");
+    let mut cfg = ExperimentConfig::from_toml(&text).unwrap();
+    cfg.detection.ablation.clear();
+    cfg.evaluation.tests.push(experiments::config::TestConfig {
+        name: "three".into(),
+        title: "three media".into(),
+        schedule: experiments::config::ScheduleConfig::Cycle {
+            segments: vec![("viscous".into(), 50), ("friction".into(), 50), ("lubricated".into(), 50)],
+        },
+    });
+    let exp = cfg.check().unwrap();
+    assert_eq!(AgentKind::all(&exp).len(), 4);
+    let dir = scratch("three");
+    let timing = reproduce::reproduce(&exp, &dir, None).unwrap();
+    assert_eq!(timing.jobs.len(), 4);
+    for f in [
+        "fig3a.csv",
+        "fig3b.csv",
+        "fig3c.csv",
+        "fig3d.csv",
+        "fig4a.csv",
+        "fig4b.csv",
+        "fig5.csv",
+        "three.csv",
+        "summary.json",
+        "fig3d.svg",
+        "three.svg",
+        "movie1.svg",
+        "movie2.svg",
+        "movie3.svg",
+        "movie4.svg",
+        "REPORT.md",
+    ] {
+        assert!(dir.join(f).is_file(), "{f} missing");
+    }
+    let s: serde_json::Value = serde_json::from_slice(&read(&dir, "summary.json")).unwrap();
+    assert!(s["contexts_created"][0].as_u64().unwrap() >= 1);
+    for k in ["lubricated_specialist", "cd_in_lubricated", "lubricated_specialist_in_viscous"] {
+        assert!(s["episode_reward"][k]["mean"].is_f64(), "episode_reward.{k}");
+    }
+    assert!(s["three"]["lubricated_specialist"]["mean"].is_f64() && s["three"]["cd_over_lubricated"].is_number());
+    let three = String::from_utf8(read(&dir, "three.csv")).unwrap();
+    assert!(three.lines().any(|l| l.contains(",lubricated,")));
+    let report = String::from_utf8(read(&dir, "REPORT.md")).unwrap();
+    assert!(report.contains("`lubricated_specialist`") && report.contains("three media"), "generic report");
+    let _ = std::fs::remove_dir_all(dir);
 }

@@ -15,12 +15,12 @@ use anyhow::Context as _;
 use clap::{Parser, Subcommand, ValueEnum};
 use context_detect::DetectorParams;
 use experiments::agent::{Agent, AgentKind};
-use experiments::config::ExperimentConfig;
+use experiments::config::{Experiment, ExperimentConfig, TestDef};
 use experiments::csvio;
 use experiments::detect::{self, DetectSpec};
-use experiments::env::{MediumId, Schedule};
+use experiments::env::Schedule;
 use experiments::models::PartialModelKind;
-use experiments::records::{Job, TestId};
+use experiments::records::Job;
 use experiments::reproduce::{self, Shard};
 use experiments::run;
 use experiments::simulate::{self, MediumKind, SimulateSpec};
@@ -161,9 +161,10 @@ enum Command {
         /// An experiment configuration (TOML).
         #[arg(long)]
         config: Option<PathBuf>,
-        /// Agent kind.
-        #[arg(long, value_enum)]
-        kind: KindArg,
+        /// Agent kind: cd, or MEDIUM_specialist for a medium of the configuration's training
+        /// cycle (the paper: viscous_specialist, friction_specialist).
+        #[arg(long)]
+        kind: String,
         /// Partial model of a detecting agent instead of the configured one: ensemble,
         /// polynomialN or kinematicN (an ablation job, `cd+MODEL-sSEED`).
         #[arg(long)]
@@ -184,9 +185,9 @@ enum Command {
         /// The job, e.g. cd-s0, viscous_specialist-s2.
         #[arg(long)]
         job: String,
-        /// The test schedule.
-        #[arg(long, value_enum, default_value = "fig4a")]
-        test: TestArg,
+        /// The test schedule, by name (`[[evaluation.tests]]`; the paper: fig4a, fig4b, fig5).
+        #[arg(long, default_value = "fig4a")]
+        test: String,
         /// Number of steps (default: evaluation.steps of the run's configuration).
         #[arg(long, allow_hyphen_values = true)]
         steps: Option<u64>,
@@ -219,9 +220,9 @@ enum Command {
         /// The job, e.g. cd-s0.
         #[arg(long, requires = "run")]
         job: Option<String>,
-        /// The test schedule the agent follows (instead of --medium).
-        #[arg(long, value_enum, conflicts_with = "medium")]
-        test: Option<TestArg>,
+        /// The test schedule the agent follows, by name (instead of --medium).
+        #[arg(long, conflicts_with = "medium")]
+        test: Option<String>,
         /// Steps the agent takes (default: evaluation.steps for --test, 200 in one medium).
         #[arg(long, allow_hyphen_values = true)]
         steps: Option<u64>,
@@ -262,20 +263,6 @@ enum Command {
         #[arg(required = true)]
         shards: Vec<PathBuf>,
     },
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum KindArg {
-    Cd,
-    ViscousSpecialist,
-    FrictionSpecialist,
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum TestArg {
-    Fig4a,
-    Fig4b,
-    Fig5,
 }
 
 /// The configuration of --config FILE or --profile.
@@ -360,12 +347,21 @@ fn medium_name(m: MediumArg) -> &'static str {
     }
 }
 
-fn test_id(t: TestArg) -> TestId {
-    match t {
-        TestArg::Fig4a => TestId::Fig4a,
-        TestArg::Fig4b => TestId::Fig4b,
-        TestArg::Fig5 => TestId::Fig5,
-    }
+/// The test named `name` in `exp` (an error listing the tests otherwise).
+fn find_test<'a>(exp: &'a Experiment, name: &str) -> anyhow::Result<&'a TestDef> {
+    exp.tests().iter().find(|t| t.name == name).with_context(|| {
+        let known: Vec<&str> = exp.tests().iter().map(|t| t.name.as_str()).collect();
+        format!("--test {}: the configuration's tests are {}", csvio::shown(name), known.join(", "))
+    })
+}
+
+/// The agent kind named `name` in `exp` (an error listing the kinds otherwise).
+fn find_kind(exp: &Experiment, name: &str) -> anyhow::Result<AgentKind> {
+    let kinds = AgentKind::all(exp);
+    AgentKind::from_name(name).filter(|k| kinds.contains(k)).with_context(|| {
+        let known: Vec<String> = kinds.iter().map(AgentKind::name).collect();
+        format!("--kind {}: expected one of {}", csvio::shown(name), known.join(", "))
+    })
 }
 
 fn names(list: &str) -> Vec<String> {
@@ -428,11 +424,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             if seed >= exp.config().run.seeds {
                 anyhow::bail!("--seed {seed}: the configuration has run.seeds = {}", exp.config().run.seeds);
             }
-            let kind = match kind {
-                KindArg::Cd => AgentKind::ContextDetecting,
-                KindArg::ViscousSpecialist => AgentKind::ViscousSpecialist,
-                KindArg::FrictionSpecialist => AgentKind::FrictionSpecialist,
-            };
+            let kind = find_kind(&exp, &kind)?;
             let model = match model {
                 None => None,
                 Some(_) if kind != AgentKind::ContextDetecting => {
@@ -445,22 +437,23 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     )
                 })?),
             };
-            let job = Job { kind, seed_index: seed, model };
+            let job = Job { kind: kind.clone(), seed_index: seed, model };
             if let Some(label) = model.map(|m| m.label()) {
                 job.experiment(&exp).config().check().with_context(|| format!("--model {label}"))?;
             }
-            let (results, timing) = reproduce::run_selected(&exp, &out, &[job])?;
+            let (results, timing) = reproduce::run_selected(&exp, &out, std::slice::from_ref(&job))?;
             let r = &results[0];
             use std::fmt::Write as _;
             let mut report = String::new();
             let mean = |v: &[f32]| v.iter().map(|&x| x as f64).sum::<f64>() / v.len().max(1) as f64;
             let _ = writeln!(report, "job {} ({:.1} s)", job.name(), timing.total_seconds);
-            let _ = writeln!(
-                report,
-                "deterministic episode reward: viscous {:.4}, friction {:.4}",
-                mean(&r.scores[0]),
-                mean(&r.scores[1])
-            );
+            let rewards: Vec<String> = exp
+                .training_media()
+                .iter()
+                .zip(&r.scores)
+                .map(|(&m, sc)| format!("{} {:.4}", exp.media()[m].name, mean(sc)))
+                .collect();
+            let _ = writeln!(report, "deterministic episode reward: {}", rewards.join(", "));
             let _ = writeln!(report, "contexts: {}", r.training.context_media.len());
             let delays: Vec<String> =
                 r.training.detection.delays().iter().map(|d| d.map_or("missed".into(), |d| d.to_string())).collect();
@@ -471,7 +464,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 let _ = writeln!(
                     report,
                     "{}: final displacement {:.3}",
-                    id.name(),
+                    id,
                     tr.displacement.last().copied().unwrap_or(0.0)
                 );
             }
@@ -484,17 +477,20 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 cfg.evaluation.steps = n;
             }
             let exp = cfg.check()?;
-            let parsed = Job::from_name(&job).with_context(|| {
-                format!(
-                    "--job {}: expected KIND-sSEED with KIND cd, viscous_specialist or friction_specialist, \
-                     or cd+MODEL-sSEED for an ablation",
-                    csvio::shown(&job)
-                )
-            })?;
+            let kinds: Vec<String> = AgentKind::all(&exp).iter().map(AgentKind::name).collect();
+            let parsed =
+                Job::from_name(&job).filter(|j| AgentKind::all(&exp).contains(&j.kind)).with_context(|| {
+                    format!(
+                        "--job {}: expected KIND-sSEED with KIND one of {}, or cd+MODEL-sSEED for an ablation",
+                        csvio::shown(&job),
+                        kinds.join(", ")
+                    )
+                })?;
             let exp = parsed.experiment(&exp);
+            let test = find_test(&exp, &test)?;
             let agent = Agent::load(parsed.kind, &exp, &run.join("jobs").join(&job))?;
-            let tr = run::trace(&agent, MediumId::Viscous, test_id(test), &exp)?;
-            print_stdout(&experiments::outputs::trace_csv(&tr))
+            let tr = run::trace(&agent, exp.cycle()[0], test, &exp)?;
+            print_stdout(&experiments::outputs::trace_csv(&tr, &exp))
         }
         Command::Animate {
             actions,
@@ -543,17 +539,20 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     let exp = parsed.experiment(&exp);
                     let (schedule, default_steps, what) = match (test, medium) {
                         (Some(t), _) => {
-                            let t = test_id(t);
-                            (t.schedule(&exp), exp.config().evaluation.steps, t.name().to_string())
+                            let t = find_test(&exp, &t)?;
+                            (t.schedule.clone(), exp.config().evaluation.steps, t.name.clone())
                         }
-                        (None, Some(MediumArg::Viscous)) => {
-                            (Schedule::Fixed { medium: MediumId::Viscous }, 200, "viscous fluid".into())
-                        }
-                        (None, Some(MediumArg::Friction)) => {
-                            (Schedule::Fixed { medium: MediumId::Friction }, 200, "dry friction".into())
+                        (None, Some(m @ (MediumArg::Viscous | MediumArg::Friction))) => {
+                            let name = if matches!(m, MediumArg::Viscous) { "viscous" } else { "friction" };
+                            let i = exp.medium_index(name).with_context(|| {
+                                format!("--medium {name}: the run's configuration has no medium named `{name}`")
+                            })?;
+                            (Schedule::Fixed { medium: i }, 200, exp.media()[i].description.clone())
                         }
                         (None, Some(MediumArg::Mixed)) => {
-                            anyhow::bail!("--medium mixed: a trained agent moves in viscous or friction")
+                            anyhow::bail!(
+                                "--medium mixed: a trained agent moves in viscous or friction (or use --test)"
+                            )
                         }
                         (None, None) => anyhow::bail!("--run needs --test or --medium"),
                     };
