@@ -48,8 +48,11 @@ pub struct ExperimentConfig {
     pub ppo: PpoConfig,
     /// The context-detecting agent: detector and partial models.
     pub detection: DetectionConfig,
-    /// Scores, gaits and the three test schedules.
+    /// Scores, gaits and the test schedules.
     pub evaluation: EvaluationConfig,
+    /// A study run on the trained agents after the reproduction (`crate::study`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub study: Option<crate::study::StudyConfig>,
 }
 
 impl Default for ExperimentConfig {
@@ -63,6 +66,7 @@ impl Default for ExperimentConfig {
             ppo: PpoConfig::default(),
             detection: DetectionConfig::default(),
             evaluation: EvaluationConfig::default(),
+            study: None,
         }
     }
 }
@@ -505,6 +509,16 @@ impl Experiment {
     pub fn partial_model(&self, seed: u64) -> Result<crate::models::AnyModel, context_detect::DetectError> {
         self.cfg.detection.partial_model.build(&self.ensemble, self.linear, seed)
     }
+    /// The same experiment with Brownian noise of strength `kt` in every medium (the noise study;
+    /// docs/physics.md §6).
+    pub fn with_kt(&self, kt: f64) -> Experiment {
+        let mut exp = self.clone();
+        for (m, c) in exp.media.iter_mut().zip(&mut exp.cfg.media) {
+            m.kt = kt;
+            c.kt = kt;
+        }
+        exp
+    }
     /// The same experiment with another partial model (for the ablation jobs).
     pub fn with_partial_model(&self, model: PartialModelKind) -> Experiment {
         let mut cfg = self.cfg.clone();
@@ -623,7 +637,7 @@ impl ExperimentConfig {
             m.build(&ensemble, linear, 0)
                 .map_err(|err| ExperimentError::Config(format!("detection.{}: {err}", m.name())))?;
         }
-        Ok(Experiment {
+        let exp = Experiment {
             cfg: self.clone(),
             params,
             media,
@@ -635,7 +649,11 @@ impl ExperimentConfig {
             detector,
             ensemble,
             linear,
-        })
+        };
+        if let Some(study) = &self.study {
+            study.check(&exp)?;
+        }
+        Ok(exp)
     }
 
     /// The media, the training cycle, its distinct media and the tests, every name resolved.

@@ -375,5 +375,130 @@ pub fn draw_all(dir: &Path) -> Result<(), ExperimentError> {
     for t in exp.tests() {
         draw_trace(dir, &t.name, &t.title, &exp, &kinds)?;
     }
+    if let Some(study) = &summary.study {
+        draw_study(dir, study)?;
+    }
     crate::report::write_report(dir, &summary, &exp, timing.as_ref())
+}
+
+/// `study.svg` from the `study` rows of `summary.json`: for a sweep (noise, similar), the
+/// detection delay (and the CUSUM prediction) above, false alarms and rewards below, against the
+/// swept value on a log axis (0 drawn one decade below the smallest positive value); for the
+/// crossings, one bar per (test, detecting agent) from the first to the last sphere crossing, with
+/// the detector's events marked.
+fn draw_study(dir: &Path, study: &serde_json::Value) -> Result<(), ExperimentError> {
+    let kind = study["kind"].as_str().unwrap_or("");
+    let rows: Vec<&serde_json::Value> = study["rows"].as_array().map(|r| r.iter().collect()).unwrap_or_default();
+    let f = |r: &serde_json::Value, k: &str| r[k].as_f64();
+    let path = dir.join("study.svg");
+    if kind == "crossing" {
+        let n = rows.len().max(1) as f64;
+        let end = rows
+            .iter()
+            .flat_map(|r| {
+                let ev = r["detections_after_start"].as_str().unwrap_or("").to_string();
+                let steps: Vec<f64> = ev.split_whitespace().filter_map(|e| e.split('@').nth(1)?.parse().ok()).collect();
+                steps.into_iter().chain(f(r, "crossing_end"))
+            })
+            .fold(10.0f64, f64::max)
+            * 1.1;
+        return svg(&path, (900, 120 + 40 * rows.len() as u32), |root| {
+            let mut chart = ChartBuilder::on(&root)
+                .caption("Crossing interfaces: crossing (bar) and detections (triangles)", ("sans-serif", 20))
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(220)
+                .build_cartesian_2d(0.0..end, 0.0..n)
+                .map_err(|e| e.to_string())?;
+            let labels: Vec<String> = rows
+                .iter()
+                .map(|r| format!("{} cd-s{}", r["test"].as_str().unwrap_or(""), r["seed"].as_u64().unwrap_or(0)))
+                .collect();
+            chart
+                .configure_mesh()
+                .x_desc("action step")
+                .y_labels(rows.len().max(1))
+                .y_label_formatter(&|y| labels.get(y.floor() as usize).cloned().unwrap_or_default())
+                .light_line_style(WHITE)
+                .draw()
+                .map_err(|e| e.to_string())?;
+            for (i, r) in rows.iter().enumerate() {
+                let y = i as f64;
+                if let (Some(a), Some(b)) = (f(r, "crossing_start"), f(r, "crossing_end")) {
+                    chart
+                        .draw_series(std::iter::once(Rectangle::new(
+                            [(a, y + 0.3), (b.max(a + 1.0), y + 0.7)],
+                            RGBColor(240, 200, 140).filled(),
+                        )))
+                        .map_err(|e| e.to_string())?;
+                }
+                let ev = r["detections_after_start"].as_str().unwrap_or("");
+                for e in ev.split_whitespace() {
+                    let Some(step) = e.split('@').nth(1).and_then(|s| s.parse::<f64>().ok()) else { continue };
+                    let colour = if e.starts_with("new") { RGBColor(210, 50, 40) } else { RGBColor(31, 90, 200) };
+                    chart
+                        .draw_series(std::iter::once(TriangleMarker::new((step, y + 0.5), 6, colour.filled())))
+                        .map_err(|e| e.to_string())?;
+                }
+            }
+            Ok(())
+        });
+    }
+    let xkey = study["x"].as_str().unwrap_or("x").to_string();
+    let xcol = if kind == "similar" { "parameter" } else { xkey.as_str() };
+    let xs: Vec<f64> = rows.iter().map(|r| f(r, xcol).unwrap_or(0.0)).collect();
+    let smallest = xs.iter().copied().filter(|x| *x > 0.0).fold(f64::INFINITY, f64::min);
+    let lx = |x: f64| if x > 0.0 { x.log10() } else { smallest.log10() - 1.0 };
+    let (x0, x1) = bounds(xs.iter().map(|&x| lx(x)));
+    let series = |keys: &[&str]| -> Vec<(String, Vec<(f64, f64)>)> {
+        keys.iter()
+            .map(|k| (k.to_string(), rows.iter().zip(&xs).filter_map(|(r, &x)| Some((lx(x), f(r, k)?))).collect()))
+            .collect()
+    };
+    let top = if kind == "similar" {
+        series(&["delay_median", "cusum_delay_h_over_llr"])
+    } else {
+        series(&["delay_median", "delay_max"])
+    };
+    let reward_keys: Vec<String> = study["columns"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter_map(|c| c.as_str())
+        .filter(|c| c.starts_with("reward_per_step_") || *c == "false_alarms_per_1e4" || *c == "llr_per_step")
+        .map(String::from)
+        .collect();
+    let bottom = series(&reward_keys.iter().map(String::as_str).collect::<Vec<_>>());
+    let colours = [RGBColor(31, 90, 200), RGBColor(40, 150, 60), RGBColor(210, 50, 40), RGBColor(230, 140, 20)];
+    svg(&path, (900, 760), |root| {
+        let (a, b) = root.split_vertically(380);
+        for (area, data, ylab) in [(a, &top, "steps"), (b, &bottom, "per step / per 10⁴ steps")] {
+            let (lo, hi) = bounds(data.iter().flat_map(|s| s.1.iter().map(|p| p.1)));
+            let mut chart = ChartBuilder::on(&area)
+                .caption(format!("Study — {kind}"), ("sans-serif", 18))
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(70)
+                .build_cartesian_2d(x0..x1, lo..hi)
+                .map_err(|e| e.to_string())?;
+            chart
+                .configure_mesh()
+                .x_desc(format!("log10 {xkey} (0 drawn one decade below the smallest)"))
+                .y_desc(ylab)
+                .light_line_style(WHITE)
+                .draw()
+                .map_err(|e| e.to_string())?;
+            for (i, (name, pts)) in data.iter().enumerate() {
+                let c = colours[i % colours.len()];
+                chart
+                    .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
+                    .map_err(|e| e.to_string())?
+                    .label(name.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+                chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, c.filled()))).map_err(|e| e.to_string())?;
+            }
+            draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+        }
+        Ok(())
+    })
 }

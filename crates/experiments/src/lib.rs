@@ -38,6 +38,7 @@ pub mod report;
 pub mod reproduce;
 pub mod run;
 pub mod simulate;
+pub mod study;
 
 use std::path::PathBuf;
 

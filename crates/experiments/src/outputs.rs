@@ -257,6 +257,9 @@ pub struct Summary {
     /// ablations (`detection.ablation`), same seeds.
     #[serde(default)]
     pub partial_models: Vec<ModelSummary>,
+    /// The study's rows (`crate::study`), when the configuration has one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub study: Option<serde_json::Value>,
 }
 
 /// The detecting agents of one partial model (a row of the report's ablation table).
@@ -445,6 +448,7 @@ pub fn summarize(results: &[JobResult], exp: &Experiment) -> Summary {
         training_false_alarms: d.training_false_alarms,
         tests: Ordered(tests),
         partial_models,
+        study: None,
     }
 }
 

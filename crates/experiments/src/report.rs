@@ -90,6 +90,9 @@ pub(crate) fn write_report(
         write_numbers(&mut r, s, exp);
     }
     write_ablation(&mut r, s, exp, timing);
+    if let Some(study) = &s.study {
+        crate::study::report(&mut r, study);
+    }
     let _ = writeln!(r, "\n## Figures\n");
     let mut figures =
         vec![("fig3a".to_string(), "Fig 3a — training curves (moving mean, range over seeds shaded)".to_string())];

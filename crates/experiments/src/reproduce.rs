@@ -85,6 +85,7 @@ fn fingerprint(cfg: &ExperimentConfig) -> String {
     c.run.threads = 0;
     c.run.label = String::new();
     c.run.smoke = false;
+    c.study = None; // a study only drives the trained agents
     c.to_toml()
 }
 
@@ -227,7 +228,8 @@ fn run_unlocked(exp: &Experiment, dir: &Path, jobs: &[Job]) -> Result<(Vec<JobRe
 /// Write the CSVs, `summary.json` and `timing.json` of a complete set of results, then draw the
 /// figures and the report.
 pub fn assemble(exp: &Experiment, dir: &Path, results: &[JobResult], timing: &Timing) -> Result<(), ExperimentError> {
-    let summary = summarize(results, exp);
+    let mut summary = summarize(results, exp);
+    summary.study = crate::study::run(exp, dir, results)?;
     write_outputs(dir, results, &summary, exp)?;
     let json = serde_json::to_string_pretty(timing).expect("timing serialises");
     write_atomic(&dir.join("timing.json"), json.as_bytes())?;

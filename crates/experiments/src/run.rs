@@ -186,16 +186,20 @@ pub fn trace(agent: &Agent, last_medium: MediumIx, test: &TestDef, exp: &Experim
 }
 
 /// One step of [`drive`].
-struct Driven<'a> {
-    medium: MediumIx,
+pub(crate) struct Driven<'a> {
+    pub(crate) medium: MediumIx,
     /// Each sphere's contact during the step.
-    contacts: &'a [microbot_physics::Contact],
-    displacement: f64,
-    context: usize,
-    event: Event,
-    chain: &'a microbot_physics::Chain,
+    pub(crate) contacts: &'a [microbot_physics::Contact],
+    pub(crate) displacement: f64,
+    pub(crate) context: usize,
+    pub(crate) event: Event,
+    pub(crate) chain: &'a microbot_physics::Chain,
     /// The arm rates the physics applied (after clipping).
-    rates: &'a [f64],
+    pub(crate) rates: &'a [f64],
+    /// The detector's per-step log-likelihood ratios against the acting context: the new-context
+    /// score `ℓ_new − ℓ_c` and the best known context's `max_k ℓ_k − ℓ_c` (`None` without a
+    /// detector or with its gate closed).
+    pub(crate) llr: Option<(f64, f64)>,
 }
 
 /// A copy of the agent acting deterministically (detector live, no learning) for `steps` steps
@@ -205,13 +209,24 @@ fn drive(
     schedule: Schedule,
     steps: u64,
     exp: &Experiment,
+    each: impl FnMut(u64, Driven<'_>),
+) -> Result<microbot_physics::Chain, ExperimentError> {
+    drive_from(agent, schedule, steps, exp, derive_seed(exp.config().evaluation.state_seed, 3), each)
+}
+
+/// [`drive`] from the initial state (and noise streams) of `seed`.
+pub(crate) fn drive_from(
+    agent: &Agent,
+    schedule: Schedule,
+    steps: u64,
+    exp: &Experiment,
+    seed: u64,
     mut each: impl FnMut(u64, Driven<'_>),
 ) -> Result<microbot_physics::Chain, ExperimentError> {
     let e = &exp.config().evaluation;
     let mut agent = agent.clone();
     let arms = exp.arms();
-    let mut env = RobotEnv::new(exp.params(), exp.media(), arms, 1, u64::MAX, schedule, derive_seed(e.state_seed, 3))?
-        .starting_at(e.start_x);
+    let mut env = RobotEnv::new(exp.params(), exp.media(), arms, 1, u64::MAX, schedule, seed)?.starting_at(e.start_x);
     let mut obs = vec![0.0f32; arms];
     env.reset(&mut obs);
     let start = env.chains()[0].clone();
@@ -235,7 +250,15 @@ fn drive(
         let rates = &env.model_transition(0).0[arms..];
         let (context, event, chain) = (o.context, o.event, &env.chains()[0]);
         let contacts = env.simulator(medium).contacts();
-        each(step, Driven { medium, contacts, displacement: x, context, event, chain, rates });
+        let llr = agent.detector().map(|d| d.statistics()).filter(|s| s.gate_open).map(|s| {
+            let c = s.log_lik.get(o.context).copied().unwrap_or(0.0);
+            let known = (0..s.log_lik.len())
+                .filter(|&k| k != o.context)
+                .map(|k| s.log_lik[k] - c)
+                .fold(f64::NEG_INFINITY, f64::max);
+            (s.log_lik_new - c, known)
+        });
+        each(step, Driven { medium, contacts, displacement: x, context, event, chain, rates, llr });
         obs.copy_from_slice(&out.obs);
     }
     Ok(start)

@@ -301,3 +301,83 @@ fn a_three_medium_tiny_run_writes_every_file() {
     assert!(report.contains("`lubricated_specialist`") && report.contains("three media"), "generic report");
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// The three study kinds at the tiny scale: each writes `study.csv`, `study.svg`, the `study`
+/// object of `summary.json` and its REPORT section; the noise study's zero-noise row is the plain
+/// test (the same final displacements as `fig4b.csv`); a crossing study records each crossing; a
+/// study naming an unknown test or medium is refused with its key.
+#[test]
+fn studies_run_on_the_tiny_agents() {
+    let with = |extra: &str| {
+        let mut text = include_str!("data/tiny.toml").to_string();
+        let i = text.find("[training]").unwrap();
+        text.insert_str(
+            i,
+            "[[media]]\nname = \"viscous\"\nkind = \"viscous\"\n\n[[media]]\nname = \"friction\"\nkind = \"friction\"\n\n\
+             [[media]]\nname = \"shore\"\nkind = \"interface\"\nboundaries = [2.1]\nregions = [\"fluid\", \"substrate\"]\n\n\
+             [[media]]\nname = \"lub\"\nkind = \"mixed\"\ncontacts = [\"both\", \"both\", \"both\"]\ncoefficients = [0.1, 0.1, 0.1]\n\n",
+        );
+        text.push_str(
+            "\n[[evaluation.tests]]\nname = \"shore\"\ntitle = \"shore\"\nschedule = { kind = \"fixed\", medium = \"shore\" }\n",
+        );
+        text.push_str(extra);
+        let mut cfg = ExperimentConfig::from_toml(&text).unwrap();
+        cfg.detection.ablation.clear();
+        cfg
+    };
+    for (name, extra) in [
+        ("noise", "\n[study]\nkind = \"noise\"\ntest = \"fig4b\"\nkt = [0.0, 1e-3]\n"),
+        ("crossing", "\n[study]\nkind = \"crossing\"\ntests = [\"shore\"]\n"),
+        (
+            "similar",
+            "\n[study]\nkind = \"similar\"\nbase = \"viscous\"\nvariants = [\"lub\", \"friction\"]\nparameter = [0.1, 1.0]\n\
+             parameter_name = \"Fc\"\nbefore = 20\nafter = 30\nrepeats = 2\n",
+        ),
+    ] {
+        let exp = with(extra).check().unwrap();
+        let dir = scratch(&format!("study-{name}"));
+        reproduce::reproduce(&exp, &dir, None).unwrap();
+        for f in ["study.csv", "study.svg", "REPORT.md"] {
+            assert!(dir.join(f).is_file(), "{name}: {f} missing");
+        }
+        let s: serde_json::Value = serde_json::from_slice(&read(&dir, "summary.json")).unwrap();
+        assert_eq!(s["study"]["kind"], name);
+        let rows = s["study"]["rows"].as_array().unwrap();
+        let report = String::from_utf8(read(&dir, "REPORT.md")).unwrap();
+        assert!(report.contains(&format!("## Study — {name}")), "{name}: REPORT section");
+        match name {
+            "noise" => {
+                assert_eq!(rows.len(), 2);
+                // kt = 0 is the noiseless test: the detecting agent's reward per step is its
+                // final displacement in fig4b.csv over the steps.
+                let fig4b = String::from_utf8(read(&dir, "fig4b.csv")).unwrap();
+                let last = fig4b.lines().rfind(|l| l.starts_with("cd,0,")).unwrap();
+                let x: f64 = last.split(',').nth(4).unwrap().parse().unwrap();
+                let per_step = rows[0]["reward_per_step_cd"].as_f64().unwrap();
+                approx::assert_abs_diff_eq!(per_step, x / 300.0, epsilon = 1e-9);
+            }
+            "crossing" => {
+                assert_eq!(rows.len(), 1);
+                assert_eq!(rows[0]["direction"], "fluid→substrate");
+            }
+            _ => {
+                assert_eq!(rows.len(), 2);
+                assert_eq!(rows[0]["switches"], 2);
+            }
+        }
+        let _ = std::fs::remove_dir_all(dir);
+    }
+    for (extra, key) in [
+        ("\n[study]\nkind = \"noise\"\ntest = \"fig9\"\nkt = [0.0]\n", "study.test"),
+        ("\n[study]\nkind = \"noise\"\ntest = \"fig4b\"\nkt = [-1.0]\n", "study.kt"),
+        ("\n[study]\nkind = \"crossing\"\ntests = [\"x\"]\n", "study.tests[0]"),
+        (
+            "\n[study]\nkind = \"similar\"\nbase = \"viscous\"\nvariants = [\"honey\"]\nparameter = [1.0]\n\
+             parameter_name = \"Fc\"\nbefore = 20\nafter = 30\nrepeats = 2\n",
+            "study.variants[0]",
+        ),
+    ] {
+        let err = with(extra).check().unwrap_err().to_string();
+        assert!(err.contains(key), "{extra} → {err}");
+    }
+}

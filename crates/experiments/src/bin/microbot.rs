@@ -288,6 +288,14 @@ fn config_name(profile: Option<Profile>, config: Option<&PathBuf>) -> String {
 enum Profile {
     Paper,
     Quick,
+    /// Study: fluid, dry friction and a lubricated substrate.
+    StudyThreeMedia,
+    /// Study: crossing fluid↔substrate interfaces.
+    StudyCrossing,
+    /// Study: a sweep of Brownian noise.
+    StudyNoise,
+    /// Study: a medium approaching the fluid.
+    StudySimilar,
 }
 
 /// The shipped profiles, embedded so the program runs from any folder.
@@ -295,6 +303,10 @@ fn profile_text(p: Profile) -> &'static str {
     match p {
         Profile::Paper => include_str!("../../../../configs/paper.toml"),
         Profile::Quick => include_str!("../../../../configs/quick.toml"),
+        Profile::StudyThreeMedia => include_str!("../../../../configs/study-three-media.toml"),
+        Profile::StudyCrossing => include_str!("../../../../configs/study-crossing.toml"),
+        Profile::StudyNoise => include_str!("../../../../configs/study-noise.toml"),
+        Profile::StudySimilar => include_str!("../../../../configs/study-similar.toml"),
     }
 }
 
