@@ -1,8 +1,9 @@
 //! `cargo xtask`: project automation.
 //!
-//! * `cargo xtask reproduce [--profile quick|paper] [--config FILE] [--out DIR] [--shard I/N]
+//! * `cargo xtask reproduce [--profile quick|paper|study-…] [--config FILE] [--out DIR] [--shard I/N]
 //!   [--threads N]` — regenerate every figure of the paper from real training runs (default: the
-//!   paper-scale profile `configs/paper.toml`, outputs in `results/`);
+//!   paper-scale profile `configs/paper.toml`, outputs in `results/`), or run one of the studies
+//!   (`study-three-media`, `study-crossing`, `study-noise`, `study-similar`: docs/studies.md);
 //! * `cargo xtask figures [--out DIR]` — redraw the SVGs and `REPORT.md` from saved CSV/JSON;
 //! * `cargo xtask merge --out DIR SHARD_DIR…` — assemble the outputs of `--shard` runs;
 //! * `cargo xtask bench` — run the benchmarks of every crate.

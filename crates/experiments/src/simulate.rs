@@ -35,7 +35,7 @@ pub struct SimulateSpec {
     pub friction: Option<Vec<f64>>,
     /// Initial arm lengths; sphere 1 starts at `x = 0`.
     pub init: Vec<f64>,
-    /// Brownian noise (viscous medium only), or none.
+    /// Brownian noise (thermal forces on the fluid spheres; the dry contact is athermal), or none.
     pub noise: Option<Noise>,
 }
 

@@ -12,7 +12,8 @@
 //! * **Similar environments** (`kind = "similar"`): from `base`, a single switch to each medium of
 //!   `variants` (e.g. a lubricated substrate with a vanishing friction share), `before` + `after`
 //!   steps, `repeats` initial states per detecting agent. Per variant: delay, missed, false alarms
-//!   before the switch, and the measured distance — the mean per-step log-likelihood ratio the
+//!   before the switch (the detector's first switch back to the base medium's own context — the
+//!   agent starts in its last training context — is not one), and the measured distance — the mean per-step log-likelihood ratio the
 //!   detector accumulates after the switch, `D = ⟨max(ℓ_new, max_k ℓ_k) − ℓ_c⟩` — with the CUSUM
 //!   prediction `h / D` (Page: the statistic drifts by `D` per step and alarms at `h`).
 //! * **Crossing** (`kind = "crossing"`): the agents through tests made of interface media (each
@@ -136,9 +137,9 @@ pub fn run(exp: &Experiment, dir: &Path, results: &[JobResult]) -> Result<Option
     study.check(exp)?;
     let agents = agents(exp, dir)?;
     let (rows, x) = match &study {
-        StudyConfig::Noise { test, kt } => (noise(exp, &agents, test, kt)?, "kt"),
+        StudyConfig::Noise { test, kt } => (noise(exp, &agents, results, test, kt)?, "kt"),
         StudyConfig::Similar { base, variants, parameter, before, after, repeats, parameter_name } => {
-            (similar(exp, &agents, base, variants, parameter, (*before, *after, *repeats))?, parameter_name.as_str())
+            (similar(exp, &agents, results, base, variants, parameter, (*before, *after, *repeats))?, parameter_name.as_str())
         }
         StudyConfig::Crossing { tests } => (crossing(exp, results, tests)?, "test"),
     };
@@ -178,8 +179,19 @@ fn median(v: &mut [f64]) -> Option<f64> {
     Some(if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) })
 }
 
+/// The training record of `job` among `results`.
+fn record_of<'a>(results: &'a [JobResult], job: &Job) -> Option<&'a JobResult> {
+    results.iter().find(|r| r.kind == job.kind && r.seed_index == job.seed_index && r.model == job.model)
+}
+
 /// The noise sweep (module documentation).
-fn noise(exp: &Experiment, agents: &[(Job, Agent)], test: &str, kts: &[f64]) -> Result<Vec<Row>, ExperimentError> {
+fn noise(
+    exp: &Experiment,
+    agents: &[(Job, Agent)],
+    results: &[JobResult],
+    test: &str,
+    kts: &[f64],
+) -> Result<Vec<Row>, ExperimentError> {
     let steps = exp.config().evaluation.steps;
     let mut rows = vec![];
     for &kt in kts {
@@ -189,7 +201,11 @@ fn noise(exp: &Experiment, agents: &[(Job, Agent)], test: &str, kts: &[f64]) -> 
             (vec![], 0u64, 0u64, 0u64, 0u64, 0u64);
         let mut reward: Vec<(String, Vec<f64>)> = AgentKind::all(exp).iter().map(|k| (k.name(), vec![])).collect();
         for (job, agent) in agents {
-            let tr = crate::run::trace(agent, exp.cycle()[0], &t, &noisy)?;
+            // As in the tests: the last training medium counts as the one before step 0.
+            let last = record_of(results, job)
+                .and_then(|r| r.training.episode_media.last())
+                .map_or(exp.cycle()[0], |&m| m as MediumIx);
+            let tr = crate::run::trace(agent, last, &t, &noisy)?;
             let per_step = tr.displacement.last().copied().unwrap_or(0.0) as f64 / steps as f64;
             if let Some(r) = reward.iter_mut().find(|r| r.0 == job.kind.name()) {
                 r.1.push(per_step);
@@ -227,6 +243,7 @@ fn noise(exp: &Experiment, agents: &[(Job, Agent)], test: &str, kts: &[f64]) -> 
 fn similar(
     exp: &Experiment,
     agents: &[(Job, Agent)],
+    results: &[JobResult],
     base: &str,
     variants: &[String],
     parameter: &[f64],
@@ -240,14 +257,18 @@ fn similar(
         let schedule = Schedule::Segments { segments: vec![(base_ix, before), (vix, after)] };
         let (mut delays, mut missed, mut alarms, mut created, mut drifts) = (vec![], 0u64, 0u64, 0u64, vec![]);
         let mut n = 0u64;
-        for (_, agent) in agents.iter().filter(|(j, _)| j.kind == AgentKind::ContextDetecting) {
+        for (job, agent) in agents.iter().filter(|(j, _)| j.kind == AgentKind::ContextDetecting) {
+            // The agent starts in its last training context: its detector's first move to the
+            // base medium's own context is the expected re-identification, not an alarm.
+            let own = record_of(results, job).map(|r| r.training.context_for(base_ix));
             for r in 0..repeats {
                 n += 1;
                 let seed = derive_seed(exp.config().evaluation.state_seed, 100 + r);
                 let (mut detected, mut llr_sum, mut llr_n) = (None, 0.0, 0u64);
                 crate::run::drive_from(agent, schedule.clone(), before + after, exp, seed, |step, d| {
                     let fired = d.event != Event::Stay;
-                    if step < before && fired {
+                    let to_own = matches!(d.event, Event::Switched { to, .. } if Some(to) == own);
+                    if step < before && fired && !to_own {
                         alarms += 1;
                     }
                     if step >= before && detected.is_none() {

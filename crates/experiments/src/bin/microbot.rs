@@ -84,8 +84,9 @@ enum Command {
         /// CSV file of arm rates, or `-` for standard input.
         #[arg(long)]
         actions: String,
-        /// Brownian noise of strength k_BT (units μ L² V_c; viscous medium only): the chain
-        /// diffuses as a whole with the Stokes–Einstein diffusivity k_BT / (1ᵀK1).
+        /// Brownian noise of strength k_BT (units μ L² V_c): thermal forces on the spheres in the
+        /// fluid (in the viscous medium the chain diffuses as a whole with the Stokes–Einstein
+        /// diffusivity k_BT / (1ᵀK1)); the dry contact is athermal (docs/physics.md §6).
         #[arg(long, allow_hyphen_values = true)]
         kt: Option<f64>,
         /// Seed of the noise stream (with --kt; the same seed gives the same output).
