@@ -507,7 +507,7 @@ impl Experiment {
     /// A fresh partial model of the configured kind (`detection.partial_model`), from the checked
     /// `[detection.ensemble]` or `[detection.linear]` parameters, its streams seeded by `seed`.
     pub fn partial_model(&self, seed: u64) -> Result<crate::models::AnyModel, context_detect::DetectError> {
-        self.cfg.detection.partial_model.build(&self.ensemble, self.linear, seed)
+        self.cfg.detection.partial_model.build(self.arms(), &self.ensemble, self.linear, seed)
     }
     /// The same experiment with Brownian noise of strength `kt` in every medium (the noise study;
     /// docs/physics.md §6).
@@ -634,7 +634,7 @@ impl ExperimentConfig {
             d.ensemble.check().map_err(|err| ExperimentError::Config(format!("detection.ensemble: {err}")))?;
         let linear = d.linear.check().map_err(|err| ExperimentError::Config(format!("detection.linear: {err}")))?;
         for m in std::iter::once(&d.partial_model).chain(&d.ablation) {
-            m.build(&ensemble, linear, 0)
+            m.build(self.spheres - 1, &ensemble, linear, 0)
                 .map_err(|err| ExperimentError::Config(format!("detection.{}: {err}", m.name())))?;
         }
         let exp = Experiment {

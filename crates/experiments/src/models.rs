@@ -19,8 +19,10 @@ use context_detect::{DetectError, Features, LinearGaussian, LinearParams, Linear
 use context_ensemble::{Ensemble, EnsembleState};
 use serde::{Deserialize, Serialize};
 
-/// Inputs of every partial model: `(L_1, L_2, L̇_1, L̇_2)`.
-pub const INPUT_DIM: usize = 4;
+/// Inputs of a partial model of a robot with `arms` arms: `(L_1, …, L_k, L̇_1, …, L̇_k)`.
+pub fn input_dim(arms: usize) -> usize {
+    2 * arms
+}
 
 /// One of the configured partial models.
 #[derive(Debug, Clone)]
@@ -180,21 +182,34 @@ impl PartialModelKind {
     /// use experiments::config::ExperimentConfig;
     /// use experiments::models::PartialModelKind;
     /// let d = ExperimentConfig::default().detection;
-    /// let model = PartialModelKind::Ensemble.build(&d.ensemble.check().unwrap(), d.linear, 1).unwrap();
+    /// let model = PartialModelKind::Ensemble.build(2, &d.ensemble.check().unwrap(), d.linear, 1).unwrap();
     /// assert!(matches!(model, experiments::models::AnyModel::Ensemble(_)));
     /// assert_eq!((model.input_dim(), model.output_dim(), model.samples()), (4, 1, 0));
+    /// // The kinematic features encode the three-sphere friction law: refused for other robots.
+    /// assert!(PartialModelKind::Kinematic { degree: 2 }.build(3, &d.ensemble.check().unwrap(), d.linear, 1).is_err());
     /// ```
     pub fn build(
         self,
+        arms: usize,
         ensemble: &context_ensemble::params::Checked,
         linear: LinearParams,
         seed: u64,
     ) -> Result<AnyModel, DetectError> {
+        let dim = input_dim(arms);
         Ok(match self {
             PartialModelKind::Ensemble => {
-                AnyModel::Ensemble(Box::new(Ensemble::new(INPUT_DIM, 1, &ensemble.clone().with_seed(seed))?))
+                AnyModel::Ensemble(Box::new(Ensemble::new(dim, 1, &ensemble.clone().with_seed(seed))?))
             }
-            _ => AnyModel::Linear(Box::new(LinearGaussian::new(INPUT_DIM, 1, self.features(), linear)?)),
+            PartialModelKind::Kinematic { .. } if arms != 2 => {
+                return Err(DetectError::InvalidParam {
+                    field: "kind",
+                    reason: format!(
+                        "the kinematic features encode the three-sphere friction law; the robot has {} spheres",
+                        arms + 1
+                    ),
+                });
+            }
+            _ => AnyModel::Linear(Box::new(LinearGaussian::new(dim, 1, self.features(), linear)?)),
         })
     }
 

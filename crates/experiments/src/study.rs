@@ -138,9 +138,10 @@ pub fn run(exp: &Experiment, dir: &Path, results: &[JobResult]) -> Result<Option
     let agents = agents(exp, dir)?;
     let (rows, x) = match &study {
         StudyConfig::Noise { test, kt } => (noise(exp, &agents, results, test, kt)?, "kt"),
-        StudyConfig::Similar { base, variants, parameter, before, after, repeats, parameter_name } => {
-            (similar(exp, &agents, results, base, variants, parameter, (*before, *after, *repeats))?, parameter_name.as_str())
-        }
+        StudyConfig::Similar { base, variants, parameter, before, after, repeats, parameter_name } => (
+            similar(exp, &agents, results, base, variants, parameter, (*before, *after, *repeats))?,
+            parameter_name.as_str(),
+        ),
         StudyConfig::Crossing { tests } => (crossing(exp, results, tests)?, "test"),
     };
     let columns: Vec<String> = rows.first().map(|r| r.iter().map(|(k, _)| k.clone()).collect()).unwrap_or_default();

@@ -381,3 +381,22 @@ fn studies_run_on_the_tiny_agents() {
         assert!(err.contains(key), "{extra} → {err}");
     }
 }
+
+/// A robot of four spheres (three arms) from `spheres = 4`: every agent observes and drives three
+/// arms, the gait files have columns l1, l2, l3, and the run completes; the kinematic partial
+/// model (written for three spheres) is refused for it, naming the key.
+#[test]
+fn a_four_sphere_tiny_run() {
+    let mut cfg = ExperimentConfig::from_toml(&format!("spheres = 4\n{}", include_str!("data/tiny.toml"))).unwrap();
+    let err = cfg.check().unwrap_err().to_string();
+    assert!(err.contains("detection.kinematic") && err.contains("three-sphere"), "{err}");
+    cfg.detection.ablation.clear();
+    let exp = cfg.check().unwrap();
+    assert_eq!(exp.arms(), 3);
+    let dir = scratch("four");
+    reproduce::reproduce(&exp, &dir, None).unwrap();
+    let gait = GaitRow::read(&dir.join("fig3b.csv")).unwrap();
+    assert!(gait.iter().all(|g| g.arms.len() == 3));
+    assert!(String::from_utf8(read(&dir, "fig3b.csv")).unwrap().starts_with("kind,seed,step,l1,l2,l3,displacement\n"));
+    let _ = std::fs::remove_dir_all(dir);
+}
