@@ -11,7 +11,7 @@ use microbot_rl::{StepBatch, VecEnv};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
-use crate::agent::derive_seed;
+use context_ppo::derive_seed;
 
 /// A medium of the experiment, checked: its name (how configurations, schedules and CSV files
 /// refer to it), a description for figures, the physics and its temperature.

@@ -4,7 +4,7 @@
 //!
 //! * [`simulate`] — run a sphere chain through a CSV of arm rates (the physicist's entry point);
 //! * [`detect`] — the change-point detector of `context-detect` on any CSV;
-//! * [`env`] — the robot as a batched PPO environment under the paper's schedules of media;
+//! * [`mod@env`] — the robot as a batched PPO environment under schedules of named media;
 //! * [`models`] — the detector's partial models of the reward (learned ensemble; linear-Gaussian
 //!   ablations with [`features`]);
 //! * [`agent`] — the specialists and the context-detecting agent (one PPO learner per context);
@@ -15,12 +15,14 @@
 //! * [`reproduce`] — every job of a configuration, in parallel, cached, sharded; then
 //!   [`outputs`] (the CSV contract, `summary.json`), [`figures`] (SVG), [`report`]
 //!   (`REPORT.md`) and the movies ([`movie`]: `microbot animate`);
+//! * [`study`] — the studies of the paper's conclusion on the trained agents (noise, similar
+//!   environments, crossing interfaces);
 //! * [`fsio`] — atomic writes, one run per folder; [`csvio`] — reading user CSV.
 //!
 //! Dependencies between these modules go one way: `fsio`, `csvio`, `env`, `features` and
 //! `movie` stand alone; `models` → `features`; `config` → `env`, `models`; `agent` → `config`;
-//! `records` → `agent`; `run` and `outputs` → `records`; `figures`, `report` → `outputs`; and
-//! `reproduce` ties them together.
+//! `records` → `agent`; `run` and `outputs` → `records`; `study` → `run`; `figures`, `report` →
+//! `outputs`; and `reproduce` ties them together.
 
 pub mod agent;
 pub mod config;

@@ -1,4 +1,4 @@
-//! The records of a run: what a job is ([`Job`], [`TestId`]), what it produced ([`JobResult`]:
+//! The records of a run: what a job is ([`Job`]), what it produced ([`JobResult`]:
 //! the training record, scores, gaits, test traces, detections) and what the run cost
 //! ([`Timing`]). Plain data, serialised into the job files; the code that produces them is in
 //! [`crate::run`], the code that writes and plots them in [`crate::outputs`] and

@@ -140,7 +140,7 @@ fn shard_jobs(exp: &Experiment, shard: Option<Shard>) -> Vec<Job> {
 
 /// Run (or load) the jobs of `shard` (all jobs when `None`), in parallel, writing each finished
 /// job under `dir/jobs/`. Returns the results in job order and the timing. The folder is locked
-/// for the call ([`crate::outputs::lock_folder`]): a second run into it is refused.
+/// for the call ([`crate::fsio::lock_folder`]): a second run into it is refused.
 pub fn run_jobs(
     exp: &Experiment,
     dir: &Path,
