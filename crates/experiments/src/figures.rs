@@ -392,57 +392,7 @@ fn draw_study(dir: &Path, study: &serde_json::Value) -> Result<(), ExperimentErr
     let f = |r: &serde_json::Value, k: &str| r[k].as_f64();
     let path = dir.join("study.svg");
     if kind == "crossing" {
-        let n = rows.len().max(1) as f64;
-        let end = rows
-            .iter()
-            .flat_map(|r| {
-                let ev = r["detections_after_start"].as_str().unwrap_or("").to_string();
-                let steps: Vec<f64> = ev.split_whitespace().filter_map(|e| e.split('@').nth(1)?.parse().ok()).collect();
-                steps.into_iter().chain(f(r, "crossing_end"))
-            })
-            .fold(10.0f64, f64::max)
-            * 1.1;
-        return svg(&path, (900, 120 + 40 * rows.len() as u32), |root| {
-            let mut chart = ChartBuilder::on(&root)
-                .caption("Crossing interfaces: crossing (bar) and detections (triangles)", ("sans-serif", 20))
-                .margin(12)
-                .x_label_area_size(40)
-                .y_label_area_size(220)
-                .build_cartesian_2d(0.0..end, 0.0..n)
-                .map_err(|e| e.to_string())?;
-            let labels: Vec<String> = rows
-                .iter()
-                .map(|r| format!("{} cd-s{}", r["test"].as_str().unwrap_or(""), r["seed"].as_u64().unwrap_or(0)))
-                .collect();
-            chart
-                .configure_mesh()
-                .x_desc("action step")
-                .y_labels(rows.len().max(1))
-                .y_label_formatter(&|y| labels.get(y.floor() as usize).cloned().unwrap_or_default())
-                .light_line_style(WHITE)
-                .draw()
-                .map_err(|e| e.to_string())?;
-            for (i, r) in rows.iter().enumerate() {
-                let y = i as f64;
-                if let (Some(a), Some(b)) = (f(r, "crossing_start"), f(r, "crossing_end")) {
-                    chart
-                        .draw_series(std::iter::once(Rectangle::new(
-                            [(a, y + 0.3), (b.max(a + 1.0), y + 0.7)],
-                            RGBColor(240, 200, 140).filled(),
-                        )))
-                        .map_err(|e| e.to_string())?;
-                }
-                let ev = r["detections_after_start"].as_str().unwrap_or("");
-                for e in ev.split_whitespace() {
-                    let Some(step) = e.split('@').nth(1).and_then(|s| s.parse::<f64>().ok()) else { continue };
-                    let colour = if e.starts_with("new") { RGBColor(210, 50, 40) } else { RGBColor(31, 90, 200) };
-                    chart
-                        .draw_series(std::iter::once(TriangleMarker::new((step, y + 0.5), 6, colour.filled())))
-                        .map_err(|e| e.to_string())?;
-                }
-            }
-            Ok(())
-        });
+        return draw_crossing(dir, &rows);
     }
     let xkey = study["x"].as_str().unwrap_or("x").to_string();
     let xcol = if kind == "similar" { "parameter" } else { xkey.as_str() };
@@ -498,6 +448,124 @@ fn draw_study(dir: &Path, study: &serde_json::Value) -> Result<(), ExperimentErr
                 chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, c.filled()))).map_err(|e| e.to_string())?;
             }
             draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+        }
+        Ok(())
+    })
+}
+
+/// The crossing study's figure: per test, the detecting agents' displacement (above) and acting
+/// context (below) against the step, the steps with the chain across the interface (some spheres
+/// on each side) shaded, from `crossing.csv`.
+fn draw_crossing(dir: &Path, rows: &[&serde_json::Value]) -> Result<(), ExperimentError> {
+    #[derive(Deserialize)]
+    struct Step {
+        test: String,
+        seed: usize,
+        step: usize,
+        displacement: f64,
+        context: u16,
+        on_substrate: u8,
+    }
+    let steps: Vec<Step> = read_csv(&dir.join("crossing.csv"))?;
+    let mut tests: Vec<String> = vec![];
+    for r in rows {
+        if let Some(t) = r["test"].as_str()
+            && !tests.iter().any(|x| x == t)
+        {
+            tests.push(t.to_string());
+        }
+    }
+    let full = steps.iter().map(|s| s.on_substrate).max().unwrap_or(0);
+    let colours = [RGBColor(31, 90, 200), RGBColor(40, 150, 60), RGBColor(210, 50, 40), RGBColor(230, 140, 20)];
+    let path = dir.join("study.svg");
+    svg(&path, (900, 420 * tests.len().max(1) as u32), |root| {
+        for (area, test) in root.split_evenly((tests.len().max(1), 1)).into_iter().zip(&tests) {
+            let of: Vec<&Step> = steps.iter().filter(|s| &s.test == test).collect();
+            // Show the crossing and what follows: up to 3× the last crossing's end (at least 300 steps).
+            let end = rows
+                .iter()
+                .filter(|r| r["test"].as_str() == Some(test))
+                .filter_map(|r| r["crossing_end"].as_f64().or(r["crossing_start"].as_f64()))
+                .fold(100.0f64, f64::max);
+            let n = of.iter().map(|s| s.step).max().unwrap_or(1) as f64;
+            let xmax = (3.0 * end).max(300.0).min(n);
+            let seeds: Vec<usize> = {
+                let mut v: Vec<usize> = of.iter().map(|s| s.seed).collect();
+                v.sort_unstable();
+                v.dedup();
+                v
+            };
+            let (top, bottom) = area.split_vertically(260);
+            let shown = |s: &&&Step| s.step as f64 <= xmax;
+            let (lo, hi) = bounds(of.iter().filter(shown).map(|s| s.displacement));
+            let mut chart = ChartBuilder::on(&top)
+                .caption(format!("{test}: displacement and acting context of the detecting agents"), ("sans-serif", 18))
+                .margin(10)
+                .x_label_area_size(30)
+                .y_label_area_size(60)
+                .build_cartesian_2d(0.0..xmax, lo..hi)
+                .map_err(|e| e.to_string())?;
+            chart.configure_mesh().y_desc("displacement").light_line_style(WHITE).draw().map_err(|e| e.to_string())?;
+            // Shade, for the first seed, the steps with spheres on both sides.
+            let first = seeds.first().copied();
+            chart
+                .draw_series(
+                    of.iter()
+                        .filter(|s| Some(s.seed) == first && shown(s) && s.on_substrate > 0 && s.on_substrate < full)
+                        .map(|s| {
+                            Rectangle::new(
+                                [(s.step as f64, lo), (s.step as f64 + 1.0, hi)],
+                                RGBColor(240, 200, 140).mix(0.5).filled(),
+                            )
+                        }),
+                )
+                .map_err(|e| e.to_string())?;
+            for (i, &seed) in seeds.iter().enumerate() {
+                let c = colours[i % colours.len()];
+                chart
+                    .draw_series(LineSeries::new(
+                        of.iter().filter(|s| s.seed == seed && shown(s)).map(|s| (s.step as f64, s.displacement)),
+                        c.stroke_width(2),
+                    ))
+                    .map_err(|e| e.to_string())?
+                    .label(format!("cd-s{seed}"))
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+            }
+            draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+            let kmax = of.iter().map(|s| s.context).max().unwrap_or(0) as f64;
+            let mut ctx = ChartBuilder::on(&bottom)
+                .margin(10)
+                .x_label_area_size(36)
+                .y_label_area_size(60)
+                .build_cartesian_2d(0.0..xmax, -0.5..kmax + 0.5)
+                .map_err(|e| e.to_string())?;
+            ctx.configure_mesh()
+                .x_desc("action step (shaded: spheres on both sides of the interface, cd of the first seed)")
+                .y_desc("context")
+                .y_labels(kmax as usize + 1)
+                .light_line_style(WHITE)
+                .draw()
+                .map_err(|e| e.to_string())?;
+            ctx.draw_series(
+                of.iter()
+                    .filter(|s| Some(s.seed) == first && shown(s) && s.on_substrate > 0 && s.on_substrate < full)
+                    .map(|s| {
+                        Rectangle::new(
+                            [(s.step as f64, -0.5), (s.step as f64 + 1.0, kmax + 0.5)],
+                            RGBColor(240, 200, 140).mix(0.5).filled(),
+                        )
+                    }),
+            )
+            .map_err(|e| e.to_string())?;
+            for (i, &seed) in seeds.iter().enumerate() {
+                let c = colours[i % colours.len()];
+                let off = 0.08 * i as f64;
+                ctx.draw_series(LineSeries::new(
+                    of.iter().filter(|s| s.seed == seed && shown(s)).map(|s| (s.step as f64, s.context as f64 + off)),
+                    c.stroke_width(2),
+                ))
+                .map_err(|e| e.to_string())?;
+            }
         }
         Ok(())
     })

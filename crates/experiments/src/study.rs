@@ -20,7 +20,8 @@
 //!   sphere's contact follows its position). Per test and detecting agent: when the first and the
 //!   last sphere crossed (the crossing's duration), the detector's events from the crossing's start
 //!   (switches, contexts opened), the delay from the crossing's end to the first switch to the
-//!   context the agent uses in the medium it entered, and the final displacement of every kind.
+//!   context the agent uses in the medium it entered, and the final displacement of every kind;
+//!   `crossing.csv` holds every step (displacement, acting context, spheres on the substrate).
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -142,7 +143,10 @@ pub fn run(exp: &Experiment, dir: &Path, results: &[JobResult]) -> Result<Option
             similar(exp, &agents, results, base, variants, parameter, (*before, *after, *repeats))?,
             parameter_name.as_str(),
         ),
-        StudyConfig::Crossing { tests } => (crossing(exp, results, tests)?, "test"),
+        StudyConfig::Crossing { tests } => {
+            write_atomic(&dir.join("crossing.csv"), crossing_steps(results, tests).as_bytes())?;
+            (crossing(exp, results, tests)?, "test")
+        }
     };
     let columns: Vec<String> = rows.first().map(|r| r.iter().map(|(k, _)| k.clone()).collect()).unwrap_or_default();
     let mut csv = columns.join(",") + "\n";
@@ -312,6 +316,21 @@ fn similar(
         ]);
     }
     Ok(rows)
+}
+
+/// Every step of the detecting agents through the crossing tests: `test,seed,step,displacement,
+/// context,on_substrate` (what `study.svg` plots).
+fn crossing_steps(results: &[JobResult], tests: &[String]) -> String {
+    let mut out = String::from("test,seed,step,displacement,context,on_substrate\n");
+    for test in tests {
+        for r in results.iter().filter(|r| r.model.is_none() && r.kind == AgentKind::ContextDetecting) {
+            let Some((_, tr)) = r.tests.iter().find(|t| &t.0 == test) else { continue };
+            for (k, ((x, c), s)) in tr.displacement.iter().zip(&tr.contexts).zip(&tr.on_substrate).enumerate() {
+                let _ = writeln!(out, "{test},{},{k},{x},{c},{s}", r.seed_index);
+            }
+        }
+    }
+    out
 }
 
 /// The crossing study: from the runs' own traces (module documentation).

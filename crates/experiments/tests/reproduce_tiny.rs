@@ -359,6 +359,10 @@ fn studies_run_on_the_tiny_agents() {
             "crossing" => {
                 assert_eq!(rows.len(), 1);
                 assert_eq!(rows[0]["direction"], "fluid→substrate");
+                // Every step of the detecting agent, with its contacts (all in the fluid at first).
+                let steps = String::from_utf8(read(&dir, "crossing.csv")).unwrap();
+                assert_eq!(steps.lines().count(), 1 + 300);
+                assert!(steps.lines().nth(1).unwrap().ends_with(",0"));
             }
             _ => {
                 assert_eq!(rows.len(), 2);
