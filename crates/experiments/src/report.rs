@@ -98,7 +98,7 @@ pub(crate) fn write_report(
         vec![("fig3a".to_string(), "Fig 3a — training curves (moving mean, range over seeds shaded)".to_string())];
     for (p, &m) in exp.training_media().iter().enumerate() {
         let f = gait_file(p);
-        let cap = format!("Fig 3{} — gait of the detecting agent in the {}", &f[4..], exp.media()[m].description);
+        let cap = format!("Fig 3{} — gait of the detecting agent, {}", &f[4..], exp.media()[m].description);
         figures.push((f, cap));
     }
     figures.extend(exp.tests().iter().map(|t| (t.name.clone(), t.title.clone())));

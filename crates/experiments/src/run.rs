@@ -40,12 +40,7 @@ pub fn movies(exp: &Experiment) -> Vec<MovieSpec> {
             let def = &exp.media()[m];
             MovieSpec {
                 file: format!("movie{}.svg", k + 1),
-                title: format!(
-                    "Movie {} — the detecting agent (cd-s0) in the {} (`{}`)",
-                    k + 1,
-                    def.description,
-                    def.name
-                ),
+                title: format!("Movie {} — the detecting agent (cd-s0), {} (`{}`)", k + 1, def.description, def.name),
                 schedule: Schedule::Fixed { medium: m },
                 steps: 200,
                 zoom: if matches!(def.medium, microbot_physics::Medium::Viscous) { 1.6 } else { 1.0 },
