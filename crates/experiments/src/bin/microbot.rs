@@ -137,7 +137,8 @@ enum Command {
     /// Runs the paper-scale profile unless --profile quick or --config FILE is given. Finished
     /// jobs are kept under OUT/jobs and not run again when the command is repeated.
     Reproduce {
-        /// A shipped profile: paper (default) or quick (a smoke run of a few minutes).
+        /// A shipped profile: paper (default), quick (a smoke run of a few minutes), or one of the
+        /// studies of docs/studies.md (2–4 minutes each).
         #[arg(long, conflicts_with = "config")]
         profile: Option<Profile>,
         /// An experiment configuration (TOML; see configs/paper.toml for every knob).
@@ -156,7 +157,7 @@ enum Command {
     /// Train one agent (a kind and a seed index of a configuration), score it and run it through
     /// the test schedules; the result and the agent are saved under OUT/jobs.
     Train {
-        /// A shipped profile: paper (default) or quick.
+        /// A shipped profile: paper (default), quick, or a study.
         #[arg(long, conflicts_with = "config")]
         profile: Option<Profile>,
         /// An experiment configuration (TOML).
