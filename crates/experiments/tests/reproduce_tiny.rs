@@ -193,6 +193,21 @@ fn shipped_profiles_are_valid() {
     let quick = ExperimentConfig::from_toml(include_str!("../../../configs/quick.toml")).unwrap();
     quick.check().unwrap();
     assert!(quick.run.smoke && quick.run.seeds == 1 && quick.training.episodes < 10_000);
+    // The four studies (docs/studies.md): valid, three media and three specialists in the first,
+    // a study on the trained agents in the others.
+    for (text, study) in [
+        (include_str!("../../../configs/study-three-media.toml"), false),
+        (include_str!("../../../configs/study-crossing.toml"), true),
+        (include_str!("../../../configs/study-noise.toml"), true),
+        (include_str!("../../../configs/study-similar.toml"), true),
+    ] {
+        let cfg = ExperimentConfig::from_toml(text).unwrap();
+        let exp = cfg.check().unwrap_or_else(|e| panic!("{}: {e}", cfg.run.label));
+        assert_eq!(cfg.study.is_some(), study, "{}", cfg.run.label);
+        if !study {
+            assert_eq!(AgentKind::all(&exp).len(), 4);
+        }
+    }
 }
 
 /// Unknown keys and out-of-range values are rejected with the key named.
