@@ -171,6 +171,33 @@ fn cell(v: &Value) -> String {
 
 type Row = Vec<(String, Value)>;
 
+/// What the detecting agents did over the switches of one swept value.
+#[derive(Default)]
+struct Tally {
+    switches: u64,
+    delays: Vec<f64>,
+    missed: u64,
+    alarms: u64,
+    /// Steps in which an alarm would be false.
+    stationary: u64,
+    created: u64,
+}
+
+impl Tally {
+    /// The detection columns of a row; `alarms` names the false-alarm count's column.
+    fn columns(mut self, alarms: &str) -> Row {
+        vec![
+            ("switches".into(), json!(self.switches)),
+            ("delay_median".into(), median(&mut self.delays).map_or(Value::Null, num)),
+            ("delay_max".into(), self.delays.iter().copied().reduce(f64::max).map_or(Value::Null, num)),
+            ("missed".into(), json!(self.missed)),
+            (alarms.into(), json!(self.alarms)),
+            ("false_alarms_per_1e4".into(), num(1e4 * self.alarms as f64 / self.stationary.max(1) as f64)),
+            ("contexts_opened".into(), json!(self.created)),
+        ]
+    }
+}
+
 fn num(x: f64) -> Value {
     serde_json::Number::from_f64(x).map_or(Value::Null, Value::Number)
 }
@@ -202,8 +229,7 @@ fn noise(
     for &kt in kts {
         let noisy = exp.with_kt(kt);
         let t = noisy.tests().iter().find(|t| t.name == test).expect("checked").clone();
-        let (mut delays, mut missed, mut switches, mut alarms, mut stationary, mut created) =
-            (vec![], 0u64, 0u64, 0u64, 0u64, 0u64);
+        let mut tally = Tally::default();
         let mut reward: Vec<(String, Vec<f64>)> = AgentKind::all(exp).iter().map(|k| (k.name(), vec![])).collect();
         for (job, agent) in agents {
             // As in the tests: the last training medium counts as the one before step 0.
@@ -217,24 +243,17 @@ fn noise(
             }
             if job.kind == AgentKind::ContextDetecting {
                 let d = tr.detection.delays();
-                switches += d.len() as u64;
-                missed += d.iter().filter(|x| x.is_none()).count() as u64;
-                delays.extend(d.iter().flatten().map(|&x| x as f64));
-                alarms += tr.detection.false_alarms() as u64;
-                stationary += steps - d.iter().map(|x| x.unwrap_or(0)).sum::<u64>();
-                created += tr.detection.detections.iter().filter(|x| x.created).count() as u64;
+                tally.switches += d.len() as u64;
+                tally.missed += d.iter().filter(|x| x.is_none()).count() as u64;
+                tally.delays.extend(d.iter().flatten().map(|&x| x as f64));
+                tally.alarms += tr.detection.false_alarms() as u64;
+                tally.stationary += steps - d.iter().map(|x| x.unwrap_or(0)).sum::<u64>();
+                tally.created += tr.detection.detections.iter().filter(|x| x.created).count() as u64;
             }
         }
-        let mut row: Row = vec![
-            ("kt".into(), num(kt)),
-            ("switches".into(), json!(switches)),
-            ("delay_median".into(), median(&mut delays).map_or(Value::Null, num)),
-            ("delay_max".into(), delays.iter().copied().reduce(f64::max).map_or(Value::Null, num)),
-            ("missed".into(), json!(missed)),
-            ("false_alarms".into(), json!(alarms)),
-            ("false_alarms_per_1e4".into(), num(1e4 * alarms as f64 / stationary.max(1) as f64)),
-            ("contexts_opened".into(), json!(created)),
-        ];
+        let (switches, missed, alarms) = (tally.switches, tally.missed, tally.alarms);
+        let mut row: Row = vec![("kt".into(), num(kt))];
+        row.extend(tally.columns("false_alarms"));
         for (k, v) in reward {
             row.push((format!("reward_per_step_{k}"), num(v.iter().sum::<f64>() / v.len().max(1) as f64)));
         }
@@ -260,21 +279,21 @@ fn similar(
     for (v, &p) in variants.iter().zip(parameter) {
         let vix: MediumIx = exp.medium_index(v).expect("checked");
         let schedule = Schedule::Segments { segments: vec![(base_ix, before), (vix, after)] };
-        let (mut delays, mut missed, mut alarms, mut created, mut drifts) = (vec![], 0u64, 0u64, 0u64, vec![]);
-        let mut n = 0u64;
+        let (mut tally, mut drifts) = (Tally::default(), vec![]);
         for (job, agent) in agents.iter().filter(|(j, _)| j.kind == AgentKind::ContextDetecting) {
             // The agent starts in its last training context: its detector's first move to the
             // base medium's own context is the expected re-identification, not an alarm.
             let own = record_of(results, job).map(|r| r.training.context_for(base_ix));
             for r in 0..repeats {
-                n += 1;
+                tally.switches += 1;
+                tally.stationary += before;
                 let seed = derive_seed(exp.config().evaluation.state_seed, 100 + r);
                 let (mut detected, mut llr_sum, mut llr_n) = (None, 0.0, 0u64);
                 crate::run::drive_from(agent, schedule.clone(), before + after, exp, seed, |step, d| {
                     let fired = d.event != Event::Stay;
                     let to_own = matches!(d.event, Event::Switched { to, .. } if Some(to) == own);
                     if step < before && fired && !to_own {
-                        alarms += 1;
+                        tally.alarms += 1;
                     }
                     if step >= before && detected.is_none() {
                         if let Some((new, known)) = d.llr
@@ -285,13 +304,13 @@ fn similar(
                         }
                         if fired {
                             detected = Some(step - before + 1);
-                            created += matches!(d.event, Event::Created { .. }) as u64;
+                            tally.created += matches!(d.event, Event::Created { .. }) as u64;
                         }
                     }
                 })?;
                 match detected {
-                    Some(t) => delays.push(t as f64),
-                    None => missed += 1,
+                    Some(t) => tally.delays.push(t as f64),
+                    None => tally.missed += 1,
                 }
                 if llr_n > 0 {
                     drifts.push(llr_sum / llr_n as f64);
@@ -300,20 +319,11 @@ fn similar(
         }
         let drift = drifts.iter().sum::<f64>() / drifts.len().max(1) as f64;
         let predicted = if drift > 0.0 { num(h / drift) } else { Value::Null };
-        tracing::info!(variant = %v, drift, missed, "similar-environments study");
-        rows.push(vec![
-            ("variant".into(), json!(v)),
-            ("parameter".into(), num(p)),
-            ("switches".into(), json!(n)),
-            ("delay_median".into(), median(&mut delays).map_or(Value::Null, num)),
-            ("delay_max".into(), delays.iter().copied().reduce(f64::max).map_or(Value::Null, num)),
-            ("missed".into(), json!(missed)),
-            ("false_alarms_before".into(), json!(alarms)),
-            ("false_alarms_per_1e4".into(), num(1e4 * alarms as f64 / (n * before).max(1) as f64)),
-            ("contexts_opened".into(), json!(created)),
-            ("llr_per_step".into(), num(drift)),
-            ("cusum_delay_h_over_llr".into(), predicted),
-        ]);
+        tracing::info!(variant = %v, drift, missed = tally.missed, "similar-environments study");
+        let mut row: Row = vec![("variant".into(), json!(v)), ("parameter".into(), num(p))];
+        row.extend(tally.columns("false_alarms_before"));
+        row.extend([("llr_per_step".into(), num(drift)), ("cusum_delay_h_over_llr".into(), predicted)]);
+        rows.push(row);
     }
     Ok(rows)
 }
