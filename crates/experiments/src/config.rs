@@ -130,6 +130,11 @@ pub struct MediumConfig {
     pub kt: f64,
 }
 
+/// A medium's or test's name: 1 to 64 letters, digits, `_` or `-` (it names files and columns).
+fn valid_name(name: &str) -> bool {
+    !name.is_empty() && name.len() <= 64 && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+}
+
 fn is_zero(x: &f64) -> bool {
     *x == 0.0
 }
@@ -157,10 +162,7 @@ impl MediumConfig {
     /// The checked medium for a robot of `n` spheres; errors name `key` (`media[i]`).
     fn check(&self, key: &str, n: usize, params: Params) -> Result<MediumDef, ExperimentError> {
         let bad = |field: &str, why: String| Err(ExperimentError::Config(format!("{key}.{field}: {why}")));
-        let name_ok = !self.name.is_empty()
-            && self.name.len() <= 64
-            && self.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
-        if !name_ok {
+        if !valid_name(&self.name) {
             return bad("name", format!("{:?}: 1 to 64 letters, digits, `_` or `-`", crate::csvio::shown(&self.name)));
         }
         let unused = |field: &str, set: bool| -> Result<(), ExperimentError> {
@@ -719,10 +721,7 @@ impl ExperimentConfig {
         let mut tests: Vec<TestDef> = vec![];
         for (i, t) in e.tests.iter().enumerate() {
             let key = format!("evaluation.tests[{i}]");
-            let name_ok = !t.name.is_empty()
-                && t.name.len() <= 64
-                && t.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
-            if !name_ok {
+            if !valid_name(&t.name) {
                 return bad(&format!("{key}.name"), "1 to 64 letters, digits, `_` or `-`".into());
             }
             if tests.iter().any(|d| d.name == t.name) || ["fig3a", "fig3b", "fig3c"].contains(&t.name.as_str()) {

@@ -95,14 +95,6 @@ impl Schedule {
         }
     }
 
-    /// One period of `period` steps of which the last `fraction` is on `second` (Figs 4a, 4b:
-    /// fluid then friction).
-    pub fn periodic(first: MediumIx, second: MediumIx, period: u64, fraction: f64) -> Self {
-        let p = period.max(1);
-        let first_steps = ((1.0 - fraction) * p as f64).round() as u64;
-        Schedule::Segments { segments: vec![(first, first_steps), (second, p - first_steps)] }
-    }
-
     /// Seeded random segments cycling through `media` in order, lengths uniform in `[min, max]`,
     /// until `total` steps are covered (Fig 5: fluid, friction, fluid, …).
     pub fn random_segments(seed: u64, total: u64, min: u64, max: u64, media: &[MediumIx]) -> Self {
@@ -150,8 +142,6 @@ pub struct RobotEnv {
     rng: Pcg64,
     rates: Vec<f64>,
     last_media: Vec<MediumIx>,
-    /// Per env: spheres touching the substrate during the last step.
-    last_on_substrate: Vec<u8>,
     /// Per env: the last step's arm lengths before it, then the rates the physics applied.
     model_x: Vec<f64>,
     /// Per env: the last step's exact reward.
@@ -172,7 +162,8 @@ impl RobotEnv {
     /// env.reset(&mut obs);
     /// let mut out = StepBatch::new(1, 2);
     /// env.step(&[-1.0, 0.0], &mut out);
-    /// assert_eq!((env.last_media()[0], env.last_on_substrate()[0]), (1, 3));
+    /// assert_eq!(env.last_media()[0], 1);
+    /// assert!(env.simulator(1).contacts().iter().all(|c| c.on_substrate()));
     /// ```
     pub fn new(
         params: Params,
@@ -204,7 +195,6 @@ impl RobotEnv {
             rng: Pcg64::new(seed as u128, 0xa02b_dbf7_bb3c_0a7a),
             rates: vec![0.0; n_arms],
             last_media: vec![schedule.medium_at(0, 0); num_envs],
-            last_on_substrate: vec![0; num_envs],
             schedule,
             model_x: vec![0.0; 2 * n_arms * num_envs],
             model_y: vec![0.0; num_envs],
@@ -235,12 +225,6 @@ impl RobotEnv {
     /// The medium each environment stepped in at its last step.
     pub fn last_media(&self) -> &[MediumIx] {
         &self.last_media
-    }
-
-    /// How many spheres of each environment touched the substrate during its last step (in an
-    /// interface medium this follows the chain across the shoreline).
-    pub fn last_on_substrate(&self) -> &[u8] {
-        &self.last_on_substrate
     }
 
     /// The simulator of medium `m` (its contacts are those of the last step taken in it).
@@ -300,7 +284,6 @@ impl VecEnv for RobotEnv {
             let rep = sim.step(&mut self.chains[e], &self.rates).expect("finite, well-sized actions");
             x[k..].copy_from_slice(rep.rates);
             let reward = rep.reward;
-            self.last_on_substrate[e] = sim.contacts().iter().filter(|c| c.on_substrate()).count() as u8;
             self.model_y[e] = reward;
             out.rewards[e] = reward as f32;
             out.terminated[e] = false;
@@ -336,10 +319,10 @@ mod tests {
         assert_eq!((0..4).map(|k| three.medium_at(10 * k, 0)).collect::<Vec<_>>(), vec![2, 0, 1, 2]);
     }
 
-    /// Fig 4a: 10 % of every period on friction.
+    /// Fig 4a: 10 % of every period on friction, the period repeated.
     #[test]
     fn periodic_step_schedule_has_the_friction_fraction() {
-        let s = Schedule::periodic(VISCOUS, FRICTION, 200, 0.1);
+        let s = Schedule::Segments { segments: vec![(VISCOUS, 180), (FRICTION, 20)] };
         let friction = (0..2000).filter(|&t| s.medium_at(0, t) == FRICTION).count();
         assert_eq!(friction, 200);
         assert_eq!(s.medium_at(0, 179), VISCOUS);

@@ -94,6 +94,11 @@ impl TrainingRecord {
         (0..self.context_media.len()).max_by_key(|&k| (steps(k), std::cmp::Reverse(k))).unwrap_or(0)
     }
 
+    /// The medium of the last training episode (what the agent's detector saw last).
+    pub fn last_medium(&self) -> Option<MediumIx> {
+        self.episode_media.last().map(|&m| m as MediumIx)
+    }
+
     /// Training steps taken (by every context, in every medium).
     pub fn steps(&self) -> u64 {
         self.context_media.iter().flatten().sum()

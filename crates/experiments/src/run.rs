@@ -324,7 +324,7 @@ pub fn run_job(job: Job, exp: &Experiment, progress: &dyn Fn(u64)) -> Result<(Ag
         scores.push(score(&agent, ctx, m, exp)?);
         gaits.push(gait(&agent, ctx, m, exp)?);
     }
-    let last = training.episode_media.last().map_or(exp.cycle()[0], |&m| m as MediumIx);
+    let last = training.last_medium().unwrap_or(exp.cycle()[0]);
     let tests = exp
         .tests()
         .iter()

@@ -233,9 +233,7 @@ fn noise(
         let mut reward: Vec<(String, Vec<f64>)> = AgentKind::all(exp).iter().map(|k| (k.name(), vec![])).collect();
         for (job, agent) in agents {
             // As in the tests: the last training medium counts as the one before step 0.
-            let last = record_of(results, job)
-                .and_then(|r| r.training.episode_media.last())
-                .map_or(exp.cycle()[0], |&m| m as MediumIx);
+            let last = record_of(results, job).and_then(|r| r.training.last_medium()).unwrap_or(exp.cycle()[0]);
             let tr = crate::run::trace(agent, last, &t, &noisy)?;
             let per_step = tr.displacement.last().copied().unwrap_or(0.0) as f64 / steps as f64;
             if let Some(r) = reward.iter_mut().find(|r| r.0 == job.kind.name()) {

@@ -13,9 +13,11 @@
 //!   default 6 nodes, proven against an independent RK4 integration in the tests);
 //! * friction: `v` depends on the rates only, constant over the step: exact;
 //! * mixed: piecewise smooth in `t`; the step is bisected where the stick/slip regime changes
-//!   and each smooth piece is integrated by Gauss–Legendre.
+//!   and each smooth piece is integrated by Gauss–Legendre;
+//! * interface: each sphere's contact is read off its position at the step's start, then the
+//!   step is the viscous, friction or mixed one of those contacts.
 //!
-//! **Brownian noise** ([`Simulator::with_thermal_noise`], viscous medium). Thermal forces `ξ_i` of
+//! **Brownian noise** ([`Simulator::with_thermal_noise`]). Thermal forces `ξ_i` of
 //! the fluid at temperature `T` act on every sphere, white in time with the covariance the
 //! fluctuation–dissipation theorem gives the resistance `K = G⁻¹`: `⟨ξ(t) ξ(t')ᵀ⟩ = 2 k_BT K
 //! δ(t − t')`. The arms are prescribed, so the chain's only free coordinate is its translation, and
@@ -29,6 +31,9 @@
 //! depends on `t` only through the prescribed arm lengths, so the noise of a step is Gaussian with
 //! variance `2 ∫_0^Δt D dt` — the limit of Euler–Maruyama sub-steps, sampled exactly here (the
 //! integral by the step's Gauss–Legendre rule). `k_BT = 0` is the deterministic step bit for bit.
+//! In a mixed step only the fluid spheres feel thermal forces (the dry contact is athermal): one
+//! step-averaged force `F` of variance `2 k_BT (1ᵀK_ff1)/Δt`, taken at the step's start, enters the
+//! force balance (`B → B − F` in [`crate::mixed`]); a step wholly on the substrate has no noise.
 //!
 //! **Bounds.** Each rate is clipped to `[−a_max, a_max]`, then reduced so that the arm lands
 //! exactly on its bound at the end of the step, keeping the rate uniform:
@@ -306,16 +311,13 @@ impl Simulator {
                 (friction::solve(&self.b, coefficients, &mut self.forces, &mut self.order), false)
             }
             Medium::Mixed { .. } => (self.mixed(chain.arms())?, false),
-            Medium::Interface { ref boundaries, ref regions, ref coefficients } => {
+            Medium::Interface { ref coefficients, .. } => {
                 // Each sphere's contact where it stands at the step's start.
-                let (mut x, mut changed) = (chain.x1(), false);
-                for i in 0..self.n {
-                    if i > 0 {
-                        x += chain.arms()[i - 1];
-                    }
-                    let c = regions[boundaries.partition_point(|&b| b <= x)];
-                    changed |= self.contacts[i] != c;
-                    self.contacts[i] = c;
+                let mut changed = false;
+                for (c, x) in self.contacts.iter_mut().zip(chain.positions()) {
+                    let here = self.medium.contact_at(x).expect("an interface has a contact everywhere");
+                    changed |= *c != here;
+                    *c = here;
                 }
                 let fluid = self.contacts.iter().filter(|c| c.in_fluid()).count();
                 let sub = self.contacts.iter().filter(|c| c.on_substrate()).count();
@@ -324,6 +326,7 @@ impl Simulator {
                 } else if fluid == 0 {
                     (friction::solve(&self.b, coefficients, &mut self.forces, &mut self.order), false)
                 } else {
+                    // (`w_all` is empty until the first mixed step indexes the spheres)
                     if changed || self.mix.w_all.is_empty() {
                         self.mix.set(&self.contacts, coefficients);
                     }
