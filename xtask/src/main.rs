@@ -6,10 +6,14 @@
 //!   (`study-three-media`, `study-crossing`, `study-noise`, `study-similar`: docs/studies.md);
 //! * `cargo xtask figures [--out DIR]` — redraw the SVGs and `REPORT.md` from saved CSV/JSON;
 //! * `cargo xtask merge --out DIR SHARD_DIR…` — assemble the outputs of `--shard` runs;
-//! * `cargo xtask bench` — run the benchmarks of every crate.
+//! * `cargo xtask bench` — run the benchmarks of every crate;
+//! * `cargo xtask modules` — draw the module graph of every crate and check it: no circle, and
+//!   `experiments`' imports going down the layers its `lib.rs` documents ([`modules`]).
 //!
 //! The experiment commands build the `microbot` program in release mode and pass the arguments
 //! on (`microbot reproduce --help` documents them).
+
+mod modules;
 
 use std::process::{Command, ExitCode};
 
@@ -38,13 +42,22 @@ fn main() -> ExitCode {
         }
         Some(sub @ ("reproduce" | "figures" | "merge")) => {
             let mut cmd = cargo();
-            cmd.args(["run", "--quiet", "--release", "--package", "experiments", "--bin", "microbot", "--", sub])
+            cmd.args(["run", "--quiet", "--release", "--package", "microbot-cli", "--bin", "microbot", "--", sub])
                 .args(&args[1..]);
             status(cmd)
         }
+        Some("modules") => {
+            let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("the workspace");
+            print!("{}", modules::render(&modules::workspace(root)));
+            let v = modules::violations(root);
+            for line in &v {
+                eprintln!("error: {line}");
+            }
+            if v.is_empty() { ExitCode::SUCCESS } else { ExitCode::FAILURE }
+        }
         _ => {
             eprintln!(
-                "usage: cargo xtask <reproduce|figures|merge|bench> [ARGS]  (see `cargo xtask reproduce --help`)"
+                "usage: cargo xtask <reproduce|figures|merge|bench|modules> [ARGS]  (see `cargo xtask reproduce --help`)"
             );
             ExitCode::from(2)
         }

@@ -6,7 +6,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
-    let proto = LinearGaussian::new(4, 1, Features::Polynomial { degree: 3 }, LinearParams::default()).unwrap();
+    let proto = LinearGaussian::new(4, 1, Features::Polynomial { degree: 3 }, LinearParams::default().check().unwrap())
+        .unwrap();
     let xs: Vec<[f64; 4]> = (0..1024)
         .map(|k| {
             let k = k as f64;
@@ -24,7 +25,7 @@ fn bench(c: &mut Criterion) {
     }
     let params =
         DetectorParams { min_samples: 100, threshold: 1e12, sigma_max: f64::INFINITY, ..DetectorParams::default() };
-    let mut det = Detector::with_models(params, proto, models).unwrap();
+    let mut det = Detector::with_models(params.check().unwrap(), proto, models).unwrap();
     let mut k = 0;
     c.bench_function("observe_k4_in4_out1_deg3", |b| {
         b.iter(|| {

@@ -68,7 +68,7 @@ impl<F: FnMut(&mut Pcg64, &mut [f64], &mut [f64])> Stream for F {
 /// let params = DetectorParams { threshold: 3.0, density_floor: None, kappa: 1e3, ..DetectorParams::default() };
 /// let make = || {
 ///     let a = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
-///     Detector::with_models(params.clone(), a.clone(), vec![a, FixedGaussian::new(1, vec![1.0], vec![1.0]).unwrap()]).unwrap()
+///     Detector::with_models(params.clone().check().unwrap(), a.clone(), vec![a, FixedGaussian::new(1, vec![1.0], vec![1.0]).unwrap()]).unwrap()
 /// };
 /// let normal = |rng: &mut rand_pcg::Pcg64, _x: &mut [f64], y: &mut [f64]| y[0] = StandardNormal.sample(rng);
 /// let rl = calibration::run_lengths(make, normal, 200, 100_000, 42);

@@ -25,7 +25,7 @@
 //! Without the floor and with exact models this is Page's CUSUM on log-likelihood ratios:
 //! false-alarm run length `≥ e^h` (Lorden), mean delay `≈ h / KL` (see [`crate::calibration`]).
 
-use crate::params::{Checked, IntoChecked};
+use crate::params::DetectorValidParams;
 use crate::{DetectError, DetectorParams, PartialModel};
 
 /// What one observation did.
@@ -96,7 +96,7 @@ impl Statistics<'_> {
 /// // Two known contexts, N(0, 1) (current) and N(3, 1); a stream from the second.
 /// let params = DetectorParams { threshold: 10.0, density_floor: None, ..DetectorParams::default() };
 /// let proto = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
-/// let mut det = Detector::with_models(params, proto.clone(), vec![proto, FixedGaussian::new(1, vec![3.0], vec![1.0]).unwrap()]).unwrap();
+/// let mut det = Detector::with_models(params.check().unwrap(), proto.clone(), vec![proto, FixedGaussian::new(1, vec![3.0], vec![1.0]).unwrap()]).unwrap();
 /// let mut events = vec![];
 /// for _ in 0..5 {
 ///     events.push(det.observe(&[0.0], &[3.0]).unwrap());
@@ -108,7 +108,7 @@ impl Statistics<'_> {
 /// ```
 #[derive(Debug, Clone)]
 pub struct Detector<M> {
-    params: Checked,
+    params: DetectorValidParams,
     prototype: M,
     models: Vec<M>,
     /// Everything that evolves besides the models (saved as it is in [`DetectorState`]).
@@ -161,8 +161,8 @@ impl<M: PartialModel + Clone> Detector<M> {
     ///
     /// ```
     /// use context_detect::{Detector, DetectorParams, Features, LinearGaussian, LinearParams};
-    /// let proto = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default()).unwrap();
-    /// let mut det = Detector::new(DetectorParams { min_samples: 1, ..DetectorParams::default() }, proto).unwrap();
+    /// let proto = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default().check().unwrap()).unwrap();
+    /// let mut det = Detector::new(DetectorParams { min_samples: 1, ..DetectorParams::default() }.check().unwrap(), proto).unwrap();
     /// det.observe(&[0.5], &[1.0]).unwrap();
     /// let json = serde_json::to_string(&det.state(LinearGaussian::state)).unwrap();
     /// let restore = |s| LinearGaussian::from_state(s, Features::Raw);
@@ -174,7 +174,7 @@ impl<M: PartialModel + Clone> Detector<M> {
     /// ```
     pub fn state<S>(&self, save: impl Fn(&M) -> S) -> DetectorState<S> {
         DetectorState {
-            params: self.params.raw().clone(),
+            params: self.params.params().clone(),
             prototype: save(&self.prototype),
             models: self.models.iter().map(&save).collect(),
             c: self.c.clone(),
@@ -189,12 +189,12 @@ impl<M: PartialModel + Clone> Detector<M> {
         let prototype = load(state.prototype)?;
         let models = state.models.into_iter().map(&load).collect::<Result<Vec<_>, _>>()?;
         let k = models.len();
-        let mut det = Self::with_models(state.params, prototype, models)?;
+        let mut det = Self::with_models(state.params.check()?, prototype, models)?;
         let bad = |reason: String| Err(DetectError::InvalidParam { field: "state", reason });
         if state.c.current >= k || state.c.w.len() != k || state.c.ll.len() != k || state.c.since_zero.len() != k {
             return bad(format!("{k} contexts, but current {} and {} statistics", state.c.current, state.c.w.len()));
         }
-        if state.c.recent.len() != det.c.recent.len() || state.c.recent_len > det.params.raw().forget_on_switch {
+        if state.c.recent.len() != det.c.recent.len() || state.c.recent_len > det.params.params().forget_on_switch {
             return bad("the buffer of recent transitions does not match forget_on_switch".into());
         }
         det.c = state.c;
@@ -212,14 +212,13 @@ fn log_add_exp(a: f64, b: f64) -> f64 {
 
 impl<M: PartialModel + Clone> Detector<M> {
     /// A detector with one fresh context (id 0) cloned from `prototype`.
-    pub fn new(params: impl IntoChecked, prototype: M) -> Result<Self, DetectError> {
+    pub fn new(params: DetectorValidParams, prototype: M) -> Result<Self, DetectError> {
         let first = prototype.clone();
         Self::with_models(params, prototype, vec![first])
     }
 
     /// A detector that already knows `models` (context `i` = `models[i]`; context 0 is current).
-    pub fn with_models(params: impl IntoChecked, prototype: M, models: Vec<M>) -> Result<Self, DetectError> {
-        let params = params.into_checked()?;
+    pub fn with_models(params: DetectorValidParams, prototype: M, models: Vec<M>) -> Result<Self, DetectError> {
         let (dx, dy) = (prototype.input_dim(), prototype.output_dim());
         if models.is_empty() {
             return Err(DetectError::InvalidParam { field: "models", reason: "at least one context is needed".into() });
@@ -227,7 +226,7 @@ impl<M: PartialModel + Clone> Detector<M> {
         if let Some(m) = models.iter().find(|m| m.input_dim() != dx || m.output_dim() != dy) {
             return Err(DetectError::Dimension { what: "model", expected: dy, got: m.output_dim() });
         }
-        let dims: Vec<usize> = params.raw().likelihood_on.clone().unwrap_or_else(|| (0..dy).collect());
+        let dims: Vec<usize> = params.params().likelihood_on.clone().unwrap_or_else(|| (0..dy).collect());
         if let Some(&j) = dims.iter().find(|&&j| j >= dy) {
             return Err(DetectError::InvalidParam {
                 field: "likelihood_on",
@@ -235,7 +234,7 @@ impl<M: PartialModel + Clone> Detector<M> {
             });
         }
         let k = models.len();
-        let cap = params.raw().forget_on_switch;
+        let cap = params.params().forget_on_switch;
         Ok(Self {
             prototype,
             c: Cusum {
@@ -277,7 +276,7 @@ impl<M: PartialModel + Clone> Detector<M> {
 
     /// The validated parameters.
     pub fn params(&self) -> &DetectorParams {
-        self.params.raw()
+        self.params.params()
     }
 
     /// Statistics after the last observation.
@@ -305,7 +304,7 @@ impl<M: PartialModel + Clone> Detector<M> {
 
     /// As [`Self::log_lik`], for the prediction already in `self.mean`, `self.var`.
     fn log_lik_of_prediction(&self, y: &[f64]) -> (f64, f64) {
-        let eps = self.params.raw().variance_epsilon;
+        let eps = self.params.params().variance_epsilon;
         let (mut quad, mut logdet) = (0.0, 0.0);
         for &j in &self.dims {
             let v = self.var[j] + eps;
@@ -320,7 +319,7 @@ impl<M: PartialModel + Clone> Detector<M> {
     }
 
     fn floor(&self, log_density: f64) -> f64 {
-        match self.params.raw().density_floor {
+        match self.params.params().density_floor {
             Some(f) => log_add_exp(log_density, f.ln()),
             None => log_density,
         }
@@ -348,7 +347,7 @@ impl<M: PartialModel + Clone> Detector<M> {
         self.check(x, y)?;
         let t = self.c.steps;
         self.c.steps += 1;
-        let raw = self.params.raw();
+        let raw = self.params.params();
         let (min_samples, sigma_max, kappa) = (raw.min_samples, raw.sigma_max, raw.kappa);
         let c = self.c.current;
         let mut event = Event::Stay;
@@ -367,7 +366,7 @@ impl<M: PartialModel + Clone> Detector<M> {
                     self.c.w[k] = (self.c.w[k] + lk - lc).max(0.0);
                 }
             }
-            let can_create = self.params.raw().max_contexts.is_none_or(|m| self.models.len() < m);
+            let can_create = self.params.params().max_contexts.is_none_or(|m| self.models.len() < m);
             if can_create {
                 self.c.w_new = (self.c.w_new + self.c.ll_new - lc).max(0.0);
             }
@@ -413,7 +412,7 @@ impl<M: PartialModel + Clone> Detector<M> {
 
     fn switch_to(&mut self, next: usize) {
         let (dx, dy) = (self.prototype.input_dim(), self.prototype.output_dim());
-        let cap = self.params.raw().forget_on_switch;
+        let cap = self.params.params().forget_on_switch;
         let stride = dx + dy;
         let old = self.c.current;
         for i in 0..self.c.recent_len {
@@ -429,7 +428,7 @@ impl<M: PartialModel + Clone> Detector<M> {
     }
 
     fn remember(&mut self, x: &[f64], y: &[f64]) {
-        let cap = self.params.raw().forget_on_switch;
+        let cap = self.params.params().forget_on_switch;
         if cap == 0 {
             return;
         }

@@ -13,9 +13,9 @@
 //!
 //! ```
 //! use context_detect::{Detector, DetectorParams, Event, Features, LinearGaussian, LinearParams};
-//! let proto = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default()).unwrap();
+//! let proto = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default().check().unwrap()).unwrap();
 //! let params = DetectorParams { min_samples: 200, threshold: 20.0, ..DetectorParams::default() };
-//! let mut det = Detector::new(params, proto).unwrap();
+//! let mut det = Detector::new(params.check().unwrap(), proto).unwrap();
 //! let mut events = vec![];
 //! for t in 0..2000 {
 //!     let x = ((t * 37) % 100) as f64 / 50.0 - 1.0;
@@ -39,6 +39,6 @@ pub mod params;
 
 pub use detector::{Detector, DetectorState, Event, Statistics};
 pub use error::DetectError;
-pub use linear::{FeatureFn, Features, LinearGaussian, LinearParams, LinearState, MAX_FEATURES};
+pub use linear::{FeatureFn, Features, LinearGaussian, LinearParams, LinearState, LinearValidParams, MAX_FEATURES};
 pub use model::{FixedGaussian, PartialModel};
-pub use params::DetectorParams;
+pub use params::{DetectorParams, DetectorValidParams};

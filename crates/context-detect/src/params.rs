@@ -1,4 +1,4 @@
-//! Detector parameters, validated once.
+//! Detector parameters, validated once: [`DetectorParams::check`] → [`DetectorValidParams`].
 
 use serde::{Deserialize, Serialize};
 
@@ -56,7 +56,7 @@ impl Default for DetectorParams {
 
 impl DetectorParams {
     /// Validate every field (the target dimension count is checked when the detector is built).
-    pub fn check(&self) -> Result<Checked, DetectError> {
+    pub fn check(&self) -> Result<DetectorValidParams, DetectError> {
         let bad = |field, reason: String| Err(DetectError::InvalidParam { field, reason });
         let pos = |v: f64| v.is_finite() && v > 0.0;
         if !pos(self.threshold) {
@@ -90,44 +90,24 @@ impl DetectorParams {
         if self.max_contexts == Some(0) {
             return bad("max_contexts", "must be ≥ 1".into());
         }
-        Ok(Checked { raw: self.clone() })
+        Ok(DetectorValidParams { raw: self.clone() })
     }
 }
 
-/// Validated detector parameters.
+/// Validated detector parameters (from [`DetectorParams::check`]; what
+/// [`Detector::new`](crate::Detector::new) takes).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Checked {
+pub struct DetectorValidParams {
     raw: DetectorParams,
 }
 
-/// Detector parameters, checked or not: [`Detector::new`](crate::Detector::new) and
-/// [`Detector::with_models`](crate::Detector::with_models) take either — raw
-/// [`DetectorParams`] are checked there, [`Checked`] ones (from [`DetectorParams::check`], done
-/// once, e.g. when a configuration is read) are taken as they are.
-pub trait IntoChecked {
-    /// The checked parameters.
-    fn into_checked(self) -> Result<Checked, DetectError>;
-}
-
-impl IntoChecked for DetectorParams {
-    fn into_checked(self) -> Result<Checked, DetectError> {
-        self.check()
-    }
-}
-
-impl IntoChecked for Checked {
-    fn into_checked(self) -> Result<Checked, DetectError> {
-        Ok(self)
-    }
-}
-
-impl Checked {
+impl DetectorValidParams {
     /// `h`.
     pub fn threshold(&self) -> f64 {
         self.raw.threshold
     }
-    /// The raw parameters.
-    pub fn raw(&self) -> &DetectorParams {
+    /// The parameters as written (every field checked).
+    pub fn params(&self) -> &DetectorParams {
         &self.raw
     }
 }

@@ -18,7 +18,7 @@ fn classic(h: f64) -> impl Fn() -> Detector<FixedGaussian> {
         };
         let a = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
         let b = FixedGaussian::new(1, vec![1.0], vec![1.0]).unwrap();
-        Detector::with_models(params, a.clone(), vec![a, b]).unwrap()
+        Detector::with_models(params.check().unwrap(), a.clone(), vec![a, b]).unwrap()
     }
 }
 
@@ -61,7 +61,7 @@ fn new_context_statistic_drifts_down_without_change() {
         let params =
             DetectorParams { density_floor: None, variance_epsilon: 0.0, threshold: 1e9, ..DetectorParams::default() };
         let m = FixedGaussian::new(1, vec![0.0; d], vec![0.25; d]).unwrap();
-        let mut det = Detector::new(params, m).unwrap();
+        let mut det = Detector::new(params.check().unwrap(), m).unwrap();
         let mut rng = Pcg64::seed_from_u64(d as u64);
         let n = 20000;
         let mut sum = 0.0;
@@ -90,7 +90,7 @@ fn new_context_statistic_drifts_down_without_change() {
 fn shift_below_sensitivity_never_fires() {
     let make = || {
         let params = DetectorParams { density_floor: None, variance_epsilon: 0.0, ..DetectorParams::default() };
-        Detector::new(params, FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap()).unwrap()
+        Detector::new(params.check().unwrap(), FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap()).unwrap()
     };
     let rl = run_lengths(make, gaussian(1.0), 20, 20_000, 3);
     assert_eq!(rl.censored, 20, "fired on a sub-threshold shift: {:?}", rl.lengths);

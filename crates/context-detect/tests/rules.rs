@@ -21,13 +21,13 @@ fn log_likelihood_is_the_diagonal_gaussian_density() {
     let (mu, var) = (vec![0.3, -1.0], vec![0.5, 2.0]);
     let y = [0.9, 0.2];
     let m = FixedGaussian::new(1, mu.clone(), var.clone()).unwrap();
-    let mut det = Detector::new(exact(1e9), m.clone()).unwrap();
+    let mut det = Detector::new(exact(1e9).check().unwrap(), m.clone()).unwrap();
     det.observe(&[0.0], &y).unwrap();
     let closed: f64 = (0..2).map(|j| Normal::new(mu[j], var[j].sqrt()).unwrap().ln_pdf(y[j])).sum();
     assert_abs_diff_eq!(det.statistics().log_lik[0], closed, epsilon = 1e-12);
 
     let floored = DetectorParams { threshold: 1e9, variance_epsilon: 0.0, ..DetectorParams::default() };
-    let mut det = Detector::new(floored, m).unwrap();
+    let mut det = Detector::new(floored.check().unwrap(), m).unwrap();
     det.observe(&[0.0], &y).unwrap();
     let p: f64 = (0..2).map(|j| Normal::new(mu[j], var[j].sqrt()).unwrap().pdf(y[j])).product();
     assert_abs_diff_eq!(det.statistics().log_lik[0], (p + 1e-8).ln(), epsilon = 1e-12);
@@ -40,13 +40,13 @@ fn log_likelihood_is_the_diagonal_gaussian_density() {
 fn likelihood_uses_only_the_selected_dimensions() {
     let m = FixedGaussian::new(1, vec![0.0, 0.0], vec![1.0, 1.0]).unwrap();
     let params = DetectorParams { likelihood_on: Some(vec![1]), ..exact(1e9) };
-    let mut det = Detector::new(params, m).unwrap();
+    let mut det = Detector::new(params.check().unwrap(), m).unwrap();
     det.observe(&[0.0], &[1e3, 0.5]).unwrap();
     let closed = Normal::new(0.0, 1.0).unwrap().ln_pdf(0.5);
     assert_abs_diff_eq!(det.statistics().log_lik[0], closed, epsilon = 1e-12);
     let bad = DetectorParams { likelihood_on: Some(vec![2]), ..exact(1e9) };
     assert!(matches!(
-        Detector::new(bad, FixedGaussian::new(1, vec![0.0; 2], vec![1.0; 2]).unwrap()),
+        Detector::new(bad.check().unwrap(), FixedGaussian::new(1, vec![0.0; 2], vec![1.0; 2]).unwrap()),
         Err(DetectError::InvalidParam { field: "likelihood_on", .. })
     ));
 }
@@ -54,9 +54,9 @@ fn likelihood_uses_only_the_selected_dimensions() {
 /// Gate closed (too few samples) → statistics frozen, not reset; once open they move again.
 #[test]
 fn closed_gate_freezes_statistics() {
-    let proto = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default()).unwrap();
+    let proto = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default().check().unwrap()).unwrap();
     let params = DetectorParams { min_samples: 50, threshold: 1e9, ..DetectorParams::default() };
-    let mut det = Detector::new(params, proto).unwrap();
+    let mut det = Detector::new(params.check().unwrap(), proto).unwrap();
     // The gate needs n_c > 50 before an observation: the first 51 find it closed.
     for t in 0..51 {
         det.observe(&[t as f64 / 50.0], &[t as f64 / 50.0]).unwrap();
@@ -72,9 +72,9 @@ fn closed_gate_freezes_statistics() {
 /// σ_max closes the gate on a model that is not yet sure of its mean.
 #[test]
 fn epistemic_uncertainty_closes_the_gate() {
-    let proto = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default()).unwrap();
+    let proto = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default().check().unwrap()).unwrap();
     let params = DetectorParams { min_samples: 0, sigma_max: 1e-9, threshold: 1e9, ..DetectorParams::default() };
-    let mut det = Detector::new(params, proto).unwrap();
+    let mut det = Detector::new(params.check().unwrap(), proto).unwrap();
     for t in 0..100 {
         det.observe(&[t as f64], &[1.0]).unwrap();
         assert!(!det.statistics().gate_open);
@@ -85,9 +85,9 @@ fn epistemic_uncertainty_closes_the_gate() {
 /// old context's model forgets its last `forget_on_switch` transitions.
 #[test]
 fn switch_resets_statistics_and_assigns_the_trigger() {
-    let proto = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default()).unwrap();
+    let proto = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default().check().unwrap()).unwrap();
     let params = DetectorParams { min_samples: 100, threshold: 30.0, forget_on_switch: 7, ..DetectorParams::default() };
-    let mut det = Detector::new(params, proto).unwrap();
+    let mut det = Detector::new(params.check().unwrap(), proto).unwrap();
     let mut t = 0;
     loop {
         let x = (t % 20) as f64 / 10.0 - 1.0;
@@ -124,7 +124,7 @@ fn ties_go_to_the_new_context() {
     let cur = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
     let known = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
     let params = DetectorParams { kappa, threshold: 5.0, ..exact(5.0) };
-    let mut det = Detector::with_models(params, cur.clone(), vec![cur, known]).unwrap();
+    let mut det = Detector::with_models(params.check().unwrap(), cur.clone(), vec![cur, known]).unwrap();
     let mut e = Event::Stay;
     // y = κ + 1 = 3: ℓ_known = ℓ_c, so W_known stays 0; W_new grows by ½(9 − 4) = 2.5.
     for _ in 0..3 {
@@ -135,7 +135,7 @@ fn ties_go_to_the_new_context() {
     let a = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
     let b = FixedGaussian::new(1, vec![3.0], vec![1.0]).unwrap();
     let params = DetectorParams { kappa: 1e3, threshold: 5.0, ..exact(5.0) };
-    let mut det = Detector::with_models(params, a.clone(), vec![a, b.clone(), b]).unwrap();
+    let mut det = Detector::with_models(params.check().unwrap(), a.clone(), vec![a, b.clone(), b]).unwrap();
     let mut e = Event::Stay;
     while e == Event::Stay {
         e = det.observe(&[0.0], &[3.0]).unwrap();
@@ -154,7 +154,7 @@ fn exact_tie_with_new_context_creates() {
     let cur = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
     let known = FixedGaussian::new(1, vec![2.0], vec![1.0]).unwrap();
     let params = DetectorParams { kappa: 1.0, ..exact(10.0) };
-    let mut det = Detector::with_models(params, cur.clone(), vec![cur, known]).unwrap();
+    let mut det = Detector::with_models(params.check().unwrap(), cur.clone(), vec![cur, known]).unwrap();
     let mut e = Event::Stay;
     for _ in 0..3 {
         e = det.observe(&[0.0], &[3.0]).unwrap();
@@ -168,7 +168,8 @@ fn exact_tie_with_new_context_creates() {
 #[test]
 fn bad_observations_are_errors() {
     let mut det =
-        Detector::new(DetectorParams::default(), FixedGaussian::new(2, vec![0.0], vec![1.0]).unwrap()).unwrap();
+        Detector::new(DetectorParams::default().check().unwrap(), FixedGaussian::new(2, vec![0.0], vec![1.0]).unwrap())
+            .unwrap();
     assert_eq!(det.observe(&[0.0], &[0.0]), Err(DetectError::Dimension { what: "input", expected: 2, got: 1 }));
     assert!(matches!(
         det.observe(&[0.0, f64::NAN], &[0.0]),
@@ -193,10 +194,10 @@ fn piecewise_streams_are_segmented_and_recurring_contexts_reidentified() {
     let sigma = 0.2;
     let schedule = [0usize, 1, 0, 1, 2];
     let seg = 3000;
-    let proto = LinearGaussian::new(2, 1, Features::Raw, LinearParams::default()).unwrap();
+    let proto = LinearGaussian::new(2, 1, Features::Raw, LinearParams::default().check().unwrap()).unwrap();
     let params =
         DetectorParams { min_samples: 1000, threshold: 100.0, density_floor: None, ..DetectorParams::default() };
-    let mut det = Detector::new(params.clone(), proto).unwrap();
+    let mut det = Detector::new(params.clone().check().unwrap(), proto).unwrap();
     let mut rng = Pcg64::seed_from_u64(11);
     let mut events = vec![];
     let mut kl_sum = vec![0.0; schedule.len()];

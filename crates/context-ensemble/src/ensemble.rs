@@ -9,7 +9,7 @@ use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 
 use crate::net::Layout;
-use crate::params::{Backend, Checked, MAX_OUTPUT, MAX_WIDTH, MemoryKind};
+use crate::params::{EnsembleValidParams, MAX_OUTPUT, MAX_WIDTH, MemoryKind};
 use crate::{EnsembleError, EnsembleParams};
 
 /// Per-dimension standardisation `z = (v − mean) / std`, fitted on the memory at every fit
@@ -91,17 +91,6 @@ pub struct EnsembleState {
 
 const FORMAT: &str = "context-ensemble state v1";
 
-#[allow(deprecated)] // burn 0.22 prefers flex; ndarray stays the default device (see the crate docs)
-fn device_for(backend: Backend) -> Device {
-    match backend {
-        Backend::Ndarray => Device::ndarray().autodiff(),
-        #[cfg(feature = "flex")]
-        Backend::Flex => Device::flex().autodiff(),
-        #[cfg(not(feature = "flex"))]
-        Backend::Flex => unreachable!("rejected by EnsembleParams::check"),
-    }
-}
-
 /// A probabilistic ensemble of MLPs predicting a Gaussian over `y` given `x`, learned from the
 /// transitions it observes (see the crate documentation for the model and its training).
 ///
@@ -120,7 +109,7 @@ fn device_for(backend: Backend) -> Device {
 /// ```
 #[derive(Debug, Clone)]
 pub struct Ensemble {
-    cfg: Checked,
+    cfg: EnsembleValidParams,
     input_dim: usize,
     output_dim: usize,
     layout: Layout,
@@ -133,7 +122,7 @@ pub struct Ensemble {
 impl Ensemble {
     /// An untrained ensemble for inputs of length `input_dim` (at most [`MAX_WIDTH`]) and targets
     /// of length `output_dim` (at most [`MAX_OUTPUT`]).
-    pub fn new(input_dim: usize, output_dim: usize, params: &Checked) -> Result<Self, EnsembleError> {
+    pub fn new(input_dim: usize, output_dim: usize, params: &EnsembleValidParams) -> Result<Self, EnsembleError> {
         let bad = |field, reason: String| Err(EnsembleError::InvalidParam { field, reason });
         if !(1..=MAX_WIDTH).contains(&input_dim) {
             return bad("input_dim", format!("must be in 1..={MAX_WIDTH}, got {input_dim}"));
@@ -141,7 +130,7 @@ impl Ensemble {
         if !(1..=MAX_OUTPUT).contains(&output_dim) {
             return bad("output_dim", format!("must be in 1..={MAX_OUTPUT}, got {output_dim}"));
         }
-        let p = params.raw();
+        let p = params.params();
         let layout = Layout::new(p.members, input_dim, &p.hidden, output_dim);
         let mut rng = Pcg64::seed_from_u64(p.seed);
         let mut theta = vec![0.0; layout.len()];
@@ -166,7 +155,7 @@ impl Ensemble {
                 fits: 0,
                 last_fit: None,
             },
-            device: device_for(p.backend),
+            device: burn_flat::device(p.backend).expect("checked by EnsembleParams::check"),
             cfg: params.clone(),
             fit_time: Duration::ZERO,
         })
@@ -174,7 +163,7 @@ impl Ensemble {
 
     /// The parameters.
     pub fn params(&self) -> &EnsembleParams {
-        self.cfg.raw()
+        self.cfg.params()
     }
 
     /// Fits done so far.
@@ -212,7 +201,7 @@ impl Ensemble {
     pub fn state(&self) -> EnsembleState {
         EnsembleState {
             format: FORMAT.into(),
-            params: self.cfg.raw().clone(),
+            params: self.cfg.params().clone(),
             input_dim: self.input_dim,
             output_dim: self.output_dim,
             learned: self.s.clone(),
@@ -260,7 +249,7 @@ impl Ensemble {
     }
 
     fn fit_inner(&mut self) {
-        let p = self.cfg.raw().clone();
+        let p = self.cfg.params().clone();
         let (dx, dy, e) = (self.input_dim, self.output_dim, p.members);
         let n = self.memory_len();
         if n < 2 {
@@ -274,20 +263,34 @@ impl Ensemble {
             self.s.memory_y.iter().enumerate().map(|(i, v)| ((v - y_mean[i % dy]) / y_std[i % dy]) as f32).collect();
         self.s.scaler = Some(Scaler { x_mean, x_std, y_mean, y_std });
 
-        let rng = &mut self.s.rng;
-        let mut perm: Vec<usize> = (0..n).collect();
-        shuffle(&mut perm, rng);
-        let n_hold = ((n as f64 * p.holdout_fraction) as usize).clamp(1, p.max_holdout.min(n - 1));
-        let (hold, train) = perm.split_at(n_hold);
-        let n_train = train.len();
-        // Each member trains on its own bootstrap resample of the training part.
-        let mut boot: Vec<Vec<usize>> =
-            (0..e).map(|_| (0..n_train).map(|_| train[rng.random_range(0..n_train)]).collect()).collect();
+        let (hold, boot) = split(n, e, &p, &mut self.s.rng);
+        let n_hold = hold.len();
+        let (best, epochs) = self.train_members(&xs, &ys, &hold, boot);
+        let hold = hold.as_slice();
+        let holdout_nll = self.holdout_nll(hold, &xs, &ys);
+        self.s.fits += 1;
+        tracing::debug!(fit = self.s.fits, samples = n, epochs, holdout_nll, "ensemble fit");
+        self.s.last_fit = Some(FitReport { samples: n, holdout: n_hold, epochs, holdout_mse: best, holdout_nll });
+    }
 
-        let mut best = vec![f64::INFINITY; e];
+    /// Train the members on their bootstrap resamples `boot` (indices into the standardised
+    /// `xs`, `ys`), epoch by epoch, evaluating each on the holdout `hold` after every epoch; keep
+    /// each member's parameters of its best epoch ([`EarlyStop`]) and stop after `patience`
+    /// epochs without improvement. Returns each member's best holdout MSE and the epochs run.
+    fn train_members(
+        &mut self,
+        xs: &[f32],
+        ys: &[f32],
+        hold: &[usize],
+        mut boot: Vec<Vec<usize>>,
+    ) -> (Vec<f64>, usize) {
+        let p = self.cfg.params().clone();
+        let (dx, dy, e) = (self.input_dim, self.output_dim, p.members);
+        let n_train = boot.first().map_or(0, Vec::len);
+        let mut stop = EarlyStop::new(e);
         let mut best_theta = self.s.theta.clone();
         let mut grad = vec![0.0f32; self.s.theta.len()];
-        let (mut since, mut epochs) = (0usize, 0usize);
+        let mut epochs = 0usize;
         let bsz = p.batch_size.min(n_train);
         for _ in 0..p.max_epochs {
             epochs += 1;
@@ -314,51 +317,31 @@ impl Ensemble {
                 }
                 self.adam(&grad, p.learning_rate);
             }
-            let mse = self.holdout_mse(hold, &xs, &ys);
-            let mut improved = false;
-            for m in 0..e {
-                if best[m].is_infinite() || (best[m] - mse[m]) / best[m] > 0.01 {
-                    best[m] = mse[m];
-                    self.layout.copy_member(m, &self.s.theta, &mut best_theta);
-                    improved = true;
-                }
+            let mse = self.holdout_mse(hold, xs, ys);
+            let improved = stop.observe(&mse);
+            for m in (0..e).filter(|&m| improved[m]) {
+                self.layout.copy_member(m, &self.s.theta, &mut best_theta);
             }
-            if improved {
+            if improved.contains(&true) {
                 let bounds = self.layout.len() - 2 * dy;
                 best_theta[bounds..].copy_from_slice(&self.s.theta[bounds..]);
-                since = 0;
-            } else {
-                since += 1;
-                if since > p.patience {
-                    break;
-                }
+            } else if stop.since > p.patience {
+                break;
             }
         }
         self.s.theta = best_theta;
-        let holdout_nll = self.holdout_nll(hold, &xs, &ys);
-        self.s.fits += 1;
-        tracing::debug!(fit = self.s.fits, samples = n, epochs, holdout_nll, "ensemble fit");
-        self.s.last_fit = Some(FitReport { samples: n, holdout: n_hold, epochs, holdout_mse: best, holdout_nll });
+        (stop.best, epochs)
     }
 
-    /// Adam (PyTorch's bias correction, ε = 10⁻⁸).
+    /// Adam with PyTorch's constants (`burn_flat::Adam::PYTORCH`, ε = 10⁻⁸).
     fn adam(&mut self, grad: &[f32], lr: f64) {
-        self.s.adam_t += 1;
-        let t = self.s.adam_t as i32;
-        let (b1, b2) = (0.9f64, 0.999f64);
-        let step = (lr / (1.0 - b1.powi(t))) as f32;
-        let c2s = (1.0 - b2.powi(t)).sqrt() as f32;
-        let (b1, b2) = (b1 as f32, b2 as f32);
-        for (((th, m), v), &g) in self.s.theta.iter_mut().zip(&mut self.s.adam_m).zip(&mut self.s.adam_v).zip(grad) {
-            *m = b1 * *m + (1.0 - b1) * g;
-            *v = b2 * *v + (1.0 - b2) * g * g;
-            *th -= step * *m / (v.sqrt() / c2s + 1e-8);
-        }
+        let slots = burn_flat::AdamSlots { m: &mut self.s.adam_m, v: &mut self.s.adam_v, t: &mut self.s.adam_t };
+        burn_flat::Adam::PYTORCH.step(&mut self.s.theta, grad, slots, lr);
     }
 
     fn holdout_mse(&self, hold: &[usize], xs: &[f32], ys: &[f32]) -> Vec<f64> {
         let (dx, dy) = (self.input_dim, self.output_dim);
-        let mut mse = vec![0.0; self.cfg.raw().members];
+        let mut mse = vec![0.0; self.cfg.params().members];
         let (mut mu, mut lv) = ([0.0f32; MAX_OUTPUT], [0.0f32; MAX_OUTPUT]);
         let mut scratch = [0.0f32; 2 * MAX_WIDTH];
         for (m, acc) in mse.iter_mut().enumerate() {
@@ -391,7 +374,7 @@ impl Ensemble {
     /// the members' variance of the mean, `Var_m μ̃_{m,j}`, per dimension.
     fn mixture(&self, xs: &[f32], mean: &mut [f64], var: &mut [f64], epi: &mut [f64]) {
         let dy = self.output_dim;
-        let e = self.cfg.raw().members;
+        let e = self.cfg.params().members;
         let (mut mu, mut lv) = ([0.0f32; MAX_OUTPUT], [0.0f32; MAX_OUTPUT]);
         let (mut s1, mut s2, mut sv) = ([0.0f64; MAX_OUTPUT], [0.0f64; MAX_OUTPUT], [0.0f64; MAX_OUTPUT]);
         let mut scratch = [0.0f32; 2 * MAX_WIDTH];
@@ -447,6 +430,56 @@ impl Ensemble {
     }
 }
 
+/// The holdout of a fit — `holdout_fraction` of the `n` stored transitions, at least one and at
+/// most `max_holdout`, drawn by a seeded shuffle — and each of the `members`' bootstrap resample
+/// of the rest. The holdout never trains: every resampled index is one of the training part.
+fn split(n: usize, members: usize, p: &EnsembleParams, rng: &mut Pcg64) -> (Vec<usize>, Vec<Vec<usize>>) {
+    let mut perm: Vec<usize> = (0..n).collect();
+    shuffle(&mut perm, rng);
+    let n_hold = ((n as f64 * p.holdout_fraction) as usize).clamp(1, p.max_holdout.min(n - 1));
+    let (hold, train) = perm.split_at(n_hold);
+    let n_train = train.len();
+    let boot = (0..members).map(|_| (0..n_train).map(|_| train[rng.random_range(0..n_train)]).collect()).collect();
+    (hold.to_vec(), boot)
+}
+
+/// Early stopping on the holdout (MBPO's rule): an epoch improves a member when it lowers the
+/// member's best holdout MSE by more than 1 % (the first epoch always does); `since` counts the
+/// epochs in a row that improved no member.
+#[derive(Debug, Clone, PartialEq)]
+struct EarlyStop {
+    best: Vec<f64>,
+    since: usize,
+}
+
+impl EarlyStop {
+    fn new(members: usize) -> Self {
+        Self { best: vec![f64::INFINITY; members], since: 0 }
+    }
+
+    /// Note one epoch's holdout MSE per member; which members it improved.
+    fn observe(&mut self, mse: &[f64]) -> Vec<bool> {
+        let improved: Vec<bool> = self
+            .best
+            .iter_mut()
+            .zip(mse)
+            .map(|(b, &m)| {
+                let better = b.is_infinite() || (*b - m) / *b > 0.01;
+                if better {
+                    *b = m;
+                }
+                better
+            })
+            .collect();
+        if improved.contains(&true) {
+            self.since = 0;
+        } else {
+            self.since += 1;
+        }
+        improved
+    }
+}
+
 fn shuffle(v: &mut [usize], rng: &mut Pcg64) {
     for i in (1..v.len()).rev() {
         let j = rng.random_range(0..=i);
@@ -467,7 +500,7 @@ impl PartialModel for Ensemble {
     /// observations, then each time the count doubles, at most `max_fit_interval` apart.
     fn observe(&mut self, x: &[f64], y: &[f64]) {
         let (dx, dy) = (self.input_dim, self.output_dim);
-        let p = self.cfg.raw();
+        let p = self.cfg.params();
         self.s.seen += 1;
         let n = self.memory_len();
         let slot = if n < p.capacity {
@@ -499,7 +532,7 @@ impl PartialModel for Ensemble {
         }
         if self.s.seen >= self.s.next_fit {
             self.fit();
-            let p = self.cfg.raw();
+            let p = self.cfg.params();
             self.s.next_fit = self.s.seen + self.s.seen.min(p.max_fit_interval).max(1);
         }
     }
@@ -543,5 +576,72 @@ impl PartialModel for Ensemble {
     /// Pairs observed and not forgotten (including those that left the memory).
     fn samples(&self) -> u64 {
         self.s.seen
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The holdout and the training part are disjoint, the holdout has `holdout_fraction` of the
+    /// data (within `[1, max_holdout]`), and every member's resample draws from the training part
+    /// only: the holdout never trains.
+    #[test]
+    fn the_holdout_never_trains() {
+        let p = EnsembleParams { holdout_fraction: 0.2, max_holdout: 30, ..EnsembleParams::default() };
+        for seed in 0..20 {
+            let mut rng = Pcg64::seed_from_u64(seed);
+            let n = 50 + 17 * seed as usize;
+            let (hold, boot) = split(n, 4, &p, &mut rng);
+            assert_eq!(hold.len(), ((n as f64 * 0.2) as usize).clamp(1, 30));
+            assert_eq!(boot.len(), 4);
+            for b in &boot {
+                assert_eq!(b.len(), n - hold.len());
+                assert!(b.iter().all(|i| *i < n && !hold.contains(i)), "seed {seed}");
+            }
+        }
+    }
+
+    /// Early stopping: the first epoch improves every member; a member improves only when its
+    /// holdout MSE falls by more than 1 %; `since` counts the epochs that improved no member and
+    /// restarts at an improvement.
+    #[test]
+    fn early_stopping_counts_epochs_without_a_one_percent_gain() {
+        let mut s = EarlyStop::new(2);
+        assert_eq!(s.observe(&[1.0, 2.0]), [true, true]);
+        assert_eq!(s.observe(&[0.995, 2.5]), [false, false]); // 0.5 % better, and worse
+        assert_eq!(s.since, 1);
+        assert_eq!(s.observe(&[0.98, 2.0]), [true, false]); // 2 % better than 1.0
+        assert_eq!((s.since, s.best.clone()), (0, vec![0.98, 2.0]));
+        s.observe(&[0.98, 2.0]);
+        s.observe(&[0.98, 2.0]);
+        assert_eq!(s.since, 2);
+    }
+
+    /// After training, each member's parameters are those of its best epoch: the holdout MSE of
+    /// the kept parameters is the best MSE early stopping recorded, not the last epoch's.
+    #[test]
+    fn early_stopping_keeps_each_members_best_epoch() {
+        let p = EnsembleParams {
+            members: 3,
+            hidden: vec![8],
+            weight_decay: vec![0.0, 0.0],
+            max_epochs: 40,
+            patience: 3,
+            learning_rate: 3e-2, // large: later epochs overshoot, so the best is not the last
+            batch_size: 16,
+            ..EnsembleParams::default()
+        };
+        let mut m = Ensemble::new(1, 1, &p.check().unwrap()).unwrap();
+        let n = 200;
+        let xs: Vec<f32> = (0..n).map(|k| ((k * 37) % n) as f32 / n as f32 * 2.0 - 1.0).collect();
+        let ys: Vec<f32> = xs.iter().map(|x| (3.0 * x).sin()).collect();
+        let (hold, boot) = split(n, 3, m.cfg.params(), &mut Pcg64::seed_from_u64(5));
+        let (best, epochs) = m.train_members(&xs, &ys, &hold, boot);
+        assert!((1..=40).contains(&epochs));
+        let kept = m.holdout_mse(&hold, &xs, &ys);
+        for (k, b) in kept.iter().zip(&best) {
+            approx::assert_relative_eq!(*k, *b, max_relative = 1e-12);
+        }
     }
 }

@@ -42,7 +42,7 @@
 //! let params = EnsembleParams { members: 3, max_epochs: 20, ..EnsembleParams::default() };
 //! let proto = Ensemble::new(1, 1, &params.check().unwrap()).unwrap();
 //! let det_params = DetectorParams { min_samples: 500, threshold: 20.0, ..DetectorParams::default() };
-//! let mut det = Detector::new(det_params, proto).unwrap();
+//! let mut det = Detector::new(det_params.check().unwrap(), proto).unwrap();
 //! let mut created = None;
 //! for t in 0..1200 {
 //!     let x = ((t * 37) % 100) as f64 / 50.0 - 1.0;
@@ -62,4 +62,4 @@ pub mod params;
 
 pub use ensemble::{Ensemble, EnsembleState, FitReport, Scaler};
 pub use error::EnsembleError;
-pub use params::{Backend, EnsembleParams, MemoryKind};
+pub use params::{Backend, EnsembleParams, EnsembleValidParams, MemoryKind};

@@ -155,20 +155,12 @@ impl Layout {
             .windows(2)
             .zip(&self.offsets)
             .map(|(w, &(wo, bo))| {
-                let wt = Tensor::<3>::from_data(
-                    TensorData::new(theta[wo..wo + e * w[0] * w[1]].to_vec(), [e, w[0], w[1]]),
-                    device,
-                )
-                .require_grad();
-                let bt =
-                    Tensor::<3>::from_data(TensorData::new(theta[bo..bo + e * w[1]].to_vec(), [e, 1, w[1]]), device)
-                        .require_grad();
+                let wt = burn_flat::upload(&theta[wo..wo + e * w[0] * w[1]], [e, w[0], w[1]], device);
+                let bt = burn_flat::upload(&theta[bo..bo + e * w[1]], [e, 1, w[1]], device);
                 (wt, bt)
             })
             .collect();
-        let bound = |at: usize| {
-            Tensor::<3>::from_data(TensorData::new(theta[at..at + d].to_vec(), [1, 1, d]), device).require_grad()
-        };
+        let bound = |at: usize| burn_flat::upload(&theta[at..at + d], [1, 1, d], device);
         let (hi, lo) = (bound(self.hi), bound(self.lo));
         let mut h = Tensor::<3>::from_data(TensorData::new(x, [e, batch, input]), device);
         let last = params.len() - 1;
@@ -199,20 +191,12 @@ impl Layout {
         grads: &mut Gradients,
         grad: &mut [f32],
     ) {
-        // Each gradient is moved out of the map (not read as a shared copy), so the backend
-        // hands over its buffer without an element-by-element copy.
-        let mut put = |t: Option<Tensor<3>>, off: usize| {
-            if let Some(g) = t {
-                let v = g.into_data().try_to_vec::<f32>().expect("f32 gradients");
-                grad[off..off + v.len()].copy_from_slice(&v);
-            }
-        };
         for ((w, b), &(wo, bo)) in params.iter().zip(&self.offsets) {
-            put(w.grad_remove(grads), wo);
-            put(b.grad_remove(grads), bo);
+            burn_flat::download(w, grads, &mut grad[wo..]);
+            burn_flat::download(b, grads, &mut grad[bo..]);
         }
-        put(hi.grad_remove(grads), self.hi);
-        put(lo.grad_remove(grads), self.lo);
+        burn_flat::download(hi, grads, &mut grad[self.hi..]);
+        burn_flat::download(lo, grads, &mut grad[self.lo..]);
     }
 }
 

@@ -15,16 +15,8 @@ pub const MAX_LAYERS: usize = 8;
 /// Largest memory (transitions kept per model).
 pub const MAX_CAPACITY: usize = 10_000_000;
 
-/// The burn device the members train on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum Backend {
-    /// burn-ndarray (always built).
-    #[default]
-    Ndarray,
-    /// burn-flex (with this crate's `flex` feature).
-    Flex,
-}
+/// The burn device the members train on (`ndarray`, or `flex` with this crate's `flex` feature).
+pub use burn_flat::Backend;
 
 /// Which transitions a full memory keeps.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -51,7 +43,7 @@ pub enum MemoryKind {
 /// use context_ensemble::EnsembleParams;
 /// let p = EnsembleParams { members: 3, hidden: vec![16], weight_decay: vec![1e-4, 1e-4], ..EnsembleParams::default() };
 /// let checked = p.check().unwrap();
-/// assert_eq!(checked.raw().members, 3);
+/// assert_eq!(checked.params().members, 3);
 /// let bad = EnsembleParams { holdout_fraction: 1.5, ..EnsembleParams::default() };
 /// assert!(bad.check().unwrap_err().to_string().contains("holdout_fraction"));
 /// ```
@@ -125,13 +117,13 @@ impl Default for EnsembleParams {
 
 /// Validated [`EnsembleParams`] (what [`crate::Ensemble::new`] takes).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Checked {
+pub struct EnsembleValidParams {
     raw: EnsembleParams,
 }
 
-impl Checked {
-    /// The parameters.
-    pub fn raw(&self) -> &EnsembleParams {
+impl EnsembleValidParams {
+    /// The parameters as written (every field checked).
+    pub fn params(&self) -> &EnsembleParams {
         &self.raw
     }
 
@@ -139,16 +131,16 @@ impl Checked {
     ///
     /// ```
     /// let c = context_ensemble::EnsembleParams::default().check().unwrap().with_seed(9);
-    /// assert_eq!(c.raw().seed, 9);
+    /// assert_eq!(c.params().seed, 9);
     /// ```
-    pub fn with_seed(self, seed: u64) -> Checked {
-        Checked { raw: EnsembleParams { seed, ..self.raw } }
+    pub fn with_seed(self, seed: u64) -> EnsembleValidParams {
+        EnsembleValidParams { raw: EnsembleParams { seed, ..self.raw } }
     }
 }
 
 impl EnsembleParams {
     /// Validate every field, naming the first one out of range.
-    pub fn check(&self) -> Result<Checked, EnsembleError> {
+    pub fn check(&self) -> Result<EnsembleValidParams, EnsembleError> {
         let bad = |field, reason: String| Err(EnsembleError::InvalidParam { field, reason });
         if !(1..=MAX_MEMBERS).contains(&self.members) {
             return bad("members", format!("must be in 1..={MAX_MEMBERS}, got {}", self.members));
@@ -203,9 +195,9 @@ impl EnsembleParams {
                 format!("bounds must be finite with min < max, got {} and {}", self.min_logvar, self.max_logvar),
             );
         }
-        if self.backend == Backend::Flex && !cfg!(feature = "flex") {
+        if !self.backend.is_available() {
             return bad("backend", "`flex` needs context-ensemble's `flex` feature".into());
         }
-        Ok(Checked { raw: self.clone() })
+        Ok(EnsembleValidParams { raw: self.clone() })
     }
 }

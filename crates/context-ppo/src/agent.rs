@@ -3,12 +3,12 @@
 use std::time::{Duration, Instant};
 
 use context_detect::{Detector, Event, PartialModel};
+use microbot_rl::PpoValidParams;
 use microbot_rl::buffer::Sample;
-use microbot_rl::config::Checked as CheckedPpo;
 use microbot_rl::{Acted, Ppo, RolloutBuffer, StepBatch, UpdateStats, VecEnv};
 
 use crate::ContextError;
-use crate::params::{Checked, NewContext};
+use crate::params::{NewContext, SwitchingValidParams};
 
 /// One step of the environment, as the agent saw and did it.
 #[derive(Debug, Clone, Copy)]
@@ -58,12 +58,22 @@ pub fn derive_seed(seed: u64, k: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// The seed of the learner of context `id` opened after the first, from the agent's root
+/// `seed`: stream `100 + id` of [`derive_seed`].
+///
+/// ```
+/// assert_eq!(context_ppo::context_learner_seed(42, 1), context_ppo::derive_seed(42, 101));
+/// ```
+pub fn context_learner_seed(seed: u64, id: usize) -> u64 {
+    derive_seed(seed, 100 + id as u64)
+}
+
 /// One PPO learner per detected context, fed one transition at a time (see the crate
 /// documentation). The first learner is seeded with `ppo.seed`; the learner of a context created
-/// later, `k`, samples from `derive_seed(seed, 100 + k)`.
+/// later, `k`, samples from [`context_learner_seed`]`(seed, k)`.
 #[derive(Debug, Clone)]
 pub struct ContextualPpo<M> {
-    ppo: CheckedPpo,
+    ppo: PpoValidParams,
     obs_dim: usize,
     act_dim: usize,
     learners: Vec<Ppo>,
@@ -71,7 +81,7 @@ pub struct ContextualPpo<M> {
     /// Index of every transition in each rollout (as the detector counts them).
     buffer_steps: Vec<Vec<u64>>,
     detector: Option<Detector<M>>,
-    params: Checked,
+    params: SwitchingValidParams,
     seed: u64,
     steps: u64,
     detector_time: Duration,
@@ -81,17 +91,17 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
     /// A fresh agent: one learner (context 0) and, optionally, a detector. A detector that
     /// already knows several contexts gets a fresh learner for each.
     pub fn new(
-        ppo: CheckedPpo,
+        ppo: PpoValidParams,
         obs_dim: usize,
         act_dim: usize,
         detector: Option<Detector<M>>,
-        params: Checked,
+        params: SwitchingValidParams,
         seed: u64,
     ) -> Result<Self, ContextError> {
         let known = detector.as_ref().map_or(1, |d| d.n_contexts());
         let mut learners = vec![Ppo::new(ppo.clone(), obs_dim, act_dim)?];
         for id in 1..known {
-            learners.push(Ppo::new(ppo.clone().with_seed(derive_seed(seed, 100 + id as u64)), obs_dim, act_dim)?);
+            learners.push(Ppo::new(ppo.clone().with_seed(context_learner_seed(seed, id)), obs_dim, act_dim)?);
         }
         Self::from_parts(learners, detector, params, seed)
     }
@@ -101,14 +111,14 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
     pub fn from_parts(
         learners: Vec<Ppo>,
         detector: Option<Detector<M>>,
-        params: Checked,
+        params: SwitchingValidParams,
         seed: u64,
     ) -> Result<Self, ContextError> {
         let first = learners.first().ok_or_else(|| ContextError::InvalidParam {
             field: "learners",
             reason: "at least one learner is needed".into(),
         })?;
-        let (ppo, obs_dim, act_dim) = (first.checked_config(), first.obs_dim(), first.act_dim());
+        let (ppo, obs_dim, act_dim) = (first.valid_params(), first.obs_dim(), first.act_dim());
         if let Some(d) = &detector
             && d.n_contexts() != learners.len()
         {
@@ -213,7 +223,7 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
             self.detector_time += start.elapsed();
             if let Event::Switched { change_at, .. } | Event::Created { change_at, .. } = event {
                 let mut dropped = 0;
-                if learn && self.params.raw().drop_after_change {
+                if learn && self.params.params().drop_after_change {
                     let steps = &mut self.buffer_steps[c];
                     let keep = steps.partition_point(|&s| s < change_at);
                     dropped = steps.len() - keep;
@@ -243,7 +253,7 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
                 let v = self.learners[c].value(next_obs, 1)[0];
                 self.buffers[c].end_segment(0, v);
             }
-            if self.buffers[c].len() >= self.params.raw().update_every {
+            if self.buffers[c].len() >= self.params.params().update_every {
                 self.close_open_segment(c, if terminated || truncated { reset_obs } else { next_obs });
                 let stats = self.learners[c].update(&self.buffers[c])?;
                 self.buffers[c].clear();
@@ -270,8 +280,8 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
 
     fn create_context(&mut self, id: usize, from: usize) -> Result<(), ContextError> {
         debug_assert_eq!(id, self.learners.len());
-        let seed = derive_seed(self.seed, 100 + id as u64);
-        let learner = match self.params.raw().new_context {
+        let seed = context_learner_seed(self.seed, id);
+        let learner = match self.params.params().new_context {
             NewContext::Copy => {
                 let mut l = self.learners[from].clone();
                 l.reseed(seed);
@@ -305,7 +315,7 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
     /// ```
     /// use context_detect::{Detector, DetectorParams, Features, LinearGaussian, LinearParams};
     /// use context_ppo::{ContextualPpo, SwitchingParams};
-    /// use microbot_rl::{PpoConfig, StepBatch, VecEnv};
+    /// use microbot_rl::{PpoParams, StepBatch, VecEnv};
     /// /// One-step episodes, reward −(a − c s)²; `c` flips from +1 to −1 halfway.
     /// struct Flip { s: f32, t: u64 }
     /// impl VecEnv for Flip {
@@ -323,10 +333,10 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
     ///         out.obs[0] = self.s;
     ///     }
     /// }
-    /// let model = LinearGaussian::new(2, 1, Features::Polynomial { degree: 2 }, LinearParams::default()).unwrap();
-    /// let det = Detector::new(DetectorParams { min_samples: 500, ..DetectorParams::default() }, model).unwrap();
+    /// let model = LinearGaussian::new(2, 1, Features::Polynomial { degree: 2 }, LinearParams::default().check().unwrap()).unwrap();
+    /// let det = Detector::new(DetectorParams { min_samples: 500, ..DetectorParams::default() }.check().unwrap(), model).unwrap();
     /// let params = SwitchingParams { update_every: 1000, ..SwitchingParams::default() }.check().unwrap();
-    /// let ppo = PpoConfig { actor_hidden: vec![16], critic_hidden: vec![16], ..PpoConfig::default() };
+    /// let ppo = PpoParams { actor_hidden: vec![16], critic_hidden: vec![16], ..PpoParams::default() };
     /// let mut agent = ContextualPpo::new(ppo.check().unwrap(), 1, 1, Some(det), params, 1).unwrap();
     /// let mut env = Flip { s: 0.3, t: 0 };
     /// let log = agent

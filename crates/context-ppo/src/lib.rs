@@ -29,13 +29,13 @@
 //! ```
 //! use context_detect::{Detector, DetectorParams, FixedGaussian};
 //! use context_ppo::{ContextualPpo, SwitchingParams, Transition};
-//! use microbot_rl::PpoConfig;
+//! use microbot_rl::PpoParams;
 //! // Two known contexts whose "reward model" is N(0, 1) and N(5, 1).
 //! let a = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
 //! let b = FixedGaussian::new(1, vec![5.0], vec![1.0]).unwrap();
-//! let det = Detector::with_models(DetectorParams { threshold: 10.0, density_floor: None, ..DetectorParams::default() }, a.clone(), vec![a, b]).unwrap();
+//! let det = Detector::with_models(DetectorParams { threshold: 10.0, density_floor: None, ..DetectorParams::default() }.check().unwrap(), a.clone(), vec![a, b]).unwrap();
 //! let params = SwitchingParams { update_every: 8, ..SwitchingParams::default() };
-//! let mut agent = ContextualPpo::new(PpoConfig { minibatch_size: 4, ..PpoConfig::default() }.check().unwrap(), 1, 1, Some(det), params.check().unwrap(), 7).unwrap();
+//! let mut agent = ContextualPpo::new(PpoParams { minibatch_size: 4, ..PpoParams::default() }.check().unwrap(), 1, 1, Some(det), params.check().unwrap(), 7).unwrap();
 //! let mut obs = [0.0f32];
 //! for t in 0..20 {
 //!     let reward = if t < 10 { 0.0 } else { 5.0 };
@@ -52,6 +52,6 @@ pub mod agent;
 pub mod error;
 pub mod params;
 
-pub use agent::{ContextualPpo, StepOutcome, TrainLog, Transition, derive_seed};
+pub use agent::{ContextualPpo, StepOutcome, TrainLog, Transition, context_learner_seed, derive_seed};
 pub use error::ContextError;
-pub use params::{NewContext, SwitchingParams};
+pub use params::{NewContext, SwitchingParams, SwitchingValidParams};

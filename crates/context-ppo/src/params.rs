@@ -45,24 +45,24 @@ impl Default for SwitchingParams {
 
 /// Validated [`SwitchingParams`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Checked(SwitchingParams);
+pub struct SwitchingValidParams(SwitchingParams);
 
-impl Checked {
-    /// The parameters.
-    pub fn raw(&self) -> &SwitchingParams {
+impl SwitchingValidParams {
+    /// The parameters as written (every field checked).
+    pub fn params(&self) -> &SwitchingParams {
         &self.0
     }
 }
 
 impl SwitchingParams {
     /// Validate every field.
-    pub fn check(&self) -> Result<Checked, ContextError> {
+    pub fn check(&self) -> Result<SwitchingValidParams, ContextError> {
         if self.update_every < 2 {
             return Err(ContextError::InvalidParam {
                 field: "update_every",
                 reason: format!("must be at least 2 transitions, got {}", self.update_every),
             });
         }
-        Ok(Checked(*self))
+        Ok(SwitchingValidParams(*self))
     }
 }

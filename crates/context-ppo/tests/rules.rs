@@ -3,8 +3,8 @@
 //! hand in each test).
 
 use context_detect::{Detector, DetectorParams, Event, FixedGaussian};
-use context_ppo::{ContextualPpo, NewContext, SwitchingParams, Transition, derive_seed};
-use microbot_rl::{Ppo, PpoConfig};
+use context_ppo::{ContextualPpo, NewContext, SwitchingParams, Transition, context_learner_seed};
+use microbot_rl::{Ppo, PpoParams};
 
 /// Context models: N(0, 1) and N(5, 1). A transition with y = 5 adds 12.5 nats to W_1 while
 /// context 0 is current, so with h = 20 the second such transition switches, and the first one
@@ -14,17 +14,17 @@ fn two_contexts() -> Detector<FixedGaussian> {
     let b = FixedGaussian::new(1, vec![5.0], vec![1.0]).unwrap();
     // κ large: the new-context hypothesis never wins.
     let params = DetectorParams { threshold: 20.0, kappa: 100.0, density_floor: None, ..DetectorParams::default() };
-    Detector::with_models(params, a.clone(), vec![a, b]).unwrap()
+    Detector::with_models(params.check().unwrap(), a.clone(), vec![a, b]).unwrap()
 }
 
-fn ppo() -> PpoConfig {
-    PpoConfig {
+fn ppo() -> PpoParams {
+    PpoParams {
         actor_hidden: vec![8],
         critic_hidden: vec![8],
         minibatch_size: 4,
         epochs: 1,
         seed: 3,
-        ..PpoConfig::default()
+        ..PpoParams::default()
     }
 }
 
@@ -110,7 +110,7 @@ fn dropping_is_optional() {
 fn one_context() -> Detector<FixedGaussian> {
     let a = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
     let params = DetectorParams { threshold: 20.0, density_floor: None, ..DetectorParams::default() };
-    Detector::new(params, a).unwrap()
+    Detector::new(params.check().unwrap(), a).unwrap()
 }
 
 /// A created context's learner is a copy of the current one — same weights and optimiser — with
@@ -140,7 +140,7 @@ fn a_fresh_context_is_a_new_learner() {
         step(&mut a, t, 0.0);
     }
     step(&mut a, 5, 10.0);
-    let expected = Ppo::new(PpoConfig { seed: derive_seed(42, 101), ..ppo() }.check().unwrap(), 1, 1).unwrap();
+    let expected = Ppo::new(PpoParams { seed: context_learner_seed(42, 1), ..ppo() }.check().unwrap(), 1, 1).unwrap();
     assert_eq!(a.learner(1).parameters(), expected.parameters());
     assert_ne!(a.learner(1).parameters(), a.learner(0).parameters());
 }

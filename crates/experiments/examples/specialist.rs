@@ -1,9 +1,9 @@
 //! Train one specialist (fixed medium) with the paper's schedule and print its learning curve:
 //! `cargo run --release -p experiments --example specialist -- friction 100`.
 
-use experiments::env::{MediumDef, RobotEnv, Schedule};
-use microbot_physics::Params;
-use microbot_rl::{Ppo, PpoConfig, RolloutBuffer};
+use experiments::world::{MediumDef, RobotEnv, Schedule};
+use microbot_physics::RobotValidParams;
+use microbot_rl::{Ppo, PpoParams, RolloutBuffer};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -11,8 +11,9 @@ fn main() {
     let medium = media.iter().position(|m| Some(m.name.as_str()) == args.get(1).map(String::as_str)).unwrap_or(1);
     let updates: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(100);
     let seed: u64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(0);
-    let mut env = RobotEnv::new(Params::default(), &media, 2, 20, 100, Schedule::Fixed { medium }, seed).unwrap();
-    let cfg = PpoConfig { seed, total_updates: updates, ..PpoConfig::default() };
+    let mut env =
+        RobotEnv::new(RobotValidParams::default(), &media, 2, 20, 100, Schedule::Fixed { medium }, seed).unwrap();
+    let cfg = PpoParams { seed, total_updates: updates, ..PpoParams::default() };
     let mut ppo = Ppo::new(cfg.check().unwrap(), 2, 2).unwrap();
     let mut buf = RolloutBuffer::new(20, 2, 2);
     let t0 = std::time::Instant::now();

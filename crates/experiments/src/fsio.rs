@@ -62,11 +62,7 @@ pub fn lock_folder(dir: &Path) -> Result<std::fs::File, ExperimentError> {
     match file.try_lock() {
         Ok(()) => {}
         Err(std::fs::TryLockError::WouldBlock) => {
-            return Err(ExperimentError::Usage(format!(
-                "{}: another microbot run is writing into this folder (it holds {}); wait for it or choose another --out",
-                dir.display(),
-                path.display()
-            )));
+            return Err(ExperimentError::FolderBusy { dir: dir.to_path_buf(), lock: path });
         }
         Err(std::fs::TryLockError::Error(source)) => return Err(ExperimentError::Io { path, source }),
     }

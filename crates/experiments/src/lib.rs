@@ -1,55 +1,57 @@
-//! # experiments — the paper's experiments and the `microbot` program
+//! # experiments — the paper's experiments
 //!
-//! The only crate that wires the others together:
+//! The only crate that wires the others together: the robot's world, the agents, the jobs of a
+//! reproduction, the studies, the outputs and the movies. The `microbot` program that drives it
+//! is the crate `microbot-cli`.
 //!
-//! * [`simulate`] — run a sphere chain through a CSV of arm rates (the physicist's entry point);
-//! * [`detect`] — the change-point detector of `context-detect` on any CSV;
-//! * [`mod@env`] — the robot as a batched PPO environment under schedules of named media;
-//! * [`models`] — the detector's partial models of the reward (learned ensemble; linear-Gaussian
-//!   ablations with [`features`]);
-//! * [`agent`] — the specialists and the context-detecting agent (one PPO learner per context);
-//! * [`run`] — one job: train an agent, score it, record its gaits, run the test schedules;
-//!   a trained agent through any schedule, as a trace or a film;
-//! * [`records`] — what a job is and what it produced (plain data, saved in the job files);
-//! * [`config`] — the TOML experiment description, validated once into an [`config::Experiment`];
-//! * [`reproduce`] — every job of a configuration, in parallel, cached, sharded; then
-//!   [`outputs`] (the CSV contract, `summary.json`), [`figures`] (SVG), [`report`]
-//!   (`REPORT.md`) and the movies ([`movie`]: `microbot animate`);
-//! * [`study`] — the studies of the paper's conclusion on the trained agents (noise, similar
-//!   environments, crossing interfaces);
-//! * [`fsio`] — atomic writes, one run per folder; [`csvio`] — reading user CSV.
+//! The modules are rooms stacked in layers; each uses only the rooms below it:
 //!
-//! Dependencies between these modules go one way: `fsio`, `csvio`, `env`, `features` and
-//! `movie` stand alone; `models` → `features`; `config` → `env`, `models`; `agent` → `config`;
-//! `records` → `agent`; `run` and `outputs` → `records`; `study` → `run`; `figures`, `report` →
-//! `outputs`; and `reproduce` ties them together.
+//! | layer | rooms | what they hold |
+//! |---|---|---|
+//! | 0 | [`fsio`], [`text`], [`seeds`] | atomic writes and folder locks; bounded echoes of user input; the named random streams |
+//! | 1 | [`plot`] | SVG drawing shared by the figures and the studies (→ `fsio`) |
+//! | 1 | [`world`] | media, schedules, the robot as a PPO environment, partial models (→ `seeds`) |
+//! | 2 | [`config`] | the TOML schema, checked into an [`config::Experiment`], limits, study settings (→ `world`, `text`) |
+//! | 3 | [`jobs`] | [`jobs::Job`], [`jobs::AgentKind`] and the records a job produces (plain data) |
+//! | 4 | [`agent`] | the agents: training, scoring, gaits, test traces, the step loop [`agent::drive`] |
+//! | 5 | [`studies`] | the studies on trained agents: typed rows, their figure and report section |
+//! | 5 | [`movie`] | films of chains and agents, the animated SVG, the report's movies |
+//! | 6 | [`outputs`] | the CSV contract, `summary.json`, the figures and `REPORT.md` |
+//! | 7 | [`reproduce`] | every job of a configuration, in parallel, cached, sharded, then the outputs |
+//!
+//! No room imports one in its own layer or above it (the test `module_layers` of `xtask` checks
+//! the `use crate::…` paths of every file against this table's order).
 
 pub mod agent;
 pub mod config;
-pub mod csvio;
-pub mod detect;
-pub mod env;
-pub mod features;
-pub mod figures;
 pub mod fsio;
-pub mod models;
+pub mod jobs;
 pub mod movie;
 pub mod outputs;
-pub mod records;
-pub mod report;
+pub mod plot;
 pub mod reproduce;
-pub mod run;
-pub mod simulate;
-pub mod study;
+pub mod seeds;
+pub mod studies;
+pub mod text;
+pub mod world;
 
 use std::path::PathBuf;
 
 /// Errors of the experiment drivers.
 #[derive(Debug, thiserror::Error)]
 pub enum ExperimentError {
-    /// A configuration key is unknown or out of range (the message names it).
+    /// A configuration value is out of range or inconsistent: `key` names it (`training.episodes`,
+    /// `media[1].coefficients`, …).
+    #[error("configuration: {key}: {reason}")]
+    Config {
+        /// The offending key.
+        key: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A configuration text does not parse (unknown key, wrong type; the line is named).
     #[error("configuration: {0}")]
-    Config(String),
+    Toml(String),
     /// The physics rejected a parameter.
     #[error(transparent)]
     Physics(#[from] microbot_physics::PhysicsError),
@@ -81,7 +83,32 @@ pub enum ExperimentError {
         /// What is wrong.
         reason: String,
     },
+    /// Another run holds the output folder (wait for it, or write elsewhere).
+    #[error(
+        "{}: another microbot run is writing into this folder (it holds {}); wait for it or choose another --out",
+        dir.display(),
+        lock.display()
+    )]
+    FolderBusy {
+        /// The folder.
+        dir: PathBuf,
+        /// Its lock file.
+        lock: PathBuf,
+    },
+    /// A job needed for assembling the outputs is in none of the folders.
+    #[error("job {job} is in none of the folders (is a shard missing?)")]
+    MissingJob {
+        /// The job's name.
+        job: String,
+    },
     /// Anything else the user asked for that cannot be done (message says why).
     #[error("{0}")]
     Usage(String),
+}
+
+impl ExperimentError {
+    /// A [`ExperimentError::Config`] error of `key`.
+    pub fn config(key: impl Into<String>, reason: impl Into<String>) -> Self {
+        ExperimentError::Config { key: key.into(), reason: reason.into() }
+    }
 }

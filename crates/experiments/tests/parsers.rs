@@ -1,13 +1,12 @@
-//! The parsers of user input never panic, whatever they are fed: random bytes as a CSV table, as
-//! a configuration file, as a job name, a model label, a shard or a number list; and random
+//! The parsers of user input never panic, whatever they are fed: random text as a configuration
+//! file, a job name, a model label or a shard; and random
 //! configurations — the paper's file with random values put in random places — through parsing
 //! *and* validation. What they accept satisfies the documented bounds.
 
 use experiments::config::{ExperimentConfig, limits};
-use experiments::csvio;
-use experiments::models::PartialModelKind;
-use experiments::records::Job;
+use experiments::jobs::Job;
 use experiments::reproduce::Shard;
+use experiments::world::PartialModelKind;
 use proptest::prelude::*;
 
 const PAPER: &str = include_str!("../../../configs/paper.toml");
@@ -49,27 +48,6 @@ fn value() -> impl Strategy<Value = toml::Value> {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
 
-    /// Any bytes as a CSV table: a table or an error, never a panic; a table is rectangular and
-    /// finite.
-    #[test]
-    fn csv_of_random_bytes(bytes in prop::collection::vec(any::<u8>(), 0..400)) {
-        if let Ok(t) = csvio::parse_bytes(&bytes, "fuzz") {
-            prop_assert!(t.rows.iter().all(|r| r.len() == t.header.len() && r.iter().all(|v| v.is_finite())));
-        }
-    }
-
-    /// CSV-looking text (digits, separators, quotes, names): same.
-    #[test]
-    fn csv_of_random_text(text in "[a-c0-9.,\\-\"\n eE]{0,200}") {
-        if let Ok(t) = csvio::parse_table(&text, "fuzz") {
-            prop_assert!(t.rows.iter().all(|r| r.len() == t.header.len()));
-            let mut names = t.header.clone();
-            names.sort();
-            names.dedup();
-            prop_assert_eq!(names.len(), t.header.len(), "no column is named twice");
-        }
-    }
-
     /// Any text as a configuration file, then validation: no panic.
     #[test]
     fn configuration_of_random_text(text in "(\\[[a-z.]{0,12}\\]\n|[a-z_]{1,10} = [-0-9.a-z\"\\[\\], ]{0,12}\n){0,8}") {
@@ -103,11 +81,11 @@ proptest! {
             prop_assert!(c.run.threads as u64 <= limits::THREADS);
             prop_assert!(c.training.episodes <= limits::EPISODES);
             prop_assert!(c.evaluation.score_states as u64 <= limits::SCORE_STATES);
-            prop_assert!(c.ppo.actor_hidden.iter().chain(&c.ppo.critic_hidden).all(|&w| w <= microbot_rl::config::MAX_WIDTH));
+            prop_assert!(c.ppo.actor_hidden.iter().chain(&c.ppo.critic_hidden).all(|&w| w <= microbot_rl::params::MAX_WIDTH));
         }
     }
 
-    /// Any text as a job name, model label, shard or number list: parsed or refused.
+    /// Any text as a job name, model label or shard: parsed or refused.
     #[test]
     fn names_and_lists_of_random_text(text in "\\PC{0,40}") {
         if let Some(job) = Job::from_name(&text) {
@@ -118,9 +96,6 @@ proptest! {
         }
         if let Ok(s) = text.parse::<Shard>() {
             prop_assert!(1 <= s.index && s.index <= s.count);
-        }
-        if let Ok(v) = csvio::parse_list("--init", &text) {
-            prop_assert!(v.iter().all(|x| x.is_finite()));
         }
     }
 }

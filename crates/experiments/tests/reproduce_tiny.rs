@@ -5,11 +5,11 @@
 
 use std::path::{Path, PathBuf};
 
-use experiments::agent::{Agent, AgentKind};
+use experiments::agent::{self, Agent};
 use experiments::config::{Experiment, ExperimentConfig};
+use experiments::jobs::AgentKind;
 use experiments::outputs::{EpisodeRow, GaitRow, TraceRow};
 use experiments::reproduce::{self, Shard};
-use experiments::run;
 
 const DATA: [&str; 7] = ["fig3a.csv", "fig3b.csv", "fig3c.csv", "fig4a.csv", "fig4b.csv", "fig5.csv", "summary.json"];
 const SVGS: [&str; 6] = ["fig3a.svg", "fig3b.svg", "fig3c.svg", "fig4a.svg", "fig4b.svg", "fig5.svg"];
@@ -150,7 +150,7 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
         std::fs::remove_file(merged.join(f)).unwrap();
     }
     std::fs::remove_dir_all(merged.join("jobs")).unwrap();
-    experiments::figures::draw_all(&merged).unwrap();
+    experiments::outputs::render(&merged).unwrap();
     assert_same_outputs(&serial, &merged);
 
     // The saved detecting agent (its learned models included), evaluated again, gives the
@@ -158,7 +158,7 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
     let exp = tiny(1);
     assert!(agent_models_were_fitted(&exp, &serial.join("jobs/cd-s0")));
     let agent = Agent::load(AgentKind::ContextDetecting, &exp, &serial.join("jobs/cd-s0")).unwrap();
-    let trace = run::trace(&agent, exp.medium_index("viscous").unwrap(), &exp.tests()[0], &exp).unwrap();
+    let trace = agent::trace(&agent, exp.medium_index("viscous").unwrap(), &exp.tests()[0], &exp).unwrap();
     let again: Vec<String> =
         experiments::outputs::trace_csv(&trace, &exp).lines().skip(1).map(|l| format!("cd,0,{l}")).collect();
     let fig4a = String::from_utf8(read(&serial, "fig4a.csv")).unwrap();
@@ -173,7 +173,7 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
 fn agent_models_were_fitted(exp: &Experiment, dir: &Path) -> bool {
     let agent = Agent::load(AgentKind::ContextDetecting, exp, dir).unwrap();
     let det = agent.detector().unwrap();
-    matches!(det.model(0), experiments::models::AnyModel::Ensemble(e) if e.fits() > 0)
+    matches!(det.model(0), experiments::world::AnyModel::Ensemble(e) if e.fits() > 0)
 }
 
 /// The shipped profiles parse, validate and say what they are.

@@ -1,7 +1,7 @@
 //! Steps per second of the physics step, per medium (`cargo bench -p microbot-physics`).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use microbot_physics::{Chain, Contact, Medium, Params, Simulator};
+use microbot_physics::{Chain, Contact, Medium, RobotValidParams, Simulator};
 use std::hint::black_box;
 
 /// A fixed pseudo-random action sequence (so each iteration does a representative step).
@@ -10,7 +10,7 @@ fn actions(n_arms: usize) -> Vec<Vec<f64>> {
 }
 
 fn bench_medium(c: &mut Criterion, name: &str, medium: Medium, n: usize) {
-    let p = Params::default();
+    let p = RobotValidParams::default();
     let mut sim = Simulator::new(p, medium, n).unwrap();
     let mut chain = Chain::from_arms(0.0, &vec![0.8; n - 1], &p).unwrap();
     let acts = actions(n - 1);

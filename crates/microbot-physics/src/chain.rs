@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{Params, PhysicsError};
+use crate::{PhysicsError, RobotValidParams};
 
 /// Most spheres a chain may have: the viscous step factorises an `N × N` mobility matrix
 /// (1024² · 8 B = 8 MiB) several times per step, so larger chains are not a simulation this
@@ -13,11 +13,11 @@ pub const MAX_SPHERES: usize = 1024;
 /// `N − 1` arm lengths `L_i = x_{i+1} − x_i` (so an arm that lands on a bound is exactly on it).
 ///
 /// ```
-/// use microbot_physics::{Chain, Params};
-/// let c = Chain::from_arms(0.0, &[1.0, 0.6], &Params::default()).unwrap();
+/// use microbot_physics::{Chain, RobotValidParams};
+/// let c = Chain::from_arms(0.0, &[1.0, 0.6], &RobotValidParams::default()).unwrap();
 /// assert_eq!(c.positions().collect::<Vec<_>>(), vec![0.0, 1.0, 1.6]);
 /// assert!((c.centroid() - 2.6 / 3.0).abs() < 1e-15);
-/// assert!(Chain::from_arms(0.0, &[1.2, 0.6], &Params::default()).is_err());
+/// assert!(Chain::from_arms(0.0, &[1.2, 0.6], &RobotValidParams::default()).is_err());
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Chain {
@@ -27,7 +27,7 @@ pub struct Chain {
 
 impl Chain {
     /// A chain with sphere 1 at `x1` and the given arm lengths, each within the bounds of `params`.
-    pub fn from_arms(x1: f64, arms: &[f64], params: &Params) -> Result<Self, PhysicsError> {
+    pub fn from_arms(x1: f64, arms: &[f64], params: &RobotValidParams) -> Result<Self, PhysicsError> {
         if arms.len() < 2 {
             return Err(PhysicsError::TooFewSpheres { spheres: arms.len() + 1 });
         }

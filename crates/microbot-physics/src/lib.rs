@@ -20,8 +20,8 @@
 //!
 //! ## Example: swimming needs a non-reciprocal stroke
 //! ```
-//! use microbot_physics::{Chain, Medium, Params, Simulator};
-//! let p = Params::default();
+//! use microbot_physics::{Chain, Medium, RobotValidParams, Simulator};
+//! let p = RobotValidParams::default();
 //! let mut sim = Simulator::new(p, Medium::Viscous, 3).unwrap();
 //! let mut chain = Chain::from_arms(0.0, &[1.0, 1.0], &p).unwrap();
 //! // Square gait: contract L1, contract L2, extend L1, extend L2 (four steps each).
@@ -53,5 +53,5 @@ pub mod simulator;
 pub use chain::{Chain, MAX_SPHERES};
 pub use error::PhysicsError;
 pub use medium::{Contact, Medium};
-pub use params::{Params, RobotParams};
+pub use params::{RobotParams, RobotValidParams};
 pub use simulator::{Simulator, StepReport};

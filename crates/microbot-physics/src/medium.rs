@@ -63,9 +63,9 @@ impl Contact {
 /// let m: Medium = toml::from_str("kind = \"friction\"\ncoefficients = [1.0, 1.0, 2.0]").unwrap();
 /// assert_eq!(m, Medium::Friction { coefficients: vec![1.0, 1.0, 2.0] });
 /// // A medium is validated where it is used, by the constructor that takes it:
-/// use microbot_physics::{Params, Simulator};
-/// assert!(Simulator::new(Params::default(), Medium::uniform_friction(3), 3).is_ok());
-/// let err = Simulator::new(Params::default(), Medium::uniform_friction(3), 4).unwrap_err();
+/// use microbot_physics::{RobotValidParams, Simulator};
+/// assert!(Simulator::new(RobotValidParams::default(), Medium::uniform_friction(3), 3).is_ok());
+/// let err = Simulator::new(RobotValidParams::default(), Medium::uniform_friction(3), 4).unwrap_err();
 /// assert!(err.to_string().contains("coefficients"));
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -9,7 +9,8 @@ use crate::PhysicsError;
 
 /// Raw, user-facing parameters of a sphere chain (serde; defaults are the paper's).
 ///
-/// Validate with [`RobotParams::check`] to obtain the [`Params`] every solver takes.
+/// Validate with [`RobotParams::check`] to obtain the [`RobotValidParams`] every solver takes
+/// (the convention of every crate of the workspace: `XxxParams::check() -> Result<XxxValidParams, _>`).
 ///
 /// ```
 /// use microbot_physics::RobotParams;
@@ -47,7 +48,7 @@ impl RobotParams {
     ///
     /// Rules: all lengths and durations finite and positive, `arm_min < arm_max`,
     /// `radius < arm_min / 2` (spheres may not overlap), and `1 ≤ quadrature_nodes ≤ 32`.
-    pub fn check(&self) -> Result<Params, PhysicsError> {
+    pub fn check(&self) -> Result<RobotValidParams, PhysicsError> {
         fn positive(field: &'static str, v: f64) -> Result<(), PhysicsError> {
             if v.is_finite() && v > 0.0 {
                 Ok(())
@@ -78,18 +79,18 @@ impl RobotParams {
                 reason: format!("must be in 1..=32, got {}", self.quadrature_nodes),
             });
         }
-        Ok(Params { raw: *self })
+        Ok(RobotValidParams { raw: *self })
     }
 }
 
 /// Validated robot parameters (see [`RobotParams`]); cheap to copy.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(transparent)]
-pub struct Params {
+pub struct RobotValidParams {
     raw: RobotParams,
 }
 
-impl Params {
+impl RobotValidParams {
     /// Sphere radius `R`.
     pub fn radius(&self) -> f64 {
         self.raw.radius
@@ -114,13 +115,13 @@ impl Params {
     pub fn quadrature_nodes(&self) -> usize {
         self.raw.quadrature_nodes
     }
-    /// The raw parameters these were checked from.
-    pub fn raw(&self) -> RobotParams {
-        self.raw
+    /// The parameters as written (every field checked).
+    pub fn params(&self) -> &RobotParams {
+        &self.raw
     }
 }
 
-impl Default for Params {
+impl Default for RobotValidParams {
     fn default() -> Self {
         RobotParams::default().check().expect("the paper's parameters are valid")
     }

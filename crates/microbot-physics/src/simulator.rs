@@ -47,7 +47,7 @@ use crate::friction;
 use crate::mixed;
 use crate::oseen::{self, OseenSolver};
 use crate::quadrature::Rule;
-use crate::{Chain, Contact, Medium, Params, PhysicsError};
+use crate::{Chain, Contact, Medium, PhysicsError, RobotValidParams};
 
 /// What one step did (borrowed from the simulator's buffers: nothing is allocated).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,8 +65,8 @@ pub struct StepReport<'a> {
 /// stepping allocates nothing.
 ///
 /// ```
-/// use microbot_physics::{Chain, Medium, Params, Simulator};
-/// let p = Params::default();
+/// use microbot_physics::{Chain, Medium, RobotValidParams, Simulator};
+/// let p = RobotValidParams::default();
 /// let mut sim = Simulator::new(p, Medium::uniform_friction(3), 3).unwrap();
 /// let mut chain = Chain::from_arms(0.0, &[1.0, 1.0], &p).unwrap();
 /// // The contraction wave: contract arm 1; extend it while contracting arm 2; extend arm 2.
@@ -79,7 +79,7 @@ pub struct StepReport<'a> {
 /// ```
 #[derive(Debug)]
 pub struct Simulator {
-    params: Params,
+    params: RobotValidParams,
     medium: Medium,
     n: usize,
     rule: Rule,
@@ -165,7 +165,7 @@ const MAX_DEPTH: u32 = 48;
 
 impl Simulator {
     /// A simulator for chains of `n_spheres` spheres in `medium`.
-    pub fn new(params: Params, medium: Medium, n_spheres: usize) -> Result<Self, PhysicsError> {
+    pub fn new(params: RobotValidParams, medium: Medium, n_spheres: usize) -> Result<Self, PhysicsError> {
         if n_spheres < 3 {
             return Err(PhysicsError::TooFewSpheres { spheres: n_spheres });
         }
@@ -213,8 +213,8 @@ impl Simulator {
     /// moves as without noise (docs/physics.md §6).
     ///
     /// ```
-    /// use microbot_physics::{Chain, Medium, Params, Simulator};
-    /// let p = Params::default();
+    /// use microbot_physics::{Chain, Medium, RobotValidParams, Simulator};
+    /// let p = RobotValidParams::default();
     /// let mut sim = Simulator::new(p, Medium::Viscous, 3).unwrap().with_thermal_noise(0.01, 7).unwrap();
     /// let mut chain = Chain::from_arms(0.0, &[1.0, 1.0], &p).unwrap();
     /// let r = sim.step(&mut chain, &[0.0, 0.0]).unwrap().reward; // a rigid chain diffuses
@@ -238,7 +238,7 @@ impl Simulator {
     }
 
     /// The parameters.
-    pub fn params(&self) -> &Params {
+    pub fn params(&self) -> &RobotValidParams {
         &self.params
     }
 
@@ -256,8 +256,8 @@ impl Simulator {
     /// was at the step's start; before any step, the first region's).
     ///
     /// ```
-    /// use microbot_physics::{Chain, Contact, Medium, Params, Simulator};
-    /// let p = Params::default();
+    /// use microbot_physics::{Chain, Contact, Medium, RobotValidParams, Simulator};
+    /// let p = RobotValidParams::default();
     /// let shore = Medium::Interface {
     ///     boundaries: vec![1.5],
     ///     regions: vec![Contact::Fluid, Contact::Substrate],

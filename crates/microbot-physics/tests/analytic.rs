@@ -1,8 +1,8 @@
 //! The viscous and frictional steps against closed-form results of locomotion theory.
 
-use microbot_physics::{Chain, Medium, Params, RobotParams, Simulator};
+use microbot_physics::{Chain, Medium, RobotParams, RobotValidParams, Simulator};
 
-fn params(radius: f64, dt: f64) -> Params {
+fn params(radius: f64, dt: f64) -> RobotValidParams {
     RobotParams { radius, dt, ..RobotParams::default() }.check().unwrap()
 }
 
@@ -96,7 +96,7 @@ fn square_gait_gives_zero_net_displacement_on_friction() {
 /// sphere by ε per cycle: 0.4 per 12 steps, the friction speed bound max|a|/3 for N = 3.
 #[test]
 fn contraction_wave_crawls_at_the_speed_bound() {
-    let p = Params::default();
+    let p = RobotValidParams::default();
     let mut sim = Simulator::new(p, Medium::uniform_friction(3), 3).unwrap();
     let mut chain = Chain::from_arms(0.0, &[1.0, 1.0], &p).unwrap();
     for cycle in 1..=5 {

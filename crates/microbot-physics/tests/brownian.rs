@@ -2,7 +2,7 @@
 //! of overdamped Langevin dynamics that the step must reproduce.
 
 use microbot_physics::oseen::{OseenSolver, resistance3};
-use microbot_physics::{Chain, Medium, Params, PhysicsError, Simulator};
+use microbot_physics::{Chain, Medium, PhysicsError, RobotValidParams, Simulator};
 
 /// A deterministic, non-reciprocal gait (rates in [−1, 1]) for `arms` arms.
 fn gait(step: usize, arms: usize) -> Vec<f64> {
@@ -12,7 +12,7 @@ fn gait(step: usize, arms: usize) -> Vec<f64> {
 /// `k_BT = 0` is no noise: every reward and position is bit for bit the deterministic step's.
 #[test]
 fn zero_noise_is_the_deterministic_step_bit_for_bit() {
-    let p = Params::default();
+    let p = RobotValidParams::default();
     for n in [3, 5] {
         let mut plain = Simulator::new(p, Medium::Viscous, n).unwrap();
         let mut quiet = Simulator::new(p, Medium::Viscous, n).unwrap().with_thermal_noise(0.0, 9).unwrap();
@@ -34,7 +34,7 @@ fn zero_noise_is_the_deterministic_step_bit_for_bit() {
 /// the deterministic one only by the translation's random increment.
 #[test]
 fn noise_moves_the_chain_as_a_whole_and_leaves_the_arms_alone() {
-    let p = Params::default();
+    let p = RobotValidParams::default();
     let mut plain = Simulator::new(p, Medium::Viscous, 3).unwrap();
     let mut noisy = Simulator::new(p, Medium::Viscous, 3).unwrap().with_thermal_noise(0.05, 1).unwrap();
     let (mut a, mut b) =
@@ -57,7 +57,7 @@ fn noise_moves_the_chain_as_a_whole_and_leaves_the_arms_alone() {
 /// standard error of a mean of `m` squared Gaussians is √(2/m)), and no drift.
 #[test]
 fn the_mean_square_displacement_of_a_rigid_chain_grows_as_2_d_t() {
-    let p = Params::default();
+    let p = RobotValidParams::default();
     let kt = 0.02;
     for n in [3, 5] {
         let arms: Vec<f64> = (0..n - 1).map(|i| 0.7 + 0.1 * (i % 3) as f64).collect();
@@ -93,7 +93,7 @@ fn the_mean_square_displacement_of_a_rigid_chain_grows_as_2_d_t() {
 /// The same seed gives the same noise, another seed another.
 #[test]
 fn the_noise_is_seeded() {
-    let p = Params::default();
+    let p = RobotValidParams::default();
     let run = |seed| {
         let mut sim = Simulator::new(p, Medium::Viscous, 3).unwrap().with_thermal_noise(0.01, seed).unwrap();
         let mut c = Chain::from_arms(0.0, &[0.9, 0.8], &p).unwrap();
@@ -106,7 +106,7 @@ fn the_noise_is_seeded() {
 /// Invalid strengths are errors naming `kt`.
 #[test]
 fn noise_is_validated() {
-    let p = Params::default();
+    let p = RobotValidParams::default();
     let viscous = || Simulator::new(p, Medium::Viscous, 3).unwrap();
     for kt in [-1e-3, f64::NAN, f64::INFINITY] {
         assert!(matches!(viscous().with_thermal_noise(kt, 0), Err(PhysicsError::InvalidParam { field: "kt", .. })));
@@ -117,7 +117,7 @@ fn noise_is_validated() {
 /// moves exactly as without noise.
 #[test]
 fn a_chain_on_the_dry_substrate_feels_no_thermal_noise() {
-    let p = Params::default();
+    let p = RobotValidParams::default();
     let medium = Medium::Friction { coefficients: vec![1.0, 2.0, 1.5] };
     let mut plain = Simulator::new(p, medium.clone(), 3).unwrap();
     let mut noisy = Simulator::new(p, medium, 3).unwrap().with_thermal_noise(1.0, 5).unwrap();
@@ -139,7 +139,7 @@ fn a_chain_on_the_dry_substrate_feels_no_thermal_noise() {
 #[test]
 fn mixed_media_noise_is_the_fluid_spheres_thermal_force() {
     use microbot_physics::Contact::{Both, Fluid, Substrate};
-    let p = Params::default();
+    let p = RobotValidParams::default();
     let kt = 0.02;
     let arms = [0.8, 0.9];
     let y = resistance3(arms[0], arms[1], [0.0; 3], p.radius()).0;

@@ -2,7 +2,7 @@
 //! position as the chain crosses a shoreline.
 
 use microbot_physics::Contact::{Both, Fluid, Substrate};
-use microbot_physics::{Chain, Contact, Medium, Params, PhysicsError, Simulator};
+use microbot_physics::{Chain, Contact, Medium, PhysicsError, RobotValidParams, Simulator};
 
 /// The crawling gait: a contraction wave moving +x on the substrate (0.4 per 12 steps, exactly).
 fn crawl(step: usize) -> [f64; 2] {
@@ -25,7 +25,7 @@ fn shore(coefficients: Vec<f64>) -> Medium {
 /// those contacts.
 #[test]
 fn each_spheres_contact_follows_its_position_across_the_interface() {
-    let p = Params::default();
+    let p = RobotValidParams::default();
     let w = vec![0.4, 0.7, 0.5];
     let mut sim = Simulator::new(p, shore(w.clone()), 3).unwrap();
     let mut chain = Chain::from_arms(-3.0, &[1.0, 1.0], &p).unwrap();
@@ -67,7 +67,7 @@ fn each_spheres_contact_follows_its_position_across_the_interface() {
 /// mixed medium with every sphere in it.
 #[test]
 fn uniform_maps_are_the_uniform_media() {
-    let p = Params::default();
+    let p = RobotValidParams::default();
     let w = vec![1.0, 1.3, 0.8];
     for (regions, plain) in [
         (vec![Fluid, Fluid], Medium::Viscous),
@@ -88,7 +88,7 @@ fn uniform_maps_are_the_uniform_media() {
 /// Boundaries must be finite and strictly increasing, with one more region than boundaries.
 #[test]
 fn interface_maps_are_validated() {
-    let p = Params::default();
+    let p = RobotValidParams::default();
     let bad = |boundaries: Vec<f64>, regions: Vec<Contact>| {
         Simulator::new(p, Medium::Interface { boundaries, regions, coefficients: vec![1.0; 3] }, 3).unwrap_err()
     };

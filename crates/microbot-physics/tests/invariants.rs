@@ -2,7 +2,7 @@
 //! computation written here (never the production path).
 
 use approx::assert_abs_diff_eq;
-use microbot_physics::{Chain, Contact, Medium, Params, PhysicsError, RobotParams, Simulator};
+use microbot_physics::{Chain, Contact, Medium, PhysicsError, RobotParams, RobotValidParams, Simulator};
 use proptest::prelude::*;
 
 /// Velocity of sphere 1 by the textbook route: solve the N×N system
@@ -73,7 +73,7 @@ fn dx1_of_step(sim: &mut Simulator, arms: &[f64], rates: &[f64]) -> f64 {
 /// at full actuation rates (the worst case).
 #[test]
 fn viscous_step_matches_independent_rk4_to_1e_10() {
-    let p = Params::default();
+    let p = RobotValidParams::default();
     let cases: [(&[f64], &[f64]); 6] = [
         (&[0.6, 0.6], &[1.0, 1.0]),
         (&[1.0, 1.0], &[-1.0, -1.0]),
@@ -132,7 +132,7 @@ fn friction_matches_brute_force_stick_slip_enumeration() {
             let arms: Vec<f64> = (0..n - 1).map(|_| 0.6 + 0.4 * next()).collect();
             let rates: Vec<f64> = (0..n - 1).map(|_| 2.0 * next() - 1.0).collect();
             let w: Vec<f64> = (0..n).map(|_| 0.5 + next()).collect();
-            let p = Params::default();
+            let p = RobotValidParams::default();
             let mut sim = Simulator::new(p, Medium::Friction { coefficients: w.clone() }, n).unwrap();
             let mut chain = Chain::from_arms(0.0, &arms, &p).unwrap();
             let report = sim.step(&mut chain, &rates).unwrap();
@@ -221,7 +221,7 @@ fn reference_mixed_velocity(arms: &[f64], rates: &[f64], contacts: &[Contact], w
 #[test]
 fn mixed_step_matches_brute_force_minimisation() {
     use Contact::*;
-    let p = Params::default();
+    let p = RobotValidParams::default();
     type Case<'a> = (&'a [Contact], &'a [f64], &'a [f64], &'a [f64]);
     let cases: [Case; 4] = [
         (&[Fluid, Substrate, Fluid], &[0.6, 0.6], &[1.0, 1.0], &[0.3; 3]),
@@ -250,7 +250,7 @@ fn mixed_step_matches_brute_force_minimisation() {
 /// the substrate it is the friction medium.
 #[test]
 fn mixed_medium_reduces_to_pure_media() {
-    let p = Params::default();
+    let p = RobotValidParams::default();
     let (arms, rates) = ([0.7, 0.9], [0.8, -0.6]);
     let mut visc = Simulator::new(p, Medium::Viscous, 3).unwrap();
     let mut mixf =
@@ -266,7 +266,7 @@ fn mixed_medium_reduces_to_pure_media() {
 /// NaN or infinite rates are an error value and leave the chain untouched.
 #[test]
 fn non_finite_action_is_an_error_not_a_state() {
-    let p = Params::default();
+    let p = RobotValidParams::default();
     let mut sim = Simulator::new(p, Medium::Viscous, 3).unwrap();
     let mut chain = Chain::from_arms(0.0, &[0.8, 0.8], &p).unwrap();
     let before = chain.clone();
@@ -280,7 +280,7 @@ fn non_finite_action_is_an_error_not_a_state() {
 /// Clipping keeps the rate uniform and lands the arm exactly on its bound.
 #[test]
 fn clipped_arm_lands_exactly_on_its_bound() {
-    let p = Params::default();
+    let p = RobotValidParams::default();
     let mut sim = Simulator::new(p, Medium::Viscous, 3).unwrap();
     let mut chain = Chain::from_arms(0.0, &[0.65, 0.97], &p).unwrap();
     let rates = sim.step(&mut chain, &[-7.0, 3.0]).unwrap().rates.to_vec();
@@ -292,7 +292,7 @@ fn clipped_arm_lands_exactly_on_its_bound() {
 /// With one shared friction coefficient its magnitude does not change the motion.
 #[test]
 fn shared_friction_magnitude_is_irrelevant() {
-    let p = Params::default();
+    let p = RobotValidParams::default();
     let (arms, rates) = ([0.7, 0.9], [0.8, -0.3]);
     let mut a = Simulator::new(p, Medium::Friction { coefficients: vec![1.0; 3] }, 3).unwrap();
     let mut b = Simulator::new(p, Medium::Friction { coefficients: vec![123.0; 3] }, 3).unwrap();
@@ -329,7 +329,7 @@ proptest! {
     fn chain_is_force_free((arms, rates) in arb_case()) {
         let n = arms.len() + 1;
         for m in media(n) {
-            let mut sim = Simulator::new(Params::default(), m, n).unwrap();
+            let mut sim = Simulator::new(RobotValidParams::default(), m, n).unwrap();
             let mut chain = Chain::from_arms(0.0, &arms, sim.params()).unwrap();
             let f = sim.step(&mut chain, &rates).unwrap().forces.to_vec();
             let scale = f.iter().map(|x| x.abs()).fold(1.0, f64::max);
@@ -352,8 +352,8 @@ proptest! {
             Medium::Interface { .. } => unreachable!("media(n) has no interface map"),
         };
         for m in media(n) {
-            let mut s1 = Simulator::new(Params::default(), m.clone(), n).unwrap();
-            let mut s2 = Simulator::new(Params::default(), mirror(&m), n).unwrap();
+            let mut s1 = Simulator::new(RobotValidParams::default(), m.clone(), n).unwrap();
+            let mut s2 = Simulator::new(RobotValidParams::default(), mirror(&m), n).unwrap();
             let mut c1 = Chain::from_arms(0.0, &arms, s1.params()).unwrap();
             let mut c2 = Chain::from_arms(0.0, &ra, s2.params()).unwrap();
             let r1 = s1.step(&mut c1, &rates).unwrap().reward;
@@ -367,7 +367,7 @@ proptest! {
     fn step_is_translation_invariant((arms, rates) in arb_case(), shift in -1e3f64..1e3) {
         let n = arms.len() + 1;
         for m in media(n) {
-            let mut sim = Simulator::new(Params::default(), m, n).unwrap();
+            let mut sim = Simulator::new(RobotValidParams::default(), m, n).unwrap();
             let mut c1 = Chain::from_arms(0.0, &arms, sim.params()).unwrap();
             let mut c2 = Chain::from_arms(shift, &arms, sim.params()).unwrap();
             let r1 = sim.step(&mut c1, &rates).unwrap().reward;
@@ -382,7 +382,7 @@ proptest! {
     #[test]
     fn reciprocal_stroke_gives_no_net_motion(arms in arb_arms(2), strokes in prop::collection::vec(arb_rates(2), 1..12)) {
         for m in media(3) {
-            let mut sim = Simulator::new(Params::default(), m, 3).unwrap();
+            let mut sim = Simulator::new(RobotValidParams::default(), m, 3).unwrap();
             let mut chain = Chain::from_arms(0.0, &arms, sim.params()).unwrap();
             let mut applied = vec![];
             for a in &strokes {
@@ -404,7 +404,7 @@ proptest! {
     #[test]
     fn motion_depends_on_the_path_not_the_rate(arms in arb_arms(2), rates in arb_rates(2)) {
         for (m, tol) in [(Medium::Viscous, 1e-12), (Medium::uniform_friction(3), 1e-15)] {
-            let mut sim = Simulator::new(Params::default(), m, 3).unwrap();
+            let mut sim = Simulator::new(RobotValidParams::default(), m, 3).unwrap();
             let mut c1 = Chain::from_arms(0.0, &arms, sim.params()).unwrap();
             let applied = sim.step(&mut c1, &rates).unwrap().rates.to_vec();
             let half: Vec<f64> = applied.iter().map(|a| a / 2.0).collect();
@@ -419,7 +419,7 @@ proptest! {
     /// three-sphere chain never exceeds max|a|/3.
     #[test]
     fn arms_stay_in_bounds_and_crawling_obeys_the_speed_bound(arms in arb_arms(2), strokes in prop::collection::vec(arb_rates(2), 1..30)) {
-        let p = Params::default();
+        let p = RobotValidParams::default();
         let mut sim = Simulator::new(p, Medium::uniform_friction(3), 3).unwrap();
         let mut chain = Chain::from_arms(0.0, &arms, &p).unwrap();
         for a in &strokes {
@@ -434,7 +434,7 @@ proptest! {
     #[test]
     fn friction_dissipates(arms in arb_arms(3), rates in arb_rates(3)) {
         let w = vec![1.0, 0.5, 2.0, 1.3];
-        let mut sim = Simulator::new(Params::default(), Medium::Friction { coefficients: w }, 4).unwrap();
+        let mut sim = Simulator::new(RobotValidParams::default(), Medium::Friction { coefficients: w }, 4).unwrap();
         let mut chain = Chain::from_arms(0.0, &arms, sim.params()).unwrap();
         let dt = sim.params().dt();
         let rep = sim.step(&mut chain, &rates).unwrap();

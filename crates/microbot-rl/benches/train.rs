@@ -29,7 +29,7 @@ use burn::module::Module;
 use burn::nn::{Linear, LinearConfig};
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::{Device, Tensor, TensorData};
-use microbot_rl::{Activation, BackendKind, Ppo, PpoConfig, RolloutBuffer, StepBatch, VecEnv};
+use microbot_rl::{Activation, Backend, Ppo, PpoParams, RolloutBuffer, StepBatch, VecEnv};
 
 /// A plain burn 64-64 tanh MLP (burn's `Linear` modules), the baseline the learner is compared to.
 #[derive(Module, Debug)]
@@ -65,15 +65,8 @@ impl Mlp {
 
 /// Raw burn train step for the same two networks (actor 2→64→64→2 and critic 2→64→64→1):
 /// forward, an MSE loss, backward and burn's own Adam, per minibatch.
-#[allow(deprecated)]
-fn raw_burn(backend: BackendKind, act: Activation, batch: usize, steps: usize) {
-    let device = match backend {
-        BackendKind::Ndarray => Device::ndarray().autodiff(),
-        #[cfg(feature = "flex")]
-        BackendKind::Flex => Device::flex().autodiff(),
-        #[cfg(not(feature = "flex"))]
-        BackendKind::Flex => return,
-    };
+fn raw_burn(backend: Backend, act: Activation, batch: usize, steps: usize) {
+    let Ok(device) = burn_flat::device(backend) else { return };
     let mut pair = Pair { actor: Mlp::new(2, &device), critic: Mlp::new(1, &device) };
     let mut optim = AdamConfig::new().init();
     let x = Tensor::<2>::from_data(TensorData::new(vec![0.7f32; batch * 2], [batch, 2]), &device);
@@ -135,13 +128,13 @@ impl VecEnv for Trivial {
     }
 }
 
-fn measure(backend: BackendKind, activation: Activation, minibatch: usize, updates: usize) {
-    let cfg = PpoConfig {
+fn measure(backend: Backend, activation: Activation, minibatch: usize, updates: usize) {
+    let cfg = PpoParams {
         backend,
         activation,
         minibatch_size: minibatch,
         total_updates: updates as u64 + 1,
-        ..PpoConfig::default()
+        ..PpoParams::default()
     };
     let mut ppo = Ppo::new(cfg.check().unwrap(), 2, 2).unwrap();
     let mut env = Trivial { n: 20, t: 0 };
@@ -185,9 +178,9 @@ fn measure(backend: BackendKind, activation: Activation, minibatch: usize, updat
 fn main() {
     // `cargo bench` passes `--bench`; any other argument filters nothing here.
     let updates = std::env::var("PPO_BENCH_UPDATES").ok().and_then(|v| v.parse().ok()).unwrap_or(5);
-    let mut backends = vec![BackendKind::Ndarray];
+    let mut backends = vec![Backend::Ndarray];
     if cfg!(feature = "flex") {
-        backends.push(BackendKind::Flex);
+        backends.push(Backend::Flex);
     }
     // PPO_BENCH_MINIBATCH=64 (say) measures one minibatch size only.
     let sizes: Vec<usize> = match std::env::var("PPO_BENCH_MINIBATCH").ok().and_then(|v| v.parse().ok()) {

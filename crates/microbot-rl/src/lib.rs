@@ -36,7 +36,7 @@
 //! saved with [`Ppo::save`] and restored with [`Ppo::load`] continues bit-identically.
 //!
 //! ```
-//! use microbot_rl::{Ppo, PpoConfig, RolloutBuffer, StepBatch, VecEnv};
+//! use microbot_rl::{Ppo, PpoParams, RolloutBuffer, StepBatch, VecEnv};
 //! /// Reward −(a − s)², one-step episodes: the optimum is a = s.
 //! struct Match { s: Vec<f32>, t: u32 }
 //! impl VecEnv for Match {
@@ -55,7 +55,7 @@
 //!     }
 //! }
 //! let mut env = Match { s: vec![0.0; 8], t: 0 };
-//! let mut ppo = Ppo::new(PpoConfig { total_updates: 2, ..PpoConfig::default() }.check().unwrap(), 1, 1).unwrap();
+//! let mut ppo = Ppo::new(PpoParams { total_updates: 2, ..PpoParams::default() }.check().unwrap(), 1, 1).unwrap();
 //! let mut buf = RolloutBuffer::new(8, 1, 1);
 //! let rollout = ppo.collect(&mut env, 16, &mut buf).unwrap();
 //! assert_eq!(rollout.steps, 128);
@@ -64,17 +64,17 @@
 //! ```
 
 pub mod buffer;
-pub mod config;
 pub mod env;
 pub mod error;
 pub mod mlp;
 pub mod norm;
 pub mod ops;
+pub mod params;
 pub mod ppo;
 
 pub use buffer::RolloutBuffer;
-pub use config::{Activation, BackendKind, PpoConfig};
 pub use env::{StepBatch, VecEnv};
 pub use error::RlError;
 pub use norm::RunningNorm;
+pub use params::{Activation, Backend, PpoParams, PpoValidParams};
 pub use ppo::{Acted, Ppo, RolloutStats, UpdateStats};

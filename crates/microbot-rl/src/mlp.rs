@@ -5,7 +5,7 @@
 //! plain loops over one slice; the forward/backward pass of training is built on burn from
 //! `θ` for every minibatch, and rollout inference runs on the host.
 
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::{Device, Tensor};
 use rand::RngExt;
 use rand_distr::StandardNormal;
 use rand_pcg::Pcg64;
@@ -109,11 +109,8 @@ impl Layout {
             .windows(2)
             .zip(&self.offsets)
             .map(|(w, &(wo, bo))| {
-                let wt =
-                    Tensor::<2>::from_data(TensorData::new(theta[wo..wo + w[0] * w[1]].to_vec(), [w[0], w[1]]), device)
-                        .require_grad();
-                let bt = Tensor::<2>::from_data(TensorData::new(theta[bo..bo + w[1]].to_vec(), [1, w[1]]), device)
-                    .require_grad();
+                let wt = burn_flat::upload(&theta[wo..wo + w[0] * w[1]], [w[0], w[1]], device);
+                let bt = burn_flat::upload(&theta[bo..bo + w[1]], [1, w[1]], device);
                 (wt, bt)
             })
             .collect()
@@ -146,13 +143,8 @@ impl Layout {
         grad: &mut [f32],
     ) {
         for ((w, b), &(wo, bo)) in params.iter().zip(&self.offsets) {
-            let (gw, gb) = (w.grad_remove(grads), b.grad_remove(grads));
-            for (t, off) in [(gw.map(|g| g.into_data()), wo), (gb.map(|g| g.into_data()), bo)] {
-                if let Some(data) = t {
-                    let v = data.try_to_vec::<f32>().expect("f32 gradients");
-                    grad[off..off + v.len()].copy_from_slice(&v);
-                }
-            }
+            burn_flat::download(w, grads, &mut grad[wo..]);
+            burn_flat::download(b, grads, &mut grad[bo..]);
         }
     }
 }
@@ -186,6 +178,7 @@ fn orthogonal(rows: usize, cols: usize, rng: &mut Pcg64) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use burn::tensor::TensorData;
     use rand::SeedableRng;
 
     /// Orthogonal initialisation: WᵀW = I (tall) or WWᵀ = I (wide).

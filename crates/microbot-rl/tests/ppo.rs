@@ -1,6 +1,6 @@
 //! The PPO learner: probability facts, determinism, checkpoints and learning.
 
-use microbot_rl::{Ppo, PpoConfig, RolloutBuffer, StepBatch, VecEnv};
+use microbot_rl::{Ppo, PpoParams, RolloutBuffer, StepBatch, VecEnv};
 use statrs::distribution::{Continuous, Normal};
 use statrs::statistics::Distribution;
 
@@ -84,7 +84,7 @@ fn train(ppo: &mut Ppo, env: &mut Target, updates: usize, steps: usize) {
 /// Gaussian N(μ, σ²) (statrs), σ = e^{log σ}.
 #[test]
 fn gaussian_log_prob_and_entropy_match_statrs() {
-    let cfg = PpoConfig { init_log_std: -0.7, seed: 3, ..PpoConfig::default() };
+    let cfg = PpoParams { init_log_std: -0.7, seed: 3, ..PpoParams::default() };
     let mut ppo = Ppo::new(cfg.check().unwrap(), 2, 2).unwrap();
     let obs = [0.3f32, -0.2];
     let mean = ppo.mean_action(&obs, 1);
@@ -107,7 +107,7 @@ fn gaussian_log_prob_and_entropy_match_statrs() {
 fn same_seed_gives_bit_identical_parameters() {
     let run = |seed| {
         let mut ppo =
-            Ppo::new(PpoConfig { seed, total_updates: 3, ..PpoConfig::default() }.check().unwrap(), 2, 2).unwrap();
+            Ppo::new(PpoParams { seed, total_updates: 3, ..PpoParams::default() }.check().unwrap(), 2, 2).unwrap();
         let mut env = Target::new(8);
         train(&mut ppo, &mut env, 3, 16);
         ppo.parameters().to_vec()
@@ -121,7 +121,7 @@ fn same_seed_gives_bit_identical_parameters() {
 /// (weights, Adam moments, RNG, counters and the open episodes all restored).
 #[test]
 fn checkpoint_resume_is_bit_identical() {
-    let cfg = PpoConfig { seed: 9, total_updates: 3, normalize_obs: true, ..PpoConfig::default() };
+    let cfg = PpoParams { seed: 9, total_updates: 3, normalize_obs: true, ..PpoParams::default() };
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("ppo.json");
 
@@ -145,7 +145,7 @@ fn checkpoint_resume_is_bit_identical() {
 fn bad_checkpoints_are_reported() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("ppo.json");
-    let ppo = Ppo::new(PpoConfig::default().check().unwrap(), 2, 2).unwrap();
+    let ppo = Ppo::new(PpoParams::default().check().unwrap(), 2, 2).unwrap();
     ppo.save(&path).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
 
@@ -165,7 +165,7 @@ fn bad_checkpoints_are_reported() {
 /// error falls by ≥ 90 % of the way from the initial policy's to the optimum (0).
 #[test]
 fn ppo_learns_a_known_optimum() {
-    let cfg = PpoConfig { seed: 1, total_updates: 40, ..PpoConfig::default() };
+    let cfg = PpoParams { seed: 1, total_updates: 40, ..PpoParams::default() };
     let mut ppo = Ppo::new(cfg.check().unwrap(), 2, 2).unwrap();
     let before = policy_error(&ppo);
     let mut env = Target::new(32);
@@ -179,10 +179,10 @@ fn ppo_learns_a_known_optimum() {
 #[test]
 fn invalid_config_names_the_field() {
     for (cfg, field) in [
-        (PpoConfig { gamma: 0.0, ..PpoConfig::default() }, "gamma"),
-        (PpoConfig { minibatch_size: 0, ..PpoConfig::default() }, "minibatch_size"),
-        (PpoConfig { actor_hidden: vec![64, 0], ..PpoConfig::default() }, "actor_hidden"),
-        (PpoConfig { max_grad_norm: -1.0, ..PpoConfig::default() }, "max_grad_norm"),
+        (PpoParams { gamma: 0.0, ..PpoParams::default() }, "gamma"),
+        (PpoParams { minibatch_size: 0, ..PpoParams::default() }, "minibatch_size"),
+        (PpoParams { actor_hidden: vec![64, 0], ..PpoParams::default() }, "actor_hidden"),
+        (PpoParams { max_grad_norm: -1.0, ..PpoParams::default() }, "max_grad_norm"),
     ] {
         let e = cfg.check().unwrap_err().to_string();
         assert!(e.contains(field), "{e}");

@@ -1,6 +1,6 @@
 //! Regression tests for four bugs found by a user's trial (each test names the fact it checks).
 
-use microbot_rl::{Ppo, PpoConfig, RlError, RolloutBuffer, StepBatch, VecEnv};
+use microbot_rl::{Ppo, PpoParams, RlError, RolloutBuffer, StepBatch, VecEnv};
 
 /// Episodes of exactly `len` steps on a line (observation 0.5 + t/10); the episode ends by termination or by truncation;
 /// `final_nan` poisons the final observation.
@@ -48,8 +48,8 @@ impl VecEnv for Line {
     }
 }
 
-fn cfg() -> PpoConfig {
-    PpoConfig { actor_hidden: vec![8], critic_hidden: vec![8], minibatch_size: 4, seed: 5, ..PpoConfig::default() }
+fn cfg() -> PpoParams {
+    PpoParams { actor_hidden: vec![8], critic_hidden: vec![8], minibatch_size: 4, seed: 5, ..PpoParams::default() }
 }
 
 /// Bug 1: an episode that ends on the rollout's last step keeps its own bootstrap — 0 after a
@@ -101,7 +101,7 @@ fn a_buffer_with_too_few_streams_is_an_error() {
 fn a_checkpoint_with_a_mismatched_normaliser_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("ppo.json");
-    let mut ppo = Ppo::new(PpoConfig { normalize_obs: true, ..cfg() }.check().unwrap(), 2, 1).unwrap();
+    let mut ppo = Ppo::new(PpoParams { normalize_obs: true, ..cfg() }.check().unwrap(), 2, 1).unwrap();
     ppo.observe_raw(&[0.5, 1.0], 1);
     ppo.save(&path).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();

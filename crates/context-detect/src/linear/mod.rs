@@ -60,7 +60,7 @@ impl LinearParams {
     /// let bad = LinearParams { prior_precision: 0.0, ..LinearParams::default() };
     /// assert!(bad.check().unwrap_err().to_string().contains("prior_precision"));
     /// ```
-    pub fn check(self) -> Result<LinearParams, DetectError> {
+    pub fn check(self) -> Result<LinearValidParams, DetectError> {
         let bad = |field, reason: String| Err(DetectError::InvalidParam { field, reason });
         for (field, v) in [
             ("prior_precision", self.prior_precision),
@@ -77,7 +77,24 @@ impl LinearParams {
         if self.refresh_every == 0 {
             return bad("refresh_every", "must be ≥ 1".into());
         }
-        Ok(self)
+        Ok(LinearValidParams(self))
+    }
+}
+
+/// Validated [`LinearParams`] (from [`LinearParams::check`]; what [`LinearGaussian::new`] takes).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinearValidParams(LinearParams);
+
+impl LinearValidParams {
+    /// The parameters as written (every field checked).
+    pub fn params(&self) -> &LinearParams {
+        &self.0
+    }
+}
+
+impl Default for LinearValidParams {
+    fn default() -> Self {
+        LinearParams::default().check().expect("the default priors are valid")
     }
 }
 
@@ -91,7 +108,7 @@ impl Default for LinearParams {
 ///
 /// ```
 /// use context_detect::{Features, LinearGaussian, LinearParams, PartialModel};
-/// let mut m = LinearGaussian::new(1, 1, Features::Polynomial { degree: 2 }, LinearParams::default()).unwrap();
+/// let mut m = LinearGaussian::new(1, 1, Features::Polynomial { degree: 2 }, LinearParams::default().check().unwrap()).unwrap();
 /// for k in 0..200 {
 ///     let x = k as f64 / 100.0 - 1.0;
 ///     m.observe(&[x], &[1.0 + 2.0 * x * x]);
@@ -164,12 +181,17 @@ impl std::fmt::Debug for LinearGaussian {
 
 impl LinearGaussian {
     /// A fresh model (the prior) for `inputs`-dimensional `x` and `outputs`-dimensional `y`.
-    pub fn new(inputs: usize, outputs: usize, features: Features, params: LinearParams) -> Result<Self, DetectError> {
+    pub fn new(
+        inputs: usize,
+        outputs: usize,
+        features: Features,
+        params: LinearValidParams,
+    ) -> Result<Self, DetectError> {
         let bad = |field, reason: String| Err(DetectError::InvalidParam { field, reason });
         if inputs == 0 || outputs == 0 {
             return bad("inputs", format!("inputs and outputs must be ≥ 1, got {inputs} and {outputs}"));
         }
-        let params = params.check()?;
+        let params = *params.params();
         let too_many = |what: &str, p: usize| {
             bad(
                 "features",
@@ -537,7 +559,7 @@ mod tests {
     #[test]
     fn recursion_equals_batch_and_forgetting_is_exact() {
         let params = LinearParams { refresh_every: u64::MAX, ..LinearParams::default() };
-        let mut m = LinearGaussian::new(2, 2, Features::Polynomial { degree: 2 }, params).unwrap();
+        let mut m = LinearGaussian::new(2, 2, Features::Polynomial { degree: 2 }, params.check().unwrap()).unwrap();
         let mut reference = m.clone();
         let data: Vec<([f64; 2], [f64; 2])> = (0..300)
             .map(|k| {
@@ -574,7 +596,7 @@ mod tests {
         use rand::SeedableRng;
         use rand_distr::{Distribution, StandardNormal};
         let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
-        let mut m = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default()).unwrap();
+        let mut m = LinearGaussian::new(1, 1, Features::Raw, LinearValidParams::default()).unwrap();
         for k in 0..20000 {
             let x = (k as f64 * 0.001).sin();
             let eps: f64 = StandardNormal.sample(&mut rng);

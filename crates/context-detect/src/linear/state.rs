@@ -34,7 +34,7 @@ impl LinearGaussian {
     ///
     /// ```
     /// use context_detect::{Features, LinearGaussian, LinearParams, PartialModel};
-    /// let mut m = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default()).unwrap();
+    /// let mut m = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default().check().unwrap()).unwrap();
     /// m.observe(&[1.0], &[2.0]);
     /// let json = serde_json::to_string(&m.state()).unwrap();
     /// let back = LinearGaussian::from_state(serde_json::from_str(&json).unwrap(), Features::Raw).unwrap();
@@ -50,7 +50,7 @@ impl LinearGaussian {
     /// A model restored from [`LinearGaussian::state`] with the feature map it was built with;
     /// an error names any mismatch.
     pub fn from_state(state: LinearState, features: Features) -> Result<Self, DetectError> {
-        let mut m = Self::new(state.inputs, state.outputs, features, state.params)?;
+        let mut m = Self::new(state.inputs, state.outputs, features, state.params.check()?)?;
         let bad = |what: &str, expected: usize, got: usize| {
             Err(DetectError::InvalidParam {
                 field: "state",

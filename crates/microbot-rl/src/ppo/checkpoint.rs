@@ -6,12 +6,12 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::{LearnerState, Ppo};
-use crate::{PpoConfig, RlError};
+use crate::{PpoParams, RlError};
 
 #[derive(Serialize, Deserialize)]
 struct Checkpoint {
     format: String,
-    config: PpoConfig,
+    config: PpoParams,
     obs_dim: usize,
     act_dim: usize,
     state: LearnerState,

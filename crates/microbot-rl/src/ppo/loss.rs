@@ -23,7 +23,7 @@
 use burn::tensor::{Tensor, TensorData};
 
 use super::{LN_2PI, Ppo};
-use crate::PpoConfig;
+use crate::PpoParams;
 
 /// The samples of one minibatch, gathered from the rollout (advantages already normalised).
 pub(super) struct Minibatch {
@@ -70,7 +70,7 @@ pub(super) struct Head {
 }
 
 /// The PPO objective after the networks: loss, statistics and gradients (module docs).
-pub(super) fn head(cfg: &PpoConfig, mb: &Minibatch, mean: &[f32], value: &[f32], log_std: &[f32]) -> Head {
+pub(super) fn head(cfg: &PpoParams, mb: &Minibatch, mean: &[f32], value: &[f32], log_std: &[f32]) -> Head {
     let (b, ad) = (mb.adv.len(), log_std.len());
     let (bf, c) = (b as f64, cfg.clip_coef);
     let inv_sigma: Vec<f64> = log_std.iter().map(|&s| (-(s as f64)).exp()).collect();
@@ -165,7 +165,7 @@ mod tests {
     /// with respect to `μ`, `V` and `log σ`.
     #[allow(clippy::type_complexity)]
     fn autodiff_reference(
-        cfg: &PpoConfig,
+        cfg: &PpoParams,
         mb: &Minibatch,
         mean: &[f32],
         value: &[f32],
@@ -239,7 +239,7 @@ mod tests {
             old_v: value.iter().enumerate().map(|(i, v)| v + 0.3 * (i as f32 * 1.7).cos()).collect(),
         };
         for (clip_value_loss, ent_coef) in [(true, 0.0), (false, 0.01), (true, 0.05)] {
-            let cfg = PpoConfig { clip_value_loss, ent_coef, ..PpoConfig::default() };
+            let cfg = PpoParams { clip_value_loss, ent_coef, ..PpoParams::default() };
             let h = head(&cfg, &mb, &mean, &value, &log_std);
             assert!(h.loss.clip_fraction > 0.1 && h.loss.clip_fraction < 0.9, "{}", h.loss.clip_fraction);
             let ((pg, vl, ent), d_mean, d_value, d_ls) = autodiff_reference(&cfg, &mb, &mean, &value, &log_std);

@@ -1,16 +1,15 @@
 //! The PPO learner: acting and the update loop here; rollout collection (`rollout.rs`), the
 //! minibatch objective (`loss.rs`: the networks on burn, the objective's head and its gradient
-//! on the host), Adam and gradient clipping (`adam.rs`) and checkpoints (`checkpoint.rs`) in
-//! their own files.
+//! on the host) and checkpoints (`checkpoint.rs`) in their own files; Adam and gradient clipping
+//! are `burn-flat`'s, shared with the learned partial models.
 
-mod adam;
 mod checkpoint;
 mod loss;
 mod rollout;
 
-pub use adam::{AdamParams, clip_global_norm};
+pub use burn_flat::{Adam, clip_global_norm};
 
-use adam::AdamSlots;
+use burn_flat::AdamSlots;
 use loss::Minibatch;
 
 use burn::tensor::Device;
@@ -19,9 +18,9 @@ use rand_distr::StandardNormal;
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 
-use crate::config::Checked;
 use crate::mlp::Layout;
-use crate::{BackendKind, PpoConfig, RlError, RolloutBuffer, RunningNorm};
+use crate::params::PpoValidParams;
+use crate::{PpoParams, RlError, RolloutBuffer, RunningNorm};
 
 const LN_2PI: f32 = 1.837_877_1;
 
@@ -74,8 +73,8 @@ pub struct Acted {
 /// separate critic, trained on burn (see the crate documentation for the objective).
 ///
 /// ```
-/// use microbot_rl::{Ppo, PpoConfig};
-/// let cfg = PpoConfig { seed: 1, ..PpoConfig::default() };
+/// use microbot_rl::{Ppo, PpoParams};
+/// let cfg = PpoParams { seed: 1, ..PpoParams::default() };
 /// let mut ppo = Ppo::new(cfg.check().unwrap(), 2, 1).unwrap();
 /// let acted = ppo.act(&[0.5, -0.5, 0.1, 0.2], 2, false);
 /// assert_eq!(acted.actions.len(), 2);
@@ -83,7 +82,7 @@ pub struct Acted {
 /// ```
 #[derive(Debug, Clone)]
 pub struct Ppo {
-    cfg: PpoConfig,
+    cfg: PpoParams,
     obs_dim: usize,
     act_dim: usize,
     actor: Layout,
@@ -111,23 +110,10 @@ struct LearnerState {
     running_returns: Vec<f64>,
 }
 
-// burn 0.22 marks ndarray deprecated in favour of flex; this crate keeps ndarray as the
-// default (it is the measured, stable path) and flex one setting away.
-#[allow(deprecated)]
-fn device_for(kind: BackendKind) -> Device {
-    match kind {
-        BackendKind::Ndarray => Device::ndarray().autodiff(),
-        #[cfg(feature = "flex")]
-        BackendKind::Flex => Device::flex().autodiff(),
-        #[cfg(not(feature = "flex"))]
-        BackendKind::Flex => unreachable!("rejected by PpoConfig::check"),
-    }
-}
-
 impl Ppo {
     /// A learner for `obs_dim`-dimensional observations and `act_dim`-dimensional actions.
-    pub fn new(config: Checked, obs_dim: usize, act_dim: usize) -> Result<Self, RlError> {
-        let Checked(cfg) = config;
+    pub fn new(config: PpoValidParams, obs_dim: usize, act_dim: usize) -> Result<Self, RlError> {
+        let PpoValidParams(cfg) = config;
         if obs_dim == 0 || act_dim == 0 {
             return Err(RlError::Dimension(format!("obs_dim = {obs_dim} and act_dim = {act_dim} must be ≥ 1")));
         }
@@ -147,7 +133,7 @@ impl Ppo {
         critic.init(&mut theta, 1.0, &mut rng);
         theta[log_std_at..].iter_mut().for_each(|v| *v = cfg.init_log_std as f32);
         let norm = cfg.normalize_obs.then(|| RunningNorm::new(obs_dim));
-        let device = device_for(cfg.backend);
+        let device = burn_flat::device(cfg.backend).expect("checked by PpoParams::check");
         Ok(Self {
             obs_dim,
             act_dim,
@@ -172,13 +158,13 @@ impl Ppo {
     }
 
     /// The configuration.
-    pub fn config(&self) -> &PpoConfig {
+    pub fn config(&self) -> &PpoParams {
         &self.cfg
     }
 
     /// The configuration as the checked type (valid: the learner was built from it).
-    pub fn checked_config(&self) -> Checked {
-        Checked(self.cfg.clone())
+    pub fn valid_params(&self) -> PpoValidParams {
+        PpoValidParams(self.cfg.clone())
     }
 
     /// Observation dimension.
@@ -329,9 +315,9 @@ impl Ppo {
                 let norm = grad.iter().map(|g| (*g as f64).powi(2)).sum::<f64>().sqrt();
                 sums.grad_norm += norm;
                 clip_global_norm(&mut grad, norm, cfg.max_grad_norm);
-                let adam = AdamParams { eps: cfg.adam_eps, ..AdamParams::PYTORCH };
-                let mut slots = AdamSlots { m: &mut self.s.adam_m, v: &mut self.s.adam_v, t: &mut self.s.adam_t };
-                adam.step(&mut self.s.theta, &grad, &mut slots, lr);
+                let adam = Adam { eps: cfg.adam_eps, ..Adam::PYTORCH };
+                let slots = AdamSlots { m: &mut self.s.adam_m, v: &mut self.s.adam_v, t: &mut self.s.adam_t };
+                adam.step(&mut self.s.theta, &grad, slots, lr);
                 sums.policy_loss += out.policy_loss;
                 sums.value_loss += out.value_loss;
                 sums.entropy += out.entropy;

@@ -1,0 +1,121 @@
+//! # burn-flat — networks whose parameters live in one flat host vector, trained through burn
+//!
+//! The PPO learner (`microbot-rl`) and the learned partial models (`context-ensemble`) share one
+//! design: every parameter of a network lives in a single `Vec<f32>` on the host, `θ`. For each
+//! minibatch the layers are uploaded to burn as tensors that require gradients, burn builds the
+//! forward pass and back-propagates the loss, the gradients are moved back into one flat vector
+//! `g` laid out as `θ`, and the optimiser is a plain loop over the two slices. Keeping `θ` flat
+//! makes global gradient clipping, Adam and checkpoints loops over one slice, and host-side
+//! inference needs no tensor at all.
+//!
+//! This crate is that plumbing, written once:
+//!
+//! * [`Backend`] and [`device`]: which burn CPU backend trains the networks (`ndarray`, the
+//!   default, or `flex` with this crate's `flex` feature), as an autodiff device;
+//! * [`upload`] and [`download`]: a slice of `θ` as a tensor that requires a gradient, and its
+//!   gradient moved out of burn's map into the matching slice of `g`;
+//! * [`Adam`]: Kingma & Ba's optimiser with PyTorch's bias correction, flushing moments that
+//!   underflow to subnormal numbers (see its documentation for the measured reason), and
+//!   [`clip_global_norm`], PyTorch's `clip_grad_norm_`.
+//!
+//! ```
+//! use burn_flat::{Adam, AdamSlots, Backend, device, download, upload};
+//! let dev = device(Backend::Ndarray).unwrap();
+//! // θ = (w₀, w₁); loss = Σ wᵢ², gradient 2w.
+//! let mut theta = vec![0.5f32, -1.0];
+//! let w = upload::<1>(&theta, [2], &dev);
+//! let mut grads = (w.clone() * w.clone()).sum().backward();
+//! let mut g = vec![0.0f32; 2];
+//! download(&w, &mut grads, &mut g);
+//! assert_eq!(g, [1.0, -2.0]);
+//! let (mut m, mut v, mut t) = (vec![0.0f32; 2], vec![0.0f32; 2], 0u64);
+//! Adam::PYTORCH.step(&mut theta, &g, AdamSlots { m: &mut m, v: &mut v, t: &mut t }, 0.1);
+//! assert!(theta[0] < 0.5 && theta[1] > -1.0); // both move against the gradient
+//! ```
+
+use burn::tensor::{Device, Gradients, Tensor, TensorData};
+use serde::{Deserialize, Serialize};
+
+mod adam;
+
+pub use adam::{Adam, AdamSlots, clip_global_norm};
+
+/// Which burn CPU backend trains the networks (serialised as `ndarray` or `flex`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Backend {
+    /// burn's ndarray backend (always built; the default).
+    #[default]
+    Ndarray,
+    /// burn's flex backend (needs the cargo feature `flex` of this crate, or of a crate that
+    /// forwards it).
+    Flex,
+}
+
+impl Backend {
+    /// Whether this build can run the backend (`flex` needs the `flex` feature).
+    ///
+    /// ```
+    /// assert!(burn_flat::Backend::Ndarray.is_available());
+    /// ```
+    pub fn is_available(self) -> bool {
+        match self {
+            Backend::Ndarray => true,
+            Backend::Flex => cfg!(feature = "flex"),
+        }
+    }
+}
+
+/// The backend is not built into this program (the message names the feature to enable).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Unavailable(pub Backend);
+
+impl std::fmt::Display for Unavailable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "the {:?} backend needs the cargo feature `flex`", self.0)
+    }
+}
+
+impl std::error::Error for Unavailable {}
+
+/// The autodiff device of `backend`.
+///
+/// burn 0.22 marks ndarray deprecated in favour of flex; ndarray stays the default here (it is
+/// the measured, stable path) and flex one setting away.
+///
+/// # Errors
+/// [`Unavailable`] for `flex` in a build without the `flex` feature.
+#[allow(deprecated)]
+pub fn device(backend: Backend) -> Result<Device, Unavailable> {
+    match backend {
+        Backend::Ndarray => Ok(Device::ndarray().autodiff()),
+        #[cfg(feature = "flex")]
+        Backend::Flex => Ok(Device::flex().autodiff()),
+        #[cfg(not(feature = "flex"))]
+        Backend::Flex => Err(Unavailable(backend)),
+    }
+}
+
+/// `values` (a slice of `θ`) as a tensor of `shape` on `device` that requires a gradient.
+///
+/// # Panics
+/// If `values.len()` is not the product of `shape` (a layout error of the caller).
+pub fn upload<const D: usize>(values: &[f32], shape: [usize; D], device: &Device) -> Tensor<D> {
+    Tensor::<D>::from_data(TensorData::new(values.to_vec(), shape), device).require_grad()
+}
+
+/// Move the gradient of `param` out of `grads` into `out` (the slice of `g` laid out as the
+/// parameter's slice of `θ`). A parameter that received no gradient leaves `out` unchanged.
+///
+/// Taking each gradient out of the map, rather than reading a shared copy, lets the backend hand
+/// over its buffer without an element-by-element copy (≈ 10 % of a PPO training step, measured).
+///
+/// # Panics
+/// If `out` is shorter than the gradient (a layout error of the caller).
+pub fn download<const D: usize>(param: &Tensor<D>, grads: &mut Gradients, out: &mut [f32]) {
+    if let Some(g) = param.grad_remove(grads) {
+        let data = g.into_data();
+        let v = data.as_slice::<f32>().expect("f32 gradients");
+        out[..v.len()].copy_from_slice(v);
+    }
+}

@@ -1,0 +1,220 @@
+//! The agents of the paper: a specialist per medium and the context-detecting agent.
+//!
+//! Every agent is a [`context_ppo::ContextualPpo`]: one PPO learner per context, the rules of
+//! routing, cutting at the change point, dropping the trigger and copying or resuming learners
+//! stated and tested there. A specialist has a single context and no detector. The
+//! context-detecting agent (Zou et al. 2023, after Alegre et al.'s MBCD) runs the MCUSUM
+//! detector of `context-detect` on every transition with the partial models of
+//! [`crate::world::models`], fed `x = (L_1, …, L_k, L̇_1, …, L̇_k) → r`: the shape before the step,
+//! the rates the physics applied (the policy's action after clipping) and the reward, all exact
+//! (`f64`, [`RobotEnv::model_transition`](crate::world::RobotEnv::model_transition)).
+//!
+//! * this module — [`Agent`]: acting, observing, saving and loading;
+//! * [`train`] — a job's training run and the whole job ([`train_and_evaluate`]: train, score,
+//!   record the gaits, run the tests);
+//! * [`evaluate`] — a trained agent's deterministic score, gaits and test traces, and the step
+//!   loop ([`drive`]) the studies and movies share.
+
+pub mod evaluate;
+pub mod train;
+
+use std::path::Path;
+
+use context_detect::{Detector, DetectorState};
+use context_ppo::ContextualPpo;
+use microbot_rl::{Acted, Ppo};
+
+pub use context_ppo::{StepOutcome, Transition};
+pub use evaluate::{Driven, drive, gait, score, test_start, trace};
+pub use train::{train, train_and_evaluate};
+
+use crate::ExperimentError;
+use crate::config::Experiment;
+use crate::jobs::{AgentKind, DetectorCost};
+use crate::seeds::{self, Stream};
+use crate::world::{AnyModel, AnyModelState};
+
+/// A multi-context PPO agent of one of the paper's kinds (see the module documentation).
+#[derive(Debug, Clone)]
+pub struct Agent {
+    kind: AgentKind,
+    inner: ContextualPpo<AnyModel>,
+}
+
+impl Agent {
+    /// A fresh agent of `kind` whose random streams derive from `seed`.
+    ///
+    /// ```
+    /// use experiments::agent::Agent;
+    /// use experiments::jobs::AgentKind;
+    /// use experiments::config::ExperimentConfig;
+    /// let exp = ExperimentConfig::default().check().unwrap();
+    /// let mut agent = Agent::new(AgentKind::ContextDetecting, &exp, 7).unwrap();
+    /// let acted = agent.act(&[0.8, 0.9], false); // sampled, with log-probability and value
+    /// assert_eq!((acted.actions.len(), acted.logp.len()), (2, 1));
+    /// assert_eq!((agent.n_contexts(), agent.current()), (1, 0));
+    /// assert!(agent.detector().is_some());
+    /// ```
+    pub fn new(kind: AgentKind, exp: &Experiment, seed: u64) -> Result<Self, ExperimentError> {
+        let ppo = exp.ppo().clone().with_seed(seeds::derive(seed, Stream::FirstLearner));
+        let detector = match kind {
+            AgentKind::ContextDetecting => {
+                let model = exp.partial_model(seeds::derive(seed, Stream::PartialModel))?;
+                Some(Detector::new(exp.detector().clone(), model)?)
+            }
+            _ => None,
+        };
+        let inner = ContextualPpo::new(ppo, exp.arms(), exp.arms(), detector, exp.switching(), seed)?;
+        Ok(Self { kind, inner })
+    }
+
+    /// The agent's kind.
+    pub fn kind(&self) -> &AgentKind {
+        &self.kind
+    }
+
+    /// The context whose policy acts now.
+    pub fn current(&self) -> usize {
+        self.inner.current()
+    }
+
+    /// Number of contexts (learners).
+    pub fn n_contexts(&self) -> usize {
+        self.inner.n_contexts()
+    }
+
+    /// The learner of context `k`.
+    pub fn learner(&self, k: usize) -> &Ppo {
+        self.inner.learner(k)
+    }
+
+    /// The detector, if the agent has one.
+    pub fn detector(&self) -> Option<&Detector<AnyModel>> {
+        self.inner.detector()
+    }
+
+    /// What the detector cost so far: observations, wall time inside it and, of that, fitting
+    /// (not saved: a loaded agent starts from zero).
+    pub fn detector_cost(&self) -> DetectorCost {
+        let Some(d) = self.inner.detector() else { return DetectorCost::default() };
+        let fit: std::time::Duration = (0..d.n_contexts()).map(|k| d.model(k).fit_time()).sum();
+        DetectorCost {
+            observations: d.steps(),
+            seconds: self.inner.detector_time().as_secs_f64(),
+            fit_seconds: fit.as_secs_f64(),
+        }
+    }
+
+    /// Save what acting needs — every context's learner (`ctx<k>.json`, microbot-rl checkpoints)
+    /// and the detector (`detector.json`) — into `dir`. Rollouts in progress are not saved.
+    pub fn save(&self, dir: &Path) -> Result<(), ExperimentError> {
+        std::fs::create_dir_all(dir).map_err(|source| ExperimentError::Io { path: dir.to_path_buf(), source })?;
+        for k in 0..self.n_contexts() {
+            self.learner(k).save(&dir.join(format!("ctx{k}.json")))?;
+        }
+        if let Some(det) = self.detector() {
+            let json = serde_json::to_string(&det.state(AnyModel::state)).expect("detector state serialises");
+            crate::fsio::write_atomic(&dir.join("detector.json"), json.as_bytes())?;
+        }
+        Ok(())
+    }
+
+    /// An agent of `kind` restored from [`Agent::save`] (for evaluation: it acts and detects
+    /// exactly as the saved one; learning restarts from empty rollouts).
+    pub fn load(kind: AgentKind, exp: &Experiment, dir: &Path) -> Result<Self, ExperimentError> {
+        let mut learners = vec![];
+        while dir.join(format!("ctx{}.json", learners.len())).exists() {
+            learners.push(Ppo::load(&dir.join(format!("ctx{}.json", learners.len())))?);
+        }
+        if learners.is_empty() {
+            return Err(ExperimentError::Usage(format!("{}: no saved learner (ctx0.json)", dir.display())));
+        }
+        let detector = match kind {
+            AgentKind::ContextDetecting => {
+                let path = dir.join("detector.json");
+                let text = std::fs::read_to_string(&path)
+                    .map_err(|source| ExperimentError::Io { path: path.clone(), source })?;
+                let corrupt = |reason: String| ExperimentError::Corrupt { path: path.clone(), reason };
+                let state: DetectorState<AnyModelState> =
+                    serde_json::from_str(&text).map_err(|e| corrupt(e.to_string()))?;
+                let det =
+                    Detector::from_state(state, |s| AnyModel::from_state(s, exp.config().detection.partial_model))
+                        .map_err(|e| corrupt(e.to_string()))?;
+                if det.n_contexts() != learners.len() {
+                    return Err(corrupt(format!("{} contexts but {} learners", det.n_contexts(), learners.len())));
+                }
+                Some(det)
+            }
+            _ => None,
+        };
+        let inner = ContextualPpo::from_parts(learners, detector, exp.switching(), 0)?;
+        Ok(Self { kind, inner })
+    }
+
+    /// The action of the current context's policy at observation `obs`: sampled (with its log-probability
+    /// and value, for learning) or the mean.
+    pub fn act(&mut self, obs: &[f32], deterministic: bool) -> Acted {
+        self.inner.act(obs, deterministic)
+    }
+
+    /// Feed one transition (the robot's episodes end by time limit only: `terminated` is
+    /// false), with what the partial models see of it: `(x, y)` from
+    /// [`RobotEnv::model_transition`](crate::world::RobotEnv::model_transition) — the arm lengths,
+    /// the applied rates and the reward, exact. With `learn`, the transition is stored and
+    /// learners update when their rollout is full; without, only the detector follows it.
+    pub fn observe(
+        &mut self,
+        tr: Transition<'_>,
+        (x, y): (&[f64], f64),
+        learn: bool,
+    ) -> Result<StepOutcome, ExperimentError> {
+        Ok(self.inner.observe(tr, x, &[y], learn)?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::ExperimentConfig;
+
+    fn exp() -> Experiment {
+        ExperimentConfig::from_toml(include_str!("../../tests/data/tiny.toml")).unwrap().check().unwrap()
+    }
+
+    /// Only the detecting agent has a detector; a saved agent loads back acting and detecting as
+    /// before (a deterministic action is the same bits; the detector's verdicts on the same
+    /// transitions are the same); a folder without a learner is named.
+    #[test]
+    fn an_agent_saves_and_loads_exactly() {
+        let exp = exp();
+        assert!(Agent::new(AgentKind::Specialist("viscous".into()), &exp, 3).unwrap().detector().is_none());
+        let mut a = Agent::new(AgentKind::ContextDetecting, &exp, 3).unwrap();
+        let dir = std::env::temp_dir().join(format!("microbot-agent-unit-{}", std::process::id()));
+        a.save(&dir).unwrap();
+        let mut b = Agent::load(AgentKind::ContextDetecting, &exp, &dir).unwrap();
+        for k in 0..40 {
+            let obs = [0.6 + 0.01 * k as f32, 0.9 - 0.005 * k as f32];
+            let (x, y) = (a.act(&obs, true), b.act(&obs, true));
+            assert_eq!(x.actions, y.actions);
+            let acted = x;
+            let tr = Transition {
+                acted: &acted,
+                obs: &obs,
+                next_obs: &obs,
+                reward: 0.01,
+                terminated: false,
+                truncated: false,
+                reset_obs: &obs,
+            };
+            let model_x = [obs[0] as f64, obs[1] as f64, 0.1, -0.1];
+            let (oa, ob) =
+                (a.observe(tr, (&model_x, 0.01), false).unwrap(), b.observe(tr, (&model_x, 0.01), false).unwrap());
+            assert_eq!((oa.context, oa.event), (ob.context, ob.event));
+        }
+        let empty = dir.join("empty");
+        std::fs::create_dir_all(&empty).unwrap();
+        let err = Agent::load(AgentKind::ContextDetecting, &exp, &empty).unwrap_err().to_string();
+        assert!(err.contains("ctx0.json"), "{err}");
+        let _ = std::fs::remove_dir_all(dir);
+    }
+}

@@ -1,0 +1,324 @@
+//! The checked configuration: [`ExperimentConfig::check`] validates every value, naming the
+//! offending key, and resolves every medium and test name into the [`Experiment`] the drivers
+//! take.
+
+use context_detect::{DetectorValidParams, LinearValidParams};
+use context_ensemble::EnsembleValidParams;
+use context_ppo::SwitchingValidParams;
+use microbot_physics::RobotValidParams;
+use microbot_rl::PpoValidParams;
+
+use super::{ExperimentConfig, TestDef, limits};
+use crate::ExperimentError;
+use crate::text::abbreviated;
+use crate::world::{AnyModel, MediumDef, MediumIx, PartialModelKind, Schedule};
+
+/// A checked configuration: what every driver takes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Experiment {
+    cfg: ExperimentConfig,
+    params: RobotValidParams,
+    media: Vec<MediumDef>,
+    cycle: Vec<MediumIx>,
+    training_media: Vec<MediumIx>,
+    tests: Vec<TestDef>,
+    ppo: PpoValidParams,
+    switching: SwitchingValidParams,
+    detector: DetectorValidParams,
+    ensemble: EnsembleValidParams,
+    linear: LinearValidParams,
+}
+
+impl Experiment {
+    /// The configuration as written.
+    pub fn config(&self) -> &ExperimentConfig {
+        &self.cfg
+    }
+    /// The checked robot parameters.
+    pub fn params(&self) -> RobotValidParams {
+        self.params
+    }
+    /// Spheres of the robot.
+    pub fn spheres(&self) -> usize {
+        self.cfg.spheres
+    }
+    /// Arms of the robot (`spheres − 1`): the policy's observation and action dimension.
+    pub fn arms(&self) -> usize {
+        self.cfg.spheres - 1
+    }
+    /// The media, in `[[media]]` order (schedules index them).
+    pub fn media(&self) -> &[MediumDef] {
+        &self.media
+    }
+    /// The medium named `name`.
+    pub fn medium_index(&self, name: &str) -> Option<MediumIx> {
+        self.media.iter().position(|m| m.name == name)
+    }
+    /// The detecting agent's training cycle (`training.cycle`).
+    pub fn cycle(&self) -> &[MediumIx] {
+        &self.cycle
+    }
+    /// The distinct media of the training cycle, in order of first appearance: each has a
+    /// specialist, a score and a gait.
+    pub fn training_media(&self) -> &[MediumIx] {
+        &self.training_media
+    }
+    /// The test schedules.
+    pub fn tests(&self) -> &[TestDef] {
+        &self.tests
+    }
+    /// The checked PPO configuration of every learner (each gets its own seed).
+    pub fn ppo(&self) -> &PpoValidParams {
+        &self.ppo
+    }
+    /// The checked rules of the detecting agent's learners (`training.update_every`,
+    /// `detection.drop_after_change`, `detection.new_context_policy`).
+    pub fn switching(&self) -> SwitchingValidParams {
+        self.switching
+    }
+    /// The checked detector parameters of the detecting agents.
+    pub fn detector(&self) -> &DetectorValidParams {
+        &self.detector
+    }
+    /// A fresh partial model of the configured kind (`detection.partial_model`), from the checked
+    /// `[detection.ensemble]` or `[detection.linear]` parameters, its streams seeded by `seed`.
+    pub fn partial_model(&self, seed: u64) -> Result<AnyModel, context_detect::DetectError> {
+        self.cfg.detection.partial_model.build(self.arms(), &self.ensemble, &self.linear, seed)
+    }
+    /// The same experiment with Brownian noise of strength `kt` in every medium (the noise study;
+    /// docs/physics.md §6).
+    pub fn with_kt(&self, kt: f64) -> Experiment {
+        let mut exp = self.clone();
+        for (m, c) in exp.media.iter_mut().zip(&mut exp.cfg.media) {
+            m.kt = kt;
+            c.kt = kt;
+        }
+        exp
+    }
+    /// The same experiment with another partial model (for the ablation jobs).
+    pub fn with_partial_model(&self, model: PartialModelKind) -> Experiment {
+        let mut cfg = self.cfg.clone();
+        cfg.detection.partial_model = model;
+        Experiment { cfg, ..self.clone() }
+    }
+
+    /// Number of worker threads to use.
+    pub fn threads(&self) -> usize {
+        match self.cfg.run.threads {
+            0 => std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+            n => n,
+        }
+    }
+}
+
+impl ExperimentConfig {
+    /// Validate every value, naming the offending key.
+    pub fn check(&self) -> Result<Experiment, ExperimentError> {
+        let bad = |key: &str, why: &str| Err(ExperimentError::config(key, why));
+        let (r, t, e) = (&self.run, &self.training, &self.evaluation);
+        if r.seeds == 0 {
+            return bad("run.seeds", "must be at least 1");
+        }
+        // Sizes are bounded before any work starts (docs/experiments.md, *Limits*).
+        for (key, value, max) in [
+            ("run.seeds", r.seeds as u64, limits::SEEDS),
+            ("run.threads", r.threads as u64, limits::THREADS),
+            ("training.episodes", t.episodes, limits::EPISODES),
+            ("training.episode_steps", t.episode_steps, limits::EPISODE_STEPS),
+            ("training.update_every", t.update_every as u64, limits::UPDATE_EVERY),
+            ("evaluation.score_states", e.score_states as u64, limits::SCORE_STATES),
+            ("evaluation.steps", e.steps, limits::TEST_STEPS),
+            ("evaluation.gait_steps", e.gait_steps, limits::TEST_STEPS),
+        ] {
+            if value > max {
+                return bad(key, &format!("at most {max}, got {value}"));
+            }
+        }
+        if t.episodes == 0 {
+            return bad("training.episodes", "must be at least 1");
+        }
+        if t.episode_steps == 0 {
+            return bad("training.episode_steps", "must be at least 1");
+        }
+        if t.switch_every_episodes == 0 {
+            return bad("training.switch_every_episodes", "must be at least 1");
+        }
+        if t.update_every < 2 {
+            return bad("training.update_every", "must be at least 2 transitions");
+        }
+        if self.ppo.minibatch_size > t.update_every {
+            return bad("ppo.minibatch_size", "must not exceed training.update_every");
+        }
+        if e.score_states == 0 {
+            return bad("evaluation.score_states", "must be at least 1");
+        }
+        if e.steps == 0 || e.gait_steps == 0 {
+            return bad("evaluation.steps", "evaluation.steps and evaluation.gait_steps must be at least 1");
+        }
+        let d = &self.detection;
+        for (i, m) in std::iter::once(&d.partial_model).chain(&d.ablation).enumerate() {
+            let key =
+                if i == 0 { "detection.partial_model".to_string() } else { format!("detection.ablation[{}]", i - 1) };
+            if let PartialModelKind::Polynomial { degree } | PartialModelKind::Kinematic { degree } = m
+                && *degree > 6
+            {
+                return bad(&format!("{key}.degree"), "at most 6");
+            }
+            if d.ablation[..i.saturating_sub(1)].contains(m) || (i > 0 && *m == d.partial_model) {
+                return bad(&key, &format!("`{}` is listed twice (main model and ablations must differ)", m.label()));
+            }
+        }
+        let params = self.robot.check().map_err(|err| ExperimentError::config("robot", err.to_string()))?;
+        let (media, cycle, training_media, tests) = self.check_media(params)?;
+        let ppo = self.ppo.check().map_err(|err| ExperimentError::config("ppo", err.to_string()))?;
+        let switching = context_ppo::SwitchingParams {
+            update_every: t.update_every,
+            drop_after_change: self.detection.drop_after_change,
+            new_context: self.detection.new_context_policy,
+        }
+        .check()
+        .map_err(|err| ExperimentError::config("training/detection", err.to_string()))?;
+        let detector = self
+            .detection
+            .detector
+            .check()
+            .map_err(|err| ExperimentError::config("detection.detector", err.to_string()))?;
+        let ensemble =
+            d.ensemble.check().map_err(|err| ExperimentError::config("detection.ensemble", err.to_string()))?;
+        let linear = d.linear.check().map_err(|err| ExperimentError::config("detection.linear", err.to_string()))?;
+        for m in std::iter::once(&d.partial_model).chain(&d.ablation) {
+            m.build(self.spheres - 1, &ensemble, &linear, 0)
+                .map_err(|err| ExperimentError::config(format!("detection.{}", m.name()), err.to_string()))?;
+        }
+        let exp = Experiment {
+            cfg: self.clone(),
+            params,
+            media,
+            cycle,
+            training_media,
+            tests,
+            ppo,
+            switching,
+            detector,
+            ensemble,
+            linear,
+        };
+        if let Some(study) = &self.study {
+            study.check(&exp)?;
+        }
+        Ok(exp)
+    }
+
+    /// The media, the training cycle, its distinct media and the tests, every name resolved.
+    #[allow(clippy::type_complexity)]
+    fn check_media(
+        &self,
+        params: RobotValidParams,
+    ) -> Result<(Vec<MediumDef>, Vec<MediumIx>, Vec<MediumIx>, Vec<TestDef>), ExperimentError> {
+        let bad = |key: &str, why: String| Err(ExperimentError::config(key, why));
+        let n = self.spheres;
+        if !(3..=microbot_physics::MAX_SPHERES).contains(&n) {
+            return bad("spheres", format!("must be in 3..={}, got {n}", microbot_physics::MAX_SPHERES));
+        }
+        for (key, len, max) in [
+            ("media", self.media.len() as u64, limits::MEDIA),
+            ("training.cycle", self.training.cycle.len() as u64, limits::SEGMENTS),
+            ("evaluation.tests", self.evaluation.tests.len() as u64, limits::TESTS),
+        ] {
+            if len > max {
+                return bad(key, format!("at most {max} entries, got {len}"));
+            }
+        }
+        if self.media.is_empty() {
+            return bad("media", "at least one medium".into());
+        }
+        let mut media = vec![];
+        for (i, m) in self.media.iter().enumerate() {
+            let def = m.check(&format!("media[{i}]"), n, params)?;
+            if media.iter().any(|d: &MediumDef| d.name == def.name) {
+                return bad(&format!("media[{i}].name"), format!("`{}` is defined twice", def.name));
+            }
+            media.push(def);
+        }
+        let find = |key: String, name: &str| -> Result<MediumIx, ExperimentError> {
+            media.iter().position(|m| m.name == name).ok_or_else(|| {
+                let known: Vec<&str> = media.iter().map(|m| m.name.as_str()).collect();
+                ExperimentError::config(
+                    key,
+                    format!("no medium named `{}` (the media are {known:?})", abbreviated(name)),
+                )
+            })
+        };
+        if self.training.cycle.is_empty() {
+            return bad("training.cycle", "at least one medium".into());
+        }
+        let cycle = self
+            .training
+            .cycle
+            .iter()
+            .enumerate()
+            .map(|(i, name)| find(format!("training.cycle[{i}]"), name))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut training_media = vec![];
+        for &m in &cycle {
+            if !training_media.contains(&m) {
+                training_media.push(m);
+            }
+        }
+        let e = &self.evaluation;
+        if !e.start_x.is_finite() || e.start_x.abs() > 1e6 {
+            return bad("evaluation.start_x", format!("must be finite and within ±1e6, got {}", e.start_x));
+        }
+        let mut tests: Vec<TestDef> = vec![];
+        for (i, t) in e.tests.iter().enumerate() {
+            let key = format!("evaluation.tests[{i}]");
+            if !super::media::valid_name(&t.name) {
+                return bad(&format!("{key}.name"), "1 to 64 letters, digits, `_` or `-`".into());
+            }
+            if tests.iter().any(|d| d.name == t.name) || ["fig3a", "fig3b", "fig3c"].contains(&t.name.as_str()) {
+                return bad(&format!("{key}.name"), format!("`{}` is taken", t.name));
+            }
+            let schedule = match &t.schedule {
+                super::ScheduleConfig::Fixed { medium } => {
+                    Schedule::Fixed { medium: find(format!("{key}.schedule.medium"), medium)? }
+                }
+                super::ScheduleConfig::Cycle { segments } => {
+                    if segments.is_empty() || segments.len() as u64 > limits::SEGMENTS {
+                        return bad(&format!("{key}.schedule.segments"), format!("1 to {} segments", limits::SEGMENTS));
+                    }
+                    if segments.iter().all(|s| s.1 == 0) {
+                        return bad(&format!("{key}.schedule.segments"), "at least one segment of ≥ 1 step".into());
+                    }
+                    let segments = segments
+                        .iter()
+                        .enumerate()
+                        .map(|(k, (m, len))| Ok((find(format!("{key}.schedule.segments[{k}]"), m)?, *len)))
+                        .collect::<Result<Vec<_>, ExperimentError>>()?;
+                    Schedule::Segments { segments }
+                }
+                super::ScheduleConfig::Random { media: names, seed, min_segment, max_segment } => {
+                    if *min_segment == 0 || max_segment < min_segment {
+                        return bad(&format!("{key}.schedule"), "need 1 ≤ min_segment ≤ max_segment".into());
+                    }
+                    if e.steps / min_segment > limits::SEGMENTS {
+                        return bad(
+                            &format!("{key}.schedule.min_segment"),
+                            format!("evaluation.steps / min_segment must be at most {} segments", limits::SEGMENTS),
+                        );
+                    }
+                    if names.is_empty() || names.len() as u64 > limits::SEGMENTS {
+                        return bad(&format!("{key}.schedule.media"), format!("1 to {} media", limits::SEGMENTS));
+                    }
+                    let ix = names
+                        .iter()
+                        .enumerate()
+                        .map(|(k, m)| find(format!("{key}.schedule.media[{k}]"), m))
+                        .collect::<Result<Vec<_>, _>>()?;
+                    Schedule::random_segments(*seed, e.steps, *min_segment, *max_segment, &ix)
+                }
+            };
+            tests.push(TestDef { name: t.name.clone(), title: t.title.clone(), schedule });
+        }
+        Ok((media, cycle, training_media, tests))
+    }
+}

@@ -1,0 +1,264 @@
+//! The experiment configuration: one TOML file describes a whole reproduction.
+//!
+//! Every section has the paper's values as defaults (`configs/paper.toml` writes them all out,
+//! with a comment per knob); unknown keys are rejected by serde with the key named, and
+//! [`ExperimentConfig::check`] rejects out-of-range values naming the key (`training.episodes`,
+//! `ppo.gamma`, …). A checked [`Experiment`] is what the drivers take.
+//!
+//! * this module — the schema: [`ExperimentConfig`] and its sections, TOML in and out;
+//! * [`media`] — `[[media]]`, each checked into a [`MediumDef`](crate::world::MediumDef);
+//! * [`schedules`] — the test schedules `[[evaluation.tests]]`;
+//! * [`study`] — `[study]`, the studies run on the trained agents;
+//! * [`limits`] — the largest sizes a configuration may ask for;
+//! * [`experiment`] — [`ExperimentConfig::check`] and the checked [`Experiment`].
+
+pub mod experiment;
+pub mod limits;
+pub mod media;
+pub mod schedules;
+pub mod study;
+
+use context_detect::{DetectorParams, LinearParams};
+use context_ensemble::EnsembleParams;
+use context_ppo::NewContext;
+use microbot_physics::RobotParams;
+use microbot_rl::PpoParams;
+use serde::{Deserialize, Serialize};
+
+pub use experiment::Experiment;
+pub use media::{MediumConfig, MediumKind};
+pub use schedules::{ScheduleConfig, TestConfig, TestDef};
+pub use study::StudyConfig;
+
+use crate::ExperimentError;
+use crate::world::PartialModelKind;
+
+/// The whole experiment (serde; defaults = the paper's scale).
+///
+/// ```
+/// use experiments::config::ExperimentConfig;
+/// let cfg = ExperimentConfig::from_toml("[run]\nseeds = 2\n").unwrap();
+/// assert_eq!(cfg.run.seeds, 2);
+/// assert_eq!(cfg.training.episodes, 20_000);
+/// let err = ExperimentConfig::from_toml("[training]\nepisodez = 3\n").unwrap_err();
+/// assert!(err.to_string().contains("episodez"));
+/// let err = ExperimentConfig::from_toml("[training]\nepisodes = 0\n").unwrap().check().unwrap_err();
+/// assert!(err.to_string().contains("training.episodes"));
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ExperimentConfig {
+    /// Spheres of the robot (the paper: 3); the policy drives `spheres − 1` arms.
+    pub spheres: usize,
+    /// Seeds, labels, threads.
+    pub run: RunConfig,
+    /// The robot (`microbot_physics::RobotParams`).
+    pub robot: RobotParams,
+    /// `[[media]]`: the named media the schedules refer to (default: the paper's `viscous` and
+    /// `friction`).
+    pub media: Vec<MediumConfig>,
+    /// Training schedule of every agent.
+    pub training: TrainingConfig,
+    /// PPO hyper-parameters shared by every learner (`microbot_rl::PpoParams`; its `seed` is
+    /// ignored: each learner's seed derives from `run.base_seed`).
+    pub ppo: PpoParams,
+    /// The context-detecting agent: detector and partial models.
+    pub detection: DetectionConfig,
+    /// Scores, gaits and the test schedules.
+    pub evaluation: EvaluationConfig,
+    /// A study run on the trained agents after the reproduction ([`study`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub study: Option<StudyConfig>,
+}
+
+impl Default for ExperimentConfig {
+    fn default() -> Self {
+        Self {
+            spheres: 3,
+            run: RunConfig::default(),
+            robot: RobotParams::default(),
+            media: MediumConfig::paper(),
+            training: TrainingConfig::default(),
+            ppo: PpoParams::default(),
+            detection: DetectionConfig::default(),
+            evaluation: EvaluationConfig::default(),
+            study: None,
+        }
+    }
+}
+
+/// `[run]`: what is run and how.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RunConfig {
+    /// Name printed in the report (e.g. "paper", "quick").
+    pub label: String,
+    /// A smoke run: the report says so prominently.
+    pub smoke: bool,
+    /// Seeds per agent kind (paper: 5).
+    pub seeds: usize,
+    /// Every random stream derives from this.
+    pub base_seed: u64,
+    /// Worker threads for the (kind, seed) jobs; 0 = one per core. Results do not depend on it.
+    pub threads: usize,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        Self { label: "paper".into(), smoke: false, seeds: 5, base_seed: 2023, threads: 0 }
+    }
+}
+
+/// `[training]`: episodes, schedule and update cadence.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainingConfig {
+    /// Training episodes per agent (paper: 2·10⁴).
+    pub episodes: u64,
+    /// Steps per episode (paper: 100).
+    pub episode_steps: u64,
+    /// The detecting agent's medium changes every this many episodes (paper: 100).
+    pub switch_every_episodes: u64,
+    /// The media the detecting agent trains in, in turn (by name; paper: `["viscous",
+    /// "friction"]`). Each distinct one also has its specialist, trained in it alone.
+    pub cycle: Vec<String>,
+    /// A learner updates once it holds this many transitions (paper: 20 episodes = 2000).
+    pub update_every: usize,
+}
+
+impl Default for TrainingConfig {
+    fn default() -> Self {
+        Self {
+            episodes: 20_000,
+            episode_steps: 100,
+            switch_every_episodes: 100,
+            cycle: vec!["viscous".into(), "friction".into()],
+            update_every: 2000,
+        }
+    }
+}
+
+/// `[detection]`: the detector and its partial models.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DetectionConfig {
+    /// The MCUSUM detector (`context_detect::DetectorParams`).
+    pub detector: DetectorParams,
+    /// Which partial model each context has.
+    pub partial_model: PartialModelKind,
+    /// The ensemble's hyper-parameters (`context_ensemble::EnsembleParams`; its `seed` is
+    /// ignored: it derives from the job's seed).
+    pub ensemble: EnsembleParams,
+    /// The linear-Gaussian models' priors (`context_detect::LinearParams`).
+    pub linear: LinearParams,
+    /// How a new context's learner starts.
+    pub new_context_policy: NewContext,
+    /// On a switch, drop from the old context's rollout the transitions after the estimated
+    /// change point (the last time the winning CUSUM statistic was zero).
+    pub drop_after_change: bool,
+    /// Other partial models to run the detecting agent with, for comparison (each adds one
+    /// detecting job per seed, `cd+<label>-s<i>`, with the same seeds as the main ones; they
+    /// enter the report's ablation table, not the figures).
+    pub ablation: Vec<PartialModelKind>,
+}
+
+impl Default for DetectionConfig {
+    fn default() -> Self {
+        Self {
+            detector: DetectorParams::default(),
+            partial_model: PartialModelKind::Ensemble,
+            ensemble: EnsembleParams::default(),
+            linear: LinearParams::default(),
+            new_context_policy: NewContext::Copy,
+            drop_after_change: true,
+            ablation: vec![],
+        }
+    }
+}
+
+/// `[evaluation]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EvaluationConfig {
+    /// Fixed random initial states per medium for the deterministic score.
+    pub score_states: usize,
+    /// Seed of those states (the same for every agent).
+    pub state_seed: u64,
+    /// Steps of each gait record (Figs 3b, 3c).
+    pub gait_steps: u64,
+    /// Steps of each test schedule (Figs 4a, 4b, 5).
+    pub steps: u64,
+    /// Where the tests' robot starts: `x` of its first sphere (an interface is crossed from it).
+    pub start_x: f64,
+    /// The test schedules (default: the paper's Figs 4a, 4b and 5).
+    pub tests: Vec<TestConfig>,
+}
+
+impl Default for EvaluationConfig {
+    fn default() -> Self {
+        let cycle =
+            |v: u64, f: u64| ScheduleConfig::Cycle { segments: vec![("viscous".into(), v), ("friction".into(), f)] };
+        Self {
+            score_states: 100,
+            state_seed: 7,
+            gait_steps: 60,
+            steps: 5000,
+            start_x: 0.0,
+            tests: vec![
+                TestConfig {
+                    name: "fig4a".into(),
+                    title: "Fig 4a: periodic switching, 10% friction".into(),
+                    schedule: cycle(900, 100),
+                },
+                TestConfig {
+                    name: "fig4b".into(),
+                    title: "Fig 4b: periodic switching, 50% friction".into(),
+                    schedule: cycle(500, 500),
+                },
+                TestConfig {
+                    name: "fig5".into(),
+                    title: "Fig 5: non-periodic switching".into(),
+                    schedule: ScheduleConfig::Random {
+                        media: vec!["viscous".into(), "friction".into()],
+                        seed: 5,
+                        min_segment: 200,
+                        max_segment: 1200,
+                    },
+                },
+            ],
+        }
+    }
+}
+
+impl ExperimentConfig {
+    /// Parse TOML (unknown keys are errors naming the key).
+    pub fn from_toml(text: &str) -> Result<Self, ExperimentError> {
+        toml::from_str(text).map_err(|e| ExperimentError::Toml(e.message().to_string() + &span_hint(text, &e)))
+    }
+
+    /// Read the `config.toml` of a run folder: a file that is missing, empty (a run always writes
+    /// every key) or invalid is an error naming the file.
+    pub fn from_run_folder(dir: &std::path::Path) -> Result<Self, ExperimentError> {
+        let path = dir.join("config.toml");
+        let text =
+            std::fs::read_to_string(&path).map_err(|source| ExperimentError::Io { path: path.clone(), source })?;
+        let corrupt = |reason: String| ExperimentError::Corrupt { path: path.clone(), reason };
+        if text.trim().is_empty() {
+            return Err(corrupt("the file is empty (a run writes its whole configuration here)".into()));
+        }
+        Self::from_toml(&text).map_err(|e| corrupt(e.to_string()))
+    }
+
+    /// The configuration as TOML (what `config.toml` of an output folder holds).
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).expect("every field is representable in TOML")
+    }
+}
+
+/// ` (line L)` for a TOML error with a span.
+fn span_hint(text: &str, e: &toml::de::Error) -> String {
+    match e.span() {
+        Some(span) => format!(" (line {})", text[..span.start.min(text.len())].matches('\n').count() + 1),
+        None => String::new(),
+    }
+}

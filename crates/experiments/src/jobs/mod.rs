@@ -1,0 +1,99 @@
+//! What a job is — an agent kind, a seed index and, for an ablation, a partial model — and what
+//! it produced.
+//!
+//! * this module — [`Job`]: its name, its root seed, the experiment it runs, every job of an
+//!   experiment;
+//! * [`kind`] — [`AgentKind`]: the detecting agent and the specialists;
+//! * [`records`] — plain data saved in the job files: the training record, scores, gaits, test
+//!   traces, detections, and what the run cost.
+
+pub mod kind;
+pub mod records;
+
+use serde::{Deserialize, Serialize};
+
+pub use kind::AgentKind;
+pub use records::{Detection, DetectionLog, DetectorCost, Gait, JobResult, Timing, Trace, TrainingRecord};
+
+use crate::config::Experiment;
+use crate::seeds::{self, Stream};
+use crate::world::PartialModelKind;
+
+/// A job: which agent, which seed, and (for an ablation) which partial model.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct Job {
+    /// Agent kind.
+    pub kind: AgentKind,
+    /// Seed index.
+    pub seed_index: usize,
+    /// An ablation job: the detecting agent with this partial model instead of the configured
+    /// one (`None` for the main jobs).
+    pub model: Option<PartialModelKind>,
+}
+
+impl Job {
+    /// A main job (the configured partial model).
+    pub fn main(kind: AgentKind, seed_index: usize) -> Job {
+        Job { kind, seed_index, model: None }
+    }
+
+    /// `cd-s0`, `viscous_specialist-s3`, `cd+polynomial3-s1` (an ablation), …
+    pub fn name(&self) -> String {
+        match self.model {
+            None => format!("{}-s{}", self.kind.name(), self.seed_index),
+            Some(m) => format!("{}+{}-s{}", self.kind.name(), m.label(), self.seed_index),
+        }
+    }
+
+    /// The experiment this job runs (the configuration, with the ablation's partial model).
+    pub fn experiment(&self, exp: &Experiment) -> Experiment {
+        match self.model {
+            None => exp.clone(),
+            Some(m) => exp.with_partial_model(m),
+        }
+    }
+    /// Parse [`Job::name`].
+    ///
+    /// ```
+    /// use experiments::jobs::{AgentKind, Job};
+    /// let job = Job::from_name("cd-s3").unwrap();
+    /// assert_eq!((job.kind.clone(), job.seed_index), (AgentKind::ContextDetecting, 3));
+    /// assert_eq!(job.name(), "cd-s3");
+    /// assert!(Job::from_name("cd").is_none());
+    /// let ablation = Job::from_name("cd+kinematic2-s1").unwrap();
+    /// assert_eq!(ablation.name(), "cd+kinematic2-s1");
+    /// assert!(Job::from_name("viscous_specialist+kinematic2-s1").is_none(), "only detecting agents have models");
+    /// ```
+    pub fn from_name(name: &str) -> Option<Job> {
+        let (kind, seed) = name.rsplit_once("-s")?;
+        let seed_index = seed.parse().ok()?;
+        match kind.split_once('+') {
+            None => Some(Job::main(AgentKind::from_name(kind)?, seed_index)),
+            Some(("cd", label)) => Some(Job {
+                kind: AgentKind::ContextDetecting,
+                seed_index,
+                model: Some(PartialModelKind::from_label(label)?),
+            }),
+            Some(_) => None,
+        }
+    }
+
+    /// The job's root seed (an ablation job shares it with the main job of its seed index:
+    /// the comparison is paired). The kind enters by its place in [`AgentKind::all`].
+    pub fn seed(&self, exp: &Experiment) -> u64 {
+        let kind = AgentKind::all(exp).iter().position(|k| *k == self.kind).unwrap_or(0) as u64;
+        seeds::derive(
+            seeds::derive(exp.config().run.base_seed, Stream::Kind(kind)),
+            Stream::SeedIndex(self.seed_index as u64),
+        )
+    }
+    /// Every job of the experiment, in output order (kinds, then seeds; then the ablations).
+    pub fn all(exp: &Experiment) -> Vec<Job> {
+        let seeds = exp.config().run.seeds;
+        let main = AgentKind::all(exp).into_iter().flat_map(|kind| (0..seeds).map(move |i| Job::main(kind.clone(), i)));
+        let ablation = exp.config().detection.ablation.iter().flat_map(move |&m| {
+            (0..seeds).map(move |i| Job { kind: AgentKind::ContextDetecting, seed_index: i, model: Some(m) })
+        });
+        main.chain(ablation).collect()
+    }
+}

@@ -1,0 +1,219 @@
+//! The records of a run: what a job produced ([`JobResult`]: the training record, scores,
+//! gaits, test traces, detections) and what the run cost ([`Timing`], [`DetectorCost`]). Plain
+//! data, serialised into the job files; the code that produces them is in [`crate::agent`], the
+//! code that writes and plots them in [`crate::outputs`].
+//!
+//! Detection delays: a true switch at step `s` (the first step in the new medium) is detected by
+//! the first detector switch at a step `t ∈ [s, s')`, `s'` the next true switch; its delay is
+//! `t − s + 1`, the number of steps taken in the new medium up to and including the one that
+//! triggered the detection. A switch with no detection before the next one is *missed*; a
+//! detection that no true switch claims is a *false alarm*.
+
+use context_detect::Event;
+use serde::{Deserialize, Serialize};
+
+use super::AgentKind;
+use crate::world::{MediumIx, PartialModelKind};
+
+/// A detector switch.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Detection {
+    /// Step of the triggering transition.
+    pub step: u64,
+    /// Context before.
+    pub from: usize,
+    /// Context after.
+    pub to: usize,
+    /// Whether the context was created.
+    pub created: bool,
+}
+
+/// True switches and detections of one run, and their matching (see the module documentation).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct DetectionLog {
+    /// First step of every new medium.
+    pub true_switches: Vec<u64>,
+    /// Every detector switch.
+    pub detections: Vec<Detection>,
+}
+
+impl DetectionLog {
+    /// Delay of each true switch (`None`: missed).
+    pub fn delays(&self) -> Vec<Option<u64>> {
+        let mut out = vec![];
+        for (i, &s) in self.true_switches.iter().enumerate() {
+            let end = self.true_switches.get(i + 1).copied().unwrap_or(u64::MAX);
+            out.push(self.detections.iter().find(|d| d.step >= s && d.step < end).map(|d| d.step - s + 1));
+        }
+        out
+    }
+    /// Detections no true switch claims.
+    pub fn false_alarms(&self) -> usize {
+        let claimed = self.delays().iter().filter(|d| d.is_some()).count();
+        self.detections.len() - claimed
+    }
+    /// Note step `step` in `medium` (a true switch when it differs from `previous`, which is
+    /// updated) and the detector's `event` at it.
+    pub fn record(&mut self, step: u64, medium: MediumIx, previous: &mut Option<MediumIx>, event: Event) {
+        if previous.is_some_and(|p| p != medium) {
+            self.true_switches.push(step);
+        }
+        *previous = Some(medium);
+        match event {
+            Event::Stay => {}
+            Event::Switched { from, to, .. } => self.detections.push(Detection { step, from, to, created: false }),
+            Event::Created { from, id, .. } => self.detections.push(Detection { step, from, to: id, created: true }),
+        }
+    }
+}
+
+/// Training record of one agent.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct TrainingRecord {
+    /// Undiscounted reward of every training episode (stochastic policy).
+    pub episode_rewards: Vec<f32>,
+    /// Medium of every episode (index into the experiment's media).
+    pub episode_media: Vec<u16>,
+    /// Context active at the end of every episode.
+    pub episode_contexts: Vec<u16>,
+    /// Steps each context was active in each medium (indexed by the experiment's media).
+    pub context_media: Vec<Vec<u64>>,
+    /// Switches and detections.
+    pub detection: DetectionLog,
+    /// Transitions dropped from rollouts at switches.
+    pub dropped_transitions: u64,
+    /// Updates of each context's learner.
+    pub updates: Vec<u64>,
+}
+
+impl TrainingRecord {
+    /// The context most active in `medium` during training (the agent's policy for it).
+    pub fn context_for(&self, medium: MediumIx) -> usize {
+        let steps = |k: usize| self.context_media[k].get(medium).copied().unwrap_or(0);
+        (0..self.context_media.len()).max_by_key(|&k| (steps(k), std::cmp::Reverse(k))).unwrap_or(0)
+    }
+
+    /// The medium of the last training episode (what the agent's detector saw last).
+    pub fn last_medium(&self) -> Option<MediumIx> {
+        self.episode_media.last().map(|&m| m as MediumIx)
+    }
+
+    /// Training steps taken (by every context, in every medium).
+    pub fn steps(&self) -> u64 {
+        self.context_media.iter().flatten().sum()
+    }
+}
+
+/// Arm lengths and displacement over a few cycles of a deterministic policy.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Gait {
+    /// `(L_1, …, L_k)` before each step, then after the last.
+    pub arms: Vec<Vec<f32>>,
+    /// Centroid displacement since the start, same indexing.
+    pub displacement: Vec<f32>,
+}
+
+/// One agent in one test schedule (deterministic actions, no learning, detector live).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Trace {
+    /// Medium of every step (index into the experiment's media).
+    pub media: Vec<u16>,
+    /// Centroid displacement after every step.
+    pub displacement: Vec<f32>,
+    /// Context acting at every step.
+    pub contexts: Vec<u16>,
+    /// Switches and detections (the last training medium counts as the one before step 0).
+    pub detection: DetectionLog,
+    /// Spheres on the substrate at every step (recorded when the test crosses an interface).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub on_substrate: Vec<u8>,
+}
+
+impl Trace {
+    /// The detector's verdict at every step: `none`, `switch` or `new`.
+    pub fn events(&self) -> Vec<&'static str> {
+        let mut e = vec!["none"; self.media.len()];
+        for d in &self.detection.detections {
+            if let Some(slot) = e.get_mut(d.step as usize) {
+                *slot = if d.created { "new" } else { "switch" };
+            }
+        }
+        e
+    }
+}
+
+/// Everything one job produces.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JobResult {
+    /// Agent kind.
+    pub kind: AgentKind,
+    /// Seed index `0..run.seeds`.
+    pub seed_index: usize,
+    /// The job's root seed.
+    pub seed: u64,
+    /// Training record.
+    pub training: TrainingRecord,
+    /// Deterministic episode reward on the fixed initial states, per training medium
+    /// ([`Experiment::training_media`](crate::config::Experiment::training_media) order).
+    pub scores: Vec<Vec<f32>>,
+    /// Gaits of the policy the agent uses in each training medium, same order.
+    pub gaits: Vec<Gait>,
+    /// Every test schedule (by name): Figs 4a, 4b, 5 in the paper's profile.
+    pub tests: Vec<(String, Trace)>,
+    /// The partial model of an ablation job (`None`: the configured one).
+    #[serde(default)]
+    pub model: Option<PartialModelKind>,
+}
+
+/// What an agent's detector cost (wall time; see [`Agent::detector_cost`](crate::agent::Agent::detector_cost)).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct DetectorCost {
+    /// Transitions observed.
+    pub observations: u64,
+    /// Seconds inside the detector, fits included.
+    pub seconds: f64,
+    /// Of which fitting partial models.
+    pub fit_seconds: f64,
+}
+
+/// Wall-clock figures of a run.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Timing {
+    /// Whole command, seconds.
+    pub total_seconds: f64,
+    /// Worker threads.
+    pub threads: usize,
+    /// Per job: name, seconds (as measured when it ran).
+    pub jobs: Vec<(String, f64)>,
+    /// Jobs loaded from a previous run instead of trained.
+    pub resumed: Vec<String>,
+    /// Per detecting job: name, what its detector cost during training.
+    #[serde(default)]
+    pub detectors: Vec<(String, DetectorCost)>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Delays count the steps taken in the new medium up to the detection; a switch detected
+    /// only after the next one is missed; unclaimed detections are false alarms.
+    #[test]
+    fn detection_log_matches_switches_and_detections() {
+        let d = |step| Detection { step, from: 0, to: 1, created: false };
+        let log = DetectionLog { true_switches: vec![100, 200, 300], detections: vec![d(50), d(104), d(110), d(305)] };
+        assert_eq!(log.delays(), vec![Some(5), None, Some(6)]);
+        assert_eq!(log.false_alarms(), 2); // steps 50 and 110
+    }
+
+    /// The context used for a medium is the one most active in it during training.
+    #[test]
+    fn context_for_a_medium_is_the_majority_context() {
+        let rec = TrainingRecord {
+            context_media: vec![vec![900, 10], vec![5, 1000], vec![95, 0]],
+            ..TrainingRecord::default()
+        };
+        assert_eq!((rec.context_for(0), rec.context_for(1)), (0, 1));
+        assert_eq!(rec.steps(), 2010);
+    }
+}

@@ -1,0 +1,46 @@
+//! The outputs of a reproduction: the CSV contract, `summary.json`, the figures and `REPORT.md`.
+//!
+//! * [`csv`] — one CSV per figure (the rows, their headers, and a trace as CSV);
+//! * [`summary`] — `summary.json`, the key numbers ([`summarize`]);
+//! * [`figures`] — the SVG figures, drawn from the CSV files alone;
+//! * [`report`] — `REPORT.md`, written from `summary.json`, `config.toml` and `timing.json`.
+//!
+//! [`write`] writes the data of finished jobs; [`render`] draws everything else from the files,
+//! so that `microbot figures` redraws a folder without training.
+
+pub mod csv;
+pub mod figures;
+pub mod report;
+pub mod summary;
+
+use std::path::Path;
+
+pub use csv::{EpisodeRow, GaitRow, TRACE_COLUMNS, TraceRow, gait_file, trace_csv};
+pub use summary::{Delays, FalseAlarms, ModelSummary, Ordered, Specialists, Spread, Summary, TestSummary, summarize};
+
+use crate::ExperimentError;
+use crate::config::{Experiment, ExperimentConfig};
+use crate::fsio::write_atomic;
+use crate::jobs::{JobResult, Timing};
+use crate::plot::read_json;
+
+/// Write every CSV of `results` and `summary.json` into `dir`.
+pub fn write(dir: &Path, results: &[JobResult], summary: &Summary, exp: &Experiment) -> Result<(), ExperimentError> {
+    csv::write(dir, results, exp)?;
+    let json = serde_json::to_string_pretty(summary).expect("summary serialises");
+    write_atomic(&dir.join("summary.json"), json.as_bytes())
+}
+
+/// Draw every SVG (the study's included) and write `REPORT.md` from the files in `dir`: its
+/// CSVs, `summary.json`, `config.toml` and (when present) `timing.json`.
+pub fn render(dir: &Path) -> Result<(), ExperimentError> {
+    crate::plot::register_font();
+    let summary: Summary = read_json(&dir.join("summary.json"))?;
+    let exp = ExperimentConfig::from_run_folder(dir)?.check()?;
+    let timing: Option<Timing> = read_json(&dir.join("timing.json")).ok();
+    figures::draw(dir, &exp)?;
+    if let Some(study) = &summary.study {
+        study.draw(dir)?;
+    }
+    report::write(dir, &summary, &exp, timing.as_ref())
+}

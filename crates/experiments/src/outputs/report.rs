@@ -1,0 +1,435 @@
+//! `REPORT.md`: the paper's numbers next to the measured ones, how they compare, the
+//! partial-model table, the figures and the movies — written from `summary.json`,
+//! `config.toml` and `timing.json` alone (by [`super::render`]).
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::{Delays, FalseAlarms, Spread, Summary, TestSummary, gait_file};
+use crate::ExperimentError;
+use crate::config::{Experiment, ExperimentConfig};
+use crate::fsio::write_atomic;
+use crate::jobs::{AgentKind, Job, Timing};
+
+/// What the paper reports (Zou et al. 2023: Figs 3a, 4a and the detection delays of its text),
+/// quoted in the table and in the comparisons.
+mod paper {
+    /// Episode reward on friction (Fig 3a).
+    pub const FRICTION_REWARD: &str = "≈ 2";
+    /// Episode reward in the fluid (Fig 3a).
+    pub const FLUID_REWARD: &str = "≈ 0.1";
+    /// Detection delay after a switch, steps.
+    pub const DELAY: &str = "3–7";
+    /// The same, as a range.
+    pub const DELAY_RANGE: std::ops::RangeInclusive<f64> = 3.0..=7.0;
+    /// Fig 4a: detecting agent over the fluid specialist.
+    pub const FIG4A_OVER_FLUID: &str = "≈ 6";
+    /// Fig 4a: detecting agent over the friction specialist.
+    pub const FIG4A_OVER_FRICTION: &str = "≈ 2";
+}
+
+fn spread(s: &Spread) -> String {
+    if s.per_seed.len() > 1 { format!("{:.3} ± {:.3}", s.mean, s.std) } else { format!("{:.3}", s.mean) }
+}
+
+fn delays(d: &Delays) -> String {
+    match (d.median, d.p95, d.max) {
+        (Some(m), Some(p), Some(x)) => {
+            format!("median {m}, p95 {p}, max {x} ({} switches, {} missed)", d.all.len() + d.missed, d.missed)
+        }
+        _ => format!("none detected ({} missed)", d.missed),
+    }
+}
+
+/// Write `REPORT.md` from the saved summary, configuration and timing.
+pub fn write(dir: &Path, s: &Summary, exp: &Experiment, timing: Option<&Timing>) -> Result<(), ExperimentError> {
+    let cfg = exp.config();
+    let mut r = String::new();
+    let _ = writeln!(r, "# Reproduction report — profile `{}`\n", s.label);
+    if s.smoke {
+        let _ = writeln!(
+            r,
+            "> **SMOKE RUN — not the paper's scale.** {} seed(s), {} training episodes per agent (the paper: 5 seeds, 2·10⁴ episodes). \
+             The numbers below check the pipeline; they are not a reproduction.\n",
+            s.seeds, s.episodes
+        );
+    }
+    let _ = writeln!(
+        r,
+        "Zou et al., *Adaptive micro-locomotion in a dynamically changing environment via context detection*, CNSNS 2023.\n\
+         Every number and figure below was produced by the run whose configuration is `config.toml` in this folder \
+         ({} seeds per agent kind, {} training episodes of {} steps each, switching medium every {} episodes for the detecting agent). \
+         Spreads are sample standard deviations over seeds.\n",
+        s.seeds, s.episodes, cfg.training.episode_steps, cfg.training.switch_every_episodes
+    );
+    if let Some(t) = timing {
+        let per_job: f64 = t.jobs.iter().map(|j| j.1).sum::<f64>() / t.jobs.len().max(1) as f64;
+        let _ = writeln!(
+            r,
+            "**Wall time**: {:.1} min for everything on {} worker thread(s) ({} jobs, {:.0} s per job on average{}).\n",
+            t.total_seconds / 60.0,
+            t.threads,
+            t.jobs.len(),
+            per_job,
+            if t.resumed.is_empty() {
+                String::new()
+            } else {
+                format!("; {} jobs loaded from an earlier run", t.resumed.len())
+            }
+        );
+    }
+    if paper_shaped(exp) {
+        write_paper_numbers(&mut r, s, cfg);
+    } else {
+        write_numbers(&mut r, s, exp);
+    }
+    write_ablation(&mut r, s, exp, timing);
+    if let Some(study) = &s.study {
+        study.report(&mut r);
+    }
+    let _ = writeln!(r, "\n## Figures\n");
+    let mut figures =
+        vec![("fig3a".to_string(), "Fig 3a — training curves (moving mean, range over seeds shaded)".to_string())];
+    for (p, &m) in exp.training_media().iter().enumerate() {
+        let f = gait_file(p);
+        let cap = format!("Fig 3{} — gait of the detecting agent, {}", &f[4..], exp.media()[m].description);
+        figures.push((f, cap));
+    }
+    figures.extend(exp.tests().iter().map(|t| (t.name.clone(), t.title.clone())));
+    for (f, cap) in figures {
+        let _ = writeln!(r, "**{cap}** (data: `{f}.csv`)\n\n![{cap}]({f}.svg)\n");
+    }
+    let _ = writeln!(
+        r,
+        "## Movies\n\nThe paper's supplementary movies, remade from the saved detecting agent of the first seed (`cd-s0`) \
+         acting deterministically with its detector live (`microbot animate`). Animated SVG: they play in a browser (open the file \
+         if the viewer shows a still). Positions come from the physics, interpolated within each step by sub-steps with the \
+         step's rates; everything is true to scale (the scale is printed in each picture; Movie 1 is magnified 1.6×). Sphere \
+         colour: blue in fluid, brown on the substrate; the red bar is the centroid's path since the start; the strip below \
+         plots the centroid's displacement against time.\n"
+    );
+    for m in &crate::movie::movies(exp) {
+        let _ = writeln!(r, "**{}** (`{}`, {} steps)\n\n![{}]({})\n", m.title, m.file, m.steps, m.title, m.file);
+    }
+    write_atomic(&dir.join("REPORT.md"), r.as_bytes())
+}
+
+/// Whether the experiment is the paper's: media `viscous` and `friction`, tests `fig4a`, `fig4b`,
+/// `fig5` (its report then quotes the paper's numbers).
+fn paper_shaped(exp: &Experiment) -> bool {
+    let media: Vec<&str> = exp.training_media().iter().map(|&m| exp.media()[m].name.as_str()).collect();
+    let tests: Vec<&str> = exp.tests().iter().map(|t| t.name.as_str()).collect();
+    media == ["viscous", "friction"] && tests == ["fig4a", "fig4b", "fig5"]
+}
+
+fn empty_test() -> TestSummary {
+    TestSummary {
+        cd: Spread::of(vec![f64::NAN]),
+        specialists: Default::default(),
+        detection_delay_steps: Delays { median: None, p95: None, max: None, all: vec![], missed: 0 },
+    }
+}
+
+/// The paper's key numbers next to the measured ones, and how they compare.
+fn write_paper_numbers(r: &mut String, s: &Summary, cfg: &ExperimentConfig) {
+    let er = |k: &str| s.episode_reward.get(k).map(spread).unwrap_or_else(|| "—".into());
+    let _ = writeln!(r, "## Key numbers\n\n| figure | quantity | paper | measured |\n|---|---|---|---|");
+    let rows = [
+        (
+            "3a",
+            "episode reward on friction, detecting agent (deterministic, 100 fixed states)",
+            paper::FRICTION_REWARD,
+            er("cd_in_friction"),
+        ),
+        ("3a", "episode reward in the fluid, detecting agent", paper::FLUID_REWARD, er("cd_in_viscous")),
+        ("3a", "episode reward, friction specialist on friction", paper::FRICTION_REWARD, er("friction_specialist")),
+        ("3a", "episode reward, fluid specialist in the fluid", paper::FLUID_REWARD, er("viscous_specialist")),
+        (
+            "3a",
+            "episode reward, fluid specialist on friction",
+            "< 0 (moves backwards)",
+            er("viscous_specialist_in_friction"),
+        ),
+        (
+            "3a",
+            "episode reward, friction specialist in the fluid",
+            "< 0 (moves backwards)",
+            er("friction_specialist_in_viscous"),
+        ),
+        ("3a", "contexts created by the detecting agent", "2", format!("{:?}", s.contexts_created)),
+        (
+            "3a",
+            "training steps acting with the medium's own context",
+            "—",
+            format!("{:.2} %", 100.0 * s.context_purity.mean),
+        ),
+        ("—", "detection delay, trained agents, Figs 4a/4b/5 (steps)", paper::DELAY, delays(&s.detection_delay_steps)),
+        (
+            "—",
+            "false alarms, trained agents",
+            "—",
+            format!("{} in {} stationary steps", s.false_alarms.count, s.false_alarms.stationary_steps),
+        ),
+        ("—", "detection delay during training (steps)", paper::DELAY, delays(&s.training_detection_delay_steps)),
+        (
+            "—",
+            "false alarms during training",
+            "—",
+            format!(
+                "{} in {} stationary steps",
+                s.training_false_alarms.count, s.training_false_alarms.stationary_steps
+            ),
+        ),
+    ];
+    for (f, q, p, m) in rows {
+        let _ = writeln!(r, "| {f} | {q} | {p} | {m} |");
+    }
+    let test = |name: &str| s.tests.get(name).cloned().unwrap_or_else(empty_test);
+    let (fig4a, fig4b, fig5) = (test("fig4a"), test("fig4b"), test("fig5"));
+    let sp = |t: &TestSummary, m: &str| t.specialist(m).cloned().unwrap_or_else(|| Spread::of(vec![f64::NAN]));
+    for (name, t, paper_v, paper_f) in [
+        ("4a", &fig4a, paper::FIG4A_OVER_FLUID, paper::FIG4A_OVER_FRICTION),
+        ("4b", &fig4b, "fluid specialist ends < 0", "> 1, smaller than in 4a"),
+        ("5", &fig5, "> 1 (detecting agent ahead)", "> 1 (detecting agent ahead)"),
+    ] {
+        let _ = writeln!(
+            r,
+            "| {name} | final displacement: detecting / fluid specialist / friction specialist | — | {} / {} / {} |",
+            spread(&t.cd),
+            spread(&sp(t, "viscous")),
+            spread(&sp(t, "friction"))
+        );
+        let ratio = |q: f64, specialist: &Spread| {
+            if specialist.mean <= 0.0 { format!("{q:.2} (the specialist moves backwards)") } else { format!("{q:.2}") }
+        };
+        let _ = writeln!(
+            r,
+            "| {name} | detecting ÷ fluid specialist | {paper_v} | {} |",
+            ratio(t.cd_over("viscous"), &sp(t, "viscous"))
+        );
+        let _ = writeln!(
+            r,
+            "| {name} | detecting ÷ friction specialist | {paper_f} | {} |",
+            ratio(t.cd_over("friction"), &sp(t, "friction"))
+        );
+    }
+    let _ = writeln!(
+        r,
+        "\nTraining rewards of the stochastic policy over the last {} episodes in each medium (the right end of Fig 3a):\n",
+        cfg.training.switch_every_episodes
+    );
+    for (k, v) in &s.final_training_reward {
+        let _ = writeln!(r, "- `{k}`: {}", spread(v));
+    }
+    let _ = writeln!(r, "\n## How the measured values compare\n");
+    let check = |ok: bool| if ok { "agrees" } else { "differs" };
+    let fr = s.episode_reward.get("cd_in_friction").map_or(f64::NAN, |v| v.mean);
+    let vr = s.episode_reward.get("cd_in_viscous").map_or(f64::NAN, |v| v.mean);
+    let _ = writeln!(
+        r,
+        "- Gait quality (Fig 3a): the detecting agent earns {fr:.2} per episode on friction and {vr:.3} in the fluid; the paper reports {} and {} — {} in order of magnitude and in the ≈ 20× ratio between media ({:.0}× here).",
+        paper::FRICTION_REWARD,
+        paper::FLUID_REWARD,
+        check((0.5..8.0).contains(&fr) && (0.03..0.3).contains(&vr)),
+        fr / vr
+    );
+    let med = s.detection_delay_steps.median.unwrap_or(f64::NAN);
+    let _ = writeln!(
+        r,
+        "- Detection (paper: {} steps): median {med} steps after a switch — {}.",
+        paper::DELAY,
+        check(paper::DELAY_RANGE.contains(&med))
+    );
+    let _ = writeln!(
+        r,
+        "- Fig 4a: the detecting agent travels {:.2}× as far as the fluid specialist (paper {}) and {:.2}× the friction specialist (paper {}). The ratios depend on how far each specialist moves in the medium it was not trained for, which differs between our agents and the paper's (see the episode rewards of the specialists in the other medium above).",
+        fig4a.cd_over("viscous"),
+        paper::FIG4A_OVER_FLUID,
+        fig4a.cd_over("friction"),
+        paper::FIG4A_OVER_FRICTION
+    );
+    let _ = writeln!(
+        r,
+        "- Fig 4b: the fluid specialist ends at {:.2} (paper: below zero) — {}.",
+        sp(&fig4b, "viscous").mean,
+        check(sp(&fig4b, "viscous").mean < 0.0)
+    );
+    for (name, t) in [("4b", &fig4b), ("5", &fig5)] {
+        let (v, f) = (sp(t, "viscous").mean, sp(t, "friction").mean);
+        let ahead = t.cd.mean > v && t.cd.mean > f;
+        let _ = writeln!(
+            r,
+            "- Fig {name}: the detecting agent ends at {:.2}, the fluid specialist at {:.2}, the friction specialist at {:.2}; \
+             the paper has the detecting agent ahead of both — {}.",
+            t.cd.mean,
+            v,
+            f,
+            if ahead {
+                "agrees".to_string()
+            } else {
+                let who = if f >= v { "friction" } else { "fluid" };
+                format!("differs: the {who} specialist ends ahead")
+            }
+        );
+    }
+}
+
+/// The key numbers of an experiment other than the paper's: rewards per agent and medium,
+/// detection, and every test's final displacements.
+fn write_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
+    let cfg = exp.config();
+    let names: Vec<&str> = exp.training_media().iter().map(|&m| exp.media()[m].name.as_str()).collect();
+    let _ = writeln!(
+        r,
+        "## Key numbers\n\nDeterministic episode reward ({} fixed initial states, {} steps) of each agent (rows) in each training \
+         medium (columns); the detecting agent acts with the context it uses most in that medium during training.\n",
+        cfg.evaluation.score_states, cfg.training.episode_steps
+    );
+    let _ = writeln!(r, "| agent | {} |\n|---|{}", names.join(" | "), "---|".repeat(names.len()));
+    let mut rows = vec![("cd".to_string(), names.iter().map(|m| format!("cd_in_{m}")).collect::<Vec<_>>())];
+    for m in &names {
+        let keys = names
+            .iter()
+            .map(|o| if o == m { format!("{m}_specialist") } else { format!("{m}_specialist_in_{o}") })
+            .collect();
+        rows.push((format!("{m}_specialist"), keys));
+    }
+    for (agent, keys) in rows {
+        let cells: Vec<String> =
+            keys.iter().map(|k| s.episode_reward.get(k).map(spread).unwrap_or_else(|| "—".into())).collect();
+        let _ = writeln!(r, "| `{agent}` | {} |", cells.join(" | "));
+    }
+    let per_1e4 = |f: &FalseAlarms| 1e4 * f.count as f64 / f.stationary_steps.max(1) as f64;
+    let _ = writeln!(
+        r,
+        "\n| quantity | measured |\n|---|---|\n\
+         | contexts created by the detecting agent (media: {}) | {:?} |\n\
+         | training steps acting with the medium's own context | {:.2} % |\n\
+         | detection delay during training (steps) | {} |\n\
+         | false alarms during training | {} in {} stationary steps ({:.2} per 10⁴) |\n\
+         | detection delay, trained agents, every test (steps) | {} |\n\
+         | false alarms, trained agents | {} in {} stationary steps ({:.2} per 10⁴) |",
+        names.len(),
+        s.contexts_created,
+        100.0 * s.context_purity.mean,
+        delays(&s.training_detection_delay_steps),
+        s.training_false_alarms.count,
+        s.training_false_alarms.stationary_steps,
+        per_1e4(&s.training_false_alarms),
+        delays(&s.detection_delay_steps),
+        s.false_alarms.count,
+        s.false_alarms.stationary_steps,
+        per_1e4(&s.false_alarms),
+    );
+    let _ = writeln!(
+        r,
+        "\nFinal displacement in each test schedule (detecting agent, then each specialist; ratio = detecting ÷ specialist):\n"
+    );
+    let _ = writeln!(
+        r,
+        "| test | detecting | {} | detection delay |\n|---|---|{}---|",
+        names.iter().map(|m| format!("{m} specialist (ratio)")).collect::<Vec<_>>().join(" | "),
+        "---|".repeat(names.len())
+    );
+    for (name, t) in &s.tests.0 {
+        let cells: Vec<String> = names
+            .iter()
+            .map(|m| match t.specialist(m) {
+                Some(v) => format!("{} ({:.2})", spread(v), t.cd_over(m)),
+                None => "—".into(),
+            })
+            .collect();
+        let _ = writeln!(
+            r,
+            "| `{name}` | {} | {} | {} |",
+            spread(&t.cd),
+            cells.join(" | "),
+            delays(&t.detection_delay_steps)
+        );
+    }
+    let _ = writeln!(
+        r,
+        "\nTraining rewards of the stochastic policy over the last {} episodes in each medium (the right end of Fig 3a):\n",
+        cfg.training.switch_every_episodes
+    );
+    for (k, v) in &s.final_training_reward {
+        let _ = writeln!(r, "- `{k}`: {}", spread(v));
+    }
+}
+
+/// The partial-model table: the detecting agent with each model (same seeds).
+fn write_ablation(r: &mut String, s: &Summary, exp: &Experiment, timing: Option<&Timing>) {
+    let cfg = exp.config();
+    if s.partial_models.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        r,
+        "\n## Partial models\n\nThe detecting agent with each partial model of the reward `r ~ (L1, L2, dL1/dt, dL2/dt)`, \
+         the same {} seed(s) (`{}` is the configured one; the others are `detection.ablation`). `ensemble` is learned from each \
+         context's transitions; `polynomial` is a generic Bayesian linear regression; `kinematic` is a linear regression on \
+         features that contain the friction law (median and maximum of the sphere velocities) — given physics, not learned. \
+         False alarms are per 10⁴ stationary steps (outside the windows switch → detection). The cost is wall time inside \
+         the detector during training, from `timing.json` (it differs between runs; everything else is exact).\n",
+        s.seeds,
+        cfg.detection.partial_model.label()
+    );
+    let _ = writeln!(
+        r,
+        "| model | contexts per seed | training delay median / p95 / max | missed (training) | false alarms / 10⁴ (training) \
+         | test delay median / p95 / max | missed (tests) | false alarms / 10⁴ (tests) | {} | {} | µs per step | fit s per job | share of job time |\n\
+         |---|---|---|---|---|---|---|---|{}{}---|---|---|",
+        exp.training_media().iter().map(|&m| format!("reward {}", exp.media()[m].name)).collect::<Vec<_>>().join(" | "),
+        exp.tests().iter().map(|t| t.name.as_str()).collect::<Vec<_>>().join(" | "),
+        "---|".repeat(exp.training_media().len()),
+        "---|".repeat(exp.tests().len()),
+    );
+    let opt = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v}"));
+    let per_1e4 = |f: &FalseAlarms| 1e4 * f.count as f64 / f.stationary_steps.max(1) as f64;
+    for m in &s.partial_models {
+        let cost = timing.map(|t| {
+            // A detecting job of this model: an ablation job names it, a main job uses the configured one.
+            let of_model = |name: &str| {
+                Job::from_name(name).is_some_and(|j| {
+                    j.kind == AgentKind::ContextDetecting
+                        && j.model.unwrap_or(cfg.detection.partial_model).label() == m.model
+                })
+            };
+            let costs: Vec<_> = t.detectors.iter().filter(|(n, _)| of_model(n)).map(|(_, c)| *c).collect();
+            let secs: f64 = t.jobs.iter().filter(|(n, _)| of_model(n)).map(|(_, s)| s).sum();
+            let obs: u64 = costs.iter().map(|c| c.observations).sum();
+            let det: f64 = costs.iter().map(|c| c.seconds).sum();
+            let fit: f64 = costs.iter().map(|c| c.fit_seconds).sum();
+            let n = costs.len().max(1) as f64;
+            (1e6 * (det - fit) / obs.max(1) as f64, fit / n, det / secs.max(1e-9))
+        });
+        let (us, fit, share) = match cost {
+            Some((us, fit, share)) if share.is_finite() && share > 0.0 => {
+                (format!("{us:.1}"), format!("{fit:.1}"), format!("{:.1} %", 100.0 * share))
+            }
+            _ => ("—".into(), "—".into(), "—".into()),
+        };
+        let d = |x: &Delays| format!("{} / {} / {}", opt(x.median), opt(x.p95), opt(x.max));
+        let fd = |k: &str| m.final_displacement.get(k).map(spread).unwrap_or_else(|| "—".into());
+        let _ = writeln!(
+            r,
+            "| `{}` | {:?} | {} | {} | {:.2} | {} | {} | {:.2} | {} | {} | {us} | {fit} | {share} |",
+            m.model,
+            m.contexts_created,
+            d(&m.training_detection_delay_steps),
+            m.training_detection_delay_steps.missed,
+            per_1e4(&m.training_false_alarms),
+            d(&m.detection_delay_steps),
+            m.detection_delay_steps.missed,
+            per_1e4(&m.false_alarms),
+            m.episode_reward.0.iter().map(|(_, v)| spread(v)).collect::<Vec<_>>().join(" | "),
+            exp.tests().iter().map(|t| fd(&t.name)).collect::<Vec<_>>().join(" | "),
+        );
+    }
+    let _ = writeln!(
+        r,
+        "\n`µs per step`: detector time minus fitting, per observed transition (predictions of every context's model, \
+         the statistics, the models' online updates); `fit s per job`: seconds fitting ensembles per detecting job; \
+         `share`: detector time over the jobs' wall time."
+    );
+}

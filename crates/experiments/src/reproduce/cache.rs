@@ -1,0 +1,69 @@
+//! The job files: `jobs/<job>.json` holds a finished job — the configuration it ran with, its
+//! result, its wall time and its detector's cost. A job whose file matches the configuration is
+//! loaded instead of run again, so an interrupted reproduction resumes where it stopped.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::ExperimentError;
+use crate::config::ExperimentConfig;
+use crate::jobs::{DetectorCost, Job, JobResult};
+
+/// The file of a finished job.
+#[derive(Serialize, Deserialize)]
+pub(crate) struct JobFile {
+    pub(crate) format: String,
+    /// The configuration (TOML, `run.threads` zeroed) the job ran with.
+    pub(crate) config: String,
+    pub(crate) result: JobResult,
+    pub(crate) seconds: f64,
+    /// What the detector cost during training (absent for jobs without one).
+    #[serde(default)]
+    pub(crate) detector: Option<DetectorCost>,
+}
+
+pub(crate) const JOB_FORMAT: &str = "microbot job v1";
+
+/// The configuration text jobs are keyed by (everything that can change a result).
+pub(crate) fn fingerprint(cfg: &ExperimentConfig) -> String {
+    let mut c = cfg.clone();
+    c.run.threads = 0;
+    c.run.label = String::new();
+    c.run.smoke = false;
+    c.study = None; // a study only drives the trained agents
+    c.to_toml()
+}
+
+pub(crate) fn job_path(dir: &Path, job: &Job) -> PathBuf {
+    dir.join("jobs").join(format!("{}.json", job.name()))
+}
+
+/// Load a finished job if its file exists and matches the configuration.
+pub(crate) fn load_job(
+    dir: &Path,
+    job: &Job,
+    cfg: &ExperimentConfig,
+) -> Result<Option<(JobResult, f64, Option<DetectorCost>)>, ExperimentError> {
+    let path = job_path(dir, job);
+    let bytes = match std::fs::read(&path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(source) => return Err(ExperimentError::Io { path, source }),
+    };
+    // A file that is there but unreadable as a job (random bytes, not UTF-8, truncated) is
+    // corrupt, not missing.
+    let file: JobFile = serde_json::from_slice(&bytes)
+        .map_err(|e| ExperimentError::Corrupt { path: path.clone(), reason: format!("not a job file: {e}") })?;
+    if file.format != JOB_FORMAT {
+        return Err(ExperimentError::Corrupt {
+            path,
+            reason: format!("format {:?}, expected {JOB_FORMAT:?}", file.format),
+        });
+    }
+    if file.config != fingerprint(cfg) {
+        tracing::warn!(job = %job.name(), "saved job was run with another configuration: running it again");
+        return Ok(None);
+    }
+    Ok(Some((file.result, file.seconds, file.detector)))
+}

@@ -1,0 +1,155 @@
+//! Every job of a configuration: run in parallel, cached, optionally sharded, then assembled.
+//!
+//! Layout of an output folder:
+//!
+//! ```text
+//! config.toml            the configuration actually used
+//! jobs/<job>.json        one finished job (its configuration and its JobResult)
+//! jobs/<job>/ctx<k>.json the PPO learner of each context (microbot-rl checkpoints)
+//! jobs/<job>/detector.json the detecting agent's detector (context-detect state)
+//! fig*.csv, summary.json the output contract (crate::outputs)
+//! fig*.svg, REPORT.md    drawn from the CSV/JSON (crate::outputs::render)
+//! movie1.svg …          the paper's supplementary movies, from the saved agent cd-s0 (crate::movie::specs)
+//! timing.json            wall-clock seconds (the only file that differs between runs)
+//! ```
+//!
+//! Each job is a pure function of the configuration and its (kind, seed): jobs run on a rayon
+//! pool of `run.threads` workers and the outputs are bit-identical whatever the thread count or
+//! the order in which jobs finish. A job whose file exists with the same configuration is not
+//! run again, so an interrupted reproduction resumes where it stopped. `--shard I/N` runs only
+//! the jobs with index `≡ I−1 (mod N)`; [`merge`] assembles the shards' `jobs/` folders.
+//!
+//! * this module — [`reproduce`], [`execute`] and [`assemble`];
+//! * [`cache`] — the job files: a finished job is loaded, not run again;
+//! * [`shard`] — [`Shard`] and [`merge`].
+
+pub mod cache;
+pub mod shard;
+
+use std::path::Path;
+use std::sync::Mutex;
+use std::time::Instant;
+
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+
+pub use shard::{Shard, merge};
+
+use crate::ExperimentError;
+use crate::agent::train_and_evaluate;
+use crate::config::Experiment;
+use crate::fsio::{lock_folder, write_atomic};
+use crate::jobs::{Job, JobResult, Timing};
+use crate::movie::write_movies;
+use crate::outputs::{self, summarize};
+use cache::{JOB_FORMAT, JobFile, fingerprint, job_path, load_job};
+
+fn progress_style() -> ProgressStyle {
+    ProgressStyle::with_template("{prefix:>24} [{bar:30}] {pos}/{len} episodes  {elapsed_precise} ETA {eta_precise}")
+        .expect("valid template")
+        .progress_chars("=> ")
+}
+
+/// Run (or load) the given jobs, in parallel, writing each finished job under `dir/jobs/`;
+/// returns the results in job order and the timing. The folder is locked for the call
+/// ([`crate::fsio::lock_folder`]): a second run into it is refused.
+pub fn execute(exp: &Experiment, dir: &Path, jobs: &[Job]) -> Result<(Vec<JobResult>, Timing), ExperimentError> {
+    let _lock = lock_folder(dir)?;
+    execute_locked(exp, dir, jobs)
+}
+
+/// [`execute`] with the folder's lock already held.
+fn execute_locked(exp: &Experiment, dir: &Path, jobs: &[Job]) -> Result<(Vec<JobResult>, Timing), ExperimentError> {
+    let start = Instant::now();
+    let cfg = exp.config();
+    write_atomic(&dir.join("config.toml"), cfg.to_toml().as_bytes())?;
+    let threads = exp.threads();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| ExperimentError::Usage(format!("cannot start {threads} threads: {e}")))?;
+    let multi = MultiProgress::with_draw_target(ProgressDrawTarget::stderr());
+    let on_terminal = !multi.is_hidden();
+    let episodes = cfg.training.episodes;
+    let timing = Mutex::new(Timing { threads, ..Timing::default() });
+    tracing::info!(jobs = jobs.len(), threads, episodes, "starting");
+    let results: Vec<Result<JobResult, ExperimentError>> = pool.install(|| {
+        jobs.par_iter()
+            .map(|job| {
+                if let Some((result, seconds, detector)) = load_job(dir, job, cfg)? {
+                    tracing::info!(job = %job.name(), "already finished: loaded");
+                    let mut t = timing.lock().expect("no panics while locked");
+                    t.resumed.push(job.name());
+                    t.jobs.push((job.name(), seconds));
+                    t.detectors.extend(detector.map(|d| (job.name(), d)));
+                    return Ok(result);
+                }
+                let bar = multi.add(ProgressBar::new(episodes));
+                bar.set_style(progress_style());
+                bar.set_prefix(job.name());
+                let job_start = Instant::now();
+                let tick = (episodes / 10).max(1);
+                let report = |done: u64| {
+                    bar.set_position(done);
+                    if !on_terminal && done.is_multiple_of(tick) {
+                        let secs = job_start.elapsed().as_secs_f64();
+                        let eta = secs / done as f64 * (episodes - done) as f64;
+                        tracing::info!(job = %job.name(), done, of = episodes, elapsed_s = secs.round(), eta_s = eta.round(), "training");
+                    }
+                };
+                let (agent, result) = train_and_evaluate(job.clone(), exp, &report)?;
+                bar.finish_and_clear();
+                let seconds = job_start.elapsed().as_secs_f64();
+                agent.save(&dir.join("jobs").join(job.name()))?;
+                let detector = agent.detector().map(|_| agent.detector_cost());
+                let file = JobFile {
+                    format: JOB_FORMAT.into(),
+                    config: fingerprint(cfg),
+                    result: result.clone(),
+                    seconds,
+                    detector,
+                };
+                let json = serde_json::to_string(&file).expect("job results serialise");
+                write_atomic(&job_path(dir, job), json.as_bytes())?;
+                tracing::info!(job = %job.name(), seconds = seconds.round(), contexts = agent.n_contexts(), "finished");
+                let mut t = timing.lock().expect("no panics while locked");
+                t.jobs.push((job.name(), seconds));
+                t.detectors.extend(detector.map(|d| (job.name(), d)));
+                Ok(result)
+            })
+            .collect()
+    });
+    let results = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let mut timing = timing.into_inner().expect("no panics while locked");
+    timing.jobs.sort_by(|a, b| a.0.cmp(&b.0));
+    timing.detectors.sort_by(|a, b| a.0.cmp(&b.0));
+    timing.resumed.sort();
+    timing.total_seconds = start.elapsed().as_secs_f64();
+    Ok((results, timing))
+}
+
+/// Write the CSVs, `summary.json` and `timing.json` of a complete set of results, then draw the
+/// figures and the report.
+pub fn assemble(exp: &Experiment, dir: &Path, results: &[JobResult], timing: &Timing) -> Result<(), ExperimentError> {
+    let mut summary = summarize(results, exp);
+    summary.study = crate::studies::conduct(exp, dir, results)?;
+    outputs::write(dir, results, &summary, exp)?;
+    let json = serde_json::to_string_pretty(timing).expect("timing serialises");
+    write_atomic(&dir.join("timing.json"), json.as_bytes())?;
+    write_movies(exp, dir)?;
+    outputs::render(dir)
+}
+
+/// The whole reproduction: every job, then the outputs. With a shard, only that shard's jobs
+/// (assemble them with [`merge`]).
+pub fn reproduce(exp: &Experiment, dir: &Path, shard: Option<Shard>) -> Result<Timing, ExperimentError> {
+    let _lock = lock_folder(dir)?;
+    let (results, timing) = execute_locked(exp, dir, &shard::jobs(exp, shard))?;
+    if shard.is_none() {
+        assemble(exp, dir, &results, &timing)?;
+    } else {
+        let json = serde_json::to_string_pretty(&timing).expect("timing serialises");
+        write_atomic(&dir.join("timing.json"), json.as_bytes())?;
+    }
+    Ok(timing)
+}

@@ -1,0 +1,291 @@
+//! The crossing study: the agents through tests made of interface media (each sphere's contact
+//! follows its position). Per test and detecting agent: when the first and the last sphere
+//! crossed (the crossing's duration), the detector's events from the crossing's start (switches,
+//! contexts opened), the delay from the crossing's end to the first switch to the context the
+//! agent uses in the medium it entered, and the final displacement of every kind;
+//! `crossing.csv` holds every step (displacement, acting context, spheres on the substrate), and
+//! the figure draws it.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use plotters::prelude::*;
+use serde::Deserialize;
+use serde_json::{Value, json};
+
+use super::{Cells, json_f64, num};
+use crate::ExperimentError;
+use crate::config::Experiment;
+use crate::jobs::{AgentKind, JobResult};
+use crate::plot::{bounds, draw_legend, read_csv, svg};
+
+/// One detecting agent through one crossing test.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CrossingRow {
+    /// The test.
+    pub test: String,
+    /// Seed index of the agent.
+    pub seed: usize,
+    /// `fluid→substrate` or `substrate→fluid`.
+    pub direction: String,
+    /// First step with a sphere in the other medium.
+    pub crossing_start: Option<usize>,
+    /// First step with every sphere in it.
+    pub crossing_end: Option<usize>,
+    /// `crossing_end − crossing_start`.
+    pub crossing_steps: Option<i64>,
+    /// The detector's events from the crossing's start: `switchK@step`, `newK@step`.
+    pub detections_after_start: String,
+    /// Contexts opened during the test.
+    pub contexts_opened: usize,
+    /// Steps from the crossing's end to the switch to the agent's own context of the medium
+    /// entered.
+    pub switch_to_own_context_after_end: Option<i64>,
+    /// The detecting agent's final displacement.
+    pub final_cd: f64,
+    /// Each specialist's mean final displacement in the test (kind name, value).
+    pub final_mean: Vec<(String, f64)>,
+}
+
+impl CrossingRow {
+    /// The row's cells, in column order.
+    pub fn cells(&self) -> Cells {
+        let opt = |v: Option<i64>| v.map_or(Value::Null, |v| json!(v));
+        let mut row: Cells = vec![
+            ("test".into(), json!(self.test)),
+            ("seed".into(), json!(self.seed)),
+            ("direction".into(), json!(self.direction)),
+            ("crossing_start".into(), opt(self.crossing_start.map(|s| s as i64))),
+            ("crossing_end".into(), opt(self.crossing_end.map(|s| s as i64))),
+            ("crossing_steps".into(), opt(self.crossing_steps)),
+            ("detections_after_start".into(), json!(self.detections_after_start)),
+            ("contexts_opened".into(), json!(self.contexts_opened)),
+            ("switch_to_own_context_after_end".into(), opt(self.switch_to_own_context_after_end)),
+            ("final_cd".into(), num(self.final_cd)),
+        ];
+        for (k, v) in &self.final_mean {
+            row.push((format!("final_{k}_mean"), num(*v)));
+        }
+        row
+    }
+
+    /// Read back from a row object of `summary.json`, the kinds named in `columns`.
+    pub fn from_row(row: &Value, columns: &[String]) -> Self {
+        let text = |k: &str| row[k].as_str().unwrap_or_default().to_string();
+        let step = |k: &str| row[k].as_u64().map(|v| v as usize);
+        CrossingRow {
+            test: text("test"),
+            seed: row["seed"].as_u64().unwrap_or(0) as usize,
+            direction: text("direction"),
+            crossing_start: step("crossing_start"),
+            crossing_end: step("crossing_end"),
+            crossing_steps: row["crossing_steps"].as_i64(),
+            detections_after_start: text("detections_after_start"),
+            contexts_opened: row["contexts_opened"].as_u64().unwrap_or(0) as usize,
+            switch_to_own_context_after_end: row["switch_to_own_context_after_end"].as_i64(),
+            final_cd: json_f64(&row["final_cd"]),
+            final_mean: columns
+                .iter()
+                .filter(|c| *c != "final_cd")
+                .filter_map(|c| {
+                    let k = c.strip_prefix("final_")?.strip_suffix("_mean")?;
+                    Some((k.to_string(), json_f64(&row[c])))
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Every step of the detecting agents through the crossing tests: `test,seed,step,displacement,
+/// context,on_substrate` (what `study.svg` plots).
+pub fn steps_csv(results: &[JobResult], tests: &[String]) -> String {
+    let mut out = String::from("test,seed,step,displacement,context,on_substrate\n");
+    for test in tests {
+        for r in results.iter().filter(|r| r.model.is_none() && r.kind == AgentKind::ContextDetecting) {
+            let Some((_, tr)) = r.tests.iter().find(|t| &t.0 == test) else { continue };
+            for (k, ((x, c), s)) in tr.displacement.iter().zip(&tr.contexts).zip(&tr.on_substrate).enumerate() {
+                let _ = writeln!(out, "{test},{},{k},{x},{c},{s}", r.seed_index);
+            }
+        }
+    }
+    out
+}
+
+/// The crossing study: from the runs' own traces (module documentation).
+pub fn rows(exp: &Experiment, results: &[JobResult], tests: &[String]) -> Vec<CrossingRow> {
+    let n = exp.spheres() as u8;
+    let mut rows = vec![];
+    for test in tests {
+        let finals = |kind: &AgentKind| -> Vec<f64> {
+            results
+                .iter()
+                .filter(|r| r.model.is_none() && r.kind == *kind)
+                .filter_map(|r| r.tests.iter().find(|t| &t.0 == test))
+                .map(|(_, tr)| tr.displacement.last().copied().unwrap_or(0.0) as f64)
+                .collect()
+        };
+        for r in results.iter().filter(|r| r.model.is_none() && r.kind == AgentKind::ContextDetecting) {
+            let Some((_, tr)) = r.tests.iter().find(|t| &t.0 == test) else { continue };
+            let sub = &tr.on_substrate;
+            let Some(&first) = sub.first() else { continue };
+            // The crossing: from the first step with a sphere in the other medium to the first
+            // step with every sphere in it.
+            let target = if first == 0 { n } else { 0 };
+            let start = sub.iter().position(|&s| s != first);
+            let end = sub.iter().position(|&s| s == target);
+            let events: Vec<String> = tr
+                .detection
+                .detections
+                .iter()
+                .filter(|d| start.is_some_and(|s| d.step as usize >= s))
+                .map(|d| format!("{}{}@{}", if d.created { "new" } else { "switch" }, d.to, d.step))
+                .collect();
+            // The context the agent uses in the medium it enters (its training majority there).
+            let entered = exp.training_media().iter().copied().find(|&m| {
+                let substrate = !matches!(exp.media()[m].medium, microbot_physics::Medium::Viscous);
+                substrate == (target == n)
+            });
+            let want = entered.map(|m| r.training.context_for(m));
+            let delay = match (end, want) {
+                (Some(e), Some(c)) => tr
+                    .detection
+                    .detections
+                    .iter()
+                    .find(|d| d.step as usize >= start.unwrap_or(e) && d.to == c)
+                    .map(|d| d.step as i64 - e as i64),
+                _ => None,
+            };
+            let mean = |v: Vec<f64>| v.iter().sum::<f64>() / v.len().max(1) as f64;
+            rows.push(CrossingRow {
+                test: test.clone(),
+                seed: r.seed_index,
+                direction: if target == n { "fluid→substrate" } else { "substrate→fluid" }.into(),
+                crossing_start: start,
+                crossing_end: end,
+                crossing_steps: start.zip(end).map(|(s, e)| e as i64 - s as i64),
+                detections_after_start: events.join(" "),
+                contexts_opened: tr.detection.detections.iter().filter(|d| d.created).count(),
+                switch_to_own_context_after_end: delay,
+                final_cd: tr.displacement.last().copied().unwrap_or(0.0) as f64,
+                final_mean: AgentKind::all(exp).into_iter().skip(1).map(|k| (k.name(), mean(finals(&k)))).collect(),
+            });
+        }
+    }
+    rows
+}
+
+/// The crossing study's figure: per test, the detecting agents' displacement (above) and acting
+/// context (below) against the step, the steps with the chain across the interface (some spheres
+/// on each side) shaded, from `crossing.csv`.
+pub fn draw(dir: &Path, rows: &[CrossingRow]) -> Result<(), ExperimentError> {
+    #[derive(Deserialize)]
+    struct Step {
+        test: String,
+        seed: usize,
+        step: usize,
+        displacement: f64,
+        context: u16,
+        on_substrate: u8,
+    }
+    let steps: Vec<Step> = read_csv(&dir.join("crossing.csv"))?;
+    let mut tests: Vec<String> = vec![];
+    for r in rows {
+        if !tests.contains(&r.test) {
+            tests.push(r.test.clone());
+        }
+    }
+    let full = steps.iter().map(|s| s.on_substrate).max().unwrap_or(0);
+    let colours = [RGBColor(31, 90, 200), RGBColor(40, 150, 60), RGBColor(210, 50, 40), RGBColor(230, 140, 20)];
+    let path = dir.join("study.svg");
+    svg(&path, (900, 420 * tests.len().max(1) as u32), |root| {
+        for (area, test) in root.split_evenly((tests.len().max(1), 1)).into_iter().zip(&tests) {
+            let of: Vec<&Step> = steps.iter().filter(|s| &s.test == test).collect();
+            // Show the crossing and what follows: up to 3× the last crossing's end (at least 300 steps).
+            let end = rows
+                .iter()
+                .filter(|r| &r.test == test)
+                .filter_map(|r| r.crossing_end.or(r.crossing_start).map(|s| s as f64))
+                .fold(100.0f64, f64::max);
+            let n = of.iter().map(|s| s.step).max().unwrap_or(1) as f64;
+            let xmax = (3.0 * end).max(300.0).min(n);
+            let seeds: Vec<usize> = {
+                let mut v: Vec<usize> = of.iter().map(|s| s.seed).collect();
+                v.sort_unstable();
+                v.dedup();
+                v
+            };
+            let (top, bottom) = area.split_vertically(260);
+            let shown = |s: &&&Step| s.step as f64 <= xmax;
+            let (lo, hi) = bounds(of.iter().filter(shown).map(|s| s.displacement));
+            let mut chart = ChartBuilder::on(&top)
+                .caption(format!("{test}: displacement and acting context of the detecting agents"), ("sans-serif", 18))
+                .margin(10)
+                .x_label_area_size(30)
+                .y_label_area_size(60)
+                .build_cartesian_2d(0.0..xmax, lo..hi)
+                .map_err(|e| e.to_string())?;
+            chart.configure_mesh().y_desc("displacement").light_line_style(WHITE).draw().map_err(|e| e.to_string())?;
+            // Shade, for the first seed, the steps with spheres on both sides.
+            let first = seeds.first().copied();
+            chart
+                .draw_series(
+                    of.iter()
+                        .filter(|s| Some(s.seed) == first && shown(s) && s.on_substrate > 0 && s.on_substrate < full)
+                        .map(|s| {
+                            Rectangle::new(
+                                [(s.step as f64, lo), (s.step as f64 + 1.0, hi)],
+                                RGBColor(240, 200, 140).mix(0.5).filled(),
+                            )
+                        }),
+                )
+                .map_err(|e| e.to_string())?;
+            for (i, &seed) in seeds.iter().enumerate() {
+                let c = colours[i % colours.len()];
+                chart
+                    .draw_series(LineSeries::new(
+                        of.iter().filter(|s| s.seed == seed && shown(s)).map(|s| (s.step as f64, s.displacement)),
+                        c.stroke_width(2),
+                    ))
+                    .map_err(|e| e.to_string())?
+                    .label(format!("cd-s{seed}"))
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+            }
+            draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+            let kmax = of.iter().map(|s| s.context).max().unwrap_or(0) as f64;
+            let mut ctx = ChartBuilder::on(&bottom)
+                .margin(10)
+                .x_label_area_size(36)
+                .y_label_area_size(60)
+                .build_cartesian_2d(0.0..xmax, -0.5..kmax + 0.5)
+                .map_err(|e| e.to_string())?;
+            ctx.configure_mesh()
+                .x_desc("action step (shaded: spheres on both sides of the interface, cd of the first seed)")
+                .y_desc("context")
+                .y_labels(kmax as usize + 1)
+                .light_line_style(WHITE)
+                .draw()
+                .map_err(|e| e.to_string())?;
+            ctx.draw_series(
+                of.iter()
+                    .filter(|s| Some(s.seed) == first && shown(s) && s.on_substrate > 0 && s.on_substrate < full)
+                    .map(|s| {
+                        Rectangle::new(
+                            [(s.step as f64, -0.5), (s.step as f64 + 1.0, kmax + 0.5)],
+                            RGBColor(240, 200, 140).mix(0.5).filled(),
+                        )
+                    }),
+            )
+            .map_err(|e| e.to_string())?;
+            for (i, &seed) in seeds.iter().enumerate() {
+                let c = colours[i % colours.len()];
+                let off = 0.08 * i as f64;
+                ctx.draw_series(LineSeries::new(
+                    of.iter().filter(|s| s.seed == seed && shown(s)).map(|s| (s.step as f64, s.context as f64 + off)),
+                    c.stroke_width(2),
+                ))
+                .map_err(|e| e.to_string())?;
+            }
+        }
+        Ok(())
+    })
+}

@@ -1,0 +1,218 @@
+//! `microbot detect`: the context detector on the columns of any CSV file.
+//!
+//! Each row is one transition: the `--x` columns are the model inputs, the `--y` columns the
+//! targets; one [`LinearGaussian`] partial model (polynomial features of degree `--degree`) per
+//! context. Output: CSV `step,context,event,w_max`, one row per input row (`step` counts rows
+//! from 1), `event` ∈ {`none`, `switch`, `new`}, `context` the active context after that row
+//! (the first is 0), `w_max` the largest CUSUM statistic after it.
+
+use std::fmt::Write as _;
+
+use context_detect::{DetectError, Detector, DetectorParams, Features, LinearGaussian, LinearValidParams};
+use experiments::text::abbreviated;
+use thiserror::Error;
+
+use crate::csvio::{self, Table};
+
+/// The arguments of `microbot detect`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// CSV file with a header, or `-` for standard input.
+    #[arg(long)]
+    input: String,
+    /// Input columns, comma-separated (e.g. L1,L2,a1,a2).
+    #[arg(long)]
+    x: String,
+    /// Target columns, comma-separated (e.g. reward).
+    #[arg(long)]
+    y: String,
+    /// Target columns that enter the likelihood (default: all of --y).
+    #[arg(long)]
+    likelihood_on: Option<String>,
+    /// Threshold h on the CUSUM statistics.
+    #[arg(long, default_value_t = 100.0, allow_hyphen_values = true)]
+    threshold: f64,
+    /// Sensitivity of the new-context hypothesis, in standard deviations.
+    #[arg(long, default_value_t = 2.0, allow_hyphen_values = true)]
+    kappa: f64,
+    /// Samples a context's model needs before its statistics move.
+    #[arg(long, default_value_t = 5000, allow_hyphen_values = true)]
+    min_samples: u64,
+    /// Largest epistemic uncertainty of a trusted model.
+    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
+    sigma_max: f64,
+    /// Degree of the polynomial features.
+    #[arg(long, default_value_t = 2, allow_hyphen_values = true)]
+    degree: usize,
+}
+
+/// The comma-separated names of `list` (blank entries dropped).
+fn names(list: &str) -> Vec<String> {
+    list.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect()
+}
+
+/// `microbot detect`: bad options and sizes are reported before the input is read.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let Args { input, x, y, likelihood_on, threshold, kappa, min_samples, sigma_max, degree } = args;
+    let params = DetectorParams { threshold, kappa, min_samples, sigma_max, ..DetectorParams::default() };
+    params.check()?;
+    if degree > 8 {
+        anyhow::bail!("--degree must be at most 8, got {degree}");
+    }
+    let spec =
+        DetectSpec { x: names(&x), y: names(&y), likelihood_on: likelihood_on.map(|l| names(&l)), degree, params };
+    spec.detector()?;
+    let table = csvio::read_table(&input)?;
+    crate::print_stdout(&events_csv(&spec, &table)?)
+}
+
+/// Options of `microbot detect` (the detector's own are in [`DetectorParams`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DetectSpec {
+    /// Input column names.
+    pub x: Vec<String>,
+    /// Target column names.
+    pub y: Vec<String>,
+    /// Target columns that enter the likelihood (default: all of `y`).
+    pub likelihood_on: Option<Vec<String>>,
+    /// Polynomial degree of the features.
+    pub degree: usize,
+    /// Detector parameters (`likelihood_on` is filled from the column names).
+    pub params: DetectorParams,
+}
+
+/// Why detection could not run.
+#[derive(Debug, Error)]
+pub enum DetectCliError {
+    /// A column named on the command line is not in the header.
+    #[error("column `{name}` (from {flag}) is not in the header ({header})")]
+    UnknownColumn {
+        /// The flag that named it.
+        flag: &'static str,
+        /// The column.
+        name: String,
+        /// The header, comma-separated.
+        header: String,
+    },
+    /// An option is inconsistent.
+    #[error("{0}")]
+    Usage(String),
+    /// The detector rejected a parameter.
+    #[error(transparent)]
+    Detector(#[from] DetectError),
+    /// An observation was rejected (the line of the input is named).
+    #[error("line {line}: {error}")]
+    Row {
+        /// 1-based line.
+        line: u64,
+        /// The detector's error.
+        error: DetectError,
+    },
+}
+
+fn columns(table: &Table, flag: &'static str, names: &[String]) -> Result<Vec<usize>, DetectCliError> {
+    names
+        .iter()
+        .map(|n| {
+            table.column(n).ok_or_else(|| DetectCliError::UnknownColumn {
+                flag,
+                name: abbreviated(n),
+                header: abbreviated(&table.header.join(",")),
+            })
+        })
+        .collect()
+}
+
+impl DetectSpec {
+    /// The detector this spec describes, before any row is read: the column lists are non-empty
+    /// and name no column twice, `likelihood_on` names `y` columns, and the feature map's size
+    /// is within [`context_detect::MAX_FEATURES`] (counted, not allocated).
+    ///
+    /// ```
+    /// use microbot_cli::detect::DetectSpec;
+    /// let spec = DetectSpec {
+    ///     x: vec!["u".into(), "u".into()],
+    ///     y: vec!["r".into()],
+    ///     likelihood_on: None,
+    ///     degree: 2,
+    ///     params: context_detect::DetectorParams::default(),
+    /// };
+    /// assert_eq!(spec.detector().unwrap_err().to_string(), "--x: column `u` is named twice (items 1 and 2)");
+    /// ```
+    pub fn detector(&self) -> Result<Detector<LinearGaussian>, DetectCliError> {
+        if self.x.is_empty() || self.y.is_empty() {
+            return Err(DetectCliError::Usage("--x and --y must each name at least one column".into()));
+        }
+        let mut y_index = std::collections::HashMap::new();
+        for (flag, names) in [("--x", &self.x), ("--y", &self.y)] {
+            let mut seen = std::collections::HashMap::with_capacity(names.len());
+            for (i, n) in names.iter().enumerate() {
+                if let Some(j) = seen.insert(n.as_str(), i) {
+                    return Err(DetectCliError::Usage(format!(
+                        "{flag}: column `{}` is named twice (items {} and {})",
+                        abbreviated(n),
+                        j + 1,
+                        i + 1
+                    )));
+                }
+            }
+            y_index = seen;
+        }
+        let mut params = self.params.clone();
+        if let Some(names) = &self.likelihood_on {
+            let dims = names
+                .iter()
+                .map(|n| {
+                    y_index.get(n.as_str()).copied().ok_or_else(|| {
+                        DetectCliError::Usage(format!(
+                            "--likelihood-on: `{}` is not one of the --y columns",
+                            abbreviated(n)
+                        ))
+                    })
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            params.likelihood_on = Some(dims);
+        }
+        let features = Features::Polynomial { degree: self.degree };
+        let proto = LinearGaussian::new(self.x.len(), self.y.len(), features, LinearValidParams::default())?;
+        Ok(Detector::new(params.check()?, proto)?)
+    }
+}
+
+/// Run the detector over every row and return the output CSV.
+///
+/// ```
+/// use microbot_cli::detect::{events_csv, DetectSpec};
+/// use context_detect::DetectorParams;
+/// let mut csv = String::from("u,r\n");
+/// for t in 0..600 {
+///     let u = ((t * 37) % 100) as f64 / 50.0 - 1.0;
+///     let r = if t < 300 { u } else { 2.0 - u };
+///     csv.push_str(&format!("{u},{r}\n"));
+/// }
+/// let table = microbot_cli::csvio::parse_table(&csv, "example").unwrap();
+/// let params = DetectorParams { min_samples: 100, threshold: 20.0, ..DetectorParams::default() };
+/// let spec = DetectSpec { x: vec!["u".into()], y: vec!["r".into()], likelihood_on: None, degree: 1, params };
+/// let out = events_csv(&spec, &table).unwrap();
+/// let new_rows: Vec<&str> = out.lines().filter(|l| l.contains(",new,")).collect();
+/// assert_eq!(new_rows.len(), 1);
+/// assert!(new_rows[0].starts_with("30")); // detected within a few rows of row 301
+/// ```
+pub fn events_csv(spec: &DetectSpec, table: &Table) -> Result<String, DetectCliError> {
+    let mut det = spec.detector()?;
+    let xi = columns(table, "--x", &spec.x)?;
+    let yi = columns(table, "--y", &spec.y)?;
+    let (mut x, mut y) = (vec![0.0; xi.len()], vec![0.0; yi.len()]);
+    let mut out = String::from("step,context,event,w_max\n");
+    for (k, (row, &line)) in table.rows.iter().zip(&table.lines).enumerate() {
+        for (v, &c) in x.iter_mut().zip(&xi) {
+            *v = row[c];
+        }
+        for (v, &c) in y.iter_mut().zip(&yi) {
+            *v = row[c];
+        }
+        let e = det.observe(&x, &y).map_err(|error| DetectCliError::Row { line, error })?;
+        let _ = writeln!(out, "{},{},{},{}", k + 1, det.current(), e.name(), det.statistics().w_max());
+    }
+    Ok(out)
+}

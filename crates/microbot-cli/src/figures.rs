@@ -1,0 +1,25 @@
+//! `microbot figures`: redraw the figures and `REPORT.md` of an output folder from its files.
+
+use std::path::PathBuf;
+
+use experiments::config::ExperimentConfig;
+
+/// The arguments of `microbot figures`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Output folder of a reproduction.
+    #[arg(long, default_value = "results")]
+    out: PathBuf,
+}
+
+/// `microbot figures`: a folder without a run's configuration is refused before anything (the
+/// lock file included) is written into it.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    crate::init_tracing(false);
+    let out = args.out;
+    ExperimentConfig::from_run_folder(&out)?;
+    let _lock = experiments::fsio::lock_folder(&out)?;
+    experiments::outputs::render(&out)?;
+    eprintln!("figures and REPORT.md redrawn in {}", out.display());
+    Ok(())
+}

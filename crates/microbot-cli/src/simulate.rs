@@ -1,0 +1,274 @@
+//! `microbot simulate`: run a chain through a table of arm rates and report every step.
+//!
+//! Input: a CSV with header `a1,…,a(N−1)`, one row per action step. Output: a CSV with header
+//! `step,x1,…,xN,L1,…,L(N−1),reward`, the initial state as step 0 (reward 0), then one row per
+//! action; floats in Rust's shortest round-trip form, so the output re-reads bit-exactly.
+
+use std::fmt::Write as _;
+
+use anyhow::Context as _;
+use experiments::movie::Film;
+use experiments::text::abbreviated;
+use microbot_physics::{Chain, Contact, Medium, PhysicsError, RobotParams, Simulator};
+use thiserror::Error;
+
+use crate::csvio::{self, Table};
+
+/// The arguments of `microbot simulate`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The medium: viscous fluid (1D Oseen), dry Coulomb friction, or mixed per-sphere contacts.
+    #[arg(long, value_enum)]
+    medium: MediumChoice,
+    #[command(flatten)]
+    chain: ChainArgs,
+    /// Initial arm lengths L1,L2[,…] in [0.6, 1]; the chain has one more sphere than arms.
+    #[arg(long, allow_hyphen_values = true)]
+    init: String,
+    /// CSV file of arm rates, or `-` for standard input.
+    #[arg(long)]
+    actions: String,
+    /// Brownian noise of strength k_BT (units μ L² V_c): thermal forces on the spheres in the
+    /// fluid (in the viscous medium the chain diffuses as a whole with the Stokes–Einstein
+    /// diffusivity k_BT / (1ᵀK1)); the dry contact is athermal (docs/physics.md §6).
+    #[arg(long, allow_hyphen_values = true)]
+    kt: Option<f64>,
+    /// Seed of the noise stream (with --kt; the same seed gives the same output).
+    #[arg(long, requires = "kt", default_value_t = 0)]
+    noise_seed: u64,
+}
+
+/// `microbot simulate`: bad options are reported before the input is read.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let Args { medium, chain, init, actions, kt, noise_seed } = args;
+    let mut spec = chain.spec(medium, &init)?;
+    spec.noise = kt.map(|kt| Noise { kt, seed: noise_seed });
+    build(&spec)?;
+    let table = csvio::read_table(&actions)?;
+    crate::print_stdout(&steps_csv(&spec, &table)?)
+}
+
+/// The chain and medium options shared by `simulate` and `animate --actions`.
+#[derive(clap::Args, Debug)]
+pub struct ChainArgs {
+    /// Mixed medium only: one contact per sphere, `f` fluid, `s` substrate, `b` both (e.g. f,s,b).
+    #[arg(long)]
+    contacts: Option<String>,
+    /// Sphere radius in units of the full arm length (default 0.1).
+    #[arg(long, allow_hyphen_values = true)]
+    radius: Option<f64>,
+    /// Friction coefficient per sphere, in units of μ L V_c (default 1 each), e.g. 1,1,2.
+    #[arg(long, allow_hyphen_values = true)]
+    friction: Option<String>,
+}
+
+impl ChainArgs {
+    /// Whether any chain option was given.
+    pub fn given(&self) -> bool {
+        self.contacts.is_some() || self.radius.is_some() || self.friction.is_some()
+    }
+
+    /// The simulation of a chain in `medium` from the arm lengths `init` (a list `L1,L2,…`).
+    pub fn spec(self, medium: MediumChoice, init: &str) -> anyhow::Result<SimulateSpec> {
+        let ChainArgs { contacts, radius, friction } = self;
+        let init = csvio::parse_list("--init", init).map_err(anyhow::Error::msg)?;
+        let friction = friction.map(|f| csvio::parse_list("--friction", &f)).transpose().map_err(anyhow::Error::msg)?;
+        let contacts = contacts
+            .map(|c| {
+                c.split(',')
+                    .map(|s| {
+                        Contact::from_code(s)
+                            .with_context(|| format!("--contacts: `{}` is not f, s or b", abbreviated(s.trim())))
+                    })
+                    .collect::<anyhow::Result<Vec<_>>>()
+            })
+            .transpose()?;
+        Ok(SimulateSpec { medium, contacts, radius, friction, init, noise: None })
+    }
+}
+
+/// Which medium to simulate, as named on the command line (`--medium`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MediumChoice {
+    /// `viscous`: viscous fluid (1D Oseen, force-free).
+    Viscous,
+    /// `friction`: dry Coulomb friction.
+    Friction,
+    /// `mixed`: a contact per sphere (`--contacts`).
+    Mixed,
+}
+
+impl MediumChoice {
+    /// What a title calls it.
+    pub fn description(self) -> &'static str {
+        match self {
+            MediumChoice::Viscous => "viscous fluid",
+            MediumChoice::Friction => "dry friction",
+            MediumChoice::Mixed => "mixed contacts",
+        }
+    }
+}
+
+/// Everything `microbot simulate` needs besides the action table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulateSpec {
+    /// The medium.
+    pub medium: MediumChoice,
+    /// Per-sphere contacts (mixed only).
+    pub contacts: Option<Vec<Contact>>,
+    /// Sphere radius (default: the paper's 0.1).
+    pub radius: Option<f64>,
+    /// Per-sphere friction coefficients (default 1 each).
+    pub friction: Option<Vec<f64>>,
+    /// Initial arm lengths; sphere 1 starts at `x = 0`.
+    pub init: Vec<f64>,
+    /// Brownian noise (thermal forces on the fluid spheres; the dry contact is athermal), or none.
+    pub noise: Option<Noise>,
+}
+
+/// Thermal noise of a simulation (`microbot_physics::Simulator::with_thermal_noise`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Noise {
+    /// `k_BT` in units of `μ L² V_c`.
+    pub kt: f64,
+    /// Seed of the noise stream.
+    pub seed: u64,
+}
+
+/// Why a simulation could not run; every message is one line naming the problem.
+#[derive(Debug, Error)]
+pub enum SimulateError {
+    /// A physics parameter or the medium is invalid.
+    #[error(transparent)]
+    Physics(#[from] PhysicsError),
+    /// An option does not fit the medium.
+    #[error("{0}")]
+    Usage(String),
+    /// The action table's header does not match the chain.
+    #[error("actions header: expected columns {expected}, found {found}")]
+    Header {
+        /// The expected header.
+        expected: String,
+        /// The header given.
+        found: String,
+    },
+    /// The film refused a step.
+    #[error(transparent)]
+    Film(#[from] experiments::movie::MovieError),
+    /// A step failed (the line of the action table is named).
+    #[error("actions line {line}: {error}")]
+    Step {
+        /// 1-based line of the action table.
+        line: u64,
+        /// The physics error.
+        error: PhysicsError,
+    },
+}
+
+/// Build the simulator and initial chain described by `spec`.
+pub fn build(spec: &SimulateSpec) -> Result<(Simulator, Chain), SimulateError> {
+    let n = spec.init.len() + 1;
+    let mut raw = RobotParams::default();
+    if let Some(r) = spec.radius {
+        raw.radius = r;
+    }
+    let params = raw.check()?;
+    let coefficients = spec.friction.clone().unwrap_or_else(|| vec![1.0; n]);
+    if spec.contacts.is_some() && spec.medium != MediumChoice::Mixed {
+        return Err(SimulateError::Usage("--contacts is only meaningful with --medium mixed".into()));
+    }
+    if spec.friction.is_some() && spec.medium == MediumChoice::Viscous {
+        return Err(SimulateError::Usage("--friction is not meaningful with --medium viscous".into()));
+    }
+    let medium = match spec.medium {
+        MediumChoice::Viscous => Medium::Viscous,
+        MediumChoice::Friction => Medium::Friction { coefficients },
+        MediumChoice::Mixed => Medium::Mixed {
+            contacts: spec
+                .contacts
+                .clone()
+                .ok_or_else(|| SimulateError::Usage("--medium mixed needs --contacts (f, s or b per sphere)".into()))?,
+            coefficients,
+        },
+    };
+    let chain = Chain::from_arms(0.0, &spec.init, &params)?;
+    let mut sim = Simulator::new(params, medium, n)?;
+    if let Some(Noise { kt, seed }) = spec.noise {
+        sim = sim.with_thermal_noise(kt, seed)?;
+    }
+    Ok((sim, chain))
+}
+
+fn push_row(out: &mut String, step: usize, chain: &Chain, reward: f64) {
+    let _ = write!(out, "{step}");
+    for x in chain.positions() {
+        let _ = write!(out, ",{x}");
+    }
+    for l in chain.arms() {
+        let _ = write!(out, ",{l}");
+    }
+    let _ = writeln!(out, ",{reward}");
+}
+
+/// The action table of a chain of `n` spheres has the columns `a1,…,a(n−1)`.
+fn check_header(n: usize, actions: &Table) -> Result<(), SimulateError> {
+    let expected: Vec<String> = (1..n).map(|i| format!("a{i}")).collect();
+    if actions.header != expected {
+        return Err(SimulateError::Header {
+            expected: expected.join(","),
+            found: abbreviated(&actions.header.join(",")),
+        });
+    }
+    Ok(())
+}
+
+/// Run the whole simulation and return the output CSV (nothing is printed until every step has
+/// succeeded, so an error never leaves partial output).
+///
+/// ```
+/// use microbot_cli::simulate::{steps_csv, MediumChoice, SimulateSpec};
+/// let spec = SimulateSpec { medium: MediumChoice::Friction, contacts: None, radius: None, friction: None, init: vec![1.0, 1.0], noise: None };
+/// let actions = microbot_cli::csvio::parse_table("a1,a2\n-1,0\n", "actions").unwrap();
+/// let out = steps_csv(&spec, &actions).unwrap();
+/// assert_eq!(out, "step,x1,x2,x3,L1,L2,reward\n0,0,1,2,1,1,0\n1,0.1,1,2,0.9,1,0.03333333333333324\n");
+/// ```
+pub fn steps_csv(spec: &SimulateSpec, actions: &Table) -> Result<String, SimulateError> {
+    let (mut sim, mut chain) = build(spec)?;
+    let n = chain.n_spheres();
+    check_header(n, actions)?;
+    let mut out = String::with_capacity(64 * (actions.rows.len() + 1));
+    out.push_str("step");
+    for i in 1..=n {
+        let _ = write!(out, ",x{i}");
+    }
+    for i in 1..n {
+        let _ = write!(out, ",L{i}");
+    }
+    out.push_str(",reward\n");
+    push_row(&mut out, 0, &chain, 0.0);
+    for (k, (row, &line)) in actions.rows.iter().zip(&actions.lines).enumerate() {
+        let reward = sim.step(&mut chain, row).map_err(|error| SimulateError::Step { line, error })?.reward;
+        push_row(&mut out, k + 1, &chain, reward);
+    }
+    Ok(out)
+}
+
+/// The simulation of [`steps_csv`] as a [`Film`] (`microbot animate --actions`).
+///
+/// ```
+/// use microbot_cli::simulate::{film, MediumChoice, SimulateSpec};
+/// let spec = SimulateSpec { medium: MediumChoice::Friction, contacts: None, radius: None, friction: None, init: vec![1.0, 1.0], noise: None };
+/// let actions = microbot_cli::csvio::parse_table("a1,a2\n-1,0\n1,-1\n", "actions").unwrap();
+/// assert_eq!(film(&spec, &actions, "crawl").unwrap().steps(), 2);
+/// ```
+pub fn film(spec: &SimulateSpec, actions: &Table, title: &str) -> Result<Film, SimulateError> {
+    let (mut sim, mut chain) = build(spec)?;
+    let n = chain.n_spheres();
+    check_header(n, actions)?;
+    let mut film = Film::new(*sim.params(), chain.clone(), title);
+    for (row, &line) in actions.rows.iter().zip(&actions.lines) {
+        let rates = sim.step(&mut chain, row).map_err(|error| SimulateError::Step { line, error })?.rates.to_vec();
+        film.push(sim.medium().clone(), rates, chain.clone(), None, None).map_err(SimulateError::Film)?;
+    }
+    Ok(film)
+}

@@ -1,0 +1,75 @@
+//! `microbot detect` end to end: a robot stream that switches medium, and bad input.
+
+mod common;
+use common::microbot;
+
+use microbot_physics::{Chain, Medium, RobotValidParams, Simulator};
+
+/// A three-sphere robot driven by fixed pseudo-random rates swims for 3000 steps, crawls for
+/// 2000, swims again: the reward as a function of (L1, L2, a1, a2) tells the media apart, the
+/// first change creates context 1 within a few steps, the second returns to context 0. The
+/// return is slower (tens of steps): a cubic fit of the non-smooth friction reward (a weighted
+/// median) leaves a residual spread of the order of the small viscous rewards, so many random
+/// actions give viscous rewards the friction model still finds plausible.
+#[test]
+fn detect_finds_medium_changes_in_a_robot_stream() {
+    let p = RobotValidParams::default();
+    let mut visc = Simulator::new(p, Medium::Viscous, 3).unwrap();
+    let mut fric = Simulator::new(p, Medium::uniform_friction(3), 3).unwrap();
+    let mut chain = Chain::from_arms(0.0, &[0.8, 0.8], &p).unwrap();
+    let mut csv = String::from("L1,L2,a1,a2,reward\n");
+    let mut s = 99u64;
+    let mut rnd = || {
+        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((s >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
+    };
+    for t in 0..6000 {
+        let a = [rnd(), rnd()];
+        let (l1, l2) = (chain.arms()[0], chain.arms()[1]);
+        let sim = if (3000..5000).contains(&t) { &mut fric } else { &mut visc };
+        let rep = sim.step(&mut chain, &a).unwrap();
+        csv.push_str(&format!("{l1},{l2},{},{},{}\n", rep.rates[0], rep.rates[1], rep.reward));
+    }
+    let (code, out, err) = microbot(
+        &["detect", "--input", "-", "--x", "L1,L2,a1,a2", "--y", "reward", "--min-samples", "1000", "--degree", "3"],
+        &csv,
+    );
+    assert_eq!(code, 0, "{err}");
+    let rows: Vec<Vec<String>> = out.lines().skip(1).map(|l| l.split(',').map(str::to_string).collect()).collect();
+    assert_eq!(rows.len(), 6000);
+    let events: Vec<(usize, &str, &str)> =
+        rows.iter().filter(|r| r[2] != "none").map(|r| (r[0].parse().unwrap(), r[1].as_str(), r[2].as_str())).collect();
+    println!("{events:?}");
+    assert_eq!(events.len(), 2, "{events:?}");
+    assert_eq!((events[0].1, events[0].2), ("1", "new"));
+    assert_eq!((events[1].1, events[1].2), ("0", "switch"));
+    assert!((3001..=3010).contains(&events[0].0), "{events:?}");
+    assert!((5001..=5040).contains(&events[1].0), "{events:?}");
+}
+
+/// Unknown columns and bad options give one line on standard error and a non-zero exit.
+#[test]
+fn detect_bad_input_is_one_line() {
+    let csv = "a,b\n1,2\n";
+    for (args, needle) in [
+        (vec!["detect", "--input", "-", "--x", "a", "--y", "c"], "column `c`"),
+        (vec!["detect", "--input", "-", "--x", "a", "--y", "b", "--threshold", "0"], "threshold"),
+        // A negative value after its flag is read as the value and rejected for its range.
+        (
+            vec!["detect", "--input", "-", "--x", "a", "--y", "b", "--threshold", "-5"],
+            "threshold`: must be finite and > 0, got -5",
+        ),
+        (
+            vec!["detect", "--input", "-", "--x", "a", "--y", "b", "--kappa", "-2"],
+            "kappa`: must be finite and > 0, got -2",
+        ),
+        (vec!["detect", "--input", "-", "--x", "a", "--y", "b", "--likelihood-on", "a"], "--likelihood-on"),
+        (vec!["detect", "--input", "/no/such.csv", "--x", "a", "--y", "b"], "/no/such.csv"),
+    ] {
+        let (code, out, err) = microbot(&args, csv);
+        assert_ne!(code, 0);
+        assert!(out.is_empty());
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(err.contains(needle), "`{err}` lacks `{needle}`");
+    }
+}

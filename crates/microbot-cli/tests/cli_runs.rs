@@ -1,0 +1,94 @@
+//! Bad input to the run commands (`evaluate`, `figures`, `merge`, `train`, `reproduce`) and to
+//! the argument parser: one line on standard error that names the argument, key or file, a
+//! non-zero exit, nothing on standard output.
+
+mod common;
+use common::microbot;
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("microbot-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn assert_one_line(args: &[&str], needles: &[&str]) {
+    let (code, out, err) = microbot(args, "");
+    assert_ne!(code, 0, "{args:?}");
+    assert!(out.is_empty(), "{args:?} printed {out}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: `{err}` lacks `{n}`");
+    }
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+/// A missing required argument is named on the one line (clap prints it on the next).
+#[test]
+fn a_missing_argument_is_named() {
+    assert_one_line(&["simulate", "--medium", "viscous", "--actions", "-"], &["required", "--init"]);
+    assert_one_line(&["train", "--profile", "quick"], &["required", "--kind"]);
+}
+
+/// A run folder whose `config.toml` is missing, empty or broken is reported with the file's name;
+/// an empty one is not taken for the paper's defaults.
+#[test]
+fn a_bad_run_folder_config_names_the_file() {
+    let dir = scratch("config");
+    let d = dir.to_str().unwrap();
+    let file = dir.join("config.toml");
+    let f = file.to_str().unwrap();
+    assert_one_line(&["evaluate", "--run", d, "--job", "cd-s0", "--test", "fig4a"], &[f, "No such file"]);
+    std::fs::write(&file, "").unwrap();
+    assert_one_line(&["evaluate", "--run", d, "--job", "cd-s0", "--test", "fig4a"], &[f, "empty"]);
+    std::fs::write(&file, "[run\nseeds = 1\n").unwrap();
+    assert_one_line(&["evaluate", "--run", d, "--job", "cd-s0", "--test", "fig4a"], &[f, "line 1"]);
+    assert_one_line(&["merge", "--out", d, d], &[f, "line 1"]);
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// Sizes beyond the documented limits are refused before any work starts, naming the limit.
+#[test]
+fn sizes_beyond_the_limits_are_refused() {
+    let out = scratch("limits");
+    let o = out.to_str().unwrap();
+    assert_one_line(&["reproduce", "--profile", "quick", "--threads", "100000", "--out", o], &["run.threads", "256"]);
+    let cfg = out.join("big.toml");
+    std::fs::write(&cfg, "[run]\nseeds = 100000000000000\n").unwrap();
+    let c = cfg.to_str().unwrap();
+    assert_one_line(&["train", "--config", c, "--kind", "cd", "--out", o], &["run.seeds", "1000"]);
+    let arms = vec!["0.8"; 2000].join(",");
+    assert_one_line(&["simulate", "--medium", "viscous", "--init", &arms, "--actions", "-"], &["at most 1024 spheres"]);
+    let _ = std::fs::remove_dir_all(out);
+}
+
+/// Unknown job names and models are named.
+#[test]
+fn bad_job_names_are_named() {
+    let dir = scratch("jobs");
+    let d = dir.to_str().unwrap();
+    std::fs::write(dir.join("config.toml"), include_str!("../../experiments/tests/data/tiny.toml")).unwrap();
+    assert_one_line(&["evaluate", "--run", d, "--job", "cd-x", "--test", "fig4a"], &["--job cd-x"]);
+    assert_one_line(
+        &["train", "--profile", "quick", "--kind", "cd", "--model", "cubic", "--out", d],
+        &["--model cubic"],
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// A job file of random bytes is reported as corrupt with its path, not as a missing shard.
+#[test]
+fn a_corrupt_job_file_is_named() {
+    let dir = scratch("corrupt");
+    std::fs::write(dir.join("config.toml"), include_str!("../../experiments/tests/data/tiny.toml")).unwrap();
+    std::fs::create_dir_all(dir.join("jobs")).unwrap();
+    let bytes: Vec<u8> = (0..300u32).map(|i| (i.wrapping_mul(2654435761) >> 13) as u8).collect();
+    std::fs::write(dir.join("jobs/cd-s0.json"), bytes).unwrap();
+    let out = dir.join("merged");
+    let job = dir.join("jobs/cd-s0.json");
+    assert_one_line(
+        &["merge", "--out", out.to_str().unwrap(), dir.to_str().unwrap()],
+        &[job.to_str().unwrap(), "not a job file"],
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
