@@ -10,7 +10,7 @@
 
 use rand_pcg::Pcg64;
 
-use crate::{Detector, Event, PartialModel};
+use crate::{DetectError, Detector, Event, PartialModel};
 
 /// Summary of a set of run lengths (steps until the first event, the event step counted).
 #[derive(Debug, Clone, PartialEq)]
@@ -62,6 +62,10 @@ impl<F: FnMut(&mut Pcg64, &mut [f64], &mut [f64])> Stream for F {
 /// Steps until the first event of a fresh detector fed `stream` (run length to false alarm when
 /// the stream does not change), for `runs` runs of at most `max_steps` steps each.
 ///
+/// # Errors
+/// The detector's error when the stream produces a transition it refuses (a non-finite value,
+/// a wrong dimension).
+///
 /// ```
 /// use context_detect::{calibration, Detector, DetectorParams, FixedGaussian};
 /// use rand_distr::{Distribution, StandardNormal};
@@ -71,11 +75,17 @@ impl<F: FnMut(&mut Pcg64, &mut [f64], &mut [f64])> Stream for F {
 ///     Detector::with_models(params.clone().check().unwrap(), a.clone(), vec![a, FixedGaussian::new(1, vec![1.0], vec![1.0]).unwrap()]).unwrap()
 /// };
 /// let normal = |rng: &mut rand_pcg::Pcg64, _x: &mut [f64], y: &mut [f64]| y[0] = StandardNormal.sample(rng);
-/// let rl = calibration::run_lengths(make, normal, 200, 100_000, 42);
+/// let rl = calibration::run_lengths(make, normal, 200, 100_000, 42).unwrap();
 /// assert_eq!(rl.censored, 0);
 /// assert!(rl.mean() > 3f64.exp()); // Lorden: ARL₀ ≥ e^h
 /// ```
-pub fn run_lengths<M, F, S>(make: F, mut stream: S, runs: usize, max_steps: u64, seed: u64) -> RunLengths
+pub fn run_lengths<M, F, S>(
+    make: F,
+    mut stream: S,
+    runs: usize,
+    max_steps: u64,
+    seed: u64,
+) -> Result<RunLengths, DetectError>
 where
     M: PartialModel + Clone,
     F: Fn() -> Detector<M>,
@@ -90,7 +100,7 @@ where
         let mut hit = None;
         for t in 1..=max_steps {
             stream.sample(&mut rng, &mut x, &mut y);
-            if det.observe(&x, &y).expect("stream produced invalid data") != Event::Stay {
+            if det.observe(&x, &y)? != Event::Stay {
                 hit = Some(t);
                 break;
             }
@@ -100,7 +110,7 @@ where
             None => censored += 1,
         }
     }
-    RunLengths { lengths, censored }
+    Ok(RunLengths { lengths, censored })
 }
 
 /// Detection delays: each run feeds `warmup` transitions of `before` (runs that alarm during
@@ -117,6 +127,9 @@ pub struct Delays {
 }
 
 /// Measure detection delays (see [`Delays`]); `expected` tells whether an event is the right one.
+///
+/// # Errors
+/// The detector's error when a stream produces a transition it refuses.
 #[allow(clippy::too_many_arguments)]
 pub fn detection_delays<M, F, S1, S2, P>(
     make: F,
@@ -127,7 +140,7 @@ pub fn detection_delays<M, F, S1, S2, P>(
     max_after: u64,
     seed: u64,
     expected: P,
-) -> Delays
+) -> Result<Delays, DetectError>
 where
     M: PartialModel + Clone,
     F: Fn() -> Detector<M>,
@@ -142,14 +155,14 @@ where
         let (mut x, mut y) = (vec![0.0; det.model(0).input_dim()], vec![0.0; det.model(0).output_dim()]);
         for _ in 0..warmup {
             before.sample(&mut rng, &mut x, &mut y);
-            if det.observe(&x, &y).expect("stream produced invalid data") != Event::Stay {
+            if det.observe(&x, &y)? != Event::Stay {
                 false_alarms += 1;
                 continue 'runs;
             }
         }
         for t in 1..=max_after {
             after.sample(&mut rng, &mut x, &mut y);
-            let e = det.observe(&x, &y).expect("stream produced invalid data");
+            let e = det.observe(&x, &y)?;
             if e != Event::Stay {
                 lengths.push(t);
                 correct += usize::from(expected(e));
@@ -158,5 +171,5 @@ where
         }
         censored += 1;
     }
-    Delays { delays: RunLengths { lengths, censored }, false_alarms, correct }
+    Ok(Delays { delays: RunLengths { lengths, censored }, false_alarms, correct })
 }

@@ -112,7 +112,7 @@ pub struct Detector<M> {
     prototype: M,
     models: Vec<M>,
     /// Everything that evolves besides the models (saved as it is in [`DetectorState`]).
-    c: Cusum,
+    cusum: Cusum,
     dims: Vec<usize>,
     mean: Vec<f64>,
     var: Vec<f64>,
@@ -141,7 +141,7 @@ struct Cusum {
 }
 
 /// The whole state of a [`Detector`] (serde), its models converted to a serialisable form `S`
-/// (for [`LinearGaussian`], [`crate::LinearState`]): restoring it with [`Detector::from_state`]
+/// (for [`LinearGaussian`](crate::LinearGaussian), [`crate::LinearState`]): restoring it with [`Detector::from_state`]
 /// continues bit-identically.
 ///
 /// Its JSON is flat (`params`, `prototype`, `models`, then the statistics); serde cannot deny
@@ -153,7 +153,7 @@ pub struct DetectorState<S> {
     prototype: S,
     models: Vec<S>,
     #[serde(flatten)]
-    c: Cusum,
+    cusum: Cusum,
 }
 
 impl<M: PartialModel + Clone> Detector<M> {
@@ -177,7 +177,7 @@ impl<M: PartialModel + Clone> Detector<M> {
             params: self.params.params().clone(),
             prototype: save(&self.prototype),
             models: self.models.iter().map(&save).collect(),
-            c: self.c.clone(),
+            cusum: self.cusum.clone(),
         }
     }
 
@@ -191,13 +191,13 @@ impl<M: PartialModel + Clone> Detector<M> {
         let k = models.len();
         let mut det = Self::with_models(state.params.check()?, prototype, models)?;
         let bad = |reason: String| Err(DetectError::InvalidParam { field: "state", reason });
-        if state.c.current >= k || state.c.w.len() != k || state.c.ll.len() != k || state.c.since_zero.len() != k {
-            return bad(format!("{k} contexts, but current {} and {} statistics", state.c.current, state.c.w.len()));
+        if state.cusum.current >= k || state.cusum.w.len() != k || state.cusum.ll.len() != k || state.cusum.since_zero.len() != k {
+            return bad(format!("{k} contexts, but current {} and {} statistics", state.cusum.current, state.cusum.w.len()));
         }
-        if state.c.recent.len() != det.c.recent.len() || state.c.recent_len > det.params.params().forget_on_switch {
+        if state.cusum.recent.len() != det.cusum.recent.len() || state.cusum.recent_len > det.params.params().forget_on_switch {
             return bad("the buffer of recent transitions does not match forget_on_switch".into());
         }
-        det.c = state.c;
+        det.cusum = state.cusum;
         Ok(det)
     }
 }
@@ -237,7 +237,7 @@ impl<M: PartialModel + Clone> Detector<M> {
         let cap = params.params().forget_on_switch;
         Ok(Self {
             prototype,
-            c: Cusum {
+            cusum: Cusum {
                 current: 0,
                 w: vec![0.0; k],
                 w_new: 0.0,
@@ -261,7 +261,7 @@ impl<M: PartialModel + Clone> Detector<M> {
 
     /// The active context.
     pub fn current(&self) -> usize {
-        self.c.current
+        self.cusum.current
     }
 
     /// Number of contexts known.
@@ -282,17 +282,17 @@ impl<M: PartialModel + Clone> Detector<M> {
     /// Statistics after the last observation.
     pub fn statistics(&self) -> Statistics<'_> {
         Statistics {
-            w: &self.c.w,
-            w_new: self.c.w_new,
-            log_lik: &self.c.ll,
-            log_lik_new: self.c.ll_new,
-            gate_open: self.c.gate_open,
+            w: &self.cusum.w,
+            w_new: self.cusum.w_new,
+            log_lik: &self.cusum.ll,
+            log_lik_new: self.cusum.ll_new,
+            gate_open: self.cusum.gate_open,
         }
     }
 
     /// Observations processed so far.
     pub fn steps(&self) -> u64 {
-        self.c.steps
+        self.cusum.steps
     }
 
     /// `log N(y_D; μ, σ²)` of model `k` at `x`, floored as configured, and the normalising
@@ -345,34 +345,34 @@ impl<M: PartialModel + Clone> Detector<M> {
     /// exceeds the threshold, then add the transition to the (possibly new) current model.
     pub fn observe(&mut self, x: &[f64], y: &[f64]) -> Result<Event, DetectError> {
         self.check(x, y)?;
-        let t = self.c.steps;
-        self.c.steps += 1;
+        let t = self.cusum.steps;
+        self.cusum.steps += 1;
         let raw = self.params.params();
         let (min_samples, sigma_max, kappa) = (raw.min_samples, raw.sigma_max, raw.kappa);
-        let c = self.c.current;
+        let c = self.cusum.current;
         let mut event = Event::Stay;
         // The current model's prediction serves both the gate and ℓ_c.
         let u = self.models[c].predict_with_epistemic(x, &mut self.mean, &mut self.var);
-        self.c.gate_open = self.models[c].samples() > min_samples && u < sigma_max;
-        if self.c.gate_open {
+        self.cusum.gate_open = self.models[c].samples() > min_samples && u < sigma_max;
+        if self.cusum.gate_open {
             let (lc, base_c) = self.log_lik_of_prediction(y);
             let d = self.dims.len() as f64;
-            self.c.ll[c] = lc;
-            self.c.ll_new = self.floor(-0.5 * (base_c + d * kappa * kappa));
+            self.cusum.ll[c] = lc;
+            self.cusum.ll_new = self.floor(-0.5 * (base_c + d * kappa * kappa));
             for k in 0..self.models.len() {
                 if k != c {
                     let (lk, _) = self.log_lik(k, x, y);
-                    self.c.ll[k] = lk;
-                    self.c.w[k] = (self.c.w[k] + lk - lc).max(0.0);
+                    self.cusum.ll[k] = lk;
+                    self.cusum.w[k] = (self.cusum.w[k] + lk - lc).max(0.0);
                 }
             }
             let can_create = self.params.params().max_contexts.is_none_or(|m| self.models.len() < m);
             if can_create {
-                self.c.w_new = (self.c.w_new + self.c.ll_new - lc).max(0.0);
+                self.cusum.w_new = (self.cusum.w_new + self.cusum.ll_new - lc).max(0.0);
             }
             let h = self.params.threshold();
-            let (mut best, mut best_w) = (None, self.c.w_new);
-            for (k, &wk) in self.c.w.iter().enumerate() {
+            let (mut best, mut best_w) = (None, self.cusum.w_new);
+            for (k, &wk) in self.cusum.w.iter().enumerate() {
                 if k != c && wk > best_w {
                     best = Some(k);
                     best_w = wk;
@@ -383,13 +383,13 @@ impl<M: PartialModel + Clone> Detector<M> {
                     None if can_create => {
                         let id = self.models.len();
                         self.models.push(self.prototype.clone());
-                        self.c.w.push(0.0);
-                        self.c.ll.push(0.0);
-                        self.c.since_zero.push(t + 1);
-                        Event::Created { from: c, id, change_at: self.c.since_zero_new }
+                        self.cusum.w.push(0.0);
+                        self.cusum.ll.push(0.0);
+                        self.cusum.since_zero.push(t + 1);
+                        Event::Created { from: c, id, change_at: self.cusum.since_zero_new }
                     }
                     None => Event::Stay,
-                    Some(k) => Event::Switched { from: c, to: k, change_at: self.c.since_zero[k] },
+                    Some(k) => Event::Switched { from: c, to: k, change_at: self.cusum.since_zero[k] },
                 };
                 if let Event::Switched { to: next, .. } | Event::Created { id: next, .. } = event {
                     self.switch_to(next);
@@ -397,15 +397,15 @@ impl<M: PartialModel + Clone> Detector<M> {
             }
         }
         // Every statistic at zero now (all of them after a switch) restarts its change point.
-        for (k, &w) in self.c.w.iter().enumerate() {
+        for (k, &w) in self.cusum.w.iter().enumerate() {
             if w == 0.0 {
-                self.c.since_zero[k] = t + 1;
+                self.cusum.since_zero[k] = t + 1;
             }
         }
-        if self.c.w_new == 0.0 {
-            self.c.since_zero_new = t + 1;
+        if self.cusum.w_new == 0.0 {
+            self.cusum.since_zero_new = t + 1;
         }
-        self.models[self.c.current].observe(x, y);
+        self.models[self.cusum.current].observe(x, y);
         self.remember(x, y);
         Ok(event)
     }
@@ -414,17 +414,17 @@ impl<M: PartialModel + Clone> Detector<M> {
         let (dx, dy) = (self.prototype.input_dim(), self.prototype.output_dim());
         let cap = self.params.params().forget_on_switch;
         let stride = dx + dy;
-        let old = self.c.current;
-        for i in 0..self.c.recent_len {
-            let slot = (self.c.recent_head + cap - 1 - i) % cap;
-            let rec = &self.c.recent[slot * stride..(slot + 1) * stride];
+        let old = self.cusum.current;
+        for i in 0..self.cusum.recent_len {
+            let slot = (self.cusum.recent_head + cap - 1 - i) % cap;
+            let rec = &self.cusum.recent[slot * stride..(slot + 1) * stride];
             self.models[old].forget(&rec[..dx], &rec[dx..]);
         }
-        self.c.recent_len = 0;
-        self.c.recent_head = 0;
-        self.c.w.iter_mut().for_each(|w| *w = 0.0);
-        self.c.w_new = 0.0;
-        self.c.current = next;
+        self.cusum.recent_len = 0;
+        self.cusum.recent_head = 0;
+        self.cusum.w.iter_mut().for_each(|w| *w = 0.0);
+        self.cusum.w_new = 0.0;
+        self.cusum.current = next;
     }
 
     fn remember(&mut self, x: &[f64], y: &[f64]) {
@@ -434,11 +434,11 @@ impl<M: PartialModel + Clone> Detector<M> {
         }
         let dx = x.len();
         let stride = dx + y.len();
-        let slot = self.c.recent_head;
-        self.c.recent[slot * stride..slot * stride + dx].copy_from_slice(x);
-        self.c.recent[slot * stride + dx..(slot + 1) * stride].copy_from_slice(y);
-        self.c.recent_head = (self.c.recent_head + 1) % cap;
-        self.c.recent_len = (self.c.recent_len + 1).min(cap);
+        let slot = self.cusum.recent_head;
+        self.cusum.recent[slot * stride..slot * stride + dx].copy_from_slice(x);
+        self.cusum.recent[slot * stride + dx..(slot + 1) * stride].copy_from_slice(y);
+        self.cusum.recent_head = (self.cusum.recent_head + 1) % cap;
+        self.cusum.recent_len = (self.cusum.recent_len + 1).min(cap);
     }
 }
 

@@ -30,7 +30,7 @@ fn gaussian(mean: f64) -> impl FnMut(&mut Pcg64, &mut [f64], &mut [f64]) {
 /// Carlo tolerance is 4 standard errors plus 3 % for the approximation itself.
 #[test]
 fn false_alarm_run_length_matches_siegmund_and_lorden() {
-    let rl = run_lengths(classic(5.0), gaussian(0.0), 1500, 1_000_000, 2021);
+    let rl = run_lengths(classic(5.0), gaussian(0.0), 1500, 1_000_000, 2021).unwrap();
     assert_eq!(rl.censored, 0);
     let (mean, se) = (rl.mean(), rl.std_err());
     println!("ARL0 = {mean:.1} ± {se:.1} (Siegmund ≈ 938)");
@@ -44,7 +44,8 @@ fn false_alarm_run_length_matches_siegmund_and_lorden() {
 fn detection_delay_matches_cusum_theory() {
     let d = detection_delays(classic(5.0), gaussian(0.0), gaussian(1.0), 0, 4000, 10_000, 7, |e| {
         matches!(e, Event::Switched { from: 0, to: 1, .. })
-    });
+    })
+    .unwrap();
     let (mean, se) = (d.delays.mean(), d.delays.std_err());
     println!("delay = {mean:.2} ± {se:.2} (theory ≈ 10.3)");
     assert_eq!(d.delays.censored, 0);
@@ -92,11 +93,19 @@ fn shift_below_sensitivity_never_fires() {
         let params = DetectorParams { density_floor: None, variance_epsilon: 0.0, ..DetectorParams::default() };
         Detector::new(params.check().unwrap(), FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap()).unwrap()
     };
-    let rl = run_lengths(make, gaussian(1.0), 20, 20_000, 3);
+    let rl = run_lengths(make, gaussian(1.0), 20, 20_000, 3).unwrap();
     assert_eq!(rl.censored, 20, "fired on a sub-threshold shift: {:?}", rl.lengths);
     // A shift well above it (δ = 3: drift +3 per step) is caught after ≈ h / 3 steps.
-    let rl = run_lengths(make, gaussian(3.0), 200, 20_000, 4);
+    let rl = run_lengths(make, gaussian(3.0), 200, 20_000, 4).unwrap();
     assert_eq!(rl.censored, 0);
     println!("delay at δ = 3: {:.1}", rl.mean());
     assert!((rl.mean() - 100.0 / 3.0).abs() < 5.0);
+}
+
+/// A stream that produces a non-finite value is an error of the measurement, not a panic.
+#[test]
+fn a_non_finite_stream_is_an_error() {
+    let nan = |_: &mut rand_pcg::Pcg64, _: &mut [f64], y: &mut [f64]| y[0] = f64::NAN;
+    assert!(run_lengths(classic(5.0), nan, 3, 10, 1).is_err());
+    assert!(detection_delays(classic(5.0), gaussian(0.0), nan, 5, 3, 10, 1, |_| true).is_err());
 }

@@ -8,6 +8,7 @@ use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 
+use crate::fit::{EarlyStop, shuffle, split};
 use crate::net::Layout;
 use crate::params::{EnsembleValidParams, MAX_OUTPUT, MAX_WIDTH, MemoryKind};
 use crate::{EnsembleError, EnsembleParams};
@@ -113,7 +114,7 @@ pub struct Ensemble {
     input_dim: usize,
     output_dim: usize,
     layout: Layout,
-    s: Learned,
+    learned: Learned,
     device: Device,
     /// Wall time spent fitting (not part of the state).
     fit_time: Duration,
@@ -140,7 +141,7 @@ impl Ensemble {
             input_dim,
             output_dim,
             layout,
-            s: Learned {
+            learned: Learned {
                 theta,
                 adam_m: vec![0.0; n],
                 adam_v: vec![0.0; n],
@@ -168,17 +169,17 @@ impl Ensemble {
 
     /// Fits done so far.
     pub fn fits(&self) -> u64 {
-        self.s.fits
+        self.learned.fits
     }
 
     /// The report of the last fit.
     pub fn last_fit(&self) -> Option<&FitReport> {
-        self.s.last_fit.as_ref()
+        self.learned.last_fit.as_ref()
     }
 
     /// The scaler of the last fit (`None` before the first).
     pub fn scaler(&self) -> Option<&Scaler> {
-        self.s.scaler.as_ref()
+        self.learned.scaler.as_ref()
     }
 
     /// Wall time spent in fits since this value was created or restored (not saved).
@@ -188,13 +189,13 @@ impl Ensemble {
 
     /// Transitions currently in the memory.
     pub fn memory_len(&self) -> usize {
-        self.s.memory_y.len() / self.output_dim
+        self.learned.memory_y.len() / self.output_dim
     }
 
     /// All parameters, flat (layer by layer, each layer's members together, then the
     /// log-variance bounds).
     pub fn parameters(&self) -> &[f32] {
-        &self.s.theta
+        &self.learned.theta
     }
 
     /// Snapshot of the whole model.
@@ -204,7 +205,7 @@ impl Ensemble {
             params: self.cfg.params().clone(),
             input_dim: self.input_dim,
             output_dim: self.output_dim,
-            learned: self.s.clone(),
+            learned: self.learned.clone(),
         }
     }
 
@@ -216,7 +217,7 @@ impl Ensemble {
         }
         let mut model = Self::new(state.input_dim, state.output_dim, &state.params.check()?)?;
         let l = &state.learned;
-        let n = model.s.theta.len();
+        let n = model.learned.theta.len();
         for (what, len) in [("theta", l.theta.len()), ("adam_m", l.adam_m.len()), ("adam_v", l.adam_v.len())] {
             if len != n {
                 return Err(EnsembleError::Corrupt(format!("`{what}` has {len} values, the configured members {n}")));
@@ -236,7 +237,7 @@ impl Ensemble {
         {
             return Err(EnsembleError::Corrupt("scaler dimensions do not match the model".into()));
         }
-        model.s = state.learned;
+        model.learned = state.learned;
         Ok(model)
     }
 
@@ -255,22 +256,22 @@ impl Ensemble {
         if n < 2 {
             return;
         }
-        let (x_mean, x_std) = moments(&self.s.memory_x, dx);
-        let (y_mean, y_std) = moments(&self.s.memory_y, dy);
+        let (x_mean, x_std) = moments(&self.learned.memory_x, dx);
+        let (y_mean, y_std) = moments(&self.learned.memory_y, dy);
         let xs: Vec<f32> =
-            self.s.memory_x.iter().enumerate().map(|(i, v)| ((v - x_mean[i % dx]) / x_std[i % dx]) as f32).collect();
+            self.learned.memory_x.iter().enumerate().map(|(i, v)| ((v - x_mean[i % dx]) / x_std[i % dx]) as f32).collect();
         let ys: Vec<f32> =
-            self.s.memory_y.iter().enumerate().map(|(i, v)| ((v - y_mean[i % dy]) / y_std[i % dy]) as f32).collect();
-        self.s.scaler = Some(Scaler { x_mean, x_std, y_mean, y_std });
+            self.learned.memory_y.iter().enumerate().map(|(i, v)| ((v - y_mean[i % dy]) / y_std[i % dy]) as f32).collect();
+        self.learned.scaler = Some(Scaler { x_mean, x_std, y_mean, y_std });
 
-        let (hold, boot) = split(n, e, &p, &mut self.s.rng);
+        let (hold, boot) = split(n, e, &p, &mut self.learned.rng);
         let n_hold = hold.len();
         let (best, epochs) = self.train_members(&xs, &ys, &hold, boot);
         let hold = hold.as_slice();
         let holdout_nll = self.holdout_nll(hold, &xs, &ys);
-        self.s.fits += 1;
-        tracing::debug!(fit = self.s.fits, samples = n, epochs, holdout_nll, "ensemble fit");
-        self.s.last_fit = Some(FitReport { samples: n, holdout: n_hold, epochs, holdout_mse: best, holdout_nll });
+        self.learned.fits += 1;
+        tracing::debug!(fit = self.learned.fits, samples = n, epochs, holdout_nll, "ensemble fit");
+        self.learned.last_fit = Some(FitReport { samples: n, holdout: n_hold, epochs, holdout_mse: best, holdout_nll });
     }
 
     /// Train the members on their bootstrap resamples `boot` (indices into the standardised
@@ -288,14 +289,14 @@ impl Ensemble {
         let (dx, dy, e) = (self.input_dim, self.output_dim, p.members);
         let n_train = boot.first().map_or(0, Vec::len);
         let mut stop = EarlyStop::new(e);
-        let mut best_theta = self.s.theta.clone();
-        let mut grad = vec![0.0f32; self.s.theta.len()];
+        let mut best_theta = self.learned.theta.clone();
+        let mut grad = vec![0.0f32; self.learned.theta.len()];
         let mut epochs = 0usize;
         let bsz = p.batch_size.min(n_train);
         for _ in 0..p.max_epochs {
             epochs += 1;
             for b in boot.iter_mut() {
-                shuffle(b, &mut self.s.rng);
+                shuffle(b, &mut self.learned.rng);
             }
             for start in (0..n_train).step_by(bsz) {
                 let end = (start + bsz).min(n_train);
@@ -308,11 +309,11 @@ impl Ensemble {
                         yb.extend_from_slice(&ys[i * dy..(i + 1) * dy]);
                     }
                 }
-                self.layout.train_step(&self.s.theta, xb, yb, rows, &self.device, &mut grad);
+                self.layout.train_step(&self.learned.theta, xb, yb, rows, &self.device, &mut grad);
                 for (range, l) in self.layout.weight_ranges() {
                     let decay = p.weight_decay[l] as f32;
                     for i in range {
-                        grad[i] += decay * self.s.theta[i];
+                        grad[i] += decay * self.learned.theta[i];
                     }
                 }
                 self.adam(&grad, p.learning_rate);
@@ -320,23 +321,23 @@ impl Ensemble {
             let mse = self.holdout_mse(hold, xs, ys);
             let improved = stop.observe(&mse);
             for m in (0..e).filter(|&m| improved[m]) {
-                self.layout.copy_member(m, &self.s.theta, &mut best_theta);
+                self.layout.copy_member(m, &self.learned.theta, &mut best_theta);
             }
             if improved.contains(&true) {
                 let bounds = self.layout.len() - 2 * dy;
-                best_theta[bounds..].copy_from_slice(&self.s.theta[bounds..]);
+                best_theta[bounds..].copy_from_slice(&self.learned.theta[bounds..]);
             } else if stop.since > p.patience {
                 break;
             }
         }
-        self.s.theta = best_theta;
+        self.learned.theta = best_theta;
         (stop.best, epochs)
     }
 
     /// Adam with PyTorch's constants (`burn_flat::Adam::PYTORCH`, ε = 10⁻⁸).
     fn adam(&mut self, grad: &[f32], lr: f64) {
-        let slots = burn_flat::AdamSlots { m: &mut self.s.adam_m, v: &mut self.s.adam_v, t: &mut self.s.adam_t };
-        burn_flat::Adam::PYTORCH.step(&mut self.s.theta, grad, slots, lr);
+        let slots = burn_flat::AdamSlots { m: &mut self.learned.adam_m, v: &mut self.learned.adam_v, t: &mut self.learned.adam_t };
+        burn_flat::Adam::PYTORCH.step(&mut self.learned.theta, grad, slots, lr);
     }
 
     fn holdout_mse(&self, hold: &[usize], xs: &[f32], ys: &[f32]) -> Vec<f64> {
@@ -347,7 +348,7 @@ impl Ensemble {
         for (m, acc) in mse.iter_mut().enumerate() {
             for &i in hold {
                 let x = &xs[i * dx..(i + 1) * dx];
-                self.layout.forward_member(&self.s.theta, m, x, &mut scratch, &mut mu[..dy], &mut lv[..dy]);
+                self.layout.forward_member(&self.learned.theta, m, x, &mut scratch, &mut mu[..dy], &mut lv[..dy]);
                 *acc += (0..dy).map(|j| ((mu[j] - ys[i * dy + j]) as f64).powi(2)).sum::<f64>();
             }
             *acc /= (hold.len() * dy) as f64;
@@ -379,7 +380,7 @@ impl Ensemble {
         let (mut s1, mut s2, mut sv) = ([0.0f64; MAX_OUTPUT], [0.0f64; MAX_OUTPUT], [0.0f64; MAX_OUTPUT]);
         let mut scratch = [0.0f32; 2 * MAX_WIDTH];
         for m in 0..e {
-            self.layout.forward_member(&self.s.theta, m, xs, &mut scratch, &mut mu[..dy], &mut lv[..dy]);
+            self.layout.forward_member(&self.learned.theta, m, xs, &mut scratch, &mut mu[..dy], &mut lv[..dy]);
             for j in 0..dy {
                 let u = mu[j] as f64;
                 s1[j] += u;
@@ -396,7 +397,7 @@ impl Ensemble {
     }
 
     fn standardise(&self, x: &[f64], out: &mut [f32]) -> bool {
-        match &self.s.scaler {
+        match &self.learned.scaler {
             Some(s) => {
                 for (i, v) in x.iter().enumerate() {
                     out[i] = ((v - s.x_mean[i]) / s.x_std[i]) as f32;
@@ -418,7 +419,7 @@ impl Ensemble {
         }
         let mut epi = [0.0f64; MAX_OUTPUT];
         self.mixture(&xs[..self.input_dim], mean, var, &mut epi[..self.output_dim]);
-        let s = self.s.scaler.as_ref().expect("standardised above");
+        let s = self.learned.scaler.as_ref().expect("standardised above");
         let mut spread = 0.0;
         for j in 0..self.output_dim {
             let sd = s.y_std[j];
@@ -427,63 +428,6 @@ impl Ensemble {
             spread += sd * sd * epi[j];
         }
         spread.sqrt()
-    }
-}
-
-/// The holdout of a fit — `holdout_fraction` of the `n` stored transitions, at least one and at
-/// most `max_holdout`, drawn by a seeded shuffle — and each of the `members`' bootstrap resample
-/// of the rest. The holdout never trains: every resampled index is one of the training part.
-fn split(n: usize, members: usize, p: &EnsembleParams, rng: &mut Pcg64) -> (Vec<usize>, Vec<Vec<usize>>) {
-    let mut perm: Vec<usize> = (0..n).collect();
-    shuffle(&mut perm, rng);
-    let n_hold = ((n as f64 * p.holdout_fraction) as usize).clamp(1, p.max_holdout.min(n - 1));
-    let (hold, train) = perm.split_at(n_hold);
-    let n_train = train.len();
-    let boot = (0..members).map(|_| (0..n_train).map(|_| train[rng.random_range(0..n_train)]).collect()).collect();
-    (hold.to_vec(), boot)
-}
-
-/// Early stopping on the holdout (MBPO's rule): an epoch improves a member when it lowers the
-/// member's best holdout MSE by more than 1 % (the first epoch always does); `since` counts the
-/// epochs in a row that improved no member.
-#[derive(Debug, Clone, PartialEq)]
-struct EarlyStop {
-    best: Vec<f64>,
-    since: usize,
-}
-
-impl EarlyStop {
-    fn new(members: usize) -> Self {
-        Self { best: vec![f64::INFINITY; members], since: 0 }
-    }
-
-    /// Note one epoch's holdout MSE per member; which members it improved.
-    fn observe(&mut self, mse: &[f64]) -> Vec<bool> {
-        let improved: Vec<bool> = self
-            .best
-            .iter_mut()
-            .zip(mse)
-            .map(|(b, &m)| {
-                let better = b.is_infinite() || (*b - m) / *b > 0.01;
-                if better {
-                    *b = m;
-                }
-                better
-            })
-            .collect();
-        if improved.contains(&true) {
-            self.since = 0;
-        } else {
-            self.since += 1;
-        }
-        improved
-    }
-}
-
-fn shuffle(v: &mut [usize], rng: &mut Pcg64) {
-    for i in (1..v.len()).rev() {
-        let j = rng.random_range(0..=i);
-        v.swap(i, j);
     }
 }
 
@@ -501,39 +445,39 @@ impl PartialModel for Ensemble {
     fn observe(&mut self, x: &[f64], y: &[f64]) {
         let (dx, dy) = (self.input_dim, self.output_dim);
         let p = self.cfg.params();
-        self.s.seen += 1;
+        self.learned.seen += 1;
         let n = self.memory_len();
         let slot = if n < p.capacity {
             Some(n)
         } else {
             match p.memory {
                 MemoryKind::Newest => {
-                    let h = self.s.head;
-                    self.s.head = (h + 1) % p.capacity;
+                    let h = self.learned.head;
+                    self.learned.head = (h + 1) % p.capacity;
                     Some(h)
                 }
                 // Algorithm R: the n-th pair replaces a random slot with probability capacity/n.
                 MemoryKind::Reservoir => {
-                    let j = self.s.rng.random_range(0..self.s.seen) as usize;
+                    let j = self.learned.rng.random_range(0..self.learned.seen) as usize;
                     (j < p.capacity).then_some(j)
                 }
             }
         };
         match slot {
             Some(i) if i == n => {
-                self.s.memory_x.extend_from_slice(x);
-                self.s.memory_y.extend_from_slice(y);
+                self.learned.memory_x.extend_from_slice(x);
+                self.learned.memory_y.extend_from_slice(y);
             }
             Some(i) => {
-                self.s.memory_x[i * dx..(i + 1) * dx].copy_from_slice(x);
-                self.s.memory_y[i * dy..(i + 1) * dy].copy_from_slice(y);
+                self.learned.memory_x[i * dx..(i + 1) * dx].copy_from_slice(x);
+                self.learned.memory_y[i * dy..(i + 1) * dy].copy_from_slice(y);
             }
             None => {}
         }
-        if self.s.seen >= self.s.next_fit {
+        if self.learned.seen >= self.learned.next_fit {
             self.fit();
             let p = self.cfg.params();
-            self.s.next_fit = self.s.seen + self.s.seen.min(p.max_fit_interval).max(1);
+            self.learned.next_fit = self.learned.seen + self.learned.seen.min(p.max_fit_interval).max(1);
         }
     }
 
@@ -544,17 +488,17 @@ impl PartialModel for Ensemble {
         let n = self.memory_len();
         let found = (0..n)
             .rev()
-            .find(|&i| self.s.memory_x[i * dx..(i + 1) * dx] == *x && self.s.memory_y[i * dy..(i + 1) * dy] == *y);
+            .find(|&i| self.learned.memory_x[i * dx..(i + 1) * dx] == *x && self.learned.memory_y[i * dy..(i + 1) * dy] == *y);
         if let Some(i) = found {
             // Move the last slot into the hole: the memory stays compact.
-            for (mem, d) in [(&mut self.s.memory_x, dx), (&mut self.s.memory_y, dy)] {
+            for (mem, d) in [(&mut self.learned.memory_x, dx), (&mut self.learned.memory_y, dy)] {
                 let last = mem.len() - d;
                 mem.copy_within(last.., i * d);
                 mem.truncate(last);
             }
-            self.s.head = 0;
+            self.learned.head = 0;
         }
-        self.s.seen = self.s.seen.saturating_sub(1);
+        self.learned.seen = self.learned.seen.saturating_sub(1);
     }
 
     /// The mixture `N(μ̄, σ̄²)`: `μ̄ = mean_m μ_m`, `σ̄² = mean_m(μ_m² + σ_m²) − μ̄²` (MBCD's
@@ -575,48 +519,13 @@ impl PartialModel for Ensemble {
 
     /// Pairs observed and not forgotten (including those that left the memory).
     fn samples(&self) -> u64 {
-        self.s.seen
+        self.learned.seen
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// The holdout and the training part are disjoint, the holdout has `holdout_fraction` of the
-    /// data (within `[1, max_holdout]`), and every member's resample draws from the training part
-    /// only: the holdout never trains.
-    #[test]
-    fn the_holdout_never_trains() {
-        let p = EnsembleParams { holdout_fraction: 0.2, max_holdout: 30, ..EnsembleParams::default() };
-        for seed in 0..20 {
-            let mut rng = Pcg64::seed_from_u64(seed);
-            let n = 50 + 17 * seed as usize;
-            let (hold, boot) = split(n, 4, &p, &mut rng);
-            assert_eq!(hold.len(), ((n as f64 * 0.2) as usize).clamp(1, 30));
-            assert_eq!(boot.len(), 4);
-            for b in &boot {
-                assert_eq!(b.len(), n - hold.len());
-                assert!(b.iter().all(|i| *i < n && !hold.contains(i)), "seed {seed}");
-            }
-        }
-    }
-
-    /// Early stopping: the first epoch improves every member; a member improves only when its
-    /// holdout MSE falls by more than 1 %; `since` counts the epochs that improved no member and
-    /// restarts at an improvement.
-    #[test]
-    fn early_stopping_counts_epochs_without_a_one_percent_gain() {
-        let mut s = EarlyStop::new(2);
-        assert_eq!(s.observe(&[1.0, 2.0]), [true, true]);
-        assert_eq!(s.observe(&[0.995, 2.5]), [false, false]); // 0.5 % better, and worse
-        assert_eq!(s.since, 1);
-        assert_eq!(s.observe(&[0.98, 2.0]), [true, false]); // 2 % better than 1.0
-        assert_eq!((s.since, s.best.clone()), (0, vec![0.98, 2.0]));
-        s.observe(&[0.98, 2.0]);
-        s.observe(&[0.98, 2.0]);
-        assert_eq!(s.since, 2);
-    }
 
     /// After training, each member's parameters are those of its best epoch: the holdout MSE of
     /// the kept parameters is the best MSE early stopping recorded, not the last epoch's.

@@ -56,6 +56,7 @@
 //! ```
 
 pub mod ensemble;
+mod fit;
 pub mod error;
 mod net;
 pub mod params;

@@ -21,6 +21,10 @@
 //!
 //! No room imports one in its own layer or above it (the test `module_layers` of `xtask` checks
 //! the `use crate::…` paths of every file against this table's order).
+//!
+//! Parameters follow the workspace's one convention: a configuration is checked once
+//! ([`ExperimentConfig::check`] → [`Experiment`], as `XxxParams::check` → `XxxValidParams` in the
+//! other crates) and then trusted.
 
 pub mod agent;
 pub mod config;
@@ -34,6 +38,8 @@ pub mod seeds;
 pub mod studies;
 pub mod text;
 pub mod world;
+
+pub use config::{Experiment, ExperimentConfig};
 
 use std::path::PathBuf;
 

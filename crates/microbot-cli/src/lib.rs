@@ -112,7 +112,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
 pub enum Profile {
     /// The paper's experiment at its scale (the default).
     Paper,
-    /// A smoke run of a minute.
+    /// A smoke run of about a minute.
     Quick,
     /// Study: fluid, dry friction and a lubricated substrate.
     StudyThreeMedia,
@@ -141,7 +141,7 @@ impl Profile {
 /// `--profile` / `--config`: which experiment a command runs.
 #[derive(clap::Args, Debug)]
 pub struct ExperimentArgs {
-    /// A shipped profile: paper (default), quick (a smoke run of a few minutes), or one of the
+    /// A shipped profile: paper (default), quick (a smoke run of about a minute), or one of the
     /// studies of docs/studies.md (2–4 minutes each).
     #[arg(long, conflicts_with = "config")]
     profile: Option<Profile>,

@@ -15,6 +15,10 @@
 /// let integral: f64 = x.iter().zip(&w).map(|(t, w)| w * t.powi(4)).sum();
 /// assert!((integral - 0.4).abs() < 1e-15);
 /// ```
+///
+/// # Panics
+/// If `n` is 0: a rule needs a node. ([`crate::RobotParams::check`] bounds the simulator's
+/// `quadrature_nodes` to `1..=32`.)
 pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
     assert!(n >= 1, "a quadrature rule needs at least one node");
     let mut nodes = vec![0.0; n];

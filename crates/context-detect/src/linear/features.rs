@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-/// Most features a [`LinearGaussian`] model may have: it keeps two `p × p` matrices of `f64`
+/// Most features a [`LinearGaussian`](crate::LinearGaussian) model may have: it keeps two `p × p` matrices of `f64`
 /// (2048² · 8 B = 32 MiB each).
 pub const MAX_FEATURES: usize = 2048;
 
@@ -26,7 +26,7 @@ pub(crate) fn monomial_count(inputs: usize, degree: usize) -> usize {
 /// A user-supplied feature map: writes `φ(x)` into the slice (of the declared dimension).
 pub type FeatureFn = Arc<dyn Fn(&[f64], &mut [f64]) + Send + Sync>;
 
-/// The feature map `φ` of a [`LinearGaussian`] model.
+/// The feature map `φ` of a [`LinearGaussian`](crate::LinearGaussian) model.
 #[derive(Clone, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
 pub enum Features {

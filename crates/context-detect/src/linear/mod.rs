@@ -124,7 +124,7 @@ pub struct LinearGaussian {
     /// Everything learned: `Λ` (p×p, row-major), `P = Λ⁻¹` (only the upper triangle kept
     /// current), `W` (p×d), `Σ φ yᵀ` (p×d), `Σ y²`, the residual sums `S_j`, the counts, and the
     /// features observed but not yet added to `Λ` (`p × PENDING`, feature-major).
-    s: LinearState,
+    state: LinearState,
     map: Map,
     scratch: std::cell::RefCell<Scratch>,
     /// The Cholesky factor, right-hand sides and faer's workspace of [`Self::refresh`], sized
@@ -171,10 +171,10 @@ struct Scratch {
 impl std::fmt::Debug for LinearGaussian {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("LinearGaussian")
-            .field("inputs", &self.s.inputs)
-            .field("outputs", &self.s.outputs)
-            .field("features", &self.s.p)
-            .field("samples", &self.s.n)
+            .field("inputs", &self.state.inputs)
+            .field("outputs", &self.state.outputs)
+            .field("features", &self.state.p)
+            .field("samples", &self.state.n)
             .finish_non_exhaustive()
     }
 }
@@ -236,7 +236,7 @@ impl LinearGaussian {
             cov[i * p + i] = 1.0 / params.prior_precision;
         }
         Ok(Self {
-            s: LinearState {
+            state: LinearState {
                 inputs,
                 outputs,
                 p,
@@ -267,22 +267,22 @@ impl LinearGaussian {
 
     /// Number of features `p`.
     pub fn feature_dim(&self) -> usize {
-        self.s.p
+        self.state.p
     }
 
     /// Noise variance estimate `σ_j²` of output `j` (the prior `s₀` before any data).
     pub fn noise_variance(&self, j: usize) -> f64 {
-        let n0 = self.s.params.prior_count;
-        let count = self.s.n as f64 + n0;
+        let n0 = self.state.params.prior_count;
+        let count = self.state.n as f64 + n0;
         if count <= 0.0 {
-            return self.s.params.prior_variance;
+            return self.state.params.prior_variance;
         }
-        ((self.s.sse[j].max(0.0) + n0 * self.s.params.prior_variance) / count).max(self.s.params.variance_floor)
+        ((self.state.sse[j].max(0.0) + n0 * self.state.params.prior_variance) / count).max(self.state.params.variance_floor)
     }
 
     /// Posterior mean weights of output `j` (one per feature).
     pub fn weights(&self, j: usize) -> Vec<f64> {
-        (0..self.s.p).map(|i| self.s.w[i * self.s.outputs + j]).collect()
+        (0..self.state.p).map(|i| self.state.w[i * self.state.outputs + j]).collect()
     }
 
     fn features(&self, x: &[f64], phi: &mut [f64]) {
@@ -319,26 +319,26 @@ impl LinearGaussian {
     /// one evaluation of the features and of `φᵀPφ`. With `keep`, `Pφ` is computed too and
     /// cached for an `observe` at the same `x`.
     fn predict_inner(&self, x: &[f64], mean: &mut [f64], var: &mut [f64], keep: bool) -> f64 {
-        let (p, d) = (self.s.p, self.s.outputs);
+        let (p, d) = (self.state.p, self.state.outputs);
         let mut scratch = self.scratch.borrow_mut();
         let sc = &mut *scratch;
         self.features(x, &mut sc.phi);
         let s = if keep {
-            let s = Self::quad(&self.s.cov, p, &sc.phi, &mut sc.pphi);
+            let s = Self::quad(&self.state.cov, p, &sc.phi, &mut sc.pphi);
             sc.cached_x.copy_from_slice(x);
             sc.cached = true;
             sc.s = s;
             s
         } else {
             sc.cached = false;
-            Self::half_quad(&self.s.cov, p, &sc.phi)
+            Self::half_quad(&self.state.cov, p, &sc.phi)
         }
         .max(0.0);
         let phi = &sc.phi;
         let mut mean_var = 0.0;
         for j in 0..d {
             let nv = self.noise_variance(j);
-            mean[j] = if d == 1 { dot(&self.s.w, phi) } else { (0..p).map(|i| self.s.w[i * d + j] * phi[i]).sum() };
+            mean[j] = if d == 1 { dot(&self.state.w, phi) } else { (0..p).map(|i| self.state.w[i * d + j] * phi[i]).sum() };
             var[j] = nv * (1.0 + s);
             mean_var += nv;
         }
@@ -347,33 +347,33 @@ impl LinearGaussian {
 
     /// Add the batched feature vectors to `Λ`: `Λ += ΦᵀΦ`.
     fn flush(&mut self) {
-        if self.s.n_pending == 0 {
+        if self.state.n_pending == 0 {
             return;
         }
-        let (p, m) = (self.s.p, self.s.n_pending);
+        let (p, m) = (self.state.p, self.state.n_pending);
         // `pending` is feature-major (row i holds feature i of the batch): Λ_ij += ⟨row_i, row_j⟩.
         for i in 0..p {
-            let ri = &self.s.pending[i * PENDING..i * PENDING + m];
+            let ri = &self.state.pending[i * PENDING..i * PENDING + m];
             for j in i..p {
-                let v = dot(ri, &self.s.pending[j * PENDING..j * PENDING + m]);
-                self.s.lambda[i * p + j] += v;
+                let v = dot(ri, &self.state.pending[j * PENDING..j * PENDING + m]);
+                self.state.lambda[i * p + j] += v;
                 if j != i {
-                    self.s.lambda[j * p + i] += v;
+                    self.state.lambda[j * p + i] += v;
                 }
             }
         }
-        self.s.n_pending = 0;
+        self.state.n_pending = 0;
     }
 
     /// Recompute `P`, `W` and `S` from the sufficient statistics (faer Cholesky of `Λ`).
     fn refresh(&mut self) {
         self.flush();
-        let p = self.s.p;
-        let d = self.s.outputs;
+        let p = self.state.p;
+        let d = self.state.outputs;
         let Refactor { l, rhs, mem } = &mut self.chol;
         for i in 0..p {
             for j in 0..p {
-                l[(i, j)] = self.s.lambda[i * p + j];
+                l[(i, j)] = self.state.lambda[i * p + j];
             }
         }
         if llt::factor::cholesky_in_place(
@@ -390,37 +390,37 @@ impl LinearGaussian {
         }
         for i in 0..p {
             for j in 0..p + d {
-                rhs[(i, j)] = if j < p { if i == j { 1.0 } else { 0.0 } } else { self.s.b[i * d + (j - p)] };
+                rhs[(i, j)] = if j < p { if i == j { 1.0 } else { 0.0 } } else { self.state.b[i * d + (j - p)] };
             }
         }
         llt::solve::solve_in_place(l.as_ref(), rhs.as_mut(), Par::Seq, MemStack::new(mem));
         for i in 0..p {
             for j in 0..p {
-                self.s.cov[i * p + j] = rhs[(i, j)];
+                self.state.cov[i * p + j] = rhs[(i, j)];
             }
             for j in 0..d {
-                self.s.w[i * d + j] = rhs[(i, p + j)];
+                self.state.w[i * d + j] = rhs[(i, p + j)];
             }
         }
         for j in 0..d {
-            let bw: f64 = (0..p).map(|i| self.s.b[i * d + j] * self.s.w[i * d + j]).sum();
-            self.s.sse[j] = (self.s.yy[j] - bw).max(0.0);
+            let bw: f64 = (0..p).map(|i| self.state.b[i * d + j] * self.state.w[i * d + j]).sum();
+            self.state.sse[j] = (self.state.yy[j] - bw).max(0.0);
         }
-        self.s.since_refresh = 0;
+        self.state.since_refresh = 0;
         self.scratch.get_mut().cached = false;
     }
 }
 
 impl PartialModel for LinearGaussian {
     fn input_dim(&self) -> usize {
-        self.s.inputs
+        self.state.inputs
     }
     fn output_dim(&self) -> usize {
-        self.s.outputs
+        self.state.outputs
     }
 
     fn observe(&mut self, x: &[f64], y: &[f64]) {
-        let (p, d) = (self.s.p, self.s.outputs);
+        let (p, d) = (self.state.p, self.state.outputs);
         let scratch = self.scratch.get_mut();
         let reuse = scratch.cached && scratch.cached_x == x;
         scratch.cached = false; // P changes below
@@ -429,65 +429,65 @@ impl PartialModel for LinearGaussian {
             scratch.s
         } else {
             self.map.eval(x, phi);
-            Self::quad(&self.s.cov, p, phi, pphi)
+            Self::quad(&self.state.cov, p, phi, pphi)
         };
         let denom = 1.0 + s;
         for j in 0..d {
             let pred: f64 =
-                if d == 1 { dot(&self.s.w, phi) } else { (0..p).map(|i| self.s.w[i * d + j] * phi[i]).sum() };
+                if d == 1 { dot(&self.state.w, phi) } else { (0..p).map(|i| self.state.w[i * d + j] * phi[i]).sum() };
             e[j] = y[j] - pred;
-            self.s.sse[j] += e[j] * e[j] / denom;
-            self.s.yy[j] += y[j] * y[j];
+            self.state.sse[j] += e[j] * e[j] / denom;
+            self.state.yy[j] += y[j] * y[j];
         }
         for i in 0..p {
             let k = pphi[i] / denom;
             for j in 0..d {
-                self.s.w[i * d + j] += k * e[j];
-                self.s.b[i * d + j] += phi[i] * y[j];
+                self.state.w[i * d + j] += k * e[j];
+                self.state.b[i * d + j] += phi[i] * y[j];
             }
             // Upper triangle only: P stays symmetric in exact arithmetic.
-            let row = &mut self.s.cov[i * p + i..(i + 1) * p];
+            let row = &mut self.state.cov[i * p + i..(i + 1) * p];
             for (c, pj) in row.iter_mut().zip(pphi[i..].iter()) {
                 *c -= k * pj;
             }
         }
         // Λ += φφᵀ is deferred: feature vectors are batched and added as one ΦᵀΦ product.
         for (i, f) in scratch.phi.iter().enumerate() {
-            self.s.pending[i * PENDING + self.s.n_pending] = *f;
+            self.state.pending[i * PENDING + self.state.n_pending] = *f;
         }
-        self.s.n_pending += 1;
-        if self.s.n_pending == PENDING {
+        self.state.n_pending += 1;
+        if self.state.n_pending == PENDING {
             self.flush();
         }
-        self.s.n += 1;
-        self.s.since_refresh += 1;
-        if self.s.since_refresh >= self.s.params.refresh_every {
+        self.state.n += 1;
+        self.state.since_refresh += 1;
+        if self.state.since_refresh >= self.state.params.refresh_every {
             self.refresh();
         }
     }
 
     fn forget(&mut self, x: &[f64], y: &[f64]) {
-        if self.s.n == 0 {
+        if self.state.n == 0 {
             return;
         }
         self.flush();
-        let (p, d) = (self.s.p, self.s.outputs);
+        let (p, d) = (self.state.p, self.state.outputs);
         let mut phi = std::mem::take(&mut self.scratch.get_mut().phi);
         self.features(x, &mut phi);
         for i in 0..p {
             for j in 0..p {
-                self.s.lambda[i * p + j] -= phi[i] * phi[j];
+                self.state.lambda[i * p + j] -= phi[i] * phi[j];
             }
             for j in 0..d {
-                self.s.b[i * d + j] -= phi[i] * y[j];
+                self.state.b[i * d + j] -= phi[i] * y[j];
             }
         }
         for j in 0..d {
-            self.s.yy[j] -= y[j] * y[j];
+            self.state.yy[j] -= y[j] * y[j];
         }
         self.scratch.get_mut().phi = phi;
         self.scratch.get_mut().cached = false;
-        self.s.n -= 1;
+        self.state.n -= 1;
         self.refresh();
     }
 
@@ -500,18 +500,18 @@ impl PartialModel for LinearGaussian {
     }
 
     fn epistemic(&self, x: &[f64]) -> f64 {
-        let p = self.s.p;
+        let p = self.state.p;
         let mut scratch = self.scratch.borrow_mut();
         scratch.cached = false;
         let Scratch { phi, pphi, .. } = &mut *scratch;
         self.features(x, phi);
-        let s = Self::quad(&self.s.cov, p, phi, pphi);
-        let mean_var = (0..self.s.outputs).map(|j| self.noise_variance(j)).sum::<f64>() / self.s.outputs as f64;
+        let s = Self::quad(&self.state.cov, p, phi, pphi);
+        let mean_var = (0..self.state.outputs).map(|j| self.noise_variance(j)).sum::<f64>() / self.state.outputs as f64;
         (mean_var * s.max(0.0)).sqrt()
     }
 
     fn samples(&self) -> u64 {
-        self.s.n
+        self.state.n
     }
 }
 
@@ -532,76 +532,4 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use approx::assert_abs_diff_eq;
-
-    /// Polynomial features of 4 inputs up to degree 3: C(7, 3) = 35 distinct monomials.
-    #[test]
-    fn polynomial_feature_count_is_binomial() {
-        assert_eq!(super::monomial_count(4, 3), 35);
-        assert_eq!(super::monomial_count(10, 2), 66);
-        // C(100 008, 8) ≈ 2.5·10³⁵ does not fit a usize: the count saturates instead of overflowing.
-        assert_eq!(super::monomial_count(100_000, 8), usize::MAX);
-        for (m, deg, count) in [(4, 3, 35), (2, 2, 6), (1, 5, 6), (3, 0, 1)] {
-            assert_eq!(Monomials::new(m, deg).parent.len(), count);
-        }
-        let mono = Monomials::new(2, 2);
-        let mut out = [0.0; 6];
-        mono.eval(&[2.0, 3.0], &mut out);
-        let mut sorted = out.to_vec();
-        sorted.sort_by(f64::total_cmp);
-        assert_eq!(sorted, vec![1.0, 2.0, 3.0, 4.0, 6.0, 9.0]); // 1, x, y, x², xy, y²
-    }
-
-    /// The recursive update equals the batch ridge solution (refactorised from Λ), and
-    /// forgetting the last pairs gives back the fit without them.
-    #[test]
-    fn recursion_equals_batch_and_forgetting_is_exact() {
-        let params = LinearParams { refresh_every: u64::MAX, ..LinearParams::default() };
-        let mut m = LinearGaussian::new(2, 2, Features::Polynomial { degree: 2 }, params.check().unwrap()).unwrap();
-        let mut reference = m.clone();
-        let data: Vec<([f64; 2], [f64; 2])> = (0..300)
-            .map(|k| {
-                let (a, b) = ((k as f64 * 0.37).sin(), (k as f64 * 0.11).cos());
-                ([a, b], [1.0 + a - 2.0 * b * b + 0.01 * (k as f64 * 1.7).sin(), a * b])
-            })
-            .collect();
-        for (x, y) in &data {
-            m.observe(x, y);
-        }
-        for (x, y) in &data[..250] {
-            reference.observe(x, y);
-        }
-        let mut batch = m.clone();
-        batch.refresh();
-        for i in 0..m.s.w.len() {
-            assert_abs_diff_eq!(m.s.w[i], batch.s.w[i], epsilon = 1e-8);
-        }
-        for j in 0..2 {
-            assert_abs_diff_eq!(m.s.sse[j], batch.s.sse[j], epsilon = 1e-8);
-        }
-        for (x, y) in data[250..].iter().rev() {
-            m.forget(x, y);
-        }
-        assert_eq!(m.samples(), 250);
-        for i in 0..m.s.w.len() {
-            assert_abs_diff_eq!(m.s.w[i], reference.s.w[i], epsilon = 1e-7);
-        }
-    }
-
-    /// The noise variance converges to the true one for a correctly specified model.
-    #[test]
-    fn noise_variance_is_estimated_from_residuals() {
-        use rand::SeedableRng;
-        use rand_distr::{Distribution, StandardNormal};
-        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
-        let mut m = LinearGaussian::new(1, 1, Features::Raw, LinearValidParams::default()).unwrap();
-        for k in 0..20000 {
-            let x = (k as f64 * 0.001).sin();
-            let eps: f64 = StandardNormal.sample(&mut rng);
-            m.observe(&[x], &[0.3 - x + 0.2 * eps]);
-        }
-        assert_abs_diff_eq!(m.noise_variance(0), 0.04, epsilon = 0.002);
-    }
-}
+mod tests;

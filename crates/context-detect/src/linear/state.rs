@@ -44,7 +44,7 @@ impl LinearGaussian {
     /// assert_eq!((a, va), (b, vb));
     /// ```
     pub fn state(&self) -> LinearState {
-        self.s.clone()
+        self.state.clone()
     }
 
     /// A model restored from [`LinearGaussian::state`] with the feature map it was built with;
@@ -57,7 +57,7 @@ impl LinearGaussian {
                 reason: format!("{what}: expected {expected} values, the saved state has {got}"),
             })
         };
-        let (p, d) = (m.s.p, m.s.outputs);
+        let (p, d) = (m.state.p, m.state.outputs);
         if state.p != p {
             return bad("feature count", p, state.p);
         }
@@ -77,7 +77,7 @@ impl LinearGaussian {
         if state.n_pending > PENDING {
             return bad("pending rows", PENDING, state.n_pending);
         }
-        m.s = state;
+        m.state = state;
         Ok(m)
     }
 }

@@ -10,7 +10,7 @@
 //! (`f64`, [`RobotEnv::model_transition`](crate::world::RobotEnv::model_transition)).
 //!
 //! * this module — [`Agent`]: acting, observing, saving and loading;
-//! * [`train`] — a job's training run and the whole job ([`train_and_evaluate`]: train, score,
+//! * [`train`](mod@train) — a job's training run and the whole job ([`train_and_evaluate`]: train, score,
 //!   record the gaits, run the tests);
 //! * [`evaluate`] — a trained agent's deterministic score, gaits and test traces, and the step
 //!   loop ([`drive`]) the studies and movies share.

@@ -5,7 +5,7 @@
 //! * [`figures`] — the SVG figures, drawn from the CSV files alone;
 //! * [`report`] — `REPORT.md`, written from `summary.json`, `config.toml` and `timing.json`.
 //!
-//! [`write`] writes the data of finished jobs; [`render`] draws everything else from the files,
+//! [`write()`] writes the data of finished jobs; [`render`] draws everything else from the files,
 //! so that `microbot figures` redraws a folder without training.
 
 pub mod csv;

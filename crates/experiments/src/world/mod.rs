@@ -4,7 +4,7 @@
 //!
 //! * [`schedule`] — the experiment's named media ([`MediumDef`]) and which one a robot is in
 //!   ([`Schedule`]);
-//! * [`env`] — `num_envs` robots stepped in lockstep ([`RobotEnv`], a `microbot_rl::VecEnv`);
+//! * [`env`](mod@env) — `num_envs` robots stepped in lockstep ([`RobotEnv`], a `microbot_rl::VecEnv`);
 //! * [`models`] — the partial models of the reward, `r ~ (L, L̇)` ([`AnyModel`]: the learned
 //!   ensemble or a linear-Gaussian ablation);
 //! * [`features`] — the `kinematic` ablation's feature map, which is handed the friction law.

@@ -29,7 +29,7 @@ impl Ppo {
             config: self.cfg.clone(),
             obs_dim: self.obs_dim,
             act_dim: self.act_dim,
-            state: self.s.clone(),
+            state: self.state.clone(),
         };
         let err = |m: String| RlError::Checkpoint { path: path.display().to_string(), message: m };
         let text = serde_json::to_vec(&ck).map_err(|e| err(e.to_string()))?;
@@ -54,14 +54,14 @@ impl Ppo {
         }
         let config = ck.config.check().map_err(|e| err(e.to_string()))?;
         let mut ppo = Ppo::new(config, ck.obs_dim, ck.act_dim).map_err(|e| err(e.to_string()))?;
-        let n = ppo.s.theta.len();
+        let n = ppo.state.theta.len();
         let st = &ck.state;
         for (what, len) in [("theta", st.theta.len()), ("adam_m", st.adam_m.len()), ("adam_v", st.adam_v.len())] {
             if len != n {
                 return Err(err(format!("`{what}` has {len} values, the configured networks have {n}")));
             }
         }
-        if st.norm.is_some() != ppo.s.norm.is_some() {
+        if st.norm.is_some() != ppo.state.norm.is_some() {
             return Err(err("observation normaliser does not match the configuration".into()));
         }
         if let Some(norm) = &st.norm
@@ -73,7 +73,7 @@ impl Ppo {
                 ck.obs_dim
             )));
         }
-        ppo.s = ck.state;
+        ppo.state = ck.state;
         Ok(ppo)
     }
 }

@@ -138,12 +138,12 @@ impl Ppo {
         let dev = &self.device;
         let (b, od, ad) = (mb.adv.len(), self.obs_dim, self.act_dim);
         let obs = Tensor::<2>::from_data(TensorData::new(std::mem::take(&mut mb.obs), [b, od]), dev);
-        let actor = self.actor.upload(&self.s.theta, dev);
-        let critic = self.critic.upload(&self.s.theta, dev);
+        let actor = self.actor.upload(&self.state.theta, dev);
+        let critic = self.critic.upload(&self.state.theta, dev);
         let mean = self.actor.forward(&actor, obs.clone());
         let value = self.critic.forward(&critic, obs);
         let host = |t: &Tensor<2>| t.clone().into_data().try_to_vec::<f32>().expect("f32 outputs");
-        let h = head(&self.cfg, &mb, &host(&mean), &host(&value), &self.s.theta[self.log_std_at..]);
+        let h = head(&self.cfg, &mb, &host(&mean), &host(&value), &self.state.theta[self.log_std_at..]);
         let d_mean = Tensor::<2>::from_data(TensorData::new(h.d_mean, [b, ad]), dev);
         let d_value = Tensor::<2>::from_data(TensorData::new(h.d_value, [b, 1]), dev);
         let surrogate = (mean * d_mean).sum() + (value * d_value).sum();

@@ -89,7 +89,7 @@ pub struct Ppo {
     critic: Layout,
     log_std_at: usize,
     /// Everything that changes while learning (and is checkpointed).
-    s: LearnerState,
+    state: LearnerState,
     device: Device,
 }
 
@@ -140,7 +140,7 @@ impl Ppo {
             actor,
             critic,
             log_std_at,
-            s: LearnerState {
+            state: LearnerState {
                 adam_m: vec![0.0; n],
                 adam_v: vec![0.0; n],
                 theta,
@@ -179,33 +179,33 @@ impl Ppo {
 
     /// All parameters, flat: actor, critic, log-std.
     pub fn parameters(&self) -> &[f32] {
-        &self.s.theta
+        &self.state.theta
     }
 
     /// Updates done so far.
     pub fn updates(&self) -> u64 {
-        self.s.updates
+        self.state.updates
     }
 
     /// Environment steps collected so far by [`Ppo::collect`].
     pub fn env_steps(&self) -> u64 {
-        self.s.env_steps
+        self.state.env_steps
     }
 
     /// The state-independent log standard deviations of the policy.
     pub fn log_std(&self) -> &[f32] {
-        &self.s.theta[self.log_std_at..]
+        &self.state.theta[self.log_std_at..]
     }
 
     /// Restart the learner's sampling stream from `seed` (for example after cloning a learner,
     /// so that the copy explores independently of the original).
     pub fn reseed(&mut self, seed: u64) {
-        self.s.rng = Pcg64::seed_from_u64(seed);
+        self.state.rng = Pcg64::seed_from_u64(seed);
     }
 
     fn normalized(&self, obs: &[f32]) -> Vec<f32> {
         let mut x = obs.to_vec();
-        if let Some(n) = &self.s.norm {
+        if let Some(n) = &self.state.norm {
             n.normalize(&mut x);
         }
         x
@@ -214,7 +214,7 @@ impl Ppo {
     /// Update the observation normaliser with raw observations (`n` rows); a no-op without
     /// normalisation. [`Ppo::collect`] does this itself.
     pub fn observe_raw(&mut self, obs: &[f32], n: usize) {
-        if let Some(norm) = &mut self.s.norm {
+        if let Some(norm) = &mut self.state.norm {
             norm.update(obs, n);
         }
     }
@@ -223,7 +223,7 @@ impl Ppo {
     pub fn mean_action(&self, obs: &[f32], n: usize) -> Vec<f32> {
         let x = self.normalized(obs);
         let mut out = vec![];
-        self.actor.forward_host(&self.s.theta, &x, n, &mut out);
+        self.actor.forward_host(&self.state.theta, &x, n, &mut out);
         out
     }
 
@@ -231,7 +231,7 @@ impl Ppo {
     pub fn value(&self, obs: &[f32], n: usize) -> Vec<f32> {
         let x = self.normalized(obs);
         let mut out = vec![];
-        self.critic.forward_host(&self.s.theta, &x, n, &mut out);
+        self.critic.forward_host(&self.state.theta, &x, n, &mut out);
         out
     }
 
@@ -240,10 +240,10 @@ impl Ppo {
     pub fn act(&mut self, obs: &[f32], n: usize, deterministic: bool) -> Acted {
         let x = self.normalized(obs);
         let (mut mean, mut values) = (vec![], vec![]);
-        self.actor.forward_host(&self.s.theta, &x, n, &mut mean);
-        self.critic.forward_host(&self.s.theta, &x, n, &mut values);
+        self.actor.forward_host(&self.state.theta, &x, n, &mut mean);
+        self.critic.forward_host(&self.state.theta, &x, n, &mut values);
         let d = self.act_dim;
-        let log_std: Vec<f32> = self.s.theta[self.log_std_at..].to_vec();
+        let log_std: Vec<f32> = self.state.theta[self.log_std_at..].to_vec();
         let log_std_sum: f32 = log_std.iter().sum();
         let mut actions = mean;
         let mut logp = vec![0.0f32; n];
@@ -251,7 +251,7 @@ impl Ppo {
             let mut quad = 0.0f32;
             if !deterministic {
                 for j in 0..d {
-                    let z: f64 = self.s.rng.sample(StandardNormal);
+                    let z: f64 = self.state.rng.sample(StandardNormal);
                     let z = z as f32;
                     actions[r * d + j] += log_std[j].exp() * z;
                     quad += z * z;
@@ -272,7 +272,7 @@ impl Ppo {
             return Err(RlError::Buffer("no transitions to learn from".into()));
         }
         let lr = if cfg.anneal_lr {
-            cfg.learning_rate * (1.0 - self.s.updates as f64 / cfg.total_updates as f64).max(0.0)
+            cfg.learning_rate * (1.0 - self.state.updates as f64 / cfg.total_updates as f64).max(0.0)
         } else {
             cfg.learning_rate
         };
@@ -280,11 +280,11 @@ impl Ppo {
         let mut idx: Vec<usize> = (0..total).collect();
         let mut sums = UpdateStats { learning_rate: lr, ..UpdateStats::default() };
         let mut batches = 0usize;
-        let mut grad = vec![0.0f32; self.s.theta.len()];
+        let mut grad = vec![0.0f32; self.state.theta.len()];
         for epoch in 0..cfg.epochs {
             // Fisher–Yates shuffle from the learner's stream.
             for i in (1..total).rev() {
-                let j = self.s.rng.random_range(0..=i);
+                let j = self.state.rng.random_range(0..=i);
                 idx.swap(i, j);
             }
             let (mut kl_sum, mut kl_n) = (0.0, 0usize);
@@ -316,8 +316,8 @@ impl Ppo {
                 sums.grad_norm += norm;
                 clip_global_norm(&mut grad, norm, cfg.max_grad_norm);
                 let adam = Adam { eps: cfg.adam_eps, ..Adam::PYTORCH };
-                let slots = AdamSlots { m: &mut self.s.adam_m, v: &mut self.s.adam_v, t: &mut self.s.adam_t };
-                adam.step(&mut self.s.theta, &grad, slots, lr);
+                let slots = AdamSlots { m: &mut self.state.adam_m, v: &mut self.state.adam_v, t: &mut self.state.adam_t };
+                adam.step(&mut self.state.theta, &grad, slots, lr);
                 sums.policy_loss += out.policy_loss;
                 sums.value_loss += out.value_loss;
                 sums.entropy += out.entropy;
@@ -343,9 +343,9 @@ impl Ppo {
         let vm = variance(&ret);
         let resid: Vec<f32> = ret.iter().zip(&old_v).map(|(r, v)| r - v).collect();
         sums.explained_variance = if vm == 0.0 { f64::NAN } else { 1.0 - variance(&resid) / vm };
-        self.s.updates += 1;
+        self.state.updates += 1;
         tracing::debug!(
-            update = self.s.updates,
+            update = self.state.updates,
             policy_loss = sums.policy_loss,
             value_loss = sums.value_loss,
             entropy = sums.entropy,

@@ -32,17 +32,17 @@ impl Ppo {
             )));
         }
         buffer.clear();
-        let mut obs = match self.s.pending_obs.take() {
+        let mut obs = match self.state.pending_obs.take() {
             Some(o) if o.len() == n * od => o,
             _ => {
                 let mut o = vec![0.0; n * od];
                 env.reset(&mut o);
-                self.s.running_returns = vec![0.0; n];
+                self.state.running_returns = vec![0.0; n];
                 o
             }
         };
-        if self.s.running_returns.len() != n {
-            self.s.running_returns = vec![0.0; n];
+        if self.state.running_returns.len() != n {
+            self.state.running_returns = vec![0.0; n];
         }
         let mut out = StepBatch::new(n, od);
         let mut stats = RolloutStats::default();
@@ -68,7 +68,7 @@ impl Ppo {
                         reward: r,
                     },
                 );
-                self.s.running_returns[e] += r as f64;
+                self.state.running_returns[e] += r as f64;
                 if out.terminated[e] || out.truncated[e] {
                     let final_obs = &out.final_obs[e * od..(e + 1) * od];
                     if out.truncated[e] && !out.terminated[e] && final_obs.iter().any(|v| !v.is_finite()) {
@@ -76,8 +76,8 @@ impl Ppo {
                     }
                     let v_end = if out.terminated[e] { 0.0 } else { self.value(final_obs, 1)[0] };
                     buffer.end_segment(e, v_end);
-                    stats.episode_returns.push(self.s.running_returns[e]);
-                    self.s.running_returns[e] = 0.0;
+                    stats.episode_returns.push(self.state.running_returns[e]);
+                    self.state.running_returns[e] = 0.0;
                 }
             }
             obs.copy_from_slice(&out.obs);
@@ -90,9 +90,9 @@ impl Ppo {
                 buffer.end_segment(e, *v);
             }
         }
-        self.s.pending_obs = Some(obs);
+        self.state.pending_obs = Some(obs);
         stats.steps = steps * n;
-        self.s.env_steps += (steps * n) as u64;
+        self.state.env_steps += (steps * n) as u64;
         Ok(stats)
     }
 }
