@@ -191,10 +191,20 @@ impl<M: PartialModel + Clone> Detector<M> {
         let k = models.len();
         let mut det = Self::with_models(state.params.check()?, prototype, models)?;
         let bad = |reason: String| Err(DetectError::InvalidParam { field: "state", reason });
-        if state.cusum.current >= k || state.cusum.w.len() != k || state.cusum.ll.len() != k || state.cusum.since_zero.len() != k {
-            return bad(format!("{k} contexts, but current {} and {} statistics", state.cusum.current, state.cusum.w.len()));
+        if state.cusum.current >= k
+            || state.cusum.w.len() != k
+            || state.cusum.ll.len() != k
+            || state.cusum.since_zero.len() != k
+        {
+            return bad(format!(
+                "{k} contexts, but current {} and {} statistics",
+                state.cusum.current,
+                state.cusum.w.len()
+            ));
         }
-        if state.cusum.recent.len() != det.cusum.recent.len() || state.cusum.recent_len > det.params.params().forget_on_switch {
+        if state.cusum.recent.len() != det.cusum.recent.len()
+            || state.cusum.recent_len > det.params.params().forget_on_switch
+        {
             return bad("the buffer of recent transitions does not match forget_on_switch".into());
         }
         det.cusum = state.cusum;

@@ -258,10 +258,20 @@ impl Ensemble {
         }
         let (x_mean, x_std) = moments(&self.learned.memory_x, dx);
         let (y_mean, y_std) = moments(&self.learned.memory_y, dy);
-        let xs: Vec<f32> =
-            self.learned.memory_x.iter().enumerate().map(|(i, v)| ((v - x_mean[i % dx]) / x_std[i % dx]) as f32).collect();
-        let ys: Vec<f32> =
-            self.learned.memory_y.iter().enumerate().map(|(i, v)| ((v - y_mean[i % dy]) / y_std[i % dy]) as f32).collect();
+        let xs: Vec<f32> = self
+            .learned
+            .memory_x
+            .iter()
+            .enumerate()
+            .map(|(i, v)| ((v - x_mean[i % dx]) / x_std[i % dx]) as f32)
+            .collect();
+        let ys: Vec<f32> = self
+            .learned
+            .memory_y
+            .iter()
+            .enumerate()
+            .map(|(i, v)| ((v - y_mean[i % dy]) / y_std[i % dy]) as f32)
+            .collect();
         self.learned.scaler = Some(Scaler { x_mean, x_std, y_mean, y_std });
 
         let (hold, boot) = split(n, e, &p, &mut self.learned.rng);
@@ -336,7 +346,11 @@ impl Ensemble {
 
     /// Adam with PyTorch's constants (`burn_flat::Adam::PYTORCH`, ε = 10⁻⁸).
     fn adam(&mut self, grad: &[f32], lr: f64) {
-        let slots = burn_flat::AdamSlots { m: &mut self.learned.adam_m, v: &mut self.learned.adam_v, t: &mut self.learned.adam_t };
+        let slots = burn_flat::AdamSlots {
+            m: &mut self.learned.adam_m,
+            v: &mut self.learned.adam_v,
+            t: &mut self.learned.adam_t,
+        };
         burn_flat::Adam::PYTORCH.step(&mut self.learned.theta, grad, slots, lr);
     }
 
@@ -486,9 +500,9 @@ impl PartialModel for Ensemble {
     fn forget(&mut self, x: &[f64], y: &[f64]) {
         let (dx, dy) = (self.input_dim, self.output_dim);
         let n = self.memory_len();
-        let found = (0..n)
-            .rev()
-            .find(|&i| self.learned.memory_x[i * dx..(i + 1) * dx] == *x && self.learned.memory_y[i * dy..(i + 1) * dy] == *y);
+        let found = (0..n).rev().find(|&i| {
+            self.learned.memory_x[i * dx..(i + 1) * dx] == *x && self.learned.memory_y[i * dy..(i + 1) * dy] == *y
+        });
         if let Some(i) = found {
             // Move the last slot into the hole: the memory stays compact.
             for (mem, d) in [(&mut self.learned.memory_x, dx), (&mut self.learned.memory_y, dy)] {

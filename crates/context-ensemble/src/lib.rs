@@ -56,8 +56,8 @@
 //! ```
 
 pub mod ensemble;
-mod fit;
 pub mod error;
+mod fit;
 mod net;
 pub mod params;
 

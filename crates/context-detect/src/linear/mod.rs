@@ -277,7 +277,8 @@ impl LinearGaussian {
         if count <= 0.0 {
             return self.state.params.prior_variance;
         }
-        ((self.state.sse[j].max(0.0) + n0 * self.state.params.prior_variance) / count).max(self.state.params.variance_floor)
+        ((self.state.sse[j].max(0.0) + n0 * self.state.params.prior_variance) / count)
+            .max(self.state.params.variance_floor)
     }
 
     /// Posterior mean weights of output `j` (one per feature).
@@ -338,7 +339,8 @@ impl LinearGaussian {
         let mut mean_var = 0.0;
         for j in 0..d {
             let nv = self.noise_variance(j);
-            mean[j] = if d == 1 { dot(&self.state.w, phi) } else { (0..p).map(|i| self.state.w[i * d + j] * phi[i]).sum() };
+            mean[j] =
+                if d == 1 { dot(&self.state.w, phi) } else { (0..p).map(|i| self.state.w[i * d + j] * phi[i]).sum() };
             var[j] = nv * (1.0 + s);
             mean_var += nv;
         }

@@ -316,7 +316,8 @@ impl Ppo {
                 sums.grad_norm += norm;
                 clip_global_norm(&mut grad, norm, cfg.max_grad_norm);
                 let adam = Adam { eps: cfg.adam_eps, ..Adam::PYTORCH };
-                let slots = AdamSlots { m: &mut self.state.adam_m, v: &mut self.state.adam_v, t: &mut self.state.adam_t };
+                let slots =
+                    AdamSlots { m: &mut self.state.adam_m, v: &mut self.state.adam_v, t: &mut self.state.adam_t };
                 adam.step(&mut self.state.theta, &grad, slots, lr);
                 sums.policy_loss += out.policy_loss;
                 sums.value_loss += out.value_loss;
