@@ -42,6 +42,12 @@ fn moments(data: &[f64], dim: usize) -> (Vec<f64>, Vec<f64>) {
     (mean, std)
 }
 
+/// `(v − mean) / std` of every value of the flat rows `data` (dimension `mean.len()`), in `f32`.
+fn standardised(data: &[f64], mean: &[f64], std: &[f64]) -> Vec<f32> {
+    let dim = mean.len();
+    data.iter().enumerate().map(|(i, v)| ((v - mean[i % dim]) / std[i % dim]) as f32).collect()
+}
+
 /// What the last fit did (in standardised target units).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FitReport {
@@ -258,20 +264,8 @@ impl Ensemble {
         }
         let (x_mean, x_std) = moments(&self.learned.memory_x, dx);
         let (y_mean, y_std) = moments(&self.learned.memory_y, dy);
-        let xs: Vec<f32> = self
-            .learned
-            .memory_x
-            .iter()
-            .enumerate()
-            .map(|(i, v)| ((v - x_mean[i % dx]) / x_std[i % dx]) as f32)
-            .collect();
-        let ys: Vec<f32> = self
-            .learned
-            .memory_y
-            .iter()
-            .enumerate()
-            .map(|(i, v)| ((v - y_mean[i % dy]) / y_std[i % dy]) as f32)
-            .collect();
+        let xs = standardised(&self.learned.memory_x, &x_mean, &x_std);
+        let ys = standardised(&self.learned.memory_y, &y_mean, &y_std);
         self.learned.scaler = Some(Scaler { x_mean, x_std, y_mean, y_std });
 
         let (hold, boot) = split(n, e, &p, &mut self.learned.rng);

@@ -60,6 +60,11 @@ fn cell(v: &Value) -> String {
     }
 }
 
+/// The column names of `cells` (those of the first row).
+fn columns_of(cells: &[Cells]) -> Vec<String> {
+    cells.first().map(|r| r.iter().map(|(k, _)| k.clone()).collect()).unwrap_or_default()
+}
+
 /// What a study found: its typed rows.
 #[derive(Debug, Clone, PartialEq)]
 pub enum StudyOutcome {
@@ -106,13 +111,14 @@ impl StudyOutcome {
 
     /// The column names (those of the first row).
     pub fn columns(&self) -> Vec<String> {
-        self.cells().first().map(|r| r.iter().map(|(k, _)| k.clone()).collect()).unwrap_or_default()
+        columns_of(&self.cells())
     }
 
     /// `study.csv`: the columns, then one line per row.
     pub fn csv(&self) -> String {
-        let mut csv = self.columns().join(",") + "\n";
-        for r in self.cells() {
+        let cells = self.cells();
+        let mut csv = columns_of(&cells).join(",") + "\n";
+        for r in cells {
             let cells: Vec<String> = r.iter().map(|(_, v)| cell(v)).collect();
             let _ = writeln!(csv, "{}", cells.join(","));
         }
@@ -121,8 +127,10 @@ impl StudyOutcome {
 
     /// The `study` object of `summary.json`.
     pub fn to_json(&self) -> Value {
-        let rows: Vec<Value> = self.cells().into_iter().map(|r| Value::Object(r.into_iter().collect())).collect();
-        json!({ "kind": self.kind(), "x": self.x(), "columns": self.columns(), "rows": rows })
+        let cells = self.cells();
+        let columns = columns_of(&cells);
+        let rows: Vec<Value> = cells.into_iter().map(|r| Value::Object(r.into_iter().collect())).collect();
+        json!({ "kind": self.kind(), "x": self.x(), "columns": columns, "rows": rows })
     }
 
     /// Read the `study` object of `summary.json` back.
@@ -159,10 +167,11 @@ impl StudyOutcome {
                 "crossing interfaces: each sphere's contact follows its position; per detecting agent, when the first and the last sphere crossed, the detector's events from then on (`switchK@step`, `newK@step`), and the steps from the crossing's end to the switch to the agent's own context of the medium entered"
             }
         };
-        let cols = self.columns();
+        let rows = self.cells();
+        let cols = columns_of(&rows);
         let _ = writeln!(r, "\n## Study — {kind}\n\n{what} (data: `study.csv`, figure `study.svg`).\n");
         let _ = writeln!(r, "| {} |\n|{}", cols.join(" | "), "---|".repeat(cols.len()));
-        for row in self.cells() {
+        for row in rows {
             let cells: Vec<String> = row
                 .iter()
                 .map(|(_, v)| match v {
