@@ -81,6 +81,8 @@ pub struct ContextualPpo<M> {
     /// Index of every transition in each rollout (as the detector counts them).
     buffer_steps: Vec<Vec<u64>>,
     detector: Option<Detector<M>>,
+    /// Without a detector: the context the caller last announced ([`ContextualPpo::announce`]).
+    announced: usize,
     params: SwitchingValidParams,
     seed: u64,
     steps: u64,
@@ -147,6 +149,7 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
             buffer_steps: vec![vec![]; k],
             learners,
             detector,
+            announced: 0,
             ppo,
             obs_dim,
             act_dim,
@@ -157,9 +160,69 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
         })
     }
 
-    /// The context whose policy acts now.
+    /// The context whose policy acts now: the detector's, or the one last announced.
     pub fn current(&self) -> usize {
-        self.detector.as_ref().map_or(0, |d| d.current())
+        self.detector.as_ref().map_or(self.announced, |d| d.current())
+    }
+
+    /// An agent without a detector and with `n` fresh learners, one per context the caller will
+    /// name with [`ContextualPpo::announce`] (an *oracle*: it is told the true context instead of
+    /// detecting it). Learner 0 is seeded with `ppo.seed`, learner `k > 0` with
+    /// [`context_learner_seed`]`(seed, k)`, as the learners of a detector's known contexts.
+    ///
+    /// ```
+    /// use context_detect::FixedGaussian;
+    /// use context_ppo::{ContextualPpo, SwitchingParams};
+    /// use microbot_rl::PpoParams;
+    /// let ppo = PpoParams::default().check().unwrap();
+    /// let mut agent: ContextualPpo<FixedGaussian> =
+    ///     ContextualPpo::announced(ppo, 1, 1, 2, SwitchingParams::default().check().unwrap(), 7).unwrap();
+    /// assert_eq!((agent.n_contexts(), agent.current()), (2, 0));
+    /// agent.announce(1, &[0.5], true).unwrap();
+    /// assert_eq!(agent.current(), 1);
+    /// assert!(agent.announce(2, &[0.5], true).is_err(), "only the contexts it has");
+    /// ```
+    pub fn announced(
+        ppo: PpoValidParams,
+        obs_dim: usize,
+        act_dim: usize,
+        n: usize,
+        params: SwitchingValidParams,
+        seed: u64,
+    ) -> Result<Self, ContextError> {
+        let mut learners = vec![Ppo::new(ppo.clone(), obs_dim, act_dim)?];
+        for id in 1..n.max(1) {
+            learners.push(Ppo::new(ppo.clone().with_seed(context_learner_seed(seed, id)), obs_dim, act_dim)?);
+        }
+        Self::from_parts(learners, None, params, seed)
+    }
+
+    /// Tell an agent without a detector that the next transitions belong to context `k`, observed
+    /// at `obs`, the state the next action is taken in. A change of context is a switch with zero
+    /// delay: with `learn`, the old context's open segment is closed with its own `V(obs)`
+    /// (nothing is dropped: every stored transition was taken in its context); the new context
+    /// resumes its own learner and rollout. An error with a detector (it decides the context) or
+    /// for a context the agent does not have.
+    pub fn announce(&mut self, k: usize, obs: &[f32], learn: bool) -> Result<(), ContextError> {
+        if self.detector.is_some() {
+            return Err(ContextError::InvalidParam {
+                field: "announce",
+                reason: "an agent with a detector follows its detector".into(),
+            });
+        }
+        if k >= self.learners.len() {
+            return Err(ContextError::InvalidParam {
+                field: "announce",
+                reason: format!("context {k} announced to an agent with {} learners", self.learners.len()),
+            });
+        }
+        if k != self.announced {
+            if learn {
+                self.close_open_segment(self.announced, obs);
+            }
+            self.announced = k;
+        }
+        Ok(())
     }
 
     /// Number of contexts (learners).

@@ -21,7 +21,12 @@
 //! 5. **Recurring contexts.** A context the detector re-selects resumes its own learner and
 //!    rollout.
 //!
-//! Without a detector the agent is a single PPO learner fed one transition at a time.
+//! Without a detector the agent is a single PPO learner fed one transition at a time — or, built
+//! with [`ContextualPpo::announced`], one learner per context with the context *told* by the
+//! caller ([`ContextualPpo::announce`]): the oracle that knows every switch at once, the bound
+//! on what a detector can add. Rules 1 and 5 hold for it; a switch drops nothing (every stored
+//! transition was taken in its own context) and the old context's open segment is closed with its
+//! own `V(s)` at the state the new context acts in.
 //! [`ContextualPpo::train_on`] drives it on any single-environment `microbot_rl::VecEnv`.
 //! Nothing here knows the environment: the caller chooses what the detector sees, `(x, y)`, for
 //! each transition (for a robot, its shape and arm rates as `x`, the reward as `y`).

@@ -196,3 +196,34 @@ fn from_parts_checks_the_contexts() {
     assert!(err.to_string().contains("2 contexts"), "{err}");
     assert_eq!(ContextualPpo::from_parts(vec![l.clone(), l], Some(two_contexts()), params, 0).unwrap().n_contexts(), 2);
 }
+
+/// The oracle: told its context, it routes each transition to the announced context's rollout
+/// (rule 1) and resumes it when the context recurs (rule 5); a switch closes the old context's
+/// open segment with its own `V(s)` at the state the next action is taken in, drops nothing,
+/// and leaves the old learner untouched. An agent with a detector cannot be told.
+#[test]
+fn an_announced_context_routes_with_zero_delay() {
+    let params = SwitchingParams { update_every: 1000, drop_after_change: true, new_context: NewContext::Copy };
+    let mut a: ContextualPpo<FixedGaussian> =
+        ContextualPpo::announced(ppo().check().unwrap(), 1, 1, 2, params.check().unwrap(), 42).unwrap();
+    assert_eq!(a.learner(1).parameters().len(), a.learner(0).parameters().len());
+    assert_ne!(a.learner(1).parameters(), a.learner(0).parameters(), "learner 1 has its own initial weights");
+    for t in 0..6 {
+        assert_eq!(step(&mut a, t, 0.0).context, 0);
+    }
+    assert!(!a.rollout(0).is_closed(), "the segment is open before the switch");
+    let before = a.learner(0).parameters().to_vec();
+    a.announce(1, &[0.06], true).unwrap();
+    assert!(a.rollout(0).is_closed(), "the switch closes context 0's segment");
+    for t in 6..10 {
+        let o = step(&mut a, t, 5.0);
+        assert_eq!((o.context, o.event, o.dropped), (1, Event::Stay, 0));
+    }
+    assert_eq!((a.rollout(0).len(), a.rollout(1).len()), (6, 4), "nothing dropped, nothing misrouted");
+    a.announce(0, &[0.10], true).unwrap();
+    step(&mut a, 10, 0.0);
+    assert_eq!(a.rollout(0).len(), 7, "context 0's rollout continues");
+    assert_eq!(a.learner(0).parameters(), before.as_slice());
+    let with_detector = &mut agent(Some(two_contexts()), 8, NewContext::Copy);
+    assert!(with_detector.announce(1, &[0.0], true).is_err());
+}
