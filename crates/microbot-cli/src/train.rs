@@ -16,8 +16,10 @@ use crate::ExperimentArgs;
 pub struct Args {
     #[command(flatten)]
     experiment: ExperimentArgs,
-    /// Agent kind: cd, or MEDIUM_specialist for a medium of the configuration's training
-    /// cycle (the paper: viscous_specialist, friction_specialist).
+    /// Agent kind: cd, MEDIUM_specialist for a medium of the configuration's training cycle
+    /// (the paper: viscous_specialist, friction_specialist), or — with two or more media in the
+    /// cycle — single (one policy through the same switches, no detection) or oracle (one policy
+    /// per medium, told the medium).
     #[arg(long)]
     kind: String,
     /// Partial model of a detecting agent instead of the configured one: ensemble,

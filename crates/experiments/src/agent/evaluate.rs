@@ -58,7 +58,8 @@ pub fn gait(agent: &Agent, k: usize, medium: MediumIx, exp: &Experiment) -> Resu
     Ok(g)
 }
 
-/// Run a copy of the trained agent through `test` (deterministic, detector live, no learning).
+/// Run a copy of the trained agent through `test` (deterministic, detector live, no learning; the
+/// oracle told every step's medium).
 /// A test through an interface medium also records the spheres on the substrate at every step.
 pub fn trace(agent: &Agent, last_medium: MediumIx, test: &TestDef, exp: &Experiment) -> Result<Trace, ExperimentError> {
     let steps = exp.config().evaluation.steps;
@@ -130,6 +131,7 @@ pub fn drive(
     let mut out = StepBatch::new(1, arms);
     let mut x = 0.0f64;
     for step in 0..steps {
+        agent.tell(env.upcoming_medium(0), &obs, false)?;
         let acted = agent.act(&obs, true);
         env.step(&acted.actions, &mut out);
         let medium = env.last_media()[0];

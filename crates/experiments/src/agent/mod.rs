@@ -7,7 +7,10 @@
 //! detector of `context-detect` on every transition with the partial models of
 //! [`crate::world::models`], fed `x = (L_1, …, L_k, L̇_1, …, L̇_k) → r`: the shape before the step,
 //! the rates the physics applied (the policy's action after clipping) and the reward, all exact
-//! (`f64`, [`RobotEnv::model_transition`](crate::world::RobotEnv::model_transition)).
+//! (`f64`, [`RobotEnv::model_transition`](crate::world::RobotEnv::model_transition)). The
+//! baseline `single` is one learner trained through the same switches; the `oracle` has one
+//! learner per training medium (context `p` = the `p`-th training medium) and is told, before
+//! every action, the medium the step will be taken in ([`Agent::tell`]).
 //!
 //! * this module — [`Agent`]: acting, observing, saving and loading;
 //! * [`train`](mod@train) — a job's training run and the whole job ([`train_and_evaluate`]: train, score,
@@ -32,13 +35,16 @@ use crate::ExperimentError;
 use crate::config::Experiment;
 use crate::jobs::{AgentKind, DetectorCost};
 use crate::seeds::{self, Stream};
-use crate::world::{AnyModel, AnyModelState};
+use crate::world::{AnyModel, AnyModelState, MediumIx};
 
 /// A multi-context PPO agent of one of the paper's kinds (see the module documentation).
 #[derive(Debug, Clone)]
 pub struct Agent {
     kind: AgentKind,
     inner: ContextualPpo<AnyModel>,
+    /// The oracle's context of each medium of the experiment (`None`: a medium it did not train
+    /// in); empty for the other kinds.
+    contexts_of_media: Vec<Option<usize>>,
 }
 
 impl Agent {
@@ -64,8 +70,47 @@ impl Agent {
             }
             _ => None,
         };
-        let inner = ContextualPpo::new(ppo, exp.arms(), exp.arms(), detector, exp.switching(), seed)?;
-        Ok(Self { kind, inner })
+        let inner = if kind == AgentKind::Oracle {
+            ContextualPpo::announced(ppo, exp.arms(), exp.arms(), exp.training_media().len(), exp.switching(), seed)?
+        } else {
+            ContextualPpo::new(ppo, exp.arms(), exp.arms(), detector, exp.switching(), seed)?
+        };
+        let contexts_of_media = Self::contexts_of_media(&kind, exp);
+        Ok(Self { kind, inner, contexts_of_media })
+    }
+
+    fn contexts_of_media(kind: &AgentKind, exp: &Experiment) -> Vec<Option<usize>> {
+        match kind {
+            AgentKind::Oracle => {
+                (0..exp.media().len()).map(|m| exp.training_media().iter().position(|&t| t == m)).collect()
+            }
+            _ => vec![],
+        }
+    }
+
+    /// Tell the agent the medium of the next step, taken at observation `obs` (with `learn`, a
+    /// change of context closes the old context's segment there). Only the oracle listens: it
+    /// acts with the learner of that medium (of the last medium it knows, for a medium it did not
+    /// train in); the other kinds ignore what they are told.
+    ///
+    /// ```
+    /// use experiments::agent::Agent;
+    /// use experiments::config::ExperimentConfig;
+    /// use experiments::jobs::AgentKind;
+    /// let exp = ExperimentConfig::default().check().unwrap();
+    /// let friction = exp.medium_index("friction").unwrap();
+    /// let mut oracle = Agent::new(AgentKind::Oracle, &exp, 7).unwrap();
+    /// oracle.tell(friction, &[0.8, 0.9], true).unwrap();
+    /// assert_eq!((oracle.n_contexts(), oracle.current()), (2, 1));
+    /// let mut single = Agent::new(AgentKind::Single, &exp, 7).unwrap();
+    /// single.tell(friction, &[0.8, 0.9], true).unwrap();
+    /// assert_eq!((single.n_contexts(), single.current()), (1, 0));
+    /// ```
+    pub fn tell(&mut self, medium: MediumIx, obs: &[f32], learn: bool) -> Result<(), ExperimentError> {
+        if let Some(&Some(k)) = self.contexts_of_media.get(medium) {
+            self.inner.announce(k, obs, learn)?;
+        }
+        Ok(())
     }
 
     /// The agent's kind.
@@ -147,8 +192,19 @@ impl Agent {
             }
             _ => None,
         };
+        if kind == AgentKind::Oracle && learners.len() != exp.training_media().len() {
+            return Err(ExperimentError::Corrupt {
+                path: dir.to_path_buf(),
+                reason: format!(
+                    "an oracle needs one learner per training medium ({}), found {}",
+                    exp.training_media().len(),
+                    learners.len()
+                ),
+            });
+        }
         let inner = ContextualPpo::from_parts(learners, detector, exp.switching(), 0)?;
-        Ok(Self { kind, inner })
+        let contexts_of_media = Self::contexts_of_media(&kind, exp);
+        Ok(Self { kind, inner, contexts_of_media })
     }
 
     /// The action of the current context's policy at observation `obs`: sampled (with its log-probability

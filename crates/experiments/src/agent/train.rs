@@ -38,6 +38,7 @@ pub fn train(job: &Job, exp: &Experiment, progress: &dyn Fn(u64)) -> Result<(Age
     let mut rec = TrainingRecord::default();
     let (mut ret, mut previous) = (0.0f64, None);
     for step in 0..t.episodes * t.episode_steps {
+        agent.tell(env.upcoming_medium(0), &obs, true)?;
         let acted = agent.act(&obs, false);
         env.step(&acted.actions, &mut out);
         let medium = env.last_media()[0];
@@ -125,4 +126,37 @@ pub fn train_and_evaluate(
         model: job.model,
     };
     Ok((agent, result))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::ExperimentConfig;
+    use crate::jobs::AgentKind;
+
+    fn exp() -> Experiment {
+        ExperimentConfig::from_toml(include_str!("../../tests/data/tiny.toml")).unwrap().check().unwrap()
+    }
+
+    /// The oracle acts, in training, with the learner of the medium it is told: context 0 takes
+    /// every viscous step and context 1 every friction step (no delay, no mistake), and both
+    /// learners update. `single` goes through the same switches with one learner.
+    #[test]
+    fn the_oracle_routes_every_step_to_its_medium_and_single_has_one_policy() {
+        let exp = exp();
+        let steps = exp.config().training.episodes * exp.config().training.episode_steps;
+        let (viscous, friction) = (exp.medium_index("viscous").unwrap(), exp.medium_index("friction").unwrap());
+        let (oracle, rec) = train(&Job::main(AgentKind::Oracle, 0), &exp, &|_| {}).unwrap();
+        assert_eq!(oracle.n_contexts(), 2);
+        let half = steps / 2;
+        assert_eq!(rec.context_media[0][viscous] + rec.context_media[0][friction], half);
+        assert_eq!((rec.context_media[0][friction], rec.context_media[1][viscous]), (0, 0));
+        assert_eq!(rec.context_media[1][friction], half);
+        assert!(rec.updates.iter().all(|&u| u > 0), "both learners learn: {:?}", rec.updates);
+        assert_eq!(rec.dropped_transitions, 0);
+        let (single, rec) = train(&Job::main(AgentKind::Single, 0), &exp, &|_| {}).unwrap();
+        assert_eq!((single.n_contexts(), rec.context_media.len()), (1, 1));
+        assert_eq!(rec.context_media[0][viscous], half);
+        assert_eq!(rec.context_media[0][friction], half);
+    }
 }

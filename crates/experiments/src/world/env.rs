@@ -120,6 +120,11 @@ impl RobotEnv {
         &self.last_media
     }
 
+    /// The medium environment `e`'s next step will be taken in (what an oracle is told).
+    pub fn upcoming_medium(&self, e: usize) -> MediumIx {
+        self.schedule.medium_at(self.episode[e], self.t_total[e])
+    }
+
     /// The simulator of medium `m` (its contacts are those of the last step taken in it).
     pub fn simulator(&self, m: MediumIx) -> &Simulator {
         &self.sims[m]
