@@ -8,7 +8,7 @@
 //!
 //! | layer | rooms | what they hold |
 //! |---|---|---|
-//! | 0 | [`fsio`], [`text`], [`seeds`] | atomic writes and folder locks; bounded echoes of user input; the named random streams |
+//! | 0 | [`fsio`], [`text`], [`seeds`], [`stats`] | atomic writes and folder locks; bounded echoes of user input; the named random streams; paired comparisons over seeds |
 //! | 1 | [`plot`] | SVG drawing shared by the figures and the studies (→ `fsio`) |
 //! | 1 | [`world`] | media, schedules, the robot as a PPO environment, partial models (→ `seeds`) |
 //! | 2 | [`config`] | the TOML schema, checked into an [`config::Experiment`], limits, study settings (→ `world`, `text`) |
@@ -35,6 +35,7 @@ pub mod outputs;
 pub mod plot;
 pub mod reproduce;
 pub mod seeds;
+pub mod stats;
 pub mod studies;
 pub mod text;
 pub mod world;

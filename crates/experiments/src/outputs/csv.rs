@@ -6,8 +6,8 @@
 //! | `fig3b.csv`, `fig3c.csv`, … | `kind,seed,step,l1,…,lk,displacement` — gaits in each training medium, in order (the paper: fluid, friction) |
 //! | `<test>.csv` (`fig4a`, `fig4b`, `fig5`, …) | `kind,seed,step,medium,displacement,context,event` |
 //!
-//! `kind` is `cd` or `<medium>_specialist` (the paper: `viscous_specialist`,
-//! `friction_specialist`); `seed` the seed index; `medium` a medium's name; `event` is `none`,
+//! `kind` is `cd`, `<medium>_specialist` (the paper: `viscous_specialist`,
+//! `friction_specialist`), `single` or `oracle`; `seed` the seed index; `medium` a medium's name; `event` is `none`,
 //! `switch` or `new` (a detection at that step). `summary.json` holds the key numbers
 //! ([`super::summary`]).
 

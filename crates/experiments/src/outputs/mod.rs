@@ -16,7 +16,9 @@ pub mod summary;
 use std::path::Path;
 
 pub use csv::{EpisodeRow, GaitRow, TRACE_COLUMNS, TraceRow, gait_file, trace_csv};
-pub use summary::{Delays, FalseAlarms, ModelSummary, Ordered, Specialists, Spread, Summary, TestSummary, summarize};
+pub use summary::{
+    Comparison, Delays, FalseAlarms, ModelSummary, Ordered, Specialists, Spread, Summary, TestSummary, summarize,
+};
 
 use crate::ExperimentError;
 use crate::config::{Experiment, ExperimentConfig};

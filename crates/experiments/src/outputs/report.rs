@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::{Delays, FalseAlarms, Spread, Summary, TestSummary, gait_file};
+use super::{Comparison, Delays, FalseAlarms, Spread, Summary, TestSummary, gait_file};
 use crate::ExperimentError;
 use crate::config::{Experiment, ExperimentConfig};
 use crate::fsio::write_atomic;
@@ -83,6 +83,7 @@ pub fn write(dir: &Path, s: &Summary, exp: &Experiment, timing: Option<&Timing>)
     } else {
         write_numbers(&mut r, s, exp);
     }
+    write_paired(&mut r, s, exp);
     write_ablation(&mut r, s, exp, timing);
     if let Some(study) = &s.study {
         study.report(&mut r);
@@ -126,6 +127,8 @@ fn empty_test() -> TestSummary {
     TestSummary {
         cd: Spread::of(vec![f64::NAN]),
         specialists: Default::default(),
+        single: None,
+        oracle: None,
         detection_delay_steps: Delays { median: None, p95: None, max: None, all: vec![], missed: 0 },
     }
 }
@@ -187,30 +190,33 @@ fn write_paper_numbers(r: &mut String, s: &Summary, cfg: &ExperimentConfig) {
     let test = |name: &str| s.tests.get(name).cloned().unwrap_or_else(empty_test);
     let (fig4a, fig4b, fig5) = (test("fig4a"), test("fig4b"), test("fig5"));
     let sp = |t: &TestSummary, m: &str| t.specialist(m).cloned().unwrap_or_else(|| Spread::of(vec![f64::NAN]));
-    for (name, t, paper_v, paper_f) in [
-        ("4a", &fig4a, paper::FIG4A_OVER_FLUID, paper::FIG4A_OVER_FRICTION),
-        ("4b", &fig4b, "fluid specialist ends < 0", "> 1, smaller than in 4a"),
-        ("5", &fig5, "> 1 (detecting agent ahead)", "> 1 (detecting agent ahead)"),
+    for (name, test, t, paper_claim) in [
+        (
+            "4a",
+            "fig4a",
+            &fig4a,
+            format!("ahead of both ({} fluid, {} friction)", paper::FIG4A_OVER_FLUID, paper::FIG4A_OVER_FRICTION),
+        ),
+        ("4b", "fig4b", &fig4b, "ahead of both; fluid specialist ends < 0".to_string()),
+        ("5", "fig5", &fig5, "ahead of both".to_string()),
     ] {
+        let finals: Vec<String> =
+            [Some(&t.cd), t.specialist("viscous"), t.specialist("friction"), t.single.as_ref(), t.oracle.as_ref()]
+                .into_iter()
+                .flatten()
+                .map(spread)
+                .collect();
+        let _ = writeln!(r, "| {name} | final displacement: {} | — | {} |", final_names(t), finals.join(" / "));
+        let verdicts: Vec<String> = s
+            .paired
+            .iter()
+            .filter(|c| c.measure == test)
+            .map(|c| format!("{} {}", against_words(&c.against), c.paired.verdict.word()))
+            .collect();
         let _ = writeln!(
             r,
-            "| {name} | final displacement: detecting / fluid specialist / friction specialist | — | {} / {} / {} |",
-            spread(&t.cd),
-            spread(&sp(t, "viscous")),
-            spread(&sp(t, "friction"))
-        );
-        let ratio = |q: f64, specialist: &Spread| {
-            if specialist.mean <= 0.0 { format!("{q:.2} (the specialist moves backwards)") } else { format!("{q:.2}") }
-        };
-        let _ = writeln!(
-            r,
-            "| {name} | detecting ÷ fluid specialist | {paper_v} | {} |",
-            ratio(t.cd_over("viscous"), &sp(t, "viscous"))
-        );
-        let _ = writeln!(
-            r,
-            "| {name} | detecting ÷ friction specialist | {paper_f} | {} |",
-            ratio(t.cd_over("friction"), &sp(t, "friction"))
+            "| {name} | detecting agent against each kind, paired over seeds (95 % t interval; table below) | {paper_claim} | {} |",
+            verdicts.join("; ")
         );
     }
     let _ = writeln!(
@@ -240,37 +246,178 @@ fn write_paper_numbers(r: &mut String, s: &Summary, cfg: &ExperimentConfig) {
         paper::DELAY,
         check(paper::DELAY_RANGE.contains(&med))
     );
+    let pair = |test: &str, against: &str| s.comparison(test, against);
     let _ = writeln!(
         r,
-        "- Fig 4a: the detecting agent travels {:.2}× as far as the fluid specialist (paper {}) and {:.2}× the friction specialist (paper {}). The ratios depend on how far each specialist moves in the medium it was not trained for, which differs between our agents and the paper's (see the episode rewards of the specialists in the other medium above).",
-        fig4a.cd_over("viscous"),
+        "- Fig 4a, as the paper states it (the detecting agent {} the fluid and {} the friction specialist): ratios of means {:.2} and {:.2}. A ratio of means hides the fluid specialist's modes (per seed {}); the paired comparisons below are the measure.",
         paper::FIG4A_OVER_FLUID,
+        paper::FIG4A_OVER_FRICTION,
+        fig4a.cd_over("viscous"),
         fig4a.cd_over("friction"),
-        paper::FIG4A_OVER_FRICTION
+        per_seed(&sp(&fig4a, "viscous")),
     );
+    let below = sp(&fig4b, "viscous").per_seed.iter().filter(|v| **v < 0.0).count();
     let _ = writeln!(
         r,
-        "- Fig 4b: the fluid specialist ends at {:.2} (paper: below zero) — {}.",
+        "- Fig 4b: the fluid specialist ends at {:.2} on average (paper: below zero) — {} for the mean; per seed {below} of {} end below zero ({}).",
         sp(&fig4b, "viscous").mean,
-        check(sp(&fig4b, "viscous").mean < 0.0)
+        check(sp(&fig4b, "viscous").mean < 0.0),
+        sp(&fig4b, "viscous").per_seed.len(),
+        per_seed(&sp(&fig4b, "viscous")),
     );
-    for (name, t) in [("4b", &fig4b), ("5", &fig5)] {
-        let (v, f) = (sp(t, "viscous").mean, sp(t, "friction").mean);
-        let ahead = t.cd.mean > v && t.cd.mean > f;
+    for (name, test) in [("4a", "fig4a"), ("4b", "fig4b"), ("5", "fig5")] {
+        let of = |k: &str| pair(test, k).map_or("—".to_string(), paired_words);
+        let specialists = ["viscous_specialist", "friction_specialist"];
+        let verdict_of = |k: &str| pair(test, k).map(|c| c.paired.verdict);
+        let who = |v: crate::stats::Verdict| {
+            specialists
+                .iter()
+                .filter(|k| verdict_of(k) == Some(v))
+                .map(|k| against_words(k))
+                .collect::<Vec<_>>()
+                .join(" and ")
+        };
+        let judged = if specialists.iter().all(|k| verdict_of(k) == Some(crate::stats::Verdict::Ahead)) {
+            "agrees".to_string()
+        } else if !who(crate::stats::Verdict::Behind).is_empty() {
+            format!("differs: behind the {}", who(crate::stats::Verdict::Behind))
+        } else if !who(crate::stats::Verdict::Tie).is_empty() {
+            format!("not shown: a tie with the {}", who(crate::stats::Verdict::Tie))
+        } else {
+            "undetermined (one seed)".to_string()
+        };
         let _ = writeln!(
             r,
-            "- Fig {name}: the detecting agent ends at {:.2}, the fluid specialist at {:.2}, the friction specialist at {:.2}; \
-             the paper has the detecting agent ahead of both — {}.",
-            t.cd.mean,
-            v,
-            f,
-            if ahead {
-                "agrees".to_string()
-            } else {
-                let who = if f >= v { "friction" } else { "fluid" };
-                format!("differs: the {who} specialist ends ahead")
-            }
+            "- Fig {name}, detecting agent − friction specialist: {}; − fluid specialist: {}; − one policy without detection (`single`): {}; − oracle: {}. The paper has the detecting agent ahead of both specialists — {}.",
+            of("friction_specialist"),
+            of("viscous_specialist"),
+            of("single"),
+            of("oracle"),
+            judged
         );
+    }
+}
+
+/// The kinds a test's final displacements list, in order.
+fn final_names(t: &TestSummary) -> String {
+    let mut names = vec!["detecting"];
+    names.extend(t.specialists.finals.iter().map(|(m, _)| {
+        if m == "viscous" {
+            "fluid specialist"
+        } else if m == "friction" {
+            "friction specialist"
+        } else {
+            m.as_str()
+        }
+    }));
+    if t.single.is_some() {
+        names.push("single");
+    }
+    if t.oracle.is_some() {
+        names.push("oracle");
+    }
+    names.join(" / ")
+}
+
+/// Words for the kind a comparison is against.
+fn against_words(kind: &str) -> String {
+    AgentKind::from_name(kind).map_or(kind.to_string(), |k| match k {
+        AgentKind::Specialist(m) if m == "viscous" => "fluid specialist".into(),
+        AgentKind::Specialist(m) => format!("{m} specialist"),
+        AgentKind::Single => "single".into(),
+        AgentKind::Oracle => "oracle".into(),
+        AgentKind::ContextDetecting => "detecting".into(),
+    })
+}
+
+/// `+2.67 [1.21, 4.13]`: a mean difference and its 95 % interval.
+fn interval(c: &Comparison) -> String {
+    match c.paired.ci95 {
+        Some((lo, hi)) => format!("{:+.3} [{:+.3}, {:+.3}]", c.paired.mean, lo, hi),
+        None => format!("{:+.3}", c.paired.mean),
+    }
+}
+
+/// `ahead: +2.67 [1.21, 4.13]` — the verdict, then the mean difference and its interval.
+fn paired_words(c: &Comparison) -> String {
+    format!("{} ({})", c.paired.verdict.word(), interval(c))
+}
+
+/// Per-seed values, comma separated.
+fn per_seed(s: &Spread) -> String {
+    s.per_seed.iter().map(|v| format!("{v:.2}")).collect::<Vec<_>>().join(", ")
+}
+
+/// The paired table: every comparison of the detecting agent with another kind.
+fn write_paired(r: &mut String, s: &Summary, exp: &Experiment) {
+    if s.paired.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        r,
+        "\n## Does detection pay? Paired comparisons\n\n\
+         Each row compares the detecting agent with another kind seed by seed (same seed index, same schedule, same start): \
+         the per-seed differences *detecting − other*, their mean, the 95 % interval of the mean from Student's t with n − 1 \
+         degrees of freedom (with {} seeds a bootstrap over seeds would be too narrow; see `experiments::stats`), and the \
+         verdict: *ahead* or *behind* when the interval excludes 0, *tie* when it contains it. `single` is one PPO policy \
+         trained through the same switches without detection; `oracle` one policy per medium told the true medium at every \
+         step (the bound on what detection can add). Tests compare final displacements (L); `episode_reward_<medium>` the \
+         deterministic episode rewards on the {} fixed initial states. The ratio of means stands beside the paired figures \
+         only.\n",
+        s.seeds,
+        exp.config().evaluation.score_states,
+    );
+    let _ = writeln!(
+        r,
+        "| measure | detecting − | per-seed differences | mean [95 % interval] | verdict | ratio of means |\n|---|---|---|---|---|---|"
+    );
+    for c in &s.paired {
+        let ratio = s
+            .tests
+            .get(&c.measure)
+            .and_then(|t| {
+                let other = match c.against.as_str() {
+                    "single" => t.single.as_ref(),
+                    "oracle" => t.oracle.as_ref(),
+                    k => t.specialist(k.strip_suffix("_specialist").unwrap_or(k)),
+                }?;
+                Some(t.cd.mean / other.mean)
+            })
+            .or_else(|| {
+                let m = c.measure.strip_prefix("episode_reward_")?;
+                let cd = s.episode_reward.get(&format!("cd_in_{m}"))?.mean;
+                let key = match c.against.strip_suffix("_specialist") {
+                    Some(own) if own == m => c.against.clone(),
+                    Some(own) => format!("{own}_specialist_in_{m}"),
+                    None => format!("{}_in_{m}", c.against),
+                };
+                Some(cd / s.episode_reward.get(&key)?.mean)
+            });
+        let ratio = ratio.filter(|q| q.is_finite()).map_or("—".into(), |q| format!("{q:.2}"));
+        let diffs: Vec<String> = c.paired.differences.iter().map(|d| format!("{d:+.3}")).collect();
+        let _ = writeln!(
+            r,
+            "| `{}` | {} | {} | {} | **{}** | {ratio} |",
+            c.measure,
+            against_words(&c.against),
+            diffs.join(", "),
+            interval(c),
+            c.paired.verdict.word(),
+        );
+    }
+    let _ = writeln!(
+        r,
+        "\nFinal displacement per seed (L; seed indices 0, 1, …) — where a kind's seeds fall in modes, its mean and the \
+         intervals above hide them:\n\n| test | kind | per seed |\n|---|---|---|"
+    );
+    for (name, t) in &s.tests.0 {
+        let mut rows: Vec<(String, &Spread)> = vec![("detecting".into(), &t.cd)];
+        rows.extend(t.specialists.finals.iter().map(|(m, v)| (against_words(&format!("{m}_specialist")), v)));
+        rows.extend(t.single.iter().map(|v| ("single".to_string(), v)));
+        rows.extend(t.oracle.iter().map(|v| ("oracle".to_string(), v)));
+        for (kind, v) in rows {
+            let _ = writeln!(r, "| `{name}` | {kind} | {} |", per_seed(v));
+        }
     }
 }
 
@@ -293,6 +440,11 @@ fn write_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
             .map(|o| if o == m { format!("{m}_specialist") } else { format!("{m}_specialist_in_{o}") })
             .collect();
         rows.push((format!("{m}_specialist"), keys));
+    }
+    for baseline in ["single", "oracle"] {
+        if names.iter().any(|m| s.episode_reward.contains_key(&format!("{baseline}_in_{m}"))) {
+            rows.push((baseline.to_string(), names.iter().map(|m| format!("{baseline}_in_{m}")).collect()));
+        }
     }
     for (agent, keys) in rows {
         let cells: Vec<String> =
@@ -323,21 +475,21 @@ fn write_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
     );
     let _ = writeln!(
         r,
-        "\nFinal displacement in each test schedule (detecting agent, then each specialist; ratio = detecting ÷ specialist):\n"
+        "\nFinal displacement in each test schedule (detecting agent, then each specialist and, where trained, `single` and `oracle`; the paired comparisons are in the next section):\n"
     );
+    let baselines = s.tests.0.first().map_or(0, |(_, t)| t.single.is_some() as usize + t.oracle.is_some() as usize);
     let _ = writeln!(
         r,
-        "| test | detecting | {} | detection delay |\n|---|---|{}---|",
-        names.iter().map(|m| format!("{m} specialist (ratio)")).collect::<Vec<_>>().join(" | "),
-        "---|".repeat(names.len())
+        "| test | detecting | {}{} | detection delay |\n|---|---|{}---|",
+        names.iter().map(|m| format!("{m} specialist")).collect::<Vec<_>>().join(" | "),
+        [" | single", " | oracle"][..baselines].concat(),
+        "---|".repeat(names.len() + baselines)
     );
     for (name, t) in &s.tests.0 {
         let cells: Vec<String> = names
             .iter()
-            .map(|m| match t.specialist(m) {
-                Some(v) => format!("{} ({:.2})", spread(v), t.cd_over(m)),
-                None => "—".into(),
-            })
+            .map(|m| t.specialist(m).map_or("—".into(), spread))
+            .chain([&t.single, &t.oracle].into_iter().flatten().map(spread))
             .collect();
         let _ = writeln!(
             r,

@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::Experiment;
 use crate::jobs::{AgentKind, DetectionLog, JobResult};
+use crate::stats::Paired;
 use crate::studies::StudyOutcome;
 
 /// Mean, sample standard deviation and the values.
@@ -195,6 +196,13 @@ pub struct TestSummary {
     /// Each specialist, and the detecting agent over it.
     #[serde(flatten)]
     pub specialists: Specialists,
+    /// The baseline trained through the same switches without detection (when the experiment
+    /// has it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub single: Option<Spread>,
+    /// The oracle told the true medium (when the experiment has it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub oracle: Option<Spread>,
     /// Detection delays of the detecting agents in this test.
     pub detection_delay_steps: Delays,
 }
@@ -246,9 +254,61 @@ pub struct Summary {
     /// ablations (`detection.ablation`), same seeds.
     #[serde(default)]
     pub partial_models: Vec<ModelSummary>,
+    /// The detecting agent against every other kind, seed by seed: each test's final
+    /// displacement, then each training medium's deterministic episode reward.
+    #[serde(default)]
+    pub paired: Vec<Comparison>,
     /// The study's rows ([`crate::studies`]), when the configuration has one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub study: Option<StudyOutcome>,
+}
+
+/// One paired comparison of the detecting agent (`cd`) against another kind on one measure
+/// ([`crate::stats`]: per-seed differences, mean, 95 % Student-t interval, verdict).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Comparison {
+    /// What is compared: a test's final displacement (`fig4a`, …) or a training medium's
+    /// deterministic episode reward (`episode_reward_<medium>`).
+    pub measure: String,
+    /// The other kind (`friction_specialist`, `single`, `oracle`, …); the differences are
+    /// `cd − against`.
+    pub against: String,
+    /// The seed indices paired, in order.
+    pub seeds: Vec<usize>,
+    /// The comparison.
+    #[serde(flatten)]
+    pub paired: Paired,
+}
+
+impl Summary {
+    /// The comparison of the detecting agent against `against` on `measure`.
+    pub fn comparison(&self, measure: &str, against: &str) -> Option<&Comparison> {
+        self.paired.iter().find(|c| c.measure == measure && c.against == against)
+    }
+}
+
+/// The comparisons of `cd` against every other kind on each measure: `values(kind)` gives each
+/// seed index's value of the measure. Seeds are paired by index; a seed one side lacks is left
+/// out.
+fn comparisons(
+    measure: &str,
+    kinds: &[AgentKind],
+    values: impl Fn(&AgentKind) -> BTreeMap<usize, f64>,
+) -> Vec<Comparison> {
+    let cd = values(&AgentKind::ContextDetecting);
+    kinds
+        .iter()
+        .filter(|k| **k != AgentKind::ContextDetecting)
+        .filter_map(|k| {
+            let other = values(k);
+            let seeds: Vec<usize> = cd.keys().filter(|s| other.contains_key(s)).copied().collect();
+            (!seeds.is_empty()).then(|| {
+                let a: Vec<f64> = seeds.iter().map(|s| cd[s]).collect();
+                let b: Vec<f64> = seeds.iter().map(|s| other[s]).collect();
+                Comparison { measure: measure.into(), against: k.name(), seeds, paired: Paired::of(&a, &b) }
+            })
+        })
+        .collect()
 }
 
 /// The detecting agents of one partial model (a row of the report's ablation table).
@@ -347,9 +407,13 @@ pub fn summarize(results: &[JobResult], exp: &Experiment) -> Summary {
     let mut episode_reward = BTreeMap::new();
     let score = |kind: &AgentKind, p: usize| Spread::of(of_kind(results, kind).map(|r| mean(&r.scores[p])).collect());
     let media = exp.training_media();
+    let kinds = AgentKind::all(exp);
     for (p, &m) in media.iter().enumerate() {
         episode_reward.insert(format!("{}_specialist", name(m)), score(&specialist(m), p));
         episode_reward.insert(format!("cd_in_{}", name(m)), score(&cd_kind, p));
+        for baseline in kinds.iter().filter(|k| matches!(k, AgentKind::Single | AgentKind::Oracle)) {
+            episode_reward.insert(format!("{}_in_{}", baseline.name(), name(m)), score(baseline, p));
+        }
         for (q, &other) in media.iter().enumerate() {
             if q != p {
                 episode_reward.insert(format!("{}_specialist_in_{}", name(m), name(other)), score(&specialist(m), q));
@@ -357,7 +421,7 @@ pub fn summarize(results: &[JobResult], exp: &Experiment) -> Summary {
         }
     }
     let mut final_training_reward = BTreeMap::new();
-    for kind in AgentKind::all(exp) {
+    for kind in kinds.clone() {
         for &m in media {
             let per_seed: Vec<f64> = of_kind(results, &kind)
                 .filter_map(|r| {
@@ -419,9 +483,27 @@ pub fn summarize(results: &[JobResult], exp: &Experiment) -> Summary {
                     .filter_map(|r| r.tests.iter().find(|x| x.0 == t.name))
                     .flat_map(|(_, tr)| tr.detection.delays()),
             );
-            (t.name.clone(), TestSummary { cd: c, specialists, detection_delay_steps: delays })
+            let baseline = |k: AgentKind| kinds.contains(&k).then(|| final_of(&k));
+            let (single, oracle) = (baseline(AgentKind::Single), baseline(AgentKind::Oracle));
+            (t.name.clone(), TestSummary { cd: c, specialists, single, oracle, detection_delay_steps: delays })
         })
         .collect();
+    let mut paired = vec![];
+    for t in exp.tests() {
+        paired.extend(comparisons(&t.name, &kinds, |k| {
+            of_kind(results, k)
+                .filter_map(|r| {
+                    let tr = &r.tests.iter().find(|x| x.0 == t.name)?.1;
+                    Some((r.seed_index, tr.displacement.last().copied().unwrap_or(0.0) as f64))
+                })
+                .collect()
+        }));
+    }
+    for (p, &m) in media.iter().enumerate() {
+        paired.extend(comparisons(&format!("episode_reward_{}", name(m)), &kinds, |k| {
+            of_kind(results, k).filter_map(|r| Some((r.seed_index, mean(r.scores.get(p)?)))).collect()
+        }));
+    }
     Summary {
         label: label.into(),
         smoke,
@@ -437,6 +519,7 @@ pub fn summarize(results: &[JobResult], exp: &Experiment) -> Summary {
         training_false_alarms: d.training_false_alarms,
         tests: Ordered(tests),
         partial_models,
+        paired,
         study: None,
     }
 }
@@ -537,6 +620,10 @@ mod tests {
             job(v.clone(), 1, &fr, [0.2, -1.0], 2.0, &exp),
             job(f.clone(), 0, &fr, [-0.1, 3.0], 5.0, &exp),
             job(f, 1, &fr, [-0.1, 3.0], 5.0, &exp),
+            job(AgentKind::Single, 0, &fr, [0.05, 1.0], 4.0, &exp),
+            job(AgentKind::Single, 1, &fr, [0.05, 1.0], 6.0, &exp),
+            job(AgentKind::Oracle, 1, &fr, [0.3, 4.0], 13.0, &exp),
+            job(AgentKind::Oracle, 0, &fr, [0.1, 2.0], 9.0, &exp),
         ];
         let s = summarize(&results, &exp);
         assert_eq!(s.seeds, 2);
@@ -553,5 +640,24 @@ mod tests {
         approx::assert_relative_eq!(t.cd.mean, 10.0);
         approx::assert_relative_eq!(t.cd_over("viscous"), 5.0);
         approx::assert_relative_eq!(t.cd_over("friction"), 2.0);
+        approx::assert_relative_eq!(t.single.as_ref().unwrap().mean, 5.0);
+        approx::assert_relative_eq!(t.oracle.as_ref().unwrap().mean, 11.0);
+        approx::assert_relative_eq!(s.episode_reward["oracle_in_friction"].mean, 3.0);
+        // Paired by seed index, whatever the order of the results: against the oracle,
+        // d = (8 − 9, 12 − 13) = (−1, −1): no spread, behind.
+        let o = s.comparison("fig4a", "oracle").unwrap();
+        assert_eq!((o.seeds.clone(), o.paired.differences.clone()), (vec![0, 1], vec![-1.0, -1.0]));
+        assert_eq!(o.paired.verdict, crate::stats::Verdict::Behind);
+        // Against the fluid specialist: d = (6, 10), d̄ = 8, s = 2√2, the standard error 2, and
+        // t_{0.975, 1} = 12.706: 8 ± 25.41 contains 0 — two seeds cannot tell.
+        let v = s.comparison("fig4a", "viscous_specialist").unwrap();
+        approx::assert_relative_eq!(v.paired.mean, 8.0);
+        approx::assert_relative_eq!(v.paired.ci95.unwrap().1, 8.0 + 2.0 * 12.7062047, epsilon = 1e-6);
+        assert_eq!(v.paired.verdict, crate::stats::Verdict::Tie);
+        // Episode rewards are compared too: in friction, cd (2, 4) against single (1, 1).
+        let r = s.comparison("episode_reward_friction", "single").unwrap();
+        assert_eq!(r.paired.differences, vec![1.0, 3.0]);
+        let against: Vec<&str> = s.paired.iter().filter(|c| c.measure == "fig5").map(|c| c.against.as_str()).collect();
+        assert_eq!(against, ["viscous_specialist", "friction_specialist", "single", "oracle"]);
     }
 }

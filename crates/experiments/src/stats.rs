@@ -1,0 +1,174 @@
+//! Paired comparisons over seeds: is agent A ahead of agent B, behind it, or can the seeds not
+//! tell?
+//!
+//! Two agent kinds trained with the same seed index `i` meet the same test schedule from the same
+//! initial state, so their outcomes `a_i`, `b_i` are compared seed by seed: the differences
+//! `d_i = a_i − b_i`, their mean `d̄`, their sample standard deviation
+//! `s = √(Σ (d_i − d̄)² / (n − 1))`, and the 95 % interval of the mean difference from Student's
+//! t distribution with `n − 1` degrees of freedom,
+//!
+//! ```text
+//! d̄ ± t_{0.975, n−1} · s / √n.
+//! ```
+//!
+//! The verdict is *ahead* when the whole interval lies above 0, *behind* when it lies below,
+//! *tie* when it contains 0 — a two-sided paired t-test at the 5 % level. With one seed there is
+//! no interval and no verdict (*undetermined*).
+//!
+//! **Why Student t and not a bootstrap over seeds.** With the reproduction's five seeds a
+//! percentile bootstrap resamples five numbers: its interval is the spread of means of
+//! resamples, narrower than the t interval by about `√((n−1)/n) · z_{0.975} / t_{0.975, n−1}`
+//! (0.63 at n = 5), so it would call ties "ahead" far more often than 5 % of the time. The t
+//! interval assumes the differences are roughly normal; where they are not — the bimodal fluid
+//! specialist, whose seeds fall in two gaits — its `s` is large and the interval honestly wide,
+//! which is why the per-seed differences are always reported beside it.
+
+use serde::{Deserialize, Serialize};
+use statrs::distribution::{ContinuousCDF, StudentsT};
+
+/// The outcome of a paired comparison (see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Verdict {
+    /// The 95 % interval of the mean difference lies above 0.
+    Ahead,
+    /// It lies below 0.
+    Behind,
+    /// It contains 0: the seeds cannot tell the two apart.
+    Tie,
+    /// One seed: no interval.
+    Undetermined,
+}
+
+impl Verdict {
+    /// The word used in reports.
+    pub fn word(self) -> &'static str {
+        match self {
+            Verdict::Ahead => "ahead",
+            Verdict::Behind => "behind",
+            Verdict::Tie => "tie",
+            Verdict::Undetermined => "undetermined",
+        }
+    }
+}
+
+/// A paired comparison of `a` against `b` over seeds: per-seed differences `a_i − b_i`, their
+/// mean, the 95 % Student-t interval of the mean and the verdict.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Paired {
+    /// `a_i − b_i`, one per seed index.
+    pub differences: Vec<f64>,
+    /// Mean difference.
+    pub mean: f64,
+    /// 95 % interval of the mean difference (`None` with fewer than two seeds).
+    pub ci95: Option<(f64, f64)>,
+    /// Ahead, behind or tie.
+    pub verdict: Verdict,
+}
+
+impl Paired {
+    /// The comparison of `a` against `b`, paired by index (the shorter length counts).
+    ///
+    /// ```
+    /// use experiments::stats::{Paired, Verdict};
+    /// let p = Paired::of(&[3.0, 5.0, 4.0, 6.0, 7.0], &[1.0, 2.0, 2.0, 3.0, 2.0]);
+    /// assert_eq!(p.differences, [2.0, 3.0, 2.0, 3.0, 5.0]);
+    /// assert_eq!(p.verdict, Verdict::Ahead);
+    /// let tie = Paired::of(&[1.0, 2.0, 3.0], &[2.0, 1.0, 3.0]);
+    /// assert_eq!(tie.verdict, Verdict::Tie);
+    /// ```
+    pub fn of(a: &[f64], b: &[f64]) -> Paired {
+        let differences: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).collect();
+        let n = differences.len();
+        let mean = differences.iter().sum::<f64>() / n.max(1) as f64;
+        if n < 2 {
+            return Paired { differences, mean, ci95: None, verdict: Verdict::Undetermined };
+        }
+        let var = differences.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+        let half = t_975(n - 1) * (var / n as f64).sqrt();
+        let (lo, hi) = (mean - half, mean + half);
+        let verdict = if lo > 0.0 {
+            Verdict::Ahead
+        } else if hi < 0.0 {
+            Verdict::Behind
+        } else {
+            Verdict::Tie
+        };
+        Paired { differences, mean, ci95: Some((lo, hi)), verdict }
+    }
+}
+
+/// The 0.975 quantile of Student's t distribution with `dof` degrees of freedom (`dof ≥ 1`).
+///
+/// ```
+/// approx::assert_relative_eq!(experiments::stats::t_975(4), 2.7764451051977987, max_relative = 1e-9);
+/// ```
+pub fn t_975(dof: usize) -> f64 {
+    StudentsT::new(0.0, 1.0, dof.max(1) as f64).expect("positive degrees of freedom").inverse_cdf(0.975)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    /// By hand: d = (2, 3, 2, 3, 5), d̄ = 3, s² = (1 + 0 + 1 + 0 + 4) / 4 = 1.5, the standard
+    /// error √(1.5 / 5) = 0.547723, t_{0.975, 4} = 2.776445 (tables), so the interval is
+    /// 3 ± 1.520722 = [1.479278, 4.520722], above 0: ahead.
+    #[test]
+    fn a_paired_comparison_by_hand() {
+        let p = Paired::of(&[3.0, 5.0, 4.0, 6.0, 7.0], &[1.0, 2.0, 2.0, 3.0, 2.0]);
+        assert_eq!(p.differences, vec![2.0, 3.0, 2.0, 3.0, 5.0]);
+        assert_relative_eq!(p.mean, 3.0);
+        let (lo, hi) = p.ci95.unwrap();
+        assert_relative_eq!(lo, 1.479278, epsilon = 1e-6);
+        assert_relative_eq!(hi, 4.520722, epsilon = 1e-6);
+        assert_eq!(p.verdict, Verdict::Ahead);
+        // Swapping the agents mirrors the interval and the verdict.
+        let q = Paired::of(&[1.0, 2.0, 2.0, 3.0, 2.0], &[3.0, 5.0, 4.0, 6.0, 7.0]);
+        assert_relative_eq!(q.ci95.unwrap().0, -hi, epsilon = 1e-12);
+        assert_eq!(q.verdict, Verdict::Behind);
+    }
+
+    /// The Student quantiles of the tables (two-sided 95 %): 12.706 at 1 degree of freedom,
+    /// 2.776 at 4, 2.262 at 9, and 1.960 in the normal limit.
+    #[test]
+    fn t_quantiles_match_the_tables() {
+        assert_relative_eq!(t_975(1), 12.7062047, epsilon = 1e-6);
+        assert_relative_eq!(t_975(4), 2.7764451, epsilon = 1e-6);
+        assert_relative_eq!(t_975(9), 2.2621572, epsilon = 1e-6);
+        assert_relative_eq!(t_975(100_000), 1.959985, epsilon = 1e-4);
+    }
+
+    /// A mean difference inside its interval's half-width is a tie, even if most seeds agree in
+    /// sign (the bimodal case: four small gains, one large loss); one seed has no verdict; equal
+    /// outcomes are a tie with a zero-width interval.
+    #[test]
+    fn ties_and_undetermined() {
+        let p = Paired::of(&[1.0, 1.0, 1.0, 1.0, -9.0], &[0.0; 5]);
+        assert_eq!(p.verdict, Verdict::Tie);
+        assert_eq!(Paired::of(&[4.0], &[1.0]).verdict, Verdict::Undetermined);
+        let same = Paired::of(&[2.0, 3.0], &[2.0, 3.0]);
+        assert_eq!((same.verdict, same.ci95), (Verdict::Tie, Some((0.0, 0.0))));
+    }
+
+    proptest::proptest! {
+        /// The interval always contains the mean difference, and shifting every `a_i` by c
+        /// shifts the mean and the interval by c (the differences are what is compared).
+        #[test]
+        fn the_interval_is_centred_and_shift_equivariant(
+            a in proptest::collection::vec(-100.0f64..100.0, 2..8),
+            c in -10.0f64..10.0,
+        ) {
+            let b: Vec<f64> = a.iter().map(|x| x * 0.5 + 1.0).collect();
+            let p = Paired::of(&a, &b);
+            let (lo, hi) = p.ci95.unwrap();
+            proptest::prop_assert!(lo <= p.mean && p.mean <= hi);
+            let shifted: Vec<f64> = a.iter().map(|x| x + c).collect();
+            let q = Paired::of(&shifted, &b);
+            let (qlo, qhi) = q.ci95.unwrap();
+            proptest::prop_assert!((q.mean - p.mean - c).abs() < 1e-9);
+            proptest::prop_assert!((qlo - lo - c).abs() < 1e-6 && (qhi - hi - c).abs() < 1e-6);
+        }
+    }
+}
