@@ -1,9 +1,12 @@
 //! The drawing floor shared by the figures and the studies: SVGs written atomically, bands of a
-//! quantity over seeds, moving averages, axis bounds, legends, and reading the CSV and JSON files
-//! the figures are drawn from. Text is laid out with an embedded DejaVu Sans (plotters'
-//! `ab_glyph`), so no system font is needed.
+//! quantity over seeds, moving averages, axis bounds, tick labels, the one palette of agent kinds
+//! and media, legends drawn beside the data (never over it), figure headers with their note, and
+//! reading the CSV and JSON files the figures are drawn from. Text is laid out with an embedded
+//! DejaVu Sans (plotters' `ab_glyph`), so no system font is needed.
+//!
+//! Units on the axes are the physics' scaled units (docs/physics.md): lengths in `L`, the fully
+//! extended arm; time in action steps of `Δt`.
 
-use std::collections::BTreeMap;
 use std::path::Path;
 
 use plotters::coord::types::RangedCoordf64;
@@ -57,6 +60,208 @@ pub fn svg(
     write_atomic(path, buf.as_bytes())
 }
 
+/// A tick label: an integral value without a decimal point (`2000`, not `2000.0`), others with
+/// at most four significant digits and no trailing zeros; very small or large magnitudes in
+/// scientific notation ([`sci`]).
+///
+/// ```
+/// use experiments::plot::tick;
+/// assert_eq!(tick(&2000.0), "2000");
+/// assert_eq!(tick(&-0.5), "-0.5");
+/// assert_eq!(tick(&0.12345), "0.1235");
+/// assert_eq!(tick(&2.0e-5), "2·10⁻⁵");
+/// assert_eq!(tick(&0.0), "0");
+/// ```
+pub fn tick(v: &f64) -> String {
+    let v = *v;
+    if v == 0.0 || !v.is_finite() {
+        return if v.is_finite() { "0".into() } else { v.to_string() };
+    }
+    let a = v.abs();
+    if !(1e-3..1e6).contains(&a) {
+        return sci(v);
+    }
+    if (v - v.round()).abs() <= 1e-9 * a.max(1.0) {
+        return format!("{:.0}", v.round());
+    }
+    let decimals = (3 - a.log10().floor() as i32).clamp(0, 6) as usize;
+    let s = format!("{v:.decimals$}");
+    let s = if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s };
+    if s == "-0" { "0".into() } else { s }
+}
+
+/// `v` in scientific notation with a Unicode exponent: `2·10⁻⁵`, `1.5·10³`, `0`.
+///
+/// ```
+/// use experiments::plot::sci;
+/// assert_eq!(sci(5e-5), "5·10⁻⁵");
+/// assert_eq!(sci(1.25e-4), "1.25·10⁻⁴");
+/// assert_eq!(sci(1e-3), "10⁻³");
+/// assert_eq!(sci(0.0), "0");
+/// ```
+pub fn sci(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return if v == 0.0 { "0".into() } else { v.to_string() };
+    }
+    let e = v.abs().log10().floor() as i32;
+    let mut m = v / 10f64.powi(e);
+    // Rounding may carry the mantissa to 10.
+    let (mut e, mut text) = (e, format!("{m:.3}"));
+    if text.trim_start_matches('-').starts_with("10") {
+        e += 1;
+        m /= 10.0;
+        text = format!("{m:.3}");
+    }
+    let text = text.trim_end_matches('0').trim_end_matches('.').to_string();
+    const SUP: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let mut exp = String::new();
+    if e < 0 {
+        exp.push('⁻');
+    }
+    for d in e.unsigned_abs().to_string().chars() {
+        exp.push(SUP[d.to_digit(10).expect("a digit") as usize]);
+    }
+    match text.as_str() {
+        "1" => format!("10{exp}"),
+        "-1" => format!("-10{exp}"),
+        _ => format!("{text}·10{exp}"),
+    }
+}
+
+/// The colour of the detecting agent (the paper's blue), in every figure.
+pub const CD_COLOUR: RGBColor = RGBColor(31, 90, 200);
+/// The colour of the baseline `single` (one policy through the switches).
+pub const SINGLE_COLOUR: RGBColor = RGBColor(230, 140, 20);
+/// The colour of the `oracle` (told the medium).
+pub const ORACLE_COLOUR: RGBColor = RGBColor(120, 50, 170);
+/// Colours of the specialists, in training-medium order (the paper's green fluid and red friction
+/// specialists first).
+pub const SPECIALIST_COLOURS: [RGBColor; 4] =
+    [RGBColor(40, 150, 60), RGBColor(210, 50, 40), RGBColor(140, 90, 40), RGBColor(0, 150, 150)];
+
+/// The colour of the agent kind named `kind` (`cd`, `single`, `oracle`, `<medium>_specialist`)
+/// given the training media in order: one colour per kind in every figure.
+///
+/// ```
+/// use experiments::plot::{CD_COLOUR, SPECIALIST_COLOURS, kind_colour};
+/// let media = ["viscous", "friction"];
+/// assert_eq!(kind_colour("cd", &media), CD_COLOUR);
+/// assert_eq!(kind_colour("friction_specialist", &media), SPECIALIST_COLOURS[1]);
+/// ```
+pub fn kind_colour(kind: &str, training_media: &[&str]) -> RGBColor {
+    match kind {
+        "cd" => CD_COLOUR,
+        "single" => SINGLE_COLOUR,
+        "oracle" => ORACLE_COLOUR,
+        _ => {
+            let m = kind.strip_suffix("_specialist").unwrap_or(kind);
+            let p = training_media.iter().position(|t| *t == m).unwrap_or(training_media.len());
+            SPECIALIST_COLOURS[p % SPECIALIST_COLOURS.len()]
+        }
+    }
+}
+
+/// Shades of the media behind a trace, by medium index (the first medium unshaded): greys and
+/// sands that no agent's colour resembles, with the word the caption uses.
+pub const MEDIUM_SHADES: [(RGBColor, &str); 4] = [
+    (RGBColor(222, 222, 222), "grey"),
+    (RGBColor(240, 228, 196), "sand"),
+    (RGBColor(214, 214, 200), "stone"),
+    (RGBColor(236, 236, 236), "pale grey"),
+];
+
+/// What a legend entry shows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Swatch {
+    /// A line of this width.
+    Line(u32),
+    /// A dashed line.
+    Dashed,
+    /// A filled triangle marker.
+    Triangle,
+    /// A filled circle marker.
+    Dot,
+    /// A shaded box (a medium's period).
+    Shade,
+}
+
+/// A legend in its own strip beside the charts, entries laid left to right and wrapped: a
+/// legend never covers data.
+pub fn legend_strip<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    entries: &[(String, RGBColor, Swatch)],
+) -> Result<(), String> {
+    let font: TextStyle = ("sans-serif", 14).into_font().into();
+    let (w, _) = area.dim_in_pixel();
+    let (mut x, mut y) = (12i32, 10i32);
+    for (label, colour, swatch) in entries {
+        let (tw, _) = area.estimate_text_size(label, &font).map_err(|e| e.to_string())?;
+        let width = 30 + tw as i32 + 18;
+        if x + width > w as i32 && x > 12 {
+            x = 12;
+            y += 20;
+        }
+        let c = *colour;
+        let (sx, sy) = (x, y + 7);
+        match swatch {
+            Swatch::Line(width) => {
+                area.draw(&PathElement::new(vec![(sx, sy), (sx + 24, sy)], c.stroke_width(*width + 1)))
+                    .map_err(|e| e.to_string())?;
+            }
+            Swatch::Dashed => {
+                for k in 0..3 {
+                    area.draw(&PathElement::new(vec![(sx + 9 * k, sy), (sx + 9 * k + 5, sy)], c.stroke_width(2)))
+                        .map_err(|e| e.to_string())?;
+                }
+            }
+            Swatch::Triangle => {
+                area.draw(&TriangleMarker::new((sx + 12, sy), 5, c.filled())).map_err(|e| e.to_string())?
+            }
+            Swatch::Dot => area.draw(&Circle::new((sx + 12, sy), 4, c.filled())).map_err(|e| e.to_string())?,
+            Swatch::Shade => {
+                area.draw(&Rectangle::new([(sx, sy - 6), (sx + 24, sy + 6)], c.filled())).map_err(|e| e.to_string())?;
+                area.draw(&Rectangle::new([(sx, sy - 6), (sx + 24, sy + 6)], BLACK.mix(0.3)))
+                    .map_err(|e| e.to_string())?;
+            }
+        }
+        area.draw(&Text::new(label.clone(), (sx + 30, y), font.clone())).map_err(|e| e.to_string())?;
+        x += width;
+    }
+    Ok(())
+}
+
+/// The height a [`legend_strip`] of `entries` needs in an area `width` pixels wide.
+pub fn legend_height(entries: &[(String, RGBColor, Swatch)], width: u32) -> u32 {
+    // DejaVu Sans at 14 px: about 7.5 px per character (an estimate for the layout only).
+    let (mut x, mut rows) = (12u32, 1u32);
+    for (label, _, _) in entries {
+        let w = 30 + (label.chars().count() as f64 * 7.5) as u32 + 18;
+        if x + w > width && x > 12 {
+            x = 12;
+            rows += 1;
+        }
+        x += w;
+    }
+    10 + 20 * rows + 4
+}
+
+/// A figure's header: the title, and below it in smaller type the note a reader needs (what a
+/// band is, over how many seeds). Returns the area under the header.
+pub fn header<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    note: &str,
+) -> Result<DrawingArea<DB, plotters::coord::Shift>, String> {
+    let h = if note.is_empty() { 34 } else { 56 };
+    let (top, rest) = root.split_vertically(h);
+    top.draw(&Text::new(title.to_string(), (14, 8), ("sans-serif", 20).into_font())).map_err(|e| e.to_string())?;
+    if !note.is_empty() {
+        top.draw(&Text::new(note.to_string(), (14, 34), ("sans-serif", 14).into_font().color(&RGBColor(70, 70, 70))))
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(rest)
+}
+
 /// Per-step `(mean, min, max)` over seeds.
 pub type Band = Vec<(f64, f64, f64)>;
 
@@ -106,58 +311,88 @@ pub fn bounds(vals: impl Iterator<Item = f64>) -> (f64, f64) {
     if !lo.is_finite() {
         return (0.0, 1.0);
     }
-    let pad = ((hi - lo) * 0.05).max(1e-9);
+    if hi - lo <= 1e-12 * hi.abs().max(1.0) {
+        // A constant: a range around it a reader can read (±1, or ±10 % of a large value).
+        let pad = (0.1 * hi.abs()).max(1.0);
+        return (lo - pad, hi + pad);
+    }
+    let pad = (hi - lo) * 0.05;
     (lo - pad, hi + pad)
 }
 
-/// Group rows by (kind, seed) into per-seed series.
-pub fn by_kind<R>(
-    rows: &[R],
-    key: impl Fn(&R) -> (&str, usize),
-    value: impl Fn(&R) -> f64,
-) -> BTreeMap<String, Vec<Vec<f64>>> {
-    let mut m: BTreeMap<String, BTreeMap<usize, Vec<f64>>> = BTreeMap::new();
-    for r in rows {
-        let (k, s) = key(r);
-        m.entry(k.to_string()).or_default().entry(s).or_default().push(value(r));
-    }
-    m.into_iter().map(|(k, s)| (k, s.into_values().collect())).collect()
+/// Per-step mean and pointwise 95 % Student-t interval of the mean over seeds of
+/// `series[seed][step]` (shortest length; [`crate::stats`]): `(mean, lo, hi)`, the interval
+/// collapsed onto the mean for one seed.
+pub fn t_band(series: &[Vec<f64>]) -> Band {
+    let n = series.iter().map(Vec::len).min().unwrap_or(0);
+    let k = series.len();
+    let t = if k >= 2 { crate::stats::t_975(k - 1) } else { 0.0 };
+    (0..n)
+        .map(|i| {
+            let m = series.iter().map(|s| s[i]).sum::<f64>() / k as f64;
+            let var =
+                if k >= 2 { series.iter().map(|s| (s[i] - m).powi(2)).sum::<f64>() / (k - 1) as f64 } else { 0.0 };
+            let half = t * (var / k as f64).sqrt();
+            (m, m - half, m + half)
+        })
+        .collect()
 }
 
-/// Each kind's mean line (width `width`) over its shaded range, with a legend entry.
-pub fn draw_bands<DB: DrawingBackend>(
+/// A band to draw: points `(x, mean, lo, hi)`, the line's colour, width and dash.
+#[derive(Debug, Clone)]
+pub struct Banded {
+    /// `(x, mean, lo, hi)`, in x order.
+    pub points: Vec<(f64, f64, f64, f64)>,
+    /// Colour of the line (the band is a light shade of it).
+    pub colour: RGBColor,
+    /// Line width.
+    pub width: u32,
+    /// Dashed line (the band still shaded).
+    pub dashed: bool,
+}
+
+impl Banded {
+    /// A band over steps `0, 1, …` (at most about [`MAX_POINTS`] points kept).
+    pub fn of_steps(band: &Band, colour: RGBColor, width: u32) -> Self {
+        let points = thin(band).into_iter().map(|(x, (m, lo, hi))| (x, m, lo, hi)).collect();
+        Banded { points, colour, width, dashed: false }
+    }
+}
+
+/// Draw each band: the shaded range, then the mean line (dashed lines in short strokes).
+pub fn draw_banded<DB: DrawingBackend>(
     chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
-    bands: &[(usize, Band)],
-    width: u32,
-    kinds: &[(String, String, RGBColor)],
+    bands: &[Banded],
 ) -> Result<(), String> {
-    for (i, band) in bands {
-        let (label, color) = (kinds[*i].1.clone(), kinds[*i].2);
-        let points = thin(band);
+    for b in bands {
         let outline: Vec<(f64, f64)> =
-            points.iter().map(|(x, p)| (*x, p.2)).chain(points.iter().rev().map(|(x, p)| (*x, p.1))).collect();
+            b.points.iter().map(|p| (p.0, p.3)).chain(b.points.iter().rev().map(|p| (p.0, p.2))).collect();
         chart
-            .draw_series(std::iter::once(Polygon::new(outline, color.mix(0.2).filled())))
+            .draw_series(std::iter::once(Polygon::new(outline, b.colour.mix(0.18).filled())))
             .map_err(|e| e.to_string())?;
-        chart
-            .draw_series(LineSeries::new(points.iter().map(|(x, p)| (*x, p.0)), color.stroke_width(width)))
-            .map_err(|e| e.to_string())?
-            .label(label)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+    }
+    for b in bands {
+        let line: Vec<(f64, f64)> = b.points.iter().map(|p| (p.0, p.1)).collect();
+        if b.dashed {
+            let (x0, x1) = (line.first().map_or(0.0, |p| p.0), line.last().map_or(1.0, |p| p.0));
+            let dash = ((x1 - x0) / 120.0).max(f64::MIN_POSITIVE);
+            let mut pieces: Vec<Vec<(f64, f64)>> = vec![];
+            for p in &line {
+                if (((p.0 - x0) / dash) as u64).is_multiple_of(2) {
+                    match pieces.last_mut() {
+                        Some(v) if v.last().is_some_and(|q| p.0 - q.0 <= dash) => v.push(*p),
+                        _ => pieces.push(vec![*p]),
+                    }
+                }
+            }
+            for piece in pieces.into_iter().filter(|v| v.len() > 1) {
+                chart
+                    .draw_series(std::iter::once(PathElement::new(piece, b.colour.stroke_width(b.width))))
+                    .map_err(|e| e.to_string())?;
+            }
+        } else {
+            chart.draw_series(LineSeries::new(line, b.colour.stroke_width(b.width))).map_err(|e| e.to_string())?;
+        }
     }
     Ok(())
-}
-
-/// The legend box of a chart's labelled series.
-pub fn draw_legend<'a, DB: DrawingBackend + 'a>(
-    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
-    position: SeriesLabelPosition,
-) -> Result<(), String> {
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .position(position)
-        .draw()
-        .map_err(|e| e.to_string())
 }

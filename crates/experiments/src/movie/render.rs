@@ -444,21 +444,24 @@ fn strip(sc: &Scene<'_>, o: &mut String) {
         writeln!(o, "<path d=\"M{} {}V{}H{}\" stroke=\"#44403c\" fill=\"none\"/>", px(sx0), px(sy0), px(sy1), px(sx1));
     let _ = writeln!(
         o,
-        "<text x=\"{}\" y=\"{}\" text-anchor=\"end\" font-size=\"11\">{dmax:.3}</text>",
+        "<text x=\"{}\" y=\"{}\" text-anchor=\"end\" font-size=\"11\">{}</text>",
         px(sx0 - 4.0),
-        px(sy0 + 8.0)
+        px(sy0 + 8.0),
+        crate::plot::tick(&dmax)
     );
     let _ = writeln!(
         o,
-        "<text x=\"{}\" y=\"{}\" text-anchor=\"end\" font-size=\"11\">{dmin:.3}</text>",
+        "<text x=\"{}\" y=\"{}\" text-anchor=\"end\" font-size=\"11\">{}</text>",
         px(sx0 - 4.0),
-        px(sy1)
+        px(sy1),
+        crate::plot::tick(&dmin)
     );
     let _ = writeln!(
         o,
-        "<text x=\"{}\" y=\"{}\" font-size=\"11\">centroid displacement (arm lengths) against time, 0 … {t_end:.1}; blue: fluid, amber: substrate</text>",
+        "<text x=\"{}\" y=\"{}\" font-size=\"11\">centroid displacement (L, the extended arm) against time (L/V_c), 0 … {}; background blue: fluid, amber: substrate</text>",
         px(sx0),
-        px(h - 8.0)
+        px(h - 8.0),
+        crate::plot::tick(&t_end)
     );
     let mut d = String::new();
     for (i, (f, x)) in frames.iter().zip(&disp).enumerate() {

@@ -1,17 +1,22 @@
 //! The figures of a reproduction, drawn from an output folder's CSV files only (so that
-//! `cargo xtask figures` can redraw them without training).
+//! `cargo xtask figures` can redraw them without training). Every agent kind has one colour in
+//! every figure ([`crate::plot::kind_colour`]); each figure's note says what its lines and bands
+//! are and over how many seeds; legends sit in their own strip under the charts.
 //!
-//! * `fig3a.svg` — training episode reward (stochastic policy) against episode: per kind, the
-//!   mean over seeds of a moving average over `switch_every_episodes / 5` episodes, with the
-//!   range over seeds shaded;
+//! * `fig3a.svg` — training episode reward (stochastic policy) against episode, one panel per
+//!   training medium with its own scale: each kind's episodes in that medium, the mean over seeds
+//!   of a moving average over `switch_every_episodes / 5` of them, min–max over seeds shaded;
 //! * `fig3b.svg`, `fig3c.svg`, … — arm lengths of the first detecting agent's deterministic gait
 //!   in each training medium (the paper: the fluid and friction);
-//! * `<test>.svg` (`fig4a`, `fig4b`, `fig5`, …) — centroid displacement in the test schedules,
-//!   mean over seeds (range shaded), the periods of every medium but the first shaded (the
-//!   paper: friction in grey), the first detecting agent's detections marked;
+//! * `<test>.svg` (`fig4a`, `fig4b`, `fig5`, …) — above, centroid displacement in the test
+//!   schedule, mean over seeds with min–max shaded, the periods of every medium but the first
+//!   shaded, the first detecting agent's detections marked; below, the paired difference
+//!   *detecting − X* for every other kind X, seed by seed, its mean over seeds with the pointwise
+//!   95 % Student-t interval shaded.
 //!
 //! The study's figure is the study's own ([`crate::studies::StudyOutcome::draw`]).
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use plotters::prelude::*;
@@ -19,181 +24,259 @@ use plotters::prelude::*;
 use super::csv::{EpisodeRow, GaitRow, TraceRow, gait_file};
 use crate::ExperimentError;
 use crate::config::Experiment;
-use crate::plot::{Band, bounds, by_kind, draw_bands, draw_legend, mean_band, moving_average, read_csv, svg};
+use crate::jobs::AgentKind;
+use crate::plot::{
+    Banded, MEDIUM_SHADES, Swatch, bounds, header, kind_colour, legend_height, legend_strip, mean_band, moving_average,
+    read_csv, svg, t_band, tick,
+};
 
-/// Colours of the specialists, in training-medium order (the paper's green fluid and red friction
-/// specialists first).
-const SPECIALIST_COLOURS: [RGBColor; 6] = [
-    RGBColor(40, 150, 60),
-    RGBColor(210, 50, 40),
-    RGBColor(230, 140, 20),
-    RGBColor(130, 60, 170),
-    RGBColor(140, 90, 40),
-    RGBColor(20, 150, 150),
-];
+/// Width of every figure, pixels.
+const WIDTH: u32 = 960;
 
-/// Shades of the media in a trace, by medium index (the first medium unshaded; the paper's
-/// friction grey).
-const MEDIUM_SHADES: [(RGBColor, &str); 5] = [
-    (RGBColor(200, 200, 200), "grey"),
-    (RGBColor(150, 190, 240), "blue"),
-    (RGBColor(240, 200, 140), "orange"),
-    (RGBColor(190, 150, 220), "violet"),
-    (RGBColor(160, 220, 170), "green"),
-];
-
-/// `(kind, legend, colour)` of every agent kind of `exp`.
+/// `(kind, legend, colour)` of every agent kind of `exp`, in report order.
 fn kinds(exp: &Experiment) -> Vec<(String, String, RGBColor)> {
-    let mut out = vec![("cd".to_string(), "context detection".to_string(), RGBColor(31, 90, 200))];
-    for (p, &m) in exp.training_media().iter().enumerate() {
-        let name = &exp.media()[m].name;
-        out.push((
-            format!("{name}_specialist"),
-            format!("{name} only"),
-            SPECIALIST_COLOURS[p % SPECIALIST_COLOURS.len()],
-        ));
-    }
-    out
+    let media: Vec<&str> = exp.training_media().iter().map(|&m| exp.media()[m].name.as_str()).collect();
+    AgentKind::all(exp).iter().map(|k| (k.name(), k.legend(), kind_colour(&k.name(), &media))).collect()
 }
 
-fn draw_fig3a(dir: &Path, window: usize, kinds: &[(String, String, RGBColor)]) -> Result<(), ExperimentError> {
+/// Per kind, per seed index: the values of the rows.
+type PerSeed = BTreeMap<String, BTreeMap<usize, Vec<f64>>>;
+
+fn per_seed<R>(rows: &[R], key: impl Fn(&R) -> Option<(&str, usize)>, value: impl Fn(&R) -> f64) -> PerSeed {
+    let mut m: PerSeed = BTreeMap::new();
+    for r in rows {
+        if let Some((k, s)) = key(r) {
+            m.entry(k.to_string()).or_default().entry(s).or_default().push(value(r));
+        }
+    }
+    m
+}
+
+/// "over 5 seeds" / "one seed".
+fn seeds_words(n: usize) -> String {
+    if n == 1 { "one seed".into() } else { format!("{n} seeds") }
+}
+
+fn draw_fig3a(dir: &Path, window: usize, exp: &Experiment) -> Result<(), ExperimentError> {
     let rows: Vec<EpisodeRow> = read_csv(&dir.join("fig3a.csv"))?;
-    let series = by_kind(&rows, |r| (r.kind.as_str(), r.seed), |r| r.reward);
-    let bands: Vec<(usize, Band)> = kinds
+    let kinds = kinds(exp);
+    let media: Vec<&str> = exp.training_media().iter().map(|&m| exp.media()[m].name.as_str()).collect();
+    let seeds = rows.iter().map(|r| r.seed).collect::<std::collections::BTreeSet<_>>().len();
+    // One panel per training medium: each kind's episodes in it, x = the episode's index.
+    let panels: Vec<(&str, Vec<Banded>, f64)> = media
         .iter()
-        .enumerate()
-        .filter_map(|(i, (k, _, _))| {
-            series
-                .get(k.as_str())
-                .map(|s| (i, mean_band(&s.iter().map(|v| moving_average(v, window)).collect::<Vec<_>>())))
+        .map(|&m| {
+            let x = per_seed(&rows, |r| (r.medium == m).then_some((r.kind.as_str(), r.seed)), |r| r.episode as f64);
+            let y = per_seed(&rows, |r| (r.medium == m).then_some((r.kind.as_str(), r.seed)), |r| r.reward);
+            let bands: Vec<Banded> = kinds
+                .iter()
+                .filter_map(|(k, _, c)| {
+                    let (xs, ys) = (x.get(k)?, y.get(k)?);
+                    let first_x = xs.values().next()?.clone();
+                    let smoothed: Vec<Vec<f64>> = ys.values().map(|v| moving_average(v, window)).collect();
+                    let band = mean_band(&smoothed);
+                    let mut b = Banded::of_steps(&band, *c, 2);
+                    for p in &mut b.points {
+                        p.0 = first_x.get(p.0 as usize).copied().unwrap_or(p.0);
+                    }
+                    Some(b)
+                })
+                .collect();
+            let n = rows.iter().map(|r| r.episode + 1).max().unwrap_or(1) as f64;
+            (m, bands, n)
         })
         .collect();
-    let n = bands.iter().map(|b| b.1.len()).max().unwrap_or(1);
-    let (lo, hi) = bounds(bands.iter().flat_map(|b| b.1.iter().flat_map(|p| [p.1, p.2])));
+    let legend: Vec<(String, RGBColor, Swatch)> = kinds
+        .iter()
+        .filter(|(k, _, _)| rows.iter().any(|r| &r.kind == k))
+        .map(|(_, l, c)| (l.clone(), *c, Swatch::Line(2)))
+        .collect();
+    let lh = legend_height(&legend, WIDTH);
+    let panel_h = 300;
     let path = dir.join("fig3a.svg");
-    svg(&path, (900, 520), |root| {
-        let mut chart = ChartBuilder::on(&root)
-            .caption("Fig 3a: training episode reward", ("sans-serif", 20))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0.0..n as f64, lo..hi)
-            .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .x_desc("training episode")
-            .y_desc(format!("episode reward (moving mean of {window})"))
-            .light_line_style(WHITE)
-            .draw()
-            .map_err(|e| e.to_string())?;
-        draw_bands(&mut chart, &bands, 1, kinds)?;
-        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)
+    let note = format!(
+        "Stochastic policy during training. Lines: mean over {} of a moving mean of {window} episodes in that medium; bands: min–max over seeds.",
+        seeds_words(seeds)
+    );
+    svg(&path, (WIDTH, 56 + panel_h * panels.len() as u32 + lh), |root| {
+        let body = header(&root, "Fig 3a: training episode reward, one panel per medium", &note)?;
+        let (charts, legend_area) = body.split_vertically(panel_h * panels.len() as u32);
+        let areas = charts.split_evenly((panels.len(), 1));
+        for ((m, bands, n), area) in panels.iter().zip(&areas) {
+            let (lo, hi) = bounds(bands.iter().flat_map(|b| b.points.iter().flat_map(|p| [p.2, p.3])));
+            let description = exp.medium_index(m).map_or(m.to_string(), |i| exp.media()[i].description.clone());
+            let mut chart = ChartBuilder::on(area)
+                .caption(format!("episodes in {description}"), ("sans-serif", 16))
+                .margin(10)
+                .margin_right(30)
+                .x_label_area_size(42)
+                .y_label_area_size(70)
+                .build_cartesian_2d(0.0..*n, lo..hi)
+                .map_err(|e| e.to_string())?;
+            chart
+                .configure_mesh()
+                .x_desc("training episode")
+                .y_desc("reward per episode (L)")
+                .x_label_formatter(&tick)
+                .y_label_formatter(&tick)
+                .light_line_style(WHITE)
+                .draw()
+                .map_err(|e| e.to_string())?;
+            crate::plot::draw_banded(&mut chart, bands)?;
+        }
+        legend_strip(&legend_area, &legend)
     })
 }
 
-/// Colours of the arm lengths in a gait figure.
+/// Colours of the arm lengths in a gait figure (none is an agent kind's).
 const ARM_COLOURS: [RGBColor; 4] =
-    [RGBColor(31, 90, 200), RGBColor(230, 140, 20), RGBColor(40, 150, 60), RGBColor(130, 60, 170)];
+    [RGBColor(20, 20, 20), RGBColor(230, 120, 160), RGBColor(150, 150, 150), RGBColor(170, 170, 60)];
 
-fn draw_gait(dir: &Path, file: &str, title: &str) -> Result<(), ExperimentError> {
+fn draw_gait(dir: &Path, file: &str, title: &str, dt: f64) -> Result<(), ExperimentError> {
     let rows: Vec<GaitRow> = GaitRow::read(&dir.join(format!("{file}.csv")))?;
     let first_seed = rows.iter().filter(|r| r.kind == "cd").map(|r| r.seed).min();
     let rows: Vec<&GaitRow> = rows.iter().filter(|r| r.kind == "cd" && Some(r.seed) == first_seed).collect();
     let n = rows.iter().map(|r| r.step).max().unwrap_or(1) as f64;
     let (lo, hi) = bounds(rows.iter().flat_map(|r| r.arms.iter().copied()));
     let k = rows.first().map_or(0, |r| r.arms.len());
+    let legend: Vec<(String, RGBColor, Swatch)> = (0..k)
+        .map(|i| (format!("arm {} length L{}", i + 1, i + 1), ARM_COLOURS[i % ARM_COLOURS.len()], Swatch::Line(2)))
+        .collect();
+    let lh = legend_height(&legend, WIDTH);
     let path = dir.join(format!("{file}.svg"));
-    svg(&path, (900, 400), |root| {
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 20))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
+    let note = format!(
+        "Deterministic policy of the first detecting agent (seed {}), from the first scoring state; one action step is Δt = {dt}.",
+        first_seed.unwrap_or(0)
+    );
+    svg(&path, (WIDTH, 56 + 340 + lh), |root| {
+        let body = header(&root, title, &note)?;
+        let (chart_area, legend_area) = body.split_vertically(340);
+        let mut chart = ChartBuilder::on(&chart_area)
+            .margin(10)
+            .margin_right(30)
+            .x_label_area_size(42)
+            .y_label_area_size(70)
             .build_cartesian_2d(0.0..n, lo.min(0.6)..hi.max(1.0))
             .map_err(|e| e.to_string())?;
         chart
             .configure_mesh()
             .x_desc("action step")
-            .y_desc("arm length")
+            .y_desc("arm length (L)")
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
             .light_line_style(WHITE)
             .draw()
             .map_err(|e| e.to_string())?;
         for pick in 0..k {
-            let (name, color) = (format!("L{}", pick + 1), ARM_COLOURS[pick % ARM_COLOURS.len()]);
+            let color = ARM_COLOURS[pick % ARM_COLOURS.len()];
             chart
                 .draw_series(LineSeries::new(rows.iter().map(|r| (r.step as f64, r.arms[pick])), color.stroke_width(2)))
-                .map_err(|e| e.to_string())?
-                .label(name)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                .map_err(|e| e.to_string())?;
         }
-        draw_legend(&mut chart, SeriesLabelPosition::MiddleRight)
+        legend_strip(&legend_area, &legend)
     })
 }
 
-fn draw_trace(
-    dir: &Path,
-    file: &str,
-    title: &str,
-    exp: &Experiment,
-    kinds: &[(String, String, RGBColor)],
-) -> Result<(), ExperimentError> {
+fn draw_trace(dir: &Path, file: &str, title: &str, exp: &Experiment) -> Result<(), ExperimentError> {
     let rows: Vec<TraceRow> = read_csv(&dir.join(format!("{file}.csv")))?;
-    let series = by_kind(&rows, |r| (r.kind.as_str(), r.seed), |r| r.displacement);
+    let kinds = kinds(exp);
+    let series = per_seed(&rows, |r| Some((r.kind.as_str(), r.seed)), |r| r.displacement);
     let first_seed = rows.iter().filter(|r| r.kind == "cd").map(|r| r.seed).min();
     let first: Vec<&TraceRow> = rows.iter().filter(|r| r.kind == "cd" && Some(r.seed) == first_seed).collect();
-    let bands: Vec<(usize, Band)> = kinds
+    let seeds = series.get("cd").map_or(0, BTreeMap::len);
+    let top: Vec<Banded> = kinds
         .iter()
-        .enumerate()
-        .filter_map(|(i, (k, _, _))| series.get(k.as_str()).map(|s| (i, mean_band(s))))
+        .filter_map(|(k, _, c)| {
+            let s: Vec<Vec<f64>> = series.get(k)?.values().cloned().collect();
+            Some(Banded::of_steps(&mean_band(&s), *c, 2))
+        })
         .collect();
-    let n = bands.iter().map(|b| b.1.len()).max().unwrap_or(1) as f64;
-    let (lo, hi) = bounds(bands.iter().flat_map(|b| b.1.iter().flat_map(|p| [p.1, p.2])));
+    // cd − X seed by seed (the seeds both kinds have).
+    let bottom: Vec<Banded> = match series.get("cd") {
+        None => vec![],
+        Some(cd) => kinds
+            .iter()
+            .skip(1)
+            .filter_map(|(k, _, c)| {
+                let other = series.get(k)?;
+                let diffs: Vec<Vec<f64>> = cd
+                    .iter()
+                    .filter_map(|(s, a)| Some(a.iter().zip(other.get(s)?).map(|(a, b)| a - b).collect()))
+                    .collect();
+                (!diffs.is_empty()).then(|| Banded::of_steps(&t_band(&diffs), *c, 2))
+            })
+            .collect(),
+    };
+    let n = top.iter().flat_map(|b| b.points.last().map(|p| p.0 + 1.0)).fold(1.0, f64::max);
     // The periods of every medium but the first as [start, end) step ranges, with its shade.
     let shade = |m: &str| exp.medium_index(m).filter(|&i| i > 0).map(|i| MEDIUM_SHADES[(i - 1) % MEDIUM_SHADES.len()]);
-    let mut grey = vec![];
+    let mut periods = vec![];
     let mut start: Option<(usize, &str)> = None;
     for r in &first {
         if start.is_some_and(|(_, m)| m != r.medium) {
             let (s, m) = start.take().expect("checked");
-            grey.push((s, r.step, shade(m)));
+            periods.push((s, r.step, shade(m)));
         }
         if start.is_none() && shade(&r.medium).is_some() {
             start = Some((r.step, r.medium.as_str()));
         }
     }
     if let Some((s, m)) = start {
-        grey.push((s, first.len(), shade(m)));
+        periods.push((s, first.len(), shade(m)));
     }
-    let shown: Vec<String> = exp.media()[1..]
+    let mut legend: Vec<(String, RGBColor, Swatch)> = kinds
         .iter()
-        .enumerate()
-        .filter(|(_, m)| first.iter().any(|r| r.medium == m.name))
-        .map(|(i, m)| format!("{}: {}", MEDIUM_SHADES[i % MEDIUM_SHADES.len()].1, m.name))
+        .filter(|(k, _, _)| series.contains_key(k))
+        .map(|(_, l, c)| (l.clone(), *c, Swatch::Line(2)))
         .collect();
-    let x_desc =
-        if shown.is_empty() { "action step".to_string() } else { format!("action step ({})", shown.join("; ")) };
+    for (i, m) in exp.media().iter().enumerate().skip(1) {
+        if first.iter().any(|r| r.medium == m.name) {
+            legend.push((
+                format!("period in {}", m.description),
+                MEDIUM_SHADES[(i - 1) % MEDIUM_SHADES.len()].0,
+                Swatch::Shade,
+            ));
+        }
+    }
+    legend.push((
+        format!("detection (detecting agent, seed {})", first_seed.unwrap_or(0)),
+        kinds[0].2,
+        Swatch::Triangle,
+    ));
+    let lh = legend_height(&legend, WIDTH);
+    let note = format!(
+        "Top: mean over {} with min–max shaded. Bottom: detecting − other kind (in the other kind's colour), seed by seed; mean, pointwise 95 % t interval shaded.",
+        seeds_words(seeds)
+    );
+    let (top_h, bottom_h) = (400u32, 260u32);
     let path = dir.join(format!("{file}.svg"));
-    svg(&path, (900, 520), |root| {
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 20))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
+    svg(&path, (WIDTH, 56 + top_h + bottom_h + lh), |root| {
+        let body = header(&root, title, &note)?;
+        let (charts, legend_area) = body.split_vertically(top_h + bottom_h);
+        let (upper, lower) = charts.split_vertically(top_h);
+        let (lo, hi) = bounds(top.iter().flat_map(|b| b.points.iter().flat_map(|p| [p.2, p.3])));
+        let mut chart = ChartBuilder::on(&upper)
+            .margin(10)
+            .margin_right(30)
+            .x_label_area_size(42)
+            .y_label_area_size(70)
             .build_cartesian_2d(0.0..n, lo..hi)
             .map_err(|e| e.to_string())?;
         chart
             .configure_mesh()
-            .x_desc(x_desc)
-            .y_desc("centroid displacement")
+            .x_desc("action step")
+            .y_desc("centroid displacement (L)")
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
             .light_line_style(WHITE)
             .draw()
             .map_err(|e| e.to_string())?;
         chart
-            .draw_series(grey.iter().filter_map(|&(a, b, shade)| {
-                shade.map(|(c, _)| Rectangle::new([(a as f64, lo), (b as f64, hi)], c.mix(0.5).filled()))
+            .draw_series(periods.iter().filter_map(|&(a, b, shade)| {
+                shade.map(|(c, _)| Rectangle::new([(a as f64, lo), (b as f64, hi)], c.filled()))
             }))
             .map_err(|e| e.to_string())?;
-        draw_bands(&mut chart, &bands, 2, kinds)?;
+        crate::plot::draw_banded(&mut chart, &top)?;
         let blue = kinds[0].2;
         chart
             .draw_series(
@@ -202,16 +285,37 @@ fn draw_trace(
                     .filter(|r| r.event != "none")
                     .map(|r| TriangleMarker::new((r.step as f64, r.displacement), 5, blue.filled())),
             )
-            .map_err(|e| e.to_string())?
-            .label("detection (first detecting agent)")
-            .legend(move |(x, y)| TriangleMarker::new((x + 10, y), 5, blue.filled()));
-        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)
+            .map_err(|e| e.to_string())?;
+        let (dlo, dhi) = bounds(bottom.iter().flat_map(|b| b.points.iter().flat_map(|p| [p.2, p.3])).chain([0.0]));
+        let mut diff = ChartBuilder::on(&lower)
+            .margin(10)
+            .margin_right(30)
+            .x_label_area_size(42)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..n, dlo..dhi)
+            .map_err(|e| e.to_string())?;
+        diff.configure_mesh()
+            .x_desc("action step")
+            .y_desc("detecting − other (L)")
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
+            .light_line_style(WHITE)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        diff.draw_series(periods.iter().filter_map(|&(a, b, shade)| {
+            shade.map(|(c, _)| Rectangle::new([(a as f64, dlo), (b as f64, dhi)], c.filled()))
+        }))
+        .map_err(|e| e.to_string())?;
+        diff.draw_series(std::iter::once(PathElement::new(vec![(0.0, 0.0), (n, 0.0)], BLACK.stroke_width(1))))
+            .map_err(|e| e.to_string())?;
+        crate::plot::draw_banded(&mut diff, &bottom)?;
+        legend_strip(&legend_area, &legend)
     })
 }
+
 /// Draw every figure of the experiment's runs in `dir` (Figs 3a, the gaits and the tests).
 pub fn draw(dir: &Path, exp: &Experiment) -> Result<(), ExperimentError> {
-    let kinds = kinds(exp);
-    draw_fig3a(dir, (exp.config().training.switch_every_episodes as usize / 5).max(1), &kinds)?;
+    draw_fig3a(dir, (exp.config().training.switch_every_episodes as usize / 5).max(1), exp)?;
     for (p, &m) in exp.training_media().iter().enumerate() {
         let file = gait_file(p);
         let def = &exp.media()[m];
@@ -221,10 +325,10 @@ pub fn draw(dir: &Path, exp: &Experiment) -> Result<(), ExperimentError> {
             _ => "",
         };
         let title = format!("Fig 3{}: {verb}gait (detecting agent, {})", &file[4..], def.description);
-        draw_gait(dir, &file, &title)?;
+        draw_gait(dir, &file, &title, exp.params().dt())?;
     }
     for t in exp.tests() {
-        draw_trace(dir, &t.name, &t.title, exp, &kinds)?;
+        draw_trace(dir, &t.name, &t.title, exp)?;
     }
     Ok(())
 }

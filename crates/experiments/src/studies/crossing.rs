@@ -17,7 +17,7 @@ use super::{Cells, json_f64, num};
 use crate::ExperimentError;
 use crate::config::Experiment;
 use crate::jobs::{AgentKind, JobResult};
-use crate::plot::{bounds, draw_legend, read_csv, svg};
+use crate::plot::{bounds, read_csv, svg};
 
 /// One detecting agent through one crossing test.
 #[derive(Debug, Clone, PartialEq)]
@@ -194,98 +194,107 @@ pub fn draw(dir: &Path, rows: &[CrossingRow]) -> Result<(), ExperimentError> {
             tests.push(r.test.clone());
         }
     }
+    use crate::plot::{Swatch, header, legend_height, legend_strip, tick};
     let full = steps.iter().map(|s| s.on_substrate).max().unwrap_or(0);
-    let colours = [RGBColor(31, 90, 200), RGBColor(40, 150, 60), RGBColor(210, 50, 40), RGBColor(230, 140, 20)];
+    // The detecting agents' seeds in shades of the detecting agent's blue.
+    let blues = [RGBColor(31, 90, 200), RGBColor(110, 160, 235), RGBColor(15, 45, 110), RGBColor(70, 200, 230)];
+    let sand = crate::plot::MEDIUM_SHADES[1].0;
+    let seeds: Vec<usize> = {
+        let mut v: Vec<usize> = steps.iter().map(|s| s.seed).collect();
+        v.sort_unstable();
+        v.dedup();
+        v
+    };
+    let mut legend: Vec<(String, RGBColor, Swatch)> = seeds
+        .iter()
+        .enumerate()
+        .map(|(i, s)| (format!("detecting agent, seed {s}"), blues[i % blues.len()], Swatch::Line(2)))
+        .collect();
+    legend.push((
+        format!("spheres on both sides of the interface (seed {})", seeds.first().copied().unwrap_or(0)),
+        sand,
+        Swatch::Shade,
+    ));
+    let width = 960u32;
+    let lh = legend_height(&legend, width);
+    let per_test = 420u32;
     let path = dir.join("study.svg");
-    svg(&path, (900, 420 * tests.len().max(1) as u32), |root| {
-        for (area, test) in root.split_evenly((tests.len().max(1), 1)).into_iter().zip(&tests) {
+    let note = "The whole test, every detecting agent: centroid displacement (top) and the context acting (bottom).";
+    svg(&path, (width, 56 + per_test * tests.len().max(1) as u32 + lh), |root| {
+        let body = header(&root, "Study — crossing interfaces", note)?;
+        let (charts, legend_area) = body.split_vertically(per_test * tests.len().max(1) as u32);
+        for (area, test) in charts.split_evenly((tests.len().max(1), 1)).into_iter().zip(&tests) {
             let of: Vec<&Step> = steps.iter().filter(|s| &s.test == test).collect();
-            // Show the crossing and what follows: up to 3× the last crossing's end (at least 300 steps).
-            let end = rows
-                .iter()
-                .filter(|r| &r.test == test)
-                .filter_map(|r| r.crossing_end.or(r.crossing_start).map(|s| s as f64))
-                .fold(100.0f64, f64::max);
-            let n = of.iter().map(|s| s.step).max().unwrap_or(1) as f64;
-            let xmax = (3.0 * end).max(300.0).min(n);
-            let seeds: Vec<usize> = {
-                let mut v: Vec<usize> = of.iter().map(|s| s.seed).collect();
-                v.sort_unstable();
-                v.dedup();
-                v
-            };
+            let xmax = of.iter().map(|s| s.step + 1).max().unwrap_or(1) as f64;
             let (top, bottom) = area.split_vertically(260);
-            let shown = |s: &&&Step| s.step as f64 <= xmax;
-            let (lo, hi) = bounds(of.iter().filter(shown).map(|s| s.displacement));
+            let (lo, hi) = bounds(of.iter().map(|s| s.displacement));
             let mut chart = ChartBuilder::on(&top)
-                .caption(format!("{test}: displacement and acting context of the detecting agents"), ("sans-serif", 18))
+                .caption(format!("test {test}"), ("sans-serif", 16))
                 .margin(10)
+                .margin_right(30)
                 .x_label_area_size(30)
-                .y_label_area_size(60)
+                .y_label_area_size(70)
                 .build_cartesian_2d(0.0..xmax, lo..hi)
                 .map_err(|e| e.to_string())?;
-            chart.configure_mesh().y_desc("displacement").light_line_style(WHITE).draw().map_err(|e| e.to_string())?;
-            // Shade, for the first seed, the steps with spheres on both sides.
+            chart
+                .configure_mesh()
+                .y_desc("centroid displacement (L)")
+                .x_label_formatter(&tick)
+                .y_label_formatter(&tick)
+                .light_line_style(WHITE)
+                .draw()
+                .map_err(|e| e.to_string())?;
             let first = seeds.first().copied();
+            let both_sides = |s: &&&Step| Some(s.seed) == first && s.on_substrate > 0 && s.on_substrate < full;
             chart
                 .draw_series(
                     of.iter()
-                        .filter(|s| Some(s.seed) == first && shown(s) && s.on_substrate > 0 && s.on_substrate < full)
-                        .map(|s| {
-                            Rectangle::new(
-                                [(s.step as f64, lo), (s.step as f64 + 1.0, hi)],
-                                RGBColor(240, 200, 140).mix(0.5).filled(),
-                            )
-                        }),
+                        .filter(both_sides)
+                        .map(|s| Rectangle::new([(s.step as f64, lo), (s.step as f64 + 1.0, hi)], sand.filled())),
                 )
                 .map_err(|e| e.to_string())?;
             for (i, &seed) in seeds.iter().enumerate() {
-                let c = colours[i % colours.len()];
+                let c = blues[i % blues.len()];
                 chart
                     .draw_series(LineSeries::new(
-                        of.iter().filter(|s| s.seed == seed && shown(s)).map(|s| (s.step as f64, s.displacement)),
+                        of.iter().filter(|s| s.seed == seed).map(|s| (s.step as f64, s.displacement)),
                         c.stroke_width(2),
                     ))
-                    .map_err(|e| e.to_string())?
-                    .label(format!("cd-s{seed}"))
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+                    .map_err(|e| e.to_string())?;
             }
-            draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
             let kmax = of.iter().map(|s| s.context).max().unwrap_or(0) as f64;
             let mut ctx = ChartBuilder::on(&bottom)
                 .margin(10)
-                .x_label_area_size(36)
-                .y_label_area_size(60)
+                .margin_right(30)
+                .x_label_area_size(42)
+                .y_label_area_size(70)
                 .build_cartesian_2d(0.0..xmax, -0.5..kmax + 0.5)
                 .map_err(|e| e.to_string())?;
             ctx.configure_mesh()
-                .x_desc("action step (shaded: spheres on both sides of the interface, cd of the first seed)")
-                .y_desc("context")
+                .x_desc("action step")
+                .y_desc("acting context")
                 .y_labels(kmax as usize + 1)
+                .x_label_formatter(&tick)
+                .y_label_formatter(&tick)
                 .light_line_style(WHITE)
                 .draw()
                 .map_err(|e| e.to_string())?;
             ctx.draw_series(
                 of.iter()
-                    .filter(|s| Some(s.seed) == first && shown(s) && s.on_substrate > 0 && s.on_substrate < full)
-                    .map(|s| {
-                        Rectangle::new(
-                            [(s.step as f64, -0.5), (s.step as f64 + 1.0, kmax + 0.5)],
-                            RGBColor(240, 200, 140).mix(0.5).filled(),
-                        )
-                    }),
+                    .filter(both_sides)
+                    .map(|s| Rectangle::new([(s.step as f64, -0.5), (s.step as f64 + 1.0, kmax + 0.5)], sand.filled())),
             )
             .map_err(|e| e.to_string())?;
             for (i, &seed) in seeds.iter().enumerate() {
-                let c = colours[i % colours.len()];
+                let c = blues[i % blues.len()];
                 let off = 0.08 * i as f64;
                 ctx.draw_series(LineSeries::new(
-                    of.iter().filter(|s| s.seed == seed && shown(s)).map(|s| (s.step as f64, s.context as f64 + off)),
+                    of.iter().filter(|s| s.seed == seed).map(|s| (s.step as f64, s.context as f64 + off)),
                     c.stroke_width(2),
                 ))
                 .map_err(|e| e.to_string())?;
             }
         }
-        Ok(())
+        legend_strip(&legend_area, &legend)
     })
 }

@@ -36,7 +36,7 @@ use crate::agent::Agent;
 use crate::config::{Experiment, StudyConfig};
 use crate::fsio::write_atomic;
 use crate::jobs::{Job, JobResult};
-use crate::plot::{bounds, draw_legend, svg};
+use crate::plot::svg;
 
 /// A row's cells in column order: what the CSV, the JSON object and the report's table show.
 pub type Cells = Vec<(String, Value)>;
@@ -174,7 +174,9 @@ impl StudyOutcome {
         for row in rows {
             let cells: Vec<String> = row
                 .iter()
-                .map(|(_, v)| match v {
+                .map(|(k, v)| match v {
+                    // k_BT spans decades: in scientific notation.
+                    Value::Number(x) if k == "kt" => x.as_f64().map_or(x.to_string(), crate::plot::sci),
                     Value::Number(x) => x.as_f64().map_or(x.to_string(), |f| {
                         if f == f.trunc() && f.abs() < 1e9 { format!("{f}") } else { format!("{f:.4}") }
                     }),
@@ -189,40 +191,121 @@ impl StudyOutcome {
     /// `study.svg` (the crossing figure also reads `crossing.csv` in `dir`).
     pub fn draw(&self, dir: &Path) -> Result<(), ExperimentError> {
         let finite = |v: f64| Some(v).filter(|v| v.is_finite());
+        let blue = crate::plot::CD_COLOUR;
+        let grey = RGBColor(120, 120, 120);
         match self {
             StudyOutcome::Crossing(rows) => crossing::draw(dir, rows),
             StudyOutcome::Noise(rows) => {
                 let d = |f: fn(&DetectionColumns) -> Option<f64>| rows.iter().map(|r| f(&r.detection)).collect();
-                let mut bottom: Vec<(String, Vec<Option<f64>>)> = vec![(
-                    "false_alarms_per_1e4".into(),
-                    rows.iter().map(|r| finite(r.detection.false_alarms_per_1e4)).collect(),
-                )];
-                for (i, (k, _)) in
-                    rows.first().map(|r| r.reward_per_step.as_slice()).unwrap_or_default().iter().enumerate()
-                {
-                    bottom.push((
-                        format!("reward_per_step_{k}"),
-                        rows.iter().map(|r| r.reward_per_step.get(i).and_then(|v| finite(v.1))).collect(),
-                    ));
-                }
-                let top =
-                    vec![("delay_median".into(), d(|c| c.delay_median)), ("delay_max".into(), d(|c| c.delay_max))];
-                draw_sweep(dir, self.kind(), self.x(), &rows.iter().map(|r| r.kt).collect::<Vec<_>>(), &top, &bottom)
-            }
-            StudyOutcome::Similar { rows, .. } => {
-                let top = vec![
-                    ("delay_median".into(), rows.iter().map(|r| r.detection.delay_median).collect()),
-                    ("cusum_delay_h_over_llr".into(), rows.iter().map(|r| r.cusum_delay_h_over_llr).collect()),
+                let switches = rows.first().map_or(0, |r| r.detection.switches);
+                let kinds: Vec<&str> =
+                    rows.first().map_or(vec![], |r| r.reward_per_step.iter().map(|(k, _)| k.as_str()).collect());
+                let media: Vec<&str> = kinds.iter().filter_map(|k| k.strip_suffix("_specialist")).collect();
+                let rewards = kinds
+                    .iter()
+                    .enumerate()
+                    .map(|(i, k)| {
+                        let words = crate::jobs::AgentKind::from_name(k).map_or(k.to_string(), |k| k.legend());
+                        let values = rows.iter().map(|r| r.reward_per_step.get(i).and_then(|v| finite(v.1))).collect();
+                        (words, crate::plot::kind_colour(k, &media), values)
+                    })
+                    .collect();
+                let panels = vec![
+                    Panel {
+                        y: "detection delay (action steps)".into(),
+                        lines: vec![
+                            ("median delay".into(), blue, d(|c| c.delay_median)),
+                            ("longest delay".into(), grey, d(|c| c.delay_max)),
+                        ],
+                        integer: true,
+                    },
+                    Panel {
+                        y: format!("missed switches (of {switches})"),
+                        lines: vec![(
+                            "switches missed".into(),
+                            blue,
+                            rows.iter().map(|r| Some(r.detection.missed as f64)).collect(),
+                        )],
+                        integer: true,
+                    },
+                    Panel {
+                        y: "false alarms per 10⁴ steps".into(),
+                        lines: vec![(
+                            "false alarms".into(),
+                            blue,
+                            rows.iter().map(|r| finite(r.detection.false_alarms_per_1e4)).collect(),
+                        )],
+                        integer: false,
+                    },
+                    Panel { y: "reward per step (L)".into(), lines: rewards, integer: false },
                 ];
-                let bottom = vec![
-                    (
-                        "false_alarms_per_1e4".into(),
-                        rows.iter().map(|r| finite(r.detection.false_alarms_per_1e4)).collect(),
-                    ),
-                    ("llr_per_step".into(), rows.iter().map(|r| finite(r.llr_per_step)).collect()),
+                let xs: Vec<f64> = rows.iter().map(|r| r.kt).collect();
+                let note = "Detection figures of the detecting agents (all seeds pooled); reward per step: mean over seeds and test steps.";
+                draw_sweep(
+                    dir,
+                    "Study — thermal noise: detection and locomotion against k_BT",
+                    note,
+                    "k_BT",
+                    &xs,
+                    &panels,
+                )
+            }
+            StudyOutcome::Similar { rows, parameter_name } => {
+                let panels = vec![
+                    Panel {
+                        y: "detection delay (action steps)".into(),
+                        lines: vec![
+                            (
+                                "median delay (measured)".into(),
+                                blue,
+                                rows.iter().map(|r| r.detection.delay_median).collect(),
+                            ),
+                            (
+                                "CUSUM prediction h / D".into(),
+                                grey,
+                                rows.iter().map(|r| r.cusum_delay_h_over_llr).collect(),
+                            ),
+                        ],
+                        integer: false,
+                    },
+                    Panel {
+                        y: format!("missed switches (of {})", rows.first().map_or(0, |r| r.detection.switches)),
+                        lines: vec![(
+                            "switches missed".into(),
+                            blue,
+                            rows.iter().map(|r| Some(r.detection.missed as f64)).collect(),
+                        )],
+                        integer: true,
+                    },
+                    Panel {
+                        y: "false alarms per 10⁴ steps".into(),
+                        lines: vec![(
+                            "false alarms before the switch".into(),
+                            blue,
+                            rows.iter().map(|r| finite(r.detection.false_alarms_per_1e4)).collect(),
+                        )],
+                        integer: false,
+                    },
+                    Panel {
+                        y: "log-likelihood ratio per step D (nats)".into(),
+                        lines: vec![(
+                            "D after the switch".into(),
+                            blue,
+                            rows.iter().map(|r| finite(r.llr_per_step)).collect(),
+                        )],
+                        integer: false,
+                    },
                 ];
                 let xs: Vec<f64> = rows.iter().map(|r| r.parameter).collect();
-                draw_sweep(dir, self.kind(), self.x(), &xs, &top, &bottom)
+                let note = "Detection figures of the detecting agents (all seeds and initial states pooled).";
+                draw_sweep(
+                    dir,
+                    "Study — similar environments: detection against the variant's distance",
+                    note,
+                    parameter_name,
+                    &xs,
+                    &panels,
+                )
             }
         }
     }
@@ -283,53 +366,91 @@ pub fn conduct(exp: &Experiment, dir: &Path, results: &[JobResult]) -> Result<Op
 /// A sweep's figure: the detection delay (and the CUSUM prediction) above, false alarms and
 /// rewards below, against the swept value on a log axis (0 drawn one decade below the smallest
 /// positive value); each series `(name, value per row)`, a missing value not drawn.
+/// One panel of a sweep figure: its y axis and its lines (legend words, colour, one value per
+/// swept x, `None` where there is none).
+struct Panel {
+    y: String,
+    lines: Vec<(String, RGBColor, Vec<Option<f64>>)>,
+    /// The quantity is a whole number (steps, counts): integer ticks only.
+    integer: bool,
+}
+
+/// A sweep's figure: one panel per quantity stacked over a shared logarithmic x axis (a swept 0
+/// is drawn one decade below the smallest positive value, as the x label says), the legend of
+/// each panel in its own strip.
 fn draw_sweep(
     dir: &Path,
-    kind: &str,
+    title: &str,
+    note: &str,
     xkey: &str,
     xs: &[f64],
-    top: &[(String, Vec<Option<f64>>)],
-    bottom: &[(String, Vec<Option<f64>>)],
+    panels: &[Panel],
 ) -> Result<(), ExperimentError> {
+    use crate::plot::{Swatch, header, legend_height, legend_strip, sci, tick};
     let path = dir.join("study.svg");
     let smallest = xs.iter().copied().filter(|x| *x > 0.0).fold(f64::INFINITY, f64::min);
-    let lx = |x: f64| if x > 0.0 { x.log10() } else { smallest.log10() - 1.0 };
-    let (x0, x1) = bounds(xs.iter().map(|&x| lx(x)));
-    let series = |data: &[(String, Vec<Option<f64>>)]| -> Vec<(String, Vec<(f64, f64)>)> {
-        data.iter()
-            .map(|(k, v)| (k.clone(), v.iter().zip(xs).filter_map(|(v, &x)| Some((lx(x), (*v)?))).collect()))
-            .collect()
+    let smallest = if smallest.is_finite() { smallest } else { 1.0 };
+    let zero_at = 10f64.powf(smallest.log10().floor() - 1.0);
+    let place = |x: f64| if x > 0.0 { x } else { zero_at };
+    let (x0, x1) = (
+        xs.iter().map(|&x| place(x)).fold(f64::INFINITY, f64::min) / 2.0,
+        xs.iter().map(|&x| place(x)).fold(f64::NEG_INFINITY, f64::max) * 2.0,
+    );
+    let (x0, x1) = if x0.is_finite() && x1 > x0 { (x0, x1) } else { (0.1, 10.0) };
+    let x_desc = if xs.contains(&0.0) {
+        format!("{xkey} (log scale; {xkey} = 0 drawn at {})", sci(zero_at))
+    } else {
+        format!("{xkey} (log scale)")
     };
-    let (top, bottom) = (series(top), series(bottom));
-    let colours = [RGBColor(31, 90, 200), RGBColor(40, 150, 60), RGBColor(210, 50, 40), RGBColor(230, 140, 20)];
-    svg(&path, (900, 760), |root| {
-        let (a, b) = root.split_vertically(380);
-        for (area, data, ylab) in [(a, &top, "steps"), (b, &bottom, "per step / per 10⁴ steps")] {
-            let (lo, hi) = bounds(data.iter().flat_map(|s| s.1.iter().map(|p| p.1)));
-            let mut chart = ChartBuilder::on(&area)
-                .caption(format!("Study — {kind}"), ("sans-serif", 18))
-                .margin(12)
-                .x_label_area_size(40)
+    let width = 960u32;
+    let chart_h = 230u32;
+    let legends: Vec<Vec<(String, RGBColor, Swatch)>> =
+        panels.iter().map(|p| p.lines.iter().map(|(w, c, _)| (w.clone(), *c, Swatch::Line(2))).collect()).collect();
+    let heights: Vec<u32> = legends.iter().map(|l| chart_h + legend_height(l, width)).collect();
+    svg(&path, (width, 56 + heights.iter().sum::<u32>()), |root| {
+        let mut rest = header(&root, title, note)?;
+        for ((panel, legend), h) in panels.iter().zip(&legends).zip(&heights) {
+            let (area, below) = rest.split_vertically(*h);
+            rest = below;
+            let (chart_area, legend_area) = area.split_vertically(chart_h);
+            let values = || panel.lines.iter().flat_map(|l| l.2.iter().flatten().copied());
+            let (lo, hi) = crate::plot::bounds(values());
+            // A quantity that is never negative (a delay, a count, a rate) gets no negative axis.
+            let lo = if values().all(|v| v >= 0.0) { lo.max(0.0) } else { lo };
+            // Whole numbers: the range on whole numbers and at most 8 ticks, all integral.
+            let (lo, hi, labels) = if panel.integer {
+                let (a, b) = (lo.floor(), hi.ceil().max(lo.floor() + 1.0));
+                let span = (b - a) as usize;
+                (a, b, (span / span.div_ceil(8).max(1)) + 1)
+            } else {
+                (lo, hi, 10)
+            };
+            let mut chart = ChartBuilder::on(&chart_area)
+                .margin(10)
+                .margin_right(30)
+                .x_label_area_size(42)
                 .y_label_area_size(70)
-                .build_cartesian_2d(x0..x1, lo..hi)
+                .build_cartesian_2d((x0..x1).log_scale(), lo..hi)
                 .map_err(|e| e.to_string())?;
             chart
                 .configure_mesh()
-                .x_desc(format!("log10 {xkey} (0 drawn one decade below the smallest)"))
-                .y_desc(ylab)
+                .x_desc(x_desc.as_str())
+                .y_desc(panel.y.as_str())
+                .x_label_formatter(&|x| sci(*x))
+                .y_labels(labels)
+                .y_label_formatter(&|y| if panel.integer && y.fract() != 0.0 { String::new() } else { tick(y) })
                 .light_line_style(WHITE)
                 .draw()
                 .map_err(|e| e.to_string())?;
-            for (i, (name, pts)) in data.iter().enumerate() {
-                let c = colours[i % colours.len()];
+            for (_, c, values) in &panel.lines {
+                let pts: Vec<(f64, f64)> =
+                    values.iter().zip(xs).filter_map(|(v, &x)| Some((place(x), (*v)?))).collect();
                 chart
                     .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
-                    .map_err(|e| e.to_string())?
-                    .label(name.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+                    .map_err(|e| e.to_string())?;
                 chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, c.filled()))).map_err(|e| e.to_string())?;
             }
-            draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+            legend_strip(&legend_area, legend)?;
         }
         Ok(())
     })
