@@ -42,8 +42,9 @@ fn assert_same_outputs(a: &Path, b: &Path) {
 fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
     let serial = scratch("serial");
     let timing = reproduce::reproduce(&tiny(1), &serial, None).unwrap();
-    // Three agents and one ablation of the detecting agent (kinematic partial model).
-    assert_eq!((timing.jobs.len(), timing.resumed.len()), (4, 0));
+    // Three agents, the two baselines (single, oracle) and one ablation of the detecting agent
+    // (kinematic partial model).
+    assert_eq!((timing.jobs.len(), timing.resumed.len()), (6, 0));
     assert!(serial.join("jobs/cd+kinematic1-s0.json").is_file());
     // Every detecting job's detector cost is recorded.
     assert_eq!(timing.detectors.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>(), ["cd+kinematic1-s0", "cd-s0"]);
@@ -58,11 +59,32 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
     assert!(report.contains("SMOKE RUN"), "a smoke run is labelled as such");
     // Regression: the output contract is byte for byte what the code wrote before the media
     // and schedules came from configuration (tests/data/tiny-expected, written by the two-media
-    // code at commit 25b87bf).
-    for f in DATA {
-        let expected = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny-expected");
-        assert!(read(&serial, f) == read(&expected, f), "{f} differs from tests/data/tiny-expected/{f}");
+    // code at commit 25b87bf): the baselines added rows of their own and changed no other
+    // kind's bit.
+    let expected = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny-expected");
+    for f in DATA.iter().filter(|f| f.ends_with(".csv")) {
+        let text = String::from_utf8(read(&serial, f)).unwrap();
+        let baseline = |l: &&str| l.starts_with("single,") || l.starts_with("oracle,");
+        let others: String = text.lines().filter(|l| !baseline(l)).map(|l| format!("{l}\n")).collect();
+        assert!(others.as_bytes() == read(&expected, f), "{f} differs from tests/data/tiny-expected/{f}");
+        for kind in ["single,", "oracle,"] {
+            assert!(text.lines().any(|l| l.starts_with(kind)), "{f} has rows of {kind}");
+        }
     }
+    // summary.json: every number of the earlier summary is unchanged; the baselines and the
+    // paired comparisons are new keys.
+    let mut now: serde_json::Value = serde_json::from_slice(&read(&serial, "summary.json")).unwrap();
+    assert!(now["paired"].as_array().is_some_and(|p| !p.is_empty()), "paired comparisons");
+    now.as_object_mut().unwrap().remove("paired");
+    for map in ["episode_reward", "final_training_reward"] {
+        now[map].as_object_mut().unwrap().retain(|k, _| !k.starts_with("single_") && !k.starts_with("oracle_"));
+    }
+    for test in ["fig4a", "fig4b", "fig5"] {
+        let t = now[test].as_object_mut().unwrap();
+        assert!(t.remove("single").is_some() && t.remove("oracle").is_some(), "{test} has the baselines");
+    }
+    let before: serde_json::Value = serde_json::from_slice(&read(&expected, "summary.json")).unwrap();
+    assert_eq!(now, before, "summary.json's earlier numbers are unchanged");
 
     // The summary carries the fields other tools read.
     let s: serde_json::Value = serde_json::from_slice(&read(&serial, "summary.json")).unwrap();
@@ -82,13 +104,18 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
     assert_eq!(models, ["ensemble", "kinematic1"]);
     assert!(report.contains("## Partial models") && report.contains("`kinematic1`"));
     for fig in ["fig4a", "fig4b", "fig5"] {
-        for k in ["cd", "viscous_specialist", "friction_specialist"] {
+        for k in ["cd", "viscous_specialist", "friction_specialist", "single", "oracle"] {
             assert!(s[fig][k]["mean"].is_f64() && s[fig][k]["per_seed"].is_array(), "{fig}.{k}");
         }
     }
-    // fig3a: one row per training episode of each of the three agents.
+    // The detecting agent against each other kind in each test and each medium's reward.
+    let paired = s["paired"].as_array().unwrap();
+    assert_eq!(paired.len(), (3 + 2) * 4);
+    assert!(paired.iter().all(|c| c["verdict"] == "undetermined"), "one seed: no interval, no verdict");
+    assert!(report.contains("## Does detection pay? Paired comparisons"));
+    // fig3a: one row per training episode of each of the five agents.
     let fig3a = String::from_utf8(read(&serial, "fig3a.csv")).unwrap();
-    assert_eq!(fig3a.lines().count(), 1 + 3 * 40);
+    assert_eq!(fig3a.lines().count(), 1 + 5 * 40);
     // Every CSV reads back into its row type of the output contract (the one definition of
     // its columns), with the header the type declares.
     fn rows<T: serde::de::DeserializeOwned>(dir: &Path, file: &str, header: &str) -> Vec<T> {
@@ -97,14 +124,14 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
         rd.deserialize().collect::<Result<Vec<T>, _>>().unwrap()
     }
     let episodes: Vec<EpisodeRow> = rows(&serial, "fig3a.csv", EpisodeRow::HEADER);
-    assert_eq!(episodes.len(), 3 * 40);
+    assert_eq!(episodes.len(), 5 * 40);
     assert!(episodes.iter().all(|r| r.medium == "viscous" || r.medium == "friction"));
     let gait = GaitRow::read(&serial.join("fig3b.csv")).unwrap();
-    assert_eq!(gait.len(), 3 * 11); // gait_steps = 10, plus the initial state
+    assert_eq!(gait.len(), 5 * 11); // gait_steps = 10, plus the initial state
     assert!(gait.iter().all(|g| g.arms.len() == 2));
     for f in ["fig4a.csv", "fig4b.csv", "fig5.csv"] {
         let trace: Vec<TraceRow> = rows(&serial, f, &TraceRow::header());
-        assert_eq!(trace.len(), 3 * 300, "{f}");
+        assert_eq!(trace.len(), 5 * 300, "{f}");
     }
 
     // A second run into a folder that a run holds is refused, naming the reason.
@@ -131,7 +158,7 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
         std::fs::remove_file(serial.join(f)).unwrap();
     }
     let timing = reproduce::reproduce(&tiny(1), &serial, None).unwrap();
-    assert_eq!(timing.resumed.len(), 3);
+    assert_eq!(timing.resumed.len(), 5);
     assert!(stale.iter().all(|f| !f.exists()), "stale temporaries are removed");
     assert_same_outputs(&serial, &parallel);
 
@@ -205,7 +232,8 @@ fn shipped_profiles_are_valid() {
         let exp = cfg.check().unwrap_or_else(|e| panic!("{}: {e}", cfg.run.label));
         assert_eq!(cfg.study.is_some(), study, "{}", cfg.run.label);
         if !study {
-            assert_eq!(AgentKind::all(&exp).len(), 4);
+            // cd, three specialists, single and oracle.
+            assert_eq!(AgentKind::all(&exp).len(), 6);
         }
     }
 }
@@ -280,10 +308,10 @@ fn a_three_medium_tiny_run_writes_every_file() {
         },
     });
     let exp = cfg.check().unwrap();
-    assert_eq!(AgentKind::all(&exp).len(), 4);
+    assert_eq!(AgentKind::all(&exp).len(), 6);
     let dir = scratch("three");
     let timing = reproduce::reproduce(&exp, &dir, None).unwrap();
-    assert_eq!(timing.jobs.len(), 4);
+    assert_eq!(timing.jobs.len(), 6);
     for f in [
         "fig3a.csv",
         "fig3b.csv",

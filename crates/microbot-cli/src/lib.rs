@@ -21,6 +21,7 @@ pub mod csvio;
 pub mod detect;
 pub mod evaluate;
 pub mod figures;
+pub mod job;
 pub mod merge;
 pub mod reproduce;
 pub mod simulate;
@@ -91,6 +92,9 @@ enum Command {
     Figures(figures::Args),
     /// Assemble the outputs from the folders of shard runs (same configuration).
     Merge(merge::Args),
+    /// One job of a run folder, in a worker process of `reproduce` (internal).
+    #[command(hide = true)]
+    Job(job::Args),
 }
 
 /// Run the subcommand `cli` names.
@@ -104,6 +108,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Animate(a) => animate::run(a),
         Command::Figures(a) => figures::run(a),
         Command::Merge(a) => merge::run(a),
+        Command::Job(a) => job::run(a),
     }
 }
 

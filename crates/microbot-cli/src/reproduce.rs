@@ -18,22 +18,43 @@ pub struct Args {
     /// Run only slice I of N of the (kind, seed) jobs, e.g. 2/5; assemble with `merge`.
     #[arg(long)]
     shard: Option<String>,
-    /// Worker threads (overrides run.threads; results do not depend on it).
+    /// Jobs at a time (overrides run.threads; results do not depend on it).
     #[arg(long, allow_hyphen_values = true)]
     threads: Option<usize>,
+    /// Where the jobs run: each in a worker process of its own (the default: burn's autodiff
+    /// serialises threads of one process on a lock) or on threads of this process. Results are
+    /// the same bits either way.
+    #[arg(long, value_enum, default_value_t = WorkerChoice::Processes)]
+    workers: WorkerChoice,
+}
+
+/// `--workers`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WorkerChoice {
+    /// One process per job.
+    Processes,
+    /// Threads of this process.
+    Threads,
 }
 
 /// `microbot reproduce`: trains (or resumes) the jobs, writes every output, reports the time.
 pub fn run(args: Args) -> anyhow::Result<()> {
     crate::init_tracing(true);
-    let Args { experiment, out, shard, threads } = args;
+    let Args { experiment, out, shard, threads, workers } = args;
     let mut cfg = experiment.load()?;
     if let Some(t) = threads {
         cfg.run.threads = t;
     }
     let exp = cfg.check().with_context(|| experiment.name())?;
     let shard = shard.map(|s| s.parse::<Shard>()).transpose()?;
-    let timing = reproduce::reproduce(&exp, &out, shard)?;
+    let workers = match workers {
+        WorkerChoice::Threads => reproduce::Workers::Threads,
+        WorkerChoice::Processes => reproduce::Workers::Processes {
+            program: std::env::current_exe().context("the path of this program (for its worker processes)")?,
+            args: vec!["job".into()],
+        },
+    };
+    let timing = reproduce::reproduce_with(&exp, &out, shard, &workers)?;
     let what = if shard.is_some() { "shard finished; assemble with `microbot merge`" } else { "done" };
     eprintln!(
         "{what}: {} jobs ({} resumed) in {:.1} s on {} threads; outputs in {}",

@@ -13,9 +13,12 @@
 //! timing.json            wall-clock seconds (the only file that differs between runs)
 //! ```
 //!
-//! Each job is a pure function of the configuration and its (kind, seed): jobs run on a rayon
-//! pool of `run.threads` workers and the outputs are bit-identical whatever the thread count or
-//! the order in which jobs finish. A job whose file exists with the same configuration is not
+//! Each job is a pure function of the configuration and its (kind, seed): jobs run `run.threads`
+//! at a time — on threads of this process or each in a worker process of its own ([`Workers`])
+//! — and the outputs are bit-identical whatever the thread count, the workers or the order in
+//! which jobs finish. Worker processes exist because burn's autodiff keeps one process-wide graph
+//! registry behind a mutex that every recorded operation and every backward pass takes: two jobs
+//! training in one process contend on it (measured in docs/reproduction.md, *Wall time*). A job whose file exists with the same configuration is not
 //! run again, so an interrupted reproduction resumes where it stopped. `--shard I/N` runs only
 //! the jobs with index `≡ I−1 (mod N)`; [`merge`] assembles the shards' `jobs/` folders.
 //!
@@ -50,16 +53,111 @@ fn progress_style() -> ProgressStyle {
         .progress_chars("=> ")
 }
 
+/// Where the jobs of a run execute (the results are the same bits either way).
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub enum Workers {
+    /// On `run.threads` threads of this process.
+    #[default]
+    Threads,
+    /// Each job in a child process, `run.threads` at a time: `program` with `args`, then
+    /// `--run <dir> --job <name>` — a program that calls [`run_job_in`] for that folder and job
+    /// (the `microbot` program's hidden `job` subcommand). The child writes the job's files; this
+    /// process reads them back.
+    Processes {
+        /// The program to start (e.g. `std::env::current_exe()`).
+        program: std::path::PathBuf,
+        /// Its leading arguments (e.g. `["job"]`).
+        args: Vec<std::ffi::OsString>,
+    },
+}
+
 /// Run (or load) the given jobs, in parallel, writing each finished job under `dir/jobs/`;
 /// returns the results in job order and the timing. The folder is locked for the call
 /// ([`crate::fsio::lock_folder`]): a second run into it is refused.
 pub fn execute(exp: &Experiment, dir: &Path, jobs: &[Job]) -> Result<(Vec<JobResult>, Timing), ExperimentError> {
     let _lock = lock_folder(dir)?;
-    execute_locked(exp, dir, jobs)
+    execute_locked(exp, dir, jobs, &Workers::Threads)
+}
+
+/// Train, evaluate and save one job into the run folder `dir` (whose `config.toml` the caller
+/// has checked into `exp`), without taking the folder's lock: the worker-process side of
+/// [`Workers::Processes`], whose parent holds the lock. Progress is logged with `tracing` every
+/// 10 % of the episodes.
+pub fn run_job_in(exp: &Experiment, dir: &Path, job: &Job) -> Result<(), ExperimentError> {
+    let episodes = exp.config().training.episodes;
+    let start = Instant::now();
+    let tick = (episodes / 10).max(1);
+    let report = |done: u64| {
+        if done.is_multiple_of(tick) {
+            let secs = start.elapsed().as_secs_f64();
+            let eta = secs / done as f64 * (episodes - done) as f64;
+            tracing::info!(job = %job.name(), done, of = episodes, elapsed_s = secs.round(), eta_s = eta.round(), "training");
+        }
+    };
+    train_save(exp, dir, job, &report, start).map(|_| ())
+}
+
+/// Train and evaluate `job`, save its agent and its job file under `dir/jobs/`; returns the
+/// result, the seconds it took from `start` and the detector's cost.
+fn train_save(
+    exp: &Experiment,
+    dir: &Path,
+    job: &Job,
+    report: &dyn Fn(u64),
+    start: Instant,
+) -> Result<(JobResult, f64, Option<crate::jobs::DetectorCost>), ExperimentError> {
+    let (agent, result) = train_and_evaluate(job.clone(), exp, report)?;
+    let seconds = start.elapsed().as_secs_f64();
+    agent.save(&dir.join("jobs").join(job.name()))?;
+    let detector = agent.detector().map(|_| agent.detector_cost());
+    let file = JobFile {
+        format: JOB_FORMAT.into(),
+        config: fingerprint(exp.config()),
+        result: result.clone(),
+        seconds,
+        detector,
+    };
+    let json = serde_json::to_string(&file).expect("job results serialise");
+    write_atomic(&job_path(dir, job), json.as_bytes())?;
+    tracing::info!(job = %job.name(), seconds = seconds.round(), contexts = agent.n_contexts(), "finished");
+    Ok((result, seconds, detector))
+}
+
+/// Run job `job` in a worker process and read back what it wrote.
+fn run_in_process(
+    program: &Path,
+    args: &[std::ffi::OsString],
+    exp: &Experiment,
+    dir: &Path,
+    job: &Job,
+) -> Result<(JobResult, f64, Option<crate::jobs::DetectorCost>), ExperimentError> {
+    let status = std::process::Command::new(program)
+        .args(args)
+        .arg("--run")
+        .arg(dir)
+        .arg("--job")
+        .arg(job.name())
+        .stdin(std::process::Stdio::null())
+        .status()
+        .map_err(|source| ExperimentError::Io { path: program.to_path_buf(), source })?;
+    if !status.success() {
+        return Err(ExperimentError::Usage(format!("job {}: its worker process failed ({status})", job.name())));
+    }
+    load_job(dir, job, exp.config())?.ok_or_else(|| {
+        ExperimentError::Usage(format!(
+            "job {}: its worker process wrote no job file for this configuration",
+            job.name()
+        ))
+    })
 }
 
 /// [`execute`] with the folder's lock already held.
-fn execute_locked(exp: &Experiment, dir: &Path, jobs: &[Job]) -> Result<(Vec<JobResult>, Timing), ExperimentError> {
+fn execute_locked(
+    exp: &Experiment,
+    dir: &Path,
+    jobs: &[Job],
+    workers: &Workers,
+) -> Result<(Vec<JobResult>, Timing), ExperimentError> {
     let start = Instant::now();
     let cfg = exp.config();
     write_atomic(&dir.join("config.toml"), cfg.to_toml().as_bytes())?;
@@ -84,6 +182,13 @@ fn execute_locked(exp: &Experiment, dir: &Path, jobs: &[Job]) -> Result<(Vec<Job
                     t.detectors.extend(detector.map(|d| (job.name(), d)));
                     return Ok(result);
                 }
+                if let Workers::Processes { program, args } = workers {
+                    let (result, seconds, detector) = run_in_process(program, args, exp, dir, job)?;
+                    let mut t = timing.lock().expect("no panics while locked");
+                    t.jobs.push((job.name(), seconds));
+                    t.detectors.extend(detector.map(|d| (job.name(), d)));
+                    return Ok(result);
+                }
                 let bar = multi.add(ProgressBar::new(episodes));
                 bar.set_style(progress_style());
                 bar.set_prefix(job.name());
@@ -97,21 +202,8 @@ fn execute_locked(exp: &Experiment, dir: &Path, jobs: &[Job]) -> Result<(Vec<Job
                         tracing::info!(job = %job.name(), done, of = episodes, elapsed_s = secs.round(), eta_s = eta.round(), "training");
                     }
                 };
-                let (agent, result) = train_and_evaluate(job.clone(), exp, &report)?;
+                let (result, seconds, detector) = train_save(exp, dir, job, &report, job_start)?;
                 bar.finish_and_clear();
-                let seconds = job_start.elapsed().as_secs_f64();
-                agent.save(&dir.join("jobs").join(job.name()))?;
-                let detector = agent.detector().map(|_| agent.detector_cost());
-                let file = JobFile {
-                    format: JOB_FORMAT.into(),
-                    config: fingerprint(cfg),
-                    result: result.clone(),
-                    seconds,
-                    detector,
-                };
-                let json = serde_json::to_string(&file).expect("job results serialise");
-                write_atomic(&job_path(dir, job), json.as_bytes())?;
-                tracing::info!(job = %job.name(), seconds = seconds.round(), contexts = agent.n_contexts(), "finished");
                 let mut t = timing.lock().expect("no panics while locked");
                 t.jobs.push((job.name(), seconds));
                 t.detectors.extend(detector.map(|d| (job.name(), d)));
@@ -143,8 +235,18 @@ pub fn assemble(exp: &Experiment, dir: &Path, results: &[JobResult], timing: &Ti
 /// The whole reproduction: every job, then the outputs. With a shard, only that shard's jobs
 /// (assemble them with [`merge`]).
 pub fn reproduce(exp: &Experiment, dir: &Path, shard: Option<Shard>) -> Result<Timing, ExperimentError> {
+    reproduce_with(exp, dir, shard, &Workers::Threads)
+}
+
+/// [`reproduce`] with the jobs on the given [`Workers`].
+pub fn reproduce_with(
+    exp: &Experiment,
+    dir: &Path,
+    shard: Option<Shard>,
+    workers: &Workers,
+) -> Result<Timing, ExperimentError> {
     let _lock = lock_folder(dir)?;
-    let (results, timing) = execute_locked(exp, dir, &shard::jobs(exp, shard))?;
+    let (results, timing) = execute_locked(exp, dir, &shard::jobs(exp, shard), workers)?;
     if shard.is_none() {
         assemble(exp, dir, &results, &timing)?;
     } else {

@@ -1,0 +1,73 @@
+//! `microbot reproduce --workers processes|threads`: each job in a worker process of its own
+//! (`microbot job`, hidden) or on threads of one process — the same bytes either way, and a
+//! worker's failure is reported.
+
+mod common;
+use common::microbot;
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("microbot-workers-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The tiny run with two worker processes and with two threads: every CSV, `summary.json`,
+/// figure and movie is the same file; no job is counted as resumed.
+#[test]
+fn worker_processes_and_threads_write_the_same_bytes() {
+    let config = scratch("config").join("tiny.toml");
+    std::fs::write(&config, include_str!("../../experiments/tests/data/tiny.toml")).unwrap();
+    let (p, t) = (scratch("processes"), scratch("threads"));
+    for (dir, workers) in [(&p, "processes"), (&t, "threads")] {
+        let args = ["reproduce", "--config", config.to_str().unwrap(), "--threads", "2", "--workers", workers];
+        let (code, _, err) = microbot(&[&args[..], &["--out", dir.to_str().unwrap()]].concat(), "");
+        assert_eq!(code, 0, "{workers}: {err}");
+        assert!(err.contains("6 jobs (0 resumed)"), "{workers}: {err}");
+    }
+    for f in [
+        "fig3a.csv",
+        "fig3b.csv",
+        "fig4a.csv",
+        "fig4b.csv",
+        "fig5.csv",
+        "summary.json",
+        "fig3a.svg",
+        "fig4b.svg",
+        "movie3.svg",
+    ] {
+        assert!(std::fs::read(p.join(f)).unwrap() == std::fs::read(t.join(f)).unwrap(), "{f} differs");
+    }
+    assert!(p.join("jobs/oracle-s0/ctx1.json").is_file(), "the worker saved the agent");
+
+    // The baselines a worker saved replay and film like any agent: the oracle is told each
+    // test segment's medium, so its context follows the schedule with zero delay.
+    let run = p.to_str().unwrap();
+    let (code, out, err) = microbot(&["evaluate", "--run", run, "--job", "oracle-s0", "--test", "fig4b"], "");
+    assert_eq!(code, 0, "{err}");
+    let mut context_of = std::collections::BTreeMap::new();
+    for row in out.lines().skip(1) {
+        let cells: Vec<&str> = row.split(',').collect();
+        let (medium, context) = (cells[1].to_string(), cells[3].to_string());
+        assert_eq!(context_of.entry(medium).or_insert(context.clone()), &context, "{row}");
+    }
+    assert_eq!(context_of.len(), 2, "both media met, each acted in by its own context: {context_of:?}");
+    let contexts: std::collections::BTreeSet<_> = context_of.values().collect();
+    assert_eq!(contexts.len(), 2, "{context_of:?}");
+    let movie = p.join("single.svg");
+    let args = ["animate", "--run", run, "--job", "single-s0", "--test", "fig4b", "--steps", "20"];
+    let (code, _, err) = microbot(&[&args[..], &["--out", movie.to_str().unwrap()]].concat(), "");
+    assert_eq!(code, 0, "{err}");
+    assert!(std::fs::read_to_string(&movie).unwrap().contains("<animate"), "a movie of the single policy");
+}
+
+/// `microbot job` refuses a job its run folder does not have, on one line.
+#[test]
+fn a_worker_names_a_job_the_run_does_not_have() {
+    let dir = scratch("job");
+    std::fs::write(dir.join("config.toml"), include_str!("../../experiments/tests/data/tiny.toml")).unwrap();
+    let (code, out, err) = microbot(&["job", "--run", dir.to_str().unwrap(), "--job", "cd-s7"], "");
+    assert_ne!(code, 0);
+    assert!(out.is_empty() && err.trim_end().lines().count() == 1, "{err}");
+    assert!(err.contains("cd-s7") && err.contains("not a job"), "{err}");
+}
