@@ -66,7 +66,7 @@ pub fn write(dir: &Path, s: &Summary, exp: &Experiment, timing: Option<&Timing>)
         let per_job: f64 = t.jobs.iter().map(|j| j.1).sum::<f64>() / t.jobs.len().max(1) as f64;
         let _ = writeln!(
             r,
-            "**Wall time**: {:.1} min for everything on {} worker thread(s) ({} jobs, {:.0} s per job on average{}).\n",
+            "**Wall time**: {:.1} min for everything with {} jobs at a time ({} jobs, {:.0} s per job on average{}).\n",
             t.total_seconds / 60.0,
             t.threads,
             t.jobs.len(),
