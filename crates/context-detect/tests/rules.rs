@@ -239,3 +239,41 @@ fn piecewise_streams_are_segmented_and_recurring_contexts_reidentified() {
         assert!((t + 1) as f64 <= 1.6 * predicted + 5.0 && (t + 1) as f64 >= 0.6 * predicted);
     }
 }
+
+/// A stream without inputs (each context's model a Gaussian of the bivariate target,
+/// [`LinearGaussian::gaussian`]): regimes A, B, A, B, C differing in the mean of one target (B:
+/// 5 σ) or in the spread of the other (C: 5×) — every change is detected once, within 60 steps,
+/// A and B are re-identified when they recur, C opens a third context, and no alarm fires inside
+/// a segment. (With B's shift at 2.7 σ this stream's A → B changes went undetected: `ℓ_new`
+/// sits κ = 2 standard deviations away in *every* dimension, so one shifted target of two
+/// barely beats it.)
+#[test]
+fn an_input_free_stream_is_segmented_by_mean_and_by_variance() {
+    // (mean of y₁, sd of y₁, mean of y₂, sd of y₂) per regime.
+    let regimes = [[0.0, 0.3, 1.0, 0.3], [1.5, 0.3, 1.0, 0.3], [0.0, 0.3, 1.0, 1.5]];
+    let schedule = [0usize, 1, 0, 1, 2];
+    let seg = 2000;
+    let proto = LinearGaussian::gaussian(2, LinearParams::default().check().unwrap()).unwrap();
+    let params = DetectorParams { min_samples: 500, threshold: 50.0, ..DetectorParams::default() };
+    let mut det = Detector::new(params.check().unwrap(), proto).unwrap();
+    let mut rng = Pcg64::seed_from_u64(5);
+    let mut events = vec![];
+    for (s, &r) in schedule.iter().enumerate() {
+        for t in 0..seg {
+            let z: [f64; 2] = [StandardNormal.sample(&mut rng), StandardNormal.sample(&mut rng)];
+            let g = regimes[r];
+            let y = [g[0] + g[1] * z[0], g[2] + g[3] * z[1]];
+            let e = det.observe(&[], &y).unwrap();
+            if e != Event::Stay {
+                events.push((s, t, e, det.current()));
+            }
+        }
+    }
+    assert_eq!(det.n_contexts(), 3, "{events:?}");
+    assert_eq!(events.len(), 4, "one detection per change: {events:?}");
+    for (i, &(s, t, _, current)) in events.iter().enumerate() {
+        assert_eq!(s, i + 1, "{events:?}");
+        assert!(t < 60, "change {} detected {t} steps late", i + 1);
+        assert_eq!(current, schedule[s], "regime {} is context {}: {events:?}", schedule[s], schedule[s]);
+    }
+}

@@ -2,7 +2,8 @@
 //!
 //! Each row is one transition: the `--x` columns are the model inputs, the `--y` columns the
 //! targets; one [`LinearGaussian`] partial model (polynomial features of degree `--degree`) per
-//! context. Output: CSV `step,context,event,w_max`, one row per input row (`step` counts rows
+//! context. Without `--x` the stream has no inputs and each context's model is a Gaussian of
+//! the targets ([`LinearGaussian::gaussian`]: mean and per-target variance learned online). Output: CSV `step,context,event,w_max`, one row per input row (`step` counts rows
 //! from 1), `event` ∈ {`none`, `switch`, `new`}, `context` the active context after that row
 //! (the first is 0), `w_max` the largest CUSUM statistic after it.
 
@@ -20,9 +21,10 @@ pub struct Args {
     /// CSV file with a header, or `-` for standard input.
     #[arg(long)]
     input: String,
-    /// Input columns, comma-separated (e.g. L1,L2,a1,a2).
+    /// Input columns, comma-separated (e.g. L1,L2,a1,a2). Omit it for a stream without inputs:
+    /// each context's model is then a Gaussian of the --y columns.
     #[arg(long)]
-    x: String,
+    x: Option<String>,
     /// Target columns, comma-separated (e.g. reward).
     #[arg(long)]
     y: String,
@@ -55,12 +57,18 @@ fn names(list: &str) -> Vec<String> {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let Args { input, x, y, likelihood_on, threshold, kappa, min_samples, sigma_max, degree } = args;
     let params = DetectorParams { threshold, kappa, min_samples, sigma_max, ..DetectorParams::default() };
+    let x = match x.as_deref().map(names) {
+        Some(list) if list.is_empty() => {
+            anyhow::bail!("--x and --y must each name at least one column (omit --x for a stream without inputs)")
+        }
+        Some(list) => list,
+        None => vec![],
+    };
     params.check()?;
     if degree > 8 {
         anyhow::bail!("--degree must be at most 8, got {degree}");
     }
-    let spec =
-        DetectSpec { x: names(&x), y: names(&y), likelihood_on: likelihood_on.map(|l| names(&l)), degree, params };
+    let spec = DetectSpec { x, y: names(&y), likelihood_on: likelihood_on.map(|l| names(&l)), degree, params };
     spec.detector()?;
     let table = csvio::read_table(&input)?;
     crate::print_stdout(&events_csv(&spec, &table)?)
@@ -69,13 +77,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 /// Options of `microbot detect` (the detector's own are in [`DetectorParams`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct DetectSpec {
-    /// Input column names.
+    /// Input column names (none: a stream without inputs, each context's model a Gaussian of
+    /// the targets).
     pub x: Vec<String>,
     /// Target column names.
     pub y: Vec<String>,
     /// Target columns that enter the likelihood (default: all of `y`).
     pub likelihood_on: Option<Vec<String>>,
-    /// Polynomial degree of the features.
+    /// Polynomial degree of the features (no effect without inputs).
     pub degree: usize,
     /// Detector parameters (`likelihood_on` is filled from the column names).
     pub params: DetectorParams,
@@ -124,8 +133,8 @@ fn columns(table: &Table, flag: &'static str, names: &[String]) -> Result<Vec<us
 }
 
 impl DetectSpec {
-    /// The detector this spec describes, before any row is read: the column lists are non-empty
-    /// and name no column twice, `likelihood_on` names `y` columns, and the feature map's size
+    /// The detector this spec describes, before any row is read: `y` names at least one column,
+    /// neither list names a column twice, `likelihood_on` names `y` columns, and the feature map's size
     /// is within [`context_detect::MAX_FEATURES`] (counted, not allocated).
     ///
     /// ```
@@ -140,8 +149,8 @@ impl DetectSpec {
     /// assert_eq!(spec.detector().unwrap_err().to_string(), "--x: column `u` is named twice (items 1 and 2)");
     /// ```
     pub fn detector(&self) -> Result<Detector<LinearGaussian>, DetectCliError> {
-        if self.x.is_empty() || self.y.is_empty() {
-            return Err(DetectCliError::Usage("--x and --y must each name at least one column".into()));
+        if self.y.is_empty() {
+            return Err(DetectCliError::Usage("--y must name at least one column".into()));
         }
         let mut y_index = std::collections::HashMap::new();
         for (flag, names) in [("--x", &self.x), ("--y", &self.y)] {
@@ -173,8 +182,12 @@ impl DetectSpec {
                 .collect::<Result<Vec<_>, _>>()?;
             params.likelihood_on = Some(dims);
         }
-        let features = Features::Polynomial { degree: self.degree };
-        let proto = LinearGaussian::new(self.x.len(), self.y.len(), features, LinearValidParams::default())?;
+        let proto = if self.x.is_empty() {
+            LinearGaussian::gaussian(self.y.len(), LinearValidParams::default())?
+        } else {
+            let features = Features::Polynomial { degree: self.degree };
+            LinearGaussian::new(self.x.len(), self.y.len(), features, LinearValidParams::default())?
+        };
         Ok(Detector::new(params.check()?, proto)?)
     }
 }

@@ -47,6 +47,43 @@ fn detect_finds_medium_changes_in_a_robot_stream() {
     assert!((5001..=5040).contains(&events[1].0), "{events:?}");
 }
 
+/// A stream without inputs (no `--x`): a level that steps from 0 to 1 at row 801 and back at row
+/// 1601, noise 0.2 (a 5 σ shift). Each context's model is a Gaussian of the target; the first
+/// change opens context 1 within a few rows, the return re-selects context 0.
+#[test]
+fn detect_segments_a_stream_without_inputs() {
+    let mut csv = String::from("level\n");
+    let mut s = 7u64;
+    let mut uniform = || {
+        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((s >> 11) as f64) / ((1u64 << 53) as f64)
+    };
+    for t in 0..2400 {
+        // A sum of 12 uniforms less 6 is close to a standard normal.
+        let z: f64 = (0..12).map(|_| uniform()).sum::<f64>() - 6.0;
+        let level = if (800..1600).contains(&t) { 1.0 } else { 0.0 };
+        csv.push_str(&format!("{}\n", level + 0.2 * z));
+    }
+    let args = ["detect", "--input", "-", "--y", "level", "--min-samples", "200", "--threshold", "20"];
+    let (code, out, err) = microbot(&args, &csv);
+    assert_eq!(code, 0, "{err}");
+    let events: Vec<Vec<String>> = out
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_string).collect::<Vec<_>>())
+        .filter(|r| r[2] != "none")
+        .collect();
+    assert_eq!(events.len(), 2, "{events:?}");
+    let step = |i: usize| events[i][0].parse::<usize>().unwrap();
+    assert_eq!((events[0][1].as_str(), events[0][2].as_str()), ("1", "new"), "{events:?}");
+    assert_eq!((events[1][1].as_str(), events[1][2].as_str()), ("0", "switch"), "{events:?}");
+    assert!((801..=810).contains(&step(0)) && (1601..=1610).contains(&step(1)), "{events:?}");
+    // `--x` given but naming nothing is a mistake, not a stream without inputs.
+    let (code, _, err) = microbot(&["detect", "--input", "-", "--x", " ", "--y", "level"], &csv);
+    assert_ne!(code, 0);
+    assert!(err.contains("omit --x"), "{err}");
+}
+
 /// Unknown columns and bad options give one line on standard error and a non-zero exit.
 #[test]
 fn detect_bad_input_is_one_line() {

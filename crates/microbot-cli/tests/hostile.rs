@@ -200,7 +200,9 @@ fn detect_refuses_hostile_input() {
         (vec!["detect", "--input", "/no/such.csv", "--x", "a", "--y", "b"], "", vec!["/no/such.csv"]),
         (vec!["detect", "--input", "-", "--x", "a", "--y", "b"], "a,b,a\n1,2,3\n", vec!["`a` is named twice"]),
         (vec!["detect", "--input", "-", "--x", "a", "--y", "b"], "a,b\n1,nan\n", vec!["line 2, column `b`"]),
-        (vec!["detect", "--input", "-", "--y", "b"], csv, vec!["required", "--x"]),
+        // --x may be left out (a stream without inputs); --y may not.
+        (vec!["detect", "--input", "-", "--x", "a"], csv, vec!["required", "--y"]),
+        (vec!["detect", "--input", "-", "--y", "c"], csv, vec!["column `c`", "--y"]),
     ];
     for (args, stdin, needles) in &cases {
         refused(&dir, args, stdin, needles);

@@ -181,6 +181,8 @@ impl std::fmt::Debug for LinearGaussian {
 
 impl LinearGaussian {
     /// A fresh model (the prior) for `inputs`-dimensional `x` and `outputs`-dimensional `y`.
+    /// With `inputs = 0` every feature map is the constant `φ = (1)`: see
+    /// [`LinearGaussian::gaussian`].
     pub fn new(
         inputs: usize,
         outputs: usize,
@@ -188,8 +190,8 @@ impl LinearGaussian {
         params: LinearValidParams,
     ) -> Result<Self, DetectError> {
         let bad = |field, reason: String| Err(DetectError::InvalidParam { field, reason });
-        if inputs == 0 || outputs == 0 {
-            return bad("inputs", format!("inputs and outputs must be ≥ 1, got {inputs} and {outputs}"));
+        if outputs == 0 {
+            return bad("outputs", "a model needs ≥ 1 output".into());
         }
         let params = *params.params();
         let too_many = |what: &str, p: usize| {
@@ -263,6 +265,29 @@ impl LinearGaussian {
             }),
             chol: Refactor::new(p, outputs),
         })
+    }
+
+    /// A model of a stream without inputs: each of the `outputs` targets is Gaussian,
+    /// `y_j ~ N(μ_j, σ_j²)`, with the mean learned as the one weight on `φ = (1)` and the
+    /// variance from the residuals (the formulas of the module documentation with `p = 1`:
+    /// `μ_j = Σ y_j / (n + λ₀)`, predictive variance `σ_j² (1 + 1/(n + λ₀))`). The targets are
+    /// independent given the context (a diagonal covariance, the detector's likelihood).
+    /// Observe it with an empty `x`.
+    ///
+    /// ```
+    /// use context_detect::{LinearGaussian, LinearValidParams, PartialModel};
+    /// let mut m = LinearGaussian::gaussian(2, LinearValidParams::default()).unwrap();
+    /// for k in 0..1000 {
+    ///     let e = if k % 2 == 0 { 0.5 } else { -0.5 };
+    ///     m.observe(&[], &[3.0 + e, -1.0 + 2.0 * e]);
+    /// }
+    /// let (mut mu, mut var) = ([0.0; 2], [0.0; 2]);
+    /// m.predict(&[], &mut mu, &mut var);
+    /// assert!((mu[0] - 3.0).abs() < 1e-2 && (mu[1] + 1.0).abs() < 1e-2);
+    /// assert!((var[0] - 0.25).abs() < 1e-2 && (var[1] - 1.0).abs() < 1e-2);
+    /// ```
+    pub fn gaussian(outputs: usize, params: LinearValidParams) -> Result<Self, DetectError> {
+        Self::new(0, outputs, Features::Raw, params)
     }
 
     /// Number of features `p`.

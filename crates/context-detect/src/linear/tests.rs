@@ -72,3 +72,42 @@ fn noise_variance_is_estimated_from_residuals() {
     }
     assert_abs_diff_eq!(m.noise_variance(0), 0.04, epsilon = 0.002);
 }
+
+/// Without inputs the model is a Gaussian of the targets with the closed-form posterior of
+/// `p = 1`: `Λ = λ₀ + n`, mean `Σy / (λ₀ + n)`, residual sum `Σy² − (Σy)² / (λ₀ + n)` (so
+/// `σ² = S / n`), predictive variance `σ² (1 + 1/Λ)` — per output, independently. Forgetting a
+/// pair gives back the fit without it.
+#[test]
+fn an_input_free_model_is_the_gaussian_of_its_targets() {
+    let params = LinearValidParams::default();
+    let lambda0 = params.params().prior_precision;
+    let mut m = LinearGaussian::gaussian(2, params).unwrap();
+    assert_eq!((m.input_dim(), m.output_dim(), m.feature_dim()), (0, 2, 1));
+    let ys: Vec<[f64; 2]> = (0..400).map(|k| [2.0 + (k as f64 * 0.7).sin(), -3.0 * (k as f64 * 0.3).cos()]).collect();
+    for y in &ys {
+        m.observe(&[], y);
+    }
+    let (mut mu, mut var) = ([0.0; 2], [0.0; 2]);
+    m.predict(&[], &mut mu, &mut var);
+    let n = ys.len() as f64;
+    let lam = lambda0 + n;
+    for j in 0..2 {
+        let (s1, s2) = (ys.iter().map(|y| y[j]).sum::<f64>(), ys.iter().map(|y| y[j] * y[j]).sum::<f64>());
+        let sigma2 = (s2 - s1 * s1 / lam) / n;
+        assert_abs_diff_eq!(mu[j], s1 / lam, epsilon = 1e-9);
+        assert_abs_diff_eq!(var[j], sigma2 * (1.0 + 1.0 / lam), epsilon = 1e-9);
+    }
+    let mut without_last = LinearGaussian::gaussian(2, params).unwrap();
+    for y in &ys[..ys.len() - 1] {
+        without_last.observe(&[], y);
+    }
+    m.forget(&[], &ys[ys.len() - 1]);
+    let (mut mu2, mut var2) = ([0.0; 2], [0.0; 2]);
+    without_last.predict(&[], &mut mu2, &mut var2);
+    m.predict(&[], &mut mu, &mut var);
+    for j in 0..2 {
+        assert_abs_diff_eq!(mu[j], mu2[j], epsilon = 1e-9);
+        assert_abs_diff_eq!(var[j], var2[j], epsilon = 1e-9);
+    }
+    assert!(LinearGaussian::gaussian(0, params).is_err(), "a model needs an output");
+}
