@@ -197,7 +197,6 @@ impl StudyOutcome {
             StudyOutcome::Crossing(rows) => crossing::draw(dir, rows),
             StudyOutcome::Noise(rows) => {
                 let d = |f: fn(&DetectionColumns) -> Option<f64>| rows.iter().map(|r| f(&r.detection)).collect();
-                let switches = rows.first().map_or(0, |r| r.detection.switches);
                 let kinds: Vec<&str> =
                     rows.first().map_or(vec![], |r| r.reward_per_step.iter().map(|(k, _)| k.as_str()).collect());
                 let media: Vec<&str> = kinds.iter().filter_map(|k| k.strip_suffix("_specialist")).collect();
@@ -210,35 +209,17 @@ impl StudyOutcome {
                         (words, crate::plot::kind_colour(k, &media), values)
                     })
                     .collect();
-                let panels = vec![
-                    Panel {
-                        y: "detection delay (action steps)".into(),
-                        lines: vec![
-                            ("median delay".into(), blue, d(|c| c.delay_median)),
-                            ("longest delay".into(), grey, d(|c| c.delay_max)),
-                        ],
-                        integer: true,
-                    },
-                    Panel {
-                        y: format!("missed switches (of {switches})"),
-                        lines: vec![(
-                            "switches missed".into(),
-                            blue,
-                            rows.iter().map(|r| Some(r.detection.missed as f64)).collect(),
-                        )],
-                        integer: true,
-                    },
-                    Panel {
-                        y: "false alarms per 10⁴ steps".into(),
-                        lines: vec![(
-                            "false alarms".into(),
-                            blue,
-                            rows.iter().map(|r| finite(r.detection.false_alarms_per_1e4)).collect(),
-                        )],
-                        integer: false,
-                    },
-                    Panel { y: "reward per step (L)".into(), lines: rewards, integer: false },
-                ];
+                let delay = Panel {
+                    y: "detection delay (action steps)".into(),
+                    lines: vec![
+                        ("median delay".into(), blue, d(|c| c.delay_median)),
+                        ("longest delay".into(), grey, d(|c| c.delay_max)),
+                    ],
+                    integer: true,
+                };
+                let [missed, alarms] = miss_and_alarm_panels(rows.iter().map(|r| &r.detection), "false alarms");
+                let reward = Panel { y: "reward per step (L)".into(), lines: rewards, integer: false };
+                let panels = vec![delay, missed, alarms, reward];
                 let xs: Vec<f64> = rows.iter().map(|r| r.kt).collect();
                 let note = "Detection figures of the detecting agents (all seeds pooled); reward per step: mean over seeds and test steps.";
                 draw_sweep(
@@ -251,51 +232,34 @@ impl StudyOutcome {
                 )
             }
             StudyOutcome::Similar { rows, parameter_name } => {
-                let panels = vec![
-                    Panel {
-                        y: "detection delay (action steps)".into(),
-                        lines: vec![
-                            (
-                                "median delay (measured)".into(),
-                                blue,
-                                rows.iter().map(|r| r.detection.delay_median).collect(),
-                            ),
-                            (
-                                "CUSUM prediction h / D".into(),
-                                grey,
-                                rows.iter().map(|r| r.cusum_delay_h_over_llr).collect(),
-                            ),
-                        ],
-                        integer: false,
-                    },
-                    Panel {
-                        y: format!("missed switches (of {})", rows.first().map_or(0, |r| r.detection.switches)),
-                        lines: vec![(
-                            "switches missed".into(),
+                let delay = Panel {
+                    y: "detection delay (action steps)".into(),
+                    lines: vec![
+                        (
+                            "median delay (measured)".into(),
                             blue,
-                            rows.iter().map(|r| Some(r.detection.missed as f64)).collect(),
-                        )],
-                        integer: true,
-                    },
-                    Panel {
-                        y: "false alarms per 10⁴ steps".into(),
-                        lines: vec![(
-                            "false alarms before the switch".into(),
-                            blue,
-                            rows.iter().map(|r| finite(r.detection.false_alarms_per_1e4)).collect(),
-                        )],
-                        integer: false,
-                    },
-                    Panel {
-                        y: "log-likelihood ratio per step D (nats)".into(),
-                        lines: vec![(
-                            "D after the switch".into(),
-                            blue,
-                            rows.iter().map(|r| finite(r.llr_per_step)).collect(),
-                        )],
-                        integer: false,
-                    },
-                ];
+                            rows.iter().map(|r| r.detection.delay_median).collect(),
+                        ),
+                        (
+                            "CUSUM prediction h / D".into(),
+                            grey,
+                            rows.iter().map(|r| r.cusum_delay_h_over_llr).collect(),
+                        ),
+                    ],
+                    integer: false,
+                };
+                let [missed, alarms] =
+                    miss_and_alarm_panels(rows.iter().map(|r| &r.detection), "false alarms before the switch");
+                let llr = Panel {
+                    y: "log-likelihood ratio per step D (nats)".into(),
+                    lines: vec![(
+                        "D after the switch".into(),
+                        blue,
+                        rows.iter().map(|r| finite(r.llr_per_step)).collect(),
+                    )],
+                    integer: false,
+                };
+                let panels = vec![delay, missed, alarms, llr];
                 let xs: Vec<f64> = rows.iter().map(|r| r.parameter).collect();
                 let note = "Detection figures of the detecting agents (all seeds and initial states pooled).";
                 draw_sweep(
@@ -373,6 +337,33 @@ struct Panel {
     lines: Vec<(String, RGBColor, Vec<Option<f64>>)>,
     /// The quantity is a whole number (steps, counts): integer ticks only.
     integer: bool,
+}
+
+/// The two panels every detection sweep draws from the detecting agents' pooled detection
+/// figures: switches missed (of all switches) and false alarms per 10⁴ steps (its legend
+/// `alarms`).
+fn miss_and_alarm_panels<'a>(
+    detection: impl Iterator<Item = &'a DetectionColumns> + Clone,
+    alarms: &str,
+) -> [Panel; 2] {
+    let blue = crate::plot::CD_COLOUR;
+    let switches = detection.clone().next().map_or(0, |d| d.switches);
+    [
+        Panel {
+            y: format!("missed switches (of {switches})"),
+            lines: vec![("switches missed".into(), blue, detection.clone().map(|d| Some(d.missed as f64)).collect())],
+            integer: true,
+        },
+        Panel {
+            y: "false alarms per 10⁴ steps".into(),
+            lines: vec![(
+                alarms.into(),
+                blue,
+                detection.map(|d| Some(d.false_alarms_per_1e4).filter(|v| v.is_finite())).collect(),
+            )],
+            integer: false,
+        },
+    ]
 }
 
 /// A sweep's figure: one panel per quantity stacked over a shared logarithmic x axis (a swept 0
