@@ -24,7 +24,7 @@ fn bench(c: &mut Criterion) {
         models.push(m);
     }
     let params =
-        DetectorParams { min_samples: 100, threshold: 1e12, sigma_max: f64::INFINITY, ..DetectorParams::default() };
+        DetectorParams { min_samples: 100, threshold: 1e12, sigma_max: f64::INFINITY, ..DetectorParams::mbcd() };
     let mut det = Detector::with_models(params.check().unwrap(), proto, models).unwrap();
     let mut k = 0;
     c.bench_function("observe_k4_in4_out1_deg3", |b| {

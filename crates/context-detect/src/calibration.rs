@@ -69,7 +69,7 @@ impl<F: FnMut(&mut Pcg64, &mut [f64], &mut [f64])> Stream for F {
 /// ```
 /// use context_detect::{calibration, Detector, DetectorParams, FixedGaussian};
 /// use rand_distr::{Distribution, StandardNormal};
-/// let params = DetectorParams { threshold: 3.0, density_floor: None, kappa: 1e3, ..DetectorParams::default() };
+/// let params = DetectorParams { threshold: 3.0, density_floor: None, kappa: 1e3, ..DetectorParams::mbcd() };
 /// let make = || {
 ///     let a = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
 ///     Detector::with_models(params.clone().check().unwrap(), a.clone(), vec![a, FixedGaussian::new(1, vec![1.0], vec![1.0]).unwrap()]).unwrap()

@@ -23,7 +23,28 @@
 //! that recurs is re-selected.
 //!
 //! Without the floor and with exact models this is Page's CUSUM on log-likelihood ratios:
-//! false-alarm run length `≥ e^h` (Lorden), mean delay `≈ h / KL` (see [`crate::calibration`]).
+//! false-alarm run length `≥ e^h` (Lorden), mean delay `≈ h / KL` (see [`crate::calibration`]);
+//! for `W_new` the bound is `e^{θ* h}` with the tilt root `θ*` of [`crate::tradeoff`].
+//!
+//! Two options make it fit a stream one knows nothing about (both on by default, off in
+//! [`DetectorParams::mbcd`]):
+//!
+//! * **`standardise`** — every likelihood is measured in units of each target's running standard
+//!   deviation `s_j` (Welford, over every observation before the current one): with
+//!   `r_j = (y_j − μ_j)/s_j` and `ṽ_j = σ_j²/s_j² + ε`, `ℓ = log(N(r; 0, ṽ) + φ)`. Differences
+//!   `ℓ_k − ℓ_c` are unchanged where `ε` and `φ` do not matter; what changes is that `ε` and `φ`
+//!   are now fractions of the stream's own scale, so multiplying the stream by any constant
+//!   changes nothing.
+//! * **`forget_after_change`** — the old model forgets the transitions from the estimated change
+//!   point `change_at` on (at most `forget_on_switch`), rather than always the last
+//!   `forget_on_switch`: on segments shorter than that the fixed rule would empty the model, and
+//!   the context could never be recognised when it recurs.
+//! * **`hold_while_suspect`** — while any statistic is above zero, the transitions are held back
+//!   from the current model (at most `forget_on_switch`; a full buffer commits its oldest). When
+//!   every statistic is back at zero they are committed to it; on a switch, those before
+//!   `change_at` go to the old model and the rest to the context switched to. A young model
+//!   that learned every transition at once would absorb the very change it should detect: its
+//!   mean moves toward the new level and its variance inflates, and the evidence stops growing.
 
 use crate::params::DetectorValidParams;
 use crate::{DetectError, DetectorParams, PartialModel};
@@ -94,7 +115,7 @@ impl Statistics<'_> {
 /// ```
 /// use context_detect::{Detector, DetectorParams, Event, FixedGaussian};
 /// // Two known contexts, N(0, 1) (current) and N(3, 1); a stream from the second.
-/// let params = DetectorParams { threshold: 10.0, density_floor: None, ..DetectorParams::default() };
+/// let params = DetectorParams { threshold: 10.0, density_floor: None, ..DetectorParams::mbcd() };
 /// let proto = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
 /// let mut det = Detector::with_models(params.check().unwrap(), proto.clone(), vec![proto, FixedGaussian::new(1, vec![3.0], vec![1.0]).unwrap()]).unwrap();
 /// let mut events = vec![];
@@ -138,6 +159,47 @@ struct Cusum {
     /// was last zero (0 while it has not left zero since the start).
     since_zero: Vec<u64>,
     since_zero_new: u64,
+    /// Running moments of every target (used only with `standardise`; empty in states saved
+    /// before the option existed).
+    #[serde(default)]
+    scale: Scale,
+    /// Transitions held back from the current model while a statistic is above zero (x then y,
+    /// flat, oldest first; `hold_while_suspect`).
+    #[serde(default)]
+    held: Vec<f64>,
+    #[serde(default)]
+    held_len: usize,
+}
+
+/// Welford's running mean and sum of squared deviations of each target.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+struct Scale {
+    n: u64,
+    mean: Vec<f64>,
+    m2: Vec<f64>,
+}
+
+impl Scale {
+    fn new(dims: usize) -> Self {
+        Self { n: 0, mean: vec![0.0; dims], m2: vec![0.0; dims] }
+    }
+
+    fn push(&mut self, y: &[f64]) {
+        self.n += 1;
+        let n = self.n as f64;
+        for ((m, m2), &v) in self.mean.iter_mut().zip(&mut self.m2).zip(y) {
+            let d = v - *m;
+            *m += d / n;
+            *m2 += d * (v - *m);
+        }
+    }
+
+    /// The sample variance of target `j`, or 1 while it is not yet positive (fewer than two
+    /// observations, or a constant so far).
+    fn variance(&self, j: usize) -> f64 {
+        let v = if self.n >= 2 { self.m2[j] / (self.n - 1) as f64 } else { 0.0 };
+        if v > 0.0 && v.is_finite() { v } else { 1.0 }
+    }
 }
 
 /// The whole state of a [`Detector`] (serde), its models converted to a serialisable form `S`
@@ -162,7 +224,7 @@ impl<M: PartialModel + Clone> Detector<M> {
     /// ```
     /// use context_detect::{Detector, DetectorParams, Features, LinearGaussian, LinearParams};
     /// let proto = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default().check().unwrap()).unwrap();
-    /// let mut det = Detector::new(DetectorParams { min_samples: 1, ..DetectorParams::default() }.check().unwrap(), proto).unwrap();
+    /// let mut det = Detector::new(DetectorParams { min_samples: 1, ..DetectorParams::mbcd() }.check().unwrap(), proto).unwrap();
     /// det.observe(&[0.5], &[1.0]).unwrap();
     /// let json = serde_json::to_string(&det.state(LinearGaussian::state)).unwrap();
     /// let restore = |s| LinearGaussian::from_state(s, Features::Raw);
@@ -207,7 +269,21 @@ impl<M: PartialModel + Clone> Detector<M> {
         {
             return bad("the buffer of recent transitions does not match forget_on_switch".into());
         }
+        if state.cusum.held.len() != state.cusum.held_len * (det.prototype.input_dim() + det.prototype.output_dim())
+            || state.cusum.held_len > det.params.params().forget_on_switch
+        {
+            return bad("the held transitions do not match their count or forget_on_switch".into());
+        }
+        let fresh_scale = det.cusum.scale.clone();
         det.cusum = state.cusum;
+        let dy = det.prototype.output_dim();
+        let scale = &det.cusum.scale;
+        if scale.mean.len() != dy || scale.m2.len() != dy {
+            if scale.n != 0 {
+                return bad(format!("running moments of {} targets, the models have {dy}", scale.mean.len()));
+            }
+            det.cusum.scale = fresh_scale;
+        }
         Ok(det)
     }
 }
@@ -260,6 +336,9 @@ impl<M: PartialModel + Clone> Detector<M> {
                 steps: 0,
                 since_zero: vec![0; k],
                 since_zero_new: 0,
+                scale: Scale::new(dy),
+                held: Vec::with_capacity(cap * (dx + dy)),
+                held_len: 0,
             },
             dims,
             mean: vec![0.0; dy],
@@ -314,12 +393,15 @@ impl<M: PartialModel + Clone> Detector<M> {
 
     /// As [`Self::log_lik`], for the prediction already in `self.mean`, `self.var`.
     fn log_lik_of_prediction(&self, y: &[f64]) -> (f64, f64) {
-        let eps = self.params.params().variance_epsilon;
+        let raw = self.params.params();
+        let eps = raw.variance_epsilon;
         let (mut quad, mut logdet) = (0.0, 0.0);
         for &j in &self.dims {
-            let v = self.var[j] + eps;
+            // In units of s_j when standardising: r²/s² over σ²/s² + ε.
+            let s2 = if raw.standardise { self.cusum.scale.variance(j) } else { 1.0 };
+            let v = self.var[j] / s2 + eps;
             let r = y[j] - self.mean[j];
-            quad += r * r / v;
+            quad += r * r / s2 / v;
             logdet += v.ln();
         }
         let d = self.dims.len() as f64;
@@ -401,8 +483,9 @@ impl<M: PartialModel + Clone> Detector<M> {
                     None => Event::Stay,
                     Some(k) => Event::Switched { from: c, to: k, change_at: self.cusum.since_zero[k] },
                 };
-                if let Event::Switched { to: next, .. } | Event::Created { id: next, .. } = event {
-                    self.switch_to(next);
+                if let Event::Switched { to: next, change_at, .. } | Event::Created { id: next, change_at, .. } = event
+                {
+                    self.switch_to(next, t, change_at);
                 }
             }
         }
@@ -415,26 +498,89 @@ impl<M: PartialModel + Clone> Detector<M> {
         if self.cusum.w_new == 0.0 {
             self.cusum.since_zero_new = t + 1;
         }
-        self.models[self.cusum.current].observe(x, y);
-        self.remember(x, y);
+        let suspect = self.cusum.w_new > 0.0 || self.cusum.w.iter().any(|&w| w > 0.0);
+        if event == Event::Stay && suspect && self.params.params().hold_while_suspect {
+            self.hold(x, y);
+        } else {
+            // Evidence back at zero: what was held is the current context's after all.
+            self.commit_held(self.cusum.held_len, true);
+            self.models[self.cusum.current].observe(x, y);
+            self.remember(x, y);
+        }
+        if self.params.params().standardise {
+            self.cusum.scale.push(y);
+        }
         Ok(event)
     }
 
-    fn switch_to(&mut self, next: usize) {
+    /// Make `next` current at step `t` (the triggering transition, not yet observed), the change
+    /// estimated at `change_at`. The old model forgets what it learned from `change_at` on (with
+    /// `forget_after_change`; else its last `forget_on_switch`); of the held transitions, those
+    /// before `change_at` go to the old model, the others to `next`.
+    fn switch_to(&mut self, next: usize, t: u64, change_at: u64) {
+        let held = self.cusum.held_len as u64;
+        let first_held = t - held;
+        let forget = if self.params.params().forget_after_change {
+            usize::try_from(first_held.saturating_sub(change_at)).unwrap_or(usize::MAX)
+        } else {
+            usize::MAX
+        };
+        let before = usize::try_from(change_at.saturating_sub(first_held).min(held)).unwrap_or(usize::MAX);
         let (dx, dy) = (self.prototype.input_dim(), self.prototype.output_dim());
         let cap = self.params.params().forget_on_switch;
         let stride = dx + dy;
         let old = self.cusum.current;
-        for i in 0..self.cusum.recent_len {
+        for i in 0..self.cusum.recent_len.min(forget) {
             let slot = (self.cusum.recent_head + cap - 1 - i) % cap;
             let rec = &self.cusum.recent[slot * stride..(slot + 1) * stride];
             self.models[old].forget(&rec[..dx], &rec[dx..]);
         }
         self.cusum.recent_len = 0;
         self.cusum.recent_head = 0;
+        // Held transitions before the change are the old context's (its buffer of recent
+        // transitions is done with); the rest came after it and are `next`'s.
+        self.commit_held(before, false);
         self.cusum.w.iter_mut().for_each(|w| *w = 0.0);
         self.cusum.w_new = 0.0;
         self.cusum.current = next;
+        self.commit_held(self.cusum.held_len, true);
+    }
+
+    /// Hold a transition back from the current model while the evidence against it grows; a
+    /// full buffer commits its oldest.
+    fn hold(&mut self, x: &[f64], y: &[f64]) {
+        let cap = self.params.params().forget_on_switch;
+        if cap == 0 {
+            self.models[self.cusum.current].observe(x, y);
+            return;
+        }
+        if self.cusum.held_len == cap {
+            self.commit_held(1, true);
+        }
+        self.cusum.held.extend_from_slice(x);
+        self.cusum.held.extend_from_slice(y);
+        self.cusum.held_len += 1;
+    }
+
+    /// Give the oldest `n` held transitions to the current model, in order (and to the buffer
+    /// of recent transitions, with `remember`).
+    fn commit_held(&mut self, n: usize, remember: bool) {
+        let stride = self.prototype.input_dim() + self.prototype.output_dim();
+        let dx = self.prototype.input_dim();
+        let n = n.min(self.cusum.held_len);
+        if n == 0 {
+            return;
+        }
+        let held = std::mem::take(&mut self.cusum.held);
+        for rec in held[..n * stride].chunks(stride) {
+            self.models[self.cusum.current].observe(&rec[..dx], &rec[dx..]);
+            if remember {
+                self.remember(&rec[..dx], &rec[dx..]);
+            }
+        }
+        self.cusum.held = held;
+        self.cusum.held.drain(..n * stride);
+        self.cusum.held_len -= n;
     }
 
     fn remember(&mut self, x: &[f64], y: &[f64]) {

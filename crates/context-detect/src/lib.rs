@@ -8,14 +8,19 @@
 //!
 //! Independent of any learner or simulator: anything that predicts a Gaussian implements
 //! [`PartialModel`]. Shipped models: [`LinearGaussian`] (Bayesian linear regression on raw,
-//! polynomial or user-supplied features, built on faer) and [`FixedGaussian`] (a known
-//! distribution). [`calibration`] measures run lengths to false alarm and detection delays.
+//! polynomial or user-supplied features, built on faer; [`LinearGaussian::gaussian`] for streams
+//! without inputs) and [`FixedGaussian`] (a known distribution). [`calibration`] measures run
+//! lengths to false alarm and detection delays; [`tradeoff`] turns a false-alarm budget into the
+//! threshold and tells the delay a shift will cost.
+//!
+//! The defaults ([`DetectorParams::default`]) are for a stream one knows nothing about; the values
+//! of Alegre et al.'s experiments are [`DetectorParams::mbcd`]. With the defaults, on a stream
+//! whose input-output law changes at t = 1000:
 //!
 //! ```
 //! use context_detect::{Detector, DetectorParams, Event, Features, LinearGaussian, LinearParams};
 //! let proto = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default().check().unwrap()).unwrap();
-//! let params = DetectorParams { min_samples: 200, threshold: 20.0, ..DetectorParams::default() };
-//! let mut det = Detector::new(params.check().unwrap(), proto).unwrap();
+//! let mut det = Detector::new(DetectorParams::default().check().unwrap(), proto).unwrap();
 //! let mut events = vec![];
 //! for t in 0..2000 {
 //!     let x = ((t * 37) % 100) as f64 / 50.0 - 1.0;
@@ -36,9 +41,13 @@ pub mod error;
 pub mod linear;
 pub mod model;
 pub mod params;
+pub mod tradeoff;
 
 pub use detector::{Detector, DetectorState, Event, Statistics};
 pub use error::DetectError;
-pub use linear::{FeatureFn, Features, LinearGaussian, LinearParams, LinearState, LinearValidParams, MAX_FEATURES};
+pub use linear::{
+    FeatureFn, Features, GAUSSIAN_PRIOR_PRECISION, LinearGaussian, LinearParams, LinearState, LinearValidParams,
+    MAX_FEATURES,
+};
 pub use model::{FixedGaussian, PartialModel};
-pub use params::{DetectorParams, DetectorValidParams};
+pub use params::{DEFAULT_ARL, DetectorParams, DetectorValidParams};

@@ -4,50 +4,97 @@ use serde::{Deserialize, Serialize};
 
 use crate::DetectError;
 
-/// User-facing detector parameters (serde); defaults are those of Alegre et al.'s experiments.
+/// User-facing detector parameters (serde).
+///
+/// Two sets of values are built in:
+///
+/// * [`DetectorParams::default`] — for a stream one knows nothing about (docs/context-detection.md,
+///   *Defaults for any stream*): scale-free (`standardise`), a gate of 10 samples that suits
+///   segments of a few tens of points, the threshold `h ≈ 18.8` that the CUSUM theory of
+///   [`crate::tradeoff`] gives for at most one false alarm per 10⁸ steps of a stream the current
+///   model explains (the budget chosen on development series, docs/context-detection.md), and forgetting only what came after the estimated change;
+/// * [`DetectorParams::mbcd`] — Alegre et al.'s, in the units of their (and the micro-robot's)
+///   rewards: `h = 100`, a gate of 5000 samples, absolute ε and floor, the last 100 transitions
+///   forgotten on a switch. The robot's configurations spell these out.
+///
+/// A configuration file names only what it changes; the rest comes from the default:
 ///
 /// ```
 /// use context_detect::DetectorParams;
 /// let p: DetectorParams = toml::from_str("threshold = 20.0\nlikelihood_on = [0]").unwrap();
 /// let checked = p.check().unwrap();
 /// assert_eq!(checked.threshold(), 20.0);
-/// assert!(DetectorParams { kappa: -1.0, ..DetectorParams::default() }.check().is_err());
+/// assert!(p.standardise && p.min_samples == 10);
+/// assert!(DetectorParams { kappa: -1.0, ..DetectorParams::mbcd() }.check().is_err());
+/// assert_eq!(DetectorParams::mbcd().threshold, 100.0);
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct DetectorParams {
-    /// Threshold `h` on the CUSUM statistics (default 100).
+    /// Threshold `h` on the CUSUM statistics (default ≈ 18.8: one false alarm per 10⁸ steps,
+    /// [`crate::tradeoff::Tradeoff::threshold_for_arl`]; MBCD 100).
     pub threshold: f64,
     /// Sensitivity `κ` of the new-context hypothesis, in standard deviations (default 2).
     pub kappa: f64,
-    /// The gate opens only when the current model's epistemic uncertainty is below this
-    /// (default 0.5).
+    /// The gate opens only when the current model's epistemic uncertainty is below this, in the
+    /// units of the targets (default ∞: the sample count alone; MBCD 0.5). JSON has no
+    /// infinity: ∞ is written `null` there and `null` reads back as ∞.
+    #[serde(deserialize_with = "null_is_infinite")]
     pub sigma_max: f64,
-    /// … and it has seen more than this many samples of its context (default 5000).
+    /// … and it has seen more than this many samples of its context (default 10; MBCD 5000).
     pub min_samples: u64,
     /// Density floor added inside the logarithm, `log(p + floor)`; `None` switches it off
-    /// (default `Some(1e-8)`: one step can then count for at most ≈ 18.4 nats).
+    /// (default `Some(1e-8)`: one step can then count for at most ≈ 18.4 nats beyond `ℓ_new`).
     pub density_floor: Option<f64>,
     /// Added to every predictive variance (default 1e-6, as the original code).
     pub variance_epsilon: f64,
-    /// Transitions dropped from the old context's model on a switch (default 100).
+    /// Measure the likelihoods in units of each target's running standard deviation (over
+    /// every observation so far), which makes `variance_epsilon` and `density_floor` relative to
+    /// the stream's scale and the detector scale-free; the ratios between models do not change
+    /// (default true; MBCD false: absolute units).
+    pub standardise: bool,
+    /// Transitions dropped from the old context's model on a switch: the most that are
+    /// dropped (default 1000; MBCD 100).
     pub forget_on_switch: usize,
+    /// On a switch, drop only the transitions from the estimated change point on (at most
+    /// `forget_on_switch`); false drops the last `forget_on_switch` whatever the estimate, which
+    /// on a segment shorter than that empties the old context's model (default true; MBCD
+    /// false).
+    pub forget_after_change: bool,
+    /// While any statistic is above zero, hold the transitions back from the current model
+    /// (committed when the evidence returns to zero; on a switch, split at the estimated change
+    /// between the old context and the new), so that a young model does not absorb the change it
+    /// should detect (default true; MBCD false: every transition is learned at once).
+    pub hold_while_suspect: bool,
     /// Target dimensions that enter the likelihood (default: all).
     pub likelihood_on: Option<Vec<usize>>,
     /// Largest number of contexts (default: unlimited); at the limit no new one is created.
     pub max_contexts: Option<usize>,
 }
 
+/// A float where `null` (JSON's spelling of a non-finite number) means +∞.
+fn null_is_infinite<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
+}
+
+/// The false-alarm budget of the default threshold: one per this many steps.
+pub const DEFAULT_ARL: f64 = 1e8;
+
 impl Default for DetectorParams {
     fn default() -> Self {
+        let kappa = 2.0;
         Self {
-            threshold: 100.0,
-            kappa: 2.0,
-            sigma_max: 0.5,
-            min_samples: 5000,
+            threshold: crate::tradeoff::gaussian_threshold_for_arl(DEFAULT_ARL, kappa)
+                .expect("κ = 2 > 1 has a tilt root"),
+            kappa,
+            sigma_max: f64::INFINITY,
+            min_samples: 10,
             density_floor: Some(1e-8),
             variance_epsilon: 1e-6,
-            forget_on_switch: 100,
+            standardise: true,
+            forget_on_switch: 1000,
+            forget_after_change: true,
+            hold_while_suspect: true,
             likelihood_on: None,
             max_contexts: None,
         }
@@ -55,6 +102,33 @@ impl Default for DetectorParams {
 }
 
 impl DetectorParams {
+    /// The values of Alegre et al.'s experiments (MBCD's public code), in absolute units: `h =
+    /// 100`, `κ = 2`, `σ_max = 0.5`, `N_min = 5000`, floor 10⁻⁸, `ε = 10⁻⁶`, not standardised, the
+    /// last 100 transitions forgotten on a switch, every transition learned at once.
+    ///
+    /// ```
+    /// use context_detect::DetectorParams;
+    /// let p = DetectorParams::mbcd();
+    /// assert_eq!((p.threshold, p.min_samples, p.forget_on_switch), (100.0, 5000, 100));
+    /// assert!(!p.standardise && !p.forget_after_change && !p.hold_while_suspect);
+    /// ```
+    pub fn mbcd() -> Self {
+        Self {
+            threshold: 100.0,
+            kappa: 2.0,
+            sigma_max: 0.5,
+            min_samples: 5000,
+            density_floor: Some(1e-8),
+            variance_epsilon: 1e-6,
+            standardise: false,
+            forget_on_switch: 100,
+            forget_after_change: false,
+            hold_while_suspect: false,
+            likelihood_on: None,
+            max_contexts: None,
+        }
+    }
+
     /// Validate every field (the target dimension count is checked when the detector is built).
     pub fn check(&self) -> Result<DetectorValidParams, DetectError> {
         let bad = |field, reason: String| Err(DetectError::InvalidParam { field, reason });

@@ -14,7 +14,7 @@ fn classic(h: f64) -> impl Fn() -> Detector<FixedGaussian> {
             density_floor: None,
             variance_epsilon: 0.0,
             kappa: 1e3,
-            ..DetectorParams::default()
+            ..DetectorParams::mbcd()
         };
         let a = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
         let b = FixedGaussian::new(1, vec![1.0], vec![1.0]).unwrap();
@@ -60,7 +60,7 @@ fn new_context_statistic_drifts_down_without_change() {
     use rand::SeedableRng;
     for d in [1usize, 3] {
         let params =
-            DetectorParams { density_floor: None, variance_epsilon: 0.0, threshold: 1e9, ..DetectorParams::default() };
+            DetectorParams { density_floor: None, variance_epsilon: 0.0, threshold: 1e9, ..DetectorParams::mbcd() };
         let m = FixedGaussian::new(1, vec![0.0; d], vec![0.25; d]).unwrap();
         let mut det = Detector::new(params.check().unwrap(), m).unwrap();
         let mut rng = Pcg64::seed_from_u64(d as u64);
@@ -90,7 +90,7 @@ fn new_context_statistic_drifts_down_without_change() {
 #[test]
 fn shift_below_sensitivity_never_fires() {
     let make = || {
-        let params = DetectorParams { density_floor: None, variance_epsilon: 0.0, ..DetectorParams::default() };
+        let params = DetectorParams { density_floor: None, variance_epsilon: 0.0, ..DetectorParams::mbcd() };
         Detector::new(params.check().unwrap(), FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap()).unwrap()
     };
     let rl = run_lengths(make, gaussian(1.0), 20, 20_000, 3).unwrap();

@@ -11,7 +11,7 @@ use rand_pcg::Pcg64;
 use statrs::distribution::{Continuous, Normal};
 
 fn exact(threshold: f64) -> DetectorParams {
-    DetectorParams { threshold, density_floor: None, variance_epsilon: 0.0, ..DetectorParams::default() }
+    DetectorParams { threshold, density_floor: None, variance_epsilon: 0.0, ..DetectorParams::mbcd() }
 }
 
 /// ℓ_k is the log of the diagonal Gaussian density (statrs), and with the floor it is
@@ -26,7 +26,7 @@ fn log_likelihood_is_the_diagonal_gaussian_density() {
     let closed: f64 = (0..2).map(|j| Normal::new(mu[j], var[j].sqrt()).unwrap().ln_pdf(y[j])).sum();
     assert_abs_diff_eq!(det.statistics().log_lik[0], closed, epsilon = 1e-12);
 
-    let floored = DetectorParams { threshold: 1e9, variance_epsilon: 0.0, ..DetectorParams::default() };
+    let floored = DetectorParams { threshold: 1e9, variance_epsilon: 0.0, ..DetectorParams::mbcd() };
     let mut det = Detector::new(floored.check().unwrap(), m).unwrap();
     det.observe(&[0.0], &y).unwrap();
     let p: f64 = (0..2).map(|j| Normal::new(mu[j], var[j].sqrt()).unwrap().pdf(y[j])).product();
@@ -55,7 +55,7 @@ fn likelihood_uses_only_the_selected_dimensions() {
 #[test]
 fn closed_gate_freezes_statistics() {
     let proto = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default().check().unwrap()).unwrap();
-    let params = DetectorParams { min_samples: 50, threshold: 1e9, ..DetectorParams::default() };
+    let params = DetectorParams { min_samples: 50, threshold: 1e9, ..DetectorParams::mbcd() };
     let mut det = Detector::new(params.check().unwrap(), proto).unwrap();
     // The gate needs n_c > 50 before an observation: the first 51 find it closed.
     for t in 0..51 {
@@ -73,7 +73,7 @@ fn closed_gate_freezes_statistics() {
 #[test]
 fn epistemic_uncertainty_closes_the_gate() {
     let proto = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default().check().unwrap()).unwrap();
-    let params = DetectorParams { min_samples: 0, sigma_max: 1e-9, threshold: 1e9, ..DetectorParams::default() };
+    let params = DetectorParams { min_samples: 0, sigma_max: 1e-9, threshold: 1e9, ..DetectorParams::mbcd() };
     let mut det = Detector::new(params.check().unwrap(), proto).unwrap();
     for t in 0..100 {
         det.observe(&[t as f64], &[1.0]).unwrap();
@@ -86,7 +86,7 @@ fn epistemic_uncertainty_closes_the_gate() {
 #[test]
 fn switch_resets_statistics_and_assigns_the_trigger() {
     let proto = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default().check().unwrap()).unwrap();
-    let params = DetectorParams { min_samples: 100, threshold: 30.0, forget_on_switch: 7, ..DetectorParams::default() };
+    let params = DetectorParams { min_samples: 100, threshold: 30.0, forget_on_switch: 7, ..DetectorParams::mbcd() };
     let mut det = Detector::new(params.check().unwrap(), proto).unwrap();
     let mut t = 0;
     loop {
@@ -168,7 +168,7 @@ fn exact_tie_with_new_context_creates() {
 #[test]
 fn bad_observations_are_errors() {
     let mut det =
-        Detector::new(DetectorParams::default().check().unwrap(), FixedGaussian::new(2, vec![0.0], vec![1.0]).unwrap())
+        Detector::new(DetectorParams::mbcd().check().unwrap(), FixedGaussian::new(2, vec![0.0], vec![1.0]).unwrap())
             .unwrap();
     assert_eq!(det.observe(&[0.0], &[0.0]), Err(DetectError::Dimension { what: "input", expected: 2, got: 1 }));
     assert!(matches!(
@@ -176,7 +176,7 @@ fn bad_observations_are_errors() {
         Err(DetectError::NonFinite { what: "input", index: 1, .. })
     ));
     assert!(matches!(
-        DetectorParams { threshold: 0.0, ..DetectorParams::default() }.check(),
+        DetectorParams { threshold: 0.0, ..DetectorParams::mbcd() }.check(),
         Err(DetectError::InvalidParam { field: "threshold", .. })
     ));
 }
@@ -195,8 +195,7 @@ fn piecewise_streams_are_segmented_and_recurring_contexts_reidentified() {
     let schedule = [0usize, 1, 0, 1, 2];
     let seg = 3000;
     let proto = LinearGaussian::new(2, 1, Features::Raw, LinearParams::default().check().unwrap()).unwrap();
-    let params =
-        DetectorParams { min_samples: 1000, threshold: 100.0, density_floor: None, ..DetectorParams::default() };
+    let params = DetectorParams { min_samples: 1000, threshold: 100.0, density_floor: None, ..DetectorParams::mbcd() };
     let mut det = Detector::new(params.clone().check().unwrap(), proto).unwrap();
     let mut rng = Pcg64::seed_from_u64(11);
     let mut events = vec![];
@@ -254,7 +253,7 @@ fn an_input_free_stream_is_segmented_by_mean_and_by_variance() {
     let schedule = [0usize, 1, 0, 1, 2];
     let seg = 2000;
     let proto = LinearGaussian::gaussian(2, LinearParams::default().check().unwrap()).unwrap();
-    let params = DetectorParams { min_samples: 500, threshold: 50.0, ..DetectorParams::default() };
+    let params = DetectorParams { min_samples: 500, threshold: 50.0, ..DetectorParams::mbcd() };
     let mut det = Detector::new(params.check().unwrap(), proto).unwrap();
     let mut rng = Pcg64::seed_from_u64(5);
     let mut events = vec![];

@@ -41,7 +41,7 @@
 //! use context_ensemble::{Ensemble, EnsembleParams};
 //! let params = EnsembleParams { members: 3, max_epochs: 20, ..EnsembleParams::default() };
 //! let proto = Ensemble::new(1, 1, &params.check().unwrap()).unwrap();
-//! let det_params = DetectorParams { min_samples: 500, threshold: 20.0, ..DetectorParams::default() };
+//! let det_params = DetectorParams { min_samples: 500, threshold: 20.0, ..DetectorParams::mbcd() };
 //! let mut det = Detector::new(det_params.check().unwrap(), proto).unwrap();
 //! let mut created = None;
 //! for t in 0..1200 {

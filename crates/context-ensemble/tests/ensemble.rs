@@ -177,7 +177,7 @@ fn an_unfitted_model_is_untrusted() {
 fn detector_with_learned_models_separates_and_reidentifies_two_regimes() {
     let p = EnsembleParams { members: 3, hidden: vec![32, 32], max_epochs: 30, ..EnsembleParams::default() };
     let proto = Ensemble::new(2, 1, &p.check().unwrap()).unwrap();
-    let dp = DetectorParams { min_samples: 1000, threshold: 50.0, ..DetectorParams::default() };
+    let dp = DetectorParams { min_samples: 1000, threshold: 50.0, ..DetectorParams::mbcd() };
     let mut det = Detector::new(dp.check().unwrap(), proto).unwrap();
     let mut rng = Pcg64::seed_from_u64(9);
     let segment = 3000;

@@ -397,7 +397,7 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
     ///     }
     /// }
     /// let model = LinearGaussian::new(2, 1, Features::Polynomial { degree: 2 }, LinearParams::default().check().unwrap()).unwrap();
-    /// let det = Detector::new(DetectorParams { min_samples: 500, ..DetectorParams::default() }.check().unwrap(), model).unwrap();
+    /// let det = Detector::new(DetectorParams { min_samples: 500, ..DetectorParams::mbcd() }.check().unwrap(), model).unwrap();
     /// let params = SwitchingParams { update_every: 1000, ..SwitchingParams::default() }.check().unwrap();
     /// let ppo = PpoParams { actor_hidden: vec![16], critic_hidden: vec![16], ..PpoParams::default() };
     /// let mut agent = ContextualPpo::new(ppo.check().unwrap(), 1, 1, Some(det), params, 1).unwrap();

@@ -38,7 +38,7 @@
 //! // Two known contexts whose "reward model" is N(0, 1) and N(5, 1).
 //! let a = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
 //! let b = FixedGaussian::new(1, vec![5.0], vec![1.0]).unwrap();
-//! let det = Detector::with_models(DetectorParams { threshold: 10.0, density_floor: None, ..DetectorParams::default() }.check().unwrap(), a.clone(), vec![a, b]).unwrap();
+//! let det = Detector::with_models(DetectorParams { threshold: 10.0, density_floor: None, ..DetectorParams::mbcd() }.check().unwrap(), a.clone(), vec![a, b]).unwrap();
 //! let params = SwitchingParams { update_every: 8, ..SwitchingParams::default() };
 //! let mut agent = ContextualPpo::new(PpoParams { minibatch_size: 4, ..PpoParams::default() }.check().unwrap(), 1, 1, Some(det), params.check().unwrap(), 7).unwrap();
 //! let mut obs = [0.0f32];

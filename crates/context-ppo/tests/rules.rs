@@ -13,7 +13,7 @@ fn two_contexts() -> Detector<FixedGaussian> {
     let a = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
     let b = FixedGaussian::new(1, vec![5.0], vec![1.0]).unwrap();
     // κ large: the new-context hypothesis never wins.
-    let params = DetectorParams { threshold: 20.0, kappa: 100.0, density_floor: None, ..DetectorParams::default() };
+    let params = DetectorParams { threshold: 20.0, kappa: 100.0, density_floor: None, ..DetectorParams::mbcd() };
     Detector::with_models(params.check().unwrap(), a.clone(), vec![a, b]).unwrap()
 }
 
@@ -109,7 +109,7 @@ fn dropping_is_optional() {
 /// such transition creates context 1.
 fn one_context() -> Detector<FixedGaussian> {
     let a = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
-    let params = DetectorParams { threshold: 20.0, density_floor: None, ..DetectorParams::default() };
+    let params = DetectorParams { threshold: 20.0, density_floor: None, ..DetectorParams::mbcd() };
     Detector::new(params.check().unwrap(), a).unwrap()
 }
 

@@ -33,6 +33,12 @@ use serde::{Deserialize, Serialize};
 use crate::{DetectError, PartialModel};
 use features::{Map, Monomials};
 
+/// A prior precision for [`LinearGaussian::gaussian`] that makes the learned mean and variance
+/// those of the sample for any offset a stream is likely to have: the prior adds `λ₀ ȳ²` to the
+/// residual sum `n σ²`, negligible while `|ȳ|/σ ≪ √(n/λ₀) = 1000 √n`. With one constant feature the
+/// prior regularises nothing, and `P = 1/(λ₀ + n)` stays well conditioned.
+pub const GAUSSIAN_PRIOR_PRECISION: f64 = 1e-6;
+
 /// Hyper-parameters of a [`LinearGaussian`] model (serde).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -273,6 +279,12 @@ impl LinearGaussian {
     /// `μ_j = Σ y_j / (n + λ₀)`, predictive variance `σ_j² (1 + 1/(n + λ₀))`). The targets are
     /// independent given the context (a diagonal covariance, the detector's likelihood).
     /// Observe it with an empty `x`.
+    ///
+    /// The weights' prior `N(0, σ²/λ₀)` pulls the mean toward 0 and adds `λ₀ ȳ²` to the residual
+    /// sum, which matters when the level is far from 0 against the spread (`|ȳ|/σ` in the
+    /// hundreds with the default `λ₀ = 10⁻³`): for such streams take a small `λ₀`
+    /// ([`GAUSSIAN_PRIOR_PRECISION`], what `microbot detect` uses without inputs), which keeps the
+    /// model, and so the detector, invariant under shifts of the stream as well as scalings.
     ///
     /// ```
     /// use context_detect::{LinearGaussian, LinearValidParams, PartialModel};
