@@ -142,7 +142,10 @@ impl Default for TrainingConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct DetectionConfig {
-    /// The MCUSUM detector (`context_detect::DetectorParams`).
+    /// The MCUSUM detector (`context_detect::DetectorParams`). Fields a configuration leaves out
+    /// take Alegre et al.'s values (`DetectorParams::mbcd()`, in the robot's units), not the
+    /// library's defaults for unknown streams.
+    #[serde(deserialize_with = "detector_over_mbcd")]
     pub detector: DetectorParams,
     /// Which partial model each context has.
     pub partial_model: PartialModelKind,
@@ -162,10 +165,20 @@ pub struct DetectionConfig {
     pub ablation: Vec<PartialModelKind>,
 }
 
+/// `[detection.detector]` laid over `DetectorParams::mbcd()`: the keys given replace MBCD's, the
+/// others keep them (unknown keys are still refused by `DetectorParams`).
+fn detector_over_mbcd<'de, D: serde::Deserializer<'de>>(d: D) -> Result<DetectorParams, D::Error> {
+    use serde::de::Error;
+    let given = toml::Table::deserialize(d)?;
+    let mut table = toml::Table::try_from(DetectorParams::mbcd()).map_err(D::Error::custom)?;
+    table.extend(given);
+    toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| D::Error::custom(e.message()))
+}
+
 impl Default for DetectionConfig {
     fn default() -> Self {
         Self {
-            detector: DetectorParams::default(),
+            detector: DetectorParams::mbcd(),
             partial_model: PartialModelKind::Ensemble,
             ensemble: EnsembleParams::default(),
             linear: LinearParams::default(),
@@ -260,5 +273,24 @@ fn span_hint(text: &str, e: &toml::de::Error) -> String {
     match e.span() {
         Some(span) => format!(" (line {})", text[..span.start.min(text.len())].matches('\n').count() + 1),
         None => String::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A `[detection.detector]` section that names one key keeps MBCD's values for the others
+    /// (the robot's units), not the library's defaults for unknown streams; unknown keys are
+    /// still refused.
+    #[test]
+    fn detector_section_is_laid_over_mbcd() {
+        let cfg = ExperimentConfig::from_toml("[detection.detector]\nthreshold = 50.0\n").unwrap();
+        assert_eq!(cfg.detection.detector, DetectorParams { threshold: 50.0, ..DetectorParams::mbcd() });
+        let cfg = ExperimentConfig::from_toml("[run]\nseeds = 2\n").unwrap();
+        assert_eq!(cfg.detection.detector, DetectorParams::mbcd());
+        assert!(ExperimentConfig::from_toml("[detection.detector]\nthreshhold = 50.0\n").is_err());
+        let back = ExperimentConfig::from_toml(&cfg.to_toml()).unwrap();
+        assert_eq!(back, cfg);
     }
 }
