@@ -3,13 +3,23 @@
 //! Each row is one transition: the `--x` columns are the model inputs, the `--y` columns the
 //! targets; one [`LinearGaussian`] partial model (polynomial features of degree `--degree`) per
 //! context. Without `--x` the stream has no inputs and each context's model is a Gaussian of
-//! the targets ([`LinearGaussian::gaussian`]: mean and per-target variance learned online). Output: CSV `step,context,event,w_max`, one row per input row (`step` counts rows
+//! the targets ([`LinearGaussian::gaussian`]: mean and per-target variance learned online, the
+//! mean's prior flat, [`GAUSSIAN_PRIOR_PRECISION`]).
+//! Output: CSV `step,context,event,w_max,change_at`, one row per input row (`step` counts rows
 //! from 1), `event` ∈ {`none`, `switch`, `new`}, `context` the active context after that row
-//! (the first is 0), `w_max` the largest CUSUM statistic after it.
+//! (the first is 0), `w_max` the largest CUSUM statistic after it, and on an event `change_at`,
+//! the row (counted from 1) where the detector estimates the new segment began (empty
+//! otherwise).
+//!
+//! The detector's values not given on the command line come from `--preset`: `any`
+//! (`DetectorParams::default()`, for a stream one knows nothing about) or `mbcd` (Alegre et al.'s).
 
 use std::fmt::Write as _;
 
-use context_detect::{DetectError, Detector, DetectorParams, Features, LinearGaussian, LinearValidParams};
+use context_detect::{
+    DetectError, Detector, DetectorParams, Event, Features, GAUSSIAN_PRIOR_PRECISION, LinearGaussian, LinearParams,
+    LinearValidParams,
+};
 use experiments::text::abbreviated;
 use thiserror::Error;
 
@@ -31,21 +41,39 @@ pub struct Args {
     /// Target columns that enter the likelihood (default: all of --y).
     #[arg(long)]
     likelihood_on: Option<String>,
-    /// Threshold h on the CUSUM statistics.
-    #[arg(long, default_value_t = 100.0, allow_hyphen_values = true)]
-    threshold: f64,
-    /// Sensitivity of the new-context hypothesis, in standard deviations.
-    #[arg(long, default_value_t = 2.0, allow_hyphen_values = true)]
-    kappa: f64,
-    /// Samples a context's model needs before its statistics move.
-    #[arg(long, default_value_t = 5000, allow_hyphen_values = true)]
-    min_samples: u64,
-    /// Largest epistemic uncertainty of a trusted model.
-    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
-    sigma_max: f64,
+    /// Where the detector's values not given below come from: `any` (for a stream one knows
+    /// nothing about: scale-free, a 10-sample gate, at most one false alarm per 10⁸ rows) or `mbcd`
+    /// (Alegre et al.'s: h = 100, a 5000-sample gate, absolute units).
+    #[arg(long, value_enum, default_value_t = Preset::Any)]
+    preset: Preset,
+    /// Threshold h on the CUSUM statistics [any: ≈ 18.8; mbcd: 100].
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "false_alarm_rate")]
+    threshold: Option<f64>,
+    /// The threshold from a false-alarm budget: at most this many false alarms per row on a
+    /// stream the current model explains (h = ln(1/rate)/θ*, context_detect::tradeoff).
+    #[arg(long, allow_hyphen_values = true)]
+    false_alarm_rate: Option<f64>,
+    /// Sensitivity of the new-context hypothesis, in standard deviations [2].
+    #[arg(long, allow_hyphen_values = true)]
+    kappa: Option<f64>,
+    /// Samples a context's model needs before its statistics move [any: 10; mbcd: 5000].
+    #[arg(long, allow_hyphen_values = true)]
+    min_samples: Option<u64>,
+    /// Largest epistemic uncertainty of a trusted model [any: no limit; mbcd: 0.5].
+    #[arg(long, allow_hyphen_values = true)]
+    sigma_max: Option<f64>,
     /// Degree of the polynomial features.
     #[arg(long, default_value_t = 2, allow_hyphen_values = true)]
     degree: usize,
+}
+
+/// The detector's built-in values (`--preset`).
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Preset {
+    /// `DetectorParams::default()`: for any stream.
+    Any,
+    /// `DetectorParams::mbcd()`: Alegre et al.'s.
+    Mbcd,
 }
 
 /// The comma-separated names of `list` (blank entries dropped).
@@ -55,8 +83,24 @@ fn names(list: &str) -> Vec<String> {
 
 /// `microbot detect`: bad options and sizes are reported before the input is read.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let Args { input, x, y, likelihood_on, threshold, kappa, min_samples, sigma_max, degree } = args;
-    let params = DetectorParams { threshold, kappa, min_samples, sigma_max, ..DetectorParams::default() };
+    let Args { input, x, y, likelihood_on, preset, threshold, false_alarm_rate, kappa, min_samples, sigma_max, degree } =
+        args;
+    let mut params = match preset {
+        Preset::Any => DetectorParams::default(),
+        Preset::Mbcd => DetectorParams::mbcd(),
+    };
+    params.kappa = kappa.unwrap_or(params.kappa);
+    params.min_samples = min_samples.unwrap_or(params.min_samples);
+    params.sigma_max = sigma_max.unwrap_or(params.sigma_max);
+    params.threshold = threshold.unwrap_or(params.threshold);
+    if let Some(rate) = false_alarm_rate {
+        if !(rate > 0.0 && rate < 1.0) {
+            anyhow::bail!("--false-alarm-rate must be in (0, 1) false alarms per row, got {rate}");
+        }
+        let dims = likelihood_on.as_deref().map_or_else(|| names(&y).len(), |l| names(l).len()).max(1);
+        params.threshold =
+            context_detect::tradeoff::Tradeoff::gaussian(params.kappa, dims)?.threshold_for_arl(1.0 / rate);
+    }
     let x = match x.as_deref().map(names) {
         Some(list) if list.is_empty() => {
             anyhow::bail!("--x and --y must each name at least one column (omit --x for a stream without inputs)")
@@ -183,7 +227,8 @@ impl DetectSpec {
             params.likelihood_on = Some(dims);
         }
         let proto = if self.x.is_empty() {
-            LinearGaussian::gaussian(self.y.len(), LinearValidParams::default())?
+            let prior = LinearParams { prior_precision: GAUSSIAN_PRIOR_PRECISION, ..LinearParams::default() };
+            LinearGaussian::gaussian(self.y.len(), prior.check()?)?
         } else {
             let features = Features::Polynomial { degree: self.degree };
             LinearGaussian::new(self.x.len(), self.y.len(), features, LinearValidParams::default())?
@@ -204,7 +249,7 @@ impl DetectSpec {
 ///     csv.push_str(&format!("{u},{r}\n"));
 /// }
 /// let table = microbot_cli::csvio::parse_table(&csv, "example").unwrap();
-/// let params = DetectorParams { min_samples: 100, threshold: 20.0, ..DetectorParams::default() };
+/// let params = DetectorParams { min_samples: 100, threshold: 20.0, ..DetectorParams::mbcd() };
 /// let spec = DetectSpec { x: vec!["u".into()], y: vec!["r".into()], likelihood_on: None, degree: 1, params };
 /// let out = events_csv(&spec, &table).unwrap();
 /// let new_rows: Vec<&str> = out.lines().filter(|l| l.contains(",new,")).collect();
@@ -216,7 +261,7 @@ pub fn events_csv(spec: &DetectSpec, table: &Table) -> Result<String, DetectCliE
     let xi = columns(table, "--x", &spec.x)?;
     let yi = columns(table, "--y", &spec.y)?;
     let (mut x, mut y) = (vec![0.0; xi.len()], vec![0.0; yi.len()]);
-    let mut out = String::from("step,context,event,w_max\n");
+    let mut out = String::from("step,context,event,w_max,change_at\n");
     for (k, (row, &line)) in table.rows.iter().zip(&table.lines).enumerate() {
         for (v, &c) in x.iter_mut().zip(&xi) {
             *v = row[c];
@@ -225,7 +270,11 @@ pub fn events_csv(spec: &DetectSpec, table: &Table) -> Result<String, DetectCliE
             *v = row[c];
         }
         let e = det.observe(&x, &y).map_err(|error| DetectCliError::Row { line, error })?;
-        let _ = writeln!(out, "{},{},{},{}", k + 1, det.current(), e.name(), det.statistics().w_max());
+        let change_at = match e {
+            Event::Stay => String::new(),
+            Event::Switched { change_at, .. } | Event::Created { change_at, .. } => (change_at + 1).to_string(),
+        };
+        let _ = writeln!(out, "{},{},{},{},{change_at}", k + 1, det.current(), e.name(), det.statistics().w_max());
     }
     Ok(out)
 }

@@ -60,11 +60,14 @@ enum Command {
     ///
     /// Each row is a transition; the --x columns are the inputs and the --y columns the targets of
     /// one Bayesian linear-Gaussian partial model (polynomial features up to --degree) per context.
-    /// Standard output is CSV `step,context,event,w_max`: one row per input row (step counts from
-    /// 1), event is none, switch (back to a known context) or new (a new context was created),
-    /// context is the active context after the row (the first is 0), and w_max the largest CUSUM
-    /// statistic. Statistics move only once the current model has more than --min-samples samples
-    /// and epistemic uncertainty below --sigma-max.
+    /// Without --x each context's model is a Gaussian of the --y columns.
+    /// Standard output is CSV `step,context,event,w_max,change_at`: one row per input row (step
+    /// counts from 1), event is none, switch (back to a known context) or new (a new context was
+    /// created), context is the active context after the row (the first is 0), w_max the largest
+    /// CUSUM statistic, and change_at (on events) the row where the new segment is estimated to
+    /// begin. Statistics move only once the current model has more than --min-samples samples and
+    /// epistemic uncertainty below --sigma-max. Unset values come from --preset: `any` (default:
+    /// scale-free, for any stream) or `mbcd` (Alegre et al.'s, in the robot's units).
     #[command(verbatim_doc_comment)]
     Detect(detect::Args),
     /// Reproduce the paper: train every agent, evaluate it, write CSVs, SVGs and REPORT.md.

@@ -31,7 +31,21 @@ fn detect_finds_medium_changes_in_a_robot_stream() {
         csv.push_str(&format!("{l1},{l2},{},{},{}\n", rep.rates[0], rep.rates[1], rep.reward));
     }
     let (code, out, err) = microbot(
-        &["detect", "--input", "-", "--x", "L1,L2,a1,a2", "--y", "reward", "--min-samples", "1000", "--degree", "3"],
+        &[
+            "detect",
+            "--input",
+            "-",
+            "--x",
+            "L1,L2,a1,a2",
+            "--y",
+            "reward",
+            "--preset",
+            "mbcd",
+            "--min-samples",
+            "1000",
+            "--degree",
+            "3",
+        ],
         &csv,
     );
     assert_eq!(code, 0, "{err}");
@@ -82,6 +96,46 @@ fn detect_segments_a_stream_without_inputs() {
     let (code, _, err) = microbot(&["detect", "--input", "-", "--x", " ", "--y", "level"], &csv);
     assert_ne!(code, 0);
     assert!(err.contains("omit --x"), "{err}");
+}
+
+/// The defaults suit a short stream one knows nothing about: six segments of 40 rows that
+/// alternate between two phases A (level 0) and B (level 3), noise 0.5 (a 6 σ shift), in the
+/// units of a sensor reading around 1000 (the detector is scale-free). Every change is found
+/// within a few rows, the estimated start (`change_at`) within 2 rows of the truth, and the phases
+/// are recognised when they recur: contexts 0, 1, 0, 1, 0, 1 — no third context.
+#[test]
+fn detect_defaults_segment_a_short_recurring_stream() {
+    let mut csv = String::from("reading\n");
+    let mut s = 11u64;
+    let mut uniform = || {
+        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((s >> 11) as f64) / ((1u64 << 53) as f64)
+    };
+    for t in 0..240 {
+        let z: f64 = (0..12).map(|_| uniform()).sum::<f64>() - 6.0;
+        let level = if (t / 40) % 2 == 1 { 3.0 } else { 0.0 };
+        csv.push_str(&format!("{}\n", 1000.0 + 50.0 * (level + 0.5 * z)));
+    }
+    let (code, out, err) = microbot(&["detect", "--input", "-", "--y", "reading"], &csv);
+    assert_eq!(code, 0, "{err}");
+    let events: Vec<Vec<String>> = out
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_string).collect::<Vec<_>>())
+        .filter(|r| r[2] != "none")
+        .collect();
+    let contexts: Vec<&str> = events.iter().map(|r| r[1].as_str()).collect();
+    assert_eq!(contexts, ["1", "0", "1", "0", "1"], "{events:?}");
+    for (k, e) in events.iter().enumerate() {
+        let truth = 40 * (k + 1) + 1; // rows count from 1
+        let (step, start): (usize, usize) = (e[0].parse().unwrap(), e[4].parse().unwrap());
+        assert!((truth..truth + 6).contains(&step), "{events:?}");
+        assert!(start.abs_diff(truth) <= 2, "{events:?}");
+    }
+    // A false-alarm budget sets h: 1e-3 per row is h = ln(1e3)/θ* ≈ 7.0, the same five changes.
+    let (code, out, err) = microbot(&["detect", "--input", "-", "--y", "reading", "--false-alarm-rate", "1e-3"], &csv);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(out.lines().filter(|l| l.contains(",new,") || l.contains(",switch,")).count(), 5, "{out}");
 }
 
 /// Unknown columns and bad options give one line on standard error and a non-zero exit.
