@@ -1,0 +1,487 @@
+//! # microbot-py — the compiled core of the Python package `microbot`
+//!
+//! Three classes, each a thin door onto a Rust crate; the Python package
+//! (`python/microbot/`) wraps them in the classes Python users expect (`gymnasium.Env`,
+//! `gymnasium.vector.VectorEnv`, Stable-Baselines3's `VecEnv`, a numpy-friendly detector):
+//!
+//! * [`Robot`] — `num_envs` robots of an experiment stepped in lockstep:
+//!   [`experiments::world::RobotEnv`], the very environment the paper's agents train in
+//!   (observation the arm lengths `L_1 … L_{N−1}`, action the arm rates, reward the centroid
+//!   displacement `Δx̄`, episodes of `training.episode_steps` steps from arm lengths drawn
+//!   uniformly in `[L_min, L_max]`, the medium fixed or following a schedule that is never
+//!   announced). Arrays cross the boundary as bytes (`f32` observations and actions, `f64`
+//!   rewards), which numpy reads without a copy of its own.
+//! * [`Detector`] — the MCUSUM detector of `context-detect` with a linear-Gaussian partial model
+//!   per context (polynomial features of the inputs, or a Gaussian of the targets when there
+//!   are none), its state saved and restored as JSON (pickling).
+//! * [`Agent`] — a trained agent of a `cargo xtask reproduce` run folder: its deterministic action,
+//!   and its detector fed transitions.
+//!
+//! Every error reaches Python as `ValueError` with the message the Rust crate gave (naming the
+//! argument or the configuration key); nothing panics across the boundary on user input.
+
+use std::path::PathBuf;
+
+use context_detect::{
+    Detector as McDetector, DetectorParams, DetectorState, Event, Features, GAUSSIAN_PRIOR_PRECISION, LinearGaussian,
+    LinearParams, LinearState,
+};
+use context_ppo::Transition;
+use experiments::agent::Agent as TrainedAgent;
+use experiments::jobs::{AgentKind, Job};
+use experiments::world::{RobotEnv, Schedule};
+use experiments::{Experiment, ExperimentConfig};
+use microbot_rl::{StepBatch, VecEnv};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyBytes;
+
+/// The paper's profile, the default configuration.
+const PAPER: &str = include_str!("../../../configs/paper.toml");
+
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// `f32` values from little-endian bytes (`numpy.ndarray.tobytes()` of a float32 array).
+fn f32s(bytes: &[u8], expected: usize, what: &str) -> PyResult<Vec<f32>> {
+    if bytes.len() != 4 * expected {
+        return Err(value_error(format!("{what}: expected {expected} float32 values, got {} bytes", bytes.len())));
+    }
+    Ok(bytes.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect())
+}
+
+fn f32_bytes(v: &[f32]) -> Vec<u8> {
+    v.iter().flat_map(|x| x.to_le_bytes()).collect()
+}
+
+fn f64_bytes(v: &[f64]) -> Vec<u8> {
+    v.iter().flat_map(|x| x.to_le_bytes()).collect()
+}
+
+/// The experiment of a configuration text (the paper's when `None`), with `spheres` and `kt`
+/// replaced when given.
+fn experiment(config: Option<&str>, spheres: Option<usize>, kt: Option<f64>) -> PyResult<Experiment> {
+    let text = match config {
+        None => PAPER.to_string(),
+        Some(path) => std::fs::read_to_string(path).map_err(|e| value_error(format!("config: {path}: {e}")))?,
+    };
+    let mut cfg = ExperimentConfig::from_toml(&text).map_err(|e| value_error(format!("config: {e}")))?;
+    if let Some(n) = spheres {
+        cfg.spheres = n;
+    }
+    let exp = cfg.check().map_err(|e| value_error(format!("config: {e}")))?;
+    Ok(match kt {
+        Some(kt) if !(kt.is_finite() && kt >= 0.0) => {
+            return Err(value_error(format!("kt: must be finite and ≥ 0, got {kt}")));
+        }
+        Some(kt) => exp.with_kt(kt),
+        None => exp,
+    })
+}
+
+fn medium_index(exp: &Experiment, name: &str, arg: &str) -> PyResult<usize> {
+    exp.medium_index(name).ok_or_else(|| {
+        let known: Vec<&str> = exp.media().iter().map(|m| m.name.as_str()).collect();
+        value_error(format!("{arg}: unknown medium {name:?}; the configuration's media are {}", known.join(", ")))
+    })
+}
+
+/// `num_envs` robots stepped in lockstep (see the crate documentation).
+#[pyclass(module = "microbot._core", unsendable)]
+pub struct Robot {
+    exp: Experiment,
+    schedule: Schedule,
+    num_envs: usize,
+    env: RobotEnv,
+    batch: StepBatch,
+    obs: Vec<f32>,
+    rewards: Vec<f64>,
+}
+
+impl Robot {
+    fn build_env(&self, seed: u64) -> PyResult<RobotEnv> {
+        let exp = &self.exp;
+        RobotEnv::new(
+            exp.params(),
+            exp.media(),
+            exp.arms(),
+            self.num_envs,
+            exp.config().training.episode_steps,
+            self.schedule.clone(),
+            seed,
+        )
+        .map_err(value_error)
+    }
+}
+
+#[pymethods]
+impl Robot {
+    /// `Robot(num_envs, config=None, medium=None, schedule=None, spheres=None, kt=None, seed=0)`.
+    ///
+    /// `config` is the path of a profile TOML (default: the paper's); `medium` the name of one of
+    /// its media (default: the first of its training cycle); `schedule` a list of
+    /// `(medium, steps)` segments repeated (instead of `medium`); `spheres` and `kt` override the
+    /// configuration's.
+    #[new]
+    #[pyo3(signature = (num_envs, config=None, medium=None, schedule=None, spheres=None, kt=None, seed=0))]
+    fn new(
+        num_envs: usize,
+        config: Option<String>,
+        medium: Option<String>,
+        schedule: Option<Vec<(String, u64)>>,
+        spheres: Option<usize>,
+        kt: Option<f64>,
+        seed: u64,
+    ) -> PyResult<Self> {
+        if num_envs == 0 || num_envs > 1 << 20 {
+            return Err(value_error(format!("num_envs: must be in 1..=1048576, got {num_envs}")));
+        }
+        let exp = experiment(config.as_deref(), spheres, kt)?;
+        let schedule = match (medium, schedule) {
+            (Some(_), Some(_)) => return Err(value_error("medium, schedule: give one of them, not both")),
+            (_, Some(segments)) => {
+                if segments.is_empty() {
+                    return Err(value_error("schedule: at least one (medium, steps) segment"));
+                }
+                let mut out = Vec::with_capacity(segments.len());
+                for (name, steps) in segments {
+                    if steps == 0 {
+                        return Err(value_error(format!("schedule: segment {name:?} has 0 steps")));
+                    }
+                    out.push((medium_index(&exp, &name, "schedule")?, steps));
+                }
+                Schedule::Segments { segments: out }
+            }
+            (Some(name), None) => Schedule::Fixed { medium: medium_index(&exp, &name, "medium")? },
+            (None, None) => Schedule::Fixed { medium: exp.cycle()[0] },
+        };
+        let arms = exp.arms();
+        let placeholder = RobotEnv::new(exp.params(), exp.media(), arms, 1, 1, Schedule::Fixed { medium: 0 }, 0)
+            .map_err(value_error)?;
+        let mut robot = Self {
+            exp,
+            schedule,
+            num_envs,
+            env: placeholder,
+            batch: StepBatch::new(num_envs, arms),
+            obs: vec![0.0; num_envs * arms],
+            rewards: vec![0.0; num_envs],
+        };
+        robot.env = robot.build_env(seed)?;
+        robot.env.reset(&mut robot.obs);
+        Ok(robot)
+    }
+
+    /// Start anew from `seed`: every random stream (initial arm lengths, Brownian noise) is
+    /// derived from it, so the same seed gives the same episodes bit for bit. Returns the first
+    /// observations (`num_envs × arms` float32, as bytes).
+    fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyBytes>> {
+        self.env = self.build_env(seed)?;
+        self.env.reset(&mut self.obs);
+        Ok(PyBytes::new(py, &f32_bytes(&self.obs)))
+    }
+
+    /// One step of every robot with `actions` (`num_envs × arms` float32 bytes; non-finite
+    /// values hold the arm still, the physics clips rates to `±rate_max` and lengths to their
+    /// bounds). Returns `(obs, rewards, truncated, final_obs)`: the next observations (after an
+    /// episode's end, the next episode's first: same-step autoreset), the rewards (float64 bytes),
+    /// whether each episode ended at this step (bytes of 0/1), and the last observation of each
+    /// episode that ended (rows of the others are undefined).
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: &[u8],
+    ) -> PyResult<(Bound<'py, PyBytes>, Bound<'py, PyBytes>, Bound<'py, PyBytes>, Bound<'py, PyBytes>)> {
+        let a = f32s(actions, self.num_envs * self.exp.arms(), "actions")?;
+        self.env.step(&a, &mut self.batch);
+        for (e, r) in self.rewards.iter_mut().enumerate() {
+            *r = self.env.model_transition(e).1;
+        }
+        let truncated: Vec<u8> = self.batch.truncated.iter().map(|&t| u8::from(t)).collect();
+        Ok((
+            PyBytes::new(py, &f32_bytes(&self.batch.obs)),
+            PyBytes::new(py, &f64_bytes(&self.rewards)),
+            PyBytes::new(py, &truncated),
+            PyBytes::new(py, &f32_bytes(&self.batch.final_obs)),
+        ))
+    }
+
+    /// Number of robots.
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.num_envs
+    }
+    /// Arms per robot (observation and action size).
+    #[getter]
+    fn arms(&self) -> usize {
+        self.exp.arms()
+    }
+    /// Steps per episode.
+    #[getter]
+    fn episode_steps(&self) -> u64 {
+        self.exp.config().training.episode_steps
+    }
+    /// Largest arm rate `|dL/dt|`.
+    #[getter]
+    fn rate_max(&self) -> f64 {
+        self.exp.params().rate_max()
+    }
+    /// Shortest arm.
+    #[getter]
+    fn arm_min(&self) -> f64 {
+        self.exp.params().arm_min()
+    }
+    /// Longest arm.
+    #[getter]
+    fn arm_max(&self) -> f64 {
+        self.exp.params().arm_max()
+    }
+    /// The configuration's media, by name.
+    #[getter]
+    fn media(&self) -> Vec<String> {
+        self.exp.media().iter().map(|m| m.name.clone()).collect()
+    }
+    /// The medium each robot took its last step in.
+    fn last_media(&self) -> Vec<String> {
+        self.env.last_media().iter().map(|&m| self.exp.media()[m].name.clone()).collect()
+    }
+    /// Each robot's centroid `x̄`.
+    fn centroids(&self) -> Vec<f64> {
+        self.env.chains().iter().map(|c| c.centroid()).collect()
+    }
+    /// Each robot's arm lengths, in `f64` (the observations are their `f32` roundings).
+    fn arm_lengths(&self) -> Vec<Vec<f64>> {
+        self.env.chains().iter().map(|c| c.arms().to_vec()).collect()
+    }
+}
+
+/// The detector's model: inputs, targets and the polynomial degree (no inputs: a Gaussian of
+/// the targets).
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
+struct ModelSpec {
+    inputs: usize,
+    outputs: usize,
+    degree: usize,
+}
+
+impl ModelSpec {
+    fn prototype(&self) -> PyResult<LinearGaussian> {
+        if self.outputs == 0 {
+            return Err(value_error("outputs: at least one target"));
+        }
+        if self.inputs == 0 {
+            let prior = LinearParams { prior_precision: GAUSSIAN_PRIOR_PRECISION, ..LinearParams::default() };
+            LinearGaussian::gaussian(self.outputs, prior.check().map_err(value_error)?).map_err(value_error)
+        } else {
+            if self.degree == 0 || self.degree > 8 {
+                return Err(value_error(format!("degree: must be in 1..=8, got {}", self.degree)));
+            }
+            LinearGaussian::new(
+                self.inputs,
+                self.outputs,
+                Features::Polynomial { degree: self.degree },
+                LinearParams::default().check().map_err(value_error)?,
+            )
+            .map_err(value_error)
+        }
+    }
+}
+
+/// Saved form of a [`Detector`] (what pickling carries).
+#[derive(serde::Serialize, serde::Deserialize)]
+struct SavedDetector {
+    spec: ModelSpec,
+    state: DetectorState<LinearState>,
+}
+
+/// The MCUSUM detector with linear-Gaussian partial models (see the crate documentation).
+/// (`unsendable`: the models keep a scratch buffer in a `RefCell`; the object stays on the thread
+/// that made it.)
+#[pyclass(module = "microbot._core", unsendable)]
+pub struct Detector {
+    spec: ModelSpec,
+    det: McDetector<LinearGaussian>,
+}
+
+fn event_tuple(e: Event) -> (&'static str, Option<usize>, Option<u64>) {
+    match e {
+        Event::Stay => ("none", None, None),
+        Event::Switched { to, change_at, .. } => ("switch", Some(to), Some(change_at)),
+        Event::Created { id, change_at, .. } => ("new", Some(id), Some(change_at)),
+    }
+}
+
+#[pymethods]
+impl Detector {
+    /// `Detector(inputs, outputs, degree, params_json)`: `params_json` is a JSON object of
+    /// `context_detect::DetectorParams` fields (missing ones take the defaults for any stream).
+    #[new]
+    fn new(inputs: usize, outputs: usize, degree: usize, params_json: &str) -> PyResult<Self> {
+        let params: DetectorParams = serde_json::from_str(params_json).map_err(value_error)?;
+        let spec = ModelSpec { inputs, outputs, degree };
+        let det = McDetector::new(params.check().map_err(value_error)?, spec.prototype()?).map_err(value_error)?;
+        Ok(Self { spec, det })
+    }
+
+    /// One transition: `(event, context, change_at)` with event `none`, `switch` or `new`.
+    fn observe(&mut self, x: Vec<f64>, y: Vec<f64>) -> PyResult<(&'static str, Option<usize>, Option<u64>)> {
+        Ok(event_tuple(self.det.observe(&x, &y).map_err(value_error)?))
+    }
+
+    /// A whole stream (`x` rows of `inputs` values, flat; `y` rows of `outputs`): the context
+    /// after each row, and the event codes (0 none, 1 switch, 2 new).
+    fn run(&mut self, x: Vec<f64>, y: Vec<f64>) -> PyResult<(Vec<u64>, Vec<u8>)> {
+        let (dx, dy) = (self.spec.inputs, self.spec.outputs);
+        if !y.len().is_multiple_of(dy) {
+            return Err(value_error(format!("Y: {} values are not rows of {dy}", y.len())));
+        }
+        let n = y.len() / dy;
+        if x.len() != n * dx {
+            return Err(value_error(format!("X: expected {n} rows of {dx} values, got {} values", x.len())));
+        }
+        let (mut contexts, mut events) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        for t in 0..n {
+            let e = self
+                .det
+                .observe(&x[t * dx..(t + 1) * dx], &y[t * dy..(t + 1) * dy])
+                .map_err(|e| value_error(format!("row {t}: {e}")))?;
+            contexts.push(self.det.current() as u64);
+            events.push(match e {
+                Event::Stay => 0,
+                Event::Switched { .. } => 1,
+                Event::Created { .. } => 2,
+            });
+        }
+        Ok((contexts, events))
+    }
+
+    /// The active context.
+    #[getter]
+    fn context(&self) -> usize {
+        self.det.current()
+    }
+    /// Contexts known.
+    #[getter]
+    fn n_contexts(&self) -> usize {
+        self.det.n_contexts()
+    }
+    /// The largest CUSUM statistic after the last observation.
+    #[getter]
+    fn w_max(&self) -> f64 {
+        self.det.statistics().w_max()
+    }
+    /// The parameters in force, as JSON.
+    fn params_json(&self) -> PyResult<String> {
+        serde_json::to_string(self.det.params()).map_err(value_error)
+    }
+    /// The whole state as JSON (restored by `Detector.from_state`; pickling uses it).
+    fn state_json(&self) -> PyResult<String> {
+        serde_json::to_string(&SavedDetector { spec: self.spec, state: self.det.state(LinearGaussian::state) })
+            .map_err(value_error)
+    }
+    /// A detector restored from `state_json`, continuing bit-identically.
+    #[staticmethod]
+    fn from_state(json: &str) -> PyResult<Self> {
+        let saved: SavedDetector = serde_json::from_str(json).map_err(value_error)?;
+        let features =
+            if saved.spec.inputs == 0 { Features::Raw } else { Features::Polynomial { degree: saved.spec.degree } };
+        let det = McDetector::from_state(saved.state, |s| LinearGaussian::from_state(s, features.clone()))
+            .map_err(value_error)?;
+        Ok(Self { spec: saved.spec, det })
+    }
+}
+
+/// A trained agent of a run folder (see the crate documentation).
+#[pyclass(module = "microbot._core", unsendable)]
+pub struct Agent {
+    agent: TrainedAgent,
+    arms: usize,
+    rate_max: f64,
+    job: String,
+}
+
+#[pymethods]
+impl Agent {
+    /// `Agent(run_dir, job)`: the job (`cd-s0`, `friction_specialist-s2`, …) of a run folder of
+    /// `cargo xtask reproduce` or `microbot train`.
+    #[new]
+    fn new(run_dir: PathBuf, job: &str) -> PyResult<Self> {
+        let cfg = ExperimentConfig::from_run_folder(&run_dir).map_err(|e| value_error(format!("run_dir: {e}")))?;
+        let exp = cfg.check().map_err(|e| value_error(format!("run_dir: {e}")))?;
+        let kinds = AgentKind::all(&exp);
+        let parsed = Job::from_name(job).filter(|j| kinds.contains(&j.kind)).ok_or_else(|| {
+            let names: Vec<String> = kinds.iter().map(AgentKind::name).collect();
+            value_error(format!("job: {job:?} is not KIND-sSEED with KIND one of {}", names.join(", ")))
+        })?;
+        let exp = parsed.experiment(&exp);
+        let dir = run_dir.join("jobs").join(job);
+        let agent = TrainedAgent::load(parsed.kind, &exp, &dir).map_err(|e| value_error(format!("job: {e}")))?;
+        Ok(Self { agent, arms: exp.arms(), rate_max: exp.params().rate_max(), job: job.to_string() })
+    }
+
+    /// The deterministic action (the policy's mean) at the arm lengths `obs`.
+    fn act(&mut self, obs: Vec<f32>) -> PyResult<Vec<f32>> {
+        if obs.len() != self.arms {
+            return Err(value_error(format!("obs: expected {} arm lengths, got {}", self.arms, obs.len())));
+        }
+        Ok(self.agent.act(&obs, true).actions)
+    }
+
+    /// Feed the detector one transition: the arm lengths before the step, the rates applied
+    /// (clipped to `±rate_max`, as the physics does) and the reward. Returns `(event, context,
+    /// change_at)`; nothing learns.
+    fn observe(
+        &mut self,
+        obs: Vec<f32>,
+        action: Vec<f32>,
+        reward: f64,
+    ) -> PyResult<(&'static str, Option<usize>, Option<u64>)> {
+        if obs.len() != self.arms || action.len() != self.arms {
+            return Err(value_error(format!("obs, action: expected {} values each", self.arms)));
+        }
+        if !reward.is_finite() || obs.iter().chain(&action).any(|v| !v.is_finite()) {
+            return Err(value_error("obs, action, reward: must be finite"));
+        }
+        let acted = self.agent.act(&obs, true);
+        let mut x: Vec<f64> = obs.iter().map(|&v| v as f64).collect();
+        x.extend(action.iter().map(|&a| (a as f64).clamp(-self.rate_max, self.rate_max)));
+        let tr = Transition {
+            acted: &acted,
+            obs: &obs,
+            next_obs: &obs,
+            reward: reward as f32,
+            terminated: false,
+            truncated: false,
+            reset_obs: &obs,
+        };
+        let out = self.agent.observe(tr, (&x, reward), false).map_err(value_error)?;
+        Ok(event_tuple(out.event))
+    }
+
+    /// The context the detector selects (0 for agents without one).
+    #[getter]
+    fn context(&self) -> usize {
+        self.agent.current()
+    }
+    /// Contexts known.
+    #[getter]
+    fn n_contexts(&self) -> usize {
+        self.agent.n_contexts()
+    }
+    /// The job's name.
+    #[getter]
+    fn job(&self) -> String {
+        self.job.clone()
+    }
+}
+
+/// The compiled core of `microbot`.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Robot>()?;
+    m.add_class::<Detector>()?;
+    m.add_class::<Agent>()?;
+    Ok(())
+}

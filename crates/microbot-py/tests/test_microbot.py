@@ -1,0 +1,231 @@
+"""The Python door: Gymnasium's checks, seeding, the same physics as `microbot simulate`, the
+vector API, the detector on numpy streams, and a trained agent loaded from a run folder.
+
+Run from the checkout after `pip install crates/microbot-py` (or `maturin develop`):
+`pytest crates/microbot-py/tests`. MICROBOT_BIN names the `microbot` program (default
+target/release/microbot, else target/debug/microbot) for the tests that compare with it.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import subprocess
+import warnings
+from pathlib import Path
+
+import gymnasium as gym
+from gymnasium.utils.env_checker import check_env
+import numpy as np
+import pytest
+
+import microbot
+
+ROOT = Path(__file__).resolve().parents[3]
+
+
+def microbot_bin():
+    env = os.environ.get("MICROBOT_BIN")
+    if env:
+        return env
+    for p in [ROOT / "target/release/microbot", ROOT / "target/debug/microbot"]:
+        if p.exists():
+            return str(p)
+    pytest.skip("no microbot program built")
+
+
+def test_gymnasium_check_env_passes_without_warnings():
+    """Gymnasium's own checker finds nothing to say about the spaces, reset or determinism."""
+    for kwargs in [{}, {"medium": "friction"}, {"schedule": [("viscous", 30), ("friction", 30)]}, {"kt": 1e-5}]:
+        env = microbot.RobotEnv(**kwargs)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            gym.utils.env_checker.check_env(env, skip_render_check=True)
+        assert [str(w.message) for w in caught] == [], kwargs
+
+
+def test_registered_and_made_by_id():
+    env = gym.make("microbot/Robot-v0", medium="friction")
+    obs, info = env.reset(seed=3)
+    assert obs.dtype == np.float32 and obs.shape == (2,)
+    assert info["medium"] in ("viscous", "friction")
+
+
+def rollout(env, seed, steps=250):
+    obs, _ = env.reset(seed=seed)
+    rng = np.random.default_rng(0)
+    out = [obs]
+    for _ in range(steps):
+        obs, r, term, trunc, info = env.step(rng.uniform(-1, 1, 2).astype(np.float32))
+        out.append(np.append(obs, [r, info["x"]]))
+        if trunc:
+            obs, _ = env.reset()
+            out.append(obs)
+    return np.concatenate(out)
+
+
+def test_reset_seed_reseeds_every_stream():
+    """The same seed gives the same episodes bit for bit — initial arm lengths and, with kt > 0,
+    the Brownian noise; another seed gives others."""
+    for kwargs in [{"medium": "friction"}, {"medium": "viscous", "kt": 1e-4}]:
+        a, b = microbot.RobotEnv(**kwargs), microbot.RobotEnv(**kwargs)
+        assert np.array_equal(rollout(a, 5), rollout(b, 5))
+        assert not np.array_equal(rollout(a, 5), rollout(a, 6))
+
+
+def test_noise_is_reseeded_not_only_the_start():
+    """With kt > 0 two resets with the same seed give the same noisy trajectory from the same
+    start, and a different seed a different one even from the same arm lengths."""
+    env = microbot.RobotEnv(medium="viscous", kt=1e-3)
+    xs = []
+    for seed in (1, 1, 2):
+        env.reset(seed=seed)
+        xs.append([env.step(np.zeros(2, np.float32))[4]["x"] for _ in range(20)])
+    assert xs[0] == xs[1] and xs[0] != xs[2]
+
+
+def test_observations_do_not_share_memory():
+    env = microbot.RobotEnv(medium="friction")
+    o0, _ = env.reset(seed=0)
+    keep = o0.copy()
+    o1 = env.step(np.ones(2, np.float32))[0]
+    assert np.array_equal(o0, keep) and not np.shares_memory(o0, o1)
+    o0[:] = 0
+    assert not np.array_equal(env.step(np.ones(2, np.float32))[0], o0)
+
+
+def test_episode_ends_by_time_limit():
+    env = microbot.RobotEnv(medium="friction")
+    env.reset(seed=0)
+    flags = [env.step(np.zeros(2, np.float32))[3] for _ in range(100)]
+    assert flags == [False] * 99 + [True]
+
+
+def test_bad_arguments_raise_value_error_naming_them():
+    cases = [
+        ({"medium": "honey"}, "viscous"),  # lists the known media
+        ({"kt": -1.0}, "kt"),
+        ({"schedule": [("viscous", 0)]}, "schedule"),
+        ({"schedule": []}, "schedule"),
+        ({"medium": "viscous", "schedule": [("viscous", 5)]}, "medium, schedule"),
+        ({"config": "/no/such.toml"}, "config"),
+        ({"spheres": 1}, "spheres"),
+    ]
+    for kwargs, word in cases:
+        with pytest.raises(ValueError, match=word):
+            microbot.RobotEnv(**kwargs)
+    env = microbot.RobotEnv()
+    env.reset(seed=0)
+    with pytest.raises(ValueError):
+        env.step(np.zeros(3, np.float32))
+
+
+def test_a_step_is_microbot_simulate_bit_for_bit():
+    """One set of Rust code: from the same arm lengths and rates, the environment's reward and
+    arm lengths equal `microbot simulate`'s, printed to round-trip precision."""
+    for medium in ["viscous", "friction"]:
+        env = microbot.RobotEnv(medium=medium)
+        env.reset(seed=11)
+        init = env.unwrapped._core.arm_lengths()[0]
+        rng = np.random.default_rng(1)
+        rates = rng.uniform(-1, 1, (60, 2)).astype(np.float32)
+        got = []
+        for a in rates:
+            _, r, _, _, _ = env.step(a)
+            got.append((r, *env.unwrapped._core.arm_lengths()[0]))
+        text = "a1,a2\n" + "".join(f"{float(a[0])!r},{float(a[1])!r}\n" for a in rates)
+        init_arg = ",".join(repr(v) for v in init)
+        out = subprocess.run(
+            [microbot_bin(), "simulate", "--medium", medium, "--init", init_arg, "--actions", "-"],
+            input=text, capture_output=True, text=True, check=True,
+        ).stdout.splitlines()
+        header = out[0].split(",")
+        rows = [dict(zip(header, map(float, line.split(",")))) for line in out[2:]]
+        want = [(row["reward"], row["L1"], row["L2"]) for row in rows]
+        assert got == want, medium
+
+
+def test_vector_env_steps_all_robots_in_one_call():
+    """gymnasium.make_vec with the vector entry point: same-step autoreset, the final
+    observation in info, float32 batches, and the same robots as the single environment."""
+    venv = gym.make_vec("microbot/Robot-v0", num_envs=8, vectorization_mode="vector_entry_point", medium="friction")
+    assert venv.metadata["autoreset_mode"] == gym.vector.AutoresetMode.SAME_STEP
+    obs, _ = venv.reset(seed=4)
+    assert obs.shape == (8, 2) and obs.dtype == np.float32
+    for t in range(100):
+        obs, rew, term, trunc, info = venv.step(np.full((8, 2), 0.5, np.float32))
+        assert rew.shape == (8,) and not term.any()
+    assert trunc.all() and info["_final_obs"].all()
+    assert all(o.shape == (2,) for o in info["final_obs"])
+    assert ((obs >= 0.6) & (obs <= 1.0)).all()
+
+
+def test_detector_finds_recurring_levels_in_a_numpy_stream():
+    rng = np.random.default_rng(0)
+    y = np.concatenate([rng.normal(level, 0.3, 40) for level in [0, 2, 0, 2]])
+    det = microbot.Detector()
+    contexts, events = det.run(None, y)
+    assert det.n_contexts == 2
+    assert list(np.flatnonzero(events)) == [k for k in np.flatnonzero(events)]
+    changes = np.flatnonzero(events)
+    assert len(changes) == 3 and all(abs(c - t) <= 6 for c, t in zip(changes, [40, 80, 120]))
+    assert list(contexts[changes]) == [1, 0, 1]
+
+
+def test_detector_with_inputs_and_named_parameters():
+    rng = np.random.default_rng(1)
+    x = rng.uniform(-1, 1, (600, 1))
+    y = np.where(np.arange(600)[:, None] < 300, 2 * x, 1 - x) + rng.normal(0, 0.01, (600, 1))
+    det = microbot.Detector(inputs=1, outputs=1, degree=1, min_samples=50, threshold=20.0)
+    assert det.params["min_samples"] == 50 and det.params["standardise"] is True
+    _, events = det.run(x, y)
+    assert list(np.flatnonzero(events)) and 300 <= np.flatnonzero(events)[0] < 306
+    with pytest.raises(ValueError, match="kappa"):
+        microbot.Detector(kappa=-1.0)
+    with pytest.raises(ValueError, match="threshhold"):
+        microbot.Detector(threshhold=3.0)
+    with pytest.raises(ValueError):
+        det.observe([0.0], [float("nan")])
+
+
+def test_detector_pickles_its_whole_state():
+    rng = np.random.default_rng(2)
+    y = np.concatenate([rng.normal(level, 0.3, 30) for level in [0, 3, 0, 3, 0]])
+    det = microbot.Detector()
+    det.run(None, y[:70])
+    back = pickle.loads(pickle.dumps(det))
+    assert back.context == det.context
+    assert np.array_equal(det.run(None, y[70:])[0], back.run(None, y[70:])[0])
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    """A detecting agent trained with the tiny profile (crates/experiments/tests/data/tiny.toml)."""
+    out = tmp_path_factory.mktemp("run")
+    config = ROOT / "crates/experiments/tests/data/tiny.toml"
+    subprocess.run(
+        [microbot_bin(), "train", "--config", str(config), "--kind", "cd", "--seed", "0", "--out", str(out)],
+        check=True, capture_output=True,
+    )
+    return out
+
+
+def test_load_agent_acts_and_detects(tiny_run):
+    """A trained agent acts deterministically within the action bounds, and its detector
+    follows transitions fed from Python."""
+    agent = microbot.load_agent(tiny_run, "cd-s0")
+    a1 = agent.act([0.8, 0.8])
+    assert a1.dtype == np.float32 and np.array_equal(a1, agent.act([0.8, 0.8]))
+    env = microbot.RobotEnv(config=ROOT / "crates/experiments/tests/data/tiny.toml", medium="viscous")
+    obs, _ = env.reset(seed=0)
+    for _ in range(50):
+        a = np.clip(agent.act(obs), -1, 1)
+        nxt, r, _, trunc, _ = env.step(a)
+        event, context, _ = agent.observe(obs, a, r)
+        assert event in ("none", "switch", "new")
+        obs = env.reset()[0] if trunc else nxt
+    assert agent.context < agent.n_contexts
+    with pytest.raises(ValueError, match="job"):
+        microbot.load_agent(tiny_run, "nobody-s0")
+    with pytest.raises(ValueError, match="run_dir"):
+        microbot.load_agent(tiny_run / "missing", "cd-s0")
