@@ -84,6 +84,20 @@ def test_noise_is_reseeded_not_only_the_start():
     assert xs[0] == xs[1] and xs[0] != xs[2]
 
 
+def test_reset_mid_episode_starts_a_new_episode():
+    """reset() without a seed in the middle of an episode starts a fresh one (a full 100 steps
+    follow), and the sequence of resets after a seeded one is deterministic."""
+    a, b = microbot.RobotEnv(medium="friction"), microbot.RobotEnv(medium="friction")
+    for env in (a, b):
+        env.reset(seed=9)
+        for _ in range(30):
+            env.step(np.ones(2, np.float32))
+    oa, ob = a.reset()[0], b.reset()[0]
+    assert np.array_equal(oa, ob)
+    flags = [a.step(np.zeros(2, np.float32))[3] for _ in range(100)]
+    assert flags == [False] * 99 + [True]
+
+
 def test_observations_do_not_share_memory():
     env = microbot.RobotEnv(medium="friction")
     o0, _ = env.reset(seed=0)

@@ -74,24 +74,22 @@ class RobotEnv(gym.Env):
         self._args = (config, medium, schedule, spheres, kt)
         self._core = _core_robot(1, config, medium, schedule, spheres, kt, 0)
         self.observation_space, self.action_space = _spaces(self._core)
-        self._seeded = False
         self._obs = None
 
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
-        if seed is not None or not self._seeded:
-            # Every stream (initial arm lengths, Brownian noise) restarts from this seed.
-            s = int(seed) if seed is not None else int(self.np_random.integers(_MAX_SEED))
-            self._obs = np.frombuffer(self._core.reset(s), dtype=np.float32).copy()
-            self._seeded = True
-        # Without a seed the next episode follows from the same streams.
+        # Every stream of the core (initial arm lengths, Brownian noise) restarts from a seed:
+        # the one given, else the next draw of the generator the first reset seeded, so a run of
+        # resets is deterministic too.
+        s = int(seed) if seed is not None else int(self.np_random.integers(_MAX_SEED))
+        self._obs = np.frombuffer(self._core.reset(s), dtype=np.float32).copy()
         return self._obs.copy(), self._info()
 
     def step(self, action):
         a = np.asarray(action, dtype=np.float32).reshape(self._core.arms) * np.float32(self._core.rate_max)
         obs, rew, trunc, final = self._core.step(a.tobytes())
         truncated = bool(trunc[0])
-        # The core has already begun the next episode: remember its first observation for reset().
+        # At an episode's end the core has already begun the next one; Gymnasium's caller resets.
         self._obs = np.frombuffer(obs, dtype=np.float32).copy()
         out = np.frombuffer(final, dtype=np.float32).copy() if truncated else self._obs.copy()
         reward = float(np.frombuffer(rew, dtype=np.float64)[0])
@@ -116,15 +114,17 @@ class RobotVectorEnv(gym.vector.VectorEnv):
         self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, self.num_envs)
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, self.num_envs)
         self._shape = (self.num_envs, self._core.arms)
-        self._seeded = False
+        self._rng = None
 
     def reset(self, *, seed=None, options=None):
-        if seed is not None or not self._seeded:
-            if isinstance(seed, (list, tuple)):
-                seed = seed[0]
-            s = int(seed) if seed is not None else int(np.random.SeedSequence().generate_state(1, np.uint64)[0] >> 1)
-            self._obs = np.frombuffer(self._core.reset(s), dtype=np.float32).reshape(self._shape).copy()
-            self._seeded = True
+        # All robots start anew; their streams derive from one seed (the first of a list), else
+        # from the next draw of the generator the first seeded reset made.
+        if isinstance(seed, (list, tuple)):
+            seed = seed[0]
+        if seed is not None or self._rng is None:
+            self._rng = np.random.default_rng(seed)
+        s = int(seed) if seed is not None else int(self._rng.integers(_MAX_SEED))
+        self._obs = np.frombuffer(self._core.reset(s), dtype=np.float32).reshape(self._shape).copy()
         return self._obs.copy(), {}
 
     def step(self, actions):
