@@ -11,6 +11,8 @@ if [ ! -x "$VENV/bin/python" ]; then
   python3 -m venv "$VENV"
 fi
 "$VENV/bin/pip" install -q -r crates/microbot-py/requirements-test.txt
-cargo build -q -p microbot-cli --bin microbot
+# The program the Rust tests built (cargo test --workspace); built here only when missing, since a
+# build of the CLI alone unifies features differently and would recompile burn.
+[ -x target/debug/microbot ] || cargo build -q -p microbot-cli --bin microbot
 (cd crates/microbot-py && VIRTUAL_ENV="$VENV" "$VENV/bin/maturin" develop -q)
 MICROBOT_BIN=target/debug/microbot "$VENV/bin/python" -m pytest -q crates/microbot-py/tests
