@@ -210,25 +210,21 @@ def zero(x):
 MICROBOT = None
 
 
-def ours(x, **opts):
-    """`microbot detect` over the series (columns y0.., no inputs)."""
-    d = x.shape[1]
-    cols = [f"y{j}" for j in range(d)]
-    buf = io.StringIO()
-    buf.write(",".join(cols) + "\n")
-    for row in x:
-        buf.write(",".join(repr(float(v)) for v in row) + "\n")
+def detect_rows(x, **opts):
+    """`microbot detect` over the series (columns y0.., no inputs): its output rows, split."""
+    cols = [f"y{j}" for j in range(x.shape[1])]
+    text = ",".join(cols) + "\n" + "".join(",".join(repr(float(v)) for v in r) + "\n" for r in x)
     args = [MICROBOT, "detect", "--input", "-", "--y", ",".join(cols)]
     for k, v in opts.items():
         args += ["--" + k.replace("_", "-"), str(v)]
-    res = subprocess.run(args, input=buf.getvalue(), capture_output=True, text=True, check=True)
-    points, alarms = [], []
-    for line in res.stdout.splitlines()[1:]:
-        step, _ctx, event, _w, change_at = line.split(",")
-        if event != "none":
-            points.append(int(change_at) - 1)
-            alarms.append(int(step) - 1)
-    return points, alarms
+    out = subprocess.run(args, input=text, capture_output=True, text=True, check=True).stdout
+    return [line.split(",") for line in out.splitlines()[1:]]
+
+
+def ours(x, **opts):
+    """The estimated starts (`change_at`, 0-based) and the alarm rows of `microbot detect`."""
+    events = [r for r in detect_rows(x, **opts) if r[2] != "none"]
+    return [int(r[4]) - 1 for r in events], [int(r[0]) - 1 for r in events]
 
 
 def ours_alarms(x, **opts):
@@ -239,14 +235,7 @@ def ours_alarms(x, **opts):
 
 def contexts_of(x, **opts):
     """How many contexts `microbot detect` opens, and how many of its events are returns."""
-    d = x.shape[1]
-    cols = [f"y{j}" for j in range(d)]
-    text = ",".join(cols) + "\n" + "".join(",".join(repr(float(v)) for v in r) + "\n" for r in x)
-    args = [MICROBOT, "detect", "--input", "-", "--y", ",".join(cols)]
-    for k, v in opts.items():
-        args += ["--" + k.replace("_", "-"), str(v)]
-    out = subprocess.run(args, input=text, capture_output=True, text=True, check=True).stdout.splitlines()[1:]
-    events = [l.split(",")[2] for l in out]
+    events = [r[2] for r in detect_rows(x, **opts)]
     return 1 + events.count("new"), events.count("switch")
 
 
