@@ -96,6 +96,47 @@ pub fn device(backend: Backend) -> Result<Device, Unavailable> {
     }
 }
 
+/// The plain (non-autodiff) device of `backend`: for networks whose backward pass the caller
+/// writes out itself with the backend's operations (no graph is recorded).
+///
+/// ```
+/// let dev = burn_flat::plain_device(burn_flat::Backend::Ndarray).unwrap();
+/// let t = burn_flat::constant::<1>(&[1.0, 2.0], [2], &dev);
+/// assert_eq!(t.sum().into_scalar::<f32>(), 3.0);
+/// ```
+///
+/// # Errors
+/// [`Unavailable`] for `flex` in a build without the `flex` feature.
+#[allow(deprecated)]
+pub fn plain_device(backend: Backend) -> Result<Device, Unavailable> {
+    match backend {
+        Backend::Ndarray => Ok(Device::ndarray()),
+        #[cfg(feature = "flex")]
+        Backend::Flex => Ok(Device::flex()),
+        #[cfg(not(feature = "flex"))]
+        Backend::Flex => Err(Unavailable(backend)),
+    }
+}
+
+/// `values` as a tensor of `shape` on `device` that records no gradient.
+///
+/// # Panics
+/// If `values.len()` is not the product of `shape` (a layout error of the caller).
+pub fn constant<const D: usize>(values: &[f32], shape: [usize; D], device: &Device) -> Tensor<D> {
+    Tensor::<D>::from_data(TensorData::new(values.to_vec(), shape), device)
+}
+
+/// Copy a tensor's values into `out` (row-major), as a gradient computed by hand is written
+/// into its slice of `g`.
+///
+/// # Panics
+/// If `out` is shorter than the tensor (a layout error of the caller).
+pub fn write_into<const D: usize>(t: Tensor<D>, out: &mut [f32]) {
+    let data = t.into_data();
+    let v = data.as_slice::<f32>().expect("f32 values");
+    out[..v.len()].copy_from_slice(v);
+}
+
 /// `values` (a slice of `θ`) as a tensor of `shape` on `device` that requires a gradient.
 ///
 /// # Panics

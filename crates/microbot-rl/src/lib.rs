@@ -24,10 +24,12 @@
 //! ## Where the work happens
 //! Parameters live in one flat host vector `θ` (actor, critic, log-std): global clipping, Adam
 //! and checkpoints are loops over it. Each minibatch uploads the network weights to burn, runs
-//! both networks forward on the autodiff device (ndarray by default; flex with the `flex`
+//! both networks forward on a burn CPU device (ndarray by default; flex with the `flex`
 //! feature and `backend = "flex"`), evaluates the objective's head — everything after `μ` and
-//! `V` — and its gradient on the host ([`ppo`]'s `loss` module states the formulas), and lets
-//! burn back-propagate that gradient through the networks. Rollout inference, sampling, GAE and
+//! `V` — and its gradient on the host ([`ppo`]'s `loss` module states the formulas), and
+//! back-propagates that gradient through the networks with burn's operations, the backward pass
+//! written out ([`mlp`] states it; bit-identical to burn's autodiff, tested, and without its
+//! graph bookkeeping). Rollout inference, sampling, GAE and
 //! normalisation run on the host, where a batch of 20 observations costs microseconds.
 //! [`ops`] holds the one burn operation of the crate (a `tanh` that keeps its output).
 //!

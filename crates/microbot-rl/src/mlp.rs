@@ -2,8 +2,22 @@
 //!
 //! Layer `l` maps `h_l → h_{l+1}`: `y = act(x W_l + b_l)` (no activation after the last
 //! layer). Keeping `θ` flat on the host makes the global gradient norm, Adam and checkpoints
-//! plain loops over one slice; the forward/backward pass of training is built on burn from
-//! `θ` for every minibatch, and rollout inference runs on the host.
+//! plain loops over one slice; the forward/backward pass of training runs on burn from `θ` for
+//! every minibatch, and rollout inference runs on the host.
+//!
+//! Training writes the backward pass out ([`Layout::forward_keep`], [`Layout::backward`])
+//! with burn's operations on a plain (non-autodiff) device. With `h_0 = x`,
+//! `z_l = h_l W_l + b_l`, `h_{l+1} = act(z_l)` and `δ_l = ∂L/∂z_l`:
+//!
+//! ```text
+//! ∂L/∂W_l = h_lᵀ δ_l,    ∂L/∂b_l = Σ_rows δ_l,
+//! δ_{l−1} = (δ_l W_lᵀ) ⊙ act′,   act′ = [h_l > 0] (ReLU) or 1 − h_l² (tanh),
+//! ```
+//!
+//! which are the operations burn's autodiff runs for the same graph (matmul with a transposed
+//! operand, a sum over the broadcast rows, `relu_backward`, `grad · (−y² + 1)`), in the same
+//! order: the gradients are bit-identical to autodiff's (tested), without the graph's
+//! bookkeeping (node maps, per-node allocations), which was about half of a training step.
 
 use burn::tensor::{Device, Tensor};
 use rand::RngExt;
@@ -114,6 +128,86 @@ impl Layout {
                 (wt, bt)
             })
             .collect()
+    }
+
+    /// The parameters as constant burn tensors (no gradient recorded), for
+    /// [`Layout::forward_keep`] and [`Layout::backward`] on a plain device.
+    pub fn upload_plain(&self, theta: &[f32], device: &Device) -> Vec<(Tensor<2>, Tensor<2>)> {
+        self.sizes
+            .windows(2)
+            .zip(&self.offsets)
+            .map(|(w, &(wo, bo))| {
+                let wt = burn_flat::constant(&theta[wo..wo + w[0] * w[1]], [w[0], w[1]], device);
+                let bt = burn_flat::constant(&theta[bo..bo + w[1]], [1, w[1]], device);
+                (wt, bt)
+            })
+            .collect()
+    }
+
+    /// Forward pass keeping what the backward pass needs: `[h_0 = x, h_1, …, h_{L−1}, output]`
+    /// (the input of every layer, then the network's output).
+    pub fn forward_keep(&self, params: &[(Tensor<2>, Tensor<2>)], x: Tensor<2>) -> Vec<Tensor<2>> {
+        let last = params.len() - 1;
+        let mut acts = Vec::with_capacity(params.len() + 1);
+        let mut h = x;
+        for (l, (w, b)) in params.iter().enumerate() {
+            let z = h.clone().matmul(w.clone()) + b.clone();
+            acts.push(h);
+            h = if l == last {
+                z
+            } else {
+                match self.activation {
+                    Activation::Tanh => z.tanh(),
+                    Activation::Relu => burn::tensor::activation::relu(z),
+                }
+            };
+        }
+        acts.push(h);
+        acts
+    }
+
+    /// Back-propagate `d_out = ∂L/∂output` through the network whose forward pass kept `acts`
+    /// ([`Layout::forward_keep`]); writes `∂L/∂θ` of this network into `grad` (laid out as `θ`).
+    /// The equations are in the module docs.
+    ///
+    /// ```
+    /// use microbot_rl::{Activation, mlp::Layout};
+    /// use rand::SeedableRng;
+    /// let net = Layout::new(&[2, 3, 1], Activation::Relu, 0);
+    /// let mut theta = vec![0.0f32; net.len()];
+    /// net.init(&mut theta, 1.0, &mut rand_pcg::Pcg64::seed_from_u64(0));
+    /// let dev = burn_flat::plain_device(burn_flat::Backend::Ndarray).unwrap();
+    /// let params = net.upload_plain(&theta, &dev);
+    /// let x = burn_flat::constant::<2>(&[0.5, -1.0], [1, 2], &dev);
+    /// let acts = net.forward_keep(&params, x);
+    /// // L = output: ∂L/∂b of the last layer is 1.
+    /// let mut grad = vec![0.0f32; net.len()];
+    /// net.backward(&params, acts, burn_flat::constant::<2>(&[1.0], [1, 1], &dev), &mut grad);
+    /// assert_eq!(grad[net.len() - 1], 1.0);
+    /// ```
+    pub fn backward(
+        &self,
+        params: &[(Tensor<2>, Tensor<2>)],
+        mut acts: Vec<Tensor<2>>,
+        d_out: Tensor<2>,
+        grad: &mut [f32],
+    ) {
+        let mut delta = d_out;
+        acts.pop(); // the output itself is not needed
+        for (l, ((w, _), &(wo, bo))) in params.iter().zip(&self.offsets).enumerate().rev() {
+            let h = acts.pop().expect("forward_keep kept one input per layer");
+            burn_flat::write_into(h.clone().transpose().matmul(delta.clone()), &mut grad[wo..]);
+            burn_flat::write_into(delta.clone().sum_dim(0), &mut grad[bo..]);
+            if l > 0 {
+                let back = delta.matmul(w.clone().transpose());
+                delta = match self.activation {
+                    // burn's relu_backward: zero where the unit was off.
+                    Activation::Relu => crate::ops::relu_backward(h, back),
+                    // burn's tanh backward: grad · (−y² + 1).
+                    Activation::Tanh => back * h.powi_scalar(2).neg().add_scalar(1.0),
+                };
+            }
+        }
     }
 
     /// burn forward pass with uploaded parameters.

@@ -1,4 +1,5 @@
-//! burn operations of this crate: a `tanh` whose backward pass reuses its forward output.
+//! burn operations of this crate: a `tanh` whose backward pass reuses its forward output, and
+//! the backend's ReLU backward for the written-out backward pass of `mlp`.
 //!
 //! burn 0.22's autodiff `tanh` keeps its *input* and, in the backward pass, computes `tanh`
 //! again to form `∂tanh(x)/∂x = 1 − tanh²(x)`. On the CPU backends `tanh` is evaluated in
@@ -88,6 +89,24 @@ impl<B: Backend + SavedTanhBackend, C: CheckpointStrategy> SavedTanhBackend for 
 /// ```
 pub fn tanh<const D: usize>(x: Tensor<D>) -> Tensor<D> {
     Tensor::from_dispatch(<Dispatch as SavedTanhBackend>::saved_tanh(x.into_dispatch()))
+}
+
+/// burn's ReLU backward, `∂L/∂x = ∂L/∂y · [y > 0]`, for a written-out backward pass: the
+/// backend's own `relu_backward`, the one operation its autodiff runs (one pass; a mask and a
+/// fill as two tensor operations were 9 % of a paper-scale job on flex). `y` may be the ReLU's
+/// input or output: the two are positive at the same elements.
+///
+/// ```
+/// use burn::tensor::{Device, Tensor};
+/// # #[allow(deprecated)]
+/// let dev = Device::ndarray();
+/// let y = Tensor::<1>::from_floats([0.0, 2.0], &dev);
+/// let g = microbot_rl::ops::relu_backward(y, Tensor::<1>::from_floats([3.0, 4.0], &dev));
+/// assert_eq!(g.into_data().try_to_vec::<f32>().unwrap(), [0.0, 4.0]);
+/// ```
+pub fn relu_backward<const D: usize>(y: Tensor<D>, grad: Tensor<D>) -> Tensor<D> {
+    use burn::backend::ops::ActivationOps;
+    Tensor::from_dispatch(<Dispatch as ActivationOps<Dispatch>>::relu_backward(y.into_dispatch(), grad.into_dispatch()))
 }
 
 #[cfg(test)]

@@ -13,8 +13,9 @@
 //!            = c_vf (V_old,i + clip(V_i − V_old,i, ±ε) − R_i) / b · [|V_i − V_old,i| < ε]
 //! ```
 //!
-//! burn then back-propagates the surrogate `Σ μ ⊙ ∂L/∂μ + Σ V ⊙ ∂L/∂V` (the host gradients as
-//! constants) through the two networks, which gives exactly `∂L/∂θ` for the network weights.
+//! `∂L/∂μ` and `∂L/∂V` are then back-propagated through the two networks with burn's operations
+//! (`mlp::Layout::backward`), which gives exactly `∂L/∂θ` for the network weights — bit for bit
+//! what burn's autodiff gives for the surrogate `Σ μ ⊙ ∂L/∂μ + Σ V ⊙ ∂L/∂V` (tested below).
 //! The head is about 40 small element-wise operations on `b`-long vectors: as burn operations
 //! each costs a graph node and an allocation (they were a third of a training step); on the host
 //! they cost about a microsecond. The test below checks the head against the same objective
@@ -138,6 +139,28 @@ impl Ppo {
         let dev = &self.device;
         let (b, od, ad) = (mb.adv.len(), self.obs_dim, self.act_dim);
         let obs = Tensor::<2>::from_data(TensorData::new(std::mem::take(&mut mb.obs), [b, od]), dev);
+        let actor = self.actor.upload_plain(&self.state.theta, dev);
+        let critic = self.critic.upload_plain(&self.state.theta, dev);
+        let actor_acts = self.actor.forward_keep(&actor, obs.clone());
+        let critic_acts = self.critic.forward_keep(&critic, obs);
+        let host = |t: &Tensor<2>| t.clone().into_data().try_to_vec::<f32>().expect("f32 outputs");
+        let (mean, value) = (host(&actor_acts[actor_acts.len() - 1]), host(&critic_acts[critic_acts.len() - 1]));
+        let h = head(&self.cfg, &mb, &mean, &value, &self.state.theta[self.log_std_at..]);
+        let d_mean = Tensor::<2>::from_data(TensorData::new(h.d_mean, [b, ad]), dev);
+        let d_value = Tensor::<2>::from_data(TensorData::new(h.d_value, [b, 1]), dev);
+        self.actor.backward(&actor, actor_acts, d_mean, grad);
+        self.critic.backward(&critic, critic_acts, d_value, grad);
+        grad[self.log_std_at..].copy_from_slice(&h.d_log_std);
+        h.loss
+    }
+
+    /// The same step with burn's autodiff differentiating the networks (the learner's
+    /// implementation before the backward pass was written out): the reference of the tests.
+    #[cfg(test)]
+    pub(super) fn minibatch_step_autodiff(&self, mut mb: Minibatch, grad: &mut [f32]) -> MinibatchLoss {
+        let dev = &burn_flat::device(self.cfg.backend).expect("checked by PpoParams::check");
+        let (b, od, ad) = (mb.adv.len(), self.obs_dim, self.act_dim);
+        let obs = Tensor::<2>::from_data(TensorData::new(std::mem::take(&mut mb.obs), [b, od]), dev);
         let actor = self.actor.upload(&self.state.theta, dev);
         let critic = self.critic.upload(&self.state.theta, dev);
         let mean = self.actor.forward(&actor, obs.clone());
@@ -251,6 +274,47 @@ mod tests {
                 for (g, w) in got.iter().zip(want.iter()) {
                     approx::assert_abs_diff_eq!(g, w, epsilon = 2e-6 + 1e-4 * w.abs());
                 }
+            }
+        }
+    }
+
+    /// The written-out backward pass is burn's autodiff to the bit: one minibatch step of a
+    /// learner with two hidden layers gives identical gradients (every parameter of actor,
+    /// critic and log σ) and loss parts, for both activations and every built backend, with
+    /// ReLU units that are off for some samples.
+    #[test]
+    fn the_written_out_backward_is_autodiff_to_the_bit() {
+        use crate::{Activation, PpoParams};
+        let backends = [burn_flat::Backend::Ndarray, burn_flat::Backend::Flex];
+        for backend in backends.into_iter().filter(|b| b.is_available()) {
+            for activation in [Activation::Relu, Activation::Tanh] {
+                let cfg = PpoParams {
+                    actor_hidden: vec![16, 8],
+                    critic_hidden: vec![12, 8],
+                    activation,
+                    backend,
+                    seed: 7,
+                    ..PpoParams::default()
+                };
+                let (od, ad, b) = (3, 2, 29);
+                let ppo = Ppo::new(cfg.check().unwrap(), od, ad).unwrap();
+                let wave = |k: usize, s: f32| -> Vec<f32> { (0..k).map(|i| (i as f32 * s).sin() * 1.7).collect() };
+                let mb = || Minibatch {
+                    obs: wave(b * od, 0.37),
+                    act: wave(b * ad, 1.3),
+                    old_logp: wave(b, 0.5).iter().map(|v| v - 2.0).collect(),
+                    adv: wave(b, 0.8),
+                    ret: wave(b, 0.45),
+                    old_v: wave(b, 0.2),
+                };
+                let n = ppo.state.theta.len();
+                let (mut g1, mut g2) = (vec![0.0f32; n], vec![0.0f32; n]);
+                let l1 = ppo.minibatch_step(mb(), &mut g1);
+                let l2 = ppo.minibatch_step_autodiff(mb(), &mut g2);
+                assert_eq!(l1, l2, "{backend:?} {activation:?}");
+                assert!(g1.iter().filter(|g| **g != 0.0).count() > n / 2, "most parameters get a gradient");
+                let bits = |g: &[f32]| g.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&g1), bits(&g2), "{backend:?} {activation:?}");
             }
         }
     }

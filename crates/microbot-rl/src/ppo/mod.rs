@@ -90,6 +90,7 @@ pub struct Ppo {
     log_std_at: usize,
     /// Everything that changes while learning (and is checkpointed).
     state: LearnerState,
+    /// The plain (non-autodiff) burn device the networks train on (`mlp`'s written-out backward).
     device: Device,
 }
 
@@ -133,7 +134,7 @@ impl Ppo {
         critic.init(&mut theta, 1.0, &mut rng);
         theta[log_std_at..].iter_mut().for_each(|v| *v = cfg.init_log_std as f32);
         let norm = cfg.normalize_obs.then(|| RunningNorm::new(obs_dim));
-        let device = burn_flat::device(cfg.backend).expect("checked by PpoParams::check");
+        let device = burn_flat::plain_device(cfg.backend).expect("checked by PpoParams::check");
         Ok(Self {
             obs_dim,
             act_dim,
