@@ -170,7 +170,8 @@ def test_vector_env_steps_all_robots_in_one_call():
         obs, rew, term, trunc, info = venv.step(np.full((8, 2), 0.5, np.float32))
         assert rew.shape == (8,) and not term.any()
     assert trunc.all() and info["_final_obs"].all()
-    assert all(o.shape == (2,) for o in info["final_obs"])
+    assert info["final_obs"].shape == (8,) and info["final_obs"].dtype == object
+    assert all(o.shape == (2,) and o.dtype == np.float32 for o in info["final_obs"])
     assert ((obs >= 0.6) & (obs <= 1.0)).all()
 
 

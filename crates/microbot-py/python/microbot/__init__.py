@@ -136,10 +136,12 @@ class RobotVectorEnv(gym.vector.VectorEnv):
         info = {}
         if truncated.any():
             final_obs = np.frombuffer(final, dtype=np.float32).reshape(self._shape)
-            info = {
-                "final_obs": np.array([final_obs[i].copy() if t else None for i, t in enumerate(truncated)], dtype=object),
-                "_final_obs": truncated.copy(),
-            }
+            # One object per environment (np.array of equal-shaped arrays would make a 2-D array
+            # of Python floats instead).
+            per_env = np.empty(self.num_envs, dtype=object)
+            for i in np.flatnonzero(truncated):
+                per_env[i] = final_obs[i].copy()
+            info = {"final_obs": per_env, "_final_obs": truncated.copy()}
         return self._obs.copy(), rewards, np.zeros(self.num_envs, dtype=bool), truncated, info
 
 

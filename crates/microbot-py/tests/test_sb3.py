@@ -1,0 +1,72 @@
+"""Stable-Baselines3 on the robot: SB3's own environment checker, and SB3's PPO training on the
+vector environment `microbot.sb3.RobotVecEnv` (same-step autoreset, terminal observations).
+
+Needs `pip install "crates/microbot-py[sb3]"` (torch); crates/microbot-py/test.sh installs it.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+sb3 = pytest.importorskip("stable_baselines3")
+
+from stable_baselines3 import PPO  # noqa: E402
+from stable_baselines3.common.env_checker import check_env as sb3_check_env  # noqa: E402
+from stable_baselines3.common.vec_env import VecMonitor  # noqa: E402
+
+import microbot  # noqa: E402
+from microbot.sb3 import RobotVecEnv  # noqa: E402
+
+
+@pytest.mark.parametrize("medium", ["viscous", "friction"])
+def test_sb3_check_env_passes_without_warnings(medium):
+    """SB3's checker (spaces, dtypes, reset/step contract, determinism of reset(seed)) finds
+    nothing to warn about in the robot's environment."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sb3_check_env(microbot.RobotEnv(medium=medium), warn=True)
+
+
+def test_vec_env_follows_sb3_conventions():
+    """Same-step autoreset: at the step an episode ends, `dones` is set, the returned observation
+    is the next episode's first, and the ended episode's last one is in `terminal_observation`,
+    marked as a time-limit truncation."""
+    venv = RobotVecEnv(4, medium="friction")
+    venv.seed(3)
+    obs = venv.reset()
+    assert obs.shape == (4, 2) and obs.dtype == np.float32
+    for t in range(100):
+        venv.step_async(np.full((4, 2), 0.7, np.float32))
+        obs, rew, dones, infos = venv.step_wait()
+        assert rew.dtype == np.float32 and rew.shape == (4,)
+        assert dones.all() == (t == 99)
+    for info in infos:
+        term = info["terminal_observation"]
+        assert term.shape == (2,) and term.dtype == np.float32 and info["TimeLimit.truncated"] is True
+        assert ((term >= 0.6) & (term <= 1.0)).all()
+    # The new episodes start from fresh arm lengths, not from the terminal ones.
+    assert not np.array_equal(obs, np.stack([i["terminal_observation"] for i in infos]))
+
+
+def test_sb3_ppo_trains_on_the_vector_env():
+    """SB3's PPO runs a few thousand steps on 8 robots stepped in one call; the monitor records
+    whole 100-step episodes, and the same seed gives the same episode returns (determinism
+    across runs, with torch on one thread)."""
+    import torch
+
+    torch.set_num_threads(1)
+
+    def run():
+        venv = VecMonitor(RobotVecEnv(8, medium="friction"))
+        model = PPO("MlpPolicy", venv, n_steps=256, batch_size=256, n_epochs=2, seed=5, device="cpu")
+        model.learn(total_timesteps=4096)
+        return [ep["r"] for ep in model.ep_info_buffer], [ep["l"] for ep in model.ep_info_buffer]
+
+    returns, lengths = run()
+    assert len(returns) == 4096 // 100 // 8 * 8  # 40 whole episodes
+    assert set(lengths) == {100}
+    assert all(np.isfinite(returns))
+    assert run()[0] == returns
