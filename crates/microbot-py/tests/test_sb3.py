@@ -24,10 +24,13 @@ from microbot.sb3 import RobotVecEnv  # noqa: E402
 @pytest.mark.parametrize("medium", ["viscous", "friction"])
 def test_sb3_check_env_passes_without_warnings(medium):
     """SB3's checker (spaces, dtypes, reset/step contract, determinism of reset(seed)) finds
-    nothing to warn about in the robot's environment."""
+    nothing to warn about in the robot's environment, made directly or by its registered id."""
+    import gymnasium as gym
+
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         sb3_check_env(microbot.RobotEnv(medium=medium), warn=True)
+        sb3_check_env(gym.make("microbot/Robot-v0", medium=medium), warn=True)
 
 
 def test_vec_env_follows_sb3_conventions():
