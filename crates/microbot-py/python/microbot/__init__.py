@@ -211,7 +211,11 @@ class Agent:
         self._core = _core.Agent(str(run_dir), str(job))
 
     def act(self, obs):
-        """The deterministic action (the policy's mean) at the arm lengths ``obs``."""
+        """The deterministic action (the policy's mean) at the arm lengths ``obs``.
+
+        It is not clipped and may leave ``[-1, 1]``: the environment's physics clips the rates to
+        ``±rate_max``, as it did in training, so ``env.step(agent.act(obs))`` is what the agent did.
+        """
         return np.asarray(self._core.act(np.asarray(obs, dtype=np.float32).ravel().tolist()), dtype=np.float32)
 
     def observe(self, obs, action, reward):
