@@ -59,6 +59,9 @@ fn worker_processes_and_threads_write_the_same_bytes() {
     let (code, _, err) = microbot(&[&args[..], &["--out", movie.to_str().unwrap()]].concat(), "");
     assert_eq!(code, 0, "{err}");
     assert!(std::fs::read_to_string(&movie).unwrap().contains("<animate"), "a movie of the single policy");
+    for dir in [config.parent().unwrap(), p.as_path(), t.as_path()] {
+        let _ = std::fs::remove_dir_all(dir);
+    }
 }
 
 /// `microbot job` refuses a job its run folder does not have, on one line.
@@ -70,4 +73,5 @@ fn a_worker_names_a_job_the_run_does_not_have() {
     assert_ne!(code, 0);
     assert!(out.is_empty() && err.trim_end().lines().count() == 1, "{err}");
     assert!(err.contains("cd-s7") && err.contains("not a job"), "{err}");
+    let _ = std::fs::remove_dir_all(dir);
 }
