@@ -87,13 +87,7 @@ impl std::error::Error for Unavailable {}
 /// [`Unavailable`] for `flex` in a build without the `flex` feature.
 #[allow(deprecated)]
 pub fn device(backend: Backend) -> Result<Device, Unavailable> {
-    match backend {
-        Backend::Ndarray => Ok(Device::ndarray().autodiff()),
-        #[cfg(feature = "flex")]
-        Backend::Flex => Ok(Device::flex().autodiff()),
-        #[cfg(not(feature = "flex"))]
-        Backend::Flex => Err(Unavailable(backend)),
-    }
+    plain_device(backend).map(|d| d.autodiff())
 }
 
 /// The plain (non-autodiff) device of `backend`: for networks whose backward pass the caller
@@ -142,7 +136,7 @@ pub fn write_into<const D: usize>(t: Tensor<D>, out: &mut [f32]) {
 /// # Panics
 /// If `values.len()` is not the product of `shape` (a layout error of the caller).
 pub fn upload<const D: usize>(values: &[f32], shape: [usize; D], device: &Device) -> Tensor<D> {
-    Tensor::<D>::from_data(TensorData::new(values.to_vec(), shape), device).require_grad()
+    constant(values, shape, device).require_grad()
 }
 
 /// Move the gradient of `param` out of `grads` into `out` (the slice of `g` laid out as the
@@ -155,8 +149,6 @@ pub fn upload<const D: usize>(values: &[f32], shape: [usize; D], device: &Device
 /// If `out` is shorter than the gradient (a layout error of the caller).
 pub fn download<const D: usize>(param: &Tensor<D>, grads: &mut Gradients, out: &mut [f32]) {
     if let Some(g) = param.grad_remove(grads) {
-        let data = g.into_data();
-        let v = data.as_slice::<f32>().expect("f32 gradients");
-        out[..v.len()].copy_from_slice(v);
+        write_into(g, out);
     }
 }

@@ -119,27 +119,30 @@ impl Layout {
     /// The parameters as burn tensors requiring gradients: `[(W, b)]` per layer, each bias as a
     /// `1 × out` row (broadcast over the batch without a reshape in the graph).
     pub fn upload(&self, theta: &[f32], device: &Device) -> Vec<(Tensor<2>, Tensor<2>)> {
-        self.sizes
-            .windows(2)
-            .zip(&self.offsets)
-            .map(|(w, &(wo, bo))| {
-                let wt = burn_flat::upload(&theta[wo..wo + w[0] * w[1]], [w[0], w[1]], device);
-                let bt = burn_flat::upload(&theta[bo..bo + w[1]], [1, w[1]], device);
-                (wt, bt)
-            })
-            .collect()
+        self.tensors(theta, device, burn_flat::upload)
     }
 
     /// The parameters as constant burn tensors (no gradient recorded), for
     /// [`Layout::forward_keep`] and [`Layout::backward`] on a plain device.
     pub fn upload_plain(&self, theta: &[f32], device: &Device) -> Vec<(Tensor<2>, Tensor<2>)> {
+        self.tensors(theta, device, burn_flat::constant)
+    }
+
+    /// `[(W, b)]` per layer made by `make` (`burn_flat::upload` or `burn_flat::constant`).
+    fn tensors(
+        &self,
+        theta: &[f32],
+        device: &Device,
+        make: fn(&[f32], [usize; 2], &Device) -> Tensor<2>,
+    ) -> Vec<(Tensor<2>, Tensor<2>)> {
         self.sizes
             .windows(2)
             .zip(&self.offsets)
             .map(|(w, &(wo, bo))| {
-                let wt = burn_flat::constant(&theta[wo..wo + w[0] * w[1]], [w[0], w[1]], device);
-                let bt = burn_flat::constant(&theta[bo..bo + w[1]], [1, w[1]], device);
-                (wt, bt)
+                (
+                    make(&theta[wo..wo + w[0] * w[1]], [w[0], w[1]], device),
+                    make(&theta[bo..bo + w[1]], [1, w[1]], device),
+                )
             })
             .collect()
     }
