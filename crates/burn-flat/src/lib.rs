@@ -16,7 +16,9 @@
 //!   gradient moved out of burn's map into the matching slice of `g`;
 //! * [`Adam`]: Kingma & Ba's optimiser with PyTorch's bias correction, flushing moments that
 //!   underflow to subnormal numbers (see its documentation for the measured reason), and
-//!   [`clip_global_norm`], PyTorch's `clip_grad_norm_`.
+//!   [`clip_global_norm`], PyTorch's `clip_grad_norm_`;
+//! * [`affine_row`]: a dense layer on one row on the host (inference without tensors), its
+//!   outputs summed in the textbook order with the partial sums kept in registers.
 //!
 //! ```
 //! use burn_flat::{Adam, AdamSlots, Backend, device, download, upload};
@@ -37,8 +39,10 @@ use burn::tensor::{Device, Gradients, Tensor, TensorData};
 use serde::{Deserialize, Serialize};
 
 mod adam;
+mod dense;
 
 pub use adam::{Adam, AdamSlots, clip_global_norm};
+pub use dense::affine_row;
 
 /// Which burn CPU backend trains the networks (serialised as `ndarray` or `flex`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]

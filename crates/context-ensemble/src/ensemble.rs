@@ -351,12 +351,12 @@ impl Ensemble {
     fn holdout_mse(&self, hold: &[usize], xs: &[f32], ys: &[f32]) -> Vec<f64> {
         let (dx, dy) = (self.input_dim, self.output_dim);
         let mut mse = vec![0.0; self.cfg.params().members];
-        let (mut mu, mut lv) = ([0.0f32; MAX_OUTPUT], [0.0f32; MAX_OUTPUT]);
+        let mut mu = [0.0f32; MAX_OUTPUT];
         let mut scratch = [0.0f32; 2 * MAX_WIDTH];
         for (m, acc) in mse.iter_mut().enumerate() {
             for &i in hold {
                 let x = &xs[i * dx..(i + 1) * dx];
-                self.layout.forward_member(&self.learned.theta, m, x, &mut scratch, &mut mu[..dy], &mut lv[..dy]);
+                self.layout.forward_member(&self.learned.theta, m, x, &mut scratch, &mut mu[..dy], None);
                 *acc += (0..dy).map(|j| ((mu[j] - ys[i * dy + j]) as f64).powi(2)).sum::<f64>();
             }
             *acc /= (hold.len() * dy) as f64;
@@ -388,7 +388,7 @@ impl Ensemble {
         let (mut s1, mut s2, mut sv) = ([0.0f64; MAX_OUTPUT], [0.0f64; MAX_OUTPUT], [0.0f64; MAX_OUTPUT]);
         let mut scratch = [0.0f32; 2 * MAX_WIDTH];
         for m in 0..e {
-            self.layout.forward_member(&self.learned.theta, m, xs, &mut scratch, &mut mu[..dy], &mut lv[..dy]);
+            self.layout.forward_member(&self.learned.theta, m, xs, &mut scratch, &mut mu[..dy], Some(&mut lv[..dy]));
             for j in 0..dy {
                 let u = mu[j] as f64;
                 s1[j] += u;

@@ -91,8 +91,8 @@ impl Layout {
         }
     }
 
-    /// Member `m` at one standardised input: writes `μ̃` and `log σ̃²` (length `d` each), using
-    /// `scratch` (at least `2 ·` [`MAX_WIDTH`] values) for the activations. Allocation-free.
+    /// Member `m` at one standardised input: writes `μ̃` and, if given, `log σ̃²` (length `d`
+    /// each), using `scratch` (at least `2 ·` [`MAX_WIDTH`] values) for the activations. Allocation-free.
     pub(crate) fn forward_member(
         &self,
         theta: &[f32],
@@ -100,7 +100,7 @@ impl Layout {
         x: &[f32],
         scratch: &mut [f32],
         mean: &mut [f32],
-        logvar: &mut [f32],
+        logvar: Option<&mut [f32]>,
     ) {
         let (mut a, mut b) = scratch.split_at_mut(MAX_WIDTH);
         a[..x.len()].copy_from_slice(x);
@@ -109,23 +109,22 @@ impl Layout {
             let (fi, fo) = (w[0], w[1]);
             let wm = &theta[wo + m * fi * fo..wo + (m + 1) * fi * fo];
             let y = &mut b[..fo];
-            y.copy_from_slice(&theta[bo + m * fo..bo + (m + 1) * fo]);
-            for (k, &xk) in a[..fi].iter().enumerate() {
-                for (yj, wkj) in y.iter_mut().zip(&wm[k * fo..(k + 1) * fo]) {
-                    *yj += xk * wkj;
-                }
-            }
+            burn_flat::affine_row(&a[..fi], wm, &theta[bo + m * fo..bo + (m + 1) * fo], y);
             if l != last {
                 y.iter_mut().for_each(|v| *v = v.max(0.0));
             }
             std::mem::swap(&mut a, &mut b);
         }
         let d = self.output();
-        for j in 0..d {
-            let (hi, lo) = (theta[self.hi + j], theta[self.lo + j]);
-            mean[j] = a[j];
-            let s = hi - softplus(hi - a[d + j]);
-            logvar[j] = lo + softplus(s - lo);
+        mean[..d].copy_from_slice(&a[..d]);
+        // The bounded log-variance (two softplus, `exp` and `ln_1p`, per output) only when asked
+        // for: the holdout's early stopping looks at the mean alone.
+        if let Some(logvar) = logvar {
+            for j in 0..d {
+                let (hi, lo) = (theta[self.hi + j], theta[self.lo + j]);
+                let s = hi - softplus(hi - a[d + j]);
+                logvar[j] = lo + softplus(s - lo);
+            }
         }
     }
 
@@ -222,7 +221,7 @@ mod tests {
                 let (mut mu, mut lv) = ([0.0f32], [0.0f32]);
                 let i = m * b + r;
                 let mut scratch = [0.0f32; 2 * MAX_WIDTH];
-                layout.forward_member(&theta, m, &x[2 * i..2 * i + 2], &mut scratch, &mut mu, &mut lv);
+                layout.forward_member(&theta, m, &x[2 * i..2 * i + 2], &mut scratch, &mut mu, Some(&mut lv));
                 acc += ((mu[0] - y[i]).powi(2) * (-lv[0]).exp() + lv[0]) as f64;
             }
             host += acc / b as f64;

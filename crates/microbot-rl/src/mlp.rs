@@ -85,6 +85,11 @@ impl Layout {
     }
 
     /// Host forward pass for a batch (`input` row-major `n × in`); returns `n × out`.
+    ///
+    /// Each output is `b_j + x_0 w_0j + x_1 w_1j + …`, summed in that order in `f32`
+    /// ([`burn_flat::affine_row`], which keeps a block of partial sums in registers: a rollout
+    /// acts on one robot at a time, so this is a matrix–vector product per layer, 2·10⁶ of them
+    /// per job).
     pub fn forward_host(&self, theta: &[f32], input: &[f32], n: usize, out: &mut Vec<f32>) {
         let mut x = input.to_vec();
         let last = self.offsets.len() - 1;
@@ -93,15 +98,10 @@ impl Layout {
             let (wo, bo) = self.offsets[l];
             let wm = &theta[wo..wo + fan_in * fan_out];
             let b = &theta[bo..bo + fan_out];
-            let mut y = vec![0.0f32; n * fan_out];
-            for r in 0..n {
-                let yr = &mut y[r * fan_out..(r + 1) * fan_out];
-                yr.copy_from_slice(b);
-                for (k, &xk) in x[r * fan_in..(r + 1) * fan_in].iter().enumerate() {
-                    for (yj, wkj) in yr.iter_mut().zip(&wm[k * fan_out..(k + 1) * fan_out]) {
-                        *yj += xk * wkj;
-                    }
-                }
+            out.clear();
+            out.resize(n * fan_out, 0.0);
+            for (xr, yr) in x.chunks_exact(fan_in).zip(out.chunks_exact_mut(fan_out)) {
+                burn_flat::affine_row(xr, wm, b, yr);
                 if l != last {
                     for v in yr.iter_mut() {
                         *v = match self.activation {
@@ -111,9 +111,9 @@ impl Layout {
                     }
                 }
             }
-            x = y;
+            std::mem::swap(&mut x, out);
         }
-        *out = x;
+        std::mem::swap(&mut x, out);
     }
 
     /// The parameters as burn tensors requiring gradients: `[(W, b)]` per layer, each bias as a
@@ -299,6 +299,47 @@ mod tests {
     }
 
     /// The host forward pass and the burn forward pass compute the same function.
+    /// The blocked host forward pass sums every output in the textbook order
+    /// `((b_j + x_0 w_0j) + x_1 w_1j) + …`: bit for bit the plain triple loop, for layer widths
+    /// that use every block size (37 = 16 + 16 + 4 + 1, 23 = 16 + 4 + 2 + 1) and both activations.
+    #[test]
+    fn blocked_host_forward_is_the_plain_loop_to_the_bit() {
+        let mut rng = Pcg64::seed_from_u64(5);
+        for activation in [Activation::Relu, Activation::Tanh] {
+            let sizes = [3, 37, 23, 2];
+            let layout = Layout::new(&sizes, activation, 0);
+            let mut theta = vec![0.0f32; layout.len()];
+            layout.init(&mut theta, 0.5, &mut rng);
+            theta.iter_mut().enumerate().for_each(|(i, t)| *t += 0.01 * (i as f32 * 0.3).sin());
+            let n = 4;
+            let input: Vec<f32> = (0..n * 3).map(|i| (i as f32 * 0.7).cos()).collect();
+            let mut got = vec![];
+            layout.forward_host(&theta, &input, n, &mut got);
+            let mut x = input.clone();
+            for (l, w) in sizes.windows(2).enumerate() {
+                let (wo, bo) = layout.offsets[l];
+                let mut y = vec![0.0f32; n * w[1]];
+                for r in 0..n {
+                    for j in 0..w[1] {
+                        let mut s = theta[bo + j];
+                        for k in 0..w[0] {
+                            s += x[r * w[0] + k] * theta[wo + k * w[1] + j];
+                        }
+                        y[r * w[1] + j] = match (l + 1 < sizes.len() - 1, activation) {
+                            (false, _) => s,
+                            (true, Activation::Relu) => s.max(0.0),
+                            (true, Activation::Tanh) => s.tanh(),
+                        };
+                    }
+                }
+                x = y;
+            }
+            let bits = |v: &[f32]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
+            assert_eq!(got.len(), n * 2);
+            assert_eq!(bits(&got), bits(&x), "{activation:?}");
+        }
+    }
+
     #[test]
     fn host_and_burn_forward_agree() {
         let mut rng = Pcg64::seed_from_u64(2);
