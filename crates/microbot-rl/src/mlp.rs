@@ -298,7 +298,6 @@ mod tests {
         }
     }
 
-    /// The host forward pass and the burn forward pass compute the same function.
     /// The blocked host forward pass sums every output in the textbook order
     /// `((b_j + x_0 w_0j) + x_1 w_1j) + …`: bit for bit the plain triple loop, for layer widths
     /// that use every block size (37 = 16 + 16 + 4 + 1, 23 = 16 + 4 + 2 + 1) and both activations.
@@ -340,6 +339,7 @@ mod tests {
         }
     }
 
+    /// The host forward pass and the burn forward pass compute the same function.
     #[test]
     fn host_and_burn_forward_agree() {
         let mut rng = Pcg64::seed_from_u64(2);
