@@ -218,6 +218,29 @@ pub struct DetectorState<S> {
     cusum: Cusum,
 }
 
+impl<S> DetectorState<S> {
+    /// The parameters the state was saved with.
+    pub fn params(&self) -> &DetectorParams {
+        &self.params
+    }
+
+    /// The same state under other parameters — a saved detector retuned (a threshold, `κ`, `ε`
+    /// or gate swept on trained models). [`Detector::from_state`] checks them against the state
+    /// (`forget_on_switch` sizes its buffers, so it must stay as saved unless those are empty).
+    ///
+    /// ```
+    /// use context_detect::{Detector, DetectorParams, Features, LinearGaussian, LinearParams};
+    /// let proto = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default().check().unwrap()).unwrap();
+    /// let det = Detector::new(DetectorParams::mbcd().check().unwrap(), proto).unwrap();
+    /// let state = det.state(LinearGaussian::state).with_params(DetectorParams { threshold: 5.0, ..DetectorParams::mbcd() });
+    /// let det = Detector::from_state(state, |s| LinearGaussian::from_state(s, Features::Raw)).unwrap();
+    /// assert_eq!(det.params().threshold, 5.0);
+    /// ```
+    pub fn with_params(self, params: DetectorParams) -> Self {
+        DetectorState { params, ..self }
+    }
+}
+
 impl<M: PartialModel + Clone> Detector<M> {
     /// Snapshot of the detector, each model converted by `save`.
     ///

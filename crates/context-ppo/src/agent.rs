@@ -250,6 +250,22 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
         self.detector_time
     }
 
+    /// Put `detector` in place of the agent's (a retuned copy of it: the same contexts, other
+    /// parameters). An error if the agent has none or the new one knows another number of
+    /// contexts.
+    pub fn replace_detector(&mut self, detector: Detector<M>) -> Result<(), ContextError> {
+        let bad = |reason: String| Err(ContextError::InvalidParam { field: "detector", reason });
+        match &self.detector {
+            None => return bad("the agent has no detector to replace".into()),
+            Some(d) if d.n_contexts() != detector.n_contexts() => {
+                return bad(format!("{} contexts, the agent has {}", detector.n_contexts(), d.n_contexts()));
+            }
+            Some(_) => {}
+        }
+        self.detector = Some(detector);
+        Ok(())
+    }
+
     /// The action of the current context's policy at observation `obs`: sampled (with its
     /// log-probability and value, for learning; the observation normaliser, if any, is updated)
     /// or the mean.
