@@ -3,7 +3,8 @@
 //! * `cargo xtask reproduce [--profile quick|paper|study-…] [--config FILE] [--out DIR] [--shard I/N]
 //!   [--threads N]` — regenerate every figure of the paper from real training runs (default: the
 //!   paper-scale profile `configs/paper.toml`, outputs in `results/`), or run one of the studies
-//!   (`study-three-media`, `study-crossing`, `study-noise`, `study-similar`: docs/studies.md);
+//!   (`study-three-media`, `study-crossing`, `study-noise`, `study-noise-learn`, `study-similar`,
+//!   `study-unseen-medium`, `study-constants`, `study-constants-noise`: docs/studies.md);
 //! * `cargo xtask figures [--out DIR]` — redraw the SVGs and `REPORT.md` from saved CSV/JSON;
 //! * `cargo xtask merge --out DIR SHARD_DIR…` — assemble the outputs of `--shard` runs;
 //! * `cargo xtask bench` — run the benchmarks of every crate;

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use experiments::agent::{self, Agent};
 use experiments::config::{Experiment, ExperimentConfig};
-use experiments::jobs::AgentKind;
+use experiments::jobs::{AgentKind, Job};
 use experiments::outputs::{EpisodeRow, GaitRow, TraceRow};
 use experiments::reproduce::{self, Shard};
 
@@ -184,7 +184,7 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
     // reproduction's Fig 4a rows.
     let exp = tiny(1);
     assert!(agent_models_were_fitted(&exp, &serial.join("jobs/cd-s0")));
-    let agent = Agent::load(AgentKind::ContextDetecting, &exp, &serial.join("jobs/cd-s0")).unwrap();
+    let agent = Agent::load(&Job::main(AgentKind::ContextDetecting, 0), &exp, &serial.join("jobs/cd-s0")).unwrap();
     let trace = agent::trace(&agent, exp.medium_index("viscous").unwrap(), &exp.tests()[0], &exp).unwrap();
     let again: Vec<String> =
         experiments::outputs::trace_csv(&trace, &exp).lines().skip(1).map(|l| format!("cd,0,{l}")).collect();
@@ -198,7 +198,7 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
 }
 
 fn agent_models_were_fitted(exp: &Experiment, dir: &Path) -> bool {
-    let agent = Agent::load(AgentKind::ContextDetecting, exp, dir).unwrap();
+    let agent = Agent::load(&Job::main(AgentKind::ContextDetecting, 0), exp, dir).unwrap();
     let det = agent.detector().unwrap();
     matches!(det.model(0), experiments::world::AnyModel::Ensemble(e) if e.fits() > 0)
 }
@@ -220,13 +220,26 @@ fn shipped_profiles_are_valid() {
     let quick = ExperimentConfig::from_toml(include_str!("../../../configs/quick.toml")).unwrap();
     quick.check().unwrap();
     assert!(quick.run.smoke && quick.run.seeds == 1 && quick.training.episodes < 10_000);
-    // The four studies (docs/studies.md): valid, three media and three specialists in the first,
-    // a study on the trained agents in the others.
+    // The studies (docs/studies.md): valid, three media and three specialists in the first, a
+    // study on the trained agents in the others.
     for (text, study) in [
         (include_str!("../../../configs/study-three-media.toml"), false),
         (include_str!("../../../configs/study-crossing.toml"), true),
         (include_str!("../../../configs/study-noise.toml"), true),
         (include_str!("../../../configs/study-similar.toml"), true),
+        (include_str!("../../../configs/study-noise-learn.toml"), true),
+        (include_str!("../../../configs/study-unseen-medium.toml"), true),
+        (include_str!("../../../configs/study-constants.toml"), true),
+        (include_str!("../../../configs/study-constants-noise.toml"), true),
+        (include_str!("../../../configs/study-noise-eps1e-8.toml"), true),
+        (include_str!("../../../configs/study-noise-eps1e-4.toml"), true),
+        (include_str!("../../../configs/study-similar-kappa1.toml"), true),
+        (include_str!("../../../configs/study-similar-kappa4.toml"), true),
+        (include_str!("../../../configs/study-noise-kappa4.toml"), true),
+        (include_str!("../../../configs/study-similar-eps1e-4.toml"), true),
+        (include_str!("../../../configs/study-noise-trained-2e-5.toml"), true),
+        (include_str!("../../../configs/study-noise-trained-5e-5.toml"), true),
+        (include_str!("../../../configs/study-noise-trained-1e-4.toml"), true),
     ] {
         let cfg = ExperimentConfig::from_toml(text).unwrap();
         let exp = cfg.check().unwrap_or_else(|e| panic!("{}: {e}", cfg.run.label));
@@ -236,6 +249,51 @@ fn shipped_profiles_are_valid() {
             assert_eq!(AgentKind::all(&exp).len(), 6);
         }
     }
+    // The constants study shares the paper's jobs: the same configuration but for its label
+    // and its study (what a job file is keyed by), so --agents-from finds the paper's agents.
+    let constants = ExperimentConfig::from_toml(include_str!("../../../configs/study-constants.toml")).unwrap();
+    let strip = |mut c: ExperimentConfig| {
+        c.run.label.clear();
+        c.study = None;
+        c
+    };
+    assert_eq!(strip(constants), strip(paper_again()));
+    let noisy = ExperimentConfig::from_toml(include_str!("../../../configs/study-constants-noise.toml")).unwrap();
+    assert_eq!(strip(noisy), strip(paper_again()));
+    // The learning noise study trains the noise study's agents: the same but for the test's
+    // `learn`.
+    let (noise, mut learn) = (
+        ExperimentConfig::from_toml(include_str!("../../../configs/study-noise.toml")).unwrap(),
+        ExperimentConfig::from_toml(include_str!("../../../configs/study-noise-learn.toml")).unwrap(),
+    );
+    // The retuned noise and similar studies drive the agents of their base studies.
+    for (text, base) in [
+        (include_str!("../../../configs/study-noise-eps1e-8.toml"), include_str!("../../../configs/study-noise.toml")),
+        (include_str!("../../../configs/study-noise-eps1e-4.toml"), include_str!("../../../configs/study-noise.toml")),
+        (
+            include_str!("../../../configs/study-similar-kappa1.toml"),
+            include_str!("../../../configs/study-similar.toml"),
+        ),
+        (
+            include_str!("../../../configs/study-similar-kappa4.toml"),
+            include_str!("../../../configs/study-similar.toml"),
+        ),
+        (include_str!("../../../configs/study-noise-kappa4.toml"), include_str!("../../../configs/study-noise.toml")),
+        (
+            include_str!("../../../configs/study-similar-eps1e-4.toml"),
+            include_str!("../../../configs/study-similar.toml"),
+        ),
+    ] {
+        let (a, b) = (ExperimentConfig::from_toml(text).unwrap(), ExperimentConfig::from_toml(base).unwrap());
+        assert_eq!(strip(a), strip(b));
+    }
+    assert_eq!(learn.evaluation.tests[0].learn, Some(true));
+    learn.evaluation.tests[0].learn = None;
+    assert_eq!(strip(learn), strip(noise));
+}
+
+fn paper_again() -> ExperimentConfig {
+    ExperimentConfig::from_toml(include_str!("../../../configs/paper.toml")).unwrap()
 }
 
 /// Unknown keys and out-of-range values are rejected with the key named.
@@ -306,6 +364,9 @@ fn a_three_medium_tiny_run_writes_every_file() {
         schedule: experiments::config::ScheduleConfig::Cycle {
             segments: vec![("viscous".into(), 50), ("friction".into(), 50), ("lubricated".into(), 50)],
         },
+        steps: None,
+        learn: None,
+        learn_contexts: None,
     });
     let exp = cfg.check().unwrap();
     assert_eq!(AgentKind::all(&exp).len(), 6);
@@ -345,10 +406,12 @@ fn a_three_medium_tiny_run_writes_every_file() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
-/// The three study kinds at the tiny scale: each writes `study.csv`, `study.svg`, the `study`
-/// object of `summary.json` and its REPORT section; the noise study's zero-noise row is the plain
-/// test (the same final displacements as `fig4b.csv`); a crossing study records each crossing; a
-/// study naming an unknown test or medium is refused with its key.
+/// The study kinds at the tiny scale: each writes `study.csv`, its figure, the `study` object of
+/// `summary.json` and its REPORT section; the noise study's zero-noise row is the plain test (the
+/// same final displacements as `fig4b.csv`); a crossing study records each crossing; the
+/// adaptation study pairs a learning test with its frozen twin; the constants study sweeps the
+/// detector's threshold and gate; a study naming an unknown test or medium is refused with its
+/// key.
 #[test]
 fn studies_run_on_the_tiny_agents() {
     let with = |extra: &str| {
@@ -372,6 +435,17 @@ fn studies_run_on_the_tiny_agents() {
         ("noise", "\n[study]\nkind = \"noise\"\ntest = \"fig4b\"\nkt = [0.0, 1e-3]\n"),
         ("crossing", "\n[study]\nkind = \"crossing\"\ntests = [\"shore\"]\n"),
         (
+            "adaptation",
+            "\n[[evaluation.tests]]\nname = \"lub\"\ntitle = \"lub\"\nschedule = { kind = \"fixed\", medium = \"lub\" }\nsteps = 400\n\
+             \n[[evaluation.tests]]\nname = \"lub-learn\"\ntitle = \"lub, learning\"\nschedule = { kind = \"fixed\", medium = \"lub\" }\n\
+             steps = 400\nlearn = true\n\n[study]\nkind = \"adaptation\"\nwindow = 50\n\n[[study.cases]]\ntests = [\"lub\", \"lub-learn\"]\n\
+             reference = \"friction\"\nmedium = \"friction\"\n",
+        ),
+        (
+            "constants",
+            "\n[study]\nkind = \"constants\"\ntest = \"fig4b\"\nthreshold = [5.0, 100.0]\nmin_samples = [50]\n",
+        ),
+        (
             "similar",
             "\n[study]\nkind = \"similar\"\nbase = \"viscous\"\nvariants = [\"lub\", \"friction\"]\nparameter = [0.1, 1.0]\n\
              parameter_name = \"Fc\"\nbefore = 20\nafter = 30\nrepeats = 2\n",
@@ -380,9 +454,14 @@ fn studies_run_on_the_tiny_agents() {
         let exp = with(extra).check().unwrap();
         let dir = scratch(&format!("study-{name}"));
         reproduce::reproduce(&exp, &dir, None).unwrap();
-        for f in ["study.csv", "study.svg", "REPORT.md"] {
+        for f in ["study.csv", "REPORT.md"] {
             assert!(dir.join(f).is_file(), "{name}: {f} missing");
         }
+        assert_eq!(
+            dir.join("study.svg").is_file(),
+            name != "constants",
+            "{name}: study.svg (constants: one per constant)"
+        );
         let s: serde_json::Value = serde_json::from_slice(&read(&dir, "summary.json")).unwrap();
         assert_eq!(s["study"]["kind"], name);
         let rows = s["study"]["rows"].as_array().unwrap();
@@ -398,6 +477,18 @@ fn studies_run_on_the_tiny_agents() {
                 let x: f64 = last.split(',').nth(4).unwrap().parse().unwrap();
                 let per_step = rows[0]["reward_per_step_cd"].as_f64().unwrap();
                 approx::assert_abs_diff_eq!(per_step, x / 300.0, epsilon = 1e-9);
+                // Read back from the folder, and drawn beside another run's sweep (here the same
+                // one, as if trained at 10⁻⁵): a CSV line per run and test k_BT.
+                let Ok(experiments::studies::StudyOutcome::Noise(back)) =
+                    experiments::studies::StudyOutcome::from_run_folder(&dir)
+                else {
+                    panic!("the noise study reads back")
+                };
+                experiments::studies::compare_noise(&dir, &[(0.0, back.clone()), (1e-5, back)]).unwrap();
+                let csv = String::from_utf8(read(&dir, "noise-trained.csv")).unwrap();
+                assert_eq!(csv.lines().count(), 1 + 2 * 2);
+                assert!(csv.lines().nth(3).unwrap().starts_with("0.00001,0,"), "{csv}");
+                assert!(dir.join("noise-trained.svg").is_file());
             }
             "crossing" => {
                 assert_eq!(rows.len(), 1);
@@ -406,6 +497,31 @@ fn studies_run_on_the_tiny_agents() {
                 let steps = String::from_utf8(read(&dir, "crossing.csv")).unwrap();
                 assert_eq!(steps.lines().count(), 1 + 300);
                 assert!(steps.lines().nth(1).unwrap().ends_with(",0"));
+            }
+            "adaptation" => {
+                // Five kinds, one seed, two tests; the learning test's agents updated, the
+                // frozen ones did not; every rate is measured against the friction specialist's.
+                assert_eq!(rows.len(), 2 * 5);
+                for r in rows {
+                    let learning = r["learning"] == "all";
+                    assert_eq!(r["updates"].as_u64().unwrap() > 0, learning, "{r}");
+                    assert!(r["reference_rate"].as_f64().unwrap() > 0.0);
+                }
+                assert!(dir.join("adaptation.csv").is_file());
+                assert!(report.contains("learning − frozen"), "the paired table");
+            }
+            "constants" => {
+                // Two thresholds and one gate; Lorden's bound falls with h as e^(−h).
+                assert_eq!(rows.len(), 3);
+                let parameters: Vec<&str> = rows.iter().map(|r| r["parameter"].as_str().unwrap()).collect();
+                assert_eq!(parameters, ["threshold", "threshold", "min_samples"]);
+                let lorden = |i: usize| rows[i]["lorden_alarms_per_1e4"].as_f64().unwrap();
+                approx::assert_relative_eq!(lorden(0) / lorden(1), (95.0f64).exp(), max_relative = 1e-9);
+                // Every row meets the same true switches of fig4b.
+                assert!(rows.iter().all(|r| r["switches"] == rows[0]["switches"] && r["switches"].as_u64() > Some(0)));
+                for p in ["threshold", "min_samples"] {
+                    assert!(dir.join(format!("study-{p}.svg")).is_file(), "study-{p}.svg");
+                }
             }
             _ => {
                 assert_eq!(rows.len(), 2);
@@ -418,6 +534,12 @@ fn studies_run_on_the_tiny_agents() {
         ("\n[study]\nkind = \"noise\"\ntest = \"fig9\"\nkt = [0.0]\n", "study.test"),
         ("\n[study]\nkind = \"noise\"\ntest = \"fig4b\"\nkt = [-1.0]\n", "study.kt"),
         ("\n[study]\nkind = \"crossing\"\ntests = [\"x\"]\n", "study.tests[0]"),
+        ("\n[study]\nkind = \"constants\"\ntest = \"fig4b\"\nkappa = [-1.0]\n", "study.kappa"),
+        ("\n[study]\nkind = \"constants\"\ntest = \"fig4b\"\nmin_samples = [2.5]\n", "study.min_samples"),
+        (
+            "\n[study]\nkind = \"adaptation\"\n[[study.cases]]\ntests = [\"fig4b\"]\nreference = \"honey\"\nmedium = \"friction\"\n",
+            "study.cases[0].reference",
+        ),
         (
             "\n[study]\nkind = \"similar\"\nbase = \"viscous\"\nvariants = [\"honey\"]\nparameter = [1.0]\n\
              parameter_name = \"Fc\"\nbefore = 20\nafter = 30\nrepeats = 2\n",
@@ -446,4 +568,112 @@ fn a_four_sphere_tiny_run() {
     assert!(gait.iter().all(|g| g.arms.len() == 3));
     assert!(String::from_utf8(read(&dir, "fig3b.csv")).unwrap().starts_with("kind,seed,step,l1,l2,l3,displacement\n"));
     let _ = std::fs::remove_dir_all(dir);
+}
+
+/// A test with `learn = true` at the tiny scale, in a medium the agents never trained in (`grip`,
+/// dry friction whose middle sphere grips six times harder; its specialist is what
+/// `training.specialists` adds): the detecting agent opens a context for it,
+/// the context earns trust (the gate opens after `min_samples` of its transitions) and its
+/// learner updates (every context learns and samples its actions: a policy trained this briefly
+/// barely moves with its mean action); the specialists, with no context to open, learn in
+/// theirs. The outputs do not depend on the thread
+/// count, and a run killed after the jobs and resumed gives the same bytes.
+#[test]
+fn a_learning_test_is_deterministic_resumable_and_trusts_what_it_opens() {
+    let mut text = include_str!("data/tiny.toml").to_string();
+    let i = text.find("[training]").unwrap();
+    text.insert_str(
+        i,
+        "[[media]]\nname = \"viscous\"\nkind = \"viscous\"\n\n[[media]]\nname = \"friction\"\nkind = \"friction\"\n\n\
+         [[media]]\nname = \"grip\"\nkind = \"friction\"\ncoefficients = [0.5, 3.0, 0.5]\n\n",
+    );
+    let text = text.replace("[training]\n", "[training]\nspecialists = [\"grip\"]\n");
+    let text = text
+        + "\n[[evaluation.tests]]\nname = \"grip-learn\"\ntitle = \"grip, learning\"\n\
+           schedule = { kind = \"cycle\", segments = [[\"viscous\", 100], [\"grip\", 1100]] }\n\
+           steps = 1200\nlearn = true\n";
+    let mut cfg = ExperimentConfig::from_toml(&text).unwrap();
+    cfg.detection.ablation.clear();
+    let exp = cfg.check().unwrap();
+    let names: Vec<String> = AgentKind::all(&exp).iter().map(AgentKind::name).collect();
+    assert_eq!(names, ["cd", "viscous_specialist", "friction_specialist", "single", "oracle", "grip_specialist"]);
+    let test = exp.tests().iter().find(|t| t.name == "grip-learn").unwrap();
+    assert_eq!((test.steps, test.learning), (1200, Some(experiments::config::LearnContexts::All)));
+
+    let (a, b) = (scratch("learn-a"), scratch("learn-b"));
+    reproduce::reproduce(&exp, &a, None).unwrap();
+    let job = |dir: &Path, name: &str| -> experiments::jobs::JobResult {
+        let v: serde_json::Value = serde_json::from_slice(&read(dir, &format!("jobs/{name}.json"))).unwrap();
+        serde_json::from_value(v["result"].clone()).unwrap()
+    };
+    let cd = job(&a, "cd-s0");
+    let tr = &cd.tests.iter().find(|t| t.0 == "grip-learn").unwrap().1;
+    assert_eq!(tr.displacement.len(), 1200);
+    let known = cd.training.updates.len();
+    let first = tr.opened.first().unwrap_or_else(|| panic!("no context opened: {:?}", tr.detection.detections));
+    let trusted = first.trusted_at.expect("the context opened is trusted within the test");
+    let gate = exp.config().detection.detector.min_samples;
+    assert!(trusted >= first.step + gate, "trusted at {trusted}, opened at {}: the gate is {gate} samples", first.step);
+    let id = first.context as usize;
+    assert!(id >= known && tr.updates.len() > id && tr.updates[id] > 0, "the opened context updated: {:?}", tr.updates);
+    for name in ["friction_specialist-s0", "grip_specialist-s0"] {
+        let r = job(&a, name);
+        let tr = &r.tests.iter().find(|t| t.0 == "grip-learn").unwrap().1;
+        assert!(tr.updates.len() == 1 && tr.updates[0] > 0, "{name} learns in its one context");
+        assert!(tr.opened.is_empty());
+    }
+    let frozen = &cd.tests.iter().find(|t| t.0 == "fig4b").unwrap().1;
+    assert!(frozen.updates.is_empty(), "a frozen test records no learning");
+
+    // Two threads: the same bytes.
+    let mut two = exp.config().clone();
+    two.run.threads = 2;
+    reproduce::reproduce(&two.check().unwrap(), &b, None).unwrap();
+    let files = ["grip-learn.csv", "fig4b.csv", "summary.json", "jobs/cd-s0.json"];
+    let same = |x: &Path, y: &Path| {
+        for f in files {
+            if f.starts_with("jobs/") {
+                let r = |d: &Path| serde_json::to_string(&job(d, "cd-s0")).unwrap();
+                assert_eq!(r(x), r(y), "{f}");
+            } else {
+                assert!(read(x, f) == read(y, f), "{f} differs between {} and {}", x.display(), y.display());
+            }
+        }
+    };
+    same(&a, &b);
+    // Killed after the jobs: the detecting job's file and the outputs gone; resumed, the same.
+    std::fs::remove_file(a.join("jobs/cd-s0.json")).unwrap();
+    for f in ["grip-learn.csv", "fig4b.csv", "summary.json"] {
+        std::fs::remove_file(a.join(f)).unwrap();
+    }
+    let timing = reproduce::reproduce(&exp, &a, None).unwrap();
+    assert_eq!(timing.resumed.len(), names.len() - 1);
+    same(&a, &b);
+
+    // A study on this run's agents from another folder: every finished job is taken over (the
+    // study is not part of what a job is keyed by), none is trained again.
+    let c = scratch("learn-c");
+    let mut study = exp.config().clone();
+    study.study = Some(experiments::config::StudyConfig::Constants {
+        test: "fig4b".into(),
+        threshold: vec![5.0],
+        kappa: vec![],
+        variance_epsilon: vec![],
+        min_samples: vec![],
+        kt: None,
+    });
+    let study = study.check().unwrap();
+    let adopted = reproduce::adopt_jobs(&study, &a, &c).unwrap();
+    assert_eq!(adopted.len(), names.len());
+    let timing = reproduce::reproduce(&study, &c, None).unwrap();
+    assert_eq!(timing.resumed.len(), names.len(), "no job trained again");
+    assert!(c.join("study-threshold.svg").is_file());
+    assert_eq!(read(&a, "jobs/cd-s0/ctx0.json"), read(&c, "jobs/cd-s0/ctx0.json"));
+    // Another configuration's jobs are not taken.
+    let mut other = exp.config().clone();
+    other.training.episodes += 1;
+    assert!(reproduce::adopt_jobs(&other.check().unwrap(), &a, &scratch("learn-d")).unwrap().is_empty());
+    for d in [a, b, c, scratch("learn-d")] {
+        let _ = std::fs::remove_dir_all(d);
+    }
 }

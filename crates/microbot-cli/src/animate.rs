@@ -37,7 +37,7 @@ pub struct Args {
     /// The test schedule the agent follows, by name (instead of --medium).
     #[arg(long, conflicts_with = "medium")]
     test: Option<String>,
-    /// Steps the agent takes (default: evaluation.steps for --test, 200 in one medium).
+    /// Steps the agent takes (default: the test's length for --test, 200 in one medium).
     #[arg(long, allow_hyphen_values = true)]
     steps: Option<u64>,
     /// Output SVG file, or `-` for standard output.
@@ -120,7 +120,7 @@ fn agent_film(args: Args) -> anyhow::Result<experiments::movie::Film> {
     let (schedule, default_steps, what) = match (args.test, args.medium) {
         (Some(t), _) => {
             let t = crate::find_test(&exp, &t)?;
-            (t.schedule.clone(), exp.config().evaluation.steps, t.name.clone())
+            (t.schedule.clone(), t.steps, t.name.clone())
         }
         (None, Some(m @ (MediumChoice::Viscous | MediumChoice::Friction))) => {
             let name = if m == MediumChoice::Viscous { "viscous" } else { "friction" };
@@ -138,7 +138,7 @@ fn agent_film(args: Args) -> anyhow::Result<experiments::movie::Film> {
     if steps == 0 || steps > MAX_STEPS as u64 {
         anyhow::bail!("--steps: must be in 1..={MAX_STEPS}, got {steps}");
     }
-    let agent = Agent::load(parsed.kind, &exp, &run.join("jobs").join(&job))?;
+    let agent = Agent::load(&parsed, &exp, &run.join("jobs").join(&job))?;
     let title = args.title.unwrap_or_else(|| format!("{job} in {what}"));
     Ok(experiments::movie::agent_film(&agent, schedule, steps, &exp, &title)?)
 }

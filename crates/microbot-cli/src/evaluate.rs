@@ -20,7 +20,7 @@ pub struct Args {
     /// The test schedule, by name (`[[evaluation.tests]]`; the paper: fig4a, fig4b, fig5).
     #[arg(long, default_value = "fig4a")]
     test: String,
-    /// Number of steps (default: evaluation.steps of the run's configuration).
+    /// Number of steps (default: the test's own length, `evaluation.steps` unless it sets `steps`).
     #[arg(long, allow_hyphen_values = true)]
     steps: Option<u64>,
 }
@@ -42,8 +42,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         )
     })?;
     let exp = parsed.experiment(&exp);
-    let test = crate::find_test(&exp, &test)?;
-    let agent = Agent::load(parsed.kind, &exp, &run.join("jobs").join(&job))?;
-    let tr = experiments::agent::trace(&agent, exp.cycle()[0], test, &exp)?;
+    let mut test = crate::find_test(&exp, &test)?.clone();
+    if let Some(n) = steps {
+        test.steps = n; // checked above as evaluation.steps
+    }
+    let agent = Agent::load(&parsed, &exp, &run.join("jobs").join(&job))?;
+    let tr = experiments::agent::trace(&agent, exp.cycle()[0], &test, &exp)?;
     crate::print_stdout(&experiments::outputs::trace_csv(&tr, &exp))
 }

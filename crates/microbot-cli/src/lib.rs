@@ -17,6 +17,7 @@
 //! `anyhow::Error` and are printed on one line.
 
 pub mod animate;
+pub mod compare;
 pub mod csvio;
 pub mod detect;
 pub mod evaluate;
@@ -93,6 +94,8 @@ enum Command {
     Animate(animate::Args),
     /// Redraw the SVG figures and REPORT.md of an output folder from its CSV and JSON files.
     Figures(figures::Args),
+    /// Draw the noise sweeps of runs trained at different k_BT in one figure (noise-trained.svg).
+    CompareNoise(compare::Args),
     /// Assemble the outputs from the folders of shard runs (same configuration).
     Merge(merge::Args),
     /// One job of a run folder, in a worker process of `reproduce` (internal).
@@ -110,6 +113,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Evaluate(a) => evaluate::run(a),
         Command::Animate(a) => animate::run(a),
         Command::Figures(a) => figures::run(a),
+        Command::CompareNoise(a) => compare::run(a),
         Command::Merge(a) => merge::run(a),
         Command::Job(a) => job::run(a),
     }
@@ -130,6 +134,38 @@ pub enum Profile {
     StudyNoise,
     /// Study: a medium approaching the fluid.
     StudySimilar,
+    /// Study: the noise sweep with the agents learning during the test.
+    StudyNoiseLearn,
+    /// Study: a medium never seen in training (lubricated, a shoreline), frozen and learning.
+    StudyUnseenMedium,
+    /// Study: the detector's constants swept on the paper's agents (with --agents-from).
+    StudyConstants,
+    /// Study: the detector's constants swept in thermal noise, on the paper's agents.
+    StudyConstantsNoise,
+    /// Study: the noise sweep with the detector's ε = 10⁻⁸ (on study-noise's agents).
+    #[value(name = "study-noise-eps1e-8")]
+    StudyNoiseEps1e8,
+    /// Study: the noise sweep with the detector's ε = 10⁻⁴ (on study-noise's agents).
+    #[value(name = "study-noise-eps1e-4")]
+    StudyNoiseEps1e4,
+    /// Study: the similar-environments switches with κ = 1 (on study-similar's agents).
+    StudySimilarKappa1,
+    /// Study: the similar-environments switches with κ = 4 (on study-similar's agents).
+    StudySimilarKappa4,
+    /// Study: the noise sweep with the detector's κ = 4 (on study-noise's agents).
+    StudyNoiseKappa4,
+    /// Study: the similar-environments switches with ε = 10⁻⁴ (on study-similar's agents).
+    #[value(name = "study-similar-eps1e-4")]
+    StudySimilarEps1e4,
+    /// Study: the noise sweep on agents trained with k_BT = 2·10⁻⁵.
+    #[value(name = "study-noise-trained-2e-5")]
+    StudyNoiseTrained2e5,
+    /// Study: the noise sweep on agents trained with k_BT = 5·10⁻⁵.
+    #[value(name = "study-noise-trained-5e-5")]
+    StudyNoiseTrained5e5,
+    /// Study: the noise sweep on agents trained with k_BT = 10⁻⁴.
+    #[value(name = "study-noise-trained-1e-4")]
+    StudyNoiseTrained1e4,
 }
 
 impl Profile {
@@ -142,6 +178,19 @@ impl Profile {
             Profile::StudyCrossing => include_str!("../../../configs/study-crossing.toml"),
             Profile::StudyNoise => include_str!("../../../configs/study-noise.toml"),
             Profile::StudySimilar => include_str!("../../../configs/study-similar.toml"),
+            Profile::StudyNoiseLearn => include_str!("../../../configs/study-noise-learn.toml"),
+            Profile::StudyUnseenMedium => include_str!("../../../configs/study-unseen-medium.toml"),
+            Profile::StudyConstants => include_str!("../../../configs/study-constants.toml"),
+            Profile::StudyConstantsNoise => include_str!("../../../configs/study-constants-noise.toml"),
+            Profile::StudyNoiseEps1e8 => include_str!("../../../configs/study-noise-eps1e-8.toml"),
+            Profile::StudyNoiseEps1e4 => include_str!("../../../configs/study-noise-eps1e-4.toml"),
+            Profile::StudySimilarKappa1 => include_str!("../../../configs/study-similar-kappa1.toml"),
+            Profile::StudySimilarKappa4 => include_str!("../../../configs/study-similar-kappa4.toml"),
+            Profile::StudyNoiseKappa4 => include_str!("../../../configs/study-noise-kappa4.toml"),
+            Profile::StudySimilarEps1e4 => include_str!("../../../configs/study-similar-eps1e-4.toml"),
+            Profile::StudyNoiseTrained2e5 => include_str!("../../../configs/study-noise-trained-2e-5.toml"),
+            Profile::StudyNoiseTrained5e5 => include_str!("../../../configs/study-noise-trained-5e-5.toml"),
+            Profile::StudyNoiseTrained1e4 => include_str!("../../../configs/study-noise-trained-1e-4.toml"),
         }
     }
 }

@@ -26,6 +26,11 @@ pub struct Args {
     /// the same bits either way.
     #[arg(long, value_enum, default_value_t = WorkerChoice::Processes)]
     workers: WorkerChoice,
+    /// Take the finished jobs of another run folder whose configuration matches this one in
+    /// everything but the study (job files and saved agents are copied into OUT/jobs): a study on
+    /// the agents of a run, e.g. the paper's, without training them again.
+    #[arg(long, value_name = "DIR")]
+    agents_from: Option<PathBuf>,
 }
 
 /// `--workers`.
@@ -40,7 +45,7 @@ pub enum WorkerChoice {
 /// `microbot reproduce`: trains (or resumes) the jobs, writes every output, reports the time.
 pub fn run(args: Args) -> anyhow::Result<()> {
     crate::init_tracing(true);
-    let Args { experiment, out, shard, threads, workers } = args;
+    let Args { experiment, out, shard, threads, workers, agents_from } = args;
     let mut cfg = experiment.load()?;
     if let Some(t) = threads {
         cfg.run.threads = t;
@@ -54,6 +59,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             args: vec!["job".into()],
         },
     };
+    if let Some(from) = &agents_from {
+        if !from.join("jobs").is_dir() {
+            anyhow::bail!("--agents-from {}: not a run folder (no jobs/ in it)", from.display());
+        }
+        let adopted = reproduce::adopt_jobs(&exp, from, &out)?;
+        eprintln!("{} finished jobs taken from {}", adopted.len(), from.display());
+    }
     let timing = reproduce::reproduce_with(&exp, &out, shard, &workers)?;
     let what = if shard.is_some() { "shard finished; assemble with `microbot merge`" } else { "done" };
     eprintln!(

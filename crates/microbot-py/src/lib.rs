@@ -417,7 +417,7 @@ impl Agent {
         })?;
         let exp = parsed.experiment(&exp);
         let dir = run_dir.join("jobs").join(job);
-        let agent = TrainedAgent::load(parsed.kind, &exp, &dir).map_err(|e| value_error(format!("job: {e}")))?;
+        let agent = TrainedAgent::load(&parsed, &exp, &dir).map_err(|e| value_error(format!("job: {e}")))?;
         Ok(Self { agent, arms: exp.arms(), rate_max: exp.params().rate_max(), job: job.to_string() })
     }
 

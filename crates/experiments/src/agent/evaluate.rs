@@ -1,15 +1,15 @@
 //! A trained agent evaluated: the deterministic episode rewards of a context's policy from the
 //! fixed initial states ([`score`]), its gait ([`gait`]), its trace through a test schedule
-//! ([`trace`]: deterministic actions, detector live, no learning), and the step loop all of them
-//! and the studies and movies share ([`drive`]).
+//! ([`trace`]: frozen — deterministic actions, detector live, no learning — unless the test
+//! learns), and the step loop the tests, studies and movies share ([`deploy`], frozen: [`drive`]).
 
 use context_detect::Event;
 use microbot_rl::{StepBatch, VecEnv};
 
 use super::{Agent, Transition};
 use crate::ExperimentError;
-use crate::config::{Experiment, TestDef};
-use crate::jobs::{Gait, Trace};
+use crate::config::{Experiment, LearnContexts, TestDef};
+use crate::jobs::{Gait, Opened, Trace};
 use crate::seeds::{self, Stream};
 use crate::world::{MediumIx, RobotEnv, Schedule};
 
@@ -58,11 +58,11 @@ pub fn gait(agent: &Agent, k: usize, medium: MediumIx, exp: &Experiment) -> Resu
     Ok(g)
 }
 
-/// Run a copy of the trained agent through `test` (deterministic, detector live, no learning; the
-/// oracle told every step's medium).
-/// A test through an interface medium also records the spheres on the substrate at every step.
+/// Run a copy of the trained agent through `test`: frozen (deterministic, detector live, no
+/// learning; the oracle told every step's medium) or, for a learning test, learning as
+/// [`deploy`] says. A test through an interface medium also records the spheres on the substrate
+/// at every step.
 pub fn trace(agent: &Agent, last_medium: MediumIx, test: &TestDef, exp: &Experiment) -> Result<Trace, ExperimentError> {
-    let steps = exp.config().evaluation.steps;
     let mut tr = Trace::default();
     let mut previous = Some(last_medium);
     let crossing = test
@@ -70,7 +70,9 @@ pub fn trace(agent: &Agent, last_medium: MediumIx, test: &TestDef, exp: &Experim
         .media()
         .iter()
         .any(|&m| matches!(exp.media()[m].medium, microbot_physics::Medium::Interface { .. }));
-    drive(agent, test.schedule.clone(), steps, exp, test_start(exp), |step, d| {
+    let mut agent = agent.clone();
+    let known = agent.n_contexts();
+    deploy(&mut agent, test.schedule.clone(), test.steps, exp, test_start(exp), test.learning, |step, d| {
         tr.media.push(d.medium as u16);
         tr.displacement.push(d.displacement as f32);
         tr.contexts.push(d.context as u16);
@@ -78,7 +80,25 @@ pub fn trace(agent: &Agent, last_medium: MediumIx, test: &TestDef, exp: &Experim
         if crossing {
             tr.on_substrate.push(d.contacts.iter().filter(|c| c.on_substrate()).count() as u8);
         }
+        if test.learning.is_some() {
+            if tr.updates.len() <= d.context {
+                tr.updates.resize(d.context + 1, 0);
+            }
+            tr.updates[d.context] += d.updated as u64;
+        }
+        if let context_detect::Event::Created { id, .. } = d.event {
+            tr.opened.push(Opened { context: id as u16, step, trusted_at: None });
+        }
+        if d.trusted
+            && d.context >= known
+            && let Some(o) = tr.opened.iter_mut().find(|o| o.context as usize == d.context && o.trusted_at.is_none())
+        {
+            o.trusted_at = Some(step);
+        }
     })?;
+    if test.learning.is_some() {
+        tr.updates.resize(agent.n_contexts(), 0);
+    }
     Ok(tr)
 }
 
@@ -103,6 +123,11 @@ pub struct Driven<'a> {
     /// score `ℓ_new − ℓ_c` and the best known context's `max_k ℓ_k − ℓ_c` (`None` without a
     /// detector or with its gate closed).
     pub llr: Option<(f64, f64)>,
+    /// The detector's gate was open at the step: the acting context's model was trusted
+    /// (`n_c > min_samples` and `u_c < σ_max`). False without a detector.
+    pub trusted: bool,
+    /// The acting context's learner updated after the step (learning deployments only).
+    pub updated: bool,
 }
 
 /// The seed of the tests' initial state and noise streams ([`Stream::TestStart`]).
@@ -119,10 +144,52 @@ pub fn drive(
     steps: u64,
     exp: &Experiment,
     seed: u64,
+    each: impl FnMut(u64, Driven<'_>),
+) -> Result<microbot_physics::Chain, ExperimentError> {
+    deploy(&mut agent.clone(), schedule, steps, exp, seed, None, each)
+}
+
+/// The agent deployed for `steps` steps of `schedule`, from the initial state (and noise
+/// streams) of `seed`, the detector live; `each(step, what happened)`. Returns the chain it
+/// started from; `agent` is left as the deployment left it.
+///
+/// * `learning = None` — frozen, as the paper's tests: every context acts with its mean action
+///   and no learner changes (the detector's partial models still learn, as they always do).
+/// * `learning = Some(which)` — the training loop goes on: a context that learns (every context
+///   with [`LearnContexts::All`]; with [`LearnContexts::Opened`] only those opened after the
+///   deployment began, for an agent with a detector) acts with its *sampled* action, stores the
+///   transition and updates every `training.update_every` of them, with the rules of training
+///   (the rollout cut at a detected change, the triggering transition dropped). It samples
+///   because PPO is on-policy: its update weighs each stored action by its probability under the
+///   policy that took it, and the mean action is not a sample of that policy. A context that
+///   does not learn acts with its mean, as in a frozen test. The episodes of a deployment never
+///   end: a rollout is closed with the value of the state it stopped at.
+///
+/// ```
+/// use experiments::agent::{Agent, deploy, test_start};
+/// use experiments::config::{ExperimentConfig, LearnContexts};
+/// use experiments::jobs::AgentKind;
+/// use experiments::world::Schedule;
+/// let cfg = ExperimentConfig::from_toml("[training]\nupdate_every = 100\n[ppo]\nminibatch_size = 50\nepochs = 1").unwrap();
+/// let exp = cfg.check().unwrap();
+/// let friction = exp.medium_index("friction").unwrap();
+/// let mut agent = Agent::new(AgentKind::Specialist("friction".into()), &exp, 7).unwrap();
+/// let schedule = Schedule::Fixed { medium: friction };
+/// deploy(&mut agent, schedule.clone(), 250, &exp, test_start(&exp), None, |_, _| {}).unwrap();
+/// assert_eq!(agent.learner(0).updates(), 0); // frozen
+/// deploy(&mut agent, schedule, 250, &exp, test_start(&exp), Some(LearnContexts::All), |_, _| {}).unwrap();
+/// assert_eq!(agent.learner(0).updates(), 2); // 250 transitions, an update per 100
+/// ```
+pub fn deploy(
+    agent: &mut Agent,
+    schedule: Schedule,
+    steps: u64,
+    exp: &Experiment,
+    seed: u64,
+    learning: Option<LearnContexts>,
     mut each: impl FnMut(u64, Driven<'_>),
 ) -> Result<microbot_physics::Chain, ExperimentError> {
     let e = &exp.config().evaluation;
-    let mut agent = agent.clone();
     let arms = exp.arms();
     let mut env = RobotEnv::new(exp.params(), exp.media(), arms, 1, u64::MAX, schedule, seed)?.starting_at(e.start_x);
     let mut obs = vec![0.0f32; arms];
@@ -130,9 +197,18 @@ pub fn drive(
     let start = env.chains()[0].clone();
     let mut out = StepBatch::new(1, arms);
     let mut x = 0.0f64;
+    let known = agent.n_contexts();
+    let detects = agent.detector().is_some();
+    let learns = |agent: &Agent| match learning {
+        None => false,
+        Some(LearnContexts::All) => true,
+        Some(LearnContexts::Opened) => !detects || agent.current() >= known,
+    };
     for step in 0..steps {
-        agent.tell(env.upcoming_medium(0), &obs, false)?;
-        let acted = agent.act(&obs, true);
+        let learn = learns(agent);
+        agent.tell(env.upcoming_medium(0), &obs, learn)?;
+        let learn = learns(agent);
+        let acted = agent.act(&obs, !learn);
         env.step(&acted.actions, &mut out);
         let medium = env.last_media()[0];
         let seen = Transition {
@@ -144,12 +220,14 @@ pub fn drive(
             truncated: false,
             reset_obs: &out.obs,
         };
-        let o = agent.observe(seen, env.model_transition(0), false)?;
+        let o = agent.observe(seen, env.model_transition(0), learn)?;
         x += out.rewards[0] as f64;
         let rates = &env.model_transition(0).0[arms..];
         let (context, event, chain) = (o.context, o.event, &env.chains()[0]);
         let contacts = env.simulator(medium).contacts();
-        let llr = agent.detector().map(|d| d.statistics()).filter(|s| s.gate_open).map(|s| {
+        let stats = agent.detector().map(|d| d.statistics());
+        let trusted = stats.as_ref().is_some_and(|s| s.gate_open);
+        let llr = stats.filter(|s| s.gate_open).map(|s| {
             let c = s.log_lik.get(o.context).copied().unwrap_or(0.0);
             let known = (0..s.log_lik.len())
                 .filter(|&k| k != o.context)
@@ -157,8 +235,77 @@ pub fn drive(
                 .fold(f64::NEG_INFINITY, f64::max);
             (s.log_lik_new - c, known)
         });
-        each(step, Driven { medium, contacts, displacement: x, context, event, chain, rates, llr });
+        let updated = o.update.is_some();
+        each(step, Driven { medium, contacts, displacement: x, context, event, chain, rates, llr, trusted, updated });
         obs.copy_from_slice(&out.obs);
     }
     Ok(start)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::ExperimentConfig;
+    use crate::jobs::AgentKind;
+
+    /// The tiny experiment with a third medium, `lub`, that no agent trains in.
+    fn exp() -> Experiment {
+        let mut text = include_str!("../../tests/data/tiny.toml").to_string();
+        let i = text.find("[training]").unwrap();
+        text.insert_str(
+            i,
+            "[[media]]\nname = \"viscous\"\nkind = \"viscous\"\n\n[[media]]\nname = \"friction\"\nkind = \"friction\"\n\n\
+             [[media]]\nname = \"lub\"\nkind = \"mixed\"\ncontacts = [\"both\", \"both\", \"both\"]\ncoefficients = [0.3, 0.3, 0.3]\n\n",
+        );
+        ExperimentConfig::from_toml(&text).unwrap().check().unwrap()
+    }
+
+    /// A detecting agent deployed with learning into a switch it has not seen: the detector
+    /// opens a context for the second medium, the context's model earns trust (the gate opens
+    /// once it holds `min_samples` transitions), and its learner — a copy of the acting one at
+    /// the opening — updates and moves away from it. Frozen, nothing learns; with `opened`, the
+    /// context the agent came with is never touched (and, acting with its mean — a fresh
+    /// policy's is nearly still — meets no evidence of the switch). The same seed gives the same
+    /// bits.
+    #[test]
+    fn a_context_opened_while_learning_is_trusted_and_learns() {
+        let exp = exp();
+        let (viscous, friction) = (exp.medium_index("viscous").unwrap(), exp.medium_index("friction").unwrap());
+        let schedule = Schedule::Segments { segments: vec![(viscous, 600), (friction, 1400)] };
+        let fresh = Agent::new(AgentKind::ContextDetecting, &exp, 5).unwrap();
+        let run = |learning: Option<LearnContexts>| {
+            let mut agent = fresh.clone();
+            let (mut opened, mut trusted, mut updates, mut xs) = (None, None, [0u64; 2], vec![]);
+            deploy(&mut agent, schedule.clone(), 2000, &exp, 9, learning, |step, d| {
+                if let Event::Created { id, .. } = d.event {
+                    opened.get_or_insert((step, id));
+                }
+                if opened.is_some_and(|(_, id)| d.context == id && d.trusted) {
+                    trusted.get_or_insert(step);
+                }
+                updates[d.context.min(1)] += d.updated as u64;
+                xs.push(d.displacement);
+            })
+            .unwrap();
+            (agent, opened, trusted, updates, xs)
+        };
+        let (agent, opened, trusted, updates, xs) = run(Some(LearnContexts::All));
+        let (at, id) = opened.expect("the switch opens a context");
+        assert!(at >= 600 && id == 1, "context {id} opened at {at}");
+        let trusted = trusted.expect("the new context is trusted within the test");
+        let min_samples = exp.config().detection.detector.min_samples;
+        assert!(trusted > at + min_samples, "trusted at {trusted}: the gate needs {min_samples} samples");
+        // The copy inherits the count of the learner it was copied from (at most all of it).
+        assert_eq!(agent.learner(0).updates(), updates[0]);
+        assert!(updates[1] > 0 && agent.learner(1).updates() - updates[1] <= updates[0], "{updates:?}");
+        assert_ne!(agent.learner(1).parameters(), agent.learner(0).parameters(), "the copy has learned on its own");
+        let (again, _, _, _, xs_again) = run(Some(LearnContexts::All));
+        assert_eq!(xs, xs_again, "same seed, same trajectory");
+        assert_eq!(again.learner(1).parameters(), agent.learner(1).parameters(), "same seed, same weights");
+        for learning in [None, Some(LearnContexts::Opened)] {
+            let (still, opened, _, updates, _) = run(learning);
+            assert_eq!((opened, updates), (None, [0, 0]), "{learning:?}");
+            assert_eq!(still.learner(0).parameters(), fresh.learner(0).parameters());
+        }
+    }
 }

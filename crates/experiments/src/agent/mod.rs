@@ -28,12 +28,12 @@ use context_ppo::ContextualPpo;
 use microbot_rl::{Acted, Ppo};
 
 pub use context_ppo::{StepOutcome, Transition};
-pub use evaluate::{Driven, drive, gait, score, test_start, trace};
+pub use evaluate::{Driven, deploy, drive, gait, score, test_start, trace};
 pub use train::{train, train_and_evaluate};
 
 use crate::ExperimentError;
 use crate::config::Experiment;
-use crate::jobs::{AgentKind, DetectorCost};
+use crate::jobs::{AgentKind, DetectorCost, Job};
 use crate::seeds::{self, Stream};
 use crate::world::{AnyModel, AnyModelState, MediumIx};
 
@@ -164,9 +164,12 @@ impl Agent {
         Ok(())
     }
 
-    /// An agent of `kind` restored from [`Agent::save`] (for evaluation: it acts and detects
-    /// exactly as the saved one; learning restarts from empty rollouts).
-    pub fn load(kind: AgentKind, exp: &Experiment, dir: &Path) -> Result<Self, ExperimentError> {
+    /// The agent of `job` restored from [`Agent::save`]: it acts and detects exactly as the
+    /// saved one, and learns on as it would have (its learners' weights, Adam moments and random
+    /// streams are saved, and a context it opens gets the learner seed of the job's root seed);
+    /// only the rollouts in progress are not saved — learning restarts from empty ones.
+    pub fn load(job: &Job, exp: &Experiment, dir: &Path) -> Result<Self, ExperimentError> {
+        let kind = job.kind.clone();
         let mut learners = vec![];
         while dir.join(format!("ctx{}.json", learners.len())).exists() {
             learners.push(Ppo::load(&dir.join(format!("ctx{}.json", learners.len())))?);
@@ -202,9 +205,32 @@ impl Agent {
                 ),
             });
         }
-        let inner = ContextualPpo::from_parts(learners, detector, exp.switching(), 0)?;
+        let inner = ContextualPpo::from_parts(learners, detector, exp.switching(), job.seed(exp))?;
         let contexts_of_media = Self::contexts_of_media(&kind, exp);
         Ok(Self { kind, inner, contexts_of_media })
+    }
+
+    /// A copy of the agent whose detector runs with `params` instead (its models, statistics
+    /// and learners as they are): a constant swept on a trained agent. An agent without a
+    /// detector is returned as it is.
+    ///
+    /// ```
+    /// use context_detect::DetectorParams;
+    /// use experiments::agent::Agent;
+    /// use experiments::config::ExperimentConfig;
+    /// use experiments::jobs::AgentKind;
+    /// let exp = ExperimentConfig::default().check().unwrap();
+    /// let agent = Agent::new(AgentKind::ContextDetecting, &exp, 7).unwrap();
+    /// let strict = agent.with_detector_params(&DetectorParams { threshold: 20.0, ..DetectorParams::mbcd() }).unwrap();
+    /// assert_eq!(strict.detector().unwrap().params().threshold, 20.0);
+    /// ```
+    pub fn with_detector_params(&self, params: &context_detect::DetectorParams) -> Result<Agent, ExperimentError> {
+        let Some(det) = self.inner.detector() else { return Ok(self.clone()) };
+        let state = det.state(|m| m.clone()).with_params(params.clone());
+        let det = Detector::from_state(state, Ok)?;
+        let mut agent = self.clone();
+        agent.inner.replace_detector(det)?;
+        Ok(agent)
     }
 
     /// The action of the current context's policy at observation `obs`: sampled (with its log-probability
@@ -247,7 +273,7 @@ mod tests {
         let mut a = Agent::new(AgentKind::ContextDetecting, &exp, 3).unwrap();
         let dir = std::env::temp_dir().join(format!("microbot-agent-unit-{}", std::process::id()));
         a.save(&dir).unwrap();
-        let mut b = Agent::load(AgentKind::ContextDetecting, &exp, &dir).unwrap();
+        let mut b = Agent::load(&Job::main(AgentKind::ContextDetecting, 0), &exp, &dir).unwrap();
         for k in 0..40 {
             let obs = [0.6 + 0.01 * k as f32, 0.9 - 0.005 * k as f32];
             let (x, y) = (a.act(&obs, true), b.act(&obs, true));
@@ -269,7 +295,7 @@ mod tests {
         }
         let empty = dir.join("empty");
         std::fs::create_dir_all(&empty).unwrap();
-        let err = Agent::load(AgentKind::ContextDetecting, &exp, &empty).unwrap_err().to_string();
+        let err = Agent::load(&Job::main(AgentKind::ContextDetecting, 0), &exp, &empty).unwrap_err().to_string();
         assert!(err.contains("ctx0.json"), "{err}");
         let _ = std::fs::remove_dir_all(dir);
     }

@@ -21,6 +21,7 @@ pub struct Experiment {
     media: Vec<MediumDef>,
     cycle: Vec<MediumIx>,
     training_media: Vec<MediumIx>,
+    other_specialists: Vec<MediumIx>,
     tests: Vec<TestDef>,
     ppo: PpoValidParams,
     switching: SwitchingValidParams,
@@ -62,6 +63,10 @@ impl Experiment {
     /// specialist, a score and a gait.
     pub fn training_media(&self) -> &[MediumIx] {
         &self.training_media
+    }
+    /// The media outside the cycle that have a specialist (`training.specialists`).
+    pub fn other_specialists(&self) -> &[MediumIx] {
+        &self.other_specialists
     }
     /// The test schedules.
     pub fn tests(&self) -> &[TestDef] {
@@ -170,6 +175,18 @@ impl ExperimentConfig {
         }
         let params = self.robot.check().map_err(|err| ExperimentError::config("robot", err.to_string()))?;
         let (media, cycle, training_media, tests) = self.check_media(params)?;
+        let mut other_specialists = vec![];
+        for (i, name) in t.specialists.iter().enumerate() {
+            let key = format!("training.specialists[{i}]");
+            let Some(m) = media.iter().position(|m| m.name == *name) else {
+                return Err(ExperimentError::config(key, format!("no medium named `{}`", abbreviated(name))));
+            };
+            if training_media.contains(&m) || other_specialists.contains(&m) {
+                let why = format!("`{name}` has a specialist already (a medium of the cycle, or listed twice)");
+                return Err(ExperimentError::config(key, why));
+            }
+            other_specialists.push(m);
+        }
         let ppo = self.ppo.check().map_err(|err| ExperimentError::config("ppo", err.to_string()))?;
         let switching = context_ppo::SwitchingParams {
             update_every: t.update_every,
@@ -196,6 +213,7 @@ impl ExperimentConfig {
             media,
             cycle,
             training_media,
+            other_specialists,
             tests,
             ppo,
             switching,
@@ -278,6 +296,10 @@ impl ExperimentConfig {
             if tests.iter().any(|d| d.name == t.name) || ["fig3a", "fig3b", "fig3c"].contains(&t.name.as_str()) {
                 return bad(&format!("{key}.name"), format!("`{}` is taken", t.name));
             }
+            let steps = t.steps.unwrap_or(e.steps);
+            if steps == 0 || steps > limits::TEST_STEPS {
+                return bad(&format!("{key}.steps"), format!("must be in 1..={}, got {steps}", limits::TEST_STEPS));
+            }
             let schedule = match &t.schedule {
                 super::ScheduleConfig::Fixed { medium } => {
                     Schedule::Fixed { medium: find(format!("{key}.schedule.medium"), medium)? }
@@ -300,10 +322,10 @@ impl ExperimentConfig {
                     if *min_segment == 0 || max_segment < min_segment {
                         return bad(&format!("{key}.schedule"), "need 1 ≤ min_segment ≤ max_segment".into());
                     }
-                    if e.steps / min_segment > limits::SEGMENTS {
+                    if steps / min_segment > limits::SEGMENTS {
                         return bad(
                             &format!("{key}.schedule.min_segment"),
-                            format!("evaluation.steps / min_segment must be at most {} segments", limits::SEGMENTS),
+                            format!("the test's steps / min_segment must be at most {} segments", limits::SEGMENTS),
                         );
                     }
                     if names.is_empty() || names.len() as u64 > limits::SEGMENTS {
@@ -314,10 +336,11 @@ impl ExperimentConfig {
                         .enumerate()
                         .map(|(k, m)| find(format!("{key}.schedule.media[{k}]"), m))
                         .collect::<Result<Vec<_>, _>>()?;
-                    Schedule::random_segments(*seed, e.steps, *min_segment, *max_segment, &ix)
+                    Schedule::random_segments(*seed, steps, *min_segment, *max_segment, &ix)
                 }
             };
-            tests.push(TestDef { name: t.name.clone(), title: t.title.clone(), schedule });
+            let learning = t.learn.unwrap_or(e.learn).then(|| t.learn_contexts.unwrap_or(e.learn_contexts));
+            tests.push(TestDef { name: t.name.clone(), title: t.title.clone(), schedule, steps, learning });
         }
         Ok((media, cycle, training_media, tests))
     }

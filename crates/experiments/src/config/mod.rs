@@ -27,8 +27,8 @@ use serde::{Deserialize, Serialize};
 
 pub use experiment::Experiment;
 pub use media::{MediumConfig, MediumKind};
-pub use schedules::{ScheduleConfig, TestConfig, TestDef};
-pub use study::StudyConfig;
+pub use schedules::{LearnContexts, ScheduleConfig, TestConfig, TestDef};
+pub use study::{AdaptationCase, StudyConfig, TestDetector};
 
 use crate::ExperimentError;
 use crate::world::PartialModelKind;
@@ -124,6 +124,10 @@ pub struct TrainingConfig {
     pub cycle: Vec<String>,
     /// A learner updates once it holds this many transitions (paper: 20 episodes = 2000).
     pub update_every: usize,
+    /// Media outside the cycle that get a specialist too (by name; default none): the reference
+    /// for a medium the cycling agents never train in (the never-seen-medium study).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub specialists: Vec<String>,
 }
 
 impl Default for TrainingConfig {
@@ -134,6 +138,7 @@ impl Default for TrainingConfig {
             switch_every_episodes: 100,
             cycle: vec!["viscous".into(), "friction".into()],
             update_every: 2000,
+            specialists: vec![],
         }
     }
 }
@@ -203,6 +208,17 @@ pub struct EvaluationConfig {
     pub steps: u64,
     /// Where the tests' robot starts: `x` of its first sphere (an interface is crossed from it).
     pub start_x: f64,
+    /// Keep learning during the tests (default false: the paper's tests are frozen — the mean
+    /// action acts and no learner changes). With learning the agents act with their sampled
+    /// actions, store every transition and update every `training.update_every`, as in training.
+    /// A test's own `learn` overrides it. (Written out only when true, so that the runs before
+    /// the setting existed keep their job files.)
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub learn: bool,
+    /// Which contexts learn in a learning test (`all` or `opened`; a test's own
+    /// `learn_contexts` overrides it; written out only when not `all`).
+    #[serde(skip_serializing_if = "LearnContexts::is_all")]
+    pub learn_contexts: LearnContexts,
     /// The test schedules (default: the paper's Figs 4a, 4b and 5).
     pub tests: Vec<TestConfig>,
 }
@@ -217,16 +233,24 @@ impl Default for EvaluationConfig {
             gait_steps: 60,
             steps: 5000,
             start_x: 0.0,
+            learn: false,
+            learn_contexts: LearnContexts::All,
             tests: vec![
                 TestConfig {
                     name: "fig4a".into(),
                     title: "Fig 4a: periodic switching, 10% friction".into(),
                     schedule: cycle(900, 100),
+                    steps: None,
+                    learn: None,
+                    learn_contexts: None,
                 },
                 TestConfig {
                     name: "fig4b".into(),
                     title: "Fig 4b: periodic switching, 50% friction".into(),
                     schedule: cycle(500, 500),
+                    steps: None,
+                    learn: None,
+                    learn_contexts: None,
                 },
                 TestConfig {
                     name: "fig5".into(),
@@ -237,6 +261,9 @@ impl Default for EvaluationConfig {
                         min_segment: 200,
                         max_segment: 1200,
                     },
+                    steps: None,
+                    learn: None,
+                    learn_contexts: None,
                 },
             ],
         }

@@ -1,5 +1,6 @@
 //! `[[evaluation.tests]]`: the test schedules every trained agent runs through, media by name,
-//! and their checked form ([`TestDef`], media as indices).
+//! and their checked form ([`TestDef`], media as indices), with each test's length and whether the
+//! agents keep learning during it ([`LearnContexts`]).
 
 use serde::{Deserialize, Serialize};
 
@@ -43,6 +44,37 @@ pub struct TestConfig {
     pub title: String,
     /// The media it goes through.
     pub schedule: ScheduleConfig,
+    /// Its length in steps (default `evaluation.steps`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steps: Option<u64>,
+    /// Whether the agents keep learning during it (default `evaluation.learn`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub learn: Option<bool>,
+    /// Which contexts learn when it learns (default `evaluation.learn_contexts`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub learn_contexts: Option<LearnContexts>,
+}
+
+/// Which of the detecting agent's contexts keep learning during a learning test.
+///
+/// An agent without a detector (a specialist, `single`, the oracle) opens no context: with
+/// learning on, all its contexts learn whichever is chosen.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LearnContexts {
+    /// Every context learns from the transitions it acts in (a trained policy goes on adapting).
+    #[default]
+    All,
+    /// Only the contexts the detector opens during the test learn; the trained ones stay as
+    /// they were trained (nothing learned in training can be overwritten by a test).
+    Opened,
+}
+
+impl LearnContexts {
+    /// The default, `all` (configurations leave it out).
+    pub fn is_all(&self) -> bool {
+        *self == LearnContexts::All
+    }
 }
 
 /// A checked test: its name, title and schedule (media as indices).
@@ -54,4 +86,9 @@ pub struct TestDef {
     pub title: String,
     /// The schedule.
     pub schedule: Schedule,
+    /// Its length in steps.
+    pub steps: u64,
+    /// `Some(which contexts learn)` for a test during which the agents keep learning; `None`
+    /// for a frozen test (the paper's).
+    pub learning: Option<LearnContexts>,
 }

@@ -17,6 +17,9 @@ pub enum StudyConfig {
         test: String,
         /// `k_BT` values, scaled units (0 = none).
         kt: Vec<f64>,
+        /// The detector's constants during the sweep, laid over the trained ones.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        detector: Option<TestDetector>,
     },
     /// One switch from `base` to each variant medium.
     Similar {
@@ -34,12 +37,102 @@ pub enum StudyConfig {
         after: u64,
         /// Initial states per detecting agent.
         repeats: u64,
+        /// The detector's constants during the sweep, laid over the trained ones.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        detector: Option<TestDetector>,
     },
     /// Tests through interface media.
     Crossing {
         /// Names of `[[evaluation.tests]]` (each through an interface medium).
         tests: Vec<String>,
     },
+    /// The detector's constants swept on the trained detecting agents (`studies::constants`),
+    /// one at a time, the others at the run's values.
+    Constants {
+        /// The test schedule (a name of `[[evaluation.tests]]`), driven frozen.
+        test: String,
+        /// Thresholds `h`.
+        #[serde(default)]
+        threshold: Vec<f64>,
+        /// New-context sensitivities `κ`.
+        #[serde(default)]
+        kappa: Vec<f64>,
+        /// Variance floors `ε`.
+        #[serde(default)]
+        variance_epsilon: Vec<f64>,
+        /// Trust gates `min_samples`.
+        #[serde(default)]
+        min_samples: Vec<f64>,
+        /// Every medium's Brownian `k_BT` during the sweep (as the noise study sets it; default:
+        /// the media as configured).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        kt: Option<f64>,
+    },
+    /// A medium never seen in training, frozen and learning (`studies::adaptation`).
+    Adaptation {
+        /// The cases: a medium's tests and its reference specialist.
+        cases: Vec<AdaptationCase>,
+        /// Steps of the window of the displacement rate (default 500).
+        #[serde(default = "default_window")]
+        window: u64,
+        /// Recovered: the windowed rate reaches this fraction of the reference rate (default 0.9).
+        #[serde(default = "default_fraction")]
+        fraction: f64,
+    },
+}
+
+/// `[study.detector]`: detector constants a study runs the trained detecting agents with
+/// (each key left out keeps the run's value) — a boundary measured again at another `ε` or `κ`
+/// on the same agents.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TestDetector {
+    /// The threshold `h`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub threshold: Option<f64>,
+    /// The new-context sensitivity `κ`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kappa: Option<f64>,
+    /// The variance floor `ε`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub variance_epsilon: Option<f64>,
+    /// The trust gate `min_samples`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_samples: Option<u64>,
+}
+
+impl TestDetector {
+    /// `run` with the keys given replaced.
+    pub fn over(&self, run: &context_detect::DetectorParams) -> context_detect::DetectorParams {
+        let mut p = run.clone();
+        p.threshold = self.threshold.unwrap_or(p.threshold);
+        p.kappa = self.kappa.unwrap_or(p.kappa);
+        p.variance_epsilon = self.variance_epsilon.unwrap_or(p.variance_epsilon);
+        p.min_samples = self.min_samples.unwrap_or(p.min_samples);
+        p
+    }
+}
+
+fn default_window() -> u64 {
+    500
+}
+
+fn default_fraction() -> f64 {
+    0.9
+}
+
+/// `[[study.cases]]` of the adaptation study: tests through one medium the cycling agents never
+/// trained in, and the specialist whose rate says what recovering means there.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdaptationCase {
+    /// Names of `[[evaluation.tests]]`: the same medium, frozen first, then learning.
+    pub tests: Vec<String>,
+    /// The medium whose specialist is the reference (`lubricated`: `lubricated_specialist`; a
+    /// medium of the cycle or of `training.specialists`).
+    pub reference: String,
+    /// The medium the reference is driven in (the one the robot ends up in).
+    pub medium: String,
 }
 
 impl StudyConfig {
@@ -48,7 +141,13 @@ impl StudyConfig {
         let bad = |key: &str, why: String| Err(ExperimentError::config(format!("study.{key}"), why));
         let test_exists = |t: &str| exp.tests().iter().any(|d| d.name == t);
         match self {
-            StudyConfig::Noise { test, kt } => {
+            StudyConfig::Noise { detector: Some(d), .. } | StudyConfig::Similar { detector: Some(d), .. }
+                if d.over(&exp.config().detection.detector).check().is_err() =>
+            {
+                let err = d.over(&exp.config().detection.detector).check().unwrap_err();
+                return bad("detector", err.to_string());
+            }
+            StudyConfig::Noise { test, kt, .. } => {
                 if !test_exists(test) {
                     return bad("test", format!("no test named `{}`", abbreviated(test)));
                 }
@@ -74,6 +173,73 @@ impl StudyConfig {
                 }
                 if *repeats == 0 || *repeats > 1000 {
                     return bad("repeats", format!("must be in 1..=1000, got {repeats}"));
+                }
+            }
+            StudyConfig::Constants { test, threshold, kappa, variance_epsilon, min_samples, kt } => {
+                if !test_exists(test) {
+                    return bad("test", format!("no test named `{}`", abbreviated(test)));
+                }
+                if let Some(k) = kt.filter(|k| !(k.is_finite() && *k >= 0.0 && *k <= 1e3)) {
+                    return bad("kt", format!("must be in [0, 1000], got {k}"));
+                }
+                let lists = [
+                    ("threshold", threshold),
+                    ("kappa", kappa),
+                    ("variance_epsilon", variance_epsilon),
+                    ("min_samples", min_samples),
+                ];
+                if lists.iter().all(|(_, v)| v.is_empty()) || lists.iter().any(|(_, v)| v.len() > 64) {
+                    return bad("threshold", "at most 64 values per constant, and at least one in all".into());
+                }
+                for (key, values) in lists {
+                    for &v in values.iter() {
+                        let mut p = exp.config().detection.detector.clone();
+                        match key {
+                            "threshold" => p.threshold = v,
+                            "kappa" => p.kappa = v,
+                            "variance_epsilon" => p.variance_epsilon = v,
+                            _ if v.fract() != 0.0 || !(0.0..=1e9).contains(&v) => {
+                                return bad(key, format!("a whole number of samples in [0, 10⁹], got {v}"));
+                            }
+                            _ => p.min_samples = v as u64,
+                        }
+                        if let Err(e) = p.check() {
+                            return bad(key, e.to_string());
+                        }
+                    }
+                }
+            }
+            StudyConfig::Adaptation { cases, window, fraction } => {
+                if cases.is_empty() || cases.len() > 64 {
+                    return bad("cases", "1 to 64 cases".into());
+                }
+                if *window == 0 || *window > 1_000_000 {
+                    return bad("window", format!("must be in 1..=1000000, got {window}"));
+                }
+                if !(fraction.is_finite() && *fraction > 0.0 && *fraction <= 10.0) {
+                    return bad("fraction", format!("must be in (0, 10], got {fraction}"));
+                }
+                for (i, c) in cases.iter().enumerate() {
+                    if c.tests.is_empty() {
+                        return bad(&format!("cases[{i}].tests"), "at least one test".into());
+                    }
+                    if let Some((k, t)) = c.tests.iter().enumerate().find(|(_, t)| !test_exists(t)) {
+                        return bad(&format!("cases[{i}].tests[{k}]"), format!("no test named `{}`", abbreviated(t)));
+                    }
+                    let specialised = exp.training_media().iter().chain(exp.other_specialists());
+                    if !specialised.map(|&m| &exp.media()[m].name).any(|m| *m == c.reference) {
+                        let why = format!(
+                            "`{}` has no specialist (a medium of training.cycle or training.specialists)",
+                            abbreviated(&c.reference)
+                        );
+                        return bad(&format!("cases[{i}].reference"), why);
+                    }
+                    if exp.medium_index(&c.medium).is_none() {
+                        return bad(
+                            &format!("cases[{i}].medium"),
+                            format!("no medium named `{}`", abbreviated(&c.medium)),
+                        );
+                    }
                 }
             }
             StudyConfig::Crossing { tests } => {

@@ -57,14 +57,17 @@ impl TryFrom<String> for AgentKind {
 impl AgentKind {
     /// Every kind of an experiment, in report order: the detecting agent, the specialist of each
     /// training medium, then — when the training cycle has two or more media — `single` and
-    /// `oracle`. (A kind's seeds derive from its place here: the baselines come last so that
-    /// adding them changed no other kind's seeds.)
+    /// `oracle`, then the specialists of `training.specialists` (media outside the cycle). (A
+    /// kind's seeds derive from its place here: each addition comes last so that it changed no
+    /// other kind's seeds.)
     pub fn all(exp: &Experiment) -> Vec<AgentKind> {
         let baselines =
             if exp.training_media().len() >= 2 { vec![AgentKind::Single, AgentKind::Oracle] } else { vec![] };
+        let specialist = |&m: &MediumIx| AgentKind::Specialist(exp.media()[m].name.clone());
         std::iter::once(AgentKind::ContextDetecting)
-            .chain(exp.training_media().iter().map(|&m| AgentKind::Specialist(exp.media()[m].name.clone())))
+            .chain(exp.training_media().iter().map(specialist))
             .chain(baselines)
+            .chain(exp.other_specialists().iter().map(specialist))
             .collect()
     }
 

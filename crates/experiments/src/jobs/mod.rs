@@ -13,7 +13,7 @@ pub mod records;
 use serde::{Deserialize, Serialize};
 
 pub use kind::AgentKind;
-pub use records::{Detection, DetectionLog, DetectorCost, Gait, JobResult, Timing, Trace, TrainingRecord};
+pub use records::{Detection, DetectionLog, DetectorCost, Gait, JobResult, Opened, Timing, Trace, TrainingRecord};
 
 use crate::config::Experiment;
 use crate::seeds::{self, Stream};

@@ -113,7 +113,8 @@ pub struct Gait {
     pub displacement: Vec<f32>,
 }
 
-/// One agent in one test schedule (deterministic actions, no learning, detector live).
+/// One agent in one test schedule (frozen — deterministic actions, no learning, detector live —
+/// or learning, as the test says).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Trace {
     /// Medium of every step (index into the experiment's media).
@@ -127,6 +128,26 @@ pub struct Trace {
     /// Spheres on the substrate at every step (recorded when the test crosses an interface).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub on_substrate: Vec<u8>,
+    /// Every context the detector opened during the test, when, and when it was first trusted.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub opened: Vec<Opened>,
+    /// A learning test: the updates each context's learner made during the test (one entry per
+    /// context the agent has at its end).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub updates: Vec<u64>,
+}
+
+/// A context the detector opened during a test.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Opened {
+    /// Its id.
+    pub context: u16,
+    /// The step that opened it.
+    pub step: u64,
+    /// The first step at which it acted with the detector's gate open — its model trusted
+    /// (`n > min_samples` and epistemic uncertainty `< σ_max`), so that the detector can tell it
+    /// from the others (`None`: never during the test).
+    pub trusted_at: Option<u64>,
 }
 
 impl Trace {

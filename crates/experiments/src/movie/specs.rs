@@ -100,7 +100,7 @@ pub fn agent_film(
 /// Write the [`movies`] into `dir` (which holds the saved agent `jobs/cd-s0`).
 pub fn write_movies(exp: &Experiment, dir: &Path) -> Result<(), ExperimentError> {
     let job = Job::main(AgentKind::ContextDetecting, 0);
-    let agent = Agent::load(job.kind.clone(), exp, &dir.join("jobs").join(job.name()))?;
+    let agent = Agent::load(&job, exp, &dir.join("jobs").join(job.name()))?;
     for m in &movies(exp) {
         let film = agent_film(&agent, m.schedule.clone(), m.steps, exp, &m.title)?;
         let movie = Movie::new(film, MovieOptions { zoom: m.zoom, ..MovieOptions::default() })?;

@@ -67,3 +67,34 @@ pub(crate) fn load_job(
     }
     Ok(Some((file.result, file.seconds, file.detector)))
 }
+
+/// Copy into `to/jobs/` every job of `exp` that `from` holds finished with the same
+/// configuration (its job file and its saved agent) and `to` does not: a study run on the agents
+/// of another run without training them again (the study is not part of a job's configuration,
+/// what a job file is keyed by). The agent's files are copied first and the job file last, each through a
+/// temporary and a rename, so that a copy cut short is run again, not half-loaded. Returns the
+/// jobs copied.
+pub fn adopt_jobs(exp: &crate::config::Experiment, from: &Path, to: &Path) -> Result<Vec<Job>, ExperimentError> {
+    let copy = |src: &Path, dst: &Path| -> Result<(), ExperimentError> {
+        let bytes = std::fs::read(src).map_err(|source| ExperimentError::Io { path: src.to_path_buf(), source })?;
+        crate::fsio::write_atomic(dst, &bytes)
+    };
+    let mut adopted = vec![];
+    for job in Job::all(exp) {
+        if job_path(to, &job).exists() || load_job(from, &job, exp.config())?.is_none() {
+            continue;
+        }
+        let (src, dst) = (from.join("jobs").join(job.name()), to.join("jobs").join(job.name()));
+        std::fs::create_dir_all(&dst).map_err(|source| ExperimentError::Io { path: dst.clone(), source })?;
+        let entries = std::fs::read_dir(&src).map_err(|source| ExperimentError::Io { path: src.clone(), source })?;
+        for entry in entries {
+            let entry = entry.map_err(|source| ExperimentError::Io { path: src.clone(), source })?;
+            if entry.file_type().map(|t| t.is_file()).unwrap_or(false) {
+                copy(&entry.path(), &dst.join(entry.file_name()))?;
+            }
+        }
+        copy(&job_path(from, &job), &job_path(to, &job))?;
+        adopted.push(job);
+    }
+    Ok(adopted)
+}

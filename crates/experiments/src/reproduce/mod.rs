@@ -36,6 +36,7 @@ use std::time::Instant;
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
+pub use cache::adopt_jobs;
 pub use shard::{Shard, merge};
 
 use crate::ExperimentError;

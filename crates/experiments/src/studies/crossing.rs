@@ -226,6 +226,24 @@ pub fn draw(dir: &Path, rows: &[CrossingRow]) -> Result<(), ExperimentError> {
         for (area, test) in charts.split_evenly((tests.len().max(1), 1)).into_iter().zip(&tests) {
             let of: Vec<&Step> = steps.iter().filter(|s| &s.test == test).collect();
             let xmax = of.iter().map(|s| s.step + 1).max().unwrap_or(1) as f64;
+            // A long test's displacement drawn every `stride` steps: at most 5000 points a line
+            // (the chart is 900 pixels wide); the context line is drawn as its steps.
+            let stride = (xmax as usize).div_ceil(5000).max(1);
+            let staircase = |points: Vec<(f64, f64)>| {
+                let mut path: Vec<(f64, f64)> = vec![];
+                for (i, &(x, y)) in points.iter().enumerate() {
+                    match path.last() {
+                        Some(&(_, prev)) if prev != y => {
+                            path.push((x, prev));
+                            path.push((x, y));
+                        }
+                        None => path.push((x, y)),
+                        _ if i + 1 == points.len() => path.push((x, y)),
+                        _ => {}
+                    }
+                }
+                path
+            };
             let (top, bottom) = area.split_vertically(260);
             let (lo, hi) = bounds(of.iter().map(|s| s.displacement));
             let mut chart = ChartBuilder::on(&top)
@@ -246,18 +264,24 @@ pub fn draw(dir: &Path, rows: &[CrossingRow]) -> Result<(), ExperimentError> {
                 .map_err(|e| e.to_string())?;
             let first = seeds.first().copied();
             let both_sides = |s: &&&Step| Some(s.seed) == first && s.on_substrate > 0 && s.on_substrate < full;
+            // The steps across the interface as runs of consecutive steps: one rectangle each.
+            let mut runs: Vec<(f64, f64)> = vec![];
+            for s in of.iter().filter(both_sides) {
+                match runs.last_mut() {
+                    Some(r) if r.1 == s.step as f64 => r.1 += 1.0,
+                    _ => runs.push((s.step as f64, s.step as f64 + 1.0)),
+                }
+            }
             chart
-                .draw_series(
-                    of.iter()
-                        .filter(both_sides)
-                        .map(|s| Rectangle::new([(s.step as f64, lo), (s.step as f64 + 1.0, hi)], sand.filled())),
-                )
+                .draw_series(runs.iter().map(|&(a, b)| Rectangle::new([(a, lo), (b, hi)], sand.filled())))
                 .map_err(|e| e.to_string())?;
             for (i, &seed) in seeds.iter().enumerate() {
                 let c = blues[i % blues.len()];
                 chart
                     .draw_series(LineSeries::new(
-                        of.iter().filter(|s| s.seed == seed).map(|s| (s.step as f64, s.displacement)),
+                        of.iter()
+                            .filter(|s| s.seed == seed && s.step % stride == 0)
+                            .map(|s| (s.step as f64, s.displacement)),
                         c.stroke_width(2),
                     ))
                     .map_err(|e| e.to_string())?;
@@ -279,17 +303,15 @@ pub fn draw(dir: &Path, rows: &[CrossingRow]) -> Result<(), ExperimentError> {
                 .light_line_style(WHITE)
                 .draw()
                 .map_err(|e| e.to_string())?;
-            ctx.draw_series(
-                of.iter()
-                    .filter(both_sides)
-                    .map(|s| Rectangle::new([(s.step as f64, -0.5), (s.step as f64 + 1.0, kmax + 0.5)], sand.filled())),
-            )
-            .map_err(|e| e.to_string())?;
+            ctx.draw_series(runs.iter().map(|&(a, b)| Rectangle::new([(a, -0.5), (b, kmax + 0.5)], sand.filled())))
+                .map_err(|e| e.to_string())?;
             for (i, &seed) in seeds.iter().enumerate() {
                 let c = blues[i % blues.len()];
                 let off = 0.08 * i as f64;
                 ctx.draw_series(LineSeries::new(
-                    of.iter().filter(|s| s.seed == seed).map(|s| (s.step as f64, s.context as f64 + off)),
+                    staircase(
+                        of.iter().filter(|s| s.seed == seed).map(|s| (s.step as f64, s.context as f64 + off)).collect(),
+                    ),
                     c.stroke_width(2),
                 ))
                 .map_err(|e| e.to_string())?;

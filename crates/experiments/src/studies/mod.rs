@@ -2,19 +2,23 @@
 //! (`[study]` in the configuration, [`crate::config::StudyConfig`]; `configs/study-*.toml`). Each
 //! writes `study.csv` (one row per swept value or per crossing), `study.svg`, a `study` object in
 //! `summary.json` and a section of `REPORT.md`. The agents are the run's own (`jobs/`); a study
-//! only drives them, deterministic and without learning, detector live — as the test schedules
-//! do.
+//! drives them through its tests as the test schedules do — frozen (deterministic, no learning,
+//! detector live) unless a test learns (`learn = true`, [`crate::agent::deploy`]).
 //!
 //! * [`noise`] — a sweep of the media's Brownian `k_BT` through one test ([`NoiseRow`]);
 //! * [`similar`] — one switch from a base medium to each of a family of variants
 //!   ([`SimilarRow`]);
 //! * [`crossing`] — tests through interface media ([`CrossingRow`]);
+//! * [`constants`] — the detector's constants swept on the trained agents ([`ConstantRow`]);
+//! * [`adaptation`] — a medium never seen in training, frozen and learning ([`AdaptationRow`]);
 //! * [`tally`] — the detection columns the sweeps share.
 //!
 //! Each kind's rows are typed; [`StudyOutcome`] holds them, writes them as CSV, as the `study`
 //! object of `summary.json` (`{columns, kind, rows, x}`, one object per row) and as the report's
 //! table, reads them back from `summary.json`, and draws the figure.
 
+pub mod adaptation;
+pub mod constants;
 pub mod crossing;
 pub mod noise;
 pub mod similar;
@@ -26,6 +30,8 @@ use std::path::Path;
 use plotters::prelude::*;
 use serde_json::{Value, json};
 
+pub use adaptation::AdaptationRow;
+pub use constants::ConstantRow;
 pub use crossing::CrossingRow;
 pub use noise::NoiseRow;
 pub use similar::SimilarRow;
@@ -79,6 +85,15 @@ pub enum StudyOutcome {
     },
     /// The crossings.
     Crossing(Vec<CrossingRow>),
+    /// The detector's constants.
+    Constants(Vec<ConstantRow>),
+    /// The never-seen medium, with the kinds in report order (the figure's legend).
+    Adaptation {
+        /// Every agent kind of the run, by name.
+        kinds: Vec<String>,
+        /// One row per test and agent.
+        rows: Vec<AdaptationRow>,
+    },
 }
 
 impl StudyOutcome {
@@ -88,6 +103,8 @@ impl StudyOutcome {
             StudyOutcome::Noise(_) => "noise",
             StudyOutcome::Similar { .. } => "similar",
             StudyOutcome::Crossing(_) => "crossing",
+            StudyOutcome::Adaptation { .. } => "adaptation",
+            StudyOutcome::Constants(_) => "constants",
         }
     }
 
@@ -96,7 +113,8 @@ impl StudyOutcome {
         match self {
             StudyOutcome::Noise(_) => "kt",
             StudyOutcome::Similar { parameter_name, .. } => parameter_name,
-            StudyOutcome::Crossing(_) => "test",
+            StudyOutcome::Crossing(_) | StudyOutcome::Adaptation { .. } => "test",
+            StudyOutcome::Constants(_) => "parameter",
         }
     }
 
@@ -106,6 +124,8 @@ impl StudyOutcome {
             StudyOutcome::Noise(rows) => rows.iter().map(NoiseRow::cells).collect(),
             StudyOutcome::Similar { rows, .. } => rows.iter().map(SimilarRow::cells).collect(),
             StudyOutcome::Crossing(rows) => rows.iter().map(CrossingRow::cells).collect(),
+            StudyOutcome::Adaptation { rows, .. } => rows.iter().map(AdaptationRow::cells).collect(),
+            StudyOutcome::Constants(rows) => rows.iter().map(ConstantRow::cells).collect(),
         }
     }
 
@@ -130,7 +150,25 @@ impl StudyOutcome {
         let cells = self.cells();
         let columns = columns_of(&cells);
         let rows: Vec<Value> = cells.into_iter().map(|r| Value::Object(r.into_iter().collect())).collect();
-        json!({ "kind": self.kind(), "x": self.x(), "columns": columns, "rows": rows })
+        let mut v = json!({ "kind": self.kind(), "x": self.x(), "columns": columns, "rows": rows });
+        if let StudyOutcome::Adaptation { kinds, .. } = self {
+            v["kinds"] = json!(kinds);
+        }
+        v
+    }
+
+    /// The study of a run folder, read back from its `summary.json` (an error naming the file
+    /// if it holds none).
+    pub fn from_run_folder(dir: &Path) -> Result<Self, ExperimentError> {
+        let path = dir.join("summary.json");
+        let text =
+            std::fs::read_to_string(&path).map_err(|source| ExperimentError::Io { path: path.clone(), source })?;
+        let corrupt = |reason: String| ExperimentError::Corrupt { path: path.clone(), reason };
+        let v: Value = serde_json::from_str(&text).map_err(|e| corrupt(e.to_string()))?;
+        if v["study"].is_null() {
+            return Err(corrupt("the run has no study".into()));
+        }
+        Self::from_json(&v["study"]).map_err(corrupt)
     }
 
     /// Read the `study` object of `summary.json` back.
@@ -149,6 +187,14 @@ impl StudyOutcome {
             Some("crossing") => {
                 Ok(StudyOutcome::Crossing(rows.iter().map(|r| CrossingRow::from_row(r, &columns)).collect()))
             }
+            Some("constants") => Ok(StudyOutcome::Constants(rows.iter().map(ConstantRow::from_row).collect())),
+            Some("adaptation") => Ok(StudyOutcome::Adaptation {
+                kinds: v["kinds"]
+                    .as_array()
+                    .map(|k| k.iter().filter_map(|v| v.as_str().map(String::from)).collect())
+                    .unwrap_or_default(),
+                rows: rows.iter().map(AdaptationRow::from_row).collect(),
+            }),
             other => Err(format!("unknown study kind {other:?}")),
         }
     }
@@ -163,6 +209,12 @@ impl StudyOutcome {
             StudyOutcome::Similar { .. } => {
                 "similar environments: one switch from the base medium to each variant, several initial states per detecting agent; `llr_per_step` is the mean per-step log-likelihood ratio the detector accumulated after the switch, `cusum_delay_h_over_llr` the CUSUM prediction h / llr"
             }
+            StudyOutcome::Constants(_) => {
+                "the detector's constants: each swept on the trained detecting agents (no retraining), the others at the run's values, through one test, frozen; `llr_per_step` the mean per-step log-likelihood ratio between a switch and its detection D, `cusum_delay` CUSUM's h / D, `lorden_alarms_per_1e4` Lorden's bound 10⁴ e^(−h) for exact models"
+            }
+            StudyOutcome::Adaptation { .. } => {
+                "a medium never seen in training: every agent through each case's tests, frozen and learning (`learning`: `all` contexts learn, or only those `opened` in the test); `trusted_at` the step the first context opened in the test was first trusted, `recovery_step` the first step at which the displacement per step over the window reached the fraction of the reference rate (the reference specialist's, frozen, in the medium; `reference_rate`), `updates` the learner updates made during the test"
+            }
             StudyOutcome::Crossing(_) => {
                 "crossing interfaces: each sphere's contact follows its position; per detecting agent, when the first and the last sphere crossed, the detector's events from then on (`switchK@step`, `newK@step`), and the steps from the crossing's end to the switch to the agent's own context of the medium entered"
             }
@@ -176,7 +228,13 @@ impl StudyOutcome {
                 .iter()
                 .map(|(k, v)| match v {
                     // k_BT spans decades: in scientific notation.
-                    Value::Number(x) if k == "kt" => x.as_f64().map_or(x.to_string(), crate::plot::sci),
+                    Value::Number(x)
+                        if k == "kt"
+                            || k == "lorden_alarms_per_1e4"
+                            || (k == "value" && x.as_f64().is_some_and(|v| v != 0.0 && v.abs() < 1e-3)) =>
+                    {
+                        x.as_f64().map_or(x.to_string(), crate::plot::sci)
+                    }
                     Value::Number(x) => x.as_f64().map_or(x.to_string(), |f| {
                         if f == f.trunc() && f.abs() < 1e9 { format!("{f}") } else { format!("{f:.4}") }
                     }),
@@ -184,6 +242,15 @@ impl StudyOutcome {
                 })
                 .collect();
             let _ = writeln!(r, "| {} |", cells.join(" | "));
+        }
+        if let StudyOutcome::Adaptation { rows, .. } = self {
+            adaptation::report_pairs(rows, r);
+        }
+        if let StudyOutcome::Constants(rows) = self {
+            for p in constants::CONSTANTS.iter().filter(|p| rows.iter().any(|r| r.parameter == **p)) {
+                let _ = writeln!(r, "\n![study: {p}](study-{p}.svg)");
+            }
+            return;
         }
         let _ = writeln!(r, "\n![study](study.svg)\n");
     }
@@ -195,6 +262,56 @@ impl StudyOutcome {
         let grey = RGBColor(120, 120, 120);
         match self {
             StudyOutcome::Crossing(rows) => crossing::draw(dir, rows),
+            StudyOutcome::Adaptation { rows, kinds } => adaptation::draw(dir, rows, kinds),
+            StudyOutcome::Constants(rows) => {
+                for p in constants::CONSTANTS {
+                    let of: Vec<&ConstantRow> = rows.iter().filter(|r| r.parameter == p).collect();
+                    if of.is_empty() {
+                        continue;
+                    }
+                    let delay = Panel {
+                        y: "detection delay (action steps)".into(),
+                        lines: vec![
+                            (
+                                "median delay (measured)".into(),
+                                blue,
+                                of.iter().map(|r| r.detection.delay_median).collect(),
+                            ),
+                            ("CUSUM prediction h / D".into(), grey, of.iter().map(|r| r.cusum_delay).collect()),
+                        ],
+                        integer: false,
+                    };
+                    let [missed, mut alarms] = miss_and_alarm_panels(of.iter().map(|r| &r.detection), "false alarms");
+                    if p == "threshold" {
+                        alarms.lines.push((
+                            "Lorden's bound 10⁴ e^(−h), exact models".into(),
+                            grey,
+                            of.iter().map(|r| Some(r.lorden_alarms_per_1e4).filter(|v| *v >= 1e-3)).collect(),
+                        ));
+                    }
+                    let llr = Panel {
+                        y: "log-likelihood ratio per step D (nats)".into(),
+                        lines: vec![(
+                            "D after a switch".into(),
+                            blue,
+                            of.iter().map(|r| finite(r.llr_per_step)).collect(),
+                        )],
+                        integer: false,
+                    };
+                    let xs: Vec<f64> = of.iter().map(|r| r.value).collect();
+                    let note = "Detection figures of the trained detecting agents (all seeds pooled); the other constants at the run's values.";
+                    draw_sweep(
+                        dir,
+                        &format!("study-{p}.svg"),
+                        &format!("Study — the detector's constants: detection against {p}"),
+                        note,
+                        p,
+                        &xs,
+                        &[delay, missed, alarms, llr],
+                    )?;
+                }
+                Ok(())
+            }
             StudyOutcome::Noise(rows) => {
                 let d = |f: fn(&DetectionColumns) -> Option<f64>| rows.iter().map(|r| f(&r.detection)).collect();
                 let kinds: Vec<&str> =
@@ -224,6 +341,7 @@ impl StudyOutcome {
                 let note = "Detection figures of the detecting agents (all seeds pooled); reward per step: mean over seeds and test steps.";
                 draw_sweep(
                     dir,
+                    "study.svg",
                     "Study — thermal noise: detection and locomotion against k_BT",
                     note,
                     "k_BT",
@@ -264,6 +382,7 @@ impl StudyOutcome {
                 let note = "Detection figures of the detecting agents (all seeds and initial states pooled).";
                 draw_sweep(
                     dir,
+                    "study.svg",
                     "Study — similar environments: detection against the variant's distance",
                     note,
                     parameter_name,
@@ -293,7 +412,7 @@ fn agents(exp: &Experiment, dir: &Path) -> Result<Vec<(Job, Agent)>, ExperimentE
         .into_iter()
         .filter(|j| j.model.is_none())
         .map(|j| {
-            let a = Agent::load(j.kind.clone(), exp, &dir.join("jobs").join(j.name()))?;
+            let a = Agent::load(&j, exp, &dir.join("jobs").join(j.name()))?;
             Ok((j, a))
         })
         .collect()
@@ -309,10 +428,16 @@ fn record_of<'a>(results: &'a [JobResult], job: &Job) -> Option<&'a JobResult> {
 pub fn conduct(exp: &Experiment, dir: &Path, results: &[JobResult]) -> Result<Option<StudyOutcome>, ExperimentError> {
     let Some(study) = exp.config().study.clone() else { return Ok(None) };
     study.check(exp)?;
-    let agents = agents(exp, dir)?;
+    let mut agents = agents(exp, dir)?;
+    if let StudyConfig::Noise { detector: Some(d), .. } | StudyConfig::Similar { detector: Some(d), .. } = &study {
+        let params = d.over(&exp.config().detection.detector);
+        for (_, a) in agents.iter_mut() {
+            *a = a.with_detector_params(&params)?;
+        }
+    }
     let outcome = match &study {
-        StudyConfig::Noise { test, kt } => StudyOutcome::Noise(noise::sweep(exp, &agents, results, test, kt)?),
-        StudyConfig::Similar { base, variants, parameter, before, after, repeats, parameter_name } => {
+        StudyConfig::Noise { test, kt, .. } => StudyOutcome::Noise(noise::sweep(exp, &agents, results, test, kt)?),
+        StudyConfig::Similar { base, variants, parameter, before, after, repeats, parameter_name, .. } => {
             StudyOutcome::Similar {
                 parameter_name: parameter_name.clone(),
                 rows: similar::sweep(exp, &agents, results, base, variants, parameter, (*before, *after, *repeats))?,
@@ -321,6 +446,25 @@ pub fn conduct(exp: &Experiment, dir: &Path, results: &[JobResult]) -> Result<Op
         StudyConfig::Crossing { tests } => {
             write_atomic(&dir.join("crossing.csv"), crossing::steps_csv(results, tests).as_bytes())?;
             StudyOutcome::Crossing(crossing::rows(exp, results, tests))
+        }
+        StudyConfig::Constants { test, threshold, kappa, variance_epsilon, min_samples, kt } => {
+            let sweeps = [
+                ("threshold", threshold.as_slice()),
+                ("kappa", kappa.as_slice()),
+                ("variance_epsilon", variance_epsilon.as_slice()),
+                ("min_samples", min_samples.as_slice()),
+            ];
+            let sweeps: Vec<(&str, &[f64])> = sweeps.into_iter().filter(|s| !s.1.is_empty()).collect();
+            let exp = kt.map_or_else(|| exp.clone(), |kt| exp.with_kt(kt));
+            StudyOutcome::Constants(constants::sweep(&exp, &agents, results, test, &sweeps)?)
+        }
+        StudyConfig::Adaptation { cases, window, fraction } => {
+            let (rows, csv) = adaptation::rows(exp, &agents, results, cases, (*window, *fraction))?;
+            write_atomic(&dir.join("adaptation.csv"), csv.as_bytes())?;
+            StudyOutcome::Adaptation {
+                kinds: crate::jobs::AgentKind::all(exp).iter().map(|k| k.name()).collect(),
+                rows,
+            }
         }
     };
     write_atomic(&dir.join("study.csv"), outcome.csv().as_bytes())?;
@@ -371,6 +515,7 @@ fn miss_and_alarm_panels<'a>(
 /// each panel in its own strip.
 fn draw_sweep(
     dir: &Path,
+    file: &str,
     title: &str,
     note: &str,
     xkey: &str,
@@ -378,7 +523,7 @@ fn draw_sweep(
     panels: &[Panel],
 ) -> Result<(), ExperimentError> {
     use crate::plot::{Swatch, header, legend_height, legend_strip, sci, tick};
-    let path = dir.join("study.svg");
+    let path = dir.join(file);
     let smallest = xs.iter().copied().filter(|x| *x > 0.0).fold(f64::INFINITY, f64::min);
     let smallest = if smallest.is_finite() { smallest } else { 1.0 };
     let zero_at = 10f64.powf(smallest.log10().floor() - 1.0);
@@ -445,4 +590,79 @@ fn draw_sweep(
         }
         Ok(())
     })
+}
+
+/// Noise sweeps of agents trained at different `k_BT` side by side (one line per training noise,
+/// the same test `k_BT` on the x axis): the detecting agents' missed switches and reward per step,
+/// and the friction specialists' reward per step. `runs` are `(training k_BT, the run's noise
+/// rows)`; writes `noise-trained.svg` and `noise-trained.csv` into `dir`.
+pub fn compare_noise(dir: &Path, runs: &[(f64, Vec<NoiseRow>)]) -> Result<(), ExperimentError> {
+    let Some((_, first)) = runs.first() else {
+        return Err(ExperimentError::Usage("no run to compare".into()));
+    };
+    let xs: Vec<f64> = first.iter().map(|r| r.kt).collect();
+    if let Some((kt, _)) = runs.iter().find(|(_, rows)| rows.iter().map(|r| r.kt).collect::<Vec<_>>() != xs) {
+        return Err(ExperimentError::Usage(format!(
+            "the run trained at k_BT = {kt} swept other test k_BT values than the first run"
+        )));
+    }
+    let reward = |r: &NoiseRow, kind: &str| r.reward_per_step.iter().find(|(k, _)| k == kind).map(|(_, v)| *v);
+    let mut csv = String::from(
+        "train_kt,kt,switches,missed,contexts_opened,reward_per_step_cd,reward_per_step_friction_specialist\n",
+    );
+    for (train, rows) in runs {
+        for r in rows {
+            let cell = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
+            let _ = writeln!(
+                csv,
+                "{train},{},{},{},{},{},{}",
+                r.kt,
+                r.detection.switches,
+                r.detection.missed,
+                r.detection.contexts_opened,
+                cell(reward(r, "cd")),
+                cell(reward(r, "friction_specialist"))
+            );
+        }
+    }
+    write_atomic(&dir.join("noise-trained.csv"), csv.as_bytes())?;
+    // The noise-free agents in the detecting agent's blue, the noisier the training the darker.
+    let shade = |i: usize| {
+        let t = i as f64 / runs.len().max(2).saturating_sub(1) as f64;
+        let (a, b) = ((110.0, 170.0, 240.0), (10.0, 30.0, 90.0));
+        RGBColor((a.0 + t * (b.0 - a.0)) as u8, (a.1 + t * (b.1 - a.1)) as u8, (a.2 + t * (b.2 - a.2)) as u8)
+    };
+    let name = |kt: f64| {
+        if kt == 0.0 {
+            "trained without noise".to_string()
+        } else {
+            format!("trained at k_BT = {}", crate::plot::sci(kt))
+        }
+    };
+    let switches = first.first().map_or(0, |r| r.detection.switches);
+    let line = |f: &dyn Fn(&NoiseRow) -> Option<f64>| -> Vec<(String, RGBColor, Vec<Option<f64>>)> {
+        runs.iter().enumerate().map(|(i, (kt, rows))| (name(*kt), shade(i), rows.iter().map(f).collect())).collect()
+    };
+    let panels = [
+        Panel {
+            y: format!("missed switches (of {switches})"),
+            lines: line(&|r| Some(r.detection.missed as f64)),
+            integer: true,
+        },
+        Panel { y: "detecting agent: reward per step (L)".into(), lines: line(&|r| reward(r, "cd")), integer: false },
+        Panel {
+            y: "friction specialist: reward per step (L)".into(),
+            lines: line(&|r| reward(r, "friction_specialist")),
+            integer: false,
+        },
+    ];
+    draw_sweep(
+        dir,
+        "noise-trained.svg",
+        "Study — agents trained in noise: detection and locomotion against the test's k_BT",
+        "Detecting agents of every seed pooled; reward per step: mean over seeds and test steps. One line per training k_BT.",
+        "test k_BT",
+        &xs,
+        &panels,
+    )
 }

@@ -56,11 +56,11 @@ pub fn sweep(
     test: &str,
     kts: &[f64],
 ) -> Result<Vec<NoiseRow>, ExperimentError> {
-    let steps = exp.config().evaluation.steps;
     let mut rows = vec![];
     for &kt in kts {
         let noisy = exp.with_kt(kt);
         let t = noisy.tests().iter().find(|t| t.name == test).expect("checked by StudyConfig::check").clone();
+        let steps = t.steps;
         let mut tally = Tally::default();
         let mut reward: Vec<(String, Vec<f64>)> = AgentKind::all(exp).iter().map(|k| (k.name(), vec![])).collect();
         for (job, agent) in agents {

@@ -67,7 +67,11 @@ pub fn sweep(
     parameter: &[f64],
     (before, after, repeats): (u64, u64, u64),
 ) -> Result<Vec<SimilarRow>, ExperimentError> {
-    let h = exp.detector().threshold();
+    // The threshold the agents' detectors run with (a study may retune them).
+    let h = agents
+        .iter()
+        .find_map(|(_, a)| a.detector().map(|d| d.params().threshold))
+        .unwrap_or(exp.detector().threshold());
     let base_ix = exp.medium_index(base).expect("checked by StudyConfig::check");
     let mut rows = vec![];
     for (v, &p) in variants.iter().zip(parameter) {
