@@ -593,9 +593,10 @@ fn draw_sweep(
 }
 
 /// Noise sweeps of agents trained at different `k_BT` side by side (one line per training noise,
-/// the same test `k_BT` on the x axis): the detecting agents' missed switches and reward per step,
-/// and the friction specialists' reward per step. `runs` are `(training k_BT, the run's noise
-/// rows)`; writes `noise-trained.svg` and `noise-trained.csv` into `dir`.
+/// the same test `k_BT` on the x axis): the detecting agents' missed switches and reward per step
+/// in the figure; the CSV adds the contexts opened and the friction specialists' reward per step
+/// (athermal dry contact: the same for every training noise). `runs` are `(training k_BT, the
+/// run's noise rows)`; writes `noise-trained.svg` and `noise-trained.csv` into `dir`.
 pub fn compare_noise(dir: &Path, runs: &[(f64, Vec<NoiseRow>)]) -> Result<(), ExperimentError> {
     let Some((_, first)) = runs.first() else {
         return Err(ExperimentError::Usage("no run to compare".into()));
@@ -626,6 +627,7 @@ pub fn compare_noise(dir: &Path, runs: &[(f64, Vec<NoiseRow>)]) -> Result<(), Ex
         }
     }
     write_atomic(&dir.join("noise-trained.csv"), csv.as_bytes())?;
+    crate::plot::register_font();
     // The noise-free agents in the detecting agent's blue, the noisier the training the darker.
     let shade = |i: usize| {
         let t = i as f64 / runs.len().max(2).saturating_sub(1) as f64;
@@ -650,11 +652,6 @@ pub fn compare_noise(dir: &Path, runs: &[(f64, Vec<NoiseRow>)]) -> Result<(), Ex
             integer: true,
         },
         Panel { y: "detecting agent: reward per step (L)".into(), lines: line(&|r| reward(r, "cd")), integer: false },
-        Panel {
-            y: "friction specialist: reward per step (L)".into(),
-            lines: line(&|r| reward(r, "friction_specialist")),
-            integer: false,
-        },
     ];
     draw_sweep(
         dir,
