@@ -102,6 +102,28 @@ pub struct TestDetector {
 }
 
 impl TestDetector {
+    /// The override of one constant, by its `[detection.detector]` key (`threshold`, `kappa`,
+    /// `variance_epsilon`, `min_samples`; a gate must be a whole number of samples in [0, 10⁹]).
+    ///
+    /// ```
+    /// use experiments::config::TestDetector;
+    /// let d = TestDetector::one("kappa", 3.0).unwrap();
+    /// assert_eq!(d, TestDetector { kappa: Some(3.0), ..TestDetector::default() });
+    /// assert!(TestDetector::one("min_samples", 2.5).is_err() && TestDetector::one("h", 1.0).is_err());
+    /// ```
+    pub fn one(key: &str, value: f64) -> Result<Self, String> {
+        let mut d = TestDetector::default();
+        match key {
+            "threshold" => d.threshold = Some(value),
+            "kappa" => d.kappa = Some(value),
+            "variance_epsilon" => d.variance_epsilon = Some(value),
+            "min_samples" if value.fract() == 0.0 && (0.0..=1e9).contains(&value) => d.min_samples = Some(value as u64),
+            "min_samples" => return Err(format!("a whole number of samples in [0, 10⁹], got {value}")),
+            other => return Err(format!("`{}` is not a constant the study sweeps", abbreviated(other))),
+        }
+        Ok(d)
+    }
+
     /// `run` with the keys given replaced.
     pub fn over(&self, run: &context_detect::DetectorParams) -> context_detect::DetectorParams {
         let mut p = run.clone();
@@ -140,13 +162,12 @@ impl StudyConfig {
     pub fn check(&self, exp: &Experiment) -> Result<(), ExperimentError> {
         let bad = |key: &str, why: String| Err(ExperimentError::config(format!("study.{key}"), why));
         let test_exists = |t: &str| exp.tests().iter().any(|d| d.name == t);
+        if let StudyConfig::Noise { detector: Some(d), .. } | StudyConfig::Similar { detector: Some(d), .. } = self
+            && let Err(e) = d.over(&exp.config().detection.detector).check()
+        {
+            return bad("detector", e.to_string());
+        }
         match self {
-            StudyConfig::Noise { detector: Some(d), .. } | StudyConfig::Similar { detector: Some(d), .. }
-                if d.over(&exp.config().detection.detector).check().is_err() =>
-            {
-                let err = d.over(&exp.config().detection.detector).check().unwrap_err();
-                return bad("detector", err.to_string());
-            }
             StudyConfig::Noise { test, kt, .. } => {
                 if !test_exists(test) {
                     return bad("test", format!("no test named `{}`", abbreviated(test)));
@@ -193,18 +214,9 @@ impl StudyConfig {
                 }
                 for (key, values) in lists {
                     for &v in values.iter() {
-                        let mut p = exp.config().detection.detector.clone();
-                        match key {
-                            "threshold" => p.threshold = v,
-                            "kappa" => p.kappa = v,
-                            "variance_epsilon" => p.variance_epsilon = v,
-                            _ if v.fract() != 0.0 || !(0.0..=1e9).contains(&v) => {
-                                return bad(key, format!("a whole number of samples in [0, 10⁹], got {v}"));
-                            }
-                            _ => p.min_samples = v as u64,
-                        }
-                        if let Err(e) = p.check() {
-                            return bad(key, e.to_string());
+                        let params = TestDetector::one(key, v).map(|d| d.over(&exp.config().detection.detector));
+                        if let Err(why) = params.and_then(|p| p.check().map(|_| ()).map_err(|e| e.to_string())) {
+                            return bad(key, why);
                         }
                     }
                 }

@@ -22,7 +22,7 @@ use serde_json::{Value, json};
 use super::{Cells, DetectionColumns, Tally, json_f64, num, record_of};
 use crate::ExperimentError;
 use crate::agent::{Agent, drive, test_start};
-use crate::config::Experiment;
+use crate::config::{Experiment, TestDetector};
 use crate::jobs::{AgentKind, DetectionLog, Job, JobResult};
 
 /// The constants the study can sweep, by their `[detection.detector]` key.
@@ -71,19 +71,6 @@ impl ConstantRow {
     }
 }
 
-/// The run's detector parameters with `parameter` set to `value`.
-fn with_constant(exp: &Experiment, parameter: &str, value: f64) -> context_detect::DetectorParams {
-    let mut p = exp.config().detection.detector.clone();
-    match parameter {
-        "threshold" => p.threshold = value,
-        "kappa" => p.kappa = value,
-        "variance_epsilon" => p.variance_epsilon = value,
-        "min_samples" => p.min_samples = value as u64,
-        other => unreachable!("checked by StudyConfig::check: {other}"),
-    }
-    p
-}
-
 /// The sweep: each `(parameter, values)` in turn through test `test`.
 pub fn sweep(
     exp: &Experiment,
@@ -98,7 +85,9 @@ pub fn sweep(
     let mut rows = vec![];
     for &(parameter, values) in sweeps {
         for &value in values {
-            let params = with_constant(exp, parameter, value);
+            let params = TestDetector::one(parameter, value)
+                .expect("checked by StudyConfig::check")
+                .over(&exp.config().detection.detector);
             let h = params.threshold;
             let (tally, measured) = run(exp, agents, results, t, &params)?;
             // The statistic's increments do not depend on h, so neither does D; measured before a

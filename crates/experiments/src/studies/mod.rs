@@ -269,18 +269,10 @@ impl StudyOutcome {
                     if of.is_empty() {
                         continue;
                     }
-                    let delay = Panel {
-                        y: "detection delay (action steps)".into(),
-                        lines: vec![
-                            (
-                                "median delay (measured)".into(),
-                                blue,
-                                of.iter().map(|r| r.detection.delay_median).collect(),
-                            ),
-                            ("CUSUM prediction h / D".into(), grey, of.iter().map(|r| r.cusum_delay).collect()),
-                        ],
-                        integer: false,
-                    };
+                    let delay = delay_panel(
+                        of.iter().map(|r| r.detection.delay_median).collect(),
+                        of.iter().map(|r| r.cusum_delay).collect(),
+                    );
                     let [missed, mut alarms] = miss_and_alarm_panels(of.iter().map(|r| &r.detection), "false alarms");
                     if p == "threshold" {
                         alarms.lines.push((
@@ -350,22 +342,10 @@ impl StudyOutcome {
                 )
             }
             StudyOutcome::Similar { rows, parameter_name } => {
-                let delay = Panel {
-                    y: "detection delay (action steps)".into(),
-                    lines: vec![
-                        (
-                            "median delay (measured)".into(),
-                            blue,
-                            rows.iter().map(|r| r.detection.delay_median).collect(),
-                        ),
-                        (
-                            "CUSUM prediction h / D".into(),
-                            grey,
-                            rows.iter().map(|r| r.cusum_delay_h_over_llr).collect(),
-                        ),
-                    ],
-                    integer: false,
-                };
+                let delay = delay_panel(
+                    rows.iter().map(|r| r.detection.delay_median).collect(),
+                    rows.iter().map(|r| r.cusum_delay_h_over_llr).collect(),
+                );
                 let [missed, alarms] =
                     miss_and_alarm_panels(rows.iter().map(|r| &r.detection), "false alarms before the switch");
                 let llr = Panel {
@@ -481,6 +461,18 @@ struct Panel {
     lines: Vec<(String, RGBColor, Vec<Option<f64>>)>,
     /// The quantity is a whole number (steps, counts): integer ticks only.
     integer: bool,
+}
+
+/// The delay panel of a detection sweep: the measured median delay beside CUSUM's `h / D`.
+fn delay_panel(measured: Vec<Option<f64>>, predicted: Vec<Option<f64>>) -> Panel {
+    Panel {
+        y: "detection delay (action steps)".into(),
+        lines: vec![
+            ("median delay (measured)".into(), crate::plot::CD_COLOUR, measured),
+            ("CUSUM prediction h / D".into(), RGBColor(120, 120, 120), predicted),
+        ],
+        integer: false,
+    }
 }
 
 /// The two panels every detection sweep draws from the detecting agents' pooled detection
