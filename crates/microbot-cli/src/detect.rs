@@ -5,11 +5,17 @@
 //! context. Without `--x` the stream has no inputs and each context's model is a Gaussian of
 //! the targets ([`LinearGaussian::gaussian`]: mean and per-target variance learned online, the
 //! mean's prior flat, [`GAUSSIAN_PRIOR_PRECISION`]).
-//! Output: CSV `step,context,event,w_max,change_at`, one row per input row (`step` counts rows
-//! from 1), `event` ∈ {`none`, `switch`, `new`}, `context` the active context after that row
-//! (the first is 0), `w_max` the largest CUSUM statistic after it, and on an event `change_at`,
-//! the row (counted from 1) where the detector estimates the new segment began (empty
-//! otherwise).
+//! Output: CSV `step,context,event,w_max,change_at`, one row per input row (`step` counts the
+//! input's data rows from 1), `event` ∈ {`none`, `switch`, `new`}, `context` the active context
+//! after that row (the first is 0), `w_max` the largest CUSUM statistic after it, and on an event
+//! `change_at`, the row (counted as `step` is) where the detector estimates the new segment began
+//! (empty otherwise). With `--time COL` the column `COL` (a date, a time stamp: any text) is
+//! carried through after `step`.
+//!
+//! Only the columns named by `--x`, `--y` and `--time` are read: other columns may hold anything.
+//! A blank or non-numeric cell in a used column is refused with its line and column, or, with
+//! `--skip-bad`, its row is left out (no output row; `step` keeps counting the input's rows) and
+//! the rows skipped are counted on standard error.
 //!
 //! The detector's values not given on the command line come from `--preset`: `any`
 //! (`DetectorParams::default()`, for a stream one knows nothing about) or `mbcd` (Alegre et al.'s).
@@ -23,7 +29,7 @@ use context_detect::{
 use experiments::text::abbreviated;
 use thiserror::Error;
 
-use crate::csvio::{self, Table};
+use crate::csvio::{self, BadCells, CsvError, Table};
 
 /// The arguments of `microbot detect`.
 #[derive(clap::Args, Debug)]
@@ -65,6 +71,13 @@ pub struct Args {
     /// Degree of the polynomial features.
     #[arg(long, default_value_t = 2, allow_hyphen_values = true)]
     degree: usize,
+    /// A column carried through to the output after `step` as text (a date or time stamp).
+    #[arg(long)]
+    time: Option<String>,
+    /// Leave out a row with a blank or non-numeric cell in a used column (counted on standard
+    /// error) instead of refusing the input.
+    #[arg(long)]
+    skip_bad: bool,
 }
 
 /// The detector's built-in values (`--preset`).
@@ -83,8 +96,21 @@ fn names(list: &str) -> Vec<String> {
 
 /// `microbot detect`: bad options and sizes are reported before the input is read.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let Args { input, x, y, likelihood_on, preset, threshold, false_alarm_rate, kappa, min_samples, sigma_max, degree } =
-        args;
+    let Args {
+        input,
+        x,
+        y,
+        likelihood_on,
+        preset,
+        threshold,
+        false_alarm_rate,
+        kappa,
+        min_samples,
+        sigma_max,
+        degree,
+        time,
+        skip_bad,
+    } = args;
     let mut params = match preset {
         Preset::Any => DetectorParams::default(),
         Preset::Mbcd => DetectorParams::mbcd(),
@@ -112,10 +138,37 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if degree > 8 {
         anyhow::bail!("--degree must be at most 8, got {degree}");
     }
-    let spec = DetectSpec { x, y: names(&y), likelihood_on: likelihood_on.map(|l| names(&l)), degree, params };
+    let time = time.map(|t| t.trim().to_string());
+    if time.as_deref() == Some("") {
+        anyhow::bail!("--time must name a column");
+    }
+    let spec = DetectSpec { x, y: names(&y), likelihood_on: likelihood_on.map(|l| names(&l)), degree, params, time };
     spec.detector()?;
-    let table = csvio::read_table(&input)?;
-    crate::print_stdout(&events_csv(&spec, &table)?)
+    let bad = if skip_bad { BadCells::Skip } else { BadCells::Refuse };
+    let table = csvio::read_columns(&input, &spec.columns(), spec.time.as_deref(), bad).map_err(|e| spec.located(e))?;
+    let out = events_csv(&spec, &table)?;
+    if skip_bad {
+        eprintln!("{}", skipped_note(&table));
+    }
+    crate::print_stdout(&out)
+}
+
+/// The line `--skip-bad` writes to standard error: how many rows were left out, and the first
+/// lines.
+///
+/// ```
+/// let table = microbot_cli::csvio::Table { rows: vec![vec![1.0]], skipped: vec![3, 7], ..Default::default() };
+/// assert_eq!(microbot_cli::detect::skipped_note(&table), "skipped 2 of 3 rows (a blank or non-numeric cell in a used column): lines 3, 7");
+/// ```
+pub fn skipped_note(table: &Table) -> String {
+    let n = table.skipped.len();
+    let mut note =
+        format!("skipped {n} of {} rows (a blank or non-numeric cell in a used column)", n + table.rows.len());
+    if n > 0 {
+        let shown: Vec<String> = table.skipped.iter().take(10).map(u64::to_string).collect();
+        let _ = write!(note, ": lines {}{}", shown.join(", "), if n > 10 { ", …" } else { "" });
+    }
+    note
 }
 
 /// Options of `microbot detect` (the detector's own are in [`DetectorParams`]).
@@ -132,6 +185,8 @@ pub struct DetectSpec {
     pub degree: usize,
     /// Detector parameters (`likelihood_on` is filled from the column names).
     pub params: DetectorParams,
+    /// A text column carried through to the output after `step` (`--time`).
+    pub time: Option<String>,
 }
 
 /// Why detection could not run.
@@ -177,6 +232,28 @@ fn columns(table: &Table, flag: &'static str, names: &[String]) -> Result<Vec<us
 }
 
 impl DetectSpec {
+    /// The numeric columns the detector reads: `x`, then `y`.
+    pub fn columns(&self) -> Vec<String> {
+        self.x.iter().chain(&self.y).cloned().collect()
+    }
+
+    /// A reading error with the flag that named a missing column.
+    fn located(&self, e: CsvError) -> anyhow::Error {
+        match e {
+            CsvError::UnknownColumn { name, header, .. } => {
+                let flag = if self.time.as_deref().is_some_and(|t| abbreviated(t) == name) {
+                    "--time"
+                } else if self.x.iter().any(|n| abbreviated(n) == name) {
+                    "--x"
+                } else {
+                    "--y"
+                };
+                DetectCliError::UnknownColumn { flag, name, header }.into()
+            }
+            e => e.into(),
+        }
+    }
+
     /// The detector this spec describes, before any row is read: `y` names at least one column,
     /// neither list names a column twice, `likelihood_on` names `y` columns, and the feature map's size
     /// is within [`context_detect::MAX_FEATURES`] (counted, not allocated).
@@ -250,7 +327,7 @@ impl DetectSpec {
 /// }
 /// let table = microbot_cli::csvio::parse_table(&csv, "example").unwrap();
 /// let params = DetectorParams { min_samples: 100, threshold: 20.0, ..DetectorParams::mbcd() };
-/// let spec = DetectSpec { x: vec!["u".into()], y: vec!["r".into()], likelihood_on: None, degree: 1, params };
+/// let spec = DetectSpec { x: vec!["u".into()], y: vec!["r".into()], likelihood_on: None, degree: 1, params, time: None };
 /// let out = events_csv(&spec, &table).unwrap();
 /// let new_rows: Vec<&str> = out.lines().filter(|l| l.contains(",new,")).collect();
 /// assert_eq!(new_rows.len(), 1);
@@ -261,7 +338,11 @@ pub fn events_csv(spec: &DetectSpec, table: &Table) -> Result<String, DetectCliE
     let xi = columns(table, "--x", &spec.x)?;
     let yi = columns(table, "--y", &spec.y)?;
     let (mut x, mut y) = (vec![0.0; xi.len()], vec![0.0; yi.len()]);
-    let mut out = String::from("step,context,event,w_max,change_at\n");
+    let step_of = |k: usize| table.numbers.get(k).copied().unwrap_or(k as u64 + 1);
+    let mut out = match &spec.time {
+        Some(t) => format!("step,{},context,event,w_max,change_at\n", csv_text(t)),
+        None => String::from("step,context,event,w_max,change_at\n"),
+    };
     for (k, (row, &line)) in table.rows.iter().zip(&table.lines).enumerate() {
         for (v, &c) in x.iter_mut().zip(&xi) {
             *v = row[c];
@@ -272,9 +353,25 @@ pub fn events_csv(spec: &DetectSpec, table: &Table) -> Result<String, DetectCliE
         let e = det.observe(&x, &y).map_err(|error| DetectCliError::Row { line, error })?;
         let change_at = match e {
             Event::Stay => String::new(),
-            Event::Switched { change_at, .. } | Event::Created { change_at, .. } => (change_at + 1).to_string(),
+            Event::Switched { change_at, .. } | Event::Created { change_at, .. } => {
+                step_of(change_at as usize).to_string()
+            }
         };
-        let _ = writeln!(out, "{},{},{},{},{change_at}", k + 1, det.current(), e.name(), det.statistics().w_max());
+        let _ = write!(out, "{}", step_of(k));
+        if spec.time.is_some() {
+            let _ = write!(out, ",{}", csv_text(table.labels.get(k).map_or("", String::as_str)));
+        }
+        let _ = writeln!(out, ",{},{},{},{change_at}", det.current(), e.name(), det.statistics().w_max());
     }
     Ok(out)
+}
+
+/// A text cell as CSV writes it: quoted (quotes doubled) when it holds a comma, a quote or a
+/// line break.
+fn csv_text(cell: &str) -> std::borrow::Cow<'_, str> {
+    if cell.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", cell.replace('"', "\"\"")).into()
+    } else {
+        cell.into()
+    }
 }

@@ -164,3 +164,65 @@ fn detect_bad_input_is_one_line() {
         assert!(err.contains(needle), "`{err}` lacks `{needle}`");
     }
 }
+
+/// A measurement file as one gets it: a date column, a free-text column with blanks, a column of
+/// another instrument with a gap, and an unnamed trailing column. Only the named columns are
+/// parsed, so it runs as is; `--time date` carries the date through after `step`; a blank cell in
+/// the used column is refused with its line and column, or with `--skip-bad` its row is left out,
+/// counted on standard error, and the output's `step` and `change_at` still count the input's
+/// rows. The level steps from 0 to 1 at row 401.
+#[test]
+fn detect_reads_a_real_file_with_dates_gaps_and_skips() {
+    let mut csv = String::from("date,level,note,other,\n");
+    let mut s = 3u64;
+    for t in 1..=800u64 {
+        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        let noise = ((s >> 11) as f64) / ((1u64 << 53) as f64) * 0.4 - 0.2;
+        let level = if t > 400 { 1.0 + noise } else { noise };
+        let note = if t % 7 == 0 { "\"calibrated, ok\"" } else { "" };
+        let other = if t % 5 == 0 { String::new() } else { t.to_string() };
+        let cell = if t == 100 { String::new() } else { level.to_string() };
+        csv.push_str(&format!("2026-01-{:02}T{:02}:00,{cell},{note},{other},\n", 1 + t / 24, t % 24));
+    }
+    let base = ["detect", "--input", "-", "--y", "level", "--min-samples", "50", "--threshold", "20"];
+    let (code, out, err) = microbot(&base, &csv);
+    assert_ne!(code, 0);
+    assert!(out.is_empty());
+    assert_eq!(err.trim(), "error: standard input: line 101, column `level`: `` is not a finite number");
+
+    let args: Vec<&str> = base.iter().copied().chain(["--time", "date", "--skip-bad"]).collect();
+    let (code, out, err) = microbot(&args, &csv);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(err.trim(), "skipped 1 of 800 rows (a blank or non-numeric cell in a used column): lines 101");
+    let rows: Vec<Vec<&str>> = out.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows[0], ["step", "date", "context", "event", "w_max", "change_at"]);
+    assert_eq!(rows.len(), 1 + 799, "one output row per row kept");
+    assert_eq!(&rows[99][..2], ["99", "2026-01-05T03:00"]);
+    assert_eq!(&rows[100][..2], ["101", "2026-01-05T05:00"], "row 100 is skipped; step counts the input's rows");
+    let new: Vec<&Vec<&str>> = rows.iter().filter(|r| r[3] == "new").collect();
+    assert_eq!(new.len(), 1, "{new:?}");
+    let (at, change_at): (u64, u64) = (new[0][0].parse().unwrap(), new[0][5].parse().unwrap());
+    assert!((401..=410).contains(&at) && (395..=402).contains(&change_at), "{:?}", new[0]);
+}
+
+/// The new flags refuse what cannot work, naming the flag or the column.
+#[test]
+fn detect_time_and_skip_bad_refuse_bad_use() {
+    let csv = "date,a,b\n2026-01-01,1,2\n";
+    for (args, needle) in [
+        (vec!["detect", "--input", "-", "--y", "b", "--time", "when"], "column `when` (from --time)"),
+        (vec!["detect", "--input", "-", "--y", "b", "--time", " "], "--time must name a column"),
+        (vec!["detect", "--input", "-", "--y", "date"], "line 2, column `date`: `2026-01-01` is not a finite number"),
+    ] {
+        let (code, out, err) = microbot(&args, csv);
+        assert_ne!(code, 0, "{args:?}");
+        assert!(out.is_empty());
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(err.contains(needle), "`{err}` lacks `{needle}`");
+    }
+    // A used column named twice is ambiguous; an unused one named twice is not read at all.
+    let (code, _, err) = microbot(&["detect", "--input", "-", "--y", "a"], "a,b,b\n1,2,3\n");
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = microbot(&["detect", "--input", "-", "--y", "b"], "a,b,b\n1,2,3\n");
+    assert!(code != 0 && err.contains("`b` is named twice"), "{err}");
+}
