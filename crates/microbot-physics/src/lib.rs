@@ -16,7 +16,8 @@
 //! | friction | stick `|f_i| ≤ Fc_i` or slide `F_i = −Fc_i sign ẋ_i` | weighted median of `−b_i` | [`friction`] |
 //! | mixed | per-sphere contact | exact minimiser of a convex piecewise-quadratic potential | [`mixed`] |
 //!
-//! The step integral is in [`simulator`]; units and derivations are in `docs/physics.md`.
+//! The step integral is in [`simulator`]; derivations are in `docs/physics.md`, and [`units`]
+//! converts the scaled units to SI for a robot of a given size in a given fluid (`docs/units.md`).
 //!
 //! ## Example: swimming needs a non-reciprocal stroke
 //! ```
@@ -49,6 +50,7 @@ pub mod oseen;
 pub mod params;
 pub mod quadrature;
 pub mod simulator;
+pub mod units;
 
 pub use chain::{Chain, MAX_SPHERES};
 pub use error::PhysicsError;
