@@ -1,5 +1,11 @@
 //! `microbot evaluate`: a trained agent through a test schedule, every step as CSV.
+//!
+//! The columns are `step,medium,displacement,context,event`; with `--transitions` the step's
+//! transition as the agent's partial models saw it follows: the arm lengths before the step
+//! `L1,…`, the rates the physics applied `a1,…` and the reward, in `f64` shortest round-trip form
+//! — a stream `microbot detect --x L1,L2,a1,a2 --y reward` reads as it is.
 
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::Context as _;
@@ -23,11 +29,16 @@ pub struct Args {
     /// Number of steps (default: the test's own length, `evaluation.steps` unless it sets `steps`).
     #[arg(long, allow_hyphen_values = true)]
     steps: Option<u64>,
+    /// Also print each step's transition: the arm lengths before it (L1,…), the applied rates
+    /// (a1,…) and the reward, exactly as the detector saw them.
+    #[arg(long)]
+    transitions: bool,
 }
 
-/// `microbot evaluate`: prints `step,medium,displacement,context,event`.
+/// `microbot evaluate`: prints `step,medium,displacement,context,event` (and with
+/// `--transitions` `L1,…,a1,…,reward`).
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let Args { run, job, test, steps } = args;
+    let Args { run, job, test, steps, transitions } = args;
     let mut cfg = ExperimentConfig::from_run_folder(&run)?;
     if let Some(n) = steps {
         cfg.evaluation.steps = n;
@@ -47,6 +58,26 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         test.steps = n; // checked above as evaluation.steps
     }
     let agent = Agent::load(&parsed, &exp, &run.join("jobs").join(&job))?;
-    let tr = experiments::agent::trace(&agent, exp.cycle()[0], &test, &exp)?;
-    crate::print_stdout(&experiments::outputs::trace_csv(&tr, &exp))
+    if !transitions {
+        let tr = experiments::agent::trace(&agent, exp.cycle()[0], &test, &exp)?;
+        return crate::print_stdout(&experiments::outputs::trace_csv(&tr, &exp));
+    }
+    let mut rows = Vec::with_capacity(test.steps as usize);
+    let tr = experiments::agent::trace_with(&agent, exp.cycle()[0], &test, &exp, |_, d| {
+        let mut row: String = d.input.iter().map(|v| format!(",{v}")).collect();
+        let _ = write!(row, ",{}", d.reward);
+        rows.push(row);
+    })?;
+    let arms = exp.arms();
+    let mut out = String::from(experiments::outputs::TRACE_COLUMNS);
+    for prefix in ["L", "a"] {
+        for i in 1..=arms {
+            let _ = write!(out, ",{prefix}{i}");
+        }
+    }
+    out.push_str(",reward\n");
+    for (line, row) in experiments::outputs::trace_csv(&tr, &exp).lines().skip(1).zip(&rows) {
+        let _ = writeln!(out, "{line}{row}");
+    }
+    crate::print_stdout(&out)
 }

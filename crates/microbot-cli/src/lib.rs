@@ -66,21 +66,26 @@ enum Command {
     /// counts from 1), event is none, switch (back to a known context) or new (a new context was
     /// created), context is the active context after the row (the first is 0), w_max the largest
     /// CUSUM statistic, and change_at (on events) the row where the new segment is estimated to
-    /// begin. Statistics move only once the current model has more than --min-samples samples and
-    /// epistemic uncertainty below --sigma-max. Unset values come from --preset: `any` (default:
-    /// scale-free, for any stream) or `mbcd` (Alegre et al.'s, in the robot's units).
+    /// begin. Only the named columns are read; --time COL carries a text column (a date) through
+    /// after step; --skip-bad leaves out rows with a blank or non-numeric used cell (counted on
+    /// standard error) instead of refusing the file. Statistics move only once the current model
+    /// has more than --min-samples samples and epistemic uncertainty below --sigma-max. Unset
+    /// values come from --preset: `any` (default: scale-free, for any stream) or `mbcd` (Alegre
+    /// et al.'s, in the robot's units).
     #[command(verbatim_doc_comment)]
     Detect(detect::Args),
     /// Reproduce the paper: train every agent, evaluate it, write CSVs, SVGs and REPORT.md.
     ///
-    /// Runs the paper-scale profile unless --profile quick or --config FILE is given. Finished
-    /// jobs are kept under OUT/jobs and not run again when the command is repeated.
+    /// Runs the paper-scale profile unless another --profile (quick, or one of the studies) or
+    /// --config FILE is given. Finished jobs are kept under OUT/jobs and not run again when the
+    /// command is repeated.
     Reproduce(reproduce::Args),
     /// Train one agent (a kind and a seed index of a configuration), score it and run it through
     /// the test schedules; the result and the agent are saved under OUT/jobs.
     Train(train::Args),
     /// Run a trained agent (deterministic policy, detector live, no learning) through a test
-    /// schedule; standard output is CSV `step,medium,displacement,context,event`.
+    /// schedule; standard output is CSV `step,medium,displacement,context,event` (with
+    /// --transitions also `L1,…,a1,…,reward`: what the detector saw, for `microbot detect`).
     Evaluate(evaluate::Args),
     /// Animate the robot as an SVG movie that plays in any browser (no JavaScript).
     ///
@@ -124,7 +129,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
 pub enum Profile {
     /// The paper's experiment at its scale (the default).
     Paper,
-    /// A smoke run of about a minute.
+    /// A smoke run: one seed of each kind, 3000 episodes.
     Quick,
     /// Study: fluid, dry friction and a lubricated substrate.
     StudyThreeMedia,
@@ -198,8 +203,8 @@ impl Profile {
 /// `--profile` / `--config`: which experiment a command runs.
 #[derive(clap::Args, Debug)]
 pub struct ExperimentArgs {
-    /// A shipped profile: paper (default), quick (a smoke run of about a minute), or one of the
-    /// studies of docs/studies.md (2–4 minutes each).
+    /// A shipped profile: paper (default), quick (a smoke run: one seed, 3000 episodes), or one of
+    /// the studies of docs/studies.md (their wall times are in each study's REPORT.md).
     #[arg(long, conflicts_with = "config")]
     profile: Option<Profile>,
     /// An experiment configuration (TOML; see configs/paper.toml for every knob).

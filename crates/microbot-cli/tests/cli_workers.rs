@@ -54,6 +54,29 @@ fn worker_processes_and_threads_write_the_same_bytes() {
     assert_eq!(context_of.len(), 2, "both media met, each acted in by its own context: {context_of:?}");
     let contexts: std::collections::BTreeSet<_> = context_of.values().collect();
     assert_eq!(contexts.len(), 2, "{context_of:?}");
+    // `--transitions` adds what the detector saw to the same trace: the first five columns are
+    // the plain trace's, the displacement is the running sum of the rewards, and the stream is
+    // one `microbot detect` reads as it is.
+    let plain = microbot(&["evaluate", "--run", run, "--job", "cd-s0", "--test", "fig4b"], "").1;
+    let (code, out, err) =
+        microbot(&["evaluate", "--run", run, "--job", "cd-s0", "--test", "fig4b", "--transitions"], "");
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(out.lines().next(), Some("step,medium,displacement,context,event,L1,L2,a1,a2,reward"));
+    let (mut sum, mut rows) = (0.0f64, 0);
+    for (row, plain_row) in out.lines().zip(plain.lines()).skip(1) {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert_eq!(cells[..5].join(","), plain_row);
+        sum += cells[9].parse::<f64>().unwrap();
+        assert!((cells[2].parse::<f64>().unwrap() - sum).abs() < 1e-4, "{row}");
+        let rates: Vec<f64> = cells[7..9].iter().map(|c| c.parse().unwrap()).collect();
+        assert!(rates.iter().all(|r| r.abs() <= 1.0), "applied rates are clipped: {row}");
+        rows += 1;
+    }
+    assert_eq!(rows, plain.lines().count() - 1);
+    let (code, detected, err) =
+        microbot(&["detect", "--input", "-", "--x", "L1,L2,a1,a2", "--y", "reward", "--preset", "mbcd"], &out);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(detected.lines().count(), out.lines().count());
     let movie = p.join("single.svg");
     let args = ["animate", "--run", run, "--job", "single-s0", "--test", "fig4b", "--steps", "20"];
     let (code, _, err) = microbot(&[&args[..], &["--out", movie.to_str().unwrap()]].concat(), "");

@@ -63,6 +63,32 @@ pub fn gait(agent: &Agent, k: usize, medium: MediumIx, exp: &Experiment) -> Resu
 /// [`deploy`] says. A test through an interface medium also records the spheres on the substrate
 /// at every step.
 pub fn trace(agent: &Agent, last_medium: MediumIx, test: &TestDef, exp: &Experiment) -> Result<Trace, ExperimentError> {
+    trace_with(agent, last_medium, test, exp, |_, _| {})
+}
+
+/// [`trace`], with `each(step, what happened)` called at every step as well (what
+/// `microbot evaluate --transitions` prints beside the trace).
+///
+/// ```
+/// use experiments::agent::{Agent, trace_with};
+/// use experiments::config::ExperimentConfig;
+/// use experiments::jobs::AgentKind;
+/// let exp = ExperimentConfig::from_toml("[evaluation]\nsteps = 20").unwrap().check().unwrap();
+/// let agent = Agent::new(AgentKind::Specialist("viscous".into()), &exp, 0).unwrap();
+/// let mut rewards = vec![];
+/// let tr = trace_with(&agent, exp.cycle()[0], &exp.tests()[0], &exp, |_, d| rewards.push(d.reward)).unwrap();
+/// assert_eq!(rewards.len(), tr.displacement.len());
+/// // The trace's displacement is the running sum of the step rewards (in f32 there).
+/// let sum: f64 = rewards.iter().sum();
+/// assert!((tr.displacement[19] as f64 - sum).abs() < 1e-5);
+/// ```
+pub fn trace_with(
+    agent: &Agent,
+    last_medium: MediumIx,
+    test: &TestDef,
+    exp: &Experiment,
+    mut each: impl FnMut(u64, &Driven<'_>),
+) -> Result<Trace, ExperimentError> {
     let mut tr = Trace::default();
     let mut previous = Some(last_medium);
     let crossing = test
@@ -73,6 +99,7 @@ pub fn trace(agent: &Agent, last_medium: MediumIx, test: &TestDef, exp: &Experim
     let mut agent = agent.clone();
     let known = agent.n_contexts();
     deploy(&mut agent, test.schedule.clone(), test.steps, exp, test_start(exp), test.learning, |step, d| {
+        each(step, &d);
         tr.media.push(d.medium as u16);
         tr.displacement.push(d.displacement as f32);
         tr.contexts.push(d.context as u16);
@@ -119,6 +146,12 @@ pub struct Driven<'a> {
     pub chain: &'a microbot_physics::Chain,
     /// The arm rates the physics applied (after clipping).
     pub rates: &'a [f64],
+    /// What the partial models saw of the step, exactly
+    /// ([`RobotEnv::model_transition`](crate::world::RobotEnv::model_transition)): the arm
+    /// lengths before the step, then the applied rates.
+    pub input: &'a [f64],
+    /// The step's reward (the centroid's displacement), in `f64`.
+    pub reward: f64,
     /// The detector's per-step log-likelihood ratios against the acting context: the new-context
     /// score `ℓ_new − ℓ_c` and the best known context's `max_k ℓ_k − ℓ_c` (`None` without a
     /// detector or with its gate closed).
@@ -222,7 +255,8 @@ pub fn deploy(
         };
         let o = agent.observe(seen, env.model_transition(0), learn)?;
         x += out.rewards[0] as f64;
-        let rates = &env.model_transition(0).0[arms..];
+        let (input, reward) = env.model_transition(0);
+        let rates = &input[arms..];
         let (context, event, chain) = (o.context, o.event, &env.chains()[0]);
         let contacts = env.simulator(medium).contacts();
         let stats = agent.detector().map(|d| d.statistics());
@@ -236,7 +270,23 @@ pub fn deploy(
             (s.log_lik_new - c, known)
         });
         let updated = o.update.is_some();
-        each(step, Driven { medium, contacts, displacement: x, context, event, chain, rates, llr, trusted, updated });
+        each(
+            step,
+            Driven {
+                medium,
+                contacts,
+                displacement: x,
+                context,
+                event,
+                chain,
+                rates,
+                input,
+                reward,
+                llr,
+                trusted,
+                updated,
+            },
+        );
         obs.copy_from_slice(&out.obs);
     }
     Ok(start)

@@ -28,7 +28,7 @@ use context_ppo::ContextualPpo;
 use microbot_rl::{Acted, Ppo};
 
 pub use context_ppo::{StepOutcome, Transition};
-pub use evaluate::{Driven, deploy, drive, gait, score, test_start, trace};
+pub use evaluate::{Driven, deploy, drive, gait, score, test_start, trace, trace_with};
 pub use train::{train, train_and_evaluate};
 
 use crate::ExperimentError;
