@@ -98,3 +98,31 @@ fn a_worker_names_a_job_the_run_does_not_have() {
     assert!(err.contains("cd-s7") && err.contains("not a job"), "{err}");
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// More seeds reuse the jobs of fewer: a job (kind, seed index) does not depend on how many seeds
+/// the run has, so the tiny run with `run.seeds = 2` in the folder of a one-seed run trains only
+/// the second seed's jobs, and writes the same bytes as a two-seed run from scratch.
+#[test]
+fn a_run_with_more_seeds_reuses_the_finished_ones() {
+    let dir = scratch("more-seeds");
+    let tiny = include_str!("../../experiments/tests/data/tiny.toml");
+    let (one, two) = (dir.join("one.toml"), dir.join("two.toml"));
+    std::fs::write(&one, tiny).unwrap();
+    std::fs::write(&two, tiny.replace("seeds = 1", "seeds = 2")).unwrap();
+    let (grown, fresh) = (dir.join("grown"), dir.join("fresh"));
+    let run = |config: &std::path::Path, out: &std::path::Path| {
+        let args =
+            ["reproduce", "--config", config.to_str().unwrap(), "--threads", "2", "--out", out.to_str().unwrap()];
+        let (code, _, err) = microbot(&args, "");
+        assert_eq!(code, 0, "{err}");
+        err
+    };
+    assert!(run(&one, &grown).contains("6 jobs (0 resumed)"));
+    let err = run(&two, &grown);
+    assert!(err.contains("12 jobs (6 resumed)"), "{err}");
+    assert!(run(&two, &fresh).contains("12 jobs (0 resumed)"));
+    for f in ["summary.json", "fig3a.csv", "fig4b.csv", "fig5.csv"] {
+        assert!(std::fs::read(grown.join(f)).unwrap() == std::fs::read(fresh.join(f)).unwrap(), "{f} differs");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -35,6 +35,19 @@ pub(crate) fn fingerprint(cfg: &ExperimentConfig) -> String {
     c.to_toml()
 }
 
+/// Whether a job saved with the configuration `stored` (its fingerprint) is a job of `cfg`: the
+/// same fingerprint, but for `run.seeds` — a job (kind, seed index) is a function of the
+/// configuration and its own seed index, never of how many seeds the run has, so a run with more
+/// seeds reuses the jobs of one with fewer. The job file keeps the fingerprint it was run with.
+pub(crate) fn same_job_config(stored: &str, cfg: &ExperimentConfig) -> bool {
+    let ours = fingerprint(cfg);
+    stored == ours
+        || ExperimentConfig::from_toml(stored).is_ok_and(|mut c| {
+            c.run.seeds = cfg.run.seeds;
+            fingerprint(&c) == ours
+        })
+}
+
 pub(crate) fn job_path(dir: &Path, job: &Job) -> PathBuf {
     dir.join("jobs").join(format!("{}.json", job.name()))
 }
@@ -61,7 +74,7 @@ pub(crate) fn load_job(
             reason: format!("format {:?}, expected {JOB_FORMAT:?}", file.format),
         });
     }
-    if file.config != fingerprint(cfg) {
+    if !same_job_config(&file.config, cfg) {
         tracing::warn!(job = %job.name(), "saved job was run with another configuration: running it again");
         return Ok(None);
     }
