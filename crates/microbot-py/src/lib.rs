@@ -92,6 +92,12 @@ fn medium_index(exp: &Experiment, name: &str, arg: &str) -> PyResult<usize> {
 pub struct Robot {
     exp: Experiment,
     schedule: Schedule,
+    /// Steps per episode (`u64::MAX` for a test: it never ends).
+    episode_steps: u64,
+    /// Where the first sphere starts (a test's `evaluation.start_x`; else 0).
+    start_x: f64,
+    /// The seed of a test's initial state and noise (what `microbot evaluate` uses).
+    test_seed: Option<u64>,
     num_envs: usize,
     env: RobotEnv,
     batch: StepBatch,
@@ -102,29 +108,34 @@ pub struct Robot {
 impl Robot {
     fn build_env(&self, seed: u64) -> PyResult<RobotEnv> {
         let exp = &self.exp;
-        RobotEnv::new(
+        Ok(RobotEnv::new(
             exp.params(),
             exp.media(),
             exp.arms(),
             self.num_envs,
-            exp.config().training.episode_steps,
+            self.episode_steps,
             self.schedule.clone(),
             seed,
         )
-        .map_err(value_error)
+        .map_err(value_error)?
+        .starting_at(self.start_x))
     }
 }
 
 #[pymethods]
 impl Robot {
-    /// `Robot(num_envs, config=None, medium=None, schedule=None, spheres=None, kt=None, seed=0)`.
+    /// `Robot(num_envs, config=None, medium=None, schedule=None, spheres=None, kt=None, seed=0,
+    /// test=None)`.
     ///
     /// `config` is the path of a profile TOML (default: the paper's); `medium` the name of one of
     /// its media (default: the first of its training cycle); `schedule` a list of
     /// `(medium, steps)` segments repeated (instead of `medium`); `spheres` and `kt` override the
-    /// configuration's.
+    /// configuration's. `test` names one of the configuration's `[[evaluation.tests]]` (instead of
+    /// `medium` and `schedule`): its schedule, its start (`evaluation.start_x`) and episodes that
+    /// never end, as `microbot evaluate` runs it; `test_seed` is then the seed of its initial state.
     #[new]
-    #[pyo3(signature = (num_envs, config=None, medium=None, schedule=None, spheres=None, kt=None, seed=0))]
+    #[pyo3(signature = (num_envs, config=None, medium=None, schedule=None, spheres=None, kt=None, seed=0, test=None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         num_envs: usize,
         config: Option<String>,
@@ -133,12 +144,24 @@ impl Robot {
         spheres: Option<usize>,
         kt: Option<f64>,
         seed: u64,
+        test: Option<String>,
     ) -> PyResult<Self> {
         if num_envs == 0 || num_envs > 1 << 20 {
             return Err(value_error(format!("num_envs: must be in 1..=1048576, got {num_envs}")));
         }
         let exp = experiment(config.as_deref(), spheres, kt)?;
+        let test = match test {
+            Some(_) if medium.is_some() || schedule.is_some() => {
+                return Err(value_error("test: give a test, a medium or a schedule, not two of them"));
+            }
+            Some(name) => Some(exp.tests().iter().find(|t| t.name == name).cloned().ok_or_else(|| {
+                let known: Vec<&str> = exp.tests().iter().map(|t| t.name.as_str()).collect();
+                value_error(format!("test: unknown test {name:?}; the configuration's tests are {}", known.join(", ")))
+            })?),
+            None => None,
+        };
         let schedule = match (medium, schedule) {
+            _ if test.is_some() => test.as_ref().map(|t| t.schedule.clone()).expect("a test"),
             (Some(_), Some(_)) => return Err(value_error("medium, schedule: give one of them, not both")),
             (_, Some(segments)) => {
                 if segments.is_empty() {
@@ -159,9 +182,16 @@ impl Robot {
         let arms = exp.arms();
         let placeholder = RobotEnv::new(exp.params(), exp.media(), arms, 1, 1, Schedule::Fixed { medium: 0 }, 0)
             .map_err(value_error)?;
+        let (episode_steps, start_x, test_seed) = match &test {
+            Some(_) => (u64::MAX, exp.config().evaluation.start_x, Some(experiments::agent::test_start(&exp))),
+            None => (exp.config().training.episode_steps, 0.0, None),
+        };
         let mut robot = Self {
             exp,
             schedule,
+            episode_steps,
+            start_x,
+            test_seed,
             num_envs,
             env: placeholder,
             batch: StepBatch::new(num_envs, arms),
@@ -218,10 +248,21 @@ impl Robot {
     fn arms(&self) -> usize {
         self.exp.arms()
     }
-    /// Steps per episode.
+    /// Steps per episode (`None` for a test: its episode never ends).
     #[getter]
-    fn episode_steps(&self) -> u64 {
-        self.exp.config().training.episode_steps
+    fn episode_steps(&self) -> Option<u64> {
+        (self.episode_steps != u64::MAX).then_some(self.episode_steps)
+    }
+    /// The seed of the test's initial state and noise streams (`None` without a test).
+    #[getter]
+    fn test_seed(&self) -> Option<u64> {
+        self.test_seed
+    }
+    /// What the partial models of a trained agent see of each robot's last step, exactly as in
+    /// training (`f64`, `num_envs` rows of `2 × arms`): the arm lengths before the step, then the
+    /// rates the physics applied after its clipping (to `±rate_max` and to the arm bounds).
+    fn model_inputs(&self) -> Vec<f64> {
+        (0..self.num_envs).flat_map(|e| self.env.model_transition(e).0.to_vec()).collect()
     }
     /// Largest arm rate `|dL/dt|`.
     #[getter]
@@ -421,32 +462,56 @@ impl Agent {
         Ok(Self { agent, arms: exp.arms(), rate_max: exp.params().rate_max(), job: job.to_string() })
     }
 
-    /// The deterministic action (the policy's mean) at the arm lengths `obs`.
+    /// The deterministic action (the policy's mean) at the arm lengths `obs`, in the
+    /// environment's action units (rates divided by `rate_max`, which the environment multiplies
+    /// back; the paper's `rate_max` is 1, so these are the policy's own values bit for bit).
     fn act(&mut self, obs: Vec<f32>) -> PyResult<Vec<f32>> {
         if obs.len() != self.arms {
             return Err(value_error(format!("obs: expected {} arm lengths, got {}", self.arms, obs.len())));
         }
-        Ok(self.agent.act(&obs, true).actions)
+        let mut a = self.agent.act(&obs, true).actions;
+        if self.rate_max != 1.0 {
+            let r = self.rate_max as f32;
+            a.iter_mut().for_each(|v| *v /= r);
+        }
+        Ok(a)
     }
 
-    /// Feed the detector one transition: the arm lengths before the step, the rates applied
-    /// (clipped to `±rate_max`, as the physics does) and the reward. Returns `(event, context,
-    /// change_at)`; nothing learns.
+    /// Feed the detector one transition: the observation before the step, the action taken, the
+    /// reward, and `model_input` — the environment's record of the step (`info["model_input"]`:
+    /// the arm lengths before it in `f64` and the rates the physics applied), which is exactly
+    /// what the detector saw in training. Its lengths must round to `obs`. Returns `(event,
+    /// context, change_at)`; nothing learns.
     fn observe(
         &mut self,
         obs: Vec<f32>,
         action: Vec<f32>,
         reward: f64,
+        model_input: Vec<f64>,
     ) -> PyResult<(&'static str, Option<usize>, Option<u64>)> {
         if obs.len() != self.arms || action.len() != self.arms {
             return Err(value_error(format!("obs, action: expected {} values each", self.arms)));
         }
+        if model_input.len() != 2 * self.arms {
+            return Err(value_error(format!(
+                "info: model_input must hold {} values (lengths, then applied rates), got {}",
+                2 * self.arms,
+                model_input.len()
+            )));
+        }
         if !reward.is_finite() || obs.iter().chain(&action).any(|v| !v.is_finite()) {
             return Err(value_error("obs, action, reward: must be finite"));
         }
+        if model_input.iter().any(|v| !v.is_finite()) {
+            return Err(value_error("info: model_input must be finite"));
+        }
+        if model_input[..self.arms].iter().zip(&obs).any(|(&l, &o)| l as f32 != o) {
+            return Err(value_error(
+                "info: its model_input is of another step (its arm lengths are not obs): pass the info \
+                 that env.step returned for this obs and action",
+            ));
+        }
         let acted = self.agent.act(&obs, true);
-        let mut x: Vec<f64> = obs.iter().map(|&v| v as f64).collect();
-        x.extend(action.iter().map(|&a| (a as f64).clamp(-self.rate_max, self.rate_max)));
         let tr = Transition {
             acted: &acted,
             obs: &obs,
@@ -456,7 +521,7 @@ impl Agent {
             truncated: false,
             reset_obs: &obs,
         };
-        let out = self.agent.observe(tr, (&x, reward), false).map_err(value_error)?;
+        let out = self.agent.observe(tr, (&model_input, reward), false).map_err(value_error)?;
         Ok(event_tuple(out.event))
     }
 

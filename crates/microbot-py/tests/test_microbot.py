@@ -235,12 +235,46 @@ def test_load_agent_acts_and_detects(tiny_run):
     obs, _ = env.reset(seed=0)
     for _ in range(50):
         a = np.clip(agent.act(obs), -1, 1)
-        nxt, r, _, trunc, _ = env.step(a)
-        event, context, _ = agent.observe(obs, a, r)
+        nxt, r, _, trunc, info = env.step(a)
+        event, context, _ = agent.observe(obs, a, r, info)
         assert event in ("none", "switch", "new")
         obs = env.reset()[0] if trunc else nxt
     assert agent.context < agent.n_contexts
+    with pytest.raises(ValueError, match="info"):
+        agent.observe(obs, a, 0.0, {})
+    with pytest.raises(ValueError, match="info: its model_input is of another step"):
+        agent.observe(obs + 0.01, a, 0.0, info)
     with pytest.raises(ValueError, match="job"):
         microbot.load_agent(tiny_run, "nobody-s0")
     with pytest.raises(ValueError, match="run_dir"):
         microbot.load_agent(tiny_run / "missing", "cd-s0")
+
+
+def test_an_agent_driven_from_python_detects_as_microbot_evaluate(tiny_run):
+    """A trained agent driven through a test from Python — ``RobotEnv(test=…)``, ``agent.act``,
+    ``env.step``, ``agent.observe(…, info)`` — meets the same states, acts with the same contexts
+    and raises the same detection events, step for step and bit for bit, as ``microbot evaluate``
+    (whose ``--transitions`` columns are what the detector saw)."""
+    out = subprocess.run(
+        [microbot_bin(), "evaluate", "--run", str(tiny_run), "--job", "cd-s0", "--test", "fig4b", "--transitions"],
+        check=True, capture_output=True, text=True,
+    ).stdout.splitlines()
+    header = out[0].split(",")
+    assert header == ["step", "medium", "displacement", "context", "event", "L1", "L2", "a1", "a2", "reward"]
+    rows = [line.split(",") for line in out[1:]]
+    agent = microbot.load_agent(tiny_run, "cd-s0")
+    env = microbot.RobotEnv(config=tiny_run / "config.toml", test="fig4b")
+    obs, _ = env.reset()
+    seen = []
+    for _ in rows:
+        context = agent.context
+        a = agent.act(obs)
+        nxt, r, term, trunc, info = env.step(a)
+        assert not (term or trunc), "a test's episode never ends"
+        event, _, _ = agent.observe(obs, a, r, info)
+        seen.append((info["medium"], str(context), event, *(repr(float(v)) for v in info["model_input"]), repr(r)))
+        obs = nxt
+    expected = [(row[1], row[3], row[4], *(repr(float(v)) for v in row[5:])) for row in rows]
+    assert seen == expected
+    events = [e for e in expected if e[2] != "none"]
+    assert events, "the test's switches are detected (or the comparison would prove little)"

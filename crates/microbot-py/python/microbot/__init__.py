@@ -6,7 +6,8 @@ One set of Rust code behind thin Python classes (the compiled core is ``microbot
   arm lengths, action the arm rates in ``[-1, 1]`` scaled by ``rate_max``, reward the
   centroid displacement, ``episode_steps`` (100) steps from arm lengths drawn uniformly. The
   medium is fixed or follows a ``schedule`` of ``(medium, steps)`` segments that is never
-  announced to the agent, as in the paper.
+  announced to the agent, as in the paper; ``test="fig4b"`` gives one of the configuration's test
+  schedules exactly as ``microbot evaluate`` runs it.
 * :class:`RobotVectorEnv` — ``gymnasium.make_vec("microbot/Robot-v0", num_envs=n,
   vectorization_mode="vector_entry_point")``: ``n`` robots stepped in one call (same-step
   autoreset). :func:`microbot.sb3.RobotVecEnv` is the same for Stable-Baselines3.
@@ -29,7 +30,7 @@ __all__ = ["RobotEnv", "RobotVectorEnv", "Detector", "load_agent", "Agent"]
 _MAX_SEED = 2**63 - 1
 
 
-def _core_robot(num_envs, config, medium, schedule, spheres, kt, seed):
+def _core_robot(num_envs, config, medium, schedule, spheres, kt, seed, test=None):
     if schedule is not None:
         schedule = [(str(m), int(s)) for m, s in schedule]
     return _core.Robot(
@@ -40,6 +41,7 @@ def _core_robot(num_envs, config, medium, schedule, spheres, kt, seed):
         spheres=spheres,
         kt=kt,
         seed=int(seed),
+        test=None if test is None else str(test),
     )
 
 
@@ -66,13 +68,22 @@ class RobotEnv(gym.Env):
         Spheres of the chain (default the configuration's, 3).
     kt : float, optional
         Strength of the Brownian noise in every medium (default the configuration's, 0).
+    test : str, optional
+        One of the configuration's ``[[evaluation.tests]]`` (the paper's ``fig4a``, ``fig4b``,
+        ``fig5``), instead of ``medium`` and ``schedule``: its schedule, its starting point, an
+        episode that never ends, and — for ``reset()`` without a seed — its initial state, so that
+        a trained agent driven through it meets exactly what ``microbot evaluate`` gives it.
+
+    ``info`` holds ``medium`` (of the step just taken), ``x`` (the centroid) and ``model_input``:
+    the arm lengths before the step (``float64``) and the rates the physics applied after its
+    clipping — what a trained agent's detector sees (:meth:`Agent.observe`).
     """
 
     metadata = {"render_modes": []}
 
-    def __init__(self, medium=None, config=None, schedule=None, spheres=None, kt=None):
+    def __init__(self, medium=None, config=None, schedule=None, spheres=None, kt=None, test=None):
         self._args = (config, medium, schedule, spheres, kt)
-        self._core = _core_robot(1, config, medium, schedule, spheres, kt, 0)
+        self._core = _core_robot(1, config, medium, schedule, spheres, kt, 0, test)
         self.observation_space, self.action_space = _spaces(self._core)
         self._obs = None
 
@@ -81,7 +92,12 @@ class RobotEnv(gym.Env):
         # Every stream of the core (initial arm lengths, Brownian noise) restarts from a seed:
         # the one given, else the next draw of the generator the first reset seeded, so a run of
         # resets is deterministic too.
-        s = int(seed) if seed is not None else int(self.np_random.integers(_MAX_SEED))
+        if seed is not None:
+            s = int(seed)
+        elif self._core.test_seed is not None:
+            s = self._core.test_seed
+        else:
+            s = int(self.np_random.integers(_MAX_SEED))
         self._obs = np.frombuffer(self._core.reset(s), dtype=np.float32).copy()
         return self._obs.copy(), self._info()
 
@@ -96,7 +112,11 @@ class RobotEnv(gym.Env):
         return out, reward, False, truncated, self._info()
 
     def _info(self):
-        return {"medium": self._core.last_media()[0], "x": self._core.centroids()[0]}
+        return {
+            "medium": self._core.last_media()[0],
+            "x": self._core.centroids()[0],
+            "model_input": np.asarray(self._core.model_inputs(), dtype=np.float64),
+        }
 
 
 class RobotVectorEnv(gym.vector.VectorEnv):
@@ -218,11 +238,21 @@ class Agent:
         """
         return np.asarray(self._core.act(np.asarray(obs, dtype=np.float32).ravel().tolist()), dtype=np.float32)
 
-    def observe(self, obs, action, reward):
-        """Feed the agent's detector one transition; returns ``(event, context, change_at)``."""
+    def observe(self, obs, action, reward, info):
+        """Feed the agent's detector one transition; returns ``(event, context, change_at)``.
+
+        ``obs`` is the observation the action was taken at, ``reward`` and ``info`` what
+        ``env.step(action)`` returned: ``info["model_input"]`` carries the arm lengths in
+        ``float64`` and the rates the physics applied (after clipping to ``±rate_max`` and to the
+        arm bounds), which is what the detector saw in training. A ``ValueError`` names a
+        missing or foreign ``info``.
+        """
+        if not isinstance(info, dict) or "model_input" not in info:
+            raise ValueError("info: pass the info dict env.step returned (it carries model_input)")
         o = np.asarray(obs, dtype=np.float32).ravel().tolist()
         a = np.asarray(action, dtype=np.float32).ravel().tolist()
-        return self._core.observe(o, a, float(reward))
+        x = np.asarray(info["model_input"], dtype=np.float64).ravel().tolist()
+        return self._core.observe(o, a, float(reward), x)
 
     @property
     def context(self):
