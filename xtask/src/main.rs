@@ -9,11 +9,14 @@
 //! * `cargo xtask merge --out DIR SHARD_DIR…` — assemble the outputs of `--shard` runs;
 //! * `cargo xtask bench` — run the benchmarks of every crate;
 //! * `cargo xtask modules` — draw the module graph of every crate and check it: no circle, and
-//!   `experiments`' imports going down the layers its `lib.rs` documents ([`modules`]).
+//!   `experiments`' imports going down the layers its `lib.rs` documents ([`modules`]);
+//! * `cargo xtask docs [--check]` — refresh the docs' excerpts of the committed results
+//!   (`<!-- excerpt: … -->` blocks, [`docs`]); with `--check`, only say which are stale.
 //!
 //! The experiment commands build the `microbot` program in release mode and pass the arguments
 //! on (`microbot reproduce --help` documents them).
 
+mod docs;
 mod modules;
 
 use std::process::{Command, ExitCode};
@@ -56,9 +59,18 @@ fn main() -> ExitCode {
             }
             if v.is_empty() { ExitCode::SUCCESS } else { ExitCode::FAILURE }
         }
+        Some("docs") => {
+            let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("the workspace");
+            let check = args.get(1).is_some_and(|a| a == "--check");
+            let report = docs::run(root, !check);
+            for line in &report {
+                eprintln!("{}{line}", if check { "error: " } else { "refreshed: " });
+            }
+            if check && !report.is_empty() { ExitCode::FAILURE } else { ExitCode::SUCCESS }
+        }
         _ => {
             eprintln!(
-                "usage: cargo xtask <reproduce|figures|merge|bench|modules> [ARGS]  (see `cargo xtask reproduce --help`)"
+                "usage: cargo xtask <reproduce|figures|merge|bench|modules|docs> [ARGS]  (see `cargo xtask reproduce --help`)"
             );
             ExitCode::from(2)
         }
