@@ -139,8 +139,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         anyhow::bail!("--degree must be at most 8, got {degree}");
     }
     let time = time.map(|t| t.trim().to_string());
-    if time.as_deref() == Some("") {
-        anyhow::bail!("--time must name a column");
+    match time.as_deref() {
+        Some("") => anyhow::bail!("--time must name a column"),
+        Some(t) if x.iter().chain(&names(&y)).any(|c| c == t) => {
+            anyhow::bail!("--time {}: the column is already read as --x or --y data", abbreviated(t))
+        }
+        _ => {}
     }
     let spec = DetectSpec { x, y: names(&y), likelihood_on: likelihood_on.map(|l| names(&l)), degree, params, time };
     spec.detector()?;
@@ -266,6 +270,7 @@ impl DetectSpec {
     ///     likelihood_on: None,
     ///     degree: 2,
     ///     params: context_detect::DetectorParams::default(),
+    ///     time: None,
     /// };
     /// assert_eq!(spec.detector().unwrap_err().to_string(), "--x: column `u` is named twice (items 1 and 2)");
     /// ```

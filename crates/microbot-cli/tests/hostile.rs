@@ -217,6 +217,13 @@ fn detect_refuses_hostile_input() {
         // --x may be left out (a stream without inputs); --y may not.
         (vec!["detect", "--input", "-", "--x", "a"], csv, vec!["required", "--y"]),
         (vec!["detect", "--input", "-", "--y", "c"], csv, vec!["column `c`", "--y"]),
+        // --time and --skip-bad: a column that is not there, a blank name, a column already used
+        // as data, a malformed row (never skipped: a broken file, not a bad cell), a flag value.
+        (vec!["detect", "--input", "-", "--y", "b", "--time", "when"], csv, vec!["column `when`", "--time"]),
+        (vec!["detect", "--input", "-", "--y", "b", "--time", ""], csv, vec!["--time must name a column"]),
+        (vec!["detect", "--input", "-", "--y", "b", "--time", "b"], csv, vec!["--time"]),
+        (vec!["detect", "--input", "-", "--y", "b", "--skip-bad"], "a,b\n1,2,3\n", vec!["line 2", "3 fields"]),
+        (vec!["detect", "--input", "-", "--y", "b", "--skip-bad=yes"], csv, vec!["--skip-bad"]),
     ];
     for (args, stdin, needles) in &cases {
         refused(&dir, args, stdin, needles);

@@ -3,15 +3,15 @@
 //! The simulator works in the paper's scaled units (docs/physics.md): lengths in the fully
 //! extended arm length `L`, velocities in the largest actuation rate `V_c`, times in `L/V_c`,
 //! forces in `μ L V_c` (μ the fluid's dynamic viscosity) and so energies in `μ L² V_c`. A robot
-//! of arm length `L` [m] driven at `V_c` [m/s] in a fluid of viscosity `μ` [Pa s] at temperature
-//! `T` [K] therefore has
+//! of arm length `L` (m) driven at `V_c` (m/s) in a fluid of viscosity `μ` (Pa s) at temperature
+//! `T` (K) therefore has
 //!
 //! * thermal energy `k_BT* = k_B T / (μ L² V_c)` — the `kt` of the configuration and of
 //!   `microbot simulate --kt`;
 //! * Reynolds number `Re = ρ V_c L / μ` (the simulator assumes `Re = 0`);
 //! * Péclet number of one sphere `Pe = V_c L / D₀ = 6π R* / k_BT*`, `D₀ = k_BT / (6πμR)` its
 //!   Stokes–Einstein diffusivity and `R* = R/L` its scaled radius;
-//! * friction number `Fc* / (6π R*)`: a sliding threshold `Fc` [N] (scaled `Fc* = Fc/(μ L V_c)`)
+//! * friction number `Fc* / (6π R*)`: a sliding threshold `Fc` (N) (scaled `Fc* = Fc/(μ L V_c)`)
 //!   against the Stokes drag of one sphere at the actuation speed, `6πμ R V_c`.
 //!
 //! ```
@@ -59,7 +59,7 @@ pub struct Scales {
 }
 
 impl Scales {
-    /// A robot of fully extended arm length `arm_length` [m] actuated at up to `speed` [m/s] in
+    /// A robot of fully extended arm length `arm_length` (m) actuated at up to `speed` (m/s) in
     /// `fluid`; every value must be finite and positive.
     ///
     /// ```
@@ -124,7 +124,7 @@ impl Scales {
     pub fn friction(&self, fc: f64) -> f64 {
         fc / self.force_unit()
     }
-    /// The arm length [m] at which this fluid's thermal energy is `kt` scaled units, the speed
+    /// The arm length (m) at which this fluid's thermal energy is `kt` scaled units, the speed
     /// kept as `rate` arm lengths per second (`V_c = rate · L`, so `k_BT* ∝ 1/L³`).
     ///
     /// ```
