@@ -212,9 +212,9 @@ impl Robot {
         Ok(PyBytes::new(py, &f32_bytes(&self.obs)))
     }
 
-    /// One step of every robot with `actions` (`num_envs × arms` float32 bytes; non-finite
-    /// values hold the arm still, the physics clips rates to `±rate_max` and lengths to their
-    /// bounds). Returns `(obs, rewards, truncated, final_obs)`: the next observations (after an
+    /// One step of every robot with `actions` (`num_envs × arms` float32 bytes; the physics clips
+    /// rates to `±rate_max` and lengths to their bounds; the Python classes refuse non-finite
+    /// actions before they get here, and a non-finite value that does holds its arm still). Returns `(obs, rewards, truncated, final_obs)`: the next observations (after an
     /// episode's end, the next episode's first: same-step autoreset), the rewards (float64 bytes),
     /// whether each episode ended at this step (bytes of 0/1), and the last observation of each
     /// episode that ended (rows of the others are undefined).

@@ -18,12 +18,13 @@ One set of Rust code behind thin Python classes (the compiled core is ``microbot
 from __future__ import annotations
 
 import json
+import os
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from . import _core
+from . import _checks, _core
 
 __all__ = ["RobotEnv", "RobotVectorEnv", "Detector", "load_agent", "Agent"]
 
@@ -31,17 +32,35 @@ _MAX_SEED = 2**63 - 1
 
 
 def _core_robot(num_envs, config, medium, schedule, spheres, kt, seed, test=None):
+    """The compiled robot, every argument checked and refused by name."""
+    num_envs = _checks.integer("num_envs", num_envs, 1, 1 << 20)
+    for name, value in [("medium", medium), ("test", test)]:
+        if value is not None and not isinstance(value, str):
+            raise TypeError(f"{name}: expected a name (str), got {type(value).__name__} {value!r}")
+    if config is not None and not isinstance(config, (str, os.PathLike)):
+        raise TypeError(f"config: expected a path, got {type(config).__name__} {config!r}")
     if schedule is not None:
-        schedule = [(str(m), int(s)) for m, s in schedule]
+        if isinstance(schedule, (str, bytes)) or not hasattr(schedule, "__iter__"):
+            raise TypeError(f"schedule: expected a list of (medium, steps) pairs, got {type(schedule).__name__}")
+        pairs = []
+        for k, seg in enumerate(schedule):
+            if not (isinstance(seg, (tuple, list)) and len(seg) == 2 and isinstance(seg[0], str)):
+                raise TypeError(f"schedule: segment {k} must be a (medium, steps) pair, got {seg!r}")
+            pairs.append((seg[0], _checks.integer(f"schedule: segment {k} ({seg[0]!r}) steps", seg[1], 1)))
+        schedule = pairs
+    if spheres is not None:
+        spheres = _checks.integer("spheres", spheres, 0, 1 << 16)
+    if kt is not None:
+        kt = _checks.real("kt", kt)
     return _core.Robot(
-        int(num_envs),
-        config=None if config is None else str(config),
+        num_envs,
+        config=None if config is None else os.fspath(config),
         medium=medium,
         schedule=schedule,
         spheres=spheres,
         kt=kt,
-        seed=int(seed),
-        test=None if test is None else str(test),
+        seed=_checks.integer("seed", seed),
+        test=test,
     )
 
 
@@ -88,12 +107,14 @@ class RobotEnv(gym.Env):
         self._obs = None
 
     def reset(self, *, seed=None, options=None):
+        if seed is not None:
+            _checks.integer("seed", seed)
         super().reset(seed=seed)
         # Every stream of the core (initial arm lengths, Brownian noise) restarts from a seed:
         # the one given, else the next draw of the generator the first reset seeded, so a run of
         # resets is deterministic too.
         if seed is not None:
-            s = int(seed)
+            s = _checks.integer("seed", seed)
         elif self._core.test_seed is not None:
             s = self._core.test_seed
         else:
@@ -102,7 +123,8 @@ class RobotEnv(gym.Env):
         return self._obs.copy(), self._info()
 
     def step(self, action):
-        a = np.asarray(action, dtype=np.float32).reshape(self._core.arms) * np.float32(self._core.rate_max)
+        a = _checks.array("action", action, (self._core.arms,), np.float32, "the arm rates, one per arm in [-1, 1]")
+        a = a * np.float32(self._core.rate_max)
         obs, rew, trunc, final = self._core.step(a.tobytes())
         truncated = bool(trunc[0])
         # At an episode's end the core has already begun the next one; Gymnasium's caller resets.
@@ -128,7 +150,7 @@ class RobotVectorEnv(gym.vector.VectorEnv):
     metadata = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}
 
     def __init__(self, num_envs=1, medium=None, config=None, schedule=None, spheres=None, kt=None):
-        self.num_envs = int(num_envs)
+        self.num_envs = _checks.integer("num_envs", num_envs, 1, 1 << 20)
         self._core = _core_robot(self.num_envs, config, medium, schedule, spheres, kt, 0)
         self.single_observation_space, self.single_action_space = _spaces(self._core)
         self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, self.num_envs)
@@ -140,7 +162,9 @@ class RobotVectorEnv(gym.vector.VectorEnv):
         # All robots start anew; their streams derive from one seed (the first of a list), else
         # from the next draw of the generator the first seeded reset made.
         if isinstance(seed, (list, tuple)):
-            seed = seed[0]
+            seed = seed[0] if seed else None
+        if seed is not None:
+            seed = _checks.integer("seed", seed)
         if seed is not None or self._rng is None:
             self._rng = np.random.default_rng(seed)
         s = int(seed) if seed is not None else int(self._rng.integers(_MAX_SEED))
@@ -148,7 +172,8 @@ class RobotVectorEnv(gym.vector.VectorEnv):
         return self._obs.copy(), {}
 
     def step(self, actions):
-        a = np.ascontiguousarray(actions, dtype=np.float32).reshape(self._shape) * np.float32(self._core.rate_max)
+        a = _checks.array("actions", actions, self._shape, np.float32, "the arm rates of every robot, in [-1, 1]")
+        a = np.ascontiguousarray(a * np.float32(self._core.rate_max))
         obs, rew, trunc, final = self._core.step(a.tobytes())
         self._obs = np.frombuffer(obs, dtype=np.float32).reshape(self._shape).copy()
         rewards = np.frombuffer(rew, dtype=np.float64).copy()
@@ -165,6 +190,23 @@ class RobotVectorEnv(gym.vector.VectorEnv):
         return self._obs.copy(), rewards, np.zeros(self.num_envs, dtype=bool), truncated, info
 
 
+# The kinds of context_detect::DetectorParams' fields ("?": None allowed).
+_PARAM_KINDS = {
+    "threshold": "real",
+    "kappa": "real",
+    "sigma_max": "real",
+    "min_samples": "int",
+    "density_floor": "real?",
+    "variance_epsilon": "real",
+    "standardise": "bool",
+    "forget_on_switch": "int",
+    "forget_after_change": "bool",
+    "hold_while_suspect": "bool",
+    "likelihood_on": "list?",
+    "max_contexts": "int?",
+}
+
+
 class Detector:
     """The MCUSUM change-point detector with a linear-Gaussian partial model per context.
 
@@ -178,13 +220,39 @@ class Detector:
     """
 
     def __init__(self, inputs=0, outputs=1, degree=2, **params):
-        self._inputs, self._outputs = int(inputs), int(outputs)
-        self._core = _core.Detector(self._inputs, self._outputs, int(degree), json.dumps(params))
+        self._inputs = _checks.integer("inputs", inputs, 0, 1 << 16)
+        self._outputs = _checks.integer("outputs", outputs, 1, 1 << 16)
+        degree = _checks.integer("degree", degree, 1, 8)
+        for name, value in params.items():
+            # Checked here by kind, so that a refusal names the parameter (JSON has no NaN, and
+            # the parser would say where in a JSON text it stopped, not which value was wrong);
+            # ranges and unknown names are the compiled detector's to refuse.
+            kind = _PARAM_KINDS.get(name)
+            if kind == "real" or (kind == "real?" and value is not None):
+                params[name] = _checks.real(name, value)
+            elif kind == "int" or (kind == "int?" and value is not None):
+                params[name] = _checks.integer(name, value)
+            elif kind == "bool" and not isinstance(value, (bool, np.bool_)):
+                raise TypeError(f"{name}: expected True or False, got {type(value).__name__} {value!r}")
+            elif kind == "list?" and value is not None:
+                if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
+                    raise TypeError(f"{name}: expected a list of target indices, got {type(value).__name__}")
+                params[name] = [_checks.integer(f"{name}[{i}]", v) for i, v in enumerate(value)]
+        try:
+            text = json.dumps(params, allow_nan=False)
+        except (TypeError, ValueError) as e:
+            raise TypeError(f"params: every value must be a number, a bool, a list or None ({e})") from None
+        self._core = _core.Detector(self._inputs, self._outputs, degree, text)
 
     @classmethod
     def _restore(cls, state):
         self = cls.__new__(cls)
-        self._core = _core.Detector.from_state(state)
+        if not isinstance(state, str):
+            raise TypeError(f"state: expected the JSON text of a saved detector, got {type(state).__name__}")
+        try:
+            self._core = _core.Detector.from_state(state)
+        except ValueError as e:
+            raise ValueError(f"state: not a saved detector ({e})") from None
         saved = json.loads(state)["spec"]
         self._inputs, self._outputs = saved["inputs"], saved["outputs"]
         return self
@@ -195,16 +263,28 @@ class Detector:
     def observe(self, x, y):
         """One transition; returns ``(event, context, change_at)``, event ``"none"``,
         ``"switch"`` or ``"new"`` (context and change_at are None without an event)."""
-        x = np.asarray(x, dtype=np.float64).reshape(self._inputs)
-        y = np.asarray(y, dtype=np.float64).reshape(self._outputs)
+        built = f"the detector was built with inputs={self._inputs}, outputs={self._outputs}"
+        x = _checks.array("x", x, (self._inputs,), np.float64, f"{self._inputs} inputs ({built})")
+        y = _checks.array("y", y, (self._outputs,), np.float64, f"{self._outputs} targets ({built})")
         return self._core.observe(x.tolist(), y.tolist())
 
     def run(self, X, Y):
         """A whole stream: ``X`` of shape (n, inputs) (or None without inputs), ``Y`` (n, outputs)
         or (n,). Returns ``(contexts, events)``: the context after each row and the event codes
         (0 none, 1 switch, 2 new)."""
-        Y = np.asarray(Y, dtype=np.float64).reshape(-1, self._outputs)
-        X = np.zeros((len(Y), 0)) if X is None else np.asarray(X, dtype=np.float64).reshape(len(Y), self._inputs)
+        built = f"the detector was built with inputs={self._inputs}, outputs={self._outputs}"
+        Y = _checks.matrix("Y", Y, self._outputs, "targets", built)
+        n = len(Y)
+        if X is None:
+            if self._inputs:
+                raise ValueError(f"X: expected shape ({n}, {self._inputs}) ({built}); got None")
+            X = np.zeros((n, 0))
+        elif self._inputs == 0:
+            raise ValueError(f"X: {built}: each context's model is a Gaussian of the targets; pass X=None")
+        else:
+            X = _checks.matrix("X", X, self._inputs, "inputs", built)
+            if len(X) != n:
+                raise ValueError(f"X: {len(X)} rows where Y has {n}")
         contexts, events = self._core.run(X.ravel().tolist(), Y.ravel().tolist())
         return np.asarray(contexts, dtype=np.int64), np.frombuffer(events, dtype=np.uint8).astype(np.int8)
 
@@ -228,7 +308,11 @@ class Agent:
     """A trained agent of a run folder (:func:`load_agent`)."""
 
     def __init__(self, run_dir, job):
-        self._core = _core.Agent(str(run_dir), str(job))
+        if not isinstance(run_dir, (str, os.PathLike)):
+            raise TypeError(f"run_dir: expected a path, got {type(run_dir).__name__} {run_dir!r}")
+        if not isinstance(job, str):
+            raise TypeError(f"job: expected a job name such as 'cd-s0', got {type(job).__name__} {job!r}")
+        self._core = _core.Agent(os.fspath(run_dir), job)
 
     def act(self, obs):
         """The deterministic action (the policy's mean) at the arm lengths ``obs``.
@@ -236,7 +320,8 @@ class Agent:
         It is not clipped and may leave ``[-1, 1]``: the environment's physics clips the rates to
         ``±rate_max``, as it did in training, so ``env.step(agent.act(obs))`` is what the agent did.
         """
-        return np.asarray(self._core.act(np.asarray(obs, dtype=np.float32).ravel().tolist()), dtype=np.float32)
+        o = _finite_row("obs", obs, np.float32, "the arm lengths")
+        return np.asarray(self._core.act(o.tolist()), dtype=np.float32)
 
     def observe(self, obs, action, reward, info):
         """Feed the agent's detector one transition; returns ``(event, context, change_at)``.
@@ -249,10 +334,10 @@ class Agent:
         """
         if not isinstance(info, dict) or "model_input" not in info:
             raise ValueError("info: pass the info dict env.step returned (it carries model_input)")
-        o = np.asarray(obs, dtype=np.float32).ravel().tolist()
-        a = np.asarray(action, dtype=np.float32).ravel().tolist()
-        x = np.asarray(info["model_input"], dtype=np.float64).ravel().tolist()
-        return self._core.observe(o, a, float(reward), x)
+        o = _finite_row("obs", obs, np.float32, "the arm lengths").tolist()
+        a = _finite_row("action", action, np.float32, "the arm rates").tolist()
+        x = _finite_row("info['model_input']", info["model_input"], np.float64, "lengths and applied rates").tolist()
+        return self._core.observe(o, a, _checks.real("reward", reward), x)
 
     @property
     def context(self):
@@ -262,6 +347,15 @@ class Agent:
     @property
     def n_contexts(self):
         return self._core.n_contexts
+
+
+def _finite_row(name, value, dtype, what):
+    """``value`` as a flat finite array (its length is checked by the compiled core)."""
+    try:
+        n = np.asarray(value, dtype=dtype).size
+    except (TypeError, ValueError) as e:
+        raise TypeError(f"{name}: expected {what} as numbers ({e})") from None
+    return _checks.array(name, value, (n,), dtype, what)
 
 
 def load_agent(run_dir, job):
