@@ -126,25 +126,9 @@ def test_the_table_is_large_enough():
     assert len(CASES) >= 40
 
 
-@pytest.fixture(scope="module")
-def tiny_agent(tmp_path_factory):
-    """The tiny profile's detecting agent (as tests/test_microbot.py trains it)."""
-    import subprocess
-
-    from test_microbot import microbot_bin
-
-    out = tmp_path_factory.mktemp("run")
-    config = ROOT / "crates/experiments/tests/data/tiny.toml"
-    subprocess.run(
-        [microbot_bin(), "train", "--config", str(config), "--kind", "cd", "--seed", "0", "--out", str(out)],
-        check=True, capture_output=True,
-    )
-    return out
-
-
-def test_an_agent_refuses_non_finite_and_misshapen_input(tiny_agent):
-    agent = microbot.load_agent(tiny_agent, "cd-s0")
-    e = microbot.RobotEnv(config=tiny_agent / "config.toml")
+def test_an_agent_refuses_non_finite_and_misshapen_input(tiny_run):
+    agent = microbot.load_agent(tiny_run, "cd-s0")
+    e = microbot.RobotEnv(config=tiny_run / "config.toml")
     obs, _ = e.reset(seed=0)
     a = agent.act(obs)
     _, r, _, _, info = e.step(a)
@@ -156,7 +140,7 @@ def test_an_agent_refuses_non_finite_and_misshapen_input(tiny_agent):
         (lambda: agent.observe(obs, a, NAN, info), ValueError, ["reward", "finite"]),
         (lambda: agent.observe(obs, a, r, None), ValueError, ["info"]),
         (lambda: agent.observe(obs, a, r, {"model_input": [NAN] * 4}), ValueError, ["model_input", "finite"]),
-        (lambda: microbot.load_agent(tiny_agent, "cd-s9"), ValueError, ["job"]),
+        (lambda: microbot.load_agent(tiny_run, "cd-s9"), ValueError, ["job"]),
     ]:
         with pytest.raises(error) as caught:
             call()

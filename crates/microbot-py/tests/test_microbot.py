@@ -8,7 +8,6 @@ target/release/microbot, else target/debug/microbot) for the tests that compare 
 
 from __future__ import annotations
 
-import os
 import pickle
 import subprocess
 import warnings
@@ -20,18 +19,9 @@ import numpy as np
 import pytest
 
 import microbot
+from conftest import microbot_bin
 
 ROOT = Path(__file__).resolve().parents[3]
-
-
-def microbot_bin():
-    env = os.environ.get("MICROBOT_BIN")
-    if env:
-        return env
-    for p in [ROOT / "target/release/microbot", ROOT / "target/debug/microbot"]:
-        if p.exists():
-            return str(p)
-    pytest.skip("no microbot program built")
 
 
 def test_gymnasium_check_env_passes_without_warnings():
@@ -211,18 +201,6 @@ def test_detector_pickles_its_whole_state():
     back = pickle.loads(pickle.dumps(det))
     assert back.context == det.context
     assert np.array_equal(det.run(None, y[70:])[0], back.run(None, y[70:])[0])
-
-
-@pytest.fixture(scope="module")
-def tiny_run(tmp_path_factory):
-    """A detecting agent trained with the tiny profile (crates/experiments/tests/data/tiny.toml)."""
-    out = tmp_path_factory.mktemp("run")
-    config = ROOT / "crates/experiments/tests/data/tiny.toml"
-    subprocess.run(
-        [microbot_bin(), "train", "--config", str(config), "--kind", "cd", "--seed", "0", "--out", str(out)],
-        check=True, capture_output=True,
-    )
-    return out
 
 
 def test_load_agent_acts_and_detects(tiny_run):
