@@ -17,11 +17,115 @@
 //!   of it;
 //! * `section "HEADING"` — the body of the section `## HEADING` (to the next heading of the same
 //!   or a higher level), blank lines at its ends trimmed.
+//!
+//! Where a table is the docs' own arrangement of a run's numbers (the studies' tables, with more
+//! digits than the report prints), a block
+//!
+//! ```text
+//! <!-- numbers-from: docs/results/study-noise/summary.json docs/results/study-noise/REPORT.md -->
+//! …
+//! <!-- /numbers-from -->
+//! ```
+//!
+//! is checked instead of copied: every decimal number in it (`0.016370`, `+72.0`, `−3.1`, `99.92 %`)
+//! must be one of the sources' numbers, or its magnitude, rounded to the digits shown (a
+//! percentage: a fraction of them times 100). Integers (counts, seeds), numbers in scientific notation and numbers in code
+//! spans (`` `ε / 0.047` ``: a formula, not a result) are not checked. It is a check, not a proof:
+//! a number of few digits may also be some other value of the sources.
 
 use std::path::{Path, PathBuf};
 
 const OPEN: &str = "<!-- excerpt: ";
 const CLOSE: &str = "<!-- /excerpt -->";
+const NUMBERS_OPEN: &str = "<!-- numbers-from: ";
+const NUMBERS_CLOSE: &str = "<!-- /numbers-from -->";
+
+/// Every number in `text` (JSON or Markdown), as written.
+pub fn numbers_in(text: &str) -> Vec<f64> {
+    let b = text.as_bytes();
+    let mut out = vec![];
+    let mut i = 0;
+    while i < b.len() {
+        let starts = b[i].is_ascii_digit() || (b[i] == b'-' && b.get(i + 1).is_some_and(u8::is_ascii_digit));
+        if !starts || (i > 0 && (b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'.')) {
+            i += 1;
+            continue;
+        }
+        let mut j = i + 1;
+        while j < b.len()
+            && (b[j].is_ascii_digit()
+                || b[j] == b'.'
+                || b[j] == b'e'
+                || b[j] == b'E'
+                || ((b[j] == b'-' || b[j] == b'+') && matches!(b[j - 1], b'e' | b'E')))
+        {
+            j += 1;
+        }
+        let token = text[i..j].trim_end_matches('.');
+        if let Ok(v) = token.parse::<f64>() {
+            out.push(v);
+        }
+        i = j;
+    }
+    out
+}
+
+/// The decimal numbers of a doc block to check: `(value, decimals, is a percentage, as written)`;
+/// integers, mantissas of scientific notation (`1.8·10⁶`) and numbers in code spans (a formula's
+/// constant, a command's argument) are left out.
+pub fn decimals_in(text: &str) -> Vec<(f64, usize, bool, String)> {
+    let chars: Vec<char> = text.chars().collect();
+    let mut out = vec![];
+    let mut i = 0;
+    let mut code = false;
+    while i < chars.len() {
+        if chars[i] == '`' {
+            code = !code;
+        }
+        if code
+            || !chars[i].is_ascii_digit()
+            || (i > 0 && (chars[i - 1].is_alphanumeric() || chars[i - 1] == '.' || chars[i - 1] == '_'))
+        {
+            i += 1;
+            continue;
+        }
+        let mut j = i;
+        while j < chars.len() && (chars[j].is_ascii_digit() || chars[j] == '.') {
+            j += 1;
+        }
+        let token: String = chars[i..j].iter().collect::<String>().trim_end_matches('.').to_string();
+        let after: String = chars[j..chars.len().min(j + 3)].iter().collect();
+        let (Some(dot), Ok(v)) = (token.find('.'), token.parse::<f64>()) else {
+            i = j;
+            continue;
+        };
+        if after.starts_with('·') || after.starts_with('×') || chars.get(j).is_some_and(|c| c.is_alphabetic()) {
+            i = j;
+            continue;
+        }
+        let negative = i > 0 && matches!(chars[i - 1], '-' | '−');
+        let percent = after.trim_start().starts_with('%');
+        let decimals = token.len() - dot - 1;
+        let written = format!("{}{token}", if negative { "−" } else { "" });
+        out.push((if negative { -v } else { v }, decimals, percent, written));
+        i = j;
+    }
+    out
+}
+
+/// The numbers of `block` that no source number rounds to (see the module documentation).
+pub fn unmatched(block: &str, sources: &[f64]) -> Vec<String> {
+    decimals_in(block)
+        .into_iter()
+        .filter(|(v, decimals, percent, _)| {
+            let half = 0.5 * 10f64.powi(-(*decimals as i32)) * (1.0 + 1e-9);
+            let close = |s: f64| (s - v).abs() <= half;
+            // A difference may be written as a magnitude ("ahead by 2.3" for −2.303).
+            !sources.iter().any(|&s| close(s) || close(-s) || (*percent && (close(100.0 * s) || close(-100.0 * s))))
+        })
+        .map(|(_, _, _, written)| written)
+        .collect()
+}
 
 /// What a block asks for.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -86,10 +190,40 @@ pub fn refresh(
 ) -> Result<(String, Vec<usize>), String> {
     let mut out = String::with_capacity(doc.len());
     let mut changed = vec![];
+    let mut problems = vec![];
     let mut lines = doc.lines().enumerate();
     while let Some((i, line)) = lines.next() {
         out.push_str(line);
         out.push('\n');
+        if let Some(rest) = line.trim_start().strip_prefix(NUMBERS_OPEN) {
+            let paths = rest
+                .trim_end()
+                .strip_suffix("-->")
+                .ok_or_else(|| format!("line {}: the comment does not end with -->", i + 1))?;
+            let mut sources = vec![];
+            for path in paths.split_whitespace() {
+                sources.extend(numbers_in(&read(path)?));
+            }
+            let mut block = vec![];
+            loop {
+                match lines.next() {
+                    Some((_, l)) if l.trim() == NUMBERS_CLOSE => break,
+                    Some((_, l)) => block.push(l),
+                    None => return Err(format!("line {}: the block is not closed by {NUMBERS_CLOSE}", i + 1)),
+                }
+            }
+            let bad = unmatched(&block.join("\n"), &sources);
+            if !bad.is_empty() {
+                problems.push(format!("line {}: not in its sources: {}", i + 1, bad.join(", ")));
+            }
+            for l in block {
+                out.push_str(l);
+                out.push('\n');
+            }
+            out.push_str(NUMBERS_CLOSE);
+            out.push('\n');
+            continue;
+        }
         let Some(rest) = line.trim_start().strip_prefix(OPEN) else { continue };
         let e = parse_open(rest).map_err(|m| format!("line {}: {m}", i + 1))?;
         let mut old = vec![];
@@ -111,6 +245,9 @@ pub fn refresh(
     }
     if !doc.ends_with('\n') {
         out.pop();
+    }
+    if !problems.is_empty() {
+        return Err(problems.join("; "));
     }
     Ok((out, changed))
 }
@@ -204,6 +341,20 @@ mod tests {
         assert_eq!(refresh(bad, read).unwrap_err(), "line 2: unknown selector `word` (line, table or section)");
         let unquoted = "<!-- excerpt: r.md, line x -->\n<!-- /excerpt -->\n";
         assert!(refresh(unquoted, read).unwrap_err().contains("double quotes"));
+    }
+
+    /// A checked block passes when every decimal it shows is a source number rounded to its
+    /// digits (a percentage: a fraction times 100), and names the ones that are not; integers and
+    /// scientific notation are not checked.
+    #[test]
+    fn a_numbers_block_is_checked_against_its_source() {
+        let json = r#"{"a": 0.0163695, "b": -0.00088963, "purity": 0.99921, "n": 30, "x": 1.23e-3}"#;
+        let src = |_: &str| Ok(json.to_string());
+        let good = "x\n<!-- numbers-from: s.json -->\n| 0.016370 | −0.000890 | 99.92 % | 30 | 1.8·10⁶ | 0.00123 | `ε / 0.047` |\n<!-- /numbers-from -->\n";
+        assert_eq!(refresh(good, src).unwrap(), (good.to_string(), vec![]));
+        let bad = good.replace("0.016370", "0.016371").replace("99.92 %", "99.93 %");
+        assert_eq!(refresh(&bad, src).unwrap_err(), "line 2: not in its sources: 0.016371, 99.93");
+        assert_eq!(numbers_in(json), vec![0.0163695, -0.00088963, 0.99921, 30.0, 1.23e-3]);
     }
 
     /// The committed docs agree with the committed results: every excerpt block of the README

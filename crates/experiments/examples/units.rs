@@ -9,8 +9,10 @@
 //! the smallest at which one was missed, prints the scaled `k_BT*`, `Re` and `Pe` of a robot of
 //! 1, 10 and 100 µm arms in water and in a glycerol-like fluid (driven at one arm length per
 //! second, `V_c = L / 1 s`) and the arm lengths at which each fluid's thermal energy crosses the
-//! breakdown, and draws `k_BT*` against `L` with the breakdown band.
+//! breakdown, writes the same text to `OUT.md` beside the figure (docs/units.md excerpts its
+//! tables: `cargo xtask docs`), and draws `k_BT*` against `L` with the breakdown band.
 
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use experiments::plot::{self, register_font, sci, tick};
@@ -61,18 +63,21 @@ fn run() -> Result<(), String> {
     rows.sort_by(|a, b| a.kt.total_cmp(&b.kt));
     let first_missed = rows.iter().find(|r| r.missed > 0).map(|r| r.kt).ok_or("no noise level missed a switch")?;
     let last_clean = rows.iter().filter(|r| r.missed == 0 && r.kt < first_missed).map(|r| r.kt).fold(0.0, f64::max);
-    println!(
+    // Writing into a String cannot fail.
+    let mut text = String::new();
+    let _ = writeln!(
+        text,
         "breakdown: every switch detected at k_BT* = {}, switches missed from {}",
         sci(last_clean),
         sci(first_missed)
     );
-    println!("\n| fluid | L | μL²V_c (J) | k_BT* | Re | Pe (one sphere) |");
-    println!("|---|---|---|---|---|---|");
+    let _ = writeln!(text, "\n| fluid | L | μL²V_c (J) | k_BT* | Re | Pe (one sphere) |\n|---|---|---|---|---|---|");
     for (fluid, _) in FLUIDS {
         for l_um in [1.0, 10.0, 100.0] {
             let l = l_um * 1e-6;
             let sc = Scales::new(fluid, l, RATE * l).map_err(|e| e.to_string())?;
-            println!(
+            let _ = writeln!(
+                text,
                 "| {} | {l_um} µm | {} | {} | {} | {} |",
                 fluid.name,
                 tick(&sc.energy_unit()),
@@ -82,15 +87,26 @@ fn run() -> Result<(), String> {
             );
         }
     }
-    println!("\n| fluid | L where k_BT* = {} | L where k_BT* = {} |", sci(last_clean), sci(first_missed));
-    println!("|---|---|---|");
+    let _ = writeln!(
+        text,
+        "\n| fluid | L where k_BT* = {} | L where k_BT* = {} |\n|---|---|---|",
+        sci(last_clean),
+        sci(first_missed)
+    );
     for (fluid, _) in FLUIDS {
         let um = |kt: f64| Scales::arm_length_at(fluid, RATE, kt) * 1e6;
-        println!("| {} | {:.0} µm | {:.0} µm |", fluid.name, um(last_clean), um(first_missed));
+        let _ = writeln!(text, "| {} | {:.0} µm | {:.0} µm |", fluid.name, um(last_clean), um(first_missed));
     }
-    println!("\nfriction number Fc*/(6πR*) of the paper's substrate (Fc* = 1): {:.3}", friction_number(1.0, RADIUS));
+    let _ = writeln!(
+        text,
+        "\nfriction number Fc*/(6πR*) of the paper's substrate (Fc* = 1): {:.3}",
+        friction_number(1.0, RADIUS)
+    );
+    print!("{text}");
+    let md = out.with_extension("md");
+    experiments::fsio::write_atomic(&md, text.as_bytes()).map_err(|e| e.to_string())?;
     draw(out, last_clean, first_missed).map_err(|e| e.to_string())?;
-    println!("wrote {}", out.display());
+    println!("wrote {} and {}", out.display(), md.display());
     Ok(())
 }
 
