@@ -182,6 +182,23 @@ pub fn select(e: &Excerpt, text: &str) -> Result<String, String> {
     }
 }
 
+/// The lines of a block opened at line index `open`, up to its closing comment `close`.
+fn body<'a>(
+    lines: &mut impl Iterator<Item = (usize, &'a str)>,
+    close: &str,
+    open: usize,
+    what: &str,
+) -> Result<Vec<&'a str>, String> {
+    let mut block = vec![];
+    loop {
+        match lines.next() {
+            Some((_, l)) if l.trim() == close => return Ok(block),
+            Some((_, l)) => block.push(l),
+            None => return Err(format!("line {}: the {what} is not closed by {close}", open + 1)),
+        }
+    }
+}
+
 /// `doc` with every block's content replaced by what its source gives (`read` reads a source
 /// path); the list of blocks whose content changed, by their opening line number.
 pub fn refresh(
@@ -204,14 +221,7 @@ pub fn refresh(
             for path in paths.split_whitespace() {
                 sources.extend(numbers_in(&read(path)?));
             }
-            let mut block = vec![];
-            loop {
-                match lines.next() {
-                    Some((_, l)) if l.trim() == NUMBERS_CLOSE => break,
-                    Some((_, l)) => block.push(l),
-                    None => return Err(format!("line {}: the block is not closed by {NUMBERS_CLOSE}", i + 1)),
-                }
-            }
+            let block = body(&mut lines, NUMBERS_CLOSE, i, "block")?;
             let bad = unmatched(&block.join("\n"), &sources);
             if !bad.is_empty() {
                 problems.push(format!("line {}: not in its sources: {}", i + 1, bad.join(", ")));
@@ -226,14 +236,7 @@ pub fn refresh(
         }
         let Some(rest) = line.trim_start().strip_prefix(OPEN) else { continue };
         let e = parse_open(rest).map_err(|m| format!("line {}: {m}", i + 1))?;
-        let mut old = vec![];
-        loop {
-            match lines.next() {
-                Some((_, l)) if l.trim() == CLOSE => break,
-                Some((_, l)) => old.push(l),
-                None => return Err(format!("line {}: the excerpt is not closed by {CLOSE}", i + 1)),
-            }
-        }
+        let old = body(&mut lines, CLOSE, i, "excerpt")?;
         let new = select(&e, &read(&e.source)?).map_err(|m| format!("line {}: {m}", i + 1))?;
         if old.join("\n") != new {
             changed.push(i + 1);
