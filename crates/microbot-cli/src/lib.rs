@@ -249,7 +249,7 @@ pub fn init_tracing(quiet_on_terminal: bool) {
 
 /// The test named `name` in `exp` (an error listing the tests otherwise).
 pub fn find_test<'a>(exp: &'a Experiment, name: &str) -> anyhow::Result<&'a TestDef> {
-    exp.tests().iter().find(|t| t.name == name).with_context(|| {
+    exp.test(name).with_context(|| {
         let known: Vec<&str> = exp.tests().iter().map(|t| t.name.as_str()).collect();
         format!("--test {}: the configuration's tests are {}", abbreviated(name), known.join(", "))
     })

@@ -150,42 +150,48 @@ impl Robot {
             return Err(value_error(format!("num_envs: must be in 1..=1048576, got {num_envs}")));
         }
         let exp = experiment(config.as_deref(), spheres, kt)?;
-        let test = match test {
-            Some(_) if medium.is_some() || schedule.is_some() => {
+        let segments = |segments: Vec<(String, u64)>| -> PyResult<Schedule> {
+            if segments.is_empty() {
+                return Err(value_error("schedule: at least one (medium, steps) segment"));
+            }
+            let mut out = Vec::with_capacity(segments.len());
+            for (name, steps) in segments {
+                if steps == 0 {
+                    return Err(value_error(format!("schedule: segment {name:?} has 0 steps")));
+                }
+                out.push((medium_index(&exp, &name, "schedule")?, steps));
+            }
+            Ok(Schedule::Segments { segments: out })
+        };
+        // A test brings its schedule, its start, an episode that never ends and its own seed.
+        let (schedule, episode_steps, start_x, test_seed) = match (test, medium, schedule) {
+            (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
                 return Err(value_error("test: give a test, a medium or a schedule, not two of them"));
             }
-            Some(name) => Some(exp.tests().iter().find(|t| t.name == name).cloned().ok_or_else(|| {
-                let known: Vec<&str> = exp.tests().iter().map(|t| t.name.as_str()).collect();
-                value_error(format!("test: unknown test {name:?}; the configuration's tests are {}", known.join(", ")))
-            })?),
-            None => None,
-        };
-        let schedule = match (medium, schedule) {
-            _ if test.is_some() => test.as_ref().map(|t| t.schedule.clone()).expect("a test"),
-            (Some(_), Some(_)) => return Err(value_error("medium, schedule: give one of them, not both")),
-            (_, Some(segments)) => {
-                if segments.is_empty() {
-                    return Err(value_error("schedule: at least one (medium, steps) segment"));
-                }
-                let mut out = Vec::with_capacity(segments.len());
-                for (name, steps) in segments {
-                    if steps == 0 {
-                        return Err(value_error(format!("schedule: segment {name:?} has 0 steps")));
-                    }
-                    out.push((medium_index(&exp, &name, "schedule")?, steps));
-                }
-                Schedule::Segments { segments: out }
+            (Some(name), None, None) => {
+                let t = exp.test(&name).ok_or_else(|| {
+                    let known: Vec<&str> = exp.tests().iter().map(|t| t.name.as_str()).collect();
+                    value_error(format!(
+                        "test: unknown test {name:?}; the configuration's tests are {}",
+                        known.join(", ")
+                    ))
+                })?;
+                let seed = experiments::agent::test_start(&exp);
+                (t.schedule.clone(), u64::MAX, exp.config().evaluation.start_x, Some(seed))
             }
-            (Some(name), None) => Schedule::Fixed { medium: medium_index(&exp, &name, "medium")? },
-            (None, None) => Schedule::Fixed { medium: exp.cycle()[0] },
+            (None, Some(_), Some(_)) => return Err(value_error("medium, schedule: give one of them, not both")),
+            (None, None, Some(s)) => (segments(s)?, exp.config().training.episode_steps, 0.0, None),
+            (None, m, None) => {
+                let medium = match m {
+                    Some(name) => medium_index(&exp, &name, "medium")?,
+                    None => exp.cycle()[0],
+                };
+                (Schedule::Fixed { medium }, exp.config().training.episode_steps, 0.0, None)
+            }
         };
         let arms = exp.arms();
         let placeholder = RobotEnv::new(exp.params(), exp.media(), arms, 1, 1, Schedule::Fixed { medium: 0 }, 0)
             .map_err(value_error)?;
-        let (episode_steps, start_x, test_seed) = match &test {
-            Some(_) => (u64::MAX, exp.config().evaluation.start_x, Some(experiments::agent::test_start(&exp))),
-            None => (exp.config().training.episode_steps, 0.0, None),
-        };
         let mut robot = Self {
             exp,
             schedule,
@@ -214,7 +220,8 @@ impl Robot {
 
     /// One step of every robot with `actions` (`num_envs × arms` float32 bytes; the physics clips
     /// rates to `±rate_max` and lengths to their bounds; the Python classes refuse non-finite
-    /// actions before they get here, and a non-finite value that does holds its arm still). Returns `(obs, rewards, truncated, final_obs)`: the next observations (after an
+    /// actions before they get here, and a non-finite value that does holds its arm still).
+    /// Returns `(obs, rewards, truncated, final_obs)`: the next observations (after an
     /// episode's end, the next episode's first: same-step autoreset), the rewards (float64 bytes),
     /// whether each episode ended at this step (bytes of 0/1), and the last observation of each
     /// episode that ended (rows of the others are undefined).

@@ -72,6 +72,16 @@ impl Experiment {
     pub fn tests(&self) -> &[TestDef] {
         &self.tests
     }
+    /// The test named `name` (`[[evaluation.tests]]`), if there is one.
+    ///
+    /// ```
+    /// let exp = experiments::ExperimentConfig::default().check().unwrap();
+    /// assert_eq!(exp.test("fig4b").map(|t| t.name.as_str()), Some("fig4b"));
+    /// assert!(exp.test("fig9").is_none());
+    /// ```
+    pub fn test(&self, name: &str) -> Option<&TestDef> {
+        self.tests.iter().find(|t| t.name == name)
+    }
     /// The checked PPO configuration of every learner (each gets its own seed).
     pub fn ppo(&self) -> &PpoValidParams {
         &self.ppo
