@@ -108,13 +108,13 @@ class RobotEnv(gym.Env):
 
     def reset(self, *, seed=None, options=None):
         if seed is not None:
-            _checks.integer("seed", seed)
+            seed = _checks.integer("seed", seed)
         super().reset(seed=seed)
         # Every stream of the core (initial arm lengths, Brownian noise) restarts from a seed:
         # the one given, else the next draw of the generator the first reset seeded, so a run of
         # resets is deterministic too.
         if seed is not None:
-            s = _checks.integer("seed", seed)
+            s = seed
         elif self._core.test_seed is not None:
             s = self._core.test_seed
         else:
@@ -123,7 +123,7 @@ class RobotEnv(gym.Env):
         return self._obs.copy(), self._info()
 
     def step(self, action):
-        a = _checks.array("action", action, (self._core.arms,), np.float32, "the arm rates, one per arm in [-1, 1]")
+        a = _checks.array("action", action, (self._core.arms,), np.float32, "arm rates (one per arm, in [-1, 1])")
         a = a * np.float32(self._core.rate_max)
         obs, rew, trunc, final = self._core.step(a.tobytes())
         truncated = bool(trunc[0])
@@ -172,7 +172,7 @@ class RobotVectorEnv(gym.vector.VectorEnv):
         return self._obs.copy(), {}
 
     def step(self, actions):
-        a = _checks.array("actions", actions, self._shape, np.float32, "the arm rates of every robot, in [-1, 1]")
+        a = _checks.array("actions", actions, self._shape, np.float32, "arm rates (one per arm of every robot, in [-1, 1])")
         a = np.ascontiguousarray(a * np.float32(self._core.rate_max))
         obs, rew, trunc, final = self._core.step(a.tobytes())
         self._obs = np.frombuffer(obs, dtype=np.float32).reshape(self._shape).copy()
@@ -243,6 +243,7 @@ class Detector:
         except (TypeError, ValueError) as e:
             raise TypeError(f"params: every value must be a number, a bool, a list or None ({e})") from None
         self._core = _core.Detector(self._inputs, self._outputs, degree, text)
+        self._built = f"the detector was built with inputs={self._inputs}, outputs={self._outputs}"
 
     @classmethod
     def _restore(cls, state):
@@ -255,6 +256,7 @@ class Detector:
             raise ValueError(f"state: not a saved detector ({e})") from None
         saved = json.loads(state)["spec"]
         self._inputs, self._outputs = saved["inputs"], saved["outputs"]
+        self._built = f"the detector was built with inputs={self._inputs}, outputs={self._outputs}"
         return self
 
     def __reduce__(self):
@@ -263,16 +265,15 @@ class Detector:
     def observe(self, x, y):
         """One transition; returns ``(event, context, change_at)``, event ``"none"``,
         ``"switch"`` or ``"new"`` (context and change_at are None without an event)."""
-        built = f"the detector was built with inputs={self._inputs}, outputs={self._outputs}"
-        x = _checks.array("x", x, (self._inputs,), np.float64, f"{self._inputs} inputs ({built})")
-        y = _checks.array("y", y, (self._outputs,), np.float64, f"{self._outputs} targets ({built})")
+        x = _checks.array("x", x, (self._inputs,), np.float64, "inputs", self._built)
+        y = _checks.array("y", y, (self._outputs,), np.float64, "targets", self._built)
         return self._core.observe(x.tolist(), y.tolist())
 
     def run(self, X, Y):
         """A whole stream: ``X`` of shape (n, inputs) (or None without inputs), ``Y`` (n, outputs)
         or (n,). Returns ``(contexts, events)``: the context after each row and the event codes
         (0 none, 1 switch, 2 new)."""
-        built = f"the detector was built with inputs={self._inputs}, outputs={self._outputs}"
+        built = self._built
         Y = _checks.matrix("Y", Y, self._outputs, "targets", built)
         n = len(Y)
         if X is None:
@@ -336,7 +337,8 @@ class Agent:
             raise ValueError("info: pass the info dict env.step returned (it carries model_input)")
         o = _finite_row("obs", obs, np.float32, "the arm lengths").tolist()
         a = _finite_row("action", action, np.float32, "the arm rates").tolist()
-        x = _finite_row("info['model_input']", info["model_input"], np.float64, "lengths and applied rates").tolist()
+        # Its length and finiteness are the compiled core's to check (naming info's model_input).
+        x = np.asarray(info["model_input"], dtype=np.float64).ravel().tolist()
         return self._core.observe(o, a, _checks.real("reward", reward), x)
 
     @property

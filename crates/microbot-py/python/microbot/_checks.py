@@ -32,16 +32,18 @@ def real(name, value):
     return v
 
 
-def array(name, value, shape, dtype, what):
+def array(name, value, shape, dtype, what, built=None):
     """``value`` as a finite array of ``shape`` (reshaped from any array of as many values);
-    ``what`` says what the values are (``"the arm rates"``)."""
+    ``what`` says what the values are (``"the arm rates"``), ``built`` (if given) what the shape
+    comes from. The messages are only composed on a refusal."""
     try:
         a = np.asarray(value, dtype=dtype)
     except (TypeError, ValueError) as e:
         raise TypeError(f"{name}: expected {what} as numbers, got {type(value).__name__} ({e})") from None
     size = int(np.prod(shape))
     if a.size != size:
-        raise ValueError(f"{name}: expected {what}, shape {tuple(shape)}; got shape {a.shape}")
+        because = f" ({built})" if built else ""
+        raise ValueError(f"{name}: expected {size} {what}{because}, shape {tuple(shape)}; got shape {a.shape}")
     if not np.all(np.isfinite(a)):
         bad = np.flatnonzero(~np.isfinite(a.ravel()))
         raise ValueError(
