@@ -20,10 +20,17 @@ struct Checkpoint {
 const FORMAT: &str = "microbot-rl ppo checkpoint v1";
 
 impl Ppo {
-    /// Save the whole learner (weights, optimiser, RNG, normaliser, counters, the rollout it will
-    /// continue from) to `path`, atomically (a temporary `<path>.tmp<pid>-<n>` unique to this
-    /// writer, then a rename).
-    pub fn save(&self, path: &Path) -> Result<(), RlError> {
+    /// The whole learner (weights, optimiser, RNG, normaliser, counters, the rollout it will
+    /// continue from) as one JSON text, what [`Ppo::save`] writes and [`Ppo::from_json`] reads.
+    ///
+    /// ```
+    /// use microbot_rl::{Ppo, PpoParams};
+    /// let ppo = Ppo::new(PpoParams { seed: 3, ..PpoParams::default() }.check().unwrap(), 2, 1).unwrap();
+    /// let back = Ppo::from_json(&ppo.to_json()).unwrap();
+    /// assert_eq!(back.parameters(), ppo.parameters());
+    /// assert!(Ppo::from_json("{}").unwrap_err().to_string().contains("corrupt"));
+    /// ```
+    pub fn to_json(&self) -> String {
         let ck = Checkpoint {
             format: FORMAT.into(),
             config: self.cfg.clone(),
@@ -31,8 +38,21 @@ impl Ppo {
             act_dim: self.act_dim,
             state: self.state.clone(),
         };
+        // Plain data (numbers, strings, vectors): serialisation cannot fail.
+        serde_json::to_string(&ck).expect("a checkpoint serialises")
+    }
+
+    /// A learner from [`Ppo::to_json`]'s text; a corrupt or mismatched text is an error naming
+    /// the problem (the path reads `<memory>`).
+    pub fn from_json(text: &str) -> Result<Self, RlError> {
+        Self::from_checkpoint(text.as_bytes(), "<memory>")
+    }
+
+    /// Save the whole learner ([`Ppo::to_json`]) to `path`, atomically (a temporary
+    /// `<path>.tmp<pid>-<n>` unique to this writer, then a rename).
+    pub fn save(&self, path: &Path) -> Result<(), RlError> {
         let err = |m: String| RlError::Checkpoint { path: path.display().to_string(), message: m };
-        let text = serde_json::to_vec(&ck).map_err(|e| err(e.to_string()))?;
+        let text = self.to_json();
         // A temporary unique to this writer (process and call), in the same folder.
         static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
         let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
@@ -46,9 +66,14 @@ impl Ppo {
     /// Load a learner saved by [`Ppo::save`]; a corrupt or mismatched file is an error naming
     /// the problem.
     pub fn load(path: &Path) -> Result<Self, RlError> {
-        let err = |m: String| RlError::Checkpoint { path: path.display().to_string(), message: m };
-        let bytes = std::fs::read(path).map_err(|e| err(e.to_string()))?;
-        let ck: Checkpoint = serde_json::from_slice(&bytes).map_err(|e| err(format!("corrupt file: {e}")))?;
+        let bytes = std::fs::read(path)
+            .map_err(|e| RlError::Checkpoint { path: path.display().to_string(), message: e.to_string() })?;
+        Self::from_checkpoint(&bytes, &path.display().to_string())
+    }
+
+    fn from_checkpoint(bytes: &[u8], path: &str) -> Result<Self, RlError> {
+        let err = |m: String| RlError::Checkpoint { path: path.to_string(), message: m };
+        let ck: Checkpoint = serde_json::from_slice(bytes).map_err(|e| err(format!("corrupt file: {e}")))?;
         if ck.format != FORMAT {
             return Err(err(format!("unknown format `{}` (expected `{FORMAT}`)", ck.format)));
         }
