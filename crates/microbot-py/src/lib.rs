@@ -20,6 +20,8 @@
 //! Every error reaches Python as `ValueError` with the message the Rust crate gave (naming the
 //! argument or the configuration key); nothing panics across the boundary on user input.
 
+mod contextual;
+
 use std::path::PathBuf;
 
 use context_detect::{
@@ -39,16 +41,24 @@ use pyo3::types::PyBytes;
 /// The paper's profile, the default configuration.
 const PAPER: &str = include_str!("../../../configs/paper.toml");
 
-fn value_error(e: impl std::fmt::Display) -> PyErr {
+pub(crate) fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
 /// `f32` values from little-endian bytes (`numpy.ndarray.tobytes()` of a float32 array).
-fn f32s(bytes: &[u8], expected: usize, what: &str) -> PyResult<Vec<f32>> {
+pub(crate) fn f32s(bytes: &[u8], expected: usize, what: &str) -> PyResult<Vec<f32>> {
     if bytes.len() != 4 * expected {
         return Err(value_error(format!("{what}: expected {expected} float32 values, got {} bytes", bytes.len())));
     }
     Ok(bytes.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect())
+}
+
+/// `f64` values from little-endian bytes (`numpy.ndarray.tobytes()` of a float64 array).
+pub(crate) fn f64s(bytes: &[u8], expected: usize, what: &str) -> PyResult<Vec<f64>> {
+    if bytes.len() != 8 * expected {
+        return Err(value_error(format!("{what}: expected {expected} float64 values, got {} bytes", bytes.len())));
+    }
+    Ok(bytes.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("chunks of 8"))).collect())
 }
 
 fn f32_bytes(v: &[f32]) -> Vec<u8> {
@@ -353,7 +363,7 @@ pub struct Detector {
     det: McDetector<LinearGaussian>,
 }
 
-fn event_tuple(e: Event) -> (&'static str, Option<usize>, Option<u64>) {
+pub(crate) fn event_tuple(e: Event) -> (&'static str, Option<usize>, Option<u64>) {
     match e {
         Event::Stay => ("none", None, None),
         Event::Switched { to, change_at, .. } => ("switch", Some(to), Some(change_at)),
@@ -549,11 +559,29 @@ impl Agent {
     }
 }
 
+/// The paired comparison of `a` against `b` (`experiments::stats::Paired`): the differences
+/// `a − b`, their mean, the 95 % Student-t interval (`None` under two pairs) and the verdict
+/// (`ahead`, `behind`, `tie`, `undetermined`).
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn paired(a: Vec<f64>, b: Vec<f64>) -> PyResult<(Vec<f64>, f64, Option<(f64, f64)>, &'static str)> {
+    if a.len() != b.len() {
+        return Err(value_error(format!("a, b: expected as many values each, got {} and {}", a.len(), b.len())));
+    }
+    if a.iter().chain(&b).any(|v| !v.is_finite()) {
+        return Err(value_error("a, b: must be finite"));
+    }
+    let p = experiments::stats::Paired::of(&a, &b);
+    Ok((p.differences, p.mean, p.ci95, p.verdict.word()))
+}
+
 /// The compiled core of `microbot`.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Robot>()?;
     m.add_class::<Detector>()?;
     m.add_class::<Agent>()?;
+    m.add_class::<contextual::Contextual>()?;
+    m.add_function(wrap_pyfunction!(paired, m)?)?;
     Ok(())
 }

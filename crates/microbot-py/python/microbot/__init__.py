@@ -13,6 +13,8 @@ One set of Rust code behind thin Python classes (the compiled core is ``microbot
   autoreset). :func:`microbot.sb3.RobotVecEnv` is the same for Stable-Baselines3.
 * :class:`Detector` — the MCUSUM change-point detector (``context-detect``) on numpy streams.
 * :func:`load_agent` — a trained agent of a ``cargo xtask reproduce`` run folder.
+* :class:`ContextualPPO` — the paper's method (PPO with context detection) on any Gymnasium
+  environment with Box spaces; :class:`Switching` makes one non-stationary without telling.
 """
 
 from __future__ import annotations
@@ -25,8 +27,19 @@ import numpy as np
 from gymnasium import spaces
 
 from . import _checks, _core
+from .contextual import ContextualPPO, Switching
 
-__all__ = ["RobotEnv", "RobotVectorEnv", "Detector", "load_agent", "Agent"]
+
+def paired(a, b):
+    """The paired comparison of ``a`` against ``b`` (one value per seed, same order), as the
+    project's reports make it: ``(differences, mean, (lo, hi) or None, verdict)`` with the 95 %
+    Student-t interval of the mean difference and ``verdict`` one of ``ahead``, ``behind``,
+    ``tie`` (the interval holds 0) and ``undetermined`` (fewer than two pairs)."""
+    a = np.asarray(a, dtype=np.float64).ravel()
+    b = np.asarray(b, dtype=np.float64).ravel()
+    return _core.paired(a.tolist(), b.tolist())
+
+__all__ = ["RobotEnv", "RobotVectorEnv", "Detector", "load_agent", "Agent", "ContextualPPO", "Switching", "paired"]
 
 _MAX_SEED = 2**63 - 1
 
