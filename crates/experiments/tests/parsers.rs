@@ -1,10 +1,11 @@
 //! The parsers of user input never panic, whatever they are fed: random text as a configuration
 //! file, a job name, a model label or a shard; and random
 //! configurations — the paper's file with random values put in random places — through parsing
-//! *and* validation. What they accept satisfies the documented bounds.
+//! *and* validation. What they accept satisfies the documented bounds. And the shipped profiles
+//! parse, validate and are what they say; bad configurations are refused with the key named.
 
 use experiments::config::{ExperimentConfig, limits};
-use experiments::jobs::Job;
+use experiments::jobs::{AgentKind, Job};
 use experiments::reproduce::Shard;
 use experiments::world::PartialModelKind;
 use proptest::prelude::*;
@@ -97,5 +98,143 @@ proptest! {
         if let Ok(s) = text.parse::<Shard>() {
             prop_assert!(1 <= s.index && s.index <= s.count);
         }
+    }
+}
+
+/// The shipped profiles parse, validate and say what they are.
+#[test]
+fn shipped_profiles_are_valid() {
+    let paper = ExperimentConfig::from_toml(include_str!("../../../configs/paper.toml")).unwrap();
+    paper.check().unwrap();
+    let t = paper.training;
+    // The paper's scale: 5 seeds × 2·10⁴ episodes of 100 steps, switch every 100 episodes,
+    // an update every 20 episodes, γ = 0.99.
+    assert_eq!(
+        (paper.run.seeds, t.episodes, t.episode_steps, t.switch_every_episodes, t.update_every),
+        (5, 20_000, 100, 100, 2000)
+    );
+    assert_eq!(paper.ppo.gamma, 0.99);
+    assert!(!paper.run.smoke);
+    let quick = ExperimentConfig::from_toml(include_str!("../../../configs/quick.toml")).unwrap();
+    quick.check().unwrap();
+    assert!(quick.run.smoke && quick.run.seeds == 1 && quick.training.episodes < 10_000);
+    // The studies (docs/studies.md): valid, three media and three specialists in the first, a
+    // study on the trained agents in the others.
+    for (text, study) in [
+        (include_str!("../../../configs/study-three-media.toml"), false),
+        (include_str!("../../../configs/study-crossing.toml"), true),
+        (include_str!("../../../configs/study-noise.toml"), true),
+        (include_str!("../../../configs/study-similar.toml"), true),
+        (include_str!("../../../configs/study-noise-learn.toml"), true),
+        (include_str!("../../../configs/study-unseen-medium.toml"), true),
+        (include_str!("../../../configs/study-constants.toml"), true),
+        (include_str!("../../../configs/study-constants-noise.toml"), true),
+        (include_str!("../../../configs/study-noise-eps1e-8.toml"), true),
+        (include_str!("../../../configs/study-noise-eps1e-4.toml"), true),
+        (include_str!("../../../configs/study-similar-kappa1.toml"), true),
+        (include_str!("../../../configs/study-similar-kappa4.toml"), true),
+        (include_str!("../../../configs/study-noise-kappa4.toml"), true),
+        (include_str!("../../../configs/study-similar-eps1e-4.toml"), true),
+        (include_str!("../../../configs/study-noise-trained-2e-5.toml"), true),
+        (include_str!("../../../configs/study-noise-trained-5e-5.toml"), true),
+        (include_str!("../../../configs/study-noise-trained-1e-4.toml"), true),
+    ] {
+        let cfg = ExperimentConfig::from_toml(text).unwrap();
+        let exp = cfg.check().unwrap_or_else(|e| panic!("{}: {e}", cfg.run.label));
+        assert_eq!(cfg.study.is_some(), study, "{}", cfg.run.label);
+        if !study {
+            // cd, three specialists, single and oracle.
+            assert_eq!(AgentKind::all(&exp).len(), 6);
+        }
+    }
+    // The constants study shares the paper's jobs: the same configuration but for its label
+    // and its study (what a job file is keyed by), so --agents-from finds the paper's agents.
+    let constants = ExperimentConfig::from_toml(include_str!("../../../configs/study-constants.toml")).unwrap();
+    let strip = |mut c: ExperimentConfig| {
+        c.run.label.clear();
+        c.study = None;
+        c
+    };
+    assert_eq!(strip(constants), strip(paper_again()));
+    let noisy = ExperimentConfig::from_toml(include_str!("../../../configs/study-constants-noise.toml")).unwrap();
+    assert_eq!(strip(noisy), strip(paper_again()));
+    // The learning noise study trains the noise study's agents: the same but for the test's
+    // `learn`.
+    let (noise, mut learn) = (
+        ExperimentConfig::from_toml(include_str!("../../../configs/study-noise.toml")).unwrap(),
+        ExperimentConfig::from_toml(include_str!("../../../configs/study-noise-learn.toml")).unwrap(),
+    );
+    // The retuned noise and similar studies drive the agents of their base studies.
+    for (text, base) in [
+        (include_str!("../../../configs/study-noise-eps1e-8.toml"), include_str!("../../../configs/study-noise.toml")),
+        (include_str!("../../../configs/study-noise-eps1e-4.toml"), include_str!("../../../configs/study-noise.toml")),
+        (
+            include_str!("../../../configs/study-similar-kappa1.toml"),
+            include_str!("../../../configs/study-similar.toml"),
+        ),
+        (
+            include_str!("../../../configs/study-similar-kappa4.toml"),
+            include_str!("../../../configs/study-similar.toml"),
+        ),
+        (include_str!("../../../configs/study-noise-kappa4.toml"), include_str!("../../../configs/study-noise.toml")),
+        (
+            include_str!("../../../configs/study-similar-eps1e-4.toml"),
+            include_str!("../../../configs/study-similar.toml"),
+        ),
+    ] {
+        let (a, b) = (ExperimentConfig::from_toml(text).unwrap(), ExperimentConfig::from_toml(base).unwrap());
+        assert_eq!(strip(a), strip(b));
+    }
+    assert_eq!(learn.evaluation.tests[0].learn, Some(true));
+    learn.evaluation.tests[0].learn = None;
+    assert_eq!(strip(learn), strip(noise));
+}
+
+fn paper_again() -> ExperimentConfig {
+    ExperimentConfig::from_toml(include_str!("../../../configs/paper.toml")).unwrap()
+}
+
+/// Unknown keys and out-of-range values are rejected with the key named.
+#[test]
+fn bad_configurations_name_the_key() {
+    let unknown = ExperimentConfig::from_toml("[evaluation]\nstepz = 3\n").unwrap_err().to_string();
+    assert!(unknown.contains("stepz") && unknown.contains("line 2"), "{unknown}");
+    let cases = [
+        ("[run]\nseeds = 0\n", "run.seeds"),
+        ("[training]\nupdate_every = 1\n", "training.update_every"),
+        (
+            "[[evaluation.tests]]\nname = \"t\"\ntitle = \"t\"\nschedule = { kind = \"cycle\", segments = [[\"honey\", 9]] }\n",
+            "evaluation.tests[0].schedule.segments[0]: no medium named `honey`",
+        ),
+        ("[training]\ncycle = [\"viscous\", \"lava\"]\n", "training.cycle[1]: no medium named `lava`"),
+        ("[[media]]\nname = \"a\"\nkind = \"friction\"\ncoefficients = [1.0, -2.0, 1.0]\n", "media[0] (a)"),
+        ("[[media]]\nname = \"a\"\nkind = \"viscous\"\ncontacts = [\"fluid\"]\n", "media[0].contacts: not used"),
+        ("[[media]]\nname = \"a\"\nkind = \"mixed\"\n", "media[0].contacts"),
+        ("[[media]]\nname = \"a b\"\nkind = \"viscous\"\n", "media[0].name"),
+        (
+            "[[media]]\nname = \"a\"\nkind = \"viscous\"\n[[media]]\nname = \"a\"\nkind = \"viscous\"\n",
+            "media[1].name: `a` is defined twice",
+        ),
+        (
+            "[[media]]\nname = \"s\"\nkind = \"interface\"\nboundaries = [1.0, 0.0]\nregions = [\"fluid\", \"substrate\", \"fluid\"]\n",
+            "boundaries",
+        ),
+        ("[[media]]\nname = \"v\"\nkind = \"viscous\"\nkt = -1.0\n", "media[0].kt"),
+        ("spheres = 2\n", "spheres: must be in 3..="),
+        ("[ppo]\ngamma = 2.0\n", "gamma"),
+        ("[robot]\ndt = -1.0\n", "dt"),
+        ("[detection.detector]\nkappa = -1.0\n", "kappa"),
+        // Sizes beyond the documented limits are refused before any work starts.
+        ("[run]\nseeds = 100000000000000\n", "run.seeds: at most 1000"),
+        ("[run]\nthreads = 100000\n", "run.threads: at most 256"),
+        ("[evaluation]\nscore_states = 1000000000\n", "evaluation.score_states: at most 100000"),
+        ("[ppo]\nactor_hidden = [1000000000]\n", "actor_hidden"),
+        ("[detection.ensemble]\nmembers = 0\n", "detection.ensemble"),
+        ("[detection.partial_model]\nkind = \"polynomial\"\ndegree = 9\n", "detection.partial_model.degree"),
+        ("[detection]\nablation = [{ kind = \"ensemble\" }]\n", "detection.ablation[0]"),
+    ];
+    for (text, key) in cases {
+        let err = ExperimentConfig::from_toml(text).unwrap().check().unwrap_err().to_string();
+        assert!(err.contains(key), "{text:?} → {err}");
     }
 }
