@@ -203,23 +203,6 @@ class RobotVectorEnv(gym.vector.VectorEnv):
         return self._obs.copy(), rewards, np.zeros(self.num_envs, dtype=bool), truncated, info
 
 
-# The kinds of context_detect::DetectorParams' fields ("?": None allowed).
-_PARAM_KINDS = {
-    "threshold": "real",
-    "kappa": "real",
-    "sigma_max": "real",
-    "min_samples": "int",
-    "density_floor": "real?",
-    "variance_epsilon": "real",
-    "standardise": "bool",
-    "forget_on_switch": "int",
-    "forget_after_change": "bool",
-    "hold_while_suspect": "bool",
-    "likelihood_on": "list?",
-    "max_contexts": "int?",
-}
-
-
 class Detector:
     """The MCUSUM change-point detector with a linear-Gaussian partial model per context.
 
@@ -240,7 +223,7 @@ class Detector:
             # Checked here by kind, so that a refusal names the parameter (JSON has no NaN, and
             # the parser would say where in a JSON text it stopped, not which value was wrong);
             # ranges and unknown names are the compiled detector's to refuse.
-            kind = _PARAM_KINDS.get(name)
+            kind = _checks.DETECTOR_KINDS.get(name)
             if kind == "real" or (kind == "real?" and value is not None):
                 params[name] = _checks.real(name, value)
             elif kind == "int" or (kind == "int?" and value is not None):

@@ -11,6 +11,24 @@ import numpy as np
 
 U64_MAX = 2**64 - 1
 
+# The kinds of context_detect::DetectorParams' fields ("?": None allowed), for the checks of
+# ``Detector`` and ``ContextualPPO(detector=…)``: a value of the wrong kind is refused here, by
+# name; ranges are the compiled detector's to refuse.
+DETECTOR_KINDS = {
+    "threshold": "real",
+    "kappa": "real",
+    "sigma_max": "real",
+    "min_samples": "int",
+    "density_floor": "real?",
+    "variance_epsilon": "real",
+    "standardise": "bool",
+    "forget_on_switch": "int",
+    "forget_after_change": "bool",
+    "hold_while_suspect": "bool",
+    "likelihood_on": "list?",
+    "max_contexts": "int?",
+}
+
 
 def integer(name, value, lo=0, hi=U64_MAX):
     """``value`` as an ``int`` in ``lo..=hi`` (a bool is not an integer here)."""

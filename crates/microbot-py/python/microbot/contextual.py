@@ -73,22 +73,6 @@ _PPO_KINDS = {
     "backend": ("ndarray", "flex"),
 }
 
-# DetectorParams fields (context-detect).
-_DETECTOR_KINDS = {
-    "threshold": "real",
-    "kappa": "real",
-    "sigma_max": "real",
-    "min_samples": "int",
-    "density_floor": "real?",
-    "variance_epsilon": "real",
-    "standardise": "bool",
-    "forget_on_switch": "int",
-    "forget_after_change": "bool",
-    "hold_while_suspect": "bool",
-    "likelihood_on": "list?",
-    "max_contexts": "int?",
-}
-
 # Where ContextualPPO's detector departs from context-detect's defaults for any stream: MBCD's
 # threshold h = 100, and a model trusted after 1000 transitions of its context. The crate's
 # default h ≈ 18.8 is calibrated for a partial model that is the true Gaussian law, which a
@@ -256,7 +240,7 @@ class ContextualPPO:
                 "inputs": inputs,
                 "outputs": outputs,
                 "model": choice,
-                "detector": {**_DETECTOR_DEFAULTS, **_typed("detector", _DETECTOR_KINDS, detector or {})},
+                "detector": {**_DETECTOR_DEFAULTS, **_typed("detector", _checks.DETECTOR_KINDS, detector or {})},
                 "ensemble": _typed("ensemble", _ENSEMBLE_KINDS, ensemble or {}),
             }
         else:
