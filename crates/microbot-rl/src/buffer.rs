@@ -259,4 +259,91 @@ mod tests {
         b.push(1, Sample { obs: &[0.0], act: &[0.0], logp: 0.0, value: 0.0, reward: 1.0 });
         assert!(b.advantages(0.99, 0.95).is_err());
     }
+
+    /// A random rollout of one stream: segments of (reward, value) pairs, each closed with its
+    /// bootstrap value.
+    type Segments = Vec<(Vec<(f32, f32)>, f32)>;
+
+    fn segments() -> impl Strategy<Value = Segments> {
+        let step = (-10.0f32..10.0, -10.0f32..10.0);
+        prop::collection::vec((prop::collection::vec(step, 1..12), -10.0f32..10.0), 1..5)
+    }
+
+    fn filled(segs: &Segments) -> RolloutBuffer {
+        let mut b = RolloutBuffer::new(1, 1, 1);
+        for (steps, v_end) in segs {
+            for &(reward, value) in steps {
+                b.push(0, Sample { obs: &[0.0], act: &[0.0], logp: 0.0, value, reward });
+            }
+            b.end_segment(0, *v_end);
+        }
+        b
+    }
+
+    use proptest::prelude::*;
+
+    proptest! {
+        /// λ = 1: the return of every transition is the discounted sum of its segment's rewards
+        /// from it on plus γⁿ V_end — Monte Carlo, whatever the value estimates.
+        #[test]
+        fn with_lambda_one_returns_are_monte_carlo(segs in segments(), gamma in 0.0f64..1.0) {
+            let (_, ret) = filled(&segs).advantages(gamma, 1.0).unwrap();
+            let mut t = 0;
+            for (steps, v_end) in &segs {
+                for i in 0..steps.len() {
+                    let tail = steps[i..].iter().enumerate().map(|(k, (r, _))| gamma.powi(k as i32) * *r as f64);
+                    let mc = tail.sum::<f64>() + gamma.powi((steps.len() - i) as i32) * *v_end as f64;
+                    prop_assert!((ret[t] as f64 - mc).abs() <= 1e-3 * (1.0 + mc.abs()), "t {t}: {} vs {mc}", ret[t]);
+                    t += 1;
+                }
+            }
+        }
+
+        /// λ = 0: every advantage is the one-step TD error δ_t = r_t + γ V_{t+1} − V_t, with
+        /// V_{t+1} the segment's bootstrap value at its last transition.
+        #[test]
+        fn with_lambda_zero_advantages_are_td_errors(segs in segments(), gamma in 0.0f64..1.0) {
+            let (adv, _) = filled(&segs).advantages(gamma, 0.0).unwrap();
+            let mut t = 0;
+            for (steps, v_end) in &segs {
+                for i in 0..steps.len() {
+                    let next = steps.get(i + 1).map_or(*v_end, |s| s.1) as f64;
+                    let delta = steps[i].0 as f64 + gamma * next - steps[i].1 as f64;
+                    prop_assert!((adv[t] as f64 - delta).abs() <= 1e-4 * (1.0 + delta.abs()));
+                    t += 1;
+                }
+            }
+        }
+
+        /// Segments do not leak: changing one segment's rewards and bootstrap changes no other
+        /// segment's advantages, and returns are always advantages plus values.
+        #[test]
+        fn segments_are_independent(
+            segs in segments(),
+            gamma in 0.0f64..1.0,
+            lambda in 0.0f64..1.0,
+            which in any::<prop::sample::Index>(),
+            shift in -5.0f32..5.0,
+        ) {
+            let (adv, ret) = filled(&segs).advantages(gamma, lambda).unwrap();
+            let k = which.index(segs.len());
+            let mut other = segs.clone();
+            other[k].0.iter_mut().for_each(|s| s.0 += shift);
+            other[k].1 += shift;
+            let (adv2, _) = filled(&other).advantages(gamma, lambda).unwrap();
+            let mut t = 0;
+            for (j, (steps, _)) in segs.iter().enumerate() {
+                for _ in steps {
+                    if j != k {
+                        prop_assert_eq!(adv[t], adv2[t], "segment {} moved with segment {}", j, k);
+                    }
+                    t += 1;
+                }
+            }
+            let values = segs.iter().flat_map(|(s, _)| s.iter().map(|p| p.1));
+            for ((a, r), v) in adv.iter().zip(&ret).zip(values) {
+                prop_assert_eq!(*r, a + v);
+            }
+        }
+    }
 }

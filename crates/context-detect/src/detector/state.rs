@@ -111,3 +111,85 @@ impl<M: PartialModel + Clone> Detector<M> {
         Ok(det)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
+
+    use crate::{Detector, DetectorParams, Event, Features, LinearGaussian, LinearParams};
+
+    /// A piecewise stream `y = a x + b + noise`: segments of random lengths and levels, the noise
+    /// a deterministic function of the step (no generator to thread through proptest).
+    fn stream(segments: &[(usize, f64, f64)]) -> Vec<([f64; 1], [f64; 1])> {
+        let mut out = vec![];
+        for &(len, a, b) in segments {
+            for _ in 0..len {
+                let t = out.len() as f64;
+                let x = (t * 0.37).sin();
+                let noise = 0.3 * ((t * 1.618).sin() + (t * 2.9).cos());
+                out.push(([x], [a * x + b + noise]));
+            }
+        }
+        out
+    }
+
+    fn params() -> impl Strategy<Value = DetectorParams> {
+        (1.0f64..30.0, 0.5f64..4.0, 1u64..50, any::<bool>(), any::<bool>(), any::<bool>(), 0usize..60).prop_map(
+            |(
+                threshold,
+                kappa,
+                min_samples,
+                standardise,
+                forget_after_change,
+                hold_while_suspect,
+                forget_on_switch,
+            )| {
+                DetectorParams {
+                    threshold,
+                    kappa,
+                    min_samples,
+                    standardise,
+                    forget_after_change,
+                    hold_while_suspect,
+                    forget_on_switch,
+                    ..DetectorParams::default()
+                }
+            },
+        )
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+
+        /// Saved at any step of any stream (as JSON) and restored, a detector goes on exactly as
+        /// the one that was never saved: the same events and the same statistics, bit for bit.
+        #[test]
+        fn a_saved_detector_continues_bit_identically(
+            segments in prop::collection::vec((5usize..120, -3.0f64..3.0, -5.0f64..5.0), 1..5),
+            p in params(),
+            cut in any::<prop::sample::Index>(),
+        ) {
+            let data = stream(&segments);
+            let features = Features::Polynomial { degree: 1 };
+            let proto = LinearGaussian::new(1, 1, features.clone(), LinearParams::default().check().unwrap()).unwrap();
+            let mut det = Detector::new(p.check().unwrap(), proto).unwrap();
+            let cut = cut.index(data.len());
+            for (x, y) in &data[..cut] {
+                det.observe(x, y).unwrap();
+            }
+            let json = serde_json::to_string(&det.state(LinearGaussian::state)).unwrap();
+            let state = serde_json::from_str(&json).unwrap();
+            let mut back = Detector::from_state(state, |s| LinearGaussian::from_state(s, features.clone())).unwrap();
+            prop_assert_eq!((back.current(), back.n_contexts(), back.steps()), (det.current(), det.n_contexts(), det.steps()));
+            for (x, y) in &data[cut..] {
+                let (e, f): (Event, Event) = (det.observe(x, y).unwrap(), back.observe(x, y).unwrap());
+                prop_assert_eq!(e, f);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                let (s, t) = (det.statistics(), back.statistics());
+                prop_assert_eq!(bits(s.w), bits(t.w));
+                prop_assert_eq!(bits(s.log_lik), bits(t.log_lik));
+                prop_assert_eq!((s.w_new.to_bits(), s.log_lik_new.to_bits()), (t.w_new.to_bits(), t.log_lik_new.to_bits()));
+            }
+        }
+    }
+}
