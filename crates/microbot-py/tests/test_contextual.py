@@ -236,3 +236,13 @@ def test_the_readme_example_runs_as_written(tmp_path, monkeypatch, capsys):
     assert printed == promised, "the README's comment is what the example prints"
     back = microbot.ContextualPPO.load(tmp_path / "pendulum-agent.json", env)
     assert back.n_contexts == agent.n_contexts
+
+
+def test_progress_and_callback_report_the_run(capsys):
+    seen = []
+    env = sign_env(200)
+    agent = microbot.ContextualPPO(env, seed=3, **FAST)
+    agent.learn(600, progress_bar=True, callback=lambda a, d: seen.append((a.num_timesteps, d["event"])))
+    err = capsys.readouterr().err
+    assert "100.0% 600/600 steps" in err and "contexts" in err, err
+    assert seen == [(d["step"], d["event"]) for d in agent.detections] and seen, agent.detections
