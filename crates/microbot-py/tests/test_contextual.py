@@ -246,3 +246,11 @@ def test_progress_and_callback_report_the_run(capsys):
     err = capsys.readouterr().err
     assert "100.0% 600/600 steps" in err and "contexts" in err, err
     assert seen == [(d["step"], d["event"]) for d in agent.detections] and seen, agent.detections
+
+
+def test_a_deployment_leaves_the_training_episode_as_it_was():
+    plain = microbot.ContextualPPO(sign_env(), seed=8, **FAST).learn(50)
+    paused = microbot.ContextualPPO(sign_env(), seed=8, **FAST).learn(30)
+    paused.deploy(sign_env(), 70, seed=1)  # mid-episode: 30 of its 50 steps done
+    paused.learn(20)
+    assert paused.episode_returns == plain.episode_returns and len(plain.episode_returns) == 1

@@ -311,36 +311,33 @@ class ContextualPPO:
             return np.concatenate([obs, action]).astype(np.float64), np.array([reward], np.float64)
         return self._call_sees(sees, obs, action, reward, next_obs)
 
-    def _announce(self, obs, learn):
-        k = self._told()
-        k = _checks.integer("told()", k, 0, self._core.n_contexts - 1)
-        self._core.announce(k, obs.tobytes(), learn)
-
-    def _step(self, obs, learn, deterministic):
-        """One step from ``obs`` (a finite float32 row): act, step the environment, feed the
-        transition. Returns (reward, where the next step starts, event, context that acted)."""
-        if self._told is not None:
-            self._announce(obs, learn)
+    def _step(self, env, told, obs, learn, deterministic):
+        """One step of ``env`` from ``obs`` (a finite float32 row): be told the context (an
+        oracle), act, step, feed the transition. Returns (reward, the episode ended, where the
+        next step starts, event, context named, change_at, context that acted)."""
+        if told is not None:
+            k = _checks.integer("told()", told(), 0, self._core.n_contexts - 1)
+            self._core.announce(k, obs.tobytes(), learn)
         raw = np.asarray(self._core.act(obs.tobytes(), deterministic), dtype=np.float32)
         action = np.clip(raw, self._low, self._high)
-        nxt, reward, term, trunc, _, reset = self._env.step(action.reshape(self._act_shape))
+        nxt, reward, term, trunc, _, reset = env.step(action.reshape(self._act_shape))
         nxt = _checks.array("env.step: observation", nxt, obs.shape, np.float32, "observation values")
-        reset = _checks.array("env.reset: observation", reset, obs.shape, np.float32, "observation values")
+        ended = term or trunc
+        if ended:
+            reset = _checks.array("env.reset: observation", reset, obs.shape, np.float32, "observation values")
+        else:
+            reset = nxt
         reward = _checks.real("env.step: reward", float(reward))
-        if self._told is None:
+        if told is None:
             x, y = self._seen(obs, action, reward, nxt)
             xb, yb = x.tobytes(), y.tobytes()
         else:
             xb = yb = b""
+        nb = nxt.tobytes()
         event, to, change_at, _, acted = self._core.observe(
-            nxt.tobytes(), reward, term, trunc, reset.tobytes(), xb, yb, learn
+            nb, reward, term, trunc, nb if reset is nxt else reset.tobytes(), xb, yb, learn
         )
-        self._ret += reward
-        if term or trunc:
-            self.episode_returns.append(self._ret)
-            self.episode_contexts.append(acted)
-            self._ret = 0.0
-        return reward, reset, event, to, change_at, acted
+        return reward, ended, reset, event, to, change_at, acted
 
     def _record(self, event, to, change_at):
         d = {"step": self.num_timesteps, "event": event, "context": to, "change_at": change_at}
@@ -348,9 +345,11 @@ class ContextualPPO:
         log.info("step %d: %s context %d (change estimated at detector step %d)", self.num_timesteps, event, to, change_at)
         return d
 
-    def _first_obs(self, seed):
-        obs, _ = self._env.reset(seed=seed)
-        return _checks.array("env.reset: observation", obs, (self._obs_dim(),), np.float32, "observation values")
+    @staticmethod
+    def _first_obs(env, seed):
+        obs, _ = env.reset(seed=seed)
+        n = _box(env.observation_space, "observation")
+        return _checks.array("env.reset: observation", obs, (n,), np.float32, "observation values")
 
     def _obs_dim(self):
         return int(np.prod(self._env.observation_space.shape))
@@ -363,12 +362,17 @@ class ContextualPPO:
         if callback is not None and not callable(callback):
             raise TypeError(f"callback: expected a callable, got {type(callback).__name__}")
         if self._obs is None:
-            self._obs = self._first_obs(self.seed)
+            self._obs = self._first_obs(self._env, self.seed)
         bar = _Progress(total) if progress_bar else None
         obs = self._obs
         for _ in range(total):
-            _, obs, event, to, change_at, _ = self._step(obs, True, False)
+            reward, ended, obs, event, to, change_at, acted = self._step(self._env, self._told, obs, True, False)
             self.num_timesteps += 1
+            self._ret += reward
+            if ended:
+                self.episode_returns.append(self._ret)
+                self.episode_contexts.append(acted)
+                self._ret = 0.0
             if event != "none":
                 d = self._record(event, to, change_at)
                 if callback is not None:
@@ -384,29 +388,28 @@ class ContextualPPO:
         """Run on ``env`` (another instance, e.g. a test schedule) for ``steps`` steps with the
         detector following and, with ``learn``, the learners learning; reset first with
         ``seed``. An oracle is told the context by ``told`` (the training one if not given).
-        Returns a :class:`Deployment`."""
+        The training run's own environment and episode are left as they were. Returns a
+        :class:`Deployment`."""
         steps = _checks.integer("steps", steps, 1, 1 << 40)
         if told is not None and (self._told is None or not callable(told)):
             raise TypeError("told: a callable, and only for an oracle (built with told=…)")
-        saved_env, self._env = self._env, _adapt(env)
-        saved_told, self._told = self._told, told or self._told
-        try:
-            if _box(self._env.observation_space, "observation") != _box(saved_env.observation_space, "observation"):
-                raise ValueError("env: its observations differ in size from the training environment's")
-            obs = self._first_obs(None if seed is None else _checks.integer("seed", seed))
-            rewards, contexts, events = np.empty(steps), np.empty(steps, np.int64), np.zeros(steps, np.uint8)
-            detections, start = [], len(self.episode_returns)
-            for t in range(steps):
-                rewards[t], obs, event, to, change_at, contexts[t] = self._step(obs, learn, deterministic)
-                if event != "none":
-                    events[t] = 1 if event == "switch" else 2
-                    detections.append({"step": t, "event": event, "context": to, "change_at": change_at})
-            returns = self.episode_returns[start:]
-            del self.episode_returns[start:], self.episode_contexts[start:]
-            self._ret = 0.0
-            return Deployment(rewards, contexts, events, detections, returns)
-        finally:
-            self._env, self._told = saved_env, saved_told
+        told = told or self._told
+        env = _adapt(env)
+        if _box(env.observation_space, "observation") != self._obs_dim():
+            raise ValueError("env: its observations differ in size from the training environment's")
+        obs = self._first_obs(env, None if seed is None else _checks.integer("seed", seed))
+        rewards, contexts, events = np.empty(steps), np.empty(steps, np.int64), np.zeros(steps, np.uint8)
+        detections, returns, ret = [], [], 0.0
+        for t in range(steps):
+            rewards[t], ended, obs, event, to, change_at, contexts[t] = self._step(env, told, obs, learn, deterministic)
+            ret += rewards[t]
+            if ended:
+                returns.append(float(ret))
+                ret = 0.0
+            if event != "none":
+                events[t] = 1 if event == "switch" else 2
+                detections.append({"step": t, "event": event, "context": to, "change_at": change_at})
+        return Deployment(rewards, contexts, events, detections, returns)
 
     def predict(self, observation, state=None, episode_start=None, deterministic=False):
         """The action at ``observation`` (one, or a batch of rows) by the current context's
