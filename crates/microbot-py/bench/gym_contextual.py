@@ -94,27 +94,27 @@ def delays(switches, detections, window, end):
     return out, len([t for t in steps if t not in used])
 
 
-def train_ours(name, seed, oracle, window, single=False):
+def told(agent, env):
+    """What the agent is told of ``env``'s context before each step: nothing (it detects), the
+    truth (the oracle), or always context 0 (one policy)."""
+    return {"contextual": None, "oracle": lambda: env.context, "single": lambda: 0}[agent]
+
+
+def train_ours(name, seed, kind, window):
     env = make(name)
-    kw = dict(seed=seed, **OURS)
-    if single:
-        agent = microbot.ContextualPPO(env, told=lambda: 0, contexts=1, **kw)
-        oracle = True  # told, like the oracle: no detector
-    else:
-        agent = microbot.ContextualPPO(env, told=(lambda: env.context) if oracle else None, **kw)
+    agent = microbot.ContextualPPO(env, seed=seed, told=told(kind, env), contexts=len(ENVS[name]["values"]) if kind == "oracle" else 1, **OURS)
     t0 = time.perf_counter()
     agent.learn(ENVS[name]["train"])
     wall = time.perf_counter() - t0
     returns = agent.episode_returns
     train_tail = float(np.mean(returns[len(returns) * 3 // 4 :]))
     test_env = make(name)
-    told = (lambda: 0) if single else (lambda: test_env.context) if oracle else None
-    dep = agent.deploy(test_env, ENVS[name]["test"], seed=TEST_SEED + seed, told=told)
+    dep = agent.deploy(test_env, ENVS[name]["test"], seed=TEST_SEED + seed, told=told(kind, test_env))
     row = dict(
         train_seconds=wall, train_tail_return=train_tail, test_return=float(np.mean(dep.episode_returns)),
         test_episodes=len(dep.episode_returns), contexts=agent.n_contexts,
     )
-    if not oracle:
+    if kind == "contextual":
         e = ENVS[name]
         d_train, fa_train = delays(env.switches, agent.detections, window, e["train"])
         # The test starts in the first value; if training ended in another, the test's first step
@@ -234,7 +234,7 @@ def job(task):
     name, seed, agent, window, settings = task
     ENVS[name] = settings  # a spawned worker re-imports this module: take main's settings
     if agent in ("contextual", "oracle", "single"):
-        row = train_ours(name, seed, agent == "oracle", window, single=agent == "single")
+        row = train_ours(name, seed, agent, window)
     else:
         row = train_sb3(name, seed, agent == "ppo_stack4")
     print(f"{name} {agent} seed {seed}: test {row['test_return']:.1f}, {row['train_seconds']:.0f} s", flush=True)

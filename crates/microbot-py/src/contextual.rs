@@ -25,32 +25,15 @@ use serde::{Deserialize, Serialize};
 
 use crate::{event_tuple, f32s, f64s, value_error};
 
-/// The partial model of each context.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-enum ModelChoice {
-    /// Bayesian linear regression on every monomial of `x` up to `degree`.
-    Polynomial { degree: usize },
-    /// MBCD's probabilistic ensemble of ReLU networks.
-    Ensemble,
-}
-
-impl ModelChoice {
-    fn kind(self) -> PartialModelKind {
-        match self {
-            ModelChoice::Polynomial { degree } => PartialModelKind::Polynomial { degree },
-            ModelChoice::Ensemble => PartialModelKind::Ensemble,
-        }
-    }
-}
-
 /// How the detector is built: what it sees (`inputs` → `outputs`), its model and parameters.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Detection {
     inputs: usize,
     outputs: usize,
-    model: ModelChoice,
+    /// Each context's partial model: `polynomial` (any `degree`) or `ensemble`; `kinematic`
+    /// encodes the robot's friction law and is refused here.
+    model: PartialModelKind,
     #[serde(default)]
     detector: DetectorParams,
     #[serde(default)]
@@ -104,18 +87,21 @@ fn build(spec: &Spec) -> PyResult<ContextualPpo<AnyModel>> {
         Some(d) => {
             let params = d.detector.check().map_err(|e| field("detector", &e))?;
             let model = match d.model {
-                ModelChoice::Polynomial { degree } => {
+                PartialModelKind::Polynomial { degree } => {
                     let linear = d.linear.check().map_err(|e| field("linear", &e))?;
                     let m = LinearGaussian::new(d.inputs, d.outputs, Features::Polynomial { degree }, linear)
                         .map_err(|e| field("model", &e))?;
                     AnyModel::Linear(Box::new(m))
                 }
-                ModelChoice::Ensemble => {
+                PartialModelKind::Ensemble => {
                     // Every stream derives from the agent's seed, the ensemble's too.
                     let ens = d.ensemble.check().map_err(|e| field("ensemble", &e))?;
                     let m = Ensemble::new(d.inputs, d.outputs, &ens.with_seed(context_ppo::derive_seed(spec.seed, 7)))
                         .map_err(|e| field("ensemble", &e))?;
                     AnyModel::Ensemble(Box::new(m))
+                }
+                PartialModelKind::Kinematic { .. } => {
+                    return Err(value_error("model: 'kinematic' is the robot's; expected 'polynomial' or 'ensemble'"));
                 }
             };
             let det = Detector::new(params, model).map_err(|e| field("detector", &e))?;
@@ -289,7 +275,7 @@ impl Contextual {
             .map_err(|e| bad(e.to_string()))?;
         let detector = match (&saved.spec.detection, saved.detector) {
             (Some(d), Some(state)) => {
-                let kind = d.model.kind();
+                let kind = d.model;
                 Some(Detector::from_state(state, |s| AnyModel::from_state(s, kind)).map_err(|e| bad(e.to_string()))?)
             }
             (None, None) => None,
