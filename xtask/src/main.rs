@@ -10,6 +10,8 @@
 //! * `cargo xtask bench` — run the benchmarks of every crate;
 //! * `cargo xtask modules` — draw the module graph of every crate and check it: no circle, and
 //!   `experiments`' imports going down the layers its `lib.rs` documents ([`modules`]);
+//! * `cargo xtask unify` — check that `maturin develop` sees each shared dependency with the
+//!   features `cargo test --workspace` gives it, so that it reuses the tests' build ([`unify`]);
 //! * `cargo xtask docs [--check]` — refresh the docs' excerpts of the committed results
 //!   (`<!-- excerpt: … -->` blocks, [`docs`]); with `--check`, only say which are stale.
 //!
@@ -18,6 +20,7 @@
 
 mod docs;
 mod modules;
+mod unify;
 
 use std::process::{Command, ExitCode};
 
@@ -68,9 +71,25 @@ fn main() -> ExitCode {
             }
             if check && !report.is_empty() { ExitCode::FAILURE } else { ExitCode::SUCCESS }
         }
+        Some("unify") => match unify::run("microbot-py") {
+            Ok(lines) if lines.is_empty() => {
+                println!("microbot-py alone resolves every shared dependency as the workspace does");
+                ExitCode::SUCCESS
+            }
+            Ok(lines) => {
+                for line in &lines {
+                    eprintln!("error: {line}");
+                }
+                ExitCode::FAILURE
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::FAILURE
+            }
+        },
         _ => {
             eprintln!(
-                "usage: cargo xtask <reproduce|figures|merge|bench|modules|docs> [ARGS]  (see `cargo xtask reproduce --help`)"
+                "usage: cargo xtask <reproduce|figures|merge|bench|modules|unify|docs> [ARGS]  (see `cargo xtask reproduce --help`)"
             );
             ExitCode::from(2)
         }
