@@ -250,6 +250,18 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
         self.detector_time
     }
 
+    /// Run the agent's detector on with `params` ([`Detector::set_params`]: its contexts, models
+    /// and statistics as they are). An error if the agent has no detector.
+    pub fn set_detector_params(&mut self, params: context_detect::DetectorValidParams) -> Result<(), ContextError> {
+        match &mut self.detector {
+            None => Err(ContextError::InvalidParam {
+                field: "detector",
+                reason: "the agent has no detector to retune".into(),
+            }),
+            Some(d) => Ok(d.set_params(params)?),
+        }
+    }
+
     /// Put `detector` in place of the agent's (a retuned copy of it: the same contexts, other
     /// parameters). An error if the agent has none or the new one knows another number of
     /// contexts.

@@ -286,6 +286,40 @@ impl<M: PartialModel + Clone> Detector<M> {
         self.params.params()
     }
 
+    /// Run on with `params`: the models, statistics and buffers stay as they are (a constant
+    /// swept on a trained detector). `forget_on_switch` sizes the buffers of recent and held
+    /// transitions, so it must stay as it is; `likelihood_on` must name target dimensions.
+    ///
+    /// ```
+    /// use context_detect::{Detector, DetectorParams, Features, LinearGaussian, LinearParams};
+    /// let proto = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default().check().unwrap()).unwrap();
+    /// let mut det = Detector::new(DetectorParams::mbcd().check().unwrap(), proto).unwrap();
+    /// det.set_params(DetectorParams { threshold: 5.0, ..DetectorParams::mbcd() }.check().unwrap()).unwrap();
+    /// assert_eq!(det.params().threshold, 5.0);
+    /// let other_buffers = DetectorParams { forget_on_switch: 7, ..DetectorParams::mbcd() }.check().unwrap();
+    /// assert!(det.set_params(other_buffers).is_err());
+    /// ```
+    pub fn set_params(&mut self, params: DetectorValidParams) -> Result<(), DetectError> {
+        let old = self.params.params().forget_on_switch;
+        if params.params().forget_on_switch != old {
+            return Err(DetectError::InvalidParam {
+                field: "forget_on_switch",
+                reason: format!("sizes the detector's buffers: it stays {old} on a running detector"),
+            });
+        }
+        let dy = self.prototype.output_dim();
+        let dims: Vec<usize> = params.params().likelihood_on.clone().unwrap_or_else(|| (0..dy).collect());
+        if let Some(&j) = dims.iter().find(|&&j| j >= dy) {
+            return Err(DetectError::InvalidParam {
+                field: "likelihood_on",
+                reason: format!("target dimension {j} does not exist (targets have {dy} dimensions)"),
+            });
+        }
+        self.dims = dims;
+        self.params = params;
+        Ok(())
+    }
+
     /// Statistics after the last observation.
     pub fn statistics(&self) -> Statistics<'_> {
         Statistics {

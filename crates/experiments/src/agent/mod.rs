@@ -221,15 +221,15 @@ impl Agent {
     /// use experiments::jobs::AgentKind;
     /// let exp = ExperimentConfig::default().check().unwrap();
     /// let agent = Agent::new(AgentKind::ContextDetecting, &exp, 7).unwrap();
-    /// let strict = agent.with_detector_params(&DetectorParams { threshold: 20.0, ..DetectorParams::mbcd() }).unwrap();
+    /// let strict = DetectorParams { threshold: 20.0, ..DetectorParams::mbcd() }.check().unwrap();
+    /// let strict = agent.with_detector_params(&strict).unwrap();
     /// assert_eq!(strict.detector().unwrap().params().threshold, 20.0);
     /// ```
-    pub fn with_detector_params(&self, params: &context_detect::DetectorParams) -> Result<Agent, ExperimentError> {
-        let Some(det) = self.inner.detector() else { return Ok(self.clone()) };
-        let state = det.state(|m| m.clone()).with_params(params.clone());
-        let det = Detector::from_state(state, Ok)?;
+    pub fn with_detector_params(&self, params: &context_detect::DetectorValidParams) -> Result<Agent, ExperimentError> {
         let mut agent = self.clone();
-        agent.inner.replace_detector(det)?;
+        if agent.inner.detector().is_some() {
+            agent.inner.set_detector_params(params.clone())?;
+        }
         Ok(agent)
     }
 

@@ -81,14 +81,15 @@ pub fn sweep(
 ) -> Result<Vec<ConstantRow>, ExperimentError> {
     let t = exp.tests().iter().find(|t| t.name == test).expect("checked by StudyConfig::check");
     // D at the run's own constants: the threshold sweep's prediction divides by it.
-    let (_, run_drift) = run(exp, agents, results, t, &exp.config().detection.detector)?;
+    let (_, run_drift) = run(exp, agents, results, t, exp.detector())?;
     let mut rows = vec![];
     for &(parameter, values) in sweeps {
         for &value in values {
             let params = TestDetector::one(parameter, value)
                 .expect("checked by StudyConfig::check")
-                .over(&exp.config().detection.detector);
-            let h = params.threshold;
+                .over(exp.detector().params())
+                .check()?;
+            let h = params.threshold();
             let (tally, measured) = run(exp, agents, results, t, &params)?;
             // The statistic's increments do not depend on h, so neither does D; measured before a
             // detection at a small h it would keep only the steps too weak to trigger one.
@@ -114,7 +115,7 @@ fn run(
     agents: &[(Job, Agent)],
     results: &[JobResult],
     t: &crate::config::TestDef,
-    params: &context_detect::DetectorParams,
+    params: &context_detect::DetectorValidParams,
 ) -> Result<(Tally, f64), ExperimentError> {
     let (mut tally, mut drifts) = (Tally::default(), vec![]);
     for (job, agent) in agents.iter().filter(|(j, _)| j.kind == AgentKind::ContextDetecting) {

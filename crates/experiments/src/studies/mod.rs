@@ -414,7 +414,7 @@ pub fn conduct(exp: &Experiment, dir: &Path, results: &[JobResult]) -> Result<Op
     study.check(exp)?;
     let mut agents = agents(exp, dir)?;
     if let StudyConfig::Noise { detector: Some(d), .. } | StudyConfig::Similar { detector: Some(d), .. } = &study {
-        let params = d.over(&exp.config().detection.detector);
+        let params = d.over(exp.detector().params()).check()?;
         for (_, a) in agents.iter_mut() {
             *a = a.with_detector_params(&params)?;
         }
