@@ -177,7 +177,7 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
         std::fs::remove_file(merged.join(f)).unwrap();
     }
     std::fs::remove_dir_all(merged.join("jobs")).unwrap();
-    experiments::outputs::render(&merged).unwrap();
+    experiments::outputs::render_folder(&merged).unwrap();
     assert_same_outputs(&serial, &merged);
 
     // The saved detecting agent (its learned models included), evaluated again, gives the

@@ -19,7 +19,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let out = args.out;
     ExperimentConfig::from_run_folder(&out)?;
     let _lock = experiments::fsio::lock_folder(&out)?;
-    experiments::outputs::render(&out)?;
+    experiments::outputs::render_folder(&out)?;
     eprintln!("figures and REPORT.md redrawn in {}", out.display());
     Ok(())
 }

@@ -5,8 +5,9 @@
 //! * [`figures`] — the SVG figures, drawn from the CSV files alone;
 //! * [`report`] — `REPORT.md`, written from `summary.json`, `config.toml` and `timing.json`.
 //!
-//! [`write()`] writes the data of finished jobs; [`render`] draws everything else from the files,
-//! so that `microbot figures` redraws a folder without training.
+//! [`write()`] writes the data of finished jobs; [`render`] draws everything else, from the run's
+//! summary in memory and the CSV files; [`render_folder`] does the same from a folder's files
+//! alone, so that `microbot figures` redraws a folder without training.
 
 pub mod csv;
 pub mod figures;
@@ -33,16 +34,23 @@ pub fn write(dir: &Path, results: &[JobResult], summary: &Summary, exp: &Experim
     write_atomic(&dir.join("summary.json"), json.as_bytes())
 }
 
-/// Draw every SVG (the study's included) and write `REPORT.md` from the files in `dir`: its
-/// CSVs, `summary.json`, `config.toml` and (when present) `timing.json`.
-pub fn render(dir: &Path) -> Result<(), ExperimentError> {
+/// Draw every SVG (the study's included) and write `REPORT.md` into `dir`, from what the run
+/// holds in memory: its summary, its experiment and its timing. The figures are drawn from the
+/// folder's CSV files ([`write()`] wrote them).
+pub fn render(dir: &Path, summary: &Summary, exp: &Experiment, timing: Option<&Timing>) -> Result<(), ExperimentError> {
     crate::plot::register_font();
-    let summary: Summary = read_json(&dir.join("summary.json"))?;
-    let exp = ExperimentConfig::from_run_folder(dir)?.check()?;
-    let timing: Option<Timing> = read_json(&dir.join("timing.json")).ok();
-    figures::draw(dir, &exp)?;
+    figures::draw(dir, exp)?;
     if let Some(study) = &summary.study {
         study.draw(dir)?;
     }
-    report::write(dir, &summary, &exp, timing.as_ref())
+    report::write(dir, summary, exp, timing)
+}
+
+/// [`render`] from the files of a run folder: `summary.json`, `config.toml` (checked again) and,
+/// when present, `timing.json` — what `microbot figures` redraws a folder with.
+pub fn render_folder(dir: &Path) -> Result<(), ExperimentError> {
+    let summary: Summary = read_json(&dir.join("summary.json"))?;
+    let exp = ExperimentConfig::from_run_folder(dir)?.check()?;
+    let timing: Option<Timing> = read_json(&dir.join("timing.json")).ok();
+    render(dir, &summary, &exp, timing.as_ref())
 }

@@ -1,6 +1,6 @@
 //! `REPORT.md`: the paper's numbers next to the measured ones, how they compare, the
 //! partial-model table, the figures and the movies — written from `summary.json`,
-//! `config.toml` and `timing.json` alone (by [`super::render`]).
+//! `config.toml` and `timing.json` (by [`super::render`], from memory or from the files).
 
 use std::fmt::Write as _;
 use std::path::Path;

@@ -8,7 +8,7 @@
 //! jobs/<job>/ctx<k>.json the PPO learner of each context (microbot-rl checkpoints)
 //! jobs/<job>/detector.json the detecting agent's detector (context-detect state)
 //! fig*.csv, summary.json the output contract (crate::outputs)
-//! fig*.svg, REPORT.md    drawn from the CSV/JSON (crate::outputs::render)
+//! fig*.svg, REPORT.md    drawn from the summary and the CSVs (crate::outputs::render)
 //! movie1.svg …          the paper's supplementary movies, from the saved agent cd-s0 (crate::movie::specs)
 //! timing.json            wall-clock seconds (the only file that differs between runs)
 //! ```
@@ -230,7 +230,7 @@ pub fn assemble(exp: &Experiment, dir: &Path, results: &[JobResult], timing: &Ti
     let json = serde_json::to_string_pretty(timing).expect("timing serialises");
     write_atomic(&dir.join("timing.json"), json.as_bytes())?;
     write_movies(exp, dir)?;
-    outputs::render(dir)
+    outputs::render(dir, &summary, exp, Some(timing))
 }
 
 /// The whole reproduction: every job, then the outputs. With a shard, only that shard's jobs
