@@ -59,6 +59,20 @@ pub enum ExperimentError {
     /// A configuration text does not parse (unknown key, wrong type; the line is named).
     #[error("configuration: {0}")]
     Toml(String),
+    /// `extends` names no shipped profile (nor, in a file, a `.toml` file beside it).
+    #[error("configuration: extends: no profile `{name}` (the shipped ones: {})", known.join(", "))]
+    UnknownProfile {
+        /// The name given.
+        name: String,
+        /// The shipped profiles.
+        known: Vec<String>,
+    },
+    /// A chain of `extends` comes back to a configuration it started from.
+    #[error("configuration: extends: a cycle, {}", chain.join(" → "))]
+    ExtendsCycle {
+        /// The configurations on the chain, the repeated one last.
+        chain: Vec<String>,
+    },
     /// The physics rejected a parameter.
     #[error(transparent)]
     Physics(#[from] microbot_physics::PhysicsError),

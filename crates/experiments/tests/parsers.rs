@@ -238,3 +238,22 @@ fn bad_configurations_name_the_key() {
         assert!(err.contains(key), "{text:?} → {err}");
     }
 }
+
+/// Every shipped profile with a committed result resolves to the configuration that result ran
+/// with (`docs/results/NAME/config.toml`, written fully resolved by the run): `extends` and the
+/// paper's defaults reproduce every committed run's configuration key for key.
+#[test]
+fn shipped_profiles_resolve_to_their_committed_runs() {
+    let results = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/results");
+    let mut compared = 0;
+    for (name, _) in experiments::config::profiles::SHIPPED {
+        let dir = results.join(name);
+        if !dir.join("config.toml").is_file() {
+            continue;
+        }
+        let ran = ExperimentConfig::from_run_folder(&dir).unwrap();
+        assert_eq!(ExperimentConfig::profile(name).unwrap(), ran, "{name}");
+        compared += 1;
+    }
+    assert_eq!(compared, experiments::config::profiles::SHIPPED.len() - 1, "every profile but quick has a run");
+}

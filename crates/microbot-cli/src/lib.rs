@@ -18,6 +18,7 @@
 
 pub mod animate;
 pub mod compare;
+pub mod config;
 pub mod csvio;
 pub mod detect;
 pub mod evaluate;
@@ -97,6 +98,9 @@ enum Command {
     /// Example: printf 'a1,a2\n-1,0\n1,-1\n0,1\n' | microbot animate --medium friction --init 1,1 --actions - --out crawl.svg
     #[command(verbatim_doc_comment)]
     Animate(animate::Args),
+    /// Print the configuration a command would run, resolved (a profile's `extends` laid out,
+    /// every key written) and checked: the text a run writes to its folder's config.toml.
+    Config(config::Args),
     /// Redraw the SVG figures and REPORT.md of an output folder from its CSV and JSON files.
     Figures(figures::Args),
     /// Draw the noise sweeps of runs trained at different k_BT in one figure (noise-trained.svg).
@@ -117,6 +121,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Train(a) => train::run(a),
         Command::Evaluate(a) => evaluate::run(a),
         Command::Animate(a) => animate::run(a),
+        Command::Config(a) => config::run(a),
         Command::Figures(a) => figures::run(a),
         Command::CompareNoise(a) => compare::run(a),
         Command::Merge(a) => merge::run(a),
@@ -174,29 +179,9 @@ pub enum Profile {
 }
 
 impl Profile {
-    /// The profile's TOML, embedded so the program runs from any folder.
-    pub fn text(self) -> &'static str {
-        match self {
-            Profile::Paper => include_str!("../../../configs/paper.toml"),
-            Profile::Quick => include_str!("../../../configs/quick.toml"),
-            Profile::StudyThreeMedia => include_str!("../../../configs/study-three-media.toml"),
-            Profile::StudyCrossing => include_str!("../../../configs/study-crossing.toml"),
-            Profile::StudyNoise => include_str!("../../../configs/study-noise.toml"),
-            Profile::StudySimilar => include_str!("../../../configs/study-similar.toml"),
-            Profile::StudyNoiseLearn => include_str!("../../../configs/study-noise-learn.toml"),
-            Profile::StudyUnseenMedium => include_str!("../../../configs/study-unseen-medium.toml"),
-            Profile::StudyConstants => include_str!("../../../configs/study-constants.toml"),
-            Profile::StudyConstantsNoise => include_str!("../../../configs/study-constants-noise.toml"),
-            Profile::StudyNoiseEps1e8 => include_str!("../../../configs/study-noise-eps1e-8.toml"),
-            Profile::StudyNoiseEps1e4 => include_str!("../../../configs/study-noise-eps1e-4.toml"),
-            Profile::StudySimilarKappa1 => include_str!("../../../configs/study-similar-kappa1.toml"),
-            Profile::StudySimilarKappa4 => include_str!("../../../configs/study-similar-kappa4.toml"),
-            Profile::StudyNoiseKappa4 => include_str!("../../../configs/study-noise-kappa4.toml"),
-            Profile::StudySimilarEps1e4 => include_str!("../../../configs/study-similar-eps1e-4.toml"),
-            Profile::StudyNoiseTrained2e5 => include_str!("../../../configs/study-noise-trained-2e-5.toml"),
-            Profile::StudyNoiseTrained5e5 => include_str!("../../../configs/study-noise-trained-5e-5.toml"),
-            Profile::StudyNoiseTrained1e4 => include_str!("../../../configs/study-noise-trained-1e-4.toml"),
-        }
+    /// The profile's name: its file in `configs/` without `.toml`, as `--profile` spells it.
+    pub fn name(self) -> String {
+        self.to_possible_value().expect("no profile is skipped").get_name().to_string()
     }
 }
 
@@ -216,11 +201,12 @@ impl ExperimentArgs {
     /// The configuration of `--config FILE` or `--profile` (the paper's by default).
     pub fn load(&self) -> anyhow::Result<ExperimentConfig> {
         match &self.config {
-            Some(path) => {
-                let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
-                ExperimentConfig::from_toml(&text).with_context(|| format!("{}", path.display()))
-            }
-            None => Ok(ExperimentConfig::from_toml(self.profile.unwrap_or(Profile::Paper).text())?),
+            // An unreadable file names itself; any other error gets the file's name in front.
+            Some(path) => ExperimentConfig::from_file(path).map_err(|e| match e {
+                e @ experiments::ExperimentError::Io { .. } => anyhow::Error::from(e),
+                e => anyhow::Error::from(e).context(path.display().to_string()),
+            }),
+            None => Ok(ExperimentConfig::profile(&self.profile.unwrap_or(Profile::Paper).name())?),
         }
     }
 
@@ -228,7 +214,7 @@ impl ExperimentArgs {
     pub fn name(&self) -> String {
         match &self.config {
             Some(p) => p.display().to_string(),
-            None => format!("profile {:?}", self.profile.unwrap_or(Profile::Paper)).to_lowercase(),
+            None => format!("profile {}", self.profile.unwrap_or(Profile::Paper).name()),
         }
     }
 }
@@ -273,5 +259,18 @@ pub fn print_stdout(text: &str) -> anyhow::Result<()> {
     match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
         Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e).context("writing standard output"),
         _ => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `--profile` offers exactly the profiles `experiments` ships, under their file names.
+    #[test]
+    fn the_profile_choices_are_the_shipped_profiles() {
+        let offered: Vec<String> = Profile::value_variants().iter().map(|p| p.name()).collect();
+        let shipped: Vec<String> = experiments::config::profiles::SHIPPED.iter().map(|(n, _)| n.to_string()).collect();
+        assert_eq!(offered, shipped);
     }
 }

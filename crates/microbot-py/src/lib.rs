@@ -38,9 +38,6 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
-/// The paper's profile, the default configuration.
-const PAPER: &str = include_str!("../../../configs/paper.toml");
-
 pub(crate) fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
@@ -72,11 +69,11 @@ fn f64_bytes(v: &[f64]) -> Vec<u8> {
 /// The experiment of a configuration text (the paper's when `None`), with `spheres` and `kt`
 /// replaced when given.
 fn experiment(config: Option<&str>, spheres: Option<usize>, kt: Option<f64>) -> PyResult<Experiment> {
-    let text = match config {
-        None => PAPER.to_string(),
-        Some(path) => std::fs::read_to_string(path).map_err(|e| value_error(format!("config: {path}: {e}")))?,
+    let cfg = match config {
+        None => ExperimentConfig::profile("paper"),
+        Some(path) => ExperimentConfig::from_file(std::path::Path::new(path)),
     };
-    let mut cfg = ExperimentConfig::from_toml(&text).map_err(|e| value_error(format!("config: {e}")))?;
+    let mut cfg = cfg.map_err(|e| value_error(format!("config: {e}")))?;
     if let Some(n) = spheres {
         cfg.spheres = n;
     }

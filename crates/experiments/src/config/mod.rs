@@ -1,7 +1,8 @@
 //! The experiment configuration: one TOML file describes a whole reproduction.
 //!
-//! Every section has the paper's values as defaults (`configs/paper.toml` writes them all out,
-//! with a comment per knob); unknown keys are rejected by serde with the key named, and
+//! Every key has the paper's value as its default (`configs/paper.toml` writes them all out, with
+//! a comment per knob; [`ExperimentConfig::default`] equals it, and a key left out of `[ppo]`,
+//! `[detection.detector]` or `[detection.ensemble]` takes the paper's value, not the library's); unknown keys are rejected by serde with the key named, and
 //! [`ExperimentConfig::check`] rejects out-of-range values naming the key (`training.episodes`,
 //! `ppo.gamma`, …). A checked [`Experiment`] is what the drivers take.
 //!
@@ -9,12 +10,14 @@
 //! * [`media`] — `[[media]]`, each checked into a [`MediumDef`](crate::world::MediumDef);
 //! * [`schedules`] — the test schedules `[[evaluation.tests]]`;
 //! * [`study`] — `[study]`, the studies run on the trained agents;
+//! * [`profiles`] — the shipped profiles, and `extends`: a profile that says only what differs;
 //! * [`limits`] — the largest sizes a configuration may ask for;
 //! * [`experiment`] — [`ExperimentConfig::check`] and the checked [`Experiment`].
 
 pub mod experiment;
 pub mod limits;
 pub mod media;
+pub mod profiles;
 pub mod schedules;
 pub mod study;
 
@@ -60,7 +63,9 @@ pub struct ExperimentConfig {
     /// Training schedule of every agent.
     pub training: TrainingConfig,
     /// PPO hyper-parameters shared by every learner (`microbot_rl::PpoParams`; its `seed` is
-    /// ignored: each learner's seed derives from `run.base_seed`).
+    /// ignored: each learner's seed derives from `run.base_seed`). Keys a configuration leaves
+    /// out take the paper's values ([`paper_ppo`]), not the library's CleanRL defaults.
+    #[serde(deserialize_with = "ppo_over_paper")]
     pub ppo: PpoParams,
     /// The context-detecting agent: detector and partial models.
     pub detection: DetectionConfig,
@@ -71,6 +76,7 @@ pub struct ExperimentConfig {
     pub study: Option<StudyConfig>,
 }
 
+/// The paper's configuration, `configs/paper.toml` (a test holds the two equal).
 impl Default for ExperimentConfig {
     fn default() -> Self {
         Self {
@@ -79,7 +85,7 @@ impl Default for ExperimentConfig {
             robot: RobotParams::default(),
             media: MediumConfig::paper(),
             training: TrainingConfig::default(),
-            ppo: PpoParams::default(),
+            ppo: paper_ppo(),
             detection: DetectionConfig::default(),
             evaluation: EvaluationConfig::default(),
             study: None,
@@ -155,7 +161,9 @@ pub struct DetectionConfig {
     /// Which partial model each context has.
     pub partial_model: PartialModelKind,
     /// The ensemble's hyper-parameters (`context_ensemble::EnsembleParams`; its `seed` is
-    /// ignored: it derives from the job's seed).
+    /// ignored: it derives from the job's seed). Keys left out take the paper's values
+    /// ([`paper_ensemble`]).
+    #[serde(deserialize_with = "ensemble_over_paper")]
     pub ensemble: EnsembleParams,
     /// The linear-Gaussian models' priors (`context_detect::LinearParams`).
     pub linear: LinearParams,
@@ -170,14 +178,62 @@ pub struct DetectionConfig {
     pub ablation: Vec<PartialModelKind>,
 }
 
-/// `[detection.detector]` laid over `DetectorParams::mbcd()`: the keys given replace MBCD's, the
-/// others keep them (unknown keys are still refused by `DetectorParams`).
-fn detector_over_mbcd<'de, D: serde::Deserializer<'de>>(d: D) -> Result<DetectorParams, D::Error> {
+/// The paper's PPO settings: CleanRL's defaults (`PpoParams::default()`) but for ReLU, a constant
+/// learning rate and burn's flex device, as `configs/paper.toml` writes them (and says why).
+///
+/// ```
+/// use microbot_rl::{Activation, PpoParams};
+/// let ppo = experiments::config::paper_ppo();
+/// assert_eq!((ppo.activation, ppo.anneal_lr), (Activation::Relu, false));
+/// assert_eq!(ppo.gamma, PpoParams::default().gamma);
+/// ```
+pub fn paper_ppo() -> PpoParams {
+    PpoParams {
+        activation: microbot_rl::Activation::Relu,
+        anneal_lr: false,
+        total_updates: 1000,
+        backend: microbot_rl::Backend::Flex,
+        ..PpoParams::default()
+    }
+}
+
+/// The paper's ensemble: `EnsembleParams::default()` (MBCD's, smaller members) on burn's flex
+/// device.
+///
+/// ```
+/// assert_eq!(experiments::config::paper_ensemble().backend, context_ensemble::Backend::Flex);
+/// ```
+pub fn paper_ensemble() -> EnsembleParams {
+    EnsembleParams { backend: context_ensemble::Backend::Flex, ..EnsembleParams::default() }
+}
+
+/// A section's table laid over `base`: the keys given replace the base's, the others keep them
+/// (unknown keys are still refused by the section's type).
+fn laid_over<'de, D, T>(d: D, base: T) -> Result<T, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Serialize + serde::de::DeserializeOwned,
+{
     use serde::de::Error;
     let given = toml::Table::deserialize(d)?;
-    let mut table = toml::Table::try_from(DetectorParams::mbcd()).map_err(D::Error::custom)?;
+    let mut table = toml::Table::try_from(base).map_err(D::Error::custom)?;
     table.extend(given);
     toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| D::Error::custom(e.message()))
+}
+
+/// `[detection.detector]` laid over `DetectorParams::mbcd()`.
+fn detector_over_mbcd<'de, D: serde::Deserializer<'de>>(d: D) -> Result<DetectorParams, D::Error> {
+    laid_over(d, DetectorParams::mbcd())
+}
+
+/// `[ppo]` laid over [`paper_ppo`].
+fn ppo_over_paper<'de, D: serde::Deserializer<'de>>(d: D) -> Result<PpoParams, D::Error> {
+    laid_over(d, paper_ppo())
+}
+
+/// `[detection.ensemble]` laid over [`paper_ensemble`].
+fn ensemble_over_paper<'de, D: serde::Deserializer<'de>>(d: D) -> Result<EnsembleParams, D::Error> {
+    laid_over(d, paper_ensemble())
 }
 
 impl Default for DetectionConfig {
@@ -185,11 +241,11 @@ impl Default for DetectionConfig {
         Self {
             detector: DetectorParams::mbcd(),
             partial_model: PartialModelKind::Ensemble,
-            ensemble: EnsembleParams::default(),
+            ensemble: paper_ensemble(),
             linear: LinearParams::default(),
             new_context_policy: NewContext::Copy,
             drop_after_change: true,
-            ablation: vec![],
+            ablation: vec![PartialModelKind::Polynomial { degree: 3 }, PartialModelKind::Kinematic { degree: 2 }],
         }
     }
 }
@@ -271,11 +327,6 @@ impl Default for EvaluationConfig {
 }
 
 impl ExperimentConfig {
-    /// Parse TOML (unknown keys are errors naming the key).
-    pub fn from_toml(text: &str) -> Result<Self, ExperimentError> {
-        toml::from_str(text).map_err(|e| ExperimentError::Toml(e.message().to_string() + &span_hint(text, &e)))
-    }
-
     /// Read the `config.toml` of a run folder: a file that is missing, empty (a run always writes
     /// every key) or invalid is an error naming the file.
     pub fn from_run_folder(dir: &std::path::Path) -> Result<Self, ExperimentError> {

@@ -1,0 +1,17 @@
+//! `microbot config`: the configuration a command would run, resolved and checked.
+
+/// The arguments of `microbot config`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(flatten)]
+    experiment: crate::ExperimentArgs,
+}
+
+/// `microbot config`: print the resolved configuration (every key, `extends` laid out), after
+/// checking it; this is the text a run writes to its folder's `config.toml`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let cfg = args.experiment.load()?;
+    cfg.check()?;
+    print!("{}", cfg.to_toml());
+    Ok(())
+}
