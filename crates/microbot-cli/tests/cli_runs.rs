@@ -92,3 +92,26 @@ fn a_corrupt_job_file_is_named() {
     );
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// `microbot config` prints a profile resolved (every key, no `extends`): the text parses back
+/// to the same configuration; a file extending it gets its keys; a bad base or key is one line
+/// naming it.
+#[test]
+fn config_prints_the_resolved_profile() {
+    let (code, out, err) = microbot(&["config", "--profile", "quick"], "");
+    assert_eq!(code, 0, "{err}");
+    assert!(!out.contains("extends"));
+    let printed = experiments::ExperimentConfig::from_toml(&out).unwrap();
+    assert_eq!(printed, experiments::ExperimentConfig::profile("quick").unwrap());
+    let dir = scratch("config");
+    let mine = dir.join("mine.toml");
+    std::fs::write(&mine, "extends = \"quick\"\n[run]\nseeds = 2\n").unwrap();
+    let (code, out, err) = microbot(&["config", "--config", mine.to_str().unwrap()], "");
+    assert_eq!(code, 0, "{err}");
+    let mine_cfg = experiments::ExperimentConfig::from_toml(&out).unwrap();
+    assert_eq!((mine_cfg.run.seeds, mine_cfg.training.episodes), (2, 3000));
+    std::fs::write(&mine, "extends = \"qiuck\"\n").unwrap();
+    assert_one_line(&["config", "--config", mine.to_str().unwrap()], &["mine.toml", "extends", "qiuck"]);
+    std::fs::write(&mine, "extends = \"quick\"\n[run]\nseedz = 2\n").unwrap();
+    assert_one_line(&["config", "--config", mine.to_str().unwrap()], &["mine.toml", "seedz"]);
+}
