@@ -257,3 +257,24 @@ fn shipped_profiles_resolve_to_their_committed_runs() {
     }
     assert_eq!(compared, experiments::config::profiles::SHIPPED.len() - 1, "every profile but quick has a run");
 }
+
+/// Every committed study reads back from its `summary.json` (a cell missing or of the wrong type
+/// would be an error) and writes the same `study` object again.
+#[test]
+fn committed_studies_read_back_and_write_the_same_object() {
+    let results = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/results");
+    let mut read = 0;
+    for entry in std::fs::read_dir(&results).unwrap() {
+        let dir = entry.unwrap().path();
+        let Ok(text) = std::fs::read_to_string(dir.join("summary.json")) else { continue };
+        let summary: serde_json::Value = serde_json::from_str(&text).unwrap();
+        if summary["study"].is_null() {
+            continue;
+        }
+        let outcome = experiments::studies::StudyOutcome::from_run_folder(&dir)
+            .unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+        assert_eq!(outcome.to_json(), summary["study"], "{}", dir.display());
+        read += 1;
+    }
+    assert!(read >= 16, "{read} committed studies");
+}

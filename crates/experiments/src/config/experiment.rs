@@ -8,7 +8,7 @@ use context_ppo::SwitchingValidParams;
 use microbot_physics::RobotValidParams;
 use microbot_rl::PpoValidParams;
 
-use super::{ExperimentConfig, TestDef, limits};
+use super::{ExperimentConfig, StudyPlan, TestDef, limits};
 use crate::ExperimentError;
 use crate::text::abbreviated;
 use crate::world::{AnyModel, MediumDef, MediumIx, PartialModelKind, Schedule};
@@ -28,6 +28,7 @@ pub struct Experiment {
     detector: DetectorValidParams,
     ensemble: EnsembleValidParams,
     linear: LinearValidParams,
+    study: Option<StudyPlan>,
 }
 
 impl Experiment {
@@ -81,6 +82,10 @@ impl Experiment {
     /// ```
     pub fn test(&self, name: &str) -> Option<&TestDef> {
         self.tests.iter().find(|t| t.name == name)
+    }
+    /// The checked study of `[study]`, if there is one.
+    pub fn study(&self) -> Option<&StudyPlan> {
+        self.study.as_ref()
     }
     /// The checked PPO configuration of every learner (each gets its own seed).
     pub fn ppo(&self) -> &PpoValidParams {
@@ -230,11 +235,10 @@ impl ExperimentConfig {
             detector,
             ensemble,
             linear,
+            study: None,
         };
-        if let Some(study) = &self.study {
-            study.check(&exp)?;
-        }
-        Ok(exp)
+        let study = self.study.as_ref().map(|s| s.check(&exp)).transpose()?;
+        Ok(Experiment { study, ..exp })
     }
 
     /// The media, the training cycle, its distinct media and the tests, every name resolved.

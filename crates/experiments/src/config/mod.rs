@@ -31,7 +31,10 @@ use serde::{Deserialize, Serialize};
 pub use experiment::Experiment;
 pub use media::{MediumConfig, MediumKind};
 pub use schedules::{LearnContexts, ScheduleConfig, TestConfig, TestDef};
-pub use study::{AdaptationCase, StudyConfig, TestDetector};
+pub use study::{
+    AdaptationCase, AdaptationCasePlan, AdaptationPlan, CONSTANTS, ConstantsPlan, CrossingPlan, NoisePlan, SimilarPlan,
+    StudyConfig, StudyPlan, TestDetector,
+};
 
 use crate::ExperimentError;
 use crate::world::PartialModelKind;

@@ -1,11 +1,15 @@
-//! `[study]`: which study to run on the trained agents of a reproduction (the studies
-//! themselves are [`crate::studies`]).
+//! `[study]`: which study to run on the trained agents of a reproduction, as written
+//! ([`StudyConfig`]) and checked ([`StudyPlan`]: every name resolved, every detector setting
+//! checked, so that the study itself trusts it). The studies themselves are [`crate::studies`];
+//! this schema sits in the configuration's layer so that a checked [`Experiment`] holds its plan.
 
+use context_detect::DetectorValidParams;
 use serde::{Deserialize, Serialize};
 
-use super::Experiment;
+use super::{Experiment, TestDef};
 use crate::ExperimentError;
 use crate::text::abbreviated;
+use crate::world::MediumIx;
 
 /// `[study]`: which study to run on the trained agents (see [`crate::studies`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -157,69 +161,181 @@ pub struct AdaptationCase {
     pub medium: String,
 }
 
+/// A checked `[study]`: what [`crate::studies`] runs.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StudyPlan {
+    /// The noise sweep.
+    Noise(NoisePlan),
+    /// The similar-environments switches.
+    Similar(SimilarPlan),
+    /// The crossings.
+    Crossing(CrossingPlan),
+    /// The detector's constants.
+    Constants(ConstantsPlan),
+    /// The never-seen medium.
+    Adaptation(AdaptationPlan),
+}
+
+/// `kind = "noise"`, checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NoisePlan {
+    /// The test the agents are driven through.
+    pub test: TestDef,
+    /// The `k_BT` values, each in [0, 1000].
+    pub kt: Vec<f64>,
+    /// The detector's parameters during the sweep (`None`: as trained).
+    pub detector: Option<DetectorValidParams>,
+}
+
+/// `kind = "similar"`, checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimilarPlan {
+    /// The medium the agents start in.
+    pub base: MediumIx,
+    /// The variant media, each with its parameter, in sweep order.
+    pub variants: Vec<(MediumIx, f64)>,
+    /// The parameter's name on the axis.
+    pub parameter_name: String,
+    /// Steps before the switch.
+    pub before: u64,
+    /// Steps after it.
+    pub after: u64,
+    /// Initial states per detecting agent.
+    pub repeats: u64,
+    /// The detector's parameters during the sweep (`None`: as trained).
+    pub detector: Option<DetectorValidParams>,
+}
+
+/// `kind = "crossing"`, checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CrossingPlan {
+    /// The tests through interface media.
+    pub tests: Vec<TestDef>,
+}
+
+/// `kind = "constants"`, checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConstantsPlan {
+    /// The test the agents are driven through, frozen.
+    pub test: TestDef,
+    /// Per swept constant (its `[detection.detector]` key, in [`CONSTANTS`] order, only those
+    /// given): each value and the detector parameters it gives, the others at the run's.
+    pub sweeps: Vec<(&'static str, Vec<(f64, DetectorValidParams)>)>,
+    /// Every medium's `k_BT` during the sweep (`None`: as configured).
+    pub kt: Option<f64>,
+}
+
+/// The constants the constants study can sweep, by their `[detection.detector]` key.
+pub const CONSTANTS: [&str; 4] = ["threshold", "kappa", "variance_epsilon", "min_samples"];
+
+/// `kind = "adaptation"`, checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AdaptationPlan {
+    /// The cases.
+    pub cases: Vec<AdaptationCasePlan>,
+    /// Steps of the window of the displacement rate.
+    pub window: u64,
+    /// Recovered: the windowed rate reaches this fraction of the reference rate.
+    pub fraction: f64,
+}
+
+/// One `[[study.cases]]`, checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AdaptationCasePlan {
+    /// Its tests, in order (frozen first, then learning).
+    pub tests: Vec<TestDef>,
+    /// The medium whose specialist is the reference (it has one).
+    pub reference: String,
+    /// The medium the reference is driven in.
+    pub medium: MediumIx,
+}
+
 impl StudyConfig {
-    /// Check names and sizes against the experiment, naming the key.
-    pub fn check(&self, exp: &Experiment) -> Result<(), ExperimentError> {
+    /// Check names, sizes and detector settings against the experiment, naming the key; resolve
+    /// them into the plan.
+    pub fn check(&self, exp: &Experiment) -> Result<StudyPlan, ExperimentError> {
         let bad = |key: &str, why: String| Err(ExperimentError::config(format!("study.{key}"), why));
-        let test_exists = |t: &str| exp.tests().iter().any(|d| d.name == t);
-        if let StudyConfig::Noise { detector: Some(d), .. } | StudyConfig::Similar { detector: Some(d), .. } = self
-            && let Err(e) = d.over(&exp.config().detection.detector).check()
-        {
-            return bad("detector", e.to_string());
-        }
-        match self {
-            StudyConfig::Noise { test, kt, .. } => {
-                if !test_exists(test) {
-                    return bad("test", format!("no test named `{}`", abbreviated(test)));
-                }
+        let test = |key: &str, t: &str| -> Result<TestDef, ExperimentError> {
+            exp.test(t).cloned().ok_or_else(|| {
+                ExperimentError::config(format!("study.{key}"), format!("no test named `{}`", abbreviated(t)))
+            })
+        };
+        let medium = |key: &str, m: &str| -> Result<MediumIx, ExperimentError> {
+            exp.medium_index(m).ok_or_else(|| {
+                ExperimentError::config(format!("study.{key}"), format!("no medium named `{}`", abbreviated(m)))
+            })
+        };
+        let retuned = |d: &Option<TestDetector>| -> Result<Option<DetectorValidParams>, ExperimentError> {
+            d.as_ref()
+                .map(|d| d.over(exp.detector().params()).check())
+                .transpose()
+                .map_err(|e| ExperimentError::config("study.detector", e.to_string()))
+        };
+        Ok(match self {
+            StudyConfig::Noise { test: t, kt, detector } => {
+                let detector = retuned(detector)?;
+                let test = test("test", t)?;
                 if kt.is_empty() || kt.len() > 64 {
                     return bad("kt", "1 to 64 values".into());
                 }
                 if let Some(k) = kt.iter().find(|k| !(k.is_finite() && **k >= 0.0 && **k <= 1e3)) {
                     return bad("kt", format!("each in [0, 1000], got {k}"));
                 }
+                StudyPlan::Noise(NoisePlan { test, kt: kt.clone(), detector })
             }
-            StudyConfig::Similar { base, variants, parameter, before, after, repeats, .. } => {
-                if exp.medium_index(base).is_none() {
-                    return bad("base", format!("no medium named `{}`", abbreviated(base)));
-                }
+            StudyConfig::Similar { base, variants, parameter, parameter_name, before, after, repeats, detector } => {
+                let detector = retuned(detector)?;
+                let base = medium("base", base)?;
                 if variants.is_empty() || variants.len() > 64 || parameter.len() != variants.len() {
                     return bad("variants", "1 to 64 media, and one `parameter` value each".into());
                 }
-                if let Some((i, v)) = variants.iter().enumerate().find(|(_, v)| exp.medium_index(v).is_none()) {
-                    return bad(&format!("variants[{i}]"), format!("no medium named `{}`", abbreviated(v)));
-                }
+                let variants = variants
+                    .iter()
+                    .zip(parameter)
+                    .enumerate()
+                    .map(|(i, (v, &p))| Ok((medium(&format!("variants[{i}]"), v)?, p)))
+                    .collect::<Result<Vec<_>, ExperimentError>>()?;
                 if *before == 0 || *after == 0 || before + after > 1_000_000 {
                     return bad("before", "before, after ≥ 1 and before + after ≤ 10⁶".into());
                 }
                 if *repeats == 0 || *repeats > 1000 {
                     return bad("repeats", format!("must be in 1..=1000, got {repeats}"));
                 }
+                StudyPlan::Similar(SimilarPlan {
+                    base,
+                    variants,
+                    parameter_name: parameter_name.clone(),
+                    before: *before,
+                    after: *after,
+                    repeats: *repeats,
+                    detector,
+                })
             }
-            StudyConfig::Constants { test, threshold, kappa, variance_epsilon, min_samples, kt } => {
-                if !test_exists(test) {
-                    return bad("test", format!("no test named `{}`", abbreviated(test)));
-                }
+            StudyConfig::Constants { test: t, threshold, kappa, variance_epsilon, min_samples, kt } => {
+                let test = test("test", t)?;
                 if let Some(k) = kt.filter(|k| !(k.is_finite() && *k >= 0.0 && *k <= 1e3)) {
                     return bad("kt", format!("must be in [0, 1000], got {k}"));
                 }
-                let lists = [
-                    ("threshold", threshold),
-                    ("kappa", kappa),
-                    ("variance_epsilon", variance_epsilon),
-                    ("min_samples", min_samples),
-                ];
-                if lists.iter().all(|(_, v)| v.is_empty()) || lists.iter().any(|(_, v)| v.len() > 64) {
+                let lists = [threshold, kappa, variance_epsilon, min_samples];
+                if lists.iter().all(|v| v.is_empty()) || lists.iter().any(|v| v.len() > 64) {
                     return bad("threshold", "at most 64 values per constant, and at least one in all".into());
                 }
-                for (key, values) in lists {
+                let mut sweeps = vec![];
+                for (key, values) in CONSTANTS.into_iter().zip(lists) {
+                    if values.is_empty() {
+                        continue;
+                    }
+                    let mut sweep = vec![];
                     for &v in values.iter() {
-                        let params = TestDetector::one(key, v).map(|d| d.over(&exp.config().detection.detector));
-                        if let Err(why) = params.and_then(|p| p.check().map(|_| ()).map_err(|e| e.to_string())) {
-                            return bad(key, why);
+                        let params = TestDetector::one(key, v).map(|d| d.over(exp.detector().params()));
+                        match params.and_then(|p| p.check().map_err(|e| e.to_string())) {
+                            Ok(p) => sweep.push((v, p)),
+                            Err(why) => return bad(key, why),
                         }
                     }
+                    sweeps.push((key, sweep));
                 }
+                StudyPlan::Constants(ConstantsPlan { test, sweeps, kt: *kt })
             }
             StudyConfig::Adaptation { cases, window, fraction } => {
                 if cases.is_empty() || cases.len() > 64 {
@@ -231,13 +347,17 @@ impl StudyConfig {
                 if !(fraction.is_finite() && *fraction > 0.0 && *fraction <= 10.0) {
                     return bad("fraction", format!("must be in (0, 10], got {fraction}"));
                 }
+                let mut plans = vec![];
                 for (i, c) in cases.iter().enumerate() {
                     if c.tests.is_empty() {
                         return bad(&format!("cases[{i}].tests"), "at least one test".into());
                     }
-                    if let Some((k, t)) = c.tests.iter().enumerate().find(|(_, t)| !test_exists(t)) {
-                        return bad(&format!("cases[{i}].tests[{k}]"), format!("no test named `{}`", abbreviated(t)));
-                    }
+                    let tests = c
+                        .tests
+                        .iter()
+                        .enumerate()
+                        .map(|(k, t)| test(&format!("cases[{i}].tests[{k}]"), t))
+                        .collect::<Result<Vec<_>, _>>()?;
                     let specialised = exp.training_media().iter().chain(exp.other_specialists());
                     if !specialised.map(|&m| &exp.media()[m].name).any(|m| *m == c.reference) {
                         let why = format!(
@@ -246,23 +366,22 @@ impl StudyConfig {
                         );
                         return bad(&format!("cases[{i}].reference"), why);
                     }
-                    if exp.medium_index(&c.medium).is_none() {
-                        return bad(
-                            &format!("cases[{i}].medium"),
-                            format!("no medium named `{}`", abbreviated(&c.medium)),
-                        );
-                    }
+                    let medium = medium(&format!("cases[{i}].medium"), &c.medium)?;
+                    plans.push(AdaptationCasePlan { tests, reference: c.reference.clone(), medium });
                 }
+                StudyPlan::Adaptation(AdaptationPlan { cases: plans, window: *window, fraction: *fraction })
             }
             StudyConfig::Crossing { tests } => {
                 if tests.is_empty() {
                     return bad("tests", "at least one test".into());
                 }
-                if let Some((i, t)) = tests.iter().enumerate().find(|(_, t)| !test_exists(t)) {
-                    return bad(&format!("tests[{i}]"), format!("no test named `{}`", abbreviated(t)));
-                }
+                let tests = tests
+                    .iter()
+                    .enumerate()
+                    .map(|(i, t)| test(&format!("tests[{i}]"), t))
+                    .collect::<Result<Vec<_>, _>>()?;
+                StudyPlan::Crossing(CrossingPlan { tests })
             }
-        }
-        Ok(())
+        })
     }
 }

@@ -26,11 +26,12 @@ use plotters::prelude::*;
 use serde::Deserialize;
 use serde_json::{Value, json};
 
-use super::{Cells, json_f64, num};
+use super::{Cells, Findings, Row, Study, Trained, num, rows_of, texts_in};
 use crate::ExperimentError;
-use crate::agent::{Agent, drive, test_start};
-use crate::config::{AdaptationCase, Experiment, LearnContexts, TestDef};
-use crate::jobs::{AgentKind, Job, JobResult};
+use crate::agent::{drive, test_start};
+use crate::config::{AdaptationCasePlan, AdaptationPlan, LearnContexts, TestDef};
+use crate::fsio::write_atomic;
+use crate::jobs::AgentKind;
 use crate::plot::{bounds, read_csv, svg};
 use crate::stats::Paired;
 use crate::world::Schedule;
@@ -82,21 +83,78 @@ impl AdaptationRow {
     }
 
     /// Read back from a row object of `summary.json`.
-    pub fn from_row(row: &Value) -> Self {
-        let text = |k: &str| row[k].as_str().unwrap_or_default().to_string();
-        AdaptationRow {
-            test: text("test"),
-            learning: text("learning"),
-            kind: text("kind"),
-            seed: row["seed"].as_u64().unwrap_or(0) as usize,
-            contexts_opened: row["contexts_opened"].as_u64().unwrap_or(0) as usize,
-            trusted_at: row["trusted_at"].as_u64(),
-            recovery_step: row["recovery_step"].as_u64(),
-            displacement: json_f64(&row["displacement"]),
-            last_window_rate: json_f64(&row["last_window_rate"]),
-            updates: row["updates"].as_u64().unwrap_or(0),
-            reference_rate: json_f64(&row["reference_rate"]),
-        }
+    pub fn from_row(row: &Value) -> Result<Self, String> {
+        let r = Row(row);
+        Ok(AdaptationRow {
+            test: r.text("test")?,
+            learning: r.text("learning")?,
+            kind: r.text("kind")?,
+            seed: r.u64("seed")? as usize,
+            contexts_opened: r.u64("contexts_opened")? as usize,
+            trusted_at: r.opt_u64("trusted_at")?,
+            recovery_step: r.opt_u64("recovery_step")?,
+            displacement: r.f64("displacement")?,
+            last_window_rate: r.f64("last_window_rate")?,
+            updates: r.u64("updates")?,
+            reference_rate: r.f64("reference_rate")?,
+        })
+    }
+}
+
+/// What the never-seen-medium study finds: a row per test and agent, and every agent kind of the
+/// run in report order (the figure's legend).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AdaptationOutcome {
+    /// Every agent kind of the run, by name.
+    pub kinds: Vec<String>,
+    /// One row per test and agent.
+    pub rows: Vec<AdaptationRow>,
+}
+
+impl Findings for AdaptationOutcome {
+    fn x(&self) -> &str {
+        "test"
+    }
+
+    fn cells(&self) -> Vec<Cells> {
+        self.rows.iter().map(AdaptationRow::cells).collect()
+    }
+
+    fn extra_json(&self, study: &mut Value) {
+        study["kinds"] = json!(self.kinds);
+    }
+
+    fn from_json(study: &Value) -> Result<Self, String> {
+        Ok(AdaptationOutcome {
+            kinds: texts_in(study, "kinds")?,
+            rows: rows_of(study)?.iter().map(AdaptationRow::from_row).collect::<Result<_, _>>()?,
+        })
+    }
+
+    fn description(&self) -> &'static str {
+        "a medium never seen in training: every agent through each case's tests, frozen and learning (`learning`: `all` contexts learn, or only those `opened` in the test); `trusted_at` the step the first context opened in the test was first trusted, `recovery_step` the first step at which the displacement per step over the window reached the fraction of the reference rate (the reference specialist's, frozen, in the medium; `reference_rate`), `updates` the learner updates made during the test"
+    }
+
+    /// The paired differences, then the figure.
+    fn report_tail(&self, r: &mut String) {
+        report_pairs(&self.rows, r);
+        let _ = writeln!(r, "\n![study](study.svg)\n");
+    }
+
+    fn draw(&self, dir: &Path) -> Result<(), ExperimentError> {
+        draw(dir, &self.rows, &self.kinds)
+    }
+}
+
+impl Study for AdaptationPlan {
+    const KIND: &'static str = "adaptation";
+    type Outcome = AdaptationOutcome;
+
+    /// Writes `adaptation.csv` (every agent's windowed rate) beside the rows.
+    fn run(&self, on: &Trained<'_>) -> Result<AdaptationOutcome, ExperimentError> {
+        let (rows, csv) = rows(on, self)?;
+        write_atomic(&on.dir.join("adaptation.csv"), csv.as_bytes())?;
+        Ok(AdaptationOutcome { kinds: AgentKind::all(on.exp).iter().map(|k| k.name()).collect(), rows })
     }
 }
 
@@ -130,16 +188,11 @@ pub fn recovery_step(displacement: &[f32], window: u64, target: f64) -> Option<u
 
 /// The reference rate of a case: the reference specialists, frozen in the case's medium for
 /// `steps` steps from the tests' initial state, mean displacement per step over their seeds.
-fn reference_rate(
-    exp: &Experiment,
-    agents: &[(Job, Agent)],
-    case: &AdaptationCase,
-    steps: u64,
-) -> Result<f64, ExperimentError> {
-    let medium = exp.medium_index(&case.medium).expect("checked by StudyConfig::check");
+fn reference_rate(on: &Trained<'_>, case: &AdaptationCasePlan, steps: u64) -> Result<f64, ExperimentError> {
+    let (exp, medium) = (on.exp, case.medium);
     let mut rates = vec![];
     let reference = AgentKind::Specialist(case.reference.clone());
-    for (_, agent) in agents.iter().filter(|(j, _)| j.kind == reference) {
+    for (_, agent) in on.agents.iter().filter(|(j, _)| j.kind == reference) {
         let mut x = 0.0;
         drive(agent, Schedule::Fixed { medium }, steps, exp, test_start(exp), |_, d| x = d.displacement)?;
         rates.push(x / steps as f64);
@@ -149,24 +202,19 @@ fn reference_rate(
 
 /// The study's rows (module documentation), and `adaptation.csv`'s text: every agent's rate over
 /// the window, every `w / 5` steps.
-pub fn rows(
-    exp: &Experiment,
-    agents: &[(Job, Agent)],
-    results: &[JobResult],
-    cases: &[AdaptationCase],
-    (window, fraction): (u64, f64),
-) -> Result<(Vec<AdaptationRow>, String), ExperimentError> {
+fn rows(on: &Trained<'_>, plan: &AdaptationPlan) -> Result<(Vec<AdaptationRow>, String), ExperimentError> {
+    let (window, fraction) = (plan.window, plan.fraction);
     let mut rows = vec![];
     let mut csv = String::from("test,learning,kind,seed,step,rate\n");
     let stride = (window / 5).max(1) as usize;
-    for case in cases {
-        let tests: Vec<&TestDef> =
-            case.tests.iter().map(|t| exp.tests().iter().find(|d| &d.name == t).expect("checked")).collect();
+    for case in &plan.cases {
+        let tests = &case.tests;
         let steps = tests.iter().map(|t| t.steps).max().unwrap_or(1);
-        let reference = reference_rate(exp, agents, case, steps)?;
-        tracing::info!(medium = case.medium, reference, "adaptation study: reference rate");
-        for t in &tests {
-            for r in results.iter().filter(|r| r.model.is_none()) {
+        let reference = reference_rate(on, case, steps)?;
+        let medium = &on.exp.media()[case.medium].name;
+        tracing::info!(medium, reference, "adaptation study: reference rate");
+        for t in tests {
+            for r in on.results.iter().filter(|r| r.model.is_none()) {
                 let Some((_, tr)) = r.tests.iter().find(|x| x.0 == t.name) else { continue };
                 let x = after_steps(&tr.displacement);
                 let n = x.len() - 1;

@@ -16,17 +16,20 @@
 //! The partial models are not exact, so a measured rate above Lorden's bound is a measurement of
 //! how far they are from it, not an error.
 
+use std::fmt::Write as _;
+use std::path::Path;
+
 use context_detect::Event;
+use plotters::prelude::RGBColor;
 use serde_json::{Value, json};
 
-use super::{Cells, DetectionColumns, Tally, json_f64, num, record_of};
+use super::figures::{Panel, delay_panel, draw_sweep, miss_and_alarm_panels};
+use super::{Cells, DetectionColumns, Findings, Row, Study, Tally, Trained, num, rows_of};
 use crate::ExperimentError;
-use crate::agent::{Agent, drive, test_start};
-use crate::config::{Experiment, TestDetector};
-use crate::jobs::{AgentKind, DetectionLog, Job, JobResult};
-
-/// The constants the study can sweep, by their `[detection.detector]` key.
-pub const CONSTANTS: [&str; 4] = ["threshold", "kappa", "variance_epsilon", "min_samples"];
+use crate::agent::{drive, test_start};
+pub use crate::config::CONSTANTS;
+use crate::config::{ConstantsPlan, Experiment};
+use crate::jobs::{AgentKind, DetectionLog};
 
 /// One value of one constant.
 #[derive(Debug, Clone, PartialEq)]
@@ -59,38 +62,107 @@ impl ConstantRow {
     }
 
     /// Read back from a row object of `summary.json`.
-    pub fn from_row(row: &Value) -> Self {
-        ConstantRow {
-            parameter: row["parameter"].as_str().unwrap_or_default().to_string(),
-            value: json_f64(&row["value"]),
-            detection: DetectionColumns::from_row(row, "false_alarms"),
-            llr_per_step: json_f64(&row["llr_per_step"]),
-            cusum_delay: row["cusum_delay"].as_f64(),
-            lorden_alarms_per_1e4: json_f64(&row["lorden_alarms_per_1e4"]),
-        }
+    pub fn from_row(row: &Value) -> Result<Self, String> {
+        let r = Row(row);
+        Ok(ConstantRow {
+            parameter: r.text("parameter")?,
+            value: r.f64("value")?,
+            detection: DetectionColumns::from_row(row, "false_alarms")?,
+            llr_per_step: r.f64("llr_per_step")?,
+            cusum_delay: r.opt_f64("cusum_delay")?,
+            lorden_alarms_per_1e4: r.f64("lorden_alarms_per_1e4")?,
+        })
     }
 }
 
-/// The sweep: each `(parameter, values)` in turn through test `test`.
-pub fn sweep(
-    exp: &Experiment,
-    agents: &[(Job, Agent)],
-    results: &[JobResult],
-    test: &str,
-    sweeps: &[(&str, &[f64])],
-) -> Result<Vec<ConstantRow>, ExperimentError> {
-    let t = exp.tests().iter().find(|t| t.name == test).expect("checked by StudyConfig::check");
+impl Findings for Vec<ConstantRow> {
+    fn x(&self) -> &str {
+        "parameter"
+    }
+
+    fn cells(&self) -> Vec<Cells> {
+        self.iter().map(ConstantRow::cells).collect()
+    }
+
+    fn from_json(study: &Value) -> Result<Self, String> {
+        rows_of(study)?.iter().map(ConstantRow::from_row).collect()
+    }
+
+    fn description(&self) -> &'static str {
+        "the detector's constants: each swept on the trained detecting agents (no retraining), the others at the run's values, through one test, frozen; `llr_per_step` the mean per-step log-likelihood ratio between a switch and its detection D, `cusum_delay` CUSUM's h / D, `lorden_alarms_per_1e4` Lorden's bound 10⁴ e^(−h) for exact models"
+    }
+
+    /// One figure per swept constant, `study-<constant>.svg`.
+    fn report_tail(&self, r: &mut String) {
+        for p in CONSTANTS.iter().filter(|p| self.iter().any(|r| r.parameter == **p)) {
+            let _ = writeln!(r, "\n![study: {p}](study-{p}.svg)");
+        }
+    }
+
+    fn draw(&self, dir: &Path) -> Result<(), ExperimentError> {
+        let rows = self;
+        let finite = |v: f64| Some(v).filter(|v| v.is_finite());
+        let (blue, grey) = (crate::plot::CD_COLOUR, RGBColor(120, 120, 120));
+        for p in CONSTANTS {
+            let of: Vec<&ConstantRow> = rows.iter().filter(|r| r.parameter == p).collect();
+            if of.is_empty() {
+                continue;
+            }
+            let delay = delay_panel(
+                of.iter().map(|r| r.detection.delay_median).collect(),
+                of.iter().map(|r| r.cusum_delay).collect(),
+            );
+            let [missed, mut alarms] = miss_and_alarm_panels(of.iter().map(|r| &r.detection), "false alarms");
+            if p == "threshold" {
+                alarms.lines.push((
+                    "Lorden's bound 10⁴ e^(−h), exact models".into(),
+                    grey,
+                    of.iter().map(|r| Some(r.lorden_alarms_per_1e4).filter(|v| *v >= 1e-3)).collect(),
+                ));
+            }
+            let llr = Panel {
+                y: "log-likelihood ratio per step D (nats)".into(),
+                lines: vec![("D after a switch".into(), blue, of.iter().map(|r| finite(r.llr_per_step)).collect())],
+                integer: false,
+            };
+            let xs: Vec<f64> = of.iter().map(|r| r.value).collect();
+            let note = "Detection figures of the trained detecting agents (all seeds pooled); the other constants at the run's values.";
+            draw_sweep(
+                dir,
+                &format!("study-{p}.svg"),
+                &format!("Study — the detector's constants: detection against {p}"),
+                note,
+                p,
+                &xs,
+                &[delay, missed, alarms, llr],
+            )?;
+        }
+        Ok(())
+    }
+}
+
+impl Study for ConstantsPlan {
+    const KIND: &'static str = "constants";
+    type Outcome = Vec<ConstantRow>;
+
+    fn run(&self, on: &Trained<'_>) -> Result<Vec<ConstantRow>, ExperimentError> {
+        let exp = self.kt.map_or_else(|| on.exp.clone(), |kt| on.exp.with_kt(kt));
+        sweep(&exp, on, self)
+    }
+}
+
+/// The sweep: each constant's values in turn through the plan's test.
+fn sweep(exp: &Experiment, on: &Trained<'_>, plan: &ConstantsPlan) -> Result<Vec<ConstantRow>, ExperimentError> {
+    let t = &plan.test;
     // D at the run's own constants: the threshold sweep's prediction divides by it.
-    let (_, run_drift) = run(exp, agents, results, t, exp.detector())?;
+    let (_, run_drift) = run(exp, on, t, exp.detector())?;
     let mut rows = vec![];
-    for &(parameter, values) in sweeps {
-        for &value in values {
-            let params = TestDetector::one(parameter, value)
-                .expect("checked by StudyConfig::check")
-                .over(exp.detector().params())
-                .check()?;
+    for (parameter, values) in &plan.sweeps {
+        let parameter = *parameter;
+        for (value, params) in values {
+            let value = *value;
             let h = params.threshold();
-            let (tally, measured) = run(exp, agents, results, t, &params)?;
+            let (tally, measured) = run(exp, on, t, params)?;
             // The statistic's increments do not depend on h, so neither does D; measured before a
             // detection at a small h it would keep only the steps too weak to trigger one.
             let drift = if parameter == "threshold" { run_drift } else { measured };
@@ -112,16 +184,14 @@ pub fn sweep(
 /// mean per-step log-likelihood ratio between each true switch and its detection.
 fn run(
     exp: &Experiment,
-    agents: &[(Job, Agent)],
-    results: &[JobResult],
+    on: &Trained<'_>,
     t: &crate::config::TestDef,
     params: &context_detect::DetectorValidParams,
 ) -> Result<(Tally, f64), ExperimentError> {
     let (mut tally, mut drifts) = (Tally::default(), vec![]);
-    for (job, agent) in agents.iter().filter(|(j, _)| j.kind == AgentKind::ContextDetecting) {
+    for (job, agent) in on.agents.iter().filter(|(j, _)| j.kind == AgentKind::ContextDetecting) {
         let agent = agent.with_detector_params(params)?;
-        let mut previous =
-            Some(record_of(results, job).and_then(|r| r.training.last_medium()).unwrap_or(exp.cycle()[0]));
+        let mut previous = Some(on.record(job).and_then(|r| r.training.last_medium()).unwrap_or(exp.cycle()[0]));
         let mut log = DetectionLog::default();
         let (mut open_switch, mut llr_sum, mut llr_n) = (false, 0.0, 0u64);
         drive(&agent, t.schedule.clone(), t.steps, exp, test_start(exp), |step, d| {

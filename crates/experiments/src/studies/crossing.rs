@@ -13,9 +13,10 @@ use plotters::prelude::*;
 use serde::Deserialize;
 use serde_json::{Value, json};
 
-use super::{Cells, json_f64, num};
+use super::{Cells, Findings, Row, Study, Trained, columns_in, num, rows_of};
 use crate::ExperimentError;
-use crate::config::Experiment;
+use crate::config::{CrossingPlan, Experiment};
+use crate::fsio::write_atomic;
 use crate::jobs::{AgentKind, JobResult};
 use crate::plot::{bounds, read_csv, svg};
 
@@ -70,29 +71,64 @@ impl CrossingRow {
     }
 
     /// Read back from a row object of `summary.json`, the kinds named in `columns`.
-    pub fn from_row(row: &Value, columns: &[String]) -> Self {
-        let text = |k: &str| row[k].as_str().unwrap_or_default().to_string();
-        let step = |k: &str| row[k].as_u64().map(|v| v as usize);
-        CrossingRow {
-            test: text("test"),
-            seed: row["seed"].as_u64().unwrap_or(0) as usize,
-            direction: text("direction"),
-            crossing_start: step("crossing_start"),
-            crossing_end: step("crossing_end"),
-            crossing_steps: row["crossing_steps"].as_i64(),
-            detections_after_start: text("detections_after_start"),
-            contexts_opened: row["contexts_opened"].as_u64().unwrap_or(0) as usize,
-            switch_to_own_context_after_end: row["switch_to_own_context_after_end"].as_i64(),
-            final_cd: json_f64(&row["final_cd"]),
+    pub fn from_row(row: &Value, columns: &[String]) -> Result<Self, String> {
+        let r = Row(row);
+        let step = |k: &str| r.opt_u64(k).map(|v| v.map(|v| v as usize));
+        Ok(CrossingRow {
+            test: r.text("test")?,
+            seed: r.u64("seed")? as usize,
+            direction: r.text("direction")?,
+            crossing_start: step("crossing_start")?,
+            crossing_end: step("crossing_end")?,
+            crossing_steps: r.opt_i64("crossing_steps")?,
+            detections_after_start: r.text("detections_after_start")?,
+            contexts_opened: r.u64("contexts_opened")? as usize,
+            switch_to_own_context_after_end: r.opt_i64("switch_to_own_context_after_end")?,
+            final_cd: r.f64("final_cd")?,
             final_mean: columns
                 .iter()
                 .filter(|c| *c != "final_cd")
                 .filter_map(|c| {
                     let k = c.strip_prefix("final_")?.strip_suffix("_mean")?;
-                    Some((k.to_string(), json_f64(&row[c])))
+                    Some(r.f64(c).map(|v| (k.to_string(), v)))
                 })
-                .collect(),
-        }
+                .collect::<Result<_, _>>()?,
+        })
+    }
+}
+
+impl Findings for Vec<CrossingRow> {
+    fn x(&self) -> &str {
+        "test"
+    }
+
+    fn cells(&self) -> Vec<Cells> {
+        self.iter().map(CrossingRow::cells).collect()
+    }
+
+    fn from_json(study: &Value) -> Result<Self, String> {
+        let columns = columns_in(study)?;
+        rows_of(study)?.iter().map(|r| CrossingRow::from_row(r, &columns)).collect()
+    }
+
+    fn description(&self) -> &'static str {
+        "crossing interfaces: each sphere's contact follows its position; per detecting agent, when the first and the last sphere crossed, the detector's events from then on (`switchK@step`, `newK@step`), and the steps from the crossing's end to the switch to the agent's own context of the medium entered"
+    }
+
+    fn draw(&self, dir: &Path) -> Result<(), ExperimentError> {
+        draw(dir, self)
+    }
+}
+
+impl Study for CrossingPlan {
+    const KIND: &'static str = "crossing";
+    type Outcome = Vec<CrossingRow>;
+
+    /// Writes `crossing.csv` (every step) beside the rows.
+    fn run(&self, on: &Trained<'_>) -> Result<Vec<CrossingRow>, ExperimentError> {
+        let tests: Vec<String> = self.tests.iter().map(|t| t.name.clone()).collect();
+        write_atomic(&on.dir.join("crossing.csv"), steps_csv(on.results, &tests).as_bytes())?;
+        Ok(rows(on.exp, on.results, &tests))
     }
 }
 

@@ -1,5 +1,5 @@
 //! The studies the paper's conclusion asks for, run on the trained agents of a reproduction
-//! (`[study]` in the configuration, [`crate::config::StudyConfig`]; `configs/study-*.toml`). Each
+//! (`[study]` in the configuration, checked into a [`StudyPlan`]; `configs/study-*.toml`). Each
 //! writes `study.csv` (one row per swept value or per crossing), `study.svg`, a `study` object in
 //! `summary.json` and a section of `REPORT.md`. The agents are the run's own (`jobs/`); a study
 //! drives them through its tests as the test schedules do — frozen (deterministic, no learning,
@@ -13,9 +13,13 @@
 //! * [`adaptation`] — a medium never seen in training, frozen and learning ([`AdaptationRow`]);
 //! * [`tally`] — the detection columns the sweeps share.
 //!
-//! Each kind's rows are typed; [`StudyOutcome`] holds them, writes them as CSV, as the `study`
-//! object of `summary.json` (`{columns, kind, rows, x}`, one object per row) and as the report's
-//! table, reads them back from `summary.json`, and draws the figure.
+//! **A study is one file.** Its plan (what `[study]` resolves to) is checked with the
+//! configuration, so that a checked [`Experiment`] holds it ([`crate::config::StudyPlan`]); the
+//! study's file implements [`Study`] for that plan — what it runs, on [`Trained`] agents — and
+//! [`Findings`] for what it finds: the typed rows, their cells (the columns of `study.csv`, of the
+//! `study` object of `summary.json` and of the report's table), how they read back (a missing
+//! cell is an error naming it, never a default), the report's words and the figure. One line of
+//! the registry below ([`StudyOutcome`]) adds it to every output.
 
 pub mod adaptation;
 pub mod constants;
@@ -29,22 +33,20 @@ mod figures;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use plotters::prelude::*;
+use context_detect::DetectorValidParams;
 use serde_json::{Value, json};
 
-pub use adaptation::AdaptationRow;
+pub use adaptation::{AdaptationOutcome, AdaptationRow};
 pub use constants::ConstantRow;
 pub use crossing::CrossingRow;
 pub use figures::compare_noise;
 pub use noise::NoiseRow;
-pub use similar::SimilarRow;
+pub use similar::{SimilarOutcome, SimilarRow};
 pub use tally::{DetectionColumns, Tally};
-
-use figures::{Panel, delay_panel, draw_sweep, miss_and_alarm_panels};
 
 use crate::ExperimentError;
 use crate::agent::Agent;
-use crate::config::{Experiment, StudyConfig};
+use crate::config::{AdaptationPlan, ConstantsPlan, CrossingPlan, Experiment, NoisePlan, SimilarPlan, StudyPlan};
 use crate::fsio::write_atomic;
 use crate::jobs::{Job, JobResult};
 
@@ -54,11 +56,6 @@ pub type Cells = Vec<(String, Value)>;
 /// `x` as a JSON number (`null` when not finite).
 pub(crate) fn num(x: f64) -> Value {
     serde_json::Number::from_f64(x).map_or(Value::Null, Value::Number)
-}
-
-/// A JSON number as `f64` (`NaN` for `null`, as [`num`] writes a non-finite value).
-pub(crate) fn json_f64(v: &Value) -> f64 {
-    v.as_f64().unwrap_or(f64::NAN)
 }
 
 /// A CSV cell: strings bare, `null` empty.
@@ -75,62 +72,201 @@ fn columns_of(cells: &[Cells]) -> Vec<String> {
     cells.first().map(|r| r.iter().map(|(k, _)| k.clone()).collect()).unwrap_or_default()
 }
 
-/// What a study found: its typed rows.
-#[derive(Debug, Clone, PartialEq)]
-pub enum StudyOutcome {
+/// One row object of a `study` of `summary.json`, read with errors: a cell that is missing or of
+/// the wrong type is an error naming its column; `null` is a value (a non-finite number, or
+/// none).
+#[derive(Clone, Copy)]
+pub(crate) struct Row<'a>(pub(crate) &'a Value);
+
+impl Row<'_> {
+    fn get(&self, key: &str) -> Result<&Value, String> {
+        self.0.get(key).ok_or_else(|| format!("a row has no `{key}`"))
+    }
+    /// A number (`null`: NaN, as [`num`] writes a non-finite value).
+    pub(crate) fn f64(&self, key: &str) -> Result<f64, String> {
+        self.opt_f64(key).map(|v| v.unwrap_or(f64::NAN))
+    }
+    /// A number or `null`.
+    pub(crate) fn opt_f64(&self, key: &str) -> Result<Option<f64>, String> {
+        match self.get(key)? {
+            Value::Null => Ok(None),
+            v => v.as_f64().map(Some).ok_or_else(|| format!("`{key}` is not a number: {v}")),
+        }
+    }
+    /// A whole number ≥ 0.
+    pub(crate) fn u64(&self, key: &str) -> Result<u64, String> {
+        self.opt_u64(key)?.ok_or_else(|| format!("`{key}` is null"))
+    }
+    /// A whole number ≥ 0, or `null`.
+    pub(crate) fn opt_u64(&self, key: &str) -> Result<Option<u64>, String> {
+        match self.get(key)? {
+            Value::Null => Ok(None),
+            v => v.as_u64().map(Some).ok_or_else(|| format!("`{key}` is not a whole number ≥ 0: {v}")),
+        }
+    }
+    /// A whole number, or `null`.
+    pub(crate) fn opt_i64(&self, key: &str) -> Result<Option<i64>, String> {
+        match self.get(key)? {
+            Value::Null => Ok(None),
+            v => v.as_i64().map(Some).ok_or_else(|| format!("`{key}` is not a whole number: {v}")),
+        }
+    }
+    /// A text.
+    pub(crate) fn text(&self, key: &str) -> Result<String, String> {
+        let v = self.get(key)?;
+        v.as_str().map(String::from).ok_or_else(|| format!("`{key}` is not a text: {v}"))
+    }
+}
+
+/// The `rows` of a `study` object.
+pub(crate) fn rows_of(study: &Value) -> Result<&[Value], String> {
+    study["rows"].as_array().map(Vec::as_slice).ok_or_else(|| "the study has no `rows` list".into())
+}
+
+/// The `columns` of a `study` object.
+pub(crate) fn columns_in(study: &Value) -> Result<Vec<String>, String> {
+    let columns = study["columns"].as_array().ok_or("the study has no `columns` list")?;
+    columns.iter().map(|c| c.as_str().map(String::from).ok_or_else(|| format!("a column name is {c}"))).collect()
+}
+
+/// A text list of a `study` object (`key`).
+pub(crate) fn texts_in(study: &Value, key: &str) -> Result<Vec<String>, String> {
+    let list = study[key].as_array().ok_or_else(|| format!("the study has no `{key}` list"))?;
+    list.iter().map(|c| c.as_str().map(String::from).ok_or_else(|| format!("`{key}` holds {c}"))).collect()
+}
+
+/// What a study found, as every output shows it.
+pub trait Findings {
+    /// What the rows are indexed by (`summary.json`'s `x`): `kt`, a parameter's name, `test`.
+    fn x(&self) -> &str;
+    /// Every row's cells, in column order.
+    fn cells(&self) -> Vec<Cells>;
+    /// Keys of the `study` object beyond `kind`, `x`, `columns` and `rows` (default none).
+    fn extra_json(&self, _study: &mut Value) {}
+    /// Read back from the `study` object of `summary.json` (an error names what is missing).
+    fn from_json(study: &Value) -> Result<Self, String>
+    where
+        Self: Sized;
+    /// The words above the report's table.
+    fn description(&self) -> &'static str;
+    /// What the report shows after the table (default: `study.svg`).
+    fn report_tail(&self, r: &mut String) {
+        let _ = writeln!(r, "\n![study](study.svg)\n");
+    }
+    /// Draw the figure(s) into `dir`.
+    fn draw(&self, dir: &Path) -> Result<(), ExperimentError>;
+}
+
+/// The agents a study runs on: the run's own, loaded from its folder, with their training
+/// records.
+pub struct Trained<'a> {
+    /// The run's experiment.
+    pub exp: &'a Experiment,
+    /// Its folder (a study may write a CSV of its own there).
+    pub dir: &'a Path,
+    /// The main jobs' agents (not the ablations'), by kind then seed, detectors retuned to the
+    /// study's [`Study::detector`].
+    pub agents: Vec<(Job, Agent)>,
+    /// Every job's record.
+    pub results: &'a [JobResult],
+}
+
+impl Trained<'_> {
+    /// The training record of `job`.
+    pub fn record(&self, job: &Job) -> Option<&JobResult> {
+        record_of(self.results, job)
+    }
+}
+
+/// A study: what a checked `[study]` plan runs on the trained agents.
+pub trait Study {
+    /// `[study]`'s `kind`: the `kind` of `summary.json`'s `study` and of the report's section.
+    const KIND: &'static str;
+    /// What it finds.
+    type Outcome: Findings;
+    /// The detector parameters the detecting agents run with during the study (default: as
+    /// trained).
+    fn detector(&self) -> Option<&DetectorValidParams> {
+        None
+    }
+    /// Run on the agents.
+    fn run(&self, on: &Trained<'_>) -> Result<Self::Outcome, ExperimentError>;
+}
+
+/// The registry: one line per study, `Variant: Plan;`, the variant named as in
+/// [`StudyPlan`]. It makes the outcome enum and every dispatch on it.
+macro_rules! registry {
+    ($($(#[doc = $doc:literal])* $variant:ident: $plan:ty;)*) => {
+        /// What a study found: its typed outcome, one variant per study of the registry.
+        #[derive(Debug, Clone, PartialEq)]
+        pub enum StudyOutcome {
+            $($(#[doc = $doc])* $variant(<$plan as Study>::Outcome),)*
+        }
+
+        /// Every study's `kind`, in registry order.
+        pub const KINDS: &[&str] = &[$(<$plan as Study>::KIND),*];
+
+        impl StudyOutcome {
+            /// The study's `kind` (`noise`, `similar`, …).
+            pub fn kind(&self) -> &'static str {
+                match self {
+                    $(StudyOutcome::$variant(_) => <$plan as Study>::KIND,)*
+                }
+            }
+
+            fn findings(&self) -> &dyn Findings {
+                match self {
+                    $(StudyOutcome::$variant(o) => o,)*
+                }
+            }
+
+            /// Read the `study` object of `summary.json` back (an error names what is missing
+            /// or wrong).
+            pub fn from_json(v: &Value) -> Result<Self, String> {
+                let kind = v["kind"].as_str().ok_or("the study has no `kind`")?;
+                $(if kind == <$plan as Study>::KIND {
+                    return Ok(StudyOutcome::$variant(<<$plan as Study>::Outcome as Findings>::from_json(v)?));
+                })*
+                Err(format!("unknown study kind {kind:?}"))
+            }
+        }
+
+        fn detector_of(plan: &StudyPlan) -> Option<&DetectorValidParams> {
+            match plan {
+                $(StudyPlan::$variant(p) => p.detector(),)*
+            }
+        }
+
+        fn run_plan(plan: &StudyPlan, on: &Trained<'_>) -> Result<StudyOutcome, ExperimentError> {
+            match plan {
+                $(StudyPlan::$variant(p) => Ok(StudyOutcome::$variant(p.run(on)?)),)*
+            }
+        }
+    };
+}
+
+registry! {
     /// The noise sweep.
-    Noise(Vec<NoiseRow>),
-    /// The similar-environments sweep, with the name of its swept parameter.
-    Similar {
-        /// The parameter's name on the axis.
-        parameter_name: String,
-        /// One row per variant.
-        rows: Vec<SimilarRow>,
-    },
+    Noise: NoisePlan;
+    /// The similar-environments sweep.
+    Similar: SimilarPlan;
     /// The crossings.
-    Crossing(Vec<CrossingRow>),
+    Crossing: CrossingPlan;
     /// The detector's constants.
-    Constants(Vec<ConstantRow>),
-    /// The never-seen medium, with the kinds in report order (the figure's legend).
-    Adaptation {
-        /// Every agent kind of the run, by name.
-        kinds: Vec<String>,
-        /// One row per test and agent.
-        rows: Vec<AdaptationRow>,
-    },
+    Constants: ConstantsPlan;
+    /// The never-seen medium.
+    Adaptation: AdaptationPlan;
 }
 
 impl StudyOutcome {
-    /// `noise`, `similar` or `crossing`.
-    pub fn kind(&self) -> &'static str {
-        match self {
-            StudyOutcome::Noise(_) => "noise",
-            StudyOutcome::Similar { .. } => "similar",
-            StudyOutcome::Crossing(_) => "crossing",
-            StudyOutcome::Adaptation { .. } => "adaptation",
-            StudyOutcome::Constants(_) => "constants",
-        }
-    }
-
     /// What the rows are indexed by: `kt`, the similar study's parameter name, or `test`.
     pub fn x(&self) -> &str {
-        match self {
-            StudyOutcome::Noise(_) => "kt",
-            StudyOutcome::Similar { parameter_name, .. } => parameter_name,
-            StudyOutcome::Crossing(_) | StudyOutcome::Adaptation { .. } => "test",
-            StudyOutcome::Constants(_) => "parameter",
-        }
+        self.findings().x()
     }
 
     /// Every row's cells.
     pub fn cells(&self) -> Vec<Cells> {
-        match self {
-            StudyOutcome::Noise(rows) => rows.iter().map(NoiseRow::cells).collect(),
-            StudyOutcome::Similar { rows, .. } => rows.iter().map(SimilarRow::cells).collect(),
-            StudyOutcome::Crossing(rows) => rows.iter().map(CrossingRow::cells).collect(),
-            StudyOutcome::Adaptation { rows, .. } => rows.iter().map(AdaptationRow::cells).collect(),
-            StudyOutcome::Constants(rows) => rows.iter().map(ConstantRow::cells).collect(),
-        }
+        self.findings().cells()
     }
 
     /// The column names (those of the first row).
@@ -155,9 +291,7 @@ impl StudyOutcome {
         let columns = columns_of(&cells);
         let rows: Vec<Value> = cells.into_iter().map(|r| Value::Object(r.into_iter().collect())).collect();
         let mut v = json!({ "kind": self.kind(), "x": self.x(), "columns": columns, "rows": rows });
-        if let StudyOutcome::Adaptation { kinds, .. } = self {
-            v["kinds"] = json!(kinds);
-        }
+        self.findings().extra_json(&mut v);
         v
     }
 
@@ -175,54 +309,9 @@ impl StudyOutcome {
         Self::from_json(&v["study"]).map_err(corrupt)
     }
 
-    /// Read the `study` object of `summary.json` back.
-    pub fn from_json(v: &Value) -> Result<Self, String> {
-        let columns: Vec<String> = v["columns"]
-            .as_array()
-            .map(|c| c.iter().filter_map(|v| v.as_str().map(String::from)).collect())
-            .unwrap_or_default();
-        let rows = v["rows"].as_array().map(Vec::as_slice).unwrap_or_default();
-        match v["kind"].as_str() {
-            Some("noise") => Ok(StudyOutcome::Noise(rows.iter().map(|r| NoiseRow::from_row(r, &columns)).collect())),
-            Some("similar") => Ok(StudyOutcome::Similar {
-                parameter_name: v["x"].as_str().unwrap_or_default().to_string(),
-                rows: rows.iter().map(SimilarRow::from_row).collect(),
-            }),
-            Some("crossing") => {
-                Ok(StudyOutcome::Crossing(rows.iter().map(|r| CrossingRow::from_row(r, &columns)).collect()))
-            }
-            Some("constants") => Ok(StudyOutcome::Constants(rows.iter().map(ConstantRow::from_row).collect())),
-            Some("adaptation") => Ok(StudyOutcome::Adaptation {
-                kinds: v["kinds"]
-                    .as_array()
-                    .map(|k| k.iter().filter_map(|v| v.as_str().map(String::from)).collect())
-                    .unwrap_or_default(),
-                rows: rows.iter().map(AdaptationRow::from_row).collect(),
-            }),
-            other => Err(format!("unknown study kind {other:?}")),
-        }
-    }
-
     /// The study's section of `REPORT.md`: its rows as a table.
     pub fn report(&self, r: &mut String) {
-        let kind = self.kind();
-        let what = match self {
-            StudyOutcome::Noise(_) => {
-                "Brownian noise: every medium's k_BT swept; the agents trained without noise, driven through one test"
-            }
-            StudyOutcome::Similar { .. } => {
-                "similar environments: one switch from the base medium to each variant, several initial states per detecting agent; `llr_per_step` is the mean per-step log-likelihood ratio the detector accumulated after the switch, `cusum_delay_h_over_llr` the CUSUM prediction h / llr"
-            }
-            StudyOutcome::Constants(_) => {
-                "the detector's constants: each swept on the trained detecting agents (no retraining), the others at the run's values, through one test, frozen; `llr_per_step` the mean per-step log-likelihood ratio between a switch and its detection D, `cusum_delay` CUSUM's h / D, `lorden_alarms_per_1e4` Lorden's bound 10⁴ e^(−h) for exact models"
-            }
-            StudyOutcome::Adaptation { .. } => {
-                "a medium never seen in training: every agent through each case's tests, frozen and learning (`learning`: `all` contexts learn, or only those `opened` in the test); `trusted_at` the step the first context opened in the test was first trusted, `recovery_step` the first step at which the displacement per step over the window reached the fraction of the reference rate (the reference specialist's, frozen, in the medium; `reference_rate`), `updates` the learner updates made during the test"
-            }
-            StudyOutcome::Crossing(_) => {
-                "crossing interfaces: each sphere's contact follows its position; per detecting agent, when the first and the last sphere crossed, the detector's events from then on (`switchK@step`, `newK@step`), and the steps from the crossing's end to the switch to the agent's own context of the medium entered"
-            }
-        };
+        let (kind, what) = (self.kind(), self.findings().description());
         let rows = self.cells();
         let cols = columns_of(&rows);
         let _ = writeln!(r, "\n## Study — {kind}\n\n{what} (data: `study.csv`, figure `study.svg`).\n");
@@ -247,134 +336,12 @@ impl StudyOutcome {
                 .collect();
             let _ = writeln!(r, "| {} |", cells.join(" | "));
         }
-        if let StudyOutcome::Adaptation { rows, .. } = self {
-            adaptation::report_pairs(rows, r);
-        }
-        if let StudyOutcome::Constants(rows) = self {
-            for p in constants::CONSTANTS.iter().filter(|p| rows.iter().any(|r| r.parameter == **p)) {
-                let _ = writeln!(r, "\n![study: {p}](study-{p}.svg)");
-            }
-            return;
-        }
-        let _ = writeln!(r, "\n![study](study.svg)\n");
+        self.findings().report_tail(r);
     }
 
     /// `study.svg` (the crossing figure also reads `crossing.csv` in `dir`).
     pub fn draw(&self, dir: &Path) -> Result<(), ExperimentError> {
-        let finite = |v: f64| Some(v).filter(|v| v.is_finite());
-        let blue = crate::plot::CD_COLOUR;
-        let grey = RGBColor(120, 120, 120);
-        match self {
-            StudyOutcome::Crossing(rows) => crossing::draw(dir, rows),
-            StudyOutcome::Adaptation { rows, kinds } => adaptation::draw(dir, rows, kinds),
-            StudyOutcome::Constants(rows) => {
-                for p in constants::CONSTANTS {
-                    let of: Vec<&ConstantRow> = rows.iter().filter(|r| r.parameter == p).collect();
-                    if of.is_empty() {
-                        continue;
-                    }
-                    let delay = delay_panel(
-                        of.iter().map(|r| r.detection.delay_median).collect(),
-                        of.iter().map(|r| r.cusum_delay).collect(),
-                    );
-                    let [missed, mut alarms] = miss_and_alarm_panels(of.iter().map(|r| &r.detection), "false alarms");
-                    if p == "threshold" {
-                        alarms.lines.push((
-                            "Lorden's bound 10⁴ e^(−h), exact models".into(),
-                            grey,
-                            of.iter().map(|r| Some(r.lorden_alarms_per_1e4).filter(|v| *v >= 1e-3)).collect(),
-                        ));
-                    }
-                    let llr = Panel {
-                        y: "log-likelihood ratio per step D (nats)".into(),
-                        lines: vec![(
-                            "D after a switch".into(),
-                            blue,
-                            of.iter().map(|r| finite(r.llr_per_step)).collect(),
-                        )],
-                        integer: false,
-                    };
-                    let xs: Vec<f64> = of.iter().map(|r| r.value).collect();
-                    let note = "Detection figures of the trained detecting agents (all seeds pooled); the other constants at the run's values.";
-                    draw_sweep(
-                        dir,
-                        &format!("study-{p}.svg"),
-                        &format!("Study — the detector's constants: detection against {p}"),
-                        note,
-                        p,
-                        &xs,
-                        &[delay, missed, alarms, llr],
-                    )?;
-                }
-                Ok(())
-            }
-            StudyOutcome::Noise(rows) => {
-                let d = |f: fn(&DetectionColumns) -> Option<f64>| rows.iter().map(|r| f(&r.detection)).collect();
-                let kinds: Vec<&str> =
-                    rows.first().map_or(vec![], |r| r.reward_per_step.iter().map(|(k, _)| k.as_str()).collect());
-                let media: Vec<&str> = kinds.iter().filter_map(|k| k.strip_suffix("_specialist")).collect();
-                let rewards = kinds
-                    .iter()
-                    .enumerate()
-                    .map(|(i, k)| {
-                        let words = crate::jobs::AgentKind::from_name(k).map_or(k.to_string(), |k| k.legend());
-                        let values = rows.iter().map(|r| r.reward_per_step.get(i).and_then(|v| finite(v.1))).collect();
-                        (words, crate::plot::kind_colour(k, &media), values)
-                    })
-                    .collect();
-                let delay = Panel {
-                    y: "detection delay (action steps)".into(),
-                    lines: vec![
-                        ("median delay".into(), blue, d(|c| c.delay_median)),
-                        ("longest delay".into(), grey, d(|c| c.delay_max)),
-                    ],
-                    integer: true,
-                };
-                let [missed, alarms] = miss_and_alarm_panels(rows.iter().map(|r| &r.detection), "false alarms");
-                let reward = Panel { y: "reward per step (L)".into(), lines: rewards, integer: false };
-                let panels = vec![delay, missed, alarms, reward];
-                let xs: Vec<f64> = rows.iter().map(|r| r.kt).collect();
-                let note = "Detection figures of the detecting agents (all seeds pooled); reward per step: mean over seeds and test steps.";
-                draw_sweep(
-                    dir,
-                    "study.svg",
-                    "Study — thermal noise: detection and locomotion against k_BT",
-                    note,
-                    "k_BT",
-                    &xs,
-                    &panels,
-                )
-            }
-            StudyOutcome::Similar { rows, parameter_name } => {
-                let delay = delay_panel(
-                    rows.iter().map(|r| r.detection.delay_median).collect(),
-                    rows.iter().map(|r| r.cusum_delay_h_over_llr).collect(),
-                );
-                let [missed, alarms] =
-                    miss_and_alarm_panels(rows.iter().map(|r| &r.detection), "false alarms before the switch");
-                let llr = Panel {
-                    y: "log-likelihood ratio per step D (nats)".into(),
-                    lines: vec![(
-                        "D after the switch".into(),
-                        blue,
-                        rows.iter().map(|r| finite(r.llr_per_step)).collect(),
-                    )],
-                    integer: false,
-                };
-                let panels = vec![delay, missed, alarms, llr];
-                let xs: Vec<f64> = rows.iter().map(|r| r.parameter).collect();
-                let note = "Detection figures of the detecting agents (all seeds and initial states pooled).";
-                draw_sweep(
-                    dir,
-                    "study.svg",
-                    "Study — similar environments: detection against the variant's distance",
-                    note,
-                    parameter_name,
-                    &xs,
-                    &panels,
-                )
-            }
-        }
+        self.findings().draw(dir)
     }
 }
 
@@ -407,50 +374,48 @@ fn record_of<'a>(results: &'a [JobResult], job: &Job) -> Option<&'a JobResult> {
     results.iter().find(|r| r.kind == job.kind && r.seed_index == job.seed_index && r.model == job.model)
 }
 
-/// Conduct the configured study on the agents saved in `dir`: write `study.csv` (and the crossing
-/// study's `crossing.csv`); return the outcome (`None` without a `[study]`).
+/// Conduct the experiment's study on the agents saved in `dir`: write `study.csv` (and any CSV
+/// of the study's own); return the outcome (`None` without a `[study]`).
 pub fn conduct(exp: &Experiment, dir: &Path, results: &[JobResult]) -> Result<Option<StudyOutcome>, ExperimentError> {
-    let Some(study) = exp.config().study.clone() else { return Ok(None) };
-    study.check(exp)?;
+    let Some(plan) = exp.study() else { return Ok(None) };
     let mut agents = agents(exp, dir)?;
-    if let StudyConfig::Noise { detector: Some(d), .. } | StudyConfig::Similar { detector: Some(d), .. } = &study {
-        let params = d.over(exp.detector().params()).check()?;
+    if let Some(params) = detector_of(plan) {
         for (_, a) in agents.iter_mut() {
-            *a = a.with_detector_params(&params)?;
+            *a = a.with_detector_params(params)?;
         }
     }
-    let outcome = match &study {
-        StudyConfig::Noise { test, kt, .. } => StudyOutcome::Noise(noise::sweep(exp, &agents, results, test, kt)?),
-        StudyConfig::Similar { base, variants, parameter, before, after, repeats, parameter_name, .. } => {
-            StudyOutcome::Similar {
-                parameter_name: parameter_name.clone(),
-                rows: similar::sweep(exp, &agents, results, base, variants, parameter, (*before, *after, *repeats))?,
-            }
-        }
-        StudyConfig::Crossing { tests } => {
-            write_atomic(&dir.join("crossing.csv"), crossing::steps_csv(results, tests).as_bytes())?;
-            StudyOutcome::Crossing(crossing::rows(exp, results, tests))
-        }
-        StudyConfig::Constants { test, threshold, kappa, variance_epsilon, min_samples, kt } => {
-            let sweeps = [
-                ("threshold", threshold.as_slice()),
-                ("kappa", kappa.as_slice()),
-                ("variance_epsilon", variance_epsilon.as_slice()),
-                ("min_samples", min_samples.as_slice()),
-            ];
-            let sweeps: Vec<(&str, &[f64])> = sweeps.into_iter().filter(|s| !s.1.is_empty()).collect();
-            let exp = kt.map_or_else(|| exp.clone(), |kt| exp.with_kt(kt));
-            StudyOutcome::Constants(constants::sweep(&exp, &agents, results, test, &sweeps)?)
-        }
-        StudyConfig::Adaptation { cases, window, fraction } => {
-            let (rows, csv) = adaptation::rows(exp, &agents, results, cases, (*window, *fraction))?;
-            write_atomic(&dir.join("adaptation.csv"), csv.as_bytes())?;
-            StudyOutcome::Adaptation {
-                kinds: crate::jobs::AgentKind::all(exp).iter().map(|k| k.name()).collect(),
-                rows,
-            }
-        }
-    };
+    let outcome = run_plan(plan, &Trained { exp, dir, agents, results })?;
     write_atomic(&dir.join("study.csv"), outcome.csv().as_bytes())?;
     Ok(Some(outcome))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The registry's kinds are the `kind` names `[study]` is parsed with (serde's snake case of
+    /// the variants), one per study.
+    #[test]
+    fn every_registered_kind_is_the_kind_the_schema_parses() {
+        assert_eq!(KINDS, ["noise", "similar", "crossing", "constants", "adaptation"]);
+        for kind in KINDS {
+            let err = crate::ExperimentConfig::from_toml(&format!("[study]\nkind = \"{kind}\"\n")).unwrap_err();
+            assert!(err.to_string().contains("missing field"), "{kind}: {err}");
+        }
+    }
+
+    /// A row read back names the cell it misses or cannot read, and `null` reads as NaN or none.
+    #[test]
+    fn rows_read_back_with_errors_not_defaults() {
+        let row = json!({ "kt": null, "seed": 3, "name": "x" });
+        let r = Row(&row);
+        assert!(r.f64("kt").unwrap().is_nan());
+        assert_eq!(r.opt_u64("seed").unwrap(), Some(3));
+        assert!(r.f64("delay").unwrap_err().contains("`delay`"));
+        assert!(r.u64("name").unwrap_err().contains("`name`"));
+        assert!(r.text("seed").unwrap_err().contains("`seed`"));
+        let study = json!({ "kind": "noise", "x": "kt", "columns": ["kt"], "rows": [{}] });
+        assert!(StudyOutcome::from_json(&study).unwrap_err().contains("`kt`"));
+        assert!(StudyOutcome::from_json(&json!({ "kind": "tea" })).unwrap_err().contains("tea"));
+    }
 }

@@ -7,16 +7,19 @@
 //! `D = ⟨max(ℓ_new, max_k ℓ_k) − ℓ_c⟩` — with the CUSUM prediction `h / D` (Page: the statistic
 //! drifts by `D` per step and alarms at `h`).
 
-use context_detect::Event;
+use std::path::Path;
+
+use context_detect::{DetectorValidParams, Event};
 use serde_json::{Value, json};
 
-use super::{Cells, DetectionColumns, Tally, json_f64, num, record_of};
+use super::figures::{Panel, delay_panel, draw_sweep, miss_and_alarm_panels};
+use super::{Cells, DetectionColumns, Findings, Row, Study, Tally, Trained, num, rows_of};
 use crate::ExperimentError;
-use crate::agent::{Agent, drive};
-use crate::config::Experiment;
-use crate::jobs::{AgentKind, Job, JobResult};
+use crate::agent::drive;
+use crate::config::SimilarPlan;
+use crate::jobs::AgentKind;
 use crate::seeds::{self, Stream};
-use crate::world::{MediumIx, Schedule};
+use crate::world::Schedule;
 
 /// One variant medium.
 #[derive(Debug, Clone, PartialEq)]
@@ -46,42 +49,106 @@ impl SimilarRow {
     }
 
     /// Read back from a row object of `summary.json`.
-    pub fn from_row(row: &Value) -> Self {
-        SimilarRow {
-            variant: row["variant"].as_str().unwrap_or_default().to_string(),
-            parameter: json_f64(&row["parameter"]),
-            detection: DetectionColumns::from_row(row, "false_alarms_before"),
-            llr_per_step: json_f64(&row["llr_per_step"]),
-            cusum_delay_h_over_llr: row["cusum_delay_h_over_llr"].as_f64(),
-        }
+    pub fn from_row(row: &Value) -> Result<Self, String> {
+        let r = Row(row);
+        Ok(SimilarRow {
+            variant: r.text("variant")?,
+            parameter: r.f64("parameter")?,
+            detection: DetectionColumns::from_row(row, "false_alarms_before")?,
+            llr_per_step: r.f64("llr_per_step")?,
+            cusum_delay_h_over_llr: r.opt_f64("cusum_delay_h_over_llr")?,
+        })
+    }
+}
+
+/// What the similar-environments study finds: a row per variant, and the name of the swept
+/// parameter (the figure's axis, `summary.json`'s `x`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimilarOutcome {
+    /// The parameter's name on the axis.
+    pub parameter_name: String,
+    /// One row per variant.
+    pub rows: Vec<SimilarRow>,
+}
+
+impl Findings for SimilarOutcome {
+    fn x(&self) -> &str {
+        &self.parameter_name
+    }
+
+    fn cells(&self) -> Vec<Cells> {
+        self.rows.iter().map(SimilarRow::cells).collect()
+    }
+
+    fn from_json(study: &Value) -> Result<Self, String> {
+        Ok(SimilarOutcome {
+            parameter_name: study["x"].as_str().ok_or("the study has no `x`")?.to_string(),
+            rows: rows_of(study)?.iter().map(SimilarRow::from_row).collect::<Result<_, _>>()?,
+        })
+    }
+
+    fn description(&self) -> &'static str {
+        "similar environments: one switch from the base medium to each variant, several initial states per detecting agent; `llr_per_step` is the mean per-step log-likelihood ratio the detector accumulated after the switch, `cusum_delay_h_over_llr` the CUSUM prediction h / llr"
+    }
+
+    fn draw(&self, dir: &Path) -> Result<(), ExperimentError> {
+        let (rows, parameter_name) = (&self.rows, &self.parameter_name);
+        let finite = |v: f64| Some(v).filter(|v| v.is_finite());
+        let blue = crate::plot::CD_COLOUR;
+        let delay = delay_panel(
+            rows.iter().map(|r| r.detection.delay_median).collect(),
+            rows.iter().map(|r| r.cusum_delay_h_over_llr).collect(),
+        );
+        let [missed, alarms] =
+            miss_and_alarm_panels(rows.iter().map(|r| &r.detection), "false alarms before the switch");
+        let llr = Panel {
+            y: "log-likelihood ratio per step D (nats)".into(),
+            lines: vec![("D after the switch".into(), blue, rows.iter().map(|r| finite(r.llr_per_step)).collect())],
+            integer: false,
+        };
+        let panels = vec![delay, missed, alarms, llr];
+        let xs: Vec<f64> = rows.iter().map(|r| r.parameter).collect();
+        let note = "Detection figures of the detecting agents (all seeds and initial states pooled).";
+        draw_sweep(
+            dir,
+            "study.svg",
+            "Study — similar environments: detection against the variant's distance",
+            note,
+            parameter_name,
+            &xs,
+            &panels,
+        )
+    }
+}
+
+impl Study for SimilarPlan {
+    const KIND: &'static str = "similar";
+    type Outcome = SimilarOutcome;
+
+    fn detector(&self) -> Option<&DetectorValidParams> {
+        self.detector.as_ref()
+    }
+
+    fn run(&self, on: &Trained<'_>) -> Result<SimilarOutcome, ExperimentError> {
+        Ok(SimilarOutcome { parameter_name: self.parameter_name.clone(), rows: sweep(on, self)? })
     }
 }
 
 /// The sweep over the variants (module documentation).
-pub fn sweep(
-    exp: &Experiment,
-    agents: &[(Job, Agent)],
-    results: &[JobResult],
-    base: &str,
-    variants: &[String],
-    parameter: &[f64],
-    (before, after, repeats): (u64, u64, u64),
-) -> Result<Vec<SimilarRow>, ExperimentError> {
-    // The threshold the agents' detectors run with (a study may retune them).
-    let h = agents
-        .iter()
-        .find_map(|(_, a)| a.detector().map(|d| d.params().threshold))
-        .unwrap_or(exp.detector().threshold());
-    let base_ix = exp.medium_index(base).expect("checked by StudyConfig::check");
+fn sweep(on: &Trained<'_>, plan: &SimilarPlan) -> Result<Vec<SimilarRow>, ExperimentError> {
+    let exp = on.exp;
+    let (base_ix, before, after, repeats) = (plan.base, plan.before, plan.after, plan.repeats);
+    // The threshold the agents' detectors run with (the study's, or as trained).
+    let h = plan.detector.as_ref().unwrap_or(exp.detector()).threshold();
     let mut rows = vec![];
-    for (v, &p) in variants.iter().zip(parameter) {
-        let vix: MediumIx = exp.medium_index(v).expect("checked by StudyConfig::check");
+    for &(vix, p) in &plan.variants {
+        let v = &exp.media()[vix].name;
         let schedule = Schedule::Segments { segments: vec![(base_ix, before), (vix, after)] };
         let (mut tally, mut drifts) = (Tally::default(), vec![]);
-        for (job, agent) in agents.iter().filter(|(j, _)| j.kind == AgentKind::ContextDetecting) {
+        for (job, agent) in on.agents.iter().filter(|(j, _)| j.kind == AgentKind::ContextDetecting) {
             // The agent starts in its last training context: its detector's first move to the
             // base medium's own context is the expected re-identification, not an alarm.
-            let own = record_of(results, job).map(|r| r.training.context_for(base_ix));
+            let own = on.record(job).map(|r| r.training.context_for(base_ix));
             for r in 0..repeats {
                 tally.switches += 1;
                 tally.stationary += before;

@@ -4,7 +4,7 @@
 
 use serde_json::Value;
 
-use super::{Cells, json_f64, num};
+use super::{Cells, num};
 use crate::jobs::DetectionLog;
 
 /// Running counts over the detecting agents' test traces.
@@ -87,17 +87,17 @@ impl DetectionColumns {
     }
 
     /// Read back from a row object of `summary.json` (the false-alarm count under `alarms`).
-    pub fn from_row(row: &Value, alarms: &str) -> Self {
-        let int = |k: &str| row[k].as_u64().unwrap_or(0);
-        DetectionColumns {
-            switches: int("switches"),
-            delay_median: row["delay_median"].as_f64(),
-            delay_max: row["delay_max"].as_f64(),
-            missed: int("missed"),
-            false_alarms: int(alarms),
-            false_alarms_per_1e4: json_f64(&row["false_alarms_per_1e4"]),
-            contexts_opened: int("contexts_opened"),
-        }
+    pub fn from_row(row: &Value, alarms: &str) -> Result<Self, String> {
+        let row = super::Row(row);
+        Ok(DetectionColumns {
+            switches: row.u64("switches")?,
+            delay_median: row.opt_f64("delay_median")?,
+            delay_max: row.opt_f64("delay_max")?,
+            missed: row.u64("missed")?,
+            false_alarms: row.u64(alarms)?,
+            false_alarms_per_1e4: row.f64("false_alarms_per_1e4")?,
+            contexts_opened: row.u64("contexts_opened")?,
+        })
     }
 }
 
@@ -149,6 +149,6 @@ mod tests {
         approx::assert_relative_eq!(c.false_alarms_per_1e4, 1e4 / 1488.0);
         // The cells round-trip through a summary row.
         let row = Value::Object(c.cells("false_alarms").into_iter().collect());
-        assert_eq!(DetectionColumns::from_row(&row, "false_alarms"), c);
+        assert_eq!(DetectionColumns::from_row(&row, "false_alarms").unwrap(), c);
     }
 }
