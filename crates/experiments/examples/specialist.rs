@@ -35,7 +35,7 @@ fn run() -> Result<(), String> {
         args.get(i).map_or(Ok(default), |s| s.parse().map_err(|_| format!("{what} must be a whole number, got `{s}`")))
     };
     let (updates, seed) = (number(1, "updates", 100)?, number(2, "seed", 0)?);
-    let steps = exp.config().training.episode_steps;
+    let steps = exp.episode_steps();
     let arms = exp.arms();
     let mut env = RobotEnv::new(exp.params(), exp.media(), arms, ROBOTS, steps, Schedule::Fixed { medium }, seed)
         .map_err(|e| e.to_string())?;

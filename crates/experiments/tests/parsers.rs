@@ -77,11 +77,11 @@ proptest! {
         if let Ok(cfg) = ExperimentConfig::from_toml(&text)
             && let Ok(exp) = cfg.check()
         {
-            let c = exp.config();
-            prop_assert!((1..=limits::SEEDS as usize).contains(&c.run.seeds));
+            let c = ExperimentConfig::from_toml(&exp.to_toml()).unwrap();
+            prop_assert!((1..=limits::SEEDS as usize).contains(&exp.seeds()));
             prop_assert!(c.run.threads as u64 <= limits::THREADS);
-            prop_assert!(c.training.episodes <= limits::EPISODES);
-            prop_assert!(c.evaluation.score_states as u64 <= limits::SCORE_STATES);
+            prop_assert!(exp.episodes() <= limits::EPISODES);
+            prop_assert!(exp.score_states() as u64 <= limits::SCORE_STATES);
             prop_assert!(c.ppo.actor_hidden.iter().chain(&c.ppo.critic_hidden).all(|&w| w <= microbot_rl::params::MAX_WIDTH));
         }
     }

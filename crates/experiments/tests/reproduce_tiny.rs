@@ -474,7 +474,7 @@ fn a_learning_test_is_deterministic_resumable_and_trusts_what_it_opens() {
     let known = cd.training.updates.len();
     let first = tr.opened.first().unwrap_or_else(|| panic!("no context opened: {:?}", tr.detection.detections));
     let trusted = first.trusted_at.expect("the context opened is trusted within the test");
-    let gate = exp.config().detection.detector.min_samples;
+    let gate = exp.detector().params().min_samples;
     assert!(trusted >= first.step + gate, "trusted at {trusted}, opened at {}: the gate is {gate} samples", first.step);
     let id = first.context as usize;
     assert!(id >= known && tr.updates.len() > id && tr.updates[id] > 0, "the opened context updated: {:?}", tr.updates);
@@ -488,7 +488,9 @@ fn a_learning_test_is_deterministic_resumable_and_trusts_what_it_opens() {
     assert!(frozen.updates.is_empty(), "a frozen test records no learning");
 
     // Two threads: the same bytes.
-    let mut two = exp.config().clone();
+    // A variant: the experiment's configuration written out, changed, checked again.
+    let raw = || ExperimentConfig::from_toml(&exp.to_toml()).unwrap();
+    let mut two = raw();
     two.run.threads = 2;
     reproduce::reproduce(&two.check().unwrap(), &b, None).unwrap();
     let files = ["grip-learn.csv", "fig4b.csv", "summary.json", "jobs/cd-s0.json"];
@@ -515,7 +517,7 @@ fn a_learning_test_is_deterministic_resumable_and_trusts_what_it_opens() {
     // A study on this run's agents from another folder: every finished job is taken over (the
     // study is not part of what a job is keyed by), none is trained again.
     let c = scratch("learn-c");
-    let mut study = exp.config().clone();
+    let mut study = raw();
     study.study = Some(experiments::config::StudyConfig::Constants {
         test: "fig4b".into(),
         threshold: vec![5.0],
@@ -532,7 +534,7 @@ fn a_learning_test_is_deterministic_resumable_and_trusts_what_it_opens() {
     assert!(c.join("study-threshold.svg").is_file());
     assert_eq!(read(&a, "jobs/cd-s0/ctx0.json"), read(&c, "jobs/cd-s0/ctx0.json"));
     // Another configuration's jobs are not taken.
-    let mut other = exp.config().clone();
+    let mut other = raw();
     other.training.episodes += 1;
     assert!(reproduce::adopt_jobs(&other.check().unwrap(), &a, &scratch("learn-d")).unwrap().is_empty());
     for d in [a, b, c, scratch("learn-d")] {

@@ -116,7 +116,7 @@ fn agent_film(args: Args) -> anyhow::Result<experiments::movie::Film> {
     }
     let exp = ExperimentConfig::from_run_folder(&run)?.check()?;
     let parsed = Job::from_name(&job).with_context(|| format!("--job {}: not a job name", abbreviated(&job)))?;
-    let exp = parsed.experiment(&exp);
+    let exp = parsed.experiment(&exp)?;
     let (schedule, default_steps, what) = match (args.test, args.medium) {
         (Some(t), _) => {
             let t = crate::find_test(&exp, &t)?;

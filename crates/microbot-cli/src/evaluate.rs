@@ -52,7 +52,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             kinds.join(", ")
         )
     })?;
-    let exp = parsed.experiment(&exp);
+    let exp = parsed.experiment(&exp)?;
     let mut test = crate::find_test(&exp, &test)?.clone();
     if let Some(n) = steps {
         test.steps = n; // checked above as evaluation.steps

@@ -39,8 +39,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     crate::init_tracing(true);
     let Args { experiment, kind, model, seed, out } = args;
     let exp = experiment.load()?.check().with_context(|| experiment.name())?;
-    if seed >= exp.config().run.seeds {
-        anyhow::bail!("--seed {seed}: the configuration has run.seeds = {}", exp.config().run.seeds);
+    if seed >= exp.seeds() {
+        anyhow::bail!("--seed {seed}: the configuration has run.seeds = {}", exp.seeds());
     }
     let kind = crate::find_kind(&exp, &kind)?;
     let model = match model {
@@ -54,7 +54,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let job = Job { kind: kind.clone(), seed_index: seed, model };
     if let Some(label) = model.map(|m| m.label()) {
-        job.experiment(&exp).config().check().with_context(|| format!("--model {label}"))?;
+        job.experiment(&exp).with_context(|| format!("--model {label}"))?;
     }
     let (results, timing) = experiments::reproduce::execute(&exp, &out, std::slice::from_ref(&job))?;
     let r = &results[0];

@@ -82,7 +82,7 @@ fn experiment(config: Option<&str>, spheres: Option<usize>, kt: Option<f64>) -> 
         Some(kt) if !(kt.is_finite() && kt >= 0.0) => {
             return Err(value_error(format!("kt: must be finite and ≥ 0, got {kt}")));
         }
-        Some(kt) => exp.with_kt(kt),
+        Some(kt) => exp.with_kt(kt).map_err(|e| value_error(format!("kt: {e}")))?,
         None => exp,
     })
 }
@@ -184,16 +184,16 @@ impl Robot {
                     ))
                 })?;
                 let seed = experiments::agent::test_start(&exp);
-                (t.schedule.clone(), u64::MAX, exp.config().evaluation.start_x, Some(seed))
+                (t.schedule.clone(), u64::MAX, exp.start_x(), Some(seed))
             }
             (None, Some(_), Some(_)) => return Err(value_error("medium, schedule: give one of them, not both")),
-            (None, None, Some(s)) => (segments(s)?, exp.config().training.episode_steps, 0.0, None),
+            (None, None, Some(s)) => (segments(s)?, exp.episode_steps(), 0.0, None),
             (None, m, None) => {
                 let medium = match m {
                     Some(name) => medium_index(&exp, &name, "medium")?,
                     None => exp.cycle()[0],
                 };
-                (Schedule::Fixed { medium }, exp.config().training.episode_steps, 0.0, None)
+                (Schedule::Fixed { medium }, exp.episode_steps(), 0.0, None)
             }
         };
         let arms = exp.arms();
@@ -470,7 +470,7 @@ impl Agent {
             let names: Vec<String> = kinds.iter().map(AgentKind::name).collect();
             value_error(format!("job: {job:?} is not KIND-sSEED with KIND one of {}", names.join(", ")))
         })?;
-        let exp = parsed.experiment(&exp);
+        let exp = parsed.experiment(&exp).map_err(value_error)?;
         let dir = run_dir.join("jobs").join(job);
         let agent = TrainedAgent::load(&parsed, &exp, &dir).map_err(|e| value_error(format!("job: {e}")))?;
         Ok(Self { agent, arms: exp.arms(), rate_max: exp.params().rate_max(), job: job.to_string() })

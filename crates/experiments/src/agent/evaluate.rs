@@ -15,11 +15,11 @@ use crate::world::{MediumIx, RobotEnv, Schedule};
 
 /// Deterministic episode rewards of context `k`'s policy from the fixed initial states.
 pub fn score(agent: &Agent, k: usize, medium: MediumIx, exp: &Experiment) -> Result<Vec<f32>, ExperimentError> {
-    let e = &exp.config().evaluation;
-    let n = e.score_states;
-    let steps = exp.config().training.episode_steps;
+    let n = exp.score_states();
+    let steps = exp.episode_steps();
     let arms = exp.arms();
-    let mut env = RobotEnv::new(exp.params(), exp.media(), arms, n, steps, Schedule::Fixed { medium }, e.state_seed)?;
+    let mut env =
+        RobotEnv::new(exp.params(), exp.media(), arms, n, steps, Schedule::Fixed { medium }, exp.state_seed())?;
     let mut obs = vec![0.0f32; arms * n];
     env.reset(&mut obs);
     let mut out = StepBatch::new(n, arms);
@@ -38,16 +38,15 @@ pub fn score(agent: &Agent, k: usize, medium: MediumIx, exp: &Experiment) -> Res
 /// The arm lengths of context `k`'s deterministic policy over `evaluation.gait_steps` steps in
 /// `medium`, from the first scoring state.
 pub fn gait(agent: &Agent, k: usize, medium: MediumIx, exp: &Experiment) -> Result<Gait, ExperimentError> {
-    let e = &exp.config().evaluation;
     let arms = exp.arms();
     let mut env =
-        RobotEnv::new(exp.params(), exp.media(), arms, 1, u64::MAX, Schedule::Fixed { medium }, e.state_seed)?;
+        RobotEnv::new(exp.params(), exp.media(), arms, 1, u64::MAX, Schedule::Fixed { medium }, exp.state_seed())?;
     let mut obs = vec![0.0f32; arms];
     env.reset(&mut obs);
     let mut out = StepBatch::new(1, arms);
     let mut g = Gait { arms: vec![obs.clone()], displacement: vec![0.0] };
     let mut x = 0.0f64;
-    for _ in 0..e.gait_steps {
+    for _ in 0..exp.gait_steps() {
         let a = agent.learner(k).mean_action(&obs, 1);
         env.step(&a, &mut out);
         x += out.rewards[0] as f64;
@@ -165,7 +164,7 @@ pub struct Driven<'a> {
 
 /// The seed of the tests' initial state and noise streams ([`Stream::TestStart`]).
 pub fn test_start(exp: &Experiment) -> u64 {
-    seeds::derive(exp.config().evaluation.state_seed, Stream::TestStart)
+    seeds::derive(exp.state_seed(), Stream::TestStart)
 }
 
 /// A copy of the agent acting deterministically (detector live, no learning) for `steps` steps
@@ -222,9 +221,9 @@ pub fn deploy(
     learning: Option<LearnContexts>,
     mut each: impl FnMut(u64, Driven<'_>),
 ) -> Result<microbot_physics::Chain, ExperimentError> {
-    let e = &exp.config().evaluation;
     let arms = exp.arms();
-    let mut env = RobotEnv::new(exp.params(), exp.media(), arms, 1, u64::MAX, schedule, seed)?.starting_at(e.start_x);
+    let mut env =
+        RobotEnv::new(exp.params(), exp.media(), arms, 1, u64::MAX, schedule, seed)?.starting_at(exp.start_x());
     let mut obs = vec![0.0f32; arms];
     env.reset(&mut obs);
     let start = env.chains()[0].clone();
@@ -343,7 +342,7 @@ mod tests {
         let (at, id) = opened.expect("the switch opens a context");
         assert!(at >= 600 && id == 1, "context {id} opened at {at}");
         let trusted = trusted.expect("the new context is trusted within the test");
-        let min_samples = exp.config().detection.detector.min_samples;
+        let min_samples = exp.detector().params().min_samples;
         assert!(trusted > at + min_samples, "trusted at {trusted}: the gate needs {min_samples} samples");
         // The copy inherits the count of the learner it was copied from (at most all of it).
         assert_eq!(agent.learner(0).updates(), updates[0]);

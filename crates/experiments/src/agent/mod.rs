@@ -185,9 +185,8 @@ impl Agent {
                 let corrupt = |reason: String| ExperimentError::Corrupt { path: path.clone(), reason };
                 let state: DetectorState<AnyModelState> =
                     serde_json::from_str(&text).map_err(|e| corrupt(e.to_string()))?;
-                let det =
-                    Detector::from_state(state, |s| AnyModel::from_state(s, exp.config().detection.partial_model))
-                        .map_err(|e| corrupt(e.to_string()))?;
+                let det = Detector::from_state(state, |s| AnyModel::from_state(s, exp.partial_model_kind()))
+                    .map_err(|e| corrupt(e.to_string()))?;
                 if det.n_contexts() != learners.len() {
                     return Err(corrupt(format!("{} contexts but {} learners", det.n_contexts(), learners.len())));
                 }

@@ -17,10 +17,8 @@ use crate::world::RobotEnv;
 
 /// Train the job's agent; `progress(episodes_done)` is called after every episode.
 pub fn train(job: &Job, exp: &Experiment, progress: &dyn Fn(u64)) -> Result<(Agent, TrainingRecord), ExperimentError> {
-    let cfg = exp.config();
     let seed = job.seed(exp);
     let mut agent = Agent::new(job.kind.clone(), exp, seed)?;
-    let t = &cfg.training;
     let k = exp.arms();
     let schedule = job.kind.training_schedule(exp)?;
     let mut env = RobotEnv::new(
@@ -28,7 +26,7 @@ pub fn train(job: &Job, exp: &Experiment, progress: &dyn Fn(u64)) -> Result<(Age
         exp.media(),
         k,
         1,
-        t.episode_steps,
+        exp.episode_steps(),
         schedule,
         seeds::derive(seed, Stream::TrainingEnv),
     )?;
@@ -37,7 +35,7 @@ pub fn train(job: &Job, exp: &Experiment, progress: &dyn Fn(u64)) -> Result<(Age
     let mut out = StepBatch::new(1, k);
     let mut rec = TrainingRecord::default();
     let (mut ret, mut previous) = (0.0f64, None);
-    for step in 0..t.episodes * t.episode_steps {
+    for step in 0..exp.episodes() * exp.episode_steps() {
         agent.tell(env.upcoming_medium(0), &obs, true)?;
         let acted = agent.act(&obs, false);
         env.step(&acted.actions, &mut out);
@@ -100,7 +98,7 @@ pub fn train_and_evaluate(
     exp: &Experiment,
     progress: &dyn Fn(u64),
 ) -> Result<(Agent, JobResult), ExperimentError> {
-    let exp = &job.experiment(exp);
+    let exp = &job.experiment(exp)?;
     let (agent, training) = train(&job, exp, progress)?;
     let mut scores = vec![];
     let mut gaits = vec![];
@@ -144,7 +142,7 @@ mod tests {
     #[test]
     fn the_oracle_routes_every_step_to_its_medium_and_single_has_one_policy() {
         let exp = exp();
-        let steps = exp.config().training.episodes * exp.config().training.episode_steps;
+        let steps = exp.episodes() * exp.episode_steps();
         let (viscous, friction) = (exp.medium_index("viscous").unwrap(), exp.medium_index("friction").unwrap());
         let (oracle, rec) = train(&Job::main(AgentKind::Oracle, 0), &exp, &|_| {}).unwrap();
         assert_eq!(oracle.n_contexts(), 2);

@@ -13,10 +13,28 @@ use crate::ExperimentError;
 use crate::text::abbreviated;
 use crate::world::{AnyModel, MediumDef, MediumIx, PartialModelKind, Schedule};
 
-/// A checked configuration: what every driver takes.
+/// A checked configuration: what every driver takes. It holds typed, resolved values only —
+/// media and tests resolved to indices, every section checked, the study as its plan — and
+/// hands out no raw configuration: [`Experiment::to_toml`] writes the configuration it was
+/// checked from, and a variant (another noise level, another partial model) is made from that
+/// text, changed and checked again.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Experiment {
-    cfg: ExperimentConfig,
+    /// The configuration as checked (what `to_toml` writes and variants start from).
+    written: ExperimentConfig,
+    spheres: usize,
+    label: String,
+    smoke: bool,
+    seeds: usize,
+    base_seed: u64,
+    threads: usize,
+    episodes: u64,
+    episode_steps: u64,
+    switch_every_episodes: u64,
+    score_states: usize,
+    state_seed: u64,
+    gait_steps: u64,
+    start_x: f64,
     params: RobotValidParams,
     media: Vec<MediumDef>,
     cycle: Vec<MediumIx>,
@@ -26,15 +44,47 @@ pub struct Experiment {
     ppo: PpoValidParams,
     switching: SwitchingValidParams,
     detector: DetectorValidParams,
+    partial_model: PartialModelKind,
+    ablation: Vec<PartialModelKind>,
     ensemble: EnsembleValidParams,
     linear: LinearValidParams,
     study: Option<StudyPlan>,
 }
 
 impl Experiment {
-    /// The configuration as written.
-    pub fn config(&self) -> &ExperimentConfig {
-        &self.cfg
+    /// The configuration this experiment was checked from, as TOML (what a run folder's
+    /// `config.toml` holds: every key).
+    ///
+    /// ```
+    /// let exp = experiments::ExperimentConfig::default().check().unwrap();
+    /// let again = experiments::ExperimentConfig::from_toml(&exp.to_toml()).unwrap().check().unwrap();
+    /// assert_eq!(again, exp);
+    /// ```
+    pub fn to_toml(&self) -> String {
+        self.written.to_toml()
+    }
+    /// What a job's results depend on, as TOML: the configuration but for `run.threads`,
+    /// `run.label`, `run.smoke` and the study (which only drives the trained agents).
+    pub fn job_key(&self) -> String {
+        job_key(&self.written)
+    }
+    /// Whether a job saved under the key `stored` ([`Experiment::job_key`]) is a job of this
+    /// experiment: the same key, or the same but for `run.seeds` — a job (kind, seed index) never
+    /// depends on how many seeds its run has, so a run with more seeds reuses those of one with
+    /// fewer.
+    pub fn is_job_key(&self, stored: &str) -> bool {
+        let ours = self.job_key();
+        stored == ours
+            || ExperimentConfig::from_toml(stored).is_ok_and(|mut c| {
+                c.run.seeds = self.seeds;
+                job_key(&c) == ours
+            })
+    }
+    /// The same experiment with its configuration changed by `change`, checked again.
+    fn variant(&self, change: impl FnOnce(&mut ExperimentConfig)) -> Result<Experiment, ExperimentError> {
+        let mut cfg = self.written.clone();
+        change(&mut cfg);
+        cfg.check()
     }
     /// The checked robot parameters.
     pub fn params(&self) -> RobotValidParams {
@@ -42,11 +92,56 @@ impl Experiment {
     }
     /// Spheres of the robot.
     pub fn spheres(&self) -> usize {
-        self.cfg.spheres
+        self.spheres
     }
     /// Arms of the robot (`spheres − 1`): the policy's observation and action dimension.
     pub fn arms(&self) -> usize {
-        self.cfg.spheres - 1
+        self.spheres - 1
+    }
+    /// The run's name in the report (`run.label`).
+    pub fn label(&self) -> &str {
+        &self.label
+    }
+    /// Whether the run is a smoke run (`run.smoke`).
+    pub fn smoke(&self) -> bool {
+        self.smoke
+    }
+    /// Seeds per agent kind (`run.seeds`).
+    pub fn seeds(&self) -> usize {
+        self.seeds
+    }
+    /// The seed every random stream derives from (`run.base_seed`).
+    pub fn base_seed(&self) -> u64 {
+        self.base_seed
+    }
+    /// Training episodes per agent (`training.episodes`).
+    pub fn episodes(&self) -> u64 {
+        self.episodes
+    }
+    /// Steps per training episode (`training.episode_steps`).
+    pub fn episode_steps(&self) -> u64 {
+        self.episode_steps
+    }
+    /// The detecting agent's medium changes every this many episodes
+    /// (`training.switch_every_episodes`).
+    pub fn switch_every_episodes(&self) -> u64 {
+        self.switch_every_episodes
+    }
+    /// Initial states per medium of the deterministic score (`evaluation.score_states`).
+    pub fn score_states(&self) -> usize {
+        self.score_states
+    }
+    /// Seed of the scoring states (`evaluation.state_seed`).
+    pub fn state_seed(&self) -> u64 {
+        self.state_seed
+    }
+    /// Steps of each gait record (`evaluation.gait_steps`).
+    pub fn gait_steps(&self) -> u64 {
+        self.gait_steps
+    }
+    /// Where the tests' robot starts: `x` of its first sphere (`evaluation.start_x`).
+    pub fn start_x(&self) -> f64 {
+        self.start_x
     }
     /// The media, in `[[media]]` order (schedules index them).
     pub fn media(&self) -> &[MediumDef] {
@@ -100,35 +195,57 @@ impl Experiment {
     pub fn detector(&self) -> &DetectorValidParams {
         &self.detector
     }
+    /// The detecting agent's partial model (`detection.partial_model`).
+    pub fn partial_model_kind(&self) -> PartialModelKind {
+        self.partial_model
+    }
+    /// The other partial models the detecting agent also runs with (`detection.ablation`).
+    pub fn ablation(&self) -> &[PartialModelKind] {
+        &self.ablation
+    }
     /// A fresh partial model of the configured kind (`detection.partial_model`), from the checked
     /// `[detection.ensemble]` or `[detection.linear]` parameters, its streams seeded by `seed`.
     pub fn partial_model(&self, seed: u64) -> Result<AnyModel, context_detect::DetectError> {
-        self.cfg.detection.partial_model.build(self.arms(), &self.ensemble, &self.linear, seed)
+        self.partial_model.build(self.arms(), &self.ensemble, &self.linear, seed)
     }
     /// The same experiment with Brownian noise of strength `kt` in every medium (the noise study;
-    /// docs/physics.md §6).
-    pub fn with_kt(&self, kt: f64) -> Experiment {
-        let mut exp = self.clone();
-        for (m, c) in exp.media.iter_mut().zip(&mut exp.cfg.media) {
-            m.kt = kt;
-            c.kt = kt;
-        }
-        exp
+    /// docs/physics.md §6): the configuration with every medium's `kt` replaced, checked again.
+    ///
+    /// ```
+    /// let exp = experiments::ExperimentConfig::default().check().unwrap();
+    /// assert!(exp.with_kt(1e-5).unwrap().media().iter().all(|m| m.kt == 1e-5));
+    /// assert!(exp.with_kt(-1.0).is_err());
+    /// ```
+    pub fn with_kt(&self, kt: f64) -> Result<Experiment, ExperimentError> {
+        self.variant(|c| c.media.iter_mut().for_each(|m| m.kt = kt))
     }
-    /// The same experiment with another partial model (for the ablation jobs).
-    pub fn with_partial_model(&self, model: PartialModelKind) -> Experiment {
-        let mut cfg = self.cfg.clone();
-        cfg.detection.partial_model = model;
-        Experiment { cfg, ..self.clone() }
+    /// The same experiment with another partial model (an ablation job's): the configuration
+    /// with `detection.partial_model` replaced (and taken out of `detection.ablation`), checked
+    /// again.
+    pub fn with_partial_model(&self, model: PartialModelKind) -> Result<Experiment, ExperimentError> {
+        self.variant(|c| {
+            c.detection.partial_model = model;
+            c.detection.ablation.retain(|m| *m != model);
+        })
     }
 
     /// Number of worker threads to use.
     pub fn threads(&self) -> usize {
-        match self.cfg.run.threads {
+        match self.threads {
             0 => std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
             n => n,
         }
     }
+}
+
+/// [`Experiment::job_key`] of a configuration.
+fn job_key(cfg: &ExperimentConfig) -> String {
+    let mut c = cfg.clone();
+    c.run.threads = 0;
+    c.run.label = String::new();
+    c.run.smoke = false;
+    c.study = None;
+    c.to_toml()
 }
 
 impl ExperimentConfig {
@@ -223,7 +340,22 @@ impl ExperimentConfig {
                 .map_err(|err| ExperimentError::config(format!("detection.{}", m.name()), err.to_string()))?;
         }
         let exp = Experiment {
-            cfg: self.clone(),
+            written: self.clone(),
+            spheres: self.spheres,
+            label: r.label.clone(),
+            smoke: r.smoke,
+            seeds: r.seeds,
+            base_seed: r.base_seed,
+            threads: r.threads,
+            episodes: t.episodes,
+            episode_steps: t.episode_steps,
+            switch_every_episodes: t.switch_every_episodes,
+            score_states: e.score_states,
+            state_seed: e.state_seed,
+            gait_steps: e.gait_steps,
+            start_x: e.start_x,
+            partial_model: d.partial_model,
+            ablation: d.ablation.clone(),
             params,
             media,
             cycle,

@@ -118,7 +118,7 @@ impl AgentKind {
 
     /// The medium schedule the agent trains in.
     pub fn training_schedule(&self, exp: &Experiment) -> Result<Schedule, ExperimentError> {
-        let every = exp.config().training.switch_every_episodes;
+        let every = exp.switch_every_episodes();
         match self {
             AgentKind::ContextDetecting | AgentKind::Single | AgentKind::Oracle => {
                 Ok(Schedule::CycleEpisodes { episodes: every, cycle: exp.cycle().to_vec() })
@@ -169,7 +169,7 @@ mod tests {
         assert_eq!(AgentKind::from_name("_specialist"), None);
         let (viscous, friction) = (exp.medium_index("viscous").unwrap(), exp.medium_index("friction").unwrap());
         let s = AgentKind::ContextDetecting.training_schedule(&exp).unwrap();
-        let every = exp.config().training.switch_every_episodes;
+        let every = exp.switch_every_episodes();
         assert_eq!(s.medium_at(0, 0), viscous);
         assert_eq!(s.medium_at(every - 1, 0), viscous);
         assert_eq!(s.medium_at(every, 0), friction);

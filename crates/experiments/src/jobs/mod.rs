@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 pub use kind::AgentKind;
 pub use records::{Detection, DetectionLog, DetectorCost, Gait, JobResult, Opened, Timing, Trace, TrainingRecord};
 
+use crate::ExperimentError;
 use crate::config::Experiment;
 use crate::seeds::{self, Stream};
 use crate::world::PartialModelKind;
@@ -46,9 +47,9 @@ impl Job {
     }
 
     /// The experiment this job runs (the configuration, with the ablation's partial model).
-    pub fn experiment(&self, exp: &Experiment) -> Experiment {
+    pub fn experiment(&self, exp: &Experiment) -> Result<Experiment, ExperimentError> {
         match self.model {
-            None => exp.clone(),
+            None => Ok(exp.clone()),
             Some(m) => exp.with_partial_model(m),
         }
     }
@@ -82,16 +83,13 @@ impl Job {
     /// the comparison is paired). The kind enters by its place in [`AgentKind::all`].
     pub fn seed(&self, exp: &Experiment) -> u64 {
         let kind = AgentKind::all(exp).iter().position(|k| *k == self.kind).unwrap_or(0) as u64;
-        seeds::derive(
-            seeds::derive(exp.config().run.base_seed, Stream::Kind(kind)),
-            Stream::SeedIndex(self.seed_index as u64),
-        )
+        seeds::derive(seeds::derive(exp.base_seed(), Stream::Kind(kind)), Stream::SeedIndex(self.seed_index as u64))
     }
     /// Every job of the experiment, in output order (kinds, then seeds; then the ablations).
     pub fn all(exp: &Experiment) -> Vec<Job> {
-        let seeds = exp.config().run.seeds;
+        let seeds = exp.seeds();
         let main = AgentKind::all(exp).into_iter().flat_map(|kind| (0..seeds).map(move |i| Job::main(kind.clone(), i)));
-        let ablation = exp.config().detection.ablation.iter().flat_map(move |&m| {
+        let ablation = exp.ablation().iter().flat_map(move |&m| {
             (0..seeds).map(move |i| Job { kind: AgentKind::ContextDetecting, seed_index: i, model: Some(m) })
         });
         main.chain(ablation).collect()

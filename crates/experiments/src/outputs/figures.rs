@@ -315,7 +315,7 @@ fn draw_trace(dir: &Path, file: &str, title: &str, exp: &Experiment) -> Result<(
 
 /// Draw every figure of the experiment's runs in `dir` (Figs 3a, the gaits and the tests).
 pub fn draw(dir: &Path, exp: &Experiment) -> Result<(), ExperimentError> {
-    draw_fig3a(dir, (exp.config().training.switch_every_episodes as usize / 5).max(1), exp)?;
+    draw_fig3a(dir, (exp.switch_every_episodes() as usize / 5).max(1), exp)?;
     for (p, &m) in exp.training_media().iter().enumerate() {
         let file = gait_file(p);
         let def = &exp.media()[m];

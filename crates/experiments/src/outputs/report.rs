@@ -7,7 +7,7 @@ use std::path::Path;
 
 use super::{Comparison, Delays, FalseAlarms, Spread, Summary, TestSummary, gait_file};
 use crate::ExperimentError;
-use crate::config::{Experiment, ExperimentConfig};
+use crate::config::Experiment;
 use crate::fsio::write_atomic;
 use crate::jobs::{AgentKind, Job, Timing};
 
@@ -43,7 +43,6 @@ fn delays(d: &Delays) -> String {
 
 /// Write `REPORT.md` from the saved summary, configuration and timing.
 pub fn write(dir: &Path, s: &Summary, exp: &Experiment, timing: Option<&Timing>) -> Result<(), ExperimentError> {
-    let cfg = exp.config();
     let mut r = String::new();
     let _ = writeln!(r, "# Reproduction report — profile `{}`\n", s.label);
     if s.smoke {
@@ -60,7 +59,10 @@ pub fn write(dir: &Path, s: &Summary, exp: &Experiment, timing: Option<&Timing>)
          Every number and figure below was produced by the run whose configuration is `config.toml` in this folder \
          ({} seeds per agent kind, {} training episodes of {} steps each, switching medium every {} episodes for the detecting agent). \
          Spreads are sample standard deviations over seeds.\n",
-        s.seeds, s.episodes, cfg.training.episode_steps, cfg.training.switch_every_episodes
+        s.seeds,
+        s.episodes,
+        exp.episode_steps(),
+        exp.switch_every_episodes()
     );
     if let Some(t) = timing {
         let per_job: f64 = t.jobs.iter().map(|j| j.1).sum::<f64>() / t.jobs.len().max(1) as f64;
@@ -79,7 +81,7 @@ pub fn write(dir: &Path, s: &Summary, exp: &Experiment, timing: Option<&Timing>)
         );
     }
     if paper_shaped(exp) {
-        write_paper_numbers(&mut r, s, cfg);
+        write_paper_numbers(&mut r, s, exp);
     } else {
         write_numbers(&mut r, s, exp);
     }
@@ -134,7 +136,7 @@ fn empty_test() -> TestSummary {
 }
 
 /// The paper's key numbers next to the measured ones, and how they compare.
-fn write_paper_numbers(r: &mut String, s: &Summary, cfg: &ExperimentConfig) {
+fn write_paper_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
     let er = |k: &str| s.episode_reward.get(k).map(spread).unwrap_or_else(|| "—".into());
     let _ = writeln!(r, "## Key numbers\n\n| figure | quantity | paper | measured |\n|---|---|---|---|");
     let rows = [
@@ -222,7 +224,7 @@ fn write_paper_numbers(r: &mut String, s: &Summary, cfg: &ExperimentConfig) {
     let _ = writeln!(
         r,
         "\nTraining rewards of the stochastic policy over the last {} episodes in each medium (the right end of Fig 3a):\n",
-        cfg.training.switch_every_episodes
+        exp.switch_every_episodes()
     );
     for (k, v) in &s.final_training_reward {
         let _ = writeln!(r, "- `{k}`: {}", spread(v));
@@ -365,7 +367,7 @@ fn write_paired(r: &mut String, s: &Summary, exp: &Experiment) {
          deterministic episode rewards on the {} fixed initial states. The ratio of means stands beside the paired figures \
          only.\n",
         s.seeds,
-        exp.config().evaluation.score_states,
+        exp.score_states(),
     );
     let _ = writeln!(
         r,
@@ -424,13 +426,13 @@ fn write_paired(r: &mut String, s: &Summary, exp: &Experiment) {
 /// The key numbers of an experiment other than the paper's: rewards per agent and medium,
 /// detection, and every test's final displacements.
 fn write_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
-    let cfg = exp.config();
     let names: Vec<&str> = exp.training_media().iter().map(|&m| exp.media()[m].name.as_str()).collect();
     let _ = writeln!(
         r,
         "## Key numbers\n\nDeterministic episode reward ({} fixed initial states, {} steps) of each agent (rows) in each training \
          medium (columns); the detecting agent acts with the context it uses most in that medium during training.\n",
-        cfg.evaluation.score_states, cfg.training.episode_steps
+        exp.score_states(),
+        exp.episode_steps()
     );
     let _ = writeln!(r, "| agent | {} |\n|---|{}", names.join(" | "), "---|".repeat(names.len()));
     let mut rows = vec![("cd".to_string(), names.iter().map(|m| format!("cd_in_{m}")).collect::<Vec<_>>())];
@@ -502,7 +504,7 @@ fn write_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
     let _ = writeln!(
         r,
         "\nTraining rewards of the stochastic policy over the last {} episodes in each medium (the right end of Fig 3a):\n",
-        cfg.training.switch_every_episodes
+        exp.switch_every_episodes()
     );
     for (k, v) in &s.final_training_reward {
         let _ = writeln!(r, "- `{k}`: {}", spread(v));
@@ -511,7 +513,6 @@ fn write_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
 
 /// The partial-model table: the detecting agent with each model (same seeds).
 fn write_ablation(r: &mut String, s: &Summary, exp: &Experiment, timing: Option<&Timing>) {
-    let cfg = exp.config();
     if s.partial_models.is_empty() {
         return;
     }
@@ -524,7 +525,7 @@ fn write_ablation(r: &mut String, s: &Summary, exp: &Experiment, timing: Option<
          False alarms are per 10⁴ stationary steps (outside the windows switch → detection). The cost is wall time inside \
          the detector during training, from `timing.json` (it differs between runs; everything else is exact).\n",
         s.seeds,
-        cfg.detection.partial_model.label()
+        exp.partial_model_kind().label()
     );
     let _ = writeln!(
         r,
@@ -544,7 +545,7 @@ fn write_ablation(r: &mut String, s: &Summary, exp: &Experiment, timing: Option<
             let of_model = |name: &str| {
                 Job::from_name(name).is_some_and(|j| {
                     j.kind == AgentKind::ContextDetecting
-                        && j.model.unwrap_or(cfg.detection.partial_model).label() == m.model
+                        && j.model.unwrap_or(exp.partial_model_kind()).label() == m.model
                 })
             };
             let costs: Vec<_> = t.detectors.iter().filter(|(n, _)| of_model(n)).map(|(_, c)| *c).collect();

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::ExperimentError;
-use crate::config::ExperimentConfig;
+use crate::config::Experiment;
 use crate::jobs::{DetectorCost, Job, JobResult};
 
 /// The file of a finished job.
@@ -25,29 +25,6 @@ pub(crate) struct JobFile {
 
 pub(crate) const JOB_FORMAT: &str = "microbot job v1";
 
-/// The configuration text jobs are keyed by (everything that can change a result).
-pub(crate) fn fingerprint(cfg: &ExperimentConfig) -> String {
-    let mut c = cfg.clone();
-    c.run.threads = 0;
-    c.run.label = String::new();
-    c.run.smoke = false;
-    c.study = None; // a study only drives the trained agents
-    c.to_toml()
-}
-
-/// Whether a job saved with the configuration `stored` (its fingerprint) is a job of `cfg`: the
-/// same fingerprint, but for `run.seeds` — a job (kind, seed index) is a function of the
-/// configuration and its own seed index, never of how many seeds the run has, so a run with more
-/// seeds reuses the jobs of one with fewer. The job file keeps the fingerprint it was run with.
-pub(crate) fn same_job_config(stored: &str, cfg: &ExperimentConfig) -> bool {
-    let ours = fingerprint(cfg);
-    stored == ours
-        || ExperimentConfig::from_toml(stored).is_ok_and(|mut c| {
-            c.run.seeds = cfg.run.seeds;
-            fingerprint(&c) == ours
-        })
-}
-
 pub(crate) fn job_path(dir: &Path, job: &Job) -> PathBuf {
     dir.join("jobs").join(format!("{}.json", job.name()))
 }
@@ -56,7 +33,7 @@ pub(crate) fn job_path(dir: &Path, job: &Job) -> PathBuf {
 pub(crate) fn load_job(
     dir: &Path,
     job: &Job,
-    cfg: &ExperimentConfig,
+    exp: &Experiment,
 ) -> Result<Option<(JobResult, f64, Option<DetectorCost>)>, ExperimentError> {
     let path = job_path(dir, job);
     let bytes = match std::fs::read(&path) {
@@ -74,7 +51,8 @@ pub(crate) fn load_job(
             reason: format!("format {:?}, expected {JOB_FORMAT:?}", file.format),
         });
     }
-    if !same_job_config(&file.config, cfg) {
+    // The job file keeps the key it was run with (`Experiment::job_key`).
+    if !exp.is_job_key(&file.config) {
         tracing::warn!(job = %job.name(), "saved job was run with another configuration: running it again");
         return Ok(None);
     }
@@ -87,14 +65,14 @@ pub(crate) fn load_job(
 /// what a job file is keyed by). The agent's files are copied first and the job file last, each through a
 /// temporary and a rename, so that a copy cut short is run again, not half-loaded. Returns the
 /// jobs copied.
-pub fn adopt_jobs(exp: &crate::config::Experiment, from: &Path, to: &Path) -> Result<Vec<Job>, ExperimentError> {
+pub fn adopt_jobs(exp: &Experiment, from: &Path, to: &Path) -> Result<Vec<Job>, ExperimentError> {
     let copy = |src: &Path, dst: &Path| -> Result<(), ExperimentError> {
         let bytes = std::fs::read(src).map_err(|source| ExperimentError::Io { path: src.to_path_buf(), source })?;
         crate::fsio::write_atomic(dst, &bytes)
     };
     let mut adopted = vec![];
     for job in Job::all(exp) {
-        if job_path(to, &job).exists() || load_job(from, &job, exp.config())?.is_none() {
+        if job_path(to, &job).exists() || load_job(from, &job, exp)?.is_none() {
             continue;
         }
         let (src, dst) = (from.join("jobs").join(job.name()), to.join("jobs").join(job.name()));

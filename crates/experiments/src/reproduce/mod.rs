@@ -46,7 +46,7 @@ use crate::fsio::{lock_folder, write_atomic};
 use crate::jobs::{Job, JobResult, Timing};
 use crate::movie::write_movies;
 use crate::outputs::{self, summarize};
-use cache::{JOB_FORMAT, JobFile, fingerprint, job_path, load_job};
+use cache::{JOB_FORMAT, JobFile, job_path, load_job};
 
 fn progress_style() -> ProgressStyle {
     ProgressStyle::with_template("{prefix:>24} [{bar:30}] {pos}/{len} episodes  {elapsed_precise} ETA {eta_precise}")
@@ -85,7 +85,7 @@ pub fn execute(exp: &Experiment, dir: &Path, jobs: &[Job]) -> Result<(Vec<JobRes
 /// [`Workers::Processes`], whose parent holds the lock. Progress is logged with `tracing` every
 /// 10 % of the episodes.
 pub fn run_job_in(exp: &Experiment, dir: &Path, job: &Job) -> Result<(), ExperimentError> {
-    let episodes = exp.config().training.episodes;
+    let episodes = exp.episodes();
     let start = Instant::now();
     let tick = (episodes / 10).max(1);
     let report = |done: u64| {
@@ -111,13 +111,7 @@ fn train_save(
     let seconds = start.elapsed().as_secs_f64();
     agent.save(&dir.join("jobs").join(job.name()))?;
     let detector = agent.detector().map(|_| agent.detector_cost());
-    let file = JobFile {
-        format: JOB_FORMAT.into(),
-        config: fingerprint(exp.config()),
-        result: result.clone(),
-        seconds,
-        detector,
-    };
+    let file = JobFile { format: JOB_FORMAT.into(), config: exp.job_key(), result: result.clone(), seconds, detector };
     let json = serde_json::to_string(&file).expect("job results serialise");
     write_atomic(&job_path(dir, job), json.as_bytes())?;
     tracing::info!(job = %job.name(), seconds = seconds.round(), contexts = agent.n_contexts(), "finished");
@@ -144,7 +138,7 @@ fn run_in_process(
     if !status.success() {
         return Err(ExperimentError::Usage(format!("job {}: its worker process failed ({status})", job.name())));
     }
-    load_job(dir, job, exp.config())?.ok_or_else(|| {
+    load_job(dir, job, exp)?.ok_or_else(|| {
         ExperimentError::Usage(format!(
             "job {}: its worker process wrote no job file for this configuration",
             job.name()
@@ -160,8 +154,7 @@ fn execute_locked(
     workers: &Workers,
 ) -> Result<(Vec<JobResult>, Timing), ExperimentError> {
     let start = Instant::now();
-    let cfg = exp.config();
-    write_atomic(&dir.join("config.toml"), cfg.to_toml().as_bytes())?;
+    write_atomic(&dir.join("config.toml"), exp.to_toml().as_bytes())?;
     let threads = exp.threads();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -169,13 +162,13 @@ fn execute_locked(
         .map_err(|e| ExperimentError::Usage(format!("cannot start {threads} threads: {e}")))?;
     let multi = MultiProgress::with_draw_target(ProgressDrawTarget::stderr());
     let on_terminal = !multi.is_hidden();
-    let episodes = cfg.training.episodes;
+    let episodes = exp.episodes();
     let timing = Mutex::new(Timing { threads, ..Timing::default() });
     tracing::info!(jobs = jobs.len(), threads, episodes, "starting");
     let results: Vec<Result<JobResult, ExperimentError>> = pool.install(|| {
         jobs.par_iter()
             .map(|job| {
-                if let Some((result, seconds, detector)) = load_job(dir, job, cfg)? {
+                if let Some((result, seconds, detector)) = load_job(dir, job, exp)? {
                     tracing::info!(job = %job.name(), "already finished: loaded");
                     let mut t = timing.lock().expect("no panics while locked");
                     t.resumed.push(job.name());

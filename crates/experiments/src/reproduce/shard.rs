@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use super::assemble;
-use super::cache::{fingerprint, job_path, load_job};
+use super::cache::{job_path, load_job};
 use crate::ExperimentError;
 use crate::config::{Experiment, ExperimentConfig};
 use crate::fsio::{lock_folder, write_atomic};
@@ -60,7 +60,7 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<(), ExperimentError> {
     let text = cfg.to_toml();
     let exp = cfg.check()?;
     for dir in &inputs[1..] {
-        if fingerprint(&ExperimentConfig::from_run_folder(dir)?) != fingerprint(&cfg) {
+        if ExperimentConfig::from_run_folder(dir)?.check()?.job_key() != exp.job_key() {
             return Err(ExperimentError::Usage(format!(
                 "{} was run with another configuration than {} (shards of one run share config.toml)",
                 dir.display(),
@@ -72,7 +72,7 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<(), ExperimentError> {
     for job in Job::all(&exp) {
         let mut hit = None;
         for dir in inputs {
-            if let Some(r) = load_job(dir, &job, exp.config())? {
+            if let Some(r) = load_job(dir, &job, &exp)? {
                 hit = Some((dir, r));
                 break;
             }

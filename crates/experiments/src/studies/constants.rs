@@ -146,7 +146,10 @@ impl Study for ConstantsPlan {
     type Outcome = Vec<ConstantRow>;
 
     fn run(&self, on: &Trained<'_>) -> Result<Vec<ConstantRow>, ExperimentError> {
-        let exp = self.kt.map_or_else(|| on.exp.clone(), |kt| on.exp.with_kt(kt));
+        let exp = match self.kt {
+            Some(kt) => on.exp.with_kt(kt)?,
+            None => on.exp.clone(),
+        };
         sweep(&exp, on, self)
     }
 }

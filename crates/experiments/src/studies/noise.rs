@@ -132,7 +132,7 @@ fn sweep(on: &Trained<'_>, t: &crate::config::TestDef, kts: &[f64]) -> Result<Ve
     let exp = on.exp;
     let mut rows = vec![];
     for &kt in kts {
-        let noisy = exp.with_kt(kt);
+        let noisy = exp.with_kt(kt)?;
         let steps = t.steps;
         let mut tally = Tally::default();
         let mut reward: Vec<(String, Vec<f64>)> = AgentKind::all(exp).iter().map(|k| (k.name(), vec![])).collect();

@@ -152,7 +152,7 @@ fn sweep(on: &Trained<'_>, plan: &SimilarPlan) -> Result<Vec<SimilarRow>, Experi
             for r in 0..repeats {
                 tally.switches += 1;
                 tally.stationary += before;
-                let seed = seeds::derive(exp.config().evaluation.state_seed, Stream::StudyStart(r));
+                let seed = seeds::derive(exp.state_seed(), Stream::StudyStart(r));
                 let (mut detected, mut llr_sum, mut llr_n) = (None, 0.0, 0u64);
                 drive(agent, schedule.clone(), before + after, exp, seed, |step, d| {
                     let fired = d.event != Event::Stay;

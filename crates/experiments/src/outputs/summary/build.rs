@@ -70,8 +70,7 @@ fn mean(v: &[f32]) -> f64 {
 
 /// The summary of finished jobs (every kind present) of experiment `exp`.
 pub fn summarize(results: &[JobResult], exp: &Experiment) -> Summary {
-    let cfg = exp.config();
-    let (label, smoke, window) = (cfg.run.label.as_str(), cfg.run.smoke, cfg.training.switch_every_episodes);
+    let (label, smoke, window) = (exp.label(), exp.smoke(), exp.switch_every_episodes());
     let cd_kind = AgentKind::ContextDetecting;
     let seeds = of_kind(results, &cd_kind).count();
     let name = |m: usize| exp.media()[m].name.as_str();
@@ -114,8 +113,8 @@ pub fn summarize(results: &[JobResult], exp: &Experiment) -> Summary {
     }
     let cd: Vec<&JobResult> = of_kind(results, &cd_kind).collect();
     let d = cd_detection(&cd);
-    let mut partial_models = vec![ModelSummary::of(cfg.detection.partial_model.label(), &cd, exp)];
-    for m in &cfg.detection.ablation {
+    let mut partial_models = vec![ModelSummary::of(exp.partial_model_kind().label(), &cd, exp)];
+    for m in exp.ablation() {
         let of_model: Vec<&JobResult> = results.iter().filter(|r| r.model == Some(*m)).collect();
         partial_models.push(ModelSummary::of(m.label(), &of_model, exp));
     }
