@@ -1,8 +1,8 @@
-//! The parsers of user input never panic, whatever they are fed: random text as a configuration
-//! file, a job name, a model label or a shard; and random
-//! configurations — the paper's file with random values put in random places — through parsing
-//! *and* validation. What they accept satisfies the documented bounds. And the shipped profiles
-//! parse, validate and are what they say; bad configurations are refused with the key named.
+//! The parsers of user input never panic, whatever they are fed: random text as a job name, a
+//! model label or a shard; random configurations — the paper's file with random values put in
+//! random places — through parsing *and* validation. What they accept satisfies the documented
+//! bounds. A random *valid* configuration passes `check()`, and the same with one key spoiled is
+//! refused with that key named. And the shipped profiles parse, validate and are what they say.
 
 use experiments::config::{ExperimentConfig, limits};
 use experiments::jobs::{AgentKind, Job};
@@ -46,16 +46,93 @@ fn value() -> impl Strategy<Value = toml::Value> {
     ]
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+/// The keys a valid random configuration varies, each with its valid range.
+fn valid_changes() -> impl Strategy<Value = Vec<(Vec<&'static str>, toml::Value)>> {
+    let int = |path: &'static [&'static str], r: std::ops::RangeInclusive<i64>| {
+        r.prop_map(move |v| (path.to_vec(), toml::Value::Integer(v)))
+    };
+    let float = |path: &'static [&'static str], r: std::ops::Range<f64>| {
+        r.prop_map(move |v| (path.to_vec(), toml::Value::Float(v)))
+    };
+    (
+        int(&["run", "seeds"], 1..=8),
+        int(&["run", "base_seed"], 0..=1 << 32),
+        int(&["training", "episodes"], 1..=50_000),
+        int(&["training", "episode_steps"], 1..=500),
+        int(&["training", "switch_every_episodes"], 1..=1000),
+        int(&["training", "update_every"], 64..=4096),
+        float(&["ppo", "gamma"], 0.5..0.999),
+        float(&["ppo", "learning_rate"], 1e-5..1e-2),
+        float(&["detection", "detector", "threshold"], 1.0..1000.0),
+        float(&["detection", "detector", "kappa"], 0.5..10.0),
+        int(&["evaluation", "steps"], 1..=10_000),
+        int(&["evaluation", "score_states"], 1..=200),
+    )
+        .prop_map(|t| vec![t.0, t.1, t.2, t.3, t.4, t.5, t.6, t.7, t.8, t.9, t.10, t.11])
+}
 
-    /// Any text as a configuration file, then validation: no panic.
+/// One key spoiled, and what the refusal must name: (path, bad value, words of the message).
+fn spoilers() -> Vec<(Vec<&'static str>, toml::Value, &'static [&'static str])> {
+    use toml::Value::{Float, Integer};
+    let text = |s: &str| toml::Value::Array(vec![toml::Value::String(s.into())]);
+    vec![
+        (vec!["spheres"], Integer(2), &["spheres"]),
+        (vec!["run", "seeds"], Integer(0), &["run.seeds"]),
+        (vec!["run", "seeds"], Integer(1 << 40), &["run.seeds"]),
+        (vec!["training", "episodes"], Integer(0), &["training.episodes"]),
+        (vec!["training", "update_every"], Integer(1), &["training.update_every"]),
+        (vec!["training", "switch_every_episodes"], Integer(0), &["training.switch_every_episodes"]),
+        (vec!["training", "cycle"], text("honey"), &["training.cycle[0]", "honey"]),
+        (vec!["ppo", "gamma"], Float(1.5), &["ppo", "gamma"]),
+        (vec!["ppo", "minibatch_size"], Integer(1 << 20), &["ppo.minibatch_size"]),
+        (vec!["robot", "dt"], Float(0.0), &["robot", "dt"]),
+        (vec!["detection", "detector", "threshold"], Float(-1.0), &["detection.detector", "threshold"]),
+        (vec!["detection", "detector", "kappa"], Float(f64::NAN), &["detection.detector", "kappa"]),
+        (vec!["detection", "ensemble", "members"], Integer(0), &["detection.ensemble", "members"]),
+        (vec!["evaluation", "score_states"], Integer(0), &["evaluation.score_states"]),
+        (vec!["evaluation", "steps"], Integer(0), &["evaluation.steps"]),
+        (vec!["evaluation", "start_x"], Float(f64::INFINITY), &["evaluation.start_x"]),
+    ]
+}
+
+/// `doc` with `value` at `path`.
+fn set(doc: &mut toml::Table, path: &[&str], value: toml::Value) {
+    let (key, tables) = path.split_last().unwrap();
+    let mut t = doc;
+    for p in tables {
+        t = t.get_mut(*p).unwrap().as_table_mut().unwrap();
+    }
+    t.insert(key.to_string(), value);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    /// A random *valid* configuration — the paper's with a dozen keys drawn from their valid
+    /// ranges — passes `check()`; the same with any one key spoiled (each of [`spoilers`] in
+    /// turn) is refused, and the refusal names that key.
     #[test]
-    fn configuration_of_random_text(text in "(\\[[a-z.]{0,12}\\]\n|[a-z_]{1,10} = [-0-9.a-z\"\\[\\], ]{0,12}\n){0,8}") {
-        if let Ok(cfg) = ExperimentConfig::from_toml(&text) {
-            let _ = cfg.check();
+    fn a_spoiled_key_of_a_valid_configuration_is_named(changes in valid_changes()) {
+        let mut doc: toml::Table = PAPER.parse().unwrap();
+        for (path, v) in changes {
+            set(&mut doc, &path, v);
+        }
+        let valid = ExperimentConfig::from_toml(&toml::to_string(&doc).unwrap()).unwrap();
+        prop_assert!(valid.check().is_ok(), "{:?}", valid.check().err());
+        for (path, bad, words) in spoilers() {
+            let mut spoiled = doc.clone();
+            set(&mut spoiled, &path, bad.clone());
+            let refused = ExperimentConfig::from_toml(&toml::to_string(&spoiled).unwrap()).and_then(|c| c.check());
+            let message = refused.expect_err("a spoiled key is refused").to_string();
+            for w in words {
+                prop_assert!(message.contains(w), "{path:?} = {bad}: {message}");
+            }
         }
     }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
 
     /// The paper's file with 1–4 leaves given hostile values: parsed and validated without a
     /// panic; what validation accepts is within the documented limits.
