@@ -122,9 +122,60 @@ pub enum ExperimentError {
         /// The job's name.
         job: String,
     },
-    /// Anything else the user asked for that cannot be done (message says why).
-    #[error("{0}")]
-    Usage(String),
+    /// A specialist of a medium the configuration does not have.
+    #[error("{kind}: no such medium in the configuration")]
+    NoSuchSpecialist {
+        /// The agent kind's name (`<medium>_specialist`).
+        kind: String,
+    },
+    /// A worker process of `reproduce` failed.
+    #[error("job {job}: its worker process failed ({status})")]
+    WorkerFailed {
+        /// The job's name.
+        job: String,
+        /// How it ended.
+        status: String,
+    },
+    /// A worker process ended well but left no job file of this configuration.
+    #[error("job {job}: its worker process wrote no job file for this configuration")]
+    WorkerWroteNothing {
+        /// The job's name.
+        job: String,
+    },
+    /// The pool of worker threads could not start.
+    #[error("cannot start {threads} threads: {reason}")]
+    Threads {
+        /// The threads asked for.
+        threads: usize,
+        /// The system's reason.
+        reason: String,
+    },
+    /// A shard is not `I/N` with `1 ≤ I ≤ N`.
+    #[error("--shard {given}: expected I/N with 1 ≤ I ≤ N")]
+    BadShard {
+        /// What was given (abbreviated).
+        given: String,
+    },
+    /// A merge was given no folder.
+    #[error("merge needs at least one folder")]
+    NothingToMerge,
+    /// A shard folder was run with another configuration than the first.
+    #[error("{} was run with another configuration than {} (shards of one run share config.toml)", dir.display(), first.display())]
+    ShardMismatch {
+        /// The shard folder.
+        dir: PathBuf,
+        /// The first folder.
+        first: PathBuf,
+    },
+    /// `compare_noise` was given no run.
+    #[error("no run to compare")]
+    NoRunToCompare,
+    /// A noise sweep to compare swept other test `k_BT` values than the first.
+    #[error("the run trained at k_BT = {kt} swept other test k_BT values than the first run")]
+    NoiseSweepsDiffer {
+        /// The training `k_BT` of the run that differs.
+        kt: f64,
+    },
 }
 
 impl ExperimentError {

@@ -175,7 +175,10 @@ impl Agent {
             learners.push(Ppo::load(&dir.join(format!("ctx{}.json", learners.len())))?);
         }
         if learners.is_empty() {
-            return Err(ExperimentError::Usage(format!("{}: no saved learner (ctx0.json)", dir.display())));
+            return Err(ExperimentError::Corrupt {
+                path: dir.to_path_buf(),
+                reason: "no saved learner (ctx0.json)".into(),
+            });
         }
         let detector = match kind {
             AgentKind::ContextDetecting => {

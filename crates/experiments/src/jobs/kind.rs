@@ -126,7 +126,7 @@ impl AgentKind {
             AgentKind::Specialist(_) => self
                 .medium(exp)
                 .map(|medium| Schedule::Fixed { medium })
-                .ok_or_else(|| ExperimentError::Usage(format!("{}: no such medium in the configuration", self.name()))),
+                .ok_or_else(|| ExperimentError::NoSuchSpecialist { kind: self.name() }),
         }
     }
 }

@@ -136,14 +136,9 @@ fn run_in_process(
         .status()
         .map_err(|source| ExperimentError::Io { path: program.to_path_buf(), source })?;
     if !status.success() {
-        return Err(ExperimentError::Usage(format!("job {}: its worker process failed ({status})", job.name())));
+        return Err(ExperimentError::WorkerFailed { job: job.name(), status: status.to_string() });
     }
-    load_job(dir, job, exp)?.ok_or_else(|| {
-        ExperimentError::Usage(format!(
-            "job {}: its worker process wrote no job file for this configuration",
-            job.name()
-        ))
-    })
+    load_job(dir, job, exp)?.ok_or_else(|| ExperimentError::WorkerWroteNothing { job: job.name() })
 }
 
 /// [`execute`] with the folder's lock already held.
@@ -159,7 +154,7 @@ fn execute_locked(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .map_err(|e| ExperimentError::Usage(format!("cannot start {threads} threads: {e}")))?;
+        .map_err(|e| ExperimentError::Threads { threads, reason: e.to_string() })?;
     let multi = MultiProgress::with_draw_target(ProgressDrawTarget::stderr());
     let on_terminal = !multi.is_hidden();
     let episodes = exp.episodes();

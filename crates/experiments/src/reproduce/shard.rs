@@ -30,7 +30,7 @@ impl std::str::FromStr for Shard {
     /// assert!("0/3".parse::<Shard>().is_err() && "4/3".parse::<Shard>().is_err());
     /// ```
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        let bad = || ExperimentError::Usage(format!("--shard {}: expected I/N with 1 ≤ I ≤ N", abbreviated(s)));
+        let bad = || ExperimentError::BadShard { given: abbreviated(s) };
         let (i, n) = s.split_once('/').ok_or_else(bad)?;
         let (index, count) = (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
         if index == 0 || index > count {
@@ -53,7 +53,7 @@ pub fn jobs(exp: &Experiment, shard: Option<Shard>) -> Vec<Job> {
 /// Assemble the outputs in `out` from the `jobs/` folders of shard output folders `inputs` (all
 /// run with the same configuration); every job must be present exactly as configured.
 pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<(), ExperimentError> {
-    let first = inputs.first().ok_or_else(|| ExperimentError::Usage("merge needs at least one folder".into()))?;
+    let first = inputs.first().ok_or(ExperimentError::NothingToMerge)?;
     // Everything is read and checked before anything is written: a refused merge leaves `out`
     // as it was (not even created).
     let cfg = ExperimentConfig::from_run_folder(first)?;
@@ -61,11 +61,7 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<(), ExperimentError> {
     let exp = cfg.check()?;
     for dir in &inputs[1..] {
         if ExperimentConfig::from_run_folder(dir)?.check()?.job_key() != exp.job_key() {
-            return Err(ExperimentError::Usage(format!(
-                "{} was run with another configuration than {} (shards of one run share config.toml)",
-                dir.display(),
-                first.display()
-            )));
+            return Err(ExperimentError::ShardMismatch { dir: dir.clone(), first: first.clone() });
         }
     }
     let mut found = vec![];

@@ -149,13 +149,11 @@ pub(super) fn draw_sweep(
 /// run's noise rows)`; writes `noise-trained.svg` and `noise-trained.csv` into `dir`.
 pub fn compare_noise(dir: &Path, runs: &[(f64, Vec<NoiseRow>)]) -> Result<(), ExperimentError> {
     let Some((_, first)) = runs.first() else {
-        return Err(ExperimentError::Usage("no run to compare".into()));
+        return Err(ExperimentError::NoRunToCompare);
     };
     let xs: Vec<f64> = first.iter().map(|r| r.kt).collect();
     if let Some((kt, _)) = runs.iter().find(|(_, rows)| rows.iter().map(|r| r.kt).collect::<Vec<_>>() != xs) {
-        return Err(ExperimentError::Usage(format!(
-            "the run trained at k_BT = {kt} swept other test k_BT values than the first run"
-        )));
+        return Err(ExperimentError::NoiseSweepsDiffer { kt: *kt });
     }
     let reward = |r: &NoiseRow, kind: &str| r.reward_per_step.iter().find(|(k, _)| k == kind).map(|(_, v)| *v);
     let mut csv = String::from(
