@@ -4,6 +4,12 @@ use thiserror::Error;
 
 /// Everything that can go wrong configuring or feeding a detector.
 #[derive(Debug, Clone, PartialEq, Error)]
+///
+/// ```
+/// use context_detect::{DetectError, DetectorParams};
+/// let err = DetectorParams { threshold: -1.0, ..DetectorParams::mbcd() }.check().unwrap_err();
+/// assert!(matches!(err, DetectError::InvalidParam { field: "threshold", .. }));
+/// ```
 pub enum DetectError {
     /// A parameter is out of range; the field is named as in configuration files.
     #[error("invalid parameter `{field}`: {reason}")]

@@ -7,6 +7,14 @@
 /// crate ships [`crate::LinearGaussian`] (Bayesian linear regression on a feature map) and
 /// [`FixedGaussian`] (a known distribution, for calibration and oracles); an ensemble of neural
 /// networks implements the same trait by moment matching its members.
+///
+/// ```
+/// use context_detect::{FixedGaussian, PartialModel};
+/// let m = FixedGaussian::new(1, vec![3.0], vec![4.0]).unwrap();
+/// let (mut mean, mut var) = ([0.0], [0.0]);
+/// m.predict(&[0.0], &mut mean, &mut var);
+/// assert_eq!((mean, var, m.output_dim()), ([3.0], [4.0], 1));
+/// ```
 pub trait PartialModel {
     /// Length of `x`.
     fn input_dim(&self) -> usize;

@@ -78,6 +78,13 @@ fn null_is_infinite<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Er
 }
 
 /// The false-alarm budget of the default threshold: one per this many steps.
+///
+/// ```
+/// use context_detect::{DEFAULT_ARL, DetectorParams};
+/// // The default h is the Gaussian-shift threshold for one false alarm per DEFAULT_ARL steps.
+/// assert_eq!(DEFAULT_ARL, 1e8);
+/// assert!(DetectorParams::default().threshold > 10.0);
+/// ```
 pub const DEFAULT_ARL: f64 = 1e8;
 
 impl Default for DetectorParams {
@@ -170,6 +177,12 @@ impl DetectorParams {
 
 /// Validated detector parameters (from [`DetectorParams::check`]; what
 /// [`Detector::new`](crate::Detector::new) takes).
+///
+/// ```
+/// use context_detect::{DetectorParams, DetectorValidParams};
+/// let valid: DetectorValidParams = DetectorParams::mbcd().check().unwrap();
+/// assert_eq!((valid.threshold(), valid.params().kappa), (100.0, 2.0));
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct DetectorValidParams {
     raw: DetectorParams,

@@ -7,6 +7,13 @@ use crate::{PhysicsError, RobotValidParams};
 /// Most spheres a chain may have: the viscous step factorises an `N × N` mobility matrix
 /// (1024² · 8 B = 8 MiB) several times per step, so larger chains are not a simulation this
 /// crate can run in useful time.
+///
+/// ```
+/// use microbot_physics::{Chain, MAX_SPHERES, RobotValidParams};
+/// let p = RobotValidParams::default();
+/// assert!(Chain::from_arms(0.0, &vec![1.0; MAX_SPHERES - 1], &p).is_ok());
+/// assert!(Chain::from_arms(0.0, &vec![1.0; MAX_SPHERES], &p).is_err());
+/// ```
 pub const MAX_SPHERES: usize = 1024;
 
 /// Positions of a chain of `N` spheres on the line, stored as the position of sphere 1 and the

@@ -6,6 +6,13 @@ use thiserror::Error;
 ///
 /// Every variant names the offending field or index, so a command-line front end can
 /// print it as a one-line message.
+///
+/// ```
+/// use microbot_physics::{Chain, PhysicsError, RobotValidParams};
+/// let err = Chain::from_arms(0.0, &[1.0], &RobotValidParams::default()).unwrap_err();
+/// assert_eq!(err, PhysicsError::TooFewSpheres { spheres: 2 });
+/// assert_eq!(err.to_string(), "a chain needs at least 3 spheres (2 arms), got 2 sphere(s)");
+/// ```
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum PhysicsError {
     /// A parameter is out of its admissible range.

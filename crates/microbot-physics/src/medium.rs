@@ -19,6 +19,14 @@ use crate::PhysicsError;
 
 /// How one sphere touches its surroundings in a [`Medium::Mixed`] medium (or a region of a
 /// [`Medium::Interface`]).
+///
+/// ```
+/// use microbot_physics::Contact;
+/// let lubricated = Contact::from_code("b").unwrap();
+/// assert_eq!(lubricated, Contact::Both);
+/// assert!(lubricated.in_fluid() && lubricated.on_substrate());
+/// assert!(!Contact::Fluid.on_substrate());
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Contact {

@@ -84,6 +84,13 @@ impl RobotParams {
 }
 
 /// Validated robot parameters (see [`RobotParams`]); cheap to copy.
+///
+/// ```
+/// use microbot_physics::{RobotParams, RobotValidParams};
+/// let p: RobotValidParams = RobotParams::default().check().unwrap();
+/// assert_eq!(p, RobotValidParams::default());
+/// assert!(RobotParams { dt: 0.0, ..RobotParams::default() }.check().is_err());
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(transparent)]
 pub struct RobotValidParams {

@@ -50,6 +50,16 @@ use crate::quadrature::Rule;
 use crate::{Chain, Contact, Medium, PhysicsError, RobotValidParams};
 
 /// What one step did (borrowed from the simulator's buffers: nothing is allocated).
+///
+/// ```
+/// use microbot_physics::{Chain, Medium, RobotValidParams, Simulator};
+/// let p = RobotValidParams::default();
+/// let mut sim = Simulator::new(p, Medium::Viscous, 3).unwrap();
+/// let mut chain = Chain::from_arms(0.0, &[0.8, 0.8], &p).unwrap();
+/// let report = sim.step(&mut chain, &[1.0, -1.0]).unwrap();
+/// assert_eq!(report.rates, &[1.0, -1.0]);
+/// assert!(report.forces.iter().sum::<f64>().abs() < 1e-12, "force-free");
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepReport<'a> {
     /// Centroid displacement `x̄(t + Δt) − x̄(t)` (the paper's reward).

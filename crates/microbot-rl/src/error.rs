@@ -3,6 +3,12 @@
 use thiserror::Error;
 
 /// Everything that can go wrong configuring, running or checkpointing a learner.
+///
+/// ```
+/// use microbot_rl::{PpoParams, RlError};
+/// let err = PpoParams { gamma: 1.5, ..PpoParams::default() }.check().unwrap_err();
+/// assert!(matches!(err, RlError::InvalidParam { field: "gamma", .. }));
+/// ```
 #[derive(Debug, Error)]
 pub enum RlError {
     /// A configuration value is out of range (the field is named as in config files).

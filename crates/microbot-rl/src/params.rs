@@ -13,6 +13,13 @@ pub const MAX_LAYERS: usize = 16;
 pub const MAX_EPOCHS: usize = 1000;
 
 /// Hidden-layer activation.
+///
+/// ```
+/// use microbot_rl::{Activation, PpoParams};
+/// let relu = PpoParams { activation: Activation::Relu, ..PpoParams::default() };
+/// assert!(relu.check().is_ok());
+/// assert_eq!(PpoParams::default().activation, Activation::Tanh, "CleanRL's default");
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Activation {
@@ -174,6 +181,12 @@ impl PpoParams {
 }
 
 /// Validated [`PpoParams`] (from [`PpoParams::check`]).
+///
+/// ```
+/// use microbot_rl::{PpoParams, PpoValidParams};
+/// let valid: PpoValidParams = PpoParams::default().check().unwrap();
+/// assert_eq!(valid.params().gamma, 0.99);
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct PpoValidParams(pub(crate) PpoParams);
 

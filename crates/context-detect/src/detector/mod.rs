@@ -54,6 +54,17 @@ use crate::params::DetectorValidParams;
 use crate::{DetectError, DetectorParams, PartialModel};
 
 /// What one observation did.
+///
+/// ```
+/// use context_detect::{Detector, DetectorParams, Event, FixedGaussian};
+/// let proto = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
+/// let params = DetectorParams { threshold: 5.0, min_samples: 0, sigma_max: f64::INFINITY, ..DetectorParams::mbcd() };
+/// let mut det = Detector::new(params.check().unwrap(), proto).unwrap();
+/// assert_eq!(det.observe(&[0.0], &[0.1]).unwrap(), Event::Stay);
+/// let events: Vec<Event> = (0..20).map(|_| det.observe(&[0.0], &[8.0]).unwrap()).collect();
+/// let created = events.iter().find(|e| matches!(e, Event::Created { .. })).unwrap();
+/// assert_eq!(created.name(), "new");
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Event {
     /// No change detected.
@@ -92,6 +103,14 @@ impl Event {
 }
 
 /// A snapshot of the detector's statistics after the last observation (for plots of W).
+///
+/// ```
+/// use context_detect::{Detector, DetectorParams, FixedGaussian};
+/// let proto = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
+/// let det = Detector::new(DetectorParams::mbcd().check().unwrap(), proto).unwrap();
+/// let s = det.statistics();
+/// assert_eq!((s.w, s.w_max()), (&[0.0][..], 0.0));
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Statistics<'a> {
     /// `W_k` for every known context (0 for the current one).

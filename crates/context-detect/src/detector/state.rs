@@ -10,6 +10,16 @@ use crate::{DetectError, DetectorParams, PartialModel};
 /// Its JSON is flat (`params`, `prototype`, `models`, then the statistics); serde cannot deny
 /// unknown keys in a flattened struct, so extra keys are ignored, while a missing or mistyped
 /// one is an error and [`Detector::from_state`] checks every size.
+///
+/// ```
+/// use context_detect::{Detector, DetectorParams, DetectorState, Features, LinearGaussian, LinearParams, LinearState};
+/// let proto = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default().check().unwrap()).unwrap();
+/// let det = Detector::new(DetectorParams::mbcd().check().unwrap(), proto).unwrap();
+/// let state: DetectorState<LinearState> = det.state(LinearGaussian::state);
+/// let json = serde_json::to_string(&state).unwrap();
+/// let back: DetectorState<LinearState> = serde_json::from_str(&json).unwrap();
+/// assert_eq!(back, state);
+/// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DetectorState<S> {
     params: DetectorParams,

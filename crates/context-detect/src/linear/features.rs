@@ -7,6 +7,14 @@ use serde::{Deserialize, Serialize};
 
 /// Most features a [`LinearGaussian`](crate::LinearGaussian) model may have: it keeps two `p × p` matrices of `f64`
 /// (2048² · 8 B = 32 MiB each).
+///
+/// ```
+/// use context_detect::{Features, LinearGaussian, LinearParams, MAX_FEATURES};
+/// let p = LinearParams::default().check().unwrap();
+/// // 20 inputs to degree 4: C(24, 4) = 10 626 monomials, more than MAX_FEATURES.
+/// assert!(10_626 > MAX_FEATURES);
+/// assert!(LinearGaussian::new(20, 1, Features::Polynomial { degree: 4 }, p).is_err());
+/// ```
 pub const MAX_FEATURES: usize = 2048;
 
 /// `C(inputs + degree, degree)`, the number of monomials of total degree ≤ `degree`, saturating
@@ -24,9 +32,26 @@ pub(crate) fn monomial_count(inputs: usize, degree: usize) -> usize {
 }
 
 /// A user-supplied feature map: writes `φ(x)` into the slice (of the declared dimension).
+///
+/// ```
+/// use std::sync::Arc;
+/// use context_detect::{FeatureFn, Features, LinearGaussian, LinearParams};
+/// let square: FeatureFn = Arc::new(|x, phi| { phi[0] = 1.0; phi[1] = x[0] * x[0]; });
+/// let features = Features::Custom { dim: 2, map: square };
+/// assert!(LinearGaussian::new(1, 1, features, LinearParams::default().check().unwrap()).is_ok());
+/// ```
 pub type FeatureFn = Arc<dyn Fn(&[f64], &mut [f64]) + Send + Sync>;
 
 /// The feature map `φ` of a [`LinearGaussian`](crate::LinearGaussian) model.
+///
+/// ```
+/// use context_detect::{Features, LinearGaussian, LinearParams, PartialModel};
+/// let p = LinearParams::default().check().unwrap();
+/// let quadratic = LinearGaussian::new(2, 1, Features::Polynomial { degree: 2 }, p).unwrap();
+/// assert_eq!(quadratic.input_dim(), 2);
+/// let json = serde_json::to_string(&Features::Polynomial { degree: 2 }).unwrap();
+/// assert_eq!(json, r#"{"kind":"polynomial","degree":2}"#);
+/// ```
 #[derive(Clone, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
 pub enum Features {

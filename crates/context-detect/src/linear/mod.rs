@@ -37,9 +37,28 @@ use features::{Map, Monomials};
 /// those of the sample for any offset a stream is likely to have: the prior adds `λ₀ ȳ²` to the
 /// residual sum `n σ²`, negligible while `|ȳ|/σ ≪ √(n/λ₀) = 1000 √n`. With one constant feature the
 /// prior regularises nothing, and `P = 1/(λ₀ + n)` stays well conditioned.
+///
+/// ```
+/// use context_detect::{GAUSSIAN_PRIOR_PRECISION, LinearGaussian, LinearParams, PartialModel};
+/// let p = LinearParams { prior_precision: GAUSSIAN_PRIOR_PRECISION, ..LinearParams::default() };
+/// let mut g = LinearGaussian::gaussian(1, p.check().unwrap()).unwrap();
+/// for y in [1000.0, 1002.0, 998.0, 1000.0] {
+///     g.observe(&[], &[y]);
+/// }
+/// let (mut mean, mut var) = ([0.0], [0.0]);
+/// g.predict(&[], &mut mean, &mut var);
+/// assert!((mean[0] - 1000.0).abs() < 1e-3, "the sample mean, {}", mean[0]);
+/// ```
 pub const GAUSSIAN_PRIOR_PRECISION: f64 = 1e-6;
 
 /// Hyper-parameters of a [`LinearGaussian`] model (serde).
+///
+/// ```
+/// use context_detect::LinearParams;
+/// let p: LinearParams = toml::from_str("prior_precision = 0.01").unwrap();
+/// assert_eq!(p, LinearParams { prior_precision: 0.01, ..LinearParams::default() });
+/// assert!(LinearParams { prior_variance: -1.0, ..p }.check().is_err());
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct LinearParams {
@@ -88,6 +107,12 @@ impl LinearParams {
 }
 
 /// Validated [`LinearParams`] (from [`LinearParams::check`]; what [`LinearGaussian::new`] takes).
+///
+/// ```
+/// use context_detect::{Features, LinearGaussian, LinearParams, LinearValidParams};
+/// let p: LinearValidParams = LinearParams::default().check().unwrap();
+/// assert!(LinearGaussian::new(1, 1, Features::Raw, p).is_ok());
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LinearValidParams(LinearParams);
 

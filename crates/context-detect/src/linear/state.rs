@@ -8,6 +8,15 @@ use crate::{DetectError, Features, LinearParams};
 /// The learned state of a [`LinearGaussian`] (serde), without its feature map: what a
 /// checkpoint stores — and what the model itself holds (the model is this state, its feature
 /// map and scratch space). Restore it with [`LinearGaussian::from_state`] and the same features.
+///
+/// ```
+/// use context_detect::{Features, LinearGaussian, LinearParams, LinearState, PartialModel};
+/// let mut m = LinearGaussian::new(1, 1, Features::Raw, LinearParams::default().check().unwrap()).unwrap();
+/// m.observe(&[0.5], &[2.0]);
+/// let state: LinearState = m.state();
+/// let back = LinearGaussian::from_state(state.clone(), Features::Raw).unwrap();
+/// assert_eq!(back.state(), state);
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LinearState {

@@ -25,6 +25,31 @@ use crate::{PpoParams, RlError, RolloutBuffer, RunningNorm};
 const LN_2PI: f32 = 1.837_877_1;
 
 /// Statistics of one update (means over the minibatches of all epochs run).
+///
+/// ```
+/// use microbot_rl::{StepBatch, VecEnv};
+/// /// Two one-step episodes of reward `−a²` in lockstep.
+/// struct Still;
+/// impl VecEnv for Still {
+///     fn num_envs(&self) -> usize { 2 }
+///     fn obs_dim(&self) -> usize { 1 }
+///     fn act_dim(&self) -> usize { 1 }
+///     fn reset(&mut self, obs: &mut [f32]) { obs.fill(0.0) }
+///     fn step(&mut self, a: &[f32], out: &mut StepBatch) {
+///         for e in 0..2 {
+///             out.rewards[e] = -a[e] * a[e];
+///             out.terminated[e] = true;
+///         }
+///     }
+/// }
+/// use microbot_rl::{Ppo, PpoParams, RolloutBuffer};
+/// let mut ppo = Ppo::new(PpoParams { epochs: 2, minibatch_size: 8, ..PpoParams::default() }.check().unwrap(), 1, 1).unwrap();
+/// let mut buf = RolloutBuffer::new(2, 1, 1);
+/// ppo.collect(&mut Still, 8, &mut buf).unwrap();
+/// let stats = ppo.update(&buf).unwrap();
+/// assert_eq!(stats.epochs, 2);
+/// assert!(stats.grad_norm > 0.0 && stats.learning_rate > 0.0);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct UpdateStats {
     /// Clipped surrogate loss.
@@ -48,6 +73,29 @@ pub struct UpdateStats {
 }
 
 /// Statistics of one rollout.
+///
+/// ```
+/// use microbot_rl::{StepBatch, VecEnv};
+/// /// Two one-step episodes of reward `−a²` in lockstep.
+/// struct Still;
+/// impl VecEnv for Still {
+///     fn num_envs(&self) -> usize { 2 }
+///     fn obs_dim(&self) -> usize { 1 }
+///     fn act_dim(&self) -> usize { 1 }
+///     fn reset(&mut self, obs: &mut [f32]) { obs.fill(0.0) }
+///     fn step(&mut self, a: &[f32], out: &mut StepBatch) {
+///         for e in 0..2 {
+///             out.rewards[e] = -a[e] * a[e];
+///             out.terminated[e] = true;
+///         }
+///     }
+/// }
+/// use microbot_rl::{Ppo, PpoParams, RolloutBuffer};
+/// let mut ppo = Ppo::new(PpoParams::default().check().unwrap(), 1, 1).unwrap();
+/// let mut buf = RolloutBuffer::new(2, 1, 1);
+/// let rollout = ppo.collect(&mut Still, 5, &mut buf).unwrap();
+/// assert_eq!((rollout.steps, rollout.episode_returns.len()), (10, 10), "every step ends an episode");
+/// ```
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct RolloutStats {
     /// Undiscounted returns of the episodes that ended during the rollout.
@@ -57,6 +105,13 @@ pub struct RolloutStats {
 }
 
 /// What the policy did for a batch of observations.
+///
+/// ```
+/// use microbot_rl::{Ppo, PpoParams};
+/// let mut ppo = Ppo::new(PpoParams::default().check().unwrap(), 2, 1).unwrap();
+/// let acted = ppo.act(&[0.1, 0.2, 0.3, 0.4], 2, true);
+/// assert_eq!((acted.actions.len(), acted.logp.len(), acted.values.len()), (2, 2, 2));
+/// ```
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Acted {
     /// Normalised observations (what the networks saw; store these in the buffer).
