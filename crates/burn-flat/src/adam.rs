@@ -18,6 +18,15 @@
 //! parameter larger than about 10⁻³⁰ in magnitude.
 
 /// Adam's constants.
+///
+/// ```
+/// use burn_flat::{Adam, AdamSlots};
+/// let (mut theta, grad) = (vec![1.0f32, -1.0], vec![0.5f32, -0.5]);
+/// let (mut m, mut v, mut t) = (vec![0.0f32; 2], vec![0.0f32; 2], 0u64);
+/// Adam::PYTORCH.step(&mut theta, &grad, AdamSlots { m: &mut m, v: &mut v, t: &mut t }, 0.1);
+/// // Adam's first step moves every parameter by about the learning rate, against its gradient.
+/// assert!((theta[0] - 0.9).abs() < 1e-4 && (theta[1] + 0.9).abs() < 1e-4);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Adam {
     /// Decay of the first moment `β₁`.
@@ -30,6 +39,15 @@ pub struct Adam {
 
 /// The optimiser's state, borrowed from the learner that stores it (its checkpoint keeps the
 /// three fields): the moments and the step count.
+///
+/// ```
+/// use burn_flat::{Adam, AdamSlots};
+/// let (mut theta, grad) = (vec![1.0f32, -1.0], vec![0.5f32, -0.5]);
+/// let (mut m, mut v, mut t) = (vec![0.0f32; 2], vec![0.0f32; 2], 0u64);
+/// Adam::PYTORCH.step(&mut theta, &grad, AdamSlots { m: &mut m, v: &mut v, t: &mut t }, 0.1);
+/// assert_eq!(t, 1);
+/// assert!((m[0] - 0.05).abs() < 1e-7, "m = (1 − β₁) g");
+/// ```
 #[derive(Debug)]
 pub struct AdamSlots<'a> {
     /// First moments, one per parameter.

@@ -45,6 +45,12 @@ pub use adam::{Adam, AdamSlots, clip_global_norm};
 pub use dense::affine_row;
 
 /// Which burn CPU backend trains the networks (serialised as `ndarray` or `flex`).
+///
+/// ```
+/// use burn_flat::Backend;
+/// assert_eq!(Backend::default(), Backend::Ndarray);
+/// assert!(Backend::Ndarray.is_available(), "always built");
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Backend {
@@ -71,6 +77,13 @@ impl Backend {
 }
 
 /// The backend is not built into this program (the message names the feature to enable).
+///
+/// ```
+/// use burn_flat::{Backend, Unavailable};
+/// let e = Unavailable(Backend::Flex);
+/// assert_eq!(e.to_string(), "the Flex backend needs the cargo feature `flex`");
+/// assert_eq!(burn_flat::device(Backend::Flex).err().is_some(), !Backend::Flex.is_available());
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Unavailable(pub Backend);
 
@@ -86,6 +99,15 @@ impl std::error::Error for Unavailable {}
 ///
 /// burn 0.22 marks ndarray deprecated in favour of flex; ndarray stays the default here (it is
 /// the measured, stable path) and flex one setting away.
+///
+/// ```
+/// let dev = burn_flat::device(burn_flat::Backend::Ndarray).unwrap();
+/// let w = burn_flat::upload::<1>(&[3.0], [1], &dev);
+/// let mut grads = (w.clone() * w.clone()).sum().backward();
+/// let mut g = [0.0f32];
+/// burn_flat::download(&w, &mut grads, &mut g);
+/// assert_eq!(g, [6.0], "an autodiff device: d(w²)/dw = 2w");
+/// ```
 ///
 /// # Errors
 /// [`Unavailable`] for `flex` in a build without the `flex` feature.
@@ -118,6 +140,12 @@ pub fn plain_device(backend: Backend) -> Result<Device, Unavailable> {
 
 /// `values` as a tensor of `shape` on `device` that records no gradient.
 ///
+/// ```
+/// let dev = burn_flat::plain_device(burn_flat::Backend::Ndarray).unwrap();
+/// let t = burn_flat::constant::<2>(&[1.0, 2.0, 3.0, 4.0], [2, 2], &dev);
+/// assert_eq!(t.dims(), [2, 2]);
+/// ```
+///
 /// # Panics
 /// If `values.len()` is not the product of `shape` (a layout error of the caller).
 pub fn constant<const D: usize>(values: &[f32], shape: [usize; D], device: &Device) -> Tensor<D> {
@@ -126,6 +154,14 @@ pub fn constant<const D: usize>(values: &[f32], shape: [usize; D], device: &Devi
 
 /// Copy a tensor's values into `out` (row-major), as a gradient computed by hand is written
 /// into its slice of `g`.
+///
+/// ```
+/// let dev = burn_flat::plain_device(burn_flat::Backend::Ndarray).unwrap();
+/// let t = burn_flat::constant::<1>(&[1.0, 2.0], [2], &dev) * 3.0;
+/// let mut out = [0.0f32; 3];
+/// burn_flat::write_into(t, &mut out);
+/// assert_eq!(out, [3.0, 6.0, 0.0]);
+/// ```
 ///
 /// # Panics
 /// If `out` is shorter than the tensor (a layout error of the caller).
@@ -136,6 +172,13 @@ pub fn write_into<const D: usize>(t: Tensor<D>, out: &mut [f32]) {
 }
 
 /// `values` (a slice of `θ`) as a tensor of `shape` on `device` that requires a gradient.
+///
+/// ```
+/// let dev = burn_flat::device(burn_flat::Backend::Ndarray).unwrap();
+/// let theta = [0.5f32, -1.0, 2.0];
+/// let w = burn_flat::upload::<1>(&theta[1..], [2], &dev);
+/// assert!(w.is_require_grad());
+/// ```
 ///
 /// # Panics
 /// If `values.len()` is not the product of `shape` (a layout error of the caller).
@@ -148,6 +191,16 @@ pub fn upload<const D: usize>(values: &[f32], shape: [usize; D], device: &Device
 ///
 /// Taking each gradient out of the map, rather than reading a shared copy, lets the backend hand
 /// over its buffer without an element-by-element copy (≈ 10 % of a PPO training step, measured).
+///
+/// ```
+/// let dev = burn_flat::device(burn_flat::Backend::Ndarray).unwrap();
+/// let (a, b) = (burn_flat::upload::<1>(&[2.0], [1], &dev), burn_flat::upload::<1>(&[5.0], [1], &dev));
+/// let mut grads = (a.clone() * 4.0).sum().backward(); // b takes no part
+/// let mut g = [9.0f32; 2];
+/// burn_flat::download(&a, &mut grads, &mut g[..1]);
+/// burn_flat::download(&b, &mut grads, &mut g[1..]);
+/// assert_eq!(g, [4.0, 9.0], "a's gradient written, b's slice left as it was");
+/// ```
 ///
 /// # Panics
 /// If `out` is shorter than the gradient (a layout error of the caller).

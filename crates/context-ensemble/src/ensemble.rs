@@ -15,6 +15,20 @@ use crate::{EnsembleError, EnsembleParams};
 
 /// Per-dimension standardisation `z = (v − mean) / std`, fitted on the memory at every fit
 /// (MBPO's scaler; a standard deviation below 10⁻¹² counts as 1).
+///
+/// ```
+/// use context_detect::PartialModel;
+/// use context_ensemble::{Ensemble, EnsembleParams};
+/// let params = EnsembleParams { members: 2, hidden: vec![8], weight_decay: vec![1e-4, 1e-4], max_epochs: 2, ..EnsembleParams::default() };
+/// let mut e = Ensemble::new(1, 1, &params.check().unwrap()).unwrap();
+/// for t in 0..64 {
+///     let x = t as f64 / 32.0 - 1.0;
+///     e.observe(&[x], &[3.0 * x + 1.0]);
+/// }
+/// e.fit();
+/// let s = e.scaler().unwrap();
+/// assert!((s.y_mean[0] - 1.0).abs() < 0.1 && s.x_std[0] > 0.5);
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Scaler {
     /// Mean of each input.
@@ -49,6 +63,21 @@ fn standardised(data: &[f64], mean: &[f64], std: &[f64]) -> Vec<f32> {
 }
 
 /// What the last fit did (in standardised target units).
+///
+/// ```
+/// use context_detect::PartialModel;
+/// use context_ensemble::{Ensemble, EnsembleParams};
+/// let params = EnsembleParams { members: 2, hidden: vec![8], weight_decay: vec![1e-4, 1e-4], max_epochs: 2, ..EnsembleParams::default() };
+/// let mut e = Ensemble::new(1, 1, &params.check().unwrap()).unwrap();
+/// for t in 0..64 {
+///     let x = t as f64 / 32.0 - 1.0;
+///     e.observe(&[x], &[3.0 * x + 1.0]);
+/// }
+/// e.fit();
+/// let report = e.last_fit().unwrap();
+/// assert_eq!(report.samples, 64);
+/// assert!(report.holdout < 64 && report.epochs >= 1);
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FitReport {
     /// Transitions in the memory at the fit.
@@ -86,6 +115,20 @@ struct Learned {
 
 /// The whole state of an [`Ensemble`] (serde): restoring it with [`Ensemble::from_state`]
 /// continues bit-identically.
+///
+/// ```
+/// use context_detect::PartialModel;
+/// use context_ensemble::{Ensemble, EnsembleParams};
+/// let params = EnsembleParams { members: 2, hidden: vec![8], weight_decay: vec![1e-4, 1e-4], max_epochs: 2, ..EnsembleParams::default() };
+/// let mut e = Ensemble::new(1, 1, &params.check().unwrap()).unwrap();
+/// for t in 0..64 {
+///     let x = t as f64 / 32.0 - 1.0;
+///     e.observe(&[x], &[3.0 * x + 1.0]);
+/// }
+/// e.fit();
+/// let back = Ensemble::from_state(e.state()).unwrap();
+/// assert_eq!(back.state(), e.state());
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EnsembleState {

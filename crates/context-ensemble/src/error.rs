@@ -3,6 +3,12 @@
 use thiserror::Error;
 
 /// Everything that can go wrong configuring or restoring an [`crate::Ensemble`].
+///
+/// ```
+/// use context_ensemble::{EnsembleError, EnsembleParams};
+/// let err = EnsembleParams { members: 0, ..EnsembleParams::default() }.check().unwrap_err();
+/// assert!(matches!(err, EnsembleError::InvalidParam { field: "members", .. }));
+/// ```
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum EnsembleError {
     /// A parameter is out of range; the field is named as in configuration files.

@@ -19,6 +19,13 @@ pub const MAX_CAPACITY: usize = 10_000_000;
 pub use burn_flat::Backend;
 
 /// Which transitions a full memory keeps.
+///
+/// ```
+/// use context_ensemble::{EnsembleParams, MemoryKind};
+/// assert_eq!(EnsembleParams::default().memory, MemoryKind::Reservoir);
+/// let fifo = EnsembleParams { memory: MemoryKind::Newest, ..EnsembleParams::default() };
+/// assert!(fifo.check().is_ok());
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum MemoryKind {
@@ -116,6 +123,12 @@ impl Default for EnsembleParams {
 }
 
 /// Validated [`EnsembleParams`] (what [`crate::Ensemble::new`] takes).
+///
+/// ```
+/// use context_ensemble::{Ensemble, EnsembleParams, EnsembleValidParams};
+/// let valid: EnsembleValidParams = EnsembleParams::default().check().unwrap();
+/// assert!(Ensemble::new(2, 1, &valid).is_ok());
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct EnsembleValidParams {
     raw: EnsembleParams,

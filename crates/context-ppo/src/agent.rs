@@ -11,6 +11,20 @@ use crate::ContextError;
 use crate::params::{NewContext, SwitchingValidParams};
 
 /// One step of the environment, as the agent saw and did it.
+///
+/// ```
+/// use context_detect::FixedGaussian;
+/// use context_ppo::{ContextualPpo, SwitchingParams, Transition};
+/// use microbot_rl::PpoParams;
+/// let ppo = PpoParams { minibatch_size: 2, ..PpoParams::default() }.check().unwrap();
+/// let switching = SwitchingParams { update_every: 4, ..SwitchingParams::default() }.check().unwrap();
+/// let mut agent: ContextualPpo<FixedGaussian> = ContextualPpo::announced(ppo, 1, 1, 2, switching, 7).unwrap();
+/// let obs = [0.0f32];
+/// let acted = agent.act(&obs, false);
+/// let tr = Transition { acted: &acted, obs: &obs, next_obs: &obs, reward: 1.0, terminated: true, truncated: false, reset_obs: &obs };
+/// let out = agent.observe(tr, &[], &[], true).unwrap();
+/// assert_eq!(out.context, 0);
+/// ```
 #[derive(Debug, Clone, Copy)]
 pub struct Transition<'a> {
     /// What the policy did at `obs` ([`ContextualPpo::act`]).
@@ -31,6 +45,22 @@ pub struct Transition<'a> {
 }
 
 /// What one step did.
+///
+/// ```
+/// use context_detect::Event;
+/// use context_detect::FixedGaussian;
+/// use context_ppo::{ContextualPpo, SwitchingParams, Transition};
+/// use microbot_rl::PpoParams;
+/// let ppo = PpoParams { minibatch_size: 2, ..PpoParams::default() }.check().unwrap();
+/// let switching = SwitchingParams { update_every: 4, ..SwitchingParams::default() }.check().unwrap();
+/// let mut agent: ContextualPpo<FixedGaussian> = ContextualPpo::announced(ppo, 1, 1, 2, switching, 7).unwrap();
+/// let obs = [0.0f32];
+/// let acted = agent.act(&obs, false);
+/// let tr = Transition { acted: &acted, obs: &obs, next_obs: &obs, reward: 1.0, terminated: true, truncated: false, reset_obs: &obs };
+/// let outcomes: Vec<_> = (0..4).map(|_| agent.observe(tr, &[], &[], true).unwrap()).collect();
+/// assert!(outcomes.iter().all(|o| o.event == Event::Stay && o.dropped == 0), "no detector: no event");
+/// assert!(outcomes[3].update.is_some(), "the fourth transition fills the rollout: an update");
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepOutcome {
     /// Context whose policy acted.
@@ -71,6 +101,17 @@ pub fn context_learner_seed(seed: u64, id: usize) -> u64 {
 /// One PPO learner per detected context, fed one transition at a time (see the crate
 /// documentation). The first learner is seeded with `ppo.seed`; the learner of a context created
 /// later, `k`, samples from [`context_learner_seed`]`(seed, k)`.
+///
+/// ```
+/// use context_detect::FixedGaussian;
+/// use context_ppo::{ContextualPpo, SwitchingParams, Transition};
+/// use microbot_rl::PpoParams;
+/// let ppo = PpoParams { minibatch_size: 2, ..PpoParams::default() }.check().unwrap();
+/// let switching = SwitchingParams { update_every: 4, ..SwitchingParams::default() }.check().unwrap();
+/// let mut agent: ContextualPpo<FixedGaussian> = ContextualPpo::announced(ppo, 1, 1, 2, switching, 7).unwrap();
+/// agent.announce(1, &[0.0], true).unwrap();
+/// assert_eq!((agent.current(), agent.n_contexts()), (1, 2));
+/// ```
 #[derive(Debug, Clone)]
 pub struct ContextualPpo<M> {
     ppo: PpoValidParams,
@@ -386,6 +427,13 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
 }
 
 /// What [`ContextualPpo::train_on`] saw.
+///
+/// ```
+/// use context_ppo::TrainLog;
+/// let log = TrainLog::default();
+/// assert!(log.events.is_empty() && log.episode_returns.is_empty() && log.updates == 0);
+/// ```
+/// ([`ContextualPpo::train_on`] shows one filled by a run.)
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct TrainLog {
     /// Every detection: the step it happened at (counting from 0 in this call) and the event.

@@ -3,6 +3,12 @@
 use thiserror::Error;
 
 /// Everything that can go wrong building or feeding a [`crate::ContextualPpo`].
+///
+/// ```
+/// use context_ppo::{ContextError, SwitchingParams};
+/// let err = SwitchingParams { update_every: 1, ..SwitchingParams::default() }.check().unwrap_err();
+/// assert!(matches!(err, ContextError::InvalidParam { field: "update_every", .. }));
+/// ```
 #[derive(Debug, Error)]
 pub enum ContextError {
     /// A parameter is out of range (the field is named as in configuration files).

@@ -5,6 +5,13 @@ use serde::{Deserialize, Serialize};
 use crate::ContextError;
 
 /// How the learner of a newly created context starts.
+///
+/// ```
+/// use context_ppo::{NewContext, SwitchingParams};
+/// assert_eq!(SwitchingParams::default().new_context, NewContext::Copy, "MBCD's");
+/// let fresh = SwitchingParams { new_context: NewContext::Fresh, ..SwitchingParams::default() };
+/// assert!(fresh.check().is_ok());
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum NewContext {
@@ -44,6 +51,12 @@ impl Default for SwitchingParams {
 }
 
 /// Validated [`SwitchingParams`].
+///
+/// ```
+/// use context_ppo::{SwitchingParams, SwitchingValidParams};
+/// let valid: SwitchingValidParams = SwitchingParams::default().check().unwrap();
+/// assert_eq!(valid.params().update_every, 2000);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SwitchingValidParams(SwitchingParams);
 

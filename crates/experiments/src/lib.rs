@@ -45,6 +45,13 @@ pub use config::{Experiment, ExperimentConfig};
 use std::path::PathBuf;
 
 /// Errors of the experiment drivers.
+///
+/// ```
+/// use experiments::{ExperimentConfig, ExperimentError};
+/// let err = ExperimentConfig::from_toml("[run]\nseeds = 0\n").unwrap().check().unwrap_err();
+/// assert!(matches!(&err, ExperimentError::Config { key, .. } if key == "run.seeds"));
+/// assert_eq!(err.to_string(), "configuration: run.seeds: must be at least 1");
+/// ```
 #[derive(Debug, thiserror::Error)]
 pub enum ExperimentError {
     /// A configuration value is out of range or inconsistent: `key` names it (`training.episodes`,

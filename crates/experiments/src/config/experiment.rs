@@ -18,6 +18,15 @@ use crate::world::{AnyModel, MediumDef, MediumIx, PartialModelKind, Schedule};
 /// hands out no raw configuration: [`Experiment::to_toml`] writes the configuration it was
 /// checked from, and a variant (another noise level, another partial model) is made from that
 /// text, changed and checked again.
+///
+/// ```
+/// use experiments::ExperimentConfig;
+/// let exp = ExperimentConfig::profile("quick").unwrap().check().unwrap();
+/// assert_eq!((exp.seeds(), exp.episodes(), exp.arms()), (1, 3000, 2));
+/// let names: Vec<&str> = exp.training_media().iter().map(|&m| exp.media()[m].name.as_str()).collect();
+/// assert_eq!(names, ["viscous", "friction"]);
+/// assert_eq!(exp.test("fig4a").unwrap().steps, 5000);
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Experiment {
     /// The configuration as checked (what `to_toml` writes and variants start from).
