@@ -44,7 +44,7 @@ pub mod params;
 pub mod tradeoff;
 
 pub use detector::{Detector, DetectorState, Event, Statistics};
-pub use error::DetectError;
+pub use error::{DetectError, DetectParam};
 pub use linear::{
     FeatureFn, Features, GAUSSIAN_PRIOR_PRECISION, LinearGaussian, LinearParams, LinearState, LinearValidParams,
     MAX_FEATURES,

@@ -68,12 +68,15 @@ impl FixedGaussian {
         }
         if let Some(v) = var.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
             return Err(crate::DetectError::InvalidParam {
-                field: "var",
+                field: crate::DetectParam::Var,
                 reason: format!("variances must be finite and positive, got {v}"),
             });
         }
         if let Some(m) = mean.iter().find(|m| !m.is_finite()) {
-            return Err(crate::DetectError::InvalidParam { field: "mean", reason: format!("must be finite, got {m}") });
+            return Err(crate::DetectError::InvalidParam {
+                field: crate::DetectParam::Mean,
+                reason: format!("must be finite, got {m}"),
+            });
         }
         Ok(Self { input_dim, mean, var })
     }

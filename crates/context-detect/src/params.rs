@@ -141,35 +141,38 @@ impl DetectorParams {
         let bad = |field, reason: String| Err(DetectError::InvalidParam { field, reason });
         let pos = |v: f64| v.is_finite() && v > 0.0;
         if !pos(self.threshold) {
-            return bad("threshold", format!("must be finite and > 0, got {}", self.threshold));
+            return bad(crate::DetectParam::Threshold, format!("must be finite and > 0, got {}", self.threshold));
         }
         if !pos(self.kappa) {
-            return bad("kappa", format!("must be finite and > 0, got {}", self.kappa));
+            return bad(crate::DetectParam::Kappa, format!("must be finite and > 0, got {}", self.kappa));
         }
         if !pos(self.sigma_max) && self.sigma_max != f64::INFINITY {
-            return bad("sigma_max", format!("must be > 0, got {}", self.sigma_max));
+            return bad(crate::DetectParam::SigmaMax, format!("must be > 0, got {}", self.sigma_max));
         }
         if let Some(f) = self.density_floor
             && !pos(f)
         {
-            return bad("density_floor", format!("must be finite and > 0 when set, got {f}"));
+            return bad(crate::DetectParam::DensityFloor, format!("must be finite and > 0 when set, got {f}"));
         }
         if !(self.variance_epsilon.is_finite() && self.variance_epsilon >= 0.0) {
-            return bad("variance_epsilon", format!("must be finite and ≥ 0, got {}", self.variance_epsilon));
+            return bad(
+                crate::DetectParam::VarianceEpsilon,
+                format!("must be finite and ≥ 0, got {}", self.variance_epsilon),
+            );
         }
         if let Some(dims) = &self.likelihood_on {
             if dims.is_empty() {
-                return bad("likelihood_on", "must name at least one target dimension".into());
+                return bad(crate::DetectParam::LikelihoodOn, "must name at least one target dimension".into());
             }
             let mut sorted = dims.clone();
             sorted.sort_unstable();
             sorted.dedup();
             if sorted.len() != dims.len() {
-                return bad("likelihood_on", "dimensions must be distinct".into());
+                return bad(crate::DetectParam::LikelihoodOn, "dimensions must be distinct".into());
             }
         }
         if self.max_contexts == Some(0) {
-            return bad("max_contexts", "must be ≥ 1".into());
+            return bad(crate::DetectParam::MaxContexts, "must be ≥ 1".into());
         }
         Ok(DetectorValidParams { raw: self.clone() })
     }

@@ -123,7 +123,7 @@ impl Tradeoff {
     /// positive: no false alarm is possible and no budget needs a threshold).
     pub fn from_stretch(kappa: f64, dims: usize, y: &[f64]) -> Result<Self, DetectError> {
         check_dims(dims)?;
-        let bad = |reason: String| Err(DetectError::InvalidParam { field: "stretch", reason });
+        let bad = |reason: String| Err(DetectError::InvalidParam { field: crate::DetectParam::Stretch, reason });
         if !y.len().is_multiple_of(dims) {
             return bad(format!("{} values are not a whole number of {dims}-target transitions", y.len()));
         }
@@ -149,7 +149,7 @@ impl Tradeoff {
         let xs: Vec<f64> =
             r.chunks(dims).map(|c| 0.5 * (c.iter().map(|v| v * v).sum::<f64>() - dims as f64 * k2)).collect();
         let theta = empirical_theta(&xs).ok_or_else(|| DetectError::InvalidParam {
-            field: "stretch",
+            field: crate::DetectParam::Stretch,
             reason: format!("with κ = {kappa} the new-context increments have no tilt root on this stretch"),
         })?;
         let theta = theta.min(gaussian_theta(kappa).ok_or_else(|| no_root(kappa))?);
@@ -296,14 +296,17 @@ fn empirical_theta(xs: &[f64]) -> Option<f64> {
 
 fn check_dims(dims: usize) -> Result<(), DetectError> {
     if dims == 0 {
-        return Err(DetectError::InvalidParam { field: "dims", reason: "at least one likelihood dimension".into() });
+        return Err(DetectError::InvalidParam {
+            field: crate::DetectParam::Dims,
+            reason: "at least one likelihood dimension".into(),
+        });
     }
     Ok(())
 }
 
 fn no_root(kappa: f64) -> DetectError {
     DetectError::InvalidParam {
-        field: "kappa",
+        field: crate::DetectParam::Kappa,
         reason: format!(
             "must be > 1 for a false-alarm budget, got {kappa}: below, W_new drifts up on a stream the model explains"
         ),

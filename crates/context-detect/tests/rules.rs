@@ -47,7 +47,7 @@ fn likelihood_uses_only_the_selected_dimensions() {
     let bad = DetectorParams { likelihood_on: Some(vec![2]), ..exact(1e9) };
     assert!(matches!(
         Detector::new(bad.check().unwrap(), FixedGaussian::new(1, vec![0.0; 2], vec![1.0; 2]).unwrap()),
-        Err(DetectError::InvalidParam { field: "likelihood_on", .. })
+        Err(DetectError::InvalidParam { field: context_detect::DetectParam::LikelihoodOn, .. })
     ));
 }
 
@@ -177,7 +177,7 @@ fn bad_observations_are_errors() {
     ));
     assert!(matches!(
         DetectorParams { threshold: 0.0, ..DetectorParams::mbcd() }.check(),
-        Err(DetectError::InvalidParam { field: "threshold", .. })
+        Err(DetectError::InvalidParam { field: context_detect::DetectParam::Threshold, .. })
     ));
 }
 

@@ -175,10 +175,10 @@ impl Ensemble {
     pub fn new(input_dim: usize, output_dim: usize, params: &EnsembleValidParams) -> Result<Self, EnsembleError> {
         let bad = |field, reason: String| Err(EnsembleError::InvalidParam { field, reason });
         if !(1..=MAX_WIDTH).contains(&input_dim) {
-            return bad("input_dim", format!("must be in 1..={MAX_WIDTH}, got {input_dim}"));
+            return bad(crate::EnsembleParam::InputDim, format!("must be in 1..={MAX_WIDTH}, got {input_dim}"));
         }
         if !(1..=MAX_OUTPUT).contains(&output_dim) {
-            return bad("output_dim", format!("must be in 1..={MAX_OUTPUT}, got {output_dim}"));
+            return bad(crate::EnsembleParam::OutputDim, format!("must be in 1..={MAX_OUTPUT}, got {output_dim}"));
         }
         let p = params.params();
         let layout = Layout::new(p.members, input_dim, &p.hidden, output_dim);

@@ -62,5 +62,5 @@ mod net;
 pub mod params;
 
 pub use ensemble::{Ensemble, EnsembleState, FitReport, Scaler};
-pub use error::EnsembleError;
+pub use error::{EnsembleError, EnsembleParam};
 pub use params::{Backend, EnsembleParams, EnsembleValidParams, MemoryKind};

@@ -156,17 +156,20 @@ impl EnsembleParams {
     pub fn check(&self) -> Result<EnsembleValidParams, EnsembleError> {
         let bad = |field, reason: String| Err(EnsembleError::InvalidParam { field, reason });
         if !(1..=MAX_MEMBERS).contains(&self.members) {
-            return bad("members", format!("must be in 1..={MAX_MEMBERS}, got {}", self.members));
+            return bad(crate::EnsembleParam::Members, format!("must be in 1..={MAX_MEMBERS}, got {}", self.members));
         }
         if self.hidden.is_empty() || self.hidden.len() > MAX_LAYERS {
-            return bad("hidden", format!("must list 1 to {MAX_LAYERS} layer widths, got {}", self.hidden.len()));
+            return bad(
+                crate::EnsembleParam::Hidden,
+                format!("must list 1 to {MAX_LAYERS} layer widths, got {}", self.hidden.len()),
+            );
         }
         if let Some(w) = self.hidden.iter().find(|w| !(1..=MAX_WIDTH).contains(*w)) {
-            return bad("hidden", format!("every width must be in 1..={MAX_WIDTH}, got {w}"));
+            return bad(crate::EnsembleParam::Hidden, format!("every width must be in 1..={MAX_WIDTH}, got {w}"));
         }
         if self.weight_decay.len() != self.hidden.len() + 1 {
             return bad(
-                "weight_decay",
+                crate::EnsembleParam::WeightDecay,
                 format!(
                     "needs one value per layer ({} hidden + output = {}), got {}",
                     self.hidden.len(),
@@ -176,40 +179,52 @@ impl EnsembleParams {
             );
         }
         if let Some(d) = self.weight_decay.iter().find(|d| !(d.is_finite() && **d >= 0.0)) {
-            return bad("weight_decay", format!("values must be finite and ≥ 0, got {d}"));
+            return bad(crate::EnsembleParam::WeightDecay, format!("values must be finite and ≥ 0, got {d}"));
         }
         if !(self.learning_rate.is_finite() && self.learning_rate > 0.0) {
-            return bad("learning_rate", format!("must be finite and > 0, got {}", self.learning_rate));
+            return bad(
+                crate::EnsembleParam::LearningRate,
+                format!("must be finite and > 0, got {}", self.learning_rate),
+            );
         }
         if !(1..=1 << 16).contains(&self.batch_size) {
-            return bad("batch_size", format!("must be in 1..=65536, got {}", self.batch_size));
+            return bad(crate::EnsembleParam::BatchSize, format!("must be in 1..=65536, got {}", self.batch_size));
         }
         if !(self.holdout_fraction > 0.0 && self.holdout_fraction < 1.0) {
-            return bad("holdout_fraction", format!("must be in (0, 1), got {}", self.holdout_fraction));
+            return bad(
+                crate::EnsembleParam::HoldoutFraction,
+                format!("must be in (0, 1), got {}", self.holdout_fraction),
+            );
         }
         if self.max_holdout == 0 {
-            return bad("max_holdout", "must be ≥ 1".into());
+            return bad(crate::EnsembleParam::MaxHoldout, "must be ≥ 1".into());
         }
         if !(1..=100_000).contains(&self.max_epochs) {
-            return bad("max_epochs", format!("must be in 1..=100000, got {}", self.max_epochs));
+            return bad(crate::EnsembleParam::MaxEpochs, format!("must be in 1..=100000, got {}", self.max_epochs));
         }
         if !(2..=MAX_CAPACITY).contains(&self.capacity) {
-            return bad("capacity", format!("must be in 2..={MAX_CAPACITY}, got {}", self.capacity));
+            return bad(
+                crate::EnsembleParam::Capacity,
+                format!("must be in 2..={MAX_CAPACITY}, got {}", self.capacity),
+            );
         }
         if self.first_fit < 2 {
-            return bad("first_fit", format!("must be ≥ 2 (a holdout needs data), got {}", self.first_fit));
+            return bad(
+                crate::EnsembleParam::FirstFit,
+                format!("must be ≥ 2 (a holdout needs data), got {}", self.first_fit),
+            );
         }
         if self.max_fit_interval == 0 {
-            return bad("max_fit_interval", "must be ≥ 1".into());
+            return bad(crate::EnsembleParam::MaxFitInterval, "must be ≥ 1".into());
         }
         if !(self.max_logvar.is_finite() && self.min_logvar.is_finite() && self.min_logvar < self.max_logvar) {
             return bad(
-                "min_logvar",
+                crate::EnsembleParam::MinLogvar,
                 format!("bounds must be finite with min < max, got {} and {}", self.min_logvar, self.max_logvar),
             );
         }
         if !self.backend.is_available() {
-            return bad("backend", "`flex` needs context-ensemble's `flex` feature".into());
+            return bad(crate::EnsembleParam::Backend, "`flex` needs context-ensemble's `flex` feature".into());
         }
         Ok(EnsembleValidParams { raw: self.clone() })
     }

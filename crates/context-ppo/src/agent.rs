@@ -158,7 +158,7 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
         seed: u64,
     ) -> Result<Self, ContextError> {
         let first = learners.first().ok_or_else(|| ContextError::InvalidParam {
-            field: "learners",
+            field: crate::ContextParam::Learners,
             reason: "at least one learner is needed".into(),
         })?;
         let (ppo, obs_dim, act_dim) = (first.valid_params(), first.obs_dim(), first.act_dim());
@@ -166,7 +166,7 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
             && d.n_contexts() != learners.len()
         {
             return Err(ContextError::InvalidParam {
-                field: "learners",
+                field: crate::ContextParam::Learners,
                 reason: format!(
                     "the detector knows {} contexts but {} learners were given",
                     d.n_contexts(),
@@ -176,7 +176,7 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
         }
         if let Some(l) = learners.iter().find(|l| l.obs_dim() != obs_dim || l.act_dim() != act_dim) {
             return Err(ContextError::InvalidParam {
-                field: "learners",
+                field: crate::ContextParam::Learners,
                 reason: format!(
                     "learners disagree on dimensions: ({obs_dim}, {act_dim}) and ({}, {})",
                     l.obs_dim(),
@@ -247,13 +247,13 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
     pub fn announce(&mut self, k: usize, obs: &[f32], learn: bool) -> Result<(), ContextError> {
         if self.detector.is_some() {
             return Err(ContextError::InvalidParam {
-                field: "announce",
+                field: crate::ContextParam::Announce,
                 reason: "an agent with a detector follows its detector".into(),
             });
         }
         if k >= self.learners.len() {
             return Err(ContextError::InvalidParam {
-                field: "announce",
+                field: crate::ContextParam::Announce,
                 reason: format!("context {k} announced to an agent with {} learners", self.learners.len()),
             });
         }
@@ -296,7 +296,7 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
     pub fn set_detector_params(&mut self, params: context_detect::DetectorValidParams) -> Result<(), ContextError> {
         match &mut self.detector {
             None => Err(ContextError::InvalidParam {
-                field: "detector",
+                field: crate::ContextParam::Detector,
                 reason: "the agent has no detector to retune".into(),
             }),
             Some(d) => Ok(d.set_params(params)?),
@@ -307,7 +307,7 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
     /// parameters). An error if the agent has none or the new one knows another number of
     /// contexts.
     pub fn replace_detector(&mut self, detector: Detector<M>) -> Result<(), ContextError> {
-        let bad = |reason: String| Err(ContextError::InvalidParam { field: "detector", reason });
+        let bad = |reason: String| Err(ContextError::InvalidParam { field: crate::ContextParam::Detector, reason });
         match &self.detector {
             None => return bad("the agent has no detector to replace".into()),
             Some(d) if d.n_contexts() != detector.n_contexts() => {
@@ -496,7 +496,7 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
     ) -> Result<TrainLog, ContextError> {
         if env.num_envs() != 1 || env.obs_dim() != self.obs_dim || env.act_dim() != self.act_dim {
             return Err(ContextError::InvalidParam {
-                field: "env",
+                field: crate::ContextParam::Env,
                 reason: format!(
                     "needs 1 environment with {} observations and {} actions, got {} with {} and {}",
                     self.obs_dim,

@@ -5,9 +5,9 @@ use thiserror::Error;
 /// Everything that can go wrong building or feeding a [`crate::ContextualPpo`].
 ///
 /// ```
-/// use context_ppo::{ContextError, SwitchingParams};
+/// use context_ppo::{ContextError, ContextParam, SwitchingParams};
 /// let err = SwitchingParams { update_every: 1, ..SwitchingParams::default() }.check().unwrap_err();
-/// assert!(matches!(err, ContextError::InvalidParam { field: "update_every", .. }));
+/// assert!(matches!(err, ContextError::InvalidParam { field: ContextParam::UpdateEvery, .. }));
 /// ```
 #[derive(Debug, Error)]
 pub enum ContextError {
@@ -15,7 +15,7 @@ pub enum ContextError {
     #[error("invalid parameter `{field}`: {reason}")]
     InvalidParam {
         /// Field name.
-        field: &'static str,
+        field: ContextParam,
         /// What is wrong.
         reason: String,
     },
@@ -25,4 +25,39 @@ pub enum ContextError {
     /// The detector failed.
     #[error(transparent)]
     Detect(#[from] context_detect::DetectError),
+}
+
+/// What an [`ContextError::InvalidParam`] names: a parameter (as configuration files spell it) or
+/// an argument. Match on it; its `Display` is the name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ContextParam {
+    /// `update_every`.
+    UpdateEvery,
+    /// `learners`: the learners given.
+    Learners,
+    /// `announce`: an announced context.
+    Announce,
+    /// `detector`: the agent's detector.
+    Detector,
+    /// `env`: the environment trained on.
+    Env,
+}
+
+impl ContextParam {
+    /// The name, as configuration files and messages spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            ContextParam::UpdateEvery => "update_every",
+            ContextParam::Learners => "learners",
+            ContextParam::Announce => "announce",
+            ContextParam::Detector => "detector",
+            ContextParam::Env => "env",
+        }
+    }
+}
+
+impl std::fmt::Display for ContextParam {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }

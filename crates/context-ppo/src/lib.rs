@@ -58,5 +58,5 @@ pub mod error;
 pub mod params;
 
 pub use agent::{ContextualPpo, StepOutcome, TrainLog, Transition, context_learner_seed, derive_seed};
-pub use error::ContextError;
+pub use error::{ContextError, ContextParam};
 pub use params::{NewContext, SwitchingParams, SwitchingValidParams};

@@ -72,7 +72,7 @@ impl SwitchingParams {
     pub fn check(&self) -> Result<SwitchingValidParams, ContextError> {
         if self.update_every < 2 {
             return Err(ContextError::InvalidParam {
-                field: "update_every",
+                field: crate::ContextParam::UpdateEvery,
                 reason: format!("must be at least 2 transitions, got {}", self.update_every),
             });
         }

@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::PhysicsParam;
 use crate::{PhysicsError, RobotValidParams};
 
 /// Most spheres a chain may have: the viscous step factorises an `N × N` mobility matrix
@@ -42,7 +43,10 @@ impl Chain {
             return Err(PhysicsError::TooManySpheres { spheres: arms.len() + 1, max: MAX_SPHERES });
         }
         if !x1.is_finite() {
-            return Err(PhysicsError::InvalidParam { field: "x1", reason: format!("must be finite, got {x1}") });
+            return Err(PhysicsError::InvalidParam {
+                field: PhysicsParam::X1,
+                reason: format!("must be finite, got {x1}"),
+            });
         }
         for (i, &l) in arms.iter().enumerate() {
             if !(l.is_finite() && l >= params.arm_min() && l <= params.arm_max()) {

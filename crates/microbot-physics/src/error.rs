@@ -19,7 +19,7 @@ pub enum PhysicsError {
     #[error("invalid parameter `{field}`: {reason}")]
     InvalidParam {
         /// Name of the field, as spelled in configuration files.
-        field: &'static str,
+        field: PhysicsParam,
         /// What is wrong with it.
         reason: String,
     },
@@ -79,4 +79,69 @@ pub enum PhysicsError {
     /// point-force approximation at this radius).
     #[error("the Oseen mobility matrix is not positive definite (radius too large for the arm lengths)")]
     MobilityNotPositive,
+}
+
+/// What an [`PhysicsError::InvalidParam`] names: a parameter (as configuration files spell it) or
+/// an argument. Match on it; its `Display` is the name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PhysicsParam {
+    /// `radius`.
+    Radius,
+    /// `arm_min`.
+    ArmMin,
+    /// `arm_max`.
+    ArmMax,
+    /// `rate_max`.
+    RateMax,
+    /// `dt`.
+    Dt,
+    /// `quadrature_nodes`.
+    QuadratureNodes,
+    /// `x1`.
+    X1,
+    /// `coefficients`.
+    Coefficients,
+    /// `boundaries`.
+    Boundaries,
+    /// `kt`.
+    Kt,
+    /// `viscosity`.
+    Viscosity,
+    /// `density`.
+    Density,
+    /// `temperature`.
+    Temperature,
+    /// `arm_length`.
+    ArmLength,
+    /// `speed`.
+    Speed,
+}
+
+impl PhysicsParam {
+    /// The name, as configuration files and messages spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            PhysicsParam::Radius => "radius",
+            PhysicsParam::ArmMin => "arm_min",
+            PhysicsParam::ArmMax => "arm_max",
+            PhysicsParam::RateMax => "rate_max",
+            PhysicsParam::Dt => "dt",
+            PhysicsParam::QuadratureNodes => "quadrature_nodes",
+            PhysicsParam::X1 => "x1",
+            PhysicsParam::Coefficients => "coefficients",
+            PhysicsParam::Boundaries => "boundaries",
+            PhysicsParam::Kt => "kt",
+            PhysicsParam::Viscosity => "viscosity",
+            PhysicsParam::Density => "density",
+            PhysicsParam::Temperature => "temperature",
+            PhysicsParam::ArmLength => "arm_length",
+            PhysicsParam::Speed => "speed",
+        }
+    }
+}
+
+impl std::fmt::Display for PhysicsParam {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }

@@ -53,7 +53,7 @@ pub mod simulator;
 pub mod units;
 
 pub use chain::{Chain, MAX_SPHERES};
-pub use error::PhysicsError;
+pub use error::{PhysicsError, PhysicsParam};
 pub use medium::{Contact, Medium};
 pub use params::{RobotParams, RobotValidParams};
 pub use simulator::{Simulator, StepReport};

@@ -16,6 +16,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::PhysicsError;
+use crate::error::PhysicsParam;
 
 /// How one sphere touches its surroundings in a [`Medium::Mixed`] medium (or a region of a
 /// [`Medium::Interface`]).
@@ -159,7 +160,7 @@ impl Medium {
             }
             if let Some(bad) = c.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
                 return Err(PhysicsError::InvalidParam {
-                    field: "coefficients",
+                    field: PhysicsParam::Coefficients,
                     reason: format!("friction coefficients must be finite and > 0, got {bad}"),
                 });
             }
@@ -177,13 +178,19 @@ impl Medium {
             Medium::Interface { boundaries, regions, coefficients } => {
                 let bad = |field, reason: String| Err(PhysicsError::InvalidParam { field, reason });
                 if boundaries.len() > MAX_BOUNDARIES {
-                    return bad("boundaries", format!("at most {MAX_BOUNDARIES}, got {}", boundaries.len()));
+                    return bad(
+                        PhysicsParam::Boundaries,
+                        format!("at most {MAX_BOUNDARIES}, got {}", boundaries.len()),
+                    );
                 }
                 if let Some(b) = boundaries.iter().find(|b| !b.is_finite()) {
-                    return bad("boundaries", format!("must be finite, got {b}"));
+                    return bad(PhysicsParam::Boundaries, format!("must be finite, got {b}"));
                 }
                 if let Some(w) = boundaries.windows(2).find(|w| w[0] >= w[1]) {
-                    return bad("boundaries", format!("must increase strictly, got {} then {}", w[0], w[1]));
+                    return bad(
+                        PhysicsParam::Boundaries,
+                        format!("must increase strictly, got {} then {}", w[0], w[1]),
+                    );
                 }
                 if regions.len() != boundaries.len() + 1 {
                     return Err(PhysicsError::LengthMismatch {

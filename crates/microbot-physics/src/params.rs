@@ -6,6 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::PhysicsError;
+use crate::error::PhysicsParam;
 
 /// Raw, user-facing parameters of a sphere chain (serde; defaults are the paper's).
 ///
@@ -49,33 +50,33 @@ impl RobotParams {
     /// Rules: all lengths and durations finite and positive, `arm_min < arm_max`,
     /// `radius < arm_min / 2` (spheres may not overlap), and `1 ≤ quadrature_nodes ≤ 32`.
     pub fn check(&self) -> Result<RobotValidParams, PhysicsError> {
-        fn positive(field: &'static str, v: f64) -> Result<(), PhysicsError> {
+        fn positive(field: PhysicsParam, v: f64) -> Result<(), PhysicsError> {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
                 Err(PhysicsError::InvalidParam { field, reason: format!("must be finite and > 0, got {v}") })
             }
         }
-        positive("radius", self.radius)?;
-        positive("arm_min", self.arm_min)?;
-        positive("arm_max", self.arm_max)?;
-        positive("rate_max", self.rate_max)?;
-        positive("dt", self.dt)?;
+        positive(PhysicsParam::Radius, self.radius)?;
+        positive(PhysicsParam::ArmMin, self.arm_min)?;
+        positive(PhysicsParam::ArmMax, self.arm_max)?;
+        positive(PhysicsParam::RateMax, self.rate_max)?;
+        positive(PhysicsParam::Dt, self.dt)?;
         if self.arm_min >= self.arm_max {
             return Err(PhysicsError::InvalidParam {
-                field: "arm_max",
+                field: PhysicsParam::ArmMax,
                 reason: format!("must exceed arm_min = {}, got {}", self.arm_min, self.arm_max),
             });
         }
         if 2.0 * self.radius >= self.arm_min {
             return Err(PhysicsError::InvalidParam {
-                field: "radius",
+                field: PhysicsParam::Radius,
                 reason: format!("spheres would overlap: 2 R = {} ≥ arm_min = {}", 2.0 * self.radius, self.arm_min),
             });
         }
         if !(1..=32).contains(&self.quadrature_nodes) {
             return Err(PhysicsError::InvalidParam {
-                field: "quadrature_nodes",
+                field: PhysicsParam::QuadratureNodes,
                 reason: format!("must be in 1..=32, got {}", self.quadrature_nodes),
             });
         }

@@ -43,6 +43,7 @@ use rand::{RngExt, SeedableRng};
 use rand_distr::StandardNormal;
 use rand_pcg::Pcg64;
 
+use crate::error::PhysicsParam;
 use crate::friction;
 use crate::mixed;
 use crate::oseen::{self, OseenSolver};
@@ -234,7 +235,7 @@ impl Simulator {
     pub fn with_thermal_noise(mut self, kt: f64, seed: u64) -> Result<Self, PhysicsError> {
         if !(kt.is_finite() && kt >= 0.0) {
             return Err(PhysicsError::InvalidParam {
-                field: "kt",
+                field: PhysicsParam::Kt,
                 reason: format!("must be finite and ≥ 0, got {kt}"),
             });
         }

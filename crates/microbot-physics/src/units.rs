@@ -24,6 +24,7 @@
 //! ```
 
 use crate::PhysicsError;
+use crate::error::PhysicsParam;
 
 /// Boltzmann's constant, J/K (exact in the 2019 SI).
 pub const BOLTZMANN: f64 = 1.380_649e-23;
@@ -69,11 +70,11 @@ impl Scales {
     /// ```
     pub fn new(fluid: Fluid, arm_length: f64, speed: f64) -> Result<Self, PhysicsError> {
         for (field, v) in [
-            ("viscosity", fluid.viscosity),
-            ("density", fluid.density),
-            ("temperature", fluid.temperature),
-            ("arm_length", arm_length),
-            ("speed", speed),
+            (PhysicsParam::Viscosity, fluid.viscosity),
+            (PhysicsParam::Density, fluid.density),
+            (PhysicsParam::Temperature, fluid.temperature),
+            (PhysicsParam::ArmLength, arm_length),
+            (PhysicsParam::Speed, speed),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(PhysicsError::InvalidParam { field, reason: format!("must be finite and > 0, got {v}") });

@@ -109,7 +109,10 @@ fn noise_is_validated() {
     let p = RobotValidParams::default();
     let viscous = || Simulator::new(p, Medium::Viscous, 3).unwrap();
     for kt in [-1e-3, f64::NAN, f64::INFINITY] {
-        assert!(matches!(viscous().with_thermal_noise(kt, 0), Err(PhysicsError::InvalidParam { field: "kt", .. })));
+        assert!(matches!(
+            viscous().with_thermal_noise(kt, 0),
+            Err(PhysicsError::InvalidParam { field: microbot_physics::PhysicsParam::Kt, .. })
+        ));
     }
 }
 

@@ -92,8 +92,14 @@ fn interface_maps_are_validated() {
     let bad = |boundaries: Vec<f64>, regions: Vec<Contact>| {
         Simulator::new(p, Medium::Interface { boundaries, regions, coefficients: vec![1.0; 3] }, 3).unwrap_err()
     };
-    assert!(matches!(bad(vec![1.0, 1.0], vec![Fluid; 3]), PhysicsError::InvalidParam { field: "boundaries", .. }));
-    assert!(matches!(bad(vec![f64::NAN], vec![Fluid; 2]), PhysicsError::InvalidParam { field: "boundaries", .. }));
+    assert!(matches!(
+        bad(vec![1.0, 1.0], vec![Fluid; 3]),
+        PhysicsError::InvalidParam { field: microbot_physics::PhysicsParam::Boundaries, .. }
+    ));
+    assert!(matches!(
+        bad(vec![f64::NAN], vec![Fluid; 2]),
+        PhysicsError::InvalidParam { field: microbot_physics::PhysicsParam::Boundaries, .. }
+    ));
     assert!(matches!(bad(vec![0.0], vec![Fluid; 3]), PhysicsError::LengthMismatch { .. }));
     let err = Simulator::new(
         p,

@@ -5,9 +5,9 @@ use thiserror::Error;
 /// Everything that can go wrong configuring, running or checkpointing a learner.
 ///
 /// ```
-/// use microbot_rl::{PpoParams, RlError};
+/// use microbot_rl::{PpoParam, PpoParams, RlError};
 /// let err = PpoParams { gamma: 1.5, ..PpoParams::default() }.check().unwrap_err();
-/// assert!(matches!(err, RlError::InvalidParam { field: "gamma", .. }));
+/// assert!(matches!(err, RlError::InvalidParam { field: PpoParam::Gamma, .. }));
 /// ```
 #[derive(Debug, Error)]
 pub enum RlError {
@@ -15,7 +15,7 @@ pub enum RlError {
     #[error("invalid parameter `{field}`: {reason}")]
     InvalidParam {
         /// Field name.
-        field: &'static str,
+        field: PpoParam,
         /// What is wrong.
         reason: String,
     },
@@ -39,4 +39,72 @@ pub enum RlError {
         /// What went wrong.
         message: String,
     },
+}
+
+/// What an [`RlError::InvalidParam`] names: a parameter (as configuration files spell it) or
+/// an argument. Match on it; its `Display` is the name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PpoParam {
+    /// `actor_hidden`.
+    ActorHidden,
+    /// `critic_hidden`.
+    CriticHidden,
+    /// `learning_rate`.
+    LearningRate,
+    /// `total_updates`.
+    TotalUpdates,
+    /// `gamma`.
+    Gamma,
+    /// `gae_lambda`.
+    GaeLambda,
+    /// `epochs`.
+    Epochs,
+    /// `minibatch_size`.
+    MinibatchSize,
+    /// `clip_coef`.
+    ClipCoef,
+    /// `vf_coef`.
+    VfCoef,
+    /// `ent_coef`.
+    EntCoef,
+    /// `max_grad_norm`.
+    MaxGradNorm,
+    /// `target_kl`.
+    TargetKl,
+    /// `adam_eps`.
+    AdamEps,
+    /// `init_log_std`.
+    InitLogStd,
+    /// `backend`.
+    Backend,
+}
+
+impl PpoParam {
+    /// The name, as configuration files and messages spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            PpoParam::ActorHidden => "actor_hidden",
+            PpoParam::CriticHidden => "critic_hidden",
+            PpoParam::LearningRate => "learning_rate",
+            PpoParam::TotalUpdates => "total_updates",
+            PpoParam::Gamma => "gamma",
+            PpoParam::GaeLambda => "gae_lambda",
+            PpoParam::Epochs => "epochs",
+            PpoParam::MinibatchSize => "minibatch_size",
+            PpoParam::ClipCoef => "clip_coef",
+            PpoParam::VfCoef => "vf_coef",
+            PpoParam::EntCoef => "ent_coef",
+            PpoParam::MaxGradNorm => "max_grad_norm",
+            PpoParam::TargetKl => "target_kl",
+            PpoParam::AdamEps => "adam_eps",
+            PpoParam::InitLogStd => "init_log_std",
+            PpoParam::Backend => "backend",
+        }
+    }
+}
+
+impl std::fmt::Display for PpoParam {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }

@@ -76,7 +76,7 @@ pub mod ppo;
 
 pub use buffer::RolloutBuffer;
 pub use env::{StepBatch, VecEnv};
-pub use error::RlError;
+pub use error::{PpoParam, RlError};
 pub use norm::RunningNorm;
 pub use params::{Activation, Backend, PpoParams, PpoValidParams};
 pub use ppo::{Acted, Ppo, RolloutStats, UpdateStats};

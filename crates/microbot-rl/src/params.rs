@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::RlError;
+use crate::error::PpoParam;
 
 /// Widest hidden layer a learner may have (a 4096 × 4096 layer already holds 16·10⁶ weights).
 pub const MAX_WIDTH: usize = 4096;
@@ -122,7 +123,7 @@ impl PpoParams {
     pub fn check(&self) -> Result<PpoValidParams, RlError> {
         let bad = |field, reason: String| Err(RlError::InvalidParam { field, reason });
         let pos = |v: f64| v.is_finite() && v > 0.0;
-        for (field, h) in [("actor_hidden", &self.actor_hidden), ("critic_hidden", &self.critic_hidden)] {
+        for (field, h) in [(PpoParam::ActorHidden, &self.actor_hidden), (PpoParam::CriticHidden, &self.critic_hidden)] {
             if h.contains(&0) {
                 return bad(field, "layer sizes must be ≥ 1".into());
             }
@@ -134,47 +135,47 @@ impl PpoParams {
             }
         }
         if !pos(self.learning_rate) {
-            return bad("learning_rate", format!("must be finite and > 0, got {}", self.learning_rate));
+            return bad(PpoParam::LearningRate, format!("must be finite and > 0, got {}", self.learning_rate));
         }
         if self.anneal_lr && self.total_updates == 0 {
-            return bad("total_updates", "must be ≥ 1 when anneal_lr is on".into());
+            return bad(PpoParam::TotalUpdates, "must be ≥ 1 when anneal_lr is on".into());
         }
         if !(self.gamma > 0.0 && self.gamma <= 1.0) {
-            return bad("gamma", format!("must be in (0, 1], got {}", self.gamma));
+            return bad(PpoParam::Gamma, format!("must be in (0, 1], got {}", self.gamma));
         }
         if !(0.0..=1.0).contains(&self.gae_lambda) {
-            return bad("gae_lambda", format!("must be in [0, 1], got {}", self.gae_lambda));
+            return bad(PpoParam::GaeLambda, format!("must be in [0, 1], got {}", self.gae_lambda));
         }
         if !(1..=MAX_EPOCHS).contains(&self.epochs) {
-            return bad("epochs", format!("must be in 1..={MAX_EPOCHS}, got {}", self.epochs));
+            return bad(PpoParam::Epochs, format!("must be in 1..={MAX_EPOCHS}, got {}", self.epochs));
         }
         if self.minibatch_size == 0 {
-            return bad("minibatch_size", "must be ≥ 1".into());
+            return bad(PpoParam::MinibatchSize, "must be ≥ 1".into());
         }
         if !pos(self.clip_coef) {
-            return bad("clip_coef", format!("must be finite and > 0, got {}", self.clip_coef));
+            return bad(PpoParam::ClipCoef, format!("must be finite and > 0, got {}", self.clip_coef));
         }
-        for (field, v) in [("vf_coef", self.vf_coef), ("ent_coef", self.ent_coef)] {
+        for (field, v) in [(PpoParam::VfCoef, self.vf_coef), (PpoParam::EntCoef, self.ent_coef)] {
             if !(v.is_finite() && v >= 0.0) {
                 return bad(field, format!("must be finite and ≥ 0, got {v}"));
             }
         }
         if !pos(self.max_grad_norm) {
-            return bad("max_grad_norm", format!("must be finite and > 0, got {}", self.max_grad_norm));
+            return bad(PpoParam::MaxGradNorm, format!("must be finite and > 0, got {}", self.max_grad_norm));
         }
         if let Some(k) = self.target_kl
             && !pos(k)
         {
-            return bad("target_kl", format!("must be finite and > 0 when set, got {k}"));
+            return bad(PpoParam::TargetKl, format!("must be finite and > 0 when set, got {k}"));
         }
         if !pos(self.adam_eps) {
-            return bad("adam_eps", format!("must be finite and > 0, got {}", self.adam_eps));
+            return bad(PpoParam::AdamEps, format!("must be finite and > 0, got {}", self.adam_eps));
         }
         if !self.init_log_std.is_finite() {
-            return bad("init_log_std", "must be finite".into());
+            return bad(PpoParam::InitLogStd, "must be finite".into());
         }
         if !self.backend.is_available() {
-            return bad("backend", "the flex backend needs microbot-rl's cargo feature `flex`".into());
+            return bad(PpoParam::Backend, "the flex backend needs microbot-rl's cargo feature `flex`".into());
         }
         Ok(PpoValidParams(self.clone()))
     }

@@ -244,7 +244,10 @@ impl<M: PartialModel + Clone> Detector<M> {
     pub fn with_models(params: DetectorValidParams, prototype: M, models: Vec<M>) -> Result<Self, DetectError> {
         let (dx, dy) = (prototype.input_dim(), prototype.output_dim());
         if models.is_empty() {
-            return Err(DetectError::InvalidParam { field: "models", reason: "at least one context is needed".into() });
+            return Err(DetectError::InvalidParam {
+                field: crate::DetectParam::Models,
+                reason: "at least one context is needed".into(),
+            });
         }
         if let Some(m) = models.iter().find(|m| m.input_dim() != dx || m.output_dim() != dy) {
             return Err(DetectError::Dimension { what: "model", expected: dy, got: m.output_dim() });
@@ -252,7 +255,7 @@ impl<M: PartialModel + Clone> Detector<M> {
         let dims: Vec<usize> = params.params().likelihood_on.clone().unwrap_or_else(|| (0..dy).collect());
         if let Some(&j) = dims.iter().find(|&&j| j >= dy) {
             return Err(DetectError::InvalidParam {
-                field: "likelihood_on",
+                field: crate::DetectParam::LikelihoodOn,
                 reason: format!("target dimension {j} does not exist (targets have {dy} dimensions)"),
             });
         }
@@ -322,7 +325,7 @@ impl<M: PartialModel + Clone> Detector<M> {
         let old = self.params.params().forget_on_switch;
         if params.params().forget_on_switch != old {
             return Err(DetectError::InvalidParam {
-                field: "forget_on_switch",
+                field: crate::DetectParam::ForgetOnSwitch,
                 reason: format!("sizes the detector's buffers: it stays {old} on a running detector"),
             });
         }
@@ -330,7 +333,7 @@ impl<M: PartialModel + Clone> Detector<M> {
         let dims: Vec<usize> = params.params().likelihood_on.clone().unwrap_or_else(|| (0..dy).collect());
         if let Some(&j) = dims.iter().find(|&&j| j >= dy) {
             return Err(DetectError::InvalidParam {
-                field: "likelihood_on",
+                field: crate::DetectParam::LikelihoodOn,
                 reason: format!("target dimension {j} does not exist (targets have {dy} dimensions)"),
             });
         }

@@ -86,7 +86,7 @@ impl<M: PartialModel + Clone> Detector<M> {
         let models = state.models.into_iter().map(&load).collect::<Result<Vec<_>, _>>()?;
         let k = models.len();
         let mut det = Self::with_models(state.params.check()?, prototype, models)?;
-        let bad = |reason: String| Err(DetectError::InvalidParam { field: "state", reason });
+        let bad = |reason: String| Err(DetectError::InvalidParam { field: crate::DetectParam::State, reason });
         if state.cusum.current >= k
             || state.cusum.w.len() != k
             || state.cusum.ll.len() != k

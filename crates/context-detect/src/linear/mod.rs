@@ -88,19 +88,19 @@ impl LinearParams {
     pub fn check(self) -> Result<LinearValidParams, DetectError> {
         let bad = |field, reason: String| Err(DetectError::InvalidParam { field, reason });
         for (field, v) in [
-            ("prior_precision", self.prior_precision),
-            ("prior_variance", self.prior_variance),
-            ("variance_floor", self.variance_floor),
+            (crate::DetectParam::PriorPrecision, self.prior_precision),
+            (crate::DetectParam::PriorVariance, self.prior_variance),
+            (crate::DetectParam::VarianceFloor, self.variance_floor),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return bad(field, format!("must be finite and > 0, got {v}"));
             }
         }
         if !(self.prior_count.is_finite() && self.prior_count >= 0.0) {
-            return bad("prior_count", format!("must be finite and ≥ 0, got {}", self.prior_count));
+            return bad(crate::DetectParam::PriorCount, format!("must be finite and ≥ 0, got {}", self.prior_count));
         }
         if self.refresh_every == 0 {
-            return bad("refresh_every", "must be ≥ 1".into());
+            return bad(crate::DetectParam::RefreshEvery, "must be ≥ 1".into());
         }
         Ok(LinearValidParams(self))
     }
@@ -222,12 +222,12 @@ impl LinearGaussian {
     ) -> Result<Self, DetectError> {
         let bad = |field, reason: String| Err(DetectError::InvalidParam { field, reason });
         if outputs == 0 {
-            return bad("outputs", "a model needs ≥ 1 output".into());
+            return bad(crate::DetectParam::Outputs, "a model needs ≥ 1 output".into());
         }
         let params = *params.params();
         let too_many = |what: &str, p: usize| {
             bad(
-                "features",
+                crate::DetectParam::Features,
                 format!("{what} give {p} features, more than the {MAX_FEATURES} a model can hold (its p × p matrices)"),
             )
         };
@@ -236,13 +236,13 @@ impl LinearGaussian {
             Features::Raw => (inputs + 1, Map::Raw),
             Features::Polynomial { degree } => {
                 if degree > 8 {
-                    return bad("degree", format!("must be ≤ 8, got {degree}"));
+                    return bad(crate::DetectParam::Degree, format!("must be ≤ 8, got {degree}"));
                 }
                 let count = monomial_count(inputs, degree);
                 if count > MAX_FEATURES {
                     let shown = if count == usize::MAX { "more than 2⁶⁴".to_string() } else { count.to_string() };
                     return bad(
-                        "features",
+                        crate::DetectParam::Features,
                         format!(
                             "{inputs} inputs at degree {degree} give {shown} monomials, more than the {MAX_FEATURES} \
                              a model can hold (its p × p matrices); use fewer inputs or a lower degree"
@@ -254,7 +254,7 @@ impl LinearGaussian {
             }
             Features::Custom { dim, map } => {
                 if dim == 0 {
-                    return bad("dim", "a custom feature map needs ≥ 1 feature".into());
+                    return bad(crate::DetectParam::Dim, "a custom feature map needs ≥ 1 feature".into());
                 }
                 if dim > MAX_FEATURES {
                     return too_many("the custom map's dimension", dim);

@@ -62,7 +62,7 @@ impl LinearGaussian {
         let mut m = Self::new(state.inputs, state.outputs, features, state.params.check()?)?;
         let bad = |what: &str, expected: usize, got: usize| {
             Err(DetectError::InvalidParam {
-                field: "state",
+                field: crate::DetectParam::State,
                 reason: format!("{what}: expected {expected} values, the saved state has {got}"),
             })
         };

@@ -61,7 +61,7 @@ impl AnyModel {
             (AnyModelState::Linear(s), PartialModelKind::Kinematic { .. } | PartialModelKind::Polynomial { .. }) => {
                 Ok(AnyModel::Linear(Box::new(LinearGaussian::from_state(*s, kind.features())?)))
             }
-            _ => Err(DetectError::InvalidParam {
+            _ => Err(DetectError::Model {
                 field: "detection.partial_model",
                 reason: "the saved model is of another kind than the configuration's".into(),
             }),
@@ -201,7 +201,7 @@ impl PartialModelKind {
                 AnyModel::Ensemble(Box::new(Ensemble::new(dim, 1, &ensemble.clone().with_seed(seed))?))
             }
             PartialModelKind::Kinematic { .. } if arms != 2 => {
-                return Err(DetectError::InvalidParam {
+                return Err(DetectError::Model {
                     field: "kind",
                     reason: format!(
                         "the kinematic features encode the three-sphere friction law; the robot has {} spheres",
