@@ -213,9 +213,9 @@ fn draw_trace(dir: &Path, file: &str, title: &str, exp: &Experiment) -> Result<(
     let mut periods = vec![];
     let mut start: Option<(usize, &str)> = None;
     for r in &first {
-        if start.is_some_and(|(_, m)| m != r.medium) {
-            let (s, m) = start.take().expect("checked");
+        if let Some((s, m)) = start.filter(|(_, m)| *m != r.medium) {
             periods.push((s, r.step, shade(m)));
+            start = None;
         }
         if start.is_none() && shade(&r.medium).is_some() {
             start = Some((r.step, r.medium.as_str()));
