@@ -76,6 +76,18 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
     let mut now: serde_json::Value = serde_json::from_slice(&read(&serial, "summary.json")).unwrap();
     assert!(now["paired"].as_array().is_some_and(|p| !p.is_empty()), "paired comparisons");
     now.as_object_mut().unwrap().remove("paired");
+    // Failed seeds, a new key: the seeds below half the specialist's median in a trained medium
+    // whose specialist earns a positive reward (tiny agents barely learn: most fail).
+    let failed = now.as_object_mut().unwrap().remove("failed_seeds").expect("failed_seeds");
+    let reward = |k: &str| now["episode_reward"][k]["per_seed"][0].as_f64().unwrap();
+    for (m, kinds) in [("viscous", ["cd", "single", "oracle"]), ("friction", ["cd", "single", "oracle"])] {
+        let reference = reward(&format!("{m}_specialist"));
+        for k in kinds {
+            let key = format!("{k}_in_{m}");
+            let fails = reference > 0.0 && reward(&key) < 0.5 * reference;
+            assert_eq!(failed.get(&key).is_some(), fails, "{key}: {failed}");
+        }
+    }
     for map in ["episode_reward", "final_training_reward"] {
         now[map].as_object_mut().unwrap().retain(|k, _| !k.starts_with("single_") && !k.starts_with("oracle_"));
     }

@@ -85,6 +85,7 @@ pub fn write(dir: &Path, s: &Summary, exp: &Experiment, timing: Option<&Timing>)
     } else {
         write_numbers(&mut r, s, exp);
     }
+    let _ = writeln!(r, "\n{}", s.failed_seeds_paragraph());
     write_paired(&mut r, s, exp);
     write_ablation(&mut r, s, exp, timing);
     if let Some(study) = &s.study {

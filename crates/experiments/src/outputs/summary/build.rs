@@ -68,6 +68,40 @@ fn mean(v: &[f32]) -> f64 {
     v.iter().map(|&x| x as f64).sum::<f64>() / v.len().max(1) as f64
 }
 
+/// Median of `v` (`None` when empty).
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    (n > 0).then(|| if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) })
+}
+
+/// [`Summary::failed_seeds`]: per kind and trained medium, the seeds whose deterministic episode
+/// reward is below half the median of the medium's specialist's seeds.
+fn failed_seeds(results: &[JobResult], exp: &Experiment) -> BTreeMap<String, Vec<usize>> {
+    let mut out = BTreeMap::new();
+    for (p, &m) in exp.training_media().iter().enumerate() {
+        let name = &exp.media()[m].name;
+        let specialist = AgentKind::Specialist(name.clone());
+        let Some(reference) =
+            median(of_kind(results, &specialist).map(|r| mean(&r.scores[p])).collect()).filter(|r| *r > 0.0)
+        else {
+            continue;
+        };
+        for kind in AgentKind::all(exp).into_iter().filter(|k| k.cycles() || *k == specialist) {
+            let mut failed: Vec<usize> = of_kind(results, &kind)
+                .filter(|r| mean(&r.scores[p]) < 0.5 * reference)
+                .map(|r| r.seed_index)
+                .collect();
+            failed.sort_unstable();
+            if !failed.is_empty() {
+                let key = if kind == specialist { kind.name() } else { format!("{}_in_{name}", kind.name()) };
+                out.insert(key, failed);
+            }
+        }
+    }
+    out
+}
+
 /// The summary of finished jobs (every kind present) of experiment `exp`.
 pub fn summarize(results: &[JobResult], exp: &Experiment) -> Summary {
     let (label, smoke, window) = (exp.label(), exp.smoke(), exp.switch_every_episodes());
@@ -91,6 +125,7 @@ pub fn summarize(results: &[JobResult], exp: &Experiment) -> Summary {
             }
         }
     }
+    let failed_seeds = failed_seeds(results, exp);
     let mut final_training_reward = BTreeMap::new();
     for kind in kinds.clone() {
         for &m in media {
@@ -181,6 +216,7 @@ pub fn summarize(results: &[JobResult], exp: &Experiment) -> Summary {
         seeds,
         episodes: cd.first().map_or(0, |r| r.training.episode_rewards.len() as u64),
         episode_reward,
+        failed_seeds,
         final_training_reward,
         contexts_created,
         context_purity: Spread::of(purity),
@@ -263,6 +299,10 @@ mod tests {
         ];
         let s = summarize(&results, &exp);
         assert_eq!(s.seeds, 2);
+        // Failed: below half the specialist's median (viscous 0.2 → 0.1, friction 3 → 1.5), in
+        // a medium the kind trains in. Exactly half (cd's and the oracle's 0.1) is not below.
+        let failed: Vec<(&str, Vec<usize>)> = s.failed_seeds.iter().map(|(k, v)| (k.as_str(), v.clone())).collect();
+        assert_eq!(failed, [("single_in_friction", vec![0, 1]), ("single_in_viscous", vec![0, 1])]);
         approx::assert_relative_eq!(s.episode_reward["cd_in_viscous"].mean, 0.2, max_relative = 1e-6);
         approx::assert_relative_eq!(s.episode_reward["cd_in_friction"].mean, 3.0);
         approx::assert_relative_eq!(s.episode_reward["viscous_specialist_in_friction"].mean, -1.0);

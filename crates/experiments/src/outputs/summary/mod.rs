@@ -235,6 +235,12 @@ pub struct Summary {
     /// Deterministic episode reward on the fixed initial states, per training medium `m`:
     /// `<m>_specialist` (in its own medium), `cd_in_<m>`, and `<m>_specialist_in_<other>`.
     pub episode_reward: BTreeMap<String, Spread>,
+    /// Seeds that failed to learn a medium they train in, by `<kind>_in_<medium>` (a specialist:
+    /// `<medium>_specialist`): their deterministic episode reward there is below half the median
+    /// of that medium's specialist's seeds (judged only where that median is positive). Only
+    /// kinds with a failed seed are listed.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub failed_seeds: BTreeMap<String, Vec<usize>>,
     /// Mean stochastic training reward of the last `switch_every_episodes` episodes in each
     /// medium (what the paper's Fig 3a shows at the end).
     pub final_training_reward: BTreeMap<String, Spread>,
@@ -284,6 +290,32 @@ pub struct Comparison {
 }
 
 impl Summary {
+    /// The report's paragraph on [`Summary::failed_seeds`].
+    ///
+    /// ```
+    /// let mut s: experiments::outputs::Summary = serde_json::from_str(include_str!(
+    ///     "../../../tests/data/tiny-expected/summary.json"
+    /// )).unwrap();
+    /// s.failed_seeds = [("oracle_in_friction".to_string(), vec![2])].into();
+    /// assert!(s.failed_seeds_paragraph().contains("`oracle_in_friction`: seed 2"));
+    /// ```
+    pub fn failed_seeds_paragraph(&self) -> String {
+        let rule = "deterministic episode reward in a medium the agent trains in below half the median of that \
+                    medium's specialist's seeds";
+        if self.failed_seeds.is_empty() {
+            return format!("**Failed seeds** ({rule}): none.\n");
+        }
+        let listed: Vec<String> = self
+            .failed_seeds
+            .iter()
+            .map(|(k, seeds)| {
+                let seeds: Vec<String> = seeds.iter().map(|s| s.to_string()).collect();
+                format!("`{k}`: seed{} {}", if seeds.len() > 1 { "s" } else { "" }, seeds.join(", "))
+            })
+            .collect();
+        format!("**Failed seeds** ({rule}): {}. Their kinds' means below include them.\n", listed.join("; "))
+    }
+
     /// The comparison of the detecting agent against `against` on `measure`.
     pub fn comparison(&self, measure: &str, against: &str) -> Option<&Comparison> {
         self.paired.iter().find(|c| c.measure == measure && c.against == against)
