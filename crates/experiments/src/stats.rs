@@ -50,6 +50,22 @@ impl Verdict {
             Verdict::Undetermined => "undetermined",
         }
     }
+
+    /// The verdict as a relation whose subject is `a`, before `b`'s name: `ahead of`, `behind`,
+    /// `tie with`, `undetermined against`.
+    ///
+    /// ```
+    /// use experiments::stats::Verdict;
+    /// assert_eq!(format!("detecting {} single", Verdict::Ahead.relation()), "detecting ahead of single");
+    /// ```
+    pub fn relation(self) -> &'static str {
+        match self {
+            Verdict::Ahead => "ahead of",
+            Verdict::Behind => "behind",
+            Verdict::Tie => "tie with",
+            Verdict::Undetermined => "undetermined against",
+        }
+    }
 }
 
 /// A paired comparison of `a` against `b` over seeds: per-seed differences `a_i − b_i`, their

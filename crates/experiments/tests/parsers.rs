@@ -355,3 +355,27 @@ fn committed_studies_read_back_and_write_the_same_object() {
     }
     assert!(read >= 16, "{read} committed studies");
 }
+
+/// REPORT.md's key numbers name their subject: written from the committed paper run's summary,
+/// Fig 4a's verdicts read "detecting ahead of …", and where the paper's claim holds in sign the
+/// report says so and gives the size (the friction ratio 1.15, where the paper has ≈ 2).
+#[test]
+fn the_report_names_the_subject_of_each_verdict_and_the_size_of_an_agreement() {
+    let results = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/results/paper");
+    let summary: experiments::outputs::Summary =
+        serde_json::from_str(&std::fs::read_to_string(results.join("summary.json")).unwrap()).unwrap();
+    let exp = ExperimentConfig::from_run_folder(&results).unwrap().check().unwrap();
+    let dir = std::env::temp_dir().join(format!("microbot-report-words-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    experiments::outputs::report::write(&dir, &summary, &exp, None).unwrap();
+    let report = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(
+        report.contains(
+            "| detecting ahead of fluid specialist; ahead of friction specialist; ahead of single; tie with oracle |"
+        ),
+        "{report}"
+    );
+    assert!(report.contains("— the sign agrees; the size is 1.15× the friction specialist's"), "{report}");
+    assert!(report.contains("— not shown: a tie with the friction specialist."), "{report}");
+}

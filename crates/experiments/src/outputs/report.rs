@@ -85,7 +85,10 @@ pub fn write(dir: &Path, s: &Summary, exp: &Experiment, timing: Option<&Timing>)
     } else {
         write_numbers(&mut r, s, exp);
     }
-    let _ = writeln!(r, "\n{}", s.failed_seeds_paragraph());
+    let failed = s.failed_seeds_paragraph();
+    if !failed.is_empty() {
+        let _ = writeln!(r, "\n{failed}");
+    }
     write_paired(&mut r, s, exp);
     write_ablation(&mut r, s, exp, timing);
     if let Some(study) = &s.study {
@@ -214,11 +217,11 @@ fn write_paper_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
             .paired
             .iter()
             .filter(|c| c.measure == test)
-            .map(|c| format!("{} {}", against_words(&c.against), c.paired.verdict.word()))
+            .map(|c| format!("{} {}", c.paired.verdict.relation(), against_words(&c.against)))
             .collect();
         let _ = writeln!(
             r,
-            "| {name} | detecting agent against each kind, paired over seeds (95 % t interval; table below) | {paper_claim} | {} |",
+            "| {name} | detecting agent against each kind, paired over seeds (95 % t interval; table below) | {paper_claim} | detecting {} |",
             verdicts.join("; ")
         );
     }
@@ -281,7 +284,13 @@ fn write_paper_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
                 .join(" and ")
         };
         let judged = if specialists.iter().all(|k| verdict_of(k) == Some(crate::stats::Verdict::Ahead)) {
-            "agrees".to_string()
+            // The sign is the claim; its size stands in the paper's column of the table above.
+            let ratio = |m: &str| s.tests.get(test).map_or(f64::NAN, |t| t.cd_over(m));
+            format!(
+                "the sign agrees; the size is {:.2}× the friction specialist's and {:.2}× the fluid specialist's final displacement (ratio of means)",
+                ratio("friction"),
+                ratio("viscous")
+            )
         } else if !who(crate::stats::Verdict::Behind).is_empty() {
             format!("differs: behind the {}", who(crate::stats::Verdict::Behind))
         } else if !who(crate::stats::Verdict::Tie).is_empty() {

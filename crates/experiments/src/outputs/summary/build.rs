@@ -125,7 +125,7 @@ pub fn summarize(results: &[JobResult], exp: &Experiment) -> Summary {
             }
         }
     }
-    let failed_seeds = failed_seeds(results, exp);
+    let failed_seeds = Some(failed_seeds(results, exp));
     let mut final_training_reward = BTreeMap::new();
     for kind in kinds.clone() {
         for &m in media {
@@ -301,7 +301,8 @@ mod tests {
         assert_eq!(s.seeds, 2);
         // Failed: below half the specialist's median (viscous 0.2 → 0.1, friction 3 → 1.5), in
         // a medium the kind trains in. Exactly half (cd's and the oracle's 0.1) is not below.
-        let failed: Vec<(&str, Vec<usize>)> = s.failed_seeds.iter().map(|(k, v)| (k.as_str(), v.clone())).collect();
+        let failed: Vec<(&str, Vec<usize>)> =
+            s.failed_seeds.as_ref().unwrap().iter().map(|(k, v)| (k.as_str(), v.clone())).collect();
         assert_eq!(failed, [("single_in_friction", vec![0, 1]), ("single_in_viscous", vec![0, 1])]);
         approx::assert_relative_eq!(s.episode_reward["cd_in_viscous"].mean, 0.2, max_relative = 1e-6);
         approx::assert_relative_eq!(s.episode_reward["cd_in_friction"].mean, 3.0);

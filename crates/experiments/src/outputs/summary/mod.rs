@@ -238,9 +238,9 @@ pub struct Summary {
     /// Seeds that failed to learn a medium they train in, by `<kind>_in_<medium>` (a specialist:
     /// `<medium>_specialist`): their deterministic episode reward there is below half the median
     /// of that medium's specialist's seeds (judged only where that median is positive). Only
-    /// kinds with a failed seed are listed.
-    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
-    pub failed_seeds: BTreeMap<String, Vec<usize>>,
+    /// kinds with a failed seed are listed; `None` in a summary written before the field existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failed_seeds: Option<BTreeMap<String, Vec<usize>>>,
     /// Mean stochastic training reward of the last `switch_every_episodes` episodes in each
     /// medium (what the paper's Fig 3a shows at the end).
     pub final_training_reward: BTreeMap<String, Spread>,
@@ -290,23 +290,25 @@ pub struct Comparison {
 }
 
 impl Summary {
-    /// The report's paragraph on [`Summary::failed_seeds`].
+    /// The report's paragraph on [`Summary::failed_seeds`] (empty for a summary without them).
     ///
     /// ```
     /// let mut s: experiments::outputs::Summary = serde_json::from_str(include_str!(
     ///     "../../../tests/data/tiny-expected/summary.json"
     /// )).unwrap();
-    /// s.failed_seeds = [("oracle_in_friction".to_string(), vec![2])].into();
+    /// s.failed_seeds = Some([("oracle_in_friction".to_string(), vec![2])].into());
     /// assert!(s.failed_seeds_paragraph().contains("`oracle_in_friction`: seed 2"));
+    /// s.failed_seeds = None;
+    /// assert!(s.failed_seeds_paragraph().is_empty());
     /// ```
     pub fn failed_seeds_paragraph(&self) -> String {
         let rule = "deterministic episode reward in a medium the agent trains in below half the median of that \
                     medium's specialist's seeds";
-        if self.failed_seeds.is_empty() {
+        let Some(failed) = &self.failed_seeds else { return String::new() };
+        if failed.is_empty() {
             return format!("**Failed seeds** ({rule}): none.\n");
         }
-        let listed: Vec<String> = self
-            .failed_seeds
+        let listed: Vec<String> = failed
             .iter()
             .map(|(k, seeds)| {
                 let seeds: Vec<String> = seeds.iter().map(|s| s.to_string()).collect();
