@@ -10,15 +10,24 @@ pub struct Args {
     /// Output folder of a reproduction.
     #[arg(long, default_value = "results")]
     out: PathBuf,
+    /// Write REPORT.md only, from summary.json, config.toml and timing.json (for a folder without
+    /// the figures' CSV files, such as the committed ones in docs/results).
+    #[arg(long)]
+    report_only: bool,
 }
 
 /// `microbot figures`: a folder without a run's configuration is refused before anything (the
 /// lock file included) is written into it.
 pub fn run(args: Args) -> anyhow::Result<()> {
     crate::init_tracing(false);
-    let out = args.out;
+    let out = args.out.clone();
     ExperimentConfig::from_run_folder(&out)?;
     let _lock = experiments::fsio::lock_folder(&out)?;
+    if args.report_only {
+        experiments::outputs::report_folder(&out)?;
+        eprintln!("REPORT.md rewritten in {}", out.display());
+        return Ok(());
+    }
     experiments::outputs::render_folder(&out)?;
     eprintln!("figures and REPORT.md redrawn in {}", out.display());
     Ok(())

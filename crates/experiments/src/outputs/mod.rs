@@ -46,6 +46,15 @@ pub fn render(dir: &Path, summary: &Summary, exp: &Experiment, timing: Option<&T
     report::write(dir, summary, exp, timing)
 }
 
+/// `REPORT.md` alone from the files of a run folder (`summary.json`, `config.toml`, and
+/// `timing.json` when present): for a folder that keeps no figure CSVs.
+pub fn report_folder(dir: &Path) -> Result<(), ExperimentError> {
+    let summary: Summary = read_json(&dir.join("summary.json"))?;
+    let exp = ExperimentConfig::from_run_folder(dir)?.check()?;
+    let timing: Option<Timing> = read_json(&dir.join("timing.json")).ok();
+    report::write(dir, &summary, &exp, timing.as_ref())
+}
+
 /// [`render`] from the files of a run folder: `summary.json`, `config.toml` (checked again) and,
 /// when present, `timing.json` — what `microbot figures` redraws a folder with.
 pub fn render_folder(dir: &Path) -> Result<(), ExperimentError> {

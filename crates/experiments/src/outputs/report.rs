@@ -221,8 +221,8 @@ fn write_paper_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
             .collect();
         let _ = writeln!(
             r,
-            "| {name} | detecting agent against each kind, paired over seeds (95 % t interval; table below) | {paper_claim} | detecting {} |",
-            verdicts.join("; ")
+            "| {name} | detecting agent against each kind, paired over seeds (95 % t interval; table below) | {paper_claim} | {} |",
+            if verdicts.is_empty() { "—".to_string() } else { format!("detecting {}", verdicts.join("; ")) }
         );
     }
     let _ = writeln!(
