@@ -115,3 +115,22 @@ fn config_prints_the_resolved_profile() {
     std::fs::write(&mine, "extends = \"quick\"\n[run]\nseedz = 2\n").unwrap();
     assert_one_line(&["config", "--config", mine.to_str().unwrap()], &["mine.toml", "seedz"]);
 }
+
+/// `microbot figures --report-only` rewrites REPORT.md from summary.json, config.toml and
+/// timing.json alone: on a copy of the committed paper run it writes the committed REPORT.md
+/// byte for byte, and touches no figure.
+#[test]
+fn report_only_rewrites_the_committed_report_from_its_summary() {
+    let committed = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/results/paper");
+    let dir = scratch("report-only");
+    for f in ["summary.json", "config.toml", "timing.json"] {
+        std::fs::copy(committed.join(f), dir.join(f)).unwrap();
+    }
+    let (code, out, err) = microbot(&["figures", "--out", dir.to_str().unwrap(), "--report-only"], "");
+    assert_eq!(code, 0, "{err}");
+    assert!(out.is_empty());
+    let report = std::fs::read(dir.join("REPORT.md")).unwrap();
+    assert!(report == std::fs::read(committed.join("REPORT.md")).unwrap(), "REPORT.md differs from the committed one");
+    assert!(!dir.join("fig4a.svg").exists(), "no figure drawn");
+    let _ = std::fs::remove_dir_all(&dir);
+}
