@@ -69,7 +69,7 @@ impl Findings for Vec<NoiseRow> {
     }
 
     fn description(&self) -> &'static str {
-        "Brownian noise: every medium's k_BT swept; the agents trained without noise, driven through one test"
+        "Brownian noise: every medium's k_BT swept during one test, on agents trained in the media of `config.toml`, whose `kt` is their training noise"
     }
 
     fn draw(&self, dir: &Path) -> Result<(), ExperimentError> {
