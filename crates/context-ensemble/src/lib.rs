@@ -60,7 +60,9 @@ pub mod error;
 mod fit;
 mod net;
 pub mod params;
+mod scaler;
 
-pub use ensemble::{Ensemble, EnsembleState, FitReport, Scaler};
+pub use ensemble::{Ensemble, EnsembleState, FitReport};
 pub use error::{EnsembleError, EnsembleParam};
 pub use params::{Backend, EnsembleParams, EnsembleValidParams, MemoryKind};
+pub use scaler::Scaler;
