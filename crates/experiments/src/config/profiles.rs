@@ -69,7 +69,7 @@ enum Origin {
 
 /// `text` resolved: its bases laid under it, `extends` removed. `chain` holds the names being
 /// resolved (for cycles and for messages).
-fn resolve(text: &str, origin: &Origin, chain: &mut Vec<String>) -> Result<toml::Table, ExperimentError> {
+fn resolve_table(text: &str, origin: &Origin, chain: &mut Vec<String>) -> Result<toml::Table, ExperimentError> {
     let mut table: toml::Table = toml::from_str(text)
         .map_err(|e| ExperimentError::Toml(e.message().to_string() + &super::span_hint(text, &e)))?;
     let Some(extends) = table.remove("extends") else { return Ok(table) };
@@ -93,7 +93,7 @@ fn resolve(text: &str, origin: &Origin, chain: &mut Vec<String>) -> Result<toml:
             return Err(ExperimentError::ExtendsCycle { chain: cycle });
         }
         chain.push(id);
-        let resolved = resolve(&text, &origin, chain)?;
+        let resolved = resolve_table(&text, &origin, chain)?;
         chain.pop();
         lay_over(&mut base, resolved);
     }
@@ -192,7 +192,7 @@ impl ExperimentConfig {
             return toml::from_str(text)
                 .map_err(|e| ExperimentError::Toml(e.message().to_string() + &super::span_hint(text, &e)));
         }
-        let table = resolve(text, origin, chain)?;
+        let table = resolve_table(text, origin, chain)?;
         toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| ExperimentError::Toml(e.message().into()))
     }
 }

@@ -68,13 +68,6 @@ fn mean(v: &[f32]) -> f64 {
     v.iter().map(|&x| x as f64).sum::<f64>() / v.len().max(1) as f64
 }
 
-/// Median of `v` (`None` when empty).
-fn median(mut v: Vec<f64>) -> Option<f64> {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    (n > 0).then(|| if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) })
-}
-
 /// [`Summary::failed_seeds`]: per kind and trained medium, the seeds whose deterministic episode
 /// reward is below half the median of the medium's specialist's seeds.
 fn failed_seeds(results: &[JobResult], exp: &Experiment) -> BTreeMap<String, Vec<usize>> {
@@ -82,9 +75,8 @@ fn failed_seeds(results: &[JobResult], exp: &Experiment) -> BTreeMap<String, Vec
     for (p, &m) in exp.training_media().iter().enumerate() {
         let name = &exp.media()[m].name;
         let specialist = AgentKind::Specialist(name.clone());
-        let Some(reference) =
-            median(of_kind(results, &specialist).map(|r| mean(&r.scores[p])).collect()).filter(|r| *r > 0.0)
-        else {
+        let mut rewards: Vec<f64> = of_kind(results, &specialist).map(|r| mean(&r.scores[p])).collect();
+        let Some(reference) = crate::studies::tally::median(&mut rewards).filter(|r| *r > 0.0) else {
             continue;
         };
         for kind in AgentKind::all(exp).into_iter().filter(|k| k.cycles() || *k == specialist) {
