@@ -68,6 +68,7 @@
 pub mod buffer;
 pub mod env;
 pub mod error;
+pub mod history;
 pub mod mlp;
 pub mod norm;
 pub mod ops;
@@ -77,6 +78,7 @@ pub mod ppo;
 pub use buffer::RolloutBuffer;
 pub use env::{StepBatch, VecEnv};
 pub use error::{PpoParam, RlError};
+pub use history::History;
 pub use norm::RunningNorm;
 pub use params::{Activation, Backend, PpoParams, PpoValidParams};
 pub use ppo::{Acted, Ppo, RolloutStats, UpdateStats};
