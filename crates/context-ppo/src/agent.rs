@@ -124,6 +124,9 @@ pub struct ContextualPpo<M> {
     detector: Option<Detector<M>>,
     /// Without a detector: the context the caller last announced ([`ContextualPpo::announce`]).
     announced: usize,
+    /// Without a detector: how many contexts may be announced (learners not created yet are
+    /// copies made at their first announcement).
+    announceable: usize,
     params: SwitchingValidParams,
     seed: u64,
     steps: u64,
@@ -191,6 +194,7 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
             learners,
             detector,
             announced: 0,
+            announceable: k,
             ppo,
             obs_dim,
             act_dim,
@@ -206,22 +210,35 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
         self.detector.as_ref().map_or(self.announced, |d| d.current())
     }
 
-    /// An agent without a detector and with `n` fresh learners, one per context the caller will
-    /// name with [`ContextualPpo::announce`] (an *oracle*: it is told the true context instead of
-    /// detecting it). Learner 0 is seeded with `ppo.seed`, learner `k > 0` with
-    /// [`context_learner_seed`]`(seed, k)`, as the learners of a detector's known contexts.
+    /// An agent without a detector for `n` contexts, which the caller names with
+    /// [`ContextualPpo::announce`] (an *oracle*: it is told the true context instead of
+    /// detecting it). Learner 0 is seeded with `ppo.seed`. The other contexts' learners start
+    /// as a detector's new contexts do (`params.new_context`): with
+    /// [`NewContext::Fresh`] all `n` are initialised now, learner
+    /// `k > 0` from [`context_learner_seed`]`(seed, k)`; with
+    /// [`NewContext::Copy`] context `k` is created when it is first
+    /// announced, as a copy of the learner acting then, sampling from that seed — so an oracle
+    /// and a detecting agent with the same rules differ by detection alone.
     ///
     /// ```
     /// use context_detect::FixedGaussian;
-    /// use context_ppo::{ContextualPpo, SwitchingParams};
+    /// use context_ppo::{ContextualPpo, NewContext, SwitchingParams};
     /// use microbot_rl::PpoParams;
     /// let ppo = PpoParams::default().check().unwrap();
+    /// let fresh = SwitchingParams { new_context: NewContext::Fresh, ..SwitchingParams::default() };
     /// let mut agent: ContextualPpo<FixedGaussian> =
-    ///     ContextualPpo::announced(ppo, 1, 1, 2, SwitchingParams::default().check().unwrap(), 7).unwrap();
+    ///     ContextualPpo::announced(ppo.clone(), 1, 1, 2, fresh.check().unwrap(), 7).unwrap();
     /// assert_eq!((agent.n_contexts(), agent.current()), (2, 0));
     /// agent.announce(1, &[0.5], true).unwrap();
     /// assert_eq!(agent.current(), 1);
     /// assert!(agent.announce(2, &[0.5], true).is_err(), "only the contexts it has");
+    /// // Copied learners are created when first announced, from the acting one.
+    /// let mut agent: ContextualPpo<FixedGaussian> =
+    ///     ContextualPpo::announced(ppo, 1, 1, 2, SwitchingParams::default().check().unwrap(), 7).unwrap();
+    /// assert_eq!(agent.n_contexts(), 1);
+    /// agent.announce(1, &[0.5], true).unwrap();
+    /// assert_eq!((agent.n_contexts(), agent.current()), (2, 1));
+    /// assert_eq!(agent.learner(1).parameters(), agent.learner(0).parameters());
     /// ```
     pub fn announced(
         ppo: PpoValidParams,
@@ -232,10 +249,14 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
         seed: u64,
     ) -> Result<Self, ContextError> {
         let mut learners = vec![Ppo::new(ppo.clone(), obs_dim, act_dim)?];
-        for id in 1..n.max(1) {
-            learners.push(Ppo::new(ppo.clone().with_seed(context_learner_seed(seed, id)), obs_dim, act_dim)?);
+        if params.params().new_context == NewContext::Fresh {
+            for id in 1..n.max(1) {
+                learners.push(Ppo::new(ppo.clone().with_seed(context_learner_seed(seed, id)), obs_dim, act_dim)?);
+            }
         }
-        Self::from_parts(learners, None, params, seed)
+        let mut agent = Self::from_parts(learners, None, params, seed)?;
+        agent.announceable = n.max(1);
+        Ok(agent)
     }
 
     /// Tell an agent without a detector that the next transitions belong to context `k`, observed
@@ -251,15 +272,21 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
                 reason: "an agent with a detector follows its detector".into(),
             });
         }
-        if k >= self.learners.len() {
+        if k >= self.announceable.max(self.learners.len()) {
             return Err(ContextError::InvalidParam {
                 field: crate::ContextParam::Announce,
-                reason: format!("context {k} announced to an agent with {} learners", self.learners.len()),
+                reason: format!(
+                    "context {k} announced to an agent of {} contexts",
+                    self.announceable.max(self.learners.len())
+                ),
             });
         }
         if k != self.announced {
             if learn {
                 self.close_open_segment(self.announced, obs);
+            }
+            while self.learners.len() <= k {
+                self.create_context(self.learners.len(), self.announced)?;
             }
             self.announced = k;
         }

@@ -26,7 +26,10 @@
 //! caller ([`ContextualPpo::announce`]): the oracle that knows every switch at once, the bound
 //! on what a detector can add. Rules 1 and 5 hold for it; a switch drops nothing (every stored
 //! transition was taken in its own context) and the old context's open segment is closed with its
-//! own `V(s)` at the state the new context acts in.
+//! own `V(s)` at the state the new context acts in. Its learners start as rule 4 starts a
+//! detector's new contexts: fresh all at once, or — with `NewContext::Copy` — each a copy of the
+//! acting learner when its context is first announced, so that an oracle and a detecting agent
+//! with the same rules differ by detection alone.
 //! [`ContextualPpo::train_on`] drives it on any single-environment `microbot_rl::VecEnv`.
 //! Nothing here knows the environment: the caller chooses what the detector sees, `(x, y)`, for
 //! each transition (for a robot, its shape and arm rates as `x`, the reward as `y`).

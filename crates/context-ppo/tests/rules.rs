@@ -200,14 +200,28 @@ fn from_parts_checks_the_contexts() {
 /// The oracle: told its context, it routes each transition to the announced context's rollout
 /// (rule 1) and resumes it when the context recurs (rule 5); a switch closes the old context's
 /// open segment with its own `V(s)` at the state the next action is taken in, drops nothing,
-/// and leaves the old learner untouched. An agent with a detector cannot be told.
+/// and leaves the old learner untouched. Its learners start as a detector's new contexts do:
+/// fresh ones all at once, copies at the first announcement (of the learner acting then). An
+/// agent with a detector cannot be told.
 #[test]
 fn an_announced_context_routes_with_zero_delay() {
-    let params = SwitchingParams { update_every: 1000, drop_after_change: true, new_context: NewContext::Copy };
+    let params = SwitchingParams { update_every: 1000, drop_after_change: true, new_context: NewContext::Fresh };
     let mut a: ContextualPpo<FixedGaussian> =
         ContextualPpo::announced(ppo().check().unwrap(), 1, 1, 2, params.check().unwrap(), 42).unwrap();
     assert_eq!(a.learner(1).parameters().len(), a.learner(0).parameters().len());
     assert_ne!(a.learner(1).parameters(), a.learner(0).parameters(), "learner 1 has its own initial weights");
+    let copy = SwitchingParams { new_context: NewContext::Copy, ..params };
+    let mut c: ContextualPpo<FixedGaussian> =
+        ContextualPpo::announced(ppo().check().unwrap(), 1, 1, 2, copy.check().unwrap(), 42).unwrap();
+    assert_eq!(c.n_contexts(), 1, "a copy is made when its context first comes");
+    assert_eq!(c.learner(0).parameters(), a.learner(0).parameters(), "the first learner is the same");
+    for t in 0..6 {
+        step(&mut c, t, 0.0);
+    }
+    c.announce(1, &[0.06], true).unwrap();
+    assert_eq!((c.n_contexts(), c.current()), (2, 1));
+    assert_eq!(c.learner(1).parameters(), c.learner(0).parameters(), "a copy of the acting learner");
+    assert!(c.announce(2, &[0.06], true).is_err(), "only the contexts it was made for");
     for t in 0..6 {
         assert_eq!(step(&mut a, t, 0.0).context, 0);
     }
