@@ -5,11 +5,14 @@
 //!
 //! * `fig3a.svg` — training episode reward (stochastic policy) against episode, one panel per
 //!   training medium with its own scale: each kind's episodes in that medium, the mean over seeds
-//!   of a moving average over `switch_every_episodes / 5` of them, min–max over seeds shaded;
+//!   of a moving average over `switch_every_episodes / 5` of them, min–max over seeds shaded
+//!   (a kind whose seeds split into groups — a failed seed, two modes — seed by seed instead,
+//!   thin lines: a mean would draw a state no seed is in);
 //! * `fig3b.svg`, `fig3c.svg`, … — arm lengths of the first detecting agent's deterministic gait
 //!   in each training medium (the paper: the fluid and friction);
 //! * `<test>.svg` (`fig4a`, `fig4b`, `fig5`, …) — above, centroid displacement in the test
-//!   schedule, mean over seeds with min–max shaded, the periods of every medium but the first
+//!   schedule, mean over seeds with min–max shaded (or seed by seed, as in Fig 3a), the periods
+//!   of every medium but the first
 //!   shaded, the first detecting agent's detections marked; below, the paired difference
 //!   *detecting − X* for every other kind X, seed by seed, its mean over seeds with the pointwise
 //!   95 % Student-t interval shaded.
@@ -52,6 +55,42 @@ fn per_seed<R>(rows: &[R], key: impl Fn(&R) -> Option<(&str, usize)>, value: imp
     m
 }
 
+/// Whether seeds with these final values split into two groups — the largest gap between
+/// consecutive sorted values wider than half their range (a failed seed, or two modes) — so that
+/// a mean with a min–max band would show a state no seed is in. Such a kind is drawn seed by
+/// seed.
+///
+fn splits(finals: &[f64]) -> bool {
+    let mut v: Vec<f64> = finals.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.len() < 3 {
+        return false;
+    }
+    v.sort_by(f64::total_cmp);
+    let range = v[v.len() - 1] - v[0];
+    let gap = v.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
+    range > 0.0 && gap > 0.5 * range
+}
+
+/// A kind's lines: its mean over seeds with the min–max band, or — when its seeds split
+/// ([`splits`], judged on each seed's last value) — one thin line per seed.
+fn kind_lines(per_seed: &[Vec<f64>], colour: RGBColor) -> (Vec<Banded>, bool) {
+    let finals: Vec<f64> = per_seed.iter().filter_map(|s| s.last().copied()).collect();
+    if splits(&finals) {
+        (per_seed.iter().map(|s| Banded::of_steps(&mean_band(std::slice::from_ref(s)), colour, 1)).collect(), true)
+    } else {
+        (vec![Banded::of_steps(&mean_band(per_seed), colour, 2)], false)
+    }
+}
+
+/// The words a note adds for the kinds drawn seed by seed (the legend's colours say which).
+fn split_words(split: &[String]) -> String {
+    if split.is_empty() {
+        String::new()
+    } else {
+        format!(" Thin lines: seed by seed, for the {} kinds whose seeds split into groups.", split.len())
+    }
+}
+
 /// "over 5 seeds" / "one seed".
 fn seeds_words(n: usize) -> String {
     if n == 1 { "one seed".into() } else { format!("{n} seeds") }
@@ -63,27 +102,33 @@ fn draw_fig3a(dir: &Path, window: usize, exp: &Experiment) -> Result<(), Experim
     let media: Vec<&str> = exp.training_media().iter().map(|&m| exp.media()[m].name.as_str()).collect();
     let seeds = rows.iter().map(|r| r.seed).collect::<std::collections::BTreeSet<_>>().len();
     // One panel per training medium: each kind's episodes in it, x = the episode's index.
-    let panels: Vec<(&str, Vec<Banded>, f64)> = media
+    let panels: Vec<(&str, Vec<Banded>, f64, Vec<String>)> = media
         .iter()
         .map(|&m| {
             let x = per_seed(&rows, |r| (r.medium == m).then_some((r.kind.as_str(), r.seed)), |r| r.episode as f64);
             let y = per_seed(&rows, |r| (r.medium == m).then_some((r.kind.as_str(), r.seed)), |r| r.reward);
+            let mut split = vec![];
             let bands: Vec<Banded> = kinds
                 .iter()
-                .filter_map(|(k, _, c)| {
+                .filter_map(|(k, l, c)| {
                     let (xs, ys) = (x.get(k)?, y.get(k)?);
                     let first_x = xs.values().next()?.clone();
                     let smoothed: Vec<Vec<f64>> = ys.values().map(|v| moving_average(v, window)).collect();
-                    let band = mean_band(&smoothed);
-                    let mut b = Banded::of_steps(&band, *c, 2);
-                    for p in &mut b.points {
-                        p.0 = first_x.get(p.0 as usize).copied().unwrap_or(p.0);
+                    let (mut lines, by_seed) = kind_lines(&smoothed, *c);
+                    if by_seed {
+                        split.push(l.clone());
                     }
-                    Some(b)
+                    for b in &mut lines {
+                        for p in &mut b.points {
+                            p.0 = first_x.get(p.0 as usize).copied().unwrap_or(p.0);
+                        }
+                    }
+                    Some(lines)
                 })
+                .flatten()
                 .collect();
             let n = rows.iter().map(|r| r.episode + 1).max().unwrap_or(1) as f64;
-            (m, bands, n)
+            (m, bands, n, split)
         })
         .collect();
     let legend: Vec<(String, RGBColor, Swatch)> = kinds
@@ -94,15 +139,20 @@ fn draw_fig3a(dir: &Path, window: usize, exp: &Experiment) -> Result<(), Experim
     let lh = legend_height(&legend, WIDTH);
     let panel_h = 300;
     let path = dir.join("fig3a.svg");
+    let mut split: Vec<String> = vec![];
+    for (m, _, _, s) in &panels {
+        split.extend(s.iter().map(|k| format!("{k} in {m}")));
+    }
     let note = format!(
-        "Stochastic policy during training. Lines: mean over {} of a moving mean of {window} episodes in that medium; bands: min–max over seeds.",
-        seeds_words(seeds)
+        "Stochastic policy during training. Lines: mean over {} of a moving mean of {window} episodes in that medium; bands: min–max over seeds.{}",
+        seeds_words(seeds),
+        split_words(&split)
     );
     svg(&path, (WIDTH, 56 + panel_h * panels.len() as u32 + lh), |root| {
         let body = header(&root, "Fig 3a: training episode reward, one panel per medium", &note)?;
         let (charts, legend_area) = body.split_vertically(panel_h * panels.len() as u32);
         let areas = charts.split_evenly((panels.len(), 1));
-        for ((m, bands, n), area) in panels.iter().zip(&areas) {
+        for ((m, bands, n, _), area) in panels.iter().zip(&areas) {
             let (lo, hi) = bounds(bands.iter().flat_map(|b| b.points.iter().flat_map(|p| [p.2, p.3])));
             let description = exp.medium_index(m).map_or(m.to_string(), |i| exp.media()[i].description.clone());
             let mut chart = ChartBuilder::on(area)
@@ -184,12 +234,18 @@ fn draw_trace(dir: &Path, file: &str, title: &str, exp: &Experiment) -> Result<(
     let first_seed = rows.iter().filter(|r| r.kind == "cd").map(|r| r.seed).min();
     let first: Vec<&TraceRow> = rows.iter().filter(|r| r.kind == "cd" && Some(r.seed) == first_seed).collect();
     let seeds = series.get("cd").map_or(0, BTreeMap::len);
+    let mut split = vec![];
     let top: Vec<Banded> = kinds
         .iter()
-        .filter_map(|(k, _, c)| {
+        .filter_map(|(k, l, c)| {
             let s: Vec<Vec<f64>> = series.get(k)?.values().cloned().collect();
-            Some(Banded::of_steps(&mean_band(&s), *c, 2))
+            let (lines, by_seed) = kind_lines(&s, *c);
+            if by_seed {
+                split.push(l.clone());
+            }
+            Some(lines)
         })
+        .flatten()
         .collect();
     // cd − X seed by seed (the seeds both kinds have).
     let bottom: Vec<Banded> = match series.get("cd") {
@@ -224,13 +280,17 @@ fn draw_trace(dir: &Path, file: &str, title: &str, exp: &Experiment) -> Result<(
     if let Some((s, m)) = start {
         periods.push((s, first.len(), shade(m)));
     }
+    // A test in one medium throughout has no periods to tell apart: nothing shaded.
+    if first.iter().all(|r| first.first().is_some_and(|f| f.medium == r.medium)) {
+        periods.clear();
+    }
     let mut legend: Vec<(String, RGBColor, Swatch)> = kinds
         .iter()
         .filter(|(k, _, _)| series.contains_key(k))
         .map(|(_, l, c)| (l.clone(), *c, Swatch::Line(2)))
         .collect();
     for (i, m) in exp.media().iter().enumerate().skip(1) {
-        if first.iter().any(|r| r.medium == m.name) {
+        if !periods.is_empty() && first.iter().any(|r| r.medium == m.name) {
             legend.push((
                 format!("period in {}", m.description),
                 MEDIUM_SHADES[(i - 1) % MEDIUM_SHADES.len()].0,
@@ -245,8 +305,9 @@ fn draw_trace(dir: &Path, file: &str, title: &str, exp: &Experiment) -> Result<(
     ));
     let lh = legend_height(&legend, WIDTH);
     let note = format!(
-        "Top: mean over {} with min–max shaded. Bottom: detecting − other kind (in the other kind's colour), seed by seed; mean, pointwise 95 % t interval shaded.",
-        seeds_words(seeds)
+        "Top: mean over {} with min–max shaded.{} Bottom: detecting − other kind (in the other kind's colour), seed by seed; mean, pointwise 95 % t interval shaded.",
+        seeds_words(seeds),
+        split_words(&split)
     );
     let (top_h, bottom_h) = (400u32, 260u32);
     let path = dir.join(format!("{file}.svg"));
@@ -331,4 +392,23 @@ pub fn draw(dir: &Path, exp: &Experiment) -> Result<(), ExperimentError> {
         draw_trace(dir, &t.name, &t.title, exp)?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A failed seed or two modes split the seeds; a spread without a gap does not, nor do two
+    /// seeds or equal values.
+    #[test]
+    fn seeds_split_where_a_gap_is_wider_than_half_the_range() {
+        assert!(splits(&[22.05, 22.05, 5.92, 22.12, 22.08]), "the oracle's failed seed");
+        assert!(splits(&[-19.6, 3.2, -19.7, 3.1, 3.2]), "two modes");
+        assert!(!splits(&[20.1, 20.6, 21.0, 20.3, 20.8]));
+        assert!(!splits(&[1.0, 9.0]) && !splits(&[2.0, 2.0, 2.0]));
+        let (lines, by_seed) = kind_lines(&[vec![0.0, 1.0], vec![0.0, 1.1], vec![0.0, 9.0]], BLACK);
+        assert!(by_seed && lines.len() == 3 && lines.iter().all(|l| l.width == 1));
+        let (lines, by_seed) = kind_lines(&[vec![0.0, 1.0], vec![0.0, 2.0], vec![0.0, 3.0], vec![0.0, 4.0]], BLACK);
+        assert!(!by_seed && lines.len() == 1 && lines[0].width == 2);
+    }
 }
