@@ -293,6 +293,34 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
         Ok(())
     }
 
+    /// How many contexts an agent without a detector may be announced (its learners, and those
+    /// [`ContextualPpo::announced`] will copy at their first announcement); the detector's
+    /// contexts otherwise.
+    pub fn announceable(&self) -> usize {
+        self.detector.as_ref().map_or(self.announceable.max(self.learners.len()), |d| d.n_contexts())
+    }
+
+    /// The agent, without a detector, able to be announced `n` contexts (at least its learners):
+    /// an oracle restored from its saved learners before all its contexts came, whose missing
+    /// learners are made as [`ContextualPpo::announced`] makes them.
+    ///
+    /// ```
+    /// use context_detect::FixedGaussian;
+    /// use context_ppo::{ContextualPpo, SwitchingParams};
+    /// use microbot_rl::{Ppo, PpoParams};
+    /// let l = Ppo::new(PpoParams::default().check().unwrap(), 1, 1).unwrap();
+    /// let p = SwitchingParams::default().check().unwrap();
+    /// let restored: ContextualPpo<FixedGaussian> = ContextualPpo::from_parts(vec![l], None, p, 7).unwrap();
+    /// assert_eq!(restored.announceable(), 1);
+    /// let mut oracle = restored.announcing(2);
+    /// oracle.announce(1, &[0.0], false).unwrap();
+    /// assert_eq!(oracle.n_contexts(), 2);
+    /// ```
+    pub fn announcing(mut self, n: usize) -> Self {
+        self.announceable = n.max(self.learners.len());
+        self
+    }
+
     /// Number of contexts (learners).
     pub fn n_contexts(&self) -> usize {
         self.learners.len()

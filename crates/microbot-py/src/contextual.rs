@@ -228,6 +228,12 @@ impl Contextual {
     fn n_contexts(&self) -> usize {
         self.agent.n_contexts()
     }
+    /// Contexts the caller may announce (an oracle's, created as copies at their first
+    /// announcement); the detector's contexts otherwise.
+    #[getter]
+    fn announceable(&self) -> usize {
+        self.agent.announceable()
+    }
     /// Whether a detector decides the context (else the caller announces it).
     #[getter]
     fn detects(&self) -> bool {
@@ -285,6 +291,7 @@ impl Contextual {
         let mut agent = ContextualPpo::from_parts(learners, detector, switching, saved.spec.seed)
             .map_err(|e| bad(e.to_string()))?;
         if agent.detector().is_none() {
+            agent = agent.announcing(saved.spec.contexts);
             agent.announce(saved.context, &vec![0.0; saved.spec.obs_dim], false).map_err(|e| bad(e.to_string()))?;
         }
         Ok(Self { spec: saved.spec, agent, acted: None })

@@ -316,7 +316,7 @@ class ContextualPPO:
         oracle), act, step, feed the transition. Returns (reward, the episode ended, where the
         next step starts, event, context named, change_at, context that acted)."""
         if told is not None:
-            k = _checks.integer("told()", told(), 0, self._core.n_contexts - 1)
+            k = _checks.integer("told()", told(), 0, self._core.announceable - 1)
             self._core.announce(k, obs.tobytes(), learn)
         raw = np.asarray(self._core.act(obs.tobytes(), deterministic), dtype=np.float32)
         action = np.clip(raw, self._low, self._high)
