@@ -134,6 +134,10 @@ pub const CD_COLOUR: RGBColor = RGBColor(31, 90, 200);
 pub const SINGLE_COLOUR: RGBColor = RGBColor(230, 140, 20);
 /// The colour of the `oracle` (told the medium).
 pub const ORACLE_COLOUR: RGBColor = RGBColor(120, 50, 170);
+/// The colour of the baseline `history` (one policy with a memory of its last steps): black.
+pub const HISTORY_COLOUR: RGBColor = RGBColor(30, 30, 30);
+/// The colour of `oracle_fresh` (the oracle with learners started apart): pink.
+pub const ORACLE_FRESH_COLOUR: RGBColor = RGBColor(210, 110, 190);
 /// Colours of the specialists, in training-medium order (the paper's green fluid and red friction
 /// specialists first).
 pub const SPECIALIST_COLOURS: [RGBColor; 4] =
@@ -153,6 +157,8 @@ pub fn kind_colour(kind: &str, training_media: &[&str]) -> RGBColor {
         "cd" => CD_COLOUR,
         "single" => SINGLE_COLOUR,
         "oracle" => ORACLE_COLOUR,
+        "history" => HISTORY_COLOUR,
+        "oracle_fresh" => ORACLE_FRESH_COLOUR,
         _ => {
             let m = kind.strip_suffix("_specialist").unwrap_or(kind);
             let p = training_media.iter().position(|t| *t == m).unwrap_or(training_media.len());

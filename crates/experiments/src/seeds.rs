@@ -11,7 +11,8 @@
 //! | [`Stream::TrainingEnv`] | a job's root seed | 2 | training episodes' initial states and noise |
 //! | [`Stream::PartialModel`] | a job's root seed | 3 | the detector's partial models |
 //! | [`Stream::TestStart`] | `evaluation.state_seed` | 3 | the tests' initial state and noise |
-//! | [`Stream::StudyStart`] | `evaluation.state_seed` | 100 + r | repeat `r` of the similar-environments study |
+//! | [`Stream::StudyStart`] | `evaluation.state_seed` | 100 + r | repeat `r` of the similar-environments study; schedule `r` of the break-even map (initial state and noise) |
+//! | [`Stream::MapSchedule`] | the break-even map's `seed` | 10 000 + r | schedule `r`'s segment lengths (the same draws in every cell) |
 //! | [`Stream::MediumNoise`] | an environment's seed | 1000 + i | the Brownian noise of medium `i` |
 //!
 //! The learners of contexts opened later are seeded by `context-ppo` from the job's root seed
@@ -42,6 +43,8 @@ pub enum Stream {
     TestStart,
     /// Repeat `r` of the similar-environments study.
     StudyStart(u64),
+    /// The segment lengths of schedule `r` of the break-even map.
+    MapSchedule(u64),
     /// The Brownian noise of the medium with this index.
     MediumNoise(usize),
 }
@@ -55,6 +58,7 @@ impl Stream {
             Stream::TrainingEnv => 2,
             Stream::PartialModel | Stream::TestStart => 3,
             Stream::StudyStart(r) => 100 + r,
+            Stream::MapSchedule(r) => 10_000 + r,
             Stream::MediumNoise(i) => 1000 + i as u64,
         }
     }

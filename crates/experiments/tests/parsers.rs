@@ -184,12 +184,13 @@ fn shipped_profiles_are_valid() {
     let paper = ExperimentConfig::from_toml(include_str!("../../../configs/paper.toml")).unwrap();
     paper.check().unwrap();
     let t = paper.training;
-    // The paper's scale: 5 seeds × 2·10⁴ episodes of 100 steps, switch every 100 episodes,
-    // an update every 20 episodes, γ = 0.99.
+    // The paper's scale: 2·10⁴ episodes of 100 steps, switch every 100 episodes, an update
+    // every 20 episodes, γ = 0.99; 10 seeds (the paper's 5, doubled), 5 of each ablation.
     assert_eq!(
         (paper.run.seeds, t.episodes, t.episode_steps, t.switch_every_episodes, t.update_every),
-        (5, 20_000, 100, 100, 2000)
+        (10, 20_000, 100, 100, 2000)
     );
+    assert_eq!((paper.detection.ablation_seeds, t.history_steps, t.fresh_oracle), (5, 1, true));
     assert_eq!(paper.ppo.gamma, 0.99);
     assert!(!paper.run.smoke);
     let quick = ExperimentConfig::from_toml(include_str!("../../../configs/quick.toml")).unwrap();
@@ -220,21 +221,27 @@ fn shipped_profiles_are_valid() {
         let exp = cfg.check().unwrap_or_else(|e| panic!("{}: {e}", cfg.run.label));
         assert_eq!(cfg.study.is_some(), study, "{}", cfg.run.label);
         if !study {
-            // cd, three specialists, single and oracle.
-            assert_eq!(AgentKind::all(&exp).len(), 6);
+            // cd, three specialists, single, oracle, history and oracle_fresh.
+            assert_eq!(AgentKind::all(&exp).len(), 8);
         }
     }
-    // The constants study shares the paper's jobs: the same configuration but for its label
-    // and its study (what a job file is keyed by), so --agents-from finds the paper's agents.
-    let constants = ExperimentConfig::from_toml(include_str!("../../../configs/study-constants.toml")).unwrap();
+    // The constants and break-even studies share the paper's jobs: the same configuration but
+    // for their label, their study and (constants) the number of seeds — none of which a job
+    // depends on —, so --agents-from finds the paper's agents.
     let strip = |mut c: ExperimentConfig| {
         c.run.label.clear();
+        c.run.seeds = 10;
         c.study = None;
         c
     };
-    assert_eq!(strip(constants), strip(paper_again()));
-    let noisy = ExperimentConfig::from_toml(include_str!("../../../configs/study-constants-noise.toml")).unwrap();
-    assert_eq!(strip(noisy), strip(paper_again()));
+    for text in [
+        include_str!("../../../configs/study-constants.toml"),
+        include_str!("../../../configs/study-constants-noise.toml"),
+        include_str!("../../../configs/study-breakeven.toml"),
+        include_str!("../../../configs/study-breakeven-noise.toml"),
+    ] {
+        assert_eq!(strip(ExperimentConfig::from_toml(text).unwrap()), strip(paper_again()));
+    }
     // The learning noise study trains the noise study's agents: the same but for the test's
     // `learn`.
     let (noise, mut learn) = (
@@ -358,24 +365,33 @@ fn committed_studies_read_back_and_write_the_same_object() {
 
 /// REPORT.md's key numbers name their subject: written from the committed paper run's summary,
 /// Fig 4a's verdicts read "detecting ahead of …", and where the paper's claim holds in sign the
-/// report says so and gives the size (the friction ratio 1.15, where the paper has ≈ 2).
+/// report says so and gives the size (the friction ratio 1.11, where the paper has ≈ 2).
 #[test]
 fn the_report_names_the_subject_of_each_verdict_and_the_size_of_an_agreement() {
     let results = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/results/paper");
-    let summary: experiments::outputs::Summary =
+    let mut summary: experiments::outputs::Summary =
         serde_json::from_str(&std::fs::read_to_string(results.join("summary.json")).unwrap()).unwrap();
     let exp = ExperimentConfig::from_run_folder(&results).unwrap().check().unwrap();
     let dir = std::env::temp_dir().join(format!("microbot-report-words-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    experiments::outputs::report::write(&dir, &summary, &exp, None).unwrap();
-    let report = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
-    std::fs::remove_dir_all(&dir).unwrap();
+    let report = |summary: &experiments::outputs::Summary| {
+        experiments::outputs::report::write(&dir, summary, &exp, None).unwrap();
+        std::fs::read_to_string(dir.join("REPORT.md")).unwrap()
+    };
+    let words = report(&summary);
     assert!(
-        report.contains(
-            "| detecting ahead of fluid specialist; ahead of friction specialist; ahead of single; tie with oracle |"
+        words.contains(
+            "| detecting ahead of fluid specialist; tie with friction specialist; tie with single; tie with oracle; \
+             tie with history; tie with oracle (fresh) |"
         ),
-        "{report}"
+        "{words}"
     );
-    assert!(report.contains("— the sign agrees; the size is 1.15× the friction specialist's"), "{report}");
-    assert!(report.contains("— not shown: a tie with the friction specialist."), "{report}");
+    assert!(words.contains("— not shown: a tie with the friction specialist."), "{words}");
+    // Had the detecting agent been ahead of the friction specialist in Fig 4a too, the sign would
+    // agree with the paper's and the size (the ratio of means, 1.11) would not.
+    let c = summary.paired.iter_mut().find(|c| c.measure == "fig4a" && c.against == "friction_specialist").unwrap();
+    c.paired.verdict = experiments::stats::Verdict::Ahead;
+    let words = report(&summary);
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(words.contains("— the sign agrees; the size is 1.11× the friction specialist's"), "{words}");
 }

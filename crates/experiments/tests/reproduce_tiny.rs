@@ -16,6 +16,9 @@ const SVGS: [&str; 6] = ["fig3a.svg", "fig3b.svg", "fig3c.svg", "fig4a.svg", "fi
 /// Made from the saved agent, not from the CSV/JSON.
 const MOVIES: [&str; 3] = ["movie1.svg", "movie2.svg", "movie3.svg"];
 
+/// The baselines, which came after tests/data/tiny-expected was written.
+const BASELINES: [&str; 4] = ["single", "oracle", "history", "oracle_fresh"];
+
 fn tiny(threads: usize) -> Experiment {
     let mut cfg = ExperimentConfig::from_toml(include_str!("data/tiny.toml")).unwrap();
     cfg.run.threads = threads;
@@ -42,9 +45,9 @@ fn assert_same_outputs(a: &Path, b: &Path) {
 fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
     let serial = scratch("serial");
     let timing = reproduce::reproduce(&tiny(1), &serial, None).unwrap();
-    // Three agents, the two baselines (single, oracle) and one ablation of the detecting agent
-    // (kinematic partial model).
-    assert_eq!((timing.jobs.len(), timing.resumed.len()), (6, 0));
+    // Three agents, the four baselines (single, oracle, history, oracle_fresh) and one ablation
+    // of the detecting agent (kinematic partial model).
+    assert_eq!((timing.jobs.len(), timing.resumed.len()), (8, 0));
     assert!(serial.join("jobs/cd+kinematic1-s0.json").is_file());
     // Every detecting job's detector cost is recorded.
     assert_eq!(timing.detectors.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>(), ["cd+kinematic1-s0", "cd-s0"]);
@@ -60,15 +63,15 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
     // Regression: the output contract is byte for byte what the code wrote before the media
     // and schedules came from configuration (tests/data/tiny-expected, written by the two-media
     // code at commit 25b87bf): the baselines added rows of their own and changed no other
-    // kind's bit.
+    // kind's bit (the oracle's rows changed when its learners began as copies).
     let expected = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny-expected");
     for f in DATA.iter().filter(|f| f.ends_with(".csv")) {
         let text = String::from_utf8(read(&serial, f)).unwrap();
-        let baseline = |l: &&str| l.starts_with("single,") || l.starts_with("oracle,");
+        let baseline = |l: &&str| BASELINES.iter().any(|b| l.starts_with(&format!("{b},")));
         let others: String = text.lines().filter(|l| !baseline(l)).map(|l| format!("{l}\n")).collect();
         assert!(others.as_bytes() == read(&expected, f), "{f} differs from tests/data/tiny-expected/{f}");
-        for kind in ["single,", "oracle,"] {
-            assert!(text.lines().any(|l| l.starts_with(kind)), "{f} has rows of {kind}");
+        for kind in BASELINES {
+            assert!(text.lines().any(|l| l.starts_with(&format!("{kind},"))), "{f} has rows of {kind}");
         }
     }
     // summary.json: every number of the earlier summary is unchanged; the baselines and the
@@ -80,20 +83,20 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
     // whose specialist earns a positive reward (tiny agents barely learn: most fail).
     let failed = now.as_object_mut().unwrap().remove("failed_seeds").expect("failed_seeds");
     let reward = |k: &str| now["episode_reward"][k]["per_seed"][0].as_f64().unwrap();
-    for (m, kinds) in [("viscous", ["cd", "single", "oracle"]), ("friction", ["cd", "single", "oracle"])] {
+    for m in ["viscous", "friction"] {
         let reference = reward(&format!("{m}_specialist"));
-        for k in kinds {
+        for k in std::iter::once("cd").chain(BASELINES) {
             let key = format!("{k}_in_{m}");
             let fails = reference > 0.0 && reward(&key) < 0.5 * reference;
             assert_eq!(failed.get(&key).is_some(), fails, "{key}: {failed}");
         }
     }
     for map in ["episode_reward", "final_training_reward"] {
-        now[map].as_object_mut().unwrap().retain(|k, _| !k.starts_with("single_") && !k.starts_with("oracle_"));
+        now[map].as_object_mut().unwrap().retain(|k, _| !BASELINES.iter().any(|b| k.starts_with(&format!("{b}_"))));
     }
     for test in ["fig4a", "fig4b", "fig5"] {
         let t = now[test].as_object_mut().unwrap();
-        assert!(t.remove("single").is_some() && t.remove("oracle").is_some(), "{test} has the baselines");
+        assert!(BASELINES.iter().all(|b| t.remove(*b).is_some()), "{test} has the baselines");
     }
     let before: serde_json::Value = serde_json::from_slice(&read(&expected, "summary.json")).unwrap();
     assert_eq!(now, before, "summary.json's earlier numbers are unchanged");
@@ -116,18 +119,18 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
     assert_eq!(models, ["ensemble", "kinematic1"]);
     assert!(report.contains("## Partial models") && report.contains("`kinematic1`"));
     for fig in ["fig4a", "fig4b", "fig5"] {
-        for k in ["cd", "viscous_specialist", "friction_specialist", "single", "oracle"] {
+        for k in ["cd", "viscous_specialist", "friction_specialist"].into_iter().chain(BASELINES) {
             assert!(s[fig][k]["mean"].is_f64() && s[fig][k]["per_seed"].is_array(), "{fig}.{k}");
         }
     }
     // The detecting agent against each other kind in each test and each medium's reward.
     let paired = s["paired"].as_array().unwrap();
-    assert_eq!(paired.len(), (3 + 2) * 4);
+    assert_eq!(paired.len(), (3 + 2) * 6);
     assert!(paired.iter().all(|c| c["verdict"] == "undetermined"), "one seed: no interval, no verdict");
     assert!(report.contains("## Does detection pay? Paired comparisons"));
-    // fig3a: one row per training episode of each of the five agents.
+    // fig3a: one row per training episode of each of the seven agents.
     let fig3a = String::from_utf8(read(&serial, "fig3a.csv")).unwrap();
-    assert_eq!(fig3a.lines().count(), 1 + 5 * 40);
+    assert_eq!(fig3a.lines().count(), 1 + 7 * 40);
     // Every CSV reads back into its row type of the output contract (the one definition of
     // its columns), with the header the type declares.
     fn rows<T: serde::de::DeserializeOwned>(dir: &Path, file: &str, header: &str) -> Vec<T> {
@@ -136,14 +139,14 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
         rd.deserialize().collect::<Result<Vec<T>, _>>().unwrap()
     }
     let episodes: Vec<EpisodeRow> = rows(&serial, "fig3a.csv", EpisodeRow::HEADER);
-    assert_eq!(episodes.len(), 5 * 40);
+    assert_eq!(episodes.len(), 7 * 40);
     assert!(episodes.iter().all(|r| r.medium == "viscous" || r.medium == "friction"));
     let gait = GaitRow::read(&serial.join("fig3b.csv")).unwrap();
-    assert_eq!(gait.len(), 5 * 11); // gait_steps = 10, plus the initial state
+    assert_eq!(gait.len(), 7 * 11); // gait_steps = 10, plus the initial state
     assert!(gait.iter().all(|g| g.arms.len() == 2));
     for f in ["fig4a.csv", "fig4b.csv", "fig5.csv"] {
         let trace: Vec<TraceRow> = rows(&serial, f, &TraceRow::header());
-        assert_eq!(trace.len(), 5 * 300, "{f}");
+        assert_eq!(trace.len(), 7 * 300, "{f}");
     }
 
     // A second run into a folder that a run holds is refused, naming the reason.
@@ -170,7 +173,7 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
         std::fs::remove_file(serial.join(f)).unwrap();
     }
     let timing = reproduce::reproduce(&tiny(1), &serial, None).unwrap();
-    assert_eq!(timing.resumed.len(), 5);
+    assert_eq!(timing.resumed.len(), 7);
     assert!(stale.iter().all(|f| !f.exists()), "stale temporaries are removed");
     assert_same_outputs(&serial, &parallel);
 
@@ -243,10 +246,10 @@ fn a_three_medium_tiny_run_writes_every_file() {
         learn_contexts: None,
     });
     let exp = cfg.check().unwrap();
-    assert_eq!(AgentKind::all(&exp).len(), 6);
+    assert_eq!(AgentKind::all(&exp).len(), 8);
     let dir = scratch("three");
     let timing = reproduce::reproduce(&exp, &dir, None).unwrap();
-    assert_eq!(timing.jobs.len(), 6);
+    assert_eq!(timing.jobs.len(), 8);
     for f in [
         "fig3a.csv",
         "fig3b.csv",
@@ -320,6 +323,10 @@ fn studies_run_on_the_tiny_agents() {
             "\n[study]\nkind = \"constants\"\ntest = \"fig4b\"\nthreshold = [5.0, 100.0]\nmin_samples = [50]\n",
         ),
         (
+            "breakeven",
+            "\n[study]\nkind = \"breakeven\"\nshare = [0.25, 0.75]\nsegment_steps = [10, 50]\nschedules = 2\nsteps = 200\n",
+        ),
+        (
             "similar",
             "\n[study]\nkind = \"similar\"\nbase = \"viscous\"\nvariants = [\"lub\", \"friction\"]\nparameter = [0.1, 1.0]\n\
              parameter_name = \"Fc\"\nbefore = 20\nafter = 30\nrepeats = 2\n",
@@ -364,6 +371,29 @@ fn studies_run_on_the_tiny_agents() {
                 assert!(csv.lines().nth(3).unwrap().starts_with("0.00001,0,"), "{csv}");
                 assert!(dir.join("noise-trained.svg").is_file());
             }
+            "breakeven" => {
+                // Four cells against each of the six other kinds; one seed: no interval, and
+                // the difference is the two agents' values.
+                assert_eq!(rows.len(), 4 * 6);
+                for r in rows {
+                    assert_eq!(
+                        (r["seeds"].as_u64(), r["displacement_verdict"].as_str()),
+                        (Some(1), Some("undetermined"))
+                    );
+                    let (cd, other) =
+                        (r["cd_displacement"].as_f64().unwrap(), r["other_displacement"].as_f64().unwrap());
+                    approx::assert_abs_diff_eq!(r["displacement_diff"].as_f64().unwrap(), cd - other, epsilon = 1e-12);
+                    let p = r["share"].as_f64().unwrap();
+                    assert!((r["realised_share"].as_f64().unwrap() - p).abs() < 0.2, "{r}");
+                }
+                // The same bits on two threads (every agent is driven by one of them).
+                let before = read(&dir, "study.csv");
+                let mut two = with(extra);
+                two.run.threads = 2;
+                let timing = reproduce::reproduce(&two.check().unwrap(), &dir, None).unwrap();
+                assert_eq!(timing.resumed.len(), timing.jobs.len(), "no job trains again");
+                assert!(read(&dir, "study.csv") == before, "study.csv differs on two threads");
+            }
             "crossing" => {
                 assert_eq!(rows.len(), 1);
                 assert_eq!(rows[0]["direction"], "fluid→substrate");
@@ -373,9 +403,9 @@ fn studies_run_on_the_tiny_agents() {
                 assert!(steps.lines().nth(1).unwrap().ends_with(",0"));
             }
             "adaptation" => {
-                // Five kinds, one seed, two tests; the learning test's agents updated, the
+                // Seven kinds, one seed, two tests; the learning test's agents updated, the
                 // frozen ones did not; every rate is measured against the friction specialist's.
-                assert_eq!(rows.len(), 2 * 5);
+                assert_eq!(rows.len(), 2 * 7);
                 for r in rows {
                     let learning = r["learning"] == "all";
                     assert_eq!(r["updates"].as_u64().unwrap() > 0, learning, "{r}");
@@ -470,7 +500,19 @@ fn a_learning_test_is_deterministic_resumable_and_trusts_what_it_opens() {
     cfg.detection.ablation.clear();
     let exp = cfg.check().unwrap();
     let names: Vec<String> = AgentKind::all(&exp).iter().map(AgentKind::name).collect();
-    assert_eq!(names, ["cd", "viscous_specialist", "friction_specialist", "single", "oracle", "grip_specialist"]);
+    assert_eq!(
+        names,
+        [
+            "cd",
+            "viscous_specialist",
+            "friction_specialist",
+            "single",
+            "oracle",
+            "grip_specialist",
+            "history",
+            "oracle_fresh"
+        ]
+    );
     let test = exp.tests().iter().find(|t| t.name == "grip-learn").unwrap();
     assert_eq!((test.steps, test.learning), (1200, Some(experiments::config::LearnContexts::All)));
 

@@ -176,6 +176,10 @@ pub enum Profile {
     /// Study: the noise sweep on agents trained with k_BT = 10⁻⁴.
     #[value(name = "study-noise-trained-1e-4")]
     StudyNoiseTrained1e4,
+    /// Study: the break-even map — where detection pays over schedules (on the paper's agents).
+    StudyBreakeven,
+    /// Study: the break-even map in thermal noise k_BT = 5·10⁻⁵ (on the paper's agents).
+    StudyBreakevenNoise,
 }
 
 impl Profile {

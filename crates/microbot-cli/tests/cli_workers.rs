@@ -23,7 +23,7 @@ fn worker_processes_and_threads_write_the_same_bytes() {
         let args = ["reproduce", "--config", config.to_str().unwrap(), "--threads", "2", "--workers", workers];
         let (code, _, err) = microbot(&[&args[..], &["--out", dir.to_str().unwrap()]].concat(), "");
         assert_eq!(code, 0, "{workers}: {err}");
-        assert!(err.contains("6 jobs (0 resumed)"), "{workers}: {err}");
+        assert!(err.contains("8 jobs (0 resumed)"), "{workers}: {err}");
     }
     for f in [
         "fig3a.csv",
@@ -82,6 +82,18 @@ fn worker_processes_and_threads_write_the_same_bytes() {
     let (code, _, err) = microbot(&[&args[..], &["--out", movie.to_str().unwrap()]].concat(), "");
     assert_eq!(code, 0, "{err}");
     assert!(std::fs::read_to_string(&movie).unwrap().contains("<animate"), "a movie of the single policy");
+    // The policy with a memory replays and films too: a row per test step, the same bits twice
+    // (its window starts empty at every deployment).
+    let history = ["evaluate", "--run", run, "--job", "history-s0", "--test", "fig4b"];
+    let (code, first, err) = microbot(&history, "");
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(first.lines().count(), 1 + 300);
+    assert_eq!(microbot(&history, "").1, first);
+    let movie = p.join("history.svg");
+    let args = ["animate", "--run", run, "--job", "history-s0", "--test", "fig4b", "--steps", "20"];
+    let (code, _, err) = microbot(&[&args[..], &["--out", movie.to_str().unwrap()]].concat(), "");
+    assert_eq!(code, 0, "{err}");
+    assert!(std::fs::read_to_string(&movie).unwrap().contains("<animate"), "a movie of the policy with memory");
     for dir in [config.parent().unwrap(), p.as_path(), t.as_path()] {
         let _ = std::fs::remove_dir_all(dir);
     }
@@ -117,10 +129,10 @@ fn a_run_with_more_seeds_reuses_the_finished_ones() {
         assert_eq!(code, 0, "{err}");
         err
     };
-    assert!(run(&one, &grown).contains("6 jobs (0 resumed)"));
+    assert!(run(&one, &grown).contains("8 jobs (0 resumed)"));
     let err = run(&two, &grown);
-    assert!(err.contains("12 jobs (6 resumed)"), "{err}");
-    assert!(run(&two, &fresh).contains("12 jobs (0 resumed)"));
+    assert!(err.contains("16 jobs (8 resumed)"), "{err}");
+    assert!(run(&two, &fresh).contains("16 jobs (0 resumed)"));
     for f in ["summary.json", "fig3a.csv", "fig4b.csv", "fig5.csv"] {
         assert!(std::fs::read(grown.join(f)).unwrap() == std::fs::read(fresh.join(f)).unwrap(), "{f} differs");
     }

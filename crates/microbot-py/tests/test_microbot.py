@@ -256,3 +256,38 @@ def test_an_agent_driven_from_python_detects_as_microbot_evaluate(tiny_run):
     assert seen == expected
     events = [e for e in expected if e[2] != "none"]
     assert events, "the test's switches are detected (or the comparison would prove little)"
+
+
+def test_the_policy_with_memory_remembers_what_python_feeds_it(tmp_path):
+    """The baseline `history` reads its last steps: driven from Python with ``agent.observe``
+    after every step (what fills its window), it takes the steps ``microbot evaluate`` takes,
+    bit for bit; without them its window stays empty and it acts otherwise."""
+    tiny_run = tmp_path / "history"
+    config = ROOT / "crates/experiments/tests/data/tiny.toml"
+    subprocess.run(
+        [microbot_bin(), "train", "--config", str(config), "--kind", "history", "--seed", "0", "--out", str(tiny_run)],
+        check=True, capture_output=True,
+    )
+    out = subprocess.run(
+        [microbot_bin(), "evaluate", "--run", str(tiny_run), "--job", "history-s0", "--test", "fig4b", "--transitions"],
+        check=True, capture_output=True, text=True,
+    ).stdout.splitlines()
+    rows = [line.split(",") for line in out[1:]]
+    expected = [(*(repr(float(v)) for v in row[5:9]), repr(float(row[9]))) for row in rows]
+
+    def drive(remember):
+        agent = microbot.load_agent(tiny_run, "history-s0")
+        env = microbot.RobotEnv(config=tiny_run / "config.toml", test="fig4b")
+        obs, _ = env.reset()
+        seen = []
+        for _ in rows:
+            a = agent.act(obs)
+            nxt, r, _, _, info = env.step(a)
+            if remember:
+                agent.observe(obs, a, r, info)
+            seen.append((*(repr(float(v)) for v in info["model_input"]), repr(r)))
+            obs = nxt
+        return seen
+
+    assert drive(True) == expected
+    assert drive(False) != expected

@@ -13,7 +13,8 @@ use crate::jobs::{Gait, Opened, Trace};
 use crate::seeds::{self, Stream};
 use crate::world::{MediumIx, RobotEnv, Schedule};
 
-/// Deterministic episode rewards of context `k`'s policy from the fixed initial states.
+/// Deterministic episode rewards of context `k`'s policy from the fixed initial states (an agent
+/// with a memory starts each with an empty window).
 pub fn score(agent: &Agent, k: usize, medium: MediumIx, exp: &Experiment) -> Result<Vec<f32>, ExperimentError> {
     let n = exp.score_states();
     let steps = exp.episode_steps();
@@ -24,11 +25,18 @@ pub fn score(agent: &Agent, k: usize, medium: MediumIx, exp: &Experiment) -> Res
     env.reset(&mut obs);
     let mut out = StepBatch::new(n, arms);
     let mut total = vec![0.0f64; n];
+    let (mut memory, mut input) = (agent.memory(n), vec![]);
     for _ in 0..steps {
-        let a = agent.learner(k).mean_action(&obs, n);
+        let a = agent.mean_actions(k, &obs, n, memory.as_ref(), &mut input);
         env.step(&a, &mut out);
         for (t, r) in total.iter_mut().zip(&out.rewards) {
             *t += *r as f64;
+        }
+        if let Some(m) = &mut memory {
+            for i in 0..n {
+                let (x, y) = env.model_transition(i);
+                m.remember(i, x, y);
+            }
         }
         obs.copy_from_slice(&out.obs);
     }
@@ -46,9 +54,14 @@ pub fn gait(agent: &Agent, k: usize, medium: MediumIx, exp: &Experiment) -> Resu
     let mut out = StepBatch::new(1, arms);
     let mut g = Gait { arms: vec![obs.clone()], displacement: vec![0.0] };
     let mut x = 0.0f64;
+    let (mut memory, mut input) = (agent.memory(1), vec![]);
     for _ in 0..exp.gait_steps() {
-        let a = agent.learner(k).mean_action(&obs, 1);
+        let a = agent.mean_actions(k, &obs, 1, memory.as_ref(), &mut input);
         env.step(&a, &mut out);
+        if let Some(m) = &mut memory {
+            let (x, y) = env.model_transition(0);
+            m.remember(0, x, y);
+        }
         x += out.rewards[0] as f64;
         obs.copy_from_slice(&out.obs);
         g.arms.push(obs.clone());
@@ -229,6 +242,7 @@ pub fn deploy(
     let start = env.chains()[0].clone();
     let mut out = StepBatch::new(1, arms);
     let mut x = 0.0f64;
+    agent.forget_past();
     let known = agent.n_contexts();
     let detects = agent.detector().is_some();
     let learns = |agent: &Agent| match learning {

@@ -8,17 +8,21 @@
 //! [`crate::world::models`], fed `x = (L_1, …, L_k, L̇_1, …, L̇_k) → r`: the shape before the step,
 //! the rates the physics applied (the policy's action after clipping) and the reward, all exact
 //! (`f64`, [`RobotEnv::model_transition`](crate::world::RobotEnv::model_transition)). The
-//! baseline `single` is one learner trained through the same switches; the `oracle` has one
-//! learner per training medium (context `p` = the `p`-th training medium) and is told, before
-//! every action, the medium the step will be taken in ([`Agent::tell`]).
+//! baseline `single` is one learner trained through the same switches; `history` is the same
+//! with a memory of its last steps in its input ([`memory`]); the `oracle` has one learner per
+//! training medium (context `p` = the `p`-th training medium) and is told, before every action,
+//! the medium the step will be taken in ([`Agent::tell`]); its learners start as the detecting
+//! agent's contexts do (a copy at the first switch, in the paper), `oracle_fresh`'s apart.
 //!
 //! * this module — [`Agent`]: acting, observing, saving and loading;
 //! * [`train`](mod@train) — a job's training run and the whole job ([`train_and_evaluate`]: train, score,
 //!   record the gaits, run the tests);
+//! * [`memory`] — the window of past steps `history` reads;
 //! * [`evaluate`] — a trained agent's deterministic score, gaits and test traces, and the step
 //!   loop ([`drive`]) the studies and movies share.
 
 pub mod evaluate;
+pub mod memory;
 pub mod train;
 
 use std::path::Path;
@@ -29,6 +33,7 @@ use microbot_rl::{Acted, Ppo};
 
 pub use context_ppo::{StepOutcome, Transition};
 pub use evaluate::{Driven, deploy, drive, gait, score, test_start, trace, trace_with};
+pub use memory::Memory;
 pub use train::{train, train_and_evaluate};
 
 use crate::ExperimentError;
@@ -45,6 +50,11 @@ pub struct Agent {
     /// The oracle's context of each medium of the experiment (`None`: a medium it did not train
     /// in); empty for the other kinds.
     contexts_of_media: Vec<Option<usize>>,
+    /// `history`'s window of past steps (`None` for the other kinds).
+    memory: Option<Memory>,
+    /// The policy's inputs of the last step (with a memory): before it, after it, and where the
+    /// next step starts.
+    inputs: [Vec<f32>; 3],
 }
 
 impl Agent {
@@ -70,18 +80,60 @@ impl Agent {
             }
             _ => None,
         };
-        let inner = if kind == AgentKind::Oracle {
-            ContextualPpo::announced(ppo, exp.arms(), exp.arms(), exp.training_media().len(), exp.switching(), seed)?
-        } else {
-            ContextualPpo::new(ppo, exp.arms(), exp.arms(), detector, exp.switching(), seed)?
+        let memory = Self::memory_of(&kind, exp, 1);
+        let obs_dim = memory.as_ref().map_or(exp.arms(), Memory::obs_dim);
+        let media = exp.training_media().len();
+        let inner = match kind {
+            AgentKind::Oracle => ContextualPpo::announced(ppo, obs_dim, exp.arms(), media, exp.switching(), seed)?,
+            AgentKind::OracleFresh => {
+                let fresh = context_ppo::SwitchingParams {
+                    new_context: context_ppo::NewContext::Fresh,
+                    ..*exp.switching().params()
+                }
+                .check()?;
+                ContextualPpo::announced(ppo, obs_dim, exp.arms(), media, fresh, seed)?
+            }
+            _ => ContextualPpo::new(ppo, obs_dim, exp.arms(), detector, exp.switching(), seed)?,
         };
         let contexts_of_media = Self::contexts_of_media(&kind, exp);
-        Ok(Self { kind, inner, contexts_of_media })
+        Ok(Self { kind, inner, contexts_of_media, memory, inputs: Default::default() })
+    }
+
+    /// The window of past steps of `kind` for `rows` robots (`None`: a kind without memory).
+    fn memory_of(kind: &AgentKind, exp: &Experiment, rows: usize) -> Option<Memory> {
+        (*kind == AgentKind::History).then(|| Memory::new(exp, rows, exp.history_steps()))
+    }
+
+    /// An empty window of past steps for `rows` robots acting with this agent's policies
+    /// (`None` for kinds that remember nothing): what [`Agent::mean_actions`] reads, fed with
+    /// [`Memory::remember`] after each step.
+    pub fn memory(&self, rows: usize) -> Option<Memory> {
+        self.memory.as_ref().map(|m| Memory::new_like(m, rows))
+    }
+
+    /// The mean actions of context `k`'s policy for `n` robots at arm lengths `obs`, reading
+    /// `memory` (from [`Agent::memory`]; `None` for kinds without one) — the deterministic
+    /// score and gaits run many robots at once this way; `input` is scratch space.
+    pub fn mean_actions(
+        &self,
+        k: usize,
+        obs: &[f32],
+        n: usize,
+        memory: Option<&Memory>,
+        input: &mut Vec<f32>,
+    ) -> Vec<f32> {
+        match memory {
+            Some(m) => {
+                m.extend(obs, input);
+                self.learner(k).mean_action(input, n)
+            }
+            None => self.learner(k).mean_action(obs, n),
+        }
     }
 
     fn contexts_of_media(kind: &AgentKind, exp: &Experiment) -> Vec<Option<usize>> {
         match kind {
-            AgentKind::Oracle => {
+            AgentKind::Oracle | AgentKind::OracleFresh => {
                 (0..exp.media().len()).map(|m| exp.training_media().iter().position(|&t| t == m)).collect()
             }
             _ => vec![],
@@ -111,6 +163,14 @@ impl Agent {
             self.inner.announce(k, obs, learn)?;
         }
         Ok(())
+    }
+
+    /// Empty the window of past steps (an agent with a memory starts a deployment so; the
+    /// other kinds have nothing to forget).
+    pub fn forget_past(&mut self) {
+        if let Some(m) = &mut self.memory {
+            m.clear_all();
+        }
     }
 
     /// The agent's kind.
@@ -197,7 +257,19 @@ impl Agent {
             }
             _ => None,
         };
-        if kind == AgentKind::Oracle && learners.len() != exp.training_media().len() {
+        let memory = Self::memory_of(&kind, exp, 1);
+        let obs_dim = memory.as_ref().map_or(exp.arms(), Memory::obs_dim);
+        if learners[0].obs_dim() != obs_dim {
+            return Err(ExperimentError::Corrupt {
+                path: dir.to_path_buf(),
+                reason: format!(
+                    "its learner reads {} inputs; a {} agent of this configuration reads {obs_dim}",
+                    learners[0].obs_dim(),
+                    kind.name()
+                ),
+            });
+        }
+        if kind.is_oracle() && learners.len() != exp.training_media().len() {
             return Err(ExperimentError::Corrupt {
                 path: dir.to_path_buf(),
                 reason: format!(
@@ -209,7 +281,7 @@ impl Agent {
         }
         let inner = ContextualPpo::from_parts(learners, detector, exp.switching(), job.seed(exp))?;
         let contexts_of_media = Self::contexts_of_media(&kind, exp);
-        Ok(Self { kind, inner, contexts_of_media })
+        Ok(Self { kind, inner, contexts_of_media, memory, inputs: Default::default() })
     }
 
     /// A copy of the agent whose detector runs with `params` instead (its models, statistics
@@ -237,8 +309,15 @@ impl Agent {
 
     /// The action of the current context's policy at observation `obs`: sampled (with its log-probability
     /// and value, for learning) or the mean.
+    /// An agent with a memory reads its window of past steps beside `obs`.
     pub fn act(&mut self, obs: &[f32], deterministic: bool) -> Acted {
-        self.inner.act(obs, deterministic)
+        match &self.memory {
+            Some(m) => {
+                m.extend(obs, &mut self.inputs[0]);
+                self.inner.act(&self.inputs[0], deterministic)
+            }
+            None => self.inner.act(obs, deterministic),
+        }
     }
 
     /// Feed one transition (the robot's episodes end by time limit only: `terminated` is
@@ -246,13 +325,25 @@ impl Agent {
     /// [`RobotEnv::model_transition`](crate::world::RobotEnv::model_transition) — the arm lengths,
     /// the applied rates and the reward, exact. With `learn`, the transition is stored and
     /// learners update when their rollout is full; without, only the detector follows it.
+    /// An agent with a memory remembers the step (and forgets its past when the episode ends
+    /// here), and stores its inputs before and after the step.
     pub fn observe(
         &mut self,
         tr: Transition<'_>,
         (x, y): (&[f64], f64),
         learn: bool,
     ) -> Result<StepOutcome, ExperimentError> {
-        Ok(self.inner.observe(tr, x, &[y], learn)?)
+        let Some(m) = &mut self.memory else { return Ok(self.inner.observe(tr, x, &[y], learn)?) };
+        let [before, after, next] = &mut self.inputs;
+        m.extend(tr.obs, before);
+        m.remember(0, x, y);
+        m.extend(tr.next_obs, after);
+        if tr.terminated || tr.truncated {
+            m.clear(0);
+        }
+        m.extend(tr.reset_obs, next);
+        let seen = Transition { obs: before, next_obs: after, reset_obs: next, ..tr };
+        Ok(self.inner.observe(seen, x, &[y], learn)?)
     }
 }
 
@@ -300,5 +391,67 @@ mod tests {
         let err = Agent::load(&Job::main(AgentKind::ContextDetecting, 0), &exp, &empty).unwrap_err().to_string();
         assert!(err.contains("ctx0.json"), "{err}");
         let _ = std::fs::remove_dir_all(dir);
+    }
+
+    /// `history` reads its arm lengths and a window of its last steps: a step it observes is
+    /// the newest entry of the window, scaled (rates by `rate_max`, the reward by
+    /// `rate_max · dt`); an episode's end empties the window, so the next episode's first input
+    /// is the lengths and zeros. Saved, it loads back only into a configuration with its window.
+    #[test]
+    fn history_remembers_its_last_steps_within_an_episode() {
+        let exp = exp();
+        let mut h = Agent::new(AgentKind::History, &exp, 3).unwrap();
+        let k = exp.history_steps();
+        assert_eq!(h.learner(0).obs_dim(), 2 + k * 5);
+        let obs = [0.8f32, 0.9];
+        let acted = h.act(&obs, true);
+        assert_eq!(&h.inputs[0][2..], vec![0.0; k * 5].as_slice(), "no past yet");
+        let next = [0.81f32, 0.89];
+        let tr = |truncated| Transition {
+            acted: &acted,
+            obs: &obs,
+            next_obs: &next,
+            reward: 0.004,
+            terminated: false,
+            truncated,
+            reset_obs: &next,
+        };
+        let x = [0.8, 0.9, 0.1, -0.1];
+        h.observe(tr(false), (&x, 0.004), true).unwrap();
+        h.act(&next, true);
+        let p = exp.params();
+        let (rate, reward) = ((0.1 / p.rate_max()) as f32, (0.004 * (1.0 / (p.rate_max() * p.dt()))) as f32);
+        assert_eq!(&h.inputs[0][..7], &[0.81, 0.89, 0.8, 0.9, rate, -rate, reward]);
+        assert!(h.inputs[0][7..].iter().all(|&v| v == 0.0), "one step remembered");
+        h.observe(tr(true), (&x, 0.004), true).unwrap();
+        assert_eq!(&h.inputs[1][7..12], &h.inputs[1][2..7], "after the step: two steps remembered");
+        h.act(&next, true);
+        assert!(h.inputs[0][2..].iter().all(|&v| v == 0.0), "a new episode starts with an empty window");
+        let dir = std::env::temp_dir().join(format!("microbot-history-unit-{}", std::process::id()));
+        h.save(&dir).unwrap();
+        let job = Job::main(AgentKind::History, 0);
+        assert_eq!(Agent::load(&job, &exp, &dir).unwrap().learner(0).parameters(), h.learner(0).parameters());
+        let mut shorter = ExperimentConfig::from_toml(include_str!("../../tests/data/tiny.toml")).unwrap();
+        shorter.training.history_steps = 2;
+        let err = Agent::load(&job, &shorter.check().unwrap(), &dir).unwrap_err().to_string();
+        assert!(err.contains("reads 22 inputs") && err.contains("reads 12"), "{err}");
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
+    /// The oracle's second learner is made when its medium first comes, as a copy of the
+    /// acting one; `oracle_fresh` has both from the start, and its first is the oracle's.
+    #[test]
+    fn the_oracle_copies_where_oracle_fresh_starts_apart() {
+        let exp = exp();
+        let friction = exp.medium_index("friction").unwrap();
+        let mut copy = Agent::new(AgentKind::Oracle, &exp, 5).unwrap();
+        let fresh = Agent::new(AgentKind::OracleFresh, &exp, 5).unwrap();
+        assert_eq!((copy.n_contexts(), fresh.n_contexts()), (1, 2));
+        assert_eq!(copy.learner(0).parameters(), fresh.learner(0).parameters());
+        copy.tell(friction, &[0.8, 0.9], true).unwrap();
+        assert_eq!(copy.learner(1).parameters(), copy.learner(0).parameters());
+        assert_ne!(fresh.learner(1).parameters(), fresh.learner(0).parameters());
+        let job = |kind| Job::main(kind, 1);
+        assert_eq!(job(AgentKind::OracleFresh).seed(&exp), job(AgentKind::Oracle).seed(&exp), "paired");
     }
 }

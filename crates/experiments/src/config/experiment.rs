@@ -55,6 +55,9 @@ pub struct Experiment {
     detector: DetectorValidParams,
     partial_model: PartialModelKind,
     ablation: Vec<PartialModelKind>,
+    ablation_seeds: usize,
+    history_steps: usize,
+    fresh_oracle: bool,
     ensemble: EnsembleValidParams,
     linear: LinearValidParams,
     study: Option<StudyPlan>,
@@ -208,6 +211,19 @@ impl Experiment {
     pub fn partial_model_kind(&self) -> PartialModelKind {
         self.partial_model
     }
+    /// Seeds of each ablation, the first seed indices (`detection.ablation_seeds`, at most
+    /// `run.seeds`).
+    pub fn ablation_seeds(&self) -> usize {
+        self.ablation_seeds
+    }
+    /// Steps the baseline `history` remembers (`training.history_steps`; 0: no such agent).
+    pub fn history_steps(&self) -> usize {
+        self.history_steps
+    }
+    /// Whether `oracle_fresh` is trained (`training.fresh_oracle`).
+    pub fn fresh_oracle(&self) -> bool {
+        self.fresh_oracle
+    }
     /// The other partial models the detecting agent also runs with (`detection.ablation`).
     pub fn ablation(&self) -> &[PartialModelKind] {
         &self.ablation
@@ -272,6 +288,7 @@ impl ExperimentConfig {
             ("training.episodes", t.episodes, limits::EPISODES),
             ("training.episode_steps", t.episode_steps, limits::EPISODE_STEPS),
             ("training.update_every", t.update_every as u64, limits::UPDATE_EVERY),
+            ("training.history_steps", t.history_steps as u64, limits::HISTORY_STEPS),
             ("evaluation.score_states", e.score_states as u64, limits::SCORE_STATES),
             ("evaluation.steps", e.steps, limits::TEST_STEPS),
             ("evaluation.gait_steps", e.gait_steps, limits::TEST_STEPS),
@@ -302,6 +319,9 @@ impl ExperimentConfig {
             return bad("evaluation.steps", "evaluation.steps and evaluation.gait_steps must be at least 1");
         }
         let d = &self.detection;
+        if d.ablation_seeds == 0 {
+            return bad("detection.ablation_seeds", "must be at least 1");
+        }
         for (i, m) in std::iter::once(&d.partial_model).chain(&d.ablation).enumerate() {
             let key =
                 if i == 0 { "detection.partial_model".to_string() } else { format!("detection.ablation[{}]", i - 1) };
@@ -365,6 +385,9 @@ impl ExperimentConfig {
             start_x: e.start_x,
             partial_model: d.partial_model,
             ablation: d.ablation.clone(),
+            ablation_seeds: d.ablation_seeds.min(r.seeds),
+            history_steps: t.history_steps,
+            fresh_oracle: t.fresh_oracle,
             params,
             media,
             cycle,

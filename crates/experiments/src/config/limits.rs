@@ -23,3 +23,5 @@ pub const MEDIA: u64 = 64;
 pub const SEGMENTS: u64 = 100_000;
 /// `[[evaluation.tests]]` entries.
 pub const TESTS: u64 = 64;
+/// `training.history_steps` (the `history` policy's input grows with it).
+pub const HISTORY_STEPS: u64 = 256;

@@ -32,8 +32,8 @@ pub use experiment::Experiment;
 pub use media::{MediumConfig, MediumKind};
 pub use schedules::{LearnContexts, ScheduleConfig, TestConfig, TestDef};
 pub use study::{
-    AdaptationCase, AdaptationCasePlan, AdaptationPlan, CONSTANTS, ConstantsPlan, CrossingPlan, NoisePlan, SimilarPlan,
-    StudyConfig, StudyPlan, TestDetector,
+    AdaptationCase, AdaptationCasePlan, AdaptationPlan, BreakevenPlan, CONSTANTS, ConstantsPlan, CrossingPlan,
+    NoisePlan, SimilarPlan, StudyConfig, StudyPlan, TestDetector,
 };
 
 use crate::ExperimentError;
@@ -104,7 +104,7 @@ pub struct RunConfig {
     pub label: String,
     /// A smoke run: the report says so prominently.
     pub smoke: bool,
-    /// Seeds per agent kind (paper: 5).
+    /// Seeds per agent kind (the paper: 5; the paper profile: 10).
     pub seeds: usize,
     /// Every random stream derives from this.
     pub base_seed: u64,
@@ -114,7 +114,7 @@ pub struct RunConfig {
 
 impl Default for RunConfig {
     fn default() -> Self {
-        Self { label: "paper".into(), smoke: false, seeds: 5, base_seed: 2023, threads: 0 }
+        Self { label: "paper".into(), smoke: false, seeds: 10, base_seed: 2023, threads: 0 }
     }
 }
 
@@ -137,6 +137,13 @@ pub struct TrainingConfig {
     /// for a medium the cycling agents never train in (the never-seen-medium study).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub specialists: Vec<String>,
+    /// Steps the baseline `history` remembers (its observation: the arm lengths and, of each of
+    /// the last this many steps, the lengths, the applied rates and the reward; paper: 1, the
+    /// best of a sweep over 1, 4 and 16). 0: no `history` agent.
+    pub history_steps: usize,
+    /// Train `oracle_fresh` too: the oracle with every learner initialised apart from the start
+    /// (paper: true).
+    pub fresh_oracle: bool,
 }
 
 impl Default for TrainingConfig {
@@ -148,6 +155,8 @@ impl Default for TrainingConfig {
             cycle: vec!["viscous".into(), "friction".into()],
             update_every: 2000,
             specialists: vec![],
+            history_steps: 1,
+            fresh_oracle: true,
         }
     }
 }
@@ -179,6 +188,8 @@ pub struct DetectionConfig {
     /// detecting job per seed, `cd+<label>-s<i>`, with the same seeds as the main ones; they
     /// enter the report's ablation table, not the figures).
     pub ablation: Vec<PartialModelKind>,
+    /// Seeds of each ablation: the first this many seed indices, at most `run.seeds` (paper: 5).
+    pub ablation_seeds: usize,
 }
 
 /// The paper's PPO settings: CleanRL's defaults (`PpoParams::default()`) but for ReLU, a constant
@@ -249,6 +260,7 @@ impl Default for DetectionConfig {
             new_context_policy: NewContext::Copy,
             drop_after_change: true,
             ablation: vec![PartialModelKind::Polynomial { degree: 3 }, PartialModelKind::Kinematic { degree: 2 }],
+            ablation_seeds: 5,
         }
     }
 }

@@ -45,6 +45,8 @@ pub const SHIPPED: &[(&str, &str)] = &[
     ("study-noise-trained-2e-5", include_str!("../../../../configs/study-noise-trained-2e-5.toml")),
     ("study-noise-trained-5e-5", include_str!("../../../../configs/study-noise-trained-5e-5.toml")),
     ("study-noise-trained-1e-4", include_str!("../../../../configs/study-noise-trained-1e-4.toml")),
+    ("study-breakeven", include_str!("../../../../configs/study-breakeven.toml")),
+    ("study-breakeven-noise", include_str!("../../../../configs/study-breakeven-noise.toml")),
 ];
 
 /// The text of the shipped profile `name`, as written (its `extends` unresolved).

@@ -83,6 +83,40 @@ pub enum StudyConfig {
         #[serde(default = "default_fraction")]
         fraction: f64,
     },
+    /// The break-even map (`studies::breakeven`): random two-medium schedules over a grid of
+    /// the second medium's share and the mean segment length, every kind driven frozen; the
+    /// detecting agent against each other kind, paired over seeds, per cell.
+    Breakeven {
+        /// The two media, the share swept being the second's (default: the training cycle's).
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        media: Vec<String>,
+        /// Shares of the second medium in (0, 1), the map's rows.
+        share: Vec<f64>,
+        /// Mean segment lengths in steps (the mean of the two media's), the map's columns.
+        segment_steps: Vec<u64>,
+        /// Random schedules per cell (default 10).
+        #[serde(default = "default_schedules")]
+        schedules: u64,
+        /// Steps of each schedule (default 5000).
+        #[serde(default = "default_map_steps")]
+        steps: u64,
+        /// Seed of the schedules' segment lengths (default 1).
+        #[serde(default = "default_map_seed")]
+        seed: u64,
+        /// Every medium's Brownian `k_BT` during the map (default: the media as configured).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        kt: Option<f64>,
+    },
+}
+
+fn default_schedules() -> u64 {
+    10
+}
+fn default_map_steps() -> u64 {
+    5000
+}
+fn default_map_seed() -> u64 {
+    1
 }
 
 /// `[study.detector]`: detector constants a study runs the trained detecting agents with
@@ -174,6 +208,27 @@ pub enum StudyPlan {
     Constants(ConstantsPlan),
     /// The never-seen medium.
     Adaptation(AdaptationPlan),
+    /// The break-even map.
+    Breakeven(BreakevenPlan),
+}
+
+/// `kind = "breakeven"`, checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BreakevenPlan {
+    /// The two media; the share is the second's.
+    pub media: [MediumIx; 2],
+    /// Shares of the second medium, each in (0, 1).
+    pub share: Vec<f64>,
+    /// Mean segment lengths (steps), each ≥ 1.
+    pub segment_steps: Vec<u64>,
+    /// Random schedules per cell.
+    pub schedules: u64,
+    /// Steps of each schedule.
+    pub steps: u64,
+    /// Seed of the schedules.
+    pub seed: u64,
+    /// Every medium's `k_BT` during the map (`None`: as configured).
+    pub kt: Option<f64>,
 }
 
 /// `kind = "noise"`, checked.
@@ -370,6 +425,53 @@ impl StudyConfig {
                     plans.push(AdaptationCasePlan { tests, reference: c.reference.clone(), medium });
                 }
                 StudyPlan::Adaptation(AdaptationPlan { cases: plans, window: *window, fraction: *fraction })
+            }
+            StudyConfig::Breakeven { media, share, segment_steps, schedules, steps, seed, kt } => {
+                let names: Vec<String> = if media.is_empty() {
+                    exp.cycle().iter().map(|&m| exp.media()[m].name.clone()).collect()
+                } else {
+                    media.clone()
+                };
+                let mut ix = vec![];
+                for (i, n) in names.iter().enumerate() {
+                    let m = medium(&format!("media[{i}]"), n)?;
+                    if !ix.contains(&m) {
+                        ix.push(m);
+                    }
+                }
+                let [a, b] = ix[..] else {
+                    return bad("media", format!("two different media, got {}", ix.len()));
+                };
+                if share.is_empty() || share.len() > 64 {
+                    return bad("share", "1 to 64 values".into());
+                }
+                if let Some(p) = share.iter().find(|p| !(p.is_finite() && **p > 0.0 && **p < 1.0)) {
+                    return bad("share", format!("each in (0, 1), got {p}"));
+                }
+                if segment_steps.is_empty() || segment_steps.len() > 64 {
+                    return bad("segment_steps", "1 to 64 values".into());
+                }
+                if let Some(l) = segment_steps.iter().find(|l| **l == 0 || **l > 1_000_000) {
+                    return bad("segment_steps", format!("each in 1..=1000000, got {l}"));
+                }
+                if *schedules == 0 || *schedules > 1000 {
+                    return bad("schedules", format!("must be in 1..=1000, got {schedules}"));
+                }
+                if *steps == 0 || *steps > 10_000_000 {
+                    return bad("steps", format!("must be in 1..=10000000, got {steps}"));
+                }
+                if let Some(k) = kt.filter(|k| !(k.is_finite() && *k >= 0.0 && *k <= 1e3)) {
+                    return bad("kt", format!("must be in [0, 1000], got {k}"));
+                }
+                StudyPlan::Breakeven(BreakevenPlan {
+                    media: [a, b],
+                    share: share.clone(),
+                    segment_steps: segment_steps.clone(),
+                    schedules: *schedules,
+                    steps: *steps,
+                    seed: *seed,
+                    kt: *kt,
+                })
             }
             StudyConfig::Crossing { tests } => {
                 if tests.is_empty() {

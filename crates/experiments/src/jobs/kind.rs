@@ -1,7 +1,8 @@
 //! The kinds of agent: the context-detecting agent, one specialist per training medium, and the
-//! two baselines the paper's argument needs — one policy trained through the same switches
-//! (`single`) and one policy per medium told the true medium (`oracle`) — and the medium schedule
-//! each trains in.
+//! baselines the paper's argument needs — one policy trained through the same switches
+//! (`single`), the same with a memory of its last steps (`history`), and one policy per medium
+//! told the true medium (`oracle`, and `oracle_fresh` whose learners start apart) — and the
+//! medium schedule each trains in.
 
 use serde::{Deserialize, Serialize};
 
@@ -10,9 +11,11 @@ use crate::config::Experiment;
 use crate::world::{MediumIx, Schedule};
 
 /// The kinds of agent: the context-detecting agent, one specialist per training medium, and,
-/// when the training cycle has two or more media, the baselines `single` and `oracle`.
+/// when the training cycle has two or more media, the baselines `single`, `oracle`, `history`
+/// (with `training.history_steps > 0`) and `oracle_fresh` (with `training.fresh_oracle`).
 ///
-/// Serialised (and in files) by name: `cd`, `<medium>_specialist`, `single`, `oracle`.
+/// Serialised (and in files) by name: `cd`, `<medium>_specialist`, `single`, `oracle`,
+/// `history`, `oracle_fresh`.
 ///
 /// ```
 /// use experiments::jobs::AgentKind;
@@ -21,6 +24,8 @@ use crate::world::{MediumIx, Schedule};
 /// assert_eq!(k.name(), "friction_specialist");
 /// assert_eq!(AgentKind::from_name("cd"), Some(AgentKind::ContextDetecting));
 /// assert_eq!(AgentKind::from_name("oracle"), Some(AgentKind::Oracle));
+/// assert_eq!(AgentKind::from_name("history"), Some(AgentKind::History));
+/// assert_eq!(AgentKind::from_name("oracle_fresh"), Some(AgentKind::OracleFresh));
 /// assert_eq!(AgentKind::from_name("robot"), None);
 /// ```
 #[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -36,9 +41,20 @@ pub enum AgentKind {
     /// policy must serve every medium, and what it learns in one it may forget in the next).
     Single,
     /// One learner per training medium, told the true medium at every step — zero delay, never
-    /// wrong: the bound on what a detector can add. In a medium it did not train in it keeps the
-    /// learner of the last medium it knows.
+    /// wrong: the bound on what a detector can add. A medium's learner starts as the detecting
+    /// agent's contexts do (`detection.new_context_policy`: in the paper a copy of the learner
+    /// acting when that medium first comes), so that the two differ by detection alone. In a
+    /// medium it did not train in it keeps the learner of the last medium it knows.
     Oracle,
+    /// One PPO learner through the same switches as `single`, no detector, whose observation is
+    /// the arm lengths and the last `training.history_steps` steps (lengths, applied rates,
+    /// reward): a policy that can infer the medium from what it just felt
+    /// ([`Agent`](crate::agent::Agent) states the window and its scaling).
+    History,
+    /// The oracle with every learner fresh from the start (independently initialised): the
+    /// variant that shows what the oracle's start costs. It shares the oracle's seeds, so the
+    /// two are paired.
+    OracleFresh,
 }
 
 impl From<AgentKind> for String {
@@ -61,14 +77,38 @@ impl AgentKind {
     /// kind's seeds derive from its place here: each addition comes last so that it changed no
     /// other kind's seeds.)
     pub fn all(exp: &Experiment) -> Vec<AgentKind> {
-        let baselines =
-            if exp.training_media().len() >= 2 { vec![AgentKind::Single, AgentKind::Oracle] } else { vec![] };
+        let cycles = exp.training_media().len() >= 2;
+        let baselines = if cycles { vec![AgentKind::Single, AgentKind::Oracle] } else { vec![] };
+        let history = (cycles && exp.history_steps() > 0).then_some(AgentKind::History);
+        let fresh = (cycles && exp.fresh_oracle()).then_some(AgentKind::OracleFresh);
         let specialist = |&m: &MediumIx| AgentKind::Specialist(exp.media()[m].name.clone());
         std::iter::once(AgentKind::ContextDetecting)
             .chain(exp.training_media().iter().map(specialist))
             .chain(baselines)
             .chain(exp.other_specialists().iter().map(specialist))
+            .chain(history)
+            .chain(fresh)
             .collect()
+    }
+
+    /// The kind whose place in [`AgentKind::all`] seeds this one: itself, but for
+    /// `oracle_fresh`, which takes the oracle's seeds (the two are paired: the same first
+    /// learner and training episodes, the start of the other learners apart).
+    pub fn seed_kind(&self) -> AgentKind {
+        match self {
+            AgentKind::OracleFresh => AgentKind::Oracle,
+            k => k.clone(),
+        }
+    }
+
+    /// Whether the kind is one of the baselines (no detector, trained through the cycle).
+    pub fn is_baseline(&self) -> bool {
+        matches!(self, AgentKind::Single | AgentKind::Oracle | AgentKind::History | AgentKind::OracleFresh)
+    }
+
+    /// Whether the kind is an oracle (told the medium: one learner per training medium).
+    pub fn is_oracle(&self) -> bool {
+        matches!(self, AgentKind::Oracle | AgentKind::OracleFresh)
     }
 
     /// Name used in files (`cd`, `viscous_specialist`, …).
@@ -78,6 +118,8 @@ impl AgentKind {
             AgentKind::Specialist(m) => format!("{m}_specialist"),
             AgentKind::Single => "single".into(),
             AgentKind::Oracle => "oracle".into(),
+            AgentKind::History => "history".into(),
+            AgentKind::OracleFresh => "oracle_fresh".into(),
         }
     }
 
@@ -87,6 +129,8 @@ impl AgentKind {
             "cd" => Some(AgentKind::ContextDetecting),
             "single" => Some(AgentKind::Single),
             "oracle" => Some(AgentKind::Oracle),
+            "history" => Some(AgentKind::History),
+            "oracle_fresh" => Some(AgentKind::OracleFresh),
             _ => name.strip_suffix("_specialist").filter(|m| !m.is_empty()).map(|m| AgentKind::Specialist(m.into())),
         }
     }
@@ -105,14 +149,18 @@ impl AgentKind {
         !matches!(self, AgentKind::Specialist(_))
     }
 
-    /// A legend's words for the kind (`context detection`, `friction only`, `one policy, no
-    /// detection`, `oracle (told the medium)`).
+    /// A legend's words for the kind (`context detection`, `fluid specialist` — the viscous
+    /// medium's, as the text calls it —, `friction specialist`, `one policy, no detection`,
+    /// `oracle (told the medium)`, `one policy with memory`, `oracle, fresh learners`).
     pub fn legend(&self) -> String {
         match self {
             AgentKind::ContextDetecting => "context detection".into(),
-            AgentKind::Specialist(m) => format!("{m} only"),
+            AgentKind::Specialist(m) if m == "viscous" => "fluid specialist".into(),
+            AgentKind::Specialist(m) => format!("{m} specialist"),
             AgentKind::Single => "one policy, no detection".into(),
             AgentKind::Oracle => "oracle (told the medium)".into(),
+            AgentKind::History => "one policy with memory".into(),
+            AgentKind::OracleFresh => "oracle, fresh learners".into(),
         }
     }
 
@@ -120,9 +168,11 @@ impl AgentKind {
     pub fn training_schedule(&self, exp: &Experiment) -> Result<Schedule, ExperimentError> {
         let every = exp.switch_every_episodes();
         match self {
-            AgentKind::ContextDetecting | AgentKind::Single | AgentKind::Oracle => {
-                Ok(Schedule::CycleEpisodes { episodes: every, cycle: exp.cycle().to_vec() })
-            }
+            AgentKind::ContextDetecting
+            | AgentKind::Single
+            | AgentKind::Oracle
+            | AgentKind::History
+            | AgentKind::OracleFresh => Ok(Schedule::CycleEpisodes { episodes: every, cycle: exp.cycle().to_vec() }),
             AgentKind::Specialist(_) => self
                 .medium(exp)
                 .map(|medium| Schedule::Fixed { medium })
@@ -160,7 +210,7 @@ mod tests {
         let kinds = AgentKind::all(&exp);
         assert_eq!(
             kinds.iter().map(AgentKind::name).collect::<Vec<_>>(),
-            ["cd", "viscous_specialist", "friction_specialist", "single", "oracle"]
+            ["cd", "viscous_specialist", "friction_specialist", "single", "oracle", "history", "oracle_fresh"]
         );
         for k in &kinds {
             assert_eq!(AgentKind::from_name(&k.name()).as_ref(), Some(k));
@@ -176,7 +226,7 @@ mod tests {
         assert_eq!(s.medium_at(2 * every, 0), viscous);
         let f = kinds[2].training_schedule(&exp).unwrap();
         assert!((0..5 * every).all(|e| f.medium_at(e, 0) == friction));
-        for baseline in [AgentKind::Single, AgentKind::Oracle] {
+        for baseline in kinds.iter().filter(|k| k.is_baseline()) {
             let b = baseline.training_schedule(&exp).unwrap();
             assert!((0..5 * every).all(|e| b.medium_at(e, 0) == s.medium_at(e, 0)), "the detecting agent's switches");
         }

@@ -80,17 +80,21 @@ impl Job {
     }
 
     /// The job's root seed (an ablation job shares it with the main job of its seed index:
-    /// the comparison is paired). The kind enters by its place in [`AgentKind::all`].
+    /// the comparison is paired). The kind enters by its place in [`AgentKind::all`] (its
+    /// [`AgentKind::seed_kind`]'s: `oracle_fresh` is paired with `oracle` so).
     pub fn seed(&self, exp: &Experiment) -> u64 {
-        let kind = AgentKind::all(exp).iter().position(|k| *k == self.kind).unwrap_or(0) as u64;
+        let seed_kind = self.kind.seed_kind();
+        let kind = AgentKind::all(exp).iter().position(|k| *k == seed_kind).unwrap_or(0) as u64;
         seeds::derive(seeds::derive(exp.base_seed(), Stream::Kind(kind)), Stream::SeedIndex(self.seed_index as u64))
     }
-    /// Every job of the experiment, in output order (kinds, then seeds; then the ablations).
+    /// Every job of the experiment, in output order (kinds, then seeds; then the ablations, with
+    /// `detection.ablation_seeds` seeds each).
     pub fn all(exp: &Experiment) -> Vec<Job> {
         let seeds = exp.seeds();
         let main = AgentKind::all(exp).into_iter().flat_map(|kind| (0..seeds).map(move |i| Job::main(kind.clone(), i)));
+        let ablation_seeds = exp.ablation_seeds();
         let ablation = exp.ablation().iter().flat_map(move |&m| {
-            (0..seeds).map(move |i| Job { kind: AgentKind::ContextDetecting, seed_index: i, model: Some(m) })
+            (0..ablation_seeds).map(move |i| Job { kind: AgentKind::ContextDetecting, seed_index: i, model: Some(m) })
         });
         main.chain(ablation).collect()
     }

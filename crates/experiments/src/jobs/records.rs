@@ -211,6 +211,10 @@ pub struct Timing {
     /// Per detecting job: name, what its detector cost during training.
     #[serde(default)]
     pub detectors: Vec<(String, DetectorCost)>,
+    /// The study's own time, seconds: driving the trained agents through it, after the jobs
+    /// (`None` without a study, and in runs made before it was recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub study_seconds: Option<f64>,
 }
 
 #[cfg(test)]

@@ -79,6 +79,9 @@ pub fn write(dir: &Path, s: &Summary, exp: &Experiment, timing: Option<&Timing>)
                 format!("; {} jobs loaded from an earlier run", t.resumed.len())
             }
         );
+        if let Some(study) = t.study_seconds {
+            let _ = writeln!(r, "**Study time**: {:.1} min, after the jobs, on {} threads.\n", study / 60.0, t.threads);
+        }
     }
     if paper_shaped(exp) {
         write_paper_numbers(&mut r, s, exp);
@@ -135,6 +138,8 @@ fn empty_test() -> TestSummary {
         specialists: Default::default(),
         single: None,
         oracle: None,
+        history: None,
+        oracle_fresh: None,
         detection_delay_steps: Delays { median: None, p95: None, max: None, all: vec![], missed: 0 },
     }
 }
@@ -206,12 +211,12 @@ fn write_paper_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
         ("4b", "fig4b", &fig4b, "ahead of both; fluid specialist ends < 0".to_string()),
         ("5", "fig5", &fig5, "ahead of both".to_string()),
     ] {
-        let finals: Vec<String> =
-            [Some(&t.cd), t.specialist("viscous"), t.specialist("friction"), t.single.as_ref(), t.oracle.as_ref()]
-                .into_iter()
-                .flatten()
-                .map(spread)
-                .collect();
+        let finals: Vec<String> = [Some(&t.cd), t.specialist("viscous"), t.specialist("friction")]
+            .into_iter()
+            .flatten()
+            .chain(t.baselines().into_iter().map(|(_, v)| v))
+            .map(spread)
+            .collect();
         let _ = writeln!(r, "| {name} | final displacement: {} | — | {} |", final_names(t), finals.join(" / "));
         let verdicts: Vec<String> = s
             .paired
@@ -300,10 +305,11 @@ fn write_paper_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
         };
         let _ = writeln!(
             r,
-            "- Fig {name}, detecting agent − friction specialist: {}; − fluid specialist: {}; − one policy without detection (`single`): {}; − oracle: {}. The paper has the detecting agent ahead of both specialists — {}.",
+            "- Fig {name}, detecting agent − friction specialist: {}; − fluid specialist: {}; − one policy without detection (`single`): {}; − one policy with memory (`history`): {}; − oracle: {}. The paper has the detecting agent ahead of both specialists — {}.",
             of("friction_specialist"),
             of("viscous_specialist"),
             of("single"),
+            of("history"),
             of("oracle"),
             judged
         );
@@ -322,12 +328,8 @@ fn final_names(t: &TestSummary) -> String {
             m.as_str()
         }
     }));
-    if t.single.is_some() {
-        names.push("single");
-    }
-    if t.oracle.is_some() {
-        names.push("oracle");
-    }
+    let baselines: Vec<String> = t.baselines().into_iter().map(|(k, _)| against_words(k)).collect();
+    names.extend(baselines.iter().map(String::as_str));
     names.join(" / ")
 }
 
@@ -338,6 +340,8 @@ fn against_words(kind: &str) -> String {
         AgentKind::Specialist(m) => format!("{m} specialist"),
         AgentKind::Single => "single".into(),
         AgentKind::Oracle => "oracle".into(),
+        AgentKind::History => "history".into(),
+        AgentKind::OracleFresh => "oracle (fresh)".into(),
         AgentKind::ContextDetecting => "detecting".into(),
     })
 }
@@ -372,8 +376,10 @@ fn write_paired(r: &mut String, s: &Summary, exp: &Experiment) {
          the per-seed differences *detecting − other*, their mean, the 95 % interval of the mean from Student's t with n − 1 \
          degrees of freedom (with {} seeds a bootstrap over seeds would be too narrow; see `experiments::stats`), and the \
          verdict: *ahead* or *behind* when the interval excludes 0, *tie* when it contains it. `single` is one PPO policy \
-         trained through the same switches without detection; `oracle` one policy per medium told the true medium at every \
-         step (the bound on what detection can add). Tests compare final displacements (L); `episode_reward_<medium>` the \
+         trained through the same switches without detection; `history` the same, its policy reading its last steps \
+         (arm lengths, applied rates, reward) beside its shape; `oracle` one policy per medium told the true medium at every \
+         step (the bound on what detection can add), its learners started as the detecting agent's contexts are (a copy at \
+         the first switch); `oracle_fresh` the oracle with learners initialised apart. Tests compare final displacements (L); `episode_reward_<medium>` the \
          deterministic episode rewards on the {} fixed initial states. The ratio of means stands beside the paired figures \
          only.\n",
         s.seeds,
@@ -388,11 +394,7 @@ fn write_paired(r: &mut String, s: &Summary, exp: &Experiment) {
             .tests
             .get(&c.measure)
             .and_then(|t| {
-                let other = match c.against.as_str() {
-                    "single" => t.single.as_ref(),
-                    "oracle" => t.oracle.as_ref(),
-                    k => t.specialist(k.strip_suffix("_specialist").unwrap_or(k)),
-                }?;
+                let other = t.of_kind(&c.against)?;
                 Some(t.cd.mean / other.mean)
             })
             .or_else(|| {
@@ -425,8 +427,7 @@ fn write_paired(r: &mut String, s: &Summary, exp: &Experiment) {
     for (name, t) in &s.tests.0 {
         let mut rows: Vec<(String, &Spread)> = vec![("detecting".into(), &t.cd)];
         rows.extend(t.specialists.finals.iter().map(|(m, v)| (against_words(&format!("{m}_specialist")), v)));
-        rows.extend(t.single.iter().map(|v| ("single".to_string(), v)));
-        rows.extend(t.oracle.iter().map(|v| ("oracle".to_string(), v)));
+        rows.extend(t.baselines().into_iter().map(|(k, v)| (against_words(k), v)));
         for (kind, v) in rows {
             let _ = writeln!(r, "| `{name}` | {kind} | {} |", per_seed(v));
         }
@@ -453,7 +454,7 @@ fn write_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
             .collect();
         rows.push((format!("{m}_specialist"), keys));
     }
-    for baseline in ["single", "oracle"] {
+    for baseline in ["single", "history", "oracle", "oracle_fresh"] {
         if names.iter().any(|m| s.episode_reward.contains_key(&format!("{baseline}_in_{m}"))) {
             rows.push((baseline.to_string(), names.iter().map(|m| format!("{baseline}_in_{m}")).collect()));
         }
@@ -487,21 +488,22 @@ fn write_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
     );
     let _ = writeln!(
         r,
-        "\nFinal displacement in each test schedule (detecting agent, then each specialist and, where trained, `single` and `oracle`; the paired comparisons are in the next section):\n"
+        "\nFinal displacement in each test schedule (detecting agent, then each specialist and the baselines trained; the paired comparisons are in the next section):\n"
     );
-    let baselines = s.tests.0.first().map_or(0, |(_, t)| t.single.is_some() as usize + t.oracle.is_some() as usize);
+    let baselines: Vec<&str> =
+        s.tests.0.first().map_or(vec![], |(_, t)| t.baselines().into_iter().map(|b| b.0).collect());
     let _ = writeln!(
         r,
         "| test | detecting | {}{} | detection delay |\n|---|---|{}---|",
         names.iter().map(|m| format!("{m} specialist")).collect::<Vec<_>>().join(" | "),
-        [" | single", " | oracle"][..baselines].concat(),
-        "---|".repeat(names.len() + baselines)
+        baselines.iter().map(|b| format!(" | {b}")).collect::<String>(),
+        "---|".repeat(names.len() + baselines.len())
     );
     for (name, t) in &s.tests.0 {
         let cells: Vec<String> = names
             .iter()
             .map(|m| t.specialist(m).map_or("—".into(), spread))
-            .chain([&t.single, &t.oracle].into_iter().flatten().map(spread))
+            .chain(t.baselines().into_iter().map(|(_, v)| spread(v)))
             .collect();
         let _ = writeln!(
             r,

@@ -211,14 +211,20 @@ fn execute_locked(
 
 /// Write the CSVs, `summary.json` and `timing.json` of a complete set of results, then draw the
 /// figures and the report.
+/// The study's time is measured here and added to the timing written.
 pub fn assemble(exp: &Experiment, dir: &Path, results: &[JobResult], timing: &Timing) -> Result<(), ExperimentError> {
     let mut summary = summarize(results, exp);
+    let started = Instant::now();
     summary.study = crate::studies::conduct(exp, dir, results)?;
+    let mut timing = timing.clone();
+    if summary.study.is_some() {
+        timing.study_seconds = Some(started.elapsed().as_secs_f64());
+    }
     outputs::write(dir, results, &summary, exp)?;
-    let json = serde_json::to_string_pretty(timing).expect("timing serialises");
+    let json = serde_json::to_string_pretty(&timing).expect("timing serialises");
     write_atomic(&dir.join("timing.json"), json.as_bytes())?;
     write_movies(exp, dir)?;
-    outputs::render(dir, &summary, exp, Some(timing))
+    outputs::render(dir, &summary, exp, Some(&timing))
 }
 
 /// The whole reproduction: every job, then the outputs. With a shard, only that shard's jobs

@@ -114,7 +114,11 @@ mod tests {
         let cfg = ExperimentConfig::from_toml("[run]\nseeds = 4\n").unwrap();
         let exp = cfg.check().unwrap();
         let all = Job::all(&exp);
-        assert_eq!(all.len(), 7 * 4, "cd, two specialists, single, oracle and the paper's two ablations");
+        assert_eq!(
+            all.len(),
+            7 * 4 + 2 * 4,
+            "cd, two specialists, single, oracle, history, oracle_fresh and the paper's two ablations"
+        );
         assert_eq!(jobs(&exp, None), all);
         assert_eq!(jobs(&exp, Some(Shard { index: 1, count: 1 })), all);
         for count in 1..=5 {

@@ -11,6 +11,8 @@
 //! * [`crossing`] — tests through interface media ([`CrossingRow`]);
 //! * [`constants`] — the detector's constants swept on the trained agents ([`ConstantRow`]);
 //! * [`adaptation`] — a medium never seen in training, frozen and learning ([`AdaptationRow`]);
+//! * [`breakeven`] — the break-even map: where detection pays, over schedules
+//!   ([`BreakevenRow`]);
 //! * [`tally`] — the detection columns the sweeps share.
 //!
 //! **A study is one file.** Its plan (what `[study]` resolves to) is checked with the
@@ -22,6 +24,7 @@
 //! the registry below ([`StudyOutcome`]) adds it to every output.
 
 pub mod adaptation;
+pub mod breakeven;
 pub mod constants;
 pub mod crossing;
 pub mod noise;
@@ -37,6 +40,7 @@ use context_detect::DetectorValidParams;
 use serde_json::{Value, json};
 
 pub use adaptation::{AdaptationOutcome, AdaptationRow};
+pub use breakeven::BreakevenRow;
 pub use constants::ConstantRow;
 pub use crossing::CrossingRow;
 pub use figures::compare_noise;
@@ -46,7 +50,9 @@ pub use tally::{DetectionColumns, Tally};
 
 use crate::ExperimentError;
 use crate::agent::Agent;
-use crate::config::{AdaptationPlan, ConstantsPlan, CrossingPlan, Experiment, NoisePlan, SimilarPlan, StudyPlan};
+use crate::config::{
+    AdaptationPlan, BreakevenPlan, ConstantsPlan, CrossingPlan, Experiment, NoisePlan, SimilarPlan, StudyPlan,
+};
 use crate::fsio::write_atomic;
 use crate::jobs::{Job, JobResult};
 
@@ -256,6 +262,8 @@ registry! {
     Constants: ConstantsPlan;
     /// The never-seen medium.
     Adaptation: AdaptationPlan;
+    /// The break-even map.
+    Breakeven: BreakevenPlan;
 }
 
 impl StudyOutcome {
@@ -397,7 +405,7 @@ mod tests {
     /// the variants), one per study.
     #[test]
     fn every_registered_kind_is_the_kind_the_schema_parses() {
-        assert_eq!(KINDS, ["noise", "similar", "crossing", "constants", "adaptation"]);
+        assert_eq!(KINDS, ["noise", "similar", "crossing", "constants", "adaptation", "breakeven"]);
         for kind in KINDS {
             let err = crate::ExperimentConfig::from_toml(&format!("[study]\nkind = \"{kind}\"\n")).unwrap_err();
             assert!(err.to_string().contains("missing field"), "{kind}: {err}");

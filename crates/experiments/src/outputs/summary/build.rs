@@ -108,7 +108,7 @@ pub fn summarize(results: &[JobResult], exp: &Experiment) -> Summary {
     for (p, &m) in media.iter().enumerate() {
         episode_reward.insert(format!("{}_specialist", name(m)), score(&specialist(m), p));
         episode_reward.insert(format!("cd_in_{}", name(m)), score(&cd_kind, p));
-        for baseline in kinds.iter().filter(|k| matches!(k, AgentKind::Single | AgentKind::Oracle)) {
+        for baseline in kinds.iter().filter(|k| k.is_baseline()) {
             episode_reward.insert(format!("{}_in_{}", baseline.name(), name(m)), score(baseline, p));
         }
         for (q, &other) in media.iter().enumerate() {
@@ -183,7 +183,17 @@ pub fn summarize(results: &[JobResult], exp: &Experiment) -> Summary {
             );
             let baseline = |k: AgentKind| kinds.contains(&k).then(|| final_of(&k));
             let (single, oracle) = (baseline(AgentKind::Single), baseline(AgentKind::Oracle));
-            (t.name.clone(), TestSummary { cd: c, specialists, single, oracle, detection_delay_steps: delays })
+            let (history, oracle_fresh) = (baseline(AgentKind::History), baseline(AgentKind::OracleFresh));
+            let t_summary = TestSummary {
+                cd: c,
+                specialists,
+                single,
+                oracle,
+                history,
+                oracle_fresh,
+                detection_delay_steps: delays,
+            };
+            (t.name.clone(), t_summary)
         })
         .collect();
     let mut paired = vec![];

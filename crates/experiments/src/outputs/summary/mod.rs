@@ -206,6 +206,12 @@ pub struct TestSummary {
     /// The oracle told the true medium (when the experiment has it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub oracle: Option<Spread>,
+    /// The baseline with a memory of its last steps (when the experiment has it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub history: Option<Spread>,
+    /// The oracle whose learners start apart (when the experiment has it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub oracle_fresh: Option<Spread>,
     /// Detection delays of the detecting agents in this test.
     pub detection_delay_steps: Delays,
 }
@@ -218,6 +224,30 @@ impl TestSummary {
     /// `cd` over the specialist of `medium` (NaN when absent).
     pub fn cd_over(&self, medium: &str) -> f64 {
         self.specialists.cd_over.iter().find(|e| e.0 == medium).map_or(f64::NAN, |e| e.1)
+    }
+    /// The baselines the test has, in report order (`single`, `history`, `oracle`,
+    /// `oracle_fresh`), each with its final displacement.
+    pub fn baselines(&self) -> Vec<(&'static str, &Spread)> {
+        [
+            ("single", &self.single),
+            ("history", &self.history),
+            ("oracle", &self.oracle),
+            ("oracle_fresh", &self.oracle_fresh),
+        ]
+        .into_iter()
+        .filter_map(|(k, v)| v.as_ref().map(|v| (k, v)))
+        .collect()
+    }
+    /// The final displacement of the kind named `kind` (`cd`, a baseline, `<medium>_specialist`).
+    pub fn of_kind(&self, kind: &str) -> Option<&Spread> {
+        if kind == "cd" {
+            return Some(&self.cd);
+        }
+        self.baselines()
+            .into_iter()
+            .find(|(k, _)| *k == kind)
+            .map(|(_, v)| v)
+            .or_else(|| self.specialist(kind.strip_suffix("_specialist")?))
     }
 }
 

@@ -1,0 +1,517 @@
+//! The break-even map: on which schedules does detection pay?
+//!
+//! One schedule (Fig 4a) decides the paper's claim; this study asks it of a whole family. A cell
+//! of the map is a share `p` of the second medium (friction, in the paper's cycle) and a mean
+//! segment length `ℓ`: a schedule of the cell alternates the two media with segments of mean
+//! length `2ℓ(1 − p)` (first medium) and `2ℓp` (second), each drawn uniformly in
+//! `[½, 3⁄2] ×` its mean (at least one step), starting in the second medium with probability
+//! `p`, for `steps` steps. So `ℓ` is the mean of the two media's segment lengths and `2ℓ` the
+//! mean period. Schedule `r` of every cell uses the same random draws ([`Stream::MapSchedule`],
+//! common random numbers), its initial state and noise the stream [`Stream::StudyStart`]`(r)`.
+//!
+//! Every trained agent (every kind, every seed) is driven frozen through every schedule. Two
+//! measures per drive:
+//!
+//! * **displacement** — the centroid's, over the whole schedule;
+//! * **per-medium efficiency** — `E = mean_m D_m / (n_m ρ_m)` over the media met, with `D_m` the
+//!   displacement earned in medium `m`'s `n_m` steps and `ρ_m` the per-step reward of medium
+//!   `m`'s specialist there (its deterministic episode reward over `training.episode_steps`,
+//!   mean over its seeds). A crawl earns ≈ 26× a swim per step, so displacement on a
+//!   friction-heavy schedule measures the crawl and nothing else; `E` weighs each medium as
+//!   the best known policy of that medium would, 1 meaning "as good as each specialist at
+//!   home".
+//!
+//! Per cell and for every other kind `X`, the detecting agent against `X`: per seed index, the
+//! mean over the cell's schedules of each agent's measure, then the paired difference over
+//! seeds with its 95 % t interval and verdict ([`Paired`]) — the schedules average out the
+//! schedule's luck, the interval is over seeds (the agents are what was trained at random).
+
+use std::path::Path;
+
+use plotters::prelude::*;
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64;
+use serde_json::Value;
+
+use super::{Cells, Findings, Row, Study, Trained, num, rows_of};
+use crate::ExperimentError;
+use crate::agent::drive;
+use crate::config::{BreakevenPlan, Experiment};
+use crate::jobs::AgentKind;
+use crate::plot::svg;
+use crate::seeds::{self, Stream};
+use crate::stats::{Paired, Verdict};
+use crate::world::{MediumIx, Schedule};
+
+/// A paired difference (detecting − other) with its interval and verdict.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Difference {
+    /// Mean over seeds.
+    pub mean: f64,
+    /// 95 % interval (`None` under two seeds).
+    pub ci95: Option<(f64, f64)>,
+    /// Its verdict.
+    pub verdict: Verdict,
+}
+
+impl From<&Paired> for Difference {
+    fn from(p: &Paired) -> Self {
+        Difference { mean: p.mean, ci95: p.ci95, verdict: p.verdict }
+    }
+}
+
+/// One cell of the map against one kind.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BreakevenRow {
+    /// The second medium's share `p` asked for.
+    pub share: f64,
+    /// The mean segment length `ℓ` (steps).
+    pub segment_steps: u64,
+    /// The share the cell's schedules have (mean over them).
+    pub realised_share: f64,
+    /// The kind compared with (`friction_specialist`, `history`, …).
+    pub against: String,
+    /// Seeds paired.
+    pub seeds: usize,
+    /// The detecting agents' mean displacement (over seeds and schedules).
+    pub cd_displacement: f64,
+    /// The other kind's.
+    pub other_displacement: f64,
+    /// Detecting − other, displacement.
+    pub displacement: Difference,
+    /// The detecting agents' mean per-medium efficiency.
+    pub cd_efficiency: f64,
+    /// The other kind's.
+    pub other_efficiency: f64,
+    /// Detecting − other, efficiency.
+    pub efficiency: Difference,
+}
+
+fn difference_cells(row: &mut Cells, name: &str, d: &Difference) {
+    row.push((format!("{name}_diff"), num(d.mean)));
+    row.push((format!("{name}_lo"), d.ci95.map_or(Value::Null, |c| num(c.0))));
+    row.push((format!("{name}_hi"), d.ci95.map_or(Value::Null, |c| num(c.1))));
+    row.push((format!("{name}_verdict"), Value::String(d.verdict.word().into())));
+}
+
+fn difference_of(row: Row<'_>, name: &str) -> Result<Difference, String> {
+    let (lo, hi) = (row.opt_f64(&format!("{name}_lo"))?, row.opt_f64(&format!("{name}_hi"))?);
+    let word = row.text(&format!("{name}_verdict"))?;
+    let verdict = serde_json::from_value(Value::String(word.clone()))
+        .map_err(|_| format!("`{name}_verdict` is not a verdict: {word}"))?;
+    Ok(Difference { mean: row.f64(&format!("{name}_diff"))?, ci95: lo.zip(hi), verdict })
+}
+
+impl BreakevenRow {
+    /// The row's cells, in column order.
+    pub fn cells(&self) -> Cells {
+        let mut row: Cells = vec![
+            ("share".into(), num(self.share)),
+            ("segment_steps".into(), Value::from(self.segment_steps)),
+            ("realised_share".into(), num(self.realised_share)),
+            ("against".into(), Value::String(self.against.clone())),
+            ("seeds".into(), Value::from(self.seeds)),
+            ("cd_displacement".into(), num(self.cd_displacement)),
+            ("other_displacement".into(), num(self.other_displacement)),
+        ];
+        difference_cells(&mut row, "displacement", &self.displacement);
+        row.push(("cd_efficiency".into(), num(self.cd_efficiency)));
+        row.push(("other_efficiency".into(), num(self.other_efficiency)));
+        difference_cells(&mut row, "efficiency", &self.efficiency);
+        row
+    }
+
+    /// Read back from a row object of `summary.json`.
+    pub fn from_row(v: &Value) -> Result<Self, String> {
+        let row = Row(v);
+        Ok(BreakevenRow {
+            share: row.f64("share")?,
+            segment_steps: row.u64("segment_steps")?,
+            realised_share: row.f64("realised_share")?,
+            against: row.text("against")?,
+            seeds: row.u64("seeds")? as usize,
+            cd_displacement: row.f64("cd_displacement")?,
+            other_displacement: row.f64("other_displacement")?,
+            displacement: difference_of(row, "displacement")?,
+            cd_efficiency: row.f64("cd_efficiency")?,
+            other_efficiency: row.f64("other_efficiency")?,
+            efficiency: difference_of(row, "efficiency")?,
+        })
+    }
+}
+
+/// Schedule `r` of cell (`share`, `segment_steps`): the media alternate with segment lengths
+/// uniform in `[½, 3⁄2] ×` their means (see the module documentation), covering `steps`.
+///
+/// ```
+/// use experiments::studies::breakeven::map_schedule;
+/// use experiments::world::Schedule;
+/// let s = map_schedule([0, 1], 0.25, 100, 5000, 1, 3);
+/// let Schedule::Segments { segments } = &s else { unreachable!() };
+/// assert!(segments.iter().map(|s| s.1).sum::<u64>() >= 5000);
+/// assert!(segments.windows(2).all(|w| w[0].0 != w[1].0), "the media alternate");
+/// let friction: u64 = segments.iter().filter(|s| s.0 == 1).map(|s| s.1).sum();
+/// assert!((friction as f64 / 5000.0 - 0.25).abs() < 0.1);
+/// assert_eq!(s, map_schedule([0, 1], 0.25, 100, 5000, 1, 3), "seeded");
+/// ```
+pub fn map_schedule(media: [MediumIx; 2], share: f64, segment_steps: u64, steps: u64, seed: u64, r: u64) -> Schedule {
+    let mut rng = Pcg64::seed_from_u64(seeds::derive(seed, Stream::MapSchedule(r)));
+    let mean = [2.0 * segment_steps as f64 * (1.0 - share), 2.0 * segment_steps as f64 * share];
+    let mut which = usize::from(rng.random::<f64>() < share);
+    let (mut segments, mut covered) = (vec![], 0u64);
+    while covered < steps {
+        let len = ((mean[which] * (0.5 + rng.random::<f64>())).round() as u64).max(1);
+        segments.push((media[which], len));
+        covered += len;
+        which = 1 - which;
+    }
+    Schedule::Segments { segments }
+}
+
+/// What one drive measured: the displacement earned in each of the two media and their steps.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Drive {
+    displacement: [f64; 2],
+    steps: [u64; 2],
+}
+
+impl Drive {
+    fn total(&self) -> f64 {
+        self.displacement[0] + self.displacement[1]
+    }
+    fn efficiency(&self, rate: [f64; 2]) -> f64 {
+        let met: Vec<f64> = (0..2)
+            .filter(|&m| self.steps[m] > 0)
+            .map(|m| self.displacement[m] / (self.steps[m] as f64 * rate[m]))
+            .collect();
+        met.iter().sum::<f64>() / met.len().max(1) as f64
+    }
+}
+
+impl Study for BreakevenPlan {
+    const KIND: &'static str = "breakeven";
+    type Outcome = Vec<BreakevenRow>;
+
+    fn run(&self, on: &Trained<'_>) -> Result<Vec<BreakevenRow>, ExperimentError> {
+        let exp = match self.kt {
+            Some(kt) => on.exp.with_kt(kt)?,
+            None => on.exp.clone(),
+        };
+        let cells: Vec<(f64, u64)> =
+            self.share.iter().flat_map(|&p| self.segment_steps.iter().map(move |&l| (p, l))).collect();
+        let schedules: Vec<Vec<Schedule>> = cells
+            .iter()
+            .map(|&(p, l)| {
+                (0..self.schedules).map(|r| map_schedule(self.media, p, l, self.steps, self.seed, r)).collect()
+            })
+            .collect();
+        let rate = self.media.map(|m| specialist_rate(on, m));
+        let drives = drive_all(on, &exp, self, &schedules)?;
+        let kinds = AgentKind::all(on.exp);
+        let of_kind = |k: &AgentKind| -> Vec<(usize, &Vec<Drive>)> {
+            on.agents
+                .iter()
+                .zip(&drives)
+                .filter(|((j, _), _)| j.kind == *k)
+                .map(|((j, _), d)| (j.seed_index, d))
+                .collect()
+        };
+        let cd = of_kind(&AgentKind::ContextDetecting);
+        let n = self.schedules as usize;
+        let mut rows = vec![];
+        for other in kinds.iter().filter(|k| **k != AgentKind::ContextDetecting) {
+            let theirs = of_kind(other);
+            let pairs: Vec<(&Vec<Drive>, &Vec<Drive>)> =
+                cd.iter().filter_map(|(s, a)| theirs.iter().find(|(t, _)| t == s).map(|(_, b)| (*a, *b))).collect();
+            for (c, &(share, segment_steps)) in cells.iter().enumerate() {
+                let cell = |d: &Vec<Drive>, f: &dyn Fn(&Drive) -> f64| {
+                    d[c * n..(c + 1) * n].iter().map(f).sum::<f64>() / n as f64
+                };
+                let measure = |f: &dyn Fn(&Drive) -> f64| -> (Vec<f64>, Vec<f64>) {
+                    pairs.iter().map(|(a, b)| (cell(a, f), cell(b, f))).unzip()
+                };
+                let (a_d, b_d) = measure(&Drive::total);
+                let (a_e, b_e) = measure(&|d: &Drive| d.efficiency(rate));
+                let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+                let realised = schedules[c]
+                    .iter()
+                    .map(|s| (0..self.steps).filter(|&t| s.medium_at(0, t) == self.media[1]).count() as f64)
+                    .sum::<f64>()
+                    / (n as f64 * self.steps as f64);
+                rows.push(BreakevenRow {
+                    share,
+                    segment_steps,
+                    realised_share: realised,
+                    against: other.name(),
+                    seeds: pairs.len(),
+                    cd_displacement: mean(&a_d),
+                    other_displacement: mean(&b_d),
+                    displacement: Difference::from(&Paired::of(&a_d, &b_d)),
+                    cd_efficiency: mean(&a_e),
+                    other_efficiency: mean(&b_e),
+                    efficiency: Difference::from(&Paired::of(&a_e, &b_e)),
+                });
+            }
+        }
+        Ok(rows)
+    }
+}
+
+/// `ρ_m`: medium `m`'s specialist's deterministic episode reward per step there, mean over its
+/// seeds (NaN without a specialist of `m`).
+fn specialist_rate(on: &Trained<'_>, m: MediumIx) -> f64 {
+    let exp = on.exp;
+    let Some(p) = exp.training_media().iter().position(|&t| t == m) else { return f64::NAN };
+    let kind = AgentKind::Specialist(exp.media()[m].name.clone());
+    let per_seed: Vec<f64> = on
+        .agents
+        .iter()
+        .filter(|(j, _)| j.kind == kind)
+        .filter_map(|(j, _)| {
+            let s = on.record(j)?.scores.get(p)?;
+            Some(s.iter().map(|&v| v as f64).sum::<f64>() / s.len().max(1) as f64)
+        })
+        .collect();
+    per_seed.iter().sum::<f64>() / per_seed.len() as f64 / exp.episode_steps() as f64
+}
+
+/// Every agent through every schedule of every cell (cell-major, schedule-minor), on the
+/// experiment's threads: each agent's drives are computed by one thread and put in its place,
+/// so the result does not depend on the thread count.
+fn drive_all(
+    on: &Trained<'_>,
+    exp: &Experiment,
+    plan: &BreakevenPlan,
+    schedules: &[Vec<Schedule>],
+) -> Result<Vec<Vec<Drive>>, ExperimentError> {
+    let threads = exp.threads().clamp(1, on.agents.len().max(1));
+    let started = std::time::Instant::now();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let total = on.agents.len();
+    let one = |agent: &crate::agent::Agent| -> Result<Vec<Drive>, ExperimentError> {
+        let mut out = vec![];
+        for cell in schedules {
+            for (r, s) in cell.iter().enumerate() {
+                let start = seeds::derive(exp.state_seed(), Stream::StudyStart(r as u64));
+                let mut d = Drive::default();
+                drive(agent, s.clone(), plan.steps, exp, start, |_, step| {
+                    if let Some(k) = plan.media.iter().position(|&m| m == step.medium) {
+                        d.displacement[k] += step.reward;
+                        d.steps[k] += 1;
+                    }
+                })?;
+                out.push(d);
+            }
+        }
+        let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        let elapsed = started.elapsed().as_secs_f64();
+        let eta_s = elapsed / n as f64 * (total - n) as f64;
+        tracing::info!(done = n, of = total, elapsed_s = elapsed.round(), eta_s = eta_s.round(), "break-even map");
+        Ok(out)
+    };
+    let mut results: Vec<Option<Result<Vec<Drive>, ExperimentError>>> = (0..total).map(|_| None).collect();
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads)
+            .map(|t| {
+                let one = &one;
+                // Each worker drives copies of its agents (an agent's models keep scratch space).
+                let mine: Vec<(usize, crate::agent::Agent)> =
+                    (t..total).step_by(threads).map(|i| (i, on.agents[i].1.clone())).collect();
+                scope.spawn(move || mine.into_iter().map(|(i, a)| (i, one(&a))).collect::<Vec<_>>())
+            })
+            .collect();
+        for h in handles {
+            for (i, r) in h.join().expect("a break-even worker panicked") {
+                results[i] = Some(r);
+            }
+        }
+    });
+    results.into_iter().map(|r| r.expect("every agent driven")).collect()
+}
+
+impl Findings for Vec<BreakevenRow> {
+    fn x(&self) -> &str {
+        "cell"
+    }
+
+    fn cells(&self) -> Vec<Cells> {
+        self.iter().map(BreakevenRow::cells).collect()
+    }
+
+    fn from_json(study: &Value) -> Result<Self, String> {
+        rows_of(study)?.iter().map(BreakevenRow::from_row).collect()
+    }
+
+    fn description(&self) -> &'static str {
+        "The break-even map: random two-medium schedules over a grid of the second medium's share and the mean segment length (steps), every trained agent driven frozen; per cell, the detecting agent against each other kind, paired over seeds (each seed's mean over the cell's schedules), for the displacement and for the per-medium efficiency (each medium's displacement over what its specialist earns there, averaged over the media)"
+    }
+
+    fn draw(&self, dir: &Path) -> Result<(), ExperimentError> {
+        draw_map(self, &dir.join("study.svg"))
+    }
+}
+
+/// The verdict's cell colour: detecting ahead (blue, its colour), behind (red), tie (grey).
+fn verdict_colour(v: Verdict) -> RGBColor {
+    match v {
+        Verdict::Ahead => RGBColor(150, 185, 240),
+        Verdict::Behind => RGBColor(240, 160, 150),
+        Verdict::Tie | Verdict::Undetermined => RGBColor(228, 228, 228),
+    }
+}
+
+/// Heat maps: one column per other kind, a row for displacement and one for efficiency; each
+/// cell coloured by the verdict and labelled with the mean difference.
+fn draw_map(rows: &[BreakevenRow], path: &Path) -> Result<(), ExperimentError> {
+    let mut against: Vec<&str> = vec![];
+    for r in rows {
+        if !against.contains(&r.against.as_str()) {
+            against.push(&r.against);
+        }
+    }
+    let mut shares: Vec<f64> = rows.iter().map(|r| r.share).collect();
+    shares.sort_by(f64::total_cmp);
+    shares.dedup();
+    let mut lengths: Vec<u64> = rows.iter().map(|r| r.segment_steps).collect();
+    lengths.sort_unstable();
+    lengths.dedup();
+    let (w, h) = (60 + 250 * against.len() as u32, 640);
+    svg(path, (w, h), |root| {
+        let e = |e: &dyn std::fmt::Display| e.to_string();
+        let (top, body) = root.split_vertically(70);
+        top.draw(&Text::new(
+            "Study — where detection pays: detecting agent − each kind, paired over seeds",
+            (20, 12),
+            ("sans-serif", 20).into_font(),
+        ))
+        .map_err(|x| e(&x))?;
+        top.draw(&Text::new(
+            "blue: detecting ahead (95 % interval above 0) · grey: tie · red: behind; numbers: mean difference",
+            (20, 42),
+            ("sans-serif", 14).into_font().color(&RGBColor(80, 80, 80)),
+        ))
+        .map_err(|x| e(&x))?;
+        let panels = body.split_evenly((2, against.len()));
+        for (i, panel) in panels.iter().enumerate() {
+            let (measure, k) = (i / against.len(), i % against.len());
+            let name = against[k];
+            let words = AgentKind::from_name(name).map_or(name.to_string(), |k| k.legend());
+            let title =
+                if measure == 0 { format!("vs {words}: displacement") } else { format!("vs {words}: efficiency") };
+            let mut chart = ChartBuilder::on(panel)
+                .caption(title, ("sans-serif", 13))
+                .margin(6)
+                .x_label_area_size(34)
+                .y_label_area_size(if k == 0 { 44 } else { 8 })
+                .build_cartesian_2d(0.0..lengths.len() as f64, 0.0..shares.len() as f64)
+                .map_err(|x| e(&x))?;
+            let ls = lengths.clone();
+            let ss = shares.clone();
+            chart
+                .configure_mesh()
+                .disable_mesh()
+                .x_labels(lengths.len() * 2 + 1)
+                .y_labels(shares.len() * 2 + 1)
+                .x_label_formatter(&|x| {
+                    let i = (x - 0.5).round();
+                    if (x - 0.5 - i).abs() < 1e-6 && i >= 0.0 {
+                        ls.get(i as usize).map_or(String::new(), |l| l.to_string())
+                    } else {
+                        String::new()
+                    }
+                })
+                .y_label_formatter(&|y| {
+                    let i = (y - 0.5).round();
+                    if k == 0 && (y - 0.5 - i).abs() < 1e-6 && i >= 0.0 {
+                        ss.get(i as usize).map_or(String::new(), |p| format!("{p}"))
+                    } else {
+                        String::new()
+                    }
+                })
+                .x_desc("mean segment length (steps)")
+                .y_desc(if k == 0 { "friction share" } else { "" })
+                .draw()
+                .map_err(|x| e(&x))?;
+            for r in rows.iter().filter(|r| r.against == name) {
+                let (Some(x), Some(y)) =
+                    (lengths.iter().position(|&l| l == r.segment_steps), shares.iter().position(|&p| p == r.share))
+                else {
+                    continue;
+                };
+                let d = if measure == 0 { r.displacement } else { r.efficiency };
+                let (x, y) = (x as f64, y as f64);
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(x + 0.03, y + 0.03), (x + 0.97, y + 0.97)],
+                        verdict_colour(d.verdict).filled(),
+                    )))
+                    .map_err(|x| e(&x))?;
+                let label = if measure == 0 { format!("{:+.1}", d.mean) } else { format!("{:+.2}", d.mean) };
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        label,
+                        (x + 0.14, y + 0.62),
+                        ("sans-serif", 11).into_font(),
+                    )))
+                    .map_err(|x| e(&x))?;
+            }
+        }
+        Ok(())
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A drive's efficiency is each medium's displacement over its steps at the specialist's
+    /// rate, averaged over the media it met; a medium never met does not count.
+    #[test]
+    fn efficiency_weighs_each_medium_by_its_specialist() {
+        let d = Drive { displacement: [1.0, 30.0], steps: [100, 1000] };
+        approx::assert_relative_eq!(d.efficiency([0.01, 0.03]), 1.0);
+        approx::assert_relative_eq!(d.efficiency([0.02, 0.03]), 0.75);
+        let only = Drive { displacement: [0.0, 15.0], steps: [0, 1000] };
+        approx::assert_relative_eq!(only.efficiency([0.01, 0.03]), 0.5);
+    }
+
+    /// Across many schedules the share of the second medium is the cell's and the mean
+    /// segment length is `ℓ`.
+    #[test]
+    fn schedules_have_the_cells_share_and_segment_length() {
+        for (p, l) in [(0.1, 30), (0.5, 100), (0.9, 10)] {
+            let (mut second, mut total, mut segments) = (0u64, 0u64, 0u64);
+            for r in 0..200 {
+                let Schedule::Segments { segments: s } = map_schedule([0, 1], p, l, 5000, 7, r) else { unreachable!() };
+                segments += s.len() as u64;
+                total += s.iter().map(|x| x.1).sum::<u64>();
+                second += s.iter().filter(|x| x.0 == 1).map(|x| x.1).sum::<u64>();
+            }
+            let share = second as f64 / total as f64;
+            assert!((share - p).abs() < 0.02, "share {share} for {p}");
+            let mean = total as f64 / segments as f64;
+            assert!((mean / l as f64 - 1.0).abs() < 0.1, "mean segment {mean} for {l}");
+        }
+    }
+
+    /// A row reads back as written.
+    #[test]
+    fn a_row_reads_back() {
+        let d = Difference { mean: 1.5, ci95: Some((0.5, 2.5)), verdict: Verdict::Ahead };
+        let row = BreakevenRow {
+            share: 0.25,
+            segment_steps: 100,
+            realised_share: 0.26,
+            against: "history".into(),
+            seeds: 10,
+            cd_displacement: 10.0,
+            other_displacement: 8.5,
+            displacement: d,
+            cd_efficiency: 0.9,
+            other_efficiency: 0.8,
+            efficiency: Difference { ci95: None, verdict: Verdict::Undetermined, ..d },
+        };
+        let obj = Value::Object(row.cells().into_iter().collect());
+        assert_eq!(BreakevenRow::from_row(&obj).unwrap(), row);
+    }
+}
