@@ -98,8 +98,8 @@ pub fn write(dir: &Path, s: &Summary, exp: &Experiment, timing: Option<&Timing>)
         study.report(&mut r);
     }
     let _ = writeln!(r, "\n## Figures\n");
-    let mut figures =
-        vec![("fig3a".to_string(), "Fig 3a — training curves (moving mean, range over seeds shaded)".to_string())];
+    let caption = "Fig 3a — training curves (moving mean; seeds' range shaded, or each seed where they split)";
+    let mut figures = vec![("fig3a".to_string(), caption.to_string())];
     for (p, &m) in exp.training_media().iter().enumerate() {
         let f = gait_file(p);
         let cap = format!("Fig 3{} — gait of the detecting agent, {}", &f[4..], exp.media()[m].description);
