@@ -60,7 +60,13 @@ impl Memory {
 
     /// An empty window like `m` (same steps and scaling) for `rows` robots.
     pub fn new_like(m: &Memory, rows: usize) -> Self {
-        Self { history: History::new(rows, m.history.steps(), m.history.width()), ..m.clone() }
+        Self {
+            history: History::new(rows, m.history.steps(), m.history.width()),
+            arms: m.arms,
+            rate_scale: m.rate_scale,
+            reward_scale: m.reward_scale,
+            feature: m.feature.clone(),
+        }
     }
 
     /// The policy's input length: the arm lengths and the window.

@@ -218,6 +218,13 @@ impl Study for BreakevenPlan {
         };
         let cd = of_kind(&AgentKind::ContextDetecting);
         let n = self.schedules as usize;
+        // Every agent meets the same schedules: any one's step counts give each cell's share.
+        let realised: Vec<f64> = (0..cells.len())
+            .map(|c| {
+                let second = drives.first().map_or(0, |d| d[c * n..(c + 1) * n].iter().map(|x| x.steps[1]).sum());
+                second as f64 / (n as f64 * self.steps as f64)
+            })
+            .collect();
         let mut rows = vec![];
         for other in kinds.iter().filter(|k| **k != AgentKind::ContextDetecting) {
             let theirs = of_kind(other);
@@ -233,15 +240,10 @@ impl Study for BreakevenPlan {
                 let (a_d, b_d) = measure(&Drive::total);
                 let (a_e, b_e) = measure(&|d: &Drive| d.efficiency(rate));
                 let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
-                let realised = schedules[c]
-                    .iter()
-                    .map(|s| (0..self.steps).filter(|&t| s.medium_at(0, t) == self.media[1]).count() as f64)
-                    .sum::<f64>()
-                    / (n as f64 * self.steps as f64);
                 rows.push(BreakevenRow {
                     share,
                     segment_steps,
-                    realised_share: realised,
+                    realised_share: realised[c],
                     against: other.name(),
                     seeds: pairs.len(),
                     cd_displacement: mean(&a_d),
