@@ -335,6 +335,34 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
         &self.learners[k]
     }
 
+    /// Drop every context's rollout in progress (the transitions not yet used by an update):
+    /// learning goes on from empty rollouts, as it does in an agent restored by
+    /// [`ContextualPpo::from_parts`]. A new phase — a deployment after training — starts so, and
+    /// then an agent deployed as training left it and the same agent saved and restored learn
+    /// the same.
+    ///
+    /// ```
+    /// use context_detect::FixedGaussian;
+    /// use context_ppo::{ContextualPpo, SwitchingParams, Transition};
+    /// use microbot_rl::PpoParams;
+    /// let ppo = PpoParams { minibatch_size: 2, ..PpoParams::default() }.check().unwrap();
+    /// let switching = SwitchingParams { update_every: 4, ..SwitchingParams::default() }.check().unwrap();
+    /// let mut agent: ContextualPpo<FixedGaussian> = ContextualPpo::announced(ppo, 1, 1, 1, switching, 7).unwrap();
+    /// let (obs, next) = ([0.5f32], [0.6f32]);
+    /// let acted = agent.act(&obs, false);
+    /// let tr = Transition { acted: &acted, obs: &obs, next_obs: &next, reward: 1.0, terminated: false, truncated: false, reset_obs: &next };
+    /// agent.observe(tr, &[], &[], true).unwrap();
+    /// assert_eq!(agent.rollout(0).len(), 1);
+    /// agent.clear_rollouts();
+    /// assert_eq!(agent.rollout(0).len(), 0);
+    /// ```
+    pub fn clear_rollouts(&mut self) {
+        for (buffer, steps) in self.buffers.iter_mut().zip(&mut self.buffer_steps) {
+            buffer.clear();
+            steps.clear();
+        }
+    }
+
     /// The rollout context `k` is filling.
     pub fn rollout(&self, k: usize) -> &RolloutBuffer {
         &self.buffers[k]

@@ -26,9 +26,10 @@ pub struct Args {
     /// the same bits either way.
     #[arg(long, value_enum, default_value_t = WorkerChoice::Processes)]
     workers: WorkerChoice,
-    /// Take the finished jobs of another run folder whose configuration matches this one in
-    /// everything but the study (job files and saved agents are copied into OUT/jobs): a study on
-    /// the agents of a run, e.g. the paper's, without training them again.
+    /// Take over the finished jobs of another run folder, e.g. the paper's, without training
+    /// them again: a job of the same configuration but for the study is copied (its job file and
+    /// saved agent), a job whose training was the same (other media, tests or evaluation) has its
+    /// saved agent evaluated here in this configuration's media and tests.
     #[arg(long, value_name = "DIR")]
     agents_from: Option<PathBuf>,
 }
@@ -59,14 +60,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             args: vec!["job".into()],
         },
     };
-    if let Some(from) = &agents_from {
-        if !from.join("jobs").is_dir() {
-            anyhow::bail!("--agents-from {}: not a run folder (no jobs/ in it)", from.display());
-        }
-        let adopted = reproduce::adopt_jobs(&exp, from, &out)?;
-        eprintln!("{} finished jobs taken from {}", adopted.len(), from.display());
+    if let Some(from) = &agents_from
+        && !from.join("jobs").is_dir()
+    {
+        anyhow::bail!("--agents-from {}: not a run folder (no jobs/ in it)", from.display());
     }
-    let timing = reproduce::reproduce_with(&exp, &out, shard, &workers)?;
+    let timing = reproduce::reproduce_with(&exp, &out, shard, &workers, agents_from.as_deref())?;
+    if let Some(a) = &timing.adopted {
+        eprintln!(
+            "from {}: {} jobs copied, {} trained agents evaluated here in {:.1} s",
+            a.from, a.copied, a.evaluated, a.seconds
+        );
+    }
     let what = if shard.is_some() { "shard finished; assemble with `microbot merge`" } else { "done" };
     eprintln!(
         "{what}: {} jobs ({} resumed) in {:.1} s on {} threads; outputs in {}",

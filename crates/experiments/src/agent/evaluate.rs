@@ -109,6 +109,10 @@ pub fn trace_with(
         .iter()
         .any(|&m| matches!(exp.media()[m].medium, microbot_physics::Medium::Interface { .. }));
     let mut agent = agent.clone();
+    // As training left it: an oracle keeps, in a medium it never trained in, the learner of the
+    // last medium it was told — `last_medium` for an agent loaded from its files, which were
+    // told nothing. (Not learning, the announcement stores nothing.)
+    agent.tell(last_medium, &vec![0.0; exp.arms()], false)?;
     let known = agent.n_contexts();
     deploy(&mut agent, test.schedule.clone(), test.steps, exp, test_start(exp), test.learning, |step, d| {
         each(step, &d);
@@ -208,7 +212,9 @@ pub fn drive(
 ///   because PPO is on-policy: its update weighs each stored action by its probability under the
 ///   policy that took it, and the mean action is not a sample of that policy. A context that
 ///   does not learn acts with its mean, as in a frozen test. The episodes of a deployment never
-///   end: a rollout is closed with the value of the state it stopped at.
+///   end: a rollout is closed with the value of the state it stopped at. A deployment starts
+///   with empty rollouts (what training left in progress is dropped), so that an agent deployed
+///   as training left it and the same agent saved and loaded ([`Agent::load`]) learn the same.
 ///
 /// ```
 /// use experiments::agent::{Agent, deploy, test_start};
@@ -243,6 +249,7 @@ pub fn deploy(
     let mut out = StepBatch::new(1, arms);
     let mut x = 0.0f64;
     agent.forget_past();
+    agent.clear_rollouts();
     let known = agent.n_contexts();
     let detects = agent.detector().is_some();
     let learns = |agent: &Agent| match learning {

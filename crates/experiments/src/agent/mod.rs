@@ -34,7 +34,7 @@ use microbot_rl::{Acted, Ppo};
 pub use context_ppo::{StepOutcome, Transition};
 pub use evaluate::{Driven, deploy, drive, gait, score, test_start, trace, trace_with};
 pub use memory::Memory;
-pub use train::{train, train_and_evaluate};
+pub use train::{evaluate_trained, train, train_and_evaluate};
 
 use crate::ExperimentError;
 use crate::config::Experiment;
@@ -171,6 +171,12 @@ impl Agent {
         if let Some(m) = &mut self.memory {
             m.clear_all();
         }
+    }
+
+    /// Drop the learners' rollouts in progress (a deployment starts so:
+    /// [`ContextualPpo::clear_rollouts`]).
+    pub fn clear_rollouts(&mut self) {
+        self.inner.clear_rollouts();
     }
 
     /// The agent's kind.

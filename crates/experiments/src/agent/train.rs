@@ -100,18 +100,32 @@ pub fn train_and_evaluate(
 ) -> Result<(Agent, JobResult), ExperimentError> {
     let exp = &job.experiment(exp)?;
     let (agent, training) = train(&job, exp, progress)?;
+    let result = evaluate_trained(&job, &agent, training, exp)?;
+    Ok((agent, result))
+}
+
+/// The rest of a job once its agent is trained: score and record the gait of each training
+/// medium's policy, and run the test schedules. `exp` is the job's experiment
+/// ([`Job::experiment`]); the agent may have been trained in another run whose training was the
+/// same ([`Job::training_key`]), with `training` its record there.
+pub fn evaluate_trained(
+    job: &Job,
+    agent: &Agent,
+    training: TrainingRecord,
+    exp: &Experiment,
+) -> Result<JobResult, ExperimentError> {
     let mut scores = vec![];
     let mut gaits = vec![];
     for &m in exp.training_media() {
         let ctx = training.context_for(m);
-        scores.push(score(&agent, ctx, m, exp)?);
-        gaits.push(gait(&agent, ctx, m, exp)?);
+        scores.push(score(agent, ctx, m, exp)?);
+        gaits.push(gait(agent, ctx, m, exp)?);
     }
     let last = training.last_medium().unwrap_or(exp.cycle()[0]);
     let tests = exp
         .tests()
         .iter()
-        .map(|t| Ok((t.name.clone(), trace(&agent, last, t, exp)?)))
+        .map(|t| Ok((t.name.clone(), trace(agent, last, t, exp)?)))
         .collect::<Result<_, ExperimentError>>()?;
     let result = JobResult {
         kind: job.kind.clone(),
@@ -123,7 +137,7 @@ pub fn train_and_evaluate(
         tests,
         model: job.model,
     };
-    Ok((agent, result))
+    Ok(result)
 }
 
 #[cfg(test)]

@@ -92,6 +92,27 @@ impl Experiment {
                 job_key(&c) == ours
             })
     }
+    /// What the training of an agent whose media are `0..=last` reads of the configuration, as
+    /// TOML: the robot, the training schedule, PPO, the detection and the media up to `last` —
+    /// not the run's bookkeeping (`run.threads`, `label`, `smoke`, `seeds`), the evaluation
+    /// section, the study, the partial-model ablations and their seeds, which kinds exist
+    /// (`training.specialists`, `training.fresh_oracle`), or the media after `last`. The job
+    /// and its seed complete it ([`crate::jobs::Job::training_key`]).
+    pub(crate) fn training_key(&self, last: MediumIx) -> String {
+        let mut c = self.written.clone();
+        c.run.threads = 0;
+        c.run.label = String::new();
+        c.run.smoke = false;
+        c.run.seeds = 1;
+        c.study = None;
+        c.evaluation = Default::default();
+        c.detection.ablation.clear();
+        c.detection.ablation_seeds = 0;
+        c.training.specialists.clear();
+        c.training.fresh_oracle = false;
+        c.media.truncate(last + 1);
+        c.to_toml()
+    }
     /// The same experiment with its configuration changed by `change`, checked again.
     fn variant(&self, change: impl FnOnce(&mut ExperimentConfig)) -> Result<Experiment, ExperimentError> {
         let mut cfg = self.written.clone();

@@ -73,9 +73,9 @@ impl TryFrom<String> for AgentKind {
 impl AgentKind {
     /// Every kind of an experiment, in report order: the detecting agent, the specialist of each
     /// training medium, then — when the training cycle has two or more media — `single` and
-    /// `oracle`, then the specialists of `training.specialists` (media outside the cycle). (A
-    /// kind's seeds derive from its place here: each addition comes last so that it changed no
-    /// other kind's seeds.)
+    /// `oracle`, then the specialists of `training.specialists` (media outside the cycle), then
+    /// `history` and `oracle_fresh`. (A kind's seeds derive from its fixed slot,
+    /// [`AgentKind::seed_slot`], not from its place here.)
     pub fn all(exp: &Experiment) -> Vec<AgentKind> {
         let cycles = exp.training_media().len() >= 2;
         let baselines = if cycles { vec![AgentKind::Single, AgentKind::Oracle] } else { vec![] };
@@ -98,6 +98,42 @@ impl AgentKind {
         match self {
             AgentKind::OracleFresh => AgentKind::Oracle,
             k => k.clone(),
+        }
+    }
+
+    /// The slot whose seed stream the kind takes ([`Job::seed`](crate::jobs::Job::seed)): the
+    /// detecting agent 0, the specialists of the `n` training media `1..=n`, `single` `n + 1`,
+    /// the oracle (and `oracle_fresh`, paired with it) `n + 2`, `history` `n + 3`, and the
+    /// specialists of `training.specialists` `n + 4` on. The slots are fixed, whichever other
+    /// kinds a configuration has, so that a study that adds a specialist still trains — and can
+    /// take over — the paper's agents. (They are the kinds' places in the paper's
+    /// [`AgentKind::all`], where no specialist comes from `training.specialists`.)
+    ///
+    /// ```
+    /// use experiments::config::ExperimentConfig;
+    /// use experiments::jobs::AgentKind;
+    /// let paper = ExperimentConfig::default().check().unwrap();
+    /// let slots: Vec<u64> = AgentKind::all(&paper).iter().map(|k| k.seed_slot(&paper)).collect();
+    /// assert_eq!(slots, [0, 1, 2, 3, 4, 5, 4]); // cd, 2 specialists, single, oracle, history, oracle_fresh
+    /// ```
+    pub fn seed_slot(&self, exp: &Experiment) -> u64 {
+        let n = exp.training_media().len() as u64;
+        let medium = |name: &str| exp.media().iter().position(|m| m.name == name);
+        match self.seed_kind() {
+            AgentKind::ContextDetecting => 0,
+            AgentKind::Specialist(name) => {
+                let m = medium(&name);
+                let trained = exp.training_media().iter().position(|&t| Some(t) == m);
+                let other = exp.other_specialists().iter().position(|&t| Some(t) == m);
+                match (trained, other) {
+                    (Some(i), _) => 1 + i as u64,
+                    (None, Some(j)) => n + 4 + j as u64,
+                    (None, None) => 0,
+                }
+            }
+            AgentKind::Single => n + 1,
+            AgentKind::Oracle | AgentKind::OracleFresh => n + 2,
+            AgentKind::History => n + 3,
         }
     }
 

@@ -13,7 +13,9 @@ pub mod records;
 use serde::{Deserialize, Serialize};
 
 pub use kind::AgentKind;
-pub use records::{Detection, DetectionLog, DetectorCost, Gait, JobResult, Opened, Timing, Trace, TrainingRecord};
+pub use records::{
+    AdoptedTiming, Detection, DetectionLog, DetectorCost, Gait, JobResult, Opened, Timing, Trace, TrainingRecord,
+};
 
 use crate::ExperimentError;
 use crate::config::Experiment;
@@ -80,12 +82,43 @@ impl Job {
     }
 
     /// The job's root seed (an ablation job shares it with the main job of its seed index:
-    /// the comparison is paired). The kind enters by its place in [`AgentKind::all`] (its
-    /// [`AgentKind::seed_kind`]'s: `oracle_fresh` is paired with `oracle` so).
+    /// the comparison is paired). The kind enters by its fixed slot, [`AgentKind::seed_slot`]
+    /// (`oracle_fresh` shares the oracle's, to be paired with it).
     pub fn seed(&self, exp: &Experiment) -> u64 {
-        let seed_kind = self.kind.seed_kind();
-        let kind = AgentKind::all(exp).iter().position(|k| *k == seed_kind).unwrap_or(0) as u64;
+        let kind = self.kind.seed_slot(exp);
         seeds::derive(seeds::derive(exp.base_seed(), Stream::Kind(kind)), Stream::SeedIndex(self.seed_index as u64))
+    }
+
+    /// What the job's training depends on, as text: the configuration the training reads
+    /// (`Experiment::training_key`: no evaluation, no study, no medium after the last one it
+    /// trains in), the job's name and its root seed. Two runs whose keys for a job are equal
+    /// train that job's agent to the same bits, so one run can take over the other's agent and
+    /// evaluate it in its own media and tests ([`crate::reproduce::adopt_jobs`]).
+    ///
+    /// ```
+    /// use experiments::config::ExperimentConfig;
+    /// use experiments::jobs::{AgentKind, Job};
+    /// let paper = ExperimentConfig::default();
+    /// let mut study = paper.clone();
+    /// study.evaluation.tests.truncate(1); // other tests: the same training
+    /// let (paper, study) = (paper.check().unwrap(), study.check().unwrap());
+    /// let cd = Job::main(AgentKind::ContextDetecting, 3);
+    /// assert_eq!(cd.training_key(&paper).unwrap(), cd.training_key(&study).unwrap());
+    /// let mut longer = ExperimentConfig::default();
+    /// longer.training.episodes += 1;
+    /// assert_ne!(cd.training_key(&paper).unwrap(), cd.training_key(&longer.check().unwrap()).unwrap());
+    /// ```
+    pub fn training_key(&self, exp: &Experiment) -> Result<String, ExperimentError> {
+        let exp = self.experiment(exp)?;
+        let last = self.kind.training_schedule(&exp)?.media().into_iter().max().unwrap_or(0);
+        Ok(format!(
+            "{}
+# job {}, root seed {}
+",
+            exp.training_key(last),
+            self.name(),
+            self.seed(&exp)
+        ))
     }
     /// Every job of the experiment, in output order (kinds, then seeds; then the ablations, with
     /// `detection.ablation_seeds` seeds each).

@@ -215,6 +215,63 @@ pub struct Timing {
     /// (`None` without a study, and in runs made before it was recorded).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub study_seconds: Option<f64>,
+    /// The jobs taken over from another run folder (`--agents-from`), if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub adopted: Option<AdoptedTiming>,
+}
+
+/// What a run took from another run folder ([`crate::reproduce::adopt_jobs`]).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct AdoptedTiming {
+    /// The folder the jobs came from, as given.
+    pub from: String,
+    /// Jobs copied whole (the same configuration).
+    pub copied: usize,
+    /// Jobs whose trained agents were evaluated in this run's media and tests.
+    pub evaluated: usize,
+    /// Seconds spent evaluating them.
+    pub seconds: f64,
+}
+
+impl Timing {
+    /// REPORT.md's lines on the run's time: the jobs, the agents taken from another run, the
+    /// study.
+    ///
+    /// ```
+    /// use experiments::jobs::Timing;
+    /// let t = Timing { total_seconds: 90.0, threads: 2, jobs: vec![("cd-s0".into(), 60.0)], ..Timing::default() };
+    /// assert!(t.paragraphs().starts_with("**Wall time**: 1.5 min for everything with 2 jobs at a time (1 jobs, 60 s per job"));
+    /// ```
+    pub fn paragraphs(&self) -> String {
+        let per_job: f64 = self.jobs.iter().map(|j| j.1).sum::<f64>() / self.jobs.len().max(1) as f64;
+        let resumed = if self.resumed.is_empty() {
+            String::new()
+        } else {
+            format!("; {} jobs loaded from an earlier run", self.resumed.len())
+        };
+        let mut out = format!(
+            "**Wall time**: {:.1} min for everything with {} jobs at a time ({} jobs, {:.0} s per job on average{resumed}).\n",
+            self.total_seconds / 60.0,
+            self.threads,
+            self.jobs.len(),
+            per_job,
+        );
+        if let Some(a) = &self.adopted {
+            out += &format!(
+                "\n**Agents**: taken from `{}`, trained there: {} jobs copied whole, {} evaluated here in this \
+                 configuration's media and tests ({:.1} min of the wall time); the per-job seconds are the training's.\n",
+                a.from,
+                a.copied,
+                a.evaluated,
+                a.seconds / 60.0
+            );
+        }
+        if let Some(study) = self.study_seconds {
+            out +=
+                &format!("\n**Study time**: {:.1} min, after the jobs, on {} threads.\n", study / 60.0, self.threads);
+        }
+        out
+    }
 }
 
 #[cfg(test)]

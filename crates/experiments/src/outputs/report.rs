@@ -65,23 +65,7 @@ pub fn write(dir: &Path, s: &Summary, exp: &Experiment, timing: Option<&Timing>)
         exp.switch_every_episodes()
     );
     if let Some(t) = timing {
-        let per_job: f64 = t.jobs.iter().map(|j| j.1).sum::<f64>() / t.jobs.len().max(1) as f64;
-        let _ = writeln!(
-            r,
-            "**Wall time**: {:.1} min for everything with {} jobs at a time ({} jobs, {:.0} s per job on average{}).\n",
-            t.total_seconds / 60.0,
-            t.threads,
-            t.jobs.len(),
-            per_job,
-            if t.resumed.is_empty() {
-                String::new()
-            } else {
-                format!("; {} jobs loaded from an earlier run", t.resumed.len())
-            }
-        );
-        if let Some(study) = t.study_seconds {
-            let _ = writeln!(r, "**Study time**: {:.1} min, after the jobs, on {} threads.\n", study / 60.0, t.threads);
-        }
+        let _ = writeln!(r, "{}", t.paragraphs());
     }
     if paper_shaped(exp) {
         write_paper_numbers(&mut r, s, exp);

@@ -36,7 +36,7 @@ use std::time::Instant;
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
-pub use cache::adopt_jobs;
+pub use cache::{Adopted, adopt_jobs};
 pub use shard::{Shard, merge};
 
 use crate::ExperimentError;
@@ -230,18 +230,31 @@ pub fn assemble(exp: &Experiment, dir: &Path, results: &[JobResult], timing: &Ti
 /// The whole reproduction: every job, then the outputs. With a shard, only that shard's jobs
 /// (assemble them with [`merge`]).
 pub fn reproduce(exp: &Experiment, dir: &Path, shard: Option<Shard>) -> Result<Timing, ExperimentError> {
-    reproduce_with(exp, dir, shard, &Workers::Threads)
+    reproduce_with(exp, dir, shard, &Workers::Threads, None)
 }
 
-/// [`reproduce`] with the jobs on the given [`Workers`].
+/// [`reproduce`] with the jobs on the given [`Workers`], first taking over what the run folder
+/// `agents_from` holds of them ([`adopt_jobs`]: jobs copied whole, trained agents evaluated
+/// here); the timing and REPORT.md say what was taken.
 pub fn reproduce_with(
     exp: &Experiment,
     dir: &Path,
     shard: Option<Shard>,
     workers: &Workers,
+    agents_from: Option<&Path>,
 ) -> Result<Timing, ExperimentError> {
+    let adopted = agents_from.map(|from| adopt_jobs(exp, from, dir).map(|a| (from, a))).transpose()?;
     let _lock = lock_folder(dir)?;
-    let (results, timing) = execute_locked(exp, dir, &shard::jobs(exp, shard), workers)?;
+    let (results, mut timing) = execute_locked(exp, dir, &shard::jobs(exp, shard), workers)?;
+    if let Some((from, a)) = adopted {
+        timing.total_seconds += a.seconds;
+        timing.adopted = Some(crate::jobs::AdoptedTiming {
+            from: from.display().to_string(),
+            copied: a.copied.len(),
+            evaluated: a.evaluated.len(),
+            seconds: a.seconds,
+        });
+    }
     if shard.is_none() {
         assemble(exp, dir, &results, &timing)?;
     } else {
