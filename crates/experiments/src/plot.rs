@@ -139,9 +139,9 @@ pub const HISTORY_COLOUR: RGBColor = RGBColor(30, 30, 30);
 /// The colour of `oracle_fresh` (the oracle with learners started apart): pink.
 pub const ORACLE_FRESH_COLOUR: RGBColor = RGBColor(210, 110, 190);
 /// Colours of the specialists, in training-medium order (the paper's green fluid and red friction
-/// specialists first).
+/// specialists first, then olive and teal: no brown, which would read as the substrate's sand).
 pub const SPECIALIST_COLOURS: [RGBColor; 4] =
-    [RGBColor(40, 150, 60), RGBColor(210, 50, 40), RGBColor(140, 90, 40), RGBColor(0, 150, 150)];
+    [RGBColor(40, 150, 60), RGBColor(210, 50, 40), RGBColor(110, 130, 30), RGBColor(0, 150, 150)];
 
 /// The colour of the agent kind named `kind` (`cd`, `single`, `oracle`, `<medium>_specialist`)
 /// given the training media in order: one colour per kind in every figure.
@@ -167,14 +167,42 @@ pub fn kind_colour(kind: &str, training_media: &[&str]) -> RGBColor {
     }
 }
 
-/// Shades of the media behind a trace, by medium index (the first medium unshaded): greys and
-/// sands that no agent's colour resembles, with the word the caption uses.
-pub const MEDIUM_SHADES: [(RGBColor, &str); 4] = [
-    (RGBColor(222, 222, 222), "grey"),
-    (RGBColor(240, 228, 196), "sand"),
-    (RGBColor(214, 214, 200), "stone"),
-    (RGBColor(236, 236, 236), "pale grey"),
-];
+/// The colour of a medium, by its physics, in every figure and every movie: pale fills no
+/// agent's colour resembles, with the word a caption uses — the fluid pale slate, the dry
+/// substrate sand, the lubricated substrate (fluid and substrate at once) stone, an interface
+/// grey. A sphere in the movies takes the darker tone of its contact's family ([`contact_tone`]).
+///
+/// ```
+/// use experiments::plot::{hex, medium_shade};
+/// use microbot_physics::Medium;
+/// assert_eq!(medium_shade(&Medium::Viscous).1, "pale slate");
+/// assert_eq!(hex(medium_shade(&Medium::Viscous).0), "#e2e8f0");
+/// ```
+pub fn medium_shade(m: &microbot_physics::Medium) -> (RGBColor, &'static str) {
+    use microbot_physics::Medium;
+    match m {
+        Medium::Viscous => (RGBColor(226, 232, 240), "pale slate"),
+        Medium::Friction { .. } => (RGBColor(240, 228, 196), "sand"),
+        Medium::Mixed { .. } => (RGBColor(214, 214, 200), "stone"),
+        Medium::Interface { .. } => (RGBColor(222, 222, 222), "grey"),
+    }
+}
+
+/// The darker tone of a sphere's contact in the movies, of the same family as its medium's
+/// shade ([`medium_shade`]): slate in the fluid, dark sand on the substrate, stone for both.
+pub fn contact_tone(c: microbot_physics::Contact) -> RGBColor {
+    use microbot_physics::Contact;
+    match c {
+        Contact::Fluid => RGBColor(71, 85, 105),
+        Contact::Substrate => RGBColor(161, 98, 7),
+        Contact::Both => RGBColor(120, 113, 108),
+    }
+}
+
+/// `#rrggbb` of a colour (what the movies' SVG writes).
+pub fn hex(c: RGBColor) -> String {
+    format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
+}
 
 /// What a legend entry shows.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -12,8 +12,12 @@ pub struct Args {
     out: PathBuf,
     /// Write REPORT.md only, from summary.json, config.toml and timing.json (for a folder without
     /// the figures' CSV files, such as the committed ones in docs/results).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "movies")]
     report_only: bool,
+    /// Also film the supplementary movies again from the saved agent `jobs/cd-s0` (they are made
+    /// from the agent, not from the CSV/JSON: after a change of how movies are drawn).
+    #[arg(long)]
+    movies: bool,
 }
 
 /// `microbot figures`: a folder without a run's configuration is refused before anything (the
@@ -29,6 +33,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         return Ok(());
     }
     experiments::outputs::render_folder(&out)?;
+    if args.movies {
+        let exp = ExperimentConfig::from_run_folder(&out)?.check()?;
+        experiments::movie::write_movies(&exp, &out)?;
+        eprintln!("movies filmed again from jobs/cd-s0 in {}", out.display());
+    }
     eprintln!("figures and REPORT.md redrawn in {}", out.display());
     Ok(())
 }

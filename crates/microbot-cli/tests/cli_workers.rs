@@ -39,6 +39,11 @@ fn worker_processes_and_threads_write_the_same_bytes() {
         assert!(std::fs::read(p.join(f)).unwrap() == std::fs::read(t.join(f)).unwrap(), "{f} differs");
     }
     assert!(p.join("jobs/oracle-s0/ctx1.json").is_file(), "the worker saved the agent");
+    // `figures --movies` films the movies again from the saved agent: the same bytes.
+    std::fs::remove_file(p.join("movie3.svg")).unwrap();
+    let (code, _, err) = microbot(&["figures", "--out", p.to_str().unwrap(), "--movies"], "");
+    assert_eq!(code, 0, "{err}");
+    assert!(std::fs::read(p.join("movie3.svg")).unwrap() == std::fs::read(t.join("movie3.svg")).unwrap());
 
     // The baselines a worker saved replay and film like any agent: the oracle is told each
     // test segment's medium, so its context follows the schedule with zero delay.

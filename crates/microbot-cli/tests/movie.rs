@@ -138,7 +138,12 @@ fn the_svg_animates_the_frames() {
         .filter(|n| n.attribute("class") == Some("sphere"))
         .map(|n| n.attribute("fill").unwrap())
         .collect();
-    assert_eq!(fills, ["#2563eb", "#b45309", "#7c3aed", "#2563eb"]);
+    // Slate in the fluid, dark sand on the substrate, stone for both: the darker tones of the
+    // media's colours in the figures.
+    let tone = |c| experiments::plot::hex(experiments::plot::contact_tone(c));
+    let expected = [tone(Contact::Fluid), tone(Contact::Substrate), tone(Contact::Both), tone(Contact::Fluid)];
+    assert_eq!(fills, expected);
+    assert_eq!(fills, ["#475569", "#a16207", "#78716c", "#475569"]);
     assert!(svg.contains("mixed (f,s,b,f)"));
 }
 

@@ -16,14 +16,16 @@ fn px(v: f64) -> String {
     if s == "-0" { "0".into() } else { s.to_string() }
 }
 
-/// Colour of a sphere by contact.
-fn contact_colour(c: Contact) -> &'static str {
-    match c {
-        Contact::Fluid => "#2563eb",
-        Contact::Substrate => "#b45309",
-        Contact::Both => "#7c3aed",
-    }
+/// Colour of a sphere by contact (the darker tone of its medium's colour in the figures).
+fn contact_colour(c: Contact) -> String {
+    crate::plot::hex(crate::plot::contact_tone(c))
 }
+
+/// The fluid's and the substrate's colours and the substrate's darker tone
+/// ([`crate::plot::medium_shade`], [`crate::plot::contact_tone`]), as the SVG writes them.
+const FLUID: &str = "#e2e8f0";
+const SAND: &str = "#f0e4c4";
+const SAND_TONE: &str = "#a16207";
 
 /// Per-sphere contacts of a medium.
 fn contacts(m: &Medium, n: usize) -> Vec<Contact> {
@@ -266,7 +268,7 @@ fn header(sc: &Scene<'_>, o: &mut String) {
 fn medium(sc: &Scene<'_>, o: &mut String) {
     let Scene { w, r, view_h, y0, .. } = *sc;
     let (an, media, fluid) = (&sc.an, &sc.media, &sc.fluid);
-    let bg: Vec<String> = fluid.iter().map(|&f| if f { "#dbeafe" } else { "#fafaf9" }.to_string()).collect();
+    let bg: Vec<String> = fluid.iter().map(|&f| if f { FLUID } else { "#fafaf9" }.to_string()).collect();
     let (v, el) = an.discrete("fill", &bg);
     let _ = writeln!(o, "<rect x=\"0\" y=\"0\" width=\"{}\" height=\"{}\" fill=\"{v}\">{el}</rect>", px(w), px(view_h));
     let ground: Vec<String> =
@@ -274,7 +276,7 @@ fn medium(sc: &Scene<'_>, o: &mut String) {
     let (v, el) = an.discrete("opacity", &ground);
     let _ = writeln!(
         o,
-        "<rect x=\"0\" y=\"{}\" width=\"{}\" height=\"14\" fill=\"#a16207\" opacity=\"{v}\">{el}</rect>",
+        "<rect x=\"0\" y=\"{}\" width=\"{}\" height=\"14\" fill=\"{SAND}\" stroke=\"{SAND_TONE}\" opacity=\"{v}\">{el}</rect>",
         px(y0 + r),
         px(w)
     );
@@ -437,7 +439,7 @@ fn strip(sc: &Scene<'_>, o: &mut String) {
             px(sy0),
             px(fx(b as f64 * dt) - fx(a as f64 * dt)),
             px(sy1 - sy0),
-            if f { "#dbeafe" } else { "#fef3c7" }
+            if f { FLUID } else { SAND }
         );
     }
     let _ =
@@ -458,7 +460,7 @@ fn strip(sc: &Scene<'_>, o: &mut String) {
     );
     let _ = writeln!(
         o,
-        "<text x=\"{}\" y=\"{}\" font-size=\"11\">centroid displacement (L, the extended arm) against time (L/V_c), 0 … {}; background blue: fluid, amber: substrate</text>",
+        "<text x=\"{}\" y=\"{}\" font-size=\"11\">centroid displacement (L, the extended arm) against time (L/V_c), 0 … {}; background pale slate: fluid, sand: substrate (the figures' colours)</text>",
         px(sx0),
         px(h - 8.0),
         crate::plot::tick(&t_end)
@@ -507,4 +509,20 @@ fn strip(sc: &Scene<'_>, o: &mut String) {
 /// Text escaped for XML.
 fn xml(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plot::{contact_tone, hex, medium_shade};
+    use microbot_physics::Medium;
+
+    /// The movies draw each medium in the colour the figures shade it with.
+    #[test]
+    fn movies_and_figures_share_the_media_colours() {
+        assert_eq!(FLUID, hex(medium_shade(&Medium::Viscous).0));
+        assert_eq!(SAND, hex(medium_shade(&Medium::Friction { coefficients: vec![1.0; 3] }).0));
+        assert_eq!(SAND_TONE, hex(contact_tone(Contact::Substrate)));
+        assert_eq!(contact_colour(Contact::Fluid), hex(contact_tone(Contact::Fluid)));
+    }
 }

@@ -29,8 +29,8 @@ use crate::ExperimentError;
 use crate::config::Experiment;
 use crate::jobs::AgentKind;
 use crate::plot::{
-    Banded, MEDIUM_SHADES, Swatch, bounds, header, kind_colour, legend_height, legend_strip, mean_band, moving_average,
-    read_csv, svg, t_band, tick,
+    Banded, Swatch, bounds, header, kind_colour, legend_height, legend_strip, mean_band, moving_average, read_csv, svg,
+    t_band, tick,
 };
 
 /// Width of every figure, pixels.
@@ -83,11 +83,11 @@ fn kind_lines(per_seed: &[Vec<f64>], colour: RGBColor) -> (Vec<Banded>, bool) {
 }
 
 /// The words a note adds for the kinds drawn seed by seed (the legend's colours say which).
-fn split_words(split: &[String]) -> String {
+fn split_words(split: &[String], what: &str) -> String {
     if split.is_empty() {
         String::new()
     } else {
-        format!(" Thin lines: seed by seed, for the {} kinds whose seeds split into groups.", split.len())
+        format!(" Thin lines: seed by seed, for the {} {what} whose seeds split into groups.", split.len())
     }
 }
 
@@ -146,7 +146,7 @@ fn draw_fig3a(dir: &Path, window: usize, exp: &Experiment) -> Result<(), Experim
     let note = format!(
         "Stochastic policy during training. Lines: mean over {} of a moving mean of {window} episodes in that medium; bands: min–max over seeds.{}",
         seeds_words(seeds),
-        split_words(&split)
+        split_words(&split, "curves (a kind in a medium)")
     );
     svg(&path, (WIDTH, 56 + panel_h * panels.len() as u32 + lh), |root| {
         let body = header(&root, "Fig 3a: training episode reward, one panel per medium", &note)?;
@@ -265,7 +265,8 @@ fn draw_trace(dir: &Path, file: &str, title: &str, exp: &Experiment) -> Result<(
     };
     let n = top.iter().flat_map(|b| b.points.last().map(|p| p.0 + 1.0)).fold(1.0, f64::max);
     // The periods of every medium but the first as [start, end) step ranges, with its shade.
-    let shade = |m: &str| exp.medium_index(m).filter(|&i| i > 0).map(|i| MEDIUM_SHADES[(i - 1) % MEDIUM_SHADES.len()]);
+    let shade =
+        |m: &str| exp.medium_index(m).filter(|&i| i > 0).map(|i| crate::plot::medium_shade(&exp.media()[i].medium));
     let mut periods = vec![];
     let mut start: Option<(usize, &str)> = None;
     for r in &first {
@@ -289,11 +290,11 @@ fn draw_trace(dir: &Path, file: &str, title: &str, exp: &Experiment) -> Result<(
         .filter(|(k, _, _)| series.contains_key(k))
         .map(|(_, l, c)| (l.clone(), *c, Swatch::Line(2)))
         .collect();
-    for (i, m) in exp.media().iter().enumerate().skip(1) {
+    for m in exp.media().iter().skip(1) {
         if !periods.is_empty() && first.iter().any(|r| r.medium == m.name) {
             legend.push((
                 format!("period in {}", m.description),
-                MEDIUM_SHADES[(i - 1) % MEDIUM_SHADES.len()].0,
+                crate::plot::medium_shade(&m.medium).0,
                 Swatch::Shade,
             ));
         }
@@ -307,7 +308,7 @@ fn draw_trace(dir: &Path, file: &str, title: &str, exp: &Experiment) -> Result<(
     let note = format!(
         "Top: mean over {} with min–max shaded.{} Bottom: detecting − other kind (in the other kind's colour), seed by seed; mean, pointwise 95 % t interval shaded.",
         seeds_words(seeds),
-        split_words(&split)
+        split_words(&split, "kinds")
     );
     let (top_h, bottom_h) = (400u32, 260u32);
     let path = dir.join(format!("{file}.svg"));

@@ -111,6 +111,7 @@ impl Findings for Vec<ConstantRow> {
             let delay = delay_panel(
                 of.iter().map(|r| r.detection.delay_median).collect(),
                 of.iter().map(|r| r.cusum_delay).collect(),
+                of.iter().map(|r| &r.detection),
             );
             let [missed, mut alarms] = miss_and_alarm_panels(of.iter().map(|r| &r.detection), "false alarms");
             if p == "threshold" {
@@ -123,7 +124,7 @@ impl Findings for Vec<ConstantRow> {
             let llr = Panel {
                 y: "log-likelihood ratio per step D (nats)".into(),
                 lines: vec![("D after a switch".into(), blue, of.iter().map(|r| finite(r.llr_per_step)).collect())],
-                integer: false,
+                ..Panel::default()
             };
             let xs: Vec<f64> = of.iter().map(|r| r.value).collect();
             let note = "Detection figures of the trained detecting agents (all seeds pooled); the other constants at the run's values.";

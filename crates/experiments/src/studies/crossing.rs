@@ -234,7 +234,7 @@ pub fn draw(dir: &Path, rows: &[CrossingRow]) -> Result<(), ExperimentError> {
     let full = steps.iter().map(|s| s.on_substrate).max().unwrap_or(0);
     // The detecting agents' seeds in shades of the detecting agent's blue.
     let blues = [RGBColor(31, 90, 200), RGBColor(110, 160, 235), RGBColor(15, 45, 110), RGBColor(70, 200, 230)];
-    let sand = crate::plot::MEDIUM_SHADES[1].0;
+    let sand = crate::plot::medium_shade(&microbot_physics::Medium::Friction { coefficients: vec![] }).0;
     let seeds: Vec<usize> = {
         let mut v: Vec<usize> = steps.iter().map(|s| s.seed).collect();
         v.sort_unstable();

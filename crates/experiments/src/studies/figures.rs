@@ -14,23 +14,44 @@ use crate::plot::svg;
 
 /// One panel of a sweep figure: its y axis and its lines (legend words, colour, one value per
 /// swept x, `None` where there is none).
+#[derive(Default)]
 pub(super) struct Panel {
     pub(super) y: String,
     pub(super) lines: Vec<(String, RGBColor, Vec<Option<f64>>)>,
     /// The quantity is a whole number (steps, counts): integer ticks only.
     pub(super) integer: bool,
+    /// The quantity is a count at each measured value (missed switches): drawn as points on
+    /// stems, not as a line through values that were not measured.
+    pub(super) count: bool,
+    /// A note on the first line's point at each x (`None`: none), drawn beside a hollow point:
+    /// e.g. how few detections a median delay rests on.
+    pub(super) marks: Vec<Option<String>>,
 }
 
 /// The delay panel of a detection sweep: the measured median delay beside CUSUM's `h / D`.
-pub(super) fn delay_panel(measured: Vec<Option<f64>>, predicted: Vec<Option<f64>>) -> Panel {
+/// Where switches were missed, the median's point is hollow and says how many detections it
+/// rests on.
+pub(super) fn delay_panel<'a>(
+    measured: Vec<Option<f64>>,
+    predicted: Vec<Option<f64>>,
+    detection: impl Iterator<Item = &'a DetectionColumns>,
+) -> Panel {
     Panel {
         y: "detection delay (action steps)".into(),
         lines: vec![
             ("median delay (measured)".into(), crate::plot::CD_COLOUR, measured),
             ("CUSUM prediction h / D".into(), RGBColor(120, 120, 120), predicted),
         ],
-        integer: false,
+        marks: detected_marks(detection),
+        ..Panel::default()
     }
+}
+
+/// "k/n" (k of the n switches detected) wherever a switch was missed and some were detected.
+pub(super) fn detected_marks<'a>(detection: impl Iterator<Item = &'a DetectionColumns>) -> Vec<Option<String>> {
+    detection
+        .map(|d| (d.missed > 0 && d.missed < d.switches).then(|| format!("{}/{}", d.switches - d.missed, d.switches)))
+        .collect()
 }
 
 /// The two panels every detection sweep draws from the detecting agents' pooled detection
@@ -47,6 +68,8 @@ pub(super) fn miss_and_alarm_panels<'a>(
             y: format!("missed switches (of {switches})"),
             lines: vec![("switches missed".into(), blue, detection.clone().map(|d| Some(d.missed as f64)).collect())],
             integer: true,
+            count: true,
+            ..Panel::default()
         },
         Panel {
             y: "false alarms per 10⁴ steps".into(),
@@ -55,14 +78,22 @@ pub(super) fn miss_and_alarm_panels<'a>(
                 blue,
                 detection.map(|d| Some(d.false_alarms_per_1e4).filter(|v| v.is_finite())).collect(),
             )],
-            integer: false,
+            ..Panel::default()
         },
     ]
 }
 
-/// A sweep's figure: one panel per quantity stacked over a shared logarithmic x axis (a swept 0
-/// is drawn one decade below the smallest positive value, as the x label says), the legend of
-/// each panel in its own strip.
+/// A sweep's figure: one panel per quantity stacked over a shared logarithmic x axis, the legend
+/// of each panel in its own strip.
+///
+/// * A swept 0 has no place on a log axis: it is drawn at the tick labelled `0`, one decade below
+///   the smallest positive value, joined to the rest by a dashed line — the same rule in every
+///   sweep figure.
+/// * A point more than ten times the next largest of its panel would flatten the others onto the
+///   axis: the axis ends above the others, and the far point is drawn as a triangle on the top
+///   edge with its value written beside it.
+/// * Lines break where a value is missing; counts are drawn as points on stems
+///   ([`Panel::count`]).
 pub(super) fn draw_sweep(
     dir: &Path,
     file: &str,
@@ -77,22 +108,37 @@ pub(super) fn draw_sweep(
     let smallest = xs.iter().copied().filter(|x| *x > 0.0).fold(f64::INFINITY, f64::min);
     let smallest = if smallest.is_finite() { smallest } else { 1.0 };
     let zero_at = 10f64.powf(smallest.log10().floor() - 1.0);
+    let has_zero = xs.contains(&0.0);
     let place = |x: f64| if x > 0.0 { x } else { zero_at };
     let (x0, x1) = (
         xs.iter().map(|&x| place(x)).fold(f64::INFINITY, f64::min) / 2.0,
         xs.iter().map(|&x| place(x)).fold(f64::NEG_INFINITY, f64::max) * 2.0,
     );
     let (x0, x1) = if x0.is_finite() && x1 > x0 { (x0, x1) } else { (0.1, 10.0) };
-    let x_desc = if xs.contains(&0.0) {
-        format!("{xkey} (log scale; {xkey} = 0 drawn at {})", sci(zero_at))
+    let x_desc = if has_zero {
+        format!("{xkey} (log scale; {xkey} = 0 at the tick 0, one decade below the smallest value)")
     } else {
         format!("{xkey} (log scale)")
     };
+    // Whether a point lies in the right fifth of the axis (its note is written to its left).
+    let right_side = |x: f64| (x.ln() - x0.ln()) / (x1.ln() - x0.ln()) > 0.8;
+    let x_label = |x: &f64| if has_zero && (x / zero_at - 1.0).abs() < 1e-6 { "0".to_string() } else { sci(*x) };
     let width = 960u32;
     let chart_h = 230u32;
-    let legends: Vec<Vec<(String, RGBColor, Swatch)>> =
-        panels.iter().map(|p| p.lines.iter().map(|(w, c, _)| (w.clone(), *c, Swatch::Line(2))).collect()).collect();
+    let legends: Vec<Vec<(String, RGBColor, Swatch)>> = panels
+        .iter()
+        .map(|p| {
+            let swatch = if p.count { Swatch::Dot } else { Swatch::Line(2) };
+            let mut entries: Vec<(String, RGBColor, Swatch)> =
+                p.lines.iter().map(|(w, c, _)| (w.clone(), *c, swatch)).collect();
+            if let Some((_, c, _)) = p.lines.first().filter(|_| p.marks.iter().any(Option::is_some)) {
+                entries.push(("hollow, k/n: the median of the k of n switches detected".into(), *c, Swatch::Dot));
+            }
+            entries
+        })
+        .collect();
     let heights: Vec<u32> = legends.iter().map(|l| chart_h + legend_height(l, width)).collect();
+    let font: TextStyle = ("sans-serif", 12).into_font().into();
     svg(&path, (width, 56 + heights.iter().sum::<u32>()), |root| {
         let mut rest = header(&root, title, note)?;
         for ((panel, legend), h) in panels.iter().zip(&legends).zip(&heights) {
@@ -100,7 +146,9 @@ pub(super) fn draw_sweep(
             rest = below;
             let (chart_area, legend_area) = area.split_vertically(chart_h);
             let values = || panel.lines.iter().flat_map(|l| l.2.iter().flatten().copied());
-            let (lo, hi) = crate::plot::bounds(values());
+            let cap = far_cap(values());
+            let (lo, hi) = crate::plot::bounds(values().filter(|v| cap.is_none_or(|c| *v <= c)));
+            let hi = cap.map_or(hi, |c| c * 1.15);
             // A quantity that is never negative (a delay, a count, a rate) gets no negative axis.
             let lo = if values().all(|v| v >= 0.0) { lo.max(0.0) } else { lo };
             // Whole numbers: the range on whole numbers and at most 8 ticks, all integral.
@@ -122,24 +170,79 @@ pub(super) fn draw_sweep(
                 .configure_mesh()
                 .x_desc(x_desc.as_str())
                 .y_desc(panel.y.as_str())
-                .x_label_formatter(&|x| sci(*x))
+                .x_label_formatter(&x_label)
                 .y_labels(labels)
                 .y_label_formatter(&|y| if panel.integer && y.fract() != 0.0 { String::new() } else { tick(y) })
                 .light_line_style(WHITE)
                 .draw()
                 .map_err(|e| e.to_string())?;
-            for (_, c, values) in &panel.lines {
-                let pts: Vec<(f64, f64)> =
-                    values.iter().zip(xs).filter_map(|(v, &x)| Some((place(x), (*v)?))).collect();
-                chart
-                    .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
-                    .map_err(|e| e.to_string())?;
-                chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, c.filled()))).map_err(|e| e.to_string())?;
+            for (line, (_, c, values)) in panel.lines.iter().enumerate() {
+                let pts: Vec<Option<(f64, f64, f64)>> =
+                    values.iter().zip(xs).map(|(v, &x)| v.map(|v| (x, place(x), v))).collect();
+                let near = |p: &(f64, f64, f64)| p.2 <= hi;
+                if panel.count {
+                    for &(_, x, v) in pts.iter().flatten().filter(|p| near(p)) {
+                        chart
+                            .draw_series(LineSeries::new([(x, lo.max(0.0)), (x, v)], c.stroke_width(1)))
+                            .map_err(|e| e.to_string())?;
+                    }
+                } else {
+                    // Runs of consecutive points within the axis; the step from x = 0 dashed.
+                    for pair in pts.windows(2) {
+                        let (Some(a), Some(b)) = (pair[0], pair[1]) else { continue };
+                        if !near(&a) || !near(&b) {
+                            continue;
+                        }
+                        let seg = [(a.1, a.2), (b.1, b.2)];
+                        if a.0 == 0.0 || b.0 == 0.0 {
+                            chart
+                                .draw_series(DashedLineSeries::new(seg, 5, 4, c.stroke_width(2)))
+                                .map_err(|e| e.to_string())?;
+                        } else {
+                            chart.draw_series(LineSeries::new(seg, c.stroke_width(2))).map_err(|e| e.to_string())?;
+                        }
+                    }
+                }
+                for (i, p) in pts.iter().enumerate() {
+                    let Some(p) = *p else { continue };
+                    let mark = if line == 0 { panel.marks.get(i).cloned().flatten() } else { None };
+                    if !near(&p) {
+                        chart
+                            .draw_series([TriangleMarker::new((p.1, hi), 6, c.filled())])
+                            .map_err(|e| e.to_string())?;
+                        chart
+                            .draw_series([EmptyElement::at((p.1, hi))
+                                + Text::new(
+                                    format!("{} ↑", sci(p.2)),
+                                    (if right_side(p.1) { -78 } else { 8 }, 4),
+                                    font.color(c),
+                                )])
+                            .map_err(|e| e.to_string())?;
+                    } else if let Some(words) = mark {
+                        chart
+                            .draw_series([Circle::new((p.1, p.2), 4, c.stroke_width(2))])
+                            .map_err(|e| e.to_string())?;
+                        chart
+                            .draw_series([EmptyElement::at((p.1, p.2)) + Text::new(words, (-12, -18), font.color(c))])
+                            .map_err(|e| e.to_string())?;
+                    } else {
+                        chart.draw_series([Circle::new((p.1, p.2), 4, c.filled())]).map_err(|e| e.to_string())?;
+                    }
+                }
             }
             legend_strip(&legend_area, legend)?;
         }
         Ok(())
     })
+}
+
+/// Where a panel's axis ends when its largest value lies more than ten times above the next
+/// largest (`None`: the axis holds every value): that next largest. One far point only — two or
+/// more far values are the panel's data (a delay that grows near a boundary), not an outlier.
+fn far_cap(values: impl Iterator<Item = f64>) -> Option<f64> {
+    let mut v: Vec<f64> = values.filter(|v| v.is_finite() && *v > 0.0).collect();
+    v.sort_by(|a, b| b.total_cmp(a));
+    (v.len() >= 3 && v[0] > 10.0 * v[1]).then(|| v[1])
 }
 
 /// Noise sweeps of agents trained at different `k_BT` side by side (one line per training noise,
@@ -198,8 +301,14 @@ pub fn compare_noise(dir: &Path, runs: &[(f64, Vec<NoiseRow>)]) -> Result<(), Ex
             y: format!("missed switches (of {switches})"),
             lines: line(&|r| Some(r.detection.missed as f64)),
             integer: true,
+            count: true,
+            ..Panel::default()
         },
-        Panel { y: "detecting agent: reward per step (L)".into(), lines: line(&|r| reward(r, "cd")), integer: false },
+        Panel {
+            y: "detecting agent: reward per step (L)".into(),
+            lines: line(&|r| reward(r, "cd")),
+            ..Panel::default()
+        },
     ];
     draw_sweep(
         dir,
@@ -210,4 +319,28 @@ pub fn compare_noise(dir: &Path, runs: &[(f64, Vec<NoiseRow>)]) -> Result<(), Ex
         &xs,
         &panels,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One far point (the ε sweep's CUSUM prediction of 2·10⁷ steps) ends the axis at the next
+    /// largest value; values within ten times of each other keep the whole range.
+    #[test]
+    fn a_far_point_caps_the_axis_at_the_next_largest() {
+        assert_eq!(far_cap([1.0, 2.0, 3.0, 2e7].into_iter()), Some(3.0));
+        assert_eq!(far_cap([1.0, 2.0, 30.0].into_iter()), Some(2.0));
+        assert_eq!(far_cap([1.0, 2.0, 3.0, 25.0].into_iter()), None);
+        assert_eq!(far_cap([6.0, 6.0, 103.0, 139.5].into_iter()), None, "two far values are data");
+        assert_eq!(far_cap([1.0, 2e7].into_iter()), None, "two values: neither is the odd one");
+    }
+
+    /// A median delay that rests on some of the switches says how many.
+    #[test]
+    fn a_median_on_few_detections_is_marked() {
+        let d = |missed| DetectionColumns { switches: 50, missed, ..DetectionColumns::default() };
+        let cols = [d(0), d(45), d(50)];
+        assert_eq!(detected_marks(cols.iter()), [None, Some("5/50".into()), None]);
+    }
 }

@@ -96,9 +96,11 @@ impl Findings for Vec<NoiseRow> {
                 ("longest delay".into(), grey, d(|c| c.delay_max)),
             ],
             integer: true,
+            marks: super::figures::detected_marks(rows.iter().map(|r| &r.detection)),
+            ..Panel::default()
         };
         let [missed, alarms] = miss_and_alarm_panels(rows.iter().map(|r| &r.detection), "false alarms");
-        let reward = Panel { y: "reward per step (L)".into(), lines: rewards, integer: false };
+        let reward = Panel { y: "reward per step (L)".into(), lines: rewards, ..Panel::default() };
         let panels = vec![delay, missed, alarms, reward];
         let xs: Vec<f64> = rows.iter().map(|r| r.kt).collect();
         let note = "Detection figures of the detecting agents (all seeds pooled); reward per step: mean over seeds and test steps.";

@@ -98,13 +98,14 @@ impl Findings for SimilarOutcome {
         let delay = delay_panel(
             rows.iter().map(|r| r.detection.delay_median).collect(),
             rows.iter().map(|r| r.cusum_delay_h_over_llr).collect(),
+            rows.iter().map(|r| &r.detection),
         );
         let [missed, alarms] =
             miss_and_alarm_panels(rows.iter().map(|r| &r.detection), "false alarms before the switch");
         let llr = Panel {
             y: "log-likelihood ratio per step D (nats)".into(),
             lines: vec![("D after the switch".into(), blue, rows.iter().map(|r| finite(r.llr_per_step)).collect())],
-            integer: false,
+            ..Panel::default()
         };
         let panels = vec![delay, missed, alarms, llr];
         let xs: Vec<f64> = rows.iter().map(|r| r.parameter).collect();

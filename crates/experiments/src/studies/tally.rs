@@ -53,7 +53,7 @@ impl Tally {
 }
 
 /// The detection columns of a study row.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct DetectionColumns {
     /// True switches.
     pub switches: u64,
