@@ -167,6 +167,10 @@ pub enum Profile {
     /// Study: the similar-environments switches with ε = 10⁻⁴ (on study-similar's agents).
     #[value(name = "study-similar-eps1e-4")]
     StudySimilarEps1e4,
+    /// Study: the noise sweep on agents of its own trained without noise, at the scale of the
+    /// noise-trained studies (their reference).
+    #[value(name = "study-noise-trained-0")]
+    StudyNoiseTrained0,
     /// Study: the noise sweep on agents trained with k_BT = 2·10⁻⁵.
     #[value(name = "study-noise-trained-2e-5")]
     StudyNoiseTrained2e5,
