@@ -9,7 +9,9 @@ use microbot_rl::{Acted, Ppo, RolloutBuffer, UpdateStats};
 
 use crate::ContextError;
 use crate::params::{NewContext, SwitchingValidParams};
+use probe::Probe;
 
+mod probe;
 mod train;
 
 pub use train::TrainLog;
@@ -135,6 +137,9 @@ pub struct ContextualPpo<M> {
     seed: u64,
     steps: u64,
     detector_time: Duration,
+    /// The probe of the known policies at a new context, while it runs
+    /// ([`SwitchingParams::probe_steps`](crate::SwitchingParams::probe_steps)).
+    probe: Option<Probe>,
 }
 
 impl<M: PartialModel + Clone> ContextualPpo<M> {
@@ -206,6 +211,7 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
             seed,
             steps: 0,
             detector_time: Duration::ZERO,
+            probe: None,
         })
     }
 
@@ -378,6 +384,31 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
         self.detector_time
     }
 
+    /// Go on with the switching rules `params` (the learners, rollouts and detector as they
+    /// are): e.g. a trained agent deployed with a probe of its known policies at new contexts
+    /// ([`SwitchingParams::probe_steps`](crate::SwitchingParams::probe_steps)). A probe in
+    /// progress ends.
+    ///
+    /// ```
+    /// use context_detect::FixedGaussian;
+    /// use context_ppo::{ContextualPpo, SwitchingParams};
+    /// use microbot_rl::PpoParams;
+    /// let ppo = PpoParams::default().check().unwrap();
+    /// let mut agent: ContextualPpo<FixedGaussian> =
+    ///     ContextualPpo::new(ppo, 1, 1, None, SwitchingParams::default().check().unwrap(), 7).unwrap();
+    /// agent.set_switching_params(SwitchingParams { probe_steps: 50, ..SwitchingParams::default() }.check().unwrap());
+    /// assert_eq!(agent.switching_params().params().probe_steps, 50);
+    /// ```
+    pub fn set_switching_params(&mut self, params: SwitchingValidParams) {
+        self.params = params;
+        self.probe = None;
+    }
+
+    /// The switching rules the agent follows.
+    pub fn switching_params(&self) -> &SwitchingValidParams {
+        &self.params
+    }
+
     /// Run the agent's detector on with `params` ([`Detector::set_params`]: its contexts, models
     /// and statistics as they are). An error if the agent has no detector.
     pub fn set_detector_params(&mut self, params: context_detect::DetectorValidParams) -> Result<(), ContextError> {
@@ -410,7 +441,10 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
     /// log-probability and value, for learning; the observation normaliser, if any, is updated)
     /// or the mean.
     pub fn act(&mut self, obs: &[f32], deterministic: bool) -> Acted {
-        let k = self.current();
+        // A probe acts with the policy it is trying, with its mean action.
+        let probing = self.probing();
+        let k = probing.unwrap_or_else(|| self.current());
+        let deterministic = deterministic || probing.is_some();
         let learner = &mut self.learners[k];
         if !deterministic {
             learner.observe_raw(obs, 1);
@@ -432,6 +466,7 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
         let mut t = self.steps;
         self.steps += 1;
         let c = self.current();
+        let probing = self.probing();
         let mut event = Event::Stay;
         if let Some(det) = &mut self.detector {
             // Transitions are indexed as the detector counts them, so that its change-point
@@ -453,12 +488,20 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
                     // Nothing dropped: the last kept transition led to `obs`.
                     self.close_open_segment(c, obs);
                 }
+                // Another change during a probe ends it (the probed context keeps its copy).
+                self.probe = None;
                 if let Event::Created { id, .. } = event {
                     self.create_context(id, c)?;
+                    self.start_probe(id);
                 }
                 // The triggering transition was taken by the old policy: it trains neither.
-                return Ok(StepOutcome { context: c, event, dropped: dropped + 1, update: None });
+                return Ok(StepOutcome { context: probing.unwrap_or(c), event, dropped: dropped + 1, update: None });
             }
+        }
+        if let Some(k) = probing {
+            // Taken by a policy on trial: it trains no learner.
+            self.advance_probe(reward);
+            return Ok(StepOutcome { context: k, event, dropped: 1, update: None });
         }
         let mut update = None;
         if learn {

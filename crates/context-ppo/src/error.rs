@@ -41,6 +41,8 @@ pub enum ContextParam {
     Detector,
     /// `env`: the environment trained on.
     Env,
+    /// `probe_steps`: the probe of the known policies at a new context.
+    ProbeSteps,
 }
 
 impl ContextParam {
@@ -52,6 +54,7 @@ impl ContextParam {
             ContextParam::Announce => "announce",
             ContextParam::Detector => "detector",
             ContextParam::Env => "env",
+            ContextParam::ProbeSteps => "probe_steps",
         }
     }
 }

@@ -21,6 +21,17 @@
 //! 5. **Recurring contexts.** A context the detector re-selects resumes its own learner and
 //!    rollout.
 //!
+//! Beyond MBCD, off by default (`SwitchingParams::probe_steps = 0` keeps the rules above exact):
+//!
+//! 6. **A probe of the known policies.** With `probe_steps = n > 0`, a context created while
+//!    `k ≥ 2` exist does not simply copy the acting learner: each of the `k` known policies acts
+//!    in turn for `n` steps with its mean action, and the new context's learner starts as a copy
+//!    of the one that earned most (the first of equals), with its own sampling stream. The
+//!    probe's `k n` steps train no learner (rule 3's reason: they were taken by policies on trial);
+//!    a detection during the probe ends it, the new context keeping its copy of the acting one.
+//!    For a robot meeting a medium it never trained in — a shoreline — the policy that already
+//!    works there may be another medium's, not the one acting when the world changed.
+//!
 //! Without a detector the agent is a single PPO learner fed one transition at a time — or, built
 //! with [`ContextualPpo::announced`], one learner per context with the context *told* by the
 //! caller ([`ContextualPpo::announce`]): the oracle that knows every switch at once, the bound

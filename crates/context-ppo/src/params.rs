@@ -30,6 +30,8 @@ pub enum NewContext {
 /// assert!(SwitchingParams::default().check().is_ok());
 /// let err = SwitchingParams { update_every: 1, ..SwitchingParams::default() }.check().unwrap_err();
 /// assert!(err.to_string().contains("update_every"));
+/// let fresh = SwitchingParams { probe_steps: 50, new_context: context_ppo::NewContext::Fresh, ..SwitchingParams::default() };
+/// assert!(fresh.check().unwrap_err().to_string().contains("probe_steps"));
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -42,11 +44,19 @@ pub struct SwitchingParams {
     pub drop_after_change: bool,
     /// How a created context's learner starts (default: a copy).
     pub new_context: NewContext,
+    /// Probe the known policies at a new context (0, the default: MBCD's rule, no probe). When
+    /// the detector creates a context while two or more exist, each existing context's policy
+    /// acts in turn for `probe_steps` steps with its mean action, and the new context's learner
+    /// starts as a copy of the one that earned the most reward — the policy that already works
+    /// where the world is new, not necessarily the one acting when it changed. Probe steps train
+    /// no learner (they are counted as dropped); a detection during the probe ends it, the new
+    /// context keeping its copy of the acting learner. Needs `new_context = Copy`.
+    pub probe_steps: usize,
 }
 
 impl Default for SwitchingParams {
     fn default() -> Self {
-        Self { update_every: 2000, drop_after_change: true, new_context: NewContext::Copy }
+        Self { update_every: 2000, drop_after_change: true, new_context: NewContext::Copy, probe_steps: 0 }
     }
 }
 
@@ -74,6 +84,18 @@ impl SwitchingParams {
             return Err(ContextError::InvalidParam {
                 field: crate::ContextParam::UpdateEvery,
                 reason: format!("must be at least 2 transitions, got {}", self.update_every),
+            });
+        }
+        if self.probe_steps > 1_000_000 {
+            return Err(ContextError::InvalidParam {
+                field: crate::ContextParam::ProbeSteps,
+                reason: format!("at most 1000000 steps per policy, got {}", self.probe_steps),
+            });
+        }
+        if self.probe_steps > 0 && self.new_context != NewContext::Copy {
+            return Err(ContextError::InvalidParam {
+                field: crate::ContextParam::ProbeSteps,
+                reason: "a probe chooses which learner a new context copies: it needs new_context = copy".into(),
             });
         }
         Ok(SwitchingValidParams(*self))

@@ -33,7 +33,7 @@ fn agent(
     update_every: usize,
     new_context: NewContext,
 ) -> ContextualPpo<FixedGaussian> {
-    let params = SwitchingParams { update_every, drop_after_change: true, new_context };
+    let params = SwitchingParams { update_every, drop_after_change: true, new_context, probe_steps: 0 };
     ContextualPpo::new(ppo().check().unwrap(), 1, 1, det, params.check().unwrap(), 42).unwrap()
 }
 
@@ -93,7 +93,8 @@ fn the_old_rollout_is_cut_at_the_change_point_and_the_trigger_dropped() {
 /// Without `drop_after_change` the old rollout keeps everything it received, still closed.
 #[test]
 fn dropping_is_optional() {
-    let params = SwitchingParams { update_every: 1000, drop_after_change: false, new_context: NewContext::Copy };
+    let params =
+        SwitchingParams { update_every: 1000, drop_after_change: false, new_context: NewContext::Copy, probe_steps: 0 };
     let mut a =
         ContextualPpo::new(ppo().check().unwrap(), 1, 1, Some(two_contexts()), params.check().unwrap(), 42).unwrap();
     for t in 0..10 {
@@ -205,7 +206,8 @@ fn from_parts_checks_the_contexts() {
 /// agent with a detector cannot be told.
 #[test]
 fn an_announced_context_routes_with_zero_delay() {
-    let params = SwitchingParams { update_every: 1000, drop_after_change: true, new_context: NewContext::Fresh };
+    let params =
+        SwitchingParams { update_every: 1000, drop_after_change: true, new_context: NewContext::Fresh, probe_steps: 0 };
     let mut a: ContextualPpo<FixedGaussian> =
         ContextualPpo::announced(ppo().check().unwrap(), 1, 1, 2, params.check().unwrap(), 42).unwrap();
     assert_eq!(a.learner(1).parameters().len(), a.learner(0).parameters().len());
@@ -240,4 +242,67 @@ fn an_announced_context_routes_with_zero_delay() {
     assert_eq!(a.learner(0).parameters(), before.as_slice());
     let with_detector = &mut agent(Some(two_contexts()), 8, NewContext::Copy);
     assert!(with_detector.announce(1, &[0.0], true).is_err());
+}
+
+/// The probe (`probe_steps`): a context created while two exist starts as a copy of the known
+/// policy that earns most in its first steps — each tried in turn for `probe_steps` steps with
+/// its mean action — not of the one acting when the world changed; the probe's steps train no
+/// learner (counted as dropped); then the new context acts and learns. With one known context
+/// there is nothing to choose and no probe.
+#[test]
+fn a_probe_starts_a_new_context_as_the_best_known_policy() {
+    // N(0, 1) and N(5, 1); y = 20 adds −κ²/2 + y²/2 = 198 nats to W_new, more than to W_1.
+    let a_model = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
+    let b_model = FixedGaussian::new(1, vec![5.0], vec![1.0]).unwrap();
+    let det = DetectorParams { threshold: 20.0, density_floor: None, ..DetectorParams::mbcd() };
+    let det = Detector::with_models(det.check().unwrap(), a_model.clone(), vec![a_model, b_model]).unwrap();
+    let params = SwitchingParams { update_every: 1000, probe_steps: 3, ..SwitchingParams::default() };
+    let mut a = ContextualPpo::new(ppo().check().unwrap(), 1, 1, Some(det), params.check().unwrap(), 42).unwrap();
+    let obs = [0.5f32];
+    // The reward of a step is the action taken: the known policy with the larger mean action
+    // at `obs` is the one that works here.
+    let mean = |a: &ContextualPpo<FixedGaussian>, k: usize| a.learner(k).clone().act(&obs, 1, true).actions[0];
+    let (m0, m1) = (mean(&a, 0), mean(&a, 1));
+    assert_ne!(m0, m1);
+    let best = if m1 > m0 { 1 } else { 0 };
+    let feed = |a: &mut ContextualPpo<FixedGaussian>, y: f64| {
+        let acted = a.act(&obs, false);
+        let tr = Transition {
+            acted: &acted,
+            obs: &obs,
+            next_obs: &obs,
+            reward: acted.actions[0],
+            terminated: false,
+            truncated: false,
+            reset_obs: &obs,
+        };
+        a.observe(tr, &[0.0], &[y], true).unwrap()
+    };
+    for _ in 0..3 {
+        feed(&mut a, 0.0);
+    }
+    let o = feed(&mut a, 20.0);
+    assert!(matches!(o.event, Event::Created { id: 2, .. }), "{o:?}");
+    for k in 0..2 {
+        for _ in 0..3 {
+            assert_eq!(a.probing(), Some(k));
+            let o = feed(&mut a, 0.0);
+            assert_eq!((o.context, o.dropped, o.update.is_none()), (k, 1, true));
+            assert_eq!(a.rollout(k).len(), if k == 0 { 3 } else { 0 }, "a probe step trains no learner");
+        }
+    }
+    assert_eq!(a.probing(), None);
+    assert_eq!(a.learner(2).parameters(), a.learner(best).parameters(), "a copy of the better policy");
+    let o = feed(&mut a, 0.0);
+    assert_eq!((o.context, o.dropped, a.rollout(2).len()), (2, 0, 1), "then the new context acts and learns");
+
+    // One known context: the created context copies it at once.
+    let params = SwitchingParams { update_every: 1000, probe_steps: 3, ..SwitchingParams::default() };
+    let mut one =
+        ContextualPpo::new(ppo().check().unwrap(), 1, 1, Some(one_context()), params.check().unwrap(), 42).unwrap();
+    feed(&mut one, 0.0);
+    let o = feed(&mut one, 10.0);
+    assert!(matches!(o.event, Event::Created { id: 1, .. }), "{o:?}");
+    assert_eq!(one.probing(), None);
+    assert_eq!(one.learner(1).parameters(), one.learner(0).parameters());
 }

@@ -313,6 +313,15 @@ impl Agent {
         Ok(agent)
     }
 
+    /// A copy of the agent that goes on with the switching rules `params`
+    /// ([`ContextualPpo::set_switching_params`]: e.g. a probe of its known policies at new
+    /// contexts), its learners, rollouts and detector as they are.
+    pub fn with_switching(&self, params: context_ppo::SwitchingValidParams) -> Agent {
+        let mut agent = self.clone();
+        agent.inner.set_switching_params(params);
+        agent
+    }
+
     /// The action of the current context's policy at observation `obs`: sampled (with its log-probability
     /// and value, for learning) or the mean.
     /// An agent with a memory reads its window of past steps beside `obs`.

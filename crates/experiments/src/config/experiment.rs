@@ -374,6 +374,7 @@ impl ExperimentConfig {
             update_every: t.update_every,
             drop_after_change: self.detection.drop_after_change,
             new_context: self.detection.new_context_policy,
+            probe_steps: 0,
         }
         .check()
         .map_err(|err| ExperimentError::config("training/detection", err.to_string()))?;
