@@ -216,6 +216,10 @@ pub fn drive(
 ///   with empty rollouts (what training left in progress is dropped), so that an agent deployed
 ///   as training left it and the same agent saved and loaded ([`Agent::load`]) learn the same.
 ///
+/// A deployment follows the deployment's switching rules ([`Experiment::deploy_switching`]: a
+/// probe of the known policies at new contexts with `evaluation.probe_steps`), and leaves the
+/// agent with them.
+///
 /// ```
 /// use experiments::agent::{Agent, deploy, test_start};
 /// use experiments::config::{ExperimentConfig, LearnContexts};
@@ -250,6 +254,7 @@ pub fn deploy(
     let mut x = 0.0f64;
     agent.forget_past();
     agent.clear_rollouts();
+    agent.set_switching(exp.deploy_switching());
     let known = agent.n_contexts();
     let detects = agent.detector().is_some();
     let learns = |agent: &Agent| match learning {
@@ -377,5 +382,27 @@ mod tests {
             assert_eq!((opened, updates), (None, [0, 0]), "{learning:?}");
             assert_eq!(still.learner(0).parameters(), fresh.learner(0).parameters());
         }
+    }
+
+    /// A deployment follows `evaluation.probe_steps`; training's rules do not.
+    #[test]
+    fn a_deployment_probes_as_the_evaluation_says() {
+        let exp = ExperimentConfig::from_toml("[evaluation]\nprobe_steps = 7\nsteps = 5").unwrap().check().unwrap();
+        assert_eq!((exp.switching().params().probe_steps, exp.deploy_switching().params().probe_steps), (0, 7));
+        let mut agent = Agent::new(AgentKind::ContextDetecting, &exp, 3).unwrap();
+        assert_eq!(agent.switching().params().probe_steps, 0, "trained without a probe");
+        let friction = exp.medium_index("friction").unwrap();
+        deploy(&mut agent, Schedule::Fixed { medium: friction }, 5, &exp, test_start(&exp), None, |_, _| {}).unwrap();
+        assert_eq!(agent.switching().params().probe_steps, 7);
+    }
+
+    /// `evaluation.probe_steps` is checked with the rules it joins: bounded, and only where a
+    /// new context copies a learner.
+    #[test]
+    fn a_probe_is_checked() {
+        let err = |t: &str| ExperimentConfig::from_toml(t).unwrap().check().unwrap_err().to_string();
+        assert!(err("[evaluation]\nprobe_steps = 2000000").contains("evaluation.probe_steps"));
+        let fresh = "[detection]\nnew_context_policy = \"fresh\"\n[evaluation]\nprobe_steps = 5";
+        assert!(err(fresh).contains("evaluation.probe_steps"));
     }
 }

@@ -318,8 +318,18 @@ impl Agent {
     /// contexts), its learners, rollouts and detector as they are.
     pub fn with_switching(&self, params: context_ppo::SwitchingValidParams) -> Agent {
         let mut agent = self.clone();
-        agent.inner.set_switching_params(params);
+        agent.set_switching(params);
         agent
+    }
+
+    /// Go on with the switching rules `params` ([`Agent::with_switching`], in place).
+    pub fn set_switching(&mut self, params: context_ppo::SwitchingValidParams) {
+        self.inner.set_switching_params(params);
+    }
+
+    /// The switching rules the agent follows.
+    pub fn switching(&self) -> &context_ppo::SwitchingValidParams {
+        self.inner.switching_params()
     }
 
     /// The action of the current context's policy at observation `obs`: sampled (with its log-probability

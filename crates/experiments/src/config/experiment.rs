@@ -52,6 +52,7 @@ pub struct Experiment {
     tests: Vec<TestDef>,
     ppo: PpoValidParams,
     switching: SwitchingValidParams,
+    deploy_switching: SwitchingValidParams,
     detector: DetectorValidParams,
     partial_model: PartialModelKind,
     ablation: Vec<PartialModelKind>,
@@ -224,6 +225,11 @@ impl Experiment {
     pub fn switching(&self) -> SwitchingValidParams {
         self.switching
     }
+    /// The switching rules of a deployment (tests, studies): training's, with
+    /// `evaluation.probe_steps`.
+    pub fn deploy_switching(&self) -> SwitchingValidParams {
+        self.deploy_switching
+    }
     /// The checked detector parameters of the detecting agents.
     pub fn detector(&self) -> &DetectorValidParams {
         &self.detector
@@ -378,6 +384,9 @@ impl ExperimentConfig {
         }
         .check()
         .map_err(|err| ExperimentError::config("training/detection", err.to_string()))?;
+        let deploy_switching = context_ppo::SwitchingParams { probe_steps: e.probe_steps, ..*switching.params() }
+            .check()
+            .map_err(|err| ExperimentError::config("evaluation.probe_steps", err.to_string()))?;
         let detector = self
             .detection
             .detector
@@ -418,6 +427,7 @@ impl ExperimentConfig {
             tests,
             ppo,
             switching,
+            deploy_switching,
             detector,
             ensemble,
             linear,

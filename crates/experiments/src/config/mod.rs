@@ -290,8 +290,20 @@ pub struct EvaluationConfig {
     /// `learn_contexts` overrides it; written out only when not `all`).
     #[serde(skip_serializing_if = "LearnContexts::is_all")]
     pub learn_contexts: LearnContexts,
+    /// At deployment — the tests and the studies, never training — a detecting agent that opens
+    /// a context while it knows two or more probes its known policies for this many steps each
+    /// and starts the new context as a copy of the one that earned most (`context_ppo`'s rule 6,
+    /// `SwitchingParams::probe_steps`); 0, the default, is MBCD's rule: a copy of the acting one.
+    /// Written out only when not 0, so that the runs before the setting existed keep their job
+    /// files; a study that sets it runs on another run's agents (it is not part of training).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub probe_steps: usize,
     /// The test schedules (default: the paper's Figs 4a, 4b and 5).
     pub tests: Vec<TestConfig>,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 impl Default for EvaluationConfig {
@@ -306,6 +318,7 @@ impl Default for EvaluationConfig {
             start_x: 0.0,
             learn: false,
             learn_contexts: LearnContexts::All,
+            probe_steps: 0,
             tests: vec![
                 TestConfig {
                     name: "fig4a".into(),
