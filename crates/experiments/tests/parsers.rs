@@ -213,6 +213,7 @@ fn shipped_profiles_are_valid() {
         (include_str!("../../../configs/study-similar-kappa4.toml"), true),
         (include_str!("../../../configs/study-noise-kappa4.toml"), true),
         (include_str!("../../../configs/study-similar-eps1e-4.toml"), true),
+        (include_str!("../../../configs/study-crossing-probe.toml"), true),
         (include_str!("../../../configs/study-noise-trained-0.toml"), true),
         (include_str!("../../../configs/study-noise-trained-2e-5.toml"), true),
         (include_str!("../../../configs/study-noise-trained-5e-5.toml"), true),

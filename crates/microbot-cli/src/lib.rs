@@ -167,6 +167,9 @@ pub enum Profile {
     /// Study: the similar-environments switches with ε = 10⁻⁴ (on study-similar's agents).
     #[value(name = "study-similar-eps1e-4")]
     StudySimilarEps1e4,
+    /// Study: the crossing tests with a probe of the known policies at new contexts (on the
+    /// paper's agents).
+    StudyCrossingProbe,
     /// Study: the noise sweep on agents of its own trained without noise, at the scale of the
     /// noise-trained studies (their reference).
     #[value(name = "study-noise-trained-0")]

@@ -42,6 +42,7 @@ pub const SHIPPED: &[(&str, &str)] = &[
     ("study-similar-kappa4", include_str!("../../../../configs/study-similar-kappa4.toml")),
     ("study-noise-kappa4", include_str!("../../../../configs/study-noise-kappa4.toml")),
     ("study-similar-eps1e-4", include_str!("../../../../configs/study-similar-eps1e-4.toml")),
+    ("study-crossing-probe", include_str!("../../../../configs/study-crossing-probe.toml")),
     ("study-noise-trained-0", include_str!("../../../../configs/study-noise-trained-0.toml")),
     ("study-noise-trained-2e-5", include_str!("../../../../configs/study-noise-trained-2e-5.toml")),
     ("study-noise-trained-5e-5", include_str!("../../../../configs/study-noise-trained-5e-5.toml")),
