@@ -233,7 +233,6 @@ pub fn draw(dir: &Path, rows: &[CrossingRow]) -> Result<(), ExperimentError> {
     use crate::plot::{Swatch, header, legend_height, legend_strip, tick};
     let full = steps.iter().map(|s| s.on_substrate).max().unwrap_or(0);
     // The detecting agents' seeds in shades of the detecting agent's blue.
-    let blues = [RGBColor(31, 90, 200), RGBColor(110, 160, 235), RGBColor(15, 45, 110), RGBColor(70, 200, 230)];
     let sand = crate::plot::medium_shade(&microbot_physics::Medium::Friction { coefficients: vec![] }).0;
     let seeds: Vec<usize> = {
         let mut v: Vec<usize> = steps.iter().map(|s| s.seed).collect();
@@ -241,10 +240,11 @@ pub fn draw(dir: &Path, rows: &[CrossingRow]) -> Result<(), ExperimentError> {
         v.dedup();
         v
     };
+    let blues = seed_blues(seeds.len());
     let mut legend: Vec<(String, RGBColor, Swatch)> = seeds
         .iter()
         .enumerate()
-        .map(|(i, s)| (format!("detecting agent, seed {s}"), blues[i % blues.len()], Swatch::Line(2)))
+        .map(|(i, s)| (format!("detecting agent, seed {s}"), blues[i], Swatch::Line(2)))
         .collect();
     legend.push((
         format!("spheres on both sides of the interface (seed {})", seeds.first().copied().unwrap_or(0)),
@@ -312,7 +312,7 @@ pub fn draw(dir: &Path, rows: &[CrossingRow]) -> Result<(), ExperimentError> {
                 .draw_series(runs.iter().map(|&(a, b)| Rectangle::new([(a, lo), (b, hi)], sand.filled())))
                 .map_err(|e| e.to_string())?;
             for (i, &seed) in seeds.iter().enumerate() {
-                let c = blues[i % blues.len()];
+                let c = blues[i];
                 chart
                     .draw_series(LineSeries::new(
                         of.iter()
@@ -342,7 +342,7 @@ pub fn draw(dir: &Path, rows: &[CrossingRow]) -> Result<(), ExperimentError> {
             ctx.draw_series(runs.iter().map(|&(a, b)| Rectangle::new([(a, -0.5), (b, kmax + 0.5)], sand.filled())))
                 .map_err(|e| e.to_string())?;
             for (i, &seed) in seeds.iter().enumerate() {
-                let c = blues[i % blues.len()];
+                let c = blues[i];
                 let off = 0.08 * i as f64;
                 ctx.draw_series(LineSeries::new(
                     staircase(
@@ -355,4 +355,18 @@ pub fn draw(dir: &Path, rows: &[CrossingRow]) -> Result<(), ExperimentError> {
         }
         legend_strip(&legend_area, &legend)
     })
+}
+
+/// One shade of the detecting agent's blue per seed, from light to dark, each its own: `n` of
+/// them, evenly spaced in lightness (the paper's blue in the middle), so that ten seeds are ten
+/// colours.
+fn seed_blues(n: usize) -> Vec<RGBColor> {
+    let (light, dark) = ((150.0, 200.0, 250.0), (10.0, 30.0, 100.0));
+    (0..n.max(1))
+        .map(|i| {
+            let t = if n > 1 { i as f64 / (n - 1) as f64 } else { 0.5 };
+            let mix = |a: f64, b: f64| (a + t * (b - a)).round() as u8;
+            RGBColor(mix(light.0, dark.0), mix(light.1, dark.1), mix(light.2, dark.2))
+        })
+        .collect()
 }
