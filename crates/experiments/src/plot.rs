@@ -181,12 +181,17 @@ pub fn kind_colour(kind: &str, training_media: &[&str]) -> RGBColor {
 pub fn medium_shade(m: &microbot_physics::Medium) -> (RGBColor, &'static str) {
     use microbot_physics::Medium;
     match m {
-        Medium::Viscous => (RGBColor(226, 232, 240), "pale slate"),
-        Medium::Friction { .. } => (RGBColor(240, 228, 196), "sand"),
+        Medium::Viscous => FLUID_SHADE,
+        Medium::Friction { .. } => SUBSTRATE_SHADE,
         Medium::Mixed { .. } => (RGBColor(214, 214, 200), "stone"),
         Medium::Interface { .. } => (RGBColor(222, 222, 222), "grey"),
     }
 }
+
+/// The fluid's colour ([`medium_shade`] of the viscous medium).
+pub const FLUID_SHADE: (RGBColor, &str) = (RGBColor(226, 232, 240), "pale slate");
+/// The dry substrate's colour ([`medium_shade`] of a friction medium).
+pub const SUBSTRATE_SHADE: (RGBColor, &str) = (RGBColor(240, 228, 196), "sand");
 
 /// The darker tone of a sphere's contact in the movies, of the same family as its medium's
 /// shade ([`medium_shade`]): slate in the fluid, dark sand on the substrate, stone for both.

@@ -101,11 +101,7 @@ pub fn adopt_jobs(exp: &Experiment, from: &Path, to: &Path) -> Result<Adopted, E
         }
     }
     let start = std::time::Instant::now();
-    let threads = exp.threads();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| ExperimentError::Threads { threads, reason: e.to_string() })?;
+    let pool = super::thread_pool(exp.threads())?;
     let evaluated: Vec<Result<Job, ExperimentError>> = pool.install(|| {
         use rayon::prelude::*;
         retest.into_par_iter().map(|(job, file)| evaluate_adopted(exp, from, to, job, file)).collect()
@@ -142,6 +138,8 @@ fn read_job_file(dir: &Path, job: &Job) -> Result<Option<JobFile>, ExperimentErr
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
         Err(source) => return Err(ExperimentError::Io { path, source }),
     };
+    // A file that is there but unreadable as a job (random bytes, not UTF-8, truncated) is
+    // corrupt, not missing.
     let file: JobFile = serde_json::from_slice(&bytes)
         .map_err(|e| ExperimentError::Corrupt { path: path.clone(), reason: format!("not a job file: {e}") })?;
     if file.format != JOB_FORMAT {

@@ -141,6 +141,14 @@ fn run_in_process(
     load_job(dir, job, exp)?.ok_or_else(|| ExperimentError::WorkerWroteNothing { job: job.name() })
 }
 
+/// The pool the jobs of a run execute on: `threads` workers.
+pub(crate) fn thread_pool(threads: usize) -> Result<rayon::ThreadPool, ExperimentError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| ExperimentError::Threads { threads, reason: e.to_string() })
+}
+
 /// [`execute`] with the folder's lock already held.
 fn execute_locked(
     exp: &Experiment,
@@ -151,10 +159,7 @@ fn execute_locked(
     let start = Instant::now();
     write_atomic(&dir.join("config.toml"), exp.to_toml().as_bytes())?;
     let threads = exp.threads();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| ExperimentError::Threads { threads, reason: e.to_string() })?;
+    let pool = thread_pool(threads)?;
     let multi = MultiProgress::with_draw_target(ProgressDrawTarget::stderr());
     let on_terminal = !multi.is_hidden();
     let episodes = exp.episodes();

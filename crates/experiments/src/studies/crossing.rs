@@ -233,7 +233,7 @@ pub fn draw(dir: &Path, rows: &[CrossingRow]) -> Result<(), ExperimentError> {
     use crate::plot::{Swatch, header, legend_height, legend_strip, tick};
     let full = steps.iter().map(|s| s.on_substrate).max().unwrap_or(0);
     // The detecting agents' seeds in shades of the detecting agent's blue.
-    let sand = crate::plot::medium_shade(&microbot_physics::Medium::Friction { coefficients: vec![] }).0;
+    let sand = crate::plot::SUBSTRATE_SHADE.0;
     let seeds: Vec<usize> = {
         let mut v: Vec<usize> = steps.iter().map(|s| s.seed).collect();
         v.sort_unstable();
