@@ -70,6 +70,27 @@ pub struct DetectorParams {
     pub likelihood_on: Option<Vec<usize>>,
     /// Largest number of contexts (default: unlimited); at the limit no new one is created.
     pub max_contexts: Option<usize>,
+    /// Recognise a known context while the current one is untrusted (default false, as MBCD: a
+    /// closed gate freezes every statistic). With it, while the gate is closed, each other
+    /// context `k` whose own model is trusted (more than `min_samples` samples) accumulates
+    /// `W_k ← max(0, W_k + ℓ_k − ℓ_new^(k))`, where `ℓ_new^(k)` is the density of `k`'s own
+    /// prediction `κ` standard deviations off in every dimension — the `ℓ_new` of the crate
+    /// docs with `k` in the place of the current model — and the detector switches to `k` when
+    /// `W_k > h`. A context opened by a false alarm, or at a passing disturbance, then hands
+    /// back to a known one as soon as the stream is that one's again, instead of after its own
+    /// `min_samples`. Under `k`'s own law the increment's mean is `½ d (κ² − 1)` nats (positive
+    /// for `κ > 1`), so recognition takes about `2h / (d (κ² − 1))` steps.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub recognise_while_untrusted: bool,
+    /// One unknown world at a time (default false, as MBCD: every alarm of `W_new` creates a
+    /// context). With it, while a context with at most `min_samples` samples exists, an alarm
+    /// of `W_new` re-selects the youngest such context instead of creating another: what no
+    /// trusted model explains goes to the one context still learning what it is, until it is
+    /// trusted. Without it, a stream that alternates between a known context and something new
+    /// (a robot astride a shoreline, recognised as the substrate and then not) opens a context
+    /// at every alternation.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub reuse_untrusted: bool,
 }
 
 /// A float where `null` (JSON's spelling of a non-finite number) means +∞.
@@ -104,6 +125,8 @@ impl Default for DetectorParams {
             hold_while_suspect: true,
             likelihood_on: None,
             max_contexts: None,
+            recognise_while_untrusted: false,
+            reuse_untrusted: false,
         }
     }
 }
@@ -133,6 +156,8 @@ impl DetectorParams {
             hold_while_suspect: false,
             likelihood_on: None,
             max_contexts: None,
+            recognise_while_untrusted: false,
+            reuse_untrusted: false,
         }
     }
 

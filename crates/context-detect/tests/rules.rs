@@ -276,3 +276,92 @@ fn an_input_free_stream_is_segmented_by_mean_and_by_variance() {
         assert_eq!(current, schedule[s], "regime {} is context {}: {events:?}", schedule[s], schedule[s]);
     }
 }
+
+/// `recognise_while_untrusted`: a context opened at a passing disturbance hands back to the
+/// trusted context within `≈ 2h / (d (κ² − 1))` steps of the stream being that context's again,
+/// where MBCD's closed gate holds it until the young context has `min_samples` samples. The
+/// rule never fires while the current context is trusted, and with it off the events are MBCD's.
+#[test]
+fn a_young_context_hands_back_to_a_known_one() {
+    let prior = LinearParams { prior_precision: context_detect::GAUSSIAN_PRIOR_PRECISION, ..LinearParams::default() };
+    let proto = LinearGaussian::gaussian(1, prior.check().unwrap()).unwrap();
+    let mut rng = Pcg64::seed_from_u64(3);
+    // 400 points of N(0, 0.1²), a 60-point disturbance at level 5, then N(0, 0.1²) again.
+    let ys: Vec<f64> = (0..1000)
+        .map(|t| {
+            let z: f64 = StandardNormal.sample(&mut rng);
+            (if (400..460).contains(&t) { 5.0 } else { 0.0 }) + 0.1 * z
+        })
+        .collect();
+    let base = DetectorParams { threshold: 20.0, min_samples: 200, sigma_max: f64::INFINITY, ..DetectorParams::mbcd() };
+    let run = |params: &DetectorParams| {
+        let mut det = Detector::new(params.clone().check().unwrap(), proto.clone()).unwrap();
+        let events: Vec<(usize, Event)> = ys
+            .iter()
+            .enumerate()
+            .filter_map(|(t, &y)| match det.observe(&[], &[y]).unwrap() {
+                Event::Stay => None,
+                e => Some((t, e)),
+            })
+            .collect();
+        events
+    };
+    let mbcd = run(&base);
+    let with = run(&DetectorParams { recognise_while_untrusted: true, ..base.clone() });
+    // Both open context 1 a few steps into the disturbance.
+    assert!(matches!(mbcd[0], (t, Event::Created { id: 1, .. }) if (400..410).contains(&t)), "{mbcd:?}");
+    assert_eq!(with[0], mbcd[0], "the same creation: the rule does not act while the current model is trusted");
+    // MBCD: nothing before context 1 has its 200 samples.
+    let (created, _) = mbcd[0];
+    assert!(mbcd[1..].iter().all(|&(t, _)| t > created + 200), "{mbcd:?}");
+    // With the rule: back to context 0 right after the disturbance. Under N(0, 0.1²) the
+    // increment of W_0 averages ½ (κ² − 1) = 1.5 nats: h / 1.5 ≈ 14 steps, and W_0 falls to zero
+    // during the disturbance, so the estimated change point is its end.
+    let (t, e) = with[1];
+    assert!(matches!(e, Event::Switched { from: 1, to: 0, change_at: 460 }), "{e:?}");
+    assert!((460..460 + 30).contains(&t), "handed back at {t}");
+    assert_eq!(with.len(), 2, "no false alarm after it: {with:?}");
+    // A serialised state does not mention the rule when it is off (saved detectors unchanged).
+    let json = serde_json::to_string(&base).unwrap();
+    assert!(!json.contains("recognise"), "{json}");
+}
+
+/// `reuse_untrusted`: a stream alternating between a known context and something new. With
+/// recognition alone every return of the new thing opens another context; with reuse the young
+/// context takes every alarm of `W_new` until it is trusted: one unknown world at a time.
+#[test]
+fn one_unknown_world_at_a_time() {
+    let prior = LinearParams { prior_precision: context_detect::GAUSSIAN_PRIOR_PRECISION, ..LinearParams::default() };
+    let proto = LinearGaussian::gaussian(1, prior.check().unwrap()).unwrap();
+    let mut rng = Pcg64::seed_from_u64(5);
+    // 400 points of N(0, 0.1²), then four times 60 at level 5 and 100 at level 0.
+    let ys: Vec<f64> = (0..1040)
+        .map(|t| {
+            let z: f64 = StandardNormal.sample(&mut rng);
+            let away = t >= 400 && (t - 400) % 160 < 60;
+            (if away { 5.0 } else { 0.0 }) + 0.1 * z
+        })
+        .collect();
+    let base = DetectorParams {
+        threshold: 20.0,
+        min_samples: 200,
+        sigma_max: f64::INFINITY,
+        recognise_while_untrusted: true,
+        ..DetectorParams::mbcd()
+    };
+    let contexts = |params: &DetectorParams| {
+        let mut det = Detector::new(params.clone().check().unwrap(), proto.clone()).unwrap();
+        let mut visits = vec![];
+        for &y in &ys {
+            if det.observe(&[], &[y]).unwrap() != Event::Stay {
+                visits.push(det.current());
+            }
+        }
+        (det.n_contexts(), visits)
+    };
+    let (n, visits) = contexts(&base);
+    assert_eq!(n, 5, "a context per excursion: {visits:?}");
+    let (n, visits) = contexts(&DetectorParams { reuse_untrusted: true, ..base });
+    assert_eq!(n, 2, "{visits:?}");
+    assert_eq!(visits, [1, 0, 1, 0, 1, 0, 1, 0], "every excursion to the same young context, and back");
+}

@@ -26,8 +26,8 @@
 //! false-alarm run length `≥ e^h` (Lorden), mean delay `≈ h / KL` (see [`crate::calibration`]);
 //! for `W_new` the bound is `e^{θ* h}` with the tilt root `θ*` of [`crate::tradeoff`].
 //!
-//! Two options make it fit a stream one knows nothing about (both on by default, off in
-//! [`DetectorParams::mbcd`]):
+//! Three options make it fit a stream one knows nothing about (on by default, off in
+//! [`DetectorParams::mbcd`]), and two more let a young context hand back (off in both):
 //!
 //! * **`standardise`** — every likelihood is measured in units of each target's running standard
 //!   deviation `s_j` (Welford, over every observation before the current one): with
@@ -45,7 +45,27 @@
 //!   `change_at` go to the old model and the rest to the context switched to. A young model
 //!   that learned every transition at once would absorb the very change it should detect: its
 //!   mean moves toward the new level and its variance inflates, and the evidence stops growing.
+//! * **`recognise_while_untrusted`** — while the gate is closed, every other context `k` whose
+//!   own model is trusted (`n_k > N_min`) tests whether the stream is its own again:
+//!
+//!   ```text
+//!       ℓ_new^(k) = log( exp(−½ [d log 2π + Σ_{j∈D} log σ_{k,j}² + d κ²]) + φ )
+//!       W_k ← max(0, W_k + ℓ_k − ℓ_new^(k)),     switch to k when W_k > h
+//!   ```
+//!
+//!   — `W_new`'s test turned round: `k` explains the transition better than it would explain one
+//!   `κ` standard deviations off. Under `k`'s law the increment averages `½ d (κ² − 1)`; under
+//!   another it is as negative as that law is far. MBCD freezes every statistic until the
+//!   current model has `N_min` samples, so a context opened at a passing disturbance (a false
+//!   alarm, a robot astride a shoreline) holds the agent for `N_min` steps even when the stream
+//!   is a known context's again; with this rule it hands back within `≈ 2h / (d (κ² − 1))` steps.
+//! * **`reuse_untrusted`** — while some context has at most `N_min` samples, an alarm of `W_new`
+//!   re-selects the youngest such context instead of creating another (one unknown world at a
+//!   time). With recognition alone, a stream alternating between a known context and something
+//!   new opens a context at every alternation.
 
+mod buffers;
+mod recognise;
 mod state;
 
 pub use state::DetectorState;
@@ -444,8 +464,18 @@ impl<M: PartialModel + Clone> Detector<M> {
                     best_w = wk;
                 }
             }
+            // With `reuse_untrusted`, the youngest context not yet trusted takes a new-context
+            // alarm (not the current one: it is trusted, the gate being open).
+            let young = (0..self.models.len())
+                .rev()
+                .find(|&k| k != c && self.models[k].samples() <= min_samples)
+                .filter(|_| self.params.params().reuse_untrusted);
             if best_w > h {
                 event = match best {
+                    None if young.is_some() => {
+                        let k = young.expect("checked");
+                        Event::Switched { from: c, to: k, change_at: self.cusum.since_zero_new }
+                    }
                     None if can_create => {
                         let id = self.models.len();
                         self.models.push(self.prototype.clone());
@@ -462,6 +492,8 @@ impl<M: PartialModel + Clone> Detector<M> {
                     self.switch_to(next, t, change_at);
                 }
             }
+        } else if raw.recognise_while_untrusted {
+            event = self.recognise(x, y, t);
         }
         // Every statistic at zero now (all of them after a switch) restarts its change point.
         for (k, &w) in self.cusum.w.iter().enumerate() {
@@ -518,57 +550,6 @@ impl<M: PartialModel + Clone> Detector<M> {
         self.cusum.w_new = 0.0;
         self.cusum.current = next;
         self.commit_held(self.cusum.held_len, true);
-    }
-
-    /// Hold a transition back from the current model while the evidence against it grows; a
-    /// full buffer commits its oldest.
-    fn hold(&mut self, x: &[f64], y: &[f64]) {
-        let cap = self.params.params().forget_on_switch;
-        if cap == 0 {
-            self.models[self.cusum.current].observe(x, y);
-            return;
-        }
-        if self.cusum.held_len == cap {
-            self.commit_held(1, true);
-        }
-        self.cusum.held.extend_from_slice(x);
-        self.cusum.held.extend_from_slice(y);
-        self.cusum.held_len += 1;
-    }
-
-    /// Give the oldest `n` held transitions to the current model, in order (and to the buffer
-    /// of recent transitions, with `remember`).
-    fn commit_held(&mut self, n: usize, remember: bool) {
-        let stride = self.prototype.input_dim() + self.prototype.output_dim();
-        let dx = self.prototype.input_dim();
-        let n = n.min(self.cusum.held_len);
-        if n == 0 {
-            return;
-        }
-        let held = std::mem::take(&mut self.cusum.held);
-        for rec in held[..n * stride].chunks(stride) {
-            self.models[self.cusum.current].observe(&rec[..dx], &rec[dx..]);
-            if remember {
-                self.remember(&rec[..dx], &rec[dx..]);
-            }
-        }
-        self.cusum.held = held;
-        self.cusum.held.drain(..n * stride);
-        self.cusum.held_len -= n;
-    }
-
-    fn remember(&mut self, x: &[f64], y: &[f64]) {
-        let cap = self.params.params().forget_on_switch;
-        if cap == 0 {
-            return;
-        }
-        let dx = x.len();
-        let stride = dx + y.len();
-        let slot = self.cusum.recent_head;
-        self.cusum.recent[slot * stride..slot * stride + dx].copy_from_slice(x);
-        self.cusum.recent[slot * stride + dx..(slot + 1) * stride].copy_from_slice(y);
-        self.cusum.recent_head = (self.cusum.recent_head + 1) % cap;
-        self.cusum.recent_len = (self.cusum.recent_len + 1).min(cap);
     }
 }
 
