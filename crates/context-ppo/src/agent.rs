@@ -140,6 +140,9 @@ pub struct ContextualPpo<M> {
     /// The probe of the known policies at a new context, while it runs
     /// ([`SwitchingParams::probe_steps`](crate::SwitchingParams::probe_steps)).
     probe: Option<Probe>,
+    /// Per context: whether a probe has chosen its policy (an untrusted context is probed once;
+    /// not saved).
+    probed: Vec<bool>,
 }
 
 impl<M: PartialModel + Clone> ContextualPpo<M> {
@@ -212,6 +215,7 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
             steps: 0,
             detector_time: Duration::ZERO,
             probe: None,
+            probed: vec![false; k],
         })
     }
 
@@ -341,9 +345,9 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
         &self.learners[k]
     }
 
-    /// Drop every context's rollout in progress (the transitions not yet used by an update):
-    /// learning goes on from empty rollouts, as it does in an agent restored by
-    /// [`ContextualPpo::from_parts`]. A new phase — a deployment after training — starts so, and
+    /// Drop every context's rollout in progress (the transitions not yet used by an update), a
+    /// probe in progress and the memory of which contexts were probed: learning goes on from
+    /// empty rollouts, as it does in an agent restored by [`ContextualPpo::from_parts`]. A new phase — a deployment after training — starts so, and
     /// then an agent deployed as training left it and the same agent saved and restored learn
     /// the same.
     ///
@@ -367,6 +371,9 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
             buffer.clear();
             steps.clear();
         }
+        // Neither is saved: a restored agent starts without them, and so does a new phase.
+        self.probe = None;
+        self.probed.fill(false);
     }
 
     /// The rollout context `k` is filling.
@@ -488,14 +495,27 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
                     // Nothing dropped: the last kept transition led to `obs`.
                     self.close_open_segment(c, obs);
                 }
-                // Another change during a probe ends it (the probed context keeps its copy).
-                self.probe = None;
                 if let Event::Created { id, .. } = event {
                     self.create_context(id, c)?;
-                    self.start_probe(id);
+                }
+                if let Some(k) = probing {
+                    // A probe runs to its end: the detector moves on beneath it (and decides who
+                    // acts after it), the policies on trial keep their turns.
+                    self.advance_probe(reward);
+                    return Ok(StepOutcome { context: k, event, dropped: dropped + 1, update: None });
+                }
+                match event {
+                    Event::Created { id, .. } => self.start_probe(id, (0..id).collect()),
+                    Event::Switched { to, .. } if self.params.params().probe_untrusted => {
+                        let det = self.detector.as_ref().expect("a detector switched");
+                        if det.model(to).samples() <= det.params().min_samples && !self.probed[to] {
+                            self.start_probe(to, (0..self.learners.len()).collect());
+                        }
+                    }
+                    _ => {}
                 }
                 // The triggering transition was taken by the old policy: it trains neither.
-                return Ok(StepOutcome { context: probing.unwrap_or(c), event, dropped: dropped + 1, update: None });
+                return Ok(StepOutcome { context: c, event, dropped: dropped + 1, update: None });
             }
         }
         if let Some(k) = probing {
@@ -536,6 +556,7 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
 
     fn push_learner(&mut self, learner: Ppo) {
         self.learners.push(learner);
+        self.probed.push(false);
         self.buffers.push(RolloutBuffer::new(1, self.obs_dim, self.act_dim));
         self.buffer_steps.push(vec![]);
     }

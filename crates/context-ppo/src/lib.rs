@@ -28,9 +28,32 @@
 //!    in turn for `n` steps with its mean action, and the new context's learner starts as a copy
 //!    of the one that earned most (the first of equals), with its own sampling stream. The
 //!    probe's `k n` steps train no learner (rule 3's reason: they were taken by policies on trial);
-//!    a detection during the probe ends it, the new context keeping its copy of the acting one.
+//!    a probe runs to its end — the detector's events during it move the detector, which decides
+//!    the context acting after it, but not the turns. With `probe_untrusted`, a switch to a known
+//!    context whose model is untrusted starts a probe too, once per context, every policy (its
+//!    own included) a candidate.
 //!    For a robot meeting a medium it never trained in — a shoreline — the policy that already
 //!    works there may be another medium's, not the one acting when the world changed.
+//!
+//! **An agent that never stalls** (the `adaptive` kind of the micro-robot's experiments,
+//! docs/context-detection.md) is rule 6 with a detector that recognises known contexts while
+//! the current one is untrusted (`context_detect::DetectorParams::recognise_while_untrusted`):
+//! a context opened at a passing disturbance starts as the best known policy and hands back to a
+//! trusted context as soon as the stream is that one's again, instead of holding the agent for
+//! `min_samples` steps. Learning only in the contexts opened at deployment is the caller's
+//! `learn` flag of [`ContextualPpo::observe`]. Nothing of it knows the environment:
+//!
+//! ```
+//! use context_detect::{Detector, DetectorParams, FixedGaussian};
+//! use context_ppo::{ContextualPpo, SwitchingParams};
+//! use microbot_rl::PpoParams;
+//! let model = FixedGaussian::new(1, vec![0.0], vec![1.0]).unwrap();
+//! let detector = DetectorParams { recognise_while_untrusted: true, ..DetectorParams::mbcd() };
+//! let detector = Detector::new(detector.check().unwrap(), model).unwrap();
+//! let switching = SwitchingParams { probe_steps: 200, ..SwitchingParams::default() };
+//! let agent = ContextualPpo::new(PpoParams::default().check().unwrap(), 1, 1, Some(detector), switching.check().unwrap(), 7).unwrap();
+//! assert!(agent.detector().unwrap().params().recognise_while_untrusted);
+//! ```
 //!
 //! Without a detector the agent is a single PPO learner fed one transition at a time — or, built
 //! with [`ContextualPpo::announced`], one learner per context with the context *told* by the

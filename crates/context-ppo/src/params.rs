@@ -49,14 +49,27 @@ pub struct SwitchingParams {
     /// acts in turn for `probe_steps` steps with its mean action, and the new context's learner
     /// starts as a copy of the one that earned the most reward — the policy that already works
     /// where the world is new, not necessarily the one acting when it changed. Probe steps train
-    /// no learner (they are counted as dropped); a detection during the probe ends it, the new
-    /// context keeping its copy of the acting learner. Needs `new_context = Copy`.
+    /// no learner (they are counted as dropped); a probe runs to its end (the detector's events
+    /// during it decide the context acting after it, not the turns). Needs `new_context = Copy`.
     pub probe_steps: usize,
+    /// Probe also when the detector switches to a known context whose model is not yet trusted
+    /// (default false): the context is a world no trusted model explains, as a new one is, and
+    /// every policy the agent has — its own included — is tried once, the best copied into it (a
+    /// detector with `reuse_untrusted` sends every new-context alarm to such a context). Needs
+    /// `probe_steps > 0` to do anything.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub probe_untrusted: bool,
 }
 
 impl Default for SwitchingParams {
     fn default() -> Self {
-        Self { update_every: 2000, drop_after_change: true, new_context: NewContext::Copy, probe_steps: 0 }
+        Self {
+            update_every: 2000,
+            drop_after_change: true,
+            new_context: NewContext::Copy,
+            probe_steps: 0,
+            probe_untrusted: false,
+        }
     }
 }
 

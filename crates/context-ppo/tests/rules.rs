@@ -33,7 +33,8 @@ fn agent(
     update_every: usize,
     new_context: NewContext,
 ) -> ContextualPpo<FixedGaussian> {
-    let params = SwitchingParams { update_every, drop_after_change: true, new_context, probe_steps: 0 };
+    let params =
+        SwitchingParams { update_every, drop_after_change: true, new_context, probe_steps: 0, probe_untrusted: false };
     ContextualPpo::new(ppo().check().unwrap(), 1, 1, det, params.check().unwrap(), 42).unwrap()
 }
 
@@ -93,8 +94,13 @@ fn the_old_rollout_is_cut_at_the_change_point_and_the_trigger_dropped() {
 /// Without `drop_after_change` the old rollout keeps everything it received, still closed.
 #[test]
 fn dropping_is_optional() {
-    let params =
-        SwitchingParams { update_every: 1000, drop_after_change: false, new_context: NewContext::Copy, probe_steps: 0 };
+    let params = SwitchingParams {
+        update_every: 1000,
+        drop_after_change: false,
+        new_context: NewContext::Copy,
+        probe_steps: 0,
+        probe_untrusted: false,
+    };
     let mut a =
         ContextualPpo::new(ppo().check().unwrap(), 1, 1, Some(two_contexts()), params.check().unwrap(), 42).unwrap();
     for t in 0..10 {
@@ -206,8 +212,13 @@ fn from_parts_checks_the_contexts() {
 /// agent with a detector cannot be told.
 #[test]
 fn an_announced_context_routes_with_zero_delay() {
-    let params =
-        SwitchingParams { update_every: 1000, drop_after_change: true, new_context: NewContext::Fresh, probe_steps: 0 };
+    let params = SwitchingParams {
+        update_every: 1000,
+        drop_after_change: true,
+        new_context: NewContext::Fresh,
+        probe_steps: 0,
+        probe_untrusted: false,
+    };
     let mut a: ContextualPpo<FixedGaussian> =
         ContextualPpo::announced(ppo().check().unwrap(), 1, 1, 2, params.check().unwrap(), 42).unwrap();
     assert_eq!(a.learner(1).parameters().len(), a.learner(0).parameters().len());
@@ -305,4 +316,202 @@ fn a_probe_starts_a_new_context_as_the_best_known_policy() {
     assert!(matches!(o.event, Event::Created { id: 1, .. }), "{o:?}");
     assert_eq!(one.probing(), None);
     assert_eq!(one.learner(1).parameters(), one.learner(0).parameters());
+}
+
+/// The adaptive rules on an environment that is not a robot ([`ContextualPpo::train_on`] on a
+/// `VecEnv`): the environment passes through a regime no context knows (a transient) into the
+/// second known one. The reward is the action, so the policy with the larger mean action is
+/// the one that works. With MBCD's rules the transient opens a context, a copy of the acting
+/// policy, which then holds the agent until its model has `min_samples` samples, though the world
+/// is the second context's after 300 steps. With the probe and `recognise_while_untrusted` the
+/// opened context starts as the better known policy, and the detector hands back to the known
+/// context within a few tens of steps of its return.
+#[test]
+fn adaptive_rules_on_any_vec_env() {
+    use context_detect::{GAUSSIAN_PRIOR_PRECISION, LinearGaussian, LinearParams, PartialModel};
+    use microbot_rl::{StepBatch, VecEnv};
+    /// Observation: the regime's signature (0, then 20 from step 100, 5 from step 300, 20 again
+    /// from 450 and 5 from 650) with a little noise; reward: the action.
+    struct Regimes {
+        t: u64,
+    }
+    impl Regimes {
+        fn signature(&self) -> f32 {
+            let level = match self.t {
+                0..100 => 0.0,
+                100..300 | 450..650 => 20.0,
+                _ => 5.0,
+            };
+            level + 0.05 * (((self.t * 7919) % 17) as f32 - 8.0) / 8.0
+        }
+    }
+    impl VecEnv for Regimes {
+        fn num_envs(&self) -> usize {
+            1
+        }
+        fn obs_dim(&self) -> usize {
+            1
+        }
+        fn act_dim(&self) -> usize {
+            1
+        }
+        fn reset(&mut self, obs: &mut [f32]) {
+            obs[0] = self.signature();
+        }
+        fn step(&mut self, a: &[f32], out: &mut StepBatch) {
+            self.t += 1;
+            out.rewards[0] = a[0];
+            out.terminated[0] = false;
+            out.truncated[0] = false;
+            out.obs[0] = self.signature();
+        }
+    }
+    let prior = LinearParams { prior_precision: GAUSSIAN_PRIOR_PRECISION, ..LinearParams::default() };
+    let proto = LinearGaussian::gaussian(1, prior.check().unwrap()).unwrap();
+    // Two known contexts, each model fitted on 2000 points of its level (0 and 5, sd 0.05).
+    let fitted = |level: f64| {
+        let mut m = proto.clone();
+        for k in 0..2000 {
+            m.observe(&[], &[level + 0.05 * ((k % 17) as f64 - 8.0) / 8.0]);
+        }
+        m
+    };
+    let run = |adaptive: bool| {
+        let det = DetectorParams {
+            threshold: 20.0,
+            min_samples: 1000,
+            sigma_max: f64::INFINITY,
+            recognise_while_untrusted: adaptive,
+            reuse_untrusted: adaptive,
+            ..DetectorParams::mbcd()
+        };
+        let det = Detector::with_models(det.check().unwrap(), proto.clone(), vec![fitted(0.0), fitted(5.0)]).unwrap();
+        // No update in the 600 steps: the learners' weights show which policy was copied.
+        let params = SwitchingParams {
+            update_every: 10_000,
+            probe_steps: if adaptive { 50 } else { 0 },
+            probe_untrusted: adaptive,
+            ..SwitchingParams::default()
+        };
+        // Context 1's policy is the one with the larger mean action in the transient: the
+        // better one there, and not the one acting when it comes.
+        let mut learners = vec![
+            Ppo::new(ppo().check().unwrap(), 1, 1).unwrap(),
+            Ppo::new(PpoParams { seed: 4, ..ppo() }.check().unwrap(), 1, 1).unwrap(),
+        ];
+        let mean = |l: &Ppo| l.clone().act(&[20.0], 1, true).actions[0];
+        if mean(&learners[0]) > mean(&learners[1]) {
+            learners.swap(0, 1);
+        }
+        let mut agent = ContextualPpo::from_parts(learners, Some(det), params.check().unwrap(), 42).unwrap();
+        let best = if mean(agent.learner(1)) > mean(agent.learner(0)) { 1 } else { 0 };
+        let mut env = Regimes { t: 0 };
+        let features = |_: &[f32], _: &[f32], next: &[f32], _: f32, _: &mut [f64], y: &mut [f64]| y[0] = next[0] as f64;
+        let log = agent.train_on(&mut env, 440, features).unwrap();
+        (agent, log, best, env)
+    };
+    let (mbcd, mbcd_log, _, _) = run(false);
+    let (mut adaptive, log, best, mut env) = run(true);
+    // Both open context 2 a few steps into the transient.
+    for l in [&mbcd_log, &log] {
+        assert!(matches!(l.events[0], (t, Event::Created { id: 2, .. }) if (99..110).contains(&t)), "{:?}", l.events);
+    }
+    // MBCD: the opened context holds the agent to step 440 (its model has < 1000 samples).
+    assert_eq!(mbcd_log.events.len(), 1, "{:?}", mbcd_log.events);
+    assert_eq!(mbcd.n_contexts(), 3);
+    assert_eq!(mbcd.current(), 2);
+    // Adaptive: the probe ran (2 × 50 steps) and chose the better policy at the transient; then
+    // the known context 1 took over within 30 steps of its return at step 300.
+    let (t, e) = log.events[1];
+    assert!(matches!(e, Event::Switched { from: 2, to: 1, .. }), "{e:?}");
+    assert!((299..330).contains(&t), "handed back at {t}");
+    assert_eq!(adaptive.current(), 1);
+    // The opened context is a copy of the better known policy at the transient; MBCD's, of the
+    // acting one (context 0).
+    assert_eq!(adaptive.learner(2).parameters(), adaptive.learner(best).parameters());
+    assert_eq!(mbcd.learner(2).parameters(), mbcd.learner(0).parameters());
+    assert_eq!(best, 1);
+    // The transient again (from step 450): the young context 2 takes the alarm (no fourth
+    // context), with the policy its probe chose (a context is probed once), and at the return
+    // to level 5 the known context takes over again.
+    let features = |_: &[f32], _: &[f32], next: &[f32], _: f32, _: &mut [f64], y: &mut [f64]| y[0] = next[0] as f64;
+    let more = adaptive.train_on(&mut env, 140, features).unwrap();
+    let (t, e) = more.events[0];
+    assert!(matches!(e, Event::Switched { from: 1, to: 2, .. }), "{e:?}");
+    assert!((449..470).contains(&(440 + t)), "re-selected at {}", 440 + t);
+    assert_eq!(adaptive.probing(), None, "probed at its creation already");
+    let rest = adaptive.train_on(&mut env, 260, features).unwrap();
+    assert!(matches!(rest.events.last(), Some((_, Event::Switched { from: 2, to: 1, .. }))), "{:?}", rest.events);
+    assert_eq!((adaptive.n_contexts(), adaptive.current()), (3, 1));
+}
+
+/// `probe_untrusted`: a switch to a known context whose model is untrusted, and that no probe
+/// has chosen a policy for, starts a probe with every context a candidate, its own included;
+/// a probe runs to its end whatever the detector does meanwhile.
+#[test]
+fn an_untrusted_context_is_probed_once_when_it_is_switched_to() {
+    use context_detect::{GAUSSIAN_PRIOR_PRECISION, LinearGaussian, LinearParams, PartialModel};
+    let prior = LinearParams { prior_precision: GAUSSIAN_PRIOR_PRECISION, ..LinearParams::default() };
+    let proto = LinearGaussian::gaussian(1, prior.check().unwrap()).unwrap();
+    let fitted = |level: f64, n: usize| {
+        let mut m = proto.clone();
+        for k in 0..n {
+            m.observe(&[], &[level + 0.05 * ((k % 17) as f64 - 8.0) / 8.0]);
+        }
+        m
+    };
+    // Context 0 trusted at level 0, context 1 young (20 samples) at level 5.
+    let det = DetectorParams {
+        threshold: 20.0,
+        min_samples: 1000,
+        sigma_max: f64::INFINITY,
+        recognise_while_untrusted: true,
+        ..DetectorParams::mbcd()
+    };
+    let det =
+        Detector::with_models(det.check().unwrap(), proto.clone(), vec![fitted(0.0, 2000), fitted(5.0, 20)]).unwrap();
+    let params =
+        SwitchingParams { update_every: 10_000, probe_steps: 4, probe_untrusted: true, ..SwitchingParams::default() };
+    let learners = vec![
+        Ppo::new(ppo().check().unwrap(), 1, 1).unwrap(),
+        Ppo::new(PpoParams { seed: 4, ..ppo() }.check().unwrap(), 1, 1).unwrap(),
+    ];
+    let mut a = ContextualPpo::from_parts(learners, Some(det), params.check().unwrap(), 42).unwrap();
+    let obs = [0.5f32];
+    let feed = |a: &mut ContextualPpo<LinearGaussian>, y: f64| {
+        let acted = a.act(&obs, false);
+        let tr = Transition {
+            acted: &acted,
+            obs: &obs,
+            next_obs: &obs,
+            reward: acted.actions[0],
+            terminated: false,
+            truncated: false,
+            reset_obs: &obs,
+        };
+        a.observe(tr, &[], &[y], true).unwrap()
+    };
+    let mut t = 0;
+    while !matches!(feed(&mut a, 5.0).event, Event::Switched { to: 1, .. }) {
+        t += 1;
+        assert!(t < 20, "no switch to the young context");
+    }
+    assert_eq!(a.probing(), Some(0), "the probe starts with context 0's policy");
+    for k in [0, 0, 0, 0, 1, 1, 1, 1] {
+        assert_eq!(a.probing(), Some(k));
+        feed(&mut a, 5.0);
+    }
+    assert_eq!(a.probing(), None);
+    // Back to context 0 and to the young context again: no second probe.
+    let until = |a: &mut ContextualPpo<LinearGaussian>, y: f64, to: usize| {
+        for _ in 0..200 {
+            if matches!(feed(a, y).event, Event::Switched { to: k, .. } if k == to) {
+                return;
+            }
+        }
+        panic!("no switch to context {to}");
+    };
+    until(&mut a, 0.0, 0);
+    until(&mut a, 5.0, 1);
+    assert_eq!(a.probing(), None, "a context is probed once");
 }

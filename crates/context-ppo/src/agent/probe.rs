@@ -3,16 +3,22 @@
 //! creates context `c` while `c ≥ 2` contexts exist, the policies of contexts `0..c` act in turn
 //! for `n` steps each with their mean actions; the reward each earns in its turn is summed, and
 //! the new context's learner starts as a copy of the one that earned most (the first of equals),
-//! reseeded with the new context's sampling stream. Probe steps train no learner.
+//! reseeded with the new context's sampling stream. Probe steps train no learner, and a probe
+//! runs to its end: the detector's events during it move the detector, which decides the acting
+//! context after it, not the turns. With
+//! [`SwitchingParams::probe_untrusted`](crate::SwitchingParams::probe_untrusted), a switch to a
+//! known context whose model is untrusted is probed too — once — every context a candidate (its
+//! own policy included: it stays if it earns most).
 
 use super::{ContextualPpo, context_learner_seed};
 
-/// A probe in progress: at the created context `context`, the policies of contexts
-/// `0..context` act in turn, `at` now, with `left` steps to go; `earned[k]` is the reward
-/// context `k`'s policy earned in its turn.
+/// A probe in progress: at the context `context`, the policies of `candidates` act in turn,
+/// `at` (an index into them) now, with `left` steps to go; `earned[i]` is the reward candidate
+/// `i`'s policy earned in its turn.
 #[derive(Debug, Clone)]
 pub(super) struct Probe {
     pub(super) context: usize,
+    pub(super) candidates: Vec<usize>,
     pub(super) earned: Vec<f64>,
     pub(super) at: usize,
     pub(super) left: usize,
@@ -32,21 +38,23 @@ impl<M> ContextualPpo<M> {
     /// assert_eq!(agent.probing(), None, "a probe starts only when a detector creates a context");
     /// ```
     pub fn probing(&self) -> Option<usize> {
-        self.probe.as_ref().map(|p| p.at)
+        self.probe.as_ref().map(|p| p.candidates[p.at])
     }
 
-    /// Start the probe of the known policies at the created context `id`, if probes are on
-    /// and there is more than one policy to try.
-    pub(super) fn start_probe(&mut self, id: usize) {
+    /// Start a probe at `context` of the policies of `candidates`, if probes are on and there is
+    /// more than one policy to try.
+    pub(super) fn start_probe(&mut self, context: usize, candidates: Vec<usize>) {
         let steps = self.params.params().probe_steps;
-        if steps > 0 && id >= 2 {
-            self.probe = Some(Probe { context: id, earned: vec![0.0; id], at: 0, left: steps });
+        if steps > 0 && candidates.len() >= 2 {
+            self.probed[context] = true;
+            let earned = vec![0.0; candidates.len()];
+            self.probe = Some(Probe { context, candidates, earned, at: 0, left: steps });
         }
     }
 
-    /// Credit `reward` to the policy on trial; after the last turn, start the probed context's
-    /// learner as a copy of the policy that earned most (the first of equals), with the
-    /// context's own sampling stream.
+    /// Credit `reward` to the policy on trial; after the last turn, make the probed context's
+    /// learner a copy of the policy that earned most (the first of equals), with the context's
+    /// own sampling stream (unchanged if it is the context's own).
     pub(super) fn advance_probe(&mut self, reward: f32) {
         let steps = self.params.params().probe_steps;
         let Some(p) = &mut self.probe else { return };
@@ -62,11 +70,15 @@ impl<M> ContextualPpo<M> {
         }
         let context = p.context;
         let best = (0..p.earned.len()).fold(0, |b, k| if p.earned[k] > p.earned[b] { k } else { b });
+        let best = p.candidates[best];
         self.probe = None;
-        let mut learner = self.learners[best].clone();
-        learner.reseed(context_learner_seed(self.seed, context));
-        self.learners[context] = learner;
-        self.buffers[context].clear();
-        self.buffer_steps[context].clear();
+        if best != context {
+            let mut learner = self.learners[best].clone();
+            learner.reseed(context_learner_seed(self.seed, context));
+            self.learners[context] = learner;
+            // What the context stored was taken by the policy it no longer has.
+            self.buffers[context].clear();
+            self.buffer_steps[context].clear();
+        }
     }
 }
