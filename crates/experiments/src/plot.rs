@@ -62,10 +62,12 @@ pub fn svg(
 
 /// A tick label: an integral value without a decimal point (`2000`, not `2000.0`), others with
 /// at most four significant digits and no trailing zeros; very small or large magnitudes in
-/// scientific notation ([`sci`]).
+/// scientific notation ([`sci`]); below 10⁻¹⁵ in magnitude a tick is a zero the axis's steps
+/// missed by round-off (no quantity of these figures is that small), and reads `0`.
 ///
 /// ```
 /// use experiments::plot::tick;
+/// assert_eq!(tick(&1.735e-18), "0");
 /// assert_eq!(tick(&2000.0), "2000");
 /// assert_eq!(tick(&-0.5), "-0.5");
 /// assert_eq!(tick(&0.12345), "0.1235");
@@ -74,7 +76,7 @@ pub fn svg(
 /// ```
 pub fn tick(v: &f64) -> String {
     let v = *v;
-    if v == 0.0 || !v.is_finite() {
+    if v.abs() < 1e-15 || !v.is_finite() {
         return if v.is_finite() { "0".into() } else { v.to_string() };
     }
     let a = v.abs();
@@ -138,6 +140,9 @@ pub const ORACLE_COLOUR: RGBColor = RGBColor(120, 50, 170);
 pub const HISTORY_COLOUR: RGBColor = RGBColor(30, 30, 30);
 /// The colour of `oracle_fresh` (the oracle with learners started apart): pink.
 pub const ORACLE_FRESH_COLOUR: RGBColor = RGBColor(210, 110, 190);
+/// The colour of `adaptive` (the project's own detecting kind): sky blue, the detecting agent's
+/// family, lighter.
+pub const ADAPTIVE_COLOUR: RGBColor = RGBColor(0, 170, 230);
 /// Colours of the specialists, in training-medium order (the paper's green fluid and red friction
 /// specialists first, then olive and teal: no brown, which would read as the substrate's sand).
 pub const SPECIALIST_COLOURS: [RGBColor; 4] =
@@ -159,6 +164,7 @@ pub fn kind_colour(kind: &str, training_media: &[&str]) -> RGBColor {
         "oracle" => ORACLE_COLOUR,
         "history" => HISTORY_COLOUR,
         "oracle_fresh" => ORACLE_FRESH_COLOUR,
+        "adaptive" => ADAPTIVE_COLOUR,
         _ => {
             let m = kind.strip_suffix("_specialist").unwrap_or(kind);
             let p = training_media.iter().position(|t| *t == m).unwrap_or(training_media.len());

@@ -69,7 +69,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .collect();
     let _ = writeln!(report, "deterministic episode reward: {}", rewards.join(", "));
     let _ = writeln!(report, "contexts: {}", r.training.context_media.len());
-    if kind == AgentKind::ContextDetecting {
+    if kind.detects() {
         let delays: Vec<String> =
             r.training.detection.delays().iter().map(|d| d.map_or("missed".into(), |d| d.to_string())).collect();
         let _ = writeln!(report, "training detection delays (steps): {}", delays.join(" "));

@@ -134,3 +134,35 @@ fn report_only_rewrites_the_committed_report_from_its_summary() {
     assert!(!dir.join("fig4a.svg").exists(), "no figure drawn");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The adaptive kind through the program: `train --kind adaptive` with a configuration that
+/// has `[detection.adaptive]` (refused, by name, without), `evaluate` replays the test the job
+/// ran (to the final displacement `train` printed), and `animate` films it.
+#[test]
+fn the_adaptive_kind_trains_evaluates_and_animates() {
+    let dir = scratch("adaptive");
+    let tiny = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments/tests/data/tiny.toml");
+    let config = dir.join("adaptive.toml");
+    let text = std::fs::read_to_string(&tiny).unwrap() + "\n[detection.adaptive]\nprobe_steps = 20\n";
+    std::fs::write(&config, text).unwrap();
+    let (c, o) = (config.to_str().unwrap(), dir.join("run"));
+    let out = o.to_str().unwrap();
+    let t = tiny.to_str().unwrap();
+    assert_one_line(&["train", "--config", t, "--kind", "adaptive", "--out", out], &["--kind adaptive", "cd"]);
+    let (code, stdout, err) =
+        microbot(&["train", "--config", c, "--kind", "adaptive", "--seed", "0", "--out", out], "");
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("job adaptive-s0") && stdout.contains("training detection delays"), "{stdout}");
+    let (code, csv, err) = microbot(&["evaluate", "--run", out, "--job", "adaptive-s0", "--test", "fig4b"], "");
+    assert_eq!(code, 0, "{err}");
+    // `train` printed the test's final displacement to three decimals; the replay ends there.
+    let printed = stdout.lines().find_map(|l| l.strip_prefix("fig4b: final displacement ")).unwrap();
+    let last: f64 = csv.lines().last().unwrap().split(',').nth(2).unwrap().parse().unwrap();
+    assert_eq!(format!("{last:.3}"), printed, "evaluate replays the job's test");
+    let movie = dir.join("adaptive.svg");
+    let args = ["animate", "--run", out, "--job", "adaptive-s0", "--test", "fig4b", "--steps", "40"];
+    let (code, _, err) = microbot(&[&args[..], &["--out", movie.to_str().unwrap()]].concat(), "");
+    assert_eq!(code, 0, "{err}");
+    assert!(std::fs::read_to_string(&movie).unwrap().contains("adaptive-s0"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

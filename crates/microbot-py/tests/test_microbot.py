@@ -291,3 +291,42 @@ def test_the_policy_with_memory_remembers_what_python_feeds_it(tmp_path):
 
     assert drive(True) == expected
     assert drive(False) != expected
+
+
+def test_the_adaptive_kind_loads_and_detects_as_microbot_evaluate(tmp_path):
+    """The project's own kind, ``adaptive`` (a run with ``[detection.adaptive]``), is loaded by
+    ``load_agent`` and driven from Python as ``microbot evaluate`` drives it, bit for bit, up to
+    the first context it opens: from there ``evaluate`` follows the kind's rule and learns in the
+    opened context (sampled actions), while an agent driven from Python never learns."""
+    config = tmp_path / "adaptive.toml"
+    config.write_text(
+        (ROOT / "crates/experiments/tests/data/tiny.toml").read_text() + "\n[detection.adaptive]\nprobe_steps = 20\n"
+    )
+    run = tmp_path / "run"
+    subprocess.run(
+        [microbot_bin(), "train", "--config", str(config), "--kind", "adaptive", "--seed", "0", "--out", str(run)],
+        check=True, capture_output=True,
+    )
+    out = subprocess.run(
+        [microbot_bin(), "evaluate", "--run", str(run), "--job", "adaptive-s0", "--test", "fig4b", "--transitions"],
+        check=True, capture_output=True, text=True,
+    ).stdout.splitlines()
+    rows = [line.split(",") for line in out[1:]]
+    agent = microbot.load_agent(run, "adaptive-s0")
+    env = microbot.RobotEnv(config=run / "config.toml", test="fig4b")
+    obs, _ = env.reset()
+    seen = []
+    for _ in rows:
+        context = agent.context
+        a = agent.act(obs)
+        nxt, r, _, _, info = env.step(a)
+        event, _, _ = agent.observe(obs, a, r, info)
+        seen.append((info["medium"], str(context), event, *(repr(float(v)) for v in info["model_input"]), repr(r)))
+        obs = nxt
+        if event == "new":
+            break
+    expected = [(row[1], row[3], row[4], *(repr(float(v)) for v in row[5:])) for row in rows[: len(seen)]]
+    assert seen == expected
+    assert any(e[2] != "none" for e in expected), "the test's switches are detected"
+    with pytest.raises(ValueError, match="adaptive"):
+        microbot.load_agent(run, "nobody-s0")

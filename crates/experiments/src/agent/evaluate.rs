@@ -9,7 +9,7 @@ use microbot_rl::{StepBatch, VecEnv};
 use super::{Agent, Transition};
 use crate::ExperimentError;
 use crate::config::{Experiment, LearnContexts, TestDef};
-use crate::jobs::{Gait, Opened, Trace};
+use crate::jobs::{AgentKind, Gait, Opened, Trace};
 use crate::seeds::{self, Stream};
 use crate::world::{MediumIx, RobotEnv, Schedule};
 
@@ -216,9 +216,10 @@ pub fn drive(
 ///   with empty rollouts (what training left in progress is dropped), so that an agent deployed
 ///   as training left it and the same agent saved and loaded ([`Agent::load`]) learn the same.
 ///
-/// A deployment follows the deployment's switching rules ([`Experiment::deploy_switching`]: a
-/// probe of the known policies at new contexts with `evaluation.probe_steps`), and leaves the
-/// agent with them.
+/// A deployment follows the deployment's switching rules ([`Agent::deploy_switching_of`]: a
+/// probe of the known policies at new contexts with `evaluation.probe_steps`, the adaptive
+/// kind's own rules for it), and leaves the agent with them. The adaptive kind learns in the
+/// contexts it opens whatever `learning` says (`[detection.adaptive] learn_opened`).
 ///
 /// ```
 /// use experiments::agent::{Agent, deploy, test_start};
@@ -254,7 +255,13 @@ pub fn deploy(
     let mut x = 0.0f64;
     agent.forget_past();
     agent.clear_rollouts();
-    agent.set_switching(exp.deploy_switching());
+    agent.set_switching(Agent::deploy_switching_of(agent.kind(), exp));
+    // The adaptive kind learns in the contexts it opens, whatever the test says, and never in
+    // the trained ones ([`crate::config::AdaptiveConfig::learn_opened`]).
+    let learning = match exp.adaptive() {
+        Some(rules) if *agent.kind() == AgentKind::Adaptive && rules.learn_opened() => Some(LearnContexts::Opened),
+        _ => learning,
+    };
     let known = agent.n_contexts();
     let detects = agent.detector().is_some();
     let learns = |agent: &Agent| match learning {

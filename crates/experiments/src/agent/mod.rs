@@ -73,12 +73,12 @@ impl Agent {
     /// ```
     pub fn new(kind: AgentKind, exp: &Experiment, seed: u64) -> Result<Self, ExperimentError> {
         let ppo = exp.ppo().clone().with_seed(seeds::derive(seed, Stream::FirstLearner));
-        let detector = match kind {
-            AgentKind::ContextDetecting => {
+        let detector = match Self::detector_params(&kind, exp)? {
+            Some(params) => {
                 let model = exp.partial_model(seeds::derive(seed, Stream::PartialModel))?;
-                Some(Detector::new(exp.detector().clone(), model)?)
+                Some(Detector::new(params.clone(), model)?)
             }
-            _ => None,
+            None => None,
         };
         let memory = Self::memory_of(&kind, exp, 1);
         let obs_dim = memory.as_ref().map_or(exp.arms(), Memory::obs_dim);
@@ -93,10 +93,49 @@ impl Agent {
                 .check()?;
                 ContextualPpo::announced(ppo, obs_dim, exp.arms(), media, fresh, seed)?
             }
-            _ => ContextualPpo::new(ppo, obs_dim, exp.arms(), detector, exp.switching(), seed)?,
+            _ => ContextualPpo::new(ppo, obs_dim, exp.arms(), detector, Self::switching_of(&kind, exp), seed)?,
         };
         let contexts_of_media = Self::contexts_of_media(&kind, exp);
         Ok(Self { kind, inner, contexts_of_media, memory, inputs: Default::default() })
+    }
+
+    /// The detector parameters of `kind` (`None`: a kind without a detector): the
+    /// configuration's, and for `adaptive` its own (`[detection.adaptive]`, an error if the
+    /// configuration lacks it).
+    fn detector_params<'a>(
+        kind: &AgentKind,
+        exp: &'a Experiment,
+    ) -> Result<Option<&'a context_detect::DetectorValidParams>, ExperimentError> {
+        Ok(match kind {
+            AgentKind::ContextDetecting => Some(exp.detector()),
+            AgentKind::Adaptive => Some(Self::adaptive_rules(exp)?.detector()),
+            _ => None,
+        })
+    }
+
+    /// The `adaptive` kind's rules, or an error naming the missing table.
+    fn adaptive_rules(exp: &Experiment) -> Result<&crate::config::AdaptiveRules, ExperimentError> {
+        exp.adaptive().ok_or_else(|| {
+            ExperimentError::config("detection.adaptive", "the adaptive kind needs a [detection.adaptive] table")
+        })
+    }
+
+    /// The switching rules `kind` trains with: the configuration's; `adaptive`'s own, with the
+    /// probe (checked present by [`Agent::detector_params`] first).
+    fn switching_of(kind: &AgentKind, exp: &Experiment) -> context_ppo::SwitchingValidParams {
+        match (kind, exp.adaptive()) {
+            (AgentKind::Adaptive, Some(rules)) => rules.switching(),
+            _ => exp.switching(),
+        }
+    }
+
+    /// The switching rules `kind` is deployed with (the tests, the studies): the adaptive kind's
+    /// own; for the others training's with `evaluation.probe_steps`.
+    pub fn deploy_switching_of(kind: &AgentKind, exp: &Experiment) -> context_ppo::SwitchingValidParams {
+        match (kind, exp.adaptive()) {
+            (AgentKind::Adaptive, Some(rules)) => rules.switching(),
+            _ => exp.deploy_switching(),
+        }
     }
 
     /// The window of past steps of `kind` for `rows` robots (`None`: a kind without memory).
@@ -246,8 +285,8 @@ impl Agent {
                 reason: "no saved learner (ctx0.json)".into(),
             });
         }
-        let detector = match kind {
-            AgentKind::ContextDetecting => {
+        let detector = match Self::detector_params(&kind, exp)? {
+            Some(_) => {
                 let path = dir.join("detector.json");
                 let text = std::fs::read_to_string(&path)
                     .map_err(|source| ExperimentError::Io { path: path.clone(), source })?;
@@ -261,7 +300,7 @@ impl Agent {
                 }
                 Some(det)
             }
-            _ => None,
+            None => None,
         };
         let memory = Self::memory_of(&kind, exp, 1);
         let obs_dim = memory.as_ref().map_or(exp.arms(), Memory::obs_dim);
@@ -285,7 +324,7 @@ impl Agent {
                 ),
             });
         }
-        let inner = ContextualPpo::from_parts(learners, detector, exp.switching(), job.seed(exp))?;
+        let inner = ContextualPpo::from_parts(learners, detector, Self::switching_of(&kind, exp), job.seed(exp))?;
         let contexts_of_media = Self::contexts_of_media(&kind, exp);
         Ok(Self { kind, inner, contexts_of_media, memory, inputs: Default::default() })
     }
@@ -478,5 +517,46 @@ mod tests {
         assert_ne!(fresh.learner(1).parameters(), fresh.learner(0).parameters());
         let job = |kind| Job::main(kind, 1);
         assert_eq!(job(AgentKind::OracleFresh).seed(&exp), job(AgentKind::Oracle).seed(&exp), "paired");
+    }
+    /// `adaptive` exists only with `[detection.adaptive]`; it starts as the detecting agent of
+    /// the same seed (the same learner, the same partial model), its detector recognising known
+    /// contexts while untrusted and its switching rules probing; the table does not move the
+    /// other kinds' training keys, only its own.
+    #[test]
+    fn adaptive_is_the_detecting_agent_with_its_own_rules() {
+        let plain = exp();
+        assert!(!AgentKind::all(&plain).contains(&AgentKind::Adaptive));
+        assert!(Agent::new(AgentKind::Adaptive, &plain, 3).unwrap_err().to_string().contains("detection.adaptive"));
+        let mut cfg = ExperimentConfig::from_toml(include_str!("../../tests/data/tiny.toml")).unwrap();
+        cfg.detection.adaptive = Some(crate::config::AdaptiveConfig::default());
+        let exp = cfg.check().unwrap();
+        assert_eq!(AgentKind::all(&exp).last(), Some(&AgentKind::Adaptive));
+        let (cd, adaptive) = (
+            Agent::new(AgentKind::ContextDetecting, &exp, 3).unwrap(),
+            Agent::new(AgentKind::Adaptive, &exp, 3).unwrap(),
+        );
+        assert_eq!(cd.learner(0).parameters(), adaptive.learner(0).parameters());
+        let (dc, da) = (cd.detector().unwrap(), adaptive.detector().unwrap());
+        assert!(!dc.params().recognise_while_untrusted && da.params().recognise_while_untrusted);
+        assert_eq!(adaptive.inner.switching_params().params().probe_steps, 200);
+        assert_eq!(cd.inner.switching_params().params().probe_steps, 0);
+        let job = |kind| Job::main(kind, 1);
+        assert_eq!(job(AgentKind::Adaptive).seed(&exp), job(AgentKind::ContextDetecting).seed(&exp), "paired");
+        for kind in [AgentKind::ContextDetecting, AgentKind::Single] {
+            assert_eq!(job(kind.clone()).training_key(&exp).unwrap(), job(kind).training_key(&plain).unwrap());
+        }
+        let mut other = cfg.clone();
+        other.detection.adaptive = Some(crate::config::AdaptiveConfig { probe_steps: 50, ..Default::default() });
+        let other = other.check().unwrap();
+        assert_ne!(
+            job(AgentKind::Adaptive).training_key(&exp).unwrap(),
+            job(AgentKind::Adaptive).training_key(&other).unwrap()
+        );
+        let dir = std::env::temp_dir().join(format!("microbot-adaptive-unit-{}", std::process::id()));
+        adaptive.save(&dir).unwrap();
+        let back = Agent::load(&job(AgentKind::Adaptive), &exp, &dir).unwrap();
+        assert!(back.detector().unwrap().params().recognise_while_untrusted);
+        assert_eq!(back.inner.switching_params().params().probe_steps, 200);
+        let _ = std::fs::remove_dir_all(dir);
     }
 }

@@ -8,7 +8,7 @@ use context_ppo::SwitchingValidParams;
 use microbot_physics::RobotValidParams;
 use microbot_rl::PpoValidParams;
 
-use super::{ExperimentConfig, StudyPlan, TestDef, limits};
+use super::{AdaptiveRules, ExperimentConfig, StudyPlan, TestDef, limits};
 use crate::ExperimentError;
 use crate::text::abbreviated;
 use crate::world::{AnyModel, MediumDef, MediumIx, PartialModelKind, Schedule};
@@ -62,6 +62,7 @@ pub struct Experiment {
     ensemble: EnsembleValidParams,
     linear: LinearValidParams,
     study: Option<StudyPlan>,
+    adaptive: Option<AdaptiveRules>,
 }
 
 impl Experiment {
@@ -97,9 +98,10 @@ impl Experiment {
     /// TOML: the robot, the training schedule, PPO, the detection and the media up to `last` —
     /// not the run's bookkeeping (`run.threads`, `label`, `smoke`, `seeds`), the evaluation
     /// section, the study, the partial-model ablations and their seeds, which kinds exist
-    /// (`training.specialists`, `training.fresh_oracle`), or the media after `last`. The job
+    /// (`training.specialists`, `training.fresh_oracle`, `[detection.adaptive]` unless
+    /// `keep_adaptive`: the adaptive kind's own training reads it), or the media after `last`. The job
     /// and its seed complete it ([`crate::jobs::Job::training_key`]).
-    pub(crate) fn training_key(&self, last: MediumIx) -> String {
+    pub(crate) fn training_key(&self, last: MediumIx, keep_adaptive: bool) -> String {
         let mut c = self.written.clone();
         c.run.threads = 0;
         c.run.label = String::new();
@@ -111,6 +113,9 @@ impl Experiment {
         c.detection.ablation_seeds = 0;
         c.training.specialists.clear();
         c.training.fresh_oracle = false;
+        if !keep_adaptive {
+            c.detection.adaptive = None;
+        }
         c.media.truncate(last + 1);
         c.to_toml()
     }
@@ -229,6 +234,10 @@ impl Experiment {
     /// `evaluation.probe_steps`.
     pub fn deploy_switching(&self) -> SwitchingValidParams {
         self.deploy_switching
+    }
+    /// The rules of the `adaptive` kind, if the configuration has it (`[detection.adaptive]`).
+    pub fn adaptive(&self) -> Option<&AdaptiveRules> {
+        self.adaptive.as_ref()
     }
     /// The checked detector parameters of the detecting agents.
     pub fn detector(&self) -> &DetectorValidParams {
@@ -381,6 +390,7 @@ impl ExperimentConfig {
             drop_after_change: self.detection.drop_after_change,
             new_context: self.detection.new_context_policy,
             probe_steps: 0,
+            probe_untrusted: false,
         }
         .check()
         .map_err(|err| ExperimentError::config("training/detection", err.to_string()))?;
@@ -392,6 +402,26 @@ impl ExperimentConfig {
             .detector
             .check()
             .map_err(|err| ExperimentError::config("detection.detector", err.to_string()))?;
+        let adaptive = d
+            .adaptive
+            .map(|a| -> Result<AdaptiveRules, ExperimentError> {
+                let detector = context_detect::DetectorParams {
+                    recognise_while_untrusted: a.recognise_while_untrusted,
+                    reuse_untrusted: a.reuse_untrusted,
+                    ..self.detection.detector.clone()
+                }
+                .check()
+                .map_err(|err| ExperimentError::config("detection.adaptive", err.to_string()))?;
+                let switching = context_ppo::SwitchingParams {
+                    probe_steps: a.probe_steps,
+                    probe_untrusted: a.reuse_untrusted,
+                    ..*switching.params()
+                }
+                .check()
+                .map_err(|err| ExperimentError::config("detection.adaptive.probe_steps", err.to_string()))?;
+                Ok(AdaptiveRules::new(detector, switching, a.learn_opened))
+            })
+            .transpose()?;
         let ensemble =
             d.ensemble.check().map_err(|err| ExperimentError::config("detection.ensemble", err.to_string()))?;
         let linear = d.linear.check().map_err(|err| ExperimentError::config("detection.linear", err.to_string()))?;
@@ -432,6 +462,7 @@ impl ExperimentConfig {
             ensemble,
             linear,
             study: None,
+            adaptive,
         };
         let study = self.study.as_ref().map(|s| s.check(&exp)).transpose()?;
         Ok(Experiment { study, ..exp })

@@ -12,8 +12,10 @@
 //! * [`study`] — `[study]`, the studies run on the trained agents;
 //! * [`profiles`] — the shipped profiles, and `extends`: a profile that says only what differs;
 //! * [`limits`] — the largest sizes a configuration may ask for;
-//! * [`experiment`] — [`ExperimentConfig::check`] and the checked [`Experiment`].
+//! * [`experiment`] — [`ExperimentConfig::check`] and the checked [`Experiment`];
+//! * [`adaptive`] — the checked rules of the `adaptive` kind, [`AdaptiveRules`].
 
+pub mod adaptive;
 pub mod experiment;
 pub mod limits;
 pub mod media;
@@ -28,6 +30,7 @@ use microbot_physics::RobotParams;
 use microbot_rl::PpoParams;
 use serde::{Deserialize, Serialize};
 
+pub use adaptive::AdaptiveRules;
 pub use experiment::Experiment;
 pub use media::{MediumConfig, MediumKind};
 pub use schedules::{LearnContexts, ScheduleConfig, TestConfig, TestDef};
@@ -190,6 +193,50 @@ pub struct DetectionConfig {
     pub ablation: Vec<PartialModelKind>,
     /// Seeds of each ablation: the first this many seed indices, at most `run.seeds` (paper: 5).
     pub ablation_seeds: usize,
+    /// `[detection.adaptive]`: the project's own detecting kind, `adaptive`, trained and tested
+    /// beside `cd` when the table is present (absent, the default: no such kind; written out
+    /// only when present, so that the runs before it existed keep their job files).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub adaptive: Option<AdaptiveConfig>,
+}
+
+/// `[detection.adaptive]`: the rules the `adaptive` kind adds to the detecting agent's
+/// (docs/context-detection.md, *The adaptive agent*). Every rule is on by default; the kind's
+/// detector, partial models, learners and seeds are the detecting agent's.
+///
+/// ```
+/// use experiments::config::{AdaptiveConfig, ExperimentConfig};
+/// let cfg = ExperimentConfig::from_toml("[detection.adaptive]\nprobe_steps = 100\n").unwrap();
+/// assert_eq!(cfg.detection.adaptive, Some(AdaptiveConfig { probe_steps: 100, ..AdaptiveConfig::default() }));
+/// let exp = cfg.check().unwrap();
+/// let detector = exp.adaptive().unwrap().detector().params();
+/// assert!(detector.recognise_while_untrusted && detector.reuse_untrusted);
+/// assert!(ExperimentConfig::from_toml("[detection.adaptive]\nprobe = 1\n").is_err(), "unknown key");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AdaptiveConfig {
+    /// At a new context while two or more are known, each known policy acts this many steps
+    /// with its mean action and the new context copies the one that earned most
+    /// (`context_ppo`'s rule 6; default 200; 0 copies the acting one, as MBCD).
+    pub probe_steps: usize,
+    /// While the current context is untrusted, a trusted one that explains the stream again
+    /// takes over (`context_detect`'s `recognise_while_untrusted`; default true).
+    pub recognise_while_untrusted: bool,
+    /// While a context is untrusted, a new-context alarm re-selects it instead of opening
+    /// another (`context_detect`'s `reuse_untrusted`), and the re-selected context is probed as
+    /// a new one is, its own policy among the candidates (`context_ppo`'s `probe_untrusted`;
+    /// default true).
+    pub reuse_untrusted: bool,
+    /// At deployment, learn in the contexts opened there and never in the trained ones, in
+    /// every test, frozen or learning (default true; false: as the test says, as `cd`).
+    pub learn_opened: bool,
+}
+
+impl Default for AdaptiveConfig {
+    fn default() -> Self {
+        Self { probe_steps: 200, recognise_while_untrusted: true, reuse_untrusted: true, learn_opened: true }
+    }
 }
 
 /// The paper's PPO settings: CleanRL's defaults (`PpoParams::default()`) but for ReLU, a constant
@@ -261,6 +308,7 @@ impl Default for DetectionConfig {
             drop_after_change: true,
             ablation: vec![PartialModelKind::Polynomial { degree: 3 }, PartialModelKind::Kinematic { degree: 2 }],
             ablation_seeds: 5,
+            adaptive: None,
         }
     }
 }

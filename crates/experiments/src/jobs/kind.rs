@@ -15,7 +15,7 @@ use crate::world::{MediumIx, Schedule};
 /// (with `training.history_steps > 0`) and `oracle_fresh` (with `training.fresh_oracle`).
 ///
 /// Serialised (and in files) by name: `cd`, `<medium>_specialist`, `single`, `oracle`,
-/// `history`, `oracle_fresh`.
+/// `history`, `oracle_fresh`, `adaptive`.
 ///
 /// ```
 /// use experiments::jobs::AgentKind;
@@ -26,6 +26,7 @@ use crate::world::{MediumIx, Schedule};
 /// assert_eq!(AgentKind::from_name("oracle"), Some(AgentKind::Oracle));
 /// assert_eq!(AgentKind::from_name("history"), Some(AgentKind::History));
 /// assert_eq!(AgentKind::from_name("oracle_fresh"), Some(AgentKind::OracleFresh));
+/// assert_eq!(AgentKind::from_name("adaptive"), Some(AgentKind::Adaptive));
 /// assert_eq!(AgentKind::from_name("robot"), None);
 /// ```
 #[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -55,6 +56,13 @@ pub enum AgentKind {
     /// variant that shows what the oracle's start costs. It shares the oracle's seeds, so the
     /// two are paired.
     OracleFresh,
+    /// The project's own detecting agent (`[detection.adaptive]`, docs/context-detection.md):
+    /// the detecting agent with three rules beyond MBCD — at a new context it probes the
+    /// policies it knows and copies the one that earns most; a context it opened hands back to
+    /// a trusted one as soon as the stream is that one's again; at deployment only the contexts
+    /// it opened learn. It shares the detecting agent's seeds, so the two are paired and differ
+    /// by these rules alone.
+    Adaptive,
 }
 
 impl From<AgentKind> for String {
@@ -74,13 +82,14 @@ impl AgentKind {
     /// Every kind of an experiment, in report order: the detecting agent, the specialist of each
     /// training medium, then — when the training cycle has two or more media — `single` and
     /// `oracle`, then the specialists of `training.specialists` (media outside the cycle), then
-    /// `history` and `oracle_fresh`. (A kind's seeds derive from its fixed slot,
+    /// `history` and `oracle_fresh`, then `adaptive` (with `[detection.adaptive]`). (A kind's seeds derive from its fixed slot,
     /// [`AgentKind::seed_slot`], not from its place here.)
     pub fn all(exp: &Experiment) -> Vec<AgentKind> {
         let cycles = exp.training_media().len() >= 2;
         let baselines = if cycles { vec![AgentKind::Single, AgentKind::Oracle] } else { vec![] };
         let history = (cycles && exp.history_steps() > 0).then_some(AgentKind::History);
         let fresh = (cycles && exp.fresh_oracle()).then_some(AgentKind::OracleFresh);
+        let adaptive = exp.adaptive().is_some().then_some(AgentKind::Adaptive);
         let specialist = |&m: &MediumIx| AgentKind::Specialist(exp.media()[m].name.clone());
         std::iter::once(AgentKind::ContextDetecting)
             .chain(exp.training_media().iter().map(specialist))
@@ -88,15 +97,18 @@ impl AgentKind {
             .chain(exp.other_specialists().iter().map(specialist))
             .chain(history)
             .chain(fresh)
+            .chain(adaptive)
             .collect()
     }
 
     /// The kind whose place in [`AgentKind::all`] seeds this one: itself, but for
     /// `oracle_fresh`, which takes the oracle's seeds (the two are paired: the same first
-    /// learner and training episodes, the start of the other learners apart).
+    /// learner and training episodes, the start of the other learners apart), and `adaptive`,
+    /// which takes the detecting agent's (the same learners, models and episodes, other rules).
     pub fn seed_kind(&self) -> AgentKind {
         match self {
             AgentKind::OracleFresh => AgentKind::Oracle,
+            AgentKind::Adaptive => AgentKind::ContextDetecting,
             k => k.clone(),
         }
     }
@@ -120,7 +132,7 @@ impl AgentKind {
         let n = exp.training_media().len() as u64;
         let medium = |name: &str| exp.media().iter().position(|m| m.name == name);
         match self.seed_kind() {
-            AgentKind::ContextDetecting => 0,
+            AgentKind::ContextDetecting | AgentKind::Adaptive => 0,
             AgentKind::Specialist(name) => {
                 let m = medium(&name);
                 let trained = exp.training_media().iter().position(|&t| Some(t) == m);
@@ -142,6 +154,11 @@ impl AgentKind {
         matches!(self, AgentKind::Single | AgentKind::Oracle | AgentKind::History | AgentKind::OracleFresh)
     }
 
+    /// Whether the kind detects its context (`cd`, `adaptive`): it has a detector.
+    pub fn detects(&self) -> bool {
+        matches!(self, AgentKind::ContextDetecting | AgentKind::Adaptive)
+    }
+
     /// Whether the kind is an oracle (told the medium: one learner per training medium).
     pub fn is_oracle(&self) -> bool {
         matches!(self, AgentKind::Oracle | AgentKind::OracleFresh)
@@ -156,6 +173,7 @@ impl AgentKind {
             AgentKind::Oracle => "oracle".into(),
             AgentKind::History => "history".into(),
             AgentKind::OracleFresh => "oracle_fresh".into(),
+            AgentKind::Adaptive => "adaptive".into(),
         }
     }
 
@@ -167,6 +185,7 @@ impl AgentKind {
             "oracle" => Some(AgentKind::Oracle),
             "history" => Some(AgentKind::History),
             "oracle_fresh" => Some(AgentKind::OracleFresh),
+            "adaptive" => Some(AgentKind::Adaptive),
             _ => name.strip_suffix("_specialist").filter(|m| !m.is_empty()).map(|m| AgentKind::Specialist(m.into())),
         }
     }
@@ -187,7 +206,8 @@ impl AgentKind {
 
     /// A legend's words for the kind (`context detection`, `fluid specialist` — the viscous
     /// medium's, as the text calls it —, `friction specialist`, `one policy, no detection`,
-    /// `oracle (told the medium)`, `one policy with memory`, `oracle, fresh learners`).
+    /// `oracle (told the medium)`, `one policy with memory`, `oracle, fresh learners`,
+    /// `adaptive detection`).
     pub fn legend(&self) -> String {
         match self {
             AgentKind::ContextDetecting => "context detection".into(),
@@ -197,6 +217,7 @@ impl AgentKind {
             AgentKind::Oracle => "oracle (told the medium)".into(),
             AgentKind::History => "one policy with memory".into(),
             AgentKind::OracleFresh => "oracle, fresh learners".into(),
+            AgentKind::Adaptive => "adaptive detection".into(),
         }
     }
 
@@ -208,7 +229,8 @@ impl AgentKind {
             | AgentKind::Single
             | AgentKind::Oracle
             | AgentKind::History
-            | AgentKind::OracleFresh => Ok(Schedule::CycleEpisodes { episodes: every, cycle: exp.cycle().to_vec() }),
+            | AgentKind::OracleFresh
+            | AgentKind::Adaptive => Ok(Schedule::CycleEpisodes { episodes: every, cycle: exp.cycle().to_vec() }),
             AgentKind::Specialist(_) => self
                 .medium(exp)
                 .map(|medium| Schedule::Fixed { medium })

@@ -115,7 +115,7 @@ impl Job {
             "{}
 # job {}, root seed {}
 ",
-            exp.training_key(last),
+            exp.training_key(last, self.kind == AgentKind::Adaptive),
             self.name(),
             self.seed(&exp)
         ))

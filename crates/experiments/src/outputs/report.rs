@@ -327,6 +327,7 @@ fn against_words(kind: &str) -> String {
         AgentKind::History => "history".into(),
         AgentKind::OracleFresh => "oracle (fresh)".into(),
         AgentKind::ContextDetecting => "detecting".into(),
+        AgentKind::Adaptive => "adaptive".into(),
     })
 }
 
