@@ -106,6 +106,10 @@ pub enum StudyConfig {
         /// Every medium's Brownian `k_BT` during the map (default: the media as configured).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         kt: Option<f64>,
+        /// The detecting kind whose map it is, against every other kind (`cd`, the default, or
+        /// `adaptive`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        detecting: Option<String>,
     },
 }
 
@@ -189,10 +193,13 @@ pub struct AdaptationCase {
     /// Names of `[[evaluation.tests]]`: the same medium, frozen first, then learning.
     pub tests: Vec<String>,
     /// The medium whose specialist is the reference (`lubricated`: `lubricated_specialist`; a
-    /// medium of the cycle or of `training.specialists`).
-    pub reference: String,
+    /// medium of the cycle or of `training.specialists`). Left out with `medium`, the case has
+    /// no reference and no recovery step (a schedule that switches: its rows count detections).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference: Option<String>,
     /// The medium the reference is driven in (the one the robot ends up in).
-    pub medium: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub medium: Option<String>,
 }
 
 /// A checked `[study]`: what [`crate::studies`] runs.
@@ -229,6 +236,8 @@ pub struct BreakevenPlan {
     pub seed: u64,
     /// Every medium's `k_BT` during the map (`None`: as configured).
     pub kt: Option<f64>,
+    /// The name of the detecting kind compared with every other (`cd` or `adaptive`).
+    pub detecting: String,
 }
 
 /// `kind = "noise"`, checked.
@@ -299,10 +308,9 @@ pub struct AdaptationPlan {
 pub struct AdaptationCasePlan {
     /// Its tests, in order (frozen first, then learning).
     pub tests: Vec<TestDef>,
-    /// The medium whose specialist is the reference (it has one).
-    pub reference: String,
-    /// The medium the reference is driven in.
-    pub medium: MediumIx,
+    /// The reference: the medium whose specialist it is (it has one) and the medium it is
+    /// driven in (`None`: no reference, no recovery step).
+    pub reference: Option<(String, MediumIx)>,
 }
 
 impl StudyConfig {
@@ -413,20 +421,40 @@ impl StudyConfig {
                         .enumerate()
                         .map(|(k, t)| test(&format!("cases[{i}].tests[{k}]"), t))
                         .collect::<Result<Vec<_>, _>>()?;
-                    let specialised = exp.training_media().iter().chain(exp.other_specialists());
-                    if !specialised.map(|&m| &exp.media()[m].name).any(|m| *m == c.reference) {
-                        let why = format!(
-                            "`{}` has no specialist (a medium of training.cycle or training.specialists)",
-                            abbreviated(&c.reference)
-                        );
-                        return bad(&format!("cases[{i}].reference"), why);
-                    }
-                    let medium = medium(&format!("cases[{i}].medium"), &c.medium)?;
-                    plans.push(AdaptationCasePlan { tests, reference: c.reference.clone(), medium });
+                    let reference = match (&c.reference, &c.medium) {
+                        (None, None) => None,
+                        (Some(reference), Some(m)) => {
+                            let specialised = exp.training_media().iter().chain(exp.other_specialists());
+                            if !specialised.map(|&m| &exp.media()[m].name).any(|m| m == reference) {
+                                let why = format!(
+                                    "`{}` has no specialist (a medium of training.cycle or training.specialists)",
+                                    abbreviated(reference)
+                                );
+                                return bad(&format!("cases[{i}].reference"), why);
+                            }
+                            Some((reference.clone(), medium(&format!("cases[{i}].medium"), m)?))
+                        }
+                        (Some(_), None) | (None, Some(_)) => {
+                            return bad(&format!("cases[{i}]"), "`reference` and `medium` come together".into());
+                        }
+                    };
+                    plans.push(AdaptationCasePlan { tests, reference });
                 }
                 StudyPlan::Adaptation(AdaptationPlan { cases: plans, window: *window, fraction: *fraction })
             }
-            StudyConfig::Breakeven { media, share, segment_steps, schedules, steps, seed, kt } => {
+            StudyConfig::Breakeven { media, share, segment_steps, schedules, steps, seed, kt, detecting } => {
+                // The detecting kinds by name (`jobs` is a layer above the configuration).
+                let detecting = match detecting.as_deref() {
+                    None | Some("cd") => "cd".to_string(),
+                    Some("adaptive") if exp.adaptive().is_some() => "adaptive".to_string(),
+                    Some(name) => {
+                        let why = format!(
+                            "`{}` is not a detecting kind of this run (cd; adaptive with [detection.adaptive])",
+                            abbreviated(name)
+                        );
+                        return bad("detecting", why);
+                    }
+                };
                 let names: Vec<String> = if media.is_empty() {
                     exp.cycle().iter().map(|&m| exp.media()[m].name.clone()).collect()
                 } else {
@@ -471,6 +499,7 @@ impl StudyConfig {
                     steps: *steps,
                     seed: *seed,
                     kt: *kt,
+                    detecting,
                 })
             }
             StudyConfig::Crossing { tests } => {

@@ -59,8 +59,22 @@ pub struct AdaptationRow {
     pub last_window_rate: f64,
     /// Learner updates made during the test.
     pub updates: u64,
-    /// The reference rate `R` of the case.
+    /// The reference rate `R` of the case (NaN, `null` in files: a case without reference).
     pub reference_rate: f64,
+    /// Through an interface: the first step with every sphere on the far side (`None`: never,
+    /// or no interface crossed).
+    pub crossing_end: Option<u64>,
+    /// A detecting kind through an interface, in a case with a reference: the first step from
+    /// the crossing's end (every sphere across) at which it acts with its own context of the
+    /// reference medium (its training majority there).
+    pub own_context_at: Option<u64>,
+    /// A detecting kind: true switches of the test's schedule, those missed, and detections no
+    /// switch claims (false alarms); `None` for the kinds without a detector.
+    pub switches: Option<u64>,
+    /// See `switches`.
+    pub missed: Option<u64>,
+    /// See `switches`.
+    pub false_alarms: Option<u64>,
 }
 
 impl AdaptationRow {
@@ -79,6 +93,11 @@ impl AdaptationRow {
             ("last_window_rate".into(), num(self.last_window_rate)),
             ("updates".into(), json!(self.updates)),
             ("reference_rate".into(), num(self.reference_rate)),
+            ("crossing_end".into(), opt(self.crossing_end)),
+            ("own_context_at".into(), opt(self.own_context_at)),
+            ("switches".into(), opt(self.switches)),
+            ("missed".into(), opt(self.missed)),
+            ("false_alarms".into(), opt(self.false_alarms)),
         ]
     }
 
@@ -97,6 +116,11 @@ impl AdaptationRow {
             last_window_rate: r.f64("last_window_rate")?,
             updates: r.u64("updates")?,
             reference_rate: r.f64("reference_rate")?,
+            crossing_end: r.opt_u64("crossing_end")?,
+            own_context_at: r.opt_u64("own_context_at")?,
+            switches: r.opt_u64("switches")?,
+            missed: r.opt_u64("missed")?,
+            false_alarms: r.opt_u64("false_alarms")?,
         })
     }
 }
@@ -132,7 +156,7 @@ impl Findings for AdaptationOutcome {
     }
 
     fn description(&self) -> &'static str {
-        "a medium never seen in training: every agent through each case's tests, frozen and learning (`learning`: `all` contexts learn, or only those `opened` in the test); `trusted_at` the step the first context opened in the test was first trusted, `recovery_step` the first step at which the displacement per step over the window reached the fraction of the reference rate (the reference specialist's, frozen, in the medium; `reference_rate`), `updates` the learner updates made during the test"
+        "a medium never seen in training: every agent through each case's tests, frozen and learning (`learning`: `all` contexts learn, or only those `opened` in the test); `trusted_at` the step the first context opened in the test was first trusted, `recovery_step` the first step at which the displacement per step over the window reached the fraction of the reference rate (the reference specialist's, frozen, in the medium; `reference_rate`), `updates` the learner updates made during the test; `crossing_end` the first step with every sphere past an interface, `own_context_at` the first step from the crossing's end at which a detecting agent acts with its own context of the reference medium, and `switches`, `missed`, `false_alarms` the detecting agents' detections of the schedule's switches"
     }
 
     /// The paired differences, then the figure.
@@ -189,9 +213,10 @@ pub fn recovery_step(displacement: &[f32], window: u64, target: f64) -> Option<u
 /// The reference rate of a case: the reference specialists, frozen in the case's medium for
 /// `steps` steps from the tests' initial state, mean displacement per step over their seeds.
 fn reference_rate(on: &Trained<'_>, case: &AdaptationCasePlan, steps: u64) -> Result<f64, ExperimentError> {
-    let (exp, medium) = (on.exp, case.medium);
+    let Some((reference, medium)) = &case.reference else { return Ok(f64::NAN) };
+    let (exp, medium) = (on.exp, *medium);
     let mut rates = vec![];
-    let reference = AgentKind::Specialist(case.reference.clone());
+    let reference = AgentKind::Specialist(reference.clone());
     for (_, agent) in on.agents.iter().filter(|(j, _)| j.kind == reference) {
         let mut x = 0.0;
         drive(agent, Schedule::Fixed { medium }, steps, exp, test_start(exp), |_, d| x = d.displacement)?;
@@ -204,6 +229,7 @@ fn reference_rate(on: &Trained<'_>, case: &AdaptationCasePlan, steps: u64) -> Re
 /// the window, every `w / 5` steps.
 fn rows(on: &Trained<'_>, plan: &AdaptationPlan) -> Result<(Vec<AdaptationRow>, String), ExperimentError> {
     let (window, fraction) = (plan.window, plan.fraction);
+    let spheres = on.exp.spheres() as u8;
     let mut rows = vec![];
     let mut csv = String::from("test,learning,kind,seed,step,rate\n");
     let stride = (window / 5).max(1) as usize;
@@ -211,8 +237,10 @@ fn rows(on: &Trained<'_>, plan: &AdaptationPlan) -> Result<(Vec<AdaptationRow>, 
         let tests = &case.tests;
         let steps = tests.iter().map(|t| t.steps).max().unwrap_or(1);
         let reference = reference_rate(on, case, steps)?;
-        let medium = &on.exp.media()[case.medium].name;
-        tracing::info!(medium, reference, "adaptation study: reference rate");
+        let medium = case.reference.as_ref().map(|&(_, m)| m);
+        if let Some(m) = medium {
+            tracing::info!(medium = on.exp.media()[m].name, reference, "adaptation study: reference rate");
+        }
         for t in tests {
             for r in on.results.iter().filter(|r| r.model.is_none()) {
                 let Some((_, tr)) = r.tests.iter().find(|x| x.0 == t.name) else { continue };
@@ -220,6 +248,10 @@ fn rows(on: &Trained<'_>, plan: &AdaptationPlan) -> Result<(Vec<AdaptationRow>, 
                 let n = x.len() - 1;
                 let w = (window as usize).min(n);
                 let updates = tr.updates.iter().sum::<u64>();
+                let detects = r.kind.detects();
+                let own = medium.filter(|_| detects).map(|m| r.training.context_for(m) as u16);
+                let delays = tr.detection.delays();
+                let count = |v: usize| detects.then_some(v as u64);
                 rows.push(AdaptationRow {
                     test: t.name.clone(),
                     learning: learning_word(t).into(),
@@ -227,11 +259,20 @@ fn rows(on: &Trained<'_>, plan: &AdaptationPlan) -> Result<(Vec<AdaptationRow>, 
                     seed: r.seed_index,
                     contexts_opened: tr.opened.len(),
                     trusted_at: tr.opened.iter().filter_map(|o| o.trusted_at).min(),
-                    recovery_step: recovery_step(&tr.displacement, window, fraction * reference),
+                    recovery_step: (!reference.is_nan())
+                        .then(|| recovery_step(&tr.displacement, window, fraction * reference))
+                        .flatten(),
                     displacement: x[n],
                     last_window_rate: if w == 0 { 0.0 } else { (x[n] - x[n - w]) / w as f64 },
                     updates,
                     reference_rate: reference,
+                    crossing_end: crossing_end(&tr.on_substrate, spheres),
+                    own_context_at: own.zip(crossing_end(&tr.on_substrate, spheres)).and_then(|(c, from)| {
+                        tr.contexts.iter().skip(from as usize).position(|&k| k == c).map(|t| from + t as u64)
+                    }),
+                    switches: count(delays.len()),
+                    missed: count(delays.iter().filter(|d| d.is_none()).count()),
+                    false_alarms: count(tr.detection.false_alarms()),
                 });
                 for s in (window as usize..=n).step_by(stride) {
                     let rate = (x[s] - x[s - window as usize]) / window as f64;
@@ -244,8 +285,32 @@ fn rows(on: &Trained<'_>, plan: &AdaptationPlan) -> Result<(Vec<AdaptationRow>, 
     Ok((rows, csv))
 }
 
+/// The first step at which all `spheres` are on the other side of an interface from where the
+/// chain started (`on_substrate[t]` spheres on the substrate after step `t`); `None` if the
+/// chain never gets across or starts with spheres on both sides.
+///
+/// ```
+/// use experiments::studies::adaptation::crossing_end;
+/// assert_eq!(crossing_end(&[0, 0, 1, 2, 3, 3], 3), Some(4));
+/// assert_eq!(crossing_end(&[3, 2, 0], 3), Some(2));
+/// assert_eq!(crossing_end(&[0, 1, 2, 2], 3), None, "the last sphere never gets out");
+/// ```
+pub fn crossing_end(on_substrate: &[u8], spheres: u8) -> Option<u64> {
+    let &first = on_substrate.first()?;
+    let full = spheres;
+    let target = match first {
+        0 => full,
+        f if f == full => 0,
+        _ => return None,
+    };
+    if target == first {
+        return None;
+    }
+    on_substrate.iter().position(|&s| s == target).map(|t| t as u64)
+}
+
 /// The paired differences of the report: per test, the same agents learning minus frozen (each
-/// kind), and the detecting agent minus each other kind; displacement at the end, by seed.
+/// kind), and each detecting kind minus each other kind; displacement at the end, by seed.
 pub fn report_pairs(rows: &[AdaptationRow], r: &mut String) {
     let finals = |test: &str, kind: &str| -> Vec<f64> {
         let mut v: Vec<(usize, f64)> =
@@ -275,10 +340,8 @@ pub fn report_pairs(rows: &[AdaptationRow], r: &mut String) {
     let _ = writeln!(r, "| test | comparison | difference | per seed |\n|---|---|---|---|");
     // Learning against frozen: the frozen test of the same case is the nearest frozen one before.
     for (i, &(test, learning)) in tests.iter().enumerate() {
-        if learning == "frozen" {
-            continue;
-        }
-        if let Some(&(frozen, _)) = tests[..i].iter().rev().find(|t| t.1 == "frozen") {
+        let frozen_before = tests[..i].iter().rev().find(|t| t.1 == "frozen").filter(|_| learning != "frozen");
+        if let Some(&(frozen, _)) = frozen_before {
             for k in &kinds {
                 let p = Paired::of(&finals(test, k), &finals(frozen, k));
                 if !p.differences.is_empty() {
@@ -291,10 +354,13 @@ pub fn report_pairs(rows: &[AdaptationRow], r: &mut String) {
                 }
             }
         }
-        for k in kinds.iter().filter(|k| **k != "cd") {
-            let p = Paired::of(&finals(test, "cd"), &finals(test, k));
-            if !p.differences.is_empty() {
-                let _ = writeln!(r, "| {test} | cd − {k} | {} | {} |", cell(&p), per_seed(&p));
+        for detecting in kinds.iter().filter(|k| AgentKind::from_name(k).is_some_and(|k| k.detects())) {
+            // `adaptive − cd` once, not `cd − adaptive` as well.
+            for k in kinds.iter().filter(|&&k| k != *detecting && !(*detecting == "cd" && k == "adaptive")) {
+                let p = Paired::of(&finals(test, detecting), &finals(test, k));
+                if !p.differences.is_empty() {
+                    let _ = writeln!(r, "| {test} | {detecting} − {k} | {} | {} |", cell(&p), per_seed(&p));
+                }
             }
         }
     }
@@ -335,13 +401,13 @@ pub fn draw(dir: &Path, rows: &[AdaptationRow], exp_kinds: &[String]) -> Result<
     let n = tests.len().max(1) as u32;
     let note = "Displacement per step over the last 500 steps, mean over seeds (REPORT.md lists every seed).";
     svg(&dir.join("study.svg"), (width, 56 + per_test * n + lh), |root| {
-        let body = header(&root, "Study — a medium never seen in training: frozen and learning", note)?;
+        let body = header(&root, "Study — adaptation: every kind's displacement rate, test by test", note)?;
         let (charts, legend_area) = body.split_vertically(per_test * n);
         for (area, (test, learning)) in charts.split_evenly((n as usize, 1)).into_iter().zip(&tests) {
             let of: Vec<&Point> = points.iter().filter(|p| &p.test == test).collect();
             let reference = rows.iter().find(|r| &r.test == test).map_or(0.0, |r| r.reference_rate);
             let xmax = of.iter().map(|p| p.step).max().unwrap_or(1) as f64;
-            let (lo, hi) = bounds(of.iter().map(|p| p.rate).chain([reference, 0.0]));
+            let (lo, hi) = bounds(of.iter().map(|p| p.rate).chain([reference, 0.0]).filter(|v| v.is_finite()));
             let mut chart = ChartBuilder::on(&area)
                 .caption(format!("test {test} ({learning})"), ("sans-serif", 16))
                 .margin(10)
@@ -359,7 +425,7 @@ pub fn draw(dir: &Path, rows: &[AdaptationRow], exp_kinds: &[String]) -> Result<
                 .light_line_style(WHITE)
                 .draw()
                 .map_err(|e| e.to_string())?;
-            for f in [1.0, 0.9] {
+            for f in [1.0, 0.9].into_iter().filter(|_| reference.is_finite()) {
                 chart
                     .draw_series(LineSeries::new([(0.0, f * reference), (xmax, f * reference)], grey.stroke_width(1)))
                     .map_err(|e| e.to_string())?;

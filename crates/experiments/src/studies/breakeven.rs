@@ -85,6 +85,9 @@ pub struct BreakevenRow {
     pub other_efficiency: f64,
     /// Detecting − other, efficiency.
     pub efficiency: Difference,
+    /// The detecting kind (`cd`, `adaptive`) whose values the `cd_` columns hold: a key of the
+    /// study object, not a column (files written before it existed are `cd`'s).
+    pub detecting: String,
 }
 
 fn difference_cells(row: &mut Cells, name: &str, d: &Difference) {
@@ -136,6 +139,7 @@ impl BreakevenRow {
             cd_efficiency: row.f64("cd_efficiency")?,
             other_efficiency: row.f64("other_efficiency")?,
             efficiency: difference_of(row, "efficiency")?,
+            detecting: "cd".into(),
         })
     }
 }
@@ -216,7 +220,8 @@ impl Study for BreakevenPlan {
                 .map(|((j, _), d)| (j.seed_index, d))
                 .collect()
         };
-        let cd = of_kind(&AgentKind::ContextDetecting);
+        let detecting = AgentKind::from_name(&self.detecting).expect("checked with the plan");
+        let cd = of_kind(&detecting);
         let n = self.schedules as usize;
         // Every agent meets the same schedules: any one's step counts give each cell's share.
         let realised: Vec<f64> = (0..cells.len())
@@ -226,7 +231,7 @@ impl Study for BreakevenPlan {
             })
             .collect();
         let mut rows = vec![];
-        for other in kinds.iter().filter(|k| **k != AgentKind::ContextDetecting) {
+        for other in kinds.iter().filter(|k| **k != detecting) {
             let theirs = of_kind(other);
             let pairs: Vec<(&Vec<Drive>, &Vec<Drive>)> =
                 cd.iter().filter_map(|(s, a)| theirs.iter().find(|(t, _)| t == s).map(|(_, b)| (*a, *b))).collect();
@@ -252,6 +257,7 @@ impl Study for BreakevenPlan {
                     cd_efficiency: mean(&a_e),
                     other_efficiency: mean(&b_e),
                     efficiency: Difference::from(&Paired::of(&a_e, &b_e)),
+                    detecting: self.detecting.clone(),
                 });
             }
         }
@@ -340,12 +346,29 @@ impl Findings for Vec<BreakevenRow> {
         self.iter().map(BreakevenRow::cells).collect()
     }
 
+    /// `detecting`, when the map is not `cd`'s (so that the files written before it existed
+    /// read back and write the same).
+    fn extra_json(&self, study: &mut Value) {
+        if let Some(r) = self.first().filter(|r| r.detecting != "cd") {
+            study["detecting"] = Value::String(r.detecting.clone());
+        }
+    }
+
     fn from_json(study: &Value) -> Result<Self, String> {
-        rows_of(study)?.iter().map(BreakevenRow::from_row).collect()
+        // The detecting kind of the map: `cd` in the files written before the key existed.
+        let detecting = match &study["detecting"] {
+            Value::Null => "cd".to_string(),
+            Value::String(s) => s.clone(),
+            v => return Err(format!("`detecting` is not a kind name: {v}")),
+        };
+        rows_of(study)?
+            .iter()
+            .map(|r| BreakevenRow::from_row(r).map(|row| BreakevenRow { detecting: detecting.clone(), ..row }))
+            .collect()
     }
 
     fn description(&self) -> &'static str {
-        "The break-even map: random two-medium schedules over a grid of the second medium's share and the mean segment length (steps), every trained agent driven frozen; per cell, the detecting agent against each other kind, paired over seeds (each seed's mean over the cell's schedules), for the displacement and for the per-medium efficiency (each medium's displacement over what its specialist earns there, averaged over the media)"
+        "The break-even map (the `cd_` columns hold the study's detecting kind, `detecting` in summary.json): random two-medium schedules over a grid of the second medium's share and the mean segment length (steps), every trained agent driven frozen; per cell, the detecting agent against each other kind, paired over seeds (each seed's mean over the cell's schedules), for the displacement and for the per-medium efficiency (each medium's displacement over what its specialist earns there, averaged over the media)"
     }
 
     fn draw(&self, dir: &Path) -> Result<(), ExperimentError> {
@@ -381,8 +404,10 @@ fn draw_map(rows: &[BreakevenRow], path: &Path) -> Result<(), ExperimentError> {
     svg(path, (w, h), |root| {
         let e = |e: &dyn std::fmt::Display| e.to_string();
         let (top, body) = root.split_vertically(70);
+        let who = rows.first().map_or("cd", |r| r.detecting.as_str());
+        let who = if who == "cd" { "detecting agent".to_string() } else { who.to_string() };
         top.draw(&Text::new(
-            "Study — where detection pays: detecting agent − each kind, paired over seeds",
+            format!("Study — where detection pays: {who} − each kind, paired over seeds"),
             (20, 12),
             ("sans-serif", 20).into_font(),
         ))
@@ -512,8 +537,17 @@ mod tests {
             cd_efficiency: 0.9,
             other_efficiency: 0.8,
             efficiency: Difference { ci95: None, verdict: Verdict::Undetermined, ..d },
+            detecting: "cd".into(),
         };
         let obj = Value::Object(row.cells().into_iter().collect());
         assert_eq!(BreakevenRow::from_row(&obj).unwrap(), row);
+        // The detecting kind is a key of the study object: written when the map is another
+        // kind's, `cd` when absent (files written before it existed).
+        let rows = vec![BreakevenRow { detecting: "adaptive".into(), ..row.clone() }];
+        let mut study = serde_json::json!({ "rows": [obj] });
+        rows.extra_json(&mut study);
+        assert_eq!(<Vec<BreakevenRow> as Findings>::from_json(&study).unwrap(), rows);
+        study.as_object_mut().unwrap().remove("detecting");
+        assert_eq!(<Vec<BreakevenRow> as Findings>::from_json(&study).unwrap(), vec![row]);
     }
 }
