@@ -218,6 +218,10 @@ fn shipped_profiles_are_valid() {
         (include_str!("../../../configs/study-noise-trained-2e-5.toml"), true),
         (include_str!("../../../configs/study-noise-trained-5e-5.toml"), true),
         (include_str!("../../../configs/study-noise-trained-1e-4.toml"), true),
+        (include_str!("../../../configs/study-adaptive.toml"), true),
+        (include_str!("../../../configs/study-adaptive-small.toml"), true),
+        (include_str!("../../../configs/study-breakeven-adaptive.toml"), true),
+        (include_str!("../../../configs/study-breakeven-noise-adaptive.toml"), true),
     ] {
         let cfg = ExperimentConfig::from_toml(text).unwrap();
         let exp = cfg.check().unwrap_or_else(|e| panic!("{}: {e}", cfg.run.label));

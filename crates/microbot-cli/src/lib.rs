@@ -84,8 +84,8 @@ enum Command {
     /// Train one agent (a kind and a seed index of a configuration), score it and run it through
     /// the test schedules; the result and the agent are saved under OUT/jobs.
     Train(train::Args),
-    /// Run a trained agent (deterministic policy, detector live, no learning) through a test
-    /// schedule; standard output is CSV `step,medium,displacement,context,event` (with
+    /// Run a trained agent (deterministic policy, detector live, no learning but the adaptive
+    /// kind's in the contexts it opens, as in its tests) through a test schedule; standard output is CSV `step,medium,displacement,context,event` (with
     /// --transitions also `L1,…,a1,…,reward`: what the detector saw, for `microbot detect`).
     Evaluate(evaluate::Args),
     /// Animate the robot as an SVG movie that plays in any browser (no JavaScript).
@@ -187,6 +187,17 @@ pub enum Profile {
     StudyBreakeven,
     /// Study: the break-even map in thermal noise k_BT = 5·10⁻⁵ (on the paper's agents).
     StudyBreakevenNoise,
+    /// Study: the adaptive kind beside `cd` and the baselines — the paper's tests, the shoreline
+    /// both ways, the unseen medium, noise, a returning medium (on study-unseen-medium's agents).
+    StudyAdaptive,
+    /// Study: study-adaptive's tests on agents of its own, 3 seeds × 4000 episodes.
+    StudyAdaptiveSmall,
+    /// Study: the break-even map with the adaptive kind against every other (on study-adaptive's
+    /// agents).
+    StudyBreakevenAdaptive,
+    /// Study: the break-even map in thermal noise with the adaptive kind (on study-adaptive's
+    /// agents).
+    StudyBreakevenNoiseAdaptive,
 }
 
 impl Profile {

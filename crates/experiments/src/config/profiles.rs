@@ -49,6 +49,10 @@ pub const SHIPPED: &[(&str, &str)] = &[
     ("study-noise-trained-1e-4", include_str!("../../../../configs/study-noise-trained-1e-4.toml")),
     ("study-breakeven", include_str!("../../../../configs/study-breakeven.toml")),
     ("study-breakeven-noise", include_str!("../../../../configs/study-breakeven-noise.toml")),
+    ("study-adaptive", include_str!("../../../../configs/study-adaptive.toml")),
+    ("study-adaptive-small", include_str!("../../../../configs/study-adaptive-small.toml")),
+    ("study-breakeven-adaptive", include_str!("../../../../configs/study-breakeven-adaptive.toml")),
+    ("study-breakeven-noise-adaptive", include_str!("../../../../configs/study-breakeven-noise-adaptive.toml")),
 ];
 
 /// The text of the shipped profile `name`, as written (its `extends` unresolved).
