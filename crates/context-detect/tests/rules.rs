@@ -277,22 +277,32 @@ fn an_input_free_stream_is_segmented_by_mean_and_by_variance() {
     }
 }
 
+/// A Gaussian of one target, its mean's prior flat enough for any level.
+fn flat_gaussian() -> LinearGaussian {
+    let prior = LinearParams { prior_precision: context_detect::GAUSSIAN_PRIOR_PRECISION, ..LinearParams::default() };
+    LinearGaussian::gaussian(1, prior.check().unwrap()).unwrap()
+}
+
+/// `n` points of N(0, 0.1²), at level 5 where `away(t)`, seeded.
+fn levels(seed: u64, n: usize, away: impl Fn(usize) -> bool) -> Vec<f64> {
+    let mut rng = Pcg64::seed_from_u64(seed);
+    (0..n)
+        .map(|t| {
+            let z: f64 = StandardNormal.sample(&mut rng);
+            (if away(t) { 5.0 } else { 0.0 }) + 0.1 * z
+        })
+        .collect()
+}
+
 /// `recognise_while_untrusted`: a context opened at a passing disturbance hands back to the
 /// trusted context within `≈ 2h / (d (κ² − 1))` steps of the stream being that context's again,
 /// where MBCD's closed gate holds it until the young context has `min_samples` samples. The
 /// rule never fires while the current context is trusted, and with it off the events are MBCD's.
 #[test]
 fn a_young_context_hands_back_to_a_known_one() {
-    let prior = LinearParams { prior_precision: context_detect::GAUSSIAN_PRIOR_PRECISION, ..LinearParams::default() };
-    let proto = LinearGaussian::gaussian(1, prior.check().unwrap()).unwrap();
-    let mut rng = Pcg64::seed_from_u64(3);
+    let proto = flat_gaussian();
     // 400 points of N(0, 0.1²), a 60-point disturbance at level 5, then N(0, 0.1²) again.
-    let ys: Vec<f64> = (0..1000)
-        .map(|t| {
-            let z: f64 = StandardNormal.sample(&mut rng);
-            (if (400..460).contains(&t) { 5.0 } else { 0.0 }) + 0.1 * z
-        })
-        .collect();
+    let ys = levels(3, 1000, |t| (400..460).contains(&t));
     let base = DetectorParams { threshold: 20.0, min_samples: 200, sigma_max: f64::INFINITY, ..DetectorParams::mbcd() };
     let run = |params: &DetectorParams| {
         let mut det = Detector::new(params.clone().check().unwrap(), proto.clone()).unwrap();
@@ -331,17 +341,9 @@ fn a_young_context_hands_back_to_a_known_one() {
 /// context takes every alarm of `W_new` until it is trusted: one unknown world at a time.
 #[test]
 fn one_unknown_world_at_a_time() {
-    let prior = LinearParams { prior_precision: context_detect::GAUSSIAN_PRIOR_PRECISION, ..LinearParams::default() };
-    let proto = LinearGaussian::gaussian(1, prior.check().unwrap()).unwrap();
-    let mut rng = Pcg64::seed_from_u64(5);
+    let proto = flat_gaussian();
     // 400 points of N(0, 0.1²), then four times 60 at level 5 and 100 at level 0.
-    let ys: Vec<f64> = (0..1040)
-        .map(|t| {
-            let z: f64 = StandardNormal.sample(&mut rng);
-            let away = t >= 400 && (t - 400) % 160 < 60;
-            (if away { 5.0 } else { 0.0 }) + 0.1 * z
-        })
-        .collect();
+    let ys = levels(5, 1040, |t| t >= 400 && (t - 400) % 160 < 60);
     let base = DetectorParams {
         threshold: 20.0,
         min_samples: 200,

@@ -508,7 +508,7 @@ impl<M: PartialModel + Clone> ContextualPpo<M> {
                     Event::Created { id, .. } => self.start_probe(id, (0..id).collect()),
                     Event::Switched { to, .. } if self.params.params().probe_untrusted => {
                         let det = self.detector.as_ref().expect("a detector switched");
-                        if det.model(to).samples() <= det.params().min_samples && !self.probed[to] {
+                        if !det.has_samples_to_trust(to) && !self.probed[to] {
                             self.start_probe(to, (0..self.learners.len()).collect());
                         }
                     }

@@ -1,8 +1,11 @@
 //! Each rule of the context-switching learner, on streams whose contexts are known exactly
 //! (fixed Gaussian models: the detector is a classical CUSUM whose decisions are computed by
-//! hand in each test).
+//! hand in each test), and the rules beyond MBCD on Gaussians fitted to known levels.
 
-use context_detect::{Detector, DetectorParams, Event, FixedGaussian};
+use context_detect::{
+    Detector, DetectorParams, Event, FixedGaussian, GAUSSIAN_PRIOR_PRECISION, LinearGaussian, LinearParams,
+    PartialModel,
+};
 use context_ppo::{ContextualPpo, NewContext, SwitchingParams, Transition, context_learner_seed};
 use microbot_rl::{Ppo, PpoParams};
 
@@ -26,6 +29,38 @@ fn ppo() -> PpoParams {
         seed: 3,
         ..PpoParams::default()
     }
+}
+
+/// One step at `obs` whose reward is the action taken (so the policy with the larger mean action
+/// is the better one), the detector seeing `(x, y)`; the agent learns.
+fn step_rewarding_action<M: PartialModel + Clone>(
+    a: &mut ContextualPpo<M>,
+    obs: &[f32],
+    x: &[f64],
+    y: f64,
+) -> context_ppo::StepOutcome {
+    let acted = a.act(obs, false);
+    let tr = Transition {
+        acted: &acted,
+        obs,
+        next_obs: obs,
+        reward: acted.actions[0],
+        terminated: false,
+        truncated: false,
+        reset_obs: obs,
+    };
+    a.observe(tr, x, &[y], true).unwrap()
+}
+
+/// A Gaussian of one target whose mean's prior is flat enough for any level, fitted on `n`
+/// points around `level` (spread 0.05; `n = 0`: unfitted, the prototype of new contexts).
+fn fitted(level: f64, n: usize) -> LinearGaussian {
+    let prior = LinearParams { prior_precision: GAUSSIAN_PRIOR_PRECISION, ..LinearParams::default() };
+    let mut m = LinearGaussian::gaussian(1, prior.check().unwrap()).unwrap();
+    for k in 0..n {
+        m.observe(&[], &[level + 0.05 * ((k % 17) as f64 - 8.0) / 8.0]);
+    }
+    m
 }
 
 fn agent(
@@ -276,19 +311,7 @@ fn a_probe_starts_a_new_context_as_the_best_known_policy() {
     let (m0, m1) = (mean(&a, 0), mean(&a, 1));
     assert_ne!(m0, m1);
     let best = if m1 > m0 { 1 } else { 0 };
-    let feed = |a: &mut ContextualPpo<FixedGaussian>, y: f64| {
-        let acted = a.act(&obs, false);
-        let tr = Transition {
-            acted: &acted,
-            obs: &obs,
-            next_obs: &obs,
-            reward: acted.actions[0],
-            terminated: false,
-            truncated: false,
-            reset_obs: &obs,
-        };
-        a.observe(tr, &[0.0], &[y], true).unwrap()
-    };
+    let feed = |a: &mut ContextualPpo<FixedGaussian>, y: f64| step_rewarding_action(a, &obs, &[0.0], y);
     for _ in 0..3 {
         feed(&mut a, 0.0);
     }
@@ -328,7 +351,6 @@ fn a_probe_starts_a_new_context_as_the_best_known_policy() {
 /// context within a few tens of steps of its return.
 #[test]
 fn adaptive_rules_on_any_vec_env() {
-    use context_detect::{GAUSSIAN_PRIOR_PRECISION, LinearGaussian, LinearParams, PartialModel};
     use microbot_rl::{StepBatch, VecEnv};
     /// Observation: the regime's signature (0, then 20 from step 100, 5 from step 300, 20 again
     /// from 450 and 5 from 650) with a little noise; reward: the action.
@@ -366,17 +388,9 @@ fn adaptive_rules_on_any_vec_env() {
             out.obs[0] = self.signature();
         }
     }
-    let prior = LinearParams { prior_precision: GAUSSIAN_PRIOR_PRECISION, ..LinearParams::default() };
-    let proto = LinearGaussian::gaussian(1, prior.check().unwrap()).unwrap();
-    // Two known contexts, each model fitted on 2000 points of its level (0 and 5, sd 0.05).
-    let fitted = |level: f64| {
-        let mut m = proto.clone();
-        for k in 0..2000 {
-            m.observe(&[], &[level + 0.05 * ((k % 17) as f64 - 8.0) / 8.0]);
-        }
-        m
-    };
+    let proto = fitted(0.0, 0);
     let run = |adaptive: bool| {
+        // Two known contexts, each model fitted on 2000 points of its level (0 and 5, sd 0.05).
         let det = DetectorParams {
             threshold: 20.0,
             min_samples: 1000,
@@ -385,7 +399,9 @@ fn adaptive_rules_on_any_vec_env() {
             reuse_untrusted: adaptive,
             ..DetectorParams::mbcd()
         };
-        let det = Detector::with_models(det.check().unwrap(), proto.clone(), vec![fitted(0.0), fitted(5.0)]).unwrap();
+        let det =
+            Detector::with_models(det.check().unwrap(), proto.clone(), vec![fitted(0.0, 2000), fitted(5.0, 2000)])
+                .unwrap();
         // No update in the 600 steps: the learners' weights show which policy was copied.
         let params = SwitchingParams {
             update_every: 10_000,
@@ -450,16 +466,7 @@ fn adaptive_rules_on_any_vec_env() {
 /// a probe runs to its end whatever the detector does meanwhile.
 #[test]
 fn an_untrusted_context_is_probed_once_when_it_is_switched_to() {
-    use context_detect::{GAUSSIAN_PRIOR_PRECISION, LinearGaussian, LinearParams, PartialModel};
-    let prior = LinearParams { prior_precision: GAUSSIAN_PRIOR_PRECISION, ..LinearParams::default() };
-    let proto = LinearGaussian::gaussian(1, prior.check().unwrap()).unwrap();
-    let fitted = |level: f64, n: usize| {
-        let mut m = proto.clone();
-        for k in 0..n {
-            m.observe(&[], &[level + 0.05 * ((k % 17) as f64 - 8.0) / 8.0]);
-        }
-        m
-    };
+    let proto = fitted(0.0, 0);
     // Context 0 trusted at level 0, context 1 young (20 samples) at level 5.
     let det = DetectorParams {
         threshold: 20.0,
@@ -478,19 +485,7 @@ fn an_untrusted_context_is_probed_once_when_it_is_switched_to() {
     ];
     let mut a = ContextualPpo::from_parts(learners, Some(det), params.check().unwrap(), 42).unwrap();
     let obs = [0.5f32];
-    let feed = |a: &mut ContextualPpo<LinearGaussian>, y: f64| {
-        let acted = a.act(&obs, false);
-        let tr = Transition {
-            acted: &acted,
-            obs: &obs,
-            next_obs: &obs,
-            reward: acted.actions[0],
-            terminated: false,
-            truncated: false,
-            reset_obs: &obs,
-        };
-        a.observe(tr, &[], &[y], true).unwrap()
-    };
+    let feed = |a: &mut ContextualPpo<LinearGaussian>, y: f64| step_rewarding_action(a, &obs, &[], y);
     let mut t = 0;
     while !matches!(feed(&mut a, 5.0).event, Event::Switched { to: 1, .. }) {
         t += 1;

@@ -228,23 +228,28 @@ def test_load_agent_acts_and_detects(tiny_run):
         microbot.load_agent(tiny_run / "missing", "cd-s0")
 
 
-def test_an_agent_driven_from_python_detects_as_microbot_evaluate(tiny_run):
-    """A trained agent driven through a test from Python — ``RobotEnv(test=…)``, ``agent.act``,
-    ``env.step``, ``agent.observe(…, info)`` — meets the same states, acts with the same contexts
-    and raises the same detection events, step for step and bit for bit, as ``microbot evaluate``
-    (whose ``--transitions`` columns are what the detector saw)."""
+def _evaluated(run, job, test):
+    """``microbot evaluate --transitions`` of ``job`` through ``test``: its header and its rows."""
     out = subprocess.run(
-        [microbot_bin(), "evaluate", "--run", str(tiny_run), "--job", "cd-s0", "--test", "fig4b", "--transitions"],
+        [microbot_bin(), "evaluate", "--run", str(run), "--job", job, "--test", test, "--transitions"],
         check=True, capture_output=True, text=True,
     ).stdout.splitlines()
-    header = out[0].split(",")
-    assert header == ["step", "medium", "displacement", "context", "event", "L1", "L2", "a1", "a2", "reward"]
-    rows = [line.split(",") for line in out[1:]]
-    agent = microbot.load_agent(tiny_run, "cd-s0")
-    env = microbot.RobotEnv(config=tiny_run / "config.toml", test="fig4b")
+    return out[0].split(","), [line.split(",") for line in out[1:]]
+
+
+def _as_evaluate_prints(rows):
+    """The rows of ``microbot evaluate --transitions`` as :func:`_driven_from_python` records them."""
+    return [(row[1], row[3], row[4], *(repr(float(v)) for v in row[5:])) for row in rows]
+
+
+def _driven_from_python(run, job, test, steps, until_new=False):
+    """``job`` driven through ``test`` from Python for ``steps`` steps (or to the first context it
+    opens): per step the medium, the context acting, the event, what the detector saw, the reward."""
+    agent = microbot.load_agent(run, job)
+    env = microbot.RobotEnv(config=run / "config.toml", test=test)
     obs, _ = env.reset()
     seen = []
-    for _ in rows:
+    for _ in range(steps):
         context = agent.context
         a = agent.act(obs)
         nxt, r, term, trunc, info = env.step(a)
@@ -252,7 +257,20 @@ def test_an_agent_driven_from_python_detects_as_microbot_evaluate(tiny_run):
         event, _, _ = agent.observe(obs, a, r, info)
         seen.append((info["medium"], str(context), event, *(repr(float(v)) for v in info["model_input"]), repr(r)))
         obs = nxt
-    expected = [(row[1], row[3], row[4], *(repr(float(v)) for v in row[5:])) for row in rows]
+        if until_new and event == "new":
+            break
+    return seen
+
+
+def test_an_agent_driven_from_python_detects_as_microbot_evaluate(tiny_run):
+    """A trained agent driven through a test from Python — ``RobotEnv(test=…)``, ``agent.act``,
+    ``env.step``, ``agent.observe(…, info)`` — meets the same states, acts with the same contexts
+    and raises the same detection events, step for step and bit for bit, as ``microbot evaluate``
+    (whose ``--transitions`` columns are what the detector saw)."""
+    header, rows = _evaluated(tiny_run, "cd-s0", "fig4b")
+    assert header == ["step", "medium", "displacement", "context", "event", "L1", "L2", "a1", "a2", "reward"]
+    seen = _driven_from_python(tiny_run, "cd-s0", "fig4b", len(rows))
+    expected = _as_evaluate_prints(rows)
     assert seen == expected
     events = [e for e in expected if e[2] != "none"]
     assert events, "the test's switches are detected (or the comparison would prove little)"
@@ -268,11 +286,7 @@ def test_the_policy_with_memory_remembers_what_python_feeds_it(tmp_path):
         [microbot_bin(), "train", "--config", str(config), "--kind", "history", "--seed", "0", "--out", str(tiny_run)],
         check=True, capture_output=True,
     )
-    out = subprocess.run(
-        [microbot_bin(), "evaluate", "--run", str(tiny_run), "--job", "history-s0", "--test", "fig4b", "--transitions"],
-        check=True, capture_output=True, text=True,
-    ).stdout.splitlines()
-    rows = [line.split(",") for line in out[1:]]
+    _, rows = _evaluated(tiny_run, "history-s0", "fig4b")
     expected = [(*(repr(float(v)) for v in row[5:9]), repr(float(row[9]))) for row in rows]
 
     def drive(remember):
@@ -307,25 +321,9 @@ def test_the_adaptive_kind_loads_and_detects_as_microbot_evaluate(tmp_path):
         [microbot_bin(), "train", "--config", str(config), "--kind", "adaptive", "--seed", "0", "--out", str(run)],
         check=True, capture_output=True,
     )
-    out = subprocess.run(
-        [microbot_bin(), "evaluate", "--run", str(run), "--job", "adaptive-s0", "--test", "fig4b", "--transitions"],
-        check=True, capture_output=True, text=True,
-    ).stdout.splitlines()
-    rows = [line.split(",") for line in out[1:]]
-    agent = microbot.load_agent(run, "adaptive-s0")
-    env = microbot.RobotEnv(config=run / "config.toml", test="fig4b")
-    obs, _ = env.reset()
-    seen = []
-    for _ in rows:
-        context = agent.context
-        a = agent.act(obs)
-        nxt, r, _, _, info = env.step(a)
-        event, _, _ = agent.observe(obs, a, r, info)
-        seen.append((info["medium"], str(context), event, *(repr(float(v)) for v in info["model_input"]), repr(r)))
-        obs = nxt
-        if event == "new":
-            break
-    expected = [(row[1], row[3], row[4], *(repr(float(v)) for v in row[5:])) for row in rows[: len(seen)]]
+    _, rows = _evaluated(run, "adaptive-s0", "fig4b")
+    seen = _driven_from_python(run, "adaptive-s0", "fig4b", len(rows), until_new=True)
+    expected = _as_evaluate_prints(rows[: len(seen)])
     assert seen == expected
     assert any(e[2] != "none" for e in expected), "the test's switches are detected"
     with pytest.raises(ValueError, match="adaptive"):

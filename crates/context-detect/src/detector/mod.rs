@@ -323,6 +323,26 @@ impl<M: PartialModel + Clone> Detector<M> {
         &self.models[k]
     }
 
+    /// Whether context `k`'s model has seen enough of its context to be trusted: more than
+    /// `min_samples` samples (the gate's count; the gate also asks `u < σ_max` at each input).
+    /// The rules that let a young context hand back (`recognise_while_untrusted`,
+    /// `reuse_untrusted`) tell trusted from young by it.
+    ///
+    /// ```
+    /// use context_detect::{Detector, DetectorParams, LinearGaussian, LinearParams};
+    /// let proto = LinearGaussian::gaussian(1, LinearParams::default().check().unwrap()).unwrap();
+    /// let mut det = Detector::new(DetectorParams { min_samples: 2, ..DetectorParams::mbcd() }.check().unwrap(), proto).unwrap();
+    /// for _ in 0..2 {
+    ///     det.observe(&[], &[0.0]).unwrap();
+    /// }
+    /// assert!(!det.has_samples_to_trust(0), "two samples, not more than two");
+    /// det.observe(&[], &[0.0]).unwrap();
+    /// assert!(det.has_samples_to_trust(0));
+    /// ```
+    pub fn has_samples_to_trust(&self, k: usize) -> bool {
+        self.models[k].samples() > self.params.params().min_samples
+    }
+
     /// The validated parameters.
     pub fn params(&self) -> &DetectorParams {
         self.params.params()
@@ -434,12 +454,12 @@ impl<M: PartialModel + Clone> Detector<M> {
         let t = self.cusum.steps;
         self.cusum.steps += 1;
         let raw = self.params.params();
-        let (min_samples, sigma_max, kappa) = (raw.min_samples, raw.sigma_max, raw.kappa);
+        let (sigma_max, kappa) = (raw.sigma_max, raw.kappa);
         let c = self.cusum.current;
         let mut event = Event::Stay;
         // The current model's prediction serves both the gate and ℓ_c.
         let u = self.models[c].predict_with_epistemic(x, &mut self.mean, &mut self.var);
-        self.cusum.gate_open = self.models[c].samples() > min_samples && u < sigma_max;
+        self.cusum.gate_open = self.has_samples_to_trust(c) && u < sigma_max;
         if self.cusum.gate_open {
             let (lc, base_c) = self.log_lik_of_prediction(y);
             let d = self.dims.len() as f64;
@@ -464,16 +484,15 @@ impl<M: PartialModel + Clone> Detector<M> {
                     best_w = wk;
                 }
             }
-            // With `reuse_untrusted`, the youngest context not yet trusted takes a new-context
-            // alarm (not the current one: it is trusted, the gate being open).
-            let young = (0..self.models.len())
-                .rev()
-                .find(|&k| k != c && self.models[k].samples() <= min_samples)
-                .filter(|_| self.params.params().reuse_untrusted);
             if best_w > h {
+                // With `reuse_untrusted`, the youngest context not yet trusted takes a
+                // new-context alarm (never the current one: the gate is open, it is trusted).
+                let young = || {
+                    let reuse = self.params.params().reuse_untrusted;
+                    (0..self.models.len()).rev().find(|&k| reuse && !self.has_samples_to_trust(k))
+                };
                 event = match best {
-                    None if young.is_some() => {
-                        let k = young.expect("checked");
+                    None if let Some(k) = young() => {
                         Event::Switched { from: c, to: k, change_at: self.cusum.since_zero_new }
                     }
                     None if can_create => {

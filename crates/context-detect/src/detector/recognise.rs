@@ -11,12 +11,12 @@ impl<M: PartialModel + Clone> Detector<M> {
     /// density, and the first statistic over `h` (the largest) switches to its context.
     pub(super) fn recognise(&mut self, x: &[f64], y: &[f64], t: u64) -> Event {
         let raw = self.params.params();
-        let (min_samples, kappa, h) = (raw.min_samples, raw.kappa, self.params.threshold());
+        let (kappa, h) = (raw.kappa, self.params.threshold());
         let d = self.dims.len() as f64;
         let c = self.cusum.current;
         let (mut best, mut best_w) = (None, h);
         for k in 0..self.models.len() {
-            if k == c || self.models[k].samples() <= min_samples {
+            if k == c || !self.has_samples_to_trust(k) {
                 continue;
             }
             let (lk, base_k) = self.log_lik(k, x, y);

@@ -26,6 +26,7 @@ use plotters::prelude::*;
 use serde::Deserialize;
 use serde_json::{Value, json};
 
+use super::crossing::crossing_end;
 use super::{Cells, Findings, Row, Study, Trained, num, rows_of, texts_in};
 use crate::ExperimentError;
 use crate::agent::{drive, test_start};
@@ -252,6 +253,7 @@ fn rows(on: &Trained<'_>, plan: &AdaptationPlan) -> Result<(Vec<AdaptationRow>, 
                 let own = medium.filter(|_| detects).map(|m| r.training.context_for(m) as u16);
                 let delays = tr.detection.delays();
                 let count = |v: usize| detects.then_some(v as u64);
+                let crossed = crossing_end(&tr.on_substrate, spheres);
                 rows.push(AdaptationRow {
                     test: t.name.clone(),
                     learning: learning_word(t).into(),
@@ -259,15 +261,14 @@ fn rows(on: &Trained<'_>, plan: &AdaptationPlan) -> Result<(Vec<AdaptationRow>, 
                     seed: r.seed_index,
                     contexts_opened: tr.opened.len(),
                     trusted_at: tr.opened.iter().filter_map(|o| o.trusted_at).min(),
-                    recovery_step: (!reference.is_nan())
-                        .then(|| recovery_step(&tr.displacement, window, fraction * reference))
-                        .flatten(),
+                    // A case without reference has a NaN rate, which no window reaches.
+                    recovery_step: recovery_step(&tr.displacement, window, fraction * reference),
                     displacement: x[n],
                     last_window_rate: if w == 0 { 0.0 } else { (x[n] - x[n - w]) / w as f64 },
                     updates,
                     reference_rate: reference,
-                    crossing_end: crossing_end(&tr.on_substrate, spheres),
-                    own_context_at: own.zip(crossing_end(&tr.on_substrate, spheres)).and_then(|(c, from)| {
+                    crossing_end: crossed,
+                    own_context_at: own.zip(crossed).and_then(|(c, from)| {
                         tr.contexts.iter().skip(from as usize).position(|&k| k == c).map(|t| from + t as u64)
                     }),
                     switches: count(delays.len()),
@@ -283,30 +284,6 @@ fn rows(on: &Trained<'_>, plan: &AdaptationPlan) -> Result<(Vec<AdaptationRow>, 
         }
     }
     Ok((rows, csv))
-}
-
-/// The first step at which all `spheres` are on the other side of an interface from where the
-/// chain started (`on_substrate[t]` spheres on the substrate after step `t`); `None` if the
-/// chain never gets across or starts with spheres on both sides.
-///
-/// ```
-/// use experiments::studies::adaptation::crossing_end;
-/// assert_eq!(crossing_end(&[0, 0, 1, 2, 3, 3], 3), Some(4));
-/// assert_eq!(crossing_end(&[3, 2, 0], 3), Some(2));
-/// assert_eq!(crossing_end(&[0, 1, 2, 2], 3), None, "the last sphere never gets out");
-/// ```
-pub fn crossing_end(on_substrate: &[u8], spheres: u8) -> Option<u64> {
-    let &first = on_substrate.first()?;
-    let full = spheres;
-    let target = match first {
-        0 => full,
-        f if f == full => 0,
-        _ => return None,
-    };
-    if target == first {
-        return None;
-    }
-    on_substrate.iter().position(|&s| s == target).map(|t| t as u64)
 }
 
 /// The paired differences of the report: per test, the same agents learning minus frozen (each

@@ -166,9 +166,9 @@ pub fn rows(exp: &Experiment, results: &[JobResult], tests: &[String]) -> Vec<Cr
             let Some(&first) = sub.first() else { continue };
             // The crossing: from the first step with a sphere in the other medium to the first
             // step with every sphere in it.
-            let target = if first == 0 { n } else { 0 };
+            let target = crossing_target(first, n);
             let start = sub.iter().position(|&s| s != first);
-            let end = sub.iter().position(|&s| s == target);
+            let end = crossing_end(sub, n).map(|e| e as usize);
             let events: Vec<String> = tr
                 .detection
                 .detections
@@ -208,6 +208,27 @@ pub fn rows(exp: &Experiment, results: &[JobResult], tests: &[String]) -> Vec<Cr
         }
     }
     rows
+}
+
+/// The side a chain of `spheres` crosses to, by how many of them start on the substrate
+/// (`first`): all of them if none does, none otherwise.
+fn crossing_target(first: u8, spheres: u8) -> u8 {
+    if first == 0 { spheres } else { 0 }
+}
+
+/// The first step with every sphere across an interface (`on_substrate[t]` spheres on the
+/// substrate after step `t`; a chain that starts with none there crosses onto the substrate,
+/// any other into the fluid); `None` if the chain never gets all its spheres across.
+///
+/// ```
+/// use experiments::studies::crossing::crossing_end;
+/// assert_eq!(crossing_end(&[0, 0, 1, 2, 3, 3], 3), Some(4));
+/// assert_eq!(crossing_end(&[3, 2, 0], 3), Some(2));
+/// assert_eq!(crossing_end(&[0, 1, 2, 2], 3), None, "the last sphere never gets out");
+/// ```
+pub fn crossing_end(on_substrate: &[u8], spheres: u8) -> Option<u64> {
+    let target = crossing_target(*on_substrate.first()?, spheres);
+    on_substrate.iter().position(|&s| s == target).map(|t| t as u64)
 }
 
 /// The crossing study's figure: per test, the detecting agents' displacement (above) and acting
