@@ -188,6 +188,7 @@ pub fn medium_shade(m: &microbot_physics::Medium) -> (RGBColor, &'static str) {
     use microbot_physics::Medium;
     match m {
         Medium::Viscous => FLUID_SHADE,
+        Medium::Viscoelastic { .. } => MUCUS_SHADE,
         Medium::Friction { .. } => SUBSTRATE_SHADE,
         Medium::Mixed { .. } => (RGBColor(214, 214, 200), "stone"),
         Medium::Interface { .. } => (RGBColor(222, 222, 222), "grey"),
@@ -196,6 +197,8 @@ pub fn medium_shade(m: &microbot_physics::Medium) -> (RGBColor, &'static str) {
 
 /// The fluid's colour ([`medium_shade`] of the viscous medium).
 pub const FLUID_SHADE: (RGBColor, &str) = (RGBColor(226, 232, 240), "pale slate");
+/// A viscoelastic fluid's colour ([`medium_shade`] of a Jeffreys medium).
+pub const MUCUS_SHADE: (RGBColor, &str) = (RGBColor(218, 234, 214), "pale sage");
 /// The dry substrate's colour ([`medium_shade`] of a friction medium).
 pub const SUBSTRATE_SHADE: (RGBColor, &str) = (RGBColor(240, 228, 196), "sand");
 

@@ -1,7 +1,7 @@
 //! Steps per second of the physics step, per medium (`cargo bench -p microbot-physics`).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use microbot_physics::{Chain, Contact, Medium, RobotValidParams, Simulator};
+use microbot_physics::{Chain, Contact, Flow, Medium, RobotValidParams, Simulator};
 use std::hint::black_box;
 
 /// A fixed pseudo-random action sequence (so each iteration does a representative step).
@@ -10,8 +10,12 @@ fn actions(n_arms: usize) -> Vec<Vec<f64>> {
 }
 
 fn bench_medium(c: &mut Criterion, name: &str, medium: Medium, n: usize) {
-    let p = RobotValidParams::default();
-    let mut sim = Simulator::new(p, medium, n).unwrap();
+    bench_sim(c, name, Simulator::new(RobotValidParams::default(), medium, n).unwrap());
+}
+
+fn bench_sim(c: &mut Criterion, name: &str, mut sim: Simulator) {
+    let p = *sim.params();
+    let n = sim.n_spheres();
     let mut chain = Chain::from_arms(0.0, &vec![0.8; n - 1], &p).unwrap();
     let acts = actions(n - 1);
     let mut group = c.benchmark_group("step");
@@ -20,6 +24,9 @@ fn bench_medium(c: &mut Criterion, name: &str, medium: Medium, n: usize) {
     group.bench_function(name, |b| {
         b.iter(|| {
             k = (k + 1) & 255;
+            if k == 0 {
+                chain.translate(-chain.x1()); // keep an extensional flow from carrying it away
+            }
             black_box(sim.step(&mut chain, black_box(&acts[k])).unwrap().reward)
         })
     });
@@ -36,6 +43,11 @@ fn benches(c: &mut Criterion) {
         3,
     );
     bench_medium(c, "viscous_n8", Medium::Viscous, 8);
+    bench_medium(c, "viscoelastic_n3", Medium::jeffreys(0.5, 1.0), 3);
+    bench_medium(c, "viscoelastic_n8", Medium::jeffreys(0.5, 1.0), 8);
+    let flow = |f: Flow| Simulator::new(RobotValidParams::default(), Medium::Viscous, 3).unwrap().with_flow(f).unwrap();
+    bench_sim(c, "viscous_telegraph_n3", flow(Flow::Telegraph { speed: 0.1, rate: 0.5, seed: 1 }));
+    bench_sim(c, "viscous_extensional_n3", flow(Flow::Extensional { strain_rate: 0.01 }));
 }
 
 criterion_group!(name = step; config = Criterion::default().measurement_time(std::time::Duration::from_secs(3)).warm_up_time(std::time::Duration::from_secs(1)); targets = benches);

@@ -18,7 +18,13 @@ use crate::{PhysicsError, RobotValidParams};
 pub const MAX_SPHERES: usize = 1024;
 
 /// Positions of a chain of `N` spheres on the line, stored as the position of sphere 1 and the
-/// `N − 1` arm lengths `L_i = x_{i+1} − x_i` (so an arm that lands on a bound is exactly on it).
+/// `N − 1` arm lengths `L_i = x_{i+1} − x_i` (so an arm that lands on a bound is exactly on it),
+/// with the chain's clock `t` (what a time-dependent background flow reads) and the polymer
+/// stresses `σ_i` a viscoelastic medium keeps on its spheres (see [`crate::viscoelastic`]).
+///
+/// A new chain starts at `t = 0` with no stress. A step in a medium without memory leaves no
+/// stress behind (the chain has left the polymer). The state a step depends on is all here:
+/// a copy of the chain and of the simulator continues identically.
 ///
 /// ```
 /// use microbot_physics::{Chain, RobotValidParams};
@@ -31,6 +37,16 @@ pub const MAX_SPHERES: usize = 1024;
 pub struct Chain {
     x1: f64,
     arms: Vec<f64>,
+    /// `σ_i`, one per sphere, or empty for none (every stress zero).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    stress: Vec<f64>,
+    /// The chain's clock.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    time: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl Chain {
@@ -58,7 +74,7 @@ impl Chain {
                 });
             }
         }
-        Ok(Self { x1, arms: arms.to_vec() })
+        Ok(Self { x1, arms: arms.to_vec(), stress: Vec::new(), time: 0.0 })
     }
 
     /// Number of spheres `N`.
@@ -103,6 +119,57 @@ impl Chain {
     /// Translate the whole chain by `dx` (the dynamics are translation invariant).
     pub fn translate(&mut self, dx: f64) {
         self.x1 += dx;
+    }
+
+    /// The chain's clock `t`: its start (0, or what [`Chain::at_time`] set) plus `Δt` per step.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The same chain with its clock at `t` (a robot that starts a new episode in a flow that
+    /// has been running since `t = 0`).
+    ///
+    /// ```
+    /// use microbot_physics::{Chain, RobotValidParams};
+    /// let c = Chain::from_arms(0.0, &[1.0, 1.0], &RobotValidParams::default()).unwrap().at_time(12.5).unwrap();
+    /// assert_eq!(c.time(), 12.5);
+    /// assert!(Chain::from_arms(0.0, &[1.0, 1.0], &RobotValidParams::default()).unwrap().at_time(f64::NAN).is_err());
+    /// ```
+    pub fn at_time(mut self, t: f64) -> Result<Self, PhysicsError> {
+        if !t.is_finite() {
+            return Err(PhysicsError::InvalidParam {
+                field: PhysicsParam::Time,
+                reason: format!("must be finite, got {t}"),
+            });
+        }
+        self.time = t;
+        Ok(self)
+    }
+
+    /// The polymer stresses `σ_1 … σ_N` a viscoelastic medium left on the spheres (units of
+    /// `μ V_c`, like `η v`), or an empty slice when there is none.
+    ///
+    /// ```
+    /// use microbot_physics::{Chain, Medium, RobotValidParams, Simulator};
+    /// let p = RobotValidParams::default();
+    /// let mucus = Medium::Viscoelastic { beta: 0.5, relaxation_time: 1.0, substeps: 8 };
+    /// let mut sim = Simulator::new(p, mucus, 3).unwrap();
+    /// let mut chain = Chain::from_arms(0.0, &[1.0, 1.0], &p).unwrap();
+    /// assert!(chain.stress().is_empty());
+    /// sim.step(&mut chain, &[-1.0, 0.0]).unwrap();
+    /// assert_eq!(chain.stress().len(), 3);
+    /// assert!(chain.stress().iter().any(|s| *s != 0.0), "a moving sphere loads the polymer");
+    /// ```
+    pub fn stress(&self) -> &[f64] {
+        &self.stress
+    }
+
+    pub(crate) fn stress_mut(&mut self) -> &mut Vec<f64> {
+        &mut self.stress
+    }
+
+    pub(crate) fn advance_time(&mut self, dt: f64) {
+        self.time += dt;
     }
 
     pub(crate) fn arms_mut(&mut self) -> &mut [f64] {

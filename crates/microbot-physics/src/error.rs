@@ -79,6 +79,10 @@ pub enum PhysicsError {
     /// point-force approximation at this radius).
     #[error("the Oseen mobility matrix is not positive definite (radius too large for the arm lengths)")]
     MobilityNotPositive,
+    /// The chain's position stopped being a finite number (an extensional flow carried it
+    /// beyond the range of `f64`).
+    #[error("the chain's position is no longer finite (an extensional flow carried it out of range)")]
+    PositionOverflow,
 }
 
 /// What an [`PhysicsError::InvalidParam`] names: a parameter (as configuration files spell it) or
@@ -115,6 +119,16 @@ pub enum PhysicsParam {
     ArmLength,
     /// `speed`.
     Speed,
+    /// `time` (a chain's clock).
+    Time,
+    /// `beta` (the solvent's share of the viscosity).
+    Beta,
+    /// `relaxation_time`.
+    RelaxationTime,
+    /// `substeps`.
+    Substeps,
+    /// `flow`.
+    Flow,
 }
 
 impl PhysicsParam {
@@ -136,6 +150,11 @@ impl PhysicsParam {
             PhysicsParam::Temperature => "temperature",
             PhysicsParam::ArmLength => "arm_length",
             PhysicsParam::Speed => "speed",
+            PhysicsParam::Time => "time",
+            PhysicsParam::Beta => "beta",
+            PhysicsParam::RelaxationTime => "relaxation_time",
+            PhysicsParam::Substeps => "substeps",
+            PhysicsParam::Flow => "flow",
         }
     }
 }

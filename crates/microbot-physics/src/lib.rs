@@ -15,6 +15,9 @@
 //! | viscous | `ẋ = G F`, 1D Oseen `G` | `−(1ᵀ K b)/(1ᵀ K 1)`, `K = G⁻¹` | [`oseen`] |
 //! | friction | stick `|f_i| ≤ Fc_i` or slide `F_i = −Fc_i sign ẋ_i` | weighted median of `−b_i` | [`friction`] |
 //! | mixed | per-sphere contact | exact minimiser of a convex piecewise-quadratic potential | [`mixed`] |
+//! | viscoelastic | Jeffreys fluid, stresses on the spheres | `v_N − pᵀσ/η_s`, exponential midpoint | [`viscoelastic`] |
+//!
+//! A background flow along the axis ([`Flow`], [`Simulator::with_flow`]) acts in the fluid media.
 //!
 //! The step integral is in [`simulator`]; derivations are in `docs/physics.md`, and [`units`]
 //! converts the scaled units to SI for a robot of a given size in a given fluid (`docs/units.md`).
@@ -43,6 +46,7 @@
 
 pub mod chain;
 pub mod error;
+pub mod flow;
 pub mod friction;
 pub mod medium;
 pub mod mixed;
@@ -50,10 +54,13 @@ pub mod oseen;
 pub mod params;
 pub mod quadrature;
 pub mod simulator;
+pub mod stroke;
 pub mod units;
+pub mod viscoelastic;
 
 pub use chain::{Chain, MAX_SPHERES};
 pub use error::{PhysicsError, PhysicsParam};
+pub use flow::Flow;
 pub use medium::{Contact, Medium};
 pub use params::{RobotParams, RobotValidParams};
 pub use simulator::{Simulator, StepReport};

@@ -6,6 +6,8 @@
 //!   (see [`crate::friction`]).
 //! * [`Medium::Mixed`] — each sphere in the fluid, on the substrate, or both: the transition
 //!   phase the paper leaves to future work (see [`crate::mixed`]).
+//! * [`Medium::Viscoelastic`] — a Jeffreys (linearised Oldroyd-B) fluid: solvent share `β` and
+//!   polymer relaxation time `λ`, the stresses kept on the chain (see [`crate::viscoelastic`]).
 //! * [`Medium::Interface`] — a map along `x` of regions, each a [`Contact`]: every sphere's
 //!   contact follows its own position, so a chain crossing a shoreline goes through the mixed
 //!   configurations one sphere at a time. Sphere `i` at `x_i` lies in region `k` when
@@ -95,6 +97,19 @@ pub enum Medium {
         /// `Fc_i > 0`, one per sphere (ignored for fluid-only spheres).
         coefficients: Vec<f64>,
     },
+    /// A Jeffreys viscoelastic fluid of total viscosity 1 (the viscous medium's): solvent share
+    /// `beta = η_s/η_0 ∈ (0, 1]`, polymer relaxation time `relaxation_time = λ ≥ 0`, stepped in
+    /// `substeps` exponential-midpoint pieces per action step (default 4). `λ = 0` or `β = 1` is
+    /// [`Medium::Viscous`] bit for bit.
+    Viscoelastic {
+        /// `β = η_s / η_0`.
+        beta: f64,
+        /// `λ`, in units of `L / V_c`.
+        relaxation_time: f64,
+        /// Pieces per step (1 to 1024).
+        #[serde(default = "default_substeps")]
+        substeps: usize,
+    },
     /// Regions along `x` separated by `boundaries` (strictly increasing), region `k` with
     /// contact `regions[k]`; `coefficients` as in [`Medium::Mixed`] (a sphere carries its own).
     Interface {
@@ -107,6 +122,10 @@ pub enum Medium {
     },
 }
 
+fn default_substeps() -> usize {
+    crate::viscoelastic::DEFAULT_SUBSTEPS
+}
+
 /// Most boundaries a [`Medium::Interface`] may have.
 pub const MAX_BOUNDARIES: usize = 1024;
 
@@ -117,10 +136,28 @@ impl Medium {
         Medium::Friction { coefficients: vec![1.0; n] }
     }
 
-    /// Short name: `viscous`, `friction`, `mixed` or `interface`.
+    /// A mucus-like Jeffreys fluid with the default substeps.
+    ///
+    /// ```
+    /// use microbot_physics::Medium;
+    /// assert_eq!(Medium::jeffreys(0.5, 1.0).name(), "viscoelastic");
+    /// assert!(Medium::jeffreys(0.5, 1.0).is_fluid() && !Medium::uniform_friction(3).is_fluid());
+    /// ```
+    pub fn jeffreys(beta: f64, relaxation_time: f64) -> Self {
+        Medium::Viscoelastic { beta, relaxation_time, substeps: default_substeps() }
+    }
+
+    /// Whether every sphere is in a fluid (viscous or viscoelastic): where a background flow
+    /// can act.
+    pub fn is_fluid(&self) -> bool {
+        matches!(self, Medium::Viscous | Medium::Viscoelastic { .. })
+    }
+
+    /// Short name: `viscous`, `friction`, `mixed`, `viscoelastic` or `interface`.
     pub fn name(&self) -> &'static str {
         match self {
             Medium::Viscous => "viscous",
+            Medium::Viscoelastic { .. } => "viscoelastic",
             Medium::Friction { .. } => "friction",
             Medium::Mixed { .. } => "mixed",
             Medium::Interface { .. } => "interface",
@@ -144,7 +181,7 @@ impl Medium {
     /// ```
     pub fn contact_at(&self, x: f64) -> Option<Contact> {
         match self {
-            Medium::Viscous => Some(Contact::Fluid),
+            Medium::Viscous | Medium::Viscoelastic { .. } => Some(Contact::Fluid),
             Medium::Friction { .. } => Some(Contact::Substrate),
             Medium::Mixed { .. } => None,
             Medium::Interface { boundaries, regions, .. } => Some(regions[boundaries.partition_point(|&b| b <= x)]),
@@ -167,7 +204,7 @@ impl Medium {
             Ok(())
         };
         match self {
-            Medium::Viscous => Ok(()),
+            Medium::Viscous | Medium::Viscoelastic { .. } => Ok(()), // Jeffreys::new checks the latter
             Medium::Friction { coefficients } => check_coeffs(coefficients),
             Medium::Mixed { contacts, coefficients } => {
                 if contacts.len() != n {

@@ -81,6 +81,41 @@ pub fn resistance3(l1: f64, l2: f64, b: [f64; 3], radius: f64) -> ([f64; 3], [f6
     (y, z)
 }
 
+/// The resistance matrix `K = G⁻¹` of three spheres at `x = (0, l1, l1 + l2)`, by the adjugate
+/// (what [`resistance3`] applies to `1` and `b`; the viscoelastic and flow steps apply it to
+/// the stresses and to the flow too).
+///
+/// ```
+/// use microbot_physics::oseen::{resistance3, resistance3_matrix};
+/// let k = resistance3_matrix(0.8, 0.7, 0.1);
+/// let (y, _) = resistance3(0.8, 0.7, [0.0; 3], 0.1);
+/// for i in 0..3 {
+///     assert!((k[i][0] + k[i][1] + k[i][2] - y[i]).abs() < 1e-12);
+/// }
+/// ```
+#[inline]
+pub fn resistance3_matrix(l1: f64, l2: f64, radius: f64) -> [[f64; 3]; 3] {
+    let d = 1.0 / (SIX_PI * radius);
+    let g12 = 1.0 / (FOUR_PI * l1);
+    let g23 = 1.0 / (FOUR_PI * l2);
+    let g13 = 1.0 / (FOUR_PI * (l1 + l2));
+    let c11 = d * d - g23 * g23;
+    let c22 = d * d - g13 * g13;
+    let c33 = d * d - g12 * g12;
+    let c12 = g13 * g23 - g12 * d;
+    let c13 = g12 * g23 - g13 * d;
+    let c23 = g12 * g13 - d * g23;
+    let inv_det = 1.0 / (d * c11 + g12 * c12 + g13 * c13);
+    [
+        [c11 * inv_det, c12 * inv_det, c13 * inv_det],
+        [c12 * inv_det, c22 * inv_det, c23 * inv_det],
+        [c13 * inv_det, c23 * inv_det, c33 * inv_det],
+    ]
+}
+
+/// Most right-hand sides [`OseenSolver::apply_resistance`] takes at once.
+pub const MAX_COLUMNS: usize = 4;
+
 /// Allocation-free Cholesky solver for `y = K 1`, `z = K b` with any number of spheres
 /// (buffers sized once, at construction, for up to `capacity` spheres).
 ///
@@ -108,7 +143,7 @@ impl OseenSolver {
     /// A solver for chains of up to `capacity` spheres.
     pub fn new(capacity: usize) -> Self {
         let req = llt::factor::cholesky_in_place_scratch::<f64>(capacity, Par::Seq, Default::default());
-        Self { g: Mat::zeros(capacity, capacity), rhs: Mat::zeros(capacity, 2), mem: MemBuffer::new(req) }
+        Self { g: Mat::zeros(capacity, capacity), rhs: Mat::zeros(capacity, MAX_COLUMNS), mem: MemBuffer::new(req) }
     }
 
     /// Largest number of spheres this solver accepts.
@@ -146,6 +181,45 @@ impl OseenSolver {
         for i in 0..m {
             y[i] = rhs[(i, 0)];
             z[i] = rhs[(i, 1)];
+        }
+        Ok(())
+    }
+
+    /// Overwrite each of the `cols.len() / m` columns of `cols` (column-major, `m =
+    /// positions.len()` rows, at most [`MAX_COLUMNS`] columns) with `K` times it.
+    ///
+    /// ```
+    /// use microbot_physics::oseen::{OseenSolver, resistance3_matrix};
+    /// let mut s = OseenSolver::new(3);
+    /// let mut cols = [1.0, 0.0, 0.0, 0.0, 2.0, -1.0]; // e_1 and (0, 2, −1)
+    /// s.apply_resistance(&[0.0, 0.8, 1.5], 0.1, &mut cols).unwrap();
+    /// let k = resistance3_matrix(0.8, 0.7, 0.1);
+    /// assert!((cols[0] - k[0][0]).abs() < 1e-9 && (cols[4] - (2.0 * k[1][1] - k[1][2])).abs() < 1e-9);
+    /// ```
+    ///
+    /// # Panics
+    /// If the sizes do not fit the capacity (a programming error, not a user input).
+    pub fn apply_resistance(&mut self, positions: &[f64], radius: f64, cols: &mut [f64]) -> Result<(), PhysicsError> {
+        let m = positions.len();
+        let nc = cols.len() / m.max(1);
+        assert!(m <= self.capacity() && nc * m == cols.len() && nc <= MAX_COLUMNS);
+        let mut g = self.g.as_mut().submatrix_mut(0, 0, m, m);
+        mobility(positions, radius, g.as_mut());
+        let stack = MemStack::new(&mut self.mem);
+        llt::factor::cholesky_in_place(g.as_mut(), Default::default(), Par::Seq, stack, Default::default())
+            .map_err(|_| PhysicsError::MobilityNotPositive)?;
+        let mut rhs = self.rhs.as_mut().submatrix_mut(0, 0, m, nc);
+        for c in 0..nc {
+            for i in 0..m {
+                rhs[(i, c)] = cols[c * m + i];
+            }
+        }
+        let stack = MemStack::new(&mut self.mem);
+        llt::solve::solve_in_place(g.as_ref(), rhs.as_mut(), Par::Seq, stack);
+        for c in 0..nc {
+            for i in 0..m {
+                cols[c * m + i] = rhs[(i, c)];
+            }
         }
         Ok(())
     }

@@ -35,6 +35,11 @@
 //! step-averaged force `F` of variance `2 k_BT (1ᵀK_ff1)/Δt`, taken at the step's start, enters the
 //! force balance (`B → B − F` in [`crate::mixed`]); a step wholly on the substrate has no noise.
 //!
+//! **Viscoelastic media and flows** ([`crate::viscoelastic`], [`crate::flow`]) take the fluid
+//! step: the Newtonian part by the same Gauss–Legendre rule (with the growth factor
+//! of an extensional flow), the polymer stresses by exponential-midpoint pieces. A uniform flow
+//! adds its exact integral to any fluid step. Every step advances the chain's clock by `Δt`.
+//!
 //! **Bounds.** Each rate is clipped to `[−a_max, a_max]`, then reduced so that the arm lands
 //! exactly on its bound at the end of the step, keeping the rate uniform:
 //! `a_eff = (clamp(L + a Δt, L_min, L_max) − L) / Δt`.
@@ -44,11 +49,15 @@ use rand_distr::StandardNormal;
 use rand_pcg::Pcg64;
 
 use crate::error::PhysicsParam;
+use crate::flow::FlowState;
 use crate::friction;
 use crate::mixed;
 use crate::oseen::{self, OseenSolver};
 use crate::quadrature::Rule;
-use crate::{Chain, Contact, Medium, PhysicsError, RobotValidParams};
+use crate::viscoelastic::Jeffreys;
+use crate::{Chain, Contact, Flow, Medium, PhysicsError, RobotValidParams};
+
+mod fluid;
 
 /// What one step did (borrowed from the simulator's buffers: nothing is allocated).
 ///
@@ -70,6 +79,9 @@ pub struct StepReport<'a> {
     /// Step-averaged force of the medium on each sphere (impulse over `Δt`, units `μ L V_c`).
     /// Their sum vanishes: the chain is force-free.
     pub forces: &'a [f64],
+    /// What a background flow carried the centroid, `∫ u(x̄(t)) dt` (0 without a flow):
+    /// `reward − advection` is the displacement relative to the flow.
+    pub advection: f64,
 }
 
 /// Advances chains of a fixed number of spheres in one medium; owns every scratch buffer, so
@@ -109,6 +121,10 @@ pub struct Simulator {
     thermal: Option<Thermal>,
     /// Step mean of the chain's translational mobility `1/(1ᵀK1)` (viscous steps).
     mobility: f64,
+    /// The Jeffreys constants of a viscoelastic medium with memory (`None`: no memory).
+    jeffreys: Option<Jeffreys>,
+    flow: Option<FlowState>,
+    fl: fluid::FluidBuffers,
 }
 
 /// Thermal noise: `k_BT` and the seeded stream of its Gaussian increments.
@@ -184,10 +200,16 @@ impl Simulator {
             return Err(PhysicsError::TooManySpheres { spheres: n_spheres, max: crate::MAX_SPHERES });
         }
         medium.validate(n_spheres)?;
+        let jeffreys = match medium {
+            Medium::Viscoelastic { beta, relaxation_time, substeps } => {
+                Jeffreys::new(beta, relaxation_time, substeps, params.dt())?
+            }
+            _ => None,
+        };
         let n = n_spheres;
         let mut mix = MixedBuffers::with_capacity(n);
         let contacts = match &medium {
-            Medium::Viscous => vec![Contact::Fluid; n],
+            Medium::Viscous | Medium::Viscoelastic { .. } => vec![Contact::Fluid; n],
             Medium::Friction { .. } => vec![Contact::Substrate; n],
             Medium::Mixed { contacts, coefficients } => {
                 mix.set(contacts, coefficients);
@@ -214,7 +236,46 @@ impl Simulator {
             contacts,
             thermal: None,
             mobility: 0.0,
+            jeffreys,
+            flow: None,
+            fl: fluid::FluidBuffers::new(n),
         })
+    }
+
+    /// The same simulator with a background `flow` along the axis ([`crate::flow`]); only a
+    /// fluid medium (viscous or viscoelastic) takes one.
+    ///
+    /// ```
+    /// use microbot_physics::{Chain, Flow, Medium, RobotValidParams, Simulator};
+    /// let p = RobotValidParams::default();
+    /// let mut sim = Simulator::new(p, Medium::Viscous, 3).unwrap().with_flow(Flow::Constant { speed: 0.5 }).unwrap();
+    /// let mut chain = Chain::from_arms(0.0, &[1.0, 1.0], &p).unwrap();
+    /// let rep = sim.step(&mut chain, &[0.0, 0.0]).unwrap(); // a rigid chain drifts with the flow
+    /// assert!((rep.reward - 0.05).abs() < 1e-15 && (rep.advection - 0.05).abs() < 1e-15);
+    /// let on_ground = Simulator::new(p, Medium::uniform_friction(3), 3).unwrap().with_flow(Flow::Constant { speed: 0.5 });
+    /// assert!(on_ground.unwrap_err().to_string().contains("fluid"));
+    /// ```
+    pub fn with_flow(mut self, flow: Flow) -> Result<Self, PhysicsError> {
+        if !self.medium.is_fluid() {
+            return Err(PhysicsError::InvalidParam {
+                field: PhysicsParam::Flow,
+                reason: format!("a flow needs a fluid medium (viscous or viscoelastic), not `{}`", self.medium.name()),
+            });
+        }
+        flow.validate(&self.params)?;
+        self.flow = Some(FlowState::new(flow));
+        Ok(self)
+    }
+
+    /// The background flow, if any.
+    pub fn flow(&self) -> Option<&Flow> {
+        self.flow.as_ref().map(|f| &f.flow)
+    }
+
+    /// The flow's speed at time `t` at `x = 0`, and its strain rate (`(0, 0)` without a flow):
+    /// `u(x, t) = speed + strain_rate · x`.
+    pub fn flow_at(&mut self, t: f64) -> (f64, f64) {
+        self.flow.as_mut().map_or((0.0, 0.0), |f| (f.speed_at(t), f.strain_rate()))
     }
 
     /// The same simulator with Brownian noise of strength `kt` (`k_BT` in units of `μ L² V_c`,
@@ -237,6 +298,14 @@ impl Simulator {
             return Err(PhysicsError::InvalidParam {
                 field: PhysicsParam::Kt,
                 reason: format!("must be finite and ≥ 0, got {kt}"),
+            });
+        }
+        if kt > 0.0 && self.jeffreys.is_some() {
+            return Err(PhysicsError::InvalidParam {
+                field: PhysicsParam::Kt,
+                reason: "thermal noise is not implemented in a viscoelastic medium (its fluctuation–dissipation \
+                         theorem needs coloured noise)"
+                    .into(),
             });
         }
         self.thermal = (kt > 0.0).then(|| Thermal { kt, rng: Pcg64::seed_from_u64(seed) });
@@ -314,10 +383,13 @@ impl Simulator {
         for i in 1..self.n {
             self.b[i] = self.b[i - 1] + self.rates[i - 1];
         }
+        let strain = self.flow.as_ref().map_or(0.0, |f| f.strain_rate());
+        let fluid_step = self.medium.is_fluid() && (self.jeffreys.is_some() || strain != 0.0);
         // (mean v, whether the step was the viscous one, whose noise is added exactly below)
         let (mean_v, viscous) = match self.medium {
-            Medium::Viscous if self.n == 3 => (self.viscous3(chain.arms()), true),
-            Medium::Viscous => (self.viscous(chain.arms())?, true),
+            _ if fluid_step => (self.fluid(chain)? / dt, self.jeffreys.is_none()),
+            Medium::Viscous | Medium::Viscoelastic { .. } if self.n == 3 => (self.viscous3(chain.arms()), true),
+            Medium::Viscous | Medium::Viscoelastic { .. } => (self.viscous(chain.arms())?, true),
             Medium::Friction { ref coefficients } => {
                 (friction::solve(&self.b, coefficients, &mut self.forces, &mut self.order), false)
             }
@@ -345,12 +417,27 @@ impl Simulator {
                 }
             }
         };
+        let t0 = chain.time();
+        let c0 = chain.centroid();
         let before = chain.centroid_offset();
         let (lmin, lmax) = (self.params.arm_min(), self.params.arm_max());
         for (l, a) in chain.arms_mut().iter_mut().zip(&self.rates) {
             *l = (*l + a * dt).clamp(lmin, lmax);
         }
-        let mut dx1 = mean_v * dt;
+        let mut dx1 = if fluid_step { self.fl.dx1 } else { mean_v * dt };
+        let mut advection = 0.0;
+        if let Some(f) = &mut self.flow
+            && strain == 0.0
+        {
+            // A uniform flow adds its integral exactly (crate::flow).
+            advection = f.uniform_integral(t0, t0 + dt);
+            dx1 += advection;
+        }
+        if self.jeffreys.is_some() {
+            chain.stress_mut().clone_from(&self.fl.sigma);
+        } else if !chain.stress().is_empty() {
+            chain.stress_mut().iter_mut().for_each(|s| *s = 0.0); // no memory here
+        }
         if let Some(th) = &mut self.thermal
             && viscous
         {
@@ -359,8 +446,12 @@ impl Simulator {
             dx1 += (2.0 * th.kt * self.mobility * dt).sqrt() * z;
         }
         chain.set_x1(chain.x1() + dx1);
+        chain.advance_time(dt);
         let reward = dx1 + (chain.centroid_offset() - before);
-        Ok(StepReport { reward, rates: &self.rates, forces: &self.forces })
+        if strain != 0.0 {
+            advection = strain * (c0 + 0.5 * reward) * dt; // the trapezoid of E x̄
+        }
+        Ok(StepReport { reward, rates: &self.rates, forces: &self.forces, advection })
     }
 
     /// Three spheres in the fluid: adjugate closed form at each node. Returns the mean `v`.

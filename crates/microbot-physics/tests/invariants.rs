@@ -308,7 +308,13 @@ fn media(n: usize) -> Vec<Medium> {
             contacts: (0..n).map(|i| [Contact::Fluid, Contact::Substrate, Contact::Both][i % 3]).collect(),
             coefficients: vec![0.2; n],
         },
+        Medium::jeffreys(0.3, 0.5),
     ]
+}
+
+/// The media in which only the path in arm space matters, not the time taken along it.
+fn memoryless(n: usize) -> Vec<Medium> {
+    media(n).into_iter().filter(|m| !matches!(m, Medium::Viscoelastic { .. })).collect()
 }
 
 fn arb_arms(n_arms: usize) -> impl Strategy<Value = Vec<f64>> {
@@ -344,6 +350,7 @@ proptest! {
         let (ra, rr): (Vec<f64>, Vec<f64>) = (arms.iter().rev().copied().collect(), rates.iter().rev().copied().collect());
         let mirror = |m: &Medium| match m {
             Medium::Viscous => Medium::Viscous,
+            m @ Medium::Viscoelastic { .. } => m.clone(),
             Medium::Friction { coefficients } => Medium::Friction { coefficients: coefficients.iter().rev().copied().collect() },
             Medium::Mixed { contacts, coefficients } => Medium::Mixed {
                 contacts: contacts.iter().rev().copied().collect(),
@@ -378,10 +385,11 @@ proptest! {
     }
 
     /// Scallop theorem: a reciprocal arm path (any stroke, then the same stroke backwards)
-    /// returns the chain to where it started, in every medium.
+    /// returns the chain to where it started, in every medium without memory (a viscoelastic
+    /// fluid breaks it: tests/viscoelastic.rs).
     #[test]
     fn reciprocal_stroke_gives_no_net_motion(arms in arb_arms(2), strokes in prop::collection::vec(arb_rates(2), 1..12)) {
-        for m in media(3) {
+        for m in memoryless(3) {
             let mut sim = Simulator::new(RobotValidParams::default(), m, 3).unwrap();
             let mut chain = Chain::from_arms(0.0, &arms, sim.params()).unwrap();
             let mut applied = vec![];

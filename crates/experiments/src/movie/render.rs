@@ -30,7 +30,7 @@ const SAND_TONE: &str = "#a16207";
 /// Per-sphere contacts of a medium.
 fn contacts(m: &Medium, n: usize) -> Vec<Contact> {
     match m {
-        Medium::Viscous => vec![Contact::Fluid; n],
+        Medium::Viscous | Medium::Viscoelastic { .. } => vec![Contact::Fluid; n],
         Medium::Friction { .. } => vec![Contact::Substrate; n],
         Medium::Mixed { contacts, .. } => contacts.clone(),
         Medium::Interface { regions, .. } => vec![regions[0]; n], // never stored: push() resolves it
@@ -378,6 +378,9 @@ fn overlays(sc: &Scene<'_>, o: &mut String) {
         .map(|sh| {
             let m = match &sh.medium {
                 Medium::Viscous => "viscous fluid".to_string(),
+                Medium::Viscoelastic { beta, relaxation_time, .. } => {
+                    format!("viscoelastic fluid (β = {beta}, λ = {relaxation_time})")
+                }
                 Medium::Friction { .. } => "dry friction".to_string(),
                 Medium::Mixed { contacts, .. } => {
                     format!("mixed ({})", contacts.iter().map(code).collect::<Vec<_>>().join(","))
