@@ -47,6 +47,8 @@ pub enum Stream {
     MapSchedule(u64),
     /// The Brownian noise of the medium with this index.
     MediumNoise(usize),
+    /// The telegraph flow's flips of the medium with this index.
+    MediumFlow(usize),
 }
 
 impl Stream {
@@ -60,6 +62,7 @@ impl Stream {
             Stream::StudyStart(r) => 100 + r,
             Stream::MapSchedule(r) => 10_000 + r,
             Stream::MediumNoise(i) => 1000 + i as u64,
+            Stream::MediumFlow(i) => 5000 + i as u64,
         }
     }
 }

@@ -19,8 +19,8 @@ pub struct Args {
     /// CSV file of arm rates (as `simulate`), or `-` for standard input.
     #[arg(long, conflicts_with_all = ["run", "job", "test"], requires = "init")]
     actions: Option<String>,
-    /// The medium: of the prescribed gait (viscous, friction, mixed), or the one medium the
-    /// agent moves in.
+    /// The medium: of the prescribed gait (viscous, friction, mixed, viscoelastic), or the one
+    /// medium the agent moves in.
     #[arg(long, value_enum)]
     medium: Option<MediumChoice>,
     #[command(flatten)]
@@ -98,7 +98,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
 /// The film of `--actions` (bad options are reported before the input is read).
 fn prescribed_film(args: Args) -> anyhow::Result<experiments::movie::Film> {
-    let medium = args.medium.context("--actions needs --medium (viscous, friction or mixed)")?;
+    let medium = args.medium.context("--actions needs --medium (viscous, friction, mixed or viscoelastic)")?;
     let spec = args.chain.spec(medium, args.init.as_deref().unwrap_or(""))?;
     simulate::build(&spec)?;
     let table = csvio::read_table(args.actions.as_deref().unwrap_or("-"))?;
@@ -111,7 +111,7 @@ fn agent_film(args: Args) -> anyhow::Result<experiments::movie::Film> {
     let (Some(run), Some(job)) = (args.run, args.job) else { unreachable!("matched by the caller") };
     if args.chain.given() || args.init.is_some() {
         anyhow::bail!(
-            "--contacts, --radius, --friction and --init describe a prescribed gait (--actions), not an agent"
+            "--contacts, --radius, --friction, --beta, --relaxation-time, --substeps, --flow and --init describe a prescribed gait (--actions), not an agent"
         );
     }
     let exp = ExperimentConfig::from_run_folder(&run)?.check()?;
@@ -129,8 +129,11 @@ fn agent_film(args: Args) -> anyhow::Result<experiments::movie::Film> {
                 .with_context(|| format!("--medium {name}: the run's configuration has no medium named `{name}`"))?;
             (Schedule::Fixed { medium: i }, 200, exp.media()[i].description.clone())
         }
-        (None, Some(MediumChoice::Mixed)) => {
-            anyhow::bail!("--medium mixed: a trained agent moves in viscous or friction (or use --test)")
+        (None, Some(m @ (MediumChoice::Mixed | MediumChoice::Viscoelastic))) => {
+            anyhow::bail!(
+                "--medium {}: --medium films an agent in viscous or friction; other media of its run by --test",
+                if m == MediumChoice::Mixed { "mixed" } else { "viscoelastic" }
+            )
         }
         (None, None) => anyhow::bail!("--run needs --test or --medium"),
     };

@@ -2,14 +2,17 @@
 //!
 //! Input: a CSV with header `a1,…,a(N−1)`, one row per action step. Output: a CSV with header
 //! `step,x1,…,xN,L1,…,L(N−1),reward`, the initial state as step 0 (reward 0), then one row per
-//! action; floats in Rust's shortest round-trip form, so the output re-reads bit-exactly.
+//! action; floats in Rust's shortest round-trip form, so the output re-reads bit-exactly. In a
+//! flow a column `advection` follows (what the flow carried the centroid in the step:
+//! `reward − advection` is the displacement relative to the flow), and in the viscoelastic medium
+//! the polymer stresses `sigma1,…,sigmaN` after the step.
 
 use std::fmt::Write as _;
 
 use anyhow::Context as _;
 use experiments::movie::Film;
 use experiments::text::abbreviated;
-use microbot_physics::{Chain, Contact, Medium, PhysicsError, RobotParams, Simulator};
+use microbot_physics::{Chain, Contact, Flow, Medium, PhysicsError, RobotParams, Simulator};
 use thiserror::Error;
 
 use crate::csvio::{self, Table};
@@ -60,17 +63,73 @@ pub struct ChainArgs {
     /// Friction coefficient per sphere, in units of μ L V_c (default 1 each), e.g. 1,1,2.
     #[arg(long, allow_hyphen_values = true)]
     friction: Option<String>,
+    /// Viscoelastic medium only: the solvent's share of the viscosity, β = η_s/η_0 in (0, 1].
+    #[arg(long, allow_hyphen_values = true)]
+    beta: Option<f64>,
+    /// Viscoelastic medium only: the polymer relaxation time λ ≥ 0 (units L/V_c).
+    #[arg(long, allow_hyphen_values = true)]
+    relaxation_time: Option<f64>,
+    /// Viscoelastic medium only: exponential-midpoint pieces per step (default 4).
+    #[arg(long, allow_hyphen_values = true)]
+    substeps: Option<usize>,
+    /// A background flow in a fluid medium, as the fields of a TOML inline table, e.g.
+    /// 'kind = "oscillatory", amplitude = 0.05, period = 4' (kinds: constant { speed },
+    /// oscillatory { mean, amplitude, period, phase }, telegraph { speed, rate, seed },
+    /// extensional { strain_rate }; docs/physics.md §10).
+    #[arg(long, allow_hyphen_values = true)]
+    flow: Option<String>,
+}
+
+/// The fluid options of a simulation: the viscoelastic medium's parameters and a flow.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FluidOptions {
+    /// `β = η_s/η_0` (viscoelastic).
+    pub beta: Option<f64>,
+    /// `λ` (viscoelastic).
+    pub relaxation_time: Option<f64>,
+    /// Pieces per step (viscoelastic; default 4).
+    pub substeps: Option<usize>,
+    /// A background flow.
+    pub flow: Option<Flow>,
+}
+
+/// Parse `--flow`: the fields of a TOML inline table.
+///
+/// ```
+/// use microbot_cli::simulate::parse_flow;
+/// use microbot_physics::Flow;
+/// assert_eq!(parse_flow("kind = \"constant\", speed = 0.1").unwrap(), Flow::Constant { speed: 0.1 });
+/// assert!(parse_flow("kind = \"whirlpool\"").unwrap_err().to_string().contains("--flow"));
+/// ```
+pub fn parse_flow(text: &str) -> anyhow::Result<Flow> {
+    #[derive(serde::Deserialize)]
+    struct Wrapper {
+        flow: Flow,
+    }
+    let w: Wrapper = toml::from_str(&format!("flow = {{ {text} }}")).map_err(|e| {
+        let msg = e.message().lines().next().unwrap_or("").to_string();
+        anyhow::anyhow!("--flow {:?}: {msg}", abbreviated(text))
+    })?;
+    Ok(w.flow)
 }
 
 impl ChainArgs {
     /// Whether any chain option was given.
     pub fn given(&self) -> bool {
-        self.contacts.is_some() || self.radius.is_some() || self.friction.is_some()
+        self.contacts.is_some()
+            || self.radius.is_some()
+            || self.friction.is_some()
+            || self.beta.is_some()
+            || self.relaxation_time.is_some()
+            || self.substeps.is_some()
+            || self.flow.is_some()
     }
 
     /// The simulation of a chain in `medium` from the arm lengths `init` (a list `L1,L2,…`).
     pub fn spec(self, medium: MediumChoice, init: &str) -> anyhow::Result<SimulateSpec> {
-        let ChainArgs { contacts, radius, friction } = self;
+        let ChainArgs { contacts, radius, friction, beta, relaxation_time, substeps, flow } = self;
+        let flow = flow.map(|f| parse_flow(&f)).transpose()?;
+        let fluid = FluidOptions { beta, relaxation_time, substeps, flow };
         let init = csvio::parse_list("--init", init).map_err(anyhow::Error::msg)?;
         let friction = friction.map(|f| csvio::parse_list("--friction", &f)).transpose().map_err(anyhow::Error::msg)?;
         let contacts = contacts
@@ -83,7 +142,7 @@ impl ChainArgs {
                     .collect::<anyhow::Result<Vec<_>>>()
             })
             .transpose()?;
-        Ok(SimulateSpec { medium, contacts, radius, friction, init, noise: None })
+        Ok(SimulateSpec { medium, contacts, radius, friction, init, noise: None, fluid })
     }
 }
 
@@ -96,6 +155,8 @@ pub enum MediumChoice {
     Friction,
     /// `mixed`: a contact per sphere (`--contacts`).
     Mixed,
+    /// `viscoelastic`: a Jeffreys fluid (`--beta`, `--relaxation-time`).
+    Viscoelastic,
 }
 
 impl MediumChoice {
@@ -105,6 +166,7 @@ impl MediumChoice {
             MediumChoice::Viscous => "viscous fluid",
             MediumChoice::Friction => "dry friction",
             MediumChoice::Mixed => "mixed contacts",
+            MediumChoice::Viscoelastic => "viscoelastic fluid",
         }
     }
 }
@@ -124,6 +186,8 @@ pub struct SimulateSpec {
     pub init: Vec<f64>,
     /// Brownian noise (thermal forces on the fluid spheres; the dry contact is athermal), or none.
     pub noise: Option<Noise>,
+    /// The viscoelastic medium's parameters and a background flow.
+    pub fluid: FluidOptions,
 }
 
 /// Thermal noise of a simulation (`microbot_physics::Simulator::with_thermal_noise`).
@@ -180,8 +244,26 @@ pub fn build(spec: &SimulateSpec) -> Result<(Simulator, Chain), SimulateError> {
     if spec.friction.is_some() && spec.medium == MediumChoice::Viscous {
         return Err(SimulateError::Usage("--friction is not meaningful with --medium viscous".into()));
     }
+    let f = &spec.fluid;
+    if spec.medium != MediumChoice::Viscoelastic
+        && (f.beta.is_some() || f.relaxation_time.is_some() || f.substeps.is_some())
+    {
+        return Err(SimulateError::Usage(
+            "--beta, --relaxation-time and --substeps are only meaningful with --medium viscoelastic".into(),
+        ));
+    }
+    if spec.friction.is_some() && spec.medium == MediumChoice::Viscoelastic {
+        return Err(SimulateError::Usage("--friction is not meaningful with --medium viscoelastic".into()));
+    }
     let medium = match spec.medium {
         MediumChoice::Viscous => Medium::Viscous,
+        MediumChoice::Viscoelastic => {
+            let (Some(beta), Some(relaxation_time)) = (f.beta, f.relaxation_time) else {
+                return Err(SimulateError::Usage("--medium viscoelastic needs --beta and --relaxation-time".into()));
+            };
+            let substeps = f.substeps.unwrap_or(microbot_physics::viscoelastic::DEFAULT_SUBSTEPS);
+            Medium::Viscoelastic { beta, relaxation_time, substeps }
+        }
         MediumChoice::Friction => Medium::Friction { coefficients },
         MediumChoice::Mixed => Medium::Mixed {
             contacts: spec
@@ -196,10 +278,21 @@ pub fn build(spec: &SimulateSpec) -> Result<(Simulator, Chain), SimulateError> {
     if let Some(Noise { kt, seed }) = spec.noise {
         sim = sim.with_thermal_noise(kt, seed)?;
     }
+    if let Some(flow) = &f.flow {
+        sim = sim.with_flow(flow.clone())?;
+    }
     Ok((sim, chain))
 }
 
-fn push_row(out: &mut String, step: usize, chain: &Chain, reward: f64) {
+/// The extra columns of a simulation: `advection` in a flow, the stresses in the viscoelastic
+/// medium.
+#[derive(Debug, Clone, Copy)]
+struct Extra {
+    advection: bool,
+    stress: bool,
+}
+
+fn push_row(out: &mut String, step: usize, chain: &Chain, reward: f64, advection: f64, extra: Extra) {
     let _ = write!(out, "{step}");
     for x in chain.positions() {
         let _ = write!(out, ",{x}");
@@ -207,7 +300,16 @@ fn push_row(out: &mut String, step: usize, chain: &Chain, reward: f64) {
     for l in chain.arms() {
         let _ = write!(out, ",{l}");
     }
-    let _ = writeln!(out, ",{reward}");
+    let _ = write!(out, ",{reward}");
+    if extra.advection {
+        let _ = write!(out, ",{advection}");
+    }
+    if extra.stress {
+        for i in 0..chain.n_spheres() {
+            let _ = write!(out, ",{}", chain.stress().get(i).copied().unwrap_or(0.0));
+        }
+    }
+    out.push('\n');
 }
 
 /// The action table of a chain of `n` spheres has the columns `a1,…,a(n−1)`.
@@ -227,7 +329,7 @@ fn check_header(n: usize, actions: &Table) -> Result<(), SimulateError> {
 ///
 /// ```
 /// use microbot_cli::simulate::{steps_csv, MediumChoice, SimulateSpec};
-/// let spec = SimulateSpec { medium: MediumChoice::Friction, contacts: None, radius: None, friction: None, init: vec![1.0, 1.0], noise: None };
+/// let spec = SimulateSpec { medium: MediumChoice::Friction, contacts: None, radius: None, friction: None, init: vec![1.0, 1.0], noise: None, fluid: Default::default() };
 /// let actions = microbot_cli::csvio::parse_table("a1,a2\n-1,0\n", "actions").unwrap();
 /// let out = steps_csv(&spec, &actions).unwrap();
 /// assert_eq!(out, "step,x1,x2,x3,L1,L2,reward\n0,0,1,2,1,1,0\n1,0.1,1,2,0.9,1,0.03333333333333324\n");
@@ -244,11 +346,22 @@ pub fn steps_csv(spec: &SimulateSpec, actions: &Table) -> Result<String, Simulat
     for i in 1..n {
         let _ = write!(out, ",L{i}");
     }
-    out.push_str(",reward\n");
-    push_row(&mut out, 0, &chain, 0.0);
+    out.push_str(",reward");
+    let extra = Extra { advection: sim.flow().is_some(), stress: spec.medium == MediumChoice::Viscoelastic };
+    if extra.advection {
+        out.push_str(",advection");
+    }
+    if extra.stress {
+        for i in 1..=n {
+            let _ = write!(out, ",sigma{i}");
+        }
+    }
+    out.push('\n');
+    push_row(&mut out, 0, &chain, 0.0, 0.0, extra);
     for (k, (row, &line)) in actions.rows.iter().zip(&actions.lines).enumerate() {
-        let reward = sim.step(&mut chain, row).map_err(|error| SimulateError::Step { line, error })?.reward;
-        push_row(&mut out, k + 1, &chain, reward);
+        let rep = sim.step(&mut chain, row).map_err(|error| SimulateError::Step { line, error })?;
+        let (reward, advection) = (rep.reward, rep.advection);
+        push_row(&mut out, k + 1, &chain, reward, advection, extra);
     }
     Ok(out)
 }
@@ -257,7 +370,7 @@ pub fn steps_csv(spec: &SimulateSpec, actions: &Table) -> Result<String, Simulat
 ///
 /// ```
 /// use microbot_cli::simulate::{film, MediumChoice, SimulateSpec};
-/// let spec = SimulateSpec { medium: MediumChoice::Friction, contacts: None, radius: None, friction: None, init: vec![1.0, 1.0], noise: None };
+/// let spec = SimulateSpec { medium: MediumChoice::Friction, contacts: None, radius: None, friction: None, init: vec![1.0, 1.0], noise: None, fluid: Default::default() };
 /// let actions = microbot_cli::csvio::parse_table("a1,a2\n-1,0\n1,-1\n", "actions").unwrap();
 /// assert_eq!(film(&spec, &actions, "crawl").unwrap().steps(), 2);
 /// ```
@@ -268,7 +381,8 @@ pub fn film(spec: &SimulateSpec, actions: &Table, title: &str) -> Result<Film, S
     let mut film = Film::new(*sim.params(), chain.clone(), title);
     for (row, &line) in actions.rows.iter().zip(&actions.lines) {
         let rates = sim.step(&mut chain, row).map_err(|error| SimulateError::Step { line, error })?.rates.to_vec();
-        film.push(sim.medium().clone(), rates, chain.clone(), None, None).map_err(SimulateError::Film)?;
+        film.push_in_flow(sim.medium().clone(), sim.flow().cloned(), rates, chain.clone(), None, None)
+            .map_err(SimulateError::Film)?;
     }
     Ok(film)
 }

@@ -132,3 +132,123 @@ fn simulate_with_brownian_noise() {
         }
     }
 }
+
+/// The viscoelastic medium and a flow from the command line: the stress and advection columns,
+/// `reward − advection` equal to the same run without the flow, and hostile options refused in
+/// one line.
+#[test]
+fn simulate_in_mucus_and_in_a_flow() {
+    let actions = "a1,a2\n-1,0\n0,-1\n1,0\n0,1\n";
+    let mucus = [
+        "simulate",
+        "--medium",
+        "viscoelastic",
+        "--beta",
+        "0.3",
+        "--relaxation-time",
+        "0.5",
+        "--init",
+        "1,1",
+        "--actions",
+        "-",
+    ];
+    let (code, still, err) = microbot(&mucus, actions);
+    assert_eq!(code, 0, "{err}");
+    assert!(still.starts_with("step,x1,x2,x3,L1,L2,reward,sigma1,sigma2,sigma3\n"), "{still}");
+    let mut flowing = mucus.to_vec();
+    flowing.extend(["--flow", "kind = \"constant\", speed = 0.2"]);
+    let (code, carried, err) = microbot(&flowing, actions);
+    assert_eq!(code, 0, "{err}");
+    assert!(carried.starts_with("step,x1,x2,x3,L1,L2,reward,advection,sigma1,sigma2,sigma3\n"), "{carried}");
+    for (a, b) in still.lines().skip(2).zip(carried.lines().skip(2)) {
+        let a: Vec<f64> = a.split(',').map(|c| c.parse().unwrap()).collect();
+        let b: Vec<f64> = b.split(',').map(|c| c.parse().unwrap()).collect();
+        approx::assert_abs_diff_eq!(b[6] - b[7], a[6], epsilon = 1e-14);
+        approx::assert_abs_diff_eq!(b[7], 0.02, epsilon = 1e-15);
+        assert_eq!(&a[7..], &b[8..], "the stresses do not see a uniform flow");
+        assert!(a[7..].iter().any(|s| *s != 0.0));
+    }
+    let bad: [(&[&str], &str); 7] = [
+        (
+            &[
+                "simulate",
+                "--medium",
+                "viscoelastic",
+                "--beta",
+                "1.5",
+                "--relaxation-time",
+                "1",
+                "--init",
+                "1,1",
+                "--actions",
+                "-",
+            ],
+            "beta",
+        ),
+        (
+            &[
+                "simulate",
+                "--medium",
+                "viscoelastic",
+                "--beta",
+                "0.5",
+                "--relaxation-time",
+                "-1",
+                "--init",
+                "1,1",
+                "--actions",
+                "-",
+            ],
+            "relaxation_time",
+        ),
+        (
+            &[
+                "simulate",
+                "--medium",
+                "viscoelastic",
+                "--beta",
+                "NaN",
+                "--relaxation-time",
+                "1",
+                "--init",
+                "1,1",
+                "--actions",
+                "-",
+            ],
+            "beta",
+        ),
+        (
+            &["simulate", "--medium", "viscoelastic", "--beta", "0.5", "--init", "1,1", "--actions", "-"],
+            "--relaxation-time",
+        ),
+        (
+            &[
+                "simulate",
+                "--medium",
+                "friction",
+                "--flow",
+                "kind = \"constant\", speed = 0.1",
+                "--init",
+                "1,1",
+                "--actions",
+                "-",
+            ],
+            "a flow needs a fluid medium",
+        ),
+        (
+            &["simulate", "--medium", "viscous", "--flow", "kind = \"vortex\"", "--init", "1,1", "--actions", "-"],
+            "--flow",
+        ),
+        (
+            &["simulate", "--medium", "viscous", "--beta", "0.5", "--init", "1,1", "--actions", "-"],
+            "only meaningful with --medium viscoelastic",
+        ),
+    ];
+    for (args, needle) in bad {
+        let (code, out, err) = microbot(args, "a1,a2\n");
+        assert_ne!(code, 0, "{args:?}");
+        assert!(out.is_empty(), "{args:?} printed {out}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: `{err}` lacks `{needle}`");
+    }
+}

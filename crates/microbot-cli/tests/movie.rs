@@ -21,7 +21,15 @@ fn wave(periods: usize) -> String {
 }
 
 fn spec(medium: MediumChoice) -> SimulateSpec {
-    SimulateSpec { medium, contacts: None, radius: None, friction: None, init: vec![1.0, 1.0], noise: None }
+    SimulateSpec {
+        medium,
+        contacts: None,
+        radius: None,
+        friction: None,
+        init: vec![1.0, 1.0],
+        noise: None,
+        fluid: Default::default(),
+    }
 }
 
 /// Rows of `microbot simulate`'s output as numbers.
@@ -47,6 +55,7 @@ fn frames_are_the_simulation_and_sub_steps_compose_to_the_step() {
         friction: Some(vec![0.2, 0.2, 0.3, 1.0]),
         init: vec![0.8, 0.8, 0.8],
         noise: None,
+        fluid: Default::default(),
     };
     let mixed_actions = "a1,a2,a3\n1,-1,0.5\n-1,1,0\n0.3,0.3,-1\n1,1,1\n";
     for (spec, actions) in [
@@ -129,6 +138,7 @@ fn the_svg_animates_the_frames() {
         friction: None,
         init: vec![0.8, 0.8, 0.8],
         noise: None,
+        fluid: Default::default(),
     };
     let m = movie(&mixed, "a1,a2,a3\n1,-1,0.5\n-1,1,0\n", 2);
     let svg = m.svg();
@@ -191,4 +201,32 @@ fn bad_options_are_named() {
     assert!(bad(MovieOptions { width: 10, ..MovieOptions::default() }).starts_with("width"));
     let empty = Film::new(*film.params(), film.start().clone(), "empty");
     assert!(matches!(Movie::new(empty, MovieOptions::default()), Err(MovieError::Empty)));
+}
+
+/// A film in mucus and in a flow: its step-end frames are `simulate`'s states, the flow is an
+/// animated arrow with its value, and the stresses are shown.
+#[test]
+fn a_film_in_mucus_draws_the_flow_and_the_stress() {
+    let mut s = spec(MediumChoice::Viscoelastic);
+    s.fluid = simulate::FluidOptions {
+        beta: Some(0.3),
+        relaxation_time: Some(0.5),
+        substeps: None,
+        flow: Some(microbot_physics::Flow::Oscillatory { mean: 0.0, amplitude: 0.05, period: 0.6, phase: 0.0 }),
+    };
+    let actions = wave(2);
+    let m = movie(&s, &actions, 4);
+    let rows = simulated(&s, &actions);
+    for (j, row) in rows.iter().enumerate() {
+        assert_eq!(m.frames()[j * 4].positions, row[1..=3], "step {j}");
+    }
+    let svg = m.svg();
+    let doc = roxmltree::Document::parse(&svg).unwrap();
+    let arrow = doc.descendants().find(|n| n.attribute("class") == Some("flow")).expect("a flow arrow");
+    let x2 = arrow.children().find(|c| c.attribute("attributeName") == Some("x2")).expect("the arrow moves");
+    assert!(x2.attribute("values").unwrap().split(';').count() > 2, "the oscillating flow changes the arrow");
+    assert!(svg.contains("flow at the centroid: u = "));
+    assert!(doc.descendants().filter(|n| n.attribute("class") == Some("stress")).count() > 10);
+    assert!(svg.contains("polymer stress σ on the spheres"));
+    assert!(svg.contains("#daead6"), "the mucus background");
 }

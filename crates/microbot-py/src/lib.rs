@@ -67,8 +67,13 @@ fn f64_bytes(v: &[f64]) -> Vec<u8> {
 }
 
 /// The experiment of a configuration text (the paper's when `None`), with `spheres` and `kt`
-/// replaced when given.
-fn experiment(config: Option<&str>, spheres: Option<usize>, kt: Option<f64>) -> PyResult<Experiment> {
+/// replaced when given, and `extra` (a `[[media]]` entry as JSON) added to its media.
+fn experiment(
+    config: Option<&str>,
+    spheres: Option<usize>,
+    kt: Option<f64>,
+    extra: Option<&str>,
+) -> PyResult<Experiment> {
     let cfg = match config {
         None => ExperimentConfig::profile("paper"),
         Some(path) => ExperimentConfig::from_file(std::path::Path::new(path)),
@@ -77,7 +82,21 @@ fn experiment(config: Option<&str>, spheres: Option<usize>, kt: Option<f64>) -> 
     if let Some(n) = spheres {
         cfg.spheres = n;
     }
+    if let Some(json) = extra {
+        let m: experiments::config::MediumConfig =
+            serde_json::from_str(json).map_err(|e| value_error(format!("medium: {e}")))?;
+        if cfg.media.iter().any(|c| c.name == m.name) {
+            return Err(value_error(format!("medium: the configuration already has a medium named {:?}", m.name)));
+        }
+        cfg.media.push(m);
+        let exp = cfg.check().map_err(|e| value_error(format!("medium: {e}")))?;
+        return with_kt(exp, kt);
+    }
     let exp = cfg.check().map_err(|e| value_error(format!("config: {e}")))?;
+    with_kt(exp, kt)
+}
+
+fn with_kt(exp: Experiment, kt: Option<f64>) -> PyResult<Experiment> {
     Ok(match kt {
         Some(kt) if !(kt.is_finite() && kt >= 0.0) => {
             return Err(value_error(format!("kt: must be finite and ≥ 0, got {kt}")));
@@ -141,7 +160,7 @@ impl Robot {
     /// `medium` and `schedule`): its schedule, its start (`evaluation.start_x`) and episodes that
     /// never end, as `microbot evaluate` runs it; `test_seed` is then the seed of its initial state.
     #[new]
-    #[pyo3(signature = (num_envs, config=None, medium=None, schedule=None, spheres=None, kt=None, seed=0, test=None))]
+    #[pyo3(signature = (num_envs, config=None, medium=None, schedule=None, spheres=None, kt=None, seed=0, test=None, medium_spec=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         num_envs: usize,
@@ -152,11 +171,12 @@ impl Robot {
         kt: Option<f64>,
         seed: u64,
         test: Option<String>,
+        medium_spec: Option<String>,
     ) -> PyResult<Self> {
         if num_envs == 0 || num_envs > 1 << 20 {
             return Err(value_error(format!("num_envs: must be in 1..=1048576, got {num_envs}")));
         }
-        let exp = experiment(config.as_deref(), spheres, kt)?;
+        let exp = experiment(config.as_deref(), spheres, kt, medium_spec.as_deref())?;
         let segments = |segments: Vec<(String, u64)>| -> PyResult<Schedule> {
             if segments.is_empty() {
                 return Err(value_error("schedule: at least one (medium, steps) segment"));
@@ -309,6 +329,16 @@ impl Robot {
     /// Each robot's arm lengths, in `f64` (the observations are their `f32` roundings).
     fn arm_lengths(&self) -> Vec<Vec<f64>> {
         self.env.chains().iter().map(|c| c.arms().to_vec()).collect()
+    }
+    /// Each robot's polymer stresses `σ_i` in a viscoelastic medium (empty: none). Hidden from
+    /// the policy, like the medium.
+    fn stresses(&self) -> Vec<Vec<f64>> {
+        self.env.chains().iter().map(|c| c.stress().to_vec()).collect()
+    }
+    /// What a background flow carried each robot's centroid in its last step (0 without a flow):
+    /// the reward minus it is the displacement relative to the flow.
+    fn advections(&self) -> Vec<f64> {
+        (0..self.num_envs).map(|e| self.env.last_advection(e)).collect()
     }
 }
 

@@ -145,3 +145,24 @@ def test_an_agent_refuses_non_finite_and_misshapen_input(tiny_run):
         with pytest.raises(error) as caught:
             call()
         assert all(w in str(caught.value) for w in words), (str(caught.value), words)
+
+
+@pytest.mark.parametrize(
+    "medium, error, named",
+    [
+        ({"kind": "viscoelastic", "beta": 1.5, "relaxation_time": 1.0}, ValueError, "beta"),
+        ({"kind": "viscoelastic", "beta": 0.5, "relaxation_time": -1.0}, ValueError, "relaxation_time"),
+        ({"kind": "viscoelastic", "beta": float("nan"), "relaxation_time": 1.0}, ValueError, "beta"),
+        ({"kind": "viscoelastic", "beta": 0.5}, ValueError, "relaxation_time"),
+        ({"kind": "friction", "flow": {"kind": "constant", "speed": 0.1}}, ValueError, "flow"),
+        ({"kind": "viscous", "flow": {"kind": "constant", "speed": float("inf")}}, ValueError, "speed"),
+        ({"kind": "viscous", "flow": {"kind": "eddy"}}, ValueError, "eddy"),
+        ({"name": "viscous", "kind": "viscous"}, ValueError, "already has a medium named"),
+        ({"kind": "viscous", 3: 4}, TypeError, "keys must be str"),
+        ({"kind": "viscous", "name": 7}, TypeError, "name must be a str"),
+        ({"kind": "viscous", "coefficients": object()}, TypeError, "medium"),
+    ],
+)
+def test_bad_media_are_refused_by_name(medium, error, named):
+    with pytest.raises(error, match=named):
+        microbot.RobotEnv(medium=medium)

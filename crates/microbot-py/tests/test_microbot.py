@@ -328,3 +328,23 @@ def test_the_adaptive_kind_loads_and_detects_as_microbot_evaluate(tmp_path):
     assert any(e[2] != "none" for e in expected), "the test's switches are detected"
     with pytest.raises(ValueError, match="adaptive"):
         microbot.load_agent(run, "nobody-s0")
+
+
+def test_a_viscoelastic_medium_in_a_flow_from_a_dict():
+    """A dict medium is a further [[media]] entry: the robot swims in it, the info carries the
+    polymer stresses and what the flow carried it, and the observation is the arms only."""
+    mucus = {"kind": "viscoelastic", "beta": 0.3, "relaxation_time": 0.5,
+             "flow": {"kind": "constant", "speed": 0.02}}
+    env = microbot.RobotEnv(medium=mucus)
+    obs, info = env.reset(seed=3)
+    assert obs.shape == (2,) and info["stress"].size == 0
+    obs, reward, _, _, info = env.step(np.array([-1.0, 0.0], dtype=np.float32))
+    assert info["medium"] == "custom"
+    assert info["stress"].shape == (3,) and np.any(info["stress"] != 0.0)
+    assert info["advection"] == pytest.approx(0.002, abs=1e-15)
+    # The same stroke in the same medium without the flow: the reward less the advection.
+    still = microbot.RobotEnv(medium={"name": "still", "kind": "viscoelastic", "beta": 0.3, "relaxation_time": 0.5})
+    still.reset(seed=3)
+    _, r0, _, _, i0 = still.step(np.array([-1.0, 0.0], dtype=np.float32))
+    assert reward - info["advection"] == pytest.approx(r0, abs=1e-12)
+    assert np.array_equal(i0["stress"], info["stress"])

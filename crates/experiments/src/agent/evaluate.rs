@@ -114,10 +114,15 @@ pub fn trace_with(
     // told nothing. (Not learning, the announcement stores nothing.)
     agent.tell(last_medium, &vec![0.0; exp.arms()], false)?;
     let known = agent.n_contexts();
+    let mut carried = 0.0;
     deploy(&mut agent, test.schedule.clone(), test.steps, exp, test_start(exp), test.learning, |step, d| {
         each(step, &d);
         tr.media.push(d.medium as u16);
         tr.displacement.push(d.displacement as f32);
+        if exp.relative_displacement() {
+            carried += d.advection;
+            tr.relative.push((d.displacement - carried) as f32);
+        }
         tr.contexts.push(d.context as u16);
         tr.detection.record(step, d.medium, &mut previous, d.event);
         if crossing {
@@ -168,6 +173,11 @@ pub struct Driven<'a> {
     pub input: &'a [f64],
     /// The step's reward (the centroid's displacement), in `f64`.
     pub reward: f64,
+    /// What a background flow carried the centroid in the step (0 without a flow).
+    pub advection: f64,
+    /// The step's background flow, as its simulator runs it (a telegraph flow with the run's
+    /// own seed), if any.
+    pub flow: Option<&'a microbot_physics::Flow>,
     /// The detector's per-step log-likelihood ratios against the acting context: the new-context
     /// score `ℓ_new − ℓ_c` and the best known context's `max_k ℓ_k − ℓ_c` (`None` without a
     /// detector or with its gate closed).
@@ -302,6 +312,8 @@ pub fn deploy(
             (s.log_lik_new - c, known)
         });
         let updated = o.update.is_some();
+        let advection = env.last_advection(0);
+        let flow = env.simulator(medium).flow();
         each(
             step,
             Driven {
@@ -314,6 +326,8 @@ pub fn deploy(
                 rates,
                 input,
                 reward,
+                advection,
+                flow,
                 llr,
                 trusted,
                 updated,

@@ -178,6 +178,11 @@ impl Experiment {
     pub fn gait_steps(&self) -> u64 {
         self.gait_steps
     }
+    /// Whether the tests record the displacement relative to the flow
+    /// (`evaluation.relative_displacement`).
+    pub fn relative_displacement(&self) -> bool {
+        self.written.evaluation.relative_displacement
+    }
     /// Where the tests' robot starts: `x` of its first sphere (`evaluation.start_x`).
     pub fn start_x(&self) -> f64 {
         self.start_x

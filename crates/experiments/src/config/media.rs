@@ -1,7 +1,7 @@
 //! `[[media]]`: the named media of an experiment, each checked against the robot into a
 //! [`MediumDef`] (its physics validated by building a simulator of it).
 
-use microbot_physics::{Contact, Medium, RobotValidParams};
+use microbot_physics::{Contact, Flow, Medium, RobotValidParams};
 use serde::{Deserialize, Serialize};
 
 use crate::ExperimentError;
@@ -21,6 +21,9 @@ pub enum MediumKind {
     Mixed,
     /// Regions along x: `boundaries` and one contact per region (`regions`), `coefficients`.
     Interface,
+    /// A Jeffreys viscoelastic fluid: `beta` (the solvent's share of the viscosity, in (0, 1]),
+    /// `relaxation_time` (λ ≥ 0) and optionally `substeps` (docs/physics.md §9).
+    Viscoelastic,
 }
 
 impl MediumKind {
@@ -31,6 +34,7 @@ impl MediumKind {
             MediumKind::Friction => "friction",
             MediumKind::Mixed => "mixed",
             MediumKind::Interface => "interface",
+            MediumKind::Viscoelastic => "viscoelastic",
         }
     }
 }
@@ -77,6 +81,19 @@ pub struct MediumConfig {
     /// `k_BT` of the Brownian noise in this medium, scaled units (default 0: none).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub kt: f64,
+    /// The solvent's share `η_s/η_0 ∈ (0, 1]` (viscoelastic).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub beta: Option<f64>,
+    /// The polymer relaxation time `λ ≥ 0`, units `L/V_c` (viscoelastic).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relaxation_time: Option<f64>,
+    /// Exponential-midpoint pieces per step (viscoelastic; default 4).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub substeps: Option<usize>,
+    /// A background flow along the axis, e.g. `flow = { kind = "oscillatory", amplitude = 0.02,
+    /// period = 5.0 }` (viscous or viscoelastic media; docs/physics.md §10).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flow: Option<Flow>,
 }
 
 /// A medium's or test's name: 1 to 64 letters, digits, `_` or `-` (it names files and columns).
@@ -100,6 +117,10 @@ impl MediumConfig {
             boundaries: None,
             regions: None,
             kt: 0.0,
+            beta: None,
+            relaxation_time: None,
+            substeps: None,
+            flow: None,
         }
     }
 
@@ -124,6 +145,11 @@ impl MediumConfig {
             Ok(())
         };
         let coefficients = self.coefficients.clone().unwrap_or_else(|| vec![1.0; n]);
+        if self.kind != MediumKind::Viscoelastic {
+            unused("beta", self.beta.is_some())?;
+            unused("relaxation_time", self.relaxation_time.is_some())?;
+            unused("substeps", self.substeps.is_some())?;
+        }
         let (medium, description) = match self.kind {
             MediumKind::Viscous => {
                 unused("coefficients", self.coefficients.is_some())?;
@@ -153,14 +179,29 @@ impl MediumConfig {
                 };
                 (Medium::Interface { boundaries, regions, coefficients }, "interface")
             }
+            MediumKind::Viscoelastic => {
+                unused("coefficients", self.coefficients.is_some())?;
+                unused("contacts", self.contacts.is_some())?;
+                unused("boundaries", self.boundaries.is_some())?;
+                unused("regions", self.regions.is_some())?;
+                let (Some(beta), Some(relaxation_time)) = (self.beta, self.relaxation_time) else {
+                    return bad("beta", "a viscoelastic medium needs `beta` and `relaxation_time`".into());
+                };
+                let substeps = self.substeps.unwrap_or(microbot_physics::viscoelastic::DEFAULT_SUBSTEPS);
+                (Medium::Viscoelastic { beta, relaxation_time, substeps }, "viscoelastic fluid")
+            }
         };
         if !(self.kt.is_finite() && self.kt >= 0.0) {
             return bad("kt", format!("must be finite and ≥ 0, got {}", self.kt));
         }
-        microbot_physics::Simulator::new(params, medium.clone(), n)
+        let sim = microbot_physics::Simulator::new(params, medium.clone(), n)
             .and_then(|s| s.with_thermal_noise(self.kt, 0))
             .map_err(|e| ExperimentError::config(format!("{key} ({})", self.name), e.to_string()))?;
+        if let Some(flow) = &self.flow {
+            sim.with_flow(flow.clone())
+                .map_err(|e| ExperimentError::config(format!("{key}.flow ({})", self.name), e.to_string()))?;
+        }
         let description = self.description.clone().unwrap_or_else(|| description.into());
-        Ok(MediumDef { name: self.name.clone(), description, medium, kt: self.kt })
+        Ok(MediumDef { name: self.name.clone(), description, medium, kt: self.kt, flow: self.flow.clone() })
     }
 }

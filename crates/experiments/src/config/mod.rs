@@ -346,6 +346,12 @@ pub struct EvaluationConfig {
     /// files; a study that sets it runs on another run's agents (it is not part of training).
     #[serde(skip_serializing_if = "is_zero")]
     pub probe_steps: usize,
+    /// Record, beside each test's displacement over the ground, the displacement relative to the
+    /// background flow (the traces' column `relative`: the displacement minus what the flow
+    /// carried the centroid). The reward stays the displacement over the ground. Written out only
+    /// when true.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub relative_displacement: bool,
     /// The test schedules (default: the paper's Figs 4a, 4b and 5).
     pub tests: Vec<TestConfig>,
 }
@@ -367,6 +373,7 @@ impl Default for EvaluationConfig {
             learn: false,
             learn_contexts: LearnContexts::All,
             probe_steps: 0,
+            relative_displacement: false,
             tests: vec![
                 TestConfig {
                     name: "fig4a".into(),

@@ -135,6 +135,11 @@ pub struct Trace {
     /// context the agent has at its end).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub updates: Vec<u64>,
+    /// The centroid's displacement relative to a background flow after every step (recorded
+    /// when `evaluation.relative_displacement` is set): `displacement` minus what the flow
+    /// carried it.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub relative: Vec<f32>,
 }
 
 /// A context the detector opened during a test.

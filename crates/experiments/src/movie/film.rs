@@ -1,7 +1,7 @@
 //! A [`Film`]: what a chain did, step by step — the medium, the arm rates the physics applied,
 //! the state reached and, when an agent drove it, the acting context and the detector's events.
 
-use microbot_physics::{Chain, Medium, RobotValidParams};
+use microbot_physics::{Chain, Flow, Medium, RobotValidParams};
 
 use super::MovieError;
 
@@ -10,6 +10,8 @@ use super::MovieError;
 pub struct Shot {
     /// The medium of the step.
     pub medium: Medium,
+    /// The background flow of the step, if any.
+    pub flow: Option<Flow>,
     /// Arm rates applied (after clipping).
     pub rates: Vec<f64>,
     /// The state at the step's end.
@@ -64,6 +66,20 @@ impl Film {
         context: Option<usize>,
         event: Option<(&'static str, usize)>,
     ) -> Result<(), MovieError> {
+        self.push_in_flow(medium, None, rates, end, context, event)
+    }
+
+    /// [`Film::push`] for a step in a background `flow` (drawn as an arrow, and followed by
+    /// the movie's in-between frames).
+    pub fn push_in_flow(
+        &mut self,
+        medium: Medium,
+        flow: Option<Flow>,
+        rates: Vec<f64>,
+        end: Chain,
+        context: Option<usize>,
+        event: Option<(&'static str, usize)>,
+    ) -> Result<(), MovieError> {
         let n = self.start.n_spheres();
         let bad = |reason: String| Err(MovieError::Shot { step: self.shots.len() + 1, reason });
         if rates.len() + 1 != n || end.n_spheres() != n {
@@ -80,7 +96,7 @@ impl Film {
             }
             (_, m) => m,
         };
-        self.shots.push(Shot { medium, rates, end, context, event });
+        self.shots.push(Shot { medium, flow, rates, end, context, event });
         Ok(())
     }
 

@@ -194,10 +194,14 @@ fn frames(film: &Film, k: usize) -> Result<Vec<Frame>, MovieError> {
     let mut from = film.start().clone();
     for (i, shot) in film.shots().iter().enumerate() {
         let physics = |error| MovieError::Physics { step: i + 1, error };
-        let s = match sims.iter().position(|s| *s.medium() == shot.medium) {
+        let s = match sims.iter().position(|s| *s.medium() == shot.medium && s.flow() == shot.flow.as_ref()) {
             Some(s) => s,
             None => {
-                sims.push(Simulator::new(sub, shot.medium.clone(), n).map_err(physics)?);
+                let mut sim = Simulator::new(sub, shot.medium.clone(), n).map_err(physics)?;
+                if let Some(flow) = &shot.flow {
+                    sim = sim.with_flow(flow.clone()).map_err(physics)?;
+                }
+                sims.push(sim);
                 sims.len() - 1
             }
         };

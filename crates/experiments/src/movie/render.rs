@@ -23,8 +23,11 @@ fn contact_colour(c: Contact) -> String {
 
 /// The fluid's and the substrate's colours and the substrate's darker tone
 /// ([`crate::plot::medium_shade`], [`crate::plot::contact_tone`]), as the SVG writes them.
+mod fluid;
+
 const FLUID: &str = "#e2e8f0";
 const SAND: &str = "#f0e4c4";
+const MUCUS: &str = "#daead6";
 const SAND_TONE: &str = "#a16207";
 
 /// Per-sphere contacts of a medium.
@@ -237,6 +240,7 @@ pub(super) fn render(movie: &Movie, at: Option<usize>) -> String {
     medium(&sc, &mut o);
     world(&sc, &mut o);
     overlays(&sc, &mut o);
+    fluid::draw(&sc, &mut o);
     strip(&sc, &mut o);
     o.push_str("</svg>\n");
     o
@@ -268,7 +272,16 @@ fn header(sc: &Scene<'_>, o: &mut String) {
 fn medium(sc: &Scene<'_>, o: &mut String) {
     let Scene { w, r, view_h, y0, .. } = *sc;
     let (an, media, fluid) = (&sc.an, &sc.media, &sc.fluid);
-    let bg: Vec<String> = fluid.iter().map(|&f| if f { FLUID } else { "#fafaf9" }.to_string()).collect();
+    let bg: Vec<String> = fluid
+        .iter()
+        .zip(&sc.film.shots)
+        .map(|(&f, sh)| match (f, &sh.medium) {
+            (true, Medium::Viscoelastic { .. }) => MUCUS,
+            (true, _) => FLUID,
+            (false, _) => "#fafaf9",
+        })
+        .map(String::from)
+        .collect();
     let (v, el) = an.discrete("fill", &bg);
     let _ = writeln!(o, "<rect x=\"0\" y=\"0\" width=\"{}\" height=\"{}\" fill=\"{v}\">{el}</rect>", px(w), px(view_h));
     let ground: Vec<String> =
@@ -463,7 +476,7 @@ fn strip(sc: &Scene<'_>, o: &mut String) {
     );
     let _ = writeln!(
         o,
-        "<text x=\"{}\" y=\"{}\" font-size=\"11\">centroid displacement (L, the extended arm) against time (L/V_c), 0 … {}; background pale slate: fluid, sand: substrate (the figures' colours)</text>",
+        "<text x=\"{}\" y=\"{}\" font-size=\"11\">centroid displacement (L, the extended arm) against time (L/V_c), 0 … {}; background pale slate: fluid, pale sage: viscoelastic fluid, sand: substrate (the figures' colours)</text>",
         px(sx0),
         px(h - 8.0),
         crate::plot::tick(&t_end)
@@ -525,6 +538,7 @@ mod tests {
     fn movies_and_figures_share_the_media_colours() {
         assert_eq!(FLUID, hex(medium_shade(&Medium::Viscous).0));
         assert_eq!(SAND, hex(medium_shade(&Medium::Friction { coefficients: vec![1.0; 3] }).0));
+        assert_eq!(MUCUS, hex(medium_shade(&Medium::jeffreys(0.5, 1.0)).0));
         assert_eq!(SAND_TONE, hex(contact_tone(Contact::Substrate)));
         assert_eq!(contact_colour(Contact::Fluid), hex(contact_tone(Contact::Fluid)));
     }

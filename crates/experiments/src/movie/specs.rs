@@ -88,11 +88,12 @@ pub fn agent_film(
             Event::Switched { to, .. } => Some(("switch", to)),
             Event::Created { id, .. } => Some(("new", id)),
         };
-        shots.push((medium, d.rates.to_vec(), d.chain.clone(), detecting.then_some(d.context), event));
+        let flow = d.flow.cloned();
+        shots.push((medium, flow, d.rates.to_vec(), d.chain.clone(), detecting.then_some(d.context), event));
     })?;
     let mut film = Film::new(exp.params(), start, title);
-    for (medium, rates, end, context, event) in shots {
-        film.push(medium, rates, end, context, event)?;
+    for (medium, flow, rates, end, context, event) in shots {
+        film.push_in_flow(medium, flow, rates, end, context, event)?;
     }
     Ok(film)
 }

@@ -114,6 +114,10 @@ pub struct TraceRow {
     pub context: u16,
     /// `none`, `switch` or `new`.
     pub event: String,
+    /// The displacement relative to the background flow (the column `relative`, written when
+    /// `evaluation.relative_displacement` is set).
+    #[serde(default)]
+    pub relative: Option<f64>,
 }
 
 /// The columns of a test trace.
@@ -126,16 +130,28 @@ impl TraceRow {
     }
 }
 
-/// Append the rows of `tr` in [`TRACE_COLUMNS`], each after `prefix` (e.g. `cd,0,`).
+/// Append the rows of `tr` in [`TRACE_COLUMNS`] (and `relative` when the experiment reports
+/// it), each after `prefix` (e.g. `cd,0,`).
 fn push_trace(s: &mut String, prefix: &str, tr: &Trace, exp: &Experiment) {
     for (k, ((m, x), e)) in tr.media.iter().zip(&tr.displacement).zip(tr.events()).enumerate() {
-        let _ = writeln!(s, "{prefix}{k},{},{x},{},{e}", exp.media()[*m as usize].name, tr.contexts[k]);
+        let _ = write!(s, "{prefix}{k},{},{x},{},{e}", exp.media()[*m as usize].name, tr.contexts[k]);
+        if exp.relative_displacement() {
+            let _ = write!(s, ",{}", tr.relative.get(k).copied().unwrap_or(*x));
+        }
+        s.push('\n');
     }
 }
 
-/// A trace as CSV with the header [`TRACE_COLUMNS`] (what `microbot evaluate` prints).
+/// The trace header's tail for `exp`: `,relative` when it reports the displacement relative to
+/// the flow.
+fn relative_column(exp: &Experiment) -> &'static str {
+    if exp.relative_displacement() { ",relative" } else { "" }
+}
+
+/// A trace as CSV with the header [`TRACE_COLUMNS`] (what `microbot evaluate` prints; a last
+/// column `relative` when `evaluation.relative_displacement` is set).
 pub fn trace_csv(tr: &Trace, exp: &Experiment) -> String {
-    let mut s = format!("{TRACE_COLUMNS}\n");
+    let mut s = format!("{TRACE_COLUMNS}{}\n", relative_column(exp));
     push_trace(&mut s, "", tr, exp);
     s
 }
@@ -171,7 +187,7 @@ pub fn write(dir: &Path, results: &[JobResult], exp: &Experiment) -> Result<(), 
         write_atomic(&dir.join(format!("{}.csv", gait_file(p))), s.as_bytes())?;
     }
     for test in exp.tests() {
-        let mut s = format!("{}\n", TraceRow::header());
+        let mut s = format!("{}{}\n", TraceRow::header(), relative_column(exp));
         for r in results {
             let Some((_, tr)) = r.tests.iter().find(|t| t.0 == test.name) else { continue };
             push_trace(&mut s, &format!("{},{},", r.kind.name(), r.seed_index), tr, exp);

@@ -6,7 +6,7 @@
 //! arm lengths drawn uniformly in `[L_min, L_max]`. The agent is never told the medium. The media
 //! are the experiment's named list ([`MediumDef`]); a schedule refers to them by index.
 
-use microbot_physics::{Chain, PhysicsError, RobotValidParams, Simulator};
+use microbot_physics::{Chain, Flow, PhysicsError, RobotValidParams, Simulator};
 use microbot_rl::{StepBatch, VecEnv};
 use rand::RngExt;
 use rand_pcg::Pcg64;
@@ -35,6 +35,8 @@ pub struct RobotEnv {
     model_x: Vec<f64>,
     /// Per env: the last step's exact reward.
     model_y: Vec<f64>,
+    /// Per env: what a background flow carried the centroid in the last step.
+    advection: Vec<f64>,
 }
 
 impl RobotEnv {
@@ -68,11 +70,18 @@ impl RobotEnv {
             .iter()
             .enumerate()
             .map(|(i, m)| {
-                let sim = Simulator::new(params, m.medium.clone(), n)?;
+                let mut sim = Simulator::new(params, m.medium.clone(), n)?;
                 if m.kt > 0.0 {
-                    sim.with_thermal_noise(m.kt, seeds::derive(seed, Stream::MediumNoise(i)))
-                } else {
-                    Ok(sim)
+                    sim = sim.with_thermal_noise(m.kt, seeds::derive(seed, Stream::MediumNoise(i)))?;
+                }
+                match &m.flow {
+                    Some(Flow::Telegraph { speed, rate, seed: own }) => sim.with_flow(Flow::Telegraph {
+                        speed: *speed,
+                        rate: *rate,
+                        seed: own ^ seeds::derive(seed, Stream::MediumFlow(i)),
+                    }),
+                    Some(flow) => sim.with_flow(flow.clone()),
+                    None => Ok(sim),
                 }
             })
             .collect::<Result<Vec<_>, _>>()?;
@@ -91,6 +100,7 @@ impl RobotEnv {
             schedule,
             model_x: vec![0.0; 2 * n_arms * num_envs],
             model_y: vec![0.0; num_envs],
+            advection: vec![0.0; num_envs],
         };
         for e in 0..num_envs {
             env.new_episode(e);
@@ -111,7 +121,11 @@ impl RobotEnv {
     fn new_episode(&mut self, e: usize) {
         let (lo, hi) = (self.params.arm_min(), self.params.arm_max());
         let arms: Vec<f64> = (0..self.rates.len()).map(|_| self.rng.random_range(lo..=hi)).collect();
-        self.chains[e] = Chain::from_arms(self.start_x, &arms, &self.params).expect("drawn inside the bounds");
+        // The chain's clock is the world's: a flow runs on across episodes.
+        let t = self.t_total[e] as f64 * self.params.dt();
+        self.chains[e] = Chain::from_arms(self.start_x, &arms, &self.params)
+            .and_then(|c| c.at_time(t))
+            .expect("drawn inside the bounds, at a finite time");
         self.t_in_episode[e] = 0;
     }
 
@@ -136,6 +150,13 @@ impl RobotEnv {
     pub fn model_transition(&self, e: usize) -> (&[f64], f64) {
         let k = 2 * self.rates.len();
         (&self.model_x[e * k..(e + 1) * k], self.model_y[e])
+    }
+
+    /// What a background flow carried environment `e`'s centroid in its last step
+    /// ([`microbot_physics::StepReport::advection`]; 0 without a flow): the step's reward minus
+    /// it is the displacement relative to the flow.
+    pub fn last_advection(&self, e: usize) -> f64 {
+        self.advection[e]
     }
 
     /// The chains (for gait plots).
@@ -182,6 +203,7 @@ impl VecEnv for RobotEnv {
             let rep = sim.step(&mut self.chains[e], &self.rates).expect("finite, well-sized actions");
             x[k..].copy_from_slice(rep.rates);
             let reward = rep.reward;
+            self.advection[e] = rep.advection;
             self.model_y[e] = reward;
             out.rewards[e] = reward as f32;
             out.terminated[e] = false;

@@ -21,18 +21,28 @@ pub struct MediumDef {
     pub medium: Medium,
     /// `k_BT` of its Brownian noise (0: none; docs/physics.md §6).
     pub kt: f64,
+    /// A background flow along the axis (fluid media only; docs/physics.md §10). A telegraph
+    /// flow's `seed` is combined with each environment's seed, so every run sees its own flips.
+    pub flow: Option<microbot_physics::Flow>,
 }
 
 impl MediumDef {
     /// The paper's two media, `viscous` and `friction` (uniform coefficients), for `n` spheres.
     pub fn paper(n: usize) -> Vec<MediumDef> {
         vec![
-            MediumDef { name: "viscous".into(), description: "viscous fluid".into(), medium: Medium::Viscous, kt: 0.0 },
+            MediumDef {
+                name: "viscous".into(),
+                description: "viscous fluid".into(),
+                medium: Medium::Viscous,
+                kt: 0.0,
+                flow: None,
+            },
             MediumDef {
                 name: "friction".into(),
                 description: "dry friction".into(),
                 medium: Medium::uniform_friction(n),
                 kt: 0.0,
+                flow: None,
             },
         ]
     }

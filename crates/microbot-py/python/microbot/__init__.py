@@ -20,6 +20,7 @@ One set of Rust code behind thin Python classes (the compiled core is ``microbot
 from __future__ import annotations
 
 import json
+import math
 import os
 
 import gymnasium as gym
@@ -44,12 +45,35 @@ __all__ = ["RobotEnv", "RobotVectorEnv", "Detector", "load_agent", "Agent", "Con
 _MAX_SEED = 2**63 - 1
 
 
+def _medium_spec(medium):
+    """A medium given as a dict (a ``[[media]]`` entry): its name and its JSON, checked by name."""
+    spec = dict(medium)
+    for key, value in spec.items():
+        if not isinstance(key, str):
+            raise TypeError(f"medium: keys must be str, got {type(key).__name__} {key!r}")
+        named = [(f"{key}.{k}", v) for k, v in value.items()] if isinstance(value, dict) else [(key, value)]
+        for what, v in named:
+            if isinstance(v, float) and not math.isfinite(v):
+                raise ValueError(f"medium: {what} must be finite, got {v}")
+    name = spec.setdefault("name", "custom")
+    if not isinstance(name, str):
+        raise TypeError(f"medium: name must be a str, got {type(name).__name__} {name!r}")
+    try:
+        text = json.dumps(spec)
+    except TypeError as e:
+        raise TypeError(f"medium: {e}") from None
+    return name, text
+
+
 def _core_robot(num_envs, config, medium, schedule, spheres, kt, seed, test=None):
     """The compiled robot, every argument checked and refused by name."""
     num_envs = _checks.integer("num_envs", num_envs, 1, 1 << 20)
+    medium_spec = None
+    if isinstance(medium, dict):
+        medium, medium_spec = _medium_spec(medium)
     for name, value in [("medium", medium), ("test", test)]:
         if value is not None and not isinstance(value, str):
-            raise TypeError(f"{name}: expected a name (str), got {type(value).__name__} {value!r}")
+            raise TypeError(f"{name}: expected a name (str){' or a dict' if name == 'medium' else ''}, got {type(value).__name__} {value!r}")
     if config is not None and not isinstance(config, (str, os.PathLike)):
         raise TypeError(f"config: expected a path, got {type(config).__name__} {config!r}")
     if schedule is not None:
@@ -74,6 +98,7 @@ def _core_robot(num_envs, config, medium, schedule, spheres, kt, seed, test=None
         kt=kt,
         seed=_checks.integer("seed", seed),
         test=test,
+        medium_spec=medium_spec,
     )
 
 
@@ -88,9 +113,12 @@ class RobotEnv(gym.Env):
 
     Parameters
     ----------
-    medium : str, optional
+    medium : str or dict, optional
         One of the configuration's media (the paper's: ``viscous``, ``friction``); default the first
-        of its training cycle.
+        of its training cycle. A dict is a further medium, a ``[[media]]`` entry of the
+        configuration, e.g. ``{"kind": "viscoelastic", "beta": 0.5, "relaxation_time": 1.0,
+        "flow": {"kind": "oscillatory", "amplitude": 0.02, "period": 5.0}}`` (``name`` defaults
+        to ``custom``).
     config : str or path, optional
         A profile TOML such as ``configs/paper.toml``: its robot, media and episode length (default:
         the paper's).
@@ -108,7 +136,11 @@ class RobotEnv(gym.Env):
 
     ``info`` holds ``medium`` (of the step just taken), ``x`` (the centroid) and ``model_input``:
     the arm lengths before the step (``float64``) and the rates the physics applied after its
-    clipping — what a trained agent's detector sees (:meth:`Agent.observe`).
+    clipping — what a trained agent's detector sees (:meth:`Agent.observe`); ``stress``, the
+    polymer stresses on the spheres in a viscoelastic medium (empty elsewhere), and
+    ``advection``, what a background flow carried the centroid in the step (the reward minus it is
+    the displacement relative to the flow). The observation is the arm lengths only: the stresses
+    are hidden from the policy, as the medium is.
     """
 
     metadata = {"render_modes": []}
@@ -151,6 +183,8 @@ class RobotEnv(gym.Env):
             "medium": self._core.last_media()[0],
             "x": self._core.centroids()[0],
             "model_input": np.asarray(self._core.model_inputs(), dtype=np.float64),
+            "stress": np.asarray(self._core.stresses()[0], dtype=np.float64),
+            "advection": self._core.advections()[0],
         }
 
 
