@@ -97,6 +97,9 @@ fn tiny_reproduction_is_complete_deterministic_resumable_and_shardable() {
     for test in ["fig4a", "fig4b", "fig5"] {
         let t = now[test].as_object_mut().unwrap();
         assert!(BASELINES.iter().all(|b| t.remove(*b).is_some()), "{test} has the baselines");
+        // Each test's own false alarms came later than the regression file.
+        let fa = t.remove("false_alarms").expect("each test has its false alarms");
+        assert!(fa["stationary_steps"].as_u64().unwrap() > 0, "{test}: {fa}");
     }
     let before: serde_json::Value = serde_json::from_slice(&read(&expected, "summary.json")).unwrap();
     assert_eq!(now, before, "summary.json's earlier numbers are unchanged");

@@ -125,6 +125,7 @@ fn empty_test() -> TestSummary {
         history: None,
         oracle_fresh: None,
         detection_delay_steps: Delays { median: None, p95: None, max: None, all: vec![], missed: 0 },
+        false_alarms: FalseAlarms::default(),
     }
 }
 
@@ -479,7 +480,7 @@ fn write_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
         s.tests.0.first().map_or(vec![], |(_, t)| t.baselines().into_iter().map(|b| b.0).collect());
     let _ = writeln!(
         r,
-        "| test | detecting | {}{} | detection delay |\n|---|---|{}---|",
+        "| test | detecting | {}{} | detection delay | false alarms in stationary steps |\n|---|---|{}---|---|",
         names.iter().map(|m| format!("{m} specialist")).collect::<Vec<_>>().join(" | "),
         baselines.iter().map(|b| format!(" | {b}")).collect::<String>(),
         "---|".repeat(names.len() + baselines.len())
@@ -492,10 +493,12 @@ fn write_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
             .collect();
         let _ = writeln!(
             r,
-            "| `{name}` | {} | {} | {} |",
+            "| `{name}` | {} | {} | {} | {} in {} |",
             spread(&t.cd),
             cells.join(" | "),
-            delays(&t.detection_delay_steps)
+            delays(&t.detection_delay_steps),
+            t.false_alarms.count,
+            t.false_alarms.stationary_steps
         );
     }
     let _ = writeln!(

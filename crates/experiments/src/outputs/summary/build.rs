@@ -176,11 +176,9 @@ pub fn summarize(results: &[JobResult], exp: &Experiment) -> Summary {
                 specialists.cd_over.push((name(m).to_string(), c.mean / v.mean));
                 specialists.finals.push((name(m).to_string(), v));
             }
-            let delays = Delays::of(
-                cd.iter()
-                    .filter_map(|r| r.tests.iter().find(|x| x.0 == t.name))
-                    .flat_map(|(_, tr)| tr.detection.delays()),
-            );
+            let traces = || cd.iter().filter_map(|r| r.tests.iter().find(|x| x.0 == t.name)).map(|(_, tr)| tr);
+            let delays = Delays::of(traces().flat_map(|tr| tr.detection.delays()));
+            let false_alarms = FalseAlarms::of(traces().map(|tr| (&tr.detection, tr.media.len() as u64)));
             let baseline = |k: AgentKind| kinds.contains(&k).then(|| final_of(&k));
             let (single, oracle) = (baseline(AgentKind::Single), baseline(AgentKind::Oracle));
             let (history, oracle_fresh) = (baseline(AgentKind::History), baseline(AgentKind::OracleFresh));
@@ -192,6 +190,7 @@ pub fn summarize(results: &[JobResult], exp: &Experiment) -> Summary {
                 history,
                 oracle_fresh,
                 detection_delay_steps: delays,
+                false_alarms,
             };
             (t.name.clone(), t_summary)
         })

@@ -74,7 +74,7 @@ impl Delays {
 }
 
 /// False alarms over the steps spent in a stationary medium.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct FalseAlarms {
     /// Detections no true switch claims.
     pub count: usize,
@@ -214,6 +214,10 @@ pub struct TestSummary {
     pub oracle_fresh: Option<Spread>,
     /// Detection delays of the detecting agents in this test.
     pub detection_delay_steps: Delays,
+    /// The detecting agents' false alarms in this test (absent from summaries written before
+    /// it was recorded: read as none).
+    #[serde(default)]
+    pub false_alarms: FalseAlarms,
 }
 
 impl TestSummary {
