@@ -222,6 +222,9 @@ fn shipped_profiles_are_valid() {
         (include_str!("../../../configs/study-adaptive-small.toml"), true),
         (include_str!("../../../configs/study-breakeven-adaptive.toml"), true),
         (include_str!("../../../configs/study-breakeven-noise-adaptive.toml"), true),
+        (include_str!("../../../configs/study-mucus-detect.toml"), true),
+        (include_str!("../../../configs/study-mucus-detect-kappa4.toml"), true),
+        (include_str!("../../../configs/study-mucus-detect-eps1e-4.toml"), true),
     ] {
         let cfg = ExperimentConfig::from_toml(text).unwrap();
         let exp = cfg.check().unwrap_or_else(|e| panic!("{}: {e}", cfg.run.label));
@@ -230,6 +233,18 @@ fn shipped_profiles_are_valid() {
             // cd, three specialists, single, oracle, history and oracle_fresh.
             assert_eq!(AgentKind::all(&exp).len(), 8);
         }
+    }
+    // The studies of the viscoelastic medium and the flows (docs/studies.md §9): their kinds.
+    for (text, kinds) in [
+        (include_str!("../../../configs/study-mucus-gaits.toml"), 14), // cd, 11 specialists, single, oracle
+        (include_str!("../../../configs/study-currents.toml"), 5),     // cd, 2 specialists, single, oracle
+        (include_str!("../../../configs/study-currents-trained.toml"), 5),
+        (include_str!("../../../configs/study-mucus-cycle.toml"), 6), // cd, 3 specialists, single, oracle
+    ] {
+        let cfg = ExperimentConfig::from_toml(text).unwrap();
+        let exp = cfg.check().unwrap_or_else(|e| panic!("{}: {e}", cfg.run.label));
+        assert!(cfg.study.is_none(), "{}", cfg.run.label);
+        assert_eq!(AgentKind::all(&exp).len(), kinds, "{}", cfg.run.label);
     }
     // The constants and break-even studies share the paper's jobs: the same configuration but
     // for their label, their study and (constants) the number of seeds — none of which a job

@@ -198,6 +198,21 @@ pub enum Profile {
     /// Study: the break-even map in thermal noise with the adaptive kind (on study-adaptive's
     /// agents).
     StudyBreakevenNoiseAdaptive,
+    /// Study: PPO specialists in Jeffreys fluids of β ∈ {0.1, 0.5}, De ∈ {0.1 … 10} (3 seeds).
+    StudyMucusGaits,
+    /// Study: water or mucus? One switch from the fluid to Jeffreys fluids of increasing elasticity (3 seeds of its own).
+    StudyMucusDetect,
+    /// Study: the water-or-mucus sweep with κ = 4 (on study-mucus-detect's agents).
+    StudyMucusDetectKappa4,
+    /// Study: the water-or-mucus sweep with the variance floor ε = 1e-4 (on study-mucus-detect's agents).
+    #[value(name = "study-mucus-detect-eps1e-4")]
+    StudyMucusDetectEps1e4,
+    /// Study: agents trained without flow in oscillatory and telegraph currents (on study-mucus-detect's agents).
+    StudyCurrents,
+    /// Study: the currents with agents trained in a current (3 seeds of their own).
+    StudyCurrentsTrained,
+    /// Study: three media, fluid → mucus → substrate, with the detecting agent and the baselines (3 seeds).
+    StudyMucusCycle,
 }
 
 impl Profile {

@@ -79,6 +79,29 @@ fn main() -> Result<(), PhysicsError> {
             v / p - 1.0
         );
     }
+    println!("\n## The Najafi–Golestanian stroke at the learned gait's period (docs/studies.md §9)\n");
+    println!("ℓ = 0.8, d = (0.2, 0.2), φ1 − φ2 = π/2, T = 1.2 (12 steps of Δt = 0.1), the learned gait's period and");
+    println!(
+        "amplitude; the formula's speed and the simulated one (12 chords per period, 20 periods after 20 + 10 De),"
+    );
+    println!(
+        "each over the Newtonian speed of the same kind (formula: η'; the elastic term vanishes for equal amplitudes).\n"
+    );
+    println!("| β | De | ωλ | η' | η'' | formula V / V_N | simulated V / V_N |");
+    println!("|---|---|---|---|---|---|---|");
+    let big = HarmonicStroke::new(vec![0.8; 2], vec![0.2; 2], vec![FRAC_PI_2, 0.0], 1.2)?;
+    let newton_formula = big.predicted(&valid, (1.0, 0.0))?;
+    let newton_sim = big.mean_velocity(&params, Medium::Viscous, 12, 0, 20)?;
+    for beta in [0.1, 0.5] {
+        for de in [0.1, 0.3, 1.0, 3.0, 10.0] {
+            let l = de * 1.2;
+            let eta = complex_viscosity(beta, l, big.omega());
+            let f = big.predicted(&valid, eta)? / newton_formula;
+            let medium = Medium::Viscoelastic { beta, relaxation_time: l, substeps: 4 };
+            let v = big.mean_velocity(&params, medium, 12, 20 + (10.0 * de) as usize, 20)? / newton_sim;
+            println!("| {beta} | {de} | {:.3} | {:.4} | {:.4} | {f:.4} | {v:.4} |", big.omega() * l, eta.0, eta.1);
+        }
+    }
     println!("\n## Substeps at the robot's Δt = 0.1\n");
     println!("Square gait (contract L1, contract L2, extend L1, extend L2; four steps each), 160 steps from (1, 1):");
     println!("displacement with 256 substeps, and the relative error of fewer.\n");

@@ -53,6 +53,13 @@ pub const SHIPPED: &[(&str, &str)] = &[
     ("study-adaptive-small", include_str!("../../../../configs/study-adaptive-small.toml")),
     ("study-breakeven-adaptive", include_str!("../../../../configs/study-breakeven-adaptive.toml")),
     ("study-breakeven-noise-adaptive", include_str!("../../../../configs/study-breakeven-noise-adaptive.toml")),
+    ("study-mucus-gaits", include_str!("../../../../configs/study-mucus-gaits.toml")),
+    ("study-mucus-detect", include_str!("../../../../configs/study-mucus-detect.toml")),
+    ("study-mucus-detect-kappa4", include_str!("../../../../configs/study-mucus-detect-kappa4.toml")),
+    ("study-mucus-detect-eps1e-4", include_str!("../../../../configs/study-mucus-detect-eps1e-4.toml")),
+    ("study-currents", include_str!("../../../../configs/study-currents.toml")),
+    ("study-currents-trained", include_str!("../../../../configs/study-currents-trained.toml")),
+    ("study-mucus-cycle", include_str!("../../../../configs/study-mucus-cycle.toml")),
 ];
 
 /// The text of the shipped profile `name`, as written (its `extends` unresolved).
