@@ -129,6 +129,8 @@ pub enum PhysicsParam {
     Substeps,
     /// `flow`.
     Flow,
+    /// `period` (of a prescribed stroke).
+    Period,
 }
 
 impl PhysicsParam {
@@ -155,6 +157,7 @@ impl PhysicsParam {
             PhysicsParam::RelaxationTime => "relaxation_time",
             PhysicsParam::Substeps => "substeps",
             PhysicsParam::Flow => "flow",
+            PhysicsParam::Period => "period",
         }
     }
 }

@@ -18,6 +18,8 @@ use crate::{Chain, Medium, PhysicsError, RobotParams, Simulator};
 /// let measured = ng.mean_velocity(&params, Medium::Viscous, 200, 0, 1).unwrap();
 /// let predicted = ng.predicted(&params.check().unwrap(), (1.0, 0.0)).unwrap();
 /// assert!((measured / predicted - 1.0).abs() < 0.01);
+/// let bad = HarmonicStroke::new(vec![0.8; 2], vec![0.02; 2], vec![0.0; 2], 0.0).unwrap_err();
+/// assert!(bad.to_string().contains("`period`"));
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct HarmonicStroke {
@@ -38,7 +40,7 @@ impl HarmonicStroke {
         }
         if !(period.is_finite() && period > 0.0) {
             return Err(PhysicsError::InvalidParam {
-                field: crate::PhysicsParam::Dt,
+                field: crate::PhysicsParam::Period,
                 reason: format!("a stroke's period must be finite and > 0, got {period}"),
             });
         }
