@@ -60,18 +60,7 @@ pub fn mobility(positions: &[f64], radius: f64, mut g: faer::MatMut<'_, f64>) {
 /// ```
 #[inline]
 pub fn resistance3(l1: f64, l2: f64, b: [f64; 3], radius: f64) -> ([f64; 3], [f64; 3]) {
-    let d = 1.0 / (SIX_PI * radius);
-    let g12 = 1.0 / (FOUR_PI * l1);
-    let g23 = 1.0 / (FOUR_PI * l2);
-    let g13 = 1.0 / (FOUR_PI * (l1 + l2));
-    // Adjugate (cofactor matrix) of the symmetric G.
-    let c11 = d * d - g23 * g23;
-    let c22 = d * d - g13 * g13;
-    let c33 = d * d - g12 * g12;
-    let c12 = g13 * g23 - g12 * d;
-    let c13 = g12 * g23 - g13 * d;
-    let c23 = g12 * g13 - d * g23;
-    let inv_det = 1.0 / (d * c11 + g12 * c12 + g13 * c13);
+    let ([c11, c22, c33, c12, c13, c23], inv_det) = cofactors3(l1, l2, radius);
     let y = [(c11 + c12 + c13) * inv_det, (c12 + c22 + c23) * inv_det, (c13 + c23 + c33) * inv_det];
     let z = [
         (c11 * b[0] + c12 * b[1] + c13 * b[2]) * inv_det,
@@ -95,6 +84,18 @@ pub fn resistance3(l1: f64, l2: f64, b: [f64; 3], radius: f64) -> ([f64; 3], [f6
 /// ```
 #[inline]
 pub fn resistance3_matrix(l1: f64, l2: f64, radius: f64) -> [[f64; 3]; 3] {
+    let ([c11, c22, c33, c12, c13, c23], inv_det) = cofactors3(l1, l2, radius);
+    [
+        [c11 * inv_det, c12 * inv_det, c13 * inv_det],
+        [c12 * inv_det, c22 * inv_det, c23 * inv_det],
+        [c13 * inv_det, c23 * inv_det, c33 * inv_det],
+    ]
+}
+
+/// The adjugate of the symmetric three-sphere `G` — `(c11, c22, c33, c12, c13, c23)` — and
+/// `1 / det G`: `K = adj(G) / det G`.
+#[inline]
+fn cofactors3(l1: f64, l2: f64, radius: f64) -> ([f64; 6], f64) {
     let d = 1.0 / (SIX_PI * radius);
     let g12 = 1.0 / (FOUR_PI * l1);
     let g23 = 1.0 / (FOUR_PI * l2);
@@ -106,11 +107,7 @@ pub fn resistance3_matrix(l1: f64, l2: f64, radius: f64) -> [[f64; 3]; 3] {
     let c13 = g12 * g23 - g13 * d;
     let c23 = g12 * g13 - d * g23;
     let inv_det = 1.0 / (d * c11 + g12 * c12 + g13 * c13);
-    [
-        [c11 * inv_det, c12 * inv_det, c13 * inv_det],
-        [c12 * inv_det, c22 * inv_det, c23 * inv_det],
-        [c13 * inv_det, c23 * inv_det, c33 * inv_det],
-    ]
+    ([c11, c22, c33, c12, c13, c23], inv_det)
 }
 
 /// Most right-hand sides [`OseenSolver::apply_resistance`] takes at once.

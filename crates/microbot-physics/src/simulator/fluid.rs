@@ -3,8 +3,10 @@
 //! then the polymer stresses by exponential-midpoint pieces.
 
 use super::Simulator;
+use crate::error::PhysicsParam;
+use crate::flow::FlowState;
 use crate::oseen;
-use crate::{Chain, PhysicsError};
+use crate::{Chain, Flow, PhysicsError};
 
 /// Scratch of the fluid step (sized once).
 #[derive(Debug)]
@@ -27,6 +29,42 @@ impl FluidBuffers {
 }
 
 impl Simulator {
+    /// The same simulator with a background `flow` along the axis ([`crate::flow`]); only a
+    /// fluid medium (viscous or viscoelastic) takes one.
+    ///
+    /// ```
+    /// use microbot_physics::{Chain, Flow, Medium, RobotValidParams, Simulator};
+    /// let p = RobotValidParams::default();
+    /// let mut sim = Simulator::new(p, Medium::Viscous, 3).unwrap().with_flow(Flow::Constant { speed: 0.5 }).unwrap();
+    /// let mut chain = Chain::from_arms(0.0, &[1.0, 1.0], &p).unwrap();
+    /// let rep = sim.step(&mut chain, &[0.0, 0.0]).unwrap(); // a rigid chain drifts with the flow
+    /// assert!((rep.reward - 0.05).abs() < 1e-15 && (rep.advection - 0.05).abs() < 1e-15);
+    /// let on_ground = Simulator::new(p, Medium::uniform_friction(3), 3).unwrap().with_flow(Flow::Constant { speed: 0.5 });
+    /// assert!(on_ground.unwrap_err().to_string().contains("fluid"));
+    /// ```
+    pub fn with_flow(mut self, flow: Flow) -> Result<Self, PhysicsError> {
+        if !self.medium.is_fluid() {
+            return Err(PhysicsError::InvalidParam {
+                field: PhysicsParam::Flow,
+                reason: format!("a flow needs a fluid medium (viscous or viscoelastic), not `{}`", self.medium.name()),
+            });
+        }
+        flow.validate(&self.params)?;
+        self.flow = Some(FlowState::new(flow));
+        Ok(self)
+    }
+
+    /// The background flow, if any.
+    pub fn flow(&self) -> Option<&Flow> {
+        self.flow.as_ref().map(|f| &f.flow)
+    }
+
+    /// The flow's speed at time `t` at `x = 0`, and its strain rate (`(0, 0)` without a flow):
+    /// `u(x, t) = speed + strain_rate · x`.
+    pub fn flow_at(&mut self, t: f64) -> (f64, f64) {
+        self.flow.as_mut().map_or((0.0, 0.0), |f| (f.speed_at(t), f.strain_rate()))
+    }
+
     /// Offsets at time `t` of the step into `fl.offsets`, and columns `1, b, σ, X` times `K`
     /// (the first `nc` of them).
     fn apply_k(&mut self, arms: &[f64], t: f64, nc: usize) -> Result<(), PhysicsError> {
