@@ -109,16 +109,7 @@ def main():
         summary_table(run, cycle, media, loops_of(run, cycle, suffix))
     print("| medium | β | λ | kind | seeds | period (steps) | range L1 | range L2 | area / ellipse | final displacement |")
     print("|---|---|---|---|---|---|---|---|---|---|")
-    for p, name in enumerate(cycle):
-        rows = defaultdict(lambda: ([], [], []))
-        with open(run / f"fig3{chr(ord('b') + p)}.csv") as f:
-            for r in csv.DictReader(f):
-                kind = r["kind"]
-                if kind == f"{name}{suffix}" or (suffix != "_specialist" and kind.endswith(suffix)):
-                    g = rows[(kind, int(r["seed"]))]
-                    g[0].append(float(r["l1"]))
-                    g[1].append(float(r["l2"]))
-                    g[2].append(float(r["displacement"]))
+    for name, rows in loops_of(run, cycle, suffix).items():
         m = media[name]
         for (kind, seed), (l1, l2, x) in sorted(rows.items()):
             per, r1, r2, a = loop(l1, l2)
@@ -126,7 +117,6 @@ def main():
                 f"| {name} | {m.get('beta', 1)} | {m.get('relaxation_time', 0)} | {kind} | {seed} | "
                 f"{per if per is not None else '—'} | {r1:.3f} | {r2:.3f} | {a:+.3f} | {x[-1]:.4f} |"
             )
-
 
 if __name__ == "__main__":
     main()

@@ -92,13 +92,19 @@ fn bad_input_is_one_line_and_non_zero() {
         ),
     ];
     for (args, stdin, needle) in cases {
-        let (code, out, err) = microbot(args, stdin);
-        assert_ne!(code, 0, "{args:?}");
-        assert!(out.is_empty(), "{args:?} printed {out}");
-        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
-        assert!(err.contains(needle), "{args:?}: `{err}` lacks `{needle}`");
-        assert!(!err.contains("panicked"));
+        assert_refused(args, stdin, needle);
     }
+}
+
+/// `microbot ARGS` with `stdin` fails with one line naming `needle`, prints nothing and does not
+/// panic.
+fn assert_refused(args: &[&str], stdin: &str, needle: &str) {
+    let (code, out, err) = microbot(args, stdin);
+    assert_ne!(code, 0, "{args:?}");
+    assert!(out.is_empty(), "{args:?} printed {out}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    assert!(err.contains(needle), "{args:?}: `{err}` lacks `{needle}`");
+    assert!(!err.contains("panicked"));
 }
 
 /// Brownian noise (`--kt`, viscous medium): `--kt 0` prints exactly the deterministic output; with
@@ -168,87 +174,24 @@ fn simulate_in_mucus_and_in_a_flow() {
         assert_eq!(&a[7..], &b[8..], "the stresses do not see a uniform flow");
         assert!(a[7..].iter().any(|s| *s != 0.0));
     }
-    let bad: [(&[&str], &str); 7] = [
-        (
-            &[
-                "simulate",
-                "--medium",
-                "viscoelastic",
-                "--beta",
-                "1.5",
-                "--relaxation-time",
-                "1",
-                "--init",
-                "1,1",
-                "--actions",
-                "-",
-            ],
-            "beta",
-        ),
-        (
-            &[
-                "simulate",
-                "--medium",
-                "viscoelastic",
-                "--beta",
-                "0.5",
-                "--relaxation-time",
-                "-1",
-                "--init",
-                "1,1",
-                "--actions",
-                "-",
-            ],
-            "relaxation_time",
-        ),
-        (
-            &[
-                "simulate",
-                "--medium",
-                "viscoelastic",
-                "--beta",
-                "NaN",
-                "--relaxation-time",
-                "1",
-                "--init",
-                "1,1",
-                "--actions",
-                "-",
-            ],
-            "beta",
-        ),
-        (
-            &["simulate", "--medium", "viscoelastic", "--beta", "0.5", "--init", "1,1", "--actions", "-"],
-            "--relaxation-time",
-        ),
-        (
-            &[
-                "simulate",
-                "--medium",
-                "friction",
-                "--flow",
-                "kind = \"constant\", speed = 0.1",
-                "--init",
-                "1,1",
-                "--actions",
-                "-",
-            ],
-            "a flow needs a fluid medium",
-        ),
-        (
-            &["simulate", "--medium", "viscous", "--flow", "kind = \"vortex\"", "--init", "1,1", "--actions", "-"],
-            "--flow",
-        ),
-        (
-            &["simulate", "--medium", "viscous", "--beta", "0.5", "--init", "1,1", "--actions", "-"],
-            "only meaningful with --medium viscoelastic",
-        ),
+    // `simulate --medium M OPTIONS --init 1,1 --actions -`.
+    let run = |medium: &str, options: &[&str]| -> Vec<String> {
+        let mut v: Vec<String> = ["simulate", "--medium", medium].map(String::from).to_vec();
+        v.extend(options.iter().map(|o| o.to_string()));
+        v.extend(["--init", "1,1", "--actions", "-"].map(String::from));
+        v
+    };
+    let bad = [
+        (run("viscoelastic", &["--beta", "1.5", "--relaxation-time", "1"]), "beta"),
+        (run("viscoelastic", &["--beta", "0.5", "--relaxation-time", "-1"]), "relaxation_time"),
+        (run("viscoelastic", &["--beta", "NaN", "--relaxation-time", "1"]), "beta"),
+        (run("viscoelastic", &["--beta", "0.5"]), "--relaxation-time"),
+        (run("friction", &["--flow", "kind = \"constant\", speed = 0.1"]), "a flow needs a fluid medium"),
+        (run("viscous", &["--flow", "kind = \"vortex\""]), "--flow"),
+        (run("viscous", &["--beta", "0.5"]), "only meaningful with --medium viscoelastic"),
     ];
     for (args, needle) in bad {
-        let (code, out, err) = microbot(args, "a1,a2\n");
-        assert_ne!(code, 0, "{args:?}");
-        assert!(out.is_empty(), "{args:?} printed {out}");
-        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
-        assert!(err.contains(needle), "{args:?}: `{err}` lacks `{needle}`");
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        assert_refused(&args, "a1,a2\n", needle);
     }
 }
