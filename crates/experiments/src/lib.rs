@@ -12,12 +12,13 @@
 //! | 1 | [`plot`] | SVG drawing shared by the figures and the studies (→ `fsio`) |
 //! | 1 | [`world`] | media, schedules, the robot as a PPO environment, partial models (→ `seeds`) |
 //! | 2 | [`config`] | the TOML schema, checked into an [`config::Experiment`], limits, study settings (→ `world`, `text`) |
-//! | 3 | [`jobs`] | [`jobs::Job`], [`jobs::AgentKind`] and the records a job produces (plain data) |
-//! | 4 | [`agent`] | the agents: training, scoring, gaits, test traces, the step loop [`agent::drive`] |
-//! | 5 | [`studies`] | the studies on trained agents: typed rows, their figure and report section |
-//! | 5 | [`movie`] | films of chains and agents, the animated SVG, the report's movies |
-//! | 6 | [`outputs`] | the CSV contract, `summary.json`, the figures and `REPORT.md` |
-//! | 7 | [`reproduce`] | every job of a configuration, in parallel, cached, sharded, then the outputs |
+//! | 3 | [`kinds`] | the kinds of agent, one file each: [`kinds::AgentKind`], their roles and recipes |
+//! | 4 | [`jobs`] | [`jobs::Job`] and the records a job produces (plain data) |
+//! | 5 | [`agent`] | the agents: training, scoring, gaits, test traces, the step loop [`agent::drive`] |
+//! | 6 | [`studies`] | the studies on trained agents: typed rows, their figure and report section |
+//! | 6 | [`movie`] | films of chains and agents, the animated SVG, the report's movies |
+//! | 7 | [`outputs`] | the CSV contract, `summary.json`, the figures and `REPORT.md` |
+//! | 8 | [`reproduce`] | every job of a configuration, in parallel, cached, sharded, then the outputs |
 //!
 //! No room imports one in its own layer or above it (the test `module_layers` of `xtask` checks
 //! the `use crate::…` paths of every file against this table's order).
@@ -30,6 +31,7 @@ pub mod agent;
 pub mod config;
 pub mod fsio;
 pub mod jobs;
+pub mod kinds;
 pub mod movie;
 pub mod outputs;
 pub mod plot;

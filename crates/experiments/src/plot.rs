@@ -130,49 +130,6 @@ pub fn sci(v: f64) -> String {
     }
 }
 
-/// The colour of the detecting agent (the paper's blue), in every figure.
-pub const CD_COLOUR: RGBColor = RGBColor(31, 90, 200);
-/// The colour of the baseline `single` (one policy through the switches).
-pub const SINGLE_COLOUR: RGBColor = RGBColor(230, 140, 20);
-/// The colour of the `oracle` (told the medium).
-pub const ORACLE_COLOUR: RGBColor = RGBColor(120, 50, 170);
-/// The colour of the baseline `history` (one policy with a memory of its last steps): black.
-pub const HISTORY_COLOUR: RGBColor = RGBColor(30, 30, 30);
-/// The colour of `oracle_fresh` (the oracle with learners started apart): pink.
-pub const ORACLE_FRESH_COLOUR: RGBColor = RGBColor(210, 110, 190);
-/// The colour of `adaptive` (the project's own detecting kind): sky blue, the detecting agent's
-/// family, lighter.
-pub const ADAPTIVE_COLOUR: RGBColor = RGBColor(0, 170, 230);
-/// Colours of the specialists, in training-medium order (the paper's green fluid and red friction
-/// specialists first, then olive and teal: no brown, which would read as the substrate's sand).
-pub const SPECIALIST_COLOURS: [RGBColor; 4] =
-    [RGBColor(40, 150, 60), RGBColor(210, 50, 40), RGBColor(110, 130, 30), RGBColor(0, 150, 150)];
-
-/// The colour of the agent kind named `kind` (`cd`, `single`, `oracle`, `<medium>_specialist`)
-/// given the training media in order: one colour per kind in every figure.
-///
-/// ```
-/// use experiments::plot::{CD_COLOUR, SPECIALIST_COLOURS, kind_colour};
-/// let media = ["viscous", "friction"];
-/// assert_eq!(kind_colour("cd", &media), CD_COLOUR);
-/// assert_eq!(kind_colour("friction_specialist", &media), SPECIALIST_COLOURS[1]);
-/// ```
-pub fn kind_colour(kind: &str, training_media: &[&str]) -> RGBColor {
-    match kind {
-        "cd" => CD_COLOUR,
-        "single" => SINGLE_COLOUR,
-        "oracle" => ORACLE_COLOUR,
-        "history" => HISTORY_COLOUR,
-        "oracle_fresh" => ORACLE_FRESH_COLOUR,
-        "adaptive" => ADAPTIVE_COLOUR,
-        _ => {
-            let m = kind.strip_suffix("_specialist").unwrap_or(kind);
-            let p = training_media.iter().position(|t| *t == m).unwrap_or(training_media.len());
-            SPECIALIST_COLOURS[p % SPECIALIST_COLOURS.len()]
-        }
-    }
-}
-
 /// The colour of a medium, by its physics, in every figure and every movie: pale fills no
 /// agent's colour resembles, with the word a caption uses — the fluid pale slate, the dry
 /// substrate sand, the lubricated substrate (fluid and substrate at once) stone, an interface

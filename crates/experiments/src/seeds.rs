@@ -5,7 +5,7 @@
 //!
 //! | stream | from | index | feeds |
 //! |---|---|---|---|
-//! | [`Stream::Kind`] | `run.base_seed` | place of the kind in `AgentKind::all` | the seeds of that kind |
+//! | [`Stream::Kind`] | `run.base_seed` | the kind's fixed seed slot ([`crate::kinds`]: `AgentKind::seed_slot`) | the seeds of that kind |
 //! | [`Stream::SeedIndex`] | the kind's seed | seed index `0..run.seeds` | a job's root seed |
 //! | [`Stream::FirstLearner`] | a job's root seed | 1 | the first context's PPO learner |
 //! | [`Stream::TrainingEnv`] | a job's root seed | 2 | training episodes' initial states and noise |
@@ -29,7 +29,7 @@
 /// A named random stream (see the module documentation for what each feeds).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stream {
-    /// The seeds of the agent kind at this place of `AgentKind::all`.
+    /// The seeds of the agent kind of this seed slot (`AgentKind::seed_slot`).
     Kind(u64),
     /// A job's root seed: this seed index of its kind.
     SeedIndex(u64),

@@ -9,7 +9,7 @@ use microbot_rl::{StepBatch, VecEnv};
 use super::{Agent, Transition};
 use crate::ExperimentError;
 use crate::config::{Experiment, LearnContexts, TestDef};
-use crate::jobs::{AgentKind, Gait, Opened, Trace};
+use crate::jobs::{Gait, Opened, Trace};
 use crate::seeds::{self, Stream};
 use crate::world::{MediumIx, RobotEnv, Schedule};
 
@@ -266,12 +266,9 @@ pub fn deploy(
     agent.forget_past();
     agent.clear_rollouts();
     agent.set_switching(Agent::deploy_switching_of(agent.kind(), exp));
-    // The adaptive kind learns in the contexts it opens, whatever the test says, and never in
-    // the trained ones ([`crate::config::AdaptiveConfig::learn_opened`]).
-    let learning = match exp.adaptive() {
-        Some(rules) if *agent.kind() == AgentKind::Adaptive && rules.learn_opened() => Some(LearnContexts::Opened),
-        _ => learning,
-    };
+    // The adaptive rules can have a kind learn in the contexts it opens, whatever the test says,
+    // and never in the trained ones ([`crate::config::AdaptiveConfig::learn_opened`]).
+    let learning = if Agent::learns_opened_only(agent.kind(), exp) { Some(LearnContexts::Opened) } else { learning };
     let known = agent.n_contexts();
     let detects = agent.detector().is_some();
     let learns = |agent: &Agent| match learning {

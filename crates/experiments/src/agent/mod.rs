@@ -39,6 +39,7 @@ pub use train::{evaluate_trained, train, train_and_evaluate};
 use crate::ExperimentError;
 use crate::config::Experiment;
 use crate::jobs::{AgentKind, DetectorCost, Job};
+use crate::kinds::{OracleStart, Rules};
 use crate::seeds::{self, Stream};
 use crate::world::{AnyModel, AnyModelState, MediumIx};
 
@@ -83,9 +84,11 @@ impl Agent {
         let memory = Self::memory_of(&kind, exp, 1);
         let obs_dim = memory.as_ref().map_or(exp.arms(), Memory::obs_dim);
         let media = exp.training_media().len();
-        let inner = match kind {
-            AgentKind::Oracle => ContextualPpo::announced(ppo, obs_dim, exp.arms(), media, exp.switching(), seed)?,
-            AgentKind::OracleFresh => {
+        let inner = match kind.recipe().oracle {
+            Some(OracleStart::AsDetecting) => {
+                ContextualPpo::announced(ppo, obs_dim, exp.arms(), media, exp.switching(), seed)?
+            }
+            Some(OracleStart::Fresh) => {
                 let fresh = context_ppo::SwitchingParams {
                     new_context: context_ppo::NewContext::Fresh,
                     ..*exp.switching().params()
@@ -93,54 +96,62 @@ impl Agent {
                 .check()?;
                 ContextualPpo::announced(ppo, obs_dim, exp.arms(), media, fresh, seed)?
             }
-            _ => ContextualPpo::new(ppo, obs_dim, exp.arms(), detector, Self::switching_of(&kind, exp), seed)?,
+            None => ContextualPpo::new(ppo, obs_dim, exp.arms(), detector, Self::switching_of(&kind, exp), seed)?,
         };
         let contexts_of_media = Self::contexts_of_media(&kind, exp);
         Ok(Self { kind, inner, contexts_of_media, memory, inputs: Default::default() })
     }
 
-    /// The detector parameters of `kind` (`None`: a kind without a detector): the
-    /// configuration's, and for `adaptive` its own (`[detection.adaptive]`, an error if the
-    /// configuration lacks it).
+    /// The detector parameters of `kind` (`None`: a kind without a detector): by its recipe's
+    /// rules, the configuration's or the adaptive kind's own (`[detection.adaptive]`, an error
+    /// if the configuration lacks it).
     fn detector_params<'a>(
         kind: &AgentKind,
         exp: &'a Experiment,
     ) -> Result<Option<&'a context_detect::DetectorValidParams>, ExperimentError> {
-        Ok(match kind {
-            AgentKind::ContextDetecting => Some(exp.detector()),
-            AgentKind::Adaptive => Some(Self::adaptive_rules(exp)?.detector()),
-            _ => None,
-        })
+        let recipe = kind.recipe();
+        if !recipe.detector {
+            return Ok(None);
+        }
+        Ok(Some(match recipe.rules {
+            Rules::Configured => exp.detector(),
+            Rules::Adaptive => Self::adaptive_rules(exp)?.detector(),
+        }))
     }
 
-    /// The `adaptive` kind's rules, or an error naming the missing table.
+    /// The adaptive rules, or an error naming the missing table.
     fn adaptive_rules(exp: &Experiment) -> Result<&crate::config::AdaptiveRules, ExperimentError> {
         exp.adaptive().ok_or_else(|| {
             ExperimentError::config("detection.adaptive", "the adaptive kind needs a [detection.adaptive] table")
         })
     }
 
-    /// The switching rules `kind` trains with: the configuration's; `adaptive`'s own, with the
-    /// probe (checked present by [`Agent::detector_params`] first).
-    fn switching_of(kind: &AgentKind, exp: &Experiment) -> context_ppo::SwitchingValidParams {
-        match (kind, exp.adaptive()) {
-            (AgentKind::Adaptive, Some(rules)) => rules.switching(),
-            _ => exp.switching(),
-        }
+    /// The adaptive rules `kind` follows (`None`: the configuration's).
+    fn adaptive_rules_of<'a>(kind: &AgentKind, exp: &'a Experiment) -> Option<&'a crate::config::AdaptiveRules> {
+        (kind.recipe().rules == Rules::Adaptive).then(|| exp.adaptive()).flatten()
     }
 
-    /// The switching rules `kind` is deployed with (the tests, the studies): the adaptive kind's
-    /// own; for the others training's with `evaluation.probe_steps`.
+    /// The switching rules `kind` trains with: the configuration's; the adaptive rules' own,
+    /// with the probe (checked present by [`Agent::detector_params`] first).
+    fn switching_of(kind: &AgentKind, exp: &Experiment) -> context_ppo::SwitchingValidParams {
+        Self::adaptive_rules_of(kind, exp).map_or_else(|| exp.switching(), |rules| rules.switching())
+    }
+
+    /// The switching rules `kind` is deployed with (the tests, the studies): the adaptive
+    /// rules' own; for the others training's with `evaluation.probe_steps`.
     pub fn deploy_switching_of(kind: &AgentKind, exp: &Experiment) -> context_ppo::SwitchingValidParams {
-        match (kind, exp.adaptive()) {
-            (AgentKind::Adaptive, Some(rules)) => rules.switching(),
-            _ => exp.deploy_switching(),
-        }
+        Self::adaptive_rules_of(kind, exp).map_or_else(|| exp.deploy_switching(), |rules| rules.switching())
+    }
+
+    /// Whether at deployment only the contexts `kind` opens learn, whatever the test says (its
+    /// recipe asks for it and its adaptive rules say so).
+    pub fn learns_opened_only(kind: &AgentKind, exp: &Experiment) -> bool {
+        kind.recipe().learns_opened_only && Self::adaptive_rules_of(kind, exp).is_some_and(|r| r.learn_opened())
     }
 
     /// The window of past steps of `kind` for `rows` robots (`None`: a kind without memory).
     fn memory_of(kind: &AgentKind, exp: &Experiment, rows: usize) -> Option<Memory> {
-        (*kind == AgentKind::History).then(|| Memory::new(exp, rows, exp.history_steps()))
+        kind.recipe().memory.then(|| Memory::new(exp, rows, exp.history_steps()))
     }
 
     /// An empty window of past steps for `rows` robots acting with this agent's policies
@@ -171,11 +182,9 @@ impl Agent {
     }
 
     fn contexts_of_media(kind: &AgentKind, exp: &Experiment) -> Vec<Option<usize>> {
-        match kind {
-            AgentKind::Oracle | AgentKind::OracleFresh => {
-                (0..exp.media().len()).map(|m| exp.training_media().iter().position(|&t| t == m)).collect()
-            }
-            _ => vec![],
+        match kind.recipe().oracle {
+            Some(_) => (0..exp.media().len()).map(|m| exp.training_media().iter().position(|&t| t == m)).collect(),
+            None => vec![],
         }
     }
 
@@ -314,7 +323,7 @@ impl Agent {
                 ),
             });
         }
-        if kind.is_oracle() && learners.len() != exp.training_media().len() {
+        if kind.recipe().oracle.is_some() && learners.len() != exp.training_media().len() {
             return Err(ExperimentError::Corrupt {
                 path: dir.to_path_buf(),
                 reason: format!(

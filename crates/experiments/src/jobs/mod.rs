@@ -3,16 +3,14 @@
 //!
 //! * this module — [`Job`]: its name, its root seed, the experiment it runs, every job of an
 //!   experiment;
-//! * [`kind`] — [`AgentKind`]: the detecting agent and the specialists;
 //! * [`records`] — plain data saved in the job files: the training record, scores, gaits, test
 //!   traces, detections, and what the run cost.
 
-pub mod kind;
 pub mod records;
 
 use serde::{Deserialize, Serialize};
 
-pub use kind::AgentKind;
+pub use crate::kinds::AgentKind;
 pub use records::{
     AdoptedTiming, Detection, DetectionLog, DetectorCost, Gait, JobResult, Opened, Timing, Trace, TrainingRecord,
 };
@@ -115,7 +113,7 @@ impl Job {
             "{}
 # job {}, root seed {}
 ",
-            exp.training_key(last, self.kind == AgentKind::Adaptive),
+            exp.training_key(last, self.kind.recipe().rules == crate::kinds::Rules::Adaptive),
             self.name(),
             self.seed(&exp)
         ))

@@ -1,6 +1,6 @@
 //! The figures of a reproduction, drawn from an output folder's CSV files only (so that
 //! `cargo xtask figures` can redraw them without training). Every agent kind has one colour in
-//! every figure ([`crate::plot::kind_colour`]); each figure's note says what its lines and bands
+//! every figure ([`crate::kinds::colour_of`]); each figure's note says what its lines and bands
 //! are and over how many seeds; legends sit in their own strip under the charts.
 //!
 //! * `fig3a.svg` — training episode reward (stochastic policy) against episode, one panel per
@@ -29,8 +29,7 @@ use crate::ExperimentError;
 use crate::config::Experiment;
 use crate::jobs::AgentKind;
 use crate::plot::{
-    Banded, Swatch, bounds, header, kind_colour, legend_height, legend_strip, mean_band, moving_average, read_csv, svg,
-    t_band, tick,
+    Banded, Swatch, bounds, header, legend_height, legend_strip, mean_band, moving_average, read_csv, svg, t_band, tick,
 };
 
 /// Width of every figure, pixels.
@@ -39,7 +38,7 @@ const WIDTH: u32 = 960;
 /// `(kind, legend, colour)` of every agent kind of `exp`, in report order.
 fn kinds(exp: &Experiment) -> Vec<(String, String, RGBColor)> {
     let media: Vec<&str> = exp.training_media().iter().map(|&m| exp.media()[m].name.as_str()).collect();
-    AgentKind::all(exp).iter().map(|k| (k.name(), k.legend(), kind_colour(&k.name(), &media))).collect()
+    AgentKind::all(exp).iter().map(|k| (k.name(), k.legend(), k.colour(&media))).collect()
 }
 
 /// Per kind, per seed index: the values of the rows.

@@ -18,7 +18,8 @@ use std::path::Path;
 
 pub use csv::{EpisodeRow, GaitRow, TRACE_COLUMNS, TraceRow, gait_file, trace_csv};
 pub use summary::{
-    Comparison, Delays, FalseAlarms, ModelSummary, Ordered, Specialists, Spread, Summary, TestSummary, summarize,
+    Comparison, Delays, FalseAlarms, ModelSummary, Ordered, References, Specialists, Spread, Summary, TestSummary,
+    summarize,
 };
 
 use crate::ExperimentError;

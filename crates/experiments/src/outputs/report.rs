@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::{Comparison, Delays, FalseAlarms, Spread, Summary, TestSummary, gait_file};
+use super::{Comparison, Delays, FalseAlarms, References, Spread, Summary, TestSummary, gait_file};
 use crate::ExperimentError;
 use crate::config::Experiment;
 use crate::fsio::write_atomic;
@@ -120,10 +120,7 @@ fn empty_test() -> TestSummary {
     TestSummary {
         cd: Spread::of(vec![f64::NAN]),
         specialists: Default::default(),
-        single: None,
-        oracle: None,
-        history: None,
-        oracle_fresh: None,
+        references: References::default(),
         detection_delay_steps: Delays { median: None, p95: None, max: None, all: vec![], missed: 0 },
         false_alarms: FalseAlarms::default(),
     }
@@ -313,23 +310,14 @@ fn final_names(t: &TestSummary) -> String {
             m.as_str()
         }
     }));
-    let baselines: Vec<String> = t.baselines().into_iter().map(|(k, _)| against_words(k)).collect();
+    let baselines: Vec<String> = t.baselines().into_iter().map(|(k, _)| against_words(&k)).collect();
     names.extend(baselines.iter().map(String::as_str));
     names.join(" / ")
 }
 
 /// Words for the kind a comparison is against.
 fn against_words(kind: &str) -> String {
-    AgentKind::from_name(kind).map_or(kind.to_string(), |k| match k {
-        AgentKind::Specialist(m) if m == "viscous" => "fluid specialist".into(),
-        AgentKind::Specialist(m) => format!("{m} specialist"),
-        AgentKind::Single => "single".into(),
-        AgentKind::Oracle => "oracle".into(),
-        AgentKind::History => "history".into(),
-        AgentKind::OracleFresh => "oracle (fresh)".into(),
-        AgentKind::ContextDetecting => "detecting".into(),
-        AgentKind::Adaptive => "adaptive".into(),
-    })
+    AgentKind::from_name(kind).map_or(kind.to_string(), |k| k.words())
 }
 
 /// `+2.67 [1.21, 4.13]`: a mean difference and its 95 % interval.
@@ -413,7 +401,7 @@ fn write_paired(r: &mut String, s: &Summary, exp: &Experiment) {
     for (name, t) in &s.tests.0 {
         let mut rows: Vec<(String, &Spread)> = vec![("detecting".into(), &t.cd)];
         rows.extend(t.specialists.finals.iter().map(|(m, v)| (against_words(&format!("{m}_specialist")), v)));
-        rows.extend(t.baselines().into_iter().map(|(k, v)| (against_words(k), v)));
+        rows.extend(t.baselines().into_iter().map(|(k, v)| (against_words(&k), v)));
         for (kind, v) in rows {
             let _ = writeln!(r, "| `{name}` | {kind} | {} |", per_seed(v));
         }
@@ -440,9 +428,11 @@ fn write_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
             .collect();
         rows.push((format!("{m}_specialist"), keys));
     }
-    for baseline in ["single", "history", "oracle", "oracle_fresh"] {
+    let mut references: Vec<AgentKind> = AgentKind::all(exp).into_iter().filter(|k| k.role().is_reference()).collect();
+    references.sort_by_key(|k| k.role() == crate::kinds::Role::Oracle);
+    for baseline in references.iter().map(AgentKind::name) {
         if names.iter().any(|m| s.episode_reward.contains_key(&format!("{baseline}_in_{m}"))) {
-            rows.push((baseline.to_string(), names.iter().map(|m| format!("{baseline}_in_{m}")).collect()));
+            rows.push((baseline.clone(), names.iter().map(|m| format!("{baseline}_in_{m}")).collect()));
         }
     }
     for (agent, keys) in rows {
@@ -476,7 +466,7 @@ fn write_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
         r,
         "\nFinal displacement in each test schedule (detecting agent, then each specialist and the baselines trained; the paired comparisons are in the next section):\n"
     );
-    let baselines: Vec<&str> =
+    let baselines: Vec<String> =
         s.tests.0.first().map_or(vec![], |(_, t)| t.baselines().into_iter().map(|b| b.0).collect());
     let _ = writeln!(
         r,

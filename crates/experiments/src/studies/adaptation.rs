@@ -354,7 +354,8 @@ pub fn draw(dir: &Path, rows: &[AdaptationRow], exp_kinds: &[String]) -> Result<
         step: usize,
         rate: f64,
     }
-    use crate::plot::{Swatch, header, kind_colour, legend_height, legend_strip, tick};
+    use crate::kinds::colour_of;
+    use crate::plot::{Swatch, header, legend_height, legend_strip, tick};
     let points: Vec<Point> = read_csv(&dir.join("adaptation.csv"))?;
     let mut tests: Vec<(String, String)> = vec![];
     for r in rows {
@@ -368,7 +369,7 @@ pub fn draw(dir: &Path, rows: &[AdaptationRow], exp_kinds: &[String]) -> Result<
         .iter()
         .map(|k| {
             let words = AgentKind::from_name(k).map_or(k.clone(), |k| k.legend());
-            (words, kind_colour(k, &media), Swatch::Line(2))
+            (words, colour_of(k, &media), Swatch::Line(2))
         })
         .collect();
     legend.push(("reference rate R and 0.9 R".into(), grey, Swatch::Line(1)));
@@ -420,7 +421,7 @@ pub fn draw(dir: &Path, rows: &[AdaptationRow], exp_kinds: &[String]) -> Result<
                     })
                     .collect();
                 chart
-                    .draw_series(LineSeries::new(line, kind_colour(k, &media).stroke_width(2)))
+                    .draw_series(LineSeries::new(line, colour_of(k, &media).stroke_width(2)))
                     .map_err(|e| e.to_string())?;
             }
         }

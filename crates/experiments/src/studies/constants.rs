@@ -29,7 +29,7 @@ use crate::ExperimentError;
 use crate::agent::{drive, test_start};
 pub use crate::config::CONSTANTS;
 use crate::config::{ConstantsPlan, Experiment};
-use crate::jobs::{AgentKind, DetectionLog};
+use crate::jobs::DetectionLog;
 
 /// One value of one constant.
 #[derive(Debug, Clone, PartialEq)]
@@ -102,7 +102,7 @@ impl Findings for Vec<ConstantRow> {
     fn draw(&self, dir: &Path) -> Result<(), ExperimentError> {
         let rows = self;
         let finite = |v: f64| Some(v).filter(|v| v.is_finite());
-        let (blue, grey) = (crate::plot::CD_COLOUR, RGBColor(120, 120, 120));
+        let (blue, grey) = (crate::kinds::CD_COLOUR, RGBColor(120, 120, 120));
         for p in CONSTANTS {
             let of: Vec<&ConstantRow> = rows.iter().filter(|r| r.parameter == p).collect();
             if of.is_empty() {
@@ -193,7 +193,7 @@ fn run(
     params: &context_detect::DetectorValidParams,
 ) -> Result<(Tally, f64), ExperimentError> {
     let (mut tally, mut drifts) = (Tally::default(), vec![]);
-    for (job, agent) in on.agents.iter().filter(|(j, _)| j.kind == AgentKind::ContextDetecting) {
+    for (job, agent) in on.agents.iter().filter(|(j, _)| j.kind.detects()) {
         let agent = agent.with_detector_params(params)?;
         let mut previous = Some(on.record(job).and_then(|r| r.training.last_medium()).unwrap_or(exp.cycle()[0]));
         let mut log = DetectionLog::default();

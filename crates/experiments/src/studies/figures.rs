@@ -39,7 +39,7 @@ pub(super) fn delay_panel<'a>(
     Panel {
         y: "detection delay (action steps)".into(),
         lines: vec![
-            ("median delay (measured)".into(), crate::plot::CD_COLOUR, measured),
+            ("median delay (measured)".into(), crate::kinds::CD_COLOUR, measured),
             ("CUSUM prediction h / D".into(), RGBColor(120, 120, 120), predicted),
         ],
         marks: detected_marks(detection),
@@ -61,7 +61,7 @@ pub(super) fn miss_and_alarm_panels<'a>(
     detection: impl Iterator<Item = &'a DetectionColumns> + Clone,
     alarms: &str,
 ) -> [Panel; 2] {
-    let blue = crate::plot::CD_COLOUR;
+    let blue = crate::kinds::CD_COLOUR;
     let switches = detection.clone().next().map_or(0, |d| d.switches);
     [
         Panel {

@@ -15,6 +15,12 @@
 //!   ([`BreakevenRow`]);
 //! * [`tally`] — the detection columns the sweeps share.
 //!
+//! **The detecting agents** of every study are the kinds whose [`Role`](crate::kinds::Role) is
+//! detecting (`cd`, and `adaptive` where `[detection.adaptive]` is set), never a kind named: the
+//! noise, similar-media and constants sweeps tally the detections of all of them together, the
+//! crossing study gives each its own rows (`kind`), the adaptation study and the map compare
+//! them.
+//!
 //! **A study is one file.** Its plan (what `[study]` resolves to) is checked with the
 //! configuration, so that a checked [`Experiment`] holds it ([`crate::config::StudyPlan`]); the
 //! study's file implements [`Study`] for that plan — what it runs, on [`Trained`] agents — and

@@ -75,7 +75,7 @@ impl Findings for Vec<NoiseRow> {
     fn draw(&self, dir: &Path) -> Result<(), ExperimentError> {
         let rows = self;
         let finite = |v: f64| Some(v).filter(|v| v.is_finite());
-        let (blue, grey) = (crate::plot::CD_COLOUR, RGBColor(120, 120, 120));
+        let (blue, grey) = (crate::kinds::CD_COLOUR, RGBColor(120, 120, 120));
         let d = |f: fn(&DetectionColumns) -> Option<f64>| rows.iter().map(|r| f(&r.detection)).collect();
         let kinds: Vec<&str> =
             rows.first().map_or(vec![], |r| r.reward_per_step.iter().map(|(k, _)| k.as_str()).collect());
@@ -86,7 +86,7 @@ impl Findings for Vec<NoiseRow> {
             .map(|(i, k)| {
                 let words = crate::jobs::AgentKind::from_name(k).map_or(k.to_string(), |k| k.legend());
                 let values = rows.iter().map(|r| r.reward_per_step.get(i).and_then(|v| finite(v.1))).collect();
-                (words, crate::plot::kind_colour(k, &media), values)
+                (words, crate::kinds::colour_of(k, &media), values)
             })
             .collect();
         let delay = Panel {
@@ -146,7 +146,7 @@ fn sweep(on: &Trained<'_>, t: &crate::config::TestDef, kts: &[f64]) -> Result<Ve
             if let Some(r) = reward.iter_mut().find(|r| r.0 == job.kind.name()) {
                 r.1.push(per_step);
             }
-            if job.kind == AgentKind::ContextDetecting {
+            if job.kind.detects() {
                 tally.add_log(&tr.detection, steps);
             }
         }

@@ -17,7 +17,6 @@ use super::{Cells, DetectionColumns, Findings, Row, Study, Tally, Trained, num, 
 use crate::ExperimentError;
 use crate::agent::drive;
 use crate::config::SimilarPlan;
-use crate::jobs::AgentKind;
 use crate::seeds::{self, Stream};
 use crate::world::Schedule;
 
@@ -94,7 +93,7 @@ impl Findings for SimilarOutcome {
     fn draw(&self, dir: &Path) -> Result<(), ExperimentError> {
         let (rows, parameter_name) = (&self.rows, &self.parameter_name);
         let finite = |v: f64| Some(v).filter(|v| v.is_finite());
-        let blue = crate::plot::CD_COLOUR;
+        let blue = crate::kinds::CD_COLOUR;
         let delay = delay_panel(
             rows.iter().map(|r| r.detection.delay_median).collect(),
             rows.iter().map(|r| r.cusum_delay_h_over_llr).collect(),
@@ -146,7 +145,7 @@ fn sweep(on: &Trained<'_>, plan: &SimilarPlan) -> Result<Vec<SimilarRow>, Experi
         let v = &exp.media()[vix].name;
         let schedule = Schedule::Segments { segments: vec![(base_ix, before), (vix, after)] };
         let (mut tally, mut drifts) = (Tally::default(), vec![]);
-        for (job, agent) in on.agents.iter().filter(|(j, _)| j.kind == AgentKind::ContextDetecting) {
+        for (job, agent) in on.agents.iter().filter(|(j, _)| j.kind.detects()) {
             // The agent starts in its last training context: its detector's first move to the
             // base medium's own context is the expected re-identification, not an alarm.
             let own = on.record(job).map(|r| r.training.context_for(base_ix));

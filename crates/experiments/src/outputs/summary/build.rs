@@ -79,7 +79,7 @@ fn failed_seeds(results: &[JobResult], exp: &Experiment) -> BTreeMap<String, Vec
         let Some(reference) = crate::studies::tally::median(&mut rewards).filter(|r| *r > 0.0) else {
             continue;
         };
-        for kind in AgentKind::all(exp).into_iter().filter(|k| k.cycles() || *k == specialist) {
+        for kind in AgentKind::all(exp).into_iter().filter(|k| k.trains_through_the_cycle() || *k == specialist) {
             let mut failed: Vec<usize> = of_kind(results, &kind)
                 .filter(|r| mean(&r.scores[p]) < 0.5 * reference)
                 .map(|r| r.seed_index)
@@ -108,7 +108,7 @@ pub fn summarize(results: &[JobResult], exp: &Experiment) -> Summary {
     for (p, &m) in media.iter().enumerate() {
         episode_reward.insert(format!("{}_specialist", name(m)), score(&specialist(m), p));
         episode_reward.insert(format!("cd_in_{}", name(m)), score(&cd_kind, p));
-        for baseline in kinds.iter().filter(|k| k.is_baseline()) {
+        for baseline in kinds.iter().filter(|k| k.role().is_reference()) {
             episode_reward.insert(format!("{}_in_{}", baseline.name(), name(m)), score(baseline, p));
         }
         for (q, &other) in media.iter().enumerate() {
@@ -179,19 +179,10 @@ pub fn summarize(results: &[JobResult], exp: &Experiment) -> Summary {
             let traces = || cd.iter().filter_map(|r| r.tests.iter().find(|x| x.0 == t.name)).map(|(_, tr)| tr);
             let delays = Delays::of(traces().flat_map(|tr| tr.detection.delays()));
             let false_alarms = FalseAlarms::of(traces().map(|tr| (&tr.detection, tr.media.len() as u64)));
-            let baseline = |k: AgentKind| kinds.contains(&k).then(|| final_of(&k));
-            let (single, oracle) = (baseline(AgentKind::Single), baseline(AgentKind::Oracle));
-            let (history, oracle_fresh) = (baseline(AgentKind::History), baseline(AgentKind::OracleFresh));
-            let t_summary = TestSummary {
-                cd: c,
-                specialists,
-                single,
-                oracle,
-                history,
-                oracle_fresh,
-                detection_delay_steps: delays,
-                false_alarms,
-            };
+            let references = References(
+                kinds.iter().filter(|k| k.role().is_reference()).map(|k| (k.clone(), final_of(k))).collect(),
+            );
+            let t_summary = TestSummary { cd: c, specialists, references, detection_delay_steps: delays, false_alarms };
             (t.name.clone(), t_summary)
         })
         .collect();
@@ -318,8 +309,8 @@ mod tests {
         approx::assert_relative_eq!(t.cd.mean, 10.0);
         approx::assert_relative_eq!(t.cd_over("viscous"), 5.0);
         approx::assert_relative_eq!(t.cd_over("friction"), 2.0);
-        approx::assert_relative_eq!(t.single.as_ref().unwrap().mean, 5.0);
-        approx::assert_relative_eq!(t.oracle.as_ref().unwrap().mean, 11.0);
+        approx::assert_relative_eq!(t.of_kind("single").unwrap().mean, 5.0);
+        approx::assert_relative_eq!(t.of_kind("oracle").unwrap().mean, 11.0);
         approx::assert_relative_eq!(s.episode_reward["oracle_in_friction"].mean, 3.0);
         // Paired by seed index, whatever the order of the results: against the oracle,
         // d = (8 − 9, 12 − 13) = (−1, −1): no spread, behind.

@@ -8,6 +8,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use crate::jobs::{AgentKind, DetectionLog};
+use crate::kinds::Role;
 use crate::stats::Paired;
 use crate::studies::StudyOutcome;
 
@@ -191,6 +192,48 @@ impl<'de> Deserialize<'de> for Specialists {
     }
 }
 
+/// The final displacements of the reference kinds in one test — the baselines and oracles
+/// ([`Role::is_reference`]) the experiment has —, by kind name in [`AgentKind::all`]'s order:
+/// written inline in the test's object under each kind's name (`single`, `oracle`, …).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct References(pub Vec<(AgentKind, Spread)>);
+
+impl Serialize for References {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = s.serialize_map(Some(self.0.len()))?;
+        for (k, v) in &self.0 {
+            m.serialize_entry(&k.name(), v)?;
+        }
+        m.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for References {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = References;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("entries named by reference kinds (`single`, `oracle`, …)")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, mut a: A) -> Result<Self::Value, A::Error> {
+                let mut out = References::default();
+                while let Some(k) = a.next_key::<String>()? {
+                    match AgentKind::from_name(&k).filter(|k| k.role().is_reference()) {
+                        Some(kind) => out.0.push((kind, a.next_value()?)),
+                        None => {
+                            a.next_value::<serde::de::IgnoredAny>()?;
+                        }
+                    }
+                }
+                Ok(out)
+            }
+        }
+        d.deserialize_map(V)
+    }
+}
+
 /// Final displacement of each kind in one test.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TestSummary {
@@ -199,19 +242,9 @@ pub struct TestSummary {
     /// Each specialist, and the detecting agent over it.
     #[serde(flatten)]
     pub specialists: Specialists,
-    /// The baseline trained through the same switches without detection (when the experiment
-    /// has it).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub single: Option<Spread>,
-    /// The oracle told the true medium (when the experiment has it).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub oracle: Option<Spread>,
-    /// The baseline with a memory of its last steps (when the experiment has it).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub history: Option<Spread>,
-    /// The oracle whose learners start apart (when the experiment has it).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub oracle_fresh: Option<Spread>,
+    /// The baselines and oracles the experiment has.
+    #[serde(flatten)]
+    pub references: References,
     /// Detection delays of the detecting agents in this test.
     pub detection_delay_steps: Delays,
     /// The detecting agents' false alarms in this test (absent from summaries written before
@@ -229,29 +262,25 @@ impl TestSummary {
     pub fn cd_over(&self, medium: &str) -> f64 {
         self.specialists.cd_over.iter().find(|e| e.0 == medium).map_or(f64::NAN, |e| e.1)
     }
-    /// The baselines the test has, in report order (`single`, `history`, `oracle`,
+    /// The baselines and oracles the test has, in report order (the baselines, then the
+    /// oracles, each in [`AgentKind::all`]'s order: `single`, `history`, `oracle`,
     /// `oracle_fresh`), each with its final displacement.
-    pub fn baselines(&self) -> Vec<(&'static str, &Spread)> {
-        [
-            ("single", &self.single),
-            ("history", &self.history),
-            ("oracle", &self.oracle),
-            ("oracle_fresh", &self.oracle_fresh),
-        ]
-        .into_iter()
-        .filter_map(|(k, v)| v.as_ref().map(|v| (k, v)))
-        .collect()
+    pub fn baselines(&self) -> Vec<(String, &Spread)> {
+        let mut out: Vec<(&AgentKind, &Spread)> = self.references.0.iter().map(|(k, v)| (k, v)).collect();
+        out.sort_by_key(|(k, _)| k.role() == Role::Oracle);
+        out.into_iter().map(|(k, v)| (k.name(), v)).collect()
     }
     /// The final displacement of the kind named `kind` (`cd`, a baseline, `<medium>_specialist`).
     pub fn of_kind(&self, kind: &str) -> Option<&Spread> {
         if kind == "cd" {
             return Some(&self.cd);
         }
-        self.baselines()
-            .into_iter()
-            .find(|(k, _)| *k == kind)
+        self.references
+            .0
+            .iter()
+            .find(|(k, _)| k.name() == kind)
             .map(|(_, v)| v)
-            .or_else(|| self.specialist(kind.strip_suffix("_specialist")?))
+            .or_else(|| self.specialist(crate::kinds::specialist::medium_of(kind)?))
     }
 }
 

@@ -1,0 +1,45 @@
+//! `oracle`: one learner per training medium (context `p` = the `p`-th training medium), told
+//! before every action the medium the step will be taken in — zero delay, never wrong: the
+//! bound on what a detector can add. A medium's learner starts as the detecting agent's
+//! contexts do (`detection.new_context_policy`: in the paper a copy of the learner acting when
+//! that medium first comes), so that the two differ by detection alone. In a medium it did not
+//! train in it keeps the learner of the last medium it knows.
+
+use plotters::style::RGBColor;
+
+use super::{Kind, OracleStart, Place, Recipe, Role};
+use crate::config::Experiment;
+
+/// The `oracle` kind.
+pub struct Oracle;
+
+impl Kind for Oracle {
+    fn name(&self) -> &'static str {
+        "oracle"
+    }
+    fn legend(&self) -> &'static str {
+        "oracle (told the medium)"
+    }
+    fn words(&self) -> &'static str {
+        "oracle"
+    }
+    /// Purple.
+    fn colour(&self) -> RGBColor {
+        RGBColor(120, 50, 170)
+    }
+    fn role(&self) -> Role {
+        Role::Oracle
+    }
+    fn place(&self) -> Place {
+        Place::AfterTrainingSpecialists
+    }
+    fn present(&self, exp: &Experiment) -> bool {
+        super::cycles(exp)
+    }
+    fn seed_slot(&self, n: u64) -> u64 {
+        n + 2
+    }
+    fn recipe(&self) -> Recipe {
+        Recipe { oracle: Some(OracleStart::AsDetecting), ..Recipe::PLAIN }
+    }
+}
