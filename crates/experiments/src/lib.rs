@@ -68,13 +68,17 @@ pub enum ExperimentError {
     /// A configuration text does not parse (unknown key, wrong type; the line is named).
     #[error("configuration: {0}")]
     Toml(String),
-    /// `extends` names no shipped profile (nor, in a file, a `.toml` file beside it).
-    #[error("configuration: extends: no profile `{name}` (the shipped ones: {})", known.join(", "))]
+    /// `extends` (or `--profile`) names no shipped profile (nor, in a file, a `.toml` file
+    /// beside it).
+    #[error(
+        "configuration: extends: no profile `{name}`{} (`microbot profiles` lists them)",
+        closest.as_ref().map_or(String::new(), |c| format!("; the closest is `{c}`"))
+    )]
     UnknownProfile {
-        /// The name given.
+        /// The name given (abbreviated).
         name: String,
-        /// The shipped profiles.
-        known: Vec<String>,
+        /// The shipped profile closest to it, if any is close.
+        closest: Option<String>,
     },
     /// A chain of `extends` comes back to a configuration it started from.
     #[error("configuration: extends: a cycle, {}", chain.join(" → "))]

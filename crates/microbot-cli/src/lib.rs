@@ -32,7 +32,7 @@ pub mod train;
 use std::path::PathBuf;
 
 use anyhow::Context as _;
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Parser, Subcommand};
 use experiments::config::{Experiment, ExperimentConfig, TestDef};
 use experiments::jobs::AgentKind;
 use experiments::text::abbreviated;
@@ -107,6 +107,8 @@ enum Command {
     CompareNoise(compare::Args),
     /// Assemble the outputs from the folders of shard runs (same configuration).
     Merge(merge::Args),
+    /// List the shipped profiles (`--profile NAME`), one a line with its title.
+    Profiles,
     /// One job of a run folder, in a worker process of `reproduce` (internal).
     #[command(hide = true)]
     Job(job::Args),
@@ -125,109 +127,51 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Figures(a) => figures::run(a),
         Command::CompareNoise(a) => compare::run(a),
         Command::Merge(a) => merge::run(a),
+        Command::Profiles => print_stdout(&profiles_list()),
         Command::Job(a) => job::run(a),
     }
 }
 
-/// A shipped configuration profile.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum Profile {
-    /// The paper's experiment at its scale (the default).
-    Paper,
-    /// A smoke run: one seed of each kind, 3000 episodes.
-    Quick,
-    /// Study: fluid, dry friction and a lubricated substrate.
-    StudyThreeMedia,
-    /// Study: crossing fluid↔substrate interfaces.
-    StudyCrossing,
-    /// Study: a sweep of Brownian noise.
-    StudyNoise,
-    /// Study: a medium approaching the fluid.
-    StudySimilar,
-    /// Study: the noise sweep with the agents learning during the test.
-    StudyNoiseLearn,
-    /// Study: a medium never seen in training (lubricated, a shoreline), frozen and learning.
-    StudyUnseenMedium,
-    /// Study: the detector's constants swept on the paper's agents (with --agents-from).
-    StudyConstants,
-    /// Study: the detector's constants swept in thermal noise, on the paper's agents.
-    StudyConstantsNoise,
-    /// Study: the noise sweep with the detector's ε = 10⁻⁸ (on study-noise's agents).
-    #[value(name = "study-noise-eps1e-8")]
-    StudyNoiseEps1e8,
-    /// Study: the noise sweep with the detector's ε = 10⁻⁴ (on study-noise's agents).
-    #[value(name = "study-noise-eps1e-4")]
-    StudyNoiseEps1e4,
-    /// Study: the similar-environments switches with κ = 1 (on study-similar's agents).
-    StudySimilarKappa1,
-    /// Study: the similar-environments switches with κ = 4 (on study-similar's agents).
-    StudySimilarKappa4,
-    /// Study: the noise sweep with the detector's κ = 4 (on study-noise's agents).
-    StudyNoiseKappa4,
-    /// Study: the similar-environments switches with ε = 10⁻⁴ (on study-similar's agents).
-    #[value(name = "study-similar-eps1e-4")]
-    StudySimilarEps1e4,
-    /// Study: the crossing tests with a probe of the known policies at new contexts (on the
-    /// paper's agents).
-    StudyCrossingProbe,
-    /// Study: the noise sweep on agents of its own trained without noise, at the scale of the
-    /// noise-trained studies (their reference).
-    #[value(name = "study-noise-trained-0")]
-    StudyNoiseTrained0,
-    /// Study: the noise sweep on agents trained with k_BT = 2·10⁻⁵.
-    #[value(name = "study-noise-trained-2e-5")]
-    StudyNoiseTrained2e5,
-    /// Study: the noise sweep on agents trained with k_BT = 5·10⁻⁵.
-    #[value(name = "study-noise-trained-5e-5")]
-    StudyNoiseTrained5e5,
-    /// Study: the noise sweep on agents trained with k_BT = 10⁻⁴.
-    #[value(name = "study-noise-trained-1e-4")]
-    StudyNoiseTrained1e4,
-    /// Study: the break-even map — where detection pays over schedules (on the paper's agents).
-    StudyBreakeven,
-    /// Study: the break-even map in thermal noise k_BT = 5·10⁻⁵ (on the paper's agents).
-    StudyBreakevenNoise,
-    /// Study: the adaptive kind beside `cd` and the baselines — the paper's tests, the shoreline
-    /// both ways, the unseen medium, noise, a returning medium (on study-unseen-medium's agents).
-    StudyAdaptive,
-    /// Study: study-adaptive's tests on agents of its own, 3 seeds × 4000 episodes.
-    StudyAdaptiveSmall,
-    /// Study: the break-even map with the adaptive kind against every other (on study-adaptive's
-    /// agents).
-    StudyBreakevenAdaptive,
-    /// Study: the break-even map in thermal noise with the adaptive kind (on study-adaptive's
-    /// agents).
-    StudyBreakevenNoiseAdaptive,
-    /// Study: PPO specialists in Jeffreys fluids of β ∈ {0.1, 0.5}, De ∈ {0.1 … 10} (3 seeds).
-    StudyMucusGaits,
-    /// Study: water or mucus? One switch from the fluid to Jeffreys fluids of increasing elasticity (3 seeds of its own).
-    StudyMucusDetect,
-    /// Study: the water-or-mucus sweep with κ = 4 (on study-mucus-detect's agents).
-    StudyMucusDetectKappa4,
-    /// Study: the water-or-mucus sweep with the variance floor ε = 1e-4 (on study-mucus-detect's agents).
-    #[value(name = "study-mucus-detect-eps1e-4")]
-    StudyMucusDetectEps1e4,
-    /// Study: agents trained without flow in oscillatory and telegraph currents (on study-mucus-detect's agents).
-    StudyCurrents,
-    /// Study: the currents with agents trained in a current (3 seeds of their own).
-    StudyCurrentsTrained,
-    /// Study: three media, fluid → mucus → substrate, with the detecting agent and the baselines (3 seeds).
-    StudyMucusCycle,
-}
+/// A shipped configuration profile (`--profile NAME`): a file of `configs/` without `.toml`,
+/// checked against the profiles `experiments` ships ([`experiments::config::profiles::SHIPPED`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Profile(&'static str);
 
 impl Profile {
+    /// The paper's experiment at its scale (the default).
+    pub const PAPER: Profile = Profile("paper");
+
     /// The profile's name: its file in `configs/` without `.toml`, as `--profile` spells it.
-    pub fn name(self) -> String {
-        self.to_possible_value().expect("no profile is skipped").get_name().to_string()
+    pub fn name(&self) -> &'static str {
+        self.0
     }
+
+    /// `--profile`'s parser: a shipped name, or an error naming the closest one and how to list
+    /// them all.
+    pub fn parse(name: &str) -> Result<Profile, String> {
+        use experiments::config::profiles::{SHIPPED, closest};
+        if let Some((n, _)) = SHIPPED.iter().find(|(n, _)| *n == name) {
+            return Ok(Profile(n));
+        }
+        let hint = closest(name).map_or(String::new(), |c| format!("the closest is `{c}`; "));
+        Err(format!("no such profile ({hint}`microbot profiles` lists them)"))
+    }
+}
+
+/// `microbot profiles`: every shipped profile, one a line, with its title.
+pub fn profiles_list() -> String {
+    use experiments::config::profiles::{SHIPPED, title};
+    let width = SHIPPED.iter().map(|(n, _)| n.len()).max().unwrap_or(0);
+    SHIPPED.iter().map(|(n, _)| format!("{n:width$}  {}\n", title(n).unwrap_or_default())).collect()
 }
 
 /// `--profile` / `--config`: which experiment a command runs.
 #[derive(clap::Args, Debug)]
 pub struct ExperimentArgs {
     /// A shipped profile: paper (default), quick (a smoke run: one seed, 3000 episodes), or one of
-    /// the studies of docs/studies.md (their wall times are in each study's REPORT.md).
-    #[arg(long, conflicts_with = "config")]
+    /// the studies of docs/studies.md (`microbot profiles` lists them with their titles; their
+    /// wall times are in each study's REPORT.md).
+    #[arg(long, conflicts_with = "config", value_parser = Profile::parse)]
     profile: Option<Profile>,
     /// An experiment configuration (TOML; see configs/paper.toml for every knob).
     #[arg(long)]
@@ -243,7 +187,7 @@ impl ExperimentArgs {
                 e @ experiments::ExperimentError::Io { .. } => anyhow::Error::from(e),
                 e => anyhow::Error::from(e).context(path.display().to_string()),
             }),
-            None => Ok(ExperimentConfig::profile(&self.profile.unwrap_or(Profile::Paper).name())?),
+            None => Ok(ExperimentConfig::profile(self.profile.as_ref().unwrap_or(&Profile::PAPER).name())?),
         }
     }
 
@@ -251,7 +195,7 @@ impl ExperimentArgs {
     pub fn name(&self) -> String {
         match &self.config {
             Some(p) => p.display().to_string(),
-            None => format!("profile {}", self.profile.unwrap_or(Profile::Paper).name()),
+            None => format!("profile {}", self.profile.as_ref().unwrap_or(&Profile::PAPER).name()),
         }
     }
 }
@@ -303,11 +247,15 @@ pub fn print_stdout(text: &str) -> anyhow::Result<()> {
 mod tests {
     use super::*;
 
-    /// `--profile` offers exactly the profiles `experiments` ships, under their file names.
+    /// `--profile` takes exactly the profiles `experiments` ships, under their file names, and
+    /// refuses another name in one short line naming the closest.
     #[test]
     fn the_profile_choices_are_the_shipped_profiles() {
-        let offered: Vec<String> = Profile::value_variants().iter().map(|p| p.name()).collect();
-        let shipped: Vec<String> = experiments::config::profiles::SHIPPED.iter().map(|(n, _)| n.to_string()).collect();
-        assert_eq!(offered, shipped);
+        for (name, _) in experiments::config::profiles::SHIPPED {
+            assert_eq!(Profile::parse(name).unwrap().name(), *name);
+        }
+        let err = Profile::parse("study-nosie").unwrap_err();
+        assert_eq!(err, "no such profile (the closest is `study-noise`; `microbot profiles` lists them)");
+        assert!(Profile::parse("nosuch").unwrap_err().len() < 100);
     }
 }

@@ -16,11 +16,14 @@ use crate::ExperimentArgs;
 pub struct Args {
     #[command(flatten)]
     experiment: ExperimentArgs,
-    /// Agent kind: cd, MEDIUM_specialist for a medium of the configuration's training cycle
-    /// (the paper: viscous_specialist, friction_specialist), or — with two or more media in the
-    /// cycle — single (one policy through the same switches, no detection) or oracle (one policy
-    /// per medium, told the medium).
-    #[arg(long)]
+    /// Agent kind, one of the configuration's (an unknown one is refused with their list).
+    #[arg(long, long_help = format!(
+        "Agent kind, one of the configuration's (an unknown one is refused with their list): {}. \
+         The baselines and oracles come with two or more media in the cycle, `history` with \
+         training.history_steps > 0, `oracle_fresh` with training.fresh_oracle, `adaptive` with \
+         [detection.adaptive].",
+        experiments::kinds::names_help()
+    ))]
     kind: String,
     /// Partial model of a detecting agent instead of the configured one: ensemble,
     /// polynomialN or kinematicN (an ablation job, `cd+MODEL-sSEED`).

@@ -24,43 +24,56 @@ use super::ExperimentConfig;
 use crate::ExperimentError;
 use crate::text::abbreviated;
 
-/// The profiles shipped in `configs/`, by name: `microbot reproduce --profile NAME`.
-pub const SHIPPED: &[(&str, &str)] = &[
-    ("paper", include_str!("../../../../configs/paper.toml")),
-    ("quick", include_str!("../../../../configs/quick.toml")),
-    ("study-three-media", include_str!("../../../../configs/study-three-media.toml")),
-    ("study-crossing", include_str!("../../../../configs/study-crossing.toml")),
-    ("study-noise", include_str!("../../../../configs/study-noise.toml")),
-    ("study-similar", include_str!("../../../../configs/study-similar.toml")),
-    ("study-noise-learn", include_str!("../../../../configs/study-noise-learn.toml")),
-    ("study-unseen-medium", include_str!("../../../../configs/study-unseen-medium.toml")),
-    ("study-constants", include_str!("../../../../configs/study-constants.toml")),
-    ("study-constants-noise", include_str!("../../../../configs/study-constants-noise.toml")),
-    ("study-noise-eps1e-8", include_str!("../../../../configs/study-noise-eps1e-8.toml")),
-    ("study-noise-eps1e-4", include_str!("../../../../configs/study-noise-eps1e-4.toml")),
-    ("study-similar-kappa1", include_str!("../../../../configs/study-similar-kappa1.toml")),
-    ("study-similar-kappa4", include_str!("../../../../configs/study-similar-kappa4.toml")),
-    ("study-noise-kappa4", include_str!("../../../../configs/study-noise-kappa4.toml")),
-    ("study-similar-eps1e-4", include_str!("../../../../configs/study-similar-eps1e-4.toml")),
-    ("study-crossing-probe", include_str!("../../../../configs/study-crossing-probe.toml")),
-    ("study-noise-trained-0", include_str!("../../../../configs/study-noise-trained-0.toml")),
-    ("study-noise-trained-2e-5", include_str!("../../../../configs/study-noise-trained-2e-5.toml")),
-    ("study-noise-trained-5e-5", include_str!("../../../../configs/study-noise-trained-5e-5.toml")),
-    ("study-noise-trained-1e-4", include_str!("../../../../configs/study-noise-trained-1e-4.toml")),
-    ("study-breakeven", include_str!("../../../../configs/study-breakeven.toml")),
-    ("study-breakeven-noise", include_str!("../../../../configs/study-breakeven-noise.toml")),
-    ("study-adaptive", include_str!("../../../../configs/study-adaptive.toml")),
-    ("study-adaptive-small", include_str!("../../../../configs/study-adaptive-small.toml")),
-    ("study-breakeven-adaptive", include_str!("../../../../configs/study-breakeven-adaptive.toml")),
-    ("study-breakeven-noise-adaptive", include_str!("../../../../configs/study-breakeven-noise-adaptive.toml")),
-    ("study-mucus-gaits", include_str!("../../../../configs/study-mucus-gaits.toml")),
-    ("study-mucus-detect", include_str!("../../../../configs/study-mucus-detect.toml")),
-    ("study-mucus-detect-kappa4", include_str!("../../../../configs/study-mucus-detect-kappa4.toml")),
-    ("study-mucus-detect-eps1e-4", include_str!("../../../../configs/study-mucus-detect-eps1e-4.toml")),
-    ("study-currents", include_str!("../../../../configs/study-currents.toml")),
-    ("study-currents-trained", include_str!("../../../../configs/study-currents-trained.toml")),
-    ("study-mucus-cycle", include_str!("../../../../configs/study-mucus-cycle.toml")),
-];
+/// The profiles shipped in `configs/`, by name: `microbot reproduce --profile NAME`. Generated
+/// by the build script from the files of `configs/` (`paper` and `quick` first, then the others
+/// by name): a new profile is one file there.
+pub const SHIPPED: &[(&str, &str)] = include!(concat!(env!("OUT_DIR"), "/profiles.rs"));
+
+/// The title of a shipped profile: the first sentence of its leading comment.
+///
+/// ```
+/// use experiments::config::profiles::title;
+/// assert_eq!(title("quick").unwrap(), "SMOKE RUN: a quick check of the whole pipeline (1 seed, 3000 episodes), not the paper's scale.");
+/// assert_eq!(title("paper").unwrap(), "The paper's experiment (Zou et al. 2023), every knob written out.");
+/// assert_eq!(title("no-such-profile"), None);
+/// ```
+pub fn title(name: &str) -> Option<String> {
+    let comment: Vec<&str> = shipped(name)?.lines().map_while(|l| l.strip_prefix('#')).map(str::trim).collect();
+    let text = comment.join(" ");
+    // The first full stop that ends a sentence ("et al." does not).
+    let end = text.match_indices(". ").map(|(i, _)| i).find(|&i| !text[..i].ends_with(" al"));
+    Some(end.map_or(text.clone(), |end| text[..=end].to_string()))
+}
+
+/// The shipped profile whose name is closest to `name` (fewest single-character edits; `None`
+/// when even the closest differs in more than half of its characters).
+///
+/// ```
+/// use experiments::config::profiles::closest;
+/// assert_eq!(closest("study-nosie"), Some("study-noise"));
+/// assert_eq!(closest("papr"), Some("paper"));
+/// assert_eq!(closest("zzzzzzzzzzzzzzzzzzzzzzzzzzzz"), None);
+/// ```
+pub fn closest(name: &str) -> Option<&'static str> {
+    let (best, distance) = SHIPPED.iter().map(|(n, _)| (*n, edits(name, n))).min_by_key(|&(_, d)| d)?;
+    (2 * distance <= best.chars().count().max(name.chars().count())).then_some(best)
+}
+
+/// Levenshtein distance of two strings, in characters.
+fn edits(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let next = (diagonal + usize::from(ca != cb)).min(row[j] + 1).min(row[j + 1] + 1);
+            diagonal = row[j + 1];
+            row[j + 1] = next;
+        }
+    }
+    row[b.len()]
+}
 
 /// The text of the shipped profile `name`, as written (its `extends` unresolved).
 ///
@@ -133,10 +146,9 @@ fn load(name: &str, origin: &Origin) -> Result<(String, Origin, String), Experim
             let id = file_id(&path);
             Ok((text, Origin::File(path), id))
         }
-        _ => Err(ExperimentError::UnknownProfile {
-            name: abbreviated(name),
-            known: SHIPPED.iter().map(|(n, _)| n.to_string()).collect(),
-        }),
+        _ => {
+            Err(ExperimentError::UnknownProfile { name: abbreviated(name), closest: closest(name).map(str::to_string) })
+        }
     }
 }
 
@@ -254,7 +266,7 @@ mod tests {
     fn an_unknown_base_is_refused_with_the_shipped_names() {
         let err = ExperimentConfig::from_toml("extends = \"papr\"\n").unwrap_err();
         assert!(
-            matches!(&err, ExperimentError::UnknownProfile { name, known } if name == "papr" && known.len() == SHIPPED.len())
+            matches!(&err, ExperimentError::UnknownProfile { name, closest } if name == "papr" && closest.as_deref() == Some("paper"))
         );
         let err = ExperimentConfig::from_toml("extends = 3\n").unwrap_err();
         assert!(matches!(&err, ExperimentError::Config { key, .. } if key == "extends"));

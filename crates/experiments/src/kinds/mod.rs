@@ -30,12 +30,6 @@
 //! be paired with them. A new kind takes a slot of its own from [`NEW_KIND_SLOTS`] on (one no
 //! specialist reaches in practice) or shares one to be paired.
 
-mod adaptive;
-mod cd;
-mod history;
-mod oracle;
-mod oracle_fresh;
-mod single;
 pub mod specialist;
 
 pub use cd::COLOUR as CD_COLOUR;
@@ -172,11 +166,13 @@ fn cycles(exp: &Experiment) -> bool {
     exp.training_media().len() >= 2
 }
 
-/// Makes [`AgentKind`] from the registry: one variant per fixed kind (its documentation the
-/// line's), [`AgentKind::Specialist`], the fixed kinds in registry order, [`AgentKind::card`]
-/// and the names.
+/// Makes [`AgentKind`] from the registry: the kinds' modules (`name => file::Type`), one
+/// variant per fixed kind (its documentation the line's), [`AgentKind::Specialist`], the fixed
+/// kinds in registry order ([`AgentKind::FIXED`]) and the dispatch [`AgentKind::card`].
 macro_rules! registry {
     ($( $(#[$doc:meta])* $variant:ident => $module:ident :: $ty:ident, )*) => {
+        $(mod $module;)*
+
         /// The kinds of agent (see the [module documentation](self)).
         ///
         /// Serialised (and in files) by name: `cd`, `<medium>_specialist`, `single`, `oracle`,
@@ -372,6 +368,20 @@ impl AgentKind {
             .map(|medium| Schedule::Fixed { medium })
             .ok_or_else(|| ExperimentError::NoSuchSpecialist { kind: self.name() })
     }
+}
+
+/// The kinds' names for a command line's help: every fixed kind with its legend, then the
+/// specialists' form.
+///
+/// ```
+/// let help = experiments::kinds::names_help();
+/// assert!(help.starts_with("cd: context detection; single: one policy, no detection; "));
+/// assert!(help.ends_with("; MEDIUM_specialist: trained in that medium only"));
+/// ```
+pub fn names_help() -> String {
+    let fixed: Vec<String> =
+        AgentKind::FIXED.iter().filter_map(AgentKind::card).map(|c| format!("{}: {}", c.name(), c.legend())).collect();
+    format!("{}; MEDIUM_specialist: trained in that medium only", fixed.join("; "))
 }
 
 /// The colour of the agent kind named `kind` (`cd`, `single`, `<medium>_specialist`, …) given
