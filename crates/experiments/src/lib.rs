@@ -11,8 +11,8 @@
 //! | 0 | [`fsio`], [`text`], [`seeds`], [`stats`] | atomic writes and folder locks; bounded echoes of user input; the named random streams; paired comparisons over seeds |
 //! | 1 | [`plot`] | SVG drawing shared by the figures and the studies (→ `fsio`) |
 //! | 1 | [`world`] | media, schedules, the robot as a PPO environment, partial models (→ `seeds`) |
-//! | 2 | [`config`] | the TOML schema, checked into an [`config::Experiment`], limits, study settings (→ `world`, `text`) |
-//! | 3 | [`kinds`] | the kinds of agent, one file each: [`kinds::AgentKind`], their roles and recipes |
+//! | 2 | [`kinds`] | the kinds of agent, one file each: [`kinds::AgentKind`], their roles and recipes (→ `world`) |
+//! | 3 | [`config`] | the TOML schema, checked into an [`config::Experiment`], limits, study settings (→ `kinds`, `world`, `text`) |
 //! | 4 | [`jobs`] | [`jobs::Job`] and the records a job produces (plain data) |
 //! | 5 | [`agent`] | the agents: training, scoring, gaits, test traces, the step loop [`agent::drive`] |
 //! | 6 | [`studies`] | the studies on trained agents: typed rows, their figure and report section |

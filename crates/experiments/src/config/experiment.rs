@@ -8,7 +8,10 @@ use context_ppo::SwitchingValidParams;
 use microbot_physics::RobotValidParams;
 use microbot_rl::PpoValidParams;
 
-use super::{AdaptiveRules, ExperimentConfig, StudyPlan, TestDef, limits};
+use super::{
+    AdaptiveRules, DetectionConfig, EvaluationConfig, ExperimentConfig, RunConfig, StudyPlan, TestDef, TrainingConfig,
+    limits,
+};
 use crate::ExperimentError;
 use crate::text::abbreviated;
 use crate::world::{AnyModel, MediumDef, MediumIx, PartialModelKind, Schedule};
@@ -95,29 +98,72 @@ impl Experiment {
             })
     }
     /// What the training of an agent whose media are `0..=last` reads of the configuration, as
-    /// TOML: the robot, the training schedule, PPO, the detection and the media up to `last` —
-    /// not the run's bookkeeping (`run.threads`, `label`, `smoke`, `seeds`), the evaluation
-    /// section, the study, the partial-model ablations and their seeds, which kinds exist
-    /// (`training.specialists`, `training.fresh_oracle`, `[detection.adaptive]` unless
-    /// `keep_adaptive`: the adaptive kind's own training reads it), or the media after `last`. The job
+    /// TOML — a whitelist: the robot (`spheres`, `[robot]`), `run.base_seed`, the training
+    /// schedule, PPO, the detection's detector, partial models and switching rules, and the
+    /// media up to `last`; with `reads_adaptive` (the adaptive kind) `[detection.adaptive]` too.
+    /// Every other key is written at a fixed value (the paper's default, the run's bookkeeping
+    /// blank), so that the text is the one earlier versions wrote and every run folder resumes:
+    /// `run.label`, `run.smoke`, `run.seeds`, `run.threads`, `[evaluation]`, `[study]`,
+    /// `detection.ablation`, `detection.ablation_seeds`, `training.specialists`,
+    /// `training.fresh_oracle` (which kinds exist, not how one trains), the media after `last`.
+    /// Each field is named below, so a new key does not compile until it is classified. The job
     /// and its seed complete it ([`crate::jobs::Job::training_key`]).
-    pub(crate) fn training_key(&self, last: MediumIx, keep_adaptive: bool) -> String {
-        let mut c = self.written.clone();
-        c.run.threads = 0;
-        c.run.label = String::new();
-        c.run.smoke = false;
-        c.run.seeds = 1;
-        c.study = None;
-        c.evaluation = Default::default();
-        c.detection.ablation.clear();
-        c.detection.ablation_seeds = 0;
-        c.training.specialists.clear();
-        c.training.fresh_oracle = false;
-        if !keep_adaptive {
-            c.detection.adaptive = None;
-        }
-        c.media.truncate(last + 1);
-        c.to_toml()
+    pub(crate) fn training_key(&self, last: MediumIx, reads_adaptive: bool) -> String {
+        let ExperimentConfig { spheres, run, robot, media, training, ppo, detection, evaluation: _, study: _ } =
+            &self.written;
+        let RunConfig { label: _, smoke: _, seeds: _, base_seed, threads: _ } = run;
+        let TrainingConfig {
+            episodes,
+            episode_steps,
+            switch_every_episodes,
+            cycle,
+            update_every,
+            specialists: _,
+            history_steps,
+            fresh_oracle: _,
+        } = training;
+        let DetectionConfig {
+            detector,
+            partial_model,
+            ensemble,
+            linear,
+            new_context_policy,
+            drop_after_change,
+            ablation: _,
+            ablation_seeds: _,
+            adaptive,
+        } = detection;
+        let read = ExperimentConfig {
+            spheres: *spheres,
+            run: RunConfig { label: String::new(), smoke: false, seeds: 1, base_seed: *base_seed, threads: 0 },
+            robot: *robot,
+            media: media.iter().take(last + 1).cloned().collect(),
+            training: TrainingConfig {
+                episodes: *episodes,
+                episode_steps: *episode_steps,
+                switch_every_episodes: *switch_every_episodes,
+                cycle: cycle.clone(),
+                update_every: *update_every,
+                specialists: vec![],
+                history_steps: *history_steps,
+                fresh_oracle: false,
+            },
+            ppo: ppo.clone(),
+            detection: DetectionConfig {
+                detector: detector.clone(),
+                partial_model: *partial_model,
+                ensemble: ensemble.clone(),
+                linear: *linear,
+                new_context_policy: *new_context_policy,
+                drop_after_change: *drop_after_change,
+                ablation: vec![],
+                ablation_seeds: 0,
+                adaptive: if reads_adaptive { *adaptive } else { None },
+            },
+            evaluation: EvaluationConfig::default(),
+            study: None,
+        };
+        read.to_toml()
     }
     /// The same experiment with its configuration changed by `change`, checked again.
     fn variant(&self, change: impl FnOnce(&mut ExperimentConfig)) -> Result<Experiment, ExperimentError> {
@@ -589,5 +635,35 @@ impl ExperimentConfig {
             tests.push(TestDef { name: t.name.clone(), title: t.title.clone(), schedule, steps, learning });
         }
         Ok((media, cycle, training_media, tests))
+    }
+}
+
+impl crate::kinds::Roster for Experiment {
+    fn training_media(&self) -> &[MediumIx] {
+        Experiment::training_media(self)
+    }
+    fn other_specialists(&self) -> &[MediumIx] {
+        Experiment::other_specialists(self)
+    }
+    fn cycle(&self) -> &[MediumIx] {
+        Experiment::cycle(self)
+    }
+    fn switch_every_episodes(&self) -> u64 {
+        Experiment::switch_every_episodes(self)
+    }
+    fn medium_name(&self, m: MediumIx) -> &str {
+        &self.media()[m].name
+    }
+    fn medium_index(&self, name: &str) -> Option<MediumIx> {
+        Experiment::medium_index(self, name)
+    }
+    fn history_steps(&self) -> usize {
+        Experiment::history_steps(self)
+    }
+    fn fresh_oracle(&self) -> bool {
+        Experiment::fresh_oracle(self)
+    }
+    fn has_adaptive_rules(&self) -> bool {
+        self.adaptive().is_some()
     }
 }

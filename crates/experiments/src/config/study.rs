@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Experiment, TestDef};
 use crate::ExperimentError;
+use crate::kinds::AgentKind;
 use crate::text::abbreviated;
 use crate::world::MediumIx;
 
@@ -236,8 +237,8 @@ pub struct BreakevenPlan {
     pub seed: u64,
     /// Every medium's `k_BT` during the map (`None`: as configured).
     pub kt: Option<f64>,
-    /// The name of the detecting kind compared with every other (`cd` or `adaptive`).
-    pub detecting: String,
+    /// The detecting kind compared with every other (`cd` or `adaptive`).
+    pub detecting: AgentKind,
 }
 
 /// `kind = "noise"`, checked.
@@ -443,11 +444,12 @@ impl StudyConfig {
                 StudyPlan::Adaptation(AdaptationPlan { cases: plans, window: *window, fraction: *fraction })
             }
             StudyConfig::Breakeven { media, share, segment_steps, schedules, steps, seed, kt, detecting } => {
-                // The detecting kinds by name (`jobs` is a layer above the configuration).
-                let detecting = match detecting.as_deref() {
-                    None | Some("cd") => "cd".to_string(),
-                    Some("adaptive") if exp.adaptive().is_some() => "adaptive".to_string(),
-                    Some(name) => {
+                // A detecting kind this run trains (`cd` by default).
+                let detecting = match detecting.as_deref().map(AgentKind::from_name) {
+                    None => AgentKind::ContextDetecting,
+                    Some(Some(kind)) if kind.detects() && AgentKind::all(exp).contains(&kind) => kind,
+                    Some(_) => {
+                        let name = detecting.as_deref().unwrap_or_default();
                         let why = format!(
                             "`{}` is not a detecting kind of this run (cd; adaptive with [detection.adaptive])",
                             abbreviated(name)

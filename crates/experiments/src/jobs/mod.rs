@@ -130,3 +130,75 @@ impl Job {
         main.chain(ablation).collect()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{AdaptiveConfig, ExperimentConfig};
+
+    /// The training key is a whitelist: a key that only evaluates, drives a study or says which
+    /// kinds exist moves no job's training key; a key the training reads moves it.
+    #[test]
+    fn training_keys_move_with_what_training_reads_only() {
+        let mut base = ExperimentConfig::from_toml(include_str!("../../tests/data/tiny.toml")).unwrap();
+        base.detection.adaptive = Some(AdaptiveConfig::default());
+        let jobs = [
+            Job::main(AgentKind::ContextDetecting, 0),
+            Job::main(AgentKind::Single, 0),
+            Job::main(AgentKind::Adaptive, 0),
+            Job::main(AgentKind::Specialist("viscous".into()), 0),
+        ];
+        let keys = |c: &ExperimentConfig| -> Vec<String> {
+            let exp = c.check().unwrap();
+            jobs.iter().map(|j| j.training_key(&exp).unwrap()).collect()
+        };
+        let before = keys(&base);
+        type Change = (&'static str, fn(&mut ExperimentConfig));
+        let evaluation_only: [Change; 11] = [
+            ("run.label", |c| c.run.label = "other".into()),
+            ("run.smoke", |c| c.run.smoke = !c.run.smoke),
+            ("run.seeds", |c| c.run.seeds += 1),
+            ("run.threads", |c| c.run.threads += 1),
+            ("evaluation.score_states", |c| c.evaluation.score_states += 1),
+            ("evaluation.state_seed", |c| c.evaluation.state_seed += 1),
+            ("evaluation.steps", |c| c.evaluation.steps += 1),
+            ("evaluation.tests", |c| c.evaluation.tests.truncate(1)),
+            ("detection.ablation", |c| c.detection.ablation.clear()),
+            ("detection.ablation_seeds", |c| c.detection.ablation_seeds += 1),
+            ("training.fresh_oracle", |c| c.training.fresh_oracle = !c.training.fresh_oracle),
+        ];
+        for (name, change) in evaluation_only {
+            let mut c = base.clone();
+            change(&mut c);
+            assert_eq!(keys(&c), before, "{name} moved a training key");
+        }
+        let read: [Change; 9] = [
+            ("run.base_seed", |c| c.run.base_seed += 1),
+            ("training.episodes", |c| c.training.episodes += 10),
+            ("training.episode_steps", |c| c.training.episode_steps += 1),
+            ("training.update_every", |c| c.training.update_every += 20),
+            ("training.history_steps", |c| c.training.history_steps += 1),
+            ("ppo.gamma", |c| c.ppo.gamma = 0.9),
+            ("spheres", |c| {
+                c.spheres = 4;
+                c.detection.ablation.clear();
+            }),
+            ("robot.radius", |c| c.robot.radius *= 1.1),
+            ("detection.drop_after_change", |c| c.detection.drop_after_change = !c.detection.drop_after_change),
+        ];
+        for (name, change) in read {
+            let mut c = base.clone();
+            change(&mut c);
+            let after = keys(&c);
+            for (j, (a, b)) in jobs.iter().zip(after.iter().zip(&before)) {
+                assert_ne!(a, b, "{name} left {}'s training key", j.name());
+            }
+        }
+        // The adaptive rules are read by the adaptive kind's training only.
+        let mut c = base.clone();
+        c.detection.adaptive.as_mut().unwrap().probe_steps += 1;
+        let after = keys(&c);
+        assert_eq!((&after[0], &after[1], &after[3]), (&before[0], &before[1], &before[3]));
+        assert_ne!(after[2], before[2]);
+    }
+}

@@ -8,7 +8,7 @@
 use plotters::style::RGBColor;
 
 use super::{Kind, Recipe, Role, Rules};
-use crate::config::Experiment;
+use super::Roster;
 
 /// The `adaptive` kind.
 pub struct Adaptive;
@@ -30,8 +30,8 @@ impl Kind for Adaptive {
     fn role(&self) -> Role {
         Role::Detecting
     }
-    fn present(&self, exp: &Experiment) -> bool {
-        exp.adaptive().is_some()
+    fn present(&self, exp: &dyn Roster) -> bool {
+        exp.has_adaptive_rules()
     }
     /// The detecting agent's slot: the same learners, models and episodes, other rules.
     fn seed_slot(&self, _: u64) -> u64 {

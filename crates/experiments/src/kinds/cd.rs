@@ -5,7 +5,7 @@
 use plotters::style::RGBColor;
 
 use super::{Kind, Place, Recipe, Role, Rules};
-use crate::config::Experiment;
+use super::Roster;
 
 /// The detecting agent's colour (the paper's blue), in every figure.
 pub const COLOUR: RGBColor = RGBColor(31, 90, 200);
@@ -32,7 +32,7 @@ impl Kind for ContextDetecting {
     fn place(&self) -> Place {
         Place::First
     }
-    fn present(&self, _: &Experiment) -> bool {
+    fn present(&self, _: &dyn Roster) -> bool {
         true
     }
     fn seed_slot(&self, _: u64) -> u64 {

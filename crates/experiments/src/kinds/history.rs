@@ -6,7 +6,7 @@
 use plotters::style::RGBColor;
 
 use super::{Kind, Recipe, Role};
-use crate::config::Experiment;
+use super::Roster;
 
 /// The `history` kind.
 pub struct History;
@@ -28,7 +28,7 @@ impl Kind for History {
     fn role(&self) -> Role {
         Role::Baseline
     }
-    fn present(&self, exp: &Experiment) -> bool {
+    fn present(&self, exp: &dyn Roster) -> bool {
         super::cycles(exp) && exp.history_steps() > 0
     }
     fn seed_slot(&self, n: u64) -> u64 {

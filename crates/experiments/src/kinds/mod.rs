@@ -38,7 +38,6 @@ use plotters::style::RGBColor;
 use serde::{Deserialize, Serialize};
 
 use crate::ExperimentError;
-use crate::config::Experiment;
 use crate::world::{MediumIx, Schedule};
 
 /// The first seed slot of kinds added after the paper's ([`Kind::seed_slot`]): far above the
@@ -152,7 +151,7 @@ pub trait Kind: Sync {
     }
     /// Whether experiment `exp` has this kind (for a kind trained through the cycle, only where
     /// the cycle has two or more media).
-    fn present(&self, exp: &Experiment) -> bool;
+    fn present(&self, exp: &dyn Roster) -> bool;
     /// The slot whose seed stream it takes, given `n` training media (see the module
     /// documentation).
     fn seed_slot(&self, n: u64) -> u64;
@@ -160,9 +159,34 @@ pub trait Kind: Sync {
     fn recipe(&self) -> Recipe;
 }
 
+/// What the kinds need to know of an experiment (the checked configuration,
+/// [`crate::config::Experiment`], is one): which media it trains in, what its configuration
+/// asks for. The kinds sit below the configuration, so that its study plans hold kinds, not
+/// names.
+pub trait Roster {
+    /// The media of the training cycle, each once, in order of first appearance.
+    fn training_media(&self) -> &[MediumIx];
+    /// The media of `training.specialists` (outside the cycle).
+    fn other_specialists(&self) -> &[MediumIx];
+    /// The training cycle, one medium per `switch_every_episodes` episodes.
+    fn cycle(&self) -> &[MediumIx];
+    /// Episodes per medium of the cycle.
+    fn switch_every_episodes(&self) -> u64;
+    /// The name of medium `m`.
+    fn medium_name(&self, m: MediumIx) -> &str;
+    /// The medium named `name`.
+    fn medium_index(&self, name: &str) -> Option<MediumIx>;
+    /// `training.history_steps`.
+    fn history_steps(&self) -> usize;
+    /// `training.fresh_oracle`.
+    fn fresh_oracle(&self) -> bool;
+    /// Whether the configuration has `[detection.adaptive]`.
+    fn has_adaptive_rules(&self) -> bool;
+}
+
 /// Whether the training cycle of `exp` has two or more media (the baselines and oracles come
 /// only then).
-fn cycles(exp: &Experiment) -> bool {
+fn cycles(exp: &dyn Roster) -> bool {
     exp.training_media().len() >= 2
 }
 
@@ -255,11 +279,11 @@ impl AgentKind {
     /// let names: Vec<String> = AgentKind::all(&paper).iter().map(AgentKind::name).collect();
     /// assert_eq!(names, ["cd", "viscous_specialist", "friction_specialist", "single", "oracle", "history", "oracle_fresh"]);
     /// ```
-    pub fn all(exp: &Experiment) -> Vec<AgentKind> {
+    pub fn all(exp: &dyn Roster) -> Vec<AgentKind> {
         let fixed = |place: Place| {
             Self::FIXED.iter().filter(move |k| k.card().is_some_and(|c| c.place() == place && c.present(exp))).cloned()
         };
-        let specialist = |&m: &MediumIx| AgentKind::Specialist(exp.media()[m].name.clone());
+        let specialist = |&m: &MediumIx| AgentKind::Specialist(exp.medium_name(m).to_string());
         fixed(Place::First)
             .chain(exp.training_media().iter().map(specialist))
             .chain(fixed(Place::AfterTrainingSpecialists))
@@ -278,7 +302,7 @@ impl AgentKind {
     /// let slots: Vec<u64> = AgentKind::all(&paper).iter().map(|k| k.seed_slot(&paper)).collect();
     /// assert_eq!(slots, [0, 1, 2, 3, 4, 5, 4]); // cd, 2 specialists, single, oracle, history, oracle_fresh
     /// ```
-    pub fn seed_slot(&self, exp: &Experiment) -> u64 {
+    pub fn seed_slot(&self, exp: &dyn Roster) -> u64 {
         let n = exp.training_media().len() as u64;
         match self {
             AgentKind::Specialist(m) => specialist::seed_slot(m, exp),
@@ -324,7 +348,7 @@ impl AgentKind {
     }
 
     /// The specialist's medium (`None` for the other kinds or a medium `exp` lacks).
-    pub fn medium(&self, exp: &Experiment) -> Option<MediumIx> {
+    pub fn medium(&self, exp: &dyn Roster) -> Option<MediumIx> {
         match self {
             AgentKind::Specialist(m) => exp.medium_index(m),
             _ => None,
@@ -360,7 +384,7 @@ impl AgentKind {
 
     /// The medium schedule the agent trains in: the training cycle, `switch_every_episodes`
     /// episodes per medium, or a specialist's one medium.
-    pub fn training_schedule(&self, exp: &Experiment) -> Result<Schedule, ExperimentError> {
+    pub fn training_schedule(&self, exp: &dyn Roster) -> Result<Schedule, ExperimentError> {
         if self.trains_through_the_cycle() {
             return Ok(Schedule::CycleEpisodes { episodes: exp.switch_every_episodes(), cycle: exp.cycle().to_vec() });
         }
@@ -401,7 +425,7 @@ pub fn colour_of(kind: &str, training_media: &[&str]) -> RGBColor {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::ExperimentConfig;
+    use crate::config::{Experiment, ExperimentConfig};
 
     fn exp() -> Experiment {
         ExperimentConfig::from_toml(include_str!("../../tests/data/tiny.toml")).unwrap().check().unwrap()

@@ -8,7 +8,7 @@
 use plotters::style::RGBColor;
 
 use super::{Kind, OracleStart, Place, Recipe, Role};
-use crate::config::Experiment;
+use super::Roster;
 
 /// The `oracle` kind.
 pub struct Oracle;
@@ -33,7 +33,7 @@ impl Kind for Oracle {
     fn place(&self) -> Place {
         Place::AfterTrainingSpecialists
     }
-    fn present(&self, exp: &Experiment) -> bool {
+    fn present(&self, exp: &dyn Roster) -> bool {
         super::cycles(exp)
     }
     fn seed_slot(&self, n: u64) -> u64 {

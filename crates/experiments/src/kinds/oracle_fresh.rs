@@ -5,7 +5,7 @@
 use plotters::style::RGBColor;
 
 use super::{Kind, OracleStart, Recipe, Role};
-use crate::config::Experiment;
+use super::Roster;
 
 /// The `oracle_fresh` kind.
 pub struct OracleFresh;
@@ -27,7 +27,7 @@ impl Kind for OracleFresh {
     fn role(&self) -> Role {
         Role::Oracle
     }
-    fn present(&self, exp: &Experiment) -> bool {
+    fn present(&self, exp: &dyn Roster) -> bool {
         super::cycles(exp) && exp.fresh_oracle()
     }
     /// The oracle's slot: the same first learner and training episodes, the start of the other

@@ -5,7 +5,7 @@
 use plotters::style::RGBColor;
 
 use super::{Kind, Place, Recipe, Role};
-use crate::config::Experiment;
+use super::Roster;
 
 /// The `single` kind.
 pub struct Single;
@@ -30,7 +30,7 @@ impl Kind for Single {
     fn place(&self) -> Place {
         Place::AfterTrainingSpecialists
     }
-    fn present(&self, exp: &Experiment) -> bool {
+    fn present(&self, exp: &dyn Roster) -> bool {
         super::cycles(exp)
     }
     fn seed_slot(&self, n: u64) -> u64 {

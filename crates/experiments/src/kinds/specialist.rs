@@ -4,8 +4,8 @@
 
 use plotters::style::RGBColor;
 
+use super::Roster;
 use super::{Recipe, Role};
-use crate::config::Experiment;
 
 /// Colours of the specialists, in training-medium order (the paper's green fluid and red friction
 /// specialists first, then olive and teal: no brown, which would read as the substrate's sand).
@@ -51,9 +51,9 @@ pub fn colour(medium: &str, training_media: &[&str]) -> RGBColor {
 
 /// The seed slot of the specialist of `medium`: `1 + i` for the `i`-th training medium,
 /// `n + 4 + j` for the `j`-th of `training.specialists` (0 for a medium the experiment lacks).
-pub fn seed_slot(medium: &str, exp: &Experiment) -> u64 {
+pub fn seed_slot(medium: &str, exp: &dyn Roster) -> u64 {
     let n = exp.training_media().len() as u64;
-    let m = exp.media().iter().position(|x| x.name == medium);
+    let m = exp.medium_index(medium);
     let trained = exp.training_media().iter().position(|&t| Some(t) == m);
     let other = exp.other_specialists().iter().position(|&t| Some(t) == m);
     match (trained, other) {

@@ -220,8 +220,8 @@ impl Study for BreakevenPlan {
                 .map(|((j, _), d)| (j.seed_index, d))
                 .collect()
         };
-        let detecting = AgentKind::from_name(&self.detecting).expect("checked with the plan");
-        let cd = of_kind(&detecting);
+        let detecting = &self.detecting;
+        let cd = of_kind(detecting);
         let n = self.schedules as usize;
         // Every agent meets the same schedules: any one's step counts give each cell's share.
         let realised: Vec<f64> = (0..cells.len())
@@ -231,7 +231,7 @@ impl Study for BreakevenPlan {
             })
             .collect();
         let mut rows = vec![];
-        for other in kinds.iter().filter(|k| **k != detecting) {
+        for other in kinds.iter().filter(|k| *k != detecting) {
             let theirs = of_kind(other);
             let pairs: Vec<(&Vec<Drive>, &Vec<Drive>)> =
                 cd.iter().filter_map(|(s, a)| theirs.iter().find(|(t, _)| t == s).map(|(_, b)| (*a, *b))).collect();
@@ -257,7 +257,7 @@ impl Study for BreakevenPlan {
                     cd_efficiency: mean(&a_e),
                     other_efficiency: mean(&b_e),
                     efficiency: Difference::from(&Paired::of(&a_e, &b_e)),
-                    detecting: self.detecting.clone(),
+                    detecting: self.detecting.name(),
                 });
             }
         }
