@@ -36,7 +36,7 @@ pub use media::{MediumConfig, MediumKind};
 pub use schedules::{LearnContexts, ScheduleConfig, TestConfig, TestDef};
 pub use study::{
     AdaptationCase, AdaptationCasePlan, AdaptationPlan, BreakevenPlan, CONSTANTS, ConstantsPlan, CrossingPlan,
-    NoisePlan, SimilarPlan, StudyConfig, StudyPlan, TestDetector,
+    DetectorOverrides, NoisePlan, SimilarPlan, StudyConfig, StudyPlan,
 };
 
 use crate::ExperimentError;

@@ -24,7 +24,7 @@ pub enum StudyConfig {
         kt: Vec<f64>,
         /// The detector's constants during the sweep, laid over the trained ones.
         #[serde(default, skip_serializing_if = "Option::is_none")]
-        detector: Option<TestDetector>,
+        detector: Option<DetectorOverrides>,
     },
     /// One switch from `base` to each variant medium.
     Similar {
@@ -44,7 +44,7 @@ pub enum StudyConfig {
         repeats: u64,
         /// The detector's constants during the sweep, laid over the trained ones.
         #[serde(default, skip_serializing_if = "Option::is_none")]
-        detector: Option<TestDetector>,
+        detector: Option<DetectorOverrides>,
     },
     /// Tests through interface media.
     Crossing {
@@ -129,7 +129,7 @@ fn default_map_seed() -> u64 {
 /// on the same agents.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct TestDetector {
+pub struct DetectorOverrides {
     /// The threshold `h`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub threshold: Option<f64>,
@@ -144,18 +144,18 @@ pub struct TestDetector {
     pub min_samples: Option<u64>,
 }
 
-impl TestDetector {
+impl DetectorOverrides {
     /// The override of one constant, by its `[detection.detector]` key (`threshold`, `kappa`,
     /// `variance_epsilon`, `min_samples`; a gate must be a whole number of samples in [0, 10⁹]).
     ///
     /// ```
-    /// use experiments::config::TestDetector;
-    /// let d = TestDetector::one("kappa", 3.0).unwrap();
-    /// assert_eq!(d, TestDetector { kappa: Some(3.0), ..TestDetector::default() });
-    /// assert!(TestDetector::one("min_samples", 2.5).is_err() && TestDetector::one("h", 1.0).is_err());
+    /// use experiments::config::DetectorOverrides;
+    /// let d = DetectorOverrides::one("kappa", 3.0).unwrap();
+    /// assert_eq!(d, DetectorOverrides { kappa: Some(3.0), ..DetectorOverrides::default() });
+    /// assert!(DetectorOverrides::one("min_samples", 2.5).is_err() && DetectorOverrides::one("h", 1.0).is_err());
     /// ```
     pub fn one(key: &str, value: f64) -> Result<Self, String> {
-        let mut d = TestDetector::default();
+        let mut d = DetectorOverrides::default();
         match key {
             "threshold" => d.threshold = Some(value),
             "kappa" => d.kappa = Some(value),
@@ -329,7 +329,7 @@ impl StudyConfig {
                 ExperimentError::config(format!("study.{key}"), format!("no medium named `{}`", abbreviated(m)))
             })
         };
-        let retuned = |d: &Option<TestDetector>| -> Result<Option<DetectorValidParams>, ExperimentError> {
+        let retuned = |d: &Option<DetectorOverrides>| -> Result<Option<DetectorValidParams>, ExperimentError> {
             d.as_ref()
                 .map(|d| d.over(exp.detector().params()).check())
                 .transpose()
@@ -391,7 +391,7 @@ impl StudyConfig {
                     }
                     let mut sweep = vec![];
                     for &v in values.iter() {
-                        let params = TestDetector::one(key, v).map(|d| d.over(exp.detector().params()));
+                        let params = DetectorOverrides::one(key, v).map(|d| d.over(exp.detector().params()));
                         match params.and_then(|p| p.check().map_err(|e| e.to_string())) {
                             Ok(p) => sweep.push((v, p)),
                             Err(why) => return bad(key, why),

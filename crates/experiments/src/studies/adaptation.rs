@@ -27,7 +27,7 @@ use serde::Deserialize;
 use serde_json::{Value, json};
 
 use super::crossing::crossing_end;
-use super::{Cells, Findings, Row, Study, Trained, num, rows_of, texts_in};
+use super::{Cells, Findings, Row, Study, TrainedAgents, num, rows_of, texts_in};
 use crate::ExperimentError;
 use crate::agent::{drive, test_start};
 use crate::config::{AdaptationCasePlan, AdaptationPlan, LearnContexts, TestDef};
@@ -176,7 +176,7 @@ impl Study for AdaptationPlan {
     type Outcome = AdaptationOutcome;
 
     /// Writes `adaptation.csv` (every agent's windowed rate) beside the rows.
-    fn run(&self, on: &Trained<'_>) -> Result<AdaptationOutcome, ExperimentError> {
+    fn run(&self, on: &TrainedAgents<'_>) -> Result<AdaptationOutcome, ExperimentError> {
         let (rows, csv) = rows(on, self)?;
         write_atomic(&on.dir.join("adaptation.csv"), csv.as_bytes())?;
         Ok(AdaptationOutcome { kinds: AgentKind::all(on.exp).iter().map(|k| k.name()).collect(), rows })
@@ -213,7 +213,7 @@ pub fn recovery_step(displacement: &[f32], window: u64, target: f64) -> Option<u
 
 /// The reference rate of a case: the reference specialists, frozen in the case's medium for
 /// `steps` steps from the tests' initial state, mean displacement per step over their seeds.
-fn reference_rate(on: &Trained<'_>, case: &AdaptationCasePlan, steps: u64) -> Result<f64, ExperimentError> {
+fn reference_rate(on: &TrainedAgents<'_>, case: &AdaptationCasePlan, steps: u64) -> Result<f64, ExperimentError> {
     let Some((reference, medium)) = &case.reference else { return Ok(f64::NAN) };
     let (exp, medium) = (on.exp, *medium);
     let mut rates = vec![];
@@ -228,7 +228,7 @@ fn reference_rate(on: &Trained<'_>, case: &AdaptationCasePlan, steps: u64) -> Re
 
 /// The study's rows (module documentation), and `adaptation.csv`'s text: every agent's rate over
 /// the window, every `w / 5` steps.
-fn rows(on: &Trained<'_>, plan: &AdaptationPlan) -> Result<(Vec<AdaptationRow>, String), ExperimentError> {
+fn rows(on: &TrainedAgents<'_>, plan: &AdaptationPlan) -> Result<(Vec<AdaptationRow>, String), ExperimentError> {
     let (window, fraction) = (plan.window, plan.fraction);
     let spheres = on.exp.spheres() as u8;
     let mut rows = vec![];

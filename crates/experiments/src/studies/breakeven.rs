@@ -33,7 +33,7 @@ use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use serde_json::Value;
 
-use super::{Cells, Findings, Row, Study, Trained, num, rows_of};
+use super::{Cells, Findings, Row, Study, TrainedAgents, num, rows_of};
 use crate::ExperimentError;
 use crate::agent::drive;
 use crate::config::{BreakevenPlan, Experiment};
@@ -196,7 +196,7 @@ impl Study for BreakevenPlan {
     const KIND: &'static str = "breakeven";
     type Outcome = Vec<BreakevenRow>;
 
-    fn run(&self, on: &Trained<'_>) -> Result<Vec<BreakevenRow>, ExperimentError> {
+    fn run(&self, on: &TrainedAgents<'_>) -> Result<Vec<BreakevenRow>, ExperimentError> {
         let exp = match self.kt {
             Some(kt) => on.exp.with_kt(kt)?,
             None => on.exp.clone(),
@@ -267,7 +267,7 @@ impl Study for BreakevenPlan {
 
 /// `ρ_m`: medium `m`'s specialist's deterministic episode reward per step there, mean over its
 /// seeds (NaN without a specialist of `m`).
-fn specialist_rate(on: &Trained<'_>, m: MediumIx) -> f64 {
+fn specialist_rate(on: &TrainedAgents<'_>, m: MediumIx) -> f64 {
     let exp = on.exp;
     let Some(p) = exp.training_media().iter().position(|&t| t == m) else { return f64::NAN };
     let kind = AgentKind::Specialist(exp.media()[m].name.clone());
@@ -287,7 +287,7 @@ fn specialist_rate(on: &Trained<'_>, m: MediumIx) -> f64 {
 /// experiment's threads: each agent's drives are computed by one thread and put in its place,
 /// so the result does not depend on the thread count.
 fn drive_all(
-    on: &Trained<'_>,
+    on: &TrainedAgents<'_>,
     exp: &Experiment,
     plan: &BreakevenPlan,
     schedules: &[Vec<Schedule>],

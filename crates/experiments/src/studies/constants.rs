@@ -24,7 +24,7 @@ use plotters::prelude::RGBColor;
 use serde_json::{Value, json};
 
 use super::figures::{Panel, delay_panel, draw_sweep, miss_and_alarm_panels};
-use super::{Cells, DetectionColumns, Findings, Row, Study, Tally, Trained, num, rows_of};
+use super::{Cells, DetectionColumns, Findings, Row, Study, Tally, TrainedAgents, num, rows_of};
 use crate::ExperimentError;
 use crate::agent::{drive, test_start};
 pub use crate::config::CONSTANTS;
@@ -146,7 +146,7 @@ impl Study for ConstantsPlan {
     const KIND: &'static str = "constants";
     type Outcome = Vec<ConstantRow>;
 
-    fn run(&self, on: &Trained<'_>) -> Result<Vec<ConstantRow>, ExperimentError> {
+    fn run(&self, on: &TrainedAgents<'_>) -> Result<Vec<ConstantRow>, ExperimentError> {
         let exp = match self.kt {
             Some(kt) => on.exp.with_kt(kt)?,
             None => on.exp.clone(),
@@ -156,7 +156,7 @@ impl Study for ConstantsPlan {
 }
 
 /// The sweep: each constant's values in turn through the plan's test.
-fn sweep(exp: &Experiment, on: &Trained<'_>, plan: &ConstantsPlan) -> Result<Vec<ConstantRow>, ExperimentError> {
+fn sweep(exp: &Experiment, on: &TrainedAgents<'_>, plan: &ConstantsPlan) -> Result<Vec<ConstantRow>, ExperimentError> {
     let t = &plan.test;
     // D at the run's own constants: the threshold sweep's prediction divides by it.
     let (_, run_drift) = run(exp, on, t, exp.detector())?;
@@ -188,7 +188,7 @@ fn sweep(exp: &Experiment, on: &Trained<'_>, plan: &ConstantsPlan) -> Result<Vec
 /// mean per-step log-likelihood ratio between each true switch and its detection.
 fn run(
     exp: &Experiment,
-    on: &Trained<'_>,
+    on: &TrainedAgents<'_>,
     t: &crate::config::TestDef,
     params: &context_detect::DetectorValidParams,
 ) -> Result<(Tally, f64), ExperimentError> {

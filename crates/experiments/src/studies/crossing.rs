@@ -13,7 +13,7 @@ use plotters::prelude::*;
 use serde::Deserialize;
 use serde_json::{Value, json};
 
-use super::{Cells, Findings, Row, Study, Trained, columns_in, num, rows_of};
+use super::{Cells, Findings, Row, Study, TrainedAgents, columns_in, num, rows_of};
 use crate::ExperimentError;
 use crate::config::{CrossingPlan, Experiment};
 use crate::fsio::write_atomic;
@@ -125,7 +125,7 @@ impl Study for CrossingPlan {
     type Outcome = Vec<CrossingRow>;
 
     /// Writes `crossing.csv` (every step) beside the rows.
-    fn run(&self, on: &Trained<'_>) -> Result<Vec<CrossingRow>, ExperimentError> {
+    fn run(&self, on: &TrainedAgents<'_>) -> Result<Vec<CrossingRow>, ExperimentError> {
         let tests: Vec<String> = self.tests.iter().map(|t| t.name.clone()).collect();
         write_atomic(&on.dir.join("crossing.csv"), steps_csv(on.results, &tests).as_bytes())?;
         Ok(rows(on.exp, on.results, &tests))

@@ -23,7 +23,7 @@
 //!
 //! **A study is one file.** Its plan (what `[study]` resolves to) is checked with the
 //! configuration, so that a checked [`Experiment`] holds it ([`crate::config::StudyPlan`]); the
-//! study's file implements [`Study`] for that plan — what it runs, on [`Trained`] agents — and
+//! study's file implements [`Study`] for that plan — what it runs, on [`TrainedAgents`] agents — and
 //! [`Findings`] for what it finds: the typed rows, their cells (the columns of `study.csv`, of the
 //! `study` object of `summary.json` and of the report's table), how they read back (a missing
 //! cell is an error naming it, never a default), the report's words and the figure. One line of
@@ -171,7 +171,7 @@ pub trait Findings {
 
 /// The agents a study runs on: the run's own, loaded from its folder, with their training
 /// records.
-pub struct Trained<'a> {
+pub struct TrainedAgents<'a> {
     /// The run's experiment.
     pub exp: &'a Experiment,
     /// Its folder (a study may write a CSV of its own there).
@@ -183,7 +183,7 @@ pub struct Trained<'a> {
     pub results: &'a [JobResult],
 }
 
-impl Trained<'_> {
+impl TrainedAgents<'_> {
     /// The training record of `job`.
     pub fn record(&self, job: &Job) -> Option<&JobResult> {
         record_of(self.results, job)
@@ -202,7 +202,7 @@ pub trait Study {
         None
     }
     /// Run on the agents.
-    fn run(&self, on: &Trained<'_>) -> Result<Self::Outcome, ExperimentError>;
+    fn run(&self, on: &TrainedAgents<'_>) -> Result<Self::Outcome, ExperimentError>;
 }
 
 /// The registry: one line per study, `Variant: Plan;`, the variant named as in
@@ -249,7 +249,7 @@ macro_rules! registry {
             }
         }
 
-        fn run_plan(plan: &StudyPlan, on: &Trained<'_>) -> Result<StudyOutcome, ExperimentError> {
+        fn run_plan(plan: &StudyPlan, on: &TrainedAgents<'_>) -> Result<StudyOutcome, ExperimentError> {
             match plan {
                 $(StudyPlan::$variant(p) => Ok(StudyOutcome::$variant(p.run(on)?)),)*
             }
@@ -398,7 +398,7 @@ pub fn conduct(exp: &Experiment, dir: &Path, results: &[JobResult]) -> Result<Op
             *a = a.with_detector_params(params)?;
         }
     }
-    let outcome = run_plan(plan, &Trained { exp, dir, agents, results })?;
+    let outcome = run_plan(plan, &TrainedAgents { exp, dir, agents, results })?;
     write_atomic(&dir.join("study.csv"), outcome.csv().as_bytes())?;
     Ok(Some(outcome))
 }

@@ -11,7 +11,7 @@ use plotters::prelude::RGBColor;
 use serde_json::Value;
 
 use super::figures::{Panel, draw_sweep, miss_and_alarm_panels};
-use super::{Cells, DetectionColumns, Findings, Row, Study, Tally, Trained, columns_in, num, rows_of};
+use super::{Cells, DetectionColumns, Findings, Row, Study, Tally, TrainedAgents, columns_in, num, rows_of};
 use crate::ExperimentError;
 use crate::agent::trace;
 use crate::config::NoisePlan;
@@ -124,13 +124,13 @@ impl Study for NoisePlan {
         self.detector.as_ref()
     }
 
-    fn run(&self, on: &Trained<'_>) -> Result<Vec<NoiseRow>, ExperimentError> {
+    fn run(&self, on: &TrainedAgents<'_>) -> Result<Vec<NoiseRow>, ExperimentError> {
         sweep(on, &self.test, &self.kt)
     }
 }
 
 /// The sweep: each `kt` through test `t`.
-fn sweep(on: &Trained<'_>, t: &crate::config::TestDef, kts: &[f64]) -> Result<Vec<NoiseRow>, ExperimentError> {
+fn sweep(on: &TrainedAgents<'_>, t: &crate::config::TestDef, kts: &[f64]) -> Result<Vec<NoiseRow>, ExperimentError> {
     let exp = on.exp;
     let mut rows = vec![];
     for &kt in kts {

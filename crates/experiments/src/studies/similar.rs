@@ -13,7 +13,7 @@ use context_detect::{DetectorValidParams, Event};
 use serde_json::{Value, json};
 
 use super::figures::{Panel, delay_panel, draw_sweep, miss_and_alarm_panels};
-use super::{Cells, DetectionColumns, Findings, Row, Study, Tally, Trained, num, rows_of};
+use super::{Cells, DetectionColumns, Findings, Row, Study, Tally, TrainedAgents, num, rows_of};
 use crate::ExperimentError;
 use crate::agent::drive;
 use crate::config::SimilarPlan;
@@ -129,13 +129,13 @@ impl Study for SimilarPlan {
         self.detector.as_ref()
     }
 
-    fn run(&self, on: &Trained<'_>) -> Result<SimilarOutcome, ExperimentError> {
+    fn run(&self, on: &TrainedAgents<'_>) -> Result<SimilarOutcome, ExperimentError> {
         Ok(SimilarOutcome { parameter_name: self.parameter_name.clone(), rows: sweep(on, self)? })
     }
 }
 
 /// The sweep over the variants (module documentation).
-fn sweep(on: &Trained<'_>, plan: &SimilarPlan) -> Result<Vec<SimilarRow>, ExperimentError> {
+fn sweep(on: &TrainedAgents<'_>, plan: &SimilarPlan) -> Result<Vec<SimilarRow>, ExperimentError> {
     let exp = on.exp;
     let (base_ix, before, after, repeats) = (plan.base, plan.before, plan.after, plan.repeats);
     // The threshold the agents' detectors run with (the study's, or as trained).
