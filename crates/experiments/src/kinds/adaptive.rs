@@ -7,28 +7,22 @@
 
 use plotters::style::RGBColor;
 
-use super::{Kind, Recipe, Role, Rules};
-use super::Roster;
+use super::{About, Kind, Place, Recipe, Role, Roster, Rules};
 
 /// The `adaptive` kind.
 pub struct Adaptive;
 
 impl Kind for Adaptive {
-    fn name(&self) -> &'static str {
-        "adaptive"
-    }
-    fn legend(&self) -> &'static str {
-        "adaptive detection"
-    }
-    fn words(&self) -> &'static str {
-        "adaptive"
-    }
-    /// Sky blue: the detecting agent's family, lighter.
-    fn colour(&self) -> RGBColor {
-        RGBColor(0, 170, 230)
-    }
-    fn role(&self) -> Role {
-        Role::Detecting
+    fn about(&self) -> About {
+        About {
+            name: "adaptive",
+            legend: "adaptive detection",
+            words: "adaptive",
+            colour: RGBColor(0, 170, 230), // Sky blue: the detecting agent's family, lighter.
+            role: Role::Detecting,
+            place: Place::Last,
+            recipe: Recipe { detector: true, rules: Rules::Adaptive, learns_opened_only: true, ..Recipe::PLAIN },
+        }
     }
     fn present(&self, exp: &dyn Roster) -> bool {
         exp.has_adaptive_rules()
@@ -36,8 +30,5 @@ impl Kind for Adaptive {
     /// The detecting agent's slot: the same learners, models and episodes, other rules.
     fn seed_slot(&self, _: u64) -> u64 {
         0
-    }
-    fn recipe(&self) -> Recipe {
-        Recipe { detector: true, rules: Rules::Adaptive, learns_opened_only: true, ..Recipe::PLAIN }
     }
 }

@@ -4,8 +4,7 @@
 
 use plotters::style::RGBColor;
 
-use super::{Kind, Place, Recipe, Role, Rules};
-use super::Roster;
+use super::{About, Kind, Place, Recipe, Role, Roster, Rules};
 
 /// The detecting agent's colour (the paper's blue), in every figure.
 pub const COLOUR: RGBColor = RGBColor(31, 90, 200);
@@ -14,31 +13,21 @@ pub const COLOUR: RGBColor = RGBColor(31, 90, 200);
 pub struct ContextDetecting;
 
 impl Kind for ContextDetecting {
-    fn name(&self) -> &'static str {
-        "cd"
-    }
-    fn legend(&self) -> &'static str {
-        "context detection"
-    }
-    fn words(&self) -> &'static str {
-        "detecting"
-    }
-    fn colour(&self) -> RGBColor {
-        COLOUR
-    }
-    fn role(&self) -> Role {
-        Role::Detecting
-    }
-    fn place(&self) -> Place {
-        Place::First
+    fn about(&self) -> About {
+        About {
+            name: "cd",
+            legend: "context detection",
+            words: "detecting",
+            colour: COLOUR,
+            role: Role::Detecting,
+            place: Place::First,
+            recipe: Recipe { detector: true, rules: Rules::Configured, ..Recipe::PLAIN },
+        }
     }
     fn present(&self, _: &dyn Roster) -> bool {
         true
     }
     fn seed_slot(&self, _: u64) -> u64 {
         0
-    }
-    fn recipe(&self) -> Recipe {
-        Recipe { detector: true, rules: Rules::Configured, ..Recipe::PLAIN }
     }
 }

@@ -5,36 +5,27 @@
 
 use plotters::style::RGBColor;
 
-use super::{Kind, Recipe, Role};
-use super::Roster;
+use super::{About, Kind, Place, Recipe, Role, Roster};
 
 /// The `history` kind.
 pub struct History;
 
 impl Kind for History {
-    fn name(&self) -> &'static str {
-        "history"
-    }
-    fn legend(&self) -> &'static str {
-        "one policy with memory"
-    }
-    fn words(&self) -> &'static str {
-        "history"
-    }
-    /// Black.
-    fn colour(&self) -> RGBColor {
-        RGBColor(30, 30, 30)
-    }
-    fn role(&self) -> Role {
-        Role::Baseline
+    fn about(&self) -> About {
+        About {
+            name: "history",
+            legend: "one policy with memory",
+            words: "history",
+            colour: RGBColor(30, 30, 30), // Black.
+            role: Role::Baseline,
+            place: Place::Last,
+            recipe: Recipe { memory: true, ..Recipe::PLAIN },
+        }
     }
     fn present(&self, exp: &dyn Roster) -> bool {
         super::cycles(exp) && exp.history_steps() > 0
     }
     fn seed_slot(&self, n: u64) -> u64 {
         n + 3
-    }
-    fn recipe(&self) -> Recipe {
-        Recipe { memory: true, ..Recipe::PLAIN }
     }
 }

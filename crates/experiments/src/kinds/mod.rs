@@ -126,7 +126,27 @@ impl Recipe {
         Recipe { detector: false, rules: Rules::Configured, memory: false, oracle: None, learns_opened_only: false };
 }
 
-/// A kind of agent (one file of this module each; see the module documentation).
+/// What a kind is, as plain data: its words, colour, role, place and recipe.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct About {
+    /// The name in files and on the command line (`cd`, `single`, …).
+    pub name: &'static str,
+    /// A legend's words (`context detection`, `one policy, no detection`, …).
+    pub legend: &'static str,
+    /// The report's short words for it in tables (`detecting`, `oracle (fresh)`, …).
+    pub words: &'static str,
+    /// Its colour, in every figure.
+    pub colour: RGBColor,
+    /// What it is for.
+    pub role: Role,
+    /// Where it stands in report order.
+    pub place: Place,
+    /// What it is made of.
+    pub recipe: Recipe,
+}
+
+/// A kind of agent (one file of this module each; see the module documentation): what it is
+/// ([`Kind::about`]), when an experiment has it and which seeds it takes.
 ///
 /// ```
 /// use experiments::kinds::{AgentKind, Role};
@@ -135,28 +155,42 @@ impl Recipe {
 /// assert!(cd.recipe().detector);
 /// ```
 pub trait Kind: Sync {
-    /// The name in files and on the command line (`cd`, `single`, …).
-    fn name(&self) -> &'static str;
-    /// A legend's words (`context detection`, `one policy, no detection`, …).
-    fn legend(&self) -> &'static str;
-    /// The report's short words for it in tables (`detecting`, `oracle (fresh)`, …).
-    fn words(&self) -> &'static str;
-    /// Its colour, in every figure.
-    fn colour(&self) -> RGBColor;
-    /// What it is for.
-    fn role(&self) -> Role;
-    /// Where it stands in report order.
-    fn place(&self) -> Place {
-        Place::Last
-    }
+    /// What the kind is.
+    fn about(&self) -> About;
     /// Whether experiment `exp` has this kind (for a kind trained through the cycle, only where
     /// the cycle has two or more media).
     fn present(&self, exp: &dyn Roster) -> bool;
     /// The slot whose seed stream it takes, given `n` training media (see the module
     /// documentation).
     fn seed_slot(&self, n: u64) -> u64;
-    /// What it is made of.
-    fn recipe(&self) -> Recipe;
+    /// [`About::name`].
+    fn name(&self) -> &'static str {
+        self.about().name
+    }
+    /// [`About::legend`].
+    fn legend(&self) -> &'static str {
+        self.about().legend
+    }
+    /// [`About::words`].
+    fn words(&self) -> &'static str {
+        self.about().words
+    }
+    /// [`About::colour`].
+    fn colour(&self) -> RGBColor {
+        self.about().colour
+    }
+    /// [`About::role`].
+    fn role(&self) -> Role {
+        self.about().role
+    }
+    /// [`About::place`].
+    fn place(&self) -> Place {
+        self.about().place
+    }
+    /// [`About::recipe`].
+    fn recipe(&self) -> Recipe {
+        self.about().recipe
+    }
 }
 
 /// What the kinds need to know of an experiment (the checked configuration,

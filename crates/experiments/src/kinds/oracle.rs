@@ -7,39 +7,27 @@
 
 use plotters::style::RGBColor;
 
-use super::{Kind, OracleStart, Place, Recipe, Role};
-use super::Roster;
+use super::{About, Kind, OracleStart, Place, Recipe, Role, Roster};
 
 /// The `oracle` kind.
 pub struct Oracle;
 
 impl Kind for Oracle {
-    fn name(&self) -> &'static str {
-        "oracle"
-    }
-    fn legend(&self) -> &'static str {
-        "oracle (told the medium)"
-    }
-    fn words(&self) -> &'static str {
-        "oracle"
-    }
-    /// Purple.
-    fn colour(&self) -> RGBColor {
-        RGBColor(120, 50, 170)
-    }
-    fn role(&self) -> Role {
-        Role::Oracle
-    }
-    fn place(&self) -> Place {
-        Place::AfterTrainingSpecialists
+    fn about(&self) -> About {
+        About {
+            name: "oracle",
+            legend: "oracle (told the medium)",
+            words: "oracle",
+            colour: RGBColor(120, 50, 170), // Purple.
+            role: Role::Oracle,
+            place: Place::AfterTrainingSpecialists,
+            recipe: Recipe { oracle: Some(OracleStart::AsDetecting), ..Recipe::PLAIN },
+        }
     }
     fn present(&self, exp: &dyn Roster) -> bool {
         super::cycles(exp)
     }
     fn seed_slot(&self, n: u64) -> u64 {
         n + 2
-    }
-    fn recipe(&self) -> Recipe {
-        Recipe { oracle: Some(OracleStart::AsDetecting), ..Recipe::PLAIN }
     }
 }

@@ -4,28 +4,22 @@
 
 use plotters::style::RGBColor;
 
-use super::{Kind, OracleStart, Recipe, Role};
-use super::Roster;
+use super::{About, Kind, OracleStart, Place, Recipe, Role, Roster};
 
 /// The `oracle_fresh` kind.
 pub struct OracleFresh;
 
 impl Kind for OracleFresh {
-    fn name(&self) -> &'static str {
-        "oracle_fresh"
-    }
-    fn legend(&self) -> &'static str {
-        "oracle, fresh learners"
-    }
-    fn words(&self) -> &'static str {
-        "oracle (fresh)"
-    }
-    /// Pink.
-    fn colour(&self) -> RGBColor {
-        RGBColor(210, 110, 190)
-    }
-    fn role(&self) -> Role {
-        Role::Oracle
+    fn about(&self) -> About {
+        About {
+            name: "oracle_fresh",
+            legend: "oracle, fresh learners",
+            words: "oracle (fresh)",
+            colour: RGBColor(210, 110, 190), // Pink.
+            role: Role::Oracle,
+            place: Place::Last,
+            recipe: Recipe { oracle: Some(OracleStart::Fresh), ..Recipe::PLAIN },
+        }
     }
     fn present(&self, exp: &dyn Roster) -> bool {
         super::cycles(exp) && exp.fresh_oracle()
@@ -34,8 +28,5 @@ impl Kind for OracleFresh {
     /// learners apart.
     fn seed_slot(&self, n: u64) -> u64 {
         n + 2
-    }
-    fn recipe(&self) -> Recipe {
-        Recipe { oracle: Some(OracleStart::Fresh), ..Recipe::PLAIN }
     }
 }

@@ -4,39 +4,27 @@
 
 use plotters::style::RGBColor;
 
-use super::{Kind, Place, Recipe, Role};
-use super::Roster;
+use super::{About, Kind, Place, Recipe, Role, Roster};
 
 /// The `single` kind.
 pub struct Single;
 
 impl Kind for Single {
-    fn name(&self) -> &'static str {
-        "single"
-    }
-    fn legend(&self) -> &'static str {
-        "one policy, no detection"
-    }
-    fn words(&self) -> &'static str {
-        "single"
-    }
-    /// Orange.
-    fn colour(&self) -> RGBColor {
-        RGBColor(230, 140, 20)
-    }
-    fn role(&self) -> Role {
-        Role::Baseline
-    }
-    fn place(&self) -> Place {
-        Place::AfterTrainingSpecialists
+    fn about(&self) -> About {
+        About {
+            name: "single",
+            legend: "one policy, no detection",
+            words: "single",
+            colour: RGBColor(230, 140, 20), // Orange.
+            role: Role::Baseline,
+            place: Place::AfterTrainingSpecialists,
+            recipe: Recipe::PLAIN,
+        }
     }
     fn present(&self, exp: &dyn Roster) -> bool {
         super::cycles(exp)
     }
     fn seed_slot(&self, n: u64) -> u64 {
         n + 1
-    }
-    fn recipe(&self) -> Recipe {
-        Recipe::PLAIN
     }
 }
