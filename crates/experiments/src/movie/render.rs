@@ -474,12 +474,15 @@ fn strip(sc: &Scene<'_>, o: &mut String) {
         px(sy1),
         crate::plot::tick(&dmin)
     );
+    // The shades the film shows: pale sage only where a medium is viscoelastic.
+    let mucus = sc.film.shots.iter().any(|sh| matches!(sh.medium, Medium::Viscoelastic { .. }));
     let _ = writeln!(
         o,
-        "<text x=\"{}\" y=\"{}\" font-size=\"11\">centroid displacement (L, the extended arm) against time (L/V_c), 0 … {}; background pale slate: fluid, pale sage: viscoelastic fluid, sand: substrate (the figures' colours)</text>",
+        "<text x=\"{}\" y=\"{}\" font-size=\"11\">centroid displacement (L, the extended arm) against time (L/V_c), 0 … {}; background pale slate: fluid, {}sand: substrate (the figures' colours)</text>",
         px(sx0),
         px(h - 8.0),
-        crate::plot::tick(&t_end)
+        crate::plot::tick(&t_end),
+        if mucus { "pale sage: viscoelastic fluid, " } else { "" }
     );
     let mut d = String::new();
     for (i, (f, x)) in frames.iter().zip(&disp).enumerate() {
