@@ -459,7 +459,7 @@ pub fn colour_of(kind: &str, training_media: &[&str]) -> RGBColor {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::{Experiment, ExperimentConfig};
+    use crate::{Experiment, ExperimentConfig};
 
     fn exp() -> Experiment {
         ExperimentConfig::from_toml(include_str!("../../tests/data/tiny.toml")).unwrap().check().unwrap()

@@ -25,6 +25,8 @@ use crate::plot::{bounds, read_csv, svg};
 pub struct CrossingRow {
     /// The test.
     pub test: String,
+    /// The detecting kind (`cd`, `adaptive`).
+    pub kind: String,
     /// Seed index of the agent.
     pub seed: usize,
     /// `fluid→substrate` or `substrate→fluid`.
@@ -42,7 +44,7 @@ pub struct CrossingRow {
     /// Steps from the crossing's end to the switch to the agent's own context of the medium
     /// entered.
     pub switch_to_own_context_after_end: Option<i64>,
-    /// The detecting agent's final displacement.
+    /// This detecting agent's final displacement (the column keeps the paper's agent's name).
     pub final_cd: f64,
     /// Each specialist's mean final displacement in the test (kind name, value).
     pub final_mean: Vec<(String, f64)>,
@@ -54,6 +56,7 @@ impl CrossingRow {
         let opt = |v: Option<i64>| v.map_or(Value::Null, |v| json!(v));
         let mut row: Cells = vec![
             ("test".into(), json!(self.test)),
+            ("kind".into(), json!(self.kind)),
             ("seed".into(), json!(self.seed)),
             ("direction".into(), json!(self.direction)),
             ("crossing_start".into(), opt(self.crossing_start.map(|s| s as i64))),
@@ -76,6 +79,8 @@ impl CrossingRow {
         let step = |k: &str| r.opt_u64(k).map(|v| v.map(|v| v as usize));
         Ok(CrossingRow {
             test: r.text("test")?,
+            // Rows written before the column existed are the detecting agent's.
+            kind: if row.get("kind").is_some() { r.text("kind")? } else { "cd".into() },
             seed: r.u64("seed")? as usize,
             direction: r.text("direction")?,
             crossing_start: step("crossing_start")?,
@@ -132,15 +137,17 @@ impl Study for CrossingPlan {
     }
 }
 
-/// Every step of the detecting agents through the crossing tests: `test,seed,step,displacement,
-/// context,on_substrate` (what `study.svg` plots).
+/// Every step of the detecting agents (every kind of [`Role::Detecting`](crate::kinds::Role))
+/// through the crossing tests: `test,kind,seed,step,displacement,context,on_substrate` (what
+/// `study.svg` plots).
 pub fn steps_csv(results: &[JobResult], tests: &[String]) -> String {
-    let mut out = String::from("test,seed,step,displacement,context,on_substrate\n");
+    let mut out = String::from("test,kind,seed,step,displacement,context,on_substrate\n");
     for test in tests {
-        for r in results.iter().filter(|r| r.model.is_none() && r.kind == AgentKind::ContextDetecting) {
+        for r in results.iter().filter(|r| r.model.is_none() && r.kind.detects()) {
             let Some((_, tr)) = r.tests.iter().find(|t| &t.0 == test) else { continue };
+            let kind = r.kind.name();
             for (k, ((x, c), s)) in tr.displacement.iter().zip(&tr.contexts).zip(&tr.on_substrate).enumerate() {
-                let _ = writeln!(out, "{test},{},{k},{x},{c},{s}", r.seed_index);
+                let _ = writeln!(out, "{test},{kind},{},{k},{x},{c},{s}", r.seed_index);
             }
         }
     }
@@ -160,7 +167,7 @@ pub fn rows(exp: &Experiment, results: &[JobResult], tests: &[String]) -> Vec<Cr
                 .map(|(_, tr)| tr.displacement.last().copied().unwrap_or(0.0) as f64)
                 .collect()
         };
-        for r in results.iter().filter(|r| r.model.is_none() && r.kind == AgentKind::ContextDetecting) {
+        for r in results.iter().filter(|r| r.model.is_none() && r.kind.detects()) {
             let Some((_, tr)) = r.tests.iter().find(|t| &t.0 == test) else { continue };
             let sub = &tr.on_substrate;
             let Some(&first) = sub.first() else { continue };
@@ -194,6 +201,7 @@ pub fn rows(exp: &Experiment, results: &[JobResult], tests: &[String]) -> Vec<Cr
             let mean = |v: Vec<f64>| v.iter().sum::<f64>() / v.len().max(1) as f64;
             rows.push(CrossingRow {
                 test: test.clone(),
+                kind: r.kind.name(),
                 seed: r.seed_index,
                 direction: if target == n { "fluid→substrate" } else { "substrate→fluid" }.into(),
                 crossing_start: start,
@@ -203,7 +211,11 @@ pub fn rows(exp: &Experiment, results: &[JobResult], tests: &[String]) -> Vec<Cr
                 contexts_opened: tr.detection.detections.iter().filter(|d| d.created).count(),
                 switch_to_own_context_after_end: delay,
                 final_cd: tr.displacement.last().copied().unwrap_or(0.0) as f64,
-                final_mean: AgentKind::all(exp).into_iter().skip(1).map(|k| (k.name(), mean(finals(&k)))).collect(),
+                final_mean: AgentKind::all(exp)
+                    .into_iter()
+                    .filter(|k| *k != AgentKind::ContextDetecting)
+                    .map(|k| (k.name(), mean(finals(&k))))
+                    .collect(),
             });
         }
     }
@@ -238,13 +250,18 @@ pub fn draw(dir: &Path, rows: &[CrossingRow]) -> Result<(), ExperimentError> {
     #[derive(Deserialize)]
     struct Step {
         test: String,
+        kind: String,
         seed: usize,
         step: usize,
         displacement: f64,
         context: u16,
         on_substrate: u8,
     }
-    let steps: Vec<Step> = read_csv(&dir.join("crossing.csv"))?;
+    // The figure draws the first detecting kind of the file (the detecting agent `cd` where the
+    // configuration has it); the rows hold every detecting kind.
+    let mut steps: Vec<Step> = read_csv(&dir.join("crossing.csv"))?;
+    let drawn = steps.first().map(|s| s.kind.clone());
+    steps.retain(|s| Some(&s.kind) == drawn.as_ref());
     let mut tests: Vec<String> = vec![];
     for r in rows {
         if !tests.contains(&r.test) {
@@ -390,4 +407,42 @@ fn seed_blues(n: usize) -> Vec<RGBColor> {
             RGBColor(mix(light.0, dark.0), mix(light.1, dark.1), mix(light.2, dark.2))
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::ExperimentConfig;
+    use crate::jobs::{Trace, TrainingRecord};
+
+    /// Every detecting kind has its rows and its steps, each named by kind: `adaptive` is
+    /// counted beside `cd`, a baseline is not.
+    #[test]
+    fn every_detecting_kind_has_its_rows() {
+        let exp = ExperimentConfig::from_toml(include_str!("../../tests/data/tiny.toml")).unwrap().check().unwrap();
+        let trace = Trace {
+            media: vec![0; 4],
+            displacement: vec![0.0, 0.1, 0.2, 0.3],
+            contexts: vec![0; 4],
+            on_substrate: vec![0, 1, 3, 3],
+            ..Trace::default()
+        };
+        let job = |kind: AgentKind| JobResult {
+            kind,
+            seed_index: 0,
+            seed: 0,
+            training: TrainingRecord::default(),
+            scores: vec![],
+            gaits: vec![],
+            tests: vec![("shore".into(), trace.clone())],
+            model: None,
+        };
+        let results = [job(AgentKind::ContextDetecting), job(AgentKind::Adaptive), job(AgentKind::Single)];
+        let tests = ["shore".to_string()];
+        let kinds: Vec<String> = rows(&exp, &results, &tests).into_iter().map(|r| r.kind).collect();
+        assert_eq!(kinds, ["cd", "adaptive"]);
+        let steps = steps_csv(&results, &tests);
+        assert_eq!(steps.lines().count(), 1 + 2 * 4);
+        assert!(steps.lines().nth(5).unwrap().starts_with("shore,adaptive,0,0,"));
+    }
 }
