@@ -4,13 +4,14 @@
 //! the true medium (`oracle`, and `oracle_fresh` whose learners start apart) — and the project's
 //! own detecting agent (`adaptive`).
 //!
-//! A kind is a [`Kind`]: its name, legend, colour and report words, its [`Role`], when an
-//! experiment has it, the seed slot it takes, and its [`Recipe`] — plain data saying what the
-//! agent is made of (a detector or none, whose rules, a memory, oracle contexts, how it learns
-//! at deployment). The agents, plots, report and summary read the recipe and the role, never a
-//! kind's name. The specialists are a family, one kind per medium ([`specialist`]).
+//! A kind is a [`Kind`]: what it is as plain data ([`About`]: its name, legend, colour and
+//! report words, its [`Role`], its place, its [`Recipe`]), when an experiment has it and the
+//! seed slot it takes. The recipe says what the agent is made of (a detector or none, whose
+//! rules, a memory, oracle contexts, how it learns at deployment). The agents, plots, report
+//! and summary read the recipe and the role, never a kind's name. The specialists are a
+//! family, one kind per medium ([`specialist`]).
 //!
-//! The registry at the foot of this file lists the fixed kinds; the macro makes [`AgentKind`]
+//! The registry (`registry!` below) lists the fixed kinds; the macro makes [`AgentKind`]
 //! of them (one variant each, plus [`AgentKind::Specialist`]), with [`AgentKind::from_name`] and
 //! the dispatch [`AgentKind::card`]. A new kind is one file and one registry line.
 //!
