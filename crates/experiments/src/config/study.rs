@@ -309,9 +309,9 @@ pub struct AdaptationPlan {
 pub struct AdaptationCasePlan {
     /// Its tests, in order (frozen first, then learning).
     pub tests: Vec<TestDef>,
-    /// The reference: the medium whose specialist it is (it has one) and the medium it is
-    /// driven in (`None`: no reference, no recovery step).
-    pub reference: Option<(String, MediumIx)>,
+    /// The reference: the specialist (of a medium that has one) and the medium it is driven in
+    /// (`None`: no reference, no recovery step).
+    pub reference: Option<(AgentKind, MediumIx)>,
 }
 
 impl StudyConfig {
@@ -433,7 +433,8 @@ impl StudyConfig {
                                 );
                                 return bad(&format!("cases[{i}].reference"), why);
                             }
-                            Some((reference.clone(), medium(&format!("cases[{i}].medium"), m)?))
+                            let specialist = AgentKind::Specialist(reference.clone());
+                            Some((specialist, medium(&format!("cases[{i}].medium"), m)?))
                         }
                         (Some(_), None) | (None, Some(_)) => {
                             return bad(&format!("cases[{i}]"), "`reference` and `medium` come together".into());

@@ -217,8 +217,7 @@ fn reference_rate(on: &TrainedAgents<'_>, case: &AdaptationCasePlan, steps: u64)
     let Some((reference, medium)) = &case.reference else { return Ok(f64::NAN) };
     let (exp, medium) = (on.exp, *medium);
     let mut rates = vec![];
-    let reference = AgentKind::Specialist(reference.clone());
-    for (_, agent) in on.agents.iter().filter(|(j, _)| j.kind == reference) {
+    for (_, agent) in on.agents.iter().filter(|(j, _)| j.kind == *reference) {
         let mut x = 0.0;
         drive(agent, Schedule::Fixed { medium }, steps, exp, test_start(exp), |_, d| x = d.displacement)?;
         rates.push(x / steps as f64);
@@ -238,7 +237,7 @@ fn rows(on: &TrainedAgents<'_>, plan: &AdaptationPlan) -> Result<(Vec<Adaptation
         let tests = &case.tests;
         let steps = tests.iter().map(|t| t.steps).max().unwrap_or(1);
         let reference = reference_rate(on, case, steps)?;
-        let medium = case.reference.as_ref().map(|&(_, m)| m);
+        let medium = case.reference.as_ref().map(|(_, m)| *m);
         if let Some(m) = medium {
             tracing::info!(medium = on.exp.media()[m].name, reference, "adaptation study: reference rate");
         }
