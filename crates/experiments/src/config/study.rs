@@ -318,204 +318,280 @@ impl StudyConfig {
     /// Check names, sizes and detector settings against the experiment, naming the key; resolve
     /// them into the plan.
     pub fn check(&self, exp: &Experiment) -> Result<StudyPlan, ExperimentError> {
-        let bad = |key: &str, why: String| Err(ExperimentError::config(format!("study.{key}"), why));
-        let test = |key: &str, t: &str| -> Result<TestDef, ExperimentError> {
-            exp.test(t).cloned().ok_or_else(|| {
-                ExperimentError::config(format!("study.{key}"), format!("no test named `{}`", abbreviated(t)))
-            })
-        };
-        let medium = |key: &str, m: &str| -> Result<MediumIx, ExperimentError> {
-            exp.medium_index(m).ok_or_else(|| {
-                ExperimentError::config(format!("study.{key}"), format!("no medium named `{}`", abbreviated(m)))
-            })
-        };
-        let retuned = |d: &Option<DetectorOverrides>| -> Result<Option<DetectorValidParams>, ExperimentError> {
-            d.as_ref()
-                .map(|d| d.over(exp.detector().params()).check())
-                .transpose()
-                .map_err(|e| ExperimentError::config("study.detector", e.to_string()))
-        };
-        Ok(match self {
-            StudyConfig::Noise { test: t, kt, detector } => {
-                let detector = retuned(detector)?;
-                let test = test("test", t)?;
-                if kt.is_empty() || kt.len() > 64 {
-                    return bad("kt", "1 to 64 values".into());
-                }
-                if let Some(k) = kt.iter().find(|k| !(k.is_finite() && **k >= 0.0 && **k <= 1e3)) {
-                    return bad("kt", format!("each in [0, 1000], got {k}"));
-                }
-                StudyPlan::Noise(NoisePlan { test, kt: kt.clone(), detector })
-            }
+        let cx = Checking { exp };
+        match self {
+            StudyConfig::Noise { test: t, kt, detector } => noise(&cx, t, kt, detector),
             StudyConfig::Similar { base, variants, parameter, parameter_name, before, after, repeats, detector } => {
-                let detector = retuned(detector)?;
-                let base = medium("base", base)?;
-                if variants.is_empty() || variants.len() > 64 || parameter.len() != variants.len() {
-                    return bad("variants", "1 to 64 media, and one `parameter` value each".into());
-                }
-                let variants = variants
-                    .iter()
-                    .zip(parameter)
-                    .enumerate()
-                    .map(|(i, (v, &p))| Ok((medium(&format!("variants[{i}]"), v)?, p)))
-                    .collect::<Result<Vec<_>, ExperimentError>>()?;
-                if *before == 0 || *after == 0 || before + after > 1_000_000 {
-                    return bad("before", "before, after ≥ 1 and before + after ≤ 10⁶".into());
-                }
-                if *repeats == 0 || *repeats > 1000 {
-                    return bad("repeats", format!("must be in 1..=1000, got {repeats}"));
-                }
-                StudyPlan::Similar(SimilarPlan {
-                    base,
-                    variants,
-                    parameter_name: parameter_name.clone(),
-                    before: *before,
-                    after: *after,
-                    repeats: *repeats,
-                    detector,
-                })
+                similar(&cx, base, variants, parameter, parameter_name, before, after, repeats, detector)
             }
             StudyConfig::Constants { test: t, threshold, kappa, variance_epsilon, min_samples, kt } => {
-                let test = test("test", t)?;
-                if let Some(k) = kt.filter(|k| !(k.is_finite() && *k >= 0.0 && *k <= 1e3)) {
-                    return bad("kt", format!("must be in [0, 1000], got {k}"));
-                }
-                let lists = [threshold, kappa, variance_epsilon, min_samples];
-                if lists.iter().all(|v| v.is_empty()) || lists.iter().any(|v| v.len() > 64) {
-                    return bad("threshold", "at most 64 values per constant, and at least one in all".into());
-                }
-                let mut sweeps = vec![];
-                for (key, values) in CONSTANTS.into_iter().zip(lists) {
-                    if values.is_empty() {
-                        continue;
-                    }
-                    let mut sweep = vec![];
-                    for &v in values.iter() {
-                        let params = DetectorOverrides::one(key, v).map(|d| d.over(exp.detector().params()));
-                        match params.and_then(|p| p.check().map_err(|e| e.to_string())) {
-                            Ok(p) => sweep.push((v, p)),
-                            Err(why) => return bad(key, why),
-                        }
-                    }
-                    sweeps.push((key, sweep));
-                }
-                StudyPlan::Constants(ConstantsPlan { test, sweeps, kt: *kt })
+                constants(&cx, t, threshold, kappa, variance_epsilon, min_samples, kt)
             }
-            StudyConfig::Adaptation { cases, window, fraction } => {
-                if cases.is_empty() || cases.len() > 64 {
-                    return bad("cases", "1 to 64 cases".into());
-                }
-                if *window == 0 || *window > 1_000_000 {
-                    return bad("window", format!("must be in 1..=1000000, got {window}"));
-                }
-                if !(fraction.is_finite() && *fraction > 0.0 && *fraction <= 10.0) {
-                    return bad("fraction", format!("must be in (0, 10], got {fraction}"));
-                }
-                let mut plans = vec![];
-                for (i, c) in cases.iter().enumerate() {
-                    if c.tests.is_empty() {
-                        return bad(&format!("cases[{i}].tests"), "at least one test".into());
-                    }
-                    let tests = c
-                        .tests
-                        .iter()
-                        .enumerate()
-                        .map(|(k, t)| test(&format!("cases[{i}].tests[{k}]"), t))
-                        .collect::<Result<Vec<_>, _>>()?;
-                    let reference = match (&c.reference, &c.medium) {
-                        (None, None) => None,
-                        (Some(reference), Some(m)) => {
-                            let specialised = exp.training_media().iter().chain(exp.other_specialists());
-                            if !specialised.map(|&m| &exp.media()[m].name).any(|m| m == reference) {
-                                let why = format!(
-                                    "`{}` has no specialist (a medium of training.cycle or training.specialists)",
-                                    abbreviated(reference)
-                                );
-                                return bad(&format!("cases[{i}].reference"), why);
-                            }
-                            let specialist = AgentKind::Specialist(reference.clone());
-                            Some((specialist, medium(&format!("cases[{i}].medium"), m)?))
-                        }
-                        (Some(_), None) | (None, Some(_)) => {
-                            return bad(&format!("cases[{i}]"), "`reference` and `medium` come together".into());
-                        }
-                    };
-                    plans.push(AdaptationCasePlan { tests, reference });
-                }
-                StudyPlan::Adaptation(AdaptationPlan { cases: plans, window: *window, fraction: *fraction })
-            }
+            StudyConfig::Adaptation { cases, window, fraction } => adaptation(&cx, cases, window, fraction),
             StudyConfig::Breakeven { media, share, segment_steps, schedules, steps, seed, kt, detecting } => {
-                // A detecting kind this run trains (`cd` by default).
-                let detecting = match detecting.as_deref().map(AgentKind::from_name) {
-                    None => AgentKind::ContextDetecting,
-                    Some(Some(kind)) if kind.detects() && AgentKind::all(exp).contains(&kind) => kind,
-                    Some(_) => {
-                        let name = detecting.as_deref().unwrap_or_default();
-                        let why = format!(
-                            "`{}` is not a detecting kind of this run (cd; adaptive with [detection.adaptive])",
-                            abbreviated(name)
-                        );
-                        return bad("detecting", why);
-                    }
-                };
-                let names: Vec<String> = if media.is_empty() {
-                    exp.cycle().iter().map(|&m| exp.media()[m].name.clone()).collect()
-                } else {
-                    media.clone()
-                };
-                let mut ix = vec![];
-                for (i, n) in names.iter().enumerate() {
-                    let m = medium(&format!("media[{i}]"), n)?;
-                    if !ix.contains(&m) {
-                        ix.push(m);
-                    }
-                }
-                let [a, b] = ix[..] else {
-                    return bad("media", format!("two different media, got {}", ix.len()));
-                };
-                if share.is_empty() || share.len() > 64 {
-                    return bad("share", "1 to 64 values".into());
-                }
-                if let Some(p) = share.iter().find(|p| !(p.is_finite() && **p > 0.0 && **p < 1.0)) {
-                    return bad("share", format!("each in (0, 1), got {p}"));
-                }
-                if segment_steps.is_empty() || segment_steps.len() > 64 {
-                    return bad("segment_steps", "1 to 64 values".into());
-                }
-                if let Some(l) = segment_steps.iter().find(|l| **l == 0 || **l > 1_000_000) {
-                    return bad("segment_steps", format!("each in 1..=1000000, got {l}"));
-                }
-                if *schedules == 0 || *schedules > 1000 {
-                    return bad("schedules", format!("must be in 1..=1000, got {schedules}"));
-                }
-                if *steps == 0 || *steps > 10_000_000 {
-                    return bad("steps", format!("must be in 1..=10000000, got {steps}"));
-                }
-                if let Some(k) = kt.filter(|k| !(k.is_finite() && *k >= 0.0 && *k <= 1e3)) {
-                    return bad("kt", format!("must be in [0, 1000], got {k}"));
-                }
-                StudyPlan::Breakeven(BreakevenPlan {
-                    media: [a, b],
-                    share: share.clone(),
-                    segment_steps: segment_steps.clone(),
-                    schedules: *schedules,
-                    steps: *steps,
-                    seed: *seed,
-                    kt: *kt,
-                    detecting,
-                })
+                breakeven(&cx, media, share, segment_steps, schedules, steps, seed, kt, detecting)
             }
-            StudyConfig::Crossing { tests } => {
-                if tests.is_empty() {
-                    return bad("tests", "at least one test".into());
-                }
-                let tests = tests
-                    .iter()
-                    .enumerate()
-                    .map(|(i, t)| test(&format!("tests[{i}]"), t))
-                    .collect::<Result<Vec<_>, _>>()?;
-                StudyPlan::Crossing(CrossingPlan { tests })
-            }
+            StudyConfig::Crossing { tests } => crossing(&cx, tests),
+        }
+    }
+}
+
+/// What every study's check needs: the experiment, and errors that name the `study.` key.
+struct Checking<'a> {
+    exp: &'a Experiment,
+}
+
+impl Checking<'_> {
+    /// An error of `study.<key>`.
+    fn bad<T>(&self, key: &str, why: String) -> Result<T, ExperimentError> {
+        Err(ExperimentError::config(format!("study.{key}"), why))
+    }
+    /// The test named `t`.
+    fn test(&self, key: &str, t: &str) -> Result<TestDef, ExperimentError> {
+        self.exp.test(t).cloned().ok_or_else(|| {
+            ExperimentError::config(format!("study.{key}"), format!("no test named `{}`", abbreviated(t)))
         })
     }
+    /// The medium named `m`.
+    fn medium(&self, key: &str, m: &str) -> Result<MediumIx, ExperimentError> {
+        self.exp.medium_index(m).ok_or_else(|| {
+            ExperimentError::config(format!("study.{key}"), format!("no medium named `{}`", abbreviated(m)))
+        })
+    }
+    /// The trained detector with `d` laid over it, checked.
+    fn retuned(&self, d: &Option<DetectorOverrides>) -> Result<Option<DetectorValidParams>, ExperimentError> {
+        d.as_ref()
+            .map(|d| d.over(self.exp.detector().params()).check())
+            .transpose()
+            .map_err(|e| ExperimentError::config("study.detector", e.to_string()))
+    }
+}
+
+/// `[study]` of kind `noise`, checked.
+fn noise(
+    cx: &Checking<'_>,
+    t: &str,
+    kt: &[f64],
+    detector: &Option<DetectorOverrides>,
+) -> Result<StudyPlan, ExperimentError> {
+    let detector = cx.retuned(detector)?;
+    let test = cx.test("test", t)?;
+    if kt.is_empty() || kt.len() > 64 {
+        return cx.bad("kt", "1 to 64 values".into());
+    }
+    if let Some(k) = kt.iter().find(|k| !(k.is_finite() && **k >= 0.0 && **k <= 1e3)) {
+        return cx.bad("kt", format!("each in [0, 1000], got {k}"));
+    }
+    Ok(StudyPlan::Noise(NoisePlan { test, kt: kt.to_vec(), detector }))
+}
+
+/// `[study]` of kind `similar`, checked.
+#[expect(clippy::too_many_arguments, reason = "one argument per key of the study's table")]
+fn similar(
+    cx: &Checking<'_>,
+    base: &str,
+    variants: &[String],
+    parameter: &[f64],
+    parameter_name: &str,
+    before: &u64,
+    after: &u64,
+    repeats: &u64,
+    detector: &Option<DetectorOverrides>,
+) -> Result<StudyPlan, ExperimentError> {
+    let detector = cx.retuned(detector)?;
+    let base = cx.medium("base", base)?;
+    if variants.is_empty() || variants.len() > 64 || parameter.len() != variants.len() {
+        return cx.bad("variants", "1 to 64 media, and one `parameter` value each".into());
+    }
+    let variants = variants
+        .iter()
+        .zip(parameter)
+        .enumerate()
+        .map(|(i, (v, &p))| Ok((cx.medium(&format!("variants[{i}]"), v)?, p)))
+        .collect::<Result<Vec<_>, ExperimentError>>()?;
+    if *before == 0 || *after == 0 || before + after > 1_000_000 {
+        return cx.bad("before", "before, after ≥ 1 and before + after ≤ 10⁶".into());
+    }
+    if *repeats == 0 || *repeats > 1000 {
+        return cx.bad("repeats", format!("must be in 1..=1000, got {repeats}"));
+    }
+    Ok(StudyPlan::Similar(SimilarPlan {
+        base,
+        variants,
+        parameter_name: parameter_name.to_string(),
+        before: *before,
+        after: *after,
+        repeats: *repeats,
+        detector,
+    }))
+}
+
+/// `[study]` of kind `constants`, checked.
+fn constants(
+    cx: &Checking<'_>,
+    t: &str,
+    threshold: &[f64],
+    kappa: &[f64],
+    variance_epsilon: &[f64],
+    min_samples: &[f64],
+    kt: &Option<f64>,
+) -> Result<StudyPlan, ExperimentError> {
+    let test = cx.test("test", t)?;
+    if let Some(k) = kt.filter(|k| !(k.is_finite() && *k >= 0.0 && *k <= 1e3)) {
+        return cx.bad("kt", format!("must be in [0, 1000], got {k}"));
+    }
+    let lists = [threshold, kappa, variance_epsilon, min_samples];
+    if lists.iter().all(|v| v.is_empty()) || lists.iter().any(|v| v.len() > 64) {
+        return cx.bad("threshold", "at most 64 values per constant, and at least one in all".into());
+    }
+    let mut sweeps = vec![];
+    for (key, values) in CONSTANTS.into_iter().zip(lists) {
+        if values.is_empty() {
+            continue;
+        }
+        let mut sweep = vec![];
+        for &v in values.iter() {
+            let params = DetectorOverrides::one(key, v).map(|d| d.over(cx.exp.detector().params()));
+            match params.and_then(|p| p.check().map_err(|e| e.to_string())) {
+                Ok(p) => sweep.push((v, p)),
+                Err(why) => return cx.bad(key, why),
+            }
+        }
+        sweeps.push((key, sweep));
+    }
+    Ok(StudyPlan::Constants(ConstantsPlan { test, sweeps, kt: *kt }))
+}
+
+/// `[study]` of kind `adaptation`, checked.
+fn adaptation(
+    cx: &Checking<'_>,
+    cases: &[AdaptationCase],
+    window: &u64,
+    fraction: &f64,
+) -> Result<StudyPlan, ExperimentError> {
+    if cases.is_empty() || cases.len() > 64 {
+        return cx.bad("cases", "1 to 64 cases".into());
+    }
+    if *window == 0 || *window > 1_000_000 {
+        return cx.bad("window", format!("must be in 1..=1000000, got {window}"));
+    }
+    if !(fraction.is_finite() && *fraction > 0.0 && *fraction <= 10.0) {
+        return cx.bad("fraction", format!("must be in (0, 10], got {fraction}"));
+    }
+    let mut plans = vec![];
+    for (i, c) in cases.iter().enumerate() {
+        if c.tests.is_empty() {
+            return cx.bad(&format!("cases[{i}].tests"), "at least one test".into());
+        }
+        let tests = c
+            .tests
+            .iter()
+            .enumerate()
+            .map(|(k, t)| cx.test(&format!("cases[{i}].tests[{k}]"), t))
+            .collect::<Result<Vec<_>, _>>()?;
+        let reference = match (&c.reference, &c.medium) {
+            (None, None) => None,
+            (Some(reference), Some(m)) => {
+                let specialised = cx.exp.training_media().iter().chain(cx.exp.other_specialists());
+                if !specialised.map(|&m| &cx.exp.media()[m].name).any(|m| m == reference) {
+                    let why = format!(
+                        "`{}` has no specialist (a medium of training.cycle or training.specialists)",
+                        abbreviated(reference)
+                    );
+                    return cx.bad(&format!("cases[{i}].reference"), why);
+                }
+                let specialist = AgentKind::Specialist(reference.clone());
+                Some((specialist, cx.medium(&format!("cases[{i}].medium"), m)?))
+            }
+            (Some(_), None) | (None, Some(_)) => {
+                return cx.bad(&format!("cases[{i}]"), "`reference` and `medium` come together".into());
+            }
+        };
+        plans.push(AdaptationCasePlan { tests, reference });
+    }
+    Ok(StudyPlan::Adaptation(AdaptationPlan { cases: plans, window: *window, fraction: *fraction }))
+}
+
+/// `[study]` of kind `breakeven`, checked.
+#[expect(clippy::too_many_arguments, reason = "one argument per key of the study's table")]
+fn breakeven(
+    cx: &Checking<'_>,
+    media: &[String],
+    share: &[f64],
+    segment_steps: &[u64],
+    schedules: &u64,
+    steps: &u64,
+    seed: &u64,
+    kt: &Option<f64>,
+    detecting: &Option<String>,
+) -> Result<StudyPlan, ExperimentError> {
+    // A detecting kind this run trains (`cd` by default).
+    let detecting = match detecting.as_deref().map(AgentKind::from_name) {
+        None => AgentKind::ContextDetecting,
+        Some(Some(kind)) if kind.detects() && AgentKind::all(cx.exp).contains(&kind) => kind,
+        Some(_) => {
+            let name = detecting.as_deref().unwrap_or_default();
+            let why = format!(
+                "`{}` is not a detecting kind of this run (cd; adaptive with [detection.adaptive])",
+                abbreviated(name)
+            );
+            return cx.bad("detecting", why);
+        }
+    };
+    let names: Vec<String> = if media.is_empty() {
+        cx.exp.cycle().iter().map(|&m| cx.exp.media()[m].name.clone()).collect()
+    } else {
+        media.to_vec()
+    };
+    let mut ix = vec![];
+    for (i, n) in names.iter().enumerate() {
+        let m = cx.medium(&format!("media[{i}]"), n)?;
+        if !ix.contains(&m) {
+            ix.push(m);
+        }
+    }
+    let [a, b] = ix[..] else {
+        return cx.bad("media", format!("two different media, got {}", ix.len()));
+    };
+    if share.is_empty() || share.len() > 64 {
+        return cx.bad("share", "1 to 64 values".into());
+    }
+    if let Some(p) = share.iter().find(|p| !(p.is_finite() && **p > 0.0 && **p < 1.0)) {
+        return cx.bad("share", format!("each in (0, 1), got {p}"));
+    }
+    if segment_steps.is_empty() || segment_steps.len() > 64 {
+        return cx.bad("segment_steps", "1 to 64 values".into());
+    }
+    if let Some(l) = segment_steps.iter().find(|l| **l == 0 || **l > 1_000_000) {
+        return cx.bad("segment_steps", format!("each in 1..=1000000, got {l}"));
+    }
+    if *schedules == 0 || *schedules > 1000 {
+        return cx.bad("schedules", format!("must be in 1..=1000, got {schedules}"));
+    }
+    if *steps == 0 || *steps > 10_000_000 {
+        return cx.bad("steps", format!("must be in 1..=10000000, got {steps}"));
+    }
+    if let Some(k) = kt.filter(|k| !(k.is_finite() && *k >= 0.0 && *k <= 1e3)) {
+        return cx.bad("kt", format!("must be in [0, 1000], got {k}"));
+    }
+    Ok(StudyPlan::Breakeven(BreakevenPlan {
+        media: [a, b],
+        share: share.to_vec(),
+        segment_steps: segment_steps.to_vec(),
+        schedules: *schedules,
+        steps: *steps,
+        seed: *seed,
+        kt: *kt,
+        detecting,
+    }))
+}
+
+/// `[study]` of kind `crossing`, checked.
+fn crossing(cx: &Checking<'_>, tests: &[String]) -> Result<StudyPlan, ExperimentError> {
+    if tests.is_empty() {
+        return cx.bad("tests", "at least one test".into());
+    }
+    let tests =
+        tests.iter().enumerate().map(|(i, t)| cx.test(&format!("tests[{i}]"), t)).collect::<Result<Vec<_>, _>>()?;
+    Ok(StudyPlan::Crossing(CrossingPlan { tests }))
 }
