@@ -363,78 +363,12 @@ fn job_key(cfg: &ExperimentConfig) -> String {
 impl ExperimentConfig {
     /// Validate every value, naming the offending key.
     pub fn check(&self) -> Result<Experiment, ExperimentError> {
-        let bad = |key: &str, why: &str| Err(ExperimentError::config(key, why));
-        let (r, t, e) = (&self.run, &self.training, &self.evaluation);
-        if r.seeds == 0 {
-            return bad("run.seeds", "must be at least 1");
-        }
-        // Sizes are bounded before any work starts (docs/experiments.md, *Limits*).
-        for (key, value, max) in [
-            ("run.seeds", r.seeds as u64, limits::SEEDS),
-            ("run.threads", r.threads as u64, limits::THREADS),
-            ("training.episodes", t.episodes, limits::EPISODES),
-            ("training.episode_steps", t.episode_steps, limits::EPISODE_STEPS),
-            ("training.update_every", t.update_every as u64, limits::UPDATE_EVERY),
-            ("training.history_steps", t.history_steps as u64, limits::HISTORY_STEPS),
-            ("evaluation.score_states", e.score_states as u64, limits::SCORE_STATES),
-            ("evaluation.steps", e.steps, limits::TEST_STEPS),
-            ("evaluation.gait_steps", e.gait_steps, limits::TEST_STEPS),
-        ] {
-            if value > max {
-                return bad(key, &format!("at most {max}, got {value}"));
-            }
-        }
-        if t.episodes == 0 {
-            return bad("training.episodes", "must be at least 1");
-        }
-        if t.episode_steps == 0 {
-            return bad("training.episode_steps", "must be at least 1");
-        }
-        if t.switch_every_episodes == 0 {
-            return bad("training.switch_every_episodes", "must be at least 1");
-        }
-        if t.update_every < 2 {
-            return bad("training.update_every", "must be at least 2 transitions");
-        }
-        if self.ppo.minibatch_size > t.update_every {
-            return bad("ppo.minibatch_size", "must not exceed training.update_every");
-        }
-        if e.score_states == 0 {
-            return bad("evaluation.score_states", "must be at least 1");
-        }
-        if e.steps == 0 || e.gait_steps == 0 {
-            return bad("evaluation.steps", "evaluation.steps and evaluation.gait_steps must be at least 1");
-        }
-        let d = &self.detection;
-        if d.ablation_seeds == 0 {
-            return bad("detection.ablation_seeds", "must be at least 1");
-        }
-        for (i, m) in std::iter::once(&d.partial_model).chain(&d.ablation).enumerate() {
-            let key =
-                if i == 0 { "detection.partial_model".to_string() } else { format!("detection.ablation[{}]", i - 1) };
-            if let PartialModelKind::Polynomial { degree } | PartialModelKind::Kinematic { degree } = m
-                && *degree > 6
-            {
-                return bad(&format!("{key}.degree"), "at most 6");
-            }
-            if d.ablation[..i.saturating_sub(1)].contains(m) || (i > 0 && *m == d.partial_model) {
-                return bad(&key, &format!("`{}` is listed twice (main model and ablations must differ)", m.label()));
-            }
-        }
+        let (r, t, e, d) = (&self.run, &self.training, &self.evaluation, &self.detection);
+        self.check_sizes()?;
+        self.check_partial_models()?;
         let params = self.robot.check().map_err(|err| ExperimentError::config("robot", err.to_string()))?;
         let (media, cycle, training_media, tests) = self.check_media(params)?;
-        let mut other_specialists = vec![];
-        for (i, name) in t.specialists.iter().enumerate() {
-            let key = format!("training.specialists[{i}]");
-            let Some(m) = media.iter().position(|m| m.name == *name) else {
-                return Err(ExperimentError::config(key, format!("no medium named `{}`", abbreviated(name))));
-            };
-            if training_media.contains(&m) || other_specialists.contains(&m) {
-                let why = format!("`{name}` has a specialist already (a medium of the cycle, or listed twice)");
-                return Err(ExperimentError::config(key, why));
-            }
-            other_specialists.push(m);
-        }
+        let other_specialists = self.check_other_specialists(&media, &training_media)?;
         let ppo = self.ppo.check().map_err(|err| ExperimentError::config("ppo", err.to_string()))?;
         let switching = context_ppo::SwitchingParams {
             update_every: t.update_every,
@@ -453,26 +387,7 @@ impl ExperimentConfig {
             .detector
             .check()
             .map_err(|err| ExperimentError::config("detection.detector", err.to_string()))?;
-        let adaptive = d
-            .adaptive
-            .map(|a| -> Result<AdaptiveRules, ExperimentError> {
-                let detector = context_detect::DetectorParams {
-                    recognise_while_untrusted: a.recognise_while_untrusted,
-                    reuse_untrusted: a.reuse_untrusted,
-                    ..self.detection.detector.clone()
-                }
-                .check()
-                .map_err(|err| ExperimentError::config("detection.adaptive", err.to_string()))?;
-                let switching = context_ppo::SwitchingParams {
-                    probe_steps: a.probe_steps,
-                    probe_untrusted: a.reuse_untrusted,
-                    ..*switching.params()
-                }
-                .check()
-                .map_err(|err| ExperimentError::config("detection.adaptive.probe_steps", err.to_string()))?;
-                Ok(AdaptiveRules::new(detector, switching, a.learn_opened))
-            })
-            .transpose()?;
+        let adaptive = self.check_adaptive(&switching)?;
         let ensemble =
             d.ensemble.check().map_err(|err| ExperimentError::config("detection.ensemble", err.to_string()))?;
         let linear = d.linear.check().map_err(|err| ExperimentError::config("detection.linear", err.to_string()))?;
@@ -517,6 +432,124 @@ impl ExperimentConfig {
         };
         let study = self.study.as_ref().map(|s| s.check(&exp)).transpose()?;
         Ok(Experiment { study, ..exp })
+    }
+
+    /// The run's, training's and evaluation's sizes: at least 1, at most their limits
+    /// (docs/experiments.md, *Limits*).
+    fn check_sizes(&self) -> Result<(), ExperimentError> {
+        let bad = |key: &str, why: &str| Err(ExperimentError::config(key, why));
+        let (r, t, e) = (&self.run, &self.training, &self.evaluation);
+        if r.seeds == 0 {
+            return bad("run.seeds", "must be at least 1");
+        }
+        // Sizes are bounded before any work starts (docs/experiments.md, *Limits*).
+        for (key, value, max) in [
+            ("run.seeds", r.seeds as u64, limits::SEEDS),
+            ("run.threads", r.threads as u64, limits::THREADS),
+            ("training.episodes", t.episodes, limits::EPISODES),
+            ("training.episode_steps", t.episode_steps, limits::EPISODE_STEPS),
+            ("training.update_every", t.update_every as u64, limits::UPDATE_EVERY),
+            ("training.history_steps", t.history_steps as u64, limits::HISTORY_STEPS),
+            ("evaluation.score_states", e.score_states as u64, limits::SCORE_STATES),
+            ("evaluation.steps", e.steps, limits::TEST_STEPS),
+            ("evaluation.gait_steps", e.gait_steps, limits::TEST_STEPS),
+        ] {
+            if value > max {
+                return bad(key, &format!("at most {max}, got {value}"));
+            }
+        }
+        if t.episodes == 0 {
+            return bad("training.episodes", "must be at least 1");
+        }
+        if t.episode_steps == 0 {
+            return bad("training.episode_steps", "must be at least 1");
+        }
+        if t.switch_every_episodes == 0 {
+            return bad("training.switch_every_episodes", "must be at least 1");
+        }
+        if t.update_every < 2 {
+            return bad("training.update_every", "must be at least 2 transitions");
+        }
+        if self.ppo.minibatch_size > t.update_every {
+            return bad("ppo.minibatch_size", "must not exceed training.update_every");
+        }
+        if e.score_states == 0 {
+            return bad("evaluation.score_states", "must be at least 1");
+        }
+        if e.steps == 0 || e.gait_steps == 0 {
+            return bad("evaluation.steps", "evaluation.steps and evaluation.gait_steps must be at least 1");
+        }
+        Ok(())
+    }
+
+    /// The partial models: degrees at most 6, the ablations distinct from each other and from
+    /// the main model.
+    fn check_partial_models(&self) -> Result<(), ExperimentError> {
+        let bad = |key: &str, why: &str| Err(ExperimentError::config(key, why));
+        let d = &self.detection;
+        if d.ablation_seeds == 0 {
+            return bad("detection.ablation_seeds", "must be at least 1");
+        }
+        for (i, m) in std::iter::once(&d.partial_model).chain(&d.ablation).enumerate() {
+            let key =
+                if i == 0 { "detection.partial_model".to_string() } else { format!("detection.ablation[{}]", i - 1) };
+            if let PartialModelKind::Polynomial { degree } | PartialModelKind::Kinematic { degree } = m
+                && *degree > 6
+            {
+                return bad(&format!("{key}.degree"), "at most 6");
+            }
+            if d.ablation[..i.saturating_sub(1)].contains(m) || (i > 0 && *m == d.partial_model) {
+                return bad(&key, &format!("`{}` is listed twice (main model and ablations must differ)", m.label()));
+            }
+        }
+        Ok(())
+    }
+
+    /// `training.specialists`: media of the experiment, none of the cycle's, each once.
+    fn check_other_specialists(
+        &self,
+        media: &[MediumDef],
+        training_media: &[MediumIx],
+    ) -> Result<Vec<MediumIx>, ExperimentError> {
+        let t = &self.training;
+        let mut other_specialists = vec![];
+        for (i, name) in t.specialists.iter().enumerate() {
+            let key = format!("training.specialists[{i}]");
+            let Some(m) = media.iter().position(|m| m.name == *name) else {
+                return Err(ExperimentError::config(key, format!("no medium named `{}`", abbreviated(name))));
+            };
+            if training_media.contains(&m) || other_specialists.contains(&m) {
+                let why = format!("`{name}` has a specialist already (a medium of the cycle, or listed twice)");
+                return Err(ExperimentError::config(key, why));
+            }
+            other_specialists.push(m);
+        }
+        Ok(other_specialists)
+    }
+
+    /// `[detection.adaptive]`, checked into its rules: the configured detector and switching
+    /// with the adaptive kind's own settings.
+    fn check_adaptive(&self, switching: &SwitchingValidParams) -> Result<Option<AdaptiveRules>, ExperimentError> {
+        self.detection
+            .adaptive
+            .map(|a| -> Result<AdaptiveRules, ExperimentError> {
+                let detector = context_detect::DetectorParams {
+                    recognise_while_untrusted: a.recognise_while_untrusted,
+                    reuse_untrusted: a.reuse_untrusted,
+                    ..self.detection.detector.clone()
+                }
+                .check()
+                .map_err(|err| ExperimentError::config("detection.adaptive", err.to_string()))?;
+                let switching = context_ppo::SwitchingParams {
+                    probe_steps: a.probe_steps,
+                    probe_untrusted: a.reuse_untrusted,
+                    ..*switching.params()
+                }
+                .check()
+                .map_err(|err| ExperimentError::config("detection.adaptive.probe_steps", err.to_string()))?;
+                Ok(AdaptiveRules::new(detector, switching, a.learn_opened))
+            })
+            .transpose()
     }
 
     /// The media, the training cycle, its distinct media and the tests, every name resolved.
