@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 use super::*;
 use crate::config::Experiment;
 use crate::jobs::{AgentKind, JobResult};
+use crate::world::MediumIx;
 
 impl ModelSummary {
     fn of(model: String, cd: &[&JobResult], exp: &Experiment) -> Self {
@@ -99,45 +100,11 @@ pub fn summarize(results: &[JobResult], exp: &Experiment) -> Summary {
     let (label, smoke, window) = (exp.label(), exp.smoke(), exp.switch_every_episodes());
     let cd_kind = AgentKind::ContextDetecting;
     let seeds = of_kind(results, &cd_kind).count();
-    let name = |m: usize| exp.media()[m].name.as_str();
-    let specialist = |m: usize| AgentKind::Specialist(name(m).to_string());
-    let mut episode_reward = BTreeMap::new();
-    let score = |kind: &AgentKind, p: usize| Spread::of(of_kind(results, kind).map(|r| mean(&r.scores[p])).collect());
     let media = exp.training_media();
     let kinds = AgentKind::all(exp);
-    for (p, &m) in media.iter().enumerate() {
-        episode_reward.insert(format!("{}_specialist", name(m)), score(&specialist(m), p));
-        episode_reward.insert(format!("cd_in_{}", name(m)), score(&cd_kind, p));
-        for baseline in kinds.iter().filter(|k| k.role().is_reference()) {
-            episode_reward.insert(format!("{}_in_{}", baseline.name(), name(m)), score(baseline, p));
-        }
-        for (q, &other) in media.iter().enumerate() {
-            if q != p {
-                episode_reward.insert(format!("{}_specialist_in_{}", name(m), name(other)), score(&specialist(m), q));
-            }
-        }
-    }
+    let episode_reward = episode_rewards(results, exp, &kinds);
     let failed_seeds = Some(failed_seeds(results, exp));
-    let mut final_training_reward = BTreeMap::new();
-    for kind in kinds.clone() {
-        for &m in media {
-            let per_seed: Vec<f64> = of_kind(results, &kind)
-                .filter_map(|r| {
-                    let t = &r.training;
-                    let last: Vec<f32> = (0..t.episode_rewards.len())
-                        .rev()
-                        .filter(|&e| t.episode_media[e] as usize == m)
-                        .take(window as usize)
-                        .map(|e| t.episode_rewards[e])
-                        .collect();
-                    (!last.is_empty()).then(|| mean(&last))
-                })
-                .collect();
-            if !per_seed.is_empty() {
-                final_training_reward.insert(format!("{}_in_{}", kind.name(), name(m)), Spread::of(per_seed));
-            }
-        }
-    }
+    let final_training_reward = final_training_rewards(results, exp, &kinds, window);
     let cd: Vec<&JobResult> = of_kind(results, &cd_kind).collect();
     let d = cd_detection(&cd);
     let mut partial_models = vec![ModelSummary::of(exp.partial_model_kind().label(), &cd, exp)];
@@ -146,62 +113,9 @@ pub fn summarize(results: &[JobResult], exp: &Experiment) -> Summary {
         partial_models.push(ModelSummary::of(m.label(), &of_model, exp));
     }
     let contexts_created = cd.iter().map(|r| r.training.context_media.len()).collect();
-    // Share of training steps acting with the medium's own context: each medium's majority
-    // context, counted once (a context two media share counts for the first).
-    let purity = cd
-        .iter()
-        .map(|r| {
-            let t = &r.training;
-            let mut used = vec![];
-            let mut own = 0;
-            for &m in media {
-                let c = t.context_for(m);
-                if !used.contains(&c) {
-                    own += t.context_media.get(c).and_then(|cm| cm.get(m)).copied().unwrap_or(0);
-                    used.push(c);
-                }
-            }
-            own as f64 / t.steps().max(1) as f64
-        })
-        .collect();
-    let tests = exp
-        .tests()
-        .iter()
-        .map(|t| {
-            let final_of = |kind: &AgentKind| final_displacement(&of_kind(results, kind).collect::<Vec<_>>(), &t.name);
-            let c = final_of(&cd_kind);
-            let mut specialists = Specialists::default();
-            for &m in media {
-                let v = final_of(&specialist(m));
-                specialists.cd_over.push((name(m).to_string(), c.mean / v.mean));
-                specialists.finals.push((name(m).to_string(), v));
-            }
-            let traces = || cd.iter().filter_map(|r| r.tests.iter().find(|x| x.0 == t.name)).map(|(_, tr)| tr);
-            let delays = Delays::of(traces().flat_map(|tr| tr.detection.delays()));
-            let false_alarms = FalseAlarms::of(traces().map(|tr| (&tr.detection, tr.media.len() as u64)));
-            let references = References(
-                kinds.iter().filter(|k| k.role().is_reference()).map(|k| (k.clone(), final_of(k))).collect(),
-            );
-            let t_summary = TestSummary { cd: c, specialists, references, detection_delay_steps: delays, false_alarms };
-            (t.name.clone(), t_summary)
-        })
-        .collect();
-    let mut paired = vec![];
-    for t in exp.tests() {
-        paired.extend(comparisons(&t.name, &kinds, |k| {
-            of_kind(results, k)
-                .filter_map(|r| {
-                    let tr = &r.tests.iter().find(|x| x.0 == t.name)?.1;
-                    Some((r.seed_index, tr.displacement.last().copied().unwrap_or(0.0) as f64))
-                })
-                .collect()
-        }));
-    }
-    for (p, &m) in media.iter().enumerate() {
-        paired.extend(comparisons(&format!("episode_reward_{}", name(m)), &kinds, |k| {
-            of_kind(results, k).filter_map(|r| Some((r.seed_index, mean(r.scores.get(p)?)))).collect()
-        }));
-    }
+    let purity = purity(&cd, media);
+    let tests = test_summaries(results, exp, &kinds, &cd);
+    let paired = paired(results, exp, &kinds);
     Summary {
         label: label.into(),
         smoke,
@@ -221,6 +135,143 @@ pub fn summarize(results: &[JobResult], exp: &Experiment) -> Summary {
         paired,
         study: None,
     }
+}
+
+/// `episode_reward`: each training medium's specialist, the detecting agent and each reference
+/// kind in it, and each specialist in the other training media.
+fn episode_rewards(results: &[JobResult], exp: &Experiment, kinds: &[AgentKind]) -> BTreeMap<String, Spread> {
+    let name = |m: usize| exp.media()[m].name.as_str();
+    let specialist = |m: usize| AgentKind::Specialist(name(m).to_string());
+    let cd_kind = AgentKind::ContextDetecting;
+    let media = exp.training_media();
+    let mut episode_reward = BTreeMap::new();
+    let score = |kind: &AgentKind, p: usize| Spread::of(of_kind(results, kind).map(|r| mean(&r.scores[p])).collect());
+    for (p, &m) in media.iter().enumerate() {
+        episode_reward.insert(format!("{}_specialist", name(m)), score(&specialist(m), p));
+        episode_reward.insert(format!("cd_in_{}", name(m)), score(&cd_kind, p));
+        for baseline in kinds.iter().filter(|k| k.role().is_reference()) {
+            episode_reward.insert(format!("{}_in_{}", baseline.name(), name(m)), score(baseline, p));
+        }
+        for (q, &other) in media.iter().enumerate() {
+            if q != p {
+                episode_reward.insert(format!("{}_specialist_in_{}", name(m), name(other)), score(&specialist(m), q));
+            }
+        }
+    }
+    episode_reward
+}
+
+/// `final_training_reward`: per kind and training medium, the mean stochastic reward of the last
+/// `window` episodes there.
+fn final_training_rewards(
+    results: &[JobResult],
+    exp: &Experiment,
+    kinds: &[AgentKind],
+    window: u64,
+) -> BTreeMap<String, Spread> {
+    let name = |m: usize| exp.media()[m].name.as_str();
+    let media = exp.training_media();
+    let mut final_training_reward = BTreeMap::new();
+    for kind in kinds {
+        for &m in media {
+            let per_seed: Vec<f64> = of_kind(results, kind)
+                .filter_map(|r| {
+                    let t = &r.training;
+                    let last: Vec<f32> = (0..t.episode_rewards.len())
+                        .rev()
+                        .filter(|&e| t.episode_media[e] as usize == m)
+                        .take(window as usize)
+                        .map(|e| t.episode_rewards[e])
+                        .collect();
+                    (!last.is_empty()).then(|| mean(&last))
+                })
+                .collect();
+            if !per_seed.is_empty() {
+                final_training_reward.insert(format!("{}_in_{}", kind.name(), name(m)), Spread::of(per_seed));
+            }
+        }
+    }
+    final_training_reward
+}
+
+/// Per detecting agent, the share of training steps acting with the medium's own context.
+fn purity(cd: &[&JobResult], media: &[MediumIx]) -> Vec<f64> {
+    // Share of training steps acting with the medium's own context: each medium's majority
+    // context, counted once (a context two media share counts for the first).
+    cd.iter()
+        .map(|r| {
+            let t = &r.training;
+            let mut used = vec![];
+            let mut own = 0;
+            for &m in media {
+                let c = t.context_for(m);
+                if !used.contains(&c) {
+                    own += t.context_media.get(c).and_then(|cm| cm.get(m)).copied().unwrap_or(0);
+                    used.push(c);
+                }
+            }
+            own as f64 / t.steps().max(1) as f64
+        })
+        .collect()
+}
+
+/// Each test's summary: the final displacement of every kind, the detecting agents' delays and
+/// false alarms.
+fn test_summaries(
+    results: &[JobResult],
+    exp: &Experiment,
+    kinds: &[AgentKind],
+    cd: &[&JobResult],
+) -> Vec<(String, TestSummary)> {
+    let name = |m: usize| exp.media()[m].name.as_str();
+    let specialist = |m: usize| AgentKind::Specialist(name(m).to_string());
+    let cd_kind = AgentKind::ContextDetecting;
+    let media = exp.training_media();
+    exp.tests()
+        .iter()
+        .map(|t| {
+            let final_of = |kind: &AgentKind| final_displacement(&of_kind(results, kind).collect::<Vec<_>>(), &t.name);
+            let c = final_of(&cd_kind);
+            let mut specialists = Specialists::default();
+            for &m in media {
+                let v = final_of(&specialist(m));
+                specialists.cd_over.push((name(m).to_string(), c.mean / v.mean));
+                specialists.finals.push((name(m).to_string(), v));
+            }
+            let traces = || cd.iter().filter_map(|r| r.tests.iter().find(|x| x.0 == t.name)).map(|(_, tr)| tr);
+            let delays = Delays::of(traces().flat_map(|tr| tr.detection.delays()));
+            let false_alarms = FalseAlarms::of(traces().map(|tr| (&tr.detection, tr.media.len() as u64)));
+            let references = References(
+                kinds.iter().filter(|k| k.role().is_reference()).map(|k| (k.clone(), final_of(k))).collect(),
+            );
+            let t_summary = TestSummary { cd: c, specialists, references, detection_delay_steps: delays, false_alarms };
+            (t.name.clone(), t_summary)
+        })
+        .collect()
+}
+
+/// The detecting agent against every other kind, seed by seed: each test's final displacement,
+/// then each training medium's deterministic episode reward.
+fn paired(results: &[JobResult], exp: &Experiment, kinds: &[AgentKind]) -> Vec<Comparison> {
+    let name = |m: usize| exp.media()[m].name.as_str();
+    let media = exp.training_media();
+    let mut paired = vec![];
+    for t in exp.tests() {
+        paired.extend(comparisons(&t.name, kinds, |k| {
+            of_kind(results, k)
+                .filter_map(|r| {
+                    let tr = &r.tests.iter().find(|x| x.0 == t.name)?.1;
+                    Some((r.seed_index, tr.displacement.last().copied().unwrap_or(0.0) as f64))
+                })
+                .collect()
+        }));
+    }
+    for (p, &m) in media.iter().enumerate() {
+        paired.extend(comparisons(&format!("episode_reward_{}", name(m)), kinds, |k| {
+            of_kind(results, k).filter_map(|r| Some((r.seed_index, mean(r.scores.get(p)?)))).collect()
+        }));
+    }
+    paired
 }
 
 #[cfg(test)]
