@@ -70,6 +70,16 @@ impl Role {
     pub fn is_reference(self) -> bool {
         matches!(self, Role::Baseline | Role::Oracle)
     }
+    /// Where kinds of this role stand in the report's tables of references: the baselines, then
+    /// the oracles (each in [`AgentKind::all`]'s order, by a stable sort on this rank).
+    pub fn report_rank(self) -> u8 {
+        match self {
+            Role::Detecting => 0,
+            Role::Baseline => 1,
+            Role::Oracle => 2,
+            Role::Specialist => 3,
+        }
+    }
 }
 
 /// Where a kind stands in report order ([`AgentKind::all`]).

@@ -429,7 +429,7 @@ fn write_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
         rows.push((format!("{m}_specialist"), keys));
     }
     let mut references: Vec<AgentKind> = AgentKind::all(exp).into_iter().filter(|k| k.role().is_reference()).collect();
-    references.sort_by_key(|k| k.role() == crate::kinds::Role::Oracle);
+    references.sort_by_key(|k| k.role().report_rank());
     for baseline in references.iter().map(AgentKind::name) {
         if names.iter().any(|m| s.episode_reward.contains_key(&format!("{baseline}_in_{m}"))) {
             rows.push((baseline.clone(), names.iter().map(|m| format!("{baseline}_in_{m}")).collect()));

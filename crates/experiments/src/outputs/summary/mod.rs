@@ -8,7 +8,6 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use crate::jobs::{AgentKind, DetectionLog};
-use crate::kinds::Role;
 use crate::stats::Paired;
 use crate::studies::StudyOutcome;
 
@@ -193,8 +192,9 @@ impl<'de> Deserialize<'de> for Specialists {
 }
 
 /// The final displacements of the reference kinds in one test — the baselines and oracles
-/// ([`Role::is_reference`]) the experiment has —, by kind name in [`AgentKind::all`]'s order:
-/// written inline in the test's object under each kind's name (`single`, `oracle`, …).
+/// ([`Role::is_reference`](crate::kinds::Role::is_reference)) the experiment has —, by kind
+/// name in [`AgentKind::all`]'s order: written inline in the test's object under each kind's
+/// name (`single`, `oracle`, …).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct References(pub Vec<(AgentKind, Spread)>);
 
@@ -267,7 +267,7 @@ impl TestSummary {
     /// `oracle_fresh`), each with its final displacement.
     pub fn baselines(&self) -> Vec<(String, &Spread)> {
         let mut out: Vec<(&AgentKind, &Spread)> = self.references.0.iter().map(|(k, v)| (k, v)).collect();
-        out.sort_by_key(|(k, _)| k.role() == Role::Oracle);
+        out.sort_by_key(|(k, _)| k.role().report_rank());
         out.into_iter().map(|(k, v)| (k.name(), v)).collect()
     }
     /// The final displacement of the kind named `kind` (`cd`, a baseline, `<medium>_specialist`).
