@@ -79,7 +79,7 @@ mod tests {
     const WORKSPACE: &str = "\
 regex v1.13.2|perf,std,unicode
 log v0.4.35|std
-experiments v0.1.0 (/work/crates/experiments)|
+experiments v0.1.0 (crates/experiments)|
 regex v1.13.2|perf,std,unicode (*)
 ";
 
