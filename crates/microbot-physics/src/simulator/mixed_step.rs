@@ -116,10 +116,9 @@ impl Simulator {
         if let Some(th) = &mut self.thermal {
             // Euler–Maruyama over the step: one step-averaged thermal force of variance
             // 2 k_BT (1ᵀ K_ff 1) / Δt from the fluid spheres at the step's start (module docs).
-            let z: f64 = th.rng.sample(StandardNormal);
+            let (z, kt): (f64, f64) = (th.rng.sample(StandardNormal), th.kt);
             self.mixed_at(arms, 0.0)?;
-            let th = self.thermal.as_ref().expect("checked above");
-            self.mix.noise_force = (2.0 * th.kt * self.mix.last_a / dt).sqrt() * z;
+            self.mix.noise_force = (2.0 * kt * self.mix.last_a / dt).sqrt() * z;
         }
         self.mix.total_f.iter_mut().for_each(|f| *f = 0.0);
         while top > 0 {
