@@ -157,7 +157,7 @@ impl Ensemble {
                 fits: 0,
                 last_fit: None,
             },
-            device: params.device().clone(),
+            device: burn_flat::device(p.backend).expect("checked by EnsembleParams::check"),
             cfg: params.clone(),
             fit_time: Duration::ZERO,
         })

@@ -132,8 +132,6 @@ impl Default for EnsembleParams {
 #[derive(Debug, Clone, PartialEq)]
 pub struct EnsembleValidParams {
     raw: EnsembleParams,
-    /// The backend's autodiff device (its availability is what the check proved).
-    device: burn::tensor::Device,
 }
 
 impl EnsembleValidParams {
@@ -149,12 +147,7 @@ impl EnsembleValidParams {
     /// assert_eq!(c.params().seed, 9);
     /// ```
     pub fn with_seed(self, seed: u64) -> EnsembleValidParams {
-        EnsembleValidParams { raw: EnsembleParams { seed, ..self.raw }, device: self.device }
-    }
-
-    /// The device the ensemble trains on.
-    pub(crate) fn device(&self) -> &burn::tensor::Device {
-        &self.device
+        EnsembleValidParams { raw: EnsembleParams { seed, ..self.raw } }
     }
 }
 
@@ -230,9 +223,9 @@ impl EnsembleParams {
                 format!("bounds must be finite with min < max, got {} and {}", self.min_logvar, self.max_logvar),
             );
         }
-        let Ok(device) = burn_flat::device(self.backend) else {
+        if !self.backend.is_available() {
             return bad(crate::EnsembleParam::Backend, "`flex` needs context-ensemble's `flex` feature".into());
-        };
-        Ok(EnsembleValidParams { raw: self.clone(), device })
+        }
+        Ok(EnsembleValidParams { raw: self.clone() })
     }
 }

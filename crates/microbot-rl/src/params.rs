@@ -174,10 +174,10 @@ impl PpoParams {
         if !self.init_log_std.is_finite() {
             return bad(PpoParam::InitLogStd, "must be finite".into());
         }
-        let Ok(device) = burn_flat::plain_device(self.backend) else {
+        if !self.backend.is_available() {
             return bad(PpoParam::Backend, "the flex backend needs microbot-rl's cargo feature `flex`".into());
-        };
-        Ok(PpoValidParams(self.clone(), device))
+        }
+        Ok(PpoValidParams(self.clone()))
     }
 }
 
@@ -189,7 +189,7 @@ impl PpoParams {
 /// assert_eq!(valid.params().gamma, 0.99);
 /// ```
 #[derive(Debug, Clone, PartialEq)]
-pub struct PpoValidParams(pub(crate) PpoParams, pub(crate) burn::tensor::Device);
+pub struct PpoValidParams(pub(crate) PpoParams);
 
 impl PpoValidParams {
     /// The parameters as written (every field checked).
@@ -204,6 +204,6 @@ impl PpoValidParams {
     /// assert_eq!(c.params().seed, 7);
     /// ```
     pub fn with_seed(self, seed: u64) -> PpoValidParams {
-        PpoValidParams(PpoParams { seed, ..self.0 }, self.1)
+        PpoValidParams(PpoParams { seed, ..self.0 })
     }
 }
