@@ -188,6 +188,41 @@ impl Medium {
         }
     }
 
+    /// The contact of sphere `i` standing at `x`: its region's for [`Medium::Interface`], its own
+    /// for [`Medium::Mixed`] (`i` below the medium's spheres), the medium's one contact otherwise.
+    ///
+    /// ```
+    /// use microbot_physics::{Contact, Medium};
+    /// let wet_head = Medium::Mixed { contacts: vec![Contact::Fluid, Contact::Both], coefficients: vec![1.0; 2] };
+    /// assert_eq!(wet_head.contact_of(1, -7.0), Contact::Both);
+    /// assert_eq!(Medium::uniform_friction(3).contact_of(2, 0.0), Contact::Substrate);
+    /// ```
+    pub fn contact_of(&self, i: usize, x: f64) -> Contact {
+        match self {
+            Medium::Viscous | Medium::Viscoelastic { .. } => Contact::Fluid,
+            Medium::Friction { .. } => Contact::Substrate,
+            Medium::Mixed { contacts, .. } => contacts[i],
+            Medium::Interface { boundaries, regions, .. } => regions[boundaries.partition_point(|&b| b <= x)],
+        }
+    }
+
+    /// Each sphere's contact, the spheres standing at `positions` ([`Medium::contact_of`]): what
+    /// a simulator of this medium uses for the step that starts there.
+    ///
+    /// ```
+    /// use microbot_physics::{Contact, Medium};
+    /// let shore = Medium::Interface {
+    ///     boundaries: vec![0.0],
+    ///     regions: vec![Contact::Fluid, Contact::Substrate],
+    ///     coefficients: vec![1.0; 3],
+    /// };
+    /// let on_shore: Vec<Contact> = shore.contacts([-1.5, -0.5, 0.5].into_iter()).collect();
+    /// assert_eq!(on_shore, [Contact::Fluid, Contact::Fluid, Contact::Substrate]);
+    /// ```
+    pub fn contacts<'a>(&'a self, positions: impl Iterator<Item = f64> + 'a) -> impl Iterator<Item = Contact> + 'a {
+        positions.enumerate().map(|(i, x)| self.contact_of(i, x))
+    }
+
     /// Check the medium against a chain of `n` spheres ([`crate::Simulator::new`] does, and
     /// is the one way to use a medium).
     pub(crate) fn validate(&self, n: usize) -> Result<(), PhysicsError> {

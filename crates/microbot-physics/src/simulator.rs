@@ -307,8 +307,7 @@ impl Simulator {
             Medium::Interface { ref coefficients, .. } => {
                 // Each sphere's contact where it stands at the step's start.
                 let mut changed = false;
-                for (c, x) in self.contacts.iter_mut().zip(chain.positions()) {
-                    let here = self.medium.contact_at(x).expect("an interface has a contact everywhere");
+                for (c, here) in self.contacts.iter_mut().zip(self.medium.contacts(chain.positions())) {
                     changed |= *c != here;
                     *c = here;
                 }

@@ -91,7 +91,7 @@ impl Film {
         let medium = match (&medium, medium.clone()) {
             (Medium::Interface { coefficients, .. }, _) => {
                 let start = self.shots.last().map_or(&self.start, |s| &s.end);
-                let contacts = start.positions().filter_map(|x| medium.contact_at(x)).collect();
+                let contacts = medium.contacts(start.positions()).collect();
                 Medium::Mixed { contacts, coefficients: coefficients.clone() }
             }
             (_, m) => m,

@@ -30,16 +30,6 @@ const SAND: &str = "#f0e4c4";
 const MUCUS: &str = "#daead6";
 const SAND_TONE: &str = "#a16207";
 
-/// Per-sphere contacts of a medium.
-fn contacts(m: &Medium, n: usize) -> Vec<Contact> {
-    match m {
-        Medium::Viscous | Medium::Viscoelastic { .. } => vec![Contact::Fluid; n],
-        Medium::Friction { .. } => vec![Contact::Substrate; n],
-        Medium::Mixed { contacts, .. } => contacts.clone(),
-        Medium::Interface { regions, .. } => vec![regions[0]; n], // never stored: push() resolves it
-    }
-}
-
 /// Runs of equal `key` over the steps: (first step, one past the last, key), 0-based steps.
 fn runs<T: PartialEq + Clone>(keys: &[T]) -> Vec<(usize, usize, T)> {
     let mut out: Vec<(usize, usize, T)> = vec![];
@@ -200,7 +190,10 @@ impl<'a> Scene<'a> {
         let cam: Vec<String> =
             frames.iter().map(|f| format!("{},0", tx(if follow { centroid(f) } else { (lo + hi) / 2.0 }))).collect();
 
-        let media: Vec<Vec<Contact>> = film.shots.iter().map(|sh| contacts(&sh.medium, n)).collect();
+        // Each step's contacts where its spheres stand at its start, as the simulator took them.
+        let starts = std::iter::once(&film.start).chain(film.shots.iter().map(|sh| &sh.end));
+        let media: Vec<Vec<Contact>> =
+            film.shots.iter().zip(starts).map(|(sh, at)| sh.medium.contacts(at.positions()).collect()).collect();
         let fluid: Vec<bool> = media.iter().map(|c| c.iter().any(|&c| c != Contact::Substrate)).collect();
         Scene {
             film,
