@@ -34,7 +34,9 @@ fn a_viscoelastic_medium_with_a_flow_is_accepted() {
     assert_eq!(m.description, "viscoelastic fluid");
 }
 
-/// Hostile media are refused with the key that is wrong.
+/// Hostile media are refused with the key that is wrong: a key its physics lacks or does not
+/// read when the text is read (at the line of its `[[media]]`), a value out of range when it is
+/// checked.
 #[test]
 fn hostile_media_are_refused_by_name() {
     let cases = [
@@ -43,10 +45,10 @@ fn hostile_media_are_refused_by_name() {
         ("kind = \"viscoelastic\"\nbeta = nan\nrelaxation_time = 1.0", "beta"),
         ("kind = \"viscoelastic\"\nbeta = 0.5\nrelaxation_time = -1.0", "relaxation_time"),
         ("kind = \"viscoelastic\"\nbeta = 0.5\nrelaxation_time = nan", "relaxation_time"),
-        ("kind = \"viscoelastic\"\nbeta = 0.5", "media[2].beta"),
+        ("kind = \"viscoelastic\"\nbeta = 0.5", "missing field `relaxation_time` (line 7)"),
         ("kind = \"viscoelastic\"\nbeta = 0.5\nrelaxation_time = 1.0\nkt = 0.001", "kt"),
-        ("kind = \"viscous\"\nbeta = 0.5", "media[2].beta"),
-        ("kind = \"friction\"\nflow = { kind = \"constant\", speed = 0.1 }", "media[2].flow"),
+        ("kind = \"viscous\"\nbeta = 0.5", "unknown field `beta`"),
+        ("kind = \"friction\"\nflow = { kind = \"constant\", speed = 0.1 }", "unknown field `flow`"),
         ("kind = \"viscous\"\nflow = { kind = \"constant\", speed = nan }", "media[2].flow"),
         ("kind = \"viscous\"\nflow = { kind = \"telegraph\", speed = 0.1, rate = -1.0, seed = 0 }", "rate"),
         ("kind = \"viscous\"\nflow = { kind = \"whirlpool\" }", "whirlpool"),

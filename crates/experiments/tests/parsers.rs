@@ -304,6 +304,18 @@ fn paper_again() -> ExperimentConfig {
 fn bad_configurations_name_the_key() {
     let unknown = ExperimentConfig::from_toml("[evaluation]\nstepz = 3\n").unwrap_err().to_string();
     assert!(unknown.contains("stepz") && unknown.contains("line 2"), "{unknown}");
+    // A medium's keys are its physics' (a tagged enum): another physics' key, or a missing one,
+    // is refused as the text is read, at the line of its `[[media]]`.
+    for (text, says) in [
+        (
+            "[run]\nseeds = 2\n[[media]]\nname = \"a\"\nkind = \"viscous\"\ncontacts = [\"fluid\"]\n",
+            "unknown field `contacts`",
+        ),
+        ("[run]\nseeds = 2\n[[media]]\nname = \"a\"\nkind = \"mixed\"\n", "missing field `contacts`"),
+    ] {
+        let err = ExperimentConfig::from_toml(text).unwrap_err().to_string();
+        assert!(err.contains(says) && err.contains("(line 3)"), "{text:?} → {err}");
+    }
     let cases = [
         ("[run]\nseeds = 0\n", "run.seeds"),
         ("[training]\nupdate_every = 1\n", "training.update_every"),
@@ -313,8 +325,6 @@ fn bad_configurations_name_the_key() {
         ),
         ("[training]\ncycle = [\"viscous\", \"lava\"]\n", "training.cycle[1]: no medium named `lava`"),
         ("[[media]]\nname = \"a\"\nkind = \"friction\"\ncoefficients = [1.0, -2.0, 1.0]\n", "media[0] (a)"),
-        ("[[media]]\nname = \"a\"\nkind = \"viscous\"\ncontacts = [\"fluid\"]\n", "media[0].contacts: not used"),
-        ("[[media]]\nname = \"a\"\nkind = \"mixed\"\n", "media[0].contacts"),
         ("[[media]]\nname = \"a b\"\nkind = \"viscous\"\n", "media[0].name"),
         (
             "[[media]]\nname = \"a\"\nkind = \"viscous\"\n[[media]]\nname = \"a\"\nkind = \"viscous\"\n",
@@ -346,7 +356,7 @@ fn bad_configurations_name_the_key() {
 
 /// Every shipped profile with a committed result resolves to the configuration that result ran
 /// with (`docs/results/NAME/config.toml`, written fully resolved by the run): `extends` and the
-/// paper's defaults reproduce every committed run's configuration key for key.
+/// paper's defaults reproduce every committed run's configuration key for key, and its text.
 #[test]
 fn shipped_profiles_resolve_to_their_committed_runs() {
     let results = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/results");
@@ -358,6 +368,9 @@ fn shipped_profiles_resolve_to_their_committed_runs() {
         }
         let ran = ExperimentConfig::from_run_folder(&dir).unwrap();
         assert_eq!(ExperimentConfig::profile(name).unwrap(), ran, "{name}");
+        // … and writes that file again byte for byte (the text job keys are made of).
+        let text = std::fs::read_to_string(dir.join("config.toml")).unwrap();
+        assert_eq!(ran.to_toml(), text, "{name}");
         compared += 1;
     }
     assert_eq!(compared, experiments::config::profiles::SHIPPED.len() - 1, "every profile but quick has a run");

@@ -32,7 +32,7 @@ use serde::{Deserialize, Serialize};
 
 pub use adaptive::AdaptiveRules;
 pub use experiment::Experiment;
-pub use media::{MediumConfig, MediumKind};
+pub use media::{MediumConfig, MediumPhysics};
 pub use schedules::{LearnContexts, ScheduleConfig, TestConfig, TestDef};
 pub use study::{
     AdaptationCase, AdaptationCasePlan, AdaptationPlan, BreakevenPlan, CONSTANTS, ConstantsPlan, CrossingPlan,
