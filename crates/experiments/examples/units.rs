@@ -114,14 +114,12 @@ fn draw(out: &std::path::Path, last_clean: f64, first_missed: f64) -> Result<(),
     register_font();
     let (lo, hi) = (0.5f64, 500.0f64);
     plot::svg(out, (760, 480), |root| {
-        let e = |e: &dyn std::fmt::Display| e.to_string();
         let mut chart = ChartBuilder::on(&root)
             .caption("Thermal energy k_BT* against robot size (V_c = one arm length per second)", ("sans-serif", 17))
             .margin(14)
             .x_label_area_size(44)
             .y_label_area_size(70)
-            .build_cartesian_2d((lo..hi).log_scale(), (1e-11f64..1e2).log_scale())
-            .map_err(|x| e(&x))?;
+            .build_cartesian_2d((lo..hi).log_scale(), (1e-11f64..1e2).log_scale())?;
         chart
             .configure_mesh()
             .x_desc("arm length L (µm)")
@@ -129,15 +127,13 @@ fn draw(out: &std::path::Path, last_clean: f64, first_missed: f64) -> Result<(),
             .x_label_formatter(&|v| tick(v))
             .y_label_formatter(&|v| sci(*v))
             .label_style(("sans-serif", 13))
-            .draw()
-            .map_err(|x| e(&x))?;
+            .draw()?;
         let band = RGBColor(210, 50, 40);
         chart
             .draw_series(std::iter::once(Rectangle::new(
                 [(lo, last_clean), (hi, first_missed)],
                 band.mix(0.25).filled(),
-            )))
-            .map_err(|x| e(&x))?
+            )))?
             .label(format!(
                 "detection breaks: every switch found at {}, missed from {}",
                 sci(last_clean),
@@ -150,8 +146,7 @@ fn draw(out: &std::path::Path, last_clean: f64, first_missed: f64) -> Result<(),
             let pts: Vec<(f64, f64)> =
                 (0..=120).map(|i| lo * (hi / lo).powf(i as f64 / 120.0)).map(|l| (l, kt(l))).collect();
             chart
-                .draw_series(LineSeries::new(pts, colour.stroke_width(2)))
-                .map_err(|x| e(&x))?
+                .draw_series(LineSeries::new(pts, colour.stroke_width(2)))?
                 .label(format!(
                     "{} (μ = {} Pa s, {} °C)",
                     fluid.name,
@@ -159,9 +154,7 @@ fn draw(out: &std::path::Path, last_clean: f64, first_missed: f64) -> Result<(),
                     tick(&(fluid.temperature - 273.15))
                 ))
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2)));
-            chart
-                .draw_series([1.0, 10.0, 100.0].map(|l| Circle::new((l, kt(l)), 4, colour.filled())))
-                .map_err(|x| e(&x))?;
+            chart.draw_series([1.0, 10.0, 100.0].map(|l| Circle::new((l, kt(l)), 4, colour.filled())))?;
         }
         chart
             .configure_series_labels()
@@ -169,8 +162,7 @@ fn draw(out: &std::path::Path, last_clean: f64, first_missed: f64) -> Result<(),
             .background_style(WHITE.mix(0.9))
             .border_style(BLACK.mix(0.3))
             .label_font(("sans-serif", 13))
-            .draw()
-            .map_err(|x| e(&x))?;
+            .draw()?;
         Ok(())
     })
 }

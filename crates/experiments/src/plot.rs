@@ -39,6 +39,18 @@ pub fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, Experim
         .map_err(|e| ExperimentError::Corrupt { path: path.to_path_buf(), reason: e.to_string() })
 }
 
+/// A figure could not be drawn: plotters' error, in its words (the drawing functions return it,
+/// [`svg`] names the file it was drawing).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct DrawError(String);
+
+impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for DrawError {
+    fn from(e: DrawingAreaErrorKind<E>) -> Self {
+        DrawError(e.to_string())
+    }
+}
+
 /// A drawing failure as the error of the file being drawn.
 pub fn plot_err(path: &Path, e: impl std::fmt::Display) -> ExperimentError {
     ExperimentError::Corrupt { path: path.to_path_buf(), reason: format!("drawing failed: {e}") }
@@ -48,7 +60,7 @@ pub fn plot_err(path: &Path, e: impl std::fmt::Display) -> ExperimentError {
 pub fn svg(
     path: &Path,
     size: (u32, u32),
-    draw: impl FnOnce(DrawingArea<SVGBackend, plotters::coord::Shift>) -> Result<(), String>,
+    draw: impl FnOnce(DrawingArea<SVGBackend, plotters::coord::Shift>) -> Result<(), DrawError>,
 ) -> Result<(), ExperimentError> {
     let mut buf = String::new();
     {
@@ -58,6 +70,59 @@ pub fn svg(
         root.present().map_err(|e| plot_err(path, e))?;
     }
     write_atomic(path, buf.as_bytes())
+}
+
+/// The axes of a chart in the figures' style ([`Axes::chart`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Axes<'s> {
+    /// The x axis's words.
+    pub x: &'s str,
+    /// The y axis's words.
+    pub y: &'s str,
+    /// Pixels below the chart for the x labels, and left of it for the y labels.
+    pub label_areas: (u32, u32),
+    /// The words above the chart, if any (16-pixel type).
+    pub caption: Option<&'s str>,
+}
+
+impl<'s> Axes<'s> {
+    /// Axes described by `x` and `y`, their labels' areas `label_areas` pixels, no caption.
+    pub fn new(x: &'s str, y: &'s str, label_areas: (u32, u32)) -> Self {
+        Axes { x, y, label_areas, caption: None }
+    }
+    /// The same axes under `caption`.
+    pub fn captioned(self, caption: &'s str) -> Self {
+        Axes { caption: Some(caption), ..self }
+    }
+    /// A chart of `x` against `y` on `area` in the figures' style: margins of 10 pixels (30 on
+    /// the right, where the last tick label runs over), both axes labelled by [`tick`] and
+    /// described by these axes, the light grid lines white (the mesh drawn).
+    pub fn chart<'a, DB: DrawingBackend>(
+        &self,
+        area: &'a DrawingArea<DB, plotters::coord::Shift>,
+        x: std::ops::Range<f64>,
+        y: std::ops::Range<f64>,
+    ) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, DrawError> {
+        let mut builder = ChartBuilder::on(area);
+        if let Some(caption) = self.caption {
+            builder.caption(caption, ("sans-serif", 16));
+        }
+        let mut chart = builder
+            .margin(10)
+            .margin_right(30)
+            .x_label_area_size(self.label_areas.0)
+            .y_label_area_size(self.label_areas.1)
+            .build_cartesian_2d(x, y)?;
+        chart
+            .configure_mesh()
+            .x_desc(self.x)
+            .y_desc(self.y)
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
+            .light_line_style(WHITE)
+            .draw()?;
+        Ok(chart)
+    }
 }
 
 /// A tick label: an integral value without a decimal point (`2000`, not `2000.0`), others with
@@ -195,12 +260,12 @@ pub enum Swatch {
 pub fn legend_strip<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     entries: &[(String, RGBColor, Swatch)],
-) -> Result<(), String> {
+) -> Result<(), DrawError> {
     let font: TextStyle = ("sans-serif", 14).into_font().into();
     let (w, _) = area.dim_in_pixel();
     let (mut x, mut y) = (12i32, 10i32);
     for (label, colour, swatch) in entries {
-        let (tw, _) = area.estimate_text_size(label, &font).map_err(|e| e.to_string())?;
+        let (tw, _) = area.estimate_text_size(label, &font)?;
         let width = 30 + tw as i32 + 18;
         if x + width > w as i32 && x > 12 {
             x = 12;
@@ -210,26 +275,21 @@ pub fn legend_strip<DB: DrawingBackend>(
         let (sx, sy) = (x, y + 7);
         match swatch {
             Swatch::Line(width) => {
-                area.draw(&PathElement::new(vec![(sx, sy), (sx + 24, sy)], c.stroke_width(*width + 1)))
-                    .map_err(|e| e.to_string())?;
+                area.draw(&PathElement::new(vec![(sx, sy), (sx + 24, sy)], c.stroke_width(*width + 1)))?;
             }
             Swatch::Dashed => {
                 for k in 0..3 {
-                    area.draw(&PathElement::new(vec![(sx + 9 * k, sy), (sx + 9 * k + 5, sy)], c.stroke_width(2)))
-                        .map_err(|e| e.to_string())?;
+                    area.draw(&PathElement::new(vec![(sx + 9 * k, sy), (sx + 9 * k + 5, sy)], c.stroke_width(2)))?;
                 }
             }
-            Swatch::Triangle => {
-                area.draw(&TriangleMarker::new((sx + 12, sy), 5, c.filled())).map_err(|e| e.to_string())?
-            }
-            Swatch::Dot => area.draw(&Circle::new((sx + 12, sy), 4, c.filled())).map_err(|e| e.to_string())?,
+            Swatch::Triangle => area.draw(&TriangleMarker::new((sx + 12, sy), 5, c.filled()))?,
+            Swatch::Dot => area.draw(&Circle::new((sx + 12, sy), 4, c.filled()))?,
             Swatch::Shade => {
-                area.draw(&Rectangle::new([(sx, sy - 6), (sx + 24, sy + 6)], c.filled())).map_err(|e| e.to_string())?;
-                area.draw(&Rectangle::new([(sx, sy - 6), (sx + 24, sy + 6)], BLACK.mix(0.3)))
-                    .map_err(|e| e.to_string())?;
+                area.draw(&Rectangle::new([(sx, sy - 6), (sx + 24, sy + 6)], c.filled()))?;
+                area.draw(&Rectangle::new([(sx, sy - 6), (sx + 24, sy + 6)], BLACK.mix(0.3)))?;
             }
         }
-        area.draw(&Text::new(label.clone(), (sx + 30, y), font.clone())).map_err(|e| e.to_string())?;
+        area.draw(&Text::new(label.clone(), (sx + 30, y), font.clone()))?;
         x += width;
     }
     Ok(())
@@ -256,13 +316,12 @@ pub fn header<DB: DrawingBackend>(
     root: &DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
     note: &str,
-) -> Result<DrawingArea<DB, plotters::coord::Shift>, String> {
+) -> Result<DrawingArea<DB, plotters::coord::Shift>, DrawError> {
     let h = if note.is_empty() { 34 } else { 56 };
     let (top, rest) = root.split_vertically(h);
-    top.draw(&Text::new(title.to_string(), (14, 8), ("sans-serif", 20).into_font())).map_err(|e| e.to_string())?;
+    top.draw(&Text::new(title.to_string(), (14, 8), ("sans-serif", 20).into_font()))?;
     if !note.is_empty() {
-        top.draw(&Text::new(note.to_string(), (14, 34), ("sans-serif", 14).into_font().color(&RGBColor(70, 70, 70))))
-            .map_err(|e| e.to_string())?;
+        top.draw(&Text::new(note.to_string(), (14, 34), ("sans-serif", 14).into_font().color(&RGBColor(70, 70, 70))))?;
     }
     Ok(rest)
 }
@@ -368,13 +427,11 @@ impl Banded {
 pub fn draw_banded<DB: DrawingBackend>(
     chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
     bands: &[Banded],
-) -> Result<(), String> {
+) -> Result<(), DrawError> {
     for b in bands {
         let outline: Vec<(f64, f64)> =
             b.points.iter().map(|p| (p.0, p.3)).chain(b.points.iter().rev().map(|p| (p.0, p.2))).collect();
-        chart
-            .draw_series(std::iter::once(Polygon::new(outline, b.colour.mix(0.18).filled())))
-            .map_err(|e| e.to_string())?;
+        chart.draw_series(std::iter::once(Polygon::new(outline, b.colour.mix(0.18).filled())))?;
     }
     for b in bands {
         let line: Vec<(f64, f64)> = b.points.iter().map(|p| (p.0, p.1)).collect();
@@ -391,12 +448,10 @@ pub fn draw_banded<DB: DrawingBackend>(
                 }
             }
             for piece in pieces.into_iter().filter(|v| v.len() > 1) {
-                chart
-                    .draw_series(std::iter::once(PathElement::new(piece, b.colour.stroke_width(b.width))))
-                    .map_err(|e| e.to_string())?;
+                chart.draw_series(std::iter::once(PathElement::new(piece, b.colour.stroke_width(b.width))))?;
             }
         } else {
-            chart.draw_series(LineSeries::new(line, b.colour.stroke_width(b.width))).map_err(|e| e.to_string())?;
+            chart.draw_series(LineSeries::new(line, b.colour.stroke_width(b.width)))?;
         }
     }
     Ok(())

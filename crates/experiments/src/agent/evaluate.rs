@@ -208,6 +208,15 @@ pub fn drive(
     deploy(&mut agent.clone(), schedule, steps, exp, seed, None, each)
 }
 
+/// The detector's log-likelihood ratios against the acting `context` once its gate is open: a
+/// new context's, and the best other known context's (−∞ with none).
+fn log_likelihood_ratios(s: &context_detect::Statistics<'_>, context: usize) -> (f64, f64) {
+    let c = s.log_lik.get(context).copied().unwrap_or(0.0);
+    let known =
+        (0..s.log_lik.len()).filter(|&k| k != context).map(|k| s.log_lik[k] - c).fold(f64::NEG_INFINITY, f64::max);
+    (s.log_lik_new - c, known)
+}
+
 /// The agent deployed for `steps` steps of `schedule`, from the initial state (and noise
 /// streams) of `seed`, the detector live; `each(step, what happened)`. Returns the chain it
 /// started from; `agent` is left as the deployment left it.
@@ -300,17 +309,7 @@ pub fn deploy(
         let contacts = env.simulator(medium).contacts();
         let stats = agent.detector().map(|d| d.statistics());
         let trusted = stats.as_ref().is_some_and(|s| s.gate_open);
-        let llr = stats.filter(|s| s.gate_open).map(|s| {
-            let c = s.log_lik.get(o.context).copied().unwrap_or(0.0);
-            let known = (0..s.log_lik.len())
-                .filter(|&k| k != o.context)
-                .map(|k| s.log_lik[k] - c)
-                .fold(f64::NEG_INFINITY, f64::max);
-            (s.log_lik_new - c, known)
-        });
-        let updated = o.update.is_some();
-        let advection = env.last_advection(0);
-        let flow = env.simulator(medium).flow();
+        let llr = stats.filter(|s| s.gate_open).map(|s| log_likelihood_ratios(&s, o.context));
         each(
             step,
             Driven {
@@ -323,11 +322,11 @@ pub fn deploy(
                 rates,
                 input,
                 reward,
-                advection,
-                flow,
+                advection: env.last_advection(0),
+                flow: env.simulator(medium).flow(),
                 llr,
                 trusted,
-                updated,
+                updated: o.update.is_some(),
             },
         );
         obs.copy_from_slice(&out.obs);

@@ -146,7 +146,8 @@ pub struct DetectorOverrides {
 
 impl DetectorOverrides {
     /// The override of one constant, by its `[detection.detector]` key (`threshold`, `kappa`,
-    /// `variance_epsilon`, `min_samples`; a gate must be a whole number of samples in [0, 10⁹]).
+    /// `variance_epsilon`, `min_samples`; a gate must be a whole number of samples in [0, 10⁹]);
+    /// an error names `study.<key>`.
     ///
     /// ```
     /// use experiments::config::DetectorOverrides;
@@ -154,15 +155,16 @@ impl DetectorOverrides {
     /// assert_eq!(d, DetectorOverrides { kappa: Some(3.0), ..DetectorOverrides::default() });
     /// assert!(DetectorOverrides::one("min_samples", 2.5).is_err() && DetectorOverrides::one("h", 1.0).is_err());
     /// ```
-    pub fn one(key: &str, value: f64) -> Result<Self, String> {
+    pub fn one(key: &str, value: f64) -> Result<Self, ExperimentError> {
+        let bad = |why: String| Err(ExperimentError::config(format!("study.{}", abbreviated(key)), why));
         let mut d = DetectorOverrides::default();
         match key {
             "threshold" => d.threshold = Some(value),
             "kappa" => d.kappa = Some(value),
             "variance_epsilon" => d.variance_epsilon = Some(value),
             "min_samples" if value.fract() == 0.0 && (0.0..=1e9).contains(&value) => d.min_samples = Some(value as u64),
-            "min_samples" => return Err(format!("a whole number of samples in [0, 10⁹], got {value}")),
-            other => return Err(format!("`{}` is not a constant the study sweeps", abbreviated(other))),
+            "min_samples" => return bad(format!("a whole number of samples in [0, 10⁹], got {value}")),
+            other => return bad(format!("`{}` is not a constant the study sweeps", abbreviated(other))),
         }
         Ok(d)
     }
@@ -451,10 +453,10 @@ fn constants(
         }
         let mut sweep = vec![];
         for &v in values.iter() {
-            let params = DetectorOverrides::one(key, v).map(|d| d.over(cx.exp.detector().params()));
-            match params.and_then(|p| p.check().map_err(|e| e.to_string())) {
+            let params = DetectorOverrides::one(key, v)?.over(cx.exp.detector().params());
+            match params.check() {
                 Ok(p) => sweep.push((v, p)),
-                Err(why) => return cx.bad(key, why),
+                Err(why) => return cx.bad(key, why.to_string()),
             }
         }
         sweeps.push((key, sweep));

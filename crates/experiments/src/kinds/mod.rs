@@ -306,10 +306,15 @@ impl From<AgentKind> for String {
     }
 }
 
+/// A name that is no kind's ([`AgentKind::from_name`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown agent kind {0:?}")]
+pub struct UnknownKind(pub String);
+
 impl TryFrom<String> for AgentKind {
-    type Error = String;
-    fn try_from(s: String) -> Result<Self, String> {
-        AgentKind::from_name(&s).ok_or_else(|| format!("unknown agent kind {s:?}"))
+    type Error = UnknownKind;
+    fn try_from(s: String) -> Result<Self, UnknownKind> {
+        AgentKind::from_name(&s).ok_or(UnknownKind(s))
     }
 }
 

@@ -423,16 +423,49 @@ fn overlays(sc: &Scene<'_>, o: &mut String) {
 }
 /// Centroid displacement against time, revealed as time passes.
 fn strip(sc: &Scene<'_>, o: &mut String) {
-    let Scene { frames, w, dt, view_h, strip_h, h, c0, at, .. } = *sc;
-    let (an, fluid) = (&sc.an, &sc.fluid);
-    let centroid = |f: &Frame| sc.centroid(f);
-    let (sx0, sx1, sy0, sy1) = (60.0, w - 20.0, view_h + 14.0, h - 24.0);
-    let disp: Vec<f64> = frames.iter().map(|f| centroid(f) - c0).collect();
-    let (dmin, dmax) = disp.iter().fold((0.0f64, 0.0f64), |(a, b), &d| (a.min(d), b.max(d)));
-    let span = (dmax - dmin).max(1e-9);
-    let t_end = frames.last().map_or(1.0, |f| f.time).max(1e-12);
-    let fx = |t: f64| sx0 + (sx1 - sx0) * t / t_end;
-    let fy = |d: f64| sy1 - (sy1 - sy0) * (d - dmin) / span;
+    let ax = StripAxes::of(sc);
+    strip_background(sc, &ax, o);
+    strip_curve(sc, &ax, o);
+}
+
+/// The strip's axes: its box, the displacement at each frame and the ranges drawn.
+struct StripAxes {
+    /// Left, right, top and bottom of the plotting box.
+    sx0: f64,
+    sx1: f64,
+    sy0: f64,
+    sy1: f64,
+    /// Each frame's centroid displacement.
+    disp: Vec<f64>,
+    dmin: f64,
+    dmax: f64,
+    t_end: f64,
+}
+
+impl StripAxes {
+    fn of(sc: &Scene<'_>) -> Self {
+        let Scene { frames, w, view_h, h, c0, .. } = *sc;
+        let disp: Vec<f64> = frames.iter().map(|f| sc.centroid(f) - c0).collect();
+        let (dmin, dmax) = disp.iter().fold((0.0f64, 0.0f64), |(a, b), &d| (a.min(d), b.max(d)));
+        let t_end = frames.last().map_or(1.0, |f| f.time).max(1e-12);
+        StripAxes { sx0: 60.0, sx1: w - 20.0, sy0: view_h + 14.0, sy1: h - 24.0, disp, dmin, dmax, t_end }
+    }
+    /// The abscissa of time `t`.
+    fn fx(&self, t: f64) -> f64 {
+        self.sx0 + (self.sx1 - self.sx0) * t / self.t_end
+    }
+    /// The ordinate of displacement `d`.
+    fn fy(&self, d: f64) -> f64 {
+        self.sy1 - (self.sy1 - self.sy0) * (d - self.dmin) / (self.dmax - self.dmin).max(1e-9)
+    }
+}
+
+/// The strip's white ground, the media's shades along time, its axes, labels and caption.
+fn strip_background(sc: &Scene<'_>, ax: &StripAxes, o: &mut String) {
+    let Scene { w, dt, view_h, strip_h, h, .. } = *sc;
+    let StripAxes { sx0, sx1, sy0, sy1, dmin, dmax, t_end, .. } = *ax;
+    let fluid = &sc.fluid;
+    let fx = |t: f64| ax.fx(t);
     let _ = writeln!(
         o,
         "<rect x=\"0\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"white\"/>",
@@ -477,8 +510,16 @@ fn strip(sc: &Scene<'_>, o: &mut String) {
         crate::plot::tick(&t_end),
         if mucus { "pale sage: viscoelastic fluid, " } else { "" }
     );
+}
+
+/// The displacement curve, revealed by a clip that grows with time, and the time cursor.
+fn strip_curve(sc: &Scene<'_>, ax: &StripAxes, o: &mut String) {
+    let Scene { frames, at, .. } = *sc;
+    let an = &sc.an;
+    let StripAxes { sx0, sx1, sy0, sy1, .. } = *ax;
+    let (fx, fy, disp) = (|t: f64| ax.fx(t), |d: f64| ax.fy(d), &ax.disp);
     let mut d = String::new();
-    for (i, (f, x)) in frames.iter().zip(&disp).enumerate() {
+    for (i, (f, x)) in frames.iter().zip(disp).enumerate() {
         let _ = write!(d, "{}{} {}", if i == 0 { "M" } else { "L" }, px(fx(f.time)), px(fy(*x)));
     }
     // Revealed by a clip rectangle that grows linearly in time (the curve's abscissa is time).

@@ -28,8 +28,9 @@ use super::csv::{EpisodeRow, GaitRow, TraceRow, gait_file};
 use crate::ExperimentError;
 use crate::config::Experiment;
 use crate::jobs::AgentKind;
+use crate::plot::Axes;
 use crate::plot::{
-    Banded, Swatch, bounds, header, legend_height, legend_strip, mean_band, moving_average, read_csv, svg, t_band, tick,
+    Banded, Swatch, bounds, header, legend_height, legend_strip, mean_band, moving_average, read_csv, svg, t_band,
 };
 
 /// Width of every figure, pixels.
@@ -154,23 +155,9 @@ fn draw_fig3a(dir: &Path, window: usize, exp: &Experiment) -> Result<(), Experim
         for ((m, bands, n, _), area) in panels.iter().zip(&areas) {
             let (lo, hi) = bounds(bands.iter().flat_map(|b| b.points.iter().flat_map(|p| [p.2, p.3])));
             let description = exp.medium_index(m).map_or(m.to_string(), |i| exp.media()[i].description.clone());
-            let mut chart = ChartBuilder::on(area)
-                .caption(format!("episodes in {description}"), ("sans-serif", 16))
-                .margin(10)
-                .margin_right(30)
-                .x_label_area_size(42)
-                .y_label_area_size(70)
-                .build_cartesian_2d(0.0..*n, lo..hi)
-                .map_err(|e| e.to_string())?;
-            chart
-                .configure_mesh()
-                .x_desc("training episode")
-                .y_desc("reward per episode (L)")
-                .x_label_formatter(&tick)
-                .y_label_formatter(&tick)
-                .light_line_style(WHITE)
-                .draw()
-                .map_err(|e| e.to_string())?;
+            let caption = format!("episodes in {description}");
+            let axes = Axes::new("training episode", "reward per episode (L)", (42, 70)).captioned(&caption);
+            let mut chart = axes.chart(area, 0.0..*n, lo..hi)?;
             crate::plot::draw_banded(&mut chart, bands)?;
         }
         legend_strip(&legend_area, &legend)
@@ -200,30 +187,66 @@ fn draw_gait(dir: &Path, file: &str, title: &str, dt: f64) -> Result<(), Experim
     svg(&path, (WIDTH, 56 + 340 + lh), |root| {
         let body = header(&root, title, &note)?;
         let (chart_area, legend_area) = body.split_vertically(340);
-        let mut chart = ChartBuilder::on(&chart_area)
-            .margin(10)
-            .margin_right(30)
-            .x_label_area_size(42)
-            .y_label_area_size(70)
-            .build_cartesian_2d(0.0..n, lo.min(0.6)..hi.max(1.0))
-            .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .x_desc("action step")
-            .y_desc("arm length (L)")
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
-            .light_line_style(WHITE)
-            .draw()
-            .map_err(|e| e.to_string())?;
+        let axes = Axes::new("action step", "arm length (L)", (42, 70));
+        let mut chart = axes.chart(&chart_area, 0.0..n, lo.min(0.6)..hi.max(1.0))?;
         for pick in 0..k {
             let color = ARM_COLOURS[pick % ARM_COLOURS.len()];
-            chart
-                .draw_series(LineSeries::new(rows.iter().map(|r| (r.step as f64, r.arms[pick])), color.stroke_width(2)))
-                .map_err(|e| e.to_string())?;
+            chart.draw_series(LineSeries::new(
+                rows.iter().map(|r| (r.step as f64, r.arms[pick])),
+                color.stroke_width(2),
+            ))?;
         }
         legend_strip(&legend_area, &legend)
     })
+}
+
+/// The detecting agent (the first kind) − each other kind, seed by seed (the seeds both kinds
+/// have): the mean and pointwise 95 % t band per step, in the other kind's colour.
+fn differences(series: &PerSeed, kinds: &[(String, String, RGBColor)]) -> Vec<Banded> {
+    match series.get("cd") {
+        None => vec![],
+        Some(cd) => kinds
+            .iter()
+            .skip(1)
+            .filter_map(|(k, _, c)| {
+                let other = series.get(k)?;
+                let diffs: Vec<Vec<f64>> = cd
+                    .iter()
+                    .filter_map(|(s, a)| Some(a.iter().zip(other.get(s)?).map(|(a, b)| a - b).collect()))
+                    .collect();
+                (!diffs.is_empty()).then(|| Banded::of_steps(&t_band(&diffs), *c, 2))
+            })
+            .collect(),
+    }
+}
+
+/// A period of a medium: its `[start, end)` steps and its shade (colour and name).
+type Period = (usize, usize, Option<(RGBColor, &'static str)>);
+
+/// The periods of every medium but the first in the first seed's rows, as `[start, end)` step
+/// ranges with the medium's shade; none for a test in one medium throughout.
+fn periods(first: &[&TraceRow], exp: &Experiment) -> Vec<Period> {
+    let shade =
+        |m: &str| exp.medium_index(m).filter(|&i| i > 0).map(|i| crate::plot::medium_shade(&exp.media()[i].medium));
+    let mut periods = vec![];
+    let mut start: Option<(usize, &str)> = None;
+    for r in first {
+        if let Some((s, m)) = start.filter(|(_, m)| *m != r.medium) {
+            periods.push((s, r.step, shade(m)));
+            start = None;
+        }
+        if start.is_none() && shade(&r.medium).is_some() {
+            start = Some((r.step, r.medium.as_str()));
+        }
+    }
+    if let Some((s, m)) = start {
+        periods.push((s, first.len(), shade(m)));
+    }
+    // A test in one medium throughout has no periods to tell apart: nothing shaded.
+    if first.iter().all(|r| first.first().is_some_and(|f| f.medium == r.medium)) {
+        periods.clear();
+    }
+    periods
 }
 
 fn draw_trace(dir: &Path, file: &str, title: &str, exp: &Experiment) -> Result<(), ExperimentError> {
@@ -246,44 +269,9 @@ fn draw_trace(dir: &Path, file: &str, title: &str, exp: &Experiment) -> Result<(
         })
         .flatten()
         .collect();
-    // cd − X seed by seed (the seeds both kinds have).
-    let bottom: Vec<Banded> = match series.get("cd") {
-        None => vec![],
-        Some(cd) => kinds
-            .iter()
-            .skip(1)
-            .filter_map(|(k, _, c)| {
-                let other = series.get(k)?;
-                let diffs: Vec<Vec<f64>> = cd
-                    .iter()
-                    .filter_map(|(s, a)| Some(a.iter().zip(other.get(s)?).map(|(a, b)| a - b).collect()))
-                    .collect();
-                (!diffs.is_empty()).then(|| Banded::of_steps(&t_band(&diffs), *c, 2))
-            })
-            .collect(),
-    };
+    let bottom = differences(&series, &kinds);
     let n = top.iter().flat_map(|b| b.points.last().map(|p| p.0 + 1.0)).fold(1.0, f64::max);
-    // The periods of every medium but the first as [start, end) step ranges, with its shade.
-    let shade =
-        |m: &str| exp.medium_index(m).filter(|&i| i > 0).map(|i| crate::plot::medium_shade(&exp.media()[i].medium));
-    let mut periods = vec![];
-    let mut start: Option<(usize, &str)> = None;
-    for r in &first {
-        if let Some((s, m)) = start.filter(|(_, m)| *m != r.medium) {
-            periods.push((s, r.step, shade(m)));
-            start = None;
-        }
-        if start.is_none() && shade(&r.medium).is_some() {
-            start = Some((r.step, r.medium.as_str()));
-        }
-    }
-    if let Some((s, m)) = start {
-        periods.push((s, first.len(), shade(m)));
-    }
-    // A test in one medium throughout has no periods to tell apart: nothing shaded.
-    if first.iter().all(|r| first.first().is_some_and(|f| f.medium == r.medium)) {
-        periods.clear();
-    }
+    let periods = periods(&first, exp);
     let mut legend: Vec<(String, RGBColor, Swatch)> = kinds
         .iter()
         .filter(|(k, _, _)| series.contains_key(k))
@@ -316,59 +304,26 @@ fn draw_trace(dir: &Path, file: &str, title: &str, exp: &Experiment) -> Result<(
         let (charts, legend_area) = body.split_vertically(top_h + bottom_h);
         let (upper, lower) = charts.split_vertically(top_h);
         let (lo, hi) = bounds(top.iter().flat_map(|b| b.points.iter().flat_map(|p| [p.2, p.3])));
-        let mut chart = ChartBuilder::on(&upper)
-            .margin(10)
-            .margin_right(30)
-            .x_label_area_size(42)
-            .y_label_area_size(70)
-            .build_cartesian_2d(0.0..n, lo..hi)
-            .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .x_desc("action step")
-            .y_desc("centroid displacement (L)")
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
-            .light_line_style(WHITE)
-            .draw()
-            .map_err(|e| e.to_string())?;
-        chart
-            .draw_series(periods.iter().filter_map(|&(a, b, shade)| {
-                shade.map(|(c, _)| Rectangle::new([(a as f64, lo), (b as f64, hi)], c.filled()))
-            }))
-            .map_err(|e| e.to_string())?;
+        let axes = Axes::new("action step", "centroid displacement (L)", (42, 70));
+        let mut chart = axes.chart(&upper, 0.0..n, lo..hi)?;
+        chart.draw_series(periods.iter().filter_map(|&(a, b, shade)| {
+            shade.map(|(c, _)| Rectangle::new([(a as f64, lo), (b as f64, hi)], c.filled()))
+        }))?;
         crate::plot::draw_banded(&mut chart, &top)?;
         let blue = kinds[0].2;
-        chart
-            .draw_series(
-                first
-                    .iter()
-                    .filter(|r| r.event != "none")
-                    .map(|r| TriangleMarker::new((r.step as f64, r.displacement), 5, blue.filled())),
-            )
-            .map_err(|e| e.to_string())?;
+        chart.draw_series(
+            first
+                .iter()
+                .filter(|r| r.event != "none")
+                .map(|r| TriangleMarker::new((r.step as f64, r.displacement), 5, blue.filled())),
+        )?;
         let (dlo, dhi) = bounds(bottom.iter().flat_map(|b| b.points.iter().flat_map(|p| [p.2, p.3])).chain([0.0]));
-        let mut diff = ChartBuilder::on(&lower)
-            .margin(10)
-            .margin_right(30)
-            .x_label_area_size(42)
-            .y_label_area_size(70)
-            .build_cartesian_2d(0.0..n, dlo..dhi)
-            .map_err(|e| e.to_string())?;
-        diff.configure_mesh()
-            .x_desc("action step")
-            .y_desc("detecting − other (L)")
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
-            .light_line_style(WHITE)
-            .draw()
-            .map_err(|e| e.to_string())?;
+        let axes = Axes::new("action step", "detecting − other (L)", (42, 70));
+        let mut diff = axes.chart(&lower, 0.0..n, dlo..dhi)?;
         diff.draw_series(periods.iter().filter_map(|&(a, b, shade)| {
             shade.map(|(c, _)| Rectangle::new([(a as f64, dlo), (b as f64, dhi)], c.filled()))
-        }))
-        .map_err(|e| e.to_string())?;
-        diff.draw_series(std::iter::once(PathElement::new(vec![(0.0, 0.0), (n, 0.0)], BLACK.stroke_width(1))))
-            .map_err(|e| e.to_string())?;
+        }))?;
+        diff.draw_series(std::iter::once(PathElement::new(vec![(0.0, 0.0), (n, 0.0)], BLACK.stroke_width(1))))?;
         crate::plot::draw_banded(&mut diff, &bottom)?;
         legend_strip(&legend_area, &legend)
     })

@@ -128,6 +128,27 @@ fn empty_test() -> TestSummary {
 
 /// The paper's key numbers next to the measured ones, and how they compare.
 fn write_paper_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
+    write_key_numbers(r, s);
+    write_final_displacements(r, s);
+    write_training_rewards(r, s, exp);
+    write_agreements(r, s);
+    for (name, test) in [("4a", "fig4a"), ("4b", "fig4b"), ("5", "fig5")] {
+        write_fig_verdict(r, s, name, test);
+    }
+}
+
+/// The test `name`'s summary (an empty one if the run has no such test).
+fn test_of(s: &Summary, name: &str) -> TestSummary {
+    s.tests.get(name).cloned().unwrap_or_else(empty_test)
+}
+
+/// The final displacements of `t`'s specialist in `m` (NaN if it has none).
+fn specialist_of(t: &TestSummary, m: &str) -> Spread {
+    t.specialist(m).cloned().unwrap_or_else(|| Spread::of(vec![f64::NAN]))
+}
+
+/// The key numbers' table: Fig 3a's rewards and contexts, the detections and false alarms.
+fn write_key_numbers(r: &mut String, s: &Summary) {
     let er = |k: &str| s.episode_reward.get(k).map(spread).unwrap_or_else(|| "—".into());
     let _ = writeln!(r, "## Key numbers\n\n| figure | quantity | paper | measured |\n|---|---|---|---|");
     let rows = [
@@ -180,9 +201,12 @@ fn write_paper_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
     for (f, q, p, m) in rows {
         let _ = writeln!(r, "| {f} | {q} | {p} | {m} |");
     }
-    let test = |name: &str| s.tests.get(name).cloned().unwrap_or_else(empty_test);
-    let (fig4a, fig4b, fig5) = (test("fig4a"), test("fig4b"), test("fig5"));
-    let sp = |t: &TestSummary, m: &str| t.specialist(m).cloned().unwrap_or_else(|| Spread::of(vec![f64::NAN]));
+}
+
+/// The key numbers' rows of Figs 4a, 4b and 5: every kind's final displacement, and the
+/// detecting agent's paired verdicts against each.
+fn write_final_displacements(r: &mut String, s: &Summary) {
+    let (fig4a, fig4b, fig5) = (test_of(s, "fig4a"), test_of(s, "fig4b"), test_of(s, "fig5"));
     for (name, test, t, paper_claim) in [
         (
             "4a",
@@ -212,6 +236,10 @@ fn write_paper_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
             if verdicts.is_empty() { "—".to_string() } else { format!("detecting {}", verdicts.join("; ")) }
         );
     }
+}
+
+/// The stochastic policy's training rewards at the right end of Fig 3a.
+fn write_training_rewards(r: &mut String, s: &Summary, exp: &Experiment) {
     let _ = writeln!(
         r,
         "\nTraining rewards of the stochastic policy over the last {} episodes in each medium (the right end of Fig 3a):\n",
@@ -220,6 +248,12 @@ fn write_paper_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
     for (k, v) in &s.final_training_reward {
         let _ = writeln!(r, "- `{k}`: {}", spread(v));
     }
+}
+
+/// How the measured values compare with the paper's: gaits, detection, Figs 4a and 4b.
+fn write_agreements(r: &mut String, s: &Summary) {
+    let (fig4a, fig4b) = (test_of(s, "fig4a"), test_of(s, "fig4b"));
+    let sp = specialist_of;
     let _ = writeln!(r, "\n## How the measured values compare\n");
     let check = |ok: bool| if ok { "agrees" } else { "differs" };
     let fr = s.episode_reward.get("cd_in_friction").map_or(f64::NAN, |v| v.mean);
@@ -239,7 +273,6 @@ fn write_paper_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
         paper::DELAY,
         check(paper::DELAY_RANGE.contains(&med))
     );
-    let pair = |test: &str, against: &str| s.comparison(test, against);
     let _ = writeln!(
         r,
         "- Fig 4a, as the paper states it (the detecting agent {} the fluid and {} the friction specialist): ratios of means {:.2} and {:.2}. A ratio of means hides the fluid specialist's modes (per seed {}); the paired comparisons below are the measure.",
@@ -258,44 +291,48 @@ fn write_paper_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
         sp(&fig4b, "viscous").per_seed.len(),
         per_seed(&sp(&fig4b, "viscous")),
     );
-    for (name, test) in [("4a", "fig4a"), ("4b", "fig4b"), ("5", "fig5")] {
-        let of = |k: &str| pair(test, k).map_or("—".to_string(), paired_words);
-        let specialists = ["viscous_specialist", "friction_specialist"];
-        let verdict_of = |k: &str| pair(test, k).map(|c| c.paired.verdict);
-        let who = |v: crate::stats::Verdict| {
-            specialists
-                .iter()
-                .filter(|k| verdict_of(k) == Some(v))
-                .map(|k| against_words(k))
-                .collect::<Vec<_>>()
-                .join(" and ")
-        };
-        let judged = if specialists.iter().all(|k| verdict_of(k) == Some(crate::stats::Verdict::Ahead)) {
-            // The sign is the claim; its size stands in the paper's column of the table above.
-            let ratio = |m: &str| s.tests.get(test).map_or(f64::NAN, |t| t.cd_over(m));
-            format!(
-                "the sign agrees; the size is {:.2}× the friction specialist's and {:.2}× the fluid specialist's final displacement (ratio of means)",
-                ratio("friction"),
-                ratio("viscous")
-            )
-        } else if !who(crate::stats::Verdict::Behind).is_empty() {
-            format!("differs: behind the {}", who(crate::stats::Verdict::Behind))
-        } else if !who(crate::stats::Verdict::Tie).is_empty() {
-            format!("not shown: a tie with the {}", who(crate::stats::Verdict::Tie))
-        } else {
-            "undetermined (one seed)".to_string()
-        };
-        let _ = writeln!(
-            r,
-            "- Fig {name}, detecting agent − friction specialist: {}; − fluid specialist: {}; − one policy without detection (`single`): {}; − one policy with memory (`history`): {}; − oracle: {}. The paper has the detecting agent ahead of both specialists — {}.",
-            of("friction_specialist"),
-            of("viscous_specialist"),
-            of("single"),
-            of("history"),
-            of("oracle"),
-            judged
-        );
-    }
+}
+
+/// Fig `name`'s verdict sentence: the detecting agent against each kind, and whether the
+/// paper's claim (ahead of both specialists) holds.
+fn write_fig_verdict(r: &mut String, s: &Summary, name: &str, test: &str) {
+    let pair = |test: &str, against: &str| s.comparison(test, against);
+    let of = |k: &str| pair(test, k).map_or("—".to_string(), paired_words);
+    let specialists = ["viscous_specialist", "friction_specialist"];
+    let verdict_of = |k: &str| pair(test, k).map(|c| c.paired.verdict);
+    let who = |v: crate::stats::Verdict| {
+        specialists
+            .iter()
+            .filter(|k| verdict_of(k) == Some(v))
+            .map(|k| against_words(k))
+            .collect::<Vec<_>>()
+            .join(" and ")
+    };
+    let judged = if specialists.iter().all(|k| verdict_of(k) == Some(crate::stats::Verdict::Ahead)) {
+        // The sign is the claim; its size stands in the paper's column of the table above.
+        let ratio = |m: &str| s.tests.get(test).map_or(f64::NAN, |t| t.cd_over(m));
+        format!(
+            "the sign agrees; the size is {:.2}× the friction specialist's and {:.2}× the fluid specialist's final displacement (ratio of means)",
+            ratio("friction"),
+            ratio("viscous")
+        )
+    } else if !who(crate::stats::Verdict::Behind).is_empty() {
+        format!("differs: behind the {}", who(crate::stats::Verdict::Behind))
+    } else if !who(crate::stats::Verdict::Tie).is_empty() {
+        format!("not shown: a tie with the {}", who(crate::stats::Verdict::Tie))
+    } else {
+        "undetermined (one seed)".to_string()
+    };
+    let _ = writeln!(
+        r,
+        "- Fig {name}, detecting agent − friction specialist: {}; − fluid specialist: {}; − one policy without detection (`single`): {}; − one policy with memory (`history`): {}; − oracle: {}. The paper has the detecting agent ahead of both specialists — {}.",
+        of("friction_specialist"),
+        of("viscous_specialist"),
+        of("single"),
+        of("history"),
+        of("oracle"),
+        judged
+    );
 }
 
 /// The kinds a test's final displacements list, in order.
@@ -462,6 +499,13 @@ fn write_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
         s.false_alarms.stationary_steps,
         per_1e4(&s.false_alarms),
     );
+    write_test_finals(r, s, &names);
+    write_training_rewards(r, s, exp);
+}
+
+/// Every test's final displacements: the detecting agent, each specialist and the baselines
+/// trained, its detection delays and false alarms.
+fn write_test_finals(r: &mut String, s: &Summary, names: &[&str]) {
     let _ = writeln!(
         r,
         "\nFinal displacement in each test schedule (detecting agent, then each specialist and the baselines trained; the paired comparisons are in the next section):\n"
@@ -490,14 +534,6 @@ fn write_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
             t.false_alarms.count,
             t.false_alarms.stationary_steps
         );
-    }
-    let _ = writeln!(
-        r,
-        "\nTraining rewards of the stochastic policy over the last {} episodes in each medium (the right end of Fig 3a):\n",
-        exp.switch_every_episodes()
-    );
-    for (k, v) in &s.final_training_reward {
-        let _ = writeln!(r, "- `{k}`: {}", spread(v));
     }
 }
 

@@ -26,6 +26,7 @@ use plotters::prelude::*;
 use serde::Deserialize;
 use serde_json::{Value, json};
 
+use super::ReadError;
 use super::crossing::crossing_end;
 use super::{Cells, Findings, Row, Study, TrainedAgents, num, rows_of, texts_in};
 use crate::ExperimentError;
@@ -33,6 +34,7 @@ use crate::agent::{drive, test_start};
 use crate::config::{AdaptationCasePlan, AdaptationPlan, LearnContexts, TestDef};
 use crate::fsio::write_atomic;
 use crate::jobs::AgentKind;
+use crate::plot::Axes;
 use crate::plot::{bounds, read_csv, svg};
 use crate::stats::Paired;
 use crate::world::Schedule;
@@ -103,7 +105,7 @@ impl AdaptationRow {
     }
 
     /// Read back from a row object of `summary.json`.
-    pub fn from_row(row: &Value) -> Result<Self, String> {
+    pub fn from_row(row: &Value) -> Result<Self, ReadError> {
         let r = Row(row);
         Ok(AdaptationRow {
             test: r.text("test")?,
@@ -149,7 +151,7 @@ impl Findings for AdaptationOutcome {
         study["kinds"] = json!(self.kinds);
     }
 
-    fn from_json(study: &Value) -> Result<Self, String> {
+    fn from_json(study: &Value) -> Result<Self, ReadError> {
         Ok(AdaptationOutcome {
             kinds: texts_in(study, "kinds")?,
             rows: rows_of(study)?.iter().map(AdaptationRow::from_row).collect::<Result<_, _>>()?,
@@ -354,7 +356,7 @@ pub fn draw(dir: &Path, rows: &[AdaptationRow], exp_kinds: &[String]) -> Result<
         rate: f64,
     }
     use crate::kinds::colour_of;
-    use crate::plot::{Swatch, header, legend_height, legend_strip, tick};
+    use crate::plot::{Swatch, header, legend_height, legend_strip};
     let points: Vec<Point> = read_csv(&dir.join("adaptation.csv"))?;
     let mut tests: Vec<(String, String)> = vec![];
     for r in rows {
@@ -385,27 +387,14 @@ pub fn draw(dir: &Path, rows: &[AdaptationRow], exp_kinds: &[String]) -> Result<
             let reference = rows.iter().find(|r| &r.test == test).map_or(0.0, |r| r.reference_rate);
             let xmax = of.iter().map(|p| p.step).max().unwrap_or(1) as f64;
             let (lo, hi) = bounds(of.iter().map(|p| p.rate).chain([reference, 0.0]).filter(|v| v.is_finite()));
-            let mut chart = ChartBuilder::on(&area)
-                .caption(format!("test {test} ({learning})"), ("sans-serif", 16))
-                .margin(10)
-                .margin_right(30)
-                .x_label_area_size(36)
-                .y_label_area_size(80)
-                .build_cartesian_2d(0.0..xmax, lo..hi)
-                .map_err(|e| e.to_string())?;
-            chart
-                .configure_mesh()
-                .x_desc("action step")
-                .y_desc("rate (L per step)")
-                .x_label_formatter(&tick)
-                .y_label_formatter(&tick)
-                .light_line_style(WHITE)
-                .draw()
-                .map_err(|e| e.to_string())?;
+            let caption = format!("test {test} ({learning})");
+            let axes = Axes::new("action step", "rate (L per step)", (36, 80)).captioned(&caption);
+            let mut chart = axes.chart(&area, 0.0..xmax, lo..hi)?;
             for f in [1.0, 0.9].into_iter().filter(|_| reference.is_finite()) {
-                chart
-                    .draw_series(LineSeries::new([(0.0, f * reference), (xmax, f * reference)], grey.stroke_width(1)))
-                    .map_err(|e| e.to_string())?;
+                chart.draw_series(LineSeries::new(
+                    [(0.0, f * reference), (xmax, f * reference)],
+                    grey.stroke_width(1),
+                ))?;
             }
             for k in exp_kinds {
                 let mine: Vec<&&Point> = of.iter().filter(|p| &p.kind == k && p.learning == *learning).collect();
@@ -419,9 +408,7 @@ pub fn draw(dir: &Path, rows: &[AdaptationRow], exp_kinds: &[String]) -> Result<
                         (s as f64, at.iter().sum::<f64>() / at.len().max(1) as f64)
                     })
                     .collect();
-                chart
-                    .draw_series(LineSeries::new(line, colour_of(k, &media).stroke_width(2)))
-                    .map_err(|e| e.to_string())?;
+                chart.draw_series(LineSeries::new(line, colour_of(k, &media).stroke_width(2)))?;
             }
         }
         legend_strip(&legend_area, &legend)

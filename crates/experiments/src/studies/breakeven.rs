@@ -33,6 +33,7 @@ use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use serde_json::Value;
 
+use super::ReadError;
 use super::{Cells, Findings, Row, Study, TrainedAgents, num, rows_of};
 use crate::ExperimentError;
 use crate::agent::drive;
@@ -97,11 +98,11 @@ fn difference_cells(row: &mut Cells, name: &str, d: &Difference) {
     row.push((format!("{name}_verdict"), Value::String(d.verdict.word().into())));
 }
 
-fn difference_of(row: Row<'_>, name: &str) -> Result<Difference, String> {
+fn difference_of(row: Row<'_>, name: &str) -> Result<Difference, ReadError> {
     let (lo, hi) = (row.opt_f64(&format!("{name}_lo"))?, row.opt_f64(&format!("{name}_hi"))?);
     let word = row.text(&format!("{name}_verdict"))?;
     let verdict = serde_json::from_value(Value::String(word.clone()))
-        .map_err(|_| format!("`{name}_verdict` is not a verdict: {word}"))?;
+        .map_err(|_| ReadError::wrong(&format!("{name}_verdict"), "a verdict", &word))?;
     Ok(Difference { mean: row.f64(&format!("{name}_diff"))?, ci95: lo.zip(hi), verdict })
 }
 
@@ -125,7 +126,7 @@ impl BreakevenRow {
     }
 
     /// Read back from a row object of `summary.json`.
-    pub fn from_row(v: &Value) -> Result<Self, String> {
+    pub fn from_row(v: &Value) -> Result<Self, ReadError> {
         let row = Row(v);
         Ok(BreakevenRow {
             share: row.f64("share")?,
@@ -354,12 +355,12 @@ impl Findings for Vec<BreakevenRow> {
         }
     }
 
-    fn from_json(study: &Value) -> Result<Self, String> {
+    fn from_json(study: &Value) -> Result<Self, ReadError> {
         // The detecting kind of the map: `cd` in the files written before the key existed.
         let detecting = match &study["detecting"] {
             Value::Null => "cd".to_string(),
             Value::String(s) => s.clone(),
-            v => return Err(format!("`detecting` is not a kind name: {v}")),
+            v => return Err(ReadError::wrong("detecting", "a kind name", v)),
         };
         rows_of(study)?
             .iter()
@@ -402,7 +403,6 @@ fn draw_map(rows: &[BreakevenRow], path: &Path) -> Result<(), ExperimentError> {
     lengths.dedup();
     let (w, h) = (60 + 250 * against.len() as u32, 640);
     svg(path, (w, h), |root| {
-        let e = |e: &dyn std::fmt::Display| e.to_string();
         let (top, body) = root.split_vertically(70);
         let who = rows.first().map_or("cd", |r| r.detecting.as_str());
         let who = if who == "cd" { "detecting agent".to_string() } else { who.to_string() };
@@ -410,14 +410,12 @@ fn draw_map(rows: &[BreakevenRow], path: &Path) -> Result<(), ExperimentError> {
             format!("Study — where detection pays: {who} − each kind, paired over seeds"),
             (20, 12),
             ("sans-serif", 20).into_font(),
-        ))
-        .map_err(|x| e(&x))?;
+        ))?;
         top.draw(&Text::new(
             "blue: detecting ahead (95 % interval above 0) · grey: tie · red: behind; numbers: mean difference",
             (20, 42),
             ("sans-serif", 14).into_font().color(&RGBColor(80, 80, 80)),
-        ))
-        .map_err(|x| e(&x))?;
+        ))?;
         let panels = body.split_evenly((2, against.len()));
         for (i, panel) in panels.iter().enumerate() {
             let (measure, k) = (i / against.len(), i % against.len());
@@ -430,8 +428,7 @@ fn draw_map(rows: &[BreakevenRow], path: &Path) -> Result<(), ExperimentError> {
                 .margin(6)
                 .x_label_area_size(34)
                 .y_label_area_size(if k == 0 { 44 } else { 8 })
-                .build_cartesian_2d(0.0..lengths.len() as f64, 0.0..shares.len() as f64)
-                .map_err(|x| e(&x))?;
+                .build_cartesian_2d(0.0..lengths.len() as f64, 0.0..shares.len() as f64)?;
             let ls = lengths.clone();
             let ss = shares.clone();
             chart
@@ -457,34 +454,42 @@ fn draw_map(rows: &[BreakevenRow], path: &Path) -> Result<(), ExperimentError> {
                 })
                 .x_desc("mean segment length (steps)")
                 .y_desc(if k == 0 { "friction share" } else { "" })
-                .draw()
-                .map_err(|x| e(&x))?;
-            for r in rows.iter().filter(|r| r.against == name) {
-                let (Some(x), Some(y)) =
-                    (lengths.iter().position(|&l| l == r.segment_steps), shares.iter().position(|&p| p == r.share))
-                else {
-                    continue;
-                };
-                let d = if measure == 0 { r.displacement } else { r.efficiency };
-                let (x, y) = (x as f64, y as f64);
-                chart
-                    .draw_series(std::iter::once(Rectangle::new(
-                        [(x + 0.03, y + 0.03), (x + 0.97, y + 0.97)],
-                        verdict_colour(d.verdict).filled(),
-                    )))
-                    .map_err(|x| e(&x))?;
-                let label = if measure == 0 { format!("{:+.1}", d.mean) } else { format!("{:+.2}", d.mean) };
-                chart
-                    .draw_series(std::iter::once(Text::new(
-                        label,
-                        (x + 0.14, y + 0.62),
-                        ("sans-serif", 11).into_font(),
-                    )))
-                    .map_err(|x| e(&x))?;
-            }
+                .draw()?;
+            draw_cells(&mut chart, rows.iter().filter(|r| r.against == name), measure, &lengths, &shares)?;
         }
         Ok(())
     })
+}
+
+/// The cells of one panel of the map: each row's verdict colour and its mean difference
+/// (displacement for `measure` 0, else efficiency), at its segment length and share.
+fn draw_cells<'r, DB: DrawingBackend>(
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    rows: impl Iterator<Item = &'r BreakevenRow>,
+    measure: usize,
+    lengths: &[u64],
+    shares: &[f64],
+) -> Result<(), crate::plot::DrawError> {
+    for r in rows {
+        let (Some(x), Some(y)) =
+            (lengths.iter().position(|&l| l == r.segment_steps), shares.iter().position(|&p| p == r.share))
+        else {
+            continue;
+        };
+        let d = if measure == 0 { r.displacement } else { r.efficiency };
+        let (x, y) = (x as f64, y as f64);
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(x + 0.03, y + 0.03), (x + 0.97, y + 0.97)],
+            verdict_colour(d.verdict).filled(),
+        )))?;
+        let label = if measure == 0 { format!("{:+.1}", d.mean) } else { format!("{:+.2}", d.mean) };
+        chart.draw_series(std::iter::once(Text::new(label, (x + 0.14, y + 0.62), ("sans-serif", 11).into_font())))?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]

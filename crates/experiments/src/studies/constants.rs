@@ -23,6 +23,7 @@ use context_detect::Event;
 use plotters::prelude::RGBColor;
 use serde_json::{Value, json};
 
+use super::ReadError;
 use super::figures::{Panel, delay_panel, draw_sweep, miss_and_alarm_panels};
 use super::{Cells, DetectionColumns, Findings, Row, Study, Tally, TrainedAgents, num, rows_of};
 use crate::ExperimentError;
@@ -62,7 +63,7 @@ impl ConstantRow {
     }
 
     /// Read back from a row object of `summary.json`.
-    pub fn from_row(row: &Value) -> Result<Self, String> {
+    pub fn from_row(row: &Value) -> Result<Self, ReadError> {
         let r = Row(row);
         Ok(ConstantRow {
             parameter: r.text("parameter")?,
@@ -84,7 +85,7 @@ impl Findings for Vec<ConstantRow> {
         self.iter().map(ConstantRow::cells).collect()
     }
 
-    fn from_json(study: &Value) -> Result<Self, String> {
+    fn from_json(study: &Value) -> Result<Self, ReadError> {
         rows_of(study)?.iter().map(ConstantRow::from_row).collect()
     }
 

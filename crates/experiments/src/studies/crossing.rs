@@ -13,6 +13,7 @@ use plotters::prelude::*;
 use serde::Deserialize;
 use serde_json::{Value, json};
 
+use super::ReadError;
 use super::{Cells, Findings, Row, Study, TrainedAgents, columns_in, num, rows_of};
 use crate::ExperimentError;
 use crate::config::{CrossingPlan, Experiment};
@@ -74,7 +75,7 @@ impl CrossingRow {
     }
 
     /// Read back from a row object of `summary.json`, the kinds named in `columns`.
-    pub fn from_row(row: &Value, columns: &[String]) -> Result<Self, String> {
+    pub fn from_row(row: &Value, columns: &[String]) -> Result<Self, ReadError> {
         let r = Row(row);
         let step = |k: &str| r.opt_u64(k).map(|v| v.map(|v| v as usize));
         Ok(CrossingRow {
@@ -111,7 +112,7 @@ impl Findings for Vec<CrossingRow> {
         self.iter().map(CrossingRow::cells).collect()
     }
 
-    fn from_json(study: &Value) -> Result<Self, String> {
+    fn from_json(study: &Value) -> Result<Self, ReadError> {
         let columns = columns_in(study)?;
         rows_of(study)?.iter().map(|r| CrossingRow::from_row(r, &columns)).collect()
     }
@@ -243,20 +244,40 @@ pub fn crossing_end(on_substrate: &[u8], spheres: u8) -> Option<u64> {
     on_substrate.iter().position(|&s| s == target).map(|t| t as u64)
 }
 
+/// One line of `crossing.csv`: a detecting agent's step through a test.
+#[derive(Deserialize)]
+struct Step {
+    test: String,
+    kind: String,
+    seed: usize,
+    step: usize,
+    displacement: f64,
+    context: u16,
+    on_substrate: u8,
+}
+
+/// The points of a piecewise-constant line as its steps: each change of `y` drawn as a vertical
+/// segment at its `x`, the last point kept.
+fn staircase(points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    let mut path: Vec<(f64, f64)> = vec![];
+    for (i, &(x, y)) in points.iter().enumerate() {
+        match path.last() {
+            Some(&(_, prev)) if prev != y => {
+                path.push((x, prev));
+                path.push((x, y));
+            }
+            None => path.push((x, y)),
+            _ if i + 1 == points.len() => path.push((x, y)),
+            _ => {}
+        }
+    }
+    path
+}
+
 /// The crossing study's figure: per test, the detecting agents' displacement (above) and acting
 /// context (below) against the step, the steps with the chain across the interface (some spheres
 /// on each side) shaded, from `crossing.csv`.
 pub fn draw(dir: &Path, rows: &[CrossingRow]) -> Result<(), ExperimentError> {
-    #[derive(Deserialize)]
-    struct Step {
-        test: String,
-        kind: String,
-        seed: usize,
-        step: usize,
-        displacement: f64,
-        context: u16,
-        on_substrate: u8,
-    }
     // The figure draws the first detecting kind of the file (the detecting agent `cd` where the
     // configuration has it); the rows hold every detecting kind.
     let mut steps: Vec<Step> = read_csv(&dir.join("crossing.csv"))?;
@@ -268,7 +289,7 @@ pub fn draw(dir: &Path, rows: &[CrossingRow]) -> Result<(), ExperimentError> {
             tests.push(r.test.clone());
         }
     }
-    use crate::plot::{Swatch, header, legend_height, legend_strip, tick};
+    use crate::plot::{Swatch, header, legend_height, legend_strip};
     let full = steps.iter().map(|s| s.on_substrate).max().unwrap_or(0);
     // The detecting agents' seeds in shades of the detecting agent's blue.
     let sand = crate::plot::SUBSTRATE_SHADE.0;
@@ -299,100 +320,87 @@ pub fn draw(dir: &Path, rows: &[CrossingRow]) -> Result<(), ExperimentError> {
         let (charts, legend_area) = body.split_vertically(per_test * tests.len().max(1) as u32);
         for (area, test) in charts.split_evenly((tests.len().max(1), 1)).into_iter().zip(&tests) {
             let of: Vec<&Step> = steps.iter().filter(|s| &s.test == test).collect();
-            let xmax = of.iter().map(|s| s.step + 1).max().unwrap_or(1) as f64;
-            // A long test's displacement drawn every `stride` steps: at most 5000 points a line
-            // (the chart is 900 pixels wide); the context line is drawn as its steps.
-            let stride = (xmax as usize).div_ceil(5000).max(1);
-            let staircase = |points: Vec<(f64, f64)>| {
-                let mut path: Vec<(f64, f64)> = vec![];
-                for (i, &(x, y)) in points.iter().enumerate() {
-                    match path.last() {
-                        Some(&(_, prev)) if prev != y => {
-                            path.push((x, prev));
-                            path.push((x, y));
-                        }
-                        None => path.push((x, y)),
-                        _ if i + 1 == points.len() => path.push((x, y)),
-                        _ => {}
-                    }
-                }
-                path
-            };
-            let (top, bottom) = area.split_vertically(260);
-            let (lo, hi) = bounds(of.iter().map(|s| s.displacement));
-            let mut chart = ChartBuilder::on(&top)
-                .caption(format!("test {test}"), ("sans-serif", 16))
-                .margin(10)
-                .margin_right(30)
-                .x_label_area_size(30)
-                .y_label_area_size(70)
-                .build_cartesian_2d(0.0..xmax, lo..hi)
-                .map_err(|e| e.to_string())?;
-            chart
-                .configure_mesh()
-                .y_desc("centroid displacement (L)")
-                .x_label_formatter(&tick)
-                .y_label_formatter(&tick)
-                .light_line_style(WHITE)
-                .draw()
-                .map_err(|e| e.to_string())?;
-            let first = seeds.first().copied();
-            let both_sides = |s: &&&Step| Some(s.seed) == first && s.on_substrate > 0 && s.on_substrate < full;
-            // The steps across the interface as runs of consecutive steps: one rectangle each.
-            let mut runs: Vec<(f64, f64)> = vec![];
-            for s in of.iter().filter(both_sides) {
-                match runs.last_mut() {
-                    Some(r) if r.1 == s.step as f64 => r.1 += 1.0,
-                    _ => runs.push((s.step as f64, s.step as f64 + 1.0)),
-                }
-            }
-            chart
-                .draw_series(runs.iter().map(|&(a, b)| Rectangle::new([(a, lo), (b, hi)], sand.filled())))
-                .map_err(|e| e.to_string())?;
-            for (i, &seed) in seeds.iter().enumerate() {
-                let c = blues[i];
-                chart
-                    .draw_series(LineSeries::new(
-                        of.iter()
-                            .filter(|s| s.seed == seed && s.step % stride == 0)
-                            .map(|s| (s.step as f64, s.displacement)),
-                        c.stroke_width(2),
-                    ))
-                    .map_err(|e| e.to_string())?;
-            }
-            let kmax = of.iter().map(|s| s.context).max().unwrap_or(0) as f64;
-            let mut ctx = ChartBuilder::on(&bottom)
-                .margin(10)
-                .margin_right(30)
-                .x_label_area_size(42)
-                .y_label_area_size(70)
-                .build_cartesian_2d(0.0..xmax, -0.5..kmax + 0.5)
-                .map_err(|e| e.to_string())?;
-            ctx.configure_mesh()
-                .x_desc("action step")
-                .y_desc("acting context")
-                .y_labels(kmax as usize + 1)
-                .x_label_formatter(&tick)
-                .y_label_formatter(&tick)
-                .light_line_style(WHITE)
-                .draw()
-                .map_err(|e| e.to_string())?;
-            ctx.draw_series(runs.iter().map(|&(a, b)| Rectangle::new([(a, -0.5), (b, kmax + 0.5)], sand.filled())))
-                .map_err(|e| e.to_string())?;
-            for (i, &seed) in seeds.iter().enumerate() {
-                let c = blues[i];
-                let off = 0.08 * i as f64;
-                ctx.draw_series(LineSeries::new(
-                    staircase(
-                        of.iter().filter(|s| s.seed == seed).map(|s| (s.step as f64, s.context as f64 + off)).collect(),
-                    ),
-                    c.stroke_width(2),
-                ))
-                .map_err(|e| e.to_string())?;
-            }
+            draw_test(&area, test, &of, &seeds, &blues, full)?;
         }
         legend_strip(&legend_area, &legend)
     })
+}
+
+/// One test's panel of the crossing figure: the displacement of each seed above, its acting
+/// context below, the steps of the first seed's chain across the interface shaded in both.
+fn draw_test(
+    area: &DrawingArea<SVGBackend, plotters::coord::Shift>,
+    test: &str,
+    of: &[&Step],
+    seeds: &[usize],
+    blues: &[RGBColor],
+    full: u8,
+) -> Result<(), crate::plot::DrawError> {
+    use crate::plot::tick;
+    let sand = crate::plot::SUBSTRATE_SHADE.0;
+    let xmax = of.iter().map(|s| s.step + 1).max().unwrap_or(1) as f64;
+    // A long test's displacement drawn every `stride` steps: at most 5000 points a line
+    // (the chart is 900 pixels wide); the context line is drawn as its steps.
+    let stride = (xmax as usize).div_ceil(5000).max(1);
+    let (top, bottom) = area.split_vertically(260);
+    let (lo, hi) = bounds(of.iter().map(|s| s.displacement));
+    let mut chart = ChartBuilder::on(&top)
+        .caption(format!("test {test}"), ("sans-serif", 16))
+        .margin(10)
+        .margin_right(30)
+        .x_label_area_size(30)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..xmax, lo..hi)?;
+    chart
+        .configure_mesh()
+        .y_desc("centroid displacement (L)")
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .light_line_style(WHITE)
+        .draw()?;
+    let first = seeds.first().copied();
+    let both_sides = |s: &&&Step| Some(s.seed) == first && s.on_substrate > 0 && s.on_substrate < full;
+    // The steps across the interface as runs of consecutive steps: one rectangle each.
+    let mut runs: Vec<(f64, f64)> = vec![];
+    for s in of.iter().filter(both_sides) {
+        match runs.last_mut() {
+            Some(r) if r.1 == s.step as f64 => r.1 += 1.0,
+            _ => runs.push((s.step as f64, s.step as f64 + 1.0)),
+        }
+    }
+    chart.draw_series(runs.iter().map(|&(a, b)| Rectangle::new([(a, lo), (b, hi)], sand.filled())))?;
+    for (i, &seed) in seeds.iter().enumerate() {
+        let c = blues[i];
+        chart.draw_series(LineSeries::new(
+            of.iter().filter(|s| s.seed == seed && s.step % stride == 0).map(|s| (s.step as f64, s.displacement)),
+            c.stroke_width(2),
+        ))?;
+    }
+    let kmax = of.iter().map(|s| s.context).max().unwrap_or(0) as f64;
+    let mut ctx = ChartBuilder::on(&bottom)
+        .margin(10)
+        .margin_right(30)
+        .x_label_area_size(42)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..xmax, -0.5..kmax + 0.5)?;
+    ctx.configure_mesh()
+        .x_desc("action step")
+        .y_desc("acting context")
+        .y_labels(kmax as usize + 1)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .light_line_style(WHITE)
+        .draw()?;
+    ctx.draw_series(runs.iter().map(|&(a, b)| Rectangle::new([(a, -0.5), (b, kmax + 0.5)], sand.filled())))?;
+    for (i, &seed) in seeds.iter().enumerate() {
+        let c = blues[i];
+        let off = 0.08 * i as f64;
+        ctx.draw_series(LineSeries::new(
+            staircase(of.iter().filter(|s| s.seed == seed).map(|s| (s.step as f64, s.context as f64 + off)).collect()),
+            c.stroke_width(2),
+        ))?;
+    }
+    Ok(())
 }
 
 /// One shade of the detecting agent's blue per seed, from light to dark, each its own: `n` of

@@ -103,69 +103,28 @@ pub(super) fn draw_sweep(
     xs: &[f64],
     panels: &[Panel],
 ) -> Result<(), ExperimentError> {
-    use crate::plot::{Swatch, header, legend_height, legend_strip, sci, tick};
+    use crate::plot::{header, legend_height, legend_strip, tick};
     let path = dir.join(file);
-    let smallest = xs.iter().copied().filter(|x| *x > 0.0).fold(f64::INFINITY, f64::min);
-    let smallest = if smallest.is_finite() { smallest } else { 1.0 };
-    let zero_at = 10f64.powf(smallest.log10().floor() - 1.0);
-    let has_zero = xs.contains(&0.0);
-    let place = |x: f64| if x > 0.0 { x } else { zero_at };
-    let (x0, x1) = (
-        xs.iter().map(|&x| place(x)).fold(f64::INFINITY, f64::min) / 2.0,
-        xs.iter().map(|&x| place(x)).fold(f64::NEG_INFINITY, f64::max) * 2.0,
-    );
-    let (x0, x1) = if x0.is_finite() && x1 > x0 { (x0, x1) } else { (0.1, 10.0) };
-    let x_desc = if has_zero {
-        format!("{xkey} (log scale; {xkey} = 0 at the tick 0, one decade below the smallest value)")
-    } else {
-        format!("{xkey} (log scale)")
-    };
-    // Whether a point lies in the right fifth of the axis (its note is written to its left).
-    let right_side = |x: f64| (x.ln() - x0.ln()) / (x1.ln() - x0.ln()) > 0.8;
-    let x_label = |x: &f64| if has_zero && (x / zero_at - 1.0).abs() < 1e-6 { "0".to_string() } else { sci(*x) };
+    let ax = LogX::of(xs);
+    let x_desc = ax.words(xkey);
+    let x_label = |x: &f64| ax.label(*x);
     let width = 960u32;
     let chart_h = 230u32;
-    let legends: Vec<Vec<(String, RGBColor, Swatch)>> = panels
-        .iter()
-        .map(|p| {
-            let swatch = if p.count { Swatch::Dot } else { Swatch::Line(2) };
-            let mut entries: Vec<(String, RGBColor, Swatch)> =
-                p.lines.iter().map(|(w, c, _)| (w.clone(), *c, swatch)).collect();
-            if let Some((_, c, _)) = p.lines.first().filter(|_| p.marks.iter().any(Option::is_some)) {
-                entries.push(("hollow, k/n: the median of the k of n switches detected".into(), *c, Swatch::Dot));
-            }
-            entries
-        })
-        .collect();
+    let legends: Vec<_> = panels.iter().map(Panel::legend).collect();
     let heights: Vec<u32> = legends.iter().map(|l| chart_h + legend_height(l, width)).collect();
-    let font: TextStyle = ("sans-serif", 12).into_font().into();
     svg(&path, (width, 56 + heights.iter().sum::<u32>()), |root| {
         let mut rest = header(&root, title, note)?;
         for ((panel, legend), h) in panels.iter().zip(&legends).zip(&heights) {
             let (area, below) = rest.split_vertically(*h);
             rest = below;
             let (chart_area, legend_area) = area.split_vertically(chart_h);
-            let values = || panel.lines.iter().flat_map(|l| l.2.iter().flatten().copied());
-            let cap = far_cap(values());
-            let (lo, hi) = crate::plot::bounds(values().filter(|v| cap.is_none_or(|c| *v <= c)));
-            let hi = cap.map_or(hi, |c| c * 1.15);
-            // A quantity that is never negative (a delay, a count, a rate) gets no negative axis.
-            let lo = if values().all(|v| v >= 0.0) { lo.max(0.0) } else { lo };
-            // Whole numbers: the range on whole numbers and at most 8 ticks, all integral.
-            let (lo, hi, labels) = if panel.integer {
-                let (a, b) = (lo.floor(), hi.ceil().max(lo.floor() + 1.0));
-                let span = (b - a) as usize;
-                (a, b, (span / span.div_ceil(8).max(1)) + 1)
-            } else {
-                (lo, hi, 10)
-            };
+            let (lo, hi, labels) = panel.y_range();
             let mut chart = ChartBuilder::on(&chart_area)
                 .margin(10)
                 .margin_right(30)
                 .x_label_area_size(42)
                 .y_label_area_size(70)
-                .build_cartesian_2d((x0..x1).log_scale(), lo..hi)
-                .map_err(|e| e.to_string())?;
+                .build_cartesian_2d((ax.x0..ax.x1).log_scale(), lo..hi)?;
             chart
                 .configure_mesh()
                 .x_desc(x_desc.as_str())
@@ -174,66 +133,147 @@ pub(super) fn draw_sweep(
                 .y_labels(labels)
                 .y_label_formatter(&|y| if panel.integer && y.fract() != 0.0 { String::new() } else { tick(y) })
                 .light_line_style(WHITE)
-                .draw()
-                .map_err(|e| e.to_string())?;
-            for (line, (_, c, values)) in panel.lines.iter().enumerate() {
-                let pts: Vec<Option<(f64, f64, f64)>> =
-                    values.iter().zip(xs).map(|(v, &x)| v.map(|v| (x, place(x), v))).collect();
-                let near = |p: &(f64, f64, f64)| p.2 <= hi;
-                if panel.count {
-                    for &(_, x, v) in pts.iter().flatten().filter(|p| near(p)) {
-                        chart
-                            .draw_series(LineSeries::new([(x, lo.max(0.0)), (x, v)], c.stroke_width(1)))
-                            .map_err(|e| e.to_string())?;
-                    }
-                } else {
-                    // Runs of consecutive points within the axis; the step from x = 0 dashed.
-                    for pair in pts.windows(2) {
-                        let (Some(a), Some(b)) = (pair[0], pair[1]) else { continue };
-                        if !near(&a) || !near(&b) {
-                            continue;
-                        }
-                        let seg = [(a.1, a.2), (b.1, b.2)];
-                        if a.0 == 0.0 || b.0 == 0.0 {
-                            chart
-                                .draw_series(DashedLineSeries::new(seg, 5, 4, c.stroke_width(2)))
-                                .map_err(|e| e.to_string())?;
-                        } else {
-                            chart.draw_series(LineSeries::new(seg, c.stroke_width(2))).map_err(|e| e.to_string())?;
-                        }
-                    }
-                }
-                for (i, p) in pts.iter().enumerate() {
-                    let Some(p) = *p else { continue };
-                    let mark = if line == 0 { panel.marks.get(i).cloned().flatten() } else { None };
-                    if !near(&p) {
-                        chart
-                            .draw_series([TriangleMarker::new((p.1, hi), 6, c.filled())])
-                            .map_err(|e| e.to_string())?;
-                        chart
-                            .draw_series([EmptyElement::at((p.1, hi))
-                                + Text::new(
-                                    format!("{} ↑", sci(p.2)),
-                                    (if right_side(p.1) { -78 } else { 8 }, 4),
-                                    font.color(c),
-                                )])
-                            .map_err(|e| e.to_string())?;
-                    } else if let Some(words) = mark {
-                        chart
-                            .draw_series([Circle::new((p.1, p.2), 4, c.stroke_width(2))])
-                            .map_err(|e| e.to_string())?;
-                        chart
-                            .draw_series([EmptyElement::at((p.1, p.2)) + Text::new(words, (-12, -18), font.color(c))])
-                            .map_err(|e| e.to_string())?;
-                    } else {
-                        chart.draw_series([Circle::new((p.1, p.2), 4, c.filled())]).map_err(|e| e.to_string())?;
-                    }
-                }
+                .draw()?;
+            for line in 0..panel.lines.len() {
+                draw_line(&mut chart, panel, line, xs, &ax, (lo, hi))?;
             }
             legend_strip(&legend_area, legend)?;
         }
         Ok(())
     })
+}
+
+/// A sweep's logarithmic x axis: where a swept 0 is drawn (one decade below the smallest
+/// positive value), and the axis's ends.
+struct LogX {
+    zero_at: f64,
+    has_zero: bool,
+    x0: f64,
+    x1: f64,
+}
+
+impl LogX {
+    /// The axis of the swept values `xs`.
+    fn of(xs: &[f64]) -> Self {
+        let smallest = xs.iter().copied().filter(|x| *x > 0.0).fold(f64::INFINITY, f64::min);
+        let smallest = if smallest.is_finite() { smallest } else { 1.0 };
+        let zero_at = 10f64.powf(smallest.log10().floor() - 1.0);
+        let place = |x: f64| if x > 0.0 { x } else { zero_at };
+        let (x0, x1) = (
+            xs.iter().map(|&x| place(x)).fold(f64::INFINITY, f64::min) / 2.0,
+            xs.iter().map(|&x| place(x)).fold(f64::NEG_INFINITY, f64::max) * 2.0,
+        );
+        let (x0, x1) = if x0.is_finite() && x1 > x0 { (x0, x1) } else { (0.1, 10.0) };
+        LogX { zero_at, has_zero: xs.contains(&0.0), x0, x1 }
+    }
+    /// Where `x` is drawn.
+    fn place(&self, x: f64) -> f64 {
+        if x > 0.0 { x } else { self.zero_at }
+    }
+    /// Whether a point lies in the right fifth of the axis (its note is written to its left).
+    fn right_side(&self, x: f64) -> bool {
+        (x.ln() - self.x0.ln()) / (self.x1.ln() - self.x0.ln()) > 0.8
+    }
+    /// A tick's label: `0` at the zero's place.
+    fn label(&self, x: f64) -> String {
+        if self.has_zero && (x / self.zero_at - 1.0).abs() < 1e-6 { "0".to_string() } else { crate::plot::sci(x) }
+    }
+    /// The axis's words for the swept `xkey`.
+    fn words(&self, xkey: &str) -> String {
+        if self.has_zero {
+            format!("{xkey} (log scale; {xkey} = 0 at the tick 0, one decade below the smallest value)")
+        } else {
+            format!("{xkey} (log scale)")
+        }
+    }
+}
+
+impl Panel {
+    /// The panel's legend: its lines, and what a hollow mark means where it has marks.
+    fn legend(&self) -> Vec<(String, RGBColor, crate::plot::Swatch)> {
+        use crate::plot::Swatch;
+        let swatch = if self.count { Swatch::Dot } else { Swatch::Line(2) };
+        let mut entries: Vec<(String, RGBColor, Swatch)> =
+            self.lines.iter().map(|(w, c, _)| (w.clone(), *c, swatch)).collect();
+        if let Some((_, c, _)) = self.lines.first().filter(|_| self.marks.iter().any(Option::is_some)) {
+            entries.push(("hollow, k/n: the median of the k of n switches detected".into(), *c, Swatch::Dot));
+        }
+        entries
+    }
+
+    /// The y axis's range and its number of labels: a far point above the cap, none below 0 for
+    /// a quantity never negative, whole numbers with at most 8 integral ticks.
+    fn y_range(&self) -> (f64, f64, usize) {
+        let values = || self.lines.iter().flat_map(|l| l.2.iter().flatten().copied());
+        let cap = far_cap(values());
+        let (lo, hi) = crate::plot::bounds(values().filter(|v| cap.is_none_or(|c| *v <= c)));
+        let hi = cap.map_or(hi, |c| c * 1.15);
+        // A quantity that is never negative (a delay, a count, a rate) gets no negative axis.
+        let lo = if values().all(|v| v >= 0.0) { lo.max(0.0) } else { lo };
+        if self.integer {
+            let (a, b) = (lo.floor(), hi.ceil().max(lo.floor() + 1.0));
+            let span = (b - a) as usize;
+            (a, b, (span / span.div_ceil(8).max(1)) + 1)
+        } else {
+            (lo, hi, 10)
+        }
+    }
+}
+
+/// Line `line` of `panel` on its chart: points on stems for a count, else runs of consecutive
+/// points (the step from x = 0 dashed); a point above the axis as a triangle on its top edge
+/// with its value; the first line's marks as hollow points with their words.
+fn draw_line<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<LogCoord<f64>, plotters::coord::types::RangedCoordf64>>,
+    panel: &Panel,
+    line: usize,
+    xs: &[f64],
+    ax: &LogX,
+    (lo, hi): (f64, f64),
+) -> Result<(), crate::plot::DrawError> {
+    let font: TextStyle = ("sans-serif", 12).into_font().into();
+    let (_, c, values) = &panel.lines[line];
+    let pts: Vec<Option<(f64, f64, f64)>> =
+        values.iter().zip(xs).map(|(v, &x)| v.map(|v| (x, ax.place(x), v))).collect();
+    let near = |p: &(f64, f64, f64)| p.2 <= hi;
+    if panel.count {
+        for &(_, x, v) in pts.iter().flatten().filter(|p| near(p)) {
+            chart.draw_series(LineSeries::new([(x, lo.max(0.0)), (x, v)], c.stroke_width(1)))?;
+        }
+    } else {
+        // Runs of consecutive points within the axis; the step from x = 0 dashed.
+        for pair in pts.windows(2) {
+            let (Some(a), Some(b)) = (pair[0], pair[1]) else { continue };
+            if !near(&a) || !near(&b) {
+                continue;
+            }
+            let seg = [(a.1, a.2), (b.1, b.2)];
+            if a.0 == 0.0 || b.0 == 0.0 {
+                chart.draw_series(DashedLineSeries::new(seg, 5, 4, c.stroke_width(2)))?;
+            } else {
+                chart.draw_series(LineSeries::new(seg, c.stroke_width(2)))?;
+            }
+        }
+    }
+    for (i, p) in pts.iter().enumerate() {
+        let Some(p) = *p else { continue };
+        let mark = if line == 0 { panel.marks.get(i).cloned().flatten() } else { None };
+        if !near(&p) {
+            chart.draw_series([TriangleMarker::new((p.1, hi), 6, c.filled())])?;
+            chart.draw_series([EmptyElement::at((p.1, hi))
+                + Text::new(
+                    format!("{} ↑", crate::plot::sci(p.2)),
+                    (if ax.right_side(p.1) { -78 } else { 8 }, 4),
+                    font.color(c),
+                )])?;
+        } else if let Some(words) = mark {
+            chart.draw_series([Circle::new((p.1, p.2), 4, c.stroke_width(2))])?;
+            chart.draw_series([EmptyElement::at((p.1, p.2)) + Text::new(words, (-12, -18), font.color(c))])?;
+        } else {
+            chart.draw_series([Circle::new((p.1, p.2), 4, c.filled())])?;
+        }
+    }
+    Ok(())
 }
 
 /// Where a panel's axis ends when its largest value lies more than ten times above the next

@@ -84,6 +84,40 @@ fn columns_of(cells: &[Cells]) -> Vec<String> {
     cells.first().map(|r| r.iter().map(|(k, _)| k.clone()).collect()).unwrap_or_default()
 }
 
+/// A `study` object of `summary.json` that does not read back: what is missing or wrong (never
+/// a default in its place).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ReadError {
+    /// A key the study or one of its rows needs is absent.
+    #[error("{whose} has no `{key}`")]
+    Missing {
+        /// `a row` or `the study`.
+        whose: &'static str,
+        /// The key.
+        key: String,
+    },
+    /// A value of the wrong type.
+    #[error("`{key}` is not {expected}: {found}")]
+    Wrong {
+        /// Its key.
+        key: String,
+        /// What it should be (`a number`, `a verdict`, …).
+        expected: &'static str,
+        /// What it is, as JSON.
+        found: String,
+    },
+    /// The study's `kind` is none of the registry's.
+    #[error("unknown study kind {0:?}")]
+    UnknownKind(String),
+}
+
+impl ReadError {
+    /// `key` holds `found`, which is not `expected`.
+    pub(crate) fn wrong(key: &str, expected: &'static str, found: impl std::fmt::Display) -> Self {
+        ReadError::Wrong { key: key.into(), expected, found: found.to_string() }
+    }
+}
+
 /// One row object of a `study` of `summary.json`, read with errors: a cell that is missing or of
 /// the wrong type is an error naming its column; `null` is a value (a non-finite number, or
 /// none).
@@ -91,60 +125,64 @@ fn columns_of(cells: &[Cells]) -> Vec<String> {
 pub(crate) struct Row<'a>(pub(crate) &'a Value);
 
 impl Row<'_> {
-    fn get(&self, key: &str) -> Result<&Value, String> {
-        self.0.get(key).ok_or_else(|| format!("a row has no `{key}`"))
+    fn get(&self, key: &str) -> Result<&Value, ReadError> {
+        self.0.get(key).ok_or_else(|| ReadError::Missing { whose: "a row", key: key.into() })
     }
     /// A number (`null`: NaN, as [`num`] writes a non-finite value).
-    pub(crate) fn f64(&self, key: &str) -> Result<f64, String> {
+    pub(crate) fn f64(&self, key: &str) -> Result<f64, ReadError> {
         self.opt_f64(key).map(|v| v.unwrap_or(f64::NAN))
     }
     /// A number or `null`.
-    pub(crate) fn opt_f64(&self, key: &str) -> Result<Option<f64>, String> {
+    pub(crate) fn opt_f64(&self, key: &str) -> Result<Option<f64>, ReadError> {
         match self.get(key)? {
             Value::Null => Ok(None),
-            v => v.as_f64().map(Some).ok_or_else(|| format!("`{key}` is not a number: {v}")),
+            v => v.as_f64().map(Some).ok_or_else(|| ReadError::wrong(key, "a number", v)),
         }
     }
     /// A whole number ≥ 0.
-    pub(crate) fn u64(&self, key: &str) -> Result<u64, String> {
-        self.opt_u64(key)?.ok_or_else(|| format!("`{key}` is null"))
+    pub(crate) fn u64(&self, key: &str) -> Result<u64, ReadError> {
+        self.opt_u64(key)?.ok_or_else(|| ReadError::wrong(key, "a whole number ≥ 0", &Value::Null))
     }
     /// A whole number ≥ 0, or `null`.
-    pub(crate) fn opt_u64(&self, key: &str) -> Result<Option<u64>, String> {
+    pub(crate) fn opt_u64(&self, key: &str) -> Result<Option<u64>, ReadError> {
         match self.get(key)? {
             Value::Null => Ok(None),
-            v => v.as_u64().map(Some).ok_or_else(|| format!("`{key}` is not a whole number ≥ 0: {v}")),
+            v => v.as_u64().map(Some).ok_or_else(|| ReadError::wrong(key, "a whole number ≥ 0", v)),
         }
     }
     /// A whole number, or `null`.
-    pub(crate) fn opt_i64(&self, key: &str) -> Result<Option<i64>, String> {
+    pub(crate) fn opt_i64(&self, key: &str) -> Result<Option<i64>, ReadError> {
         match self.get(key)? {
             Value::Null => Ok(None),
-            v => v.as_i64().map(Some).ok_or_else(|| format!("`{key}` is not a whole number: {v}")),
+            v => v.as_i64().map(Some).ok_or_else(|| ReadError::wrong(key, "a whole number", v)),
         }
     }
     /// A text.
-    pub(crate) fn text(&self, key: &str) -> Result<String, String> {
+    pub(crate) fn text(&self, key: &str) -> Result<String, ReadError> {
         let v = self.get(key)?;
-        v.as_str().map(String::from).ok_or_else(|| format!("`{key}` is not a text: {v}"))
+        v.as_str().map(String::from).ok_or_else(|| ReadError::wrong(key, "a text", v))
     }
 }
 
 /// The `rows` of a `study` object.
-pub(crate) fn rows_of(study: &Value) -> Result<&[Value], String> {
-    study["rows"].as_array().map(Vec::as_slice).ok_or_else(|| "the study has no `rows` list".into())
+pub(crate) fn rows_of(study: &Value) -> Result<&[Value], ReadError> {
+    study["rows"]
+        .as_array()
+        .map(Vec::as_slice)
+        .ok_or_else(|| ReadError::Missing { whose: "the study", key: "rows".into() })
 }
 
 /// The `columns` of a `study` object.
-pub(crate) fn columns_in(study: &Value) -> Result<Vec<String>, String> {
-    let columns = study["columns"].as_array().ok_or("the study has no `columns` list")?;
-    columns.iter().map(|c| c.as_str().map(String::from).ok_or_else(|| format!("a column name is {c}"))).collect()
+pub(crate) fn columns_in(study: &Value) -> Result<Vec<String>, ReadError> {
+    texts_in(study, "columns")
 }
 
 /// A text list of a `study` object (`key`).
-pub(crate) fn texts_in(study: &Value, key: &str) -> Result<Vec<String>, String> {
-    let list = study[key].as_array().ok_or_else(|| format!("the study has no `{key}` list"))?;
-    list.iter().map(|c| c.as_str().map(String::from).ok_or_else(|| format!("`{key}` holds {c}"))).collect()
+pub(crate) fn texts_in(study: &Value, key: &str) -> Result<Vec<String>, ReadError> {
+    let list = study[key].as_array().ok_or_else(|| ReadError::Missing { whose: "the study", key: key.into() })?;
+    list.iter()
+        .map(|c| c.as_str().map(String::from).ok_or_else(|| ReadError::wrong(key, "a list of texts", c)))
+        .collect()
 }
 
 /// What a study found, as every output shows it.
@@ -156,7 +194,7 @@ pub trait Findings {
     /// Keys of the `study` object beyond `kind`, `x`, `columns` and `rows` (default none).
     fn extra_json(&self, _study: &mut Value) {}
     /// Read back from the `study` object of `summary.json` (an error names what is missing).
-    fn from_json(study: &Value) -> Result<Self, String>
+    fn from_json(study: &Value) -> Result<Self, ReadError>
     where
         Self: Sized;
     /// The words above the report's table.
@@ -234,12 +272,12 @@ macro_rules! registry {
 
             /// Read the `study` object of `summary.json` back (an error names what is missing
             /// or wrong).
-            pub fn from_json(v: &Value) -> Result<Self, String> {
-                let kind = v["kind"].as_str().ok_or("the study has no `kind`")?;
+            pub fn from_json(v: &Value) -> Result<Self, ReadError> {
+                let kind = v["kind"].as_str().ok_or_else(|| ReadError::Missing { whose: "the study", key: "kind".into() })?;
                 $(if kind == <$plan as Study>::KIND {
                     return Ok(StudyOutcome::$variant(<<$plan as Study>::Outcome as Findings>::from_json(v)?));
                 })*
-                Err(format!("unknown study kind {kind:?}"))
+                Err(ReadError::UnknownKind(kind.into()))
             }
         }
 
@@ -320,7 +358,7 @@ impl StudyOutcome {
         if v["study"].is_null() {
             return Err(corrupt("the run has no study".into()));
         }
-        Self::from_json(&v["study"]).map_err(corrupt)
+        Self::from_json(&v["study"]).map_err(|e| corrupt(e.to_string()))
     }
 
     /// The study's section of `REPORT.md`: its rows as a table.
@@ -425,11 +463,11 @@ mod tests {
         let r = Row(&row);
         assert!(r.f64("kt").unwrap().is_nan());
         assert_eq!(r.opt_u64("seed").unwrap(), Some(3));
-        assert!(r.f64("delay").unwrap_err().contains("`delay`"));
-        assert!(r.u64("name").unwrap_err().contains("`name`"));
-        assert!(r.text("seed").unwrap_err().contains("`seed`"));
+        assert!(r.f64("delay").unwrap_err().to_string().contains("`delay`"));
+        assert!(r.u64("name").unwrap_err().to_string().contains("`name`"));
+        assert!(r.text("seed").unwrap_err().to_string().contains("`seed`"));
         let study = json!({ "kind": "noise", "x": "kt", "columns": ["kt"], "rows": [{}] });
-        assert!(StudyOutcome::from_json(&study).unwrap_err().contains("`kt`"));
-        assert!(StudyOutcome::from_json(&json!({ "kind": "tea" })).unwrap_err().contains("tea"));
+        assert!(StudyOutcome::from_json(&study).unwrap_err().to_string().contains("`kt`"));
+        assert!(StudyOutcome::from_json(&json!({ "kind": "tea" })).unwrap_err().to_string().contains("tea"));
     }
 }

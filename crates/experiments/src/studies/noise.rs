@@ -10,6 +10,7 @@ use context_detect::DetectorValidParams;
 use plotters::prelude::RGBColor;
 use serde_json::Value;
 
+use super::ReadError;
 use super::figures::{Panel, draw_sweep, miss_and_alarm_panels};
 use super::{Cells, DetectionColumns, Findings, Row, Study, Tally, TrainedAgents, columns_in, num, rows_of};
 use crate::ExperimentError;
@@ -40,12 +41,12 @@ impl NoiseRow {
     }
 
     /// Read back from a row object of `summary.json`, the kinds named in `columns`.
-    pub fn from_row(row: &Value, columns: &[String]) -> Result<Self, String> {
+    pub fn from_row(row: &Value, columns: &[String]) -> Result<Self, ReadError> {
         let row = Row(row);
         let reward_per_step = columns
             .iter()
             .filter_map(|c| c.strip_prefix("reward_per_step_").map(|k| Ok((k.to_string(), row.f64(c)?))))
-            .collect::<Result<_, String>>()?;
+            .collect::<Result<_, ReadError>>()?;
         Ok(NoiseRow {
             kt: row.f64("kt")?,
             detection: DetectionColumns::from_row(row.0, "false_alarms")?,
@@ -63,7 +64,7 @@ impl Findings for Vec<NoiseRow> {
         self.iter().map(NoiseRow::cells).collect()
     }
 
-    fn from_json(study: &Value) -> Result<Self, String> {
+    fn from_json(study: &Value) -> Result<Self, ReadError> {
         let columns = columns_in(study)?;
         rows_of(study)?.iter().map(|r| NoiseRow::from_row(r, &columns)).collect()
     }

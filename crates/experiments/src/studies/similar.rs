@@ -12,6 +12,7 @@ use std::path::Path;
 use context_detect::{DetectorValidParams, Event};
 use serde_json::{Value, json};
 
+use super::ReadError;
 use super::figures::{Panel, delay_panel, draw_sweep, miss_and_alarm_panels};
 use super::{Cells, DetectionColumns, Findings, Row, Study, Tally, TrainedAgents, num, rows_of};
 use crate::ExperimentError;
@@ -48,7 +49,7 @@ impl SimilarRow {
     }
 
     /// Read back from a row object of `summary.json`.
-    pub fn from_row(row: &Value) -> Result<Self, String> {
+    pub fn from_row(row: &Value) -> Result<Self, ReadError> {
         let r = Row(row);
         Ok(SimilarRow {
             variant: r.text("variant")?,
@@ -79,9 +80,12 @@ impl Findings for SimilarOutcome {
         self.rows.iter().map(SimilarRow::cells).collect()
     }
 
-    fn from_json(study: &Value) -> Result<Self, String> {
+    fn from_json(study: &Value) -> Result<Self, ReadError> {
         Ok(SimilarOutcome {
-            parameter_name: study["x"].as_str().ok_or("the study has no `x`")?.to_string(),
+            parameter_name: study["x"]
+                .as_str()
+                .ok_or_else(|| ReadError::Missing { whose: "the study", key: "x".into() })?
+                .to_string(),
             rows: rows_of(study)?.iter().map(SimilarRow::from_row).collect::<Result<_, _>>()?,
         })
     }

@@ -4,7 +4,7 @@
 
 use serde_json::Value;
 
-use super::{Cells, num};
+use super::{Cells, ReadError, num};
 use crate::jobs::DetectionLog;
 
 /// Running counts over the detecting agents' test traces.
@@ -87,7 +87,7 @@ impl DetectionColumns {
     }
 
     /// Read back from a row object of `summary.json` (the false-alarm count under `alarms`).
-    pub fn from_row(row: &Value, alarms: &str) -> Result<Self, String> {
+    pub fn from_row(row: &Value, alarms: &str) -> Result<Self, ReadError> {
         let row = super::Row(row);
         Ok(DetectionColumns {
             switches: row.u64("switches")?,

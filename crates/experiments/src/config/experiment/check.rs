@@ -277,48 +277,59 @@ impl ExperimentConfig {
             if steps == 0 || steps > limits::TEST_STEPS {
                 return bad(&format!("{key}.steps"), format!("must be in 1..={}, got {steps}", limits::TEST_STEPS));
             }
-            let schedule = match &t.schedule {
-                crate::config::ScheduleConfig::Fixed { medium } => {
-                    Schedule::Fixed { medium: find(format!("{key}.schedule.medium"), medium)? }
-                }
-                crate::config::ScheduleConfig::Cycle { segments } => {
-                    if segments.is_empty() || segments.len() as u64 > limits::SEGMENTS {
-                        return bad(&format!("{key}.schedule.segments"), format!("1 to {} segments", limits::SEGMENTS));
-                    }
-                    if segments.iter().all(|s| s.1 == 0) {
-                        return bad(&format!("{key}.schedule.segments"), "at least one segment of ≥ 1 step".into());
-                    }
-                    let segments = segments
-                        .iter()
-                        .enumerate()
-                        .map(|(k, (m, len))| Ok((find(format!("{key}.schedule.segments[{k}]"), m)?, *len)))
-                        .collect::<Result<Vec<_>, ExperimentError>>()?;
-                    Schedule::Segments { segments }
-                }
-                crate::config::ScheduleConfig::Random { media: names, seed, min_segment, max_segment } => {
-                    if *min_segment == 0 || max_segment < min_segment {
-                        return bad(&format!("{key}.schedule"), "need 1 ≤ min_segment ≤ max_segment".into());
-                    }
-                    if steps / min_segment > limits::SEGMENTS {
-                        return bad(
-                            &format!("{key}.schedule.min_segment"),
-                            format!("the test's steps / min_segment must be at most {} segments", limits::SEGMENTS),
-                        );
-                    }
-                    if names.is_empty() || names.len() as u64 > limits::SEGMENTS {
-                        return bad(&format!("{key}.schedule.media"), format!("1 to {} media", limits::SEGMENTS));
-                    }
-                    let ix = names
-                        .iter()
-                        .enumerate()
-                        .map(|(k, m)| find(format!("{key}.schedule.media[{k}]"), m))
-                        .collect::<Result<Vec<_>, _>>()?;
-                    Schedule::random_segments(*seed, steps, *min_segment, *max_segment, &ix)
-                }
-            };
+            let schedule = schedule_of(&key, &t.schedule, steps, &find)?;
             let learning = t.learn.unwrap_or(e.learn).then(|| t.learn_contexts.unwrap_or(e.learn_contexts));
             tests.push(TestDef { name: t.name.clone(), title: t.title.clone(), schedule, steps, learning });
         }
         Ok((media, cycle, training_media, tests))
     }
+}
+
+/// The schedule of test `key` (of `steps` steps), its media found by `find`.
+fn schedule_of(
+    key: &str,
+    schedule: &crate::config::ScheduleConfig,
+    steps: u64,
+    find: &dyn Fn(String, &str) -> Result<MediumIx, ExperimentError>,
+) -> Result<Schedule, ExperimentError> {
+    let bad = |key: String, why: String| Err(ExperimentError::config(key, why));
+    Ok(match schedule {
+        crate::config::ScheduleConfig::Fixed { medium } => {
+            Schedule::Fixed { medium: find(format!("{key}.schedule.medium"), medium)? }
+        }
+        crate::config::ScheduleConfig::Cycle { segments } => {
+            if segments.is_empty() || segments.len() as u64 > limits::SEGMENTS {
+                return bad(format!("{key}.schedule.segments"), format!("1 to {} segments", limits::SEGMENTS));
+            }
+            if segments.iter().all(|s| s.1 == 0) {
+                return bad(format!("{key}.schedule.segments"), "at least one segment of ≥ 1 step".into());
+            }
+            let segments = segments
+                .iter()
+                .enumerate()
+                .map(|(k, (m, len))| Ok((find(format!("{key}.schedule.segments[{k}]"), m)?, *len)))
+                .collect::<Result<Vec<_>, ExperimentError>>()?;
+            Schedule::Segments { segments }
+        }
+        crate::config::ScheduleConfig::Random { media: names, seed, min_segment, max_segment } => {
+            if *min_segment == 0 || max_segment < min_segment {
+                return bad(format!("{key}.schedule"), "need 1 ≤ min_segment ≤ max_segment".into());
+            }
+            if steps / min_segment > limits::SEGMENTS {
+                return bad(
+                    format!("{key}.schedule.min_segment"),
+                    format!("the test's steps / min_segment must be at most {} segments", limits::SEGMENTS),
+                );
+            }
+            if names.is_empty() || names.len() as u64 > limits::SEGMENTS {
+                return bad(format!("{key}.schedule.media"), format!("1 to {} media", limits::SEGMENTS));
+            }
+            let ix = names
+                .iter()
+                .enumerate()
+                .map(|(k, m)| find(format!("{key}.schedule.media[{k}]"), m))
+                .collect::<Result<Vec<_>, _>>()?;
+            Schedule::random_segments(*seed, steps, *min_segment, *max_segment, &ix)
+        }
+    })
 }
