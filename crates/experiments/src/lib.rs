@@ -119,7 +119,7 @@ pub enum ExperimentError {
     },
     /// Another run holds the output folder (wait for it, or write elsewhere).
     #[error(
-        "{}: another microbot run is writing into this folder (it holds {}); wait for it or choose another --out",
+        "{}: another microbot run is writing into this folder (it holds {}); wait for it or write into another folder",
         dir.display(),
         lock.display()
     )]
@@ -164,7 +164,7 @@ pub enum ExperimentError {
         reason: String,
     },
     /// A shard is not `I/N` with `1 ≤ I ≤ N`.
-    #[error("--shard {given}: expected I/N with 1 ≤ I ≤ N")]
+    #[error("shard {given}: expected I/N with 1 ≤ I ≤ N")]
     BadShard {
         /// What was given (abbreviated).
         given: String,

@@ -14,6 +14,7 @@
 //! | [`Stream::StudyStart`] | `evaluation.state_seed` | 100 + r | repeat `r` of the similar-environments study; schedule `r` of the break-even map (initial state and noise) |
 //! | [`Stream::MapSchedule`] | the break-even map's `seed` | 10 000 + r | schedule `r`'s segment lengths (the same draws in every cell) |
 //! | [`Stream::MediumNoise`] | an environment's seed | 1000 + i | the Brownian noise of medium `i` |
+//! | [`Stream::MediumFlow`] | an environment's seed | 5000 + i | the flips of medium `i`'s telegraph flow (mixed with the flow's own `seed`) |
 //!
 //! The learners of contexts opened later are seeded by `context-ppo` from the job's root seed
 //! (`context_ppo::context_learner_seed`). Two streams with one index (`PartialModel`,

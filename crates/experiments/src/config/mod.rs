@@ -268,9 +268,10 @@ pub fn paper_ensemble() -> EnsembleParams {
     EnsembleParams { backend: context_ensemble::Backend::Flex, ..EnsembleParams::default() }
 }
 
-/// A section's table laid over `base`: the keys given replace the base's, the others keep them
-/// (unknown keys are still refused by the section's type).
-fn laid_over<'de, D, T>(d: D, base: T) -> Result<T, D::Error>
+/// A section's table laid over the defaults `base` by the one merge rule of configurations
+/// (the profiles' [`profiles::lay_over`]): the keys given replace the base's, the others keep
+/// them (unknown keys are still refused by the section's type).
+fn over_defaults<'de, D, T>(d: D, base: T) -> Result<T, D::Error>
 where
     D: serde::Deserializer<'de>,
     T: Serialize + serde::de::DeserializeOwned,
@@ -278,23 +279,23 @@ where
     use serde::de::Error;
     let given = toml::Table::deserialize(d)?;
     let mut table = toml::Table::try_from(base).map_err(D::Error::custom)?;
-    table.extend(given);
+    profiles::lay_over(&mut table, given);
     toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| D::Error::custom(e.message()))
 }
 
 /// `[detection.detector]` laid over `DetectorParams::mbcd()`.
 fn detector_over_mbcd<'de, D: serde::Deserializer<'de>>(d: D) -> Result<DetectorParams, D::Error> {
-    laid_over(d, DetectorParams::mbcd())
+    over_defaults(d, DetectorParams::mbcd())
 }
 
 /// `[ppo]` laid over [`paper_ppo`].
 fn ppo_over_paper<'de, D: serde::Deserializer<'de>>(d: D) -> Result<PpoParams, D::Error> {
-    laid_over(d, paper_ppo())
+    over_defaults(d, paper_ppo())
 }
 
 /// `[detection.ensemble]` laid over [`paper_ensemble`].
 fn ensemble_over_paper<'de, D: serde::Deserializer<'de>>(d: D) -> Result<EnsembleParams, D::Error> {
-    laid_over(d, paper_ensemble())
+    over_defaults(d, paper_ensemble())
 }
 
 impl Default for DetectionConfig {

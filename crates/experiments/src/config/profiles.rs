@@ -157,8 +157,9 @@ fn file_id(path: &Path) -> String {
     std::fs::canonicalize(path).unwrap_or_else(|_| path.into()).display().to_string()
 }
 
-/// Lays `top` over `base` (the rules of the module's documentation).
-fn lay_over(base: &mut toml::Table, top: toml::Table) {
+/// Lays `top` over `base` (the rules of the module's documentation): the one merge rule of
+/// configurations, for `extends` and for a section over its defaults.
+pub(super) fn lay_over(base: &mut toml::Table, top: toml::Table) {
     for (key, value) in top {
         match (base.get_mut(&key), value) {
             (Some(toml::Value::Table(below)), toml::Value::Table(above)) if same_kind(below, &above) => {

@@ -70,7 +70,7 @@ impl Job {
         let seed_index = seed.parse().ok()?;
         match kind.split_once('+') {
             None => Some(Job::main(AgentKind::from_name(kind)?, seed_index)),
-            Some(("cd", label)) => Some(Job {
+            Some((crate::kinds::CD_NAME, label)) => Some(Job {
                 kind: AgentKind::ContextDetecting,
                 seed_index,
                 model: Some(PartialModelKind::from_label(label)?),

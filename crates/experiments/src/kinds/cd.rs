@@ -6,6 +6,10 @@ use plotters::style::RGBColor;
 
 use super::{About, Kind, Place, Recipe, Role, Roster, Rules};
 
+/// The name of the paper's detecting agent: the kind the figures' gaits and detections, the
+/// summary's `cd` keys and the files written before other detecting kinds existed refer to.
+pub const NAME: &str = "cd";
+
 /// The detecting agent's colour (the paper's blue), in every figure.
 pub const COLOUR: RGBColor = RGBColor(31, 90, 200);
 
@@ -15,7 +19,7 @@ pub struct ContextDetecting;
 impl Kind for ContextDetecting {
     fn about(&self) -> About {
         About {
-            name: "cd",
+            name: NAME,
             legend: "context detection",
             words: "detecting",
             colour: COLOUR,

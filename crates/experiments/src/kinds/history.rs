@@ -23,7 +23,7 @@ impl Kind for History {
         }
     }
     fn present(&self, exp: &dyn Roster) -> bool {
-        super::cycles(exp) && exp.history_steps() > 0
+        super::has_switching_cycle(exp) && exp.history_steps() > 0
     }
     fn seed_slot(&self, n: u64) -> u64 {
         n + 3

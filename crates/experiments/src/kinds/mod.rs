@@ -33,7 +33,7 @@
 
 pub mod specialist;
 
-pub use cd::COLOUR as CD_COLOUR;
+pub use cd::{COLOUR as CD_COLOUR, NAME as CD_NAME};
 
 use plotters::style::RGBColor;
 use serde::{Deserialize, Serialize};
@@ -231,7 +231,7 @@ pub trait Roster {
 
 /// Whether the training cycle of `exp` has two or more media (the baselines and oracles come
 /// only then).
-fn cycles(exp: &dyn Roster) -> bool {
+fn has_switching_cycle(exp: &dyn Roster) -> bool {
     exp.training_media().len() >= 2
 }
 

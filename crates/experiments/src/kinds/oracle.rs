@@ -25,7 +25,7 @@ impl Kind for Oracle {
         }
     }
     fn present(&self, exp: &dyn Roster) -> bool {
-        super::cycles(exp)
+        super::has_switching_cycle(exp)
     }
     fn seed_slot(&self, n: u64) -> u64 {
         n + 2

@@ -22,7 +22,7 @@ impl Kind for OracleFresh {
         }
     }
     fn present(&self, exp: &dyn Roster) -> bool {
-        super::cycles(exp) && exp.fresh_oracle()
+        super::has_switching_cycle(exp) && exp.fresh_oracle()
     }
     /// The oracle's slot: the same first learner and training episodes, the start of the other
     /// learners apart.

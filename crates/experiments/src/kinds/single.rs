@@ -22,7 +22,7 @@ impl Kind for Single {
         }
     }
     fn present(&self, exp: &dyn Roster) -> bool {
-        super::cycles(exp)
+        super::has_switching_cycle(exp)
     }
     fn seed_slot(&self, n: u64) -> u64 {
         n + 1

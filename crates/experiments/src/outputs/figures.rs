@@ -170,8 +170,9 @@ const ARM_COLOURS: [RGBColor; 4] =
 
 fn draw_gait(dir: &Path, file: &str, title: &str, dt: f64) -> Result<(), ExperimentError> {
     let rows: Vec<GaitRow> = GaitRow::read(&dir.join(format!("{file}.csv")))?;
-    let first_seed = rows.iter().filter(|r| r.kind == "cd").map(|r| r.seed).min();
-    let rows: Vec<&GaitRow> = rows.iter().filter(|r| r.kind == "cd" && Some(r.seed) == first_seed).collect();
+    let first_seed = rows.iter().filter(|r| r.kind == crate::kinds::CD_NAME).map(|r| r.seed).min();
+    let rows: Vec<&GaitRow> =
+        rows.iter().filter(|r| r.kind == crate::kinds::CD_NAME && Some(r.seed) == first_seed).collect();
     let n = rows.iter().map(|r| r.step).max().unwrap_or(1) as f64;
     let (lo, hi) = bounds(rows.iter().flat_map(|r| r.arms.iter().copied()));
     let k = rows.first().map_or(0, |r| r.arms.len());
@@ -203,7 +204,7 @@ fn draw_gait(dir: &Path, file: &str, title: &str, dt: f64) -> Result<(), Experim
 /// The detecting agent (the first kind) − each other kind, seed by seed (the seeds both kinds
 /// have): the mean and pointwise 95 % t band per step, in the other kind's colour.
 fn differences(series: &PerSeed, kinds: &[(String, String, RGBColor)]) -> Vec<Banded> {
-    match series.get("cd") {
+    match series.get(crate::kinds::CD_NAME) {
         None => vec![],
         Some(cd) => kinds
             .iter()
@@ -253,9 +254,10 @@ fn draw_trace(dir: &Path, file: &str, title: &str, exp: &Experiment) -> Result<(
     let rows: Vec<TraceRow> = read_csv(&dir.join(format!("{file}.csv")))?;
     let kinds = kinds(exp);
     let series = per_seed(&rows, |r| Some((r.kind.as_str(), r.seed)), |r| r.displacement);
-    let first_seed = rows.iter().filter(|r| r.kind == "cd").map(|r| r.seed).min();
-    let first: Vec<&TraceRow> = rows.iter().filter(|r| r.kind == "cd" && Some(r.seed) == first_seed).collect();
-    let seeds = series.get("cd").map_or(0, BTreeMap::len);
+    let first_seed = rows.iter().filter(|r| r.kind == crate::kinds::CD_NAME).map(|r| r.seed).min();
+    let first: Vec<&TraceRow> =
+        rows.iter().filter(|r| r.kind == crate::kinds::CD_NAME && Some(r.seed) == first_seed).collect();
+    let seeds = series.get(crate::kinds::CD_NAME).map_or(0, BTreeMap::len);
     let mut split = vec![];
     let top: Vec<Banded> = kinds
         .iter()

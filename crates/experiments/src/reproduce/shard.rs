@@ -140,7 +140,7 @@ mod tests {
     fn shard_parses_and_refuses() {
         assert_eq!(" 3 / 7 ".parse::<Shard>().unwrap(), Shard { index: 3, count: 7 });
         for bad in ["0/2", "3/2", "1", "a/b", "1/0", "/", ""] {
-            assert!(bad.parse::<Shard>().unwrap_err().to_string().contains("--shard"), "{bad}");
+            assert!(bad.parse::<Shard>().unwrap_err().to_string().starts_with("shard "), "{bad}");
         }
     }
 }

@@ -28,7 +28,7 @@ use serde_json::{Value, json};
 
 use super::ReadError;
 use super::crossing::crossing_end;
-use super::{Cells, Findings, Row, Study, TrainedAgents, num, rows_of, texts_in};
+use super::{Findings, RowCells, RowReader, Study, TrainedAgents, num, rows_of, texts_in};
 use crate::ExperimentError;
 use crate::agent::{drive, test_start};
 use crate::config::{AdaptationCasePlan, AdaptationPlan, LearnContexts, TestDef};
@@ -82,7 +82,7 @@ pub struct AdaptationRow {
 
 impl AdaptationRow {
     /// The row's cells, in column order.
-    pub fn cells(&self) -> Cells {
+    pub fn cells(&self) -> RowCells {
         let opt = |v: Option<u64>| v.map_or(Value::Null, |v| json!(v));
         vec![
             ("test".into(), json!(self.test)),
@@ -106,7 +106,7 @@ impl AdaptationRow {
 
     /// Read back from a row object of `summary.json`.
     pub fn from_row(row: &Value) -> Result<Self, ReadError> {
-        let r = Row(row);
+        let r = RowReader(row);
         Ok(AdaptationRow {
             test: r.text("test")?,
             learning: r.text("learning")?,
@@ -143,7 +143,7 @@ impl Findings for AdaptationOutcome {
         "test"
     }
 
-    fn cells(&self) -> Vec<Cells> {
+    fn cells(&self) -> Vec<RowCells> {
         self.rows.iter().map(AdaptationRow::cells).collect()
     }
 
@@ -333,8 +333,12 @@ pub fn report_pairs(rows: &[AdaptationRow], r: &mut String) {
             }
         }
         for detecting in kinds.iter().filter(|k| AgentKind::from_name(k).is_some_and(|k| k.detects())) {
-            // `adaptive − cd` once, not `cd − adaptive` as well.
-            for k in kinds.iter().filter(|&&k| k != *detecting && !(*detecting == "cd" && k == "adaptive")) {
+            // Two detecting kinds once, the later one first (`adaptive − cd`, not `cd − adaptive`).
+            let later = |k: &str| {
+                AgentKind::from_name(k).is_some_and(|k| k.detects())
+                    && kinds.iter().position(|x| *x == k) > kinds.iter().position(|x| x == detecting)
+            };
+            for k in kinds.iter().filter(|&&k| k != *detecting && !later(k)) {
                 let p = Paired::of(&finals(test, detecting), &finals(test, k));
                 if !p.differences.is_empty() {
                     let _ = writeln!(r, "| {test} | {detecting} − {k} | {} | {} |", cell(&p), per_seed(&p));

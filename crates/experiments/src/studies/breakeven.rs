@@ -34,7 +34,7 @@ use rand_pcg::Pcg64;
 use serde_json::Value;
 
 use super::ReadError;
-use super::{Cells, Findings, Row, Study, TrainedAgents, num, rows_of};
+use super::{Findings, RowCells, RowReader, Study, TrainedAgents, num, rows_of};
 use crate::ExperimentError;
 use crate::agent::drive;
 use crate::config::{BreakevenPlan, Experiment};
@@ -91,14 +91,14 @@ pub struct BreakevenRow {
     pub detecting: String,
 }
 
-fn difference_cells(row: &mut Cells, name: &str, d: &Difference) {
+fn difference_cells(row: &mut RowCells, name: &str, d: &Difference) {
     row.push((format!("{name}_diff"), num(d.mean)));
     row.push((format!("{name}_lo"), d.ci95.map_or(Value::Null, |c| num(c.0))));
     row.push((format!("{name}_hi"), d.ci95.map_or(Value::Null, |c| num(c.1))));
     row.push((format!("{name}_verdict"), Value::String(d.verdict.word().into())));
 }
 
-fn difference_of(row: Row<'_>, name: &str) -> Result<Difference, ReadError> {
+fn difference_of(row: RowReader<'_>, name: &str) -> Result<Difference, ReadError> {
     let (lo, hi) = (row.opt_f64(&format!("{name}_lo"))?, row.opt_f64(&format!("{name}_hi"))?);
     let word = row.text(&format!("{name}_verdict"))?;
     let verdict = serde_json::from_value(Value::String(word.clone()))
@@ -108,8 +108,8 @@ fn difference_of(row: Row<'_>, name: &str) -> Result<Difference, ReadError> {
 
 impl BreakevenRow {
     /// The row's cells, in column order.
-    pub fn cells(&self) -> Cells {
-        let mut row: Cells = vec![
+    pub fn cells(&self) -> RowCells {
+        let mut row: RowCells = vec![
             ("share".into(), num(self.share)),
             ("segment_steps".into(), Value::from(self.segment_steps)),
             ("realised_share".into(), num(self.realised_share)),
@@ -127,7 +127,7 @@ impl BreakevenRow {
 
     /// Read back from a row object of `summary.json`.
     pub fn from_row(v: &Value) -> Result<Self, ReadError> {
-        let row = Row(v);
+        let row = RowReader(v);
         Ok(BreakevenRow {
             share: row.f64("share")?,
             segment_steps: row.u64("segment_steps")?,
@@ -343,14 +343,14 @@ impl Findings for Vec<BreakevenRow> {
         "cell"
     }
 
-    fn cells(&self) -> Vec<Cells> {
+    fn cells(&self) -> Vec<RowCells> {
         self.iter().map(BreakevenRow::cells).collect()
     }
 
     /// `detecting`, when the map is not `cd`'s (so that the files written before it existed
     /// read back and write the same).
     fn extra_json(&self, study: &mut Value) {
-        if let Some(r) = self.first().filter(|r| r.detecting != "cd") {
+        if let Some(r) = self.first().filter(|r| r.detecting != crate::kinds::CD_NAME) {
             study["detecting"] = Value::String(r.detecting.clone());
         }
     }
@@ -358,7 +358,7 @@ impl Findings for Vec<BreakevenRow> {
     fn from_json(study: &Value) -> Result<Self, ReadError> {
         // The detecting kind of the map: `cd` in the files written before the key existed.
         let detecting = match &study["detecting"] {
-            Value::Null => "cd".to_string(),
+            Value::Null => crate::kinds::CD_NAME.to_string(),
             Value::String(s) => s.clone(),
             v => return Err(ReadError::wrong("detecting", "a kind name", v)),
         };
@@ -404,8 +404,8 @@ fn draw_map(rows: &[BreakevenRow], path: &Path) -> Result<(), ExperimentError> {
     let (w, h) = (60 + 250 * against.len() as u32, 640);
     svg(path, (w, h), |root| {
         let (top, body) = root.split_vertically(70);
-        let who = rows.first().map_or("cd", |r| r.detecting.as_str());
-        let who = if who == "cd" { "detecting agent".to_string() } else { who.to_string() };
+        let who = rows.first().map_or(crate::kinds::CD_NAME, |r| r.detecting.as_str());
+        let who = if who == crate::kinds::CD_NAME { "detecting agent".to_string() } else { who.to_string() };
         top.draw(&Text::new(
             format!("Study — where detection pays: {who} − each kind, paired over seeds"),
             (20, 12),

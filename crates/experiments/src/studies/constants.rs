@@ -25,7 +25,7 @@ use serde_json::{Value, json};
 
 use super::ReadError;
 use super::figures::{Panel, delay_panel, draw_sweep, miss_and_alarm_panels};
-use super::{Cells, DetectionColumns, Findings, Row, Study, Tally, TrainedAgents, num, rows_of};
+use super::{DetectionColumns, Findings, RowCells, RowReader, Study, Tally, TrainedAgents, num, rows_of};
 use crate::ExperimentError;
 use crate::agent::{drive, test_start};
 pub use crate::config::CONSTANTS;
@@ -51,8 +51,8 @@ pub struct ConstantRow {
 
 impl ConstantRow {
     /// The row's cells, in column order.
-    pub fn cells(&self) -> Cells {
-        let mut row: Cells = vec![("parameter".into(), json!(self.parameter)), ("value".into(), num(self.value))];
+    pub fn cells(&self) -> RowCells {
+        let mut row: RowCells = vec![("parameter".into(), json!(self.parameter)), ("value".into(), num(self.value))];
         row.extend(self.detection.cells("false_alarms"));
         row.extend([
             ("llr_per_step".into(), num(self.llr_per_step)),
@@ -64,7 +64,7 @@ impl ConstantRow {
 
     /// Read back from a row object of `summary.json`.
     pub fn from_row(row: &Value) -> Result<Self, ReadError> {
-        let r = Row(row);
+        let r = RowReader(row);
         Ok(ConstantRow {
             parameter: r.text("parameter")?,
             value: r.f64("value")?,
@@ -81,7 +81,7 @@ impl Findings for Vec<ConstantRow> {
         "parameter"
     }
 
-    fn cells(&self) -> Vec<Cells> {
+    fn cells(&self) -> Vec<RowCells> {
         self.iter().map(ConstantRow::cells).collect()
     }
 

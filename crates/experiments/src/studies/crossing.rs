@@ -14,7 +14,7 @@ use serde::Deserialize;
 use serde_json::{Value, json};
 
 use super::ReadError;
-use super::{Cells, Findings, Row, Study, TrainedAgents, columns_in, num, rows_of};
+use super::{Findings, RowCells, RowReader, Study, TrainedAgents, columns_in, num, rows_of};
 use crate::ExperimentError;
 use crate::config::{CrossingPlan, Experiment};
 use crate::fsio::write_atomic;
@@ -53,9 +53,9 @@ pub struct CrossingRow {
 
 impl CrossingRow {
     /// The row's cells, in column order.
-    pub fn cells(&self) -> Cells {
+    pub fn cells(&self) -> RowCells {
         let opt = |v: Option<i64>| v.map_or(Value::Null, |v| json!(v));
-        let mut row: Cells = vec![
+        let mut row: RowCells = vec![
             ("test".into(), json!(self.test)),
             ("kind".into(), json!(self.kind)),
             ("seed".into(), json!(self.seed)),
@@ -76,12 +76,13 @@ impl CrossingRow {
 
     /// Read back from a row object of `summary.json`, the kinds named in `columns`.
     pub fn from_row(row: &Value, columns: &[String]) -> Result<Self, ReadError> {
-        let r = Row(row);
+        let r = RowReader(row);
         let step = |k: &str| r.opt_u64(k).map(|v| v.map(|v| v as usize));
         Ok(CrossingRow {
             test: r.text("test")?,
             // Rows written before the column existed are the detecting agent's.
-            kind: if row.get("kind").is_some() { r.text("kind")? } else { "cd".into() },
+            // A file written before other detecting kinds ran has the detecting agent's rows.
+            kind: if row.get("kind").is_some() { r.text("kind")? } else { crate::kinds::CD_NAME.into() },
             seed: r.u64("seed")? as usize,
             direction: r.text("direction")?,
             crossing_start: step("crossing_start")?,
@@ -108,7 +109,7 @@ impl Findings for Vec<CrossingRow> {
         "test"
     }
 
-    fn cells(&self) -> Vec<Cells> {
+    fn cells(&self) -> Vec<RowCells> {
         self.iter().map(CrossingRow::cells).collect()
     }
 

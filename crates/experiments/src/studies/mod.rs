@@ -63,7 +63,7 @@ use crate::fsio::write_atomic;
 use crate::jobs::{Job, JobResult};
 
 /// A row's cells in column order: what the CSV, the JSON object and the report's table show.
-pub type Cells = Vec<(String, Value)>;
+pub type RowCells = Vec<(String, Value)>;
 
 /// `x` as a JSON number (`null` when not finite).
 pub(crate) fn num(x: f64) -> Value {
@@ -80,7 +80,7 @@ fn cell(v: &Value) -> String {
 }
 
 /// The column names of `cells` (those of the first row).
-fn columns_of(cells: &[Cells]) -> Vec<String> {
+fn columns_of(cells: &[RowCells]) -> Vec<String> {
     cells.first().map(|r| r.iter().map(|(k, _)| k.clone()).collect()).unwrap_or_default()
 }
 
@@ -122,9 +122,9 @@ impl ReadError {
 /// the wrong type is an error naming its column; `null` is a value (a non-finite number, or
 /// none).
 #[derive(Clone, Copy)]
-pub(crate) struct Row<'a>(pub(crate) &'a Value);
+pub(crate) struct RowReader<'a>(pub(crate) &'a Value);
 
-impl Row<'_> {
+impl RowReader<'_> {
     fn get(&self, key: &str) -> Result<&Value, ReadError> {
         self.0.get(key).ok_or_else(|| ReadError::Missing { whose: "a row", key: key.into() })
     }
@@ -190,7 +190,7 @@ pub trait Findings {
     /// What the rows are indexed by (`summary.json`'s `x`): `kt`, a parameter's name, `test`.
     fn x(&self) -> &str;
     /// Every row's cells, in column order.
-    fn cells(&self) -> Vec<Cells>;
+    fn cells(&self) -> Vec<RowCells>;
     /// Keys of the `study` object beyond `kind`, `x`, `columns` and `rows` (default none).
     fn extra_json(&self, _study: &mut Value) {}
     /// Read back from the `study` object of `summary.json` (an error names what is missing).
@@ -317,7 +317,7 @@ impl StudyOutcome {
     }
 
     /// Every row's cells.
-    pub fn cells(&self) -> Vec<Cells> {
+    pub fn cells(&self) -> Vec<RowCells> {
         self.findings().cells()
     }
 
@@ -460,7 +460,7 @@ mod tests {
     #[test]
     fn rows_read_back_with_errors_not_defaults() {
         let row = json!({ "kt": null, "seed": 3, "name": "x" });
-        let r = Row(&row);
+        let r = RowReader(&row);
         assert!(r.f64("kt").unwrap().is_nan());
         assert_eq!(r.opt_u64("seed").unwrap(), Some(3));
         assert!(r.f64("delay").unwrap_err().to_string().contains("`delay`"));

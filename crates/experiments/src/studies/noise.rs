@@ -12,7 +12,7 @@ use serde_json::Value;
 
 use super::ReadError;
 use super::figures::{Panel, draw_sweep, miss_and_alarm_panels};
-use super::{Cells, DetectionColumns, Findings, Row, Study, Tally, TrainedAgents, columns_in, num, rows_of};
+use super::{DetectionColumns, Findings, RowCells, RowReader, Study, Tally, TrainedAgents, columns_in, num, rows_of};
 use crate::ExperimentError;
 use crate::agent::trace;
 use crate::config::NoisePlan;
@@ -31,8 +31,8 @@ pub struct NoiseRow {
 
 impl NoiseRow {
     /// The row's cells, in column order.
-    pub fn cells(&self) -> Cells {
-        let mut row: Cells = vec![("kt".into(), num(self.kt))];
+    pub fn cells(&self) -> RowCells {
+        let mut row: RowCells = vec![("kt".into(), num(self.kt))];
         row.extend(self.detection.cells("false_alarms"));
         for (k, v) in &self.reward_per_step {
             row.push((format!("reward_per_step_{k}"), num(*v)));
@@ -42,7 +42,7 @@ impl NoiseRow {
 
     /// Read back from a row object of `summary.json`, the kinds named in `columns`.
     pub fn from_row(row: &Value, columns: &[String]) -> Result<Self, ReadError> {
-        let row = Row(row);
+        let row = RowReader(row);
         let reward_per_step = columns
             .iter()
             .filter_map(|c| c.strip_prefix("reward_per_step_").map(|k| Ok((k.to_string(), row.f64(c)?))))
@@ -60,7 +60,7 @@ impl Findings for Vec<NoiseRow> {
         "kt"
     }
 
-    fn cells(&self) -> Vec<Cells> {
+    fn cells(&self) -> Vec<RowCells> {
         self.iter().map(NoiseRow::cells).collect()
     }
 

@@ -14,7 +14,7 @@ use serde_json::{Value, json};
 
 use super::ReadError;
 use super::figures::{Panel, delay_panel, draw_sweep, miss_and_alarm_panels};
-use super::{Cells, DetectionColumns, Findings, Row, Study, Tally, TrainedAgents, num, rows_of};
+use super::{DetectionColumns, Findings, RowCells, RowReader, Study, Tally, TrainedAgents, num, rows_of};
 use crate::ExperimentError;
 use crate::agent::drive;
 use crate::config::SimilarPlan;
@@ -38,8 +38,9 @@ pub struct SimilarRow {
 
 impl SimilarRow {
     /// The row's cells, in column order.
-    pub fn cells(&self) -> Cells {
-        let mut row: Cells = vec![("variant".into(), json!(self.variant)), ("parameter".into(), num(self.parameter))];
+    pub fn cells(&self) -> RowCells {
+        let mut row: RowCells =
+            vec![("variant".into(), json!(self.variant)), ("parameter".into(), num(self.parameter))];
         row.extend(self.detection.cells("false_alarms_before"));
         row.extend([
             ("llr_per_step".into(), num(self.llr_per_step)),
@@ -50,7 +51,7 @@ impl SimilarRow {
 
     /// Read back from a row object of `summary.json`.
     pub fn from_row(row: &Value) -> Result<Self, ReadError> {
-        let r = Row(row);
+        let r = RowReader(row);
         Ok(SimilarRow {
             variant: r.text("variant")?,
             parameter: r.f64("parameter")?,
@@ -76,7 +77,7 @@ impl Findings for SimilarOutcome {
         &self.parameter_name
     }
 
-    fn cells(&self) -> Vec<Cells> {
+    fn cells(&self) -> Vec<RowCells> {
         self.rows.iter().map(SimilarRow::cells).collect()
     }
 

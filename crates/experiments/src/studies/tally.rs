@@ -4,7 +4,7 @@
 
 use serde_json::Value;
 
-use super::{Cells, ReadError, num};
+use super::{ReadError, RowCells, num};
 use crate::jobs::DetectionLog;
 
 /// Running counts over the detecting agents' test traces.
@@ -73,7 +73,7 @@ pub struct DetectionColumns {
 
 impl DetectionColumns {
     /// The cells, the false-alarm count under the column `alarms`.
-    pub fn cells(&self, alarms: &str) -> Cells {
+    pub fn cells(&self, alarms: &str) -> RowCells {
         let opt = |v: Option<f64>| v.map_or(Value::Null, num);
         vec![
             ("switches".into(), self.switches.into()),
@@ -88,7 +88,7 @@ impl DetectionColumns {
 
     /// Read back from a row object of `summary.json` (the false-alarm count under `alarms`).
     pub fn from_row(row: &Value, alarms: &str) -> Result<Self, ReadError> {
-        let row = super::Row(row);
+        let row = super::RowReader(row);
         Ok(DetectionColumns {
             switches: row.u64("switches")?,
             delay_median: row.opt_f64("delay_median")?,

@@ -13,19 +13,20 @@ fn flow_at_centroid(sc: &Scene<'_>) -> Vec<Option<f64>> {
     let mut from = &sc.film.start;
     let mut out = Vec::with_capacity(sc.steps);
     for sh in &sc.film.shots {
-        let u = sh.flow.as_ref().map(|flow| {
+        let u = sh.flow.as_ref().and_then(|flow| {
             let k = match probes.iter().position(|(f, _)| f == flow) {
                 Some(k) => k,
                 None => {
+                    // A flow its simulator refuses (none that a film records) is not drawn.
                     let sim = Simulator::new(RobotValidParams::default(), Medium::Viscous, 3)
                         .and_then(|s| s.with_flow(flow.clone()))
-                        .expect("the film's flow was accepted by its simulator");
+                        .ok()?;
                     probes.push((flow.clone(), sim));
                     probes.len() - 1
                 }
             };
             let (speed, strain) = probes[k].1.flow_at(from.time());
-            speed + strain * from.centroid()
+            Some(speed + strain * from.centroid())
         });
         out.push(u);
         from = &sh.end;

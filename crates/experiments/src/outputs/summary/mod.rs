@@ -272,7 +272,7 @@ impl TestSummary {
     }
     /// The final displacement of the kind named `kind` (`cd`, a baseline, `<medium>_specialist`).
     pub fn of_kind(&self, kind: &str) -> Option<&Spread> {
-        if kind == "cd" {
+        if kind == crate::kinds::CD_NAME {
             return Some(&self.cd);
         }
         self.references
