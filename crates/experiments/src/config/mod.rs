@@ -35,8 +35,9 @@ pub use experiment::Experiment;
 pub use media::{MediumConfig, MediumPhysics};
 pub use schedules::{LearnContexts, ScheduleConfig, TestConfig, TestDef};
 pub use study::{
-    AdaptationCase, AdaptationCasePlan, AdaptationPlan, BreakevenPlan, CONSTANTS, ConstantsPlan, CrossingPlan,
-    DetectorOverrides, NoisePlan, SimilarPlan, StudyConfig, StudyPlan,
+    AdaptationCase, AdaptationCasePlan, AdaptationConfig, AdaptationPlan, BreakevenConfig, BreakevenPlan, CONSTANTS,
+    ConstantsConfig, ConstantsPlan, CrossingConfig, CrossingPlan, DetectorOverrides, NoiseConfig, NoisePlan,
+    SimilarConfig, SimilarPlan, StudyConfig, StudyPlan,
 };
 
 use crate::ExperimentError;

@@ -21,13 +21,19 @@
 //! crossing study gives each its own rows (`kind`), the adaptation study and the map compare
 //! them.
 //!
-//! **A study is one file.** Its plan (what `[study]` resolves to) is checked with the
-//! configuration, so that a checked [`Experiment`] holds it ([`crate::config::StudyPlan`]); the
-//! study's file implements [`Study`] for that plan — what it runs, on [`TrainedAgents`] agents — and
-//! [`Findings`] for what it finds: the typed rows, their cells (the columns of `study.csv`, of the
-//! `study` object of `summary.json` and of the report's table), how they read back (a missing
-//! cell is an error naming it, never a default), the report's words and the figure. One line of
-//! the registry below ([`StudyOutcome`]) adds it to every output.
+//! **A study is one folder**, `studies/<name>/`:
+//!
+//! * `schema.rs` — what `[study]` reads (`NoiseConfig`, …), the plan it resolves to
+//!   (`NoisePlan`, …) and the check between them. It is compiled into the configuration's layer
+//!   ([`crate::config::study`]), so that a checked [`Experiment`] holds the plan
+//!   ([`crate::config::StudyPlan`]) and `[study]`'s keys are refused as the text is read;
+//! * `mod.rs` — [`Study`] for that plan (what it runs, on [`TrainedAgents`] agents) and
+//!   [`Findings`] for what it finds: the typed rows, their cells (the columns of `study.csv`, of
+//!   the `study` object of `summary.json` and of the report's table), how they read back (a
+//!   missing cell is an error naming it, never a default), the report's words and the figure.
+//!
+//! One line of the registry ([`crate::config::study::with_studies`]) adds a study to the schema
+//! and to every output ([`StudyOutcome`]).
 
 pub mod adaptation;
 pub mod breakeven;
@@ -243,10 +249,10 @@ pub trait Study {
     fn run(&self, on: &TrainedAgents<'_>) -> Result<Self::Outcome, ExperimentError>;
 }
 
-/// The registry: one line per study, `Variant: Plan;`, the variant named as in
-/// [`StudyPlan`]. It makes the outcome enum and every dispatch on it.
+/// Makes the outputs of the registry's studies ([`crate::config::study::with_studies`], one line
+/// per study, `Variant: Config => Plan;`): the outcome enum and every dispatch on it.
 macro_rules! registry {
-    ($($(#[doc = $doc:literal])* $variant:ident: $plan:ty;)*) => {
+    ($($(#[doc = $doc:literal])* $variant:ident: $config:ident => $plan:ident;)*) => {
         /// What a study found: its typed outcome, one variant per study of the registry.
         #[derive(Debug, Clone, PartialEq)]
         pub enum StudyOutcome {
@@ -295,20 +301,7 @@ macro_rules! registry {
     };
 }
 
-registry! {
-    /// The noise sweep.
-    Noise: NoisePlan;
-    /// The similar-environments sweep.
-    Similar: SimilarPlan;
-    /// The crossings.
-    Crossing: CrossingPlan;
-    /// The detector's constants.
-    Constants: ConstantsPlan;
-    /// The never-seen medium.
-    Adaptation: AdaptationPlan;
-    /// The break-even map.
-    Breakeven: BreakevenPlan;
-}
+crate::config::study::with_studies!(registry);
 
 impl StudyOutcome {
     /// What the rows are indexed by: `kt`, the similar study's parameter name, or `test`.
@@ -449,11 +442,12 @@ mod tests {
     /// the variants), one per study.
     #[test]
     fn every_registered_kind_is_the_kind_the_schema_parses() {
-        assert_eq!(KINDS, ["noise", "similar", "crossing", "constants", "adaptation", "breakeven"]);
         for kind in KINDS {
             let err = crate::ExperimentConfig::from_toml(&format!("[study]\nkind = \"{kind}\"\n")).unwrap_err();
             assert!(err.to_string().contains("missing field"), "{kind}: {err}");
         }
+        let err = crate::ExperimentConfig::from_toml("[study]\nkind = \"tea\"\n").unwrap_err();
+        assert!(err.to_string().contains("unknown variant `tea`"), "{err}");
     }
 
     /// A row read back names the cell it misses or cannot read, and `null` reads as NaN or none.

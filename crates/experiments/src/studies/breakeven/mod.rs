@@ -25,6 +25,9 @@
 //! mean over the cell's schedules of each agent's measure, then the paired difference over
 //! seeds with its 95 % t interval and verdict ([`Paired`]) — the schedules average out the
 //! schedule's luck, the interval is over seeds (the agents are what was trained at random).
+//!
+//! Its schema (what `[study]` reads and the plan it checks into) is `schema.rs` beside this
+//! file, compiled into the configuration's layer as [`crate::config::study::breakeven`].
 
 use std::path::Path;
 

@@ -3,6 +3,9 @@
 //! driven through one test. Per value: the detecting agents' detection delays, missed switches,
 //! false alarms per 10⁴ stationary steps and contexts opened, and every kind's mean reward per
 //! step.
+//!
+//! Its schema (what `[study]` reads and the plan it checks into) is `schema.rs` beside this
+//! file, compiled into the configuration's layer as [`crate::config::study::noise`].
 
 use std::path::Path;
 

@@ -15,6 +15,9 @@
 //!
 //! The partial models are not exact, so a measured rate above Lorden's bound is a measurement of
 //! how far they are from it, not an error.
+//!
+//! Its schema (what `[study]` reads and the plan it checks into) is `schema.rs` beside this
+//! file, compiled into the configuration's layer as [`crate::config::study::constants`].
 
 use std::fmt::Write as _;
 use std::path::Path;

@@ -18,6 +18,9 @@
 //! The report adds the paired differences over seeds ([`crate::stats::Paired`]): each learning
 //! test against the same agents frozen, and the detecting agent against each other kind in the
 //! same test.
+//!
+//! Its schema (what `[study]` reads and the plan it checks into) is `schema.rs` beside this
+//! file, compiled into the configuration's layer as [`crate::config::study::adaptation`].
 
 use std::fmt::Write as _;
 use std::path::Path;

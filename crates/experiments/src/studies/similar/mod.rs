@@ -6,6 +6,9 @@
 //! per-step log-likelihood ratio the detector accumulates after the switch,
 //! `D = ⟨max(ℓ_new, max_k ℓ_k) − ℓ_c⟩` — with the CUSUM prediction `h / D` (Page: the statistic
 //! drifts by `D` per step and alarms at `h`).
+//!
+//! Its schema (what `[study]` reads and the plan it checks into) is `schema.rs` beside this
+//! file, compiled into the configuration's layer as [`crate::config::study::similar`].
 
 use std::path::Path;
 

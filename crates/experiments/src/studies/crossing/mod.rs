@@ -5,6 +5,9 @@
 //! agent uses in the medium it entered, and the final displacement of every kind;
 //! `crossing.csv` holds every step (displacement, acting context, spheres on the substrate), and
 //! the figure draws it.
+//!
+//! Its schema (what `[study]` reads and the plan it checks into) is `schema.rs` beside this
+//! file, compiled into the configuration's layer as [`crate::config::study::crossing`].
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -428,7 +431,7 @@ mod tests {
     /// counted beside `cd`, a baseline is not.
     #[test]
     fn every_detecting_kind_has_its_rows() {
-        let exp = ExperimentConfig::from_toml(include_str!("../../tests/data/tiny.toml")).unwrap().check().unwrap();
+        let exp = ExperimentConfig::from_toml(include_str!("../../../tests/data/tiny.toml")).unwrap().check().unwrap();
         let trace = Trace {
             media: vec![0; 4],
             displacement: vec![0.0, 0.1, 0.2, 0.3],
