@@ -115,20 +115,24 @@ impl Agent {
         }
         Ok(Some(match recipe.rules {
             Rules::Configured => exp.detector(),
-            Rules::Adaptive => Self::adaptive_rules(exp)?.detector(),
+            Rules::Adaptive => Self::adaptive_rules(exp, recipe.without)?.detector(),
         }))
     }
 
-    /// The adaptive rules, or an error naming the missing table.
-    fn adaptive_rules(exp: &Experiment) -> Result<&crate::config::AdaptiveRules, ExperimentError> {
-        exp.adaptive().ok_or_else(|| {
+    /// The adaptive rules with `without` left out, or an error naming the missing table.
+    fn adaptive_rules(
+        exp: &Experiment,
+        without: Option<crate::kinds::AdaptiveRule>,
+    ) -> Result<&crate::config::AdaptiveRules, ExperimentError> {
+        exp.adaptive_without(without).ok_or_else(|| {
             ExperimentError::config("detection.adaptive", "the adaptive kind needs a [detection.adaptive] table")
         })
     }
 
     /// The adaptive rules `kind` follows (`None`: the configuration's).
     fn adaptive_rules_of<'a>(kind: &AgentKind, exp: &'a Experiment) -> Option<&'a crate::config::AdaptiveRules> {
-        (kind.recipe().rules == Rules::Adaptive).then(|| exp.adaptive()).flatten()
+        let recipe = kind.recipe();
+        (recipe.rules == Rules::Adaptive).then(|| exp.adaptive_without(recipe.without)).flatten()
     }
 
     /// The switching rules `kind` trains with: the configuration's; the adaptive rules' own,

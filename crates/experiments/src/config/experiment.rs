@@ -9,9 +9,11 @@ use microbot_physics::RobotValidParams;
 use microbot_rl::PpoValidParams;
 
 use super::{
-    AdaptiveRules, DetectionConfig, EvaluationConfig, ExperimentConfig, RunConfig, StudyPlan, TestDef, TrainingConfig,
+    AdaptiveConfig, AdaptiveFamily, AdaptiveRules, DetectionConfig, EvaluationConfig, ExperimentConfig, RunConfig,
+    StudyPlan, TestDef, TrainingConfig,
 };
 use crate::ExperimentError;
+use crate::kinds::AdaptiveRule;
 use crate::world::{AnyModel, MediumDef, MediumIx, PartialModelKind};
 
 mod check;
@@ -65,7 +67,7 @@ pub struct Experiment {
     ensemble: EnsembleValidParams,
     linear: LinearValidParams,
     study: Option<StudyPlan>,
-    adaptive: Option<AdaptiveRules>,
+    adaptive: Option<AdaptiveFamily>,
 }
 
 impl Experiment {
@@ -158,7 +160,8 @@ impl Experiment {
                 drop_after_change: *drop_after_change,
                 ablation: vec![],
                 ablation_seeds: 0,
-                adaptive: if reads_adaptive { *adaptive } else { None },
+                // Whether the variants that leave a rule out are trained is no part of a key.
+                adaptive: adaptive.filter(|_| reads_adaptive).map(|a| AdaptiveConfig { leave_one_out: false, ..a }),
             },
             evaluation: EvaluationConfig::default(),
             study: None,
@@ -288,7 +291,12 @@ impl Experiment {
     }
     /// The rules of the `adaptive` kind, if the configuration has it (`[detection.adaptive]`).
     pub fn adaptive(&self) -> Option<&AdaptiveRules> {
-        self.adaptive.as_ref()
+        self.adaptive_without(None)
+    }
+    /// The adaptive rules with `rule` left out (`None`: every rule), if the configuration has
+    /// `[detection.adaptive]`.
+    pub fn adaptive_without(&self, rule: Option<AdaptiveRule>) -> Option<&AdaptiveRules> {
+        self.adaptive.as_ref().map(|family| family.rules(rule))
     }
     /// The checked detector parameters of the detecting agents.
     pub fn detector(&self) -> &DetectorValidParams {
@@ -387,5 +395,8 @@ impl crate::kinds::Roster for Experiment {
     }
     fn has_adaptive_rules(&self) -> bool {
         self.adaptive().is_some()
+    }
+    fn leaves_adaptive_rules_out(&self) -> bool {
+        self.written.detection.adaptive.is_some_and(|a| a.leave_one_out)
     }
 }

@@ -30,7 +30,7 @@ use microbot_physics::RobotParams;
 use microbot_rl::PpoParams;
 use serde::{Deserialize, Serialize};
 
-pub use adaptive::AdaptiveRules;
+pub use adaptive::{AdaptiveFamily, AdaptiveRules};
 pub use experiment::Experiment;
 pub use media::{MediumConfig, MediumPhysics};
 pub use schedules::{LearnContexts, ScheduleConfig, TestConfig, TestDef};
@@ -232,11 +232,22 @@ pub struct AdaptiveConfig {
     /// At deployment, learn in the contexts opened there and never in the trained ones, in
     /// every test, frozen or learning (default true; false: as the test says, as `cd`).
     pub learn_opened: bool,
+    /// Also train the kind with each of these rules left out in turn (`adaptive_no_probe`,
+    /// `adaptive_no_recognise`, `adaptive_no_reuse`, `adaptive_no_learn_opened`; default
+    /// false). It changes no other kind's training: it is no part of a job's key.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub leave_one_out: bool,
 }
 
 impl Default for AdaptiveConfig {
     fn default() -> Self {
-        Self { probe_steps: 200, recognise_while_untrusted: true, reuse_untrusted: true, learn_opened: true }
+        Self {
+            probe_steps: 200,
+            recognise_while_untrusted: true,
+            reuse_untrusted: true,
+            learn_opened: true,
+            leave_one_out: false,
+        }
     }
 }
 

@@ -104,6 +104,30 @@ pub enum Rules {
     Adaptive,
 }
 
+/// One rule of `[detection.adaptive]` (docs/context-detection.md), for the kinds that leave one
+/// out to measure what it does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum AdaptiveRule {
+    /// At a new context, probe the known policies and copy the one that earns most
+    /// (`probe_steps`; left out: 0, the acting policy is copied, as MBCD).
+    Probe,
+    /// While untrusted, hand back to a trusted context that explains the stream again
+    /// (`recognise_while_untrusted`).
+    Recognise,
+    /// While untrusted, a new-context alarm re-selects and probes that context instead of
+    /// opening another (`reuse_untrusted`).
+    Reuse,
+    /// At deployment, only the contexts opened there learn (`learn_opened`; left out: as the
+    /// test says).
+    LearnOpened,
+}
+
+impl AdaptiveRule {
+    /// Every rule, in the order of `[detection.adaptive]`.
+    pub const ALL: [AdaptiveRule; 4] =
+        [AdaptiveRule::Probe, AdaptiveRule::Recognise, AdaptiveRule::Reuse, AdaptiveRule::LearnOpened];
+}
+
 /// How an oracle's learners start.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum OracleStart {
@@ -128,13 +152,21 @@ pub struct Recipe {
     /// Whether at deployment only the contexts it opens there learn, when its rules say so
     /// (`[detection.adaptive] learn_opened`), whatever the test says.
     pub learns_opened_only: bool,
+    /// With [`Rules::Adaptive`], the one rule it leaves out (`None`: every rule).
+    pub without: Option<AdaptiveRule>,
 }
 
 impl Recipe {
     /// One learner, no detector, no memory, the configuration's rules: `single` and the
     /// specialists.
-    pub const PLAIN: Recipe =
-        Recipe { detector: false, rules: Rules::Configured, memory: false, oracle: None, learns_opened_only: false };
+    pub const PLAIN: Recipe = Recipe {
+        detector: false,
+        rules: Rules::Configured,
+        memory: false,
+        oracle: None,
+        learns_opened_only: false,
+        without: None,
+    };
 }
 
 /// What a kind is, as plain data: its words, colour, role, place and recipe.
@@ -227,6 +259,9 @@ pub trait Roster {
     fn fresh_oracle(&self) -> bool;
     /// Whether the configuration has `[detection.adaptive]`.
     fn has_adaptive_rules(&self) -> bool;
+    /// Whether it also trains the adaptive kind with each rule left out in turn
+    /// (`[detection.adaptive] leave_one_out`).
+    fn leaves_adaptive_rules_out(&self) -> bool;
 }
 
 /// Whether the training cycle of `exp` has two or more media (the baselines and oracles come

@@ -8,7 +8,8 @@ use microbot_physics::RobotValidParams;
 
 use super::Experiment;
 use crate::ExperimentError;
-use crate::config::{AdaptiveRules, ExperimentConfig, TestDef, limits};
+use crate::config::{AdaptiveFamily, AdaptiveRules, ExperimentConfig, TestDef, limits};
+use crate::kinds::AdaptiveRule;
 use crate::text::abbreviated;
 use crate::world::{MediumDef, MediumIx, PartialModelKind, Schedule};
 
@@ -179,29 +180,36 @@ impl ExperimentConfig {
         Ok(other_specialists)
     }
 
-    /// `[detection.adaptive]`, checked into its rules: the configured detector and switching
-    /// with the adaptive kind's own settings.
-    fn check_adaptive(&self, switching: &SwitchingValidParams) -> Result<Option<AdaptiveRules>, ExperimentError> {
-        self.detection
-            .adaptive
-            .map(|a| -> Result<AdaptiveRules, ExperimentError> {
-                let detector = context_detect::DetectorParams {
-                    recognise_while_untrusted: a.recognise_while_untrusted,
-                    reuse_untrusted: a.reuse_untrusted,
-                    ..self.detection.detector.clone()
-                }
-                .check()
-                .map_err(|err| ExperimentError::config("detection.adaptive", err.to_string()))?;
-                let switching = context_ppo::SwitchingParams {
-                    probe_steps: a.probe_steps,
-                    probe_untrusted: a.reuse_untrusted,
-                    ..*switching.params()
-                }
-                .check()
-                .map_err(|err| ExperimentError::config("detection.adaptive.probe_steps", err.to_string()))?;
-                Ok(AdaptiveRules::new(detector, switching, a.learn_opened))
-            })
-            .transpose()
+    /// `[detection.adaptive]`, checked into its rules with every rule and with each left out:
+    /// the configured detector and switching with the adaptive kind's own settings.
+    fn check_adaptive(&self, switching: &SwitchingValidParams) -> Result<Option<AdaptiveFamily>, ExperimentError> {
+        let Some(a) = self.detection.adaptive else { return Ok(None) };
+        let left_out = AdaptiveRule::ALL.map(|rule| self.adaptive_rules(a.without(rule), switching));
+        let [probe, recognise, reuse, learn_opened] = left_out;
+        Ok(Some(AdaptiveFamily::new(self.adaptive_rules(a, switching)?, [probe?, recognise?, reuse?, learn_opened?])))
+    }
+
+    /// The rules `a` checked: the configured detector and switching with `a`'s settings.
+    fn adaptive_rules(
+        &self,
+        a: crate::config::AdaptiveConfig,
+        switching: &SwitchingValidParams,
+    ) -> Result<AdaptiveRules, ExperimentError> {
+        let detector = context_detect::DetectorParams {
+            recognise_while_untrusted: a.recognise_while_untrusted,
+            reuse_untrusted: a.reuse_untrusted,
+            ..self.detection.detector.clone()
+        }
+        .check()
+        .map_err(|err| ExperimentError::config("detection.adaptive", err.to_string()))?;
+        let switching = context_ppo::SwitchingParams {
+            probe_steps: a.probe_steps,
+            probe_untrusted: a.reuse_untrusted,
+            ..*switching.params()
+        }
+        .check()
+        .map_err(|err| ExperimentError::config("detection.adaptive.probe_steps", err.to_string()))?;
+        Ok(AdaptiveRules::new(detector, switching, a.learn_opened))
     }
 
     /// The media, the training cycle, its distinct media and the tests, every name resolved.
