@@ -333,6 +333,14 @@ registry! {
     OracleFresh => oracle_fresh::OracleFresh,
     /// The project's own detecting agent (`[detection.adaptive]`), paired with `cd`.
     Adaptive => adaptive::Adaptive,
+    /// `adaptive` without the probe (`[detection.adaptive] leave_one_out`).
+    AdaptiveNoProbe => adaptive_no_probe::AdaptiveNoProbe,
+    /// `adaptive` without the hand-back to a trusted context.
+    AdaptiveNoRecognise => adaptive_no_recognise::AdaptiveNoRecognise,
+    /// `adaptive` without the reuse of an untrusted context.
+    AdaptiveNoReuse => adaptive_no_reuse::AdaptiveNoReuse,
+    /// `adaptive` with every context learning at deployment as the test says.
+    AdaptiveNoLearnOpened => adaptive_no_learn_opened::AdaptiveNoLearnOpened,
 }
 
 impl From<AgentKind> for String {
@@ -526,6 +534,35 @@ mod tests {
         .unwrap();
         let names: Vec<String> = AgentKind::all(&cfg.check().unwrap()).iter().map(AgentKind::name).collect();
         assert_eq!(names, ["cd", "friction_specialist"]);
+    }
+
+    /// With `leave_one_out`, the four kinds that leave one adaptive rule out come after
+    /// `adaptive`, in its seed slot (paired with it), each following the rules without its own;
+    /// without it (the paper's runs) there are none.
+    #[test]
+    fn leave_one_out_adds_one_paired_kind_per_adaptive_rule() {
+        let tiny = include_str!("../../tests/data/tiny.toml");
+        let with = |table: &str| ExperimentConfig::from_toml(&format!("{tiny}\n{table}")).unwrap().check().unwrap();
+        let names = |exp: &Experiment| AgentKind::all(exp).iter().map(AgentKind::name).collect::<Vec<_>>();
+        let plain = with("[detection.adaptive]\n");
+        assert_eq!(names(&plain).last().map(String::as_str), Some("adaptive"));
+        let exp = with("[detection.adaptive]\nleave_one_out = true\n");
+        let all = names(&exp);
+        let tail: Vec<&str> = all[all.len() - 5..].iter().map(String::as_str).collect();
+        assert_eq!(
+            tail,
+            ["adaptive", "adaptive_no_probe", "adaptive_no_recognise", "adaptive_no_reuse", "adaptive_no_learn_opened"]
+        );
+        for (name, rule) in tail[1..].iter().zip(AdaptiveRule::ALL) {
+            let kind = AgentKind::from_name(name).unwrap();
+            assert_eq!((kind.seed_slot(&exp), kind.role(), kind.recipe().without), (0, Role::Detecting, Some(rule)));
+            assert!(kind.detects() && kind.trains_through_the_cycle());
+        }
+        let probe = |k: AgentKind| crate::agent::Agent::deploy_switching_of(&k, &exp).params().probe_steps;
+        assert_eq!((probe(AgentKind::Adaptive), probe(AgentKind::AdaptiveNoProbe)), (200, 0));
+        let learns = |k: AgentKind| crate::agent::Agent::learns_opened_only(&k, &exp);
+        assert!(learns(AgentKind::Adaptive) && learns(AgentKind::AdaptiveNoProbe));
+        assert!(!learns(AgentKind::AdaptiveNoLearnOpened));
     }
 
     /// Names round-trip; the specialists train in one medium, every other kind goes through
