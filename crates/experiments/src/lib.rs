@@ -15,7 +15,7 @@
 //! | 3 | [`config`] | the TOML schema, checked into an [`config::Experiment`], limits, study settings (→ `kinds`, `world`, `text`) |
 //! | 4 | [`jobs`] | [`jobs::Job`] and the records a job produces (plain data) |
 //! | 5 | [`agent`] | the agents: training, scoring, gaits, test traces, the step loop [`agent::drive`] |
-//! | 6 | [`studies`] | the studies on trained agents: typed rows, their figure and report section |
+//! | 6 | [`studies`] | the studies on trained agents, one folder each: typed rows, their figure and report section (each study's `schema.rs` is compiled into [`config::study`]) |
 //! | 6 | [`movie`] | films of chains and agents, the animated SVG, the report's movies |
 //! | 7 | [`outputs`] | the CSV contract, `summary.json`, the figures and `REPORT.md` |
 //! | 8 | [`reproduce`] | every job of a configuration, in parallel, cached, sharded, then the outputs |

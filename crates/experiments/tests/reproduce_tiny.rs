@@ -575,14 +575,15 @@ fn a_learning_test_is_deterministic_resumable_and_trusts_what_it_opens() {
     // study is not part of what a job is keyed by), none is trained again.
     let c = scratch("learn-c");
     let mut study = raw();
-    study.study = Some(experiments::config::StudyConfig::Constants(experiments::config::ConstantsConfig {
-        test: "fig4b".into(),
-        threshold: vec![5.0],
-        kappa: vec![],
-        variance_epsilon: vec![],
-        min_samples: vec![],
-        kt: None,
-    }));
+    study.study =
+        Some(experiments::config::StudyConfig::Constants(experiments::config::study::constants::ConstantsConfig {
+            test: "fig4b".into(),
+            threshold: vec![5.0],
+            kappa: vec![],
+            variance_epsilon: vec![],
+            min_samples: vec![],
+            kt: None,
+        }));
     let study = study.check().unwrap();
     let adopted = reproduce::adopt_jobs(&study, &a, &c).unwrap();
     assert_eq!(adopted.len(), names.len());

@@ -433,6 +433,26 @@ mod tests {
         ExperimentConfig::from_toml(include_str!("../../tests/data/tiny.toml")).unwrap().check().unwrap()
     }
 
+    /// A kind that leaves an adaptive rule out follows the rules without it: no probe, or every
+    /// context learning at deployment as the test says; the others keep `adaptive`'s.
+    #[test]
+    fn a_left_out_rule_is_off_in_the_agent() {
+        let tiny = include_str!("../../tests/data/tiny.toml");
+        let text = format!("{tiny}\n[detection.adaptive]\nleave_one_out = true\n");
+        let exp = ExperimentConfig::from_toml(&text).unwrap().check().unwrap();
+        let probe = |k: AgentKind| Agent::deploy_switching_of(&k, &exp).params().probe_steps;
+        assert_eq!((probe(AgentKind::Adaptive), probe(AgentKind::AdaptiveNoProbe)), (200, 0));
+        assert_eq!(probe(AgentKind::AdaptiveNoLearnOpened), 200);
+        let learns = |k: AgentKind| Agent::learns_opened_only(&k, &exp);
+        assert!(learns(AgentKind::Adaptive) && learns(AgentKind::AdaptiveNoProbe));
+        assert!(!learns(AgentKind::AdaptiveNoLearnOpened) && !learns(AgentKind::ContextDetecting));
+        let recognises =
+            |k: AgentKind| Agent::detector_params(&k, &exp).unwrap().map(|d| d.params().recognise_while_untrusted);
+        assert_eq!(recognises(AgentKind::AdaptiveNoRecognise), Some(false));
+        assert_eq!(recognises(AgentKind::AdaptiveNoReuse), Some(true));
+        assert_eq!(recognises(AgentKind::Single), None);
+    }
+
     /// Only the detecting agent has a detector; a saved agent loads back acting and detecting as
     /// before (a deterministic action is the same bits; the detector's verdicts on the same
     /// transitions are the same); a folder without a learner is named.

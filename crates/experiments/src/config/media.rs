@@ -236,7 +236,7 @@ enum Written {
 }
 
 impl<'de> Deserialize<'de> for MediumConfig {
-    /// Read as [`Written`] inside the entry's own map, so that an error (a missing or unknown
+    /// Read as the per-physics `Written` inside the entry's own map, so that an error (a missing or unknown
     /// key) is one of this entry's: TOML then points at this `[[media]]`, not the first.
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         struct Entry;

@@ -34,11 +34,7 @@ pub use adaptive::{AdaptiveFamily, AdaptiveRules};
 pub use experiment::Experiment;
 pub use media::{MediumConfig, MediumPhysics};
 pub use schedules::{LearnContexts, ScheduleConfig, TestConfig, TestDef};
-pub use study::{
-    AdaptationCase, AdaptationCasePlan, AdaptationConfig, AdaptationPlan, BreakevenConfig, BreakevenPlan, CONSTANTS,
-    ConstantsConfig, ConstantsPlan, CrossingConfig, CrossingPlan, DetectorOverrides, NoiseConfig, NoisePlan,
-    SimilarConfig, SimilarPlan, StudyConfig, StudyPlan,
-};
+pub use study::{DetectorOverrides, StudyConfig, StudyPlan};
 
 use crate::ExperimentError;
 use crate::world::PartialModelKind;

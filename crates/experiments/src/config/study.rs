@@ -6,10 +6,10 @@
 //! plan it resolves to and the check between them) and its `mod.rs` (what it runs and finds).
 //! The schema is compiled here, into the configuration's layer, so that a checked [`Experiment`]
 //! holds its plan and `[study]`'s keys are refused as the text is read; the registry
-//! ([`with_studies!`](crate::config::study::with_studies), one line per study) makes the tagged
+//! (`with_studies!` in `config/study.rs`, one line per study) makes the tagged
 //! [`StudyConfig`], [`StudyPlan`] and the check, and [`crate::studies`] makes every output's
-//! dispatch from the same line. A new study is its folder, a `#[path]` line below and a line of
-//! the registry.
+//! dispatch from the same line. A new study is its folder, its `#[path]` module below, a line of
+//! the registry and its module line in [`crate::studies`].
 
 use context_detect::DetectorValidParams;
 use serde::{Deserialize, Serialize};
@@ -32,31 +32,25 @@ pub mod noise;
 #[path = "../studies/similar/schema.rs"]
 pub mod similar;
 
-pub use adaptation::{AdaptationCase, AdaptationCasePlan, AdaptationConfig, AdaptationPlan};
-pub use breakeven::{BreakevenConfig, BreakevenPlan};
-pub use constants::{CONSTANTS, ConstantsConfig, ConstantsPlan};
-pub use crossing::{CrossingConfig, CrossingPlan};
-pub use noise::{NoiseConfig, NoisePlan};
-pub use similar::{SimilarConfig, SimilarPlan};
-
-/// The registry of studies: calls the macro `$m` with one line per study, `Variant: Config =>
-/// Plan;` (the variant's snake case is `[study]`'s `kind`), in report order. The configuration
+/// The registry of studies: calls the macro `$m` with one line per study, `Variant:
+/// module::Config => Plan;` (the variant's snake case is `[study]`'s `kind`; `module` is the
+/// study's folder and its schema's module here), in report order. The configuration
 /// makes its schema of it here, the studies their outputs ([`crate::studies::StudyOutcome`]).
 macro_rules! with_studies {
     ($m:ident) => {
         $m! {
             /// A sweep of Brownian noise strengths through one test schedule.
-            Noise: NoiseConfig => NoisePlan;
+            Noise: noise::NoiseConfig => NoisePlan;
             /// One switch from a base medium to each variant medium.
-            Similar: SimilarConfig => SimilarPlan;
+            Similar: similar::SimilarConfig => SimilarPlan;
             /// Tests through interface media.
-            Crossing: CrossingConfig => CrossingPlan;
+            Crossing: crossing::CrossingConfig => CrossingPlan;
             /// The detector's constants swept on the trained detecting agents.
-            Constants: ConstantsConfig => ConstantsPlan;
+            Constants: constants::ConstantsConfig => ConstantsPlan;
             /// A medium never seen in training, frozen and learning.
-            Adaptation: AdaptationConfig => AdaptationPlan;
+            Adaptation: adaptation::AdaptationConfig => AdaptationPlan;
             /// The break-even map.
-            Breakeven: BreakevenConfig => BreakevenPlan;
+            Breakeven: breakeven::BreakevenConfig => BreakevenPlan;
         }
     };
 }
@@ -64,19 +58,19 @@ pub(crate) use with_studies;
 
 /// Makes the schema of the registry's studies: [`StudyConfig`], [`StudyPlan`] and the check.
 macro_rules! schema {
-    ($($(#[doc = $doc:literal])* $variant:ident: $config:ident => $plan:ident;)*) => {
+    ($($(#[doc = $doc:literal])* $variant:ident: $module:ident::$config:ident => $plan:ident;)*) => {
         /// `[study]`: which study to run on the trained agents (see [`crate::studies`]), by its
         /// `kind`, with that study's keys.
         #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
         #[serde(tag = "kind", rename_all = "snake_case")]
         pub enum StudyConfig {
-            $($(#[doc = $doc])* $variant($config),)*
+            $($(#[doc = $doc])* $variant($module::$config),)*
         }
 
         /// A checked `[study]`: what [`crate::studies`] runs.
         #[derive(Debug, Clone, PartialEq)]
         pub enum StudyPlan {
-            $($(#[doc = $doc])* $variant($plan),)*
+            $($(#[doc = $doc])* $variant($module::$plan),)*
         }
 
         impl StudyConfig {

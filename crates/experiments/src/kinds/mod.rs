@@ -537,8 +537,8 @@ mod tests {
     }
 
     /// With `leave_one_out`, the four kinds that leave one adaptive rule out come after
-    /// `adaptive`, in its seed slot (paired with it), each following the rules without its own;
-    /// without it (the paper's runs) there are none.
+    /// `adaptive`, in its seed slot (paired with it), each with its rule in its recipe; without
+    /// it (the paper's runs) there are none.
     #[test]
     fn leave_one_out_adds_one_paired_kind_per_adaptive_rule() {
         let tiny = include_str!("../../tests/data/tiny.toml");
@@ -558,11 +558,6 @@ mod tests {
             assert_eq!((kind.seed_slot(&exp), kind.role(), kind.recipe().without), (0, Role::Detecting, Some(rule)));
             assert!(kind.detects() && kind.trains_through_the_cycle());
         }
-        let probe = |k: AgentKind| crate::agent::Agent::deploy_switching_of(&k, &exp).params().probe_steps;
-        assert_eq!((probe(AgentKind::Adaptive), probe(AgentKind::AdaptiveNoProbe)), (200, 0));
-        let learns = |k: AgentKind| crate::agent::Agent::learns_opened_only(&k, &exp);
-        assert!(learns(AgentKind::Adaptive) && learns(AgentKind::AdaptiveNoProbe));
-        assert!(!learns(AgentKind::AdaptiveNoLearnOpened));
     }
 
     /// Names round-trip; the specialists train in one medium, every other kind goes through

@@ -32,7 +32,7 @@
 //!   the `study` object of `summary.json` and of the report's table), how they read back (a
 //!   missing cell is an error naming it, never a default), the report's words and the figure.
 //!
-//! One line of the registry ([`crate::config::study::with_studies`]) adds a study to the schema
+//! One line of the registry (`with_studies!` in `config/study.rs`) adds a study to the schema
 //! and to every output ([`StudyOutcome`]).
 
 pub mod adaptation;
@@ -62,9 +62,7 @@ pub use tally::{DetectionColumns, Tally};
 
 use crate::ExperimentError;
 use crate::agent::Agent;
-use crate::config::{
-    AdaptationPlan, BreakevenPlan, ConstantsPlan, CrossingPlan, Experiment, NoisePlan, SimilarPlan, StudyPlan,
-};
+use crate::config::{Experiment, StudyPlan};
 use crate::fsio::write_atomic;
 use crate::jobs::{Job, JobResult};
 
@@ -249,24 +247,24 @@ pub trait Study {
     fn run(&self, on: &TrainedAgents<'_>) -> Result<Self::Outcome, ExperimentError>;
 }
 
-/// Makes the outputs of the registry's studies ([`crate::config::study::with_studies`], one line
-/// per study, `Variant: Config => Plan;`): the outcome enum and every dispatch on it.
+/// Makes the outputs of the registry's studies (`with_studies!` in `config/study.rs`, one line
+/// per study, `Variant: module::Config => Plan;`): the outcome enum and every dispatch on it.
 macro_rules! registry {
-    ($($(#[doc = $doc:literal])* $variant:ident: $config:ident => $plan:ident;)*) => {
+    ($($(#[doc = $doc:literal])* $variant:ident: $module:ident::$config:ident => $plan:ident;)*) => {
         /// What a study found: its typed outcome, one variant per study of the registry.
         #[derive(Debug, Clone, PartialEq)]
         pub enum StudyOutcome {
-            $($(#[doc = $doc])* $variant(<$plan as Study>::Outcome),)*
+            $($(#[doc = $doc])* $variant(<crate::config::study::$module::$plan as Study>::Outcome),)*
         }
 
         /// Every study's `kind`, in registry order.
-        pub const KINDS: &[&str] = &[$(<$plan as Study>::KIND),*];
+        pub const KINDS: &[&str] = &[$(<crate::config::study::$module::$plan as Study>::KIND),*];
 
         impl StudyOutcome {
             /// The study's `kind` (`noise`, `similar`, …).
             pub fn kind(&self) -> &'static str {
                 match self {
-                    $(StudyOutcome::$variant(_) => <$plan as Study>::KIND,)*
+                    $(StudyOutcome::$variant(_) => <crate::config::study::$module::$plan as Study>::KIND,)*
                 }
             }
 
@@ -280,8 +278,8 @@ macro_rules! registry {
             /// or wrong).
             pub fn from_json(v: &Value) -> Result<Self, ReadError> {
                 let kind = v["kind"].as_str().ok_or_else(|| ReadError::Missing { whose: "the study", key: "kind".into() })?;
-                $(if kind == <$plan as Study>::KIND {
-                    return Ok(StudyOutcome::$variant(<<$plan as Study>::Outcome as Findings>::from_json(v)?));
+                $(if kind == <crate::config::study::$module::$plan as Study>::KIND {
+                    return Ok(StudyOutcome::$variant(<<crate::config::study::$module::$plan as Study>::Outcome as Findings>::from_json(v)?));
                 })*
                 Err(ReadError::UnknownKind(kind.into()))
             }

@@ -31,8 +31,9 @@ use super::figures::{Panel, delay_panel, draw_sweep, miss_and_alarm_panels};
 use super::{DetectionColumns, Findings, RowCells, RowReader, Study, Tally, TrainedAgents, num, rows_of};
 use crate::ExperimentError;
 use crate::agent::{drive, test_start};
-pub use crate::config::CONSTANTS;
-use crate::config::{ConstantsPlan, Experiment};
+use crate::config::Experiment;
+pub use crate::config::study::constants::CONSTANTS;
+use crate::config::study::constants::ConstantsPlan;
 use crate::jobs::DetectionLog;
 
 /// One value of one constant.

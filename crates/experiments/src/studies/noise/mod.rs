@@ -18,7 +18,7 @@ use super::figures::{Panel, draw_sweep, miss_and_alarm_panels};
 use super::{DetectionColumns, Findings, RowCells, RowReader, Study, Tally, TrainedAgents, columns_in, num, rows_of};
 use crate::ExperimentError;
 use crate::agent::trace;
-use crate::config::NoisePlan;
+use crate::config::study::noise::NoisePlan;
 use crate::jobs::AgentKind;
 
 /// One swept `k_BT`.

@@ -20,7 +20,7 @@ use super::figures::{Panel, delay_panel, draw_sweep, miss_and_alarm_panels};
 use super::{DetectionColumns, Findings, RowCells, RowReader, Study, Tally, TrainedAgents, num, rows_of};
 use crate::ExperimentError;
 use crate::agent::drive;
-use crate::config::SimilarPlan;
+use crate::config::study::similar::SimilarPlan;
 use crate::seeds::{self, Stream};
 use crate::world::Schedule;
 
