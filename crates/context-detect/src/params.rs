@@ -91,6 +91,17 @@ pub struct DetectorParams {
     /// at every alternation.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub reuse_untrusted: bool,
+    /// Measure `variance_epsilon` and `density_floor` in units of each context's own scale
+    /// (default false: the stream's with `standardise`, absolute without). Context `k`'s scale
+    /// `s_k` is the running standard deviation of the targets observed while `k` was current
+    /// (the stream's while `k` has seen fewer than two): its predictive variance is
+    /// `σ_k² + ε s_k²` and its density floor `φ / Π_j s_kj`, in the stream's units, so that every
+    /// context's likelihoods stay comparable and `ε`, `φ` and `κ` are the same fraction of each
+    /// context's spread — a change much smaller than another context's spread is seen in a
+    /// context whose own spread is as small. Multiplying the stream by a constant changes no
+    /// event. Replaces `standardise`'s units when set.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub context_scale: bool,
 }
 
 /// A float where `null` (JSON's spelling of a non-finite number) means +∞.
@@ -127,6 +138,7 @@ impl Default for DetectorParams {
             max_contexts: None,
             recognise_while_untrusted: false,
             reuse_untrusted: false,
+            context_scale: false,
         }
     }
 }
@@ -158,6 +170,7 @@ impl DetectorParams {
             max_contexts: None,
             recognise_while_untrusted: false,
             reuse_untrusted: false,
+            context_scale: false,
         }
     }
 

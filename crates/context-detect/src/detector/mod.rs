@@ -27,7 +27,8 @@
 //! for `W_new` the bound is `e^{θ* h}` with the tilt root `θ*` of [`crate::tradeoff`].
 //!
 //! Three options make it fit a stream one knows nothing about (on by default, off in
-//! [`DetectorParams::mbcd`]), and two more let a young context hand back (off in both):
+//! [`DetectorParams::mbcd`]); three more are off in both: one measures the floors in each
+//! context's own units, two let a young context hand back:
 //!
 //! * **`standardise`** — every likelihood is measured in units of each target's running standard
 //!   deviation `s_j` (Welford, over every observation before the current one): with
@@ -45,6 +46,13 @@
 //!   `change_at` go to the old model and the rest to the context switched to. A young model
 //!   that learned every transition at once would absorb the very change it should detect: its
 //!   mean moves toward the new level and its variance inflates, and the evidence stops growing.
+//! * **`context_scale`** (off in both) — `ε` and `φ` in units of each context's own spread
+//!   `s_k` (the running standard deviation of the targets observed while `k` was current; the
+//!   stream's while it has seen fewer than two): `ℓ_k = log(N(y; μ_k, σ_k² + ε s_k²) + φ/Π_j s_kj)`
+//!   in the stream's units, so the models stay comparable. A context whose spread is far below
+//!   another's keeps its own resolution: with `standardise` alone, `ε` is a fraction of the
+//!   whole stream's variance, and in a narrow context every change below about `κ√ε` times the
+//!   whole stream's spread is hidden (tests/context_scale.rs).
 //! * **`recognise_while_untrusted`** — while the gate is closed, every other context `k` whose
 //!   own model is trusted (`n_k > N_min`) tests whether the stream is its own again:
 //!
@@ -202,10 +210,14 @@ struct Cusum {
     /// was last zero (0 while it has not left zero since the start).
     since_zero: Vec<u64>,
     since_zero_new: u64,
-    /// Running moments of every target (used only with `standardise`; empty in states saved
-    /// before the option existed).
+    /// Running moments of every target (used only with `standardise` or `context_scale`;
+    /// empty in states saved before the option existed).
     #[serde(default)]
     scale: Scale,
+    /// With `context_scale`: per context, the running moments of the targets observed while it
+    /// was current (empty without the option, and so not written).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    context_scales: Vec<Scale>,
     /// Transitions held back from the current model while a statistic is above zero (x then y,
     /// flat, oldest first; `hold_while_suspect`).
     #[serde(default)]
@@ -240,8 +252,13 @@ impl Scale {
     /// The sample variance of target `j`, or 1 while it is not yet positive (fewer than two
     /// observations, or a constant so far).
     fn variance(&self, j: usize) -> f64 {
+        self.variance_or(j, 1.0)
+    }
+
+    /// The sample variance of target `j`, or `fallback` while it is not yet positive.
+    fn variance_or(&self, j: usize, fallback: f64) -> f64 {
         let v = if self.n >= 2 { self.m2[j] / (self.n - 1) as f64 } else { 0.0 };
-        if v > 0.0 && v.is_finite() { v } else { 1.0 }
+        if v > 0.0 && v.is_finite() { v } else { fallback }
     }
 }
 
@@ -297,6 +314,7 @@ impl<M: PartialModel + Clone> Detector<M> {
                 since_zero: vec![0; k],
                 since_zero_new: 0,
                 scale: Scale::new(dy),
+                context_scales: if params.params().context_scale { vec![Scale::new(dy); k] } else { vec![] },
                 held: Vec::with_capacity(cap * (dx + dy)),
                 held_len: 0,
             },
@@ -402,30 +420,49 @@ impl<M: PartialModel + Clone> Detector<M> {
     /// part `d log 2π + Σ log σ²`.
     fn log_lik(&mut self, k: usize, x: &[f64], y: &[f64]) -> (f64, f64) {
         self.models[k].predict(x, &mut self.mean, &mut self.var);
-        self.log_lik_of_prediction(y)
+        self.log_lik_of_prediction(k, y)
     }
 
-    /// As [`Self::log_lik`], for the prediction already in `self.mean`, `self.var`.
-    fn log_lik_of_prediction(&self, y: &[f64]) -> (f64, f64) {
+    /// As [`Self::log_lik`], for model `k`'s prediction already in `self.mean`, `self.var`.
+    fn log_lik_of_prediction(&self, k: usize, y: &[f64]) -> (f64, f64) {
         let raw = self.params.params();
         let eps = raw.variance_epsilon;
         let (mut quad, mut logdet) = (0.0, 0.0);
         for &j in &self.dims {
-            // In units of s_j when standardising: r²/s² over σ²/s² + ε.
-            let s2 = if raw.standardise { self.cusum.scale.variance(j) } else { 1.0 };
-            let v = self.var[j] / s2 + eps;
             let r = y[j] - self.mean[j];
-            quad += r * r / s2 / v;
+            let (r2, v) = if raw.context_scale {
+                // In the stream's units, the floor a fraction of context k's own spread.
+                (r * r, self.var[j] + eps * self.context_variance(k, j))
+            } else {
+                // In units of s_j when standardising: r²/s² over σ²/s² + ε.
+                let s2 = if raw.standardise { self.cusum.scale.variance(j) } else { 1.0 };
+                (r * r / s2, self.var[j] / s2 + eps)
+            };
+            quad += r2 / v;
             logdet += v.ln();
         }
         let d = self.dims.len() as f64;
         let base = d * (2.0 * std::f64::consts::PI).ln() + logdet;
         let ld = -0.5 * (base + quad);
-        (self.floor(ld), base)
+        (self.floor(k, ld), base)
     }
 
-    fn floor(&self, log_density: f64) -> f64 {
-        match self.params.params().density_floor {
+    /// The variance of target `j` among the observations of context `k` (the stream's while
+    /// `k` has too few; 1 while the stream has too few too).
+    fn context_variance(&self, k: usize, j: usize) -> f64 {
+        let stream = self.cusum.scale.variance(j);
+        self.cusum.context_scales.get(k).map_or(stream, |s| s.variance_or(j, stream))
+    }
+
+    /// `log_density` of context `k`'s model with the density floor: `φ`, or with
+    /// `context_scale` `φ / Π_j s_kj` (a density in the stream's units).
+    fn floor(&self, k: usize, log_density: f64) -> f64 {
+        let raw = self.params.params();
+        match raw.density_floor {
+            Some(f) if raw.context_scale => {
+                let log_spread: f64 = self.dims.iter().map(|&j| 0.5 * self.context_variance(k, j).ln()).sum();
+                log_add_exp(log_density, f.ln() - log_spread)
+            }
             Some(f) => log_add_exp(log_density, f.ln()),
             None => log_density,
         }
@@ -461,10 +498,10 @@ impl<M: PartialModel + Clone> Detector<M> {
         let u = self.models[c].predict_with_epistemic(x, &mut self.mean, &mut self.var);
         self.cusum.gate_open = self.has_samples_to_trust(c) && u < sigma_max;
         if self.cusum.gate_open {
-            let (lc, base_c) = self.log_lik_of_prediction(y);
+            let (lc, base_c) = self.log_lik_of_prediction(c, y);
             let d = self.dims.len() as f64;
             self.cusum.ll[c] = lc;
-            self.cusum.ll_new = self.floor(-0.5 * (base_c + d * kappa * kappa));
+            self.cusum.ll_new = self.floor(c, -0.5 * (base_c + d * kappa * kappa));
             for k in 0..self.models.len() {
                 if k != c {
                     let (lk, _) = self.log_lik(k, x, y);
@@ -501,6 +538,9 @@ impl<M: PartialModel + Clone> Detector<M> {
                         self.cusum.w.push(0.0);
                         self.cusum.ll.push(0.0);
                         self.cusum.since_zero.push(t + 1);
+                        if !self.cusum.context_scales.is_empty() {
+                            self.cusum.context_scales.push(Scale::new(self.prototype.output_dim()));
+                        }
                         Event::Created { from: c, id, change_at: self.cusum.since_zero_new }
                     }
                     None => Event::Stay,
@@ -532,8 +572,12 @@ impl<M: PartialModel + Clone> Detector<M> {
             self.models[self.cusum.current].observe(x, y);
             self.remember(x, y);
         }
-        if self.params.params().standardise {
+        let raw = self.params.params();
+        if raw.standardise || raw.context_scale {
             self.cusum.scale.push(y);
+        }
+        if let Some(own) = self.cusum.context_scales.get_mut(self.cusum.current) {
+            own.push(y);
         }
         Ok(event)
     }

@@ -20,7 +20,7 @@ impl<M: PartialModel + Clone> Detector<M> {
                 continue;
             }
             let (lk, base_k) = self.log_lik(k, x, y);
-            let outlier = self.floor(-0.5 * (base_k + d * kappa * kappa));
+            let outlier = self.floor(k, -0.5 * (base_k + d * kappa * kappa));
             self.cusum.ll[k] = lk;
             self.cusum.w[k] = (self.cusum.w[k] + lk - outlier).max(0.0);
             if self.cusum.w[k] > best_w {

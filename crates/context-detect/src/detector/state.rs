@@ -1,6 +1,6 @@
 //! Saving and restoring a [`Detector`]: its whole state as one serialisable value.
 
-use super::{Cusum, Detector};
+use super::{Cusum, Detector, Scale};
 use crate::{DetectError, DetectorParams, PartialModel};
 
 /// The whole state of a [`Detector`] (serde), its models converted to a serialisable form `S`
@@ -117,6 +117,16 @@ impl<M: PartialModel + Clone> Detector<M> {
                 return bad(format!("running moments of {} targets, the models have {dy}", scale.mean.len()));
             }
             det.cusum.scale = fresh_scale;
+        }
+        let (own, k) = (&det.cusum.context_scales, det.models.len());
+        if det.params.params().context_scale {
+            if own.is_empty() {
+                det.cusum.context_scales = vec![Scale::new(dy); k];
+            } else if own.len() != k || own.iter().any(|s| s.mean.len() != dy || s.m2.len() != dy) {
+                return bad(format!("{} contexts' running moments for {k} contexts of {dy} targets", own.len()));
+            }
+        } else if !own.is_empty() {
+            return bad("per-context moments in a state of a detector without context_scale".into());
         }
         Ok(det)
     }

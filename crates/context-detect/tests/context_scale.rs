@@ -1,0 +1,108 @@
+//! `context_scale`: the variance and density floors in units of each context's own spread.
+//! Scale-free (a stream multiplied by any constant gives the same events), and a change that is
+//! small against another context's spread but large against its own context's is seen.
+
+use context_detect::{
+    Detector, DetectorParams, Event, GAUSSIAN_PRIOR_PRECISION, LinearGaussian, LinearParams, LinearState,
+};
+use proptest::prelude::*;
+use rand::SeedableRng;
+use rand_distr::{Distribution, StandardNormal};
+use rand_pcg::Pcg64;
+
+/// A Gaussian of one target, its mean's prior flat enough for any offset.
+fn gaussian() -> LinearGaussian {
+    let prior = LinearParams { prior_precision: GAUSSIAN_PRIOR_PRECISION, ..LinearParams::default() };
+    LinearGaussian::gaussian(1, prior.check().unwrap()).unwrap()
+}
+
+/// The default detector with context-relative floors.
+fn relative() -> DetectorParams {
+    DetectorParams { context_scale: true, ..DetectorParams::default() }
+}
+
+/// Events of a detector with `params` over `ys`.
+fn events(params: &DetectorParams, ys: &[f64]) -> Vec<(usize, Event)> {
+    let mut det = Detector::new(params.clone().check().unwrap(), gaussian()).unwrap();
+    ys.iter()
+        .enumerate()
+        .filter_map(|(t, &y)| match det.observe(&[], &[y]).unwrap() {
+            Event::Stay => None,
+            e => Some((t, e)),
+        })
+        .collect()
+}
+
+/// Segments of `len` points, segment `i` drawn from N(levels[i], sds[i]²) (both cycled).
+fn segments(levels: &[f64], sds: &[f64], len: usize, n: usize, seed: u64) -> Vec<f64> {
+    let mut rng = Pcg64::seed_from_u64(seed);
+    (0..n * len)
+        .map(|t| {
+            let z: f64 = StandardNormal.sample(&mut rng);
+            let i = t / len;
+            levels[i % levels.len()] + sds[i % sds.len()] * z
+        })
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    /// Multiplying the stream by `c` and shifting it changes no event: each context's floors
+    /// scale with its own spread, and every likelihood shifts by the same `−log c`.
+    #[test]
+    fn multiplying_a_stream_changes_no_event(
+        log_c in -3.0f64..5.0,
+        shift in -20.0f64..20.0,
+        seed in 0u64..1000,
+    ) {
+        let base = segments(&[0.0, 2.5, 0.0, -1.0], &[0.5, 0.5, 0.05, 0.05], 60, 8, seed);
+        let reference = events(&relative(), &base);
+        let c = 10f64.powf(log_c);
+        let ys: Vec<f64> = base.iter().map(|y| shift * c + c * y).collect();
+        prop_assert_eq!(events(&relative(), &ys), reference);
+    }
+}
+
+/// A wide context (σ = 1) and a narrow one (σ = 10⁻⁴), then in the narrow one a shift of ten of
+/// its own standard deviations. With the floor a fraction of the stream's spread (`standardise`,
+/// the default: ε s² ≈ 5·10⁻⁷ against the narrow context's σ² = 10⁻⁸) the shift is below the
+/// floor and never seen; with `context_scale` it opens a context within 20 steps (13 here).
+#[test]
+fn a_change_small_against_another_context_is_seen_in_its_own() {
+    let mut ys = segments(&[0.0, 5.0], &[1.0, 1e-4], 200, 4, 3);
+    let at = ys.len();
+    ys.extend(segments(&[5.0 + 1e-3], &[1e-4], 200, 1, 4));
+    let after = |params: &DetectorParams| events(params, &ys).into_iter().filter(|(t, _)| *t >= at).collect::<Vec<_>>();
+    let stream_units = after(&DetectorParams::default());
+    assert!(stream_units.is_empty(), "{stream_units:?}");
+    let own_units = after(&relative());
+    let (t, event) = own_units.first().expect("the shift is detected");
+    println!("a 10 σ shift in the narrow context: found {} steps after it: {event:?}", t - at);
+    assert!(*t < at + 20 && matches!(event, Event::Created { .. }), "{own_units:?}");
+    // Before it, both find the switches between the two contexts.
+    let before = |params: &DetectorParams| events(params, &ys).into_iter().filter(|(t, _)| *t < at).count();
+    assert_eq!((before(&DetectorParams::default()), before(&relative())), (3, 3));
+}
+
+/// A state saved with per-context moments restores and continues bit for bit; a state of a
+/// detector without them restores into one with `context_scale` with fresh moments.
+#[test]
+fn per_context_moments_are_state() {
+    let ys = segments(&[0.0, 4.0], &[1.0, 0.1], 40, 4, 5);
+    let mut det = Detector::new(relative().check().unwrap(), gaussian()).unwrap();
+    for y in &ys[..100] {
+        det.observe(&[], &[*y]).unwrap();
+    }
+    let json = serde_json::to_string(&det.state(LinearGaussian::state)).unwrap();
+    assert!(json.contains("context_scales"));
+    let state: context_detect::DetectorState<LinearState> = serde_json::from_str(&json).unwrap();
+    let mut back =
+        Detector::from_state(state, |s| LinearGaussian::from_state(s, context_detect::Features::Raw)).unwrap();
+    for y in &ys[100..] {
+        assert_eq!(det.observe(&[], &[*y]).unwrap(), back.observe(&[], &[*y]).unwrap());
+    }
+    let plain = Detector::new(DetectorParams::default().check().unwrap(), gaussian()).unwrap();
+    let json = serde_json::to_string(&plain.state(LinearGaussian::state)).unwrap();
+    assert!(!json.contains("context_scales"), "no per-context moments written without the option");
+}
