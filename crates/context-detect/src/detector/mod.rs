@@ -396,6 +396,13 @@ impl<M: PartialModel + Clone> Detector<M> {
             });
         }
         self.dims = dims;
+        // Per-context moments start where the option starts (a running detector learns them from
+        // here on), and go where it goes.
+        if !params.params().context_scale {
+            self.cusum.context_scales.clear();
+        } else if self.cusum.context_scales.is_empty() {
+            self.cusum.context_scales = vec![Scale::new(dy); self.models.len()];
+        }
         self.params = params;
         Ok(())
     }

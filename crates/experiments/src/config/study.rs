@@ -106,6 +106,10 @@ pub struct DetectorOverrides {
     /// The trust gate `min_samples`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub min_samples: Option<u64>,
+    /// The floors in each context's own units (`context_scale`; the per-context moments are
+    /// learned from the study's first step on).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub context_scale: Option<bool>,
 }
 
 impl DetectorOverrides {
@@ -140,6 +144,7 @@ impl DetectorOverrides {
         p.kappa = self.kappa.unwrap_or(p.kappa);
         p.variance_epsilon = self.variance_epsilon.unwrap_or(p.variance_epsilon);
         p.min_samples = self.min_samples.unwrap_or(p.min_samples);
+        p.context_scale = self.context_scale.unwrap_or(p.context_scale);
         p
     }
 }
