@@ -102,6 +102,13 @@ pub struct DetectorParams {
     /// event. Replaces `standardise`'s units when set.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub context_scale: bool,
+    /// With `context_scale`, measure each context's spread by its own model's error instead of
+    /// its targets' spread (default false): `s_k²` is the mean square of the model's prequential
+    /// residuals `y − μ_k(x)` (each transition predicted before the model learns it), counted
+    /// where the detector has no doubt the transition is `k`'s (no statistic above zero, no
+    /// switch). The floor `ε s_k²` then covers what the model gets wrong in its own context.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub scale_by_residuals: bool,
 }
 
 /// A float where `null` (JSON's spelling of a non-finite number) means +∞.
@@ -139,6 +146,7 @@ impl Default for DetectorParams {
             recognise_while_untrusted: false,
             reuse_untrusted: false,
             context_scale: false,
+            scale_by_residuals: false,
         }
     }
 }
@@ -171,6 +179,7 @@ impl DetectorParams {
             recognise_while_untrusted: false,
             reuse_untrusted: false,
             context_scale: false,
+            scale_by_residuals: false,
         }
     }
 

@@ -48,7 +48,8 @@ fn segments(levels: &[f64], sds: &[f64], len: usize, n: usize, seed: u64) -> Vec
 proptest! {
     #![proptest_config(ProptestConfig { cases: 32, ..ProptestConfig::default() })]
 
-    /// Multiplying the stream by `c` changes no event: each context's floors
+    /// Multiplying the stream by `c` changes no event, with the spreads of the targets or of
+    /// the models' residuals: each context's floors
     /// scale with its own spread, and every likelihood shifts by the same `−log c`. (Down to
     /// `c = 0.1`: below it the narrow contexts' variance, `c² · 0.0025`, nears the Gaussian
     /// model's own variance floor of 10⁻⁸ in absolute units, which no detector setting moves. A
@@ -57,10 +58,12 @@ proptest! {
     #[test]
     fn multiplying_a_stream_changes_no_event(log_c in -1.0f64..5.0, seed in 0u64..1000) {
         let base = segments(&[0.0, 2.5, 0.0, -1.0], &[0.5, 0.5, 0.05, 0.05], 60, 8, seed);
-        let reference = events(&relative(), &base);
         let c = 10f64.powf(log_c);
         let ys: Vec<f64> = base.iter().map(|y| c * y).collect();
-        prop_assert_eq!(events(&relative(), &ys), reference);
+        let by_residuals = DetectorParams { scale_by_residuals: true, variance_epsilon: 1.0, ..relative() };
+        for params in [relative(), by_residuals] {
+            prop_assert_eq!(events(&params, &ys), events(&params, &base));
+        }
     }
 }
 
@@ -127,4 +130,29 @@ fn turned_on_in_a_running_detector_it_learns_the_moments_from_then_on() {
         .find(|(_, e)| *e != Event::Stay);
     let (t, event) = found.expect("the shift is found");
     assert!(t >= at && t < at + 20 && matches!(event, Event::Created { .. }), "{t}: {event:?}");
+}
+
+/// Why a floor in each context's units fragments a stream of a wide and a narrow context: the
+/// new-context density `ℓ_new` is the current model's `κ` standard deviations off, so from a
+/// narrow context a return to a known wide one — whose exact model scores
+/// `−½ log(2π σ_wide²) − ½` — loses to `ℓ_new` once `log(σ_wide²/σ_narrow²) > κ² − 1`, and opens a
+/// context — with `standardise`'s floor too (10⁻⁶ of the stream's variance is still far below the
+/// wide context's). An absolute floor as wide as the wide context (as `ε` = 10⁻⁶ is for the
+/// robot's fluid and substrate alike, both models' spreads being below it) makes the two
+/// comparable, and the return is recognised.
+#[test]
+fn from_a_narrow_context_a_return_to_a_wide_one_opens_a_context() {
+    let ys = segments(&[0.0, 5.0], &[1.0, 1e-4], 200, 4, 3);
+    let kinds = |params: &DetectorParams| -> Vec<&'static str> {
+        events(params, &ys)
+            .iter()
+            .map(|(_, e)| if matches!(e, Event::Created { .. }) { "created" } else { "switched" })
+            .collect()
+    };
+    // log(σ_wide² / σ_narrow²) = log 10⁸ ≈ 18.4 ≫ κ² − 1 = 3.
+    assert_eq!(kinds(&relative()), ["created", "created", "switched"]);
+    assert_eq!(kinds(&DetectorParams::default()), ["created", "created", "switched"]);
+    // An absolute floor as wide as the wide context lifts the narrow one to it: recognised.
+    let absolute = DetectorParams { standardise: false, variance_epsilon: 1.0, ..DetectorParams::default() };
+    assert_eq!(kinds(&absolute), ["created", "switched", "switched"]);
 }

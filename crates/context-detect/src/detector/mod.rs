@@ -52,7 +52,11 @@
 //!   in the stream's units, so the models stay comparable. A context whose spread is far below
 //!   another's keeps its own resolution: with `standardise` alone, `ε` is a fraction of the
 //!   whole stream's variance, and in a narrow context every change below about `κ√ε` times the
-//!   whole stream's spread is hidden (tests/context_scale.rs).
+//!   whole stream's spread is hidden (tests/context_scale.rs). With `scale_by_residuals`, `s_k²`
+//!   is the mean square of `k`'s own model's prequential residuals instead. The price: `ℓ_new`
+//!   is the current model's `κ`-outlier density, so once two contexts' predictive variances
+//!   differ by more than `e^{κ² − 1}`, a return from the narrow one to the wide one opens a
+//!   context (an absolute floor above both spreads hides this).
 //! * **`recognise_while_untrusted`** — while the gate is closed, every other context `k` whose
 //!   own model is trusted (`n_k > N_min`) tests whether the stream is its own again:
 //!
@@ -188,6 +192,9 @@ pub struct Detector<M> {
     dims: Vec<usize>,
     mean: Vec<f64>,
     var: Vec<f64>,
+    /// The current model's prequential residual of the transition being observed
+    /// (`scale_by_residuals`).
+    residual: Vec<f64>,
 }
 
 /// The detector's evolving state besides its models.
@@ -253,6 +260,13 @@ impl Scale {
     /// observations, or a constant so far).
     fn variance(&self, j: usize) -> f64 {
         self.variance_or(j, 1.0)
+    }
+
+    /// The mean square of target `j` (about 0, not about its mean), or `fallback` while it is
+    /// not yet positive or fewer than two have been seen.
+    fn mean_square_or(&self, j: usize, fallback: f64) -> f64 {
+        let v = if self.n >= 2 { self.m2[j] / self.n as f64 + self.mean[j] * self.mean[j] } else { 0.0 };
+        if v > 0.0 && v.is_finite() { v } else { fallback }
     }
 
     /// The sample variance of target `j`, or `fallback` while it is not yet positive.
@@ -321,6 +335,7 @@ impl<M: PartialModel + Clone> Detector<M> {
             dims,
             mean: vec![0.0; dy],
             var: vec![0.0; dy],
+            residual: vec![0.0; dy],
             models,
             params,
         })
@@ -458,7 +473,11 @@ impl<M: PartialModel + Clone> Detector<M> {
     /// `k` has too few; 1 while the stream has too few too).
     fn context_variance(&self, k: usize, j: usize) -> f64 {
         let stream = self.cusum.scale.variance(j);
-        self.cusum.context_scales.get(k).map_or(stream, |s| s.variance_or(j, stream))
+        let by_residuals = self.params.params().scale_by_residuals;
+        self.cusum
+            .context_scales
+            .get(k)
+            .map_or(stream, |s| if by_residuals { s.mean_square_or(j, stream) } else { s.variance_or(j, stream) })
     }
 
     /// `log_density` of context `k`'s model with the density floor: `φ`, or with
@@ -503,6 +522,9 @@ impl<M: PartialModel + Clone> Detector<M> {
         let mut event = Event::Stay;
         // The current model's prediction serves both the gate and ℓ_c.
         let u = self.models[c].predict_with_epistemic(x, &mut self.mean, &mut self.var);
+        for ((r, y), m) in self.residual.iter_mut().zip(y).zip(&self.mean) {
+            *r = y - m;
+        }
         self.cusum.gate_open = self.has_samples_to_trust(c) && u < sigma_max;
         if self.cusum.gate_open {
             let (lc, base_c) = self.log_lik_of_prediction(c, y);
@@ -583,7 +605,15 @@ impl<M: PartialModel + Clone> Detector<M> {
         if raw.standardise || raw.context_scale {
             self.cusum.scale.push(y);
         }
-        if let Some(own) = self.cusum.context_scales.get_mut(self.cusum.current) {
+        if raw.scale_by_residuals {
+            // The model's error where the transition is its context's beyond doubt.
+            if event == Event::Stay
+                && !suspect
+                && let Some(own) = self.cusum.context_scales.get_mut(c)
+            {
+                own.push(&self.residual);
+            }
+        } else if let Some(own) = self.cusum.context_scales.get_mut(self.cusum.current) {
             own.push(y);
         }
         Ok(event)
