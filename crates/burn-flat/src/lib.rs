@@ -76,6 +76,67 @@ impl Backend {
     }
 }
 
+impl Backend {
+    /// The backend as one this build can run, or why not: what a parameter check keeps, so
+    /// that the device it names needs no second check ([`AvailableBackend::device`]).
+    ///
+    /// ```
+    /// let ndarray = burn_flat::Backend::Ndarray.available().unwrap();
+    /// assert_eq!(ndarray.backend(), burn_flat::Backend::Ndarray);
+    /// assert_eq!(burn_flat::Backend::Flex.available().is_ok(), burn_flat::Backend::Flex.is_available());
+    /// ```
+    ///
+    /// # Errors
+    /// [`Unavailable`] for `flex` in a build without the `flex` feature.
+    pub fn available(self) -> Result<AvailableBackend, Unavailable> {
+        match self {
+            Backend::Ndarray => Ok(AvailableBackend(Built::Ndarray)),
+            #[cfg(feature = "flex")]
+            Backend::Flex => Ok(AvailableBackend(Built::Flex)),
+            #[cfg(not(feature = "flex"))]
+            Backend::Flex => Err(Unavailable(self)),
+        }
+    }
+}
+
+/// A backend this build can run ([`Backend::available`]): its devices are infallible. It holds
+/// no device, only which one, so it is `Copy` and goes to any thread; the device is made where
+/// it is used.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct AvailableBackend(Built);
+
+/// The backends of this build (a type without the variants a build lacks).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Built {
+    Ndarray,
+    #[cfg(feature = "flex")]
+    Flex,
+}
+
+impl AvailableBackend {
+    /// Which backend it is.
+    pub fn backend(self) -> Backend {
+        match self.0 {
+            Built::Ndarray => Backend::Ndarray,
+            #[cfg(feature = "flex")]
+            Built::Flex => Backend::Flex,
+        }
+    }
+    /// Its autodiff device ([`device`]).
+    pub fn device(self) -> Device {
+        self.plain_device().autodiff()
+    }
+    /// Its plain device ([`plain_device`]; ndarray stays the default, see [`device`]).
+    #[allow(deprecated)]
+    pub fn plain_device(self) -> Device {
+        match self.0 {
+            Built::Ndarray => Device::ndarray(),
+            #[cfg(feature = "flex")]
+            Built::Flex => Device::flex(),
+        }
+    }
+}
+
 /// The backend is not built into this program (the message names the feature to enable).
 ///
 /// ```
@@ -129,13 +190,7 @@ pub fn device(backend: Backend) -> Result<Device, Unavailable> {
 /// [`Unavailable`] for `flex` in a build without the `flex` feature.
 #[allow(deprecated)]
 pub fn plain_device(backend: Backend) -> Result<Device, Unavailable> {
-    match backend {
-        Backend::Ndarray => Ok(Device::ndarray()),
-        #[cfg(feature = "flex")]
-        Backend::Flex => Ok(Device::flex()),
-        #[cfg(not(feature = "flex"))]
-        Backend::Flex => Err(Unavailable(backend)),
-    }
+    backend.available().map(AvailableBackend::plain_device)
 }
 
 /// `values` as a tensor of `shape` on `device` that records no gradient.

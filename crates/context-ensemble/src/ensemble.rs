@@ -157,7 +157,7 @@ impl Ensemble {
                 fits: 0,
                 last_fit: None,
             },
-            device: burn_flat::device(p.backend).expect("checked by EnsembleParams::check"),
+            device: params.backend().device(),
             cfg: params.clone(),
             fit_time: Duration::ZERO,
         })

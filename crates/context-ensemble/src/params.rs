@@ -132,6 +132,8 @@ impl Default for EnsembleParams {
 #[derive(Debug, Clone, PartialEq)]
 pub struct EnsembleValidParams {
     raw: EnsembleParams,
+    /// `raw.backend`, known to be built in.
+    backend: burn_flat::AvailableBackend,
 }
 
 impl EnsembleValidParams {
@@ -147,7 +149,12 @@ impl EnsembleValidParams {
     /// assert_eq!(c.params().seed, 9);
     /// ```
     pub fn with_seed(self, seed: u64) -> EnsembleValidParams {
-        EnsembleValidParams { raw: EnsembleParams { seed, ..self.raw } }
+        EnsembleValidParams { raw: EnsembleParams { seed, ..self.raw }, ..self }
+    }
+
+    /// The backend, one this build runs (its devices need no further check).
+    pub fn backend(&self) -> burn_flat::AvailableBackend {
+        self.backend
     }
 }
 
@@ -223,9 +230,9 @@ impl EnsembleParams {
                 format!("bounds must be finite with min < max, got {} and {}", self.min_logvar, self.max_logvar),
             );
         }
-        if !self.backend.is_available() {
+        let Ok(backend) = self.backend.available() else {
             return bad(crate::EnsembleParam::Backend, "`flex` needs context-ensemble's `flex` feature".into());
-        }
-        Ok(EnsembleValidParams { raw: self.clone() })
+        };
+        Ok(EnsembleValidParams { raw: self.clone(), backend })
     }
 }

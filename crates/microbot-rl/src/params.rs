@@ -174,10 +174,10 @@ impl PpoParams {
         if !self.init_log_std.is_finite() {
             return bad(PpoParam::InitLogStd, "must be finite".into());
         }
-        if !self.backend.is_available() {
+        let Ok(backend) = self.backend.available() else {
             return bad(PpoParam::Backend, "the flex backend needs microbot-rl's cargo feature `flex`".into());
-        }
-        Ok(PpoValidParams(self.clone()))
+        };
+        Ok(PpoValidParams { params: self.clone(), backend })
     }
 }
 
@@ -189,12 +189,27 @@ impl PpoParams {
 /// assert_eq!(valid.params().gamma, 0.99);
 /// ```
 #[derive(Debug, Clone, PartialEq)]
-pub struct PpoValidParams(pub(crate) PpoParams);
+pub struct PpoValidParams {
+    params: PpoParams,
+    /// `params.backend`, known to be built in.
+    backend: burn_flat::AvailableBackend,
+}
 
 impl PpoValidParams {
     /// The parameters as written (every field checked).
     pub fn params(&self) -> &PpoParams {
-        &self.0
+        &self.params
+    }
+
+    /// Parameters that passed [`PpoParams::check`] as `params` with `backend` (a learner built
+    /// from them hands them back).
+    pub(crate) fn checked(params: PpoParams, backend: burn_flat::AvailableBackend) -> Self {
+        PpoValidParams { params, backend }
+    }
+
+    /// The backend, one this build runs (its devices need no further check).
+    pub fn backend(&self) -> burn_flat::AvailableBackend {
+        self.backend
     }
 
     /// The same configuration with another seed (every seed is valid).
@@ -204,6 +219,6 @@ impl PpoValidParams {
     /// assert_eq!(c.params().seed, 7);
     /// ```
     pub fn with_seed(self, seed: u64) -> PpoValidParams {
-        PpoValidParams(PpoParams { seed, ..self.0 })
+        PpoValidParams { params: PpoParams { seed, ..self.params }, ..self }
     }
 }

@@ -158,7 +158,7 @@ impl Ppo {
     /// implementation before the backward pass was written out): the reference of the tests.
     #[cfg(test)]
     pub(super) fn minibatch_step_autodiff(&self, mut mb: Minibatch, grad: &mut [f32]) -> MinibatchLoss {
-        let dev = &burn_flat::device(self.cfg.backend).expect("checked by PpoParams::check");
+        let dev = &self.backend.device();
         let (b, od, ad) = (mb.adv.len(), self.obs_dim, self.act_dim);
         let obs = Tensor::<2>::from_data(TensorData::new(std::mem::take(&mut mb.obs), [b, od]), dev);
         let actor = self.actor.upload(&self.state.theta, dev);

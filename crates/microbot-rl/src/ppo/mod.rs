@@ -138,6 +138,8 @@ pub struct Acted {
 #[derive(Debug, Clone)]
 pub struct Ppo {
     cfg: PpoParams,
+    /// `cfg.backend`, checked to be built in.
+    backend: burn_flat::AvailableBackend,
     obs_dim: usize,
     act_dim: usize,
     actor: Layout,
@@ -169,7 +171,7 @@ struct LearnerState {
 impl Ppo {
     /// A learner for `obs_dim`-dimensional observations and `act_dim`-dimensional actions.
     pub fn new(config: PpoValidParams, obs_dim: usize, act_dim: usize) -> Result<Self, RlError> {
-        let PpoValidParams(cfg) = config;
+        let (cfg, backend) = (config.params().clone(), config.backend());
         if obs_dim == 0 || act_dim == 0 {
             return Err(RlError::Dimension(format!("obs_dim = {obs_dim} and act_dim = {act_dim} must be ≥ 1")));
         }
@@ -189,7 +191,7 @@ impl Ppo {
         critic.init(&mut theta, 1.0, &mut rng);
         theta[log_std_at..].iter_mut().for_each(|v| *v = cfg.init_log_std as f32);
         let norm = cfg.normalize_obs.then(|| RunningNorm::new(obs_dim));
-        let device = burn_flat::plain_device(cfg.backend).expect("checked by PpoParams::check");
+        let device = backend.plain_device();
         Ok(Self {
             obs_dim,
             act_dim,
@@ -210,6 +212,7 @@ impl Ppo {
             },
             device,
             cfg,
+            backend,
         })
     }
 
@@ -220,7 +223,7 @@ impl Ppo {
 
     /// The configuration as the checked type (valid: the learner was built from it).
     pub fn valid_params(&self) -> PpoValidParams {
-        PpoValidParams(self.cfg.clone())
+        PpoValidParams::checked(self.cfg.clone(), self.backend)
     }
 
     /// Observation dimension.
