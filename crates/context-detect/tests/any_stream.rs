@@ -1,30 +1,14 @@
 //! The defaults on streams one knows nothing about: scale-free, short segments, recurring phases,
 //! a young model that must not absorb the change it should detect, and a real annotated series.
 
-use context_detect::{
-    Detector, DetectorParams, Event, GAUSSIAN_PRIOR_PRECISION, LinearGaussian, LinearParams, LinearState,
-};
+mod common;
+
+use common::{events, gaussian};
+
+use context_detect::{Detector, DetectorParams, Event, LinearGaussian, LinearState};
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 use rand_pcg::Pcg64;
-
-/// A Gaussian of one target, its mean's prior flat enough for any offset.
-fn gaussian() -> LinearGaussian {
-    let prior = LinearParams { prior_precision: GAUSSIAN_PRIOR_PRECISION, ..LinearParams::default() };
-    LinearGaussian::gaussian(1, prior.check().unwrap()).unwrap()
-}
-
-/// Events of a detector with `params` (a Gaussian of the targets per context) over `ys`.
-fn events(params: &DetectorParams, ys: &[f64]) -> Vec<(usize, Event)> {
-    let mut det = Detector::new(params.clone().check().unwrap(), gaussian()).unwrap();
-    ys.iter()
-        .enumerate()
-        .filter_map(|(t, &y)| match det.observe(&[], &[y]).unwrap() {
-            Event::Stay => None,
-            e => Some((t, e)),
-        })
-        .collect()
-}
 
 /// Segments of `len` points alternating between the levels, N(level, sd²).
 fn alternating(levels: &[f64], len: usize, segments: usize, sd: f64, seed: u64) -> Vec<f64> {

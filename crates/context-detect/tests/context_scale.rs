@@ -2,35 +2,19 @@
 //! Scale-free (a stream multiplied by a constant gives the same events), and a change that is
 //! small against another context's spread but large against its own context's is seen.
 
-use context_detect::{
-    Detector, DetectorParams, Event, GAUSSIAN_PRIOR_PRECISION, LinearGaussian, LinearParams, LinearState,
-};
+mod common;
+
+use common::{events, gaussian};
+
+use context_detect::{Detector, DetectorParams, Event, LinearGaussian, LinearState};
 use proptest::prelude::*;
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 use rand_pcg::Pcg64;
 
-/// A Gaussian of one target, its mean's prior flat enough for any offset.
-fn gaussian() -> LinearGaussian {
-    let prior = LinearParams { prior_precision: GAUSSIAN_PRIOR_PRECISION, ..LinearParams::default() };
-    LinearGaussian::gaussian(1, prior.check().unwrap()).unwrap()
-}
-
 /// The default detector with context-relative floors.
 fn relative() -> DetectorParams {
     DetectorParams { context_scale: true, ..DetectorParams::default() }
-}
-
-/// Events of a detector with `params` over `ys`.
-fn events(params: &DetectorParams, ys: &[f64]) -> Vec<(usize, Event)> {
-    let mut det = Detector::new(params.clone().check().unwrap(), gaussian()).unwrap();
-    ys.iter()
-        .enumerate()
-        .filter_map(|(t, &y)| match det.observe(&[], &[y]).unwrap() {
-            Event::Stay => None,
-            e => Some((t, e)),
-        })
-        .collect()
 }
 
 /// Segments of `len` points, segment `i` drawn from N(levels[i], sds[i]²) (both cycled).
