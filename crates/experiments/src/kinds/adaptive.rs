@@ -7,7 +7,7 @@
 
 use plotters::style::RGBColor;
 
-use super::{About, Kind, Place, Recipe, Role, Roster, Rules};
+use super::{About, AdaptiveRule, Kind, Place, Recipe, Role, Roster, Rules};
 
 /// The `adaptive` kind.
 pub struct Adaptive;
@@ -31,4 +31,19 @@ impl Kind for Adaptive {
     fn seed_slot(&self, _: u64) -> u64 {
         0
     }
+}
+
+/// The card of the kind that is `adaptive` with `rule` left out (the `adaptive_no_*` kinds):
+/// `adaptive`'s role, place and recipe but for that rule; `words` are its name, legend and
+/// report words.
+pub(super) fn without(rule: AdaptiveRule, words: [&'static str; 3], colour: RGBColor) -> About {
+    let [name, legend, words] = words;
+    let mut about = Adaptive.about();
+    about.recipe.without = Some(rule);
+    About { name, legend, words, colour, ..about }
+}
+
+/// Whether `exp` trains the kinds that leave an adaptive rule out (`leave_one_out`).
+pub(super) fn leaves_one_out(exp: &dyn Roster) -> bool {
+    exp.has_adaptive_rules() && exp.leaves_adaptive_rules_out()
 }

@@ -1,34 +1,22 @@
 //! `adaptive_no_probe` (with `[detection.adaptive] leave_one_out = true`): the `adaptive` kind
-//! without the probe — new contexts copy the acting policy, as MBCD's do. Its other rules, detector, learners and seeds are `adaptive`'s, so
-//! that the two are paired and differ by this rule alone (what the rule is worth).
+//! without the probe — new contexts copy the acting policy, as MBCD's do. Its other rules,
+//! detector, learners and seeds are `adaptive`'s, so that the two are paired and differ by this
+//! rule alone (what the rule is worth).
 
 use plotters::style::RGBColor;
 
-use super::{About, AdaptiveRule, Kind, Place, Recipe, Role, Roster, Rules};
+use super::{About, AdaptiveRule, Kind, Roster};
 
 /// The `adaptive_no_probe` kind.
 pub struct AdaptiveNoProbe;
 
 impl Kind for AdaptiveNoProbe {
     fn about(&self) -> About {
-        About {
-            name: "adaptive_no_probe",
-            legend: "adaptive detection without the probe",
-            words: "adaptive − probe",
-            colour: RGBColor(0, 120, 200),
-            role: Role::Detecting,
-            place: Place::Last,
-            recipe: Recipe {
-                detector: true,
-                rules: Rules::Adaptive,
-                learns_opened_only: true,
-                without: Some(AdaptiveRule::Probe),
-                ..Recipe::PLAIN
-            },
-        }
+        let words = ["adaptive_no_probe", "adaptive detection without the probe", "adaptive − probe"];
+        super::adaptive::without(AdaptiveRule::Probe, words, RGBColor(0, 120, 200))
     }
     fn present(&self, exp: &dyn Roster) -> bool {
-        exp.has_adaptive_rules() && exp.leaves_adaptive_rules_out()
+        super::adaptive::leaves_one_out(exp)
     }
     /// The detecting agent's slot, as `adaptive`'s: the same learners, models and episodes.
     fn seed_slot(&self, _: u64) -> u64 {
