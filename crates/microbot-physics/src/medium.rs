@@ -180,12 +180,8 @@ impl Medium {
     /// assert_eq!(Medium::Viscous.contact_at(3.0), Some(Contact::Fluid));
     /// ```
     pub fn contact_at(&self, x: f64) -> Option<Contact> {
-        match self {
-            Medium::Viscous | Medium::Viscoelastic { .. } => Some(Contact::Fluid),
-            Medium::Friction { .. } => Some(Contact::Substrate),
-            Medium::Mixed { .. } => None,
-            Medium::Interface { boundaries, regions, .. } => Some(regions[boundaries.partition_point(|&b| b <= x)]),
-        }
+        // Every medium but the mixed one gives each sphere the contact of where it stands.
+        (!matches!(self, Medium::Mixed { .. })).then(|| self.contact_of(0, x))
     }
 
     /// The contact of sphere `i` standing at `x`: its region's for [`Medium::Interface`], its own
