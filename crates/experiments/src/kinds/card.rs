@@ -36,7 +36,7 @@ impl Role {
         matches!(self, Role::Baseline | Role::Oracle)
     }
     /// Where kinds of this role stand in the report's tables of references: the baselines, then
-    /// the oracles (each in [`AgentKind::all`]'s order, by a stable sort on this rank).
+    /// the oracles (each in [`AgentKind::all`](super::AgentKind::all)(super::AgentKind::all)'s order, by a stable sort on this rank).
     pub fn report_rank(self) -> u8 {
         match self {
             Role::Detecting => 0,
@@ -47,7 +47,7 @@ impl Role {
     }
 }
 
-/// Where a kind stands in report order ([`AgentKind::all`]).
+/// Where a kind stands in report order ([`AgentKind::all`](super::AgentKind::all)(super::AgentKind::all)).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Place {
     /// Before every specialist.
