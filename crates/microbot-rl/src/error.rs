@@ -77,6 +77,10 @@ pub enum PpoParam {
     InitLogStd,
     /// `backend`.
     Backend,
+    /// `gru_hidden` (recurrent PPO).
+    GruHidden,
+    /// `bptt_len` (recurrent PPO).
+    BpttLen,
 }
 
 impl PpoParam {
@@ -99,6 +103,8 @@ impl PpoParam {
             PpoParam::AdamEps => "adam_eps",
             PpoParam::InitLogStd => "init_log_std",
             PpoParam::Backend => "backend",
+            PpoParam::GruHidden => "gru_hidden",
+            PpoParam::BpttLen => "bptt_len",
         }
     }
 }

@@ -69,11 +69,13 @@ pub mod buffer;
 pub mod env;
 pub mod error;
 pub mod history;
+pub mod host;
 pub mod mlp;
 pub mod norm;
 pub mod ops;
 pub mod params;
 pub mod ppo;
+pub mod recurrent;
 
 pub use buffer::RolloutBuffer;
 pub use env::{StepBatch, VecEnv};
@@ -82,3 +84,4 @@ pub use history::History;
 pub use norm::RunningNorm;
 pub use params::{Activation, Backend, PpoParams, PpoValidParams};
 pub use ppo::{Acted, Ppo, RolloutStats, UpdateStats};
+pub use recurrent::{RecurrentParams, RecurrentPpo, RecurrentRollout};

@@ -103,17 +103,76 @@ impl Layout {
             for (xr, yr) in x.chunks_exact(fan_in).zip(out.chunks_exact_mut(fan_out)) {
                 burn_flat::affine_row(xr, wm, b, yr);
                 if l != last {
-                    for v in yr.iter_mut() {
-                        *v = match self.activation {
-                            Activation::Tanh => v.tanh(),
-                            Activation::Relu => v.max(0.0),
-                        };
-                    }
+                    yr.iter_mut().for_each(|v| *v = self.activation.apply(*v));
                 }
             }
             std::mem::swap(&mut x, out);
         }
         std::mem::swap(&mut x, out);
+    }
+
+    /// Host forward pass keeping what [`Layout::backward_host`] needs: `[h_0 = x, h_1, …,
+    /// output]`, each `n × width` (the same arithmetic as [`Layout::forward_host`], to the bit).
+    pub fn forward_host_keep(&self, theta: &[f32], input: &[f32], n: usize) -> Vec<Vec<f32>> {
+        let last = self.offsets.len() - 1;
+        let mut acts = Vec::with_capacity(self.offsets.len() + 1);
+        acts.push(input[..n * self.sizes[0]].to_vec());
+        for (l, w) in self.sizes.windows(2).enumerate() {
+            let (fan_in, fan_out) = (w[0], w[1]);
+            let (wo, bo) = self.offsets[l];
+            let mut y = vec![0.0f32; n * fan_out];
+            let x = acts.last().expect("the input is kept first");
+            for (xr, yr) in x.chunks_exact(fan_in).zip(y.chunks_exact_mut(fan_out)) {
+                burn_flat::affine_row(xr, &theta[wo..wo + fan_in * fan_out], &theta[bo..bo + fan_out], yr);
+                if l != last {
+                    yr.iter_mut().for_each(|v| *v = self.activation.apply(*v));
+                }
+            }
+            acts.push(y);
+        }
+        acts
+    }
+
+    /// Host back-propagation of `d_out = ∂L/∂output` (`n × out`) through the network whose
+    /// forward pass kept `acts` ([`Layout::forward_host_keep`]): *adds* `∂L/∂θ` of this network
+    /// into `grad` and returns `∂L/∂x` (`n × in`), what a torso below the network needs. The
+    /// equations are the module docs'.
+    ///
+    /// ```
+    /// use microbot_rl::{Activation, mlp::Layout};
+    /// use rand::SeedableRng;
+    /// let net = Layout::new(&[2, 3, 1], Activation::Tanh, 0);
+    /// let mut theta = vec![0.0f32; net.len()];
+    /// net.init(&mut theta, 1.0, &mut rand_pcg::Pcg64::seed_from_u64(0));
+    /// let acts = net.forward_host_keep(&theta, &[0.5, -1.0], 1);
+    /// let mut grad = vec![0.0f32; net.len()];
+    /// let d_x = net.backward_host(&theta, &acts, &[1.0], 1, &mut grad);
+    /// assert_eq!((d_x.len(), grad[net.len() - 1]), (2, 1.0), "L = output: ∂L/∂b of the last layer is 1");
+    /// ```
+    pub fn backward_host(
+        &self,
+        theta: &[f32],
+        acts: &[Vec<f32>],
+        d_out: &[f32],
+        n: usize,
+        grad: &mut [f32],
+    ) -> Vec<f32> {
+        let mut delta = d_out.to_vec();
+        for (l, (w, &(wo, bo))) in self.sizes.windows(2).zip(&self.offsets).enumerate().rev() {
+            let (fan_in, fan_out) = (w[0], w[1]);
+            let h = &acts[l];
+            crate::host::gemm_tn(h, &delta, &mut grad[wo..wo + fan_in * fan_out], n, fan_in, fan_out);
+            crate::host::add_row_sums(&delta, &mut grad[bo..bo + fan_out], n, fan_out);
+            let mut back = vec![0.0f32; n * fan_in];
+            crate::host::gemm_nt(&delta, &theta[wo..wo + fan_in * fan_out], &mut back, n, fan_in, fan_out);
+            if l > 0 {
+                for (b, y) in back.iter_mut().zip(h) {
+                    *b *= self.activation.derivative_at_output(*y);
+                }
+            }
+            delta = back;
+        }
+        delta
     }
 
     /// The parameters as burn tensors requiring gradients: `[(W, b)]` per layer, each bias as a
@@ -336,6 +395,45 @@ mod tests {
             let bits = |v: &[f32]| v.iter().map(|f| f.to_bits()).collect::<Vec<_>>();
             assert_eq!(got.len(), n * 2);
             assert_eq!(bits(&got), bits(&x), "{activation:?}");
+        }
+    }
+
+    /// The host backward pass is burn's written-out backward pass to float rounding (the sums
+    /// run in another order), for both activations; its `∂L/∂x` is what a finite difference of
+    /// the input gives (checked for tanh, which has no kink for the difference to straddle).
+    #[test]
+    fn host_backward_is_the_burn_backward() {
+        let mut rng = Pcg64::seed_from_u64(4);
+        for activation in [Activation::Relu, Activation::Tanh] {
+            let layout = Layout::new(&[3, 9, 7, 2], activation, 0);
+            let mut theta = vec![0.0; layout.len()];
+            layout.init(&mut theta, 1.0, &mut rng);
+            let n = 5;
+            let x: Vec<f32> = (0..n * 3).map(|i| (i as f32 * 0.9).sin()).collect();
+            let d_out: Vec<f32> = (0..n * 2).map(|i| (i as f32 * 1.3).cos()).collect();
+            let acts = layout.forward_host_keep(&theta, &x, n);
+            let mut host = vec![0.0f32; layout.len()];
+            let d_x = layout.backward_host(&theta, &acts, &d_out, n, &mut host);
+            let dev = burn_flat::plain_device(burn_flat::Backend::Ndarray).unwrap();
+            let params = layout.upload_plain(&theta, &dev);
+            let kept = layout.forward_keep(&params, burn_flat::constant(&x, [n, 3], &dev));
+            let mut reference = vec![0.0f32; layout.len()];
+            layout.backward(&params, kept, burn_flat::constant(&d_out, [n, 2], &dev), &mut reference);
+            for (a, b) in host.iter().zip(&reference) {
+                approx::assert_abs_diff_eq!(a, b, epsilon = 1e-5 + 1e-5 * b.abs());
+            }
+            let objective = |x: &[f32]| -> f64 {
+                let mut y = vec![];
+                layout.forward_host(&theta, x, n, &mut y);
+                y.iter().zip(&d_out).map(|(a, b)| *a as f64 * *b as f64).sum()
+            };
+            for i in (0..n * 3).filter(|_| activation == Activation::Tanh) {
+                let (mut up, mut down) = (x.clone(), x.clone());
+                up[i] += 1e-2;
+                down[i] -= 1e-2;
+                let fd = (objective(&up) - objective(&down)) / 2e-2;
+                approx::assert_abs_diff_eq!(d_x[i] as f64, fd, epsilon = 2e-3);
+            }
         }
     }
 

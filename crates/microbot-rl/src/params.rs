@@ -30,6 +30,35 @@ pub enum Activation {
     Relu,
 }
 
+impl Activation {
+    /// The activation of one pre-activation value.
+    ///
+    /// ```
+    /// use microbot_rl::Activation;
+    /// assert_eq!((Activation::Relu.apply(-2.0), Activation::Tanh.apply(0.0)), (0.0, 0.0));
+    /// ```
+    pub fn apply(self, z: f32) -> f32 {
+        match self {
+            Activation::Tanh => z.tanh(),
+            Activation::Relu => z.max(0.0),
+        }
+    }
+
+    /// Its derivative, written in terms of the output `y = act(z)`: `1 − y²` (tanh) or
+    /// `[y > 0]` (ReLU).
+    ///
+    /// ```
+    /// use microbot_rl::Activation;
+    /// assert_eq!((Activation::Tanh.derivative_at_output(0.0), Activation::Relu.derivative_at_output(0.0)), (1.0, 0.0));
+    /// ```
+    pub fn derivative_at_output(self, y: f32) -> f32 {
+        match self {
+            Activation::Tanh => 1.0 - y * y,
+            Activation::Relu => f32::from(u8::from(y > 0.0)),
+        }
+    }
+}
+
 pub use burn_flat::Backend;
 
 /// PPO hyper-parameters (serde). See `docs/ppo.md` for the objective they enter.

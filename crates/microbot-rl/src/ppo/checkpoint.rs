@@ -51,16 +51,7 @@ impl Ppo {
     /// Save the whole learner ([`Ppo::to_json`]) to `path`, atomically (a temporary
     /// `<path>.tmp<pid>-<n>` unique to this writer, then a rename).
     pub fn save(&self, path: &Path) -> Result<(), RlError> {
-        let err = |m: String| RlError::Checkpoint { path: path.display().to_string(), message: m };
-        let text = self.to_json();
-        // A temporary unique to this writer (process and call), in the same folder.
-        static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-        let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let mut tmp = path.as_os_str().to_owned();
-        tmp.push(format!(".tmp{}-{n}", std::process::id()));
-        let tmp = std::path::PathBuf::from(tmp);
-        std::fs::write(&tmp, text).map_err(|e| err(e.to_string()))?;
-        std::fs::rename(&tmp, path).map_err(|e| err(e.to_string()))
+        write_atomically(path, &self.to_json())
     }
 
     /// Load a learner saved by [`Ppo::save`]; a corrupt or mismatched file is an error naming
@@ -101,4 +92,17 @@ impl Ppo {
         ppo.state = ck.state;
         Ok(ppo)
     }
+}
+
+/// Write `text` to `path` atomically: a temporary `<path>.tmp<pid>-<n>` unique to this writer
+/// (process and call), in the same folder, then a rename.
+pub(crate) fn write_atomically(path: &Path, text: &str) -> Result<(), RlError> {
+    let err = |m: String| RlError::Checkpoint { path: path.display().to_string(), message: m };
+    static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(format!(".tmp{}-{n}", std::process::id()));
+    let tmp = std::path::PathBuf::from(tmp);
+    std::fs::write(&tmp, text).map_err(|e| err(e.to_string()))?;
+    std::fs::rename(&tmp, path).map_err(|e| err(e.to_string()))
 }

@@ -27,7 +27,7 @@ use super::{LN_2PI, Ppo};
 use crate::PpoParams;
 
 /// The samples of one minibatch, gathered from the rollout (advantages already normalised).
-pub(super) struct Minibatch {
+pub(crate) struct Minibatch {
     /// Observations, `b × obs_dim`.
     pub obs: Vec<f32>,
     /// Actions, `b × act_dim`.
@@ -44,7 +44,7 @@ pub(super) struct Minibatch {
 
 /// What one minibatch step measured.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) struct MinibatchLoss {
+pub(crate) struct MinibatchLoss {
     /// Clipped surrogate loss.
     pub policy_loss: f64,
     /// Value loss.
@@ -59,7 +59,7 @@ pub(super) struct MinibatchLoss {
 
 /// The objective's head at `(μ, V, log σ)` and its gradients.
 #[derive(Debug, Clone, PartialEq)]
-pub(super) struct Head {
+pub(crate) struct Head {
     /// The loss and its parts.
     pub loss: MinibatchLoss,
     /// `∂L/∂μ`, `b × act_dim`.
@@ -71,7 +71,7 @@ pub(super) struct Head {
 }
 
 /// The PPO objective after the networks: loss, statistics and gradients (module docs).
-pub(super) fn head(cfg: &PpoParams, mb: &Minibatch, mean: &[f32], value: &[f32], log_std: &[f32]) -> Head {
+pub(crate) fn head(cfg: &PpoParams, mb: &Minibatch, mean: &[f32], value: &[f32], log_std: &[f32]) -> Head {
     let (b, ad) = (mb.adv.len(), log_std.len());
     let (bf, c) = (b as f64, cfg.clip_coef);
     let inv_sigma: Vec<f64> = log_std.iter().map(|&s| (-(s as f64)).exp()).collect();

@@ -4,7 +4,8 @@
 //! are `burn-flat`'s, shared with the learned partial models.
 
 mod checkpoint;
-mod loss;
+pub(crate) use checkpoint::write_atomically;
+pub(crate) mod loss;
 mod rollout;
 
 pub use burn_flat::{Adam, clip_global_norm};
@@ -301,23 +302,9 @@ impl Ppo {
         let (mut mean, mut values) = (vec![], vec![]);
         self.actor.forward_host(&self.state.theta, &x, n, &mut mean);
         self.critic.forward_host(&self.state.theta, &x, n, &mut values);
-        let d = self.act_dim;
-        let log_std: Vec<f32> = self.state.theta[self.log_std_at..].to_vec();
-        let log_std_sum: f32 = log_std.iter().sum();
+        let log_std = &self.state.theta[self.log_std_at..];
         let mut actions = mean;
-        let mut logp = vec![0.0f32; n];
-        for r in 0..n {
-            let mut quad = 0.0f32;
-            if !deterministic {
-                for j in 0..d {
-                    let z: f64 = self.state.rng.sample(StandardNormal);
-                    let z = z as f32;
-                    actions[r * d + j] += log_std[j].exp() * z;
-                    quad += z * z;
-                }
-            }
-            logp[r] = -0.5 * quad - log_std_sum - 0.5 * d as f32 * LN_2PI;
-        }
+        let logp = sample_gaussian(&mut actions, log_std, &mut self.state.rng, deterministic);
         Acted { obs: x, actions, logp, values }
     }
 
@@ -330,11 +317,7 @@ impl Ppo {
         if total == 0 {
             return Err(RlError::Buffer("no transitions to learn from".into()));
         }
-        let lr = if cfg.anneal_lr {
-            cfg.learning_rate * (1.0 - self.state.updates as f64 / cfg.total_updates as f64).max(0.0)
-        } else {
-            cfg.learning_rate
-        };
+        let lr = learning_rate(&cfg, self.state.updates);
         let (od, ad) = (self.obs_dim, self.act_dim);
         let mut idx: Vec<usize> = (0..total).collect();
         let mut sums = UpdateStats { learning_rate: lr, ..UpdateStats::default() };
@@ -371,18 +354,11 @@ impl Ppo {
                     old_v: gather(&old_v, 1),
                 };
                 let out = self.minibatch_step(mb, &mut grad);
-                let norm = grad.iter().map(|g| (*g as f64).powi(2)).sum::<f64>().sqrt();
-                sums.grad_norm += norm;
-                clip_global_norm(&mut grad, norm, cfg.max_grad_norm);
-                let adam = Adam { eps: cfg.adam_eps, ..Adam::PYTORCH };
                 let slots =
                     AdamSlots { m: &mut self.state.adam_m, v: &mut self.state.adam_v, t: &mut self.state.adam_t };
-                adam.step(&mut self.state.theta, &grad, slots, lr);
-                sums.policy_loss += out.policy_loss;
-                sums.value_loss += out.value_loss;
-                sums.entropy += out.entropy;
+                let norm = descend(&cfg, &mut self.state.theta, &mut grad, slots, lr);
+                sums.add_minibatch(&out, norm);
                 kl_sum += out.approx_kl * b as f64;
-                sums.clip_fraction += out.clip_fraction;
                 kl_n += b;
                 batches += 1;
             }
@@ -394,15 +370,7 @@ impl Ppo {
                 break;
             }
         }
-        let nb = batches as f64;
-        sums.policy_loss /= nb;
-        sums.value_loss /= nb;
-        sums.entropy /= nb;
-        sums.clip_fraction /= nb;
-        sums.grad_norm /= nb;
-        let vm = variance(&ret);
-        let resid: Vec<f32> = ret.iter().zip(&old_v).map(|(r, v)| r - v).collect();
-        sums.explained_variance = if vm == 0.0 { f64::NAN } else { 1.0 - variance(&resid) / vm };
+        sums.finish(batches, &ret, &old_v);
         self.state.updates += 1;
         tracing::debug!(
             update = self.state.updates,
@@ -417,6 +385,72 @@ impl Ppo {
         );
         Ok(sums)
     }
+}
+
+impl UpdateStats {
+    /// Add one minibatch's loss parts and gradient norm (the KL is averaged by the caller).
+    pub(crate) fn add_minibatch(&mut self, out: &loss::MinibatchLoss, grad_norm: f64) {
+        self.policy_loss += out.policy_loss;
+        self.value_loss += out.value_loss;
+        self.entropy += out.entropy;
+        self.clip_fraction += out.clip_fraction;
+        self.grad_norm += grad_norm;
+    }
+
+    /// Turn the sums of `batches` minibatches into means, and add the explained variance of the
+    /// rollout's values `old_v` for its returns `ret`.
+    pub(crate) fn finish(&mut self, batches: usize, ret: &[f32], old_v: &[f32]) {
+        let nb = batches as f64;
+        self.policy_loss /= nb;
+        self.value_loss /= nb;
+        self.entropy /= nb;
+        self.clip_fraction /= nb;
+        self.grad_norm /= nb;
+        let vm = variance(ret);
+        let resid: Vec<f32> = ret.iter().zip(old_v).map(|(r, v)| r - v).collect();
+        self.explained_variance = if vm == 0.0 { f64::NAN } else { 1.0 - variance(&resid) / vm };
+    }
+}
+
+/// One optimiser step: clip `grad` to the global norm `max_grad_norm`, then Adam at rate `lr`.
+/// Returns the norm before clipping.
+pub(crate) fn descend(cfg: &PpoParams, theta: &mut [f32], grad: &mut [f32], slots: AdamSlots<'_>, lr: f64) -> f64 {
+    let norm = grad.iter().map(|g| (*g as f64).powi(2)).sum::<f64>().sqrt();
+    clip_global_norm(grad, norm, cfg.max_grad_norm);
+    Adam { eps: cfg.adam_eps, ..Adam::PYTORCH }.step(theta, grad, slots, lr);
+    norm
+}
+
+/// The learning rate of update number `updates` (0-based): `learning_rate`, annealed linearly
+/// to 0 over `total_updates` when `anneal_lr`.
+pub(crate) fn learning_rate(cfg: &PpoParams, updates: u64) -> f64 {
+    if cfg.anneal_lr {
+        cfg.learning_rate * (1.0 - updates as f64 / cfg.total_updates as f64).max(0.0)
+    } else {
+        cfg.learning_rate
+    }
+}
+
+/// Sample `a = μ + σ z` in place on every row of `mean` (`rows × d`, `d = log_std.len()`)
+/// from `rng`, or keep `μ` when `deterministic`; returns each row's log-probability of the
+/// (unclipped) action, `−½ Σ z² − Σ log σ − ½ d log 2π`.
+pub(crate) fn sample_gaussian(mean: &mut [f32], log_std: &[f32], rng: &mut Pcg64, deterministic: bool) -> Vec<f32> {
+    let d = log_std.len();
+    let log_std_sum: f32 = log_std.iter().sum();
+    mean.chunks_exact_mut(d)
+        .map(|row| {
+            let mut quad = 0.0f32;
+            if !deterministic {
+                for (a, ls) in row.iter_mut().zip(log_std) {
+                    let z: f64 = rng.sample(StandardNormal);
+                    let z = z as f32;
+                    *a += ls.exp() * z;
+                    quad += z * z;
+                }
+            }
+            -0.5 * quad - log_std_sum - 0.5 * d as f32 * LN_2PI
+        })
+        .collect()
 }
 
 fn mean(v: &[f32]) -> f64 {
