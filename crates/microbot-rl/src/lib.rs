@@ -33,6 +33,11 @@
 //! normalisation run on the host, where a batch of 20 observations costs microseconds.
 //! [`ops`] holds the one burn operation of the crate (a `tanh` that keeps its output).
 //!
+//! ## With memory
+//! [`recurrent`] is the same learner with a GRU torso under the heads — for tasks where the
+//! current observation does not say what to do — trained by truncated back-propagation through
+//! time on the host ([`host`]'s products).
+//!
 //! ## Determinism
 //! One seeded PCG stream drives initialisation, sampling and minibatch shuffling; a learner
 //! saved with [`Ppo::save`] and restored with [`Ppo::load`] continues bit-identically.
