@@ -1,6 +1,6 @@
 //! # microbot-py — the compiled core of the Python package `microbot`
 //!
-//! Three classes, each a thin door onto a Rust crate; the Python package
+//! Five classes, each a thin door onto a Rust crate; the Python package
 //! (`python/microbot/`) wraps them in the classes Python users expect (`gymnasium.Env`,
 //! `gymnasium.vector.VectorEnv`, Stable-Baselines3's `VecEnv`, a numpy-friendly detector):
 //!
@@ -16,11 +16,14 @@
 //!   are none), its state saved and restored as JSON (pickling).
 //! * [`Agent`] — a trained agent of a `cargo xtask reproduce` run folder: its deterministic action,
 //!   and its detector fed transitions.
+//! * `Contextual` and `Recurrent` — `context-ppo`'s detecting learner and `microbot-rl`'s
+//!   recurrent one, for environments that live in Python.
 //!
 //! Every error reaches Python as `ValueError` with the message the Rust crate gave (naming the
 //! argument or the configuration key); nothing panics across the boundary on user input.
 
 mod contextual;
+mod recurrent;
 mod setup;
 
 use setup::{experiment, medium_index};
@@ -565,6 +568,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Detector>()?;
     m.add_class::<Agent>()?;
     m.add_class::<contextual::Contextual>()?;
+    m.add_class::<recurrent::Recurrent>()?;
     m.add_function(wrap_pyfunction!(paired, m)?)?;
     Ok(())
 }

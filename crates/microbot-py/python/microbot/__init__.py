@@ -15,6 +15,8 @@ One set of Rust code behind thin Python classes (the compiled core is ``microbot
 * :func:`load_agent` — a trained agent of a ``cargo xtask reproduce`` run folder.
 * :class:`ContextualPPO` — the paper's method (PPO with context detection) on any Gymnasium
   environment with Box spaces; :class:`Switching` makes one non-stationary without telling.
+* :class:`RecurrentPPO` — PPO with a GRU torso (``microbot_rl::recurrent``), sb3-contrib
+  ``RecurrentPPO``'s names, on any Gymnasium environment with Box spaces.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from gymnasium import spaces
 
 from . import _checks, _core
 from .contextual import ContextualPPO, Switching
+from .recurrent import RecurrentPPO
 
 
 def paired(a, b):
@@ -40,7 +43,7 @@ def paired(a, b):
     b = np.asarray(b, dtype=np.float64).ravel()
     return _core.paired(a.tolist(), b.tolist())
 
-__all__ = ["RobotEnv", "RobotVectorEnv", "Detector", "load_agent", "Agent", "ContextualPPO", "Switching", "paired"]
+__all__ = ["RobotEnv", "RobotVectorEnv", "Detector", "load_agent", "Agent", "ContextualPPO", "RecurrentPPO", "Switching", "paired"]
 
 _MAX_SEED = 2**63 - 1
 

@@ -201,6 +201,12 @@ impl Memory {
         &self.critic
     }
 
+    /// Every state as one vector: the actor's `rows × H`, then the critic's (what
+    /// [`RecurrentPpo::memory_from`] reads back).
+    pub fn values(&self) -> Vec<f32> {
+        [&self.actor[..], &self.critic[..]].concat()
+    }
+
     /// Forget everything (all states to 0).
     pub fn clear(&mut self) {
         self.actor.fill(0.0);
@@ -362,6 +368,30 @@ impl RecurrentPpo {
         let h = self.cfg.gru_hidden;
         let critic = if self.critic_gru.is_some() { rows * h } else { 0 };
         Memory { rows, actor: vec![0.0; rows * h], critic: vec![0.0; critic] }
+    }
+
+    /// The states of `rows` environments from [`Memory::values`]' layout; an error if their
+    /// number does not fit this learner's torso.
+    ///
+    /// ```
+    /// use microbot_rl::recurrent::{RecurrentParams, RecurrentPpo};
+    /// let ppo = RecurrentPpo::new(RecurrentParams { gru_hidden: 2, ..RecurrentParams::default() }.check().unwrap(), 1, 1).unwrap();
+    /// let m = ppo.memory_from(1, vec![0.1, 0.2, 0.3, 0.4]).unwrap();
+    /// assert_eq!((m.actor(), m.critic()), (&[0.1, 0.2][..], &[0.3, 0.4][..]));
+    /// assert!(ppo.memory_from(1, vec![0.0; 3]).is_err());
+    /// ```
+    pub fn memory_from(&self, rows: usize, values: Vec<f32>) -> Result<Memory, RlError> {
+        let (h, w) = (self.cfg.gru_hidden, self.memory_width());
+        if values.len() != rows * w || values.iter().any(|v| !v.is_finite()) {
+            return Err(RlError::Dimension(format!(
+                "a memory of {rows} rows holds {} finite values, got {}",
+                rows * w,
+                values.len()
+            )));
+        }
+        let mut actor = values;
+        let critic = actor.split_off(rows * h);
+        Ok(Memory { rows, actor, critic })
     }
 
     /// Values a training chunk starts from per environment: `H`, or `2H` with a critic GRU.

@@ -199,6 +199,12 @@ impl RecurrentPpo {
         Ok(stats)
     }
 
+    /// Forget the episodes the next rollout would continue: it resets its environment and starts
+    /// from zero states (for a learner restored to train on another environment object).
+    pub fn restart_episodes(&mut self) {
+        self.state.pending = None;
+    }
+
     /// The learner's own memory of the episodes its next rollout continues (`None` before the
     /// first rollout).
     pub fn rollout_memory(&self) -> Option<&Memory> {
