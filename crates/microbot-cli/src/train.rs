@@ -21,7 +21,7 @@ pub struct Args {
         "Agent kind, one of the configuration's (an unknown one is refused with their list): {}. \
          The baselines and oracles come with two or more media in the cycle, `history` with \
          training.history_steps > 0, `oracle_fresh` with training.fresh_oracle, `adaptive` with \
-         [detection.adaptive].",
+         [detection.adaptive], `recurrent` with [training.recurrent].",
         experiments::kinds::names_help()
     ))]
     kind: String,

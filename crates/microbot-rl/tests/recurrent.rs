@@ -206,3 +206,36 @@ fn settings_are_checked_by_name() {
     let typo = serde_json::from_str::<RecurrentParams>(r#"{"gru_hiden": 32}"#).unwrap_err();
     assert!(typo.to_string().contains("gru_hiden"), "{typo}");
 }
+
+/// Learning transition by transition ([`Online`]) is learning from a collected rollout: one
+/// stream stepped by hand through the same environment gives the same parameters, bit for bit,
+/// as `collect` + `update` with the same number of steps per update.
+#[test]
+fn online_learning_is_collect_and_update() {
+    use microbot_rl::recurrent::Online;
+    let (steps, updates) = (20, 3);
+    let mut batch = RecurrentPpo::new(params(false, 9).check().unwrap(), 1, 1).unwrap();
+    let mut env = Cue::new(1, 7);
+    let mut rollout = RecurrentRollout::new(1, 1, 1);
+    for _ in 0..updates {
+        batch.collect(&mut env, steps, &mut rollout).unwrap();
+        batch.update(&rollout).unwrap();
+    }
+    let mut online = Online::new(RecurrentPpo::new(params(false, 9).check().unwrap(), 1, 1).unwrap());
+    let mut env = Cue::new(1, 7);
+    let mut obs = vec![0.0f32];
+    env.reset(&mut obs);
+    let mut out = StepBatch::new(1, 1);
+    let mut done = 0;
+    for _ in 0..steps * updates {
+        let acted = online.act(&obs, false);
+        env.step(&acted.actions, &mut out);
+        let next = if out.truncated[0] { out.final_obs.clone() } else { out.obs.clone() };
+        let stats = online.observe(&acted, out.rewards[0], false, out.truncated[0], &next, &out.obs, steps).unwrap();
+        done += usize::from(stats.is_some());
+        obs.copy_from_slice(&out.obs);
+    }
+    assert_eq!(done, updates);
+    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(online.learner().parameters()), bits(batch.parameters()));
+}

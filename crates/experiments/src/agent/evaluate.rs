@@ -27,7 +27,7 @@ pub fn score(agent: &Agent, k: usize, medium: MediumIx, exp: &Experiment) -> Res
     let mut total = vec![0.0f64; n];
     let (mut memory, mut input) = (agent.memory(n), vec![]);
     for _ in 0..steps {
-        let a = agent.mean_actions(k, &obs, n, memory.as_ref(), &mut input);
+        let a = agent.mean_actions(k, &obs, n, memory.as_mut(), &mut input);
         env.step(&a, &mut out);
         for (t, r) in total.iter_mut().zip(&out.rewards) {
             *t += *r as f64;
@@ -56,7 +56,7 @@ pub fn gait(agent: &Agent, k: usize, medium: MediumIx, exp: &Experiment) -> Resu
     let mut x = 0.0f64;
     let (mut memory, mut input) = (agent.memory(1), vec![]);
     for _ in 0..exp.gait_steps() {
-        let a = agent.mean_actions(k, &obs, 1, memory.as_ref(), &mut input);
+        let a = agent.mean_actions(k, &obs, 1, memory.as_mut(), &mut input);
         env.step(&a, &mut out);
         if let Some(m) = &mut memory {
             let (x, y) = env.model_transition(0);

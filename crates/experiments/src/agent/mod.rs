@@ -27,13 +27,17 @@ pub mod train;
 
 use std::path::Path;
 
-use context_detect::{Detector, DetectorState};
+use context_detect::{Detector, DetectorState, Event};
 use context_ppo::ContextualPpo;
+use microbot_rl::recurrent::{Online, RecurrentPpo};
 use microbot_rl::{Acted, Ppo};
 
 pub use context_ppo::{StepOutcome, Transition};
 pub use evaluate::{Driven, deploy, drive, gait, score, test_start, trace, trace_with};
 pub use memory::Memory;
+
+/// The file of a saved recurrent learner in an agent's folder.
+const RECURRENT_FILE: &str = "recurrent.json";
 pub use train::{evaluate_trained, train, train_and_evaluate};
 
 use crate::ExperimentError;
@@ -43,11 +47,47 @@ use crate::kinds::{OracleStart, Rules};
 use crate::seeds::{self, Stream};
 use crate::world::{AnyModel, AnyModelState, MediumIx};
 
+/// What acts and learns: one PPO learner per context, with a detector or without (every kind
+/// but `recurrent`), or one recurrent learner with its stream.
+#[derive(Debug, Clone)]
+enum Brain {
+    Contextual(ContextualPpo<AnyModel>),
+    Recurrent(RecurrentBrain),
+}
+
+/// The `recurrent` kind's learner and stream, and the switching rules it is given (it reads
+/// only `update_every`: it never switches).
+#[derive(Debug, Clone)]
+struct RecurrentBrain {
+    online: Online,
+    switching: context_ppo::SwitchingValidParams,
+}
+
+/// What a policy remembers while it is evaluated on many robots at once ([`Agent::memory`]):
+/// `history`'s window of past steps, or the `recurrent` kind's hidden states.
+#[derive(Debug, Clone)]
+pub enum Recall {
+    /// The window of past steps ([`Memory`]).
+    Window(Memory),
+    /// The GRU states of every robot.
+    Hidden(microbot_rl::recurrent::Memory),
+}
+
+impl Recall {
+    /// Remember what robot `row`'s last step did, `(x, y)` as the partial models see it (the
+    /// window keeps it; hidden states moved on when the policy acted).
+    pub fn remember(&mut self, row: usize, x: &[f64], y: f64) {
+        if let Recall::Window(m) = self {
+            m.remember(row, x, y);
+        }
+    }
+}
+
 /// A multi-context PPO agent of one of the paper's kinds (see the module documentation).
 #[derive(Debug, Clone)]
 pub struct Agent {
     kind: AgentKind,
-    inner: ContextualPpo<AnyModel>,
+    brain: Brain,
     /// The oracle's context of each medium of the experiment (`None`: a medium it did not train
     /// in); empty for the other kinds.
     contexts_of_media: Vec<Option<usize>>,
@@ -73,6 +113,11 @@ impl Agent {
     /// assert!(agent.detector().is_some());
     /// ```
     pub fn new(kind: AgentKind, exp: &Experiment, seed: u64) -> Result<Self, ExperimentError> {
+        if kind.recipe().recurrent {
+            let params = Self::recurrent_params(exp)?.clone().with_seed(seeds::derive(seed, Stream::FirstLearner));
+            let ppo = RecurrentPpo::new(params, exp.arms(), exp.arms())?;
+            return Ok(Self::recurrent(kind, exp, ppo));
+        }
         let ppo = exp.ppo().clone().with_seed(seeds::derive(seed, Stream::FirstLearner));
         let detector = match Self::detector_params(&kind, exp)? {
             Some(params) => {
@@ -99,7 +144,26 @@ impl Agent {
             None => ContextualPpo::new(ppo, obs_dim, exp.arms(), detector, Self::switching_of(&kind, exp), seed)?,
         };
         let contexts_of_media = Self::contexts_of_media(&kind, exp);
-        Ok(Self { kind, inner, contexts_of_media, memory, inputs: Default::default() })
+        Ok(Self { kind, brain: Brain::Contextual(inner), contexts_of_media, memory, inputs: Default::default() })
+    }
+
+    /// A `recurrent` agent of `kind` with learner `ppo`.
+    fn recurrent(kind: AgentKind, exp: &Experiment, ppo: RecurrentPpo) -> Self {
+        let brain = RecurrentBrain { online: Online::new(ppo), switching: exp.switching() };
+        Self {
+            kind,
+            brain: Brain::Recurrent(brain),
+            contexts_of_media: vec![],
+            memory: None,
+            inputs: Default::default(),
+        }
+    }
+
+    /// The recurrent learner's settings, or an error naming the missing table.
+    fn recurrent_params(exp: &Experiment) -> Result<&microbot_rl::recurrent::RecurrentValidParams, ExperimentError> {
+        exp.recurrent().ok_or_else(|| {
+            ExperimentError::config("training.recurrent", "the recurrent kind needs a [training.recurrent] table")
+        })
     }
 
     /// The detector parameters of `kind` (`None`: a kind without a detector): by its recipe's
@@ -158,30 +222,39 @@ impl Agent {
         kind.recipe().memory.then(|| Memory::new(exp, rows, exp.history_steps()))
     }
 
-    /// An empty window of past steps for `rows` robots acting with this agent's policies
-    /// (`None` for kinds that remember nothing): what [`Agent::mean_actions`] reads, fed with
-    /// [`Memory::remember`] after each step.
-    pub fn memory(&self, rows: usize) -> Option<Memory> {
-        self.memory.as_ref().map(|m| Memory::new_like(m, rows))
+    /// An empty memory for `rows` robots acting with this agent's policies (`None` for kinds
+    /// that remember nothing): what [`Agent::mean_actions`] reads and moves on, fed with
+    /// [`Recall::remember`] after each step.
+    pub fn memory(&self, rows: usize) -> Option<Recall> {
+        match &self.brain {
+            Brain::Recurrent(r) => Some(Recall::Hidden(r.online.learner().memory(rows))),
+            Brain::Contextual(_) => self.memory.as_ref().map(|m| Recall::Window(Memory::new_like(m, rows))),
+        }
     }
 
     /// The mean actions of context `k`'s policy for `n` robots at arm lengths `obs`, reading
     /// `memory` (from [`Agent::memory`]; `None` for kinds without one) — the deterministic
-    /// score and gaits run many robots at once this way; `input` is scratch space.
+    /// score and gaits run many robots at once this way; `input` is scratch space. Each robot's
+    /// first call is its episode's first step (its memory empty).
+    ///
+    /// # Panics
+    /// If `memory` is not what [`Agent::memory`] gives this agent (a caller's error).
     pub fn mean_actions(
         &self,
         k: usize,
         obs: &[f32],
         n: usize,
-        memory: Option<&Memory>,
+        memory: Option<&mut Recall>,
         input: &mut Vec<f32>,
     ) -> Vec<f32> {
-        match memory {
-            Some(m) => {
+        match (&self.brain, memory) {
+            (Brain::Recurrent(r), Some(Recall::Hidden(h))) => r.online.learner().mean_action(obs, h, &vec![false; n]),
+            (Brain::Contextual(c), Some(Recall::Window(m))) => {
                 m.extend(obs, input);
-                self.learner(k).mean_action(input, n)
+                c.learner(k).mean_action(input, n)
             }
-            None => self.learner(k).mean_action(obs, n),
+            (Brain::Contextual(c), None) => c.learner(k).mean_action(obs, n),
+            _ => panic!("mean_actions: the memory must come from this agent's Agent::memory"),
         }
     }
 
@@ -211,8 +284,8 @@ impl Agent {
     /// assert_eq!((single.n_contexts(), single.current()), (1, 0));
     /// ```
     pub fn tell(&mut self, medium: MediumIx, obs: &[f32], learn: bool) -> Result<(), ExperimentError> {
-        if let Some(&Some(k)) = self.contexts_of_media.get(medium) {
-            self.inner.announce(k, obs, learn)?;
+        if let (Some(&Some(k)), Brain::Contextual(c)) = (self.contexts_of_media.get(medium), &mut self.brain) {
+            c.announce(k, obs, learn)?;
         }
         Ok(())
     }
@@ -223,12 +296,18 @@ impl Agent {
         if let Some(m) = &mut self.memory {
             m.clear_all();
         }
+        if let Brain::Recurrent(r) = &mut self.brain {
+            r.online.forget();
+        }
     }
 
     /// Drop the learners' rollouts in progress (a deployment starts so:
     /// [`ContextualPpo::clear_rollouts`]).
     pub fn clear_rollouts(&mut self) {
-        self.inner.clear_rollouts();
+        match &mut self.brain {
+            Brain::Contextual(c) => c.clear_rollouts(),
+            Brain::Recurrent(r) => r.online.clear_rollout(),
+        }
     }
 
     /// The agent's kind.
@@ -238,40 +317,84 @@ impl Agent {
 
     /// The context whose policy acts now.
     pub fn current(&self) -> usize {
-        self.inner.current()
+        match &self.brain {
+            Brain::Contextual(c) => c.current(),
+            Brain::Recurrent(_) => 0,
+        }
     }
 
     /// Number of contexts (learners).
     pub fn n_contexts(&self) -> usize {
-        self.inner.n_contexts()
+        match &self.brain {
+            Brain::Contextual(c) => c.n_contexts(),
+            Brain::Recurrent(_) => 1,
+        }
     }
 
-    /// The learner of context `k`.
+    /// The PPO learner of context `k`.
+    ///
+    /// # Panics
+    /// For the `recurrent` kind, whose one learner is [`Agent::recurrent_learner`].
     pub fn learner(&self, k: usize) -> &Ppo {
-        self.inner.learner(k)
+        match &self.brain {
+            Brain::Contextual(c) => c.learner(k),
+            Brain::Recurrent(_) => panic!("the recurrent kind has no PPO learner: see Agent::recurrent_learner"),
+        }
+    }
+
+    /// The recurrent learner (`None` for every kind but `recurrent`).
+    pub fn recurrent_learner(&self) -> Option<&RecurrentPpo> {
+        match &self.brain {
+            Brain::Recurrent(r) => Some(r.online.learner()),
+            Brain::Contextual(_) => None,
+        }
+    }
+
+    /// Updates done by context `k`'s learner (the recurrent learner's for `k = 0`).
+    pub fn updates(&self, k: usize) -> u64 {
+        match &self.brain {
+            Brain::Contextual(c) => c.learner(k).updates(),
+            Brain::Recurrent(r) => r.online.learner().updates(),
+        }
     }
 
     /// The detector, if the agent has one.
     pub fn detector(&self) -> Option<&Detector<AnyModel>> {
-        self.inner.detector()
+        match &self.brain {
+            Brain::Contextual(c) => c.detector(),
+            Brain::Recurrent(_) => None,
+        }
+    }
+
+    /// The multi-context learner (`None` for the recurrent kind).
+    fn contextual(&self) -> Option<&ContextualPpo<AnyModel>> {
+        match &self.brain {
+            Brain::Contextual(c) => Some(c),
+            Brain::Recurrent(_) => None,
+        }
     }
 
     /// What the detector cost so far: observations, wall time inside it and, of that, fitting
     /// (not saved: a loaded agent starts from zero).
     pub fn detector_cost(&self) -> DetectorCost {
-        let Some(d) = self.inner.detector() else { return DetectorCost::default() };
+        let Some(c) = self.contextual() else { return DetectorCost::default() };
+        let Some(d) = c.detector() else { return DetectorCost::default() };
         let fit: std::time::Duration = (0..d.n_contexts()).map(|k| d.model(k).fit_time()).sum();
         DetectorCost {
             observations: d.steps(),
-            seconds: self.inner.detector_time().as_secs_f64(),
+            seconds: c.detector_time().as_secs_f64(),
             fit_seconds: fit.as_secs_f64(),
         }
     }
 
     /// Save what acting needs — every context's learner (`ctx<k>.json`, microbot-rl checkpoints)
-    /// and the detector (`detector.json`) — into `dir`. Rollouts in progress are not saved.
+    /// and the detector (`detector.json`), or the recurrent learner (`recurrent.json`) — into
+    /// `dir`. Rollouts in progress are not saved.
     pub fn save(&self, dir: &Path) -> Result<(), ExperimentError> {
         std::fs::create_dir_all(dir).map_err(|source| ExperimentError::Io { path: dir.to_path_buf(), source })?;
+        if let Some(r) = self.recurrent_learner() {
+            return Ok(r.save(&dir.join(RECURRENT_FILE))?);
+        }
         for k in 0..self.n_contexts() {
             self.learner(k).save(&dir.join(format!("ctx{k}.json")))?;
         }
@@ -288,6 +411,9 @@ impl Agent {
     /// only the rollouts in progress are not saved — learning restarts from empty ones.
     pub fn load(job: &Job, exp: &Experiment, dir: &Path) -> Result<Self, ExperimentError> {
         let kind = job.kind.clone();
+        if kind.recipe().recurrent {
+            return Self::load_recurrent(kind, exp, dir);
+        }
         let mut learners = vec![];
         while dir.join(format!("ctx{}.json", learners.len())).exists() {
             learners.push(Ppo::load(&dir.join(format!("ctx{}.json", learners.len())))?);
@@ -339,7 +465,26 @@ impl Agent {
         }
         let inner = ContextualPpo::from_parts(learners, detector, Self::switching_of(&kind, exp), job.seed(exp))?;
         let contexts_of_media = Self::contexts_of_media(&kind, exp);
-        Ok(Self { kind, inner, contexts_of_media, memory, inputs: Default::default() })
+        Ok(Self { kind, brain: Brain::Contextual(inner), contexts_of_media, memory, inputs: Default::default() })
+    }
+
+    /// A `recurrent` agent restored from [`Agent::save`], checked against the configuration.
+    fn load_recurrent(kind: AgentKind, exp: &Experiment, dir: &Path) -> Result<Self, ExperimentError> {
+        let ppo = RecurrentPpo::load(&dir.join(RECURRENT_FILE))?;
+        let want = Self::recurrent_params(exp)?.params();
+        if ppo.obs_dim() != exp.arms() || ppo.config().gru_hidden != want.gru_hidden {
+            return Err(ExperimentError::Corrupt {
+                path: dir.join(RECURRENT_FILE),
+                reason: format!(
+                    "a recurrent learner of {} inputs and {} units; this configuration's has {} and {}",
+                    ppo.obs_dim(),
+                    ppo.config().gru_hidden,
+                    exp.arms(),
+                    want.gru_hidden
+                ),
+            });
+        }
+        Ok(Self::recurrent(kind, exp, ppo))
     }
 
     /// A copy of the agent whose detector runs with `params` instead (its models, statistics
@@ -359,8 +504,10 @@ impl Agent {
     /// ```
     pub fn with_detector_params(&self, params: &context_detect::DetectorValidParams) -> Result<Agent, ExperimentError> {
         let mut agent = self.clone();
-        if agent.inner.detector().is_some() {
-            agent.inner.set_detector_params(params.clone())?;
+        if let Brain::Contextual(c) = &mut agent.brain
+            && c.detector().is_some()
+        {
+            c.set_detector_params(params.clone())?;
         }
         Ok(agent)
     }
@@ -376,24 +523,34 @@ impl Agent {
 
     /// Go on with the switching rules `params` ([`Agent::with_switching`], in place).
     pub fn set_switching(&mut self, params: context_ppo::SwitchingValidParams) {
-        self.inner.set_switching_params(params);
+        match &mut self.brain {
+            Brain::Contextual(c) => c.set_switching_params(params),
+            Brain::Recurrent(r) => r.switching = params,
+        }
     }
 
-    /// The switching rules the agent follows.
+    /// The switching rules the agent follows (the recurrent kind reads only `update_every`).
     pub fn switching(&self) -> &context_ppo::SwitchingValidParams {
-        self.inner.switching_params()
+        match &self.brain {
+            Brain::Contextual(c) => c.switching_params(),
+            Brain::Recurrent(r) => &r.switching,
+        }
     }
 
     /// The action of the current context's policy at observation `obs`: sampled (with its log-probability
     /// and value, for learning) or the mean.
     /// An agent with a memory reads its window of past steps beside `obs`.
     pub fn act(&mut self, obs: &[f32], deterministic: bool) -> Acted {
+        let inner = match &mut self.brain {
+            Brain::Recurrent(r) => return r.online.act(obs, deterministic),
+            Brain::Contextual(c) => c,
+        };
         match &self.memory {
             Some(m) => {
                 m.extend(obs, &mut self.inputs[0]);
-                self.inner.act(&self.inputs[0], deterministic)
+                inner.act(&self.inputs[0], deterministic)
             }
-            None => self.inner.act(obs, deterministic),
+            None => inner.act(obs, deterministic),
         }
     }
 
@@ -410,7 +567,16 @@ impl Agent {
         (x, y): (&[f64], f64),
         learn: bool,
     ) -> Result<StepOutcome, ExperimentError> {
-        let Some(m) = &mut self.memory else { return Ok(self.inner.observe(tr, x, &[y], learn)?) };
+        let inner = match &mut self.brain {
+            Brain::Recurrent(r) => {
+                let every = if learn { r.switching.params().update_every } else { 0 };
+                let (next, reset) = (tr.next_obs, tr.reset_obs);
+                let update = r.online.observe(tr.acted, tr.reward, tr.terminated, tr.truncated, next, reset, every)?;
+                return Ok(StepOutcome { context: 0, event: Event::Stay, dropped: 0, update });
+            }
+            Brain::Contextual(c) => c,
+        };
+        let Some(m) = &mut self.memory else { return Ok(inner.observe(tr, x, &[y], learn)?) };
         let [before, after, next] = &mut self.inputs;
         m.extend(tr.obs, before);
         m.remember(0, x, y);
@@ -420,7 +586,7 @@ impl Agent {
         }
         m.extend(tr.reset_obs, next);
         let seen = Transition { obs: before, next_obs: after, reset_obs: next, ..tr };
-        Ok(self.inner.observe(seen, x, &[y], learn)?)
+        Ok(inner.observe(seen, x, &[y], learn)?)
     }
 }
 
@@ -535,6 +701,58 @@ mod tests {
         let _ = std::fs::remove_dir_all(dir);
     }
 
+    /// `recurrent` exists only with `[training.recurrent]`: one GRU learner, no detector, one
+    /// context; the same arm lengths twice in an episode get different actions (it remembers)
+    /// and the first step of the next episode the first one's again (it forgot); it updates
+    /// every `update_every` transitions; saved, it loads back acting the same; its many-robot
+    /// mean action is its own deterministic action.
+    #[test]
+    fn recurrent_is_one_gru_policy_that_remembers_within_an_episode() {
+        let plain = exp();
+        assert!(!AgentKind::all(&plain).contains(&AgentKind::Recurrent));
+        let err = Agent::new(AgentKind::Recurrent, &plain, 3).unwrap_err().to_string();
+        assert!(err.contains("training.recurrent"), "{err}");
+        let mut cfg = ExperimentConfig::from_toml(include_str!("../../tests/data/tiny.toml")).unwrap();
+        cfg.training.recurrent =
+            Some(crate::config::RecurrentConfig { gru_hidden: 8, bptt_len: 5, shared_torso: false });
+        let exp = cfg.check().unwrap();
+        assert_eq!(AgentKind::all(&exp).last(), Some(&AgentKind::Recurrent));
+        let mut a = Agent::new(AgentKind::Recurrent, &exp, 3).unwrap();
+        assert!(a.detector().is_none() && a.n_contexts() == 1 && a.recurrent_learner().is_some());
+        let obs = [0.8f32, 0.9];
+        let x = [0.8, 0.9, 0.1, -0.1];
+        let step = |a: &mut Agent, truncated: bool, learn: bool| {
+            let acted = a.act(&obs, true);
+            let tr = Transition {
+                acted: &acted,
+                obs: &obs,
+                next_obs: &obs,
+                reward: 0.01,
+                terminated: false,
+                truncated,
+                reset_obs: &obs,
+            };
+            let out = a.observe(tr, (&x, 0.01), learn).unwrap();
+            (acted.actions, out.update.is_some())
+        };
+        let (first, _) = step(&mut a, false, false);
+        let (second, _) = step(&mut a, true, false);
+        let (third, _) = step(&mut a, false, false);
+        assert_ne!(first, second, "the same arm lengths, another memory");
+        assert_eq!(first, third, "a new episode starts from an empty memory");
+        let mut memory = a.memory(1);
+        assert_eq!(a.mean_actions(0, &obs, 1, memory.as_mut(), &mut vec![]), first);
+        a.forget_past();
+        let updates: usize = (0..200).map(|k| usize::from(step(&mut a, k % 20 == 19, true).1)).sum();
+        assert_eq!((updates, a.updates(0)), (1, 1), "one update per 200 transitions");
+        let dir = std::env::temp_dir().join(format!("microbot-recurrent-unit-{}", std::process::id()));
+        a.save(&dir).unwrap();
+        let mut b = Agent::load(&Job::main(AgentKind::Recurrent, 0), &exp, &dir).unwrap();
+        a.forget_past();
+        assert_eq!(step(&mut a, false, false).0, step(&mut b, false, false).0);
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
     /// The oracle's second learner is made when its medium first comes, as a copy of the
     /// acting one; `oracle_fresh` has both from the start, and its first is the oracle's.
     #[test]
@@ -571,8 +789,8 @@ mod tests {
         assert_eq!(cd.learner(0).parameters(), adaptive.learner(0).parameters());
         let (dc, da) = (cd.detector().unwrap(), adaptive.detector().unwrap());
         assert!(!dc.params().recognise_while_untrusted && da.params().recognise_while_untrusted);
-        assert_eq!(adaptive.inner.switching_params().params().probe_steps, 200);
-        assert_eq!(cd.inner.switching_params().params().probe_steps, 0);
+        assert_eq!(adaptive.switching().params().probe_steps, 200);
+        assert_eq!(cd.switching().params().probe_steps, 0);
         let job = |kind| Job::main(kind, 1);
         assert_eq!(job(AgentKind::Adaptive).seed(&exp), job(AgentKind::ContextDetecting).seed(&exp), "paired");
         for kind in [AgentKind::ContextDetecting, AgentKind::Single] {
@@ -589,7 +807,7 @@ mod tests {
         adaptive.save(&dir).unwrap();
         let back = Agent::load(&job(AgentKind::Adaptive), &exp, &dir).unwrap();
         assert!(back.detector().unwrap().params().recognise_while_untrusted);
-        assert_eq!(back.inner.switching_params().params().probe_steps, 200);
+        assert_eq!(back.switching().params().probe_steps, 200);
         let _ = std::fs::remove_dir_all(dir);
     }
 }

@@ -70,7 +70,7 @@ pub fn train(job: &Job, exp: &Experiment, progress: &dyn Fn(u64)) -> Result<(Age
         }
         obs.copy_from_slice(&out.obs);
     }
-    rec.updates = (0..agent.n_contexts()).map(|k| agent.learner(k).updates()).collect();
+    rec.updates = (0..agent.n_contexts()).map(|k| agent.updates(k)).collect();
     Ok((agent, rec))
 }
 

@@ -68,6 +68,8 @@ pub struct Experiment {
     linear: LinearValidParams,
     study: Option<StudyPlan>,
     adaptive: Option<AdaptiveFamily>,
+    /// The `recurrent` kind's learner settings (`[training.recurrent]` over `[ppo]`), if any.
+    recurrent: Option<microbot_rl::recurrent::RecurrentValidParams>,
 }
 
 impl Experiment {
@@ -110,7 +112,8 @@ impl Experiment {
     /// `training.fresh_oracle` (which kinds exist, not how one trains), the media after `last`.
     /// Each field is named below, so a new key does not compile until it is classified. The job
     /// and its seed complete it ([`crate::jobs::Job::training_key`]).
-    pub(crate) fn training_key(&self, last: MediumIx, reads_adaptive: bool) -> String {
+    pub(crate) fn training_key(&self, last: MediumIx, reads: &crate::kinds::Recipe) -> String {
+        let reads_adaptive = reads.rules == crate::kinds::Rules::Adaptive;
         let ExperimentConfig { spheres, run, robot, media, training, ppo, detection, evaluation: _, study: _ } =
             &self.written;
         let RunConfig { label: _, smoke: _, seeds: _, base_seed, threads: _ } = run;
@@ -123,6 +126,7 @@ impl Experiment {
             specialists: _,
             history_steps,
             fresh_oracle: _,
+            recurrent,
         } = training;
         let DetectionConfig {
             detector,
@@ -149,6 +153,7 @@ impl Experiment {
                 specialists: vec![],
                 history_steps: *history_steps,
                 fresh_oracle: false,
+                recurrent: recurrent.filter(|_| reads.recurrent),
             },
             ppo: ppo.clone(),
             detection: DetectionConfig {
@@ -289,6 +294,11 @@ impl Experiment {
     pub fn deploy_switching(&self) -> SwitchingValidParams {
         self.deploy_switching
     }
+    /// The `recurrent` kind's learner settings, if the configuration has `[training.recurrent]`.
+    pub fn recurrent(&self) -> Option<&microbot_rl::recurrent::RecurrentValidParams> {
+        self.recurrent.as_ref()
+    }
+
     /// The rules of the `adaptive` kind, if the configuration has it (`[detection.adaptive]`).
     pub fn adaptive(&self) -> Option<&AdaptiveRules> {
         self.adaptive_without(None)
@@ -392,6 +402,9 @@ impl crate::kinds::Roster for Experiment {
     }
     fn fresh_oracle(&self) -> bool {
         Experiment::fresh_oracle(self)
+    }
+    fn has_recurrent(&self) -> bool {
+        self.recurrent.is_some()
     }
     fn has_adaptive_rules(&self) -> bool {
         self.adaptive().is_some()

@@ -144,6 +144,36 @@ pub struct TrainingConfig {
     /// Train `oracle_fresh` too: the oracle with every learner initialised apart from the start
     /// (paper: true).
     pub fresh_oracle: bool,
+    /// `[training.recurrent]`: train the `recurrent` kind, one GRU policy through the switches
+    /// (default: none; its PPO settings are `[ppo]`'s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub recurrent: Option<RecurrentConfig>,
+}
+
+/// `[training.recurrent]`: the `recurrent` kind's torso (`microbot_rl::recurrent`); `[ppo]`'s
+/// `minibatch_size` counts steps, `minibatch_size / bptt_len` sequences per minibatch.
+///
+/// ```
+/// use experiments::config::ExperimentConfig;
+/// let cfg = ExperimentConfig::from_toml("[training.recurrent]\ngru_hidden = 32").unwrap();
+/// let r = cfg.training.recurrent.unwrap();
+/// assert_eq!((r.gru_hidden, r.bptt_len, r.shared_torso), (32, 32, false));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RecurrentConfig {
+    /// Hidden units of the GRU (default 64).
+    pub gru_hidden: usize,
+    /// Steps of a training sequence (default 32).
+    pub bptt_len: usize,
+    /// One GRU for both heads (default: one each).
+    pub shared_torso: bool,
+}
+
+impl Default for RecurrentConfig {
+    fn default() -> Self {
+        Self { gru_hidden: 64, bptt_len: 32, shared_torso: false }
+    }
 }
 
 impl Default for TrainingConfig {
@@ -157,6 +187,7 @@ impl Default for TrainingConfig {
             specialists: vec![],
             history_steps: 1,
             fresh_oracle: true,
+            recurrent: None,
         }
     }
 }

@@ -113,7 +113,7 @@ impl Job {
             "{}
 # job {}, root seed {}
 ",
-            exp.training_key(last, self.kind.recipe().rules == crate::kinds::Rules::Adaptive),
+            exp.training_key(last, &self.kind.recipe()),
             self.name(),
             self.seed(&exp)
         ))
@@ -200,5 +200,15 @@ mod tests {
         let after = keys(&c);
         assert_eq!((&after[0], &after[1], &after[3]), (&before[0], &before[1], &before[3]));
         assert_ne!(after[2], before[2]);
+        // `[training.recurrent]` is read by the recurrent kind's training only.
+        let recurrent = Job::main(AgentKind::Recurrent, 0);
+        let mut with = base.clone();
+        with.training.recurrent = Some(crate::config::RecurrentConfig::default());
+        assert_eq!(keys(&with), before, "the other kinds' keys stay");
+        let mut wider = with.clone();
+        wider.training.recurrent.as_mut().unwrap().gru_hidden += 1;
+        let key = |c: &ExperimentConfig| recurrent.training_key(&c.check().unwrap()).unwrap();
+        assert_eq!(keys(&wider), before);
+        assert_ne!(key(&wider), key(&with));
     }
 }

@@ -36,7 +36,7 @@ impl Role {
         matches!(self, Role::Baseline | Role::Oracle)
     }
     /// Where kinds of this role stand in the report's tables of references: the baselines, then
-    /// the oracles (each in [`AgentKind::all`](super::AgentKind::all)(super::AgentKind::all)'s order, by a stable sort on this rank).
+    /// the oracles (each in [`AgentKind::all`](super::AgentKind::all)'s order, by a stable sort on this rank).
     pub fn report_rank(self) -> u8 {
         match self {
             Role::Detecting => 0,
@@ -47,7 +47,7 @@ impl Role {
     }
 }
 
-/// Where a kind stands in report order ([`AgentKind::all`](super::AgentKind::all)(super::AgentKind::all)).
+/// Where a kind stands in report order ([`AgentKind::all`](super::AgentKind::all)).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Place {
     /// Before every specialist.
@@ -119,6 +119,9 @@ pub struct Recipe {
     pub learns_opened_only: bool,
     /// With [`Rules::Adaptive`], the one rule it leaves out (`None`: every rule).
     pub without: Option<AdaptiveRule>,
+    /// Its policy is one recurrent learner (`[training.recurrent]`), remembering through a GRU
+    /// what it felt; no detector.
+    pub recurrent: bool,
 }
 
 impl Recipe {
@@ -131,6 +134,7 @@ impl Recipe {
         oracle: None,
         learns_opened_only: false,
         without: None,
+        recurrent: false,
     };
 }
 
@@ -222,6 +226,8 @@ pub trait Roster {
     fn history_steps(&self) -> usize;
     /// `training.fresh_oracle`.
     fn fresh_oracle(&self) -> bool;
+    /// Whether the configuration has `[training.recurrent]`.
+    fn has_recurrent(&self) -> bool;
     /// Whether the configuration has `[detection.adaptive]`.
     fn has_adaptive_rules(&self) -> bool;
     /// Whether it also trains the adaptive kind with each rule left out in turn

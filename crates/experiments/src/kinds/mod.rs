@@ -2,7 +2,7 @@
 //! medium, the baselines the paper's argument needs — one policy through the same switches
 //! (`single`), the same with a memory of its last steps (`history`), one policy per medium told
 //! the true medium (`oracle`, and `oracle_fresh` whose learners start apart) — and the project's
-//! own detecting agent (`adaptive`).
+//! own detecting agent (`adaptive`), and a policy with a recurrent memory (`recurrent`).
 //!
 //! A kind is a [`Kind`]: what it is as plain data ([`About`]: its name, legend, colour and
 //! report words, its [`Role`], its place, its [`Recipe`]), when an experiment has it and the
@@ -29,7 +29,7 @@
 //! `n + 1`, `oracle` `n + 2`, `history` `n + 3`, the specialists of `training.specialists`
 //! `n + 4` on; `oracle_fresh` takes the oracle's slot and `adaptive` the detecting agent's, to
 //! be paired with them. A new kind takes a slot of its own from [`NEW_KIND_SLOTS`] on (one no
-//! specialist reaches in practice) or shares one to be paired.
+//! specialist reaches in practice) or shares one to be paired: `recurrent` takes the first.
 
 mod card;
 pub mod specialist;
@@ -54,7 +54,7 @@ macro_rules! registry {
         /// The kinds of agent (see the [module documentation](self)).
         ///
         /// Serialised (and in files) by name: `cd`, `<medium>_specialist`, `single`, `oracle`,
-        /// `history`, `oracle_fresh`, `adaptive`.
+        /// `history`, `oracle_fresh`, `adaptive`, `recurrent`.
         ///
         /// ```
         /// use experiments::kinds::AgentKind;
@@ -115,6 +115,9 @@ registry! {
     AdaptiveNoReuse => adaptive_no_reuse::AdaptiveNoReuse,
     /// `adaptive` with every context learning at deployment as the test says.
     AdaptiveNoLearnOpened => adaptive_no_learn_opened::AdaptiveNoLearnOpened,
+    /// One recurrent (GRU) learner through the same switches as `single`, no detector
+    /// (`[training.recurrent]`).
+    Recurrent => recurrent::Recurrent,
 }
 
 impl From<AgentKind> for String {

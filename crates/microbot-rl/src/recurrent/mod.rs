@@ -75,10 +75,12 @@
 mod autodiff;
 mod checkpoint;
 pub mod gru;
+mod online;
 mod rollout;
 mod train;
 
 pub use gru::{Gru, GruTrace, Sequences};
+pub use online::Online;
 pub use rollout::RecurrentRollout;
 pub use train::Backprop;
 
@@ -415,6 +417,33 @@ impl RecurrentPpo {
     /// # Panics
     /// If `obs` is not `rows × obs_dim` or `starts` not `rows` long (a caller's layout error).
     pub fn act(&mut self, obs: &[f32], memory: &mut Memory, starts: &[bool], deterministic: bool) -> Acted {
+        let (x, mut mean, values) = self.forward(obs, memory, starts);
+        let theta = &self.state.theta;
+        let logp = sample_gaussian(&mut mean, &theta[self.log_std_at..], &mut self.state.rng, deterministic);
+        Acted { obs: x, actions: mean, logp, values }
+    }
+
+    /// The policy's mean actions for `memory.rows()` raw observations, advancing the hidden
+    /// states as [`RecurrentPpo::act`] does (no sampling: the learner's stream is untouched).
+    ///
+    /// ```
+    /// use microbot_rl::recurrent::{RecurrentParams, RecurrentPpo};
+    /// let mut ppo = RecurrentPpo::new(RecurrentParams::default().check().unwrap(), 2, 1).unwrap();
+    /// let (mut a, mut b) = (ppo.memory(1), ppo.memory(1));
+    /// let mean = ppo.mean_action(&[0.5, -0.5], &mut a, &[true]);
+    /// assert_eq!(mean, ppo.act(&[0.5, -0.5], &mut b, &[true], true).actions);
+    /// assert_eq!(a, b);
+    /// ```
+    ///
+    /// # Panics
+    /// As [`RecurrentPpo::act`].
+    pub fn mean_action(&self, obs: &[f32], memory: &mut Memory, starts: &[bool]) -> Vec<f32> {
+        self.forward(obs, memory, starts).1
+    }
+
+    /// Normalised observations, means and values for `memory.rows()` raw observations, the
+    /// states advanced.
+    fn forward(&self, obs: &[f32], memory: &mut Memory, starts: &[bool]) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
         let n = memory.rows;
         assert!(obs.len() == n * self.obs_dim && starts.len() == n, "obs and starts must cover the memory's rows");
         let x = self.normalized(obs);
@@ -428,8 +457,7 @@ impl RecurrentPpo {
         let (mut mean, mut values) = (vec![], vec![]);
         self.actor.forward_host(theta, &memory.actor, n, &mut mean);
         self.critic.forward_host(theta, critic_in, n, &mut values);
-        let logp = sample_gaussian(&mut mean, &theta[self.log_std_at..], &mut self.state.rng, deterministic);
-        Acted { obs: x, actions: mean, logp, values }
+        (x, mean, values)
     }
 
     /// The value of raw observation `obs` for environment `e` continuing from `memory` (not

@@ -17,15 +17,15 @@ use crate::{RlError, RolloutBuffer, RolloutStats, StepBatch, VecEnv};
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RecurrentRollout {
-    buffer: RolloutBuffer,
+    pub(super) buffer: RolloutBuffer,
     /// Steps per chunk (the learner's `bptt_len`, set by `collect`).
     bptt_len: usize,
     /// Values of one stored state (`H` or `2H`).
     width: usize,
     /// Per stream: whether each transition is an episode's first step.
-    starts: Vec<Vec<bool>>,
+    pub(super) starts: Vec<Vec<bool>>,
     /// Per stream: the state before each chunk's first step (before its mask), `width` each.
-    chunk_memory: Vec<Vec<f32>>,
+    pub(super) chunk_memory: Vec<Vec<f32>>,
 }
 
 /// One training sequence: `len` steps of `stream` from step `begin`; `flat` is the first step's
@@ -55,12 +55,22 @@ impl RecurrentRollout {
         &self.buffer
     }
 
+    /// Record step `t`'s transition of `stream`: `memory_before` is the state the step started
+    /// from (before its mask, [`Memory::values`] of one row), kept where a chunk begins.
+    pub(super) fn push_step(&mut self, stream: usize, sample: Sample<'_>, start: bool, memory_before: &[f32]) {
+        if self.buffer.stream_len(stream).is_multiple_of(self.bptt_len) {
+            self.chunk_memory[stream].extend_from_slice(memory_before);
+        }
+        self.buffer.push(stream, sample);
+        self.starts[stream].push(start);
+    }
+
     /// Number of training chunks stored.
     pub fn chunks(&self) -> usize {
         self.chunk_memory.iter().map(|m| m.len() / self.width.max(1)).sum()
     }
 
-    fn clear(&mut self, bptt_len: usize, width: usize) {
+    pub(super) fn clear(&mut self, bptt_len: usize, width: usize) {
         self.buffer.clear();
         self.bptt_len = bptt_len;
         self.width = width;
@@ -144,11 +154,11 @@ impl RecurrentPpo {
         }
         let mut out = StepBatch::new(n, od);
         let mut stats = RolloutStats::default();
+        let width = self.memory_width();
+        let mut before = vec![0.0f32; n * width];
         for _ in 0..steps {
-            for e in 0..n {
-                if rollout.buffer.stream_len(e).is_multiple_of(rollout.bptt_len) {
-                    rollout.chunk_memory[e].extend(memory.row(e));
-                }
+            for (e, row) in before.chunks_exact_mut(width).enumerate() {
+                row.iter_mut().zip(memory.row(e)).for_each(|(d, v)| *d = v);
             }
             self.observe_raw(&obs, n);
             let acted = self.act(&obs, &mut memory, &starts, false);
@@ -161,17 +171,14 @@ impl RecurrentPpo {
                 if !r.is_finite() {
                     return Err(RlError::NonFinite { what: "reward" });
                 }
-                rollout.buffer.push(
-                    e,
-                    Sample {
-                        obs: &acted.obs[e * od..(e + 1) * od],
-                        act: &acted.actions[e * ad..(e + 1) * ad],
-                        logp: acted.logp[e],
-                        value: acted.values[e],
-                        reward: r,
-                    },
-                );
-                rollout.starts[e].push(starts[e]);
+                let sample = Sample {
+                    obs: &acted.obs[e * od..(e + 1) * od],
+                    act: &acted.actions[e * ad..(e + 1) * ad],
+                    logp: acted.logp[e],
+                    value: acted.values[e],
+                    reward: r,
+                };
+                rollout.push_step(e, sample, starts[e], &before[e * width..(e + 1) * width]);
                 self.state.running_returns[e] += r as f64;
                 starts[e] = out.terminated[e] || out.truncated[e];
                 if starts[e] {

@@ -8,7 +8,7 @@ use microbot_physics::RobotValidParams;
 
 use super::Experiment;
 use crate::ExperimentError;
-use crate::config::{AdaptiveFamily, AdaptiveRules, ExperimentConfig, TestDef, limits};
+use crate::config::{AdaptiveFamily, AdaptiveRules, ExperimentConfig, RecurrentConfig, TestDef, limits};
 use crate::kinds::AdaptiveRule;
 use crate::text::abbreviated;
 use crate::world::{MediumDef, MediumIx, PartialModelKind, Schedule};
@@ -41,6 +41,15 @@ impl ExperimentConfig {
             .check()
             .map_err(|err| ExperimentError::config("detection.detector", err.to_string()))?;
         let adaptive = self.check_adaptive(&switching)?;
+        let recurrent = t
+            .recurrent
+            .map(|r| {
+                let RecurrentConfig { gru_hidden, bptt_len, shared_torso } = r;
+                microbot_rl::recurrent::RecurrentParams { ppo: self.ppo.clone(), gru_hidden, bptt_len, shared_torso }
+                    .check()
+                    .map_err(|err| ExperimentError::config("training.recurrent", err.to_string()))
+            })
+            .transpose()?;
         let ensemble =
             d.ensemble.check().map_err(|err| ExperimentError::config("detection.ensemble", err.to_string()))?;
         let linear = d.linear.check().map_err(|err| ExperimentError::config("detection.linear", err.to_string()))?;
@@ -82,6 +91,7 @@ impl ExperimentConfig {
             linear,
             study: None,
             adaptive,
+            recurrent,
         };
         let study = self.study.as_ref().map(|s| s.check(&exp)).transpose()?;
         Ok(Experiment { study, ..exp })
