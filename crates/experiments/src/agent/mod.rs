@@ -69,16 +69,22 @@ struct RecurrentBrain {
 pub enum Recall {
     /// The window of past steps ([`Memory`]).
     Window(Memory),
-    /// The GRU states of every robot.
-    Hidden(microbot_rl::recurrent::Memory),
+    /// The `recurrent` kind's: the last step of every robot (its input beside the arm
+    /// lengths) and the GRU states.
+    Hidden {
+        /// A window of one step.
+        window: Memory,
+        /// The GRU states of every robot.
+        states: microbot_rl::recurrent::Memory,
+    },
 }
 
 impl Recall {
     /// Remember what robot `row`'s last step did, `(x, y)` as the partial models see it (the
     /// window keeps it; hidden states moved on when the policy acted).
     pub fn remember(&mut self, row: usize, x: &[f64], y: f64) {
-        if let Recall::Window(m) = self {
-            m.remember(row, x, y);
+        match self {
+            Recall::Window(m) | Recall::Hidden { window: m, .. } => m.remember(row, x, y),
         }
     }
 }
@@ -115,7 +121,8 @@ impl Agent {
     pub fn new(kind: AgentKind, exp: &Experiment, seed: u64) -> Result<Self, ExperimentError> {
         if kind.recipe().recurrent {
             let params = Self::recurrent_params(exp)?.clone().with_seed(seeds::derive(seed, Stream::FirstLearner));
-            let ppo = RecurrentPpo::new(params, exp.arms(), exp.arms())?;
+            let obs_dim = Self::memory_of(&kind, exp, 1).map_or(exp.arms(), |m| m.obs_dim());
+            let ppo = RecurrentPpo::new(params, obs_dim, exp.arms())?;
             return Ok(Self::recurrent(kind, exp, ppo));
         }
         let ppo = exp.ppo().clone().with_seed(seeds::derive(seed, Stream::FirstLearner));
@@ -150,13 +157,8 @@ impl Agent {
     /// A `recurrent` agent of `kind` with learner `ppo`.
     fn recurrent(kind: AgentKind, exp: &Experiment, ppo: RecurrentPpo) -> Self {
         let brain = RecurrentBrain { online: Online::new(ppo), switching: exp.switching() };
-        Self {
-            kind,
-            brain: Brain::Recurrent(brain),
-            contexts_of_media: vec![],
-            memory: None,
-            inputs: Default::default(),
-        }
+        let memory = Self::memory_of(&kind, exp, 1);
+        Self { kind, brain: Brain::Recurrent(brain), contexts_of_media: vec![], memory, inputs: Default::default() }
     }
 
     /// The recurrent learner's settings, or an error naming the missing table.
@@ -217,9 +219,14 @@ impl Agent {
         kind.recipe().learns_opened_only && Self::adaptive_rules_of(kind, exp).is_some_and(|r| r.learn_opened())
     }
 
-    /// The window of past steps of `kind` for `rows` robots (`None`: a kind without memory).
+    /// The window of past steps of `kind` for `rows` robots (`None`: a kind without one):
+    /// `training.history_steps` steps for `history`, the last step for `recurrent`.
     fn memory_of(kind: &AgentKind, exp: &Experiment, rows: usize) -> Option<Memory> {
-        kind.recipe().memory.then(|| Memory::new(exp, rows, exp.history_steps()))
+        let recipe = kind.recipe();
+        if recipe.recurrent {
+            return Some(Memory::new(exp, rows, 1));
+        }
+        recipe.memory.then(|| Memory::new(exp, rows, exp.history_steps()))
     }
 
     /// An empty memory for `rows` robots acting with this agent's policies (`None` for kinds
@@ -227,7 +234,10 @@ impl Agent {
     /// [`Recall::remember`] after each step.
     pub fn memory(&self, rows: usize) -> Option<Recall> {
         match &self.brain {
-            Brain::Recurrent(r) => Some(Recall::Hidden(r.online.learner().memory(rows))),
+            Brain::Recurrent(r) => self
+                .memory
+                .as_ref()
+                .map(|m| Recall::Hidden { window: Memory::new_like(m, rows), states: r.online.learner().memory(rows) }),
             Brain::Contextual(_) => self.memory.as_ref().map(|m| Recall::Window(Memory::new_like(m, rows))),
         }
     }
@@ -248,7 +258,10 @@ impl Agent {
         input: &mut Vec<f32>,
     ) -> Vec<f32> {
         match (&self.brain, memory) {
-            (Brain::Recurrent(r), Some(Recall::Hidden(h))) => r.online.learner().mean_action(obs, h, &vec![false; n]),
+            (Brain::Recurrent(r), Some(Recall::Hidden { window, states })) => {
+                window.extend(obs, input);
+                r.online.learner().mean_action(input, states, &vec![false; n])
+            }
             (Brain::Contextual(c), Some(Recall::Window(m))) => {
                 m.extend(obs, input);
                 c.learner(k).mean_action(input, n)
@@ -472,14 +485,15 @@ impl Agent {
     fn load_recurrent(kind: AgentKind, exp: &Experiment, dir: &Path) -> Result<Self, ExperimentError> {
         let ppo = RecurrentPpo::load(&dir.join(RECURRENT_FILE))?;
         let want = Self::recurrent_params(exp)?.params();
-        if ppo.obs_dim() != exp.arms() || ppo.config().gru_hidden != want.gru_hidden {
+        let obs_dim = Self::memory_of(&kind, exp, 1).map_or(exp.arms(), |m| m.obs_dim());
+        if ppo.obs_dim() != obs_dim || ppo.config().gru_hidden != want.gru_hidden {
             return Err(ExperimentError::Corrupt {
                 path: dir.join(RECURRENT_FILE),
                 reason: format!(
                     "a recurrent learner of {} inputs and {} units; this configuration's has {} and {}",
                     ppo.obs_dim(),
                     ppo.config().gru_hidden,
-                    exp.arms(),
+                    obs_dim,
                     want.gru_hidden
                 ),
             });
@@ -541,16 +555,16 @@ impl Agent {
     /// and value, for learning) or the mean.
     /// An agent with a memory reads its window of past steps beside `obs`.
     pub fn act(&mut self, obs: &[f32], deterministic: bool) -> Acted {
-        let inner = match &mut self.brain {
-            Brain::Recurrent(r) => return r.online.act(obs, deterministic),
-            Brain::Contextual(c) => c,
-        };
-        match &self.memory {
+        let input: &[f32] = match &self.memory {
             Some(m) => {
                 m.extend(obs, &mut self.inputs[0]);
-                inner.act(&self.inputs[0], deterministic)
+                &self.inputs[0]
             }
-            None => inner.act(obs, deterministic),
+            None => obs,
+        };
+        match &mut self.brain {
+            Brain::Recurrent(r) => r.online.act(input, deterministic),
+            Brain::Contextual(c) => c.act(input, deterministic),
         }
     }
 
@@ -567,26 +581,29 @@ impl Agent {
         (x, y): (&[f64], f64),
         learn: bool,
     ) -> Result<StepOutcome, ExperimentError> {
-        let inner = match &mut self.brain {
+        let seen = match &mut self.memory {
+            None => tr,
+            Some(m) => {
+                let [before, after, next] = &mut self.inputs;
+                m.extend(tr.obs, before);
+                m.remember(0, x, y);
+                m.extend(tr.next_obs, after);
+                if tr.terminated || tr.truncated {
+                    m.clear(0);
+                }
+                m.extend(tr.reset_obs, next);
+                Transition { obs: before, next_obs: after, reset_obs: next, ..tr }
+            }
+        };
+        match &mut self.brain {
+            Brain::Contextual(c) => Ok(c.observe(seen, x, &[y], learn)?),
             Brain::Recurrent(r) => {
                 let every = if learn { r.switching.params().update_every } else { 0 };
-                let (next, reset) = (tr.next_obs, tr.reset_obs);
-                let update = r.online.observe(tr.acted, tr.reward, tr.terminated, tr.truncated, next, reset, every)?;
-                return Ok(StepOutcome { context: 0, event: Event::Stay, dropped: 0, update });
+                let Transition { acted, reward, terminated, truncated, next_obs, reset_obs, .. } = seen;
+                let update = r.online.observe(acted, reward, terminated, truncated, next_obs, reset_obs, every)?;
+                Ok(StepOutcome { context: 0, event: Event::Stay, dropped: 0, update })
             }
-            Brain::Contextual(c) => c,
-        };
-        let Some(m) = &mut self.memory else { return Ok(inner.observe(tr, x, &[y], learn)?) };
-        let [before, after, next] = &mut self.inputs;
-        m.extend(tr.obs, before);
-        m.remember(0, x, y);
-        m.extend(tr.next_obs, after);
-        if tr.terminated || tr.truncated {
-            m.clear(0);
         }
-        m.extend(tr.reset_obs, next);
-        let seen = Transition { obs: before, next_obs: after, reset_obs: next, ..tr };
-        Ok(inner.observe(seen, x, &[y], learn)?)
     }
 }
 
@@ -718,7 +735,8 @@ mod tests {
         let exp = cfg.check().unwrap();
         assert_eq!(AgentKind::all(&exp).last(), Some(&AgentKind::Recurrent));
         let mut a = Agent::new(AgentKind::Recurrent, &exp, 3).unwrap();
-        assert!(a.detector().is_none() && a.n_contexts() == 1 && a.recurrent_learner().is_some());
+        assert!(a.detector().is_none() && a.n_contexts() == 1);
+        assert_eq!(a.recurrent_learner().unwrap().obs_dim(), 2 + 5, "the arm lengths and the last step");
         let obs = [0.8f32, 0.9];
         let x = [0.8, 0.9, 0.1, -0.1];
         let step = |a: &mut Agent, truncated: bool, learn: bool| {

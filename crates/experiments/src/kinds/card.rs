@@ -119,8 +119,9 @@ pub struct Recipe {
     pub learns_opened_only: bool,
     /// With [`Rules::Adaptive`], the one rule it leaves out (`None`: every rule).
     pub without: Option<AdaptiveRule>,
-    /// Its policy is one recurrent learner (`[training.recurrent]`), remembering through a GRU
-    /// what it felt; no detector.
+    /// Its policy is one recurrent learner (`[training.recurrent]`) reading the arm lengths and
+    /// the last step (lengths, rates, reward: RL²'s last action and reward), remembering through
+    /// a GRU what it felt; no detector.
     pub recurrent: bool,
 }
 
