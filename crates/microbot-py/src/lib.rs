@@ -441,6 +441,9 @@ impl Detector {
 #[pyclass(module = "microbot._core", unsendable)]
 pub struct Agent {
     agent: TrainedAgent,
+    /// The last action taken and the observation it was taken at, until it is observed: a
+    /// policy with a memory moves it when it acts, so the step is not acted again.
+    acted: Option<(Vec<f32>, microbot_rl::Acted)>,
     arms: usize,
     rate_max: f64,
     job: String,
@@ -462,7 +465,7 @@ impl Agent {
         let exp = parsed.experiment(&exp).map_err(value_error)?;
         let dir = run_dir.join("jobs").join(job);
         let agent = TrainedAgent::load(&parsed, &exp, &dir).map_err(|e| value_error(format!("job: {e}")))?;
-        Ok(Self { agent, arms: exp.arms(), rate_max: exp.params().rate_max(), job: job.to_string() })
+        Ok(Self { agent, acted: None, arms: exp.arms(), rate_max: exp.params().rate_max(), job: job.to_string() })
     }
 
     /// The deterministic action (the policy's mean) at the arm lengths `obs`, in the
@@ -472,7 +475,9 @@ impl Agent {
         if obs.len() != self.arms {
             return Err(value_error(format!("obs: expected {} arm lengths, got {}", self.arms, obs.len())));
         }
-        let mut a = self.agent.act(&obs, true).actions;
+        let acted = self.agent.act(&obs, true);
+        let mut a = acted.actions.clone();
+        self.acted = Some((obs, acted));
         if self.rate_max != 1.0 {
             let r = self.rate_max as f32;
             a.iter_mut().for_each(|v| *v /= r);
@@ -483,8 +488,9 @@ impl Agent {
     /// Feed the detector one transition: the observation before the step, the action taken, the
     /// reward, and `model_input` — the environment's record of the step (`info["model_input"]`:
     /// the arm lengths before it in `f64` and the rates the physics applied), which is exactly
-    /// what the detector saw in training. Its lengths must round to `obs`. Returns `(event,
-    /// context, change_at)`; nothing learns.
+    /// what the detector saw in training. Its lengths must round to `obs`. The step is the one
+    /// the last [`Agent::act`] at `obs` began (acted now if there was none: a policy with a
+    /// memory moves it once per step). Returns `(event, context, change_at)`; nothing learns.
     fn observe(
         &mut self,
         obs: Vec<f32>,
@@ -514,7 +520,10 @@ impl Agent {
                  that env.step returned for this obs and action",
             ));
         }
-        let acted = self.agent.act(&obs, true);
+        let acted = match self.acted.take() {
+            Some((at, acted)) if at == obs => acted,
+            _ => self.agent.act(&obs, true),
+        };
         let tr = Transition {
             acted: &acted,
             obs: &obs,

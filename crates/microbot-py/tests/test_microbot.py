@@ -276,6 +276,24 @@ def test_an_agent_driven_from_python_detects_as_microbot_evaluate(tiny_run):
     assert events, "the test's switches are detected (or the comparison would prove little)"
 
 
+def test_a_recurrent_agent_driven_from_python_moves_as_microbot_evaluate(tmp_path):
+    """The `recurrent` kind (a GRU policy, `[training.recurrent]`) loads by name and, driven
+    through a test from Python with ``agent.observe`` after every step, takes the steps
+    ``microbot evaluate`` takes, bit for bit — its hidden state and its window of one step carried
+    as there."""
+    run = tmp_path / "recurrent"
+    config = tmp_path / "tiny-recurrent.toml"
+    tiny = (ROOT / "crates/experiments/tests/data/tiny.toml").read_text()
+    config.write_text(tiny + "\n[training.recurrent]\ngru_hidden = 8\nbptt_len = 5\n")
+    subprocess.run(
+        [microbot_bin(), "train", "--config", str(config), "--kind", "recurrent", "--seed", "0", "--out", str(run)],
+        check=True, capture_output=True,
+    )
+    _, rows = _evaluated(run, "recurrent-s0", "fig4b")
+    assert _driven_from_python(run, "recurrent-s0", "fig4b", len(rows)) == _as_evaluate_prints(rows)
+    assert microbot.load_agent(run, "recurrent-s0").n_contexts == 1
+
+
 def test_the_policy_with_memory_remembers_what_python_feeds_it(tmp_path):
     """The baseline `history` reads its last steps: driven from Python with ``agent.observe``
     after every step (what fills its window), it takes the steps ``microbot evaluate`` takes,
