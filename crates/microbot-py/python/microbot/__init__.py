@@ -364,7 +364,8 @@ class Agent:
         ``env.step(action)`` returned: ``info["model_input"]`` carries the arm lengths in
         ``float64`` and the rates the physics applied (after clipping to ``±rate_max`` and to the
         arm bounds), which is what the detector saw in training. A ``ValueError`` names a
-        missing or foreign ``info``.
+        missing or foreign ``info``. The step is the one the last :meth:`act` at ``obs`` began: a
+        policy with a memory (``history``, ``recurrent``) moves it once per step.
         """
         if not isinstance(info, dict) or "model_input" not in info:
             raise ValueError("info: pass the info dict env.step returned (it carries model_input)")
