@@ -23,6 +23,7 @@
 
 pub mod evaluate;
 pub mod memory;
+pub mod scale;
 pub mod train;
 
 use std::path::Path;
@@ -35,6 +36,7 @@ use microbot_rl::{Acted, Ppo};
 pub use context_ppo::{StepOutcome, Transition};
 pub use evaluate::{Driven, deploy, drive, gait, score, test_start, trace, trace_with};
 pub use memory::Memory;
+pub use scale::RewardScale;
 
 /// The file of a saved recurrent learner in an agent's folder.
 const RECURRENT_FILE: &str = "recurrent.json";
@@ -99,6 +101,8 @@ pub struct Agent {
     contexts_of_media: Vec<Option<usize>>,
     /// `history`'s window of past steps (`None` for the other kinds).
     memory: Option<Memory>,
+    /// The memory kinds' running reward scale (`training.reward_scale_horizon`; `None`: raw).
+    reward_scale: Option<RewardScale>,
     /// The policy's inputs of the last step (with a memory): before it, after it, and where the
     /// next step starts.
     inputs: [Vec<f32>; 3],
@@ -151,14 +155,30 @@ impl Agent {
             None => ContextualPpo::new(ppo, obs_dim, exp.arms(), detector, Self::switching_of(&kind, exp), seed)?,
         };
         let contexts_of_media = Self::contexts_of_media(&kind, exp);
-        Ok(Self { kind, brain: Brain::Contextual(inner), contexts_of_media, memory, inputs: Default::default() })
+        let reward_scale = Self::reward_scale_of(&kind, exp);
+        Ok(Self {
+            kind,
+            brain: Brain::Contextual(inner),
+            contexts_of_media,
+            memory,
+            reward_scale,
+            inputs: Default::default(),
+        })
     }
 
     /// A `recurrent` agent of `kind` with learner `ppo`.
     fn recurrent(kind: AgentKind, exp: &Experiment, ppo: RecurrentPpo) -> Self {
         let brain = RecurrentBrain { online: Online::new(ppo), switching: exp.switching() };
         let memory = Self::memory_of(&kind, exp, 1);
-        Self { kind, brain: Brain::Recurrent(brain), contexts_of_media: vec![], memory, inputs: Default::default() }
+        let reward_scale = Self::reward_scale_of(&kind, exp);
+        Self {
+            kind,
+            brain: Brain::Recurrent(brain),
+            contexts_of_media: vec![],
+            memory,
+            reward_scale,
+            inputs: Default::default(),
+        }
     }
 
     /// The recurrent learner's settings, or an error naming the missing table.
@@ -217,6 +237,12 @@ impl Agent {
     /// recipe asks for it and its adaptive rules say so).
     pub fn learns_opened_only(kind: &AgentKind, exp: &Experiment) -> bool {
         kind.recipe().learns_opened_only && Self::adaptive_rules_of(kind, exp).is_some_and(|r| r.learn_opened())
+    }
+
+    /// The running reward scale of `kind`: the memory kinds' with `training.reward_scale_horizon`.
+    fn reward_scale_of(kind: &AgentKind, exp: &Experiment) -> Option<RewardScale> {
+        let recipe = kind.recipe();
+        exp.reward_scale_horizon().filter(|_| recipe.memory || recipe.recurrent).map(RewardScale::new)
     }
 
     /// The window of past steps of `kind` for `rows` robots (`None`: a kind without one):
@@ -478,7 +504,15 @@ impl Agent {
         }
         let inner = ContextualPpo::from_parts(learners, detector, Self::switching_of(&kind, exp), job.seed(exp))?;
         let contexts_of_media = Self::contexts_of_media(&kind, exp);
-        Ok(Self { kind, brain: Brain::Contextual(inner), contexts_of_media, memory, inputs: Default::default() })
+        let reward_scale = Self::reward_scale_of(&kind, exp);
+        Ok(Self {
+            kind,
+            brain: Brain::Contextual(inner),
+            contexts_of_media,
+            memory,
+            reward_scale,
+            inputs: Default::default(),
+        })
     }
 
     /// A `recurrent` agent restored from [`Agent::save`], checked against the configuration.
@@ -594,6 +628,10 @@ impl Agent {
                 m.extend(tr.reset_obs, next);
                 Transition { obs: before, next_obs: after, reset_obs: next, ..tr }
             }
+        };
+        let seen = match &mut self.reward_scale {
+            Some(s) if learn => Transition { reward: s.scale(seen.reward), ..seen },
+            _ => seen,
         };
         match &mut self.brain {
             Brain::Contextual(c) => Ok(c.observe(seen, x, &[y], learn)?),
@@ -769,6 +807,24 @@ mod tests {
         a.forget_past();
         assert_eq!(step(&mut a, false, false).0, step(&mut b, false, false).0);
         let _ = std::fs::remove_dir_all(dir);
+    }
+
+    /// `training.reward_scale_horizon` gives the memory kinds, and only them, a running reward
+    /// scale; without it none has one.
+    #[test]
+    fn only_the_memory_kinds_scale_their_rewards() {
+        let mut cfg = ExperimentConfig::from_toml(include_str!("../../tests/data/tiny.toml")).unwrap();
+        cfg.training.recurrent = Some(crate::config::RecurrentConfig::default());
+        let plain = cfg.check().unwrap();
+        cfg.training.reward_scale_horizon = Some(500);
+        let exp = cfg.check().unwrap();
+        for kind in AgentKind::all(&exp) {
+            let memory = kind.recipe().memory || kind.recipe().recurrent;
+            assert_eq!(Agent::reward_scale_of(&kind, &exp).is_some(), memory, "{}", kind.name());
+            assert!(Agent::reward_scale_of(&kind, &plain).is_none());
+        }
+        cfg.training.reward_scale_horizon = Some(0);
+        assert!(cfg.check().unwrap_err().to_string().contains("training.reward_scale_horizon"));
     }
 
     /// The oracle's second learner is made when its medium first comes, as a copy of the

@@ -126,6 +126,7 @@ impl Experiment {
             specialists: _,
             history_steps,
             fresh_oracle: _,
+            reward_scale_horizon,
             recurrent,
         } = training;
         let DetectionConfig {
@@ -153,6 +154,7 @@ impl Experiment {
                 specialists: vec![],
                 history_steps: *history_steps,
                 fresh_oracle: false,
+                reward_scale_horizon: reward_scale_horizon.filter(|_| reads.memory || reads.recurrent),
                 recurrent: recurrent.filter(|_| reads.recurrent),
             },
             ppo: ppo.clone(),
@@ -294,6 +296,11 @@ impl Experiment {
     pub fn deploy_switching(&self) -> SwitchingValidParams {
         self.deploy_switching
     }
+    /// `training.reward_scale_horizon`: the memory kinds' running reward scale, if any.
+    pub fn reward_scale_horizon(&self) -> Option<u64> {
+        self.written.training.reward_scale_horizon
+    }
+
     /// The `recurrent` kind's learner settings, if the configuration has `[training.recurrent]`.
     pub fn recurrent(&self) -> Option<&microbot_rl::recurrent::RecurrentValidParams> {
         self.recurrent.as_ref()

@@ -25,3 +25,5 @@ pub const SEGMENTS: u64 = 100_000;
 pub const TESTS: u64 = 64;
 /// `training.history_steps` (the `history` policy's input grows with it).
 pub const HISTORY_STEPS: u64 = 256;
+/// Longest horizon of the memory kinds' running reward scale (`training.reward_scale_horizon`).
+pub const REWARD_SCALE_HORIZON: u64 = 100_000_000;

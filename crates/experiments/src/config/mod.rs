@@ -144,6 +144,11 @@ pub struct TrainingConfig {
     /// Train `oracle_fresh` too: the oracle with every learner initialised apart from the start
     /// (paper: true).
     pub fresh_oracle: bool,
+    /// The memory kinds (`history`, `recurrent`) learn from rewards divided by their running
+    /// root mean square over about this many steps (default: none, raw rewards). No medium label
+    /// enters it; with a horizon shorter than a medium's stay it follows each medium's scale.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reward_scale_horizon: Option<u64>,
     /// `[training.recurrent]`: train the `recurrent` kind, one GRU policy through the switches
     /// (default: none; its PPO settings are `[ppo]`'s).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -187,6 +192,7 @@ impl Default for TrainingConfig {
             specialists: vec![],
             history_steps: 1,
             fresh_oracle: true,
+            reward_scale_horizon: None,
             recurrent: None,
         }
     }

@@ -210,5 +210,12 @@ mod tests {
         let key = |c: &ExperimentConfig| recurrent.training_key(&c.check().unwrap()).unwrap();
         assert_eq!(keys(&wider), before);
         assert_ne!(key(&wider), key(&with));
+        // The running reward scale is read by the memory kinds' training only.
+        let mut scaled = base.clone();
+        scaled.training.reward_scale_horizon = Some(1000);
+        assert_eq!(keys(&scaled), before, "the other kinds' keys stay");
+        let history = Job::main(AgentKind::History, 0);
+        let hkey = |c: &ExperimentConfig| history.training_key(&c.check().unwrap()).unwrap();
+        assert_ne!(hkey(&scaled), hkey(&base));
     }
 }

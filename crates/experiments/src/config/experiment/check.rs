@@ -130,6 +130,14 @@ impl ExperimentConfig {
         if t.switch_every_episodes == 0 {
             return bad("training.switch_every_episodes", "must be at least 1");
         }
+        if let Some(h) = t.reward_scale_horizon
+            && !(1..=limits::REWARD_SCALE_HORIZON).contains(&h)
+        {
+            return bad(
+                "training.reward_scale_horizon",
+                &format!("must be in 1..={}, got {h}", limits::REWARD_SCALE_HORIZON),
+            );
+        }
         if t.update_every < 2 {
             return bad("training.update_every", "must be at least 2 transitions");
         }
