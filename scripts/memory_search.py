@@ -19,6 +19,13 @@ setting of the memoryless and windowed baselines):
 * ``history``: ``training.history_steps`` ∈ {1, 4, 16};
 * ``single``: no setting.
 
+Round 2, registered after round 1 and before its own run: round 1 found no memory policy that
+swims (every one at most half the fluid specialist), and the candidate cause is one value head
+fitting returns 26× apart. Round 2 trains ``history`` with k ∈ {1, 4} and round 1's best
+``recurrent`` (``gru_hidden = 64``, ``bptt_len = 16``, ``ppo.learning_rate = 3·10⁻⁴``), each with
+``training.reward_scale_horizon = 1000`` (the label-free running reward scale; a medium stays
+10⁴ steps), same seeds, same rule.
+
 The rule: a setting's score is the mean over the three seeds of ``min(r_viscous / s_viscous,
 r_friction / s_friction)``, ``r`` its deterministic episode reward and ``s`` the same seed's
 specialist's. The best setting of each kind is the one with the highest score; the memory
@@ -56,6 +63,14 @@ def settings():
     for k in [1, 4, 16]:
         out.append((f"history-k{k}", "history", BASE + f"[training]\nepisodes = {EPISODES}\nhistory_steps = {k}\n"))
     out.append(("single", "single", BASE + f"[training]\nepisodes = {EPISODES}\n"))
+    # Round 2 (module docs).
+    scale = "reward_scale_horizon = 1000\n"
+    for k in [1, 4]:
+        out.append((f"history-k{k}-scale1000", "history",
+                    BASE + f"[training]\nepisodes = {EPISODES}\nhistory_steps = {k}\n{scale}"))
+    out.append(("recurrent-h64-b16-lr0.0003-scale1000", "recurrent",
+                BASE + f"[training]\nepisodes = {EPISODES}\n{scale}[training.recurrent]\ngru_hidden = 64\n"
+                "bptt_len = 16\nshared_torso = false\n[ppo]\nlearning_rate = 0.0003\n"))
     for medium in ["viscous", "friction"]:
         out.append((f"{medium}_specialist", f"{medium}_specialist", BASE + f"[training]\nepisodes = {EPISODES}\n"))
     return out
