@@ -110,7 +110,10 @@ def summarise(doc):
         rows.append((score, name, kind, ratios))
     lines = [
         "# The memory rivals' tuning search (robot, 4000 episodes)\n",
-        f"Made by `{doc['command']}` in {doc['wall_seconds']:.0f} s. Each setting trained at the paper's "
+        f"Made by `{doc['command']}` (a job already in the work folder is read, not trained again; the "
+        f"{sum(len(v) for v in res.values())} jobs' own training times add up to "
+        f"{sum(r['seconds'] for v in res.values() for r in v.values()):.0f} s on one core each). "
+        "Each setting trained at the paper's "
         f"configuration cut to {EPISODES} episodes, seeds {SEEDS}; a seed's ratio is its deterministic episode "
         "reward over the same seed's specialist's; the score is the mean over seeds of the smaller ratio of the "
         "two media (the rule registered in scripts/memory_search.py).\n",
