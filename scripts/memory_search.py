@@ -26,6 +26,11 @@ fitting returns 26× apart. Round 2 trains ``history`` with k ∈ {1, 4} and rou
 ``training.reward_scale_horizon = 1000`` (the label-free running reward scale; a medium stays
 10⁴ steps), same seeds, same rule.
 
+Round 3, registered after round 2 and before its own run: round 2's scale lifted the swim of
+both memory kinds; round 3 sweeps its horizon for round 2's two best settings (``recurrent``
+h64/b16/lr3·10⁻⁴ and ``history`` k = 4): ``reward_scale_horizon`` ∈ {300, 3000}, same seeds,
+same rule. The paper-scale run takes the best of all rounds.
+
 The rule: a setting's score is the mean over the three seeds of ``min(r_viscous / s_viscous,
 r_friction / s_friction)``, ``r`` its deterministic episode reward and ``s`` the same seed's
 specialist's. The best setting of each kind is the one with the highest score; the memory
@@ -71,6 +76,14 @@ def settings():
     out.append(("recurrent-h64-b16-lr0.0003-scale1000", "recurrent",
                 BASE + f"[training]\nepisodes = {EPISODES}\n{scale}[training.recurrent]\ngru_hidden = 64\n"
                 "bptt_len = 16\nshared_torso = false\n[ppo]\nlearning_rate = 0.0003\n"))
+    # Round 3 (module docs).
+    for h in [300, 3000]:
+        scale = f"reward_scale_horizon = {h}\n"
+        out.append((f"history-k4-scale{h}", "history",
+                    BASE + f"[training]\nepisodes = {EPISODES}\nhistory_steps = 4\n{scale}"))
+        out.append((f"recurrent-h64-b16-lr0.0003-scale{h}", "recurrent",
+                    BASE + f"[training]\nepisodes = {EPISODES}\n{scale}[training.recurrent]\ngru_hidden = 64\n"
+                    "bptt_len = 16\nshared_torso = false\n[ppo]\nlearning_rate = 0.0003\n"))
     for medium in ["viscous", "friction"]:
         out.append((f"{medium}_specialist", f"{medium}_specialist", BASE + f"[training]\nepisodes = {EPISODES}\n"))
     return out
