@@ -57,9 +57,7 @@ impl Ppo {
     /// Load a learner saved by [`Ppo::save`]; a corrupt or mismatched file is an error naming
     /// the problem.
     pub fn load(path: &Path) -> Result<Self, RlError> {
-        let bytes = std::fs::read(path)
-            .map_err(|e| RlError::Checkpoint { path: path.display().to_string(), message: e.to_string() })?;
-        Self::from_checkpoint(&bytes, &path.display().to_string())
+        Self::from_checkpoint(&read(path)?, &path.display().to_string())
     }
 
     fn from_checkpoint(bytes: &[u8], path: &str) -> Result<Self, RlError> {
@@ -70,28 +68,47 @@ impl Ppo {
         }
         let config = ck.config.check().map_err(|e| err(e.to_string()))?;
         let mut ppo = Ppo::new(config, ck.obs_dim, ck.act_dim).map_err(|e| err(e.to_string()))?;
-        let n = ppo.state.theta.len();
         let st = &ck.state;
-        for (what, len) in [("theta", st.theta.len()), ("adam_m", st.adam_m.len()), ("adam_v", st.adam_v.len())] {
-            if len != n {
-                return Err(err(format!("`{what}` has {len} values, the configured networks have {n}")));
-            }
-        }
-        if st.norm.is_some() != ppo.state.norm.is_some() {
-            return Err(err("observation normaliser does not match the configuration".into()));
-        }
-        if let Some(norm) = &st.norm
-            && norm.dim() != ck.obs_dim
-        {
-            return Err(err(format!(
-                "the observation normaliser has dimension {}, the observations {}",
-                norm.dim(),
-                ck.obs_dim
-            )));
-        }
+        let flat = [("theta", st.theta.len()), ("adam_m", st.adam_m.len()), ("adam_v", st.adam_v.len())];
+        check_saved(&err, flat, ppo.state.theta.len(), st.norm.as_ref(), ppo.state.norm.is_some(), ck.obs_dim)?;
         ppo.state = ck.state;
         Ok(ppo)
     }
+}
+
+/// The bytes of the checkpoint at `path` (an error names it).
+pub(crate) fn read(path: &Path) -> Result<Vec<u8>, RlError> {
+    std::fs::read(path).map_err(|e| RlError::Checkpoint { path: path.display().to_string(), message: e.to_string() })
+}
+
+/// What every learner's checkpoint holds beside its layout, checked against a learner built from
+/// its configuration: the flat vectors (`(name, length)`, each `n` long) and the observation
+/// normaliser (present as configured, of dimension `obs_dim`).
+pub(crate) fn check_saved(
+    err: &dyn Fn(String) -> RlError,
+    flat: [(&str, usize); 3],
+    n: usize,
+    norm: Option<&crate::RunningNorm>,
+    normalises: bool,
+    obs_dim: usize,
+) -> Result<(), RlError> {
+    for (what, len) in flat {
+        if len != n {
+            return Err(err(format!("`{what}` has {len} values, the configured networks have {n}")));
+        }
+    }
+    if norm.is_some() != normalises {
+        return Err(err("observation normaliser does not match the configuration".into()));
+    }
+    if let Some(norm) = norm
+        && norm.dim() != obs_dim
+    {
+        return Err(err(format!(
+            "the observation normaliser has dimension {}, the observations {obs_dim}",
+            norm.dim()
+        )));
+    }
+    Ok(())
 }
 
 /// Write `text` to `path` atomically: a temporary `<path>.tmp<pid>-<n>` unique to this writer

@@ -4,7 +4,8 @@
 //! are `burn-flat`'s, shared with the learned partial models.
 
 mod checkpoint;
-pub(crate) use checkpoint::write_atomically;
+pub(crate) use checkpoint::{check_saved, read as read_checkpoint, write_atomically};
+pub(crate) use rollout::check_dimensions;
 pub(crate) mod loss;
 mod rollout;
 

@@ -6,6 +6,30 @@ use crate::{RlError, RolloutBuffer, StepBatch, VecEnv};
 
 use super::{Ppo, RolloutStats};
 
+/// That `env`, `buffer` and a learner of `(obs_dim, act_dim)` agree: as many streams as
+/// environments, the same observation and action sizes everywhere.
+pub(crate) fn check_dimensions<E: VecEnv>(
+    env: &E,
+    buffer: &RolloutBuffer,
+    (obs_dim, act_dim): (usize, usize),
+) -> Result<(), RlError> {
+    let (n, od, ad) = (env.num_envs(), env.obs_dim(), env.act_dim());
+    if buffer.streams() != n {
+        return Err(RlError::Dimension(format!(
+            "the rollout buffer has {} streams but the environment {n} environments",
+            buffer.streams()
+        )));
+    }
+    if od != obs_dim || ad != act_dim || buffer.obs_dim() != od || buffer.act_dim() != ad {
+        return Err(RlError::Dimension(format!(
+            "environment ({od} obs, {ad} act), buffer ({}, {}) and learner ({obs_dim}, {act_dim}) must agree",
+            buffer.obs_dim(),
+            buffer.act_dim(),
+        )));
+    }
+    Ok(())
+}
+
 impl Ppo {
     /// Collect `steps` lockstep steps from `env` into `buffer` (cleared first), continuing the
     /// episodes of the previous rollout. Every segment is closed with its bootstrap value.
@@ -16,21 +40,7 @@ impl Ppo {
         buffer: &mut RolloutBuffer,
     ) -> Result<RolloutStats, RlError> {
         let (n, od, ad) = (env.num_envs(), env.obs_dim(), env.act_dim());
-        if buffer.streams() != n {
-            return Err(RlError::Dimension(format!(
-                "the rollout buffer has {} streams but the environment {n} environments",
-                buffer.streams()
-            )));
-        }
-        if od != self.obs_dim || ad != self.act_dim || buffer.obs_dim() != od || buffer.act_dim() != ad {
-            return Err(RlError::Dimension(format!(
-                "environment ({od} obs, {ad} act), buffer ({}, {}) and learner ({}, {}) must agree",
-                buffer.obs_dim(),
-                buffer.act_dim(),
-                self.obs_dim,
-                self.act_dim
-            )));
-        }
+        check_dimensions(env, buffer, (self.obs_dim, self.act_dim))?;
         buffer.clear();
         let mut obs = match self.state.pending_obs.take() {
             Some(o) if o.len() == n * od => o,

@@ -54,9 +54,7 @@ impl RecurrentPpo {
 
     /// Load a learner saved by [`RecurrentPpo::save`].
     pub fn load(path: &Path) -> Result<Self, RlError> {
-        let bytes = std::fs::read(path)
-            .map_err(|e| RlError::Checkpoint { path: path.display().to_string(), message: e.to_string() })?;
-        Self::from_checkpoint(&bytes, &path.display().to_string())
+        Self::from_checkpoint(&crate::ppo::read_checkpoint(path)?, &path.display().to_string())
     }
 
     fn from_checkpoint(bytes: &[u8], path: &str) -> Result<Self, RlError> {
@@ -67,16 +65,16 @@ impl RecurrentPpo {
         }
         let config = ck.config.check().map_err(|e| err(e.to_string()))?;
         let mut ppo = RecurrentPpo::new(config, ck.obs_dim, ck.act_dim).map_err(|e| err(e.to_string()))?;
-        let n = ppo.state.theta.len();
         let st = &ck.state;
-        for (what, len) in [("theta", st.theta.len()), ("adam_m", st.adam_m.len()), ("adam_v", st.adam_v.len())] {
-            if len != n {
-                return Err(err(format!("`{what}` has {len} values, the configured networks have {n}")));
-            }
-        }
-        if st.norm.as_ref().map(|m| m.dim()) != ppo.state.norm.as_ref().map(|_| ck.obs_dim) {
-            return Err(err("observation normaliser does not match the configuration".into()));
-        }
+        let flat = [("theta", st.theta.len()), ("adam_m", st.adam_m.len()), ("adam_v", st.adam_v.len())];
+        crate::ppo::check_saved(
+            &err,
+            flat,
+            ppo.state.theta.len(),
+            st.norm.as_ref(),
+            ppo.state.norm.is_some(),
+            ck.obs_dim,
+        )?;
         if let Some(p) = &st.pending {
             let want = ppo.memory(p.memory.rows);
             let rows = p.memory.rows;

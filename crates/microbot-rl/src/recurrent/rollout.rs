@@ -123,22 +123,7 @@ impl RecurrentPpo {
         rollout: &mut RecurrentRollout,
     ) -> Result<RolloutStats, RlError> {
         let (n, od, ad) = (env.num_envs(), env.obs_dim(), env.act_dim());
-        let buf = &rollout.buffer;
-        if buf.streams() != n {
-            return Err(RlError::Dimension(format!(
-                "the rollout has {} streams but the environment {n} environments",
-                buf.streams()
-            )));
-        }
-        if od != self.obs_dim || ad != self.act_dim || buf.obs_dim() != od || buf.act_dim() != ad {
-            return Err(RlError::Dimension(format!(
-                "environment ({od} obs, {ad} act), rollout ({}, {}) and learner ({}, {}) must agree",
-                buf.obs_dim(),
-                buf.act_dim(),
-                self.obs_dim,
-                self.act_dim
-            )));
-        }
+        crate::ppo::check_dimensions(env, &rollout.buffer, (self.obs_dim, self.act_dim))?;
         rollout.clear(self.cfg.bptt_len, self.memory_width());
         let Pending { mut obs, mut starts, mut memory } = match self.state.pending.take() {
             Some(p) if p.obs.len() == n * od && p.memory.rows == n => p,
