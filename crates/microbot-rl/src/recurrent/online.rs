@@ -29,8 +29,10 @@ pub struct Online {
     /// Whether the next step is an episode's first.
     start: bool,
     rollout: RecurrentRollout,
-    /// The state before the last action and whether it was a start, until it is observed.
-    pending: Option<(Vec<f32>, bool)>,
+    /// Whether the last action began an episode, until it is observed.
+    pending: Option<bool>,
+    /// The state before the last action ([`Memory::values`]' layout; reused).
+    before: Vec<f32>,
 }
 
 impl Online {
@@ -39,7 +41,7 @@ impl Online {
         let memory = ppo.memory(1);
         let mut rollout = RecurrentRollout::new(1, ppo.obs_dim(), ppo.act_dim());
         rollout.clear(ppo.cfg.bptt_len, ppo.memory_width());
-        Self { ppo, memory, start: true, rollout, pending: None }
+        Self { ppo, memory, start: true, rollout, pending: None, before: vec![] }
     }
 
     /// The learner.
@@ -58,7 +60,10 @@ impl Online {
         if !deterministic {
             self.ppo.observe_raw(obs, 1);
         }
-        self.pending = Some((self.memory.values(), self.start));
+        self.before.clear();
+        self.before.extend_from_slice(&self.memory.actor);
+        self.before.extend_from_slice(&self.memory.critic);
+        self.pending = Some(self.start);
         let start = [self.start];
         self.start = false;
         self.ppo.act(obs, &mut self.memory, &start, deterministic)
@@ -79,7 +84,7 @@ impl Online {
         reset_obs: &[f32],
         update_every: usize,
     ) -> Result<Option<UpdateStats>, RlError> {
-        let (before, start) =
+        let start =
             self.pending.take().ok_or_else(|| RlError::Buffer("observe: no action to observe (act first)".into()))?;
         let ended = terminated || truncated;
         self.start = ended;
@@ -91,7 +96,7 @@ impl Online {
         }
         let sample =
             Sample { obs: &acted.obs, act: &acted.actions, logp: acted.logp[0], value: acted.values[0], reward };
-        self.rollout.push_step(0, sample, start, &before);
+        self.rollout.push_step(0, sample, start, &self.before);
         if terminated {
             self.rollout.buffer.end_segment(0, 0.0);
         } else if truncated {

@@ -143,7 +143,10 @@ impl RecurrentPpo {
         let mut before = vec![0.0f32; n * width];
         for _ in 0..steps {
             for (e, row) in before.chunks_exact_mut(width).enumerate() {
-                row.iter_mut().zip(memory.row(e)).for_each(|(d, v)| *d = v);
+                // Only a chunk's first step keeps the state it starts from.
+                if rollout.buffer.stream_len(e).is_multiple_of(rollout.bptt_len) {
+                    row.iter_mut().zip(memory.row(e)).for_each(|(d, v)| *d = v);
+                }
             }
             self.observe_raw(&obs, n);
             let acted = self.act(&obs, &mut memory, &starts, false);
