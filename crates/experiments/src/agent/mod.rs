@@ -234,10 +234,16 @@ impl Agent {
         kind.recipe().learns_opened_only && Self::adaptive_rules_of(kind, exp).is_some_and(|r| r.learn_opened())
     }
 
-    /// The running reward scale of `kind`: the memory kinds' with `training.reward_scale_horizon`.
+    /// The running reward scale of `kind`: `history`'s with `training.reward_scale_horizon`, the
+    /// recurrent kind's with its own horizon or that one.
     fn reward_scale_of(kind: &AgentKind, exp: &Experiment) -> Option<RewardScale> {
         let recipe = kind.recipe();
-        exp.reward_scale_horizon().filter(|_| recipe.memory || recipe.recurrent).map(RewardScale::new)
+        let horizon = if recipe.recurrent {
+            exp.recurrent_reward_scale_horizon()
+        } else {
+            exp.reward_scale_horizon().filter(|_| recipe.memory)
+        };
+        horizon.map(RewardScale::new)
     }
 
     /// What the policy of `kind` reads: the arm lengths, and its window of past steps if any.

@@ -122,7 +122,12 @@ fn recurrent_is_one_gru_policy_that_remembers_within_an_episode() {
     let err = Agent::new(AgentKind::Recurrent, &plain, 3).unwrap_err().to_string();
     assert!(err.contains("training.recurrent"), "{err}");
     let mut cfg = ExperimentConfig::from_toml(include_str!("../../tests/data/tiny.toml")).unwrap();
-    cfg.training.recurrent = Some(crate::config::RecurrentConfig { gru_hidden: 8, bptt_len: 5, shared_torso: false });
+    cfg.training.recurrent = Some(crate::config::RecurrentConfig {
+        gru_hidden: 8,
+        bptt_len: 5,
+        shared_torso: false,
+        reward_scale_horizon: None,
+    });
     let exp = cfg.check().unwrap();
     assert_eq!(AgentKind::all(&exp).last(), Some(&AgentKind::Recurrent));
     let mut a = Agent::new(AgentKind::Recurrent, &exp, 3).unwrap();
@@ -163,7 +168,7 @@ fn recurrent_is_one_gru_policy_that_remembers_within_an_episode() {
 }
 
 /// `training.reward_scale_horizon` gives the memory kinds, and only them, a running reward
-/// scale; without it none has one.
+/// scale; without it none has one; `[training.recurrent]` may give the recurrent kind its own.
 #[test]
 fn only_the_memory_kinds_scale_their_rewards() {
     let mut cfg = ExperimentConfig::from_toml(include_str!("../../tests/data/tiny.toml")).unwrap();
@@ -176,6 +181,16 @@ fn only_the_memory_kinds_scale_their_rewards() {
         assert_eq!(Agent::reward_scale_of(&kind, &exp).is_some(), memory, "{}", kind.name());
         assert!(Agent::reward_scale_of(&kind, &plain).is_none());
     }
+    // `[training.recurrent]`'s own horizon is the recurrent kind's; history keeps training's.
+    cfg.training.reward_scale_horizon = Some(3000);
+    cfg.training.recurrent.as_mut().unwrap().reward_scale_horizon = Some(1000);
+    let own = cfg.check().unwrap();
+    assert_eq!(Agent::reward_scale_of(&AgentKind::Recurrent, &own), Some(RewardScale::new(1000)));
+    assert_eq!(Agent::reward_scale_of(&AgentKind::History, &own), Some(RewardScale::new(3000)));
+    cfg.training.recurrent.as_mut().unwrap().reward_scale_horizon = Some(0);
+    let err = cfg.check().unwrap_err().to_string();
+    assert!(err.contains("training.recurrent.reward_scale_horizon"), "{err}");
+    cfg.training.recurrent.as_mut().unwrap().reward_scale_horizon = None;
     cfg.training.reward_scale_horizon = Some(0);
     assert!(cfg.check().unwrap_err().to_string().contains("training.reward_scale_horizon"));
 }

@@ -154,7 +154,10 @@ impl Experiment {
                 specialists: vec![],
                 history_steps: *history_steps,
                 fresh_oracle: false,
-                reward_scale_horizon: reward_scale_horizon.filter(|_| reads.memory || reads.recurrent),
+                // The recurrent kind reads training's horizon unless it has its own.
+                reward_scale_horizon: reward_scale_horizon.filter(|_| {
+                    reads.memory || (reads.recurrent && recurrent.is_none_or(|r| r.reward_scale_horizon.is_none()))
+                }),
                 recurrent: recurrent.filter(|_| reads.recurrent),
             },
             ppo: ppo.clone(),
@@ -299,6 +302,12 @@ impl Experiment {
     /// `training.reward_scale_horizon`: the memory kinds' running reward scale, if any.
     pub fn reward_scale_horizon(&self) -> Option<u64> {
         self.written.training.reward_scale_horizon
+    }
+
+    /// The recurrent kind's running reward scale horizon: `[training.recurrent]`'s own, else
+    /// `training.reward_scale_horizon`.
+    pub fn recurrent_reward_scale_horizon(&self) -> Option<u64> {
+        self.written.training.recurrent.and_then(|r| r.reward_scale_horizon).or(self.reward_scale_horizon())
     }
 
     /// The `recurrent` kind's learner settings, if the configuration has `[training.recurrent]`.

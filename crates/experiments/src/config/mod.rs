@@ -162,7 +162,7 @@ pub struct TrainingConfig {
 /// use experiments::config::ExperimentConfig;
 /// let cfg = ExperimentConfig::from_toml("[training.recurrent]\ngru_hidden = 32").unwrap();
 /// let r = cfg.training.recurrent.unwrap();
-/// assert_eq!((r.gru_hidden, r.bptt_len, r.shared_torso), (32, 32, false));
+/// assert_eq!((r.gru_hidden, r.bptt_len, r.shared_torso, r.reward_scale_horizon), (32, 32, false, None));
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -173,11 +173,16 @@ pub struct RecurrentConfig {
     pub bptt_len: usize,
     /// One GRU for both heads (default: one each).
     pub shared_torso: bool,
+    /// The recurrent kind's own running reward scale horizon, in place of
+    /// `training.reward_scale_horizon` (default: none, training's), so that one run holds each
+    /// memory kind at its own tuned setting.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reward_scale_horizon: Option<u64>,
 }
 
 impl Default for RecurrentConfig {
     fn default() -> Self {
-        Self { gru_hidden: 64, bptt_len: 32, shared_torso: false }
+        Self { gru_hidden: 64, bptt_len: 32, shared_torso: false, reward_scale_horizon: None }
     }
 }
 

@@ -217,5 +217,14 @@ mod tests {
         let history = Job::main(AgentKind::History, 0);
         let hkey = |c: &ExperimentConfig| history.training_key(&c.check().unwrap()).unwrap();
         assert_ne!(hkey(&scaled), hkey(&base));
+        // The recurrent kind's own horizon: read by it alone, and training's is then not.
+        let mut own = with.clone();
+        own.training.recurrent.as_mut().unwrap().reward_scale_horizon = Some(1000);
+        assert_eq!(keys(&own), before, "the other kinds' keys stay");
+        assert_ne!(key(&own), key(&with));
+        let mut both = own.clone();
+        both.training.reward_scale_horizon = Some(3000);
+        assert_eq!(key(&both), key(&own), "training's horizon is not the recurrent kind's then");
+        assert_ne!(hkey(&both), hkey(&own), "but it is still history's");
     }
 }

@@ -44,7 +44,7 @@ impl ExperimentConfig {
         let recurrent = t
             .recurrent
             .map(|r| {
-                let RecurrentConfig { gru_hidden, bptt_len, shared_torso } = r;
+                let RecurrentConfig { gru_hidden, bptt_len, shared_torso, reward_scale_horizon: _ } = r;
                 microbot_rl::recurrent::RecurrentParams { ppo: self.ppo.clone(), gru_hidden, bptt_len, shared_torso }
                     .check()
                     .map_err(|err| ExperimentError::config("training.recurrent", err.to_string()))
@@ -130,13 +130,16 @@ impl ExperimentConfig {
         if t.switch_every_episodes == 0 {
             return bad("training.switch_every_episodes", "must be at least 1");
         }
-        if let Some(h) = t.reward_scale_horizon
-            && !(1..=limits::REWARD_SCALE_HORIZON).contains(&h)
-        {
-            return bad(
-                "training.reward_scale_horizon",
-                &format!("must be in 1..={}, got {h}", limits::REWARD_SCALE_HORIZON),
-            );
+        let horizons = [
+            ("training.reward_scale_horizon", t.reward_scale_horizon),
+            ("training.recurrent.reward_scale_horizon", t.recurrent.and_then(|r| r.reward_scale_horizon)),
+        ];
+        for (key, horizon) in horizons {
+            if let Some(h) = horizon
+                && !(1..=limits::REWARD_SCALE_HORIZON).contains(&h)
+            {
+                return bad(key, &format!("must be in 1..={}, got {h}", limits::REWARD_SCALE_HORIZON));
+            }
         }
         if t.update_every < 2 {
             return bad("training.update_every", "must be at least 2 transitions");
