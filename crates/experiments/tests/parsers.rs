@@ -225,6 +225,7 @@ fn shipped_profiles_are_valid() {
         (include_str!("../../../configs/study-mucus-detect.toml"), true),
         (include_str!("../../../configs/study-mucus-detect-kappa4.toml"), true),
         (include_str!("../../../configs/study-mucus-detect-eps1e-4.toml"), true),
+        (include_str!("../../../configs/study-breakeven-memory.toml"), true),
     ] {
         let cfg = ExperimentConfig::from_toml(text).unwrap();
         let exp = cfg.check().unwrap_or_else(|e| panic!("{}: {e}", cfg.run.label));
@@ -240,6 +241,8 @@ fn shipped_profiles_are_valid() {
         (include_str!("../../../configs/study-currents.toml"), 5),     // cd, 2 specialists, single, oracle
         (include_str!("../../../configs/study-currents-trained.toml"), 5),
         (include_str!("../../../configs/study-mucus-cycle.toml"), 6), // cd, 3 specialists, single, oracle
+        // cd, 2 specialists, single, oracle, history, recurrent
+        (include_str!("../../../configs/study-memory.toml"), 7),
     ] {
         let cfg = ExperimentConfig::from_toml(text).unwrap();
         let exp = cfg.check().unwrap_or_else(|e| panic!("{}: {e}", cfg.run.label));
