@@ -45,7 +45,8 @@ Registered before the run (docs/python.md, *A context task: the torque's sign fl
 Every agent's paired difference to ``recurrent`` and to ``contextual`` is reported as well.
 
 Each job writes its result to ``WORK/<agent>-s<seed>.json`` when it ends, and a run reads those
-it finds instead of training them again; ``results.json`` and ``summary.md`` are written
+it finds instead of training them again; several runs may share a work folder (a job in training
+is locked to its run), and the one that finds every job done writes the summary; ``results.json`` and ``summary.md`` are written
 atomically to OUT.
 """
 
@@ -108,7 +109,9 @@ class TellSign(gym.ObservationWrapper):
     def __init__(self, env):
         super().__init__(env)
         low, high = env.observation_space.low, env.observation_space.high
-        self.observation_space = gym.spaces.Box(np.append(low, -1.0), np.append(high, 1.0), dtype=np.float32)
+        self.observation_space = gym.spaces.Box(
+            np.append(low, -1.0).astype(np.float32), np.append(high, 1.0).astype(np.float32), dtype=np.float32
+        )
 
     def observation(self, obs):
         flip = self.env
@@ -225,8 +228,17 @@ def train_sb3(seed, agent):
 
 
 def job(task):
+    import fcntl
+
     seed, agent, work = task
     path = os.path.join(work, f"{agent}-s{seed}.json")
+    # A job is claimed by a lock on its claim file, held while it trains (released if the
+    # process dies), so that several runs can share one work folder.
+    claim = open(os.path.join(work, f"{agent}-s{seed}.claim"), "w")
+    try:
+        fcntl.flock(claim, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return seed, agent, None
     if os.path.exists(path):
         with open(path) as f:
             return seed, agent, json.load(f)
@@ -320,7 +332,16 @@ def main():
         done = pool.map(job, tasks, chunksize=1)
     results = {a: {} for a in AGENTS}
     for seed, agent, row in done:
+        if row is None:  # trained by another run on this work folder: read it if it has ended
+            path = os.path.join(args.work, f"{agent}-s{seed}.json")
+            if not os.path.exists(path):
+                continue
+            with open(path) as f:
+                row = json.load(f)
         results[agent][str(seed)] = row
+    missing = sum(str(s) not in results[a] for a in AGENTS for s in seeds)
+    if missing:
+        sys.exit(f"{missing} jobs are still training in another run on {args.work}; the last run to end writes {args.out}")
     doc = dict(
         command="python " + " ".join(sys.argv), seeds=seeds, jobs=args.jobs,
         train_seconds=sum(r["train_seconds"] for per in results.values() for r in per.values()),
