@@ -109,7 +109,9 @@ impl Experiment {
     /// blank), so that the text is the one earlier versions wrote and every run folder resumes:
     /// `run.label`, `run.smoke`, `run.seeds`, `run.threads`, `[evaluation]`, `[study]`,
     /// `detection.ablation`, `detection.ablation_seeds`, `training.specialists`,
-    /// `training.fresh_oracle` (which kinds exist, not how one trains), the media after `last`.
+    /// `training.fresh_oracle` (which kinds exist, not how one trains), the media after `last`,
+    /// and `training.history_steps` but for `history` (written as 1, or 0 where there is none:
+    /// the text of earlier keys).
     /// Each field is named below, so a new key does not compile until it is classified. The job
     /// and its seed complete it ([`crate::jobs::Job::training_key`]).
     pub(crate) fn training_key(&self, last: MediumIx, reads: &crate::kinds::Recipe) -> String {
@@ -152,7 +154,9 @@ impl Experiment {
                 cycle: cycle.clone(),
                 update_every: *update_every,
                 specialists: vec![],
-                history_steps: *history_steps,
+                // Only `history` reads its window's length; the others' keys hold 1 (0 where
+                // there is no `history`), the text every earlier run folder's keys have.
+                history_steps: if reads.memory { *history_steps } else { (*history_steps).min(1) },
                 fresh_oracle: false,
                 // The recurrent kind reads training's horizon unless it has its own.
                 reward_scale_horizon: reward_scale_horizon.filter(|_| {

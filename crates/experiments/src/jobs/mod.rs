@@ -172,12 +172,11 @@ mod tests {
             change(&mut c);
             assert_eq!(keys(&c), before, "{name} moved a training key");
         }
-        let read: [Change; 9] = [
+        let read: [Change; 8] = [
             ("run.base_seed", |c| c.run.base_seed += 1),
             ("training.episodes", |c| c.training.episodes += 10),
             ("training.episode_steps", |c| c.training.episode_steps += 1),
             ("training.update_every", |c| c.training.update_every += 20),
-            ("training.history_steps", |c| c.training.history_steps += 1),
             ("ppo.gamma", |c| c.ppo.gamma = 0.9),
             ("spheres", |c| {
                 c.spheres = 4;
@@ -217,6 +216,20 @@ mod tests {
         let history = Job::main(AgentKind::History, 0);
         let hkey = |c: &ExperimentConfig| history.training_key(&c.check().unwrap()).unwrap();
         assert_ne!(hkey(&scaled), hkey(&base));
+        // The window's length is read by `history` alone.
+        let mut longer = base.clone();
+        longer.training.history_steps += 3;
+        assert_eq!(keys(&longer), before, "the other kinds' keys stay");
+        assert_eq!(
+            key(&{
+                let mut c = with.clone();
+                c.training.history_steps += 3;
+                c
+            }),
+            key(&with),
+            "the recurrent kind's window is its own"
+        );
+        assert_ne!(hkey(&longer), hkey(&base));
         // The recurrent kind's own horizon: read by it alone, and training's is then not.
         let mut own = with.clone();
         own.training.recurrent.as_mut().unwrap().reward_scale_horizon = Some(1000);
