@@ -293,7 +293,10 @@ def summarise(doc):
     lines += paired_rows(res, seeds, "contextual", [a for a in AGENTS if a != "contextual"])
     speed = [res["recurrent"][str(s)]["steps_per_second"] / res["sb3_recurrent"][str(s)]["steps_per_second"]
              for s in seeds]
-    lines += [f"Training throughput, recurrent ÷ sb3_recurrent per seed: {', '.join(f'{v:.1f}' for v in speed)}.", ""]
+    loads = [max(res[a][str(s)]["load_average"]) for s in seeds for a in ("recurrent", "sb3_recurrent")]
+    lines += [f"Training throughput, recurrent ÷ sb3_recurrent per seed: {', '.join(f'{v:.1f}' for v in speed)} "
+              f"(the machine's one-minute load average at those jobs' starts and ends: at most {max(loads):.1f} on "
+              f"{os.cpu_count()} cores; per job in results.json).", ""]
     ctx = [res["contextual"][str(s)] for s in seeds]
     lines += ["Contexts the contextual agent opened in training, per seed: "
               f"{', '.join(str(r['contexts']) for r in ctx)}; its detections in the test (steps; the sign flips at 0, "
