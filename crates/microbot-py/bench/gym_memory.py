@@ -127,32 +127,39 @@ def test_returns(act, seed):
     return out
 
 
-def train_recurrent(seed):
-    venv = gym.vector.SyncVectorEnv([make] * N_ENVS, autoreset_mode=gym.vector.AutoresetMode.SAME_STEP)
+def recurrent_learner(make_env, seed):
+    """microbot's RecurrentPPO with the Zoo's ``ppo_lstm`` settings on ``N_ENVS`` copies of
+    ``make_env`` behind :class:`Normalize`: ``(model, venv)``, not yet trained."""
+    venv = gym.vector.SyncVectorEnv([make_env] * N_ENVS, autoreset_mode=gym.vector.AutoresetMode.SAME_STEP)
     venv = Normalize(venv, GAMMA)
     model = microbot.RecurrentPPO(
         venv, seed=seed, **ZOO_LSTM,
         policy_kwargs=dict(gru_hidden_size=64, net_arch=dict(pi=[64], vf=[64]), activation_fn="relu"),
     )
-    t0 = time.perf_counter()
-    model.learn(TRAIN)
-    wall = time.perf_counter() - t0
+    return model, venv
+
+
+def recurrent_actor(model, venv):
+    """The trained recurrent learner as ``act(obs, episode_start) -> action``: deterministic,
+    observations normalised by the frozen statistics, the memory carried between calls."""
     state = {}
 
     def act(obs, start):
-        x = venv.normalize(obs)
-        a, state["h"] = model.predict(x, state=state.get("h"), episode_start=[start], deterministic=True)
+        a, state["h"] = model.predict(venv.normalize(obs), state=state.get("h"), episode_start=[start],
+                                      deterministic=True)
         return a
 
-    return dict(train_seconds=wall, steps=model.num_timesteps, test=test_returns(act, seed))
+    return act
 
 
-def train_sb3(seed, agent):
+def sb3_learner(agent, make_env, seed):
+    """``agent`` (``sb3_recurrent``, ``ppo`` or ``ppo_stack4``) with the Zoo's settings on
+    ``N_ENVS`` copies of ``make_env``, on one torch thread: ``(model, venv)``, not yet trained."""
     import torch
     from stable_baselines3.common.vec_env import DummyVecEnv, VecFrameStack, VecNormalize
 
     torch.set_num_threads(1)
-    venv = DummyVecEnv([make] * N_ENVS)
+    venv = DummyVecEnv([make_env] * N_ENVS)
     if agent == "sb3_recurrent":
         from sb3_contrib import RecurrentPPO
 
@@ -168,9 +175,11 @@ def train_sb3(seed, agent):
         if agent == "ppo_stack4":
             venv = VecFrameStack(venv, n_stack=4)
         model = PPO("MlpPolicy", venv, seed=seed, device="cpu", verbose=0, **ZOO_PPO)
-    t0 = time.perf_counter()
-    model.learn(TRAIN)
-    wall = time.perf_counter() - t0
+    return model, venv
+
+
+def sb3_actor(agent, model, venv):
+    """A trained :func:`sb3_learner` as ``act(obs, episode_start) -> action``, deterministic."""
     state = {}
 
     def act(obs, start):
@@ -182,12 +191,28 @@ def train_sb3(seed, agent):
         if agent == "ppo_stack4":
             # VecFrameStack's layout: the last four observations side by side, zeros before the start.
             if start:
-                state["stack"] = np.zeros((1, 12), np.float32)
-            state["stack"] = np.concatenate([state["stack"][:, 3:], x.astype(np.float32)], axis=1)
+                state["stack"] = np.zeros((1, 4 * x.shape[1]), np.float32)
+            state["stack"] = np.concatenate([state["stack"][:, x.shape[1]:], x.astype(np.float32)], axis=1)
             x = state["stack"]
         return model.predict(x, deterministic=True)[0][0]
 
-    return dict(train_seconds=wall, steps=int(model.num_timesteps), test=test_returns(act, seed))
+    return act
+
+
+def train_recurrent(seed):
+    model, venv = recurrent_learner(make, seed)
+    t0 = time.perf_counter()
+    model.learn(TRAIN)
+    wall = time.perf_counter() - t0
+    return dict(train_seconds=wall, steps=model.num_timesteps, test=test_returns(recurrent_actor(model, venv), seed))
+
+
+def train_sb3(seed, agent):
+    model, venv = sb3_learner(agent, make, seed)
+    t0 = time.perf_counter()
+    model.learn(TRAIN)
+    wall = time.perf_counter() - t0
+    return dict(train_seconds=wall, steps=int(model.num_timesteps), test=test_returns(sb3_actor(agent, model, venv), seed))
 
 
 def job(task):

@@ -69,14 +69,15 @@ import numpy as np  # noqa: E402
 
 import microbot  # noqa: E402
 
-N_ENVS, TRAIN, EVERY, GAMMA = 4, 200_000, 1000, 0.9
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import gym_memory  # noqa: E402
+from gym_memory import GAMMA, N_ENVS, ZOO_LSTM, ZOO_PPO, write_atomic  # noqa: E402
+
+# The learners, their Zoo settings (hyperparams/ppo.yml Pendulum-v1, ppo_lstm.yml
+# PendulumNoVel-v1, rl-baselines3-zoo at 22e3ff2) and their deterministic actors are
+# gym_memory.py's.
+TRAIN, EVERY = 200_000, 1000
 TEST_EPISODES, TEST_SEED, SOLVED = 20, 10_000, -200.0
-# The Zoo's hyperparams/ppo.yml (Pendulum-v1) and hyperparams/ppo_lstm.yml (PendulumNoVel-v1),
-# rl-baselines3-zoo at 22e3ff2.
-ZOO_PPO = dict(n_steps=1024, gae_lambda=0.95, gamma=GAMMA, n_epochs=10, ent_coef=0.0, learning_rate=1e-3,
-               clip_range=0.2, use_sde=True, sde_sample_freq=4)
-ZOO_LSTM = dict(n_steps=1024, batch_size=128, gae_lambda=0.95, gamma=GAMMA, n_epochs=10, ent_coef=0.0,
-                learning_rate=1e-3, clip_range=0.2)
 # ZOO_PPO in microbot_rl's names, on one environment: 4 × 1024 steps per update, SB3's default
 # minibatch of 64 and 64-64 tanh networks.
 OURS = dict(update_every=N_ENVS * 1024, minibatch_size=64, epochs=10, learning_rate=1e-3, gamma=GAMMA, gae_lambda=0.95,
@@ -160,70 +161,22 @@ def train_contextual(seed):
 
 
 def train_recurrent(seed):
-    sys.path.insert(0, os.path.dirname(__file__))
-    from gym_memory import Normalize
-
-    venv = gym.vector.SyncVectorEnv([make] * N_ENVS, autoreset_mode=gym.vector.AutoresetMode.SAME_STEP)
-    venv = Normalize(venv, GAMMA)
-    model = microbot.RecurrentPPO(
-        venv, seed=seed, **ZOO_LSTM,
-        policy_kwargs=dict(gru_hidden_size=64, net_arch=dict(pi=[64], vf=[64]), activation_fn="relu"),
-    )
+    model, venv = gym_memory.recurrent_learner(make, seed)
     t0 = time.perf_counter()
     model.learn(TRAIN)
     wall = time.perf_counter() - t0
-    state = {}
-
-    def act(obs, start):
-        a, state["h"] = model.predict(venv.normalize(obs), state=state.get("h"), episode_start=[start],
-                                      deterministic=True)
-        return a
-
-    test, contexts = test_run(act, seed)
+    test, contexts = test_run(gym_memory.recurrent_actor(model, venv), seed)
     return dict(train_seconds=wall, steps=model.num_timesteps, test=test, test_contexts=contexts)
 
 
 def train_sb3(seed, agent):
-    import torch
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecFrameStack, VecNormalize
-
-    torch.set_num_threads(1)
-    venv = DummyVecEnv([make_oracle if agent == "oracle" else make] * N_ENVS)
-    if agent == "sb3_recurrent":
-        from sb3_contrib import RecurrentPPO
-
-        venv = VecNormalize(venv, gamma=GAMMA)
-        model = RecurrentPPO(
-            "MlpLstmPolicy", venv, seed=seed, device="cpu", verbose=0, **ZOO_LSTM, use_sde=True, sde_sample_freq=4,
-            policy_kwargs=dict(ortho_init=False, activation_fn=torch.nn.ReLU, lstm_hidden_size=64,
-                               enable_critic_lstm=True, net_arch=dict(pi=[64], vf=[64])),
-        )
-    else:
-        from stable_baselines3 import PPO
-
-        if agent == "ppo_stack4":
-            venv = VecFrameStack(venv, n_stack=4)
-        model = PPO("MlpPolicy", venv, seed=seed, device="cpu", verbose=0, **ZOO_PPO)
+    # The oracle is SB3's PPO with the Zoo's Pendulum-v1 settings on the told environment.
+    model, venv = gym_memory.sb3_learner("ppo" if agent == "oracle" else agent,
+                                         make_oracle if agent == "oracle" else make, seed)
     t0 = time.perf_counter()
     model.learn(TRAIN)
     wall = time.perf_counter() - t0
-    state = {}
-
-    def act(obs, start):
-        x = obs[None]
-        if agent == "sb3_recurrent":
-            x = venv.normalize_obs(x)
-            a, state["h"] = model.predict(x, state=state.get("h"), episode_start=np.array([start]), deterministic=True)
-            return a[0]
-        if agent == "ppo_stack4":
-            # VecFrameStack's layout: the last four observations side by side, zeros before the start.
-            if start:
-                state["stack"] = np.zeros((1, 12), np.float32)
-            state["stack"] = np.concatenate([state["stack"][:, 3:], x.astype(np.float32)], axis=1)
-            x = state["stack"]
-        return model.predict(x, deterministic=True)[0][0]
-
-    test, contexts = test_run(act, seed, oracle=agent == "oracle")
+    test, contexts = test_run(gym_memory.sb3_actor(agent, model, venv), seed, oracle=agent == "oracle")
     return dict(train_seconds=wall, steps=int(model.num_timesteps), test=test, test_contexts=contexts)
 
 
@@ -303,13 +256,6 @@ def summarise(doc):
               f"1000, 2000 and 3000, the first because training ended on −1): "
               + "; ".join(", ".join(str(d) for d in r["detections"]) or "none" for r in ctx) + ".", ""]
     return "\n".join(lines)
-
-
-def write_atomic(path, text):
-    tmp = f"{path}.tmp{os.getpid()}"
-    with open(tmp, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
 
 
 def main():
