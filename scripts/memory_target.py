@@ -35,8 +35,8 @@ FRACTION, SEEDS_NEEDED = 0.9, 8
 def per_seed(summary, kind, medium):
     """A kind's deterministic episode rewards in a medium, per seed (a specialist's own medium
     is keyed by its name alone)."""
-    rewards = summary["episode_reward"]
-    return rewards.get(f"{kind}_in_{medium}", rewards.get(kind) if kind == f"{medium}_specialist" else None)["per_seed"]
+    key = kind if kind == f"{medium}_specialist" else f"{kind}_in_{medium}"
+    return summary["episode_reward"][key]["per_seed"]
 
 
 def target(summary):
