@@ -8,7 +8,8 @@ Series: the seven annotated series of the Turing Change Point Dataset (TCPD; van
 Williams 2020) that the `river` package ships in `river.drift.datasets`, with the annotations of
 every annotator. Two are shipped raw and converted here exactly as TCPD's scripts do
 (brent_spot: every 10th day from the year 2000; apple: every 3rd day after the first, Close and
-Volume), so that the annotations' indices apply.
+Volume), so that the annotations' indices apply; bitcoin is cut where TCPD's ends (2019-06-19,
+774 points; river's copy runs 48 points further).
 
 Metric (TCPDBench's): a detection is a true positive for an annotated point within 5 points,
 each matched once; the start 0 is added to every set; precision against the union of the
@@ -77,6 +78,10 @@ def load_series():
             rows = [r for i, r in enumerate(rows) if i % 10 == 0]
             start = next(i for i, r in enumerate(rows) if r["day"].endswith("2000"))
             values = [[float(r["DPB"])] for r in rows[start:]]
+        elif name == "bitcoin":
+            # TCPD's get_bitcoin.py ends the series on 2019-06-19; river's copy runs on to November.
+            end = next(i for i, r in enumerate(rows) if r["date"] == "2019-06-19")
+            values = [[float(r["price"])] for r in rows[: end + 1]]
         elif name == "apple":
             # TCPD's get_apple.py: drop the first row, every 3rd, Close and Volume.
             rows = rows[1:]
