@@ -226,6 +226,8 @@ fn shipped_profiles_are_valid() {
         (include_str!("../../../configs/study-mucus-detect-kappa4.toml"), true),
         (include_str!("../../../configs/study-mucus-detect-eps1e-4.toml"), true),
         (include_str!("../../../configs/study-breakeven-memory.toml"), true),
+        (include_str!("../../../configs/study-currents-detect.toml"), true),
+        (include_str!("../../../configs/study-currents-detect-context.toml"), true),
     ] {
         let cfg = ExperimentConfig::from_toml(text).unwrap();
         let exp = cfg.check().unwrap_or_else(|e| panic!("{}: {e}", cfg.run.label));
