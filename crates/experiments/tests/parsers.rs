@@ -225,6 +225,8 @@ fn shipped_profiles_are_valid() {
         (include_str!("../../../configs/study-mucus-detect.toml"), true),
         (include_str!("../../../configs/study-mucus-detect-kappa4.toml"), true),
         (include_str!("../../../configs/study-mucus-detect-eps1e-4.toml"), true),
+        (include_str!("../../../configs/study-mucus-detect-eps1e-8.toml"), true),
+        (include_str!("../../../configs/study-mucus-detect-kappa1.toml"), true),
         (include_str!("../../../configs/study-breakeven-memory.toml"), true),
         (include_str!("../../../configs/study-currents-detect.toml"), true),
         (include_str!("../../../configs/study-currents-detect-context.toml"), true),
