@@ -230,6 +230,8 @@ fn shipped_profiles_are_valid() {
         (include_str!("../../../configs/study-breakeven-memory.toml"), true),
         (include_str!("../../../configs/study-currents-detect.toml"), true),
         (include_str!("../../../configs/study-currents-detect-context.toml"), true),
+        (include_str!("../../../configs/study-currents-gain.toml"), true),
+        (include_str!("../../../configs/study-currents-gain-context.toml"), true),
     ] {
         let cfg = ExperimentConfig::from_toml(text).unwrap();
         let exp = cfg.check().unwrap_or_else(|e| panic!("{}: {e}", cfg.run.label));
