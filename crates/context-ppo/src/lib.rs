@@ -1,6 +1,6 @@
 //! # context-ppo — PPO with context detection
 //!
-//! The learning rule of Zou et al. (CNSNS 2023), after Alegre et al.'s MBCD (AAMAS 2021) with PPO
+//! The learning rule of Zou et al. (CNSNS 128, 2024), after Alegre et al.'s MBCD (AAMAS 2021) with PPO
 //! in place of SAC: a [`context_detect::Detector`] watches every transition and keeps one
 //! [`microbot_rl::Ppo`] learner per context it has detected; the agent acts with the learner of
 //! the context the detector currently believes in. The rules, each unit-tested:

@@ -1,4 +1,4 @@
-"""microbot — the amphibious three-sphere micro-robot of Zou et al. (CNSNS 2023) for Python.
+"""microbot — the amphibious three-sphere micro-robot of Zou et al. (CNSNS 128, 2024) for Python.
 
 One set of Rust code behind thin Python classes (the compiled core is ``microbot._core``):
 

@@ -1,6 +1,6 @@
 """PPO with context detection for any Gymnasium environment: :class:`ContextualPPO`.
 
-The method of Zou et al. (CNSNS 2023), after Alegre et al.'s MBCD (AAMAS 2021) with PPO in place
+The method of Zou et al. (CNSNS 128, 2024), after Alegre et al.'s MBCD (AAMAS 2021) with PPO in place
 of SAC, as the Rust crate ``context-ppo`` implements it: an MCUSUM detector (``context-detect``)
 watches every transition through one partial model per context, and one PPO learner
 (``microbot-rl``) per detected context learns from that context's transitions alone; the
