@@ -26,6 +26,13 @@
 //! seeds with its 95 % t interval and verdict ([`Paired`]) — the schedules average out the
 //! schedule's luck, the interval is over seeds (the agents are what was trained at random).
 //!
+//! Beside the t interval, each cell gives Wilcoxon's exact signed-rank p-value of the same
+//! per-seed differences ([`Wilcoxon`]), and what the detecting agent did there: the contexts it
+//! opened and the steps it acted with an untrusted model (its gate shut), per schedule, mean over
+//! seeds. Every value behind every interval is written to `study-seeds.csv`: per cell, kind and
+//! seed, the mean over the cell's schedules of the displacement, the efficiency and — for the
+//! kinds that detect — the contexts opened and untrusted steps.
+//!
 //! Its schema (what `[study]` reads and the plan it checks into) is `schema.rs` beside this
 //! file, compiled into the configuration's layer as [`crate::config::study::breakeven`].
 
@@ -42,10 +49,11 @@ use crate::ExperimentError;
 use crate::agent::drive;
 use crate::config::Experiment;
 use crate::config::study::breakeven::BreakevenPlan;
+use crate::fsio::write_atomic;
 use crate::jobs::AgentKind;
 use crate::plot::svg;
 use crate::seeds::{self, Stream};
-use crate::stats::{Paired, Verdict};
+use crate::stats::{Paired, Verdict, Wilcoxon};
 use crate::world::{MediumIx, Schedule};
 
 /// A paired difference (detecting − other) with its interval and verdict.
@@ -93,6 +101,23 @@ pub struct BreakevenRow {
     /// The detecting kind (`cd`, `adaptive`) whose values the `cd_` columns hold: a key of the
     /// study object, not a column (files written before it existed are `cd`'s).
     pub detecting: String,
+    /// What the audit adds (absent from the files written before it existed, which read back
+    /// and write as they were).
+    pub audit: Option<Audit>,
+}
+
+/// A cell's audit: the signed-rank test of the same differences, and what the detecting agent
+/// did in the cell (per schedule, mean over its seeds).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Audit {
+    /// Wilcoxon's exact two-sided p of the displacement differences.
+    pub displacement_wilcoxon_p: f64,
+    /// The same for the efficiency differences.
+    pub efficiency_wilcoxon_p: f64,
+    /// Contexts the detecting agent opened per schedule.
+    pub cd_contexts_opened: f64,
+    /// Steps it acted with an untrusted model per schedule.
+    pub cd_untrusted_steps: f64,
 }
 
 fn difference_cells(row: &mut RowCells, name: &str, d: &Difference) {
@@ -126,6 +151,12 @@ impl BreakevenRow {
         row.push(("cd_efficiency".into(), num(self.cd_efficiency)));
         row.push(("other_efficiency".into(), num(self.other_efficiency)));
         difference_cells(&mut row, "efficiency", &self.efficiency);
+        if let Some(a) = &self.audit {
+            row.push(("displacement_wilcoxon_p".into(), num(a.displacement_wilcoxon_p)));
+            row.push(("efficiency_wilcoxon_p".into(), num(a.efficiency_wilcoxon_p)));
+            row.push(("cd_contexts_opened".into(), num(a.cd_contexts_opened)));
+            row.push(("cd_untrusted_steps".into(), num(a.cd_untrusted_steps)));
+        }
         row
     }
 
@@ -145,6 +176,15 @@ impl BreakevenRow {
             other_efficiency: row.f64("other_efficiency")?,
             efficiency: difference_of(row, "efficiency")?,
             detecting: "cd".into(),
+            audit: match v.get("displacement_wilcoxon_p") {
+                None => None,
+                Some(_) => Some(Audit {
+                    displacement_wilcoxon_p: row.f64("displacement_wilcoxon_p")?,
+                    efficiency_wilcoxon_p: row.f64("efficiency_wilcoxon_p")?,
+                    cd_contexts_opened: row.f64("cd_contexts_opened")?,
+                    cd_untrusted_steps: row.f64("cd_untrusted_steps")?,
+                }),
+            },
         })
     }
 }
@@ -182,6 +222,10 @@ pub fn map_schedule(media: [MediumIx; 2], share: f64, segment_steps: u64, steps:
 struct Drive {
     displacement: [f64; 2],
     steps: [u64; 2],
+    /// Contexts the agent's detector opened.
+    opened: u32,
+    /// Steps acted with an untrusted model (every step for a kind without a detector).
+    untrusted: u64,
 }
 
 impl Drive {
@@ -235,6 +279,7 @@ impl Study for BreakevenPlan {
                 second as f64 / (n as f64 * self.steps as f64)
             })
             .collect();
+        write_atomic(&on.dir.join("study-seeds.csv"), seeds_csv(on, &cells, &drives, n, rate).as_bytes())?;
         let mut rows = vec![];
         for other in kinds.iter().filter(|k| *k != detecting) {
             let theirs = of_kind(other);
@@ -250,6 +295,15 @@ impl Study for BreakevenPlan {
                 let (a_d, b_d) = measure(&Drive::total);
                 let (a_e, b_e) = measure(&|d: &Drive| d.efficiency(rate));
                 let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+                let (opened, _) = measure(&|d: &Drive| f64::from(d.opened));
+                let (untrusted_steps, _) = measure(&|d: &Drive| d.untrusted as f64);
+                let diffs = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x - y).collect::<Vec<f64>>();
+                let audit = Audit {
+                    displacement_wilcoxon_p: Wilcoxon::of(&diffs(&a_d, &b_d)).p_two_sided,
+                    efficiency_wilcoxon_p: Wilcoxon::of(&diffs(&a_e, &b_e)).p_two_sided,
+                    cd_contexts_opened: mean(&opened),
+                    cd_untrusted_steps: mean(&untrusted_steps),
+                };
                 rows.push(BreakevenRow {
                     share,
                     segment_steps,
@@ -263,11 +317,39 @@ impl Study for BreakevenPlan {
                     other_efficiency: mean(&b_e),
                     efficiency: Difference::from(&Paired::of(&a_e, &b_e)),
                     detecting: self.detecting.name(),
+                    audit: Some(audit),
                 });
             }
         }
         Ok(rows)
     }
+}
+
+/// `study-seeds.csv`: per cell, kind and seed, the mean over the cell's schedules of each
+/// measure (the values behind every interval of the map); the contexts opened and untrusted
+/// steps only for the kinds that detect.
+fn seeds_csv(on: &TrainedAgents<'_>, cells: &[(f64, u64)], drives: &[Vec<Drive>], n: usize, rate: [f64; 2]) -> String {
+    let mut out =
+        String::from("share,segment_steps,kind,seed_index,displacement,efficiency,contexts_opened,untrusted_steps\n");
+    for (c, &(share, segment_steps)) in cells.iter().enumerate() {
+        for ((job, _), d) in on.agents.iter().zip(drives) {
+            let cell = &d[c * n..(c + 1) * n];
+            let mean = |f: &dyn Fn(&Drive) -> f64| cell.iter().map(f).sum::<f64>() / n as f64;
+            let (opened, untrusted) = if job.kind.detects() {
+                (format!("{}", mean(&|x| f64::from(x.opened))), format!("{}", mean(&|x| x.untrusted as f64)))
+            } else {
+                (String::new(), String::new())
+            };
+            out.push_str(&format!(
+                "{share},{segment_steps},{},{},{},{},{opened},{untrusted}\n",
+                job.kind.name(),
+                job.seed_index,
+                mean(&Drive::total),
+                mean(&|x| x.efficiency(rate)),
+            ));
+        }
+    }
+    out
 }
 
 /// `ρ_m`: medium `m`'s specialist's deterministic episode reward per step there, mean over its
@@ -312,6 +394,8 @@ fn drive_all(
                         d.displacement[k] += step.reward;
                         d.steps[k] += 1;
                     }
+                    d.opened += u32::from(matches!(step.event, context_detect::Event::Created { .. }));
+                    d.untrusted += u64::from(!step.trusted);
                 })?;
                 out.push(d);
             }
@@ -504,10 +588,10 @@ mod tests {
     /// rate, averaged over the media it met; a medium never met does not count.
     #[test]
     fn efficiency_weighs_each_medium_by_its_specialist() {
-        let d = Drive { displacement: [1.0, 30.0], steps: [100, 1000] };
+        let d = Drive { displacement: [1.0, 30.0], steps: [100, 1000], ..Drive::default() };
         approx::assert_relative_eq!(d.efficiency([0.01, 0.03]), 1.0);
         approx::assert_relative_eq!(d.efficiency([0.02, 0.03]), 0.75);
-        let only = Drive { displacement: [0.0, 15.0], steps: [0, 1000] };
+        let only = Drive { displacement: [0.0, 15.0], steps: [0, 1000], ..Drive::default() };
         approx::assert_relative_eq!(only.efficiency([0.01, 0.03]), 0.5);
     }
 
@@ -547,9 +631,26 @@ mod tests {
             other_efficiency: 0.8,
             efficiency: Difference { ci95: None, verdict: Verdict::Undetermined, ..d },
             detecting: "cd".into(),
+            audit: None,
         };
         let obj = Value::Object(row.cells().into_iter().collect());
         assert_eq!(BreakevenRow::from_row(&obj).unwrap(), row);
+        // With the audit: its four columns after the others, read back; without it (a file
+        // written before it existed), none of them.
+        let audited = BreakevenRow {
+            audit: Some(Audit {
+                displacement_wilcoxon_p: 0.037109375,
+                efficiency_wilcoxon_p: 1.0,
+                cd_contexts_opened: 2.5,
+                cd_untrusted_steps: 118.0,
+            }),
+            ..row.clone()
+        };
+        let cells = audited.cells();
+        assert_eq!(cells.len(), row.cells().len() + 4);
+        assert_eq!(cells.last().unwrap().0, "cd_untrusted_steps");
+        let audited_obj = Value::Object(cells.into_iter().collect());
+        assert_eq!(BreakevenRow::from_row(&audited_obj).unwrap(), audited);
         // The detecting kind is a key of the study object: written when the map is another
         // kind's, `cd` when absent (files written before it existed).
         let rows = vec![BreakevenRow { detecting: "adaptive".into(), ..row.clone() }];
