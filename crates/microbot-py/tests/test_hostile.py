@@ -101,6 +101,7 @@ CASES = [
     (lambda: detector().run(None, [0.0, NAN]), ValueError, ["Y", "finite"]),
     (lambda: detector().run(None, ["a", "b"]), TypeError, ["Y", "numbers"]),
     (lambda: detector().observe([1.0], [0.0]), ValueError, ["x", "inputs=0"]),
+    (lambda: detector(inputs=1).observe(None, [0.0]), ValueError, ["x", "shape (1,)", "None"]),
     (lambda: detector(inputs=1).observe([1.0], [NAN]), ValueError, ["y", "finite"]),
     (lambda: detector(inputs=1).observe([1.0, 2.0], [0.0]), ValueError, ["x", "shape (1,)", "(2,)"]),
     (lambda: microbot.Detector._restore("{not json"), ValueError, ["state", "not a saved detector"]),

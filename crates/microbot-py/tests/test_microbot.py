@@ -175,6 +175,9 @@ def test_detector_finds_recurring_levels_in_a_numpy_stream():
     changes = np.flatnonzero(events)
     assert len(changes) == 3 and all(abs(c - t) <= 6 for c, t in zip(changes, [40, 80, 120]))
     assert list(contexts[changes]) == [1, 0, 1]
+    # One transition at a time, x None as for run: the same contexts.
+    one = microbot.Detector()
+    assert [one.observe(None, [v]) and one.context for v in y] == list(contexts)
 
 
 def test_detector_with_inputs_and_named_parameters():

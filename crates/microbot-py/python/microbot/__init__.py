@@ -297,7 +297,12 @@ class Detector:
 
     def observe(self, x, y):
         """One transition; returns ``(event, context, change_at)``, event ``"none"``,
-        ``"switch"`` or ``"new"`` (context and change_at are None without an event)."""
+        ``"switch"`` or ``"new"`` (context and change_at are None without an event). ``x`` is
+        None (or empty) for a detector without inputs, as in :meth:`run`."""
+        if x is None:
+            if self._inputs:
+                raise ValueError(f"x: expected shape ({self._inputs},) ({self._built}); got None")
+            x = []
         x = _checks.array("x", x, (self._inputs,), np.float64, "inputs", self._built)
         y = _checks.array("y", y, (self._outputs,), np.float64, "targets", self._built)
         return self._core.observe(x.tolist(), y.tolist())
