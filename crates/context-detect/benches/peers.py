@@ -96,8 +96,8 @@ def load_series():
     return out
 
 
-def standardise(x):
-    sd = x.std(axis=0)
+def standardise(x, ddof=0):
+    sd = x.std(axis=0, ddof=ddof)
     sd[sd == 0] = 1.0
     return (x - x.mean(axis=0)) / sd
 
@@ -198,14 +198,25 @@ def bocpd(x, lam=100.0):
     return pts, [None] * len(pts)
 
 
+def offline(algo, x, pen=None, model="l2"):
+    """ruptures' `algo` (Pelt, Binseg) over x, penalty `d log n` by default: its change points."""
+    n, d = x.shape
+    pen = d * math.log(n) if pen is None else pen
+    bk = algo(model=model, min_size=2, jump=1).fit(x).predict(pen=pen)
+    pts = [b for b in bk if b < n]
+    return pts, [None] * len(pts)
+
+
 def pelt(x, pen=None, model="l2"):
     import ruptures as rpt
 
-    n, d = x.shape
-    pen = d * math.log(n) if pen is None else pen
-    bk = rpt.Pelt(model=model, min_size=2, jump=1).fit(x).predict(pen=pen)
-    pts = [b for b in bk if b < n]
-    return pts, [None] * len(pts)
+    return offline(rpt.Pelt, x, pen, model)
+
+
+def binseg(x, pen=None, model="l2"):
+    import ruptures as rpt
+
+    return offline(rpt.Binseg, x, pen, model)
 
 
 def zero(x):
@@ -384,7 +395,8 @@ def table(rows, versions):
 
 # Two-sided 95 % quantiles of Student's t, by degrees of freedom.
 T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262, 10: 2.228,
-        11: 2.201, 12: 2.179, 13: 2.160, 14: 2.145, 15: 2.131, 16: 2.120, 17: 2.110, 18: 2.101, 19: 2.093, 20: 2.086}
+        11: 2.201, 12: 2.179, 13: 2.160, 14: 2.145, 15: 2.131, 16: 2.120, 17: 2.110, 18: 2.101, 19: 2.093, 20: 2.086,
+        21: 2.080, 22: 2.074, 23: 2.069, 24: 2.064, 25: 2.060, 26: 2.056, 27: 2.052, 28: 2.048, 29: 2.045, 30: 2.042}
 
 
 def t_interval(d):

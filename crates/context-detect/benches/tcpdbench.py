@@ -72,7 +72,6 @@ from __future__ import annotations
 import argparse
 import io
 import json
-import math
 import os
 import sys
 import time
@@ -247,22 +246,7 @@ def load_tcpd(tcpd):
     return out
 
 
-def standardise(x):
-    sd = x.std(axis=0, ddof=1)
-    sd[sd == 0] = 1.0
-    return (x - x.mean(axis=0)) / sd
-
-
 # ---------------------------------------------------------------- methods
-
-
-def ruptures_run(kind, x, pen=None):
-    import ruptures as rpt
-
-    n, d = x.shape
-    pen = d * math.log(n) if pen is None else pen
-    algo = {"binseg": rpt.Binseg, "pelt": rpt.Pelt}[kind](model="l2", min_size=2, jump=1)
-    return [b for b in algo.fit(x).predict(pen=pen) if b < n]
 
 
 PENALTIES = [0.5, 1, 2, 5, 10, 20, 50, 100, 200]
@@ -270,8 +254,8 @@ METHODS = {
     # name: (points of a run, default options, oracle grid)
     "context-detect": (lambda x, **o: peers.ours(x, **o)[0], {},
                        peers.grid(threshold=[2, 5, 9.4, 20, 50], min_samples=[2, 5, 10, 20], kappa=[1.5, 2, 3])),
-    "binseg (ruptures)": (lambda x, **o: ruptures_run("binseg", x, **o), {}, peers.grid(pen=PENALTIES)),
-    "pelt (ruptures)": (lambda x, **o: ruptures_run("pelt", x, **o), {}, peers.grid(pen=PENALTIES)),
+    "binseg (ruptures)": (lambda x, **o: peers.binseg(x, **o)[0], {}, peers.grid(pen=PENALTIES)),
+    "pelt (ruptures)": (lambda x, **o: peers.pelt(x, **o)[0], {}, peers.grid(pen=PENALTIES)),
     "bocpd (changepoint)": (lambda x, **o: peers.bocpd(x, **o)[0], {"lam": 100.0},
                             peers.grid(lam=[10.0, 30.0, 100.0, 300.0, 1000.0])),
     "zero": (lambda x, **o: [], {}, [{}]),
@@ -284,7 +268,7 @@ METHODS = {
 def run(data, log=sys.stderr):
     rows = []
     for name, (raw, ann) in sorted(data.items()):
-        x = standardise(raw)
+        x = peers.standardise(raw, ddof=1)  # as TCPDBench's load_dataset
         n = len(x)
         for method, (points, defaults, space) in METHODS.items():
             t0 = time.perf_counter()
@@ -309,17 +293,9 @@ def run(data, log=sys.stderr):
     return rows
 
 
-# Two-sided 95 % quantiles of Student's t, by degrees of freedom.
-T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262,
-        10: 2.228, 11: 2.201, 12: 2.179, 13: 2.160, 14: 2.145, 15: 2.131, 16: 2.120, 17: 2.110,
-        18: 2.101, 19: 2.093, 20: 2.086, 21: 2.080, 22: 2.074, 23: 2.069, 24: 2.064, 25: 2.060,
-        26: 2.056, 27: 2.052, 28: 2.048, 29: 2.045, 30: 2.042}
-
-
 def paired(d):
     d = np.asarray(d, dtype=np.float64)
-    half = T975[len(d) - 1] * d.std(ddof=1) / math.sqrt(len(d))
-    lo, hi = d.mean() - half, d.mean() + half
+    lo, hi = peers.t_interval(d)
     verdict = "ahead" if lo > 0 else "behind" if hi < 0 else "tie"
     return f"{verdict} {d.mean():+.3f} [{lo:+.3f}, {hi:+.3f}]"
 
