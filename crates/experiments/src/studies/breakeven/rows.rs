@@ -3,8 +3,8 @@
 
 use serde_json::Value;
 
-use crate::studies::{ReadError, RowCells, RowReader, num};
 use crate::stats::{Paired, Verdict};
+use crate::studies::{ReadError, RowCells, RowReader, num};
 
 /// A paired difference (detecting − other) with its interval and verdict.
 #[derive(Debug, Clone, Copy, PartialEq)]
