@@ -262,11 +262,100 @@ pub fn deploy(
     exp: &Experiment,
     seed: u64,
     learning: Option<LearnContexts>,
+    each: impl FnMut(u64, Driven<'_>),
+) -> Result<microbot_physics::Chain, ExperimentError> {
+    deploy_from(agent, schedule, steps, exp, Start::of_tests(exp, seed), learning, each)
+}
+
+/// Where a deployment's robot stands at its start.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StartAt {
+    /// The first sphere (`x_1`) at `x` (the tests': `evaluation.start_x`).
+    First(f64),
+    /// The front sphere (`x_N`) at `x`: a course that starts a drawn distance before a line.
+    Front(f64),
+}
+
+/// How a deployment starts: the seed of its initial arm lengths (drawn uniformly in
+/// `[L_min, L_max]`) and noise streams, and where the robot stands.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Start {
+    /// The seed of the initial state and the noise streams.
+    pub seed: u64,
+    /// Where the robot stands.
+    pub at: StartAt,
+}
+
+impl Start {
+    /// The tests' start: `seed`, the first sphere at `evaluation.start_x`.
+    pub fn of_tests(exp: &Experiment, seed: u64) -> Start {
+        Start { seed, at: StartAt::First(exp.start_x()) }
+    }
+}
+
+/// [`drive`] from any [`Start`]: a copy of the agent acting deterministically (detector live,
+/// no learning).
+///
+/// ```
+/// use experiments::agent::{Agent, Start, StartAt, drive_from};
+/// use experiments::config::ExperimentConfig;
+/// use experiments::jobs::AgentKind;
+/// use experiments::world::Schedule;
+/// let exp = ExperimentConfig::from_toml("[evaluation]\nsteps = 5").unwrap().check().unwrap();
+/// let agent = Agent::new(AgentKind::Specialist("viscous".into()), &exp, 0).unwrap();
+/// let start = Start { seed: 3, at: StartAt::Front(-1.0) };
+/// let chain = drive_from(&agent, Schedule::Fixed { medium: 0 }, 5, &exp, start, |_, _| {}).unwrap();
+/// assert!((chain.positions().last().unwrap() + 1.0).abs() < 1e-12);
+/// ```
+pub fn drive_from(
+    agent: &Agent,
+    schedule: Schedule,
+    steps: u64,
+    exp: &Experiment,
+    start: Start,
+    each: impl FnMut(u64, Driven<'_>),
+) -> Result<microbot_physics::Chain, ExperimentError> {
+    deploy_from(&mut agent.clone(), schedule, steps, exp, start, None, each)
+}
+
+/// The medium an oracle told its spheres' contacts is told before a step: the first training
+/// medium of the class — on the substrate or in the fluid — that most of its spheres stand in
+/// (a sphere in both, as on a lubricated substrate, counts as on the substrate); the schedule's
+/// `upcoming` medium when no training medium is of that class.
+fn medium_of_contacts(exp: &Experiment, chain: &microbot_physics::Chain, upcoming: MediumIx) -> MediumIx {
+    let on_substrate = |m: &microbot_physics::Medium, positions: &mut dyn Iterator<Item = f64>| {
+        let (mut on, mut n) = (0usize, 0usize);
+        for c in m.contacts(positions) {
+            on += usize::from(c.on_substrate());
+            n += 1;
+        }
+        2 * on > n
+    };
+    let here = on_substrate(&exp.media()[upcoming].medium, &mut chain.positions());
+    exp.training_media()
+        .iter()
+        .copied()
+        .find(|&m| on_substrate(&exp.media()[m].medium, &mut chain.positions()) == here)
+        .unwrap_or(upcoming)
+}
+
+/// [`deploy`] from any [`Start`].
+pub fn deploy_from(
+    agent: &mut Agent,
+    schedule: Schedule,
+    steps: u64,
+    exp: &Experiment,
+    start: Start,
+    learning: Option<LearnContexts>,
     mut each: impl FnMut(u64, Driven<'_>),
 ) -> Result<microbot_physics::Chain, ExperimentError> {
     let arms = exp.arms();
-    let mut env =
-        RobotEnv::new(exp.params(), exp.media(), arms, 1, u64::MAX, schedule, seed)?.starting_at(exp.start_x());
+    let env = RobotEnv::new(exp.params(), exp.media(), arms, 1, u64::MAX, schedule, start.seed)?;
+    let mut env = match start.at {
+        StartAt::First(x) => env.starting_at(x),
+        StartAt::Front(x) => env.front_at(x),
+    };
+    let told_contacts = agent.kind().recipe().told_contacts;
     let mut obs = vec![0.0f32; arms];
     env.reset(&mut obs);
     let start = env.chains()[0].clone();
@@ -287,7 +376,9 @@ pub fn deploy(
     };
     for step in 0..steps {
         let learn = learns(agent);
-        agent.tell(env.upcoming_medium(0), &obs, learn)?;
+        let upcoming = env.upcoming_medium(0);
+        let told = if told_contacts { medium_of_contacts(exp, &env.chains()[0], upcoming) } else { upcoming };
+        agent.tell(told, &obs, learn)?;
         let learn = learns(agent);
         let acted = agent.act(&obs, !learn);
         env.step(&acted.actions, &mut out);
@@ -398,6 +489,43 @@ mod tests {
             let (still, opened, _, updates, _) = run(learning);
             assert_eq!((opened, updates), (None, [0, 0]), "{learning:?}");
             assert_eq!(still.learner(0).parameters(), fresh.learner(0).parameters());
+        }
+    }
+
+    /// The interface oracle is told the training medium most of its spheres stand in: the
+    /// fluid's with one sphere of three on the substrate, the substrate's with two, the
+    /// substrate's on a lubricated substrate (every sphere in both). Deployed on the shore's
+    /// substrate, it acts with the substrate's learner, where the oracle — told a medium it
+    /// never trained in — keeps the one it has.
+    #[test]
+    fn the_contact_oracle_is_told_where_its_spheres_stand() {
+        let mut text =
+            include_str!("../../tests/data/tiny.toml").replace("[training]\n", "[training]\ncontact_oracle = true\n");
+        let i = text.find("[training]").unwrap();
+        text.insert_str(
+            i,
+            "[[media]]\nname = \"viscous\"\nkind = \"viscous\"\n\n[[media]]\nname = \"friction\"\nkind = \"friction\"\n\n\
+             [[media]]\nname = \"shore\"\nkind = \"interface\"\nboundaries = [0.0]\nregions = [\"fluid\", \"substrate\"]\n\
+             coefficients = [1.0, 1.0, 1.0]\n\n\
+             [[media]]\nname = \"lub\"\nkind = \"mixed\"\ncontacts = [\"both\", \"both\", \"both\"]\ncoefficients = [0.3, 0.3, 0.3]\n\n",
+        );
+        let exp = ExperimentConfig::from_toml(&text).unwrap().check().unwrap();
+        let ix = |m: &str| exp.medium_index(m).unwrap();
+        let (viscous, friction, shore, lub) = (ix("viscous"), ix("friction"), ix("shore"), ix("lub"));
+        let a = exp.params().arm_min();
+        let chain = |x1: f64| microbot_physics::Chain::from_arms(x1, &[a, a], &exp.params()).unwrap();
+        for (x1, told) in [(-3.0 * a, viscous), (-1.5 * a, viscous), (-0.5 * a, friction), (0.5 * a, friction)] {
+            assert_eq!(medium_of_contacts(&exp, &chain(x1), shore), told, "first sphere at {x1}");
+        }
+        assert_eq!(medium_of_contacts(&exp, &chain(-9.0), lub), friction);
+        assert_eq!(medium_of_contacts(&exp, &chain(-9.0), viscous), viscous);
+        for (kind, acting) in [(AgentKind::OracleContact, 1), (AgentKind::Oracle, 0)] {
+            let agent = Agent::new(kind.clone(), &exp, 2).unwrap();
+            let mut contexts = vec![];
+            let start = Start { seed: 1, at: StartAt::First(0.5) };
+            drive_from(&agent, Schedule::Fixed { medium: shore }, 3, &exp, start, |_, d| contexts.push(d.context))
+                .unwrap();
+            assert_eq!(contexts, [acting; 3], "{kind:?}");
         }
     }
 

@@ -35,7 +35,9 @@ use microbot_rl::recurrent::{Online, RecurrentPpo};
 use microbot_rl::{Acted, Ppo};
 
 pub use context_ppo::{StepOutcome, Transition};
-pub use evaluate::{Driven, deploy, drive, gait, score, test_start, trace, trace_with};
+pub use evaluate::{
+    Driven, Start, StartAt, deploy, deploy_from, drive, drive_from, gait, score, test_start, trace, trace_with,
+};
 pub use memory::Memory;
 pub use scale::RewardScale;
 

@@ -250,3 +250,28 @@ fn adaptive_is_the_detecting_agent_with_its_own_rules() {
     assert_eq!(back.switching().params().probe_steps, 200);
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// `oracle_contact` exists only with `training.contact_oracle`, moves no other kind's training
+/// key, and trains as the oracle of the same seed does — to the same bits (in the uniform
+/// training media the two are told the same).
+#[test]
+fn the_contact_oracle_trains_as_the_oracle() {
+    let plain = exp();
+    assert!(!AgentKind::all(&plain).contains(&AgentKind::OracleContact));
+    let tiny = include_str!("../../tests/data/tiny.toml");
+    let exp = ExperimentConfig::from_toml(&tiny.replace("[training]\n", "[training]\ncontact_oracle = true\n"))
+        .unwrap()
+        .check()
+        .unwrap();
+    assert_eq!(AgentKind::all(&exp).last(), Some(&AgentKind::OracleContact));
+    let job = |kind| Job::main(kind, 0);
+    for kind in [AgentKind::Oracle, AgentKind::ContextDetecting, AgentKind::Single] {
+        assert_eq!(job(kind.clone()).training_key(&exp).unwrap(), job(kind).training_key(&plain).unwrap());
+    }
+    let (oracle, _) = crate::agent::train(&job(AgentKind::Oracle), &exp, &|_| {}).unwrap();
+    let (contact, _) = crate::agent::train(&job(AgentKind::OracleContact), &exp, &|_| {}).unwrap();
+    assert_eq!(oracle.n_contexts(), contact.n_contexts());
+    for k in 0..oracle.n_contexts() {
+        assert_eq!(oracle.learner(k).parameters(), contact.learner(k).parameters(), "learner {k}");
+    }
+}

@@ -64,6 +64,7 @@ pub struct Experiment {
     ablation_seeds: usize,
     history_steps: usize,
     fresh_oracle: bool,
+    contact_oracle: bool,
     ensemble: EnsembleValidParams,
     linear: LinearValidParams,
     study: Option<StudyPlan>,
@@ -109,7 +110,7 @@ impl Experiment {
     /// blank), so that the text is the one earlier versions wrote and every run folder resumes:
     /// `run.label`, `run.smoke`, `run.seeds`, `run.threads`, `[evaluation]`, `[study]`,
     /// `detection.ablation`, `detection.ablation_seeds`, `training.specialists`,
-    /// `training.fresh_oracle` (which kinds exist, not how one trains), the media after `last`,
+    /// `training.fresh_oracle` and `training.contact_oracle` (which kinds exist, not how one trains), the media after `last`,
     /// and `training.history_steps` but for `history` (written as 1, or 0 where there is none:
     /// the text of earlier keys).
     /// Each field is named below, so a new key does not compile until it is classified. The job
@@ -128,6 +129,7 @@ impl Experiment {
             specialists: _,
             history_steps,
             fresh_oracle: _,
+            contact_oracle: _,
             reward_scale_horizon,
             recurrent,
         } = training;
@@ -158,6 +160,7 @@ impl Experiment {
                 // there is no `history`), the text every earlier run folder's keys have.
                 history_steps: if reads.memory { *history_steps } else { (*history_steps).min(1) },
                 fresh_oracle: false,
+                contact_oracle: false,
                 // The recurrent kind reads training's horizon unless it has its own.
                 reward_scale_horizon: reward_scale_horizon.filter(|_| {
                     reads.memory || (reads.recurrent && recurrent.is_none_or(|r| r.reward_scale_horizon.is_none()))
@@ -349,6 +352,10 @@ impl Experiment {
     pub fn fresh_oracle(&self) -> bool {
         self.fresh_oracle
     }
+    /// Whether `oracle_contact` is trained (`training.contact_oracle`).
+    pub fn contact_oracle(&self) -> bool {
+        self.contact_oracle
+    }
     /// The other partial models the detecting agent also runs with (`detection.ablation`).
     pub fn ablation(&self) -> &[PartialModelKind] {
         &self.ablation
@@ -422,6 +429,9 @@ impl crate::kinds::Roster for Experiment {
     }
     fn fresh_oracle(&self) -> bool {
         Experiment::fresh_oracle(self)
+    }
+    fn contact_oracle(&self) -> bool {
+        Experiment::contact_oracle(self)
     }
     fn has_recurrent(&self) -> bool {
         self.recurrent.is_some()

@@ -144,6 +144,10 @@ pub struct TrainingConfig {
     /// Train `oracle_fresh` too: the oracle with every learner initialised apart from the start
     /// (paper: true).
     pub fresh_oracle: bool,
+    /// Train `oracle_contact` too: the oracle told, at deployment, the training medium most of
+    /// its spheres stand in rather than the schedule's medium (default: false).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub contact_oracle: bool,
     /// The memory kinds (`history`, `recurrent`) learn from rewards divided by their running
     /// root mean square over about this many steps (default: none, raw rewards). No medium label
     /// enters it; with a horizon shorter than a medium's stay it follows each medium's scale.
@@ -197,6 +201,7 @@ impl Default for TrainingConfig {
             specialists: vec![],
             history_steps: 1,
             fresh_oracle: true,
+            contact_oracle: false,
             reward_scale_horizon: None,
             recurrent: None,
         }

@@ -123,6 +123,11 @@ pub struct Recipe {
     /// the last step (lengths, rates, reward: RL²'s last action and reward), remembering through
     /// a GRU what it felt; no detector.
     pub recurrent: bool,
+    /// An oracle told, at deployment, the training medium most of its spheres stand in (their
+    /// contacts: on the substrate or in the fluid) rather than the schedule's medium — a bound at
+    /// interfaces and in media it never trained in. (Training media are uniform: there the two
+    /// tell the same, so it trains as the oracle does.)
+    pub told_contacts: bool,
 }
 
 impl Recipe {
@@ -136,6 +141,7 @@ impl Recipe {
         learns_opened_only: false,
         without: None,
         recurrent: false,
+        told_contacts: false,
     };
 }
 
@@ -227,6 +233,8 @@ pub trait Roster {
     fn history_steps(&self) -> usize;
     /// `training.fresh_oracle`.
     fn fresh_oracle(&self) -> bool;
+    /// `training.contact_oracle`.
+    fn contact_oracle(&self) -> bool;
     /// Whether the configuration has `[training.recurrent]`.
     fn has_recurrent(&self) -> bool;
     /// Whether the configuration has `[detection.adaptive]`.

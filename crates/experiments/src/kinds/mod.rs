@@ -27,7 +27,7 @@
 //! has, so that a study that adds a kind still trains — and can take over — the paper's agents.
 //! With `n` training media: `cd` 0, the specialists of the training media `1..=n`, `single`
 //! `n + 1`, `oracle` `n + 2`, `history` `n + 3`, the specialists of `training.specialists`
-//! `n + 4` on; `oracle_fresh` takes the oracle's slot and `adaptive` the detecting agent's, to
+//! `n + 4` on; `oracle_fresh` and `oracle_contact` take the oracle's slot and `adaptive` the detecting agent's, to
 //! be paired with them. A new kind takes a slot of its own from [`NEW_KIND_SLOTS`] on (one no
 //! specialist reaches in practice) or shares one to be paired: `recurrent` takes the first.
 
@@ -54,7 +54,7 @@ macro_rules! registry {
         /// The kinds of agent (see the [module documentation](self)).
         ///
         /// Serialised (and in files) by name: `cd`, `<medium>_specialist`, `single`, `oracle`,
-        /// `history`, `oracle_fresh`, `adaptive`, `recurrent`.
+        /// `history`, `oracle_fresh`, `adaptive`, `recurrent`, `oracle_contact`.
         ///
         /// ```
         /// use experiments::kinds::AgentKind;
@@ -118,6 +118,8 @@ registry! {
     /// One recurrent (GRU) learner through the same switches as `single`, no detector
     /// (`[training.recurrent]`).
     Recurrent => recurrent::Recurrent,
+    /// The oracle told the training medium its spheres stand in (`training.contact_oracle`).
+    OracleContact => oracle_contact::OracleContact,
 }
 
 impl From<AgentKind> for String {

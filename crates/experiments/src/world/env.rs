@@ -19,6 +19,8 @@ use crate::seeds::{self, Stream};
 pub struct RobotEnv {
     params: RobotValidParams,
     start_x: f64,
+    /// Whether `start_x` places the front sphere (`x_N`) rather than the first (`x_1`).
+    start_front: bool,
     /// One simulator per medium of the experiment.
     sims: Vec<Simulator>,
     chains: Vec<Chain>,
@@ -87,6 +89,7 @@ impl RobotEnv {
             .collect::<Result<Vec<_>, _>>()?;
         let mut env = Self {
             start_x: 0.0,
+            start_front: false,
             sims,
             chains: vec![Chain::from_arms(0.0, &vec![params.arm_max(); n_arms], &params)?; num_envs],
             params,
@@ -118,12 +121,40 @@ impl RobotEnv {
         self
     }
 
+    /// The same environment with every episode starting with the *front* sphere (`x_N`, the
+    /// one nearest an interface the robot moves towards) at `x`: the first sphere stands at
+    /// `x − Σ L_j` of the episode's drawn arm lengths.
+    ///
+    /// ```
+    /// use experiments::world::{MediumDef, RobotEnv, Schedule};
+    /// use microbot_physics::RobotValidParams;
+    /// use microbot_rl::VecEnv;
+    /// let media = MediumDef::paper(3);
+    /// let env = RobotEnv::new(RobotValidParams::default(), &media, 2, 1, 100, Schedule::Fixed { medium: 0 }, 4).unwrap();
+    /// let mut env = env.front_at(2.0);
+    /// let mut obs = vec![0.0; 2];
+    /// env.reset(&mut obs); // a new episode: new arm lengths, the front sphere still at 2
+    /// let front = env.chains()[0].positions().last().unwrap();
+    /// assert!((front - 2.0).abs() < 1e-12);
+    /// assert!((env.chains()[0].arms()[0] - obs[0] as f64).abs() < 1e-6);
+    /// ```
+    pub fn front_at(mut self, x: f64) -> Self {
+        self.start_x = x;
+        self.start_front = true;
+        for c in &mut self.chains {
+            let front = c.positions().last().unwrap_or(c.x1());
+            c.translate(x - front);
+        }
+        self
+    }
+
     fn new_episode(&mut self, e: usize) {
         let (lo, hi) = (self.params.arm_min(), self.params.arm_max());
         let arms: Vec<f64> = (0..self.rates.len()).map(|_| self.rng.random_range(lo..=hi)).collect();
         // The chain's clock is the world's: a flow runs on across episodes.
         let t = self.t_total[e] as f64 * self.params.dt();
-        self.chains[e] = Chain::from_arms(self.start_x, &arms, &self.params)
+        let x1 = if self.start_front { self.start_x - arms.iter().sum::<f64>() } else { self.start_x };
+        self.chains[e] = Chain::from_arms(x1, &arms, &self.params)
             .and_then(|c| c.at_time(t))
             .expect("drawn inside the bounds, at a finite time");
         self.t_in_episode[e] = 0;

@@ -77,6 +77,7 @@ impl ExperimentConfig {
             ablation_seeds: d.ablation_seeds.min(r.seeds),
             history_steps: t.history_steps,
             fresh_oracle: t.fresh_oracle,
+            contact_oracle: t.contact_oracle,
             params,
             media,
             cycle,
