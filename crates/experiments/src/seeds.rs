@@ -11,8 +11,9 @@
 //! | [`Stream::TrainingEnv`] | a job's root seed | 2 | training episodes' initial states and noise |
 //! | [`Stream::PartialModel`] | a job's root seed | 3 | the detector's partial models |
 //! | [`Stream::TestStart`] | `evaluation.state_seed` | 3 | the tests' initial state and noise |
-//! | [`Stream::StudyStart`] | `evaluation.state_seed` | 100 + r | repeat `r` of the similar-environments study; schedule `r` of the break-even map (initial state and noise) |
+//! | [`Stream::StudyStart`] | `evaluation.state_seed`; the held-out benchmark's `seed` | 100 + r | repeat `r` of the similar-environments study; schedule `r` of the break-even map; start `r` of the held-out benchmark (initial state and noise) |
 //! | [`Stream::MapSchedule`] | the break-even map's `seed` | 10 000 + r | schedule `r`'s segment lengths (the same draws in every cell) |
+//! | [`Stream::StartPlace`] | the held-out benchmark's `seed` | 1 000 000 + j | start `j`'s distance to a course's line |
 //! | [`Stream::MediumNoise`] | an environment's seed | 1000 + i | the Brownian noise of medium `i` |
 //! | [`Stream::MediumFlow`] | an environment's seed | 5000 + i | the flips of medium `i`'s telegraph flow (mixed with the flow's own `seed`) |
 //!
@@ -46,6 +47,8 @@ pub enum Stream {
     StudyStart(u64),
     /// The segment lengths of schedule `r` of the break-even map.
     MapSchedule(u64),
+    /// Where start `j` of a held-out course stands (its distance to the line).
+    StartPlace(u64),
     /// The Brownian noise of the medium with this index.
     MediumNoise(usize),
     /// The telegraph flow's flips of the medium with this index.
@@ -62,6 +65,7 @@ impl Stream {
             Stream::PartialModel | Stream::TestStart => 3,
             Stream::StudyStart(r) => 100 + r,
             Stream::MapSchedule(r) => 10_000 + r,
+            Stream::StartPlace(j) => 1_000_000 + j,
             Stream::MediumNoise(i) => 1000 + i as u64,
             Stream::MediumFlow(i) => 5000 + i as u64,
         }

@@ -30,7 +30,8 @@
 //! `W⁺ = Σ_{d_i > 0} rank_i`. Under the null each rank carries either sign with probability ½,
 //! so the exact distribution of `W⁺` is that of a sum over a random subset of the ranks —
 //! counted here by dynamic programming over the doubled ranks (integers even with ties), which is
-//! exact for any `n` a run has. The two-sided p-value is `min(1, 2 min(P(W⁺ ≤ w), P(W⁺ ≥ w)))`.
+//! exact for any `n` a run has. The two-sided p-value is `min(1, 2 min(P(W⁺ ≤ w), P(W⁺ ≥ w)))`,
+//! the one-sided p-value of a positive lean `P(W⁺ ≥ w)`.
 //! Zero differences are dropped (Wilcoxon's rule).
 //!
 //! **A family of comparisons** is corrected by Holm's step-down method ([`holm`]): the sorted
@@ -146,6 +147,9 @@ pub struct Wilcoxon {
     pub w_plus: f64,
     /// The exact two-sided p-value (1 with no nonzero difference).
     pub p_two_sided: f64,
+    /// The exact one-sided p-value `P(W⁺ ≥ w⁺)` of the alternative that the differences lean
+    /// positive (1 with no nonzero difference).
+    pub p_greater: f64,
 }
 
 impl Wilcoxon {
@@ -155,13 +159,15 @@ impl Wilcoxon {
     /// use experiments::stats::Wilcoxon;
     /// // Five positive differences: W⁺ = 15, P(W⁺ ≥ 15) = 1/32, two-sided 1/16.
     /// let w = Wilcoxon::of(&[2.0, 3.0, 2.0, 3.0, 5.0]);
-    /// assert_eq!((w.n, w.w_plus, w.p_two_sided), (5, 15.0, 0.0625));
+    /// assert_eq!((w.n, w.w_plus, w.p_two_sided, w.p_greater), (5, 15.0, 0.0625, 0.03125));
+    /// // Mirrored, the one-sided p of a positive lean is 1.
+    /// assert_eq!(Wilcoxon::of(&[-2.0, -3.0, -2.0, -3.0, -5.0]).p_greater, 1.0);
     /// ```
     pub fn of(d: &[f64]) -> Wilcoxon {
         let mut nz: Vec<f64> = d.iter().copied().filter(|x| *x != 0.0).collect();
         let n = nz.len();
         if n == 0 {
-            return Wilcoxon { n, w_plus: 0.0, p_two_sided: 1.0 };
+            return Wilcoxon { n, w_plus: 0.0, p_two_sided: 1.0, p_greater: 1.0 };
         }
         nz.sort_by(|a, b| a.abs().total_cmp(&b.abs()));
         // Doubled mean ranks: a run of ties over positions i..j (1-based) gets i + j.
@@ -190,7 +196,12 @@ impl Wilcoxon {
         let all = 2f64.powi(n as i32);
         let below: f64 = count[..=w2].iter().sum::<f64>() / all;
         let above: f64 = count[w2..].iter().sum::<f64>() / all;
-        Wilcoxon { n, w_plus: w2 as f64 / 2.0, p_two_sided: (2.0 * below.min(above)).min(1.0) }
+        Wilcoxon {
+            n,
+            w_plus: w2 as f64 / 2.0,
+            p_two_sided: (2.0 * below.min(above)).min(1.0),
+            p_greater: above.min(1.0),
+        }
     }
 }
 

@@ -330,6 +330,15 @@ fn studies_run_on_the_tiny_agents() {
             "\n[study]\nkind = \"breakeven\"\nshare = [0.25, 0.75]\nsegment_steps = [10, 50]\nschedules = 2\nsteps = 200\n",
         ),
         (
+            "heldout",
+            "\n[study]\nkind = \"heldout\"\nstarts = 3\nseed = 4\n\
+             [[study.conditions]]\ntest = \"shore\"\ndistance = [0.2, 1.0]\n\n[[study.conditions]]\ntest = \"fig4b\"\n\n\
+             [[study.claims]]\nname = \"cd ahead of single\"\na = \"cd\"\nb = \"single\"\nmeasure = \"efficiency\"\n\
+             over = \"pooled\"\ntest = \"ahead\"\n\n\
+             [[study.claims]]\nname = \"cd no worse than single\"\na = \"cd\"\nb = \"single\"\nmeasure = \"displacement\"\n\
+             over = \"every\"\ntest = \"noninferior\"\nmargin = 0.05\n",
+        ),
+        (
             "similar",
             "\n[study]\nkind = \"similar\"\nbase = \"viscous\"\nvariants = [\"lub\", \"friction\"]\nparameter = [0.1, 1.0]\n\
              parameter_name = \"Fc\"\nbefore = 20\nafter = 30\nrepeats = 2\n",
@@ -396,6 +405,37 @@ fn studies_run_on_the_tiny_agents() {
                 let timing = reproduce::reproduce(&two.check().unwrap(), &dir, None).unwrap();
                 assert_eq!(timing.resumed.len(), timing.jobs.len(), "no job trains again");
                 assert!(read(&dir, "study.csv") == before, "study.csv differs on two threads");
+            }
+            "heldout" => {
+                // Two claims, then per condition (2) the one pair's two measures.
+                assert_eq!(rows.len(), 2 + 2 * 2);
+                assert_eq!((rows[0]["part"].as_str(), rows[0]["condition"].as_str()), (Some("claim"), Some("pooled")));
+                assert!(rows[1]["condition"].as_str().unwrap().starts_with("every (worst: "), "{}", rows[1]);
+                for r in &rows[..2] {
+                    // One seed: one difference, whose one-sided signed-rank p is ½ or 1; Holm over two.
+                    let (p, q) = (r["p"].as_f64().unwrap(), r["p_holm"].as_f64().unwrap());
+                    assert!(
+                        (p == 0.5 || p == 1.0)
+                            && q >= p
+                            && ["holds", "fails"].contains(&r["verdict"].as_str().unwrap())
+                    );
+                }
+                for r in &rows[2..] {
+                    assert!(r["p_holm"].is_null() && r["part"] == "condition");
+                    let (a, b) = (r["a_mean"].as_f64().unwrap(), r["b_mean"].as_f64().unwrap());
+                    approx::assert_abs_diff_eq!(r["diff"].as_f64().unwrap(), a - b, epsilon = 1e-12);
+                }
+                let seeds = String::from_utf8(read(&dir, "study-seeds.csv")).unwrap();
+                let starts = String::from_utf8(read(&dir, "study-starts.csv")).unwrap();
+                let per_condition = seeds.lines().filter(|l| l.starts_with("shore,")).count();
+                assert_eq!(seeds.lines().count(), 1 + 2 * per_condition);
+                assert_eq!(starts.lines().count(), 1 + 2 * per_condition * 3, "three starts each");
+                // The same bits on two threads.
+                let before = read(&dir, "study-starts.csv");
+                let mut two = with(extra);
+                two.run.threads = 2;
+                reproduce::reproduce(&two.check().unwrap(), &dir, None).unwrap();
+                assert!(read(&dir, "study-starts.csv") == before, "study-starts.csv differs on two threads");
             }
             "crossing" => {
                 assert_eq!(rows.len(), 1);

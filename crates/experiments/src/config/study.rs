@@ -27,6 +27,8 @@ pub mod breakeven;
 pub mod constants;
 #[path = "../studies/crossing/schema.rs"]
 pub mod crossing;
+#[path = "../studies/heldout/schema.rs"]
+pub mod heldout;
 #[path = "../studies/noise/schema.rs"]
 pub mod noise;
 #[path = "../studies/similar/schema.rs"]
@@ -51,6 +53,8 @@ macro_rules! with_studies {
             Adaptation: adaptation::AdaptationConfig => AdaptationPlan;
             /// The break-even map.
             Breakeven: breakeven::BreakevenConfig => BreakevenPlan;
+            /// The pre-registered held-out benchmark.
+            Heldout: heldout::HeldoutConfig => HeldoutPlan;
         }
     };
 }

@@ -13,6 +13,8 @@
 //! * [`adaptation`] — a medium never seen in training, frozen and learning ([`AdaptationRow`]);
 //! * [`breakeven`] — the break-even map: where detection pays, over schedules
 //!   ([`BreakevenRow`]);
+//! * [`heldout`] — the pre-registered held-out benchmark: claims tested from random starts on
+//!   conditions no rule was developed on ([`HeldoutRow`]);
 //! * [`tally`] — the detection columns the sweeps share.
 //!
 //! **The detecting agents** of every study are the kinds whose [`Role`](crate::kinds::Role) is
@@ -39,6 +41,7 @@ pub mod adaptation;
 pub mod breakeven;
 pub mod constants;
 pub mod crossing;
+pub mod heldout;
 pub mod noise;
 pub mod similar;
 pub mod tally;
@@ -56,6 +59,7 @@ pub use breakeven::BreakevenRow;
 pub use constants::ConstantRow;
 pub use crossing::CrossingRow;
 pub use figures::compare_noise;
+pub use heldout::HeldoutRow;
 pub use noise::NoiseRow;
 pub use similar::{SimilarOutcome, SimilarRow};
 pub use tally::{DetectionColumns, Tally};
@@ -415,6 +419,63 @@ fn agents(exp: &Experiment, dir: &Path) -> Result<Vec<(Job, Agent)>, ExperimentE
 /// The training record of `job` among `results`.
 fn record_of<'a>(results: &'a [JobResult], job: &Job) -> Option<&'a JobResult> {
     results.iter().find(|r| r.kind == job.kind && r.seed_index == job.seed_index && r.model == job.model)
+}
+
+/// `ρ_m`: medium `m`'s specialist's deterministic episode reward per step there, mean over its
+/// seeds (NaN without a specialist of `m`).
+pub(crate) fn specialist_rate(on: &TrainedAgents<'_>, m: crate::world::MediumIx) -> f64 {
+    let exp = on.exp;
+    let Some(p) = exp.training_media().iter().position(|&t| t == m) else { return f64::NAN };
+    let kind = crate::jobs::AgentKind::Specialist(exp.media()[m].name.clone());
+    let per_seed: Vec<f64> = on
+        .agents
+        .iter()
+        .filter(|(j, _)| j.kind == kind)
+        .filter_map(|(j, _)| {
+            let s = on.record(j)?.scores.get(p)?;
+            Some(s.iter().map(|&v| v as f64).sum::<f64>() / s.len().max(1) as f64)
+        })
+        .collect();
+    per_seed.iter().sum::<f64>() / per_seed.len() as f64 / exp.episode_steps() as f64
+}
+
+/// `one(agent)` for every agent of `on`, on the experiment's threads: each worker drives copies
+/// of its agents (an agent's models keep scratch space) and each result is put in its agent's
+/// place, so the outcome does not depend on the thread count. Progress is logged as `what`.
+pub(crate) fn each_agent<T: Send>(
+    on: &TrainedAgents<'_>,
+    what: &'static str,
+    one: impl Fn(&Agent) -> Result<T, ExperimentError> + Sync,
+) -> Result<Vec<T>, ExperimentError> {
+    let total = on.agents.len();
+    let threads = on.exp.threads().clamp(1, total.max(1));
+    let started = std::time::Instant::now();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let timed = |agent: &Agent| {
+        let out = one(agent);
+        let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        let elapsed = started.elapsed().as_secs_f64();
+        let eta_s = elapsed / n as f64 * (total - n) as f64;
+        tracing::info!(done = n, of = total, elapsed_s = elapsed.round(), eta_s = eta_s.round(), "{what}");
+        out
+    };
+    let mut results: Vec<Option<Result<T, ExperimentError>>> = (0..total).map(|_| None).collect();
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads)
+            .map(|t| {
+                let timed = &timed;
+                let mine: Vec<(usize, Agent)> =
+                    (t..total).step_by(threads).map(|i| (i, on.agents[i].1.clone())).collect();
+                scope.spawn(move || mine.into_iter().map(|(i, a)| (i, timed(&a))).collect::<Vec<_>>())
+            })
+            .collect();
+        for h in handles {
+            for (i, r) in h.join().expect("a study worker panicked") {
+                results[i] = Some(r);
+            }
+        }
+    });
+    results.into_iter().map(|r| r.expect("every agent driven")).collect()
 }
 
 /// Conduct the experiment's study on the agents saved in `dir`: write `study.csv` (and any CSV

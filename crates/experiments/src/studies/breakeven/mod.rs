@@ -128,7 +128,7 @@ impl Study for BreakevenPlan {
                 (0..self.schedules).map(|r| map_schedule(self.media, p, l, self.steps, self.seed, r)).collect()
             })
             .collect();
-        let rate = self.media.map(|m| specialist_rate(on, m));
+        let rate = self.media.map(|m| super::specialist_rate(on, m));
         let drives = drive_all(on, &exp, self, &schedules)?;
         let kinds = AgentKind::all(on.exp);
         let of_kind = |k: &AgentKind| -> Vec<(usize, &Vec<Drive>)> {
@@ -222,38 +222,15 @@ fn seeds_csv(on: &TrainedAgents<'_>, cells: &[(f64, u64)], drives: &[Vec<Drive>]
     out
 }
 
-/// `ρ_m`: medium `m`'s specialist's deterministic episode reward per step there, mean over its
-/// seeds (NaN without a specialist of `m`).
-fn specialist_rate(on: &TrainedAgents<'_>, m: MediumIx) -> f64 {
-    let exp = on.exp;
-    let Some(p) = exp.training_media().iter().position(|&t| t == m) else { return f64::NAN };
-    let kind = AgentKind::Specialist(exp.media()[m].name.clone());
-    let per_seed: Vec<f64> = on
-        .agents
-        .iter()
-        .filter(|(j, _)| j.kind == kind)
-        .filter_map(|(j, _)| {
-            let s = on.record(j)?.scores.get(p)?;
-            Some(s.iter().map(|&v| v as f64).sum::<f64>() / s.len().max(1) as f64)
-        })
-        .collect();
-    per_seed.iter().sum::<f64>() / per_seed.len() as f64 / exp.episode_steps() as f64
-}
-
 /// Every agent through every schedule of every cell (cell-major, schedule-minor), on the
-/// experiment's threads: each agent's drives are computed by one thread and put in its place,
-/// so the result does not depend on the thread count.
+/// experiment's threads ([`super::each_agent`]: the result does not depend on the thread count).
 fn drive_all(
     on: &TrainedAgents<'_>,
     exp: &Experiment,
     plan: &BreakevenPlan,
     schedules: &[Vec<Schedule>],
 ) -> Result<Vec<Vec<Drive>>, ExperimentError> {
-    let threads = exp.threads().clamp(1, on.agents.len().max(1));
-    let started = std::time::Instant::now();
-    let done = std::sync::atomic::AtomicUsize::new(0);
-    let total = on.agents.len();
-    let one = |agent: &crate::agent::Agent| -> Result<Vec<Drive>, ExperimentError> {
+    super::each_agent(on, "break-even map", |agent| {
         let mut out = vec![];
         for cell in schedules {
             for (r, s) in cell.iter().enumerate() {
@@ -270,30 +247,8 @@ fn drive_all(
                 out.push(d);
             }
         }
-        let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-        let elapsed = started.elapsed().as_secs_f64();
-        let eta_s = elapsed / n as f64 * (total - n) as f64;
-        tracing::info!(done = n, of = total, elapsed_s = elapsed.round(), eta_s = eta_s.round(), "break-even map");
         Ok(out)
-    };
-    let mut results: Vec<Option<Result<Vec<Drive>, ExperimentError>>> = (0..total).map(|_| None).collect();
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..threads)
-            .map(|t| {
-                let one = &one;
-                // Each worker drives copies of its agents (an agent's models keep scratch space).
-                let mine: Vec<(usize, crate::agent::Agent)> =
-                    (t..total).step_by(threads).map(|i| (i, on.agents[i].1.clone())).collect();
-                scope.spawn(move || mine.into_iter().map(|(i, a)| (i, one(&a))).collect::<Vec<_>>())
-            })
-            .collect();
-        for h in handles {
-            for (i, r) in h.join().expect("a break-even worker panicked") {
-                results[i] = Some(r);
-            }
-        }
-    });
-    results.into_iter().map(|r| r.expect("every agent driven")).collect()
+    })
 }
 
 impl Findings for Vec<BreakevenRow> {
