@@ -255,6 +255,29 @@ fn shipped_profiles_are_valid() {
         assert!(cfg.study.is_none(), "{}", cfg.run.label);
         assert_eq!(AgentKind::all(&exp).len(), kinds, "{}", cfg.run.label);
     }
+    // The held-out benchmark runs on study-memory's agents: every kind they share trains to the
+    // same key, so --agents-from takes them; it adds `adaptive` and the interface oracle.
+    let memory =
+        ExperimentConfig::from_toml(include_str!("../../../configs/study-memory.toml")).unwrap().check().unwrap();
+    let heldout =
+        ExperimentConfig::from_toml(include_str!("../../../configs/study-heldout.toml")).unwrap().check().unwrap();
+    let kinds = AgentKind::all(&heldout);
+    assert_eq!(kinds.len(), 9);
+    assert!(kinds.contains(&AgentKind::Adaptive) && kinds.contains(&AgentKind::OracleContact));
+    for kind in AgentKind::all(&memory) {
+        let job = experiments::jobs::Job::main(kind, 3);
+        assert_eq!(job.training_key(&heldout).unwrap(), job.training_key(&memory).unwrap(), "{}", job.name());
+    }
+    // Its leave-one-rule-out arm takes every agent of the benchmark and adds four kinds.
+    let rules = ExperimentConfig::from_toml(include_str!("../../../configs/study-heldout-rules.toml"))
+        .unwrap()
+        .check()
+        .unwrap();
+    assert_eq!(AgentKind::all(&rules).len(), 9 + 4);
+    for kind in kinds {
+        let job = experiments::jobs::Job::main(kind, 3);
+        assert_eq!(job.training_key(&rules).unwrap(), job.training_key(&heldout).unwrap(), "{}", job.name());
+    }
     // The constants and break-even studies share the paper's jobs: the same configuration but
     // for their label, their study and (constants) the number of seeds — none of which a job
     // depends on —, so --agents-from finds the paper's agents.
