@@ -42,6 +42,8 @@ pub fn render(dir: &Path, summary: &Summary, exp: &Experiment, timing: Option<&T
     crate::plot::register_font();
     figures::draw(dir, exp)?;
     if let Some(study) = &summary.study {
+        // `study.csv` is the study object's rows: written again from it, as the figures are.
+        crate::fsio::write_atomic(&dir.join("study.csv"), study.csv().as_bytes())?;
         study.draw(dir)?;
     }
     report::write(dir, summary, exp, timing)

@@ -78,9 +78,11 @@ pub(crate) fn num(x: f64) -> Value {
     serde_json::Number::from_f64(x).map_or(Value::Null, Value::Number)
 }
 
-/// A CSV cell: strings bare, `null` empty.
+/// A CSV cell: strings bare, `null` empty; a string holding a comma, a quote or a line break
+/// quoted as RFC 4180 says (its quotes doubled).
 fn cell(v: &Value) -> String {
     match v {
+        Value::String(s) if s.contains([',', '"', '\n', '\r']) => format!("\"{}\"", s.replace('"', "\"\"")),
         Value::String(s) => s.clone(),
         Value::Null => String::new(),
         v => v.to_string(),
@@ -378,6 +380,7 @@ impl StudyOutcome {
                     Value::Number(x) => x.as_f64().map_or(x.to_string(), |f| {
                         if f == f.trunc() && f.abs() < 1e9 { format!("{f}") } else { format!("{f:.4}") }
                     }),
+                    Value::String(s) => s.clone(),
                     v => cell(v),
                 })
                 .collect();
@@ -507,6 +510,17 @@ mod tests {
         }
         let err = crate::ExperimentConfig::from_toml("[study]\nkind = \"tea\"\n").unwrap_err();
         assert!(err.to_string().contains("unknown variant `tea`"), "{err}");
+    }
+
+    /// A CSV cell with a comma or a quote is quoted (quotes doubled); others are bare.
+    #[test]
+    fn csv_cells_are_quoted_where_they_must_be() {
+        assert_eq!(cell(&json!("H1 a, b")), "\"H1 a, b\"");
+        assert_eq!(cell(&json!("say \"x\"")), "\"say \"\"x\"\"\"");
+        assert_eq!(
+            (cell(&json!("plain")), cell(&Value::Null), cell(&json!(1.5))),
+            ("plain".into(), String::new(), "1.5".into())
+        );
     }
 
     /// A row read back names the cell it misses or cannot read, and `null` reads as NaN or none.

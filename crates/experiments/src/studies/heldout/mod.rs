@@ -485,6 +485,19 @@ impl Findings for Vec<HeldoutRow> {
     }
 }
 
+/// A kind's name short enough for a panel's axis (`viscous_specialist` → `visc sp`,
+/// `oracle_contact` → `oracle c`).
+fn short(kind: &str) -> String {
+    let head = |s: &str, n: usize| s.chars().take(n).collect::<String>();
+    if let Some(m) = kind.strip_suffix("_specialist") {
+        return format!("{} sp", head(m, 4));
+    }
+    match kind.split_once('_') {
+        Some((first, rest)) => format!("{} {}", head(first, 6), head(rest, 1)),
+        None => kind.to_string(),
+    }
+}
+
 /// One panel per condition of `study-seeds.csv`: each kind's seeds as points (displacement),
 /// the kinds along x, their mean as a bar.
 fn draw_seeds(dir: &Path) -> Result<(), ExperimentError> {
@@ -509,7 +522,7 @@ fn draw_seeds(dir: &Path) -> Result<(), ExperimentError> {
     let media: Vec<&str> = kinds.iter().filter_map(|k| k.strip_suffix("_specialist")).collect();
     let cols = 3usize;
     let rows = conditions.len().div_ceil(cols).max(1);
-    let (w, h) = (1200u32, 330 * rows as u32 + 40);
+    let (w, h) = (1500u32, 330 * rows as u32 + 40);
     svg(&dir.join("study.svg"), (w, h), |root| {
         let root = root
             .titled("Held-out benchmark: each seed's mean displacement over its random starts", ("sans-serif", 18))?;
@@ -520,7 +533,7 @@ fn draw_seeds(dir: &Path) -> Result<(), ExperimentError> {
             let mut chart = ChartBuilder::on(panel)
                 .caption(*cond, ("sans-serif", 14))
                 .margin(6)
-                .x_label_area_size(70)
+                .x_label_area_size(28)
                 .y_label_area_size(55)
                 .build_cartesian_2d(-0.5f64..kinds.len() as f64 - 0.5, lo..hi)?;
             chart
@@ -528,13 +541,10 @@ fn draw_seeds(dir: &Path) -> Result<(), ExperimentError> {
                 .x_labels(kinds.len())
                 .x_label_formatter(&|x| {
                     let i = x.round();
-                    if (x - i).abs() < 1e-6 && i >= 0.0 {
-                        kinds.get(i as usize).map_or(String::new(), |k| k.to_string())
-                    } else {
-                        String::new()
-                    }
+                    let at = (x - i).abs() < 1e-6 && i >= 0.0;
+                    at.then(|| kinds.get(i as usize).map(|k| short(k))).flatten().unwrap_or_default()
                 })
-                .x_label_style(("sans-serif", 9).into_font().transform(FontTransform::Rotate90))
+                .x_label_style(("sans-serif", 9))
                 .y_desc("displacement (L)")
                 .draw()?;
             for (i, k) in kinds.iter().enumerate() {
