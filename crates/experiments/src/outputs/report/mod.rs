@@ -40,7 +40,7 @@ pub fn write(dir: &Path, s: &Summary, exp: &Experiment, timing: Option<&Timing>)
     }
     let _ = writeln!(
         r,
-        "Zou et al., *Adaptive micro-locomotion in a dynamically changing environment via context detection*, CNSNS 2023.\n\
+        "Zou et al., *Adaptive micro-locomotion in a dynamically changing environment via context detection*, CNSNS 128, 107666 (2024).\n\
          Every number and figure below was produced by the run whose configuration is `config.toml` in this folder \
          ({} seeds per agent kind, {} training episodes of {} steps each, switching medium every {} episodes for the detecting agent). \
          Spreads are sample standard deviations over seeds.\n",

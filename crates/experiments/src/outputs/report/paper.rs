@@ -44,7 +44,7 @@ fn empty_test() -> TestSummary {
 
 /// The paper's key numbers next to the measured ones, and how they compare.
 pub(super) fn write_paper_numbers(r: &mut String, s: &Summary, exp: &Experiment) {
-    write_key_numbers(r, s);
+    write_key_numbers(r, s, exp.training_media().len());
     write_final_displacements(r, s);
     write_training_rewards(r, s, exp);
     write_agreements(r, s);
@@ -63,8 +63,21 @@ fn specialist_of(t: &TestSummary, m: &str) -> Spread {
     t.specialist(m).cloned().unwrap_or_else(|| Spread::of(vec![f64::NAN]))
 }
 
+/// The seeds whose detecting agent opened more contexts in training than there are training
+/// media (`media`): each extra context is a false alarm, one the stationary count can miss (it
+/// opens within a switch's detection window). Words for the report: `0 seeds` or `2 seeds
+/// (7, 9)`.
+fn spurious_contexts(s: &Summary, media: usize) -> String {
+    let seeds: Vec<String> =
+        s.contexts_created.iter().enumerate().filter(|(_, n)| **n > media).map(|(i, _)| i.to_string()).collect();
+    match seeds.len() {
+        0 => "0 seeds".into(),
+        n => format!("{n} seed{} ({})", if n == 1 { "" } else { "s" }, seeds.join(", ")),
+    }
+}
+
 /// The key numbers' table: Fig 3a's rewards and contexts, the detections and false alarms.
-fn write_key_numbers(r: &mut String, s: &Summary) {
+fn write_key_numbers(r: &mut String, s: &Summary, media: usize) {
     let er = |k: &str| s.episode_reward.get(k).map(spread).unwrap_or_else(|| "—".into());
     let _ = writeln!(r, "## Key numbers\n\n| figure | quantity | paper | measured |\n|---|---|---|---|");
     let rows = [
@@ -109,8 +122,10 @@ fn write_key_numbers(r: &mut String, s: &Summary) {
             "false alarms during training",
             "—",
             format!(
-                "{} in {} stationary steps",
-                s.training_false_alarms.count, s.training_false_alarms.stationary_steps
+                "{} in {} stationary steps; a context no medium needs opened in {}",
+                s.training_false_alarms.count,
+                s.training_false_alarms.stationary_steps,
+                spurious_contexts(s, media)
             ),
         ),
     ];
