@@ -258,6 +258,24 @@ impl Ppo {
         &self.state.theta[self.log_std_at..]
     }
 
+    /// Set the step size of the updates from now on — a schedule's value, read before each
+    /// update as Stable-Baselines3 reads one — checked as [`PpoParams::learning_rate`] is (with
+    /// `anneal_lr`, the annealing scales the new rate).
+    ///
+    /// ```
+    /// use microbot_rl::{Ppo, PpoParams};
+    /// let mut ppo = Ppo::new(PpoParams::default().check().unwrap(), 3, 1).unwrap();
+    /// ppo.set_learning_rate(1e-4).unwrap();
+    /// assert_eq!(ppo.config().learning_rate, 1e-4);
+    /// assert!(ppo.set_learning_rate(-1.0).is_err() && ppo.set_learning_rate(f64::NAN).is_err());
+    /// assert_eq!(ppo.config().learning_rate, 1e-4, "a refused rate changes nothing");
+    /// ```
+    pub fn set_learning_rate(&mut self, lr: f64) -> Result<(), RlError> {
+        PpoParams { learning_rate: lr, ..self.cfg.clone() }.check()?;
+        self.cfg.learning_rate = lr;
+        Ok(())
+    }
+
     /// Restart the learner's sampling stream from `seed` (for example after cloning a learner,
     /// so that the copy explores independently of the original).
     pub fn reseed(&mut self, seed: u64) {
