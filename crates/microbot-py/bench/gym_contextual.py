@@ -60,12 +60,9 @@ ENVS = {
     ),
 }
 
-# One set of PPO settings for every agent (SB3's names → microbot_rl::PpoParams' names).
+# One set of PPO settings for every agent, in SB3's names (ContextualPPO takes them too).
 PPO = dict(n_steps=2048, batch_size=64, n_epochs=10, learning_rate=1e-3, gamma=0.9, gae_lambda=0.95, clip_range=0.2)
-OURS = dict(
-    update_every=PPO["n_steps"], minibatch_size=PPO["batch_size"], epochs=PPO["n_epochs"],
-    learning_rate=PPO["learning_rate"], gamma=PPO["gamma"], gae_lambda=PPO["gae_lambda"], clip_coef=PPO["clip_range"],
-)
+OURS = dict(PPO)
 AGENTS = ["contextual", "oracle", "single", "ppo", "ppo_stack4"]
 TEST_SEED = 10_000
 # The comparisons that say where a difference comes from: knowing the context (oracle − single),

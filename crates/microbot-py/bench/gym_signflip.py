@@ -78,10 +78,10 @@ from gym_memory import GAMMA, N_ENVS, ZOO_LSTM, ZOO_PPO, write_atomic  # noqa: E
 # gym_memory.py's.
 TRAIN, EVERY = 200_000, 1000
 TEST_EPISODES, TEST_SEED, SOLVED = 20, 10_000, -200.0
-# ZOO_PPO in microbot_rl's names, on one environment: 4 × 1024 steps per update, SB3's default
-# minibatch of 64 and 64-64 tanh networks.
-OURS = dict(update_every=N_ENVS * 1024, minibatch_size=64, epochs=10, learning_rate=1e-3, gamma=GAMMA, gae_lambda=0.95,
-            clip_coef=0.2, ent_coef=0.0, activation="tanh", actor_hidden=[64, 64], critic_hidden=[64, 64])
+# ZOO_PPO on one environment: 4 × 1024 steps per update, SB3's default minibatch of 64 and
+# 64-64 tanh networks.
+OURS = dict(n_steps=N_ENVS * 1024, batch_size=64, n_epochs=10, learning_rate=1e-3, gamma=GAMMA, gae_lambda=0.95,
+            clip_range=0.2, ent_coef=0.0, policy_kwargs=dict(net_arch=[64, 64], activation_fn="tanh"))
 DETECTOR = dict(threshold=100.0)
 AGENTS = ["recurrent", "sb3_recurrent", "contextual", "ppo", "ppo_stack4", "oracle"]
 

@@ -154,6 +154,15 @@ impl Contextual {
         Ok(actions)
     }
 
+    /// Every learner's step size from now on (a learning-rate schedule's value): the learners,
+    /// those still to be made and the saved spec follow it; a bad rate is a `ValueError`
+    /// naming `learning_rate`, and changes nothing.
+    fn set_learning_rate(&mut self, lr: f64) -> PyResult<()> {
+        self.agent.set_learning_rate(lr).map_err(value_error)?;
+        self.spec.ppo.learning_rate = lr;
+        Ok(())
+    }
+
     /// The mean action at each of `n` observations (float32 bytes, rows of `obs_dim`) with the
     /// current context's policy, nothing kept: `predict` on a batch.
     fn mean_actions(&self, obs: &[u8], n: usize) -> PyResult<Vec<f32>> {

@@ -43,8 +43,8 @@ def sign_env(every=1500):
     return microbot.Switching(Sign(), "c", [1.0, -1.0], every=every)
 
 
-FAST = dict(sees="reward", model="polynomial", update_every=256, minibatch_size=64, epochs=4, learning_rate=3e-3,
-            actor_hidden=[16], critic_hidden=[16], detector=dict(min_samples=200))
+FAST = dict(sees="reward", model="polynomial", n_steps=256, batch_size=64, n_epochs=4, learning_rate=3e-3,
+            policy_kwargs=dict(net_arch=[16]), detector=dict(min_samples=200))
 
 
 def test_the_hidden_switch_is_detected_within_a_few_steps_and_each_context_learns():
@@ -155,10 +155,16 @@ CASES = [
     (lambda: microbot.ContextualPPO(sign_env(), gamma=NAN), ValueError, ["gamma", "finite"]),
     (lambda: microbot.ContextualPPO(sign_env(), gamma=1.5), ValueError, ["gamma"]),
     (lambda: microbot.ContextualPPO(sign_env(), gama=0.9), TypeError, ["gama", "gamma"]),
-    (lambda: microbot.ContextualPPO(sign_env(), epochs=-1), ValueError, ["epochs", "-1"]),
-    (lambda: microbot.ContextualPPO(sign_env(), activation="sigmoid"), ValueError, ["activation", "tanh"]),
-    (lambda: microbot.ContextualPPO(sign_env(), actor_hidden=[0]), ValueError, ["actor_hidden"]),
-    (lambda: microbot.ContextualPPO(sign_env(), update_every=1), ValueError, ["update_every"]),
+    (lambda: microbot.ContextualPPO(sign_env(), n_epochs=-1), ValueError, ["n_epochs", "-1"]),
+    (lambda: microbot.ContextualPPO(sign_env(), policy_kwargs=dict(activation_fn="sigmoid")), ValueError,
+     ["activation_fn", "Tanh"]),
+    (lambda: microbot.ContextualPPO(sign_env(), policy_kwargs=dict(net_arch=[0])), ValueError, ["net_arch"]),
+    (lambda: microbot.ContextualPPO(sign_env(), n_steps=1), ValueError, ["n_steps"]),
+    (lambda: microbot.ContextualPPO(sign_env(), epochs=4), TypeError, ["epochs", "n_epochs"]),
+    (lambda: microbot.ContextualPPO(sign_env(), update_every=256), TypeError, ["update_every", "n_steps"]),
+    (lambda: microbot.ContextualPPO(sign_env(), actor_hidden=[8]), TypeError, ["actor_hidden", "net_arch"]),
+    (lambda: microbot.ContextualPPO("CnnPolicy", sign_env()), ValueError, ["MlpPolicy"]),
+    (lambda: microbot.ContextualPPO(sign_env(), clip_range=lambda p: 0.2), TypeError, ["clip_range"]),
     (lambda: microbot.ContextualPPO(sign_env(), seed=-1), ValueError, ["seed"]),
     (lambda: microbot.ContextualPPO(sign_env(), model="forest"), ValueError, ["model", "ensemble"]),
     (lambda: microbot.ContextualPPO(sign_env(), sees="everything"), ValueError, ["sees"]),
@@ -242,7 +248,7 @@ def test_progress_and_callback_report_the_run(capsys):
     seen = []
     env = sign_env(200)
     agent = microbot.ContextualPPO(env, seed=3, **FAST)
-    agent.learn(600, progress_bar=True, callback=lambda a, d: seen.append((a.num_timesteps, d["event"])))
+    agent.learn(600, progress_bar=True, callback=lambda loc, _: loc["detection"] and seen.append((loc["self"].num_timesteps, loc["detection"]["event"])))
     err = capsys.readouterr().err
     assert "100.0% 600/600 steps" in err and "contexts" in err, err
     assert seen == [(d["step"], d["event"]) for d in agent.detections] and seen, agent.detections

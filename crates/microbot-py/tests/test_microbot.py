@@ -171,8 +171,8 @@ def test_detector_finds_recurring_levels_in_a_numpy_stream():
     det = microbot.Detector()
     contexts, events = det.run(None, y)
     assert det.n_contexts == 2
-    assert list(np.flatnonzero(events)) == [k for k in np.flatnonzero(events)]
-    changes = np.flatnonzero(events)
+    assert set(events) <= set(microbot.EVENTS), "run names its events as observe does"
+    changes = np.flatnonzero(events != "none")
     assert len(changes) == 3 and all(abs(c - t) <= 6 for c, t in zip(changes, [40, 80, 120]))
     assert list(contexts[changes]) == [1, 0, 1]
     # One transition at a time, x None as for run: the same contexts.
@@ -187,7 +187,8 @@ def test_detector_with_inputs_and_named_parameters():
     det = microbot.Detector(inputs=1, outputs=1, degree=1, min_samples=50, threshold=20.0)
     assert det.params["min_samples"] == 50 and det.params["standardise"] is True
     _, events = det.run(x, y)
-    assert list(np.flatnonzero(events)) and 300 <= np.flatnonzero(events)[0] < 306
+    found = np.flatnonzero(events != "none")
+    assert list(found) and 300 <= found[0] < 306
     with pytest.raises(ValueError, match="kappa"):
         microbot.Detector(kappa=-1.0)
     with pytest.raises(ValueError, match="threshhold"):
@@ -214,12 +215,18 @@ def test_load_agent_acts_and_detects(tiny_run):
     assert a1.dtype == np.float32 and np.array_equal(a1, agent.act([0.8, 0.8]))
     env = microbot.RobotEnv(config=ROOT / "crates/experiments/tests/data/tiny.toml", medium="viscous")
     obs, _ = env.reset(seed=0)
-    for _ in range(50):
-        a = np.clip(agent.act(obs), -1, 1)
+    for t in range(50):
+        a, state = agent.predict(obs)
+        assert state is None and np.array_equal(a, np.clip(agent.act(obs), -1, 1)), "predict is act, clipped"
         nxt, r, _, trunc, info = env.step(a)
-        event, context, _ = agent.observe(obs, a, r, info)
-        assert event in ("none", "switch", "new")
+        if t % 2:
+            event, context, _ = agent.observe(obs, a, r, nxt, info)  # ContextualPPO.observe's call
+        else:
+            event, context, _ = agent.observe(obs, a, r, info)  # the older call, info fourth, still reads
+        assert event in microbot.EVENTS
         obs = env.reset()[0] if trunc else nxt
+    with pytest.raises(ValueError, match="deterministic"):
+        agent.predict(obs, deterministic=False)
     assert agent.context < agent.n_contexts
     with pytest.raises(ValueError, match="info"):
         agent.observe(obs, a, 0.0, {})

@@ -43,7 +43,7 @@ def paired(a, b):
     b = np.asarray(b, dtype=np.float64).ravel()
     return _core.paired(a.tolist(), b.tolist())
 
-__all__ = ["RobotEnv", "RobotVectorEnv", "Detector", "load_agent", "Agent", "ContextualPPO", "RecurrentPPO", "Switching", "paired"]
+__all__ = ["RobotEnv", "RobotVectorEnv", "Detector", "load_agent", "Agent", "ContextualPPO", "RecurrentPPO", "Switching", "paired", "EVENTS"]
 
 _MAX_SEED = 2**63 - 1
 
@@ -309,8 +309,8 @@ class Detector:
 
     def run(self, X, Y):
         """A whole stream: ``X`` of shape (n, inputs) (or None without inputs), ``Y`` (n, outputs)
-        or (n,). Returns ``(contexts, events)``: the context after each row and the event codes
-        (0 none, 1 switch, 2 new)."""
+        or (n,). Returns ``(contexts, events)``: the context after each row and its event, the
+        strings :meth:`observe` returns (``"none"``, ``"switch"``, ``"new"``: :data:`EVENTS`)."""
         built = self._built
         Y = _checks.matrix("Y", Y, self._outputs, "targets", built)
         n = len(Y)
@@ -325,7 +325,7 @@ class Detector:
             if len(X) != n:
                 raise ValueError(f"X: {len(X)} rows where Y has {n}")
         contexts, events = self._core.run(X.ravel().tolist(), Y.ravel().tolist())
-        return np.asarray(contexts, dtype=np.int64), np.frombuffer(events, dtype=np.uint8).astype(np.int8)
+        return np.asarray(contexts, dtype=np.int64), EVENTS[np.frombuffer(events, dtype=np.uint8)]
 
     @property
     def context(self):
@@ -343,8 +343,15 @@ class Detector:
         return json.loads(self._core.params_json())
 
 
+#: The detector's events, as every interface of the package names them: :meth:`Detector.observe`
+#: and :meth:`Agent.observe` return one, :meth:`Detector.run` and ``ContextualPPO.deploy`` arrays
+#: of them.
+EVENTS = np.array(["none", "switch", "new"])
+
+
 class Agent:
-    """A trained agent of a run folder (:func:`load_agent`)."""
+    """A trained agent of a run folder (:func:`load_agent`), with the interface of
+    :class:`ContextualPPO`: :meth:`predict` (clipped to the action space), :meth:`observe`."""
 
     def __init__(self, run_dir, job):
         if not isinstance(run_dir, (str, os.PathLike)):
@@ -362,16 +369,30 @@ class Agent:
         o = _finite_row("obs", obs, np.float32, "the arm lengths")
         return np.asarray(self._core.act(o.tolist()), dtype=np.float32)
 
-    def observe(self, obs, action, reward, info):
-        """Feed the agent's detector one transition; returns ``(event, context, change_at)``.
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        """``(action, None)``: the deterministic action at the arm lengths ``observation``,
+        clipped to the action space ``[-1, 1]`` (what the physics does to it anyway), as SB3 and
+        :meth:`ContextualPPO.predict` return it. Only the deterministic policy is saved, so
+        ``deterministic=False`` is refused."""
+        del state, episode_start
+        if not deterministic:
+            raise ValueError("deterministic: a loaded agent acts with its policy's mean only (deterministic=True)")
+        return np.clip(self.act(observation), -1.0, 1.0), None
 
-        ``obs`` is the observation the action was taken at, ``reward`` and ``info`` what
-        ``env.step(action)`` returned: ``info["model_input"]`` carries the arm lengths in
+    def observe(self, obs, action, reward, next_obs=None, info=None):
+        """Feed the agent's detector one transition; returns ``(event, context, change_at)``,
+        the same as :meth:`ContextualPPO.observe` (``event`` one of :data:`EVENTS`).
+
+        ``obs`` is the observation the action was taken at, ``reward``, ``next_obs`` and
+        ``info`` what ``env.step(action)`` returned (the older call ``observe(obs, action,
+        reward, info)`` is read as the same): ``info["model_input"]`` carries the arm lengths in
         ``float64`` and the rates the physics applied (after clipping to ``±rate_max`` and to the
         arm bounds), which is what the detector saw in training. A ``ValueError`` names a
         missing or foreign ``info``. The step is the one the last :meth:`act` at ``obs`` began: a
         policy with a memory (``history``, ``recurrent``) moves it once per step.
         """
+        if info is None and isinstance(next_obs, dict):
+            info = next_obs
         if not isinstance(info, dict) or "model_input" not in info:
             raise ValueError("info: pass the info dict env.step returned (it carries model_input)")
         o = _finite_row("obs", obs, np.float32, "the arm lengths").tolist()

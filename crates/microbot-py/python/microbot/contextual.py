@@ -34,10 +34,11 @@ import json
 import logging
 import math
 import os
+import zipfile
 
 import numpy as np
 
-from . import _checks, _core
+from . import _checks, _core, _habits
 from ._adapters import _adapt, _box, _Progress
 from .switching import Switching
 
@@ -46,6 +47,7 @@ __all__ = ["ContextualPPO", "Switching", "Deployment"]
 log = logging.getLogger("microbot")
 
 _FORMAT = "microbot ContextualPPO v1"
+_MEMBER = "contextual.json"  # the one member of a saved .zip
 
 # PpoParams fields (microbot-rl), by kind: checked here so that a refusal names the setting; the
 # ranges are the compiled learner's to refuse, and it names the field too.
@@ -135,7 +137,7 @@ def _typed(group, kinds, params):
 
 class Deployment:
     """What :meth:`ContextualPPO.deploy` saw: per step the reward, the context that acted and
-    the detector's event code (0 none, 1 switch to a known context, 2 a new context); the
+    the detector's event (``"none"``, ``"switch"`` to a known context, ``"new"`` context); the
     detections as dicts; the returns of the episodes that ended."""
 
     def __init__(self, rewards, contexts, events, detections, episode_returns):
@@ -147,15 +149,32 @@ class ContextualPPO:
     """PPO with one learner per context the detector finds, on any Gymnasium environment with
     Box observation and action spaces (see the module documentation).
 
+    It takes Stable-Baselines3's names: ``ContextualPPO("MlpPolicy", env, n_steps=…)`` or
+    ``ContextualPPO(env, …)``.
+
     Parameters
     ----------
+    policy : ``"MlpPolicy"``, optional
+        SB3's first argument (the one policy there is: Box observations, a Gaussian policy).
     env : gymnasium.Env or gymnasium.vector.VectorEnv
         A single environment, or a vector environment of one (the detector follows one stream).
-    seed : int
+    seed : int or None
         Seeds the learners, the detector's models, the first ``env.reset`` and stochastic
-        ``predict``: the same seed gives the same run bit for bit.
-    update_every : int
+        ``predict``: the same seed gives the same run bit for bit. ``None`` (the default, as
+        SB3) draws one from the operating system, kept in :attr:`seed`.
+    n_steps : int
         A context's learner updates once its rollout holds this many transitions (default 2048).
+    learning_rate : float or callable
+        The learners' step size (default 3e-4), or SB3's schedule of ``progress_remaining``
+        (1 at the start of :meth:`learn`, 0 at its end), read at every step.
+    batch_size, n_epochs, clip_range, gamma, gae_lambda, ent_coef, vf_coef, max_grad_norm, normalize_advantage, target_kl
+        As in SB3 (the crate's defaults are SB3's: 64, 10, 0.2, 0.99, 0.95, 0, 0.5, 0.5, True, None).
+    policy_kwargs : dict
+        ``net_arch`` (a list for both heads, or ``dict(pi=…, vf=…)``; default [64, 64]),
+        ``activation_fn`` (``torch.nn.Tanh``, the default, or ``torch.nn.ReLU``, or their names),
+        ``log_std_init``.
+    verbose : int
+        0 silent; 1 prints every detection.
     drop_after_change : bool
         On a switch, drop what the old context's rollout received from the change-point estimate
         on (default True, the crate's rule 2).
@@ -178,11 +197,11 @@ class ContextualPPO:
     contexts : int
         How many contexts ``told`` names (default 2).
     **ppo
-        ``microbot_rl::PpoParams`` fields, named the same: ``learning_rate`` (3e-4), ``gamma``
-        (0.99), ``gae_lambda`` (0.95), ``epochs`` (10), ``minibatch_size`` (64), ``clip_coef``
-        (0.2), ``ent_coef`` (0), ``vf_coef`` (0.5), ``max_grad_norm`` (0.5), ``actor_hidden`` and
-        ``critic_hidden`` ([64, 64]), ``activation`` ("tanh"), ``normalize_obs`` (False),
-        ``anneal_lr`` (False here: each context's learner would anneal over its own updates), …
+        The other ``microbot_rl::PpoParams`` fields, named the same: ``normalize_obs`` (False),
+        ``anneal_lr`` (False here: each context's learner would anneal over its own updates),
+        ``clip_value_loss``, ``adam_eps``, ``backend``. The crate's names of the settings above
+        (``epochs``, ``minibatch_size``, ``clip_coef``, ``update_every``, ``actor_hidden``, …) are
+        refused with SB3's.
 
     Every bad argument is refused by name (``TypeError`` for the wrong kind, ``ValueError`` out of
     range). The detections are kept in :attr:`detections` and logged on the ``"microbot"``
@@ -191,10 +210,24 @@ class ContextualPPO:
 
     def __init__(
         self,
-        env,
+        policy="MlpPolicy",
+        env=None,
         *,
-        seed=0,
-        update_every=2048,
+        learning_rate=3e-4,
+        n_steps=2048,
+        batch_size=None,
+        n_epochs=None,
+        gamma=None,
+        gae_lambda=None,
+        clip_range=None,
+        ent_coef=None,
+        vf_coef=None,
+        max_grad_norm=None,
+        normalize_advantage=None,
+        target_kl=None,
+        policy_kwargs=None,
+        seed=None,
+        verbose=0,
         drop_after_change=True,
         new_context="copy",
         sees="transition",
@@ -206,8 +239,42 @@ class ContextualPPO:
         contexts=2,
         **ppo,
     ):
+        if env is None:
+            policy, env = "MlpPolicy", policy
+        if policy != "MlpPolicy":
+            raise ValueError(f"policy: only 'MlpPolicy' (Box observations and actions), got {policy!r}")
+        _habits.refuse_renamed(ppo)
         obs_dim, act_dim = self._bind(env)
-        self.seed = _checks.integer("seed", seed, 0, 2**63 - 1)
+        self.seed = _habits.seed_of(seed)
+        self.verbose = _checks.integer("verbose", verbose, 0, 2)
+        if callable(clip_range):
+            raise TypeError("clip_range: a number (a schedule of the clip range is not supported)")
+        self._lr = _habits.schedule("learning_rate", learning_rate)
+        ppo = {**ppo, "learning_rate": _checks.real("learning_rate", self._lr(1.0))}
+        # Checked by SB3's names here; the compiled learner refuses what is out of its ranges.
+        for crate, name, value in [("minibatch_size", "batch_size", batch_size), ("epochs", "n_epochs", n_epochs)]:
+            if value is not None:
+                ppo[crate] = _checks.integer(name, value, 1, 1 << 40)
+        for crate, name, value in [
+            ("gamma", "gamma", gamma), ("gae_lambda", "gae_lambda", gae_lambda), ("clip_coef", "clip_range", clip_range),
+            ("ent_coef", "ent_coef", ent_coef), ("vf_coef", "vf_coef", vf_coef),
+            ("max_grad_norm", "max_grad_norm", max_grad_norm), ("target_kl", "target_kl", target_kl),
+        ]:
+            if value is not None:
+                ppo[crate] = _checks.real(name, value)
+        if clip_range is not None and not ppo["clip_coef"] > 0:
+            raise ValueError(f"clip_range: must be > 0, got {clip_range}")
+        if normalize_advantage is not None:
+            if not isinstance(normalize_advantage, (bool, np.bool_)):
+                raise TypeError(f"normalize_advantage: expected True or False, got {normalize_advantage!r}")
+            ppo["norm_adv"] = bool(normalize_advantage)
+        if policy_kwargs is not None:
+            if not isinstance(policy_kwargs, dict):
+                raise TypeError(f"policy_kwargs: expected a dict, got {type(policy_kwargs).__name__}")
+            actor, critic, act, log_std, _ = _habits.policy_kwargs(policy_kwargs)
+            ppo.update(actor_hidden=actor, critic_hidden=critic, activation=act)
+            if log_std is not None:
+                ppo["init_log_std"] = log_std
         if new_context not in ("copy", "fresh"):
             raise ValueError(f"new_context: expected 'copy' or 'fresh', got {new_context!r}")
         if not isinstance(drop_after_change, (bool, np.bool_)):
@@ -219,12 +286,13 @@ class ContextualPPO:
                 raise TypeError(f"{name}: expected a dict of settings, got {type(value).__name__}")
         ppo_params = {"anneal_lr": False, **_typed("ppo", _PPO_KINDS, ppo)}
         switching = {
-            "update_every": _checks.integer("update_every", update_every, 2, 1 << 40),
+            "update_every": _checks.integer("n_steps", n_steps, 2, 1 << 40),
             "drop_after_change": bool(drop_after_change),
             "new_context": new_context,
         }
         self._sees = sees
         self._told = told
+        self.n_steps = switching["update_every"]
         spec = {"obs_dim": obs_dim, "act_dim": act_dim, "ppo": ppo_params, "switching": switching, "seed": self.seed}
         if told is None:
             inputs, outputs = self._sizes(sees, obs_dim, act_dim)
@@ -253,6 +321,7 @@ class ContextualPPO:
         except ValueError as e:
             raise ValueError(f"settings: every value must be finite ({e})") from None
         self._init(_core.Contextual(text))
+        self._last_lr = self._lr(1.0)
 
     def _bind(self, env):
         """Take ``env`` (checked) as the agent's environment; returns its observation and action
@@ -264,10 +333,14 @@ class ContextualPPO:
         self._low = np.broadcast_to(np.asarray(space.low, np.float32).ravel(), (act_dim,)).copy()
         self._high = np.broadcast_to(np.asarray(space.high, np.float32).ravel(), (act_dim,)).copy()
         self._act_shape = space.shape
+        self._n_obs, self._obs_shape = obs_dim, tuple(self._env.observation_space.shape)
+        self._vec_env = None
         return obs_dim, act_dim
 
     def _init(self, core):
         self._core = core
+        self.logger = _habits.logger(getattr(self, "verbose", 0))
+        self._last_lr = None
         self._obs = None
         self._rng = np.random.default_rng(self.seed)
         self.num_timesteps = 0
@@ -343,6 +416,8 @@ class ContextualPPO:
         d = {"step": self.num_timesteps, "event": event, "context": to, "change_at": change_at}
         self.detections.append(d)
         log.info("step %d: %s context %d (change estimated at detector step %d)", self.num_timesteps, event, to, change_at)
+        if self.verbose:
+            print(f"step {self.num_timesteps}: {event} context {to} (change estimated at detector step {change_at})")
         return d
 
     @staticmethod
@@ -352,20 +427,39 @@ class ContextualPPO:
         return _checks.array("env.reset: observation", obs, (n,), np.float32, "observation values")
 
     def _obs_dim(self):
-        return int(np.prod(self._env.observation_space.shape))
+        return self._n_obs
 
-    def learn(self, total_timesteps, progress_bar=False, callback=None):
+    def _need_env(self):
+        if self._env is None:
+            raise ValueError("env: this agent was loaded without one; call set_env(env) first")
+
+    def learn(self, total_timesteps, callback=None, log_interval=1, tb_log_name="ContextualPPO",
+              reset_num_timesteps=False, progress_bar=False):
         """Learn for ``total_timesteps`` steps of the environment, continuing where the last call
-        stopped (the first call resets the environment with the agent's seed). ``callback(agent,
-        detection)``, if given, is called at every detection. Returns the agent."""
+        stopped (the first call resets the environment with the agent's seed; SB3's
+        ``reset_num_timesteps=True`` restarts the step count, not the learners). ``callback`` is
+        SB3's: a ``BaseCallback`` (``EvalCallback``, ``CheckpointCallback``, …), a list of them,
+        or a function of ``(locals, globals)``; its ``locals`` hold the step's ``detection`` (a
+        dict, or None), ``rewards``, ``dones`` and ``new_obs``, and an ``on_step`` returning False
+        stops training. ``log_interval`` and ``tb_log_name`` are accepted for SB3's sake and
+        unused. Returns the agent."""
+        del log_interval, tb_log_name
         total = _checks.integer("total_timesteps", total_timesteps, 1, 1 << 62)
-        if callback is not None and not callable(callback):
-            raise TypeError(f"callback: expected a callable, got {type(callback).__name__}")
+        self._need_env()
+        if reset_num_timesteps:
+            self.num_timesteps = 0
+        cb = _habits.callback_of(callback)
         if self._obs is None:
             self._obs = self._first_obs(self._env, self.seed)
         bar = _Progress(total) if progress_bar else None
         obs = self._obs
-        for _ in range(total):
+        n_steps = self.n_steps
+        if cb is not None:
+            cb.init_callback(self)
+            cb.on_training_start(locals(), globals())
+            cb.on_rollout_start()
+        for t in range(total):
+            self._follow_schedule(1.0 - t / total)
             reward, ended, obs, event, to, change_at, acted = self._step(self._env, self._told, obs, True, False)
             self.num_timesteps += 1
             self._ret += reward
@@ -373,16 +467,56 @@ class ContextualPPO:
                 self.episode_returns.append(self._ret)
                 self.episode_contexts.append(acted)
                 self._ret = 0.0
-            if event != "none":
-                d = self._record(event, to, change_at)
-                if callback is not None:
-                    callback(self, d)
+            d = self._record(event, to, change_at) if event != "none" else None
             if bar is not None:
                 bar.tick(self._core.n_contexts)
+            if cb is not None:
+                cb.update_locals({"self": self, "detection": d, "rewards": np.array([reward]),
+                                  "dones": np.array([ended]), "new_obs": obs[None], "infos": [{}]})
+                if not cb.on_step():
+                    break
+                if self.num_timesteps % n_steps == 0:
+                    cb.on_rollout_end()
+                    cb.on_rollout_start()
         self._obs = obs
+        if cb is not None:
+            cb.on_rollout_end()
+            cb.on_training_end()
         if bar is not None:
             bar.close()
         return self
+
+    def _follow_schedule(self, progress_remaining):
+        """Set the learners' step size from the learning-rate schedule, where it changed."""
+        lr = self._lr(progress_remaining)
+        if lr != self._last_lr:
+            self._core.set_learning_rate(_checks.real("learning_rate", lr))
+            self._last_lr = lr
+
+    def get_env(self):
+        """The training environment, as an SB3 ``VecEnv`` where SB3 is installed (what its
+        callbacks read), else as given."""
+        if self._vec_env is None and self.env is not None:
+            try:
+                from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
+            except ImportError:
+                return self.env
+            env = self.env
+            self._vec_env = env if isinstance(env, VecEnv) else DummyVecEnv([lambda: env])
+        return self._vec_env
+
+    def set_env(self, env):
+        """Train and deploy on ``env`` from now on (of the same spaces' sizes); it is reset at
+        the next :meth:`learn`."""
+        kept = (self.env, self._env, self._low, self._high, self._act_shape, self._n_obs, self._obs_shape)
+        if self._bind(env) != (kept[5], kept[2].size):
+            self.env, self._env, self._low, self._high, self._act_shape, self._n_obs, self._obs_shape = kept
+            raise ValueError("env: its spaces differ in size from the agent's")
+        self._obs = None
+
+    def get_vec_normalize_env(self):
+        """``None``: no ``VecNormalize`` (what SB3's callbacks ask)."""
+        return None
 
     def deploy(self, env, steps, learn=False, deterministic=True, seed=None, told=None):
         """Run on ``env`` (another instance, e.g. a test schedule) for ``steps`` steps with the
@@ -398,7 +532,7 @@ class ContextualPPO:
         if _box(env.observation_space, "observation") != self._obs_dim():
             raise ValueError("env: its observations differ in size from the training environment's")
         obs = self._first_obs(env, None if seed is None else _checks.integer("seed", seed))
-        rewards, contexts, events = np.empty(steps), np.empty(steps, np.int64), np.zeros(steps, np.uint8)
+        rewards, contexts, events = np.empty(steps), np.empty(steps, np.int64), np.full(steps, "none", dtype="<U6")
         detections, returns, ret = [], [], 0.0
         for t in range(steps):
             rewards[t], ended, obs, event, to, change_at, contexts[t] = self._step(env, told, obs, learn, deterministic)
@@ -407,7 +541,7 @@ class ContextualPPO:
                 returns.append(float(ret))
                 ret = 0.0
             if event != "none":
-                events[t] = 1 if event == "switch" else 2
+                events[t] = event
                 detections.append({"step": t, "event": event, "context": to, "change_at": change_at})
         return Deployment(rewards, contexts, events, detections, returns)
 
@@ -420,7 +554,7 @@ class ContextualPPO:
             a = np.asarray(observation, dtype=np.float32)
         except (TypeError, ValueError) as e:
             raise TypeError(f"observation: expected numbers ({e})") from None
-        batch = a.size != n_obs
+        batch = a.shape != self._obs_shape
         if a.size % n_obs or a.size == 0:
             raise ValueError(f"observation: expected rows of {n_obs} values, got shape {a.shape}")
         rows = _checks.array("observation", a, (a.size // n_obs, n_obs), np.float32, "observation values")
@@ -431,10 +565,12 @@ class ContextualPPO:
         out = np.clip(mean, self._low, self._high)
         return (out.reshape((-1, *self._act_shape)) if batch else out.reshape(self._act_shape)), None
 
-    def observe(self, obs, action, reward, next_obs):
+    def observe(self, obs, action, reward, next_obs, info=None):
         """Feed the detector one transition you stepped yourself (``action`` as the environment
-        was given it); nothing learns. Returns ``(event, context, change_at)``: ``event`` is
+        was given it; ``info`` is accepted, for the same call as a trained robot agent's, and
+        unused); nothing learns. Returns ``(event, context, change_at)``: ``event`` is
         ``"none"``, ``"switch"`` or ``"new"``."""
+        del info
         if self._told is not None:
             raise ValueError("observe: an oracle (told=…) runs no detector")
         n_obs, n_act = self._obs_dim(), self._low.size
@@ -465,12 +601,16 @@ class ContextualPPO:
         return self._core.updates()
 
     def save(self, path):
-        """Save the agent (learners, detector, counters) to ``path``, one JSON file written
-        atomically. A custom ``sees`` or ``told`` callable is not saved: pass it again to
+        """Save the agent (learners, detector, counters, the spaces' bounds) to ``path``, written
+        atomically: a zip archive holding ``contextual.json`` where ``path`` ends in ``.zip`` or
+        has no suffix (``.zip`` is then added, as SB3 does), the JSON itself otherwise. A custom
+        ``sees`` or ``told`` callable or a learning-rate schedule is not saved: pass it again to
         :meth:`load`."""
         if not isinstance(path, (str, os.PathLike)):
             raise TypeError(f"path: expected a path, got {type(path).__name__} {path!r}")
         path = os.fspath(path)
+        if not os.path.splitext(path)[1]:
+            path += ".zip"
         doc = {
             "format": _FORMAT,
             "core": json.loads(self._core.state_json()),
@@ -479,23 +619,40 @@ class ContextualPPO:
             "seed": self.seed,
             "num_timesteps": self.num_timesteps,
             "detections": self.detections,
+            "action_low": self._low.tolist(),
+            "action_high": self._high.tolist(),
+            "action_shape": list(self._act_shape),
+            "observation_shape": list(self._obs_shape),
         }
         tmp = f"{path}.tmp{os.getpid()}"
-        with open(tmp, "w") as f:
-            json.dump(doc, f)
+        text = json.dumps(doc)
+        if path.endswith(".zip"):
+            with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
+                z.writestr(_MEMBER, text)
+        else:
+            with open(tmp, "w") as f:
+                f.write(text)
         os.replace(tmp, path)
 
     @classmethod
-    def load(cls, path, env, sees=None, told=None):
-        """An agent saved by :meth:`save`, on ``env`` (of the same spaces); ``sees`` and ``told``
-        must be given again if they were callables. The environment is reset at the next
-        :meth:`learn`."""
+    def load(cls, path, env=None, sees=None, told=None):
+        """An agent saved by :meth:`save` (``path`` as given, or with ``.zip`` added), on ``env``
+        (of the same spaces' sizes) or on none: :meth:`predict` and :meth:`observe` work
+        without one, :meth:`learn` after :meth:`set_env`. ``sees`` and ``told`` must be given
+        again if they were callables. The environment is reset at the next :meth:`learn`."""
         if not isinstance(path, (str, os.PathLike)):
             raise TypeError(f"path: expected a path, got {type(path).__name__} {path!r}")
+        path = os.fspath(path)
+        if not os.path.exists(path) and os.path.exists(path + ".zip"):
+            path += ".zip"
         try:
-            with open(os.fspath(path)) as f:
-                doc = json.load(f)
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+            if zipfile.is_zipfile(path):
+                with zipfile.ZipFile(path) as z:
+                    doc = json.loads(z.read(_MEMBER).decode())
+            else:
+                with open(path) as f:
+                    doc = json.load(f)
+        except (OSError, KeyError, UnicodeDecodeError, json.JSONDecodeError, zipfile.BadZipFile) as e:
             raise ValueError(f"path: not a saved ContextualPPO ({e})") from None
         if not isinstance(doc, dict) or doc.get("format") != _FORMAT:
             raise ValueError(f"path: not a saved ContextualPPO (format {_FORMAT!r} expected)")
@@ -503,16 +660,30 @@ class ContextualPPO:
             core = _core.Contextual.from_state(json.dumps(doc["core"]))
             spec, oracle, seen = doc["core"]["spec"], bool(doc["oracle"]), doc["sees"]
             seed, steps, detections = int(doc["seed"]), int(doc["num_timesteps"]), list(doc["detections"])
+            n_steps = int(spec["switching"]["update_every"])
         except (KeyError, TypeError) as e:
             raise ValueError(f"path: not a saved ContextualPPO (missing or malformed {e})") from None
         self = cls.__new__(cls)
-        if self._bind(env) != (spec["obs_dim"], spec["act_dim"]):
-            raise ValueError("env: its spaces differ in size from the saved agent's")
+        if env is not None:
+            if self._bind(env) != (spec["obs_dim"], spec["act_dim"]):
+                raise ValueError("env: its spaces differ in size from the saved agent's")
+        elif "action_low" in doc:
+            self.env = self._env = self._vec_env = None
+            self._n_obs = int(spec["obs_dim"])
+            self._obs_shape = tuple(doc.get("observation_shape", [self._n_obs]))
+            self._low = np.asarray(doc["action_low"], np.float32)
+            self._high = np.asarray(doc["action_high"], np.float32)
+            self._act_shape = tuple(doc["action_shape"])
+        else:
+            raise ValueError("env: this file predates env-less loading; pass the environment")
         if oracle != (told is not None):
             raise ValueError("told: pass the oracle's told callable (and only for an oracle)")
         if (seen is None) != (sees is not None):
             raise ValueError("sees: pass the callable the saved agent used (and only then)")
         self.seed, self._told, self._sees = seed, told, seen if seen is not None else sees
+        self.verbose, self.n_steps = 0, n_steps
+        self._lr = _habits.schedule("learning_rate", spec["ppo"].get("learning_rate", 3e-4))
         self._init(core)
+        self._last_lr = self._lr(1.0)
         self.num_timesteps, self.detections = steps, detections
         return self
