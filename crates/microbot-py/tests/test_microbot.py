@@ -163,6 +163,13 @@ def test_vector_env_steps_all_robots_in_one_call():
     assert info["final_obs"].shape == (8,) and info["final_obs"].dtype == object
     assert all(o.shape == (2,) and o.dtype == np.float32 for o in info["final_obs"])
     assert ((obs >= 0.6) & (obs <= 1.0)).all()
+    # Every robot's info, Gymnasium's vector form: an array per key and its mask; the ended
+    # step's info again under final_info.
+    assert list(info["medium"]) == ["friction"] * 8 and info["_medium"].all()
+    assert info["x"].shape == (8,) and info["model_input"].shape == (8, 4)
+    assert info["_final_info"].all() and np.array_equal(info["final_info"]["x"], info["x"])
+    _, _, _, trunc, info = venv.step(np.full((8, 2), 0.5, np.float32))
+    assert not trunc.any() and "final_info" not in info and info["_x"].all()
 
 
 def test_detector_finds_recurring_levels_in_a_numpy_stream():

@@ -73,3 +73,21 @@ def test_sb3_ppo_trains_on_the_vector_env():
     assert set(lengths) == {100}
     assert all(np.isfinite(returns))
     assert run()[0] == returns
+
+
+def test_the_vec_env_gives_each_robot_its_info_and_shares_its_attributes():
+    """SB3's VecEnv: each robot's info holds its medium and centroid, a VecMonitor counts its
+    episodes, env_method and set_attr reach the robots' one core."""
+    venv = VecMonitor(RobotVecEnv(3, medium="friction"))
+    venv.seed(4)
+    obs = venv.reset()
+    for _ in range(100):
+        obs, rewards, dones, infos = venv.step(np.zeros((3, obs.shape[1]), np.float32))
+    assert [i["medium"] for i in infos] == ["friction"] * 3 and all(np.isfinite(i["x"]) for i in infos)
+    assert dones.all() and all("episode" in i for i in infos), "the episodes of 100 steps end; VecMonitor saw them"
+    answers = venv.env_method("reset", seed=1)  # one call of the core; its answer for each robot
+    assert len(answers) == 3 and answers[0][0].shape == (3, obs.shape[1])
+    with pytest.raises(AttributeError, match="no attribute"):
+        venv.set_attr("no_such_attribute", 1)
+    with pytest.raises(ValueError, match="all of them"):
+        venv.venv.set_attr("metadata", {}, indices=[0])

@@ -194,7 +194,13 @@ class RobotEnv(gym.Env):
 class RobotVectorEnv(gym.vector.VectorEnv):
     """``num_envs`` robots stepped in one call (Gymnasium's vector API, same-step autoreset).
 
-    The keyword arguments are those of :class:`RobotEnv`.
+    The keyword arguments are those of :class:`RobotEnv`. ``info`` is Gymnasium's vector form:
+    per key an array over the robots and its mask ``_key`` — ``medium``, ``x``, ``advection``
+    and ``model_input`` (one row per robot), as :class:`RobotEnv`'s info — and, for the robots
+    whose episode ended at the step, ``final_obs`` and ``final_info`` (the ended step's info).
+    The robots share one core and its streams: ``reset(seed=s)`` seeds them all from ``s`` (a
+    list's first seed; one seed per robot is not supported, since the core's Brownian noise is
+    one stream per medium for all its robots).
     """
 
     metadata = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}
@@ -221,6 +227,20 @@ class RobotVectorEnv(gym.vector.VectorEnv):
         self._obs = np.frombuffer(self._core.reset(s), dtype=np.float32).reshape(self._shape).copy()
         return self._obs.copy(), {}
 
+    def _infos(self):
+        """The step's info in Gymnasium's vector form (every key for every robot)."""
+        every = np.ones(self.num_envs, dtype=bool)
+        values = {
+            "medium": np.array(self._core.last_media(), dtype=object),
+            "x": np.asarray(self._core.centroids(), dtype=np.float64),
+            "advection": np.asarray(self._core.advections(), dtype=np.float64),
+            "model_input": np.asarray(self._core.model_inputs(), dtype=np.float64).reshape(self.num_envs, -1),
+        }
+        info = {}
+        for k, v in values.items():
+            info[k], info["_" + k] = v, every.copy()
+        return info
+
     def step(self, actions):
         a = _checks.array("actions", actions, self._shape, np.float32, "arm rates (one per arm of every robot, in [-1, 1])")
         a = np.ascontiguousarray(a * np.float32(self._core.rate_max))
@@ -228,7 +248,7 @@ class RobotVectorEnv(gym.vector.VectorEnv):
         self._obs = np.frombuffer(obs, dtype=np.float32).reshape(self._shape).copy()
         rewards = np.frombuffer(rew, dtype=np.float64).copy()
         truncated = np.frombuffer(trunc, dtype=np.uint8).astype(bool)
-        info = {}
+        info = self._infos()
         if truncated.any():
             final_obs = np.frombuffer(final, dtype=np.float32).reshape(self._shape)
             # One object per environment (np.array of equal-shaped arrays would make a 2-D array
@@ -236,7 +256,8 @@ class RobotVectorEnv(gym.vector.VectorEnv):
             per_env = np.empty(self.num_envs, dtype=object)
             for i in np.flatnonzero(truncated):
                 per_env[i] = final_obs[i].copy()
-            info = {"final_obs": per_env, "_final_obs": truncated.copy()}
+            ended = {k: (truncated.copy() if k.startswith("_") else v.copy()) for k, v in info.items()}
+            info.update(final_obs=per_env, _final_obs=truncated.copy(), final_info=ended, _final_info=truncated.copy())
         return self._obs.copy(), rewards, np.zeros(self.num_envs, dtype=bool), truncated, info
 
 

@@ -3,7 +3,10 @@
 ``RobotVecEnv(num_envs, **kwargs)`` steps ``num_envs`` robots in one call, with SB3's conventions:
 same-step autoreset, the last observation of an ended episode in ``infos[i]["terminal_observation"]``
 and ``infos[i]["TimeLimit.truncated"] = True`` (the robot's episodes end by time limit only).
-The keyword arguments are those of :class:`microbot.RobotEnv`.
+The keyword arguments are those of :class:`microbot.RobotEnv`. Each robot's ``infos[i]`` holds
+its ``medium``, ``x``, ``advection`` and ``model_input``, as :class:`microbot.RobotEnv`'s info.
+The robots are one core: ``get_attr``/``env_method`` give one answer for each robot asked,
+``set_attr`` sets an attribute for all of them.
 """
 
 from __future__ import annotations
@@ -38,7 +41,8 @@ class RobotVecEnv(VecEnv):
     def step_wait(self):
         obs, rewards, terminated, truncated, info = self._venv.step(self._actions)
         dones = terminated | truncated
-        infos = [{} for _ in range(self.num_envs)]
+        keys = [k for k in info if not k.startswith("_") and k not in ("final_obs", "final_info")]
+        infos = [{k: info[k][i] for k in keys} for i in range(self.num_envs)]
         for i in np.flatnonzero(dones):
             infos[i]["terminal_observation"] = info["final_obs"][i]
             infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
@@ -51,10 +55,24 @@ class RobotVecEnv(VecEnv):
         return [getattr(self._venv, attr_name)] * len(self._indices(indices))
 
     def set_attr(self, attr_name, value, indices=None):
-        raise AttributeError(f"RobotVecEnv: {attr_name} cannot be set")
+        """Set an attribute the robots share (they are one core): for every robot at once."""
+        self._all("set_attr", indices)
+        if not hasattr(self._venv, attr_name):
+            raise AttributeError(f"RobotVecEnv: the robots have no attribute {attr_name!r}")
+        setattr(self._venv, attr_name, value)
 
     def env_method(self, method_name, *args, indices=None, **kwargs):
-        raise AttributeError(f"RobotVecEnv: no per-environment method {method_name}")
+        """Call a method of the robots' vector environment once and give its result for each
+        robot asked (they are one core)."""
+        method = getattr(self._venv, method_name, None)
+        if not callable(method):
+            raise AttributeError(f"RobotVecEnv: the robots have no method {method_name!r}")
+        out = method(*args, **kwargs)
+        return [out] * len(self._indices(indices))
+
+    def _all(self, what, indices):
+        if indices is not None and sorted(self._indices(indices)) != list(range(self.num_envs)):
+            raise ValueError(f"RobotVecEnv.{what}: the robots share one core; it applies to all of them (indices=None)")
 
     def env_is_wrapped(self, wrapper_class, indices=None):
         return [False] * len(self._indices(indices))
