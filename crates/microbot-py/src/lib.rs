@@ -579,5 +579,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<contextual::Contextual>()?;
     m.add_class::<recurrent::Recurrent>()?;
     m.add_function(wrap_pyfunction!(paired, m)?)?;
+    // The package's version is the workspace's, in one place (pyproject.toml reads it too).
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -383,3 +383,17 @@ def test_a_viscoelastic_medium_in_a_flow_from_a_dict():
     _, r0, _, _, i0 = still.step(np.array([-1.0, 0.0], dtype=np.float32))
     assert reward - info["advection"] == pytest.approx(r0, abs=1e-12)
     assert np.array_equal(i0["stress"], info["stress"])
+
+
+def test_the_version_is_the_workspaces_in_one_place():
+    """``microbot.__version__`` is compiled in from the Rust workspace's version, which
+    pyproject.toml declares dynamic; the package is typed (``py.typed``)."""
+    import importlib.metadata
+    import re
+
+    cargo = (ROOT / "Cargo.toml").read_text()
+    (version,) = re.findall(r'\[workspace\.package\]\nversion = "([^"]+)"', cargo)
+    assert microbot.__version__ == version
+    assert 'dynamic = ["version"]' in (ROOT / "crates/microbot-py/pyproject.toml").read_text()
+    assert importlib.metadata.version("microbot") == version
+    assert (Path(microbot.__file__).parent / "py.typed").is_file()

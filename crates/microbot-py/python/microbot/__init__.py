@@ -31,6 +31,9 @@ from gymnasium import spaces
 
 from . import _checks, _core
 from .contextual import ContextualPPO, Switching
+
+#: The package's version: the Rust workspace's, compiled in (pyproject.toml reads the same).
+__version__ = _core.__version__
 from .recurrent import RecurrentPPO
 
 

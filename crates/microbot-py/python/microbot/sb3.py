@@ -1,4 +1,5 @@
-"""The robot as a Stable-Baselines3 ``VecEnv`` (``pip install microbot[sb3]``).
+"""The robot as a Stable-Baselines3 ``VecEnv`` (``pip install "./crates/microbot-py[sb3]"`` from the
+workspace: ``microbot`` on PyPI is another project's).
 
 ``RobotVecEnv(num_envs, **kwargs)`` steps ``num_envs`` robots in one call, with SB3's conventions:
 same-step autoreset, the last observation of an ended episode in ``infos[i]["terminal_observation"]``
