@@ -397,3 +397,25 @@ def test_the_version_is_the_workspaces_in_one_place():
     assert 'dynamic = ["version"]' in (ROOT / "crates/microbot-py/pyproject.toml").read_text()
     assert importlib.metadata.version("microbot") == version
     assert (Path(microbot.__file__).parent / "py.typed").is_file()
+
+
+def test_the_core_stub_names_everything_the_core_has():
+    """``_core.pyi`` declares exactly the compiled core's classes, their public methods and
+    properties, and its functions: a method added in Rust without its stub fails here."""
+    import ast
+
+    from microbot import _core
+
+    stub = ast.parse((Path(microbot.__file__).parent / "_core.pyi").read_text())
+    declared = {}
+    for node in stub.body:
+        if isinstance(node, ast.ClassDef):
+            declared[node.name] = {f.name for f in node.body if isinstance(f, ast.FunctionDef)} - {"__init__"}
+        elif isinstance(node, ast.FunctionDef):
+            declared[node.name] = None
+    public = {n for n in dir(_core) if not n.startswith("_")}
+    assert set(declared) == public, set(declared) ^ public
+    for name, methods in declared.items():
+        if methods is not None:
+            have = {m for m in dir(getattr(_core, name)) if not m.startswith("_")}
+            assert methods == have, (name, methods ^ have)
