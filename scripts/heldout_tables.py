@@ -3,12 +3,14 @@
 committed files and nothing else:
 
     python scripts/heldout_tables.py [--run docs/results/study-heldout] [--out RUN/tables.md]
+        [--pairs adaptive-cd,adaptive-history,...]
 
 1. **The claims**: every pre-registered claim with its test, the mean difference and its 95 %
    t interval (of the worst condition for a claim over every condition), the seeds ahead, the
    one-sided signed-rank p, Holm's adjustment and the verdict (``study.csv``, ``part = claim``).
-2. **Per condition**: `adaptive` − `cd` and `adaptive` − each memory kind, both measures, with
-   the two-sided signed-rank p and the t interval (``part = condition``; unadjusted).
+2. **Per condition**: for each pair of kinds (``--pairs``; default every pair the claims name),
+   both measures, with the two-sided signed-rank p and the t interval (``part = condition``;
+   unadjusted).
 3. **Every kind's mean displacement per condition** (``study-seeds.csv``: each seed's mean over
    the starts, then the mean over seeds) — the references beside the claims.
 
@@ -40,6 +42,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--run", default="docs/results/study-heldout")
     ap.add_argument("--out", default=None)
+    ap.add_argument("--pairs", default=None, help="a-b,… (default: every pair the claims name)")
     a = ap.parse_args()
     rows = list(csv.DictReader(open(os.path.join(a.run, "study.csv"))))
     seeds = list(csv.DictReader(open(os.path.join(a.run, "study-seeds.csv"))))
@@ -58,7 +61,13 @@ def main():
     out.append("")
     out.append("| condition | a − b | displacement [95 % t] | p | efficiency [95 % t] | p |")
     out.append("|---|---|---|---|---|---|")
-    pairs = [("adaptive", "cd"), ("adaptive", "history"), ("adaptive", "recurrent"), ("cd", "history"), ("cd", "recurrent")]
+    if a.pairs:
+        pairs = [tuple(p.split("-", 1)) for p in a.pairs.split(",")]
+    else:
+        pairs = []
+        for r in rows:
+            if r["part"] == "claim" and (r["a"], r["b"]) not in pairs:
+                pairs.append((r["a"], r["b"]))
     conds = []
     for r in rows:
         if r["part"] == "condition" and r["condition"] not in conds:
