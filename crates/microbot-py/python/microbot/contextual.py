@@ -33,12 +33,10 @@ from __future__ import annotations
 import json
 import logging
 import math
-import os
-import zipfile
 
 import numpy as np
 
-from . import _checks, _core, _habits
+from . import _checks, _core, _habits, _saved
 from ._adapters import _adapt, _box, _Progress
 from .switching import Switching
 
@@ -46,8 +44,6 @@ __all__ = ["ContextualPPO", "Switching", "Deployment"]
 
 log = logging.getLogger("microbot")
 
-_FORMAT = "microbot ContextualPPO v1"
-_MEMBER = "contextual.json"  # the one member of a saved .zip
 
 # PpoParams fields (microbot-rl), by kind: checked here so that a refusal names the setting; the
 # ranges are the compiled learner's to refuse, and it names the field too.
@@ -606,33 +602,7 @@ class ContextualPPO:
         has no suffix (``.zip`` is then added, as SB3 does), the JSON itself otherwise. A custom
         ``sees`` or ``told`` callable or a learning-rate schedule is not saved: pass it again to
         :meth:`load`."""
-        if not isinstance(path, (str, os.PathLike)):
-            raise TypeError(f"path: expected a path, got {type(path).__name__} {path!r}")
-        path = os.fspath(path)
-        if not os.path.splitext(path)[1]:
-            path += ".zip"
-        doc = {
-            "format": _FORMAT,
-            "core": json.loads(self._core.state_json()),
-            "sees": self._sees if isinstance(self._sees, str) else None,
-            "oracle": self._told is not None,
-            "seed": self.seed,
-            "num_timesteps": self.num_timesteps,
-            "detections": self.detections,
-            "action_low": self._low.tolist(),
-            "action_high": self._high.tolist(),
-            "action_shape": list(self._act_shape),
-            "observation_shape": list(self._obs_shape),
-        }
-        tmp = f"{path}.tmp{os.getpid()}"
-        text = json.dumps(doc)
-        if path.endswith(".zip"):
-            with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
-                z.writestr(_MEMBER, text)
-        else:
-            with open(tmp, "w") as f:
-                f.write(text)
-        os.replace(tmp, path)
+        _saved.save(self, path)
 
     @classmethod
     def load(cls, path, env=None, sees=None, told=None):
@@ -640,50 +610,4 @@ class ContextualPPO:
         (of the same spaces' sizes) or on none: :meth:`predict` and :meth:`observe` work
         without one, :meth:`learn` after :meth:`set_env`. ``sees`` and ``told`` must be given
         again if they were callables. The environment is reset at the next :meth:`learn`."""
-        if not isinstance(path, (str, os.PathLike)):
-            raise TypeError(f"path: expected a path, got {type(path).__name__} {path!r}")
-        path = os.fspath(path)
-        if not os.path.exists(path) and os.path.exists(path + ".zip"):
-            path += ".zip"
-        try:
-            if zipfile.is_zipfile(path):
-                with zipfile.ZipFile(path) as z:
-                    doc = json.loads(z.read(_MEMBER).decode())
-            else:
-                with open(path) as f:
-                    doc = json.load(f)
-        except (OSError, KeyError, UnicodeDecodeError, json.JSONDecodeError, zipfile.BadZipFile) as e:
-            raise ValueError(f"path: not a saved ContextualPPO ({e})") from None
-        if not isinstance(doc, dict) or doc.get("format") != _FORMAT:
-            raise ValueError(f"path: not a saved ContextualPPO (format {_FORMAT!r} expected)")
-        try:
-            core = _core.Contextual.from_state(json.dumps(doc["core"]))
-            spec, oracle, seen = doc["core"]["spec"], bool(doc["oracle"]), doc["sees"]
-            seed, steps, detections = int(doc["seed"]), int(doc["num_timesteps"]), list(doc["detections"])
-            n_steps = int(spec["switching"]["update_every"])
-        except (KeyError, TypeError) as e:
-            raise ValueError(f"path: not a saved ContextualPPO (missing or malformed {e})") from None
-        self = cls.__new__(cls)
-        if env is not None:
-            if self._bind(env) != (spec["obs_dim"], spec["act_dim"]):
-                raise ValueError("env: its spaces differ in size from the saved agent's")
-        elif "action_low" in doc:
-            self.env = self._env = self._vec_env = None
-            self._n_obs = int(spec["obs_dim"])
-            self._obs_shape = tuple(doc.get("observation_shape", [self._n_obs]))
-            self._low = np.asarray(doc["action_low"], np.float32)
-            self._high = np.asarray(doc["action_high"], np.float32)
-            self._act_shape = tuple(doc["action_shape"])
-        else:
-            raise ValueError("env: this file predates env-less loading; pass the environment")
-        if oracle != (told is not None):
-            raise ValueError("told: pass the oracle's told callable (and only for an oracle)")
-        if (seen is None) != (sees is not None):
-            raise ValueError("sees: pass the callable the saved agent used (and only then)")
-        self.seed, self._told, self._sees = seed, told, seen if seen is not None else sees
-        self.verbose, self.n_steps = 0, n_steps
-        self._lr = _habits.schedule("learning_rate", spec["ppo"].get("learning_rate", 3e-4))
-        self._init(core)
-        self._last_lr = self._lr(1.0)
-        self.num_timesteps, self.detections = steps, detections
-        return self
+        return _saved.load(cls, path, env, sees, told)

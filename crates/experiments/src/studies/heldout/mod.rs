@@ -47,10 +47,11 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use plotters::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use serde_json::Value;
+
+mod figure;
 
 use super::{Findings, ReadError, RowCells, RowReader, Study, TrainedAgents, num, rows_of};
 use crate::ExperimentError;
@@ -58,7 +59,6 @@ use crate::agent::{Start, StartAt, drive_from};
 use crate::config::study::heldout::{Claim, ClaimTest, Condition, HeldoutPlan, Measure, Over};
 use crate::fsio::write_atomic;
 use crate::jobs::AgentKind;
-use crate::plot::svg;
 use crate::seeds::{self, Stream};
 use crate::stats::{Paired, Wilcoxon, holm};
 
@@ -248,6 +248,27 @@ fn per_seed(
         .collect()
 }
 
+/// One condition of a claim over every condition: its p and the paired values.
+struct Tested {
+    condition: usize,
+    p: f64,
+    a: Vec<f64>,
+    b: Vec<f64>,
+}
+
+/// Each seed's mean over the conditions of its per-condition values (`per[c]`, seed order of the
+/// first; NaN where a condition lacks the seed).
+fn pooled(per: &[Vec<(usize, f64)>]) -> Vec<(usize, f64)> {
+    let Some(first) = per.first() else { return vec![] };
+    first
+        .iter()
+        .map(|(s, _)| {
+            let at: Vec<f64> = per.iter().map(|v| v.iter().find(|(t, _)| t == s).map_or(f64::NAN, |x| x.1)).collect();
+            (*s, mean(&at))
+        })
+        .collect()
+}
+
 /// `a` and `b` paired by seed index.
 fn paired(a: &[(usize, f64)], b: &[(usize, f64)]) -> (Vec<f64>, Vec<f64>) {
     a.iter().filter_map(|(s, x)| b.iter().find(|(t, _)| t == s).map(|(_, y)| (*x, *y))).unzip()
@@ -345,42 +366,27 @@ impl Study for HeldoutPlan {
         write_atomic(&on.dir.join("study-seeds.csv"), self.seeds_csv(on, &drives, rate).as_bytes())?;
         write_atomic(&on.dir.join("study-starts.csv"), self.starts_csv(on, &drives, rate).as_bytes())?;
         let values = |k: &AgentKind, c: usize, m: Measure| per_seed(on, &drives, k, c, &|d: &Drive| d.measure(m, rate));
+        let n_conditions = self.conditions.len();
         let mut claims = vec![];
         for claim in &self.claims {
             let Claim { a, b, measure, .. } = claim;
             let words = test_words(claim.test);
             let row = match claim.over {
                 Over::Every => {
-                    let per: Vec<(usize, f64, (Vec<f64>, Vec<f64>))> = (0..self.conditions.len())
-                        .map(|c| {
-                            let (x, y) = paired(&values(a, c, *measure), &values(b, c, *measure));
-                            (c, claim_p(claim.test, &x, &y), (x, y))
-                        })
-                        .collect();
-                    let (c, p, (x, y)) =
-                        per.into_iter().max_by(|l, r| l.1.total_cmp(&r.1)).expect("at least one condition");
-                    let name = format!("every (worst: {})", self.conditions[c].test.name);
-                    HeldoutRow { p, ..row_of("claim", &claim.name, &name, (a, b, *measure), words, (&x, &y)) }
+                    // The intersection–union test: the claim's p is its worst condition's.
+                    let tested = (0..n_conditions).map(|c| {
+                        let (x, y) = paired(&values(a, c, *measure), &values(b, c, *measure));
+                        Tested { condition: c, p: claim_p(claim.test, &x, &y), a: x, b: y }
+                    });
+                    let worst = tested.max_by(|l, r| l.p.total_cmp(&r.p)).expect("at least one condition");
+                    let name = format!("every (worst: {})", self.conditions[worst.condition].test.name);
+                    let row = row_of("claim", &claim.name, &name, (a, b, *measure), words, (&worst.a, &worst.b));
+                    HeldoutRow { p: worst.p, ..row }
                 }
                 Over::Pooled => {
-                    let pooled = |k: &AgentKind| -> Vec<(usize, f64)> {
-                        let per: Vec<Vec<(usize, f64)>> =
-                            (0..self.conditions.len()).map(|c| values(k, c, *measure)).collect();
-                        per[0]
-                            .iter()
-                            .map(|(s, _)| {
-                                (
-                                    *s,
-                                    mean(
-                                        &per.iter()
-                                            .map(|v| v.iter().find(|(t, _)| t == s).map_or(f64::NAN, |x| x.1))
-                                            .collect::<Vec<_>>(),
-                                    ),
-                                )
-                            })
-                            .collect()
-                    };
-                    let (x, y) = paired(&pooled(a), &pooled(b));
+                    let of =
+                        |k: &AgentKind| pooled(&(0..n_conditions).map(|c| values(k, c, *measure)).collect::<Vec<_>>());
+                    let (x, y) = paired(&of(a), &of(b));
                     let p = claim_p(claim.test, &x, &y);
                     HeldoutRow { p, ..row_of("claim", &claim.name, "pooled", (a, b, *measure), words, (&x, &y)) }
                 }
@@ -481,89 +487,8 @@ impl Findings for Vec<HeldoutRow> {
     }
 
     fn draw(&self, dir: &Path) -> Result<(), ExperimentError> {
-        draw_seeds(dir)
+        figure::draw_seeds(dir)
     }
-}
-
-/// A kind's name short enough for a panel's axis (`viscous_specialist` → `visc sp`,
-/// `oracle_contact` → `oracle c`).
-fn short(kind: &str) -> String {
-    let head = |s: &str, n: usize| s.chars().take(n).collect::<String>();
-    if let Some(m) = kind.strip_suffix("_specialist") {
-        return format!("{} sp", head(m, 4));
-    }
-    match kind.split_once('_') {
-        Some((first, rest)) => format!("{} {}", head(first, 6), head(rest, 1)),
-        None => kind.to_string(),
-    }
-}
-
-/// One panel per condition of `study-seeds.csv`: each kind's seeds as points (displacement),
-/// the kinds along x, their mean as a bar.
-fn draw_seeds(dir: &Path) -> Result<(), ExperimentError> {
-    #[derive(serde::Deserialize)]
-    struct Seed {
-        condition: String,
-        kind: String,
-        displacement: f64,
-    }
-    let path = dir.join("study-seeds.csv");
-    let seeds: Vec<Seed> = crate::plot::read_csv(&path)?;
-    let mut conditions: Vec<&str> = vec![];
-    let mut kinds: Vec<&str> = vec![];
-    for s in &seeds {
-        if !conditions.contains(&s.condition.as_str()) {
-            conditions.push(&s.condition);
-        }
-        if !kinds.contains(&s.kind.as_str()) {
-            kinds.push(&s.kind);
-        }
-    }
-    let media: Vec<&str> = kinds.iter().filter_map(|k| k.strip_suffix("_specialist")).collect();
-    let cols = 3usize;
-    let rows = conditions.len().div_ceil(cols).max(1);
-    let (w, h) = (1500u32, 330 * rows as u32 + 40);
-    svg(&dir.join("study.svg"), (w, h), |root| {
-        let root = root
-            .titled("Held-out benchmark: each seed's mean displacement over its random starts", ("sans-serif", 18))?;
-        let panels = root.split_evenly((rows, cols));
-        for (panel, cond) in panels.iter().zip(&conditions) {
-            let here: Vec<&Seed> = seeds.iter().filter(|s| s.condition == *cond).collect();
-            let (lo, hi) = crate::plot::bounds(here.iter().map(|s| s.displacement));
-            let mut chart = ChartBuilder::on(panel)
-                .caption(*cond, ("sans-serif", 14))
-                .margin(6)
-                .x_label_area_size(28)
-                .y_label_area_size(55)
-                .build_cartesian_2d(-0.5f64..kinds.len() as f64 - 0.5, lo..hi)?;
-            chart
-                .configure_mesh()
-                .x_labels(kinds.len())
-                .x_label_formatter(&|x| {
-                    let i = x.round();
-                    let at = (x - i).abs() < 1e-6 && i >= 0.0;
-                    at.then(|| kinds.get(i as usize).map(|k| short(k))).flatten().unwrap_or_default()
-                })
-                .x_label_style(("sans-serif", 9))
-                .y_desc("displacement (L)")
-                .draw()?;
-            for (i, k) in kinds.iter().enumerate() {
-                let colour = crate::kinds::colour_of(k, &media);
-                let mine: Vec<f64> = here.iter().filter(|s| s.kind == *k).map(|s| s.displacement).collect();
-                let n = mine.len().max(1) as f64;
-                let m = mine.iter().sum::<f64>() / n;
-                chart.draw_series(std::iter::once(PathElement::new(
-                    vec![(i as f64 - 0.3, m), (i as f64 + 0.3, m)],
-                    colour.stroke_width(2),
-                )))?;
-                chart.draw_series(mine.iter().enumerate().map(|(s, &v)| {
-                    let x = i as f64 - 0.2 + 0.4 * s as f64 / n;
-                    Circle::new((x, v), 3, colour.filled())
-                }))?;
-            }
-        }
-        Ok(())
-    })
 }
 
 #[cfg(test)]
