@@ -405,6 +405,13 @@ fn studies_run_on_the_tiny_agents() {
                 let timing = reproduce::reproduce(&two.check().unwrap(), &dir, None).unwrap();
                 assert_eq!(timing.resumed.len(), timing.jobs.len(), "no job trains again");
                 assert!(read(&dir, "study.csv") == before, "study.csv differs on two threads");
+                // The map along the minority segment; the study's outputs redrawn from
+                // summary.json alone are the same bytes.
+                assert!(dir.join("study-minority.svg").is_file());
+                let svg = read(&dir, "study-minority.svg");
+                std::fs::remove_file(dir.join("study.csv")).unwrap();
+                experiments::outputs::study_folder(&dir).unwrap();
+                assert!(read(&dir, "study.csv") == before && read(&dir, "study-minority.svg") == svg);
             }
             "heldout" => {
                 // Two claims, then per condition (2) the one pair's two measures.

@@ -14,6 +14,10 @@ pub struct Args {
     /// the figures' CSV files, such as the committed ones in docs/results).
     #[arg(long, conflicts_with = "movies")]
     report_only: bool,
+    /// Redraw the study's outputs only (`study.csv` and its figures) from summary.json (for a
+    /// committed folder, after a change of how its study is drawn).
+    #[arg(long, conflicts_with_all = ["movies", "report_only"])]
+    study_only: bool,
     /// Also film the supplementary movies again from the saved agent `jobs/cd-s0` (they are made
     /// from the agent, not from the CSV/JSON: after a change of how movies are drawn).
     #[arg(long)]
@@ -27,6 +31,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let out = args.out.clone();
     ExperimentConfig::from_run_folder(&out)?;
     let _lock = experiments::fsio::lock_folder(&out)?;
+    if args.study_only {
+        experiments::outputs::study_folder(&out)?;
+        eprintln!("the study's outputs redrawn in {}", out.display());
+        return Ok(());
+    }
     if args.report_only {
         experiments::outputs::report_folder(&out)?;
         eprintln!("REPORT.md rewritten in {}", out.display());

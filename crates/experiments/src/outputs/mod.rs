@@ -58,6 +58,16 @@ pub fn report_folder(dir: &Path) -> Result<(), ExperimentError> {
     report::write(dir, &summary, &exp, timing.as_ref())
 }
 
+/// The study's outputs alone — `study.csv` and its figures — from the `study` object of the
+/// folder's `summary.json`: for a committed folder that keeps no figure CSVs, after a change of
+/// how a study is drawn.
+pub fn study_folder(dir: &Path) -> Result<(), ExperimentError> {
+    crate::plot::register_font();
+    let study = crate::studies::StudyOutcome::from_run_folder(dir)?;
+    crate::fsio::write_atomic(&dir.join("study.csv"), study.csv().as_bytes())?;
+    study.draw(dir)
+}
+
 /// [`render`] from the files of a run folder: `summary.json`, `config.toml` (checked again) and,
 /// when present, `timing.json` — what `microbot figures` redraws a folder with.
 pub fn render_folder(dir: &Path) -> Result<(), ExperimentError> {

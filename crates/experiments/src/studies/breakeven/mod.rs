@@ -56,7 +56,9 @@ use crate::seeds::{self, Stream};
 use crate::stats::{Paired, Verdict, Wilcoxon};
 use crate::world::{MediumIx, Schedule};
 
+mod minority;
 mod rows;
+pub use minority::minority_segment;
 pub use rows::{Audit, BreakevenRow, Difference};
 
 /// Schedule `r` of cell (`share`, `segment_steps`): the media alternate with segment lengths
@@ -286,6 +288,7 @@ impl Findings for Vec<BreakevenRow> {
     }
 
     fn draw(&self, dir: &Path) -> Result<(), ExperimentError> {
+        minority::draw(self, &dir.join("study-minority.svg"))?;
         draw_map(self, &dir.join("study.svg"))
     }
 }
