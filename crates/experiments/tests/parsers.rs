@@ -278,6 +278,13 @@ fn shipped_profiles_are_valid() {
         let job = experiments::jobs::Job::main(kind, 3);
         assert_eq!(job.training_key(&rules).unwrap(), job.training_key(&heldout).unwrap(), "{}", job.name());
     }
+    // The map row with a third medium takes every agent of the benchmark.
+    let map =
+        ExperimentConfig::from_toml(include_str!("../../../configs/study-heldout-map.toml")).unwrap().check().unwrap();
+    for kind in AgentKind::all(&heldout) {
+        let job = experiments::jobs::Job::main(kind, 3);
+        assert_eq!(job.training_key(&map).unwrap(), job.training_key(&heldout).unwrap(), "{}", job.name());
+    }
     // The constants and break-even studies share the paper's jobs: the same configuration but
     // for their label, their study and (constants) the number of seeds — none of which a job
     // depends on —, so --agents-from finds the paper's agents.
