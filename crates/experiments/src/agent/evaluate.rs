@@ -205,7 +205,7 @@ pub fn drive(
     seed: u64,
     each: impl FnMut(u64, Driven<'_>),
 ) -> Result<microbot_physics::Chain, ExperimentError> {
-    deploy(&mut agent.clone(), schedule, steps, exp, seed, None, each)
+    drive_from(agent, schedule, steps, exp, Start::of_tests(exp, seed), each)
 }
 
 /// The detector's log-likelihood ratios against the acting `context` once its gate is open: a

@@ -424,6 +424,21 @@ fn record_of<'a>(results: &'a [JobResult], job: &Job) -> Option<&'a JobResult> {
     results.iter().find(|r| r.kind == job.kind && r.seed_index == job.seed_index && r.model == job.model)
 }
 
+/// Per-medium efficiency `E = mean_m D_m / (n_m ρ_m)` over the two media (or contact classes) met:
+/// `displacement[m]` earned in `steps[m]` steps, each against its reference rate `rate[m]`; a
+/// medium never met does not count (0 with none met).
+///
+/// ```
+/// # use experiments::studies::per_medium_efficiency;
+/// assert_eq!(per_medium_efficiency([1.0, 30.0], [100, 1000], [0.01, 0.03]), 1.0);
+/// assert_eq!(per_medium_efficiency([0.0, 15.0], [0, 1000], [0.01, 0.03]), 0.5);
+/// ```
+pub fn per_medium_efficiency(displacement: [f64; 2], steps: [u64; 2], rate: [f64; 2]) -> f64 {
+    let met: Vec<f64> =
+        (0..2).filter(|&m| steps[m] > 0).map(|m| displacement[m] / (steps[m] as f64 * rate[m])).collect();
+    met.iter().sum::<f64>() / met.len().max(1) as f64
+}
+
 /// `ρ_m`: medium `m`'s specialist's deterministic episode reward per step there, mean over its
 /// seeds (NaN without a specialist of `m`).
 pub(crate) fn specialist_rate(on: &TrainedAgents<'_>, m: crate::world::MediumIx) -> f64 {

@@ -28,12 +28,7 @@ pub fn minority_segment(share: f64, segment_steps: u64) -> f64 {
 /// efficiency; each cell a point at its minority segment length (log scale) and mean
 /// difference, with its 95 % interval, coloured by its verdict.
 pub(super) fn draw(rows: &[BreakevenRow], path: &Path) -> Result<(), ExperimentError> {
-    let mut against: Vec<&str> = vec![];
-    for r in rows {
-        if !against.contains(&r.against.as_str()) {
-            against.push(&r.against);
-        }
-    }
+    let against = super::kinds_against(rows);
     let m: Vec<f64> = rows.iter().map(|r| minority_segment(r.share, r.segment_steps)).collect();
     let (lo, hi) = m.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
     let (x0, x1) = ((lo.max(1e-3) / 1.5).log10(), (hi.max(1.0) * 1.5).log10());

@@ -105,11 +105,7 @@ impl Drive {
         self.displacement[0] + self.displacement[1]
     }
     fn efficiency(&self, rate: [f64; 2]) -> f64 {
-        let met: Vec<f64> = (0..2)
-            .filter(|&m| self.steps[m] > 0)
-            .map(|m| self.displacement[m] / (self.steps[m] as f64 * rate[m]))
-            .collect();
-        met.iter().sum::<f64>() / met.len().max(1) as f64
+        super::per_medium_efficiency(self.displacement, self.steps, rate)
     }
 }
 
@@ -302,15 +298,22 @@ fn verdict_colour(v: Verdict) -> RGBColor {
     }
 }
 
-/// Heat maps: one column per other kind, a row for displacement and one for efficiency; each
-/// cell coloured by the verdict and labelled with the mean difference.
-fn draw_map(rows: &[BreakevenRow], path: &Path) -> Result<(), ExperimentError> {
+/// The kinds the map compares the detecting kind with, in the rows' order (one figure column
+/// each).
+fn kinds_against(rows: &[BreakevenRow]) -> Vec<&str> {
     let mut against: Vec<&str> = vec![];
     for r in rows {
         if !against.contains(&r.against.as_str()) {
             against.push(&r.against);
         }
     }
+    against
+}
+
+/// Heat maps: one column per other kind, a row for displacement and one for efficiency; each
+/// cell coloured by the verdict and labelled with the mean difference.
+fn draw_map(rows: &[BreakevenRow], path: &Path) -> Result<(), ExperimentError> {
+    let against = kinds_against(rows);
     let mut shares: Vec<f64> = rows.iter().map(|r| r.share).collect();
     shares.sort_by(f64::total_cmp);
     shares.dedup();

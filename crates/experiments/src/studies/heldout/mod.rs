@@ -77,11 +77,8 @@ struct Drive {
 
 impl Drive {
     fn efficiency(&self, rate: [f64; 2]) -> f64 {
-        let met: Vec<f64> = (0..2)
-            .filter(|&c| self.by_class[c].1 > 0)
-            .map(|c| self.by_class[c].0 / (self.by_class[c].1 as f64 * rate[c]))
-            .collect();
-        met.iter().sum::<f64>() / met.len().max(1) as f64
+        let [fluid, substrate] = self.by_class;
+        super::per_medium_efficiency([fluid.0, substrate.0], [fluid.1, substrate.1], rate)
     }
     fn measure(&self, m: Measure, rate: [f64; 2]) -> f64 {
         match m {
