@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The Python package's tests: a venv with maturin, numpy, gymnasium, pytest and Stable-Baselines3
-# (torch); the package built in place (`maturin develop`, the dev profile the Rust tests share);
-# pytest, with MICROBOT_BIN the debug `microbot` for the tests that compare with it.
+# The Python package's tests: a venv with maturin, numpy, gymnasium, pytest, rendering's pygame
+# and moviepy, and Stable-Baselines3 (torch); the package built in place (`maturin develop`, the
+# dev profile the Rust tests share); pytest, with MICROBOT_BIN the debug `microbot` for the tests
+# that compare with it.
 #
 #   bash crates/microbot-py/test.sh [VENV]
 #
@@ -14,7 +15,7 @@ VENV=$(realpath -m "${1:-${XDG_CACHE_HOME:-$HOME/.cache}/microbot/py-venv}")
 if [ ! -x "$VENV/bin/python" ]; then
   python3 -m venv "$VENV"
 fi
-"$VENV/bin/pip" install -q -r crates/microbot-py/requirements-test.txt
+"$VENV/bin/pip" install -q -r crates/microbot-py/requirements-test.txt -r crates/microbot-py/requirements-render.txt
 [ -n "${MICROBOT_PY_NO_SB3:-}" ] || "$VENV/bin/pip" install -q -r crates/microbot-py/requirements-sb3.txt
 # The program the Rust tests built (cargo test --workspace); built here only when missing, since a
 # build of the CLI alone unifies features differently and would recompile burn.

@@ -8,7 +8,7 @@ with a physical constant switched every N steps, never announced.
 
 Four agents per environment and seed, trained on the same switching environment:
 
-* ``contextual`` — :class:`microbot.ContextualPPO` (the Rust PPO learner with the Rust detector,
+* ``contextual`` — :class:`microbot_locomotion.ContextualPPO` (the Rust PPO learner with the Rust detector,
   one learner per detected context), the detector seeing ``(s, a) → (r, s' − s)``;
 * ``oracle`` — the same learner told the true context (one learner per context, no detector);
 * ``single`` — the same learner, one policy through the switches (told "context 0" always): the
@@ -25,7 +25,7 @@ seed, so that the comparison is paired), the contextual agent's detector followi
 the mean episode return in the test and over the last quarter of training, the detection delay
 after each true switch (the first detector event within ``--window`` steps of it) and the
 events outside those windows (false alarms), the training wall time. Paired differences
-(contextual − each other agent) over seeds with 95 % t intervals (``microbot.paired``).
+(contextual − each other agent) over seeds with 95 % t intervals (``microbot_locomotion.paired``).
 
 Jobs run in ``--jobs`` worker processes, each on one thread (torch and the Rust learner), so the
 wall times are per agent on one core of this machine. Output: ``results.json`` (every number, per
@@ -48,7 +48,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
 
-import microbot  # noqa: E402
+import microbot_locomotion as mbl  # noqa: E402
 
 # The switched constant of each environment: its attribute on env.unwrapped, the values it cycles
 # through, the steps between switches, training steps, test steps.
@@ -72,7 +72,7 @@ PAIRS = [("oracle", "single"), ("oracle", "ppo"), ("single", "ppo"), ("ppo_stack
 
 def make(name):
     e = ENVS[name]  # in a worker, the settings its task carried (main's, after --quick)
-    return microbot.Switching(gym.make(e["id"]), e["attribute"], e["values"], e["every"])
+    return mbl.Switching(gym.make(e["id"]), e["attribute"], e["values"], e["every"])
 
 
 def delays(switches, detections, window, end):
@@ -99,7 +99,7 @@ def told(agent, env):
 
 def train_ours(name, seed, kind, window):
     env = make(name)
-    agent = microbot.ContextualPPO(env, seed=seed, told=told(kind, env), contexts=len(ENVS[name]["values"]) if kind == "oracle" else 1, **OURS)
+    agent = mbl.ContextualPPO(env, seed=seed, told=told(kind, env), contexts=len(ENVS[name]["values"]) if kind == "oracle" else 1, **OURS)
     t0 = time.perf_counter()
     agent.learn(ENVS[name]["train"])
     wall = time.perf_counter() - t0
@@ -196,9 +196,9 @@ SWEEP = [
 def sweep_job(task):
     model, threshold, window = task
     if threshold is None:
-        threshold = microbot.Detector().params["threshold"]
-    env = microbot.Switching(gym.make("Pendulum-v1"), "g", [10.0, 3.0], every=5000)
-    agent = microbot.ContextualPPO(env, seed=0, model=model, detector=dict(threshold=threshold), **OURS)
+        threshold = mbl.Detector().params["threshold"]
+    env = mbl.Switching(gym.make("Pendulum-v1"), "g", [10.0, 3.0], every=5000)
+    agent = mbl.ContextualPPO(env, seed=0, model=model, detector=dict(threshold=threshold), **OURS)
     t0 = time.perf_counter()
     agent.learn(50_000)
     wall = time.perf_counter() - t0
@@ -265,7 +265,7 @@ def summarise(results, seeds, window):
                 a, b = ("contextual", x) if first == "contextual" else x
                 ours = [per_agent[a][s]["test_return"] for s in seeds]
                 theirs = [per_agent[b][s]["test_return"] for s in seeds]
-                diffs, mean, ci, verdict = microbot.paired(ours, theirs)
+                diffs, mean, ci, verdict = mbl.paired(ours, theirs)
                 ci_text = "—" if ci is None else f"[{ci[0]:+.4g}, {ci[1]:+.4g}]"
                 per_seed = ", ".join(f"{d:+.4g}" for d in diffs)
                 label = b if first == "contextual" else f"{a} − {b}"

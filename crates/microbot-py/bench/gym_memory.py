@@ -9,7 +9,7 @@ in the observation (``rl_zoo3.wrappers.MaskVelocityWrapper``), so that a policy 
 velocity from the angles it has seen. Four agents per seed, the same training budget (the Zoo's
 10⁵ steps on 4 environments) and the same test:
 
-* ``recurrent`` — :class:`microbot.RecurrentPPO` (GRU, Rust) with the Zoo's ``ppo_lstm``
+* ``recurrent`` — :class:`microbot_locomotion.RecurrentPPO` (GRU, Rust) with the Zoo's ``ppo_lstm``
   settings for PendulumNoVel-v1 (``n_steps`` 1024, ``batch_size`` 128, 10 epochs, Adam 10⁻³,
   γ = 0.9, λ = 0.95, clip 0.2, no entropy bonus, ReLU, 64 recurrent units per head, heads [64])
   and its observation and reward normalisation (``Normalize`` below: SB3's ``VecNormalize`` rule
@@ -23,7 +23,7 @@ velocity from the angles it has seen. Four agents per seed, the same training bu
 Each trained agent is frozen and run deterministically on 10 test episodes from fixed reset seeds,
 the same for every agent of a seed (paired). Reported: the mean test return per agent and seed,
 the paired differences ``recurrent − X`` over seeds (mean, 95 % t interval, verdict;
-``microbot.paired``) and the training throughput (environment steps per second of wall time,
+``microbot_locomotion.paired``) and the training throughput (environment steps per second of wall time,
 each job in a worker process on one thread). The target registered before the run
 (docs/python.md, *Memory on Gymnasium*): ``recurrent`` not behind ``sb3_recurrent`` (the paired
 interval's upper end ≥ 0), and ≥ 10× its training steps per second.
@@ -48,7 +48,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
 
-import microbot  # noqa: E402
+import microbot_locomotion as mbl  # noqa: E402
 
 N_ENVS, TRAIN, GAMMA = 4, 100_000, 0.9
 TEST_EPISODES, TEST_SEED = 10, 10_000
@@ -132,7 +132,7 @@ def recurrent_learner(make_env, seed):
     ``make_env`` behind :class:`Normalize`: ``(model, venv)``, not yet trained."""
     venv = gym.vector.SyncVectorEnv([make_env] * N_ENVS, autoreset_mode=gym.vector.AutoresetMode.SAME_STEP)
     venv = Normalize(venv, GAMMA)
-    model = microbot.RecurrentPPO(
+    model = mbl.RecurrentPPO(
         venv, seed=seed, **ZOO_LSTM,
         policy_kwargs=dict(gru_hidden_size=64, net_arch=dict(pi=[64], vf=[64]), activation_fn="relu"),
     )
@@ -242,7 +242,7 @@ def summarise(doc):
     lines += ["", "| recurrent − X | per seed (test return) | mean [95 % interval] | verdict |", "|---|---|---|---|"]
     ours = [res["recurrent"][str(s)]["test_return"] for s in seeds]
     for x in AGENTS[1:]:
-        diffs, mean, ci, verdict = microbot.paired(ours, [res[x][str(s)]["test_return"] for s in seeds])
+        diffs, mean, ci, verdict = mbl.paired(ours, [res[x][str(s)]["test_return"] for s in seeds])
         ci_text = "—" if ci is None else f"[{ci[0]:+.1f}, {ci[1]:+.1f}]"
         lines.append(f"| {x} | {', '.join(f'{d:+.1f}' for d in diffs)} | {mean:+.1f} {ci_text} | {verdict} |")
     speed = [res["recurrent"][str(s)]["steps_per_second"] / res["sb3_recurrent"][str(s)]["steps_per_second"]

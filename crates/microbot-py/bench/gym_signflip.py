@@ -16,12 +16,12 @@ Budget: 2·10⁵ training steps for every agent, the Zoo's 10⁵ for Pendulum-v1
 (their settings: the RL Zoo at 22e3ff2, hyperparams/ppo.yml Pendulum-v1 and hyperparams/
 ppo_lstm.yml PendulumNoVel-v1, the only tuned recurrent entry for Pendulum):
 
-* ``contextual`` — :class:`microbot.ContextualPPO`, the Rust PPO with the Rust detector (MBCD's
+* ``contextual`` — :class:`microbot_locomotion.ContextualPPO`, the Rust PPO with the Rust detector (MBCD's
   ensemble, threshold 100), one learner per detected context, on one environment; Zoo PPO
   settings (10 epochs, Adam 10⁻³, γ = 0.9, λ = 0.95, clip 0.2, no entropy bonus, minibatch 64,
   4096 steps per update: the Zoo's 1024 on each of 4 envs; SB3's default 64-64 tanh networks).
   Not available to it: gSDE;
-* ``recurrent`` — :class:`microbot.RecurrentPPO` (GRU, Rust), 4 envs, the ``ppo_lstm`` settings
+* ``recurrent`` — :class:`microbot_locomotion.RecurrentPPO` (GRU, Rust), 4 envs, the ``ppo_lstm`` settings
   and normalisation of gym_memory.py (gSDE and ``ortho_init`` not available);
 * ``sb3_recurrent`` — sb3-contrib's ``RecurrentPPO`` (LSTM) with exactly the ``ppo_lstm``
   settings (gSDE, ``VecNormalize(gamma=0.9)``);
@@ -67,7 +67,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
 
-import microbot  # noqa: E402
+import microbot_locomotion as mbl  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import gym_memory  # noqa: E402
@@ -148,7 +148,7 @@ def test_run(act, seed, oracle=False):
 
 def train_contextual(seed):
     env = make()
-    agent = microbot.ContextualPPO(env, seed=seed, detector=DETECTOR, **OURS)
+    agent = mbl.ContextualPPO(env, seed=seed, detector=DETECTOR, **OURS)
     t0 = time.perf_counter()
     agent.learn(TRAIN)
     wall = time.perf_counter() - t0
@@ -217,7 +217,7 @@ def paired_rows(res, seeds, first, others):
     lines = [f"| {first} − X | per seed (test return) | mean [95 % interval] | verdict |", "|---|---|---|---|"]
     ours = [res[first][str(s)]["test_return"] for s in seeds]
     for x in others:
-        diffs, mean, ci, verdict = microbot.paired(ours, [res[x][str(s)]["test_return"] for s in seeds])
+        diffs, mean, ci, verdict = mbl.paired(ours, [res[x][str(s)]["test_return"] for s in seeds])
         ci_text = "—" if ci is None else f"[{ci[0]:+.1f}, {ci[1]:+.1f}]"
         lines.append(f"| {x} | {', '.join(f'{d:+.1f}' for d in diffs)} | {mean:+.1f} {ci_text} | {verdict} |")
     return lines + [""]

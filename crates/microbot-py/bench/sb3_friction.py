@@ -5,7 +5,7 @@
 
 SB3's PPO with the paper profile's settings (configs/paper.toml: 20 robots × 100 steps per
 update, minibatch 64, 10 epochs, learning rate 3·10⁻⁴, γ = 0.99, λ = 0.95, clip 0.2, separate
-64-64 ReLU networks, gradient norm 0.5) on `microbot.sb3.RobotVecEnv(20, medium="friction")`,
+64-64 ReLU networks, gradient norm 0.5) on `microbot_locomotion.sb3.RobotVecEnv(20, medium="friction")`,
 torch on one thread. Prints the mean training-episode reward (the centroid displacement per
 100-step episode) per 10⁵ steps, and — with --fig3a, a `microbot reproduce` run's fig3a.csv —
 the friction specialist of that run (microbot-rl, same settings) at the same numbers of steps.
@@ -24,7 +24,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecMonitor
 
-from microbot.sb3 import RobotVecEnv
+from microbot_locomotion.sb3 import RobotVecEnv
 
 ENVS, STEPS_PER_EPISODE = 20, 100
 

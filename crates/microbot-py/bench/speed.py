@@ -9,8 +9,8 @@ Side by side in one process, one thread:
   step by RK4 on the Oseen mobility (G_ii = 1/(6πR), G_ij = 1/(4π|x_i − x_j|), force-free:
   v = −1ᵀG⁻¹b / 1ᵀG⁻¹1), four RK4 substeps of Δt/4 per step, the same rate clipping, reward the
   centroid displacement; its agreement with microbot's step is printed (RK4 truncation error);
-* `microbot.RobotEnv` in the viscous fluid (Gymnasium API, one step per call);
-* `microbot.RobotVectorEnv` with 64 robots, random actions drawn by numpy each step.
+* `microbot_locomotion.RobotEnv` in the viscous fluid (Gymnasium API, one step per call);
+* `microbot_locomotion.RobotVectorEnv` with 64 robots, random actions drawn by numpy each step.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-import microbot
+import microbot_locomotion as mbl
 
 R, LMIN, LMAX, DT = 0.1, 0.6, 1.0, 0.1
 
@@ -86,7 +86,7 @@ def main():
     actions = rng.uniform(-1, 1, (4096, 2)).astype(np.float32)
 
     # Agreement: the same start and rates in both.
-    env = microbot.RobotEnv(medium="viscous")
+    env = mbl.RobotEnv(medium="viscous")
     env.reset(seed=0)
     ref = NumpyRobot()
     ref.reset()
@@ -112,7 +112,7 @@ def main():
     env.reset(seed=1)
     single_rate = rate(stepper(env, env.reset), args.seconds)
 
-    venv = microbot.RobotVectorEnv(num_envs=64, medium="viscous")
+    venv = mbl.RobotVectorEnv(num_envs=64, medium="viscous")
     venv.reset(seed=2)
 
     def vstep():
@@ -120,8 +120,8 @@ def main():
 
     vector_rate = 64 * rate(vstep, args.seconds)
     print(f"numpy reference (RK4, 4 substeps): {numpy_rate:12.0f} steps/s   (max |Δ reward| vs microbot over 100 steps: {err:.1e})")
-    print(f"microbot.RobotEnv:                 {single_rate:12.0f} steps/s   ({single_rate / numpy_rate:.1f}× numpy)")
-    print(f"microbot.RobotVectorEnv, 64 envs:  {vector_rate:12.0f} env-steps/s")
+    print(f"mbl.RobotEnv:                 {single_rate:12.0f} steps/s   ({single_rate / numpy_rate:.1f}× numpy)")
+    print(f"mbl.RobotVectorEnv, 64 envs:  {vector_rate:12.0f} env-steps/s")
 
 
 if __name__ == "__main__":

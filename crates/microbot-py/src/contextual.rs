@@ -1,5 +1,5 @@
 //! [`Contextual`]: `context-ppo`'s learner with `context-detect`'s detector, for an environment
-//! that lives in Python (`microbot.ContextualPPO` drives it from a Gymnasium loop).
+//! that lives in Python (`microbot_locomotion.ContextualPPO` drives it from a Gymnasium loop).
 //!
 //! The Python side steps the environment; this side does everything else, one transition at a
 //! time: [`Contextual::act`] samples (or takes the mean of) the current context's policy and
@@ -116,7 +116,7 @@ type Observed = (&'static str, Option<usize>, Option<u64>, bool, usize);
 
 /// PPO with context detection on a stream of transitions the caller provides (see the module
 /// documentation). (`unsendable`: the linear models keep a scratch buffer in a `RefCell`.)
-#[pyclass(module = "microbot._core", unsendable)]
+#[pyclass(module = "microbot_locomotion._core", unsendable)]
 pub struct Contextual {
     spec: Spec,
     agent: ContextualPpo<AnyModel>,

@@ -1,7 +1,7 @@
-//! # microbot-py — the compiled core of the Python package `microbot`
+//! # microbot-py — the compiled core of the Python package `microbot-locomotion` (import `microbot_locomotion`)
 //!
 //! Five classes, each a thin door onto a Rust crate; the Python package
-//! (`python/microbot/`) wraps them in the classes Python users expect (`gymnasium.Env`,
+//! (`python/microbot_locomotion/`) wraps them in the classes Python users expect (`gymnasium.Env`,
 //! `gymnasium.vector.VectorEnv`, Stable-Baselines3's `VecEnv`, a numpy-friendly detector):
 //!
 //! * [`Robot`] — `num_envs` robots of an experiment stepped in lockstep:
@@ -37,7 +37,7 @@ use context_detect::{
 use context_ppo::Transition;
 use experiments::agent::Agent as TrainedAgent;
 use experiments::jobs::{AgentKind, Job};
-use experiments::world::{RobotEnv, Schedule};
+use experiments::world::{Picture, RobotEnv, Schedule};
 use experiments::{Experiment, ExperimentConfig};
 use microbot_rl::{StepBatch, VecEnv};
 use pyo3::exceptions::PyValueError;
@@ -73,7 +73,7 @@ fn f64_bytes(v: &[f64]) -> Vec<u8> {
 }
 
 /// `num_envs` robots stepped in lockstep (see the crate documentation).
-#[pyclass(module = "microbot._core", unsendable)]
+#[pyclass(module = "microbot_locomotion._core", unsendable)]
 pub struct Robot {
     exp: Experiment,
     schedule: Schedule,
@@ -281,6 +281,16 @@ impl Robot {
     fn last_media(&self) -> Vec<String> {
         self.env.last_media().iter().map(|&m| self.exp.media()[m].name.clone()).collect()
     }
+    /// Robot `i` drawn as an RGB image, `height × width × 3` bytes row by row
+    /// (`experiments::world::picture`): what `render()` of `render_mode="rgb_array"` returns.
+    fn render<'py>(&self, py: Python<'py>, i: usize, width: usize, height: usize) -> PyResult<Bound<'py, PyBytes>> {
+        if i >= self.num_envs {
+            return Err(value_error(format!("robot {i}: there are {} robots", self.num_envs)));
+        }
+        let mut picture = Picture::new(width, height).map_err(value_error)?;
+        self.env.draw(i, &mut picture);
+        Ok(PyBytes::new(py, picture.rgb()))
+    }
     /// Each robot's centroid `x̄`.
     fn centroids(&self) -> Vec<f64> {
         self.env.chains().iter().map(|c| c.centroid()).collect()
@@ -343,7 +353,7 @@ struct SavedDetector {
 /// The MCUSUM detector with linear-Gaussian partial models (see the crate documentation).
 /// (`unsendable`: the models keep a scratch buffer in a `RefCell`; the object stays on the thread
 /// that made it.)
-#[pyclass(module = "microbot._core", unsendable)]
+#[pyclass(module = "microbot_locomotion._core", unsendable)]
 pub struct Detector {
     spec: ModelSpec,
     det: McDetector<LinearGaussian>,
@@ -438,7 +448,7 @@ impl Detector {
 }
 
 /// A trained agent of a run folder (see the crate documentation).
-#[pyclass(module = "microbot._core", unsendable)]
+#[pyclass(module = "microbot_locomotion._core", unsendable)]
 pub struct Agent {
     agent: TrainedAgent,
     /// The last action taken and the observation it was taken at, until it is observed: a

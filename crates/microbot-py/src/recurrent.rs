@@ -1,5 +1,5 @@
 //! [`Recurrent`]: `microbot_rl::recurrent`'s learner for environments that live in Python
-//! (`microbot.RecurrentPPO` drives it).
+//! (`microbot_locomotion.RecurrentPPO` drives it).
 //!
 //! Training runs the Rust learner's own rollout loop ([`RecurrentPpo::collect`]) over a Python
 //! vector environment seen as a [`VecEnv`] ([`PyVecEnv`]): every lockstep step is one call of
@@ -94,7 +94,7 @@ impl VecEnv for PyVecEnv<'_> {
 }
 
 /// The recurrent learner with its rollout (see the module documentation).
-#[pyclass(module = "microbot._core", unsendable)]
+#[pyclass(module = "microbot_locomotion._core", unsendable)]
 pub struct Recurrent {
     ppo: RecurrentPpo,
     rollout: RecurrentRollout,

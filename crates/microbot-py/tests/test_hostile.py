@@ -12,30 +12,30 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import microbot
+import microbot_locomotion as mbl
 
 ROOT = Path(__file__).resolve().parents[3]
 NAN, INF = float("nan"), float("inf")
 
 
 def env():
-    e = microbot.RobotEnv()
+    e = mbl.RobotEnv()
     e.reset(seed=0)
     return e
 
 
 def venv():
-    v = microbot.RobotVectorEnv(3)
+    v = mbl.RobotVectorEnv(3)
     v.reset(seed=0)
     return v
 
 
 def detector(**kw):
-    return microbot.Detector(**kw)
+    return mbl.Detector(**kw)
 
 
 def corrupt_pickle():
-    text = pickle.dumps(microbot.Detector())
+    text = pickle.dumps(mbl.Detector())
     # The saved state is JSON inside the pickle: misspell one of its keys (same length, so the
     # pickle itself stays well-formed).
     assert b'"spec"' in text
@@ -45,28 +45,28 @@ def corrupt_pickle():
 # (what is called, the exception, words the message must hold)
 CASES = [
     # RobotEnv / RobotVectorEnv construction
-    (lambda: microbot.RobotEnv(medium="honey"), ValueError, ["medium", "viscous"]),
-    (lambda: microbot.RobotEnv(medium=3), TypeError, ["medium", "str"]),
-    (lambda: microbot.RobotEnv(kt=NAN), ValueError, ["kt", "finite"]),
-    (lambda: microbot.RobotEnv(kt=-1.0), ValueError, ["kt"]),
-    (lambda: microbot.RobotEnv(kt="hot"), TypeError, ["kt", "number"]),
-    (lambda: microbot.RobotEnv(spheres=-1), ValueError, ["spheres", "-1"]),
-    (lambda: microbot.RobotEnv(spheres=2.5), TypeError, ["spheres", "integer"]),
-    (lambda: microbot.RobotEnv(spheres=1), ValueError, ["spheres"]),
-    (lambda: microbot.RobotEnv(schedule=[("viscous", -5)]), ValueError, ["schedule", "viscous", "-5"]),
-    (lambda: microbot.RobotEnv(schedule=[("viscous", 0)]), ValueError, ["schedule"]),
-    (lambda: microbot.RobotEnv(schedule=[("viscous",)]), TypeError, ["schedule", "segment 0"]),
-    (lambda: microbot.RobotEnv(schedule="viscous"), TypeError, ["schedule", "pairs"]),
-    (lambda: microbot.RobotEnv(schedule=[]), ValueError, ["schedule"]),
-    (lambda: microbot.RobotEnv(medium="viscous", schedule=[("viscous", 5)]), ValueError, ["medium, schedule"]),
-    (lambda: microbot.RobotEnv(test="fig9"), ValueError, ["test", "fig4a"]),
-    (lambda: microbot.RobotEnv(test="fig4a", medium="viscous"), ValueError, ["test"]),
-    (lambda: microbot.RobotEnv(config="/no/such.toml"), ValueError, ["config", "/no/such.toml"]),
-    (lambda: microbot.RobotEnv(config=7), TypeError, ["config", "path"]),
-    (lambda: microbot.RobotVectorEnv(-2), ValueError, ["num_envs", "-2"]),
-    (lambda: microbot.RobotVectorEnv(0), ValueError, ["num_envs"]),
-    (lambda: microbot.RobotVectorEnv(2**64), ValueError, ["num_envs"]),
-    (lambda: microbot.RobotVectorEnv("4"), TypeError, ["num_envs", "integer"]),
+    (lambda: mbl.RobotEnv(medium="honey"), ValueError, ["medium", "viscous"]),
+    (lambda: mbl.RobotEnv(medium=3), TypeError, ["medium", "str"]),
+    (lambda: mbl.RobotEnv(kt=NAN), ValueError, ["kt", "finite"]),
+    (lambda: mbl.RobotEnv(kt=-1.0), ValueError, ["kt"]),
+    (lambda: mbl.RobotEnv(kt="hot"), TypeError, ["kt", "number"]),
+    (lambda: mbl.RobotEnv(spheres=-1), ValueError, ["spheres", "-1"]),
+    (lambda: mbl.RobotEnv(spheres=2.5), TypeError, ["spheres", "integer"]),
+    (lambda: mbl.RobotEnv(spheres=1), ValueError, ["spheres"]),
+    (lambda: mbl.RobotEnv(schedule=[("viscous", -5)]), ValueError, ["schedule", "viscous", "-5"]),
+    (lambda: mbl.RobotEnv(schedule=[("viscous", 0)]), ValueError, ["schedule"]),
+    (lambda: mbl.RobotEnv(schedule=[("viscous",)]), TypeError, ["schedule", "segment 0"]),
+    (lambda: mbl.RobotEnv(schedule="viscous"), TypeError, ["schedule", "pairs"]),
+    (lambda: mbl.RobotEnv(schedule=[]), ValueError, ["schedule"]),
+    (lambda: mbl.RobotEnv(medium="viscous", schedule=[("viscous", 5)]), ValueError, ["medium, schedule"]),
+    (lambda: mbl.RobotEnv(test="fig9"), ValueError, ["test", "fig4a"]),
+    (lambda: mbl.RobotEnv(test="fig4a", medium="viscous"), ValueError, ["test"]),
+    (lambda: mbl.RobotEnv(config="/no/such.toml"), ValueError, ["config", "/no/such.toml"]),
+    (lambda: mbl.RobotEnv(config=7), TypeError, ["config", "path"]),
+    (lambda: mbl.RobotVectorEnv(-2), ValueError, ["num_envs", "-2"]),
+    (lambda: mbl.RobotVectorEnv(0), ValueError, ["num_envs"]),
+    (lambda: mbl.RobotVectorEnv(2**64), ValueError, ["num_envs"]),
+    (lambda: mbl.RobotVectorEnv("4"), TypeError, ["num_envs", "integer"]),
     # reset and step
     (lambda: env().reset(seed=-1), ValueError, ["seed", "-1"]),
     (lambda: env().reset(seed=2**64), ValueError, ["seed"]),
@@ -104,13 +104,13 @@ CASES = [
     (lambda: detector(inputs=1).observe(None, [0.0]), ValueError, ["x", "shape (1,)", "None"]),
     (lambda: detector(inputs=1).observe([1.0], [NAN]), ValueError, ["y", "finite"]),
     (lambda: detector(inputs=1).observe([1.0, 2.0], [0.0]), ValueError, ["x", "shape (1,)", "(2,)"]),
-    (lambda: microbot.Detector._restore("{not json"), ValueError, ["state", "not a saved detector"]),
-    (lambda: microbot.Detector._restore(b"{}"), TypeError, ["state"]),
+    (lambda: mbl.Detector._restore("{not json"), ValueError, ["state", "not a saved detector"]),
+    (lambda: mbl.Detector._restore(b"{}"), TypeError, ["state"]),
     (corrupt_pickle, ValueError, ["state"]),
     # Trained agents
-    (lambda: microbot.load_agent(ROOT / "no/such/run", "cd-s0"), ValueError, ["run_dir"]),
-    (lambda: microbot.load_agent(3, "cd-s0"), TypeError, ["run_dir", "path"]),
-    (lambda: microbot.load_agent(ROOT, 0), TypeError, ["job", "cd-s0"]),
+    (lambda: mbl.load_agent(ROOT / "no/such/run", "cd-s0"), ValueError, ["run_dir"]),
+    (lambda: mbl.load_agent(3, "cd-s0"), TypeError, ["run_dir", "path"]),
+    (lambda: mbl.load_agent(ROOT, 0), TypeError, ["job", "cd-s0"]),
 ]
 
 
@@ -128,8 +128,8 @@ def test_the_table_is_large_enough():
 
 
 def test_an_agent_refuses_non_finite_and_misshapen_input(tiny_run):
-    agent = microbot.load_agent(tiny_run, "cd-s0")
-    e = microbot.RobotEnv(config=tiny_run / "config.toml")
+    agent = mbl.load_agent(tiny_run, "cd-s0")
+    e = mbl.RobotEnv(config=tiny_run / "config.toml")
     obs, _ = e.reset(seed=0)
     a = agent.act(obs)
     _, r, _, _, info = e.step(a)
@@ -141,7 +141,7 @@ def test_an_agent_refuses_non_finite_and_misshapen_input(tiny_run):
         (lambda: agent.observe(obs, a, NAN, info), ValueError, ["reward", "finite"]),
         (lambda: agent.observe(obs, a, r, None), ValueError, ["info"]),
         (lambda: agent.observe(obs, a, r, {"model_input": [NAN] * 4}), ValueError, ["model_input", "finite"]),
-        (lambda: microbot.load_agent(tiny_run, "cd-s9"), ValueError, ["job"]),
+        (lambda: mbl.load_agent(tiny_run, "cd-s9"), ValueError, ["job"]),
     ]:
         with pytest.raises(error) as caught:
             call()
@@ -166,4 +166,4 @@ def test_an_agent_refuses_non_finite_and_misshapen_input(tiny_run):
 )
 def test_bad_media_are_refused_by_name(medium, error, named):
     with pytest.raises(error, match=named):
-        microbot.RobotEnv(medium=medium)
+        mbl.RobotEnv(medium=medium)

@@ -18,7 +18,7 @@ from gymnasium.utils.env_checker import check_env
 import numpy as np
 import pytest
 
-import microbot
+import microbot_locomotion as mbl
 from conftest import microbot_bin
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -27,7 +27,7 @@ ROOT = Path(__file__).resolve().parents[3]
 def test_gymnasium_check_env_passes_without_warnings():
     """Gymnasium's own checker finds nothing to say about the spaces, reset or determinism."""
     for kwargs in [{}, {"medium": "friction"}, {"schedule": [("viscous", 30), ("friction", 30)]}, {"kt": 1e-5}]:
-        env = microbot.RobotEnv(**kwargs)
+        env = mbl.RobotEnv(**kwargs)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             gym.utils.env_checker.check_env(env, skip_render_check=True)
@@ -58,7 +58,7 @@ def test_reset_seed_reseeds_every_stream():
     """The same seed gives the same episodes bit for bit — initial arm lengths and, with kt > 0,
     the Brownian noise; another seed gives others."""
     for kwargs in [{"medium": "friction"}, {"medium": "viscous", "kt": 1e-4}]:
-        a, b = microbot.RobotEnv(**kwargs), microbot.RobotEnv(**kwargs)
+        a, b = mbl.RobotEnv(**kwargs), mbl.RobotEnv(**kwargs)
         assert np.array_equal(rollout(a, 5), rollout(b, 5))
         assert not np.array_equal(rollout(a, 5), rollout(a, 6))
 
@@ -66,7 +66,7 @@ def test_reset_seed_reseeds_every_stream():
 def test_noise_is_reseeded_not_only_the_start():
     """With kt > 0 two resets with the same seed give the same noisy trajectory from the same
     start, and a different seed a different one even from the same arm lengths."""
-    env = microbot.RobotEnv(medium="viscous", kt=1e-3)
+    env = mbl.RobotEnv(medium="viscous", kt=1e-3)
     xs = []
     for seed in (1, 1, 2):
         env.reset(seed=seed)
@@ -77,7 +77,7 @@ def test_noise_is_reseeded_not_only_the_start():
 def test_reset_mid_episode_starts_a_new_episode():
     """reset() without a seed in the middle of an episode starts a fresh one (a full 100 steps
     follow), and the sequence of resets after a seeded one is deterministic."""
-    a, b = microbot.RobotEnv(medium="friction"), microbot.RobotEnv(medium="friction")
+    a, b = mbl.RobotEnv(medium="friction"), mbl.RobotEnv(medium="friction")
     for env in (a, b):
         env.reset(seed=9)
         for _ in range(30):
@@ -89,7 +89,7 @@ def test_reset_mid_episode_starts_a_new_episode():
 
 
 def test_observations_do_not_share_memory():
-    env = microbot.RobotEnv(medium="friction")
+    env = mbl.RobotEnv(medium="friction")
     o0, _ = env.reset(seed=0)
     keep = o0.copy()
     o1 = env.step(np.ones(2, np.float32))[0]
@@ -99,7 +99,7 @@ def test_observations_do_not_share_memory():
 
 
 def test_episode_ends_by_time_limit():
-    env = microbot.RobotEnv(medium="friction")
+    env = mbl.RobotEnv(medium="friction")
     env.reset(seed=0)
     flags = [env.step(np.zeros(2, np.float32))[3] for _ in range(100)]
     assert flags == [False] * 99 + [True]
@@ -117,8 +117,8 @@ def test_bad_arguments_raise_value_error_naming_them():
     ]
     for kwargs, word in cases:
         with pytest.raises(ValueError, match=word):
-            microbot.RobotEnv(**kwargs)
-    env = microbot.RobotEnv()
+            mbl.RobotEnv(**kwargs)
+    env = mbl.RobotEnv()
     env.reset(seed=0)
     with pytest.raises(ValueError):
         env.step(np.zeros(3, np.float32))
@@ -128,7 +128,7 @@ def test_a_step_is_microbot_simulate_bit_for_bit():
     """One set of Rust code: from the same arm lengths and rates, the environment's reward and
     arm lengths equal `microbot simulate`'s, printed to round-trip precision."""
     for medium in ["viscous", "friction"]:
-        env = microbot.RobotEnv(medium=medium)
+        env = mbl.RobotEnv(medium=medium)
         env.reset(seed=11)
         init = env.unwrapped._core.arm_lengths()[0]
         rng = np.random.default_rng(1)
@@ -175,15 +175,15 @@ def test_vector_env_steps_all_robots_in_one_call():
 def test_detector_finds_recurring_levels_in_a_numpy_stream():
     rng = np.random.default_rng(0)
     y = np.concatenate([rng.normal(level, 0.3, 40) for level in [0, 2, 0, 2]])
-    det = microbot.Detector()
+    det = mbl.Detector()
     contexts, events = det.run(None, y)
     assert det.n_contexts == 2
-    assert set(events) <= set(microbot.EVENTS), "run names its events as observe does"
+    assert set(events) <= set(mbl.EVENTS), "run names its events as observe does"
     changes = np.flatnonzero(events != "none")
     assert len(changes) == 3 and all(abs(c - t) <= 6 for c, t in zip(changes, [40, 80, 120]))
     assert list(contexts[changes]) == [1, 0, 1]
     # One transition at a time, x None as for run: the same contexts.
-    one = microbot.Detector()
+    one = mbl.Detector()
     assert [one.observe(None, [v]) and one.context for v in y] == list(contexts)
 
 
@@ -191,15 +191,15 @@ def test_detector_with_inputs_and_named_parameters():
     rng = np.random.default_rng(1)
     x = rng.uniform(-1, 1, (600, 1))
     y = np.where(np.arange(600)[:, None] < 300, 2 * x, 1 - x) + rng.normal(0, 0.01, (600, 1))
-    det = microbot.Detector(inputs=1, outputs=1, degree=1, min_samples=50, threshold=20.0)
+    det = mbl.Detector(inputs=1, outputs=1, degree=1, min_samples=50, threshold=20.0)
     assert det.params["min_samples"] == 50 and det.params["standardise"] is True
     _, events = det.run(x, y)
     found = np.flatnonzero(events != "none")
     assert list(found) and 300 <= found[0] < 306
     with pytest.raises(ValueError, match="kappa"):
-        microbot.Detector(kappa=-1.0)
+        mbl.Detector(kappa=-1.0)
     with pytest.raises(ValueError, match="threshhold"):
-        microbot.Detector(threshhold=3.0)
+        mbl.Detector(threshhold=3.0)
     with pytest.raises(ValueError):
         det.observe([0.0], [float("nan")])
 
@@ -207,7 +207,7 @@ def test_detector_with_inputs_and_named_parameters():
 def test_detector_pickles_its_whole_state():
     rng = np.random.default_rng(2)
     y = np.concatenate([rng.normal(level, 0.3, 30) for level in [0, 3, 0, 3, 0]])
-    det = microbot.Detector()
+    det = mbl.Detector()
     det.run(None, y[:70])
     back = pickle.loads(pickle.dumps(det))
     assert back.context == det.context
@@ -217,10 +217,10 @@ def test_detector_pickles_its_whole_state():
 def test_load_agent_acts_and_detects(tiny_run):
     """A trained agent acts deterministically within the action bounds, and its detector
     follows transitions fed from Python."""
-    agent = microbot.load_agent(tiny_run, "cd-s0")
+    agent = mbl.load_agent(tiny_run, "cd-s0")
     a1 = agent.act([0.8, 0.8])
     assert a1.dtype == np.float32 and np.array_equal(a1, agent.act([0.8, 0.8]))
-    env = microbot.RobotEnv(config=ROOT / "crates/experiments/tests/data/tiny.toml", medium="viscous")
+    env = mbl.RobotEnv(config=ROOT / "crates/experiments/tests/data/tiny.toml", medium="viscous")
     obs, _ = env.reset(seed=0)
     for t in range(50):
         a, state = agent.predict(obs)
@@ -230,7 +230,7 @@ def test_load_agent_acts_and_detects(tiny_run):
             event, context, _ = agent.observe(obs, a, r, nxt, info)  # ContextualPPO.observe's call
         else:
             event, context, _ = agent.observe(obs, a, r, info)  # the older call, info fourth, still reads
-        assert event in microbot.EVENTS
+        assert event in mbl.EVENTS
         obs = env.reset()[0] if trunc else nxt
     with pytest.raises(ValueError, match="deterministic"):
         agent.predict(obs, deterministic=False)
@@ -240,9 +240,9 @@ def test_load_agent_acts_and_detects(tiny_run):
     with pytest.raises(ValueError, match="info: its model_input is of another step"):
         agent.observe(obs + 0.01, a, 0.0, info)
     with pytest.raises(ValueError, match="job"):
-        microbot.load_agent(tiny_run, "nobody-s0")
+        mbl.load_agent(tiny_run, "nobody-s0")
     with pytest.raises(ValueError, match="run_dir"):
-        microbot.load_agent(tiny_run / "missing", "cd-s0")
+        mbl.load_agent(tiny_run / "missing", "cd-s0")
 
 
 def _evaluated(run, job, test):
@@ -262,8 +262,8 @@ def _as_evaluate_prints(rows):
 def _driven_from_python(run, job, test, steps, until_new=False):
     """``job`` driven through ``test`` from Python for ``steps`` steps (or to the first context it
     opens): per step the medium, the context acting, the event, what the detector saw, the reward."""
-    agent = microbot.load_agent(run, job)
-    env = microbot.RobotEnv(config=run / "config.toml", test=test)
+    agent = mbl.load_agent(run, job)
+    env = mbl.RobotEnv(config=run / "config.toml", test=test)
     obs, _ = env.reset()
     seen = []
     for _ in range(steps):
@@ -308,7 +308,7 @@ def test_a_recurrent_agent_driven_from_python_moves_as_microbot_evaluate(tmp_pat
     )
     _, rows = _evaluated(run, "recurrent-s0", "fig4b")
     assert _driven_from_python(run, "recurrent-s0", "fig4b", len(rows)) == _as_evaluate_prints(rows)
-    assert microbot.load_agent(run, "recurrent-s0").n_contexts == 1
+    assert mbl.load_agent(run, "recurrent-s0").n_contexts == 1
 
 
 def test_the_policy_with_memory_remembers_what_python_feeds_it(tmp_path):
@@ -325,8 +325,8 @@ def test_the_policy_with_memory_remembers_what_python_feeds_it(tmp_path):
     expected = [(*(repr(float(v)) for v in row[5:9]), repr(float(row[9]))) for row in rows]
 
     def drive(remember):
-        agent = microbot.load_agent(tiny_run, "history-s0")
-        env = microbot.RobotEnv(config=tiny_run / "config.toml", test="fig4b")
+        agent = mbl.load_agent(tiny_run, "history-s0")
+        env = mbl.RobotEnv(config=tiny_run / "config.toml", test="fig4b")
         obs, _ = env.reset()
         seen = []
         for _ in rows:
@@ -362,7 +362,7 @@ def test_the_adaptive_kind_loads_and_detects_as_microbot_evaluate(tmp_path):
     assert seen == expected
     assert any(e[2] != "none" for e in expected), "the test's switches are detected"
     with pytest.raises(ValueError, match="adaptive"):
-        microbot.load_agent(run, "nobody-s0")
+        mbl.load_agent(run, "nobody-s0")
 
 
 def test_a_viscoelastic_medium_in_a_flow_from_a_dict():
@@ -370,7 +370,7 @@ def test_a_viscoelastic_medium_in_a_flow_from_a_dict():
     polymer stresses and what the flow carried it, and the observation is the arms only."""
     mucus = {"kind": "viscoelastic", "beta": 0.3, "relaxation_time": 0.5,
              "flow": {"kind": "constant", "speed": 0.02}}
-    env = microbot.RobotEnv(medium=mucus)
+    env = mbl.RobotEnv(medium=mucus)
     obs, info = env.reset(seed=3)
     assert obs.shape == (2,) and info["stress"].size == 0
     obs, reward, _, _, info = env.step(np.array([-1.0, 0.0], dtype=np.float32))
@@ -378,7 +378,7 @@ def test_a_viscoelastic_medium_in_a_flow_from_a_dict():
     assert info["stress"].shape == (3,) and np.any(info["stress"] != 0.0)
     assert info["advection"] == pytest.approx(0.002, abs=1e-15)
     # The same stroke in the same medium without the flow: the reward less the advection.
-    still = microbot.RobotEnv(medium={"name": "still", "kind": "viscoelastic", "beta": 0.3, "relaxation_time": 0.5})
+    still = mbl.RobotEnv(medium={"name": "still", "kind": "viscoelastic", "beta": 0.3, "relaxation_time": 0.5})
     still.reset(seed=3)
     _, r0, _, _, i0 = still.step(np.array([-1.0, 0.0], dtype=np.float32))
     assert reward - info["advection"] == pytest.approx(r0, abs=1e-12)
@@ -386,17 +386,17 @@ def test_a_viscoelastic_medium_in_a_flow_from_a_dict():
 
 
 def test_the_version_is_the_workspaces_in_one_place():
-    """``microbot.__version__`` is compiled in from the Rust workspace's version, which
+    """``microbot_locomotion.__version__`` is compiled in from the Rust workspace's version, which
     pyproject.toml declares dynamic; the package is typed (``py.typed``)."""
     import importlib.metadata
     import re
 
     cargo = (ROOT / "Cargo.toml").read_text()
     (version,) = re.findall(r'\[workspace\.package\]\nversion = "([^"]+)"', cargo)
-    assert microbot.__version__ == version
+    assert mbl.__version__ == version
     assert 'dynamic = ["version"]' in (ROOT / "crates/microbot-py/pyproject.toml").read_text()
-    assert importlib.metadata.version("microbot") == version
-    assert (Path(microbot.__file__).parent / "py.typed").is_file()
+    assert importlib.metadata.version("microbot-locomotion") == version
+    assert (Path(mbl.__file__).parent / "py.typed").is_file()
 
 
 def test_the_core_stub_names_everything_the_core_has():
@@ -404,9 +404,9 @@ def test_the_core_stub_names_everything_the_core_has():
     properties, and its functions: a method added in Rust without its stub fails here."""
     import ast
 
-    from microbot import _core
+    from microbot_locomotion import _core
 
-    stub = ast.parse((Path(microbot.__file__).parent / "_core.pyi").read_text())
+    stub = ast.parse((Path(mbl.__file__).parent / "_core.pyi").read_text())
     declared = {}
     for node in stub.body:
         if isinstance(node, ast.ClassDef):

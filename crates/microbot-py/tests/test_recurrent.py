@@ -1,4 +1,4 @@
-"""microbot.RecurrentPPO: the Rust GRU learner on Gymnasium environments the package does not know,
+"""microbot_locomotion.RecurrentPPO: the Rust GRU learner on Gymnasium environments the package does not know,
 with sb3-contrib's names — memory that a feed-forward policy lacks, the hidden state's
 bookkeeping, checkpoints and refusals."""
 
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from gymnasium import spaces
 
-import microbot
+import microbot_locomotion as mbl
 
 
 class Cue(gym.Env):
@@ -51,7 +51,7 @@ def score(model, episodes=32):
 def test_it_learns_to_remember_a_cue():
     """In 30 rollouts of 8 × 48 steps the learner ends within 0.1 of the perfect 0 per step,
     above the memoryless optimum −5/6."""
-    model = microbot.RecurrentPPO(
+    model = mbl.RecurrentPPO(
         vec(8), n_steps=48, batch_size=64, learning_rate=3e-3, seed=5,
         policy_kwargs=dict(gru_hidden_size=12, net_arch=[16], bptt_len=8),
     )
@@ -64,7 +64,7 @@ def test_it_learns_to_remember_a_cue():
 
 def test_the_same_seed_gives_the_same_run_and_a_saved_learner_predicts_the_same(tmp_path):
     def run():
-        m = microbot.RecurrentPPO(vec(2), n_steps=16, batch_size=16, seed=3, policy_kwargs=dict(gru_hidden_size=4))
+        m = mbl.RecurrentPPO(vec(2), n_steps=16, batch_size=16, seed=3, policy_kwargs=dict(gru_hidden_size=4))
         return m.learn(64)
 
     a, b = run(), run()
@@ -73,7 +73,7 @@ def test_the_same_seed_gives_the_same_run_and_a_saved_learner_predicts_the_same(
     pb, sb = b.predict(obs, deterministic=True)
     assert np.array_equal(pa, pb) and np.array_equal(sa, sb)
     a.save(tmp_path / "m.json")
-    c = microbot.RecurrentPPO.load(tmp_path / "m.json", env=vec(2))
+    c = mbl.RecurrentPPO.load(tmp_path / "m.json", env=vec(2))
     pc, sc = c.predict(obs, deterministic=True)
     assert np.array_equal(pa, pc) and np.array_equal(sa, sc)
     c.learn(32)  # and it goes on learning
@@ -81,7 +81,7 @@ def test_the_same_seed_gives_the_same_run_and_a_saved_learner_predicts_the_same(
 
 
 def test_the_hidden_state_is_carried_and_an_episode_start_forgets_it():
-    model = microbot.RecurrentPPO(Cue(), n_steps=8, batch_size=8, seed=0, policy_kwargs=dict(gru_hidden_size=3))
+    model = mbl.RecurrentPPO(Cue(), n_steps=8, batch_size=8, seed=0, policy_kwargs=dict(gru_hidden_size=3))
     obs = np.array([1.0], np.float32)
     a0, s0 = model.predict(obs, deterministic=True)
     assert s0.shape == (1, 6), "actor's 3 units, then the critic's 3"
@@ -89,12 +89,12 @@ def test_the_hidden_state_is_carried_and_an_episode_start_forgets_it():
     assert not np.array_equal(s0, s1), "the same observation moves the state on"
     a2, s2 = model.predict(obs, state=s1, episode_start=[True], deterministic=True)
     assert np.array_equal(a2, a0) and np.array_equal(s2, s0), "a start is a fresh memory"
-    shared = microbot.RecurrentPPO(Cue(), seed=0, policy_kwargs=dict(gru_hidden_size=3, shared_gru=True))
+    shared = mbl.RecurrentPPO(Cue(), seed=0, policy_kwargs=dict(gru_hidden_size=3, shared_gru=True))
     assert shared.predict(obs)[1].shape == (1, 3)
 
 
 def test_actions_are_clipped_to_the_action_space():
-    model = microbot.RecurrentPPO(Cue(), seed=0, policy_kwargs=dict(log_std_init=3.0))
+    model = mbl.RecurrentPPO(Cue(), seed=0, policy_kwargs=dict(log_std_init=3.0))
     actions = [model.predict(np.array([1.0], np.float32))[0][0] for _ in range(50)]
     assert max(actions) <= 2.0 and min(actions) >= -2.0 and max(map(abs, actions)) == 2.0
 
@@ -109,11 +109,11 @@ def test_bad_arguments_are_refused_by_name():
         (dict(policy_kwargs=dict(gru_hidden_size=0)), "gru_hidden_size", ValueError),
     ]:
         with pytest.raises(error, match=name):
-            microbot.RecurrentPPO(Cue(), **kwargs)
+            mbl.RecurrentPPO(Cue(), **kwargs)
     with pytest.raises(ValueError, match="SAME_STEP"):
-        microbot.RecurrentPPO(gym.vector.SyncVectorEnv([Cue]))
+        mbl.RecurrentPPO(gym.vector.SyncVectorEnv([Cue]))
     with pytest.raises(TypeError, match="Box"):
-        microbot.RecurrentPPO(gym.make("CartPole-v1"))
+        mbl.RecurrentPPO(gym.make("CartPole-v1"))
 
 
 def test_an_error_inside_the_environment_is_raised_as_itself():
@@ -121,6 +121,6 @@ def test_an_error_inside_the_environment_is_raised_as_itself():
         def step(self, action):
             raise RuntimeError("the motor burnt out")
 
-    model = microbot.RecurrentPPO(Broken(), n_steps=4, batch_size=4)
+    model = mbl.RecurrentPPO(Broken(), n_steps=4, batch_size=4)
     with pytest.raises(RuntimeError, match="burnt out"):
         model.learn(4)

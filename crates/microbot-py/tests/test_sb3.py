@@ -1,5 +1,5 @@
 """Stable-Baselines3 on the robot: SB3's own environment checker, and SB3's PPO training on the
-vector environment `microbot.sb3.RobotVecEnv` (same-step autoreset, terminal observations).
+vector environment `microbot_locomotion.sb3.RobotVecEnv` (same-step autoreset, terminal observations).
 
 Needs `pip install "crates/microbot-py[sb3]"` (torch); crates/microbot-py/test.sh installs it.
 """
@@ -17,8 +17,8 @@ from stable_baselines3 import PPO  # noqa: E402
 from stable_baselines3.common.env_checker import check_env as sb3_check_env  # noqa: E402
 from stable_baselines3.common.vec_env import VecMonitor  # noqa: E402
 
-import microbot  # noqa: E402
-from microbot.sb3 import RobotVecEnv  # noqa: E402
+import microbot_locomotion as mbl  # noqa: E402
+from microbot_locomotion.sb3 import RobotVecEnv  # noqa: E402
 
 
 @pytest.mark.parametrize("medium", ["viscous", "friction"])
@@ -29,7 +29,7 @@ def test_sb3_check_env_passes_without_warnings(medium):
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        sb3_check_env(microbot.RobotEnv(medium=medium), warn=True)
+        sb3_check_env(mbl.RobotEnv(medium=medium), warn=True)
         sb3_check_env(gym.make("microbot/Robot-v0", medium=medium), warn=True)
 
 
@@ -91,3 +91,15 @@ def test_the_vec_env_gives_each_robot_its_info_and_shares_its_attributes():
         venv.set_attr("no_such_attribute", 1)
     with pytest.raises(ValueError, match="all of them"):
         venv.venv.set_attr("metadata", {}, indices=[0])
+
+
+def test_the_sb3_vec_env_gives_its_frames_to_sb3s_render():
+    """`get_images` gives each robot's frame; SB3's `render()` tiles them."""
+    venv = RobotVecEnv(2, medium="friction", render_mode="rgb_array")
+    venv.reset()
+    assert venv.render_mode == "rgb_array"
+    images = venv.get_images()
+    assert len(images) == 2 and all(i.shape == (240, 600, 3) and i.dtype == np.uint8 for i in images)
+    tiled = venv.render()
+    assert tiled.shape == (480, 600, 3)
+    assert RobotVecEnv(2).get_images() == [None, None]

@@ -1,6 +1,6 @@
 """microbot — the amphibious three-sphere micro-robot of Zou et al. (CNSNS 128, 2024) for Python.
 
-One set of Rust code behind thin Python classes (the compiled core is ``microbot._core``):
+One set of Rust code behind thin Python classes (the compiled core is ``microbot_locomotion._core``):
 
 * :class:`RobotEnv` — a ``gymnasium.Env`` (registered as ``microbot/Robot-v0``): observation the
   arm lengths, action the arm rates in ``[-1, 1]`` scaled by ``rate_max``, reward the
@@ -10,7 +10,7 @@ One set of Rust code behind thin Python classes (the compiled core is ``microbot
   schedules exactly as ``microbot evaluate`` runs it.
 * :class:`RobotVectorEnv` — ``gymnasium.make_vec("microbot/Robot-v0", num_envs=n,
   vectorization_mode="vector_entry_point")``: ``n`` robots stepped in one call (same-step
-  autoreset). :func:`microbot.sb3.RobotVecEnv` is the same for Stable-Baselines3.
+  autoreset). :func:`microbot_locomotion.sb3.RobotVecEnv` is the same for Stable-Baselines3.
 * :class:`Detector` — the MCUSUM change-point detector (``context-detect``) on numpy streams.
 * :func:`load_agent` — a trained agent of a ``cargo xtask reproduce`` run folder.
 * :class:`ContextualPPO` — the paper's method (PPO with context detection) on any Gymnasium
@@ -29,7 +29,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from . import _checks, _core
+from . import _checks, _core, _render
 from .contextual import ContextualPPO, Switching
 
 #: The package's version: the Rust workspace's, compiled in (pyproject.toml reads the same).
@@ -147,15 +147,40 @@ class RobotEnv(gym.Env):
     ``advection``, what a background flow carried the centroid in the step (the reward minus it is
     the displacement relative to the flow). The observation is the arm lengths only: the stresses
     are hidden from the policy, as the medium is.
+
+    ``render_mode="rgb_array"`` makes :meth:`render` return the robot drawn as a ``uint8`` array
+    of shape ``(height, width, 3)`` (default 240 × 600; the camera follows the centroid, true to
+    scale, the media as the figures colour them) — what ``gymnasium.wrappers.RecordVideo``
+    records; ``render_mode="human"`` shows each step in a pygame window where a display exists.
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": list(_render.MODES), "render_fps": _render.FPS}
 
-    def __init__(self, medium=None, config=None, schedule=None, spheres=None, kt=None, test=None):
+    def __init__(self, medium=None, config=None, schedule=None, spheres=None, kt=None, test=None,
+                 render_mode=None, width=_render.WIDTH, height=_render.HEIGHT):
+        self.render_mode = _render.check(render_mode)
+        self._size = _render.size(width, height)
         self._args = (config, medium, schedule, spheres, kt)
         self._core = _core_robot(1, config, medium, schedule, spheres, kt, 0, test)
         self.observation_space, self.action_space = _spaces(self._core)
         self._obs = None
+        self._window = _render.Window("microbot_locomotion.RobotEnv") if render_mode == "human" else None
+
+    def render(self):
+        """The robot as it stands: a ``(height, width, 3)`` ``uint8`` frame for ``"rgb_array"``,
+        shown in the window (and None returned) for ``"human"``; None without a render mode."""
+        if self.render_mode is None:
+            return None
+        picture = _render.frame(self._core, 0, *self._size)
+        if self._window is None:
+            return picture
+        self._window.show(picture)
+        return None
+
+    def close(self):
+        if self._window is not None:
+            self._window.close()
+        super().close()
 
     def reset(self, *, seed=None, options=None):
         if seed is not None:
@@ -171,6 +196,8 @@ class RobotEnv(gym.Env):
         else:
             s = int(self.np_random.integers(_MAX_SEED))
         self._obs = np.frombuffer(self._core.reset(s), dtype=np.float32).copy()
+        if self._window is not None:
+            self.render()
         return self._obs.copy(), self._info()
 
     def step(self, action):
@@ -182,6 +209,8 @@ class RobotEnv(gym.Env):
         self._obs = np.frombuffer(obs, dtype=np.float32).copy()
         out = np.frombuffer(final, dtype=np.float32).copy() if truncated else self._obs.copy()
         reward = float(np.frombuffer(rew, dtype=np.float64)[0])
+        if self._window is not None:
+            self.render()
         return out, reward, False, truncated, self._info()
 
     def _info(self):
@@ -203,12 +232,17 @@ class RobotVectorEnv(gym.vector.VectorEnv):
     whose episode ended at the step, ``final_obs`` and ``final_info`` (the ended step's info).
     The robots share one core and its streams: ``reset(seed=s)`` seeds them all from ``s`` (a
     list's first seed; one seed per robot is not supported, since the core's Brownian noise is
-    one stream per medium for all its robots).
+    one stream per medium for all its robots). ``render_mode="rgb_array"`` makes :meth:`render`
+    return one frame per robot, as :class:`RobotEnv` draws it.
     """
 
-    metadata = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}
+    metadata = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP, "render_modes": ["rgb_array"],
+                "render_fps": _render.FPS}
 
-    def __init__(self, num_envs=1, medium=None, config=None, schedule=None, spheres=None, kt=None):
+    def __init__(self, num_envs=1, medium=None, config=None, schedule=None, spheres=None, kt=None,
+                 render_mode=None, width=_render.WIDTH, height=_render.HEIGHT):
+        self.render_mode = _render.check(render_mode, ("rgb_array",))
+        self._size = _render.size(width, height)
         self.num_envs = _checks.integer("num_envs", num_envs, 1, 1 << 20)
         self._core = _core_robot(self.num_envs, config, medium, schedule, spheres, kt, 0)
         self.single_observation_space, self.single_action_space = _spaces(self._core)
@@ -229,6 +263,13 @@ class RobotVectorEnv(gym.vector.VectorEnv):
         s = int(seed) if seed is not None else int(self._rng.integers(_MAX_SEED))
         self._obs = np.frombuffer(self._core.reset(s), dtype=np.float32).reshape(self._shape).copy()
         return self._obs.copy(), {}
+
+    def render(self):
+        """One ``(height, width, 3)`` ``uint8`` frame per robot (a tuple) for ``"rgb_array"``;
+        None without a render mode."""
+        if self.render_mode is None:
+            return None
+        return tuple(_render.frame(self._core, i, *self._size) for i in range(self.num_envs))
 
     def _infos(self):
         """The step's info in Gymnasium's vector form (every key for every robot)."""
@@ -449,4 +490,4 @@ def load_agent(run_dir, job):
     return Agent(run_dir, job)
 
 
-gym.register(id="microbot/Robot-v0", entry_point="microbot:RobotEnv", vector_entry_point="microbot:RobotVectorEnv")
+gym.register(id="microbot/Robot-v0", entry_point="microbot_locomotion:RobotEnv", vector_entry_point="microbot_locomotion:RobotVectorEnv")

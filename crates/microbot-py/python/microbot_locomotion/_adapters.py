@@ -1,4 +1,4 @@
-"""How :class:`microbot.ContextualPPO` meets an environment: a single Gymnasium environment or a
+"""How :class:`microbot_locomotion.ContextualPPO` meets an environment: a single Gymnasium environment or a
 vector environment of one, seen through one step signature that hands back, for every
 transition, its own final observation and where the next step starts; and the progress line of
 ``learn(progress_bar=True)``."""

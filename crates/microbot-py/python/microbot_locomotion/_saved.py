@@ -1,4 +1,4 @@
-"""Saving and loading :class:`microbot.ContextualPPO`: one JSON document (the compiled core's
+"""Saving and loading :class:`microbot_locomotion.ContextualPPO`: one JSON document (the compiled core's
 state, the counters, the spaces' bounds), written atomically, as a ``.zip`` holding
 ``contextual.json`` or as the JSON itself."""
 
@@ -17,7 +17,7 @@ MEMBER = "contextual.json"  # the one member of a saved .zip
 
 
 def save(agent, path):
-    """Write ``agent`` to ``path`` (see :meth:`microbot.ContextualPPO.save`)."""
+    """Write ``agent`` to ``path`` (see :meth:`microbot_locomotion.ContextualPPO.save`)."""
     if not isinstance(path, (str, os.PathLike)):
         raise TypeError(f"path: expected a path, got {type(path).__name__} {path!r}")
     path = os.fspath(path)
@@ -49,7 +49,7 @@ def save(agent, path):
 
 
 def load(cls, path, env=None, sees=None, told=None):
-    """An agent of class ``cls`` read from ``path`` (see :meth:`microbot.ContextualPPO.load`)."""
+    """An agent of class ``cls`` read from ``path`` (see :meth:`microbot_locomotion.ContextualPPO.load`)."""
     if not isinstance(path, (str, os.PathLike)):
         raise TypeError(f"path: expected a path, got {type(path).__name__} {path!r}")
     path = os.fspath(path)

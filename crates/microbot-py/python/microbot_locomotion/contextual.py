@@ -42,7 +42,7 @@ from .switching import Switching
 
 __all__ = ["ContextualPPO", "Switching", "Deployment"]
 
-log = logging.getLogger("microbot")
+log = logging.getLogger("microbot_locomotion")
 
 
 # PpoParams fields (microbot-rl), by kind: checked here so that a refusal names the setting; the
@@ -200,7 +200,7 @@ class ContextualPPO:
         refused with SB3's.
 
     Every bad argument is refused by name (``TypeError`` for the wrong kind, ``ValueError`` out of
-    range). The detections are kept in :attr:`detections` and logged on the ``"microbot"``
+    range). The detections are kept in :attr:`detections` and logged on the ``"microbot_locomotion"``
     logger at INFO.
     """
 

@@ -7,8 +7,9 @@ unannounced). Training runs entirely in Rust: the learner's own rollout loop cal
 environment's ``step`` once per lockstep step of all its copies, stores the rollout as sequences
 and back-propagates through time (docs/ppo.md, *Recurrent PPO*).
 
->>> import gymnasium as gym, microbot
->>> model = microbot.RecurrentPPO(gym.make("Pendulum-v1"), n_steps=32, batch_size=32, seed=1)
+>>> import gymnasium as gym
+>>> import microbot_locomotion as mbl
+>>> model = mbl.RecurrentPPO(gym.make("Pendulum-v1"), n_steps=32, batch_size=32, seed=1)
 >>> model = model.learn(64)
 >>> action, state = model.predict(gym.make("Pendulum-v1").reset(seed=0)[0], deterministic=True)
 >>> action.shape, state.shape
@@ -31,7 +32,7 @@ from ._adapters import _box
 
 class _Lockstep:
     """A Gymnasium vector environment (same-step autoreset) in the byte protocol of
-    ``microbot._core.Recurrent``: ``reset()`` and ``step(actions)`` answering with float32
+    ``microbot_locomotion._core.Recurrent``: ``reset()`` and ``step(actions)`` answering with float32
     observations, float32 rewards, uint8 flags and the ended episodes' final observations."""
 
     def __init__(self, env, seed):

@@ -1,13 +1,14 @@
-"""The robot as a Stable-Baselines3 ``VecEnv`` (``pip install "./crates/microbot-py[sb3]"`` from the
-workspace: ``microbot`` on PyPI is another project's).
+"""The robot as a Stable-Baselines3 ``VecEnv`` (``pip install "microbot-locomotion[sb3]"``, or
+``pip install "./crates/microbot-py[sb3]"`` from the workspace).
 
 ``RobotVecEnv(num_envs, **kwargs)`` steps ``num_envs`` robots in one call, with SB3's conventions:
 same-step autoreset, the last observation of an ended episode in ``infos[i]["terminal_observation"]``
 and ``infos[i]["TimeLimit.truncated"] = True`` (the robot's episodes end by time limit only).
-The keyword arguments are those of :class:`microbot.RobotEnv`. Each robot's ``infos[i]`` holds
-its ``medium``, ``x``, ``advection`` and ``model_input``, as :class:`microbot.RobotEnv`'s info.
+The keyword arguments are those of :class:`microbot_locomotion.RobotEnv`. Each robot's ``infos[i]`` holds
+its ``medium``, ``x``, ``advection`` and ``model_input``, as :class:`microbot_locomotion.RobotEnv`'s info.
 The robots are one core: ``get_attr``/``env_method`` give one answer for each robot asked,
-``set_attr`` sets an attribute for all of them.
+``set_attr`` sets an attribute for all of them. ``render_mode="rgb_array"`` gives each robot's
+frame to SB3's ``render()`` and ``VecVideoRecorder`` (``get_images``).
 """
 
 from __future__ import annotations
@@ -51,6 +52,12 @@ class RobotVecEnv(VecEnv):
 
     def close(self):
         pass
+
+    def get_images(self):
+        """Each robot's frame (``render_mode="rgb_array"``; None for each robot otherwise): what
+        SB3's ``render()`` tiles and ``VecVideoRecorder`` records."""
+        frames = self._venv.render()
+        return list(frames) if frames is not None else [None] * self.num_envs
 
     def get_attr(self, attr_name, indices=None):
         return [getattr(self._venv, attr_name)] * len(self._indices(indices))
