@@ -37,7 +37,8 @@ use context_detect::{
 use context_ppo::Transition;
 use experiments::agent::Agent as TrainedAgent;
 use experiments::jobs::{AgentKind, Job};
-use experiments::world::{Picture, RobotEnv, Schedule};
+use experiments::movie::Picture;
+use experiments::world::{RobotEnv, Schedule};
 use experiments::{Experiment, ExperimentConfig};
 use microbot_rl::{StepBatch, VecEnv};
 use pyo3::exceptions::PyValueError;
@@ -282,7 +283,7 @@ impl Robot {
         self.env.last_media().iter().map(|&m| self.exp.media()[m].name.clone()).collect()
     }
     /// Robot `i` drawn as an RGB image, `height × width × 3` bytes row by row
-    /// (`experiments::world::picture`): what `render()` of `render_mode="rgb_array"` returns.
+    /// (`experiments::movie::picture`): what `render()` of `render_mode="rgb_array"` returns.
     fn render<'py>(&self, py: Python<'py>, i: usize, width: usize, height: usize) -> PyResult<Bound<'py, PyBytes>> {
         if i >= self.num_envs {
             return Err(value_error(format!("robot {i}: there are {} robots", self.num_envs)));

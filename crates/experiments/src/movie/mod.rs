@@ -22,9 +22,12 @@
 //! * this module — [`Movie`]: options checked, frames computed by the physics;
 //! * [`film`] — [`Film`], the record of a chain's steps;
 //! * `render` — the SVG, one function per part of the picture;
-//! * [`specs`] — the films of trained agents and the report's movies (the paper's SI Movies 1–3).
+//! * [`specs`] — the films of trained agents and the report's movies (the paper's SI Movies 1–3);
+//! * [`picture`] — one robot as it stands, drawn as an RGB image ([`Picture`], [`Scene`],
+//!   [`RobotEnv::draw`](crate::world::RobotEnv::draw)): the Python package's `render()`.
 
 pub mod film;
+pub mod picture;
 mod render;
 pub mod specs;
 
@@ -32,6 +35,7 @@ use microbot_physics::{PhysicsError, RobotParams, Simulator};
 use thiserror::Error;
 
 pub use film::{Film, Shot};
+pub use picture::{Picture, Scene};
 pub use specs::{MovieSpec, agent_film, movies, write_movies};
 
 use render::render;

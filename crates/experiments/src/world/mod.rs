@@ -7,16 +7,13 @@
 //! * [`env`](mod@env) — `num_envs` robots stepped in lockstep ([`RobotEnv`], a `microbot_rl::VecEnv`);
 //! * [`models`] — the partial models of the reward, `r ~ (L, L̇)` ([`AnyModel`]: the learned
 //!   ensemble or a linear-Gaussian ablation);
-//! * [`features`] — the `kinematic` ablation's feature map, which is handed the friction law;
-//! * [`picture`] — one robot drawn as an RGB image ([`Picture`], [`Scene`]).
+//! * [`features`] — the `kinematic` ablation's feature map, which is handed the friction law.
 
 pub mod env;
 pub mod features;
 pub mod models;
-pub mod picture;
 pub mod schedule;
 
 pub use env::RobotEnv;
 pub use models::{AnyModel, AnyModelState, PartialModelKind};
-pub use picture::{Picture, Scene};
 pub use schedule::{MediumDef, MediumIx, Schedule};

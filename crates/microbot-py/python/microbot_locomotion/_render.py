@@ -1,4 +1,4 @@
-"""Rendering the robot: frames drawn by the compiled core (``experiments::world::picture``, the
+"""Rendering the robot: frames drawn by the compiled core (``experiments::movie::picture``, the
 same Rust code as the physics), shown in a window for ``render_mode="human"``.
 
 * ``"rgb_array"`` — ``render()`` returns the frame, a ``uint8`` array of shape

@@ -15,9 +15,9 @@
 use microbot_physics::{Contact, Medium};
 use plotters::style::RGBColor;
 
-use super::RobotEnv;
 use crate::ExperimentError;
 use crate::plot::{FLUID_SHADE, MUCUS_SHADE, SUBSTRATE_SHADE, contact_tone};
+use crate::world::RobotEnv;
 
 /// Smallest and largest side of a [`Picture`], in pixels.
 pub const PICTURE_SIDES: std::ops::RangeInclusive<usize> = 32..=4096;
@@ -25,7 +25,7 @@ pub const PICTURE_SIDES: std::ops::RangeInclusive<usize> = 32..=4096;
 /// An RGB image, `height` rows of `width` pixels of three bytes.
 ///
 /// ```
-/// use experiments::world::Picture;
+/// use experiments::movie::Picture;
 /// let p = Picture::new(600, 240).unwrap();
 /// assert_eq!(p.rgb().len(), 600 * 240 * 3);
 /// assert!(Picture::new(8, 240).unwrap_err().to_string().contains("width"));
@@ -133,7 +133,7 @@ impl Scene<'_> {
     /// Draws the scene over `picture` (see the module documentation).
     ///
     /// ```
-    /// use experiments::world::{Picture, Scene};
+    /// use experiments::movie::{Picture, Scene};
     /// use microbot_physics::Medium;
     /// let mut p = Picture::new(300, 120).unwrap();
     /// let shore = Medium::Interface {
@@ -222,7 +222,8 @@ impl RobotEnv {
     /// Draws robot `e` as it stands, in the medium of its last step, over `picture`.
     ///
     /// ```
-    /// use experiments::world::{MediumDef, Picture, RobotEnv, Schedule};
+    /// use experiments::movie::Picture;
+    /// use experiments::world::{MediumDef, RobotEnv, Schedule};
     /// use microbot_physics::RobotValidParams;
     /// let media = MediumDef::paper(3);
     /// let env = RobotEnv::new(RobotValidParams::default(), &media, 2, 1, 100, Schedule::Fixed { medium: 1 }, 0).unwrap();
