@@ -172,6 +172,35 @@ def test_vector_env_steps_all_robots_in_one_call():
     assert not trunc.any() and "final_info" not in info and info["_x"].all()
 
 
+def test_a_seed_per_robot_makes_each_robot_the_single_env_of_its_seed():
+    """reset(seed=[s_0, …]): robot i, with Brownian noise and across an episode's end, is the
+    robot RobotEnv().reset(seed=s_i) gives, bit for bit; a wrong count of seeds is refused."""
+    seeds = [11, 5, 11]
+    kw = dict(schedule=[("viscous", 60), ("friction", 60)], kt=1e-4)
+    venv = mbl.RobotVectorEnv(3, **kw)
+    obs, _ = venv.reset(seed=seeds)
+    singles = [mbl.RobotEnv(**kw) for _ in seeds]
+    first = [e.reset(seed=s)[0] for e, s in zip(singles, seeds)]
+    assert np.array_equal(obs, np.stack(first))
+    rng = np.random.default_rng(0)
+    for t in range(100):
+        a = rng.uniform(-1, 1, (3, 2)).astype(np.float32)
+        obs, rew, _, trunc, info = venv.step(a)
+        for i, e in enumerate(singles):
+            o, r, _, tr, inf = e.step(a[i])
+            assert r == rew[i] and inf["x"] == info["x"][i] and tr == trunc[i] == (t == 99)
+            assert np.array_equal(o, info["final_obs"][i] if tr else obs[i])
+    # At the episode's end both cores began the next episode from their own streams.
+    assert all(np.array_equal(e._obs, obs[i]) for i, e in enumerate(singles))
+    assert np.array_equal(obs[0], obs[2]) and not np.array_equal(obs[0], obs[1]), "equal seeds, equal robots"
+    with pytest.raises(ValueError, match="2 seeds for 3 robots"):
+        venv.reset(seed=[1, 2])
+    with pytest.raises(TypeError, match=r"seed\[1\]"):
+        venv.reset(seed=[1, 2.5, 3])
+    drawn, _ = venv.reset(seed=[None, 5, None])
+    assert np.array_equal(drawn[1], first[1])
+
+
 def test_detector_finds_recurring_levels_in_a_numpy_stream():
     rng = np.random.default_rng(0)
     y = np.concatenate([rng.normal(level, 0.3, 40) for level in [0, 2, 0, 2]])

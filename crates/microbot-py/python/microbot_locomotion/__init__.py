@@ -230,10 +230,11 @@ class RobotVectorEnv(gym.vector.VectorEnv):
     per key an array over the robots and its mask ``_key`` — ``medium``, ``x``, ``advection``
     and ``model_input`` (one row per robot), as :class:`RobotEnv`'s info — and, for the robots
     whose episode ended at the step, ``final_obs`` and ``final_info`` (the ended step's info).
-    The robots share one core and its streams: ``reset(seed=s)`` seeds them all from ``s`` (a
-    list's first seed; one seed per robot is not supported, since the core's Brownian noise is
-    one stream per medium for all its robots). ``render_mode="rgb_array"`` makes :meth:`render`
-    return one frame per robot, as :class:`RobotEnv` draws it.
+    ``reset(seed=s)`` seeds every robot's streams from ``s`` (one batched core: its Brownian
+    noise is one stream per medium for all the robots); ``reset(seed=[s_0, …, s_{n-1}])`` gives
+    robot ``i`` streams of its own from ``s_i`` (None: drawn), so that it is the very robot
+    ``RobotEnv(...).reset(seed=s_i)`` gives, step for step. ``render_mode="rgb_array"`` makes
+    :meth:`render` return one frame per robot, as :class:`RobotEnv` draws it.
     """
 
     metadata = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP, "render_modes": ["rgb_array"],
@@ -252,10 +253,17 @@ class RobotVectorEnv(gym.vector.VectorEnv):
         self._rng = None
 
     def reset(self, *, seed=None, options=None):
-        # All robots start anew; their streams derive from one seed (the first of a list), else
-        # from the next draw of the generator the first seeded reset made.
-        if isinstance(seed, (list, tuple)):
-            seed = seed[0] if seed else None
+        # All robots start anew: from a seed each (a list), or from one seed, else from the next
+        # draw of the generator the first seeded reset made.
+        if isinstance(seed, (list, tuple, np.ndarray)):
+            if len(seed) != self.num_envs:
+                raise ValueError(f"seed: {len(seed)} seeds for {self.num_envs} robots")
+            if self._rng is None:
+                self._rng = np.random.default_rng()
+            seeds = [int(self._rng.integers(_MAX_SEED)) if s is None else _checks.integer(f"seed[{i}]", s)
+                     for i, s in enumerate(seed)]
+            self._obs = np.frombuffer(self._core.reset_each(seeds), dtype=np.float32).reshape(self._shape).copy()
+            return self._obs.copy(), {}
         if seed is not None:
             seed = _checks.integer("seed", seed)
         if seed is not None or self._rng is None:

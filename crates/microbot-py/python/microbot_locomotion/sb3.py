@@ -34,8 +34,10 @@ class RobotVecEnv(VecEnv):
         return obs
 
     def seed(self, seed=None):
-        self._seed = seed
-        return [seed] * self.num_envs
+        """SB3's convention: robot ``i`` is seeded ``seed + i`` at the next reset (each robot's
+        streams its own); None leaves the seeds to chance."""
+        self._seed = None if seed is None else [seed + i for i in range(self.num_envs)]
+        return [None] * self.num_envs if seed is None else list(self._seed)
 
     def step_async(self, actions):
         self._actions = np.asarray(actions, dtype=np.float32).reshape(self.num_envs, -1)
