@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # The wheel, not the source tree, at the declared minimum versions: maturin builds the abi3 wheel
 # (the dev profile, so it reuses the tests' build of the dependencies), a fresh venv installs it
-# with numpy, gymnasium and pytest at the floors pyproject.toml declares, and pytest runs the
-# package's tests that need neither Stable-Baselines3 nor the `microbot` program, against the
-# installed wheel (the tests import `microbot_locomotion` from site-packages: the source tree is
-# not on their path). Gymnasium's own checker runs among them (test_microbot.py, test_render.py).
+# with numpy, gymnasium, pygame (the [human] extra) and pytest at the floors pyproject.toml
+# declares, and pytest runs the package's tests that need neither Stable-Baselines3 nor the
+# `microbot` program, against the installed wheel (the tests import `microbot_locomotion` from
+# site-packages: the source tree is not on their path). Gymnasium's own checker runs among them
+# (test_microbot.py; test_render.py in every render mode). moviepy (the [video] extra) needs a
+# newer numpy than the floor, so RecordVideo's test runs in test.sh's venv only.
 #
 # Then the `[sb3]` extra at its floor: Stable-Baselines3 at the version pyproject.toml declares
 # (with pandas, matplotlib and cloudpickle as pip resolves them against the floors) joins the
@@ -34,8 +36,11 @@ deps = re.search(r"^dependencies = \[(.*?)\]", text, re.M | re.S).group(1)
 print(" ".join(d.strip().strip('"').replace(">=", "==") for d in deps.split(",") if d.strip()))
 EOF
 )
-echo "wheel-test: the declared floors: $floors"
-"$VENV/bin/pip" install -q $floors "pytest>=7"
+# The [human] extra's pygame at its floor too, so that Gymnasium's checker makes the env in every
+# render mode it declares (on SDL's dummy driver, test_render.py).
+pygame_floor=$(sed -n 's/^human = \["pygame>=\([0-9.]*\)"\].*/\1/p' crates/microbot-py/pyproject.toml)
+echo "wheel-test: the declared floors: $floors pygame==$pygame_floor"
+"$VENV/bin/pip" install -q $floors "pygame==$pygame_floor" "pytest>=7"
 "$VENV/bin/pip" install -q --no-deps "$WHEELS"/microbot_locomotion-*.whl
 cd crates/microbot-py/tests
 "$VENV/bin/python" -c "import microbot_locomotion as mbl, numpy, gymnasium; print('wheel-test:', mbl.__file__, 'numpy', numpy.__version__, 'gymnasium', gymnasium.__version__)"

@@ -31,6 +31,7 @@ def test_sb3_check_env_passes_without_warnings(medium):
         warnings.simplefilter("error")
         sb3_check_env(mbl.RobotEnv(medium=medium), warn=True)
         sb3_check_env(gym.make("microbot/Robot-v0", medium=medium), warn=True)
+        sb3_check_env(mbl.RobotEnv(medium=medium, render_mode="rgb_array"), warn=True, skip_render_check=False)
 
 
 def test_vec_env_follows_sb3_conventions():
