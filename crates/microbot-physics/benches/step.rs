@@ -1,6 +1,7 @@
 //! Steps per second of the physics step, per medium (`cargo bench -p microbot-physics`).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use microbot_physics::planar::{DEFAULT_JOINT_MAX, Linkage, Pairwise, PlanarSwimmer};
 use microbot_physics::{Chain, Contact, Flow, Medium, RobotValidParams, Simulator};
 use std::hint::black_box;
 
@@ -33,7 +34,34 @@ fn bench_sim(c: &mut Criterion, name: &str, mut sim: Simulator) {
     group.finish();
 }
 
+/// A planar linkage of `n` spheres: the length and joint rates of the same pseudo-random sequence,
+/// the shape brought back to a gentle bend every 256 steps.
+fn bench_planar(c: &mut Criterion, name: &str, pairwise: Pairwise, n: usize) {
+    let p = RobotValidParams::default();
+    let mut sw = PlanarSwimmer::new(p, pairwise, n, DEFAULT_JOINT_MAX).unwrap();
+    let start = Linkage::new([0.0, 0.0], 0.0, &vec![0.8; n - 1], &vec![0.3; n - 2], &p, DEFAULT_JOINT_MAX).unwrap();
+    let mut link = start.clone();
+    let lengths = actions(n - 1);
+    let joints = actions(n - 2);
+    let mut group = c.benchmark_group("step");
+    group.throughput(Throughput::Elements(1));
+    let mut k = 0;
+    group.bench_function(name, |b| {
+        b.iter(|| {
+            k = (k + 1) & 255;
+            if k == 0 {
+                link = start.clone();
+            }
+            black_box(sw.step(&mut link, black_box(&lengths[k]), black_box(&joints[k])).unwrap().turn)
+        })
+    });
+    group.finish();
+}
+
 fn benches(c: &mut Criterion) {
+    bench_planar(c, "planar_oseen_n3", Pairwise::Oseen, 3);
+    bench_planar(c, "planar_oseen_n4", Pairwise::Oseen, 4);
+    bench_planar(c, "planar_rpy_n4", Pairwise::Rpy, 4);
     bench_medium(c, "viscous_n3", Medium::Viscous, 3);
     bench_medium(c, "friction_n3", Medium::uniform_friction(3), 3);
     bench_medium(

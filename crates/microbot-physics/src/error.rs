@@ -131,6 +131,10 @@ pub enum PhysicsParam {
     Flow,
     /// `period` (of a prescribed stroke).
     Period,
+    /// `joint_angle` (a planar linkage's joint, or its bound).
+    JointAngle,
+    /// `origin` (a planar linkage's place and heading).
+    Origin,
 }
 
 impl PhysicsParam {
@@ -158,6 +162,8 @@ impl PhysicsParam {
             PhysicsParam::Substeps => "substeps",
             PhysicsParam::Flow => "flow",
             PhysicsParam::Period => "period",
+            PhysicsParam::JointAngle => "joint_angle",
+            PhysicsParam::Origin => "origin",
         }
     }
 }

@@ -19,6 +19,9 @@
 //!
 //! A background flow along the axis ([`Flow`], [`Simulator::with_flow`]) acts in the fluid media.
 //!
+//! [`planar`] puts the spheres in a plane: a linkage with joints that turns as it swims, force-
+//! and torque-free in 3D Stokes flow (viscous only so far; docs/physics.md §11).
+//!
 //! The step integral is in [`simulator`]; derivations are in `docs/physics.md`, and [`units`]
 //! converts the scaled units to SI for a robot of a given size in a given fluid (`docs/units.md`).
 //!
@@ -52,6 +55,7 @@ pub mod medium;
 pub mod mixed;
 pub mod oseen;
 pub mod params;
+pub mod planar;
 pub mod quadrature;
 pub mod simulator;
 pub mod stroke;

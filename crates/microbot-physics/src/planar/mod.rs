@@ -1,0 +1,463 @@
+//! # Swimming in the plane: a linkage of spheres that can turn
+//!
+//! `N ≥ 3` spheres of radius `R` with centres in one plane of an unbounded 3D Stokes flow (so no
+//! 2D Stokes paradox), linked in a chain by `N − 1` arms of lengths `L_k ∈ [L_min, L_max]` that
+//! meet at `N − 2` joints of angles `β_k` (`β_k` turns arm `k` from arm `k − 1`, counter-clockwise
+//! positive, `|β_k| ≤ β_max`). The controller prescribes the shape rates `(L̇, β̇)`, uniform over
+//! one action step `Δt`; the medium answers with the rigid motion that keeps the robot force-
+//! and torque-free. With every `β_k = 0` the linkage is the collinear chain of [`crate::Chain`]
+//! and moves as it does (tested to 1e-12).
+//!
+//! **Body frame.** Sphere 1 at the origin, arm 1 along `x`: with `Φ_1 = 0`, `Φ_k = Φ_{k−1} + β_k`
+//! and `e(Φ) = (cos Φ, sin Φ)`, `e⊥ = (−sin Φ, cos Φ)`,
+//!
+//! ```text
+//!   s_1 = 0,    s_{k+1} = s_k + L_k e(Φ_k),
+//!   ṡ_1 = 0,    ṡ_{k+1} = ṡ_k + L̇_k e(Φ_k) + L_k Φ̇_k e⊥(Φ_k),    Φ̇_k = Σ_{j≤k} β̇_j.
+//! ```
+//!
+//! **Force- and torque-free motion.** In the body frame each sphere moves at
+//! `v_i = U + Ω ẑ × s_i + ṡ_i`, i.e. `v = P ξ + ṡ` with `ξ = (U_x, U_y, Ω)` and `P` the `2N × 3`
+//! rigid-motion matrix (rows `(1, 0, −s_iy)`, `(0, 1, s_ix)`). The forces on the fluid are
+//! `F = K v`, `K = G⁻¹` the resistance of the in-plane mobility `G` ([`mobility`]); no inertia
+//! means no net force and no net torque, `Pᵀ F = 0`, so
+//!
+//! ```text
+//!   (Pᵀ K P) ξ = − Pᵀ K ṡ,
+//! ```
+//!
+//! a `3 × 3` symmetric positive definite system (`K` is, and `P` has full rank for `N ≥ 2`
+//! distinct spheres). The rigid velocity depends on the shape and its rates only — the
+//! equations are invariant under rotations and translations of the whole robot — so in the lab,
+//! where the robot sits at sphere 1's position `X` with arm 1 at heading `θ`,
+//! `Ẋ = R(θ) U` and `θ̇ = Ω`.
+//!
+//! **One step.** The shape is linear in time over a step, `q(t) = q_0 + q̇ t`, so `U(t)` and
+//! `Ω(t)` are smooth functions of `t` alone. With the `n`-point Gauss–Legendre rule `(τ_k, w_k)`
+//! on `[0, 1]` ([`crate::quadrature`]) and its integration matrix
+//! `S_kj = ∫_0^{τ_k} ℓ_j(τ) dτ` (`ℓ_j` the Lagrange basis of the nodes):
+//!
+//! ```text
+//!   θ(τ_k Δt) = θ_0 + Δt Σ_j S_kj Ω_j,     θ(Δt) = θ_0 + Δt Σ_k w_k Ω_k,
+//!   X(Δt) = X_0 + Δt Σ_k w_k R(θ(τ_k Δt)) U_k,
+//! ```
+//!
+//! `n` solves per step; both integrals converge exponentially in `n` (the integrands are analytic
+//! on the step). For a collinear robot `Ω ≡ 0` and this is exactly the 1D simulator's rule.
+//!
+//! **Bounds.** As in 1D, each length rate is clipped to `±a_max` and then reduced so that the arm
+//! lands on its bound at the step's end; joint rates likewise to `±a_max` and `±β_max`.
+
+mod mobility;
+
+#[cfg(test)]
+mod tests;
+
+pub use mobility::{Pairwise, mobility, pair_block};
+
+use crate::error::PhysicsParam;
+use crate::quadrature::Rule;
+use crate::{PhysicsError, RobotValidParams};
+
+/// The default joint bound `β_max = 2π/3`: two arms of the shortest length `0.6` then keep their
+/// far spheres `0.6` apart, three radii at the paper's `R = 0.1`.
+pub const DEFAULT_JOINT_MAX: f64 = 2.0 * std::f64::consts::PI / 3.0;
+
+/// Where a planar linkage is and what shape it has.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Linkage {
+    /// Sphere 1's position `X` in the lab.
+    pub origin: [f64; 2],
+    /// Arm 1's direction `θ` in the lab (radians).
+    pub heading: f64,
+    lengths: Vec<f64>,
+    joints: Vec<f64>,
+}
+
+impl Linkage {
+    /// A linkage at `origin` with `heading`, arm `lengths` (`N − 1`, each in `[L_min, L_max]`) and
+    /// `joints` (`N − 2`, each in `[−β_max, β_max]`).
+    ///
+    /// ```
+    /// use microbot_physics::RobotValidParams;
+    /// use microbot_physics::planar::{DEFAULT_JOINT_MAX, Linkage};
+    /// let p = RobotValidParams::default();
+    /// let l = Linkage::new([0.0, 0.0], 0.0, &[1.0, 1.0], &[std::f64::consts::FRAC_PI_2], &p, DEFAULT_JOINT_MAX).unwrap();
+    /// let s = l.positions();
+    /// assert!((s[2][0] - 1.0).abs() < 1e-15 && (s[2][1] - 1.0).abs() < 1e-15); // an L shape
+    /// assert!(Linkage::new([0.0, 0.0], 0.0, &[1.0, 1.0], &[3.0], &p, DEFAULT_JOINT_MAX).is_err());
+    /// ```
+    pub fn new(
+        origin: [f64; 2],
+        heading: f64,
+        lengths: &[f64],
+        joints: &[f64],
+        params: &RobotValidParams,
+        joint_max: f64,
+    ) -> Result<Self, PhysicsError> {
+        if lengths.len() < 2 {
+            return Err(PhysicsError::TooFewSpheres { spheres: lengths.len() + 1 });
+        }
+        if joints.len() + 1 != lengths.len() {
+            return Err(PhysicsError::LengthMismatch {
+                what: "joints",
+                expected: lengths.len() - 1,
+                got: joints.len(),
+            });
+        }
+        if !(origin.iter().all(|v| v.is_finite()) && heading.is_finite()) {
+            return Err(PhysicsError::InvalidParam {
+                field: PhysicsParam::Origin,
+                reason: format!("origin and heading must be finite, got {origin:?}, {heading}"),
+            });
+        }
+        for (i, &l) in lengths.iter().enumerate() {
+            if !(l.is_finite() && l >= params.arm_min() && l <= params.arm_max()) {
+                return Err(PhysicsError::ArmOutOfBounds {
+                    index: i + 1,
+                    length: l,
+                    min: params.arm_min(),
+                    max: params.arm_max(),
+                });
+            }
+        }
+        if let Some(b) = joints.iter().find(|b| !(b.is_finite() && b.abs() <= joint_max)) {
+            return Err(PhysicsError::InvalidParam {
+                field: PhysicsParam::JointAngle,
+                reason: format!("joint angles must lie in [−{joint_max}, {joint_max}], got {b}"),
+            });
+        }
+        Ok(Self { origin, heading, lengths: lengths.to_vec(), joints: joints.to_vec() })
+    }
+
+    /// Arm lengths `L_1 … L_{N−1}`.
+    pub fn lengths(&self) -> &[f64] {
+        &self.lengths
+    }
+
+    /// Joint angles `β_2 … β_{N−1}` (joint `k` between arms `k − 1` and `k`).
+    pub fn joints(&self) -> &[f64] {
+        &self.joints
+    }
+
+    /// The spheres' positions in the lab.
+    pub fn positions(&self) -> Vec<[f64; 2]> {
+        let mut body = vec![[0.0; 2]; self.lengths.len() + 1];
+        body_shape(&self.lengths, &self.joints, &[], &[], &mut body, &mut []);
+        let (c, s) = (self.heading.cos(), self.heading.sin());
+        body.iter().map(|b| [self.origin[0] + c * b[0] - s * b[1], self.origin[1] + s * b[0] + c * b[1]]).collect()
+    }
+
+    /// The centroid of the spheres in the lab.
+    pub fn centroid(&self) -> [f64; 2] {
+        let p = self.positions();
+        let n = p.len() as f64;
+        [p.iter().map(|q| q[0]).sum::<f64>() / n, p.iter().map(|q| q[1]).sum::<f64>() / n]
+    }
+}
+
+/// Body-frame positions `s` of the shape `(lengths, joints)` and, if `velocities` is not empty,
+/// their shape velocities `ṡ` for the rates `(length_rates, joint_rates)` (module documentation).
+fn body_shape(
+    lengths: &[f64],
+    joints: &[f64],
+    length_rates: &[f64],
+    joint_rates: &[f64],
+    positions: &mut [[f64; 2]],
+    velocities: &mut [[f64; 2]],
+) {
+    let (mut phi, mut phi_dot) = (0.0, 0.0);
+    positions[0] = [0.0, 0.0];
+    if !velocities.is_empty() {
+        velocities[0] = [0.0, 0.0];
+    }
+    for k in 0..lengths.len() {
+        if k > 0 {
+            phi += joints[k - 1];
+            if !velocities.is_empty() {
+                phi_dot += joint_rates[k - 1];
+            }
+        }
+        let (c, s) = (phi.cos(), phi.sin());
+        positions[k + 1] = [positions[k][0] + lengths[k] * c, positions[k][1] + lengths[k] * s];
+        if !velocities.is_empty() {
+            let (ld, l) = (length_rates[k], lengths[k]);
+            velocities[k + 1] =
+                [velocities[k][0] + ld * c - l * phi_dot * s, velocities[k][1] + ld * s + l * phi_dot * c];
+        }
+    }
+}
+
+/// The rigid motion a shape change gets from the fluid, in the body frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RigidMotion {
+    /// Sphere 1's velocity `U` (body frame).
+    pub velocity: [f64; 2],
+    /// The spin `Ω` (counter-clockwise positive).
+    pub spin: f64,
+}
+
+/// What one planar step did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanarStep {
+    /// The centroid's displacement in the lab.
+    pub displacement: [f64; 2],
+    /// The heading's change `Δθ`.
+    pub turn: f64,
+}
+
+/// Steps planar linkages of `N` spheres in a viscous fluid: the buffers of one solve, reused.
+#[derive(Debug, Clone)]
+pub struct PlanarSwimmer {
+    params: RobotValidParams,
+    pairwise: Pairwise,
+    joint_max: f64,
+    n: usize,
+    rule: Rule,
+    /// Gauss–Legendre integration matrix `S_kj` (row-major `n_nodes × n_nodes`).
+    integration: Vec<f64>,
+    s: Vec<[f64; 2]>,
+    sdot: Vec<[f64; 2]>,
+    g: Vec<f64>,
+    rhs: Vec<f64>,
+    lengths: Vec<f64>,
+    joints: Vec<f64>,
+    length_rates: Vec<f64>,
+    joint_rates: Vec<f64>,
+    forces: Vec<f64>,
+}
+
+impl PlanarSwimmer {
+    /// A swimmer of `n_spheres` spheres with the robot's `params` (radius, arm bounds, rate bound,
+    /// `Δt`, quadrature nodes), the pair interaction and the joint bound `β_max ∈ (0, π)`.
+    pub fn new(
+        params: RobotValidParams,
+        pairwise: Pairwise,
+        n_spheres: usize,
+        joint_max: f64,
+    ) -> Result<Self, PhysicsError> {
+        if n_spheres < 3 {
+            return Err(PhysicsError::TooFewSpheres { spheres: n_spheres });
+        }
+        if n_spheres > crate::MAX_SPHERES {
+            return Err(PhysicsError::TooManySpheres { spheres: n_spheres, max: crate::MAX_SPHERES });
+        }
+        if !(joint_max > 0.0 && joint_max < std::f64::consts::PI) {
+            return Err(PhysicsError::InvalidParam {
+                field: PhysicsParam::JointAngle,
+                reason: format!("the joint bound must lie in (0, π), got {joint_max}"),
+            });
+        }
+        let rule = Rule::new(params.quadrature_nodes());
+        let integration = integration_matrix(&rule);
+        let m = 2 * n_spheres;
+        Ok(Self {
+            params,
+            pairwise,
+            joint_max,
+            n: n_spheres,
+            rule,
+            integration,
+            s: vec![[0.0; 2]; n_spheres],
+            sdot: vec![[0.0; 2]; n_spheres],
+            g: vec![0.0; m * m],
+            rhs: vec![0.0; m * 4],
+            lengths: vec![0.0; n_spheres - 1],
+            joints: vec![0.0; n_spheres - 2],
+            length_rates: vec![0.0; n_spheres - 1],
+            joint_rates: vec![0.0; n_spheres - 2],
+            forces: vec![0.0; m],
+        })
+    }
+
+    /// The forces on the fluid of the last solve (`2N`, sphere by sphere, body frame).
+    pub fn forces(&self) -> &[f64] {
+        &self.forces
+    }
+
+    /// The body-frame rigid motion of the shape `(lengths, joints)` changing at
+    /// `(length_rates, joint_rates)` (module documentation).
+    ///
+    /// ```
+    /// use microbot_physics::RobotValidParams;
+    /// use microbot_physics::planar::{Pairwise, PlanarSwimmer, DEFAULT_JOINT_MAX};
+    /// let mut sw = PlanarSwimmer::new(RobotValidParams::default(), Pairwise::Oseen, 3, DEFAULT_JOINT_MAX).unwrap();
+    /// // Bending the joint of a straight robot turns it the other way, and moves it off its axis.
+    /// let m = sw.rigid_motion(&[1.0, 1.0], &[0.0], &[0.0, 0.0], &[1.0]).unwrap();
+    /// assert!(m.spin < 0.0);
+    /// let f = sw.forces();
+    /// assert!(f.iter().step_by(2).sum::<f64>().abs() < 1e-12 && f.iter().skip(1).step_by(2).sum::<f64>().abs() < 1e-12);
+    /// ```
+    pub fn rigid_motion(
+        &mut self,
+        lengths: &[f64],
+        joints: &[f64],
+        length_rates: &[f64],
+        joint_rates: &[f64],
+    ) -> Result<RigidMotion, PhysicsError> {
+        let (na, nj) = (self.n - 1, self.n - 2);
+        for (what, got, expected) in [
+            ("lengths", lengths.len(), na),
+            ("joints", joints.len(), nj),
+            ("length_rates", length_rates.len(), na),
+            ("joint_rates", joint_rates.len(), nj),
+        ] {
+            if got != expected {
+                return Err(PhysicsError::LengthMismatch { what, expected, got });
+            }
+        }
+        self.lengths.copy_from_slice(lengths);
+        self.joints.copy_from_slice(joints);
+        self.length_rates.copy_from_slice(length_rates);
+        self.joint_rates.copy_from_slice(joint_rates);
+        self.solve(true)
+    }
+
+    /// [`Self::rigid_motion`] of the shape and rates held in the buffers; the forces only if
+    /// `with_forces` (a step needs the motion alone).
+    ///
+    /// With `G = L Lᵀ` and `Z = L⁻¹ [P | ṡ]` (forward substitution only), `Pᵀ K P = Z_Pᵀ Z_P` and
+    /// `Pᵀ K ṡ = Z_Pᵀ z_ṡ`; the forces `F = L⁻ᵀ (Z_P ξ + z_ṡ)` take one back substitution.
+    fn solve(&mut self, with_forces: bool) -> Result<RigidMotion, PhysicsError> {
+        body_shape(&self.lengths, &self.joints, &self.length_rates, &self.joint_rates, &mut self.s, &mut self.sdot);
+        let m = 2 * self.n;
+        mobility(&self.s, self.params.radius(), self.pairwise, &mut self.g);
+        if !mobility::cholesky(&mut self.g, m) {
+            return Err(PhysicsError::MobilityNotPositive);
+        }
+        // Z = L⁻¹ [P | ṡ], column by column (columns stored contiguously in `rhs`).
+        for (i, (s, sd)) in self.s.iter().zip(&self.sdot).enumerate() {
+            let (x, y) = (2 * i, 2 * i + 1);
+            for (c, [vx, vy]) in [[1.0, 0.0], [0.0, 1.0], [-s[1], s[0]], *sd].into_iter().enumerate() {
+                self.rhs[c * m + x] = vx;
+                self.rhs[c * m + y] = vy;
+            }
+        }
+        mobility::forward_substitute_columns(&self.g, m, &mut self.rhs, 4);
+        let z = |c: usize| &self.rhs[c * m..(c + 1) * m];
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        let mut a = [0.0; 9];
+        for r in 0..3 {
+            for c in 0..=r {
+                let v = dot(z(r), z(c));
+                a[3 * r + c] = v;
+                a[3 * c + r] = v;
+            }
+        }
+        let mut xi = [-dot(z(0), z(3)), -dot(z(1), z(3)), -dot(z(2), z(3))];
+        if !mobility::cholesky(&mut a, 3) {
+            return Err(PhysicsError::MobilityNotPositive);
+        }
+        mobility::cholesky_solve(&a, 3, &mut xi);
+        if with_forces {
+            for k in 0..m {
+                self.forces[k] =
+                    xi[0] * self.rhs[k] + xi[1] * self.rhs[m + k] + xi[2] * self.rhs[2 * m + k] + self.rhs[3 * m + k];
+            }
+            mobility::back_substitute(&self.g, m, &mut self.forces);
+        }
+        Ok(RigidMotion { velocity: [xi[0], xi[1]], spin: xi[2] })
+    }
+
+    /// One action step of `linkage` with the length rates `length_rates` (`N − 1`) and the joint
+    /// rates `joint_rates` (`N − 2`), clipped (module documentation).
+    pub fn step(
+        &mut self,
+        linkage: &mut Linkage,
+        length_rates: &[f64],
+        joint_rates: &[f64],
+    ) -> Result<PlanarStep, PhysicsError> {
+        let (na, nj) = (self.n - 1, self.n - 2);
+        if linkage.lengths.len() != na {
+            return Err(PhysicsError::LengthMismatch {
+                what: "linkage arms",
+                expected: na,
+                got: linkage.lengths.len(),
+            });
+        }
+        if length_rates.len() != na {
+            return Err(PhysicsError::ActionLength { expected: na, got: length_rates.len() });
+        }
+        if joint_rates.len() != nj {
+            return Err(PhysicsError::ActionLength { expected: nj, got: joint_rates.len() });
+        }
+        let (dt, a_max) = (self.params.dt(), self.params.rate_max());
+        let clip = |x: f64, rate: f64, lo: f64, hi: f64| -> f64 {
+            let r = if rate.is_finite() { rate.clamp(-a_max, a_max) } else { 0.0 };
+            ((x + r * dt).clamp(lo, hi) - x) / dt
+        };
+        for k in 0..na {
+            self.length_rates[k] =
+                clip(linkage.lengths[k], length_rates[k], self.params.arm_min(), self.params.arm_max());
+        }
+        for k in 0..nj {
+            self.joint_rates[k] = clip(linkage.joints[k], joint_rates[k], -self.joint_max, self.joint_max);
+        }
+        let before = self.lab_centroid(linkage);
+        let nodes = self.rule.fractions.len();
+        let mut spins = [0.0; 32];
+        let mut velocities = [[0.0; 2]; 32];
+        for k in 0..nodes {
+            let t = self.rule.fractions[k] * dt;
+            for j in 0..na {
+                self.lengths[j] = linkage.lengths[j] + self.length_rates[j] * t;
+            }
+            for j in 0..nj {
+                self.joints[j] = linkage.joints[j] + self.joint_rates[j] * t;
+            }
+            let motion = self.solve(false)?;
+            spins[k] = motion.spin;
+            velocities[k] = motion.velocity;
+        }
+        let mut dx = [0.0; 2];
+        let mut turn = 0.0;
+        for k in 0..nodes {
+            let theta =
+                linkage.heading + dt * (0..nodes).map(|j| self.integration[k * nodes + j] * spins[j]).sum::<f64>();
+            let (c, s) = (theta.cos(), theta.sin());
+            let u = velocities[k];
+            let w = self.rule.weights[k] * dt;
+            dx[0] += w * (c * u[0] - s * u[1]);
+            dx[1] += w * (s * u[0] + c * u[1]);
+            turn += w * spins[k];
+        }
+        linkage.origin = [linkage.origin[0] + dx[0], linkage.origin[1] + dx[1]];
+        linkage.heading += turn;
+        for j in 0..na {
+            linkage.lengths[j] =
+                (linkage.lengths[j] + self.length_rates[j] * dt).clamp(self.params.arm_min(), self.params.arm_max());
+        }
+        for j in 0..nj {
+            linkage.joints[j] = (linkage.joints[j] + self.joint_rates[j] * dt).clamp(-self.joint_max, self.joint_max);
+        }
+        let after = self.lab_centroid(linkage);
+        Ok(PlanarStep { displacement: [after[0] - before[0], after[1] - before[1]], turn })
+    }
+}
+
+impl PlanarSwimmer {
+    /// `linkage`'s centroid in the lab, by the body-frame buffer (no allocation).
+    fn lab_centroid(&mut self, linkage: &Linkage) -> [f64; 2] {
+        body_shape(&linkage.lengths, &linkage.joints, &[], &[], &mut self.s, &mut []);
+        let n = self.s.len() as f64;
+        let (bx, by) = (self.s.iter().map(|s| s[0]).sum::<f64>() / n, self.s.iter().map(|s| s[1]).sum::<f64>() / n);
+        let (c, s) = (linkage.heading.cos(), linkage.heading.sin());
+        [linkage.origin[0] + c * bx - s * by, linkage.origin[1] + s * bx + c * by]
+    }
+}
+
+/// `S_kj = ∫_0^{τ_k} ℓ_j(τ) dτ` for the rule's nodes `τ` on `[0, 1]`, by the same rule scaled to
+/// `[0, τ_k]` (exact: `ℓ_j` has degree `n − 1`).
+fn integration_matrix(rule: &Rule) -> Vec<f64> {
+    let tau = &rule.fractions;
+    let n = tau.len();
+    let lagrange =
+        |j: usize, x: f64| -> f64 { (0..n).filter(|&m| m != j).map(|m| (x - tau[m]) / (tau[j] - tau[m])).product() };
+    let mut s = vec![0.0; n * n];
+    for k in 0..n {
+        for j in 0..n {
+            s[k * n + j] = tau[k] * (0..n).map(|m| rule.weights[m] * lagrange(j, tau[k] * tau[m])).sum::<f64>();
+        }
+    }
+    s
+}

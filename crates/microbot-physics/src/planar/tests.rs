@@ -1,0 +1,212 @@
+use approx::assert_abs_diff_eq;
+
+use super::*;
+use crate::{Chain, Medium, RobotParams, Simulator};
+
+fn params() -> RobotValidParams {
+    RobotValidParams::default()
+}
+
+fn swimmer(n: usize, pairwise: Pairwise) -> PlanarSwimmer {
+    PlanarSwimmer::new(params(), pairwise, n, DEFAULT_JOINT_MAX).unwrap()
+}
+
+/// A straight linkage moves as the 1D chain does, step by step, to 1e-12: the same Oseen
+/// mobility on a line, the same Gauss–Legendre rule, no turn and no sideways drift.
+#[test]
+fn a_straight_linkage_is_the_collinear_chain() {
+    for n in [3, 4, 5] {
+        let p = params();
+        let arms: Vec<f64> = (0..n - 1).map(|k| 0.65 + 0.1 * k as f64).collect();
+        let mut chain = Chain::from_arms(0.0, &arms, &p).unwrap();
+        let mut sim = Simulator::new(p, Medium::Viscous, n).unwrap();
+        let mut link = Linkage::new([0.0, 0.0], 0.0, &arms, &vec![0.0; n - 2], &p, DEFAULT_JOINT_MAX).unwrap();
+        let mut sw = swimmer(n, Pairwise::Oseen);
+        for t in 0..40 {
+            let rates: Vec<f64> = (0..n - 1).map(|k| ((t + 3 * k) as f64 * 0.7).sin()).collect();
+            let one = sim.step(&mut chain, &rates).unwrap().reward;
+            let two = sw.step(&mut link, &rates, &vec![0.0; n - 2]).unwrap();
+            assert_abs_diff_eq!(two.displacement[0], one, epsilon = 1e-12);
+            assert_abs_diff_eq!(two.displacement[1], 0.0, epsilon = 1e-15);
+            assert_abs_diff_eq!(two.turn, 0.0, epsilon = 1e-15);
+        }
+        for (a, b) in link.lengths().iter().zip(chain.arms()) {
+            assert_abs_diff_eq!(*a, *b, epsilon = 1e-15);
+        }
+        assert_abs_diff_eq!(link.centroid()[0], chain.centroid(), epsilon = 1e-11);
+    }
+}
+
+/// The fluid's forces on a bent, bending robot sum to no force and no torque (to 1e-12 of
+/// their size), with either pair interaction.
+#[test]
+fn the_forces_are_free_of_net_force_and_torque() {
+    for pairwise in [Pairwise::Oseen, Pairwise::Rpy] {
+        let mut sw = swimmer(4, pairwise);
+        sw.rigid_motion(&[0.7, 0.9, 0.8], &[0.6, -1.1], &[0.5, -1.0, 0.3], &[0.8, 0.4]).unwrap();
+        body_shape(&[0.7, 0.9, 0.8], &[0.6, -1.1], &[], &[], &mut sw.s.clone(), &mut []);
+        let f = sw.forces().to_vec();
+        let s = sw.s.clone();
+        let scale = f.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        let fx: f64 = f.iter().step_by(2).sum();
+        let fy: f64 = f.iter().skip(1).step_by(2).sum();
+        let tz: f64 = s.iter().enumerate().map(|(i, s)| s[0] * f[2 * i + 1] - s[1] * f[2 * i]).sum();
+        assert!(scale > 0.1, "{pairwise:?}: the stroke pushes on the fluid");
+        for r in [fx, fy, tz] {
+            assert!(r.abs() <= 1e-12 * scale, "{pairwise:?}: residual {r:e} of {scale:e}");
+        }
+    }
+}
+
+/// A rigid rotation and translation of the start rotates and translates the whole trajectory.
+#[test]
+fn rotating_the_start_rotates_the_trajectory() {
+    let p = params();
+    let run = |origin: [f64; 2], heading: f64| {
+        let mut link = Linkage::new(origin, heading, &[0.8, 0.9], &[0.4], &p, DEFAULT_JOINT_MAX).unwrap();
+        let mut sw = swimmer(3, Pairwise::Rpy);
+        for t in 0..60 {
+            let t = t as f64;
+            sw.step(&mut link, &[(0.5 * t).sin(), (0.5 * t).cos()], &[(0.3 * t).sin()]).unwrap();
+        }
+        link
+    };
+    let a = run([0.0, 0.0], 0.0);
+    let alpha: f64 = 2.1;
+    let shift = [3.0, -1.5];
+    let b = run(shift, alpha);
+    let (c, s) = (alpha.cos(), alpha.sin());
+    let rotated = [shift[0] + c * a.origin[0] - s * a.origin[1], shift[1] + s * a.origin[0] + c * a.origin[1]];
+    assert_abs_diff_eq!(b.origin[0], rotated[0], epsilon = 1e-12);
+    assert_abs_diff_eq!(b.origin[1], rotated[1], epsilon = 1e-12);
+    assert_abs_diff_eq!(b.heading, a.heading + alpha, epsilon = 1e-12);
+    assert!(a.origin[0].abs() + a.origin[1].abs() > 1e-3, "the stroke moved the robot");
+}
+
+/// A reciprocal stroke — a path in shape space and back along it — gets nowhere in a viscous
+/// fluid (Purcell's scallop theorem), though it bends and turns the robot on the way.
+#[test]
+fn a_reciprocal_stroke_returns_to_its_start() {
+    let p = params();
+    for pairwise in [Pairwise::Oseen, Pairwise::Rpy] {
+        let mut link = Linkage::new([1.0, 2.0], 0.3, &[0.7, 0.8], &[0.2], &p, DEFAULT_JOINT_MAX).unwrap();
+        let start = link.clone();
+        let mut sw = swimmer(3, pairwise);
+        let path: Vec<([f64; 2], [f64; 1])> =
+            (0..12).map(|t| ([0.9 * (t as f64).cos(), -0.15], [0.8 * (0.5 * t as f64).sin()])).collect();
+        // The path stays inside the bounds (no rate is clipped), so the way back retraces it.
+        let mut far = 0.0_f64;
+        for (l, b) in &path {
+            sw.step(&mut link, l, b).unwrap();
+            far = far.max((link.heading - start.heading).abs());
+        }
+        for (l, b) in path.iter().rev() {
+            sw.step(&mut link, &[-l[0], -l[1]], &[-b[0]]).unwrap();
+        }
+        assert!(far > 1e-3, "{pairwise:?}: the robot turned on the way ({far:e})");
+        assert_abs_diff_eq!(link.origin[0], start.origin[0], epsilon = 1e-12);
+        assert_abs_diff_eq!(link.origin[1], start.origin[1], epsilon = 1e-12);
+        assert_abs_diff_eq!(link.heading, start.heading, epsilon = 1e-12);
+        for (a, b) in link.lengths().iter().chain(link.joints()).zip(start.lengths().iter().chain(start.joints())) {
+            assert_abs_diff_eq!(*a, *b, epsilon = 1e-12);
+        }
+    }
+}
+
+/// The step integrates the heading by the rule's integration matrix: against a fine reference
+/// (the same step cut into 64 pieces) 6 nodes agree to 1e-12.
+#[test]
+fn the_step_converges_to_a_fine_subdivision() {
+    let p = params();
+    let fine = RobotParams { dt: p.dt() / 64.0, ..*p.params() }.check().unwrap();
+    let rates = ([0.9, -0.6], [0.9]);
+    let mut coarse = Linkage::new([0.0, 0.0], 0.0, &[0.7, 0.9], &[-0.5], &p, DEFAULT_JOINT_MAX).unwrap();
+    let mut refined = coarse.clone();
+    swimmer(3, Pairwise::Oseen).step(&mut coarse, &rates.0, &rates.1).unwrap();
+    let mut sw = PlanarSwimmer::new(fine, Pairwise::Oseen, 3, DEFAULT_JOINT_MAX).unwrap();
+    for _ in 0..64 {
+        sw.step(&mut refined, &rates.0, &rates.1).unwrap();
+    }
+    assert_abs_diff_eq!(coarse.origin[0], refined.origin[0], epsilon = 1e-12);
+    assert_abs_diff_eq!(coarse.origin[1], refined.origin[1], epsilon = 1e-12);
+    assert_abs_diff_eq!(coarse.heading, refined.heading, epsilon = 1e-12);
+}
+
+/// Rates are clipped as in 1D: an arm lands on its bound, a joint on `±β_max`.
+#[test]
+fn rates_are_clipped_to_land_on_the_bounds() {
+    let p = params();
+    let mut link = Linkage::new([0.0, 0.0], 0.0, &[0.98, 0.61], &[2.05], &p, DEFAULT_JOINT_MAX).unwrap();
+    swimmer(3, Pairwise::Oseen).step(&mut link, &[5.0, -5.0], &[5.0]).unwrap();
+    assert_eq!(link.lengths(), &[1.0, 0.6]);
+    assert_eq!(link.joints(), &[DEFAULT_JOINT_MAX]);
+    let err = swimmer(3, Pairwise::Oseen).step(&mut link, &[0.0], &[0.0]).unwrap_err();
+    assert!(err.to_string().contains("2 arms"), "{err}");
+    assert!(PlanarSwimmer::new(p, Pairwise::Oseen, 3, 3.5).unwrap_err().to_string().contains("joint_angle"));
+}
+
+/// Bending the middle joint of a straight three-sphere robot at `β̇` turns its body at
+///
+/// ```text
+///   Ω = − β̇ L_2 (L_1 + 2 L_2) / (2 (L_1² + L_1 L_2 + L_2²))
+/// ```
+///
+/// in the limit of point-like spheres (drag `6πR` each, no interaction: the force and torque
+/// balance of `s = (0, 0), (L_1, 0), (L_1 + L_2, 0)` with `ṡ_3 = (0, L_2 β̇)`, docs/physics.md);
+/// the interactions correct it at order `R/L`. With equal arms the mirror symmetry about sphere 2
+/// makes `Ω = −β̇/2` exact at every radius, for either interaction.
+#[test]
+fn bending_turns_the_body_back_at_the_rate_the_balance_gives() {
+    for pairwise in [Pairwise::Oseen, Pairwise::Rpy] {
+        for r in [0.1, 0.01] {
+            let p = RobotParams { radius: r, ..RobotParams::default() }.check().unwrap();
+            let mut sw = PlanarSwimmer::new(p, pairwise, 3, DEFAULT_JOINT_MAX).unwrap();
+            let m = sw.rigid_motion(&[0.8, 0.8], &[0.0], &[0.0, 0.0], &[1.0]).unwrap();
+            assert_abs_diff_eq!(m.spin, -0.5, epsilon = 1e-14);
+        }
+    }
+    let (l1, l2) = (0.6, 1.0);
+    let point = -l2 * (l1 + 2.0 * l2) / (2.0 * (l1 * l1 + l1 * l2 + l2 * l2));
+    let mut errors = vec![];
+    for r in [0.1, 0.03, 0.01, 0.003] {
+        let p = RobotParams { radius: r, ..RobotParams::default() }.check().unwrap();
+        let mut sw = PlanarSwimmer::new(p, Pairwise::Oseen, 3, DEFAULT_JOINT_MAX).unwrap();
+        let m = sw.rigid_motion(&[l1, l2], &[0.0], &[0.0, 0.0], &[1.0]).unwrap();
+        assert!(m.spin < 0.0, "the body turns against the bending arm");
+        errors.push((m.spin / point - 1.0).abs());
+    }
+    assert!(errors.windows(2).all(|w| w[1] < w[0]), "converges monotonically: {errors:?}");
+    assert!(errors[0] > 1e-3 && errors[3] < 0.01, "interactions matter at R = 0.1, not at 0.003: {errors:?}");
+}
+
+/// The Oseen mobility stops being positive definite when spheres come close (it is a far-field
+/// law); the swimmer then refuses the step instead of dividing by it.
+#[test]
+fn the_oseen_mobility_fails_at_close_range_and_is_refused() {
+    let close = [[0.0, 0.0], [0.05, 0.0], [0.1, 0.0]];
+    let mut g = vec![0.0; 36];
+    mobility(&close, 0.1, Pairwise::Oseen, &mut g);
+    assert!(!mobility::cholesky(&mut g, 6));
+    mobility(&close, 0.1, Pairwise::Rpy, &mut g);
+    assert!(mobility::cholesky(&mut g, 6), "RPY holds where Oseen fails");
+}
+
+proptest::proptest! {
+    /// The RPY mobility is positive definite at any configuration, overlapping spheres included
+    /// (Rotne & Prager's construction).
+    #[test]
+    fn the_rpy_mobility_is_positive_definite_at_any_range(
+        n in 2usize..7,
+        xy in proptest::collection::vec((-0.3f64..0.3, -0.3f64..0.3), 7),
+        radius in 0.02f64..0.3,
+    ) {
+        let mut pos: Vec<[f64; 2]> = xy[..n].iter().map(|&(x, y)| [x, y]).collect();
+        // Distinct centres (the tensor is not defined at r = 0).
+        for i in 0..n {
+            pos[i][0] += 1e-3 * i as f64;
+        }
+        let mut g = vec![0.0; 4 * n * n];
+        mobility(&pos, radius, Pairwise::Rpy, &mut g);
+        proptest::prop_assert!(mobility::cholesky(&mut g, 2 * n));
+    }
+}
