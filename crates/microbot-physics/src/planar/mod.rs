@@ -48,6 +48,7 @@
 //! **Bounds.** As in 1D, each length rate is clipped to `±a_max` and then reduced so that the arm
 //! lands on its bound at the step's end; joint rates likewise to `±a_max` and `±β_max`.
 
+pub mod friction;
 mod mobility;
 
 #[cfg(test)]

@@ -210,3 +210,117 @@ proptest::proptest! {
         proptest::prop_assert!(mobility::cholesky(&mut g, 2 * n));
     }
 }
+
+mod crawling {
+    use super::*;
+    use crate::planar::friction::{Crawl, crawl};
+
+    /// Body positions and shape velocities of a linkage shape changing at the given rates.
+    fn shape(lengths: &[f64], joints: &[f64], lr: &[f64], jr: &[f64]) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+        let n = lengths.len() + 1;
+        let (mut s, mut sd) = (vec![[0.0; 2]; n], vec![[0.0; 2]; n]);
+        body_shape(lengths, joints, lr, jr, &mut s, &mut sd);
+        (s, sd)
+    }
+
+    /// The balance a crawl must satisfy: no net force or torque, sliding spheres pushed back at
+    /// their full coefficient, the stuck one inside its cone.
+    fn assert_balanced(s: &[[f64; 2]], c: &[f64], crawl: &Crawl) {
+        let f = &crawl.forces;
+        let fx: f64 = f.iter().map(|f| f[0]).sum();
+        let fy: f64 = f.iter().map(|f| f[1]).sum();
+        let tz: f64 = s.iter().zip(f).map(|(s, f)| s[0] * f[1] - s[1] * f[0]).sum();
+        let total: f64 = c.iter().sum();
+        for r in [fx, fy, tz] {
+            assert!(r.abs() <= 1e-12 * total, "residual {r:e}: {crawl:?}");
+        }
+        for (i, (fi, ci)) in f.iter().zip(c).enumerate() {
+            let m = (fi[0] * fi[0] + fi[1] * fi[1]).sqrt();
+            if crawl.stuck.contains(&i) {
+                assert!(m <= ci * (1.0 + 1e-9), "sphere {i} sticks inside its cone: {m} > {ci}");
+            } else {
+                assert_abs_diff_eq!(m, *ci, epsilon = 1e-12);
+            }
+        }
+    }
+
+    /// A straight robot stroking along its axis crawls by the 1D law (a weighted median), and
+    /// neither turns nor drifts sideways. (The coefficients have no subset of half their sum: a
+    /// tie makes the 1D minimiser an interval, of which the 1D law takes the midpoint and the
+    /// planar one an end, both of least dissipation.)
+    #[test]
+    fn a_straight_crawl_is_the_1d_law() {
+        let c = [1.0, 1.3, 0.8, 1.15];
+        let mut scratch = ([0.0; 4], [0usize; 4]);
+        for k in 0..20 {
+            let lr: Vec<f64> = (0..3).map(|i| ((k * 5 + i * 3) as f64 * 0.37).sin()).collect();
+            let (s, sd) = shape(&[0.8, 0.7, 0.9], &[0.0, 0.0], &lr, &[0.0, 0.0]);
+            let b: Vec<f64> = sd.iter().map(|v| v[0]).collect();
+            let v = crate::friction::solve(&b, &c, &mut scratch.0, &mut scratch.1);
+            let got = crawl(&s, &sd, &c);
+            assert_abs_diff_eq!(got.motion.velocity[0], v, epsilon = 1e-12);
+            assert_abs_diff_eq!(got.motion.velocity[1], 0.0, epsilon = 1e-12);
+            assert_abs_diff_eq!(got.motion.spin, 0.0, epsilon = 1e-12);
+            assert_balanced(&s, &c, &got);
+        }
+    }
+
+    /// A bent robot that bends and stretches is force- and torque-free, and its motion has the
+    /// least dissipation: no nearby motion dissipates less.
+    #[test]
+    fn a_bent_crawl_balances_and_dissipates_least() {
+        for (k, c) in [[1.0, 1.0, 1.0, 1.0], [0.5, 2.0, 1.0, 0.7], [3.0, 0.4, 0.4, 0.4]].iter().enumerate() {
+            let (s, sd) = shape(&[0.8, 0.7, 0.9], &[0.7, -0.4], &[0.3, -0.8, 0.5], &[0.9 - 0.5 * k as f64, 0.2]);
+            let got = crawl(&s, &sd, c);
+            assert_balanced(&s, c, &got);
+            let d = |xi: [f64; 3]| -> f64 {
+                s.iter()
+                    .zip(&sd)
+                    .zip(c)
+                    .map(|((s, v), ci)| {
+                        let u = [xi[0] - xi[2] * s[1] + v[0], xi[1] + xi[2] * s[0] + v[1]];
+                        ci * (u[0] * u[0] + u[1] * u[1]).sqrt()
+                    })
+                    .sum()
+            };
+            let m = got.motion;
+            let xi = [m.velocity[0], m.velocity[1], m.spin];
+            assert_abs_diff_eq!(d(xi), got.dissipation, epsilon = 1e-14);
+            for j in 0..60 {
+                let e = [((j * 7) as f64).sin(), ((j * 11) as f64).cos(), ((j * 13) as f64).sin()];
+                for h in [1e-3, 1e-6] {
+                    let near = [xi[0] + h * e[0], xi[1] + h * e[1], xi[2] + h * e[2]];
+                    assert!(d(near) >= got.dissipation - 1e-13, "case {k}: a nearby motion dissipates less");
+                }
+            }
+        }
+    }
+
+    /// A heavy sphere holds: with ten times the friction of the others, sphere 1 sticks under a
+    /// force inside its cone, and the robot pivots about it.
+    #[test]
+    fn a_heavy_sphere_sticks_inside_its_cone() {
+        let c = [10.0, 1.0, 1.0];
+        let (s, sd) = shape(&[0.8, 0.8], &[0.5], &[0.6, -0.4], &[0.7]);
+        let got = crawl(&s, &sd, &c);
+        assert_eq!(got.stuck, [0]);
+        assert_abs_diff_eq!(got.motion.velocity[0], 0.0, epsilon = 1e-15);
+        assert_abs_diff_eq!(got.motion.velocity[1], 0.0, epsilon = 1e-15);
+        assert_balanced(&s, &c, &got);
+        let held = got.forces[0];
+        assert!((held[0] * held[0] + held[1] * held[1]).sqrt() < 10.0);
+    }
+
+    /// Coulomb friction is rate-independent: rates scaled by k scale the motion by k.
+    #[test]
+    fn crawling_is_rate_independent() {
+        let (s, sd) = shape(&[0.9, 0.7], &[-0.6], &[0.5, 0.2], &[-0.8]);
+        let c = [1.0, 1.2, 0.9];
+        let one = crawl(&s, &sd, &c).motion;
+        let sd3: Vec<[f64; 2]> = sd.iter().map(|v| [3.0 * v[0], 3.0 * v[1]]).collect();
+        let three = crawl(&s, &sd3, &c).motion;
+        assert_abs_diff_eq!(three.velocity[0], 3.0 * one.velocity[0], epsilon = 1e-12);
+        assert_abs_diff_eq!(three.velocity[1], 3.0 * one.velocity[1], epsilon = 1e-12);
+        assert_abs_diff_eq!(three.spin, 3.0 * one.spin, epsilon = 1e-12);
+    }
+}
