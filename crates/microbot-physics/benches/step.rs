@@ -1,7 +1,7 @@
 //! Steps per second of the physics step, per medium (`cargo bench -p microbot-physics`).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use microbot_physics::planar::{DEFAULT_JOINT_MAX, Linkage, Pairwise, PlanarSwimmer};
+use microbot_physics::planar::{DEFAULT_JOINT_MAX, Linkage, Pairwise, PlanarMedium, PlanarSwimmer};
 use microbot_physics::{Chain, Contact, Flow, Medium, RobotValidParams, Simulator};
 use std::hint::black_box;
 
@@ -36,9 +36,9 @@ fn bench_sim(c: &mut Criterion, name: &str, mut sim: Simulator) {
 
 /// A planar linkage of `n` spheres: the length and joint rates of the same pseudo-random sequence,
 /// the shape brought back to a gentle bend every 256 steps.
-fn bench_planar(c: &mut Criterion, name: &str, pairwise: Pairwise, n: usize) {
+fn bench_planar(c: &mut Criterion, name: &str, medium: PlanarMedium, n: usize) {
     let p = RobotValidParams::default();
-    let mut sw = PlanarSwimmer::new(p, pairwise, n, DEFAULT_JOINT_MAX).unwrap();
+    let mut sw = PlanarSwimmer::new(p, medium, n, DEFAULT_JOINT_MAX).unwrap();
     let start = Linkage::new([0.0, 0.0], 0.0, &vec![0.8; n - 1], &vec![0.3; n - 2], &p, DEFAULT_JOINT_MAX).unwrap();
     let mut link = start.clone();
     let lengths = actions(n - 1);
@@ -59,9 +59,10 @@ fn bench_planar(c: &mut Criterion, name: &str, pairwise: Pairwise, n: usize) {
 }
 
 fn benches(c: &mut Criterion) {
-    bench_planar(c, "planar_oseen_n3", Pairwise::Oseen, 3);
-    bench_planar(c, "planar_oseen_n4", Pairwise::Oseen, 4);
-    bench_planar(c, "planar_rpy_n4", Pairwise::Rpy, 4);
+    bench_planar(c, "planar_oseen_n3", PlanarMedium::Viscous(Pairwise::Oseen), 3);
+    bench_planar(c, "planar_oseen_n4", PlanarMedium::Viscous(Pairwise::Oseen), 4);
+    bench_planar(c, "planar_rpy_n4", PlanarMedium::Viscous(Pairwise::Rpy), 4);
+    bench_planar(c, "planar_friction_n3", PlanarMedium::Friction { coefficients: vec![1.0, 1.2, 0.9] }, 3);
     bench_medium(c, "viscous_n3", Medium::Viscous, 3);
     bench_medium(c, "friction_n3", Medium::uniform_friction(3), 3);
     bench_medium(

@@ -170,8 +170,8 @@ fn stuck_spin(s: &[[f64; 2]], sdot: &[[f64; 2]], c: &[f64], j: usize) -> f64 {
 }
 
 /// The minimiser of `D` where no sphere sticks, by Newton's method with backtracking from the
-/// weighted least-squares motion; `None` if it runs into a kink (a sphere's speed to round-off)
-/// or does not converge.
+/// weighted least-squares motion; `None` if it runs into a kink (a sphere's speed to round-off:
+/// the minimiser is then a stuck face's).
 fn sliding(s: &[[f64; 2]], sdot: &[[f64; 2]], c: &[f64]) -> Option<[f64; 3]> {
     let n = s.len();
     let jac = |i: usize| -> [[f64; 3]; 2] {
@@ -245,5 +245,7 @@ fn sliding(s: &[[f64; 2]], sdot: &[[f64; 2]], c: &[f64]) -> Option<[f64; 3]> {
             t *= 0.5;
         }
     }
-    None
+    // Not converged to the tolerance: the last iterate still competes with the stuck faces by its
+    // dissipation (a stall near a kink loses to the face of the sphere that sticks there).
+    Some(xi)
 }

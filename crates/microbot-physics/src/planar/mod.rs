@@ -45,6 +45,11 @@
 //! `n` solves per step; both integrals converge exponentially in `n` (the integrands are analytic
 //! on the step). For a collinear robot `Ω ≡ 0` and this is exactly the 1D simulator's rule.
 //!
+//! **On a dry substrate** ([`PlanarMedium::Friction`], [`friction`]) the motion is the minimiser
+//! of the Coulomb dissipation. It is smooth in `t` while the set of sticking spheres stays the
+//! same, so the step is cut where that set changes — found on a grid of eight pieces and bisected
+//! to round-off — and each piece is integrated by the same rule, the heading carried across.
+//!
 //! **Bounds.** As in 1D, each length rate is clipped to `±a_max` and then reduced so that the arm
 //! lands on its bound at the step's end; joint rates likewise to `±a_max` and `±β_max`.
 
@@ -63,6 +68,19 @@ use crate::{PhysicsError, RobotValidParams};
 /// The default joint bound `β_max = 2π/3`: two arms of the shortest length `0.6` then keep their
 /// far spheres `0.6` apart, three radii at the paper's `R = 0.1`.
 pub const DEFAULT_JOINT_MAX: f64 = 2.0 * std::f64::consts::PI / 3.0;
+
+/// What the planar robot moves in.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlanarMedium {
+    /// A viscous fluid: 3D Stokes flow with the given pair interaction.
+    Viscous(Pairwise),
+    /// A dry substrate: isotropic Coulomb friction, one coefficient `c_i > 0` per sphere
+    /// ([`friction`]).
+    Friction {
+        /// `c_i`, one per sphere.
+        coefficients: Vec<f64>,
+    },
+}
 
 /// Where a planar linkage is and what shape it has.
 #[derive(Debug, Clone, PartialEq)]
@@ -211,7 +229,7 @@ pub struct PlanarStep {
 #[derive(Debug, Clone)]
 pub struct PlanarSwimmer {
     params: RobotValidParams,
-    pairwise: Pairwise,
+    medium: PlanarMedium,
     joint_max: f64,
     n: usize,
     rule: Rule,
@@ -229,14 +247,29 @@ pub struct PlanarSwimmer {
 }
 
 impl PlanarSwimmer {
-    /// A swimmer of `n_spheres` spheres with the robot's `params` (radius, arm bounds, rate bound,
-    /// `Δt`, quadrature nodes), the pair interaction and the joint bound `β_max ∈ (0, π)`.
+    /// A robot of `n_spheres` spheres with the robot's `params` (radius, arm bounds, rate bound,
+    /// `Δt`, quadrature nodes) in `medium`, with the joint bound `β_max ∈ (0, π)`.
     pub fn new(
         params: RobotValidParams,
-        pairwise: Pairwise,
+        medium: PlanarMedium,
         n_spheres: usize,
         joint_max: f64,
     ) -> Result<Self, PhysicsError> {
+        if let PlanarMedium::Friction { coefficients } = &medium {
+            if coefficients.len() != n_spheres {
+                return Err(PhysicsError::LengthMismatch {
+                    what: "coefficients",
+                    expected: n_spheres,
+                    got: coefficients.len(),
+                });
+            }
+            if let Some(bad) = coefficients.iter().find(|c| !(c.is_finite() && **c > 0.0)) {
+                return Err(PhysicsError::InvalidParam {
+                    field: PhysicsParam::Coefficients,
+                    reason: format!("friction coefficients must be finite and > 0, got {bad}"),
+                });
+            }
+        }
         if n_spheres < 3 {
             return Err(PhysicsError::TooFewSpheres { spheres: n_spheres });
         }
@@ -254,7 +287,7 @@ impl PlanarSwimmer {
         let m = 2 * n_spheres;
         Ok(Self {
             params,
-            pairwise,
+            medium,
             joint_max,
             n: n_spheres,
             rule,
@@ -277,12 +310,13 @@ impl PlanarSwimmer {
     }
 
     /// The body-frame rigid motion of the shape `(lengths, joints)` changing at
-    /// `(length_rates, joint_rates)` (module documentation).
+    /// `(length_rates, joint_rates)` in the viscous fluid (module documentation; a swimmer on a
+    /// substrate gives [`friction::crawl`]'s motion, and no forces here).
     ///
     /// ```
     /// use microbot_physics::RobotValidParams;
-    /// use microbot_physics::planar::{Pairwise, PlanarSwimmer, DEFAULT_JOINT_MAX};
-    /// let mut sw = PlanarSwimmer::new(RobotValidParams::default(), Pairwise::Oseen, 3, DEFAULT_JOINT_MAX).unwrap();
+    /// use microbot_physics::planar::{Pairwise, PlanarMedium, PlanarSwimmer, DEFAULT_JOINT_MAX};
+    /// let mut sw = PlanarSwimmer::new(RobotValidParams::default(), PlanarMedium::Viscous(Pairwise::Oseen), 3, DEFAULT_JOINT_MAX).unwrap();
     /// // Bending the joint of a straight robot turns it the other way, and moves it off its axis.
     /// let m = sw.rigid_motion(&[1.0, 1.0], &[0.0], &[0.0, 0.0], &[1.0]).unwrap();
     /// assert!(m.spin < 0.0);
@@ -322,7 +356,17 @@ impl PlanarSwimmer {
     fn solve(&mut self, with_forces: bool) -> Result<RigidMotion, PhysicsError> {
         body_shape(&self.lengths, &self.joints, &self.length_rates, &self.joint_rates, &mut self.s, &mut self.sdot);
         let m = 2 * self.n;
-        mobility(&self.s, self.params.radius(), self.pairwise, &mut self.g);
+        let pairwise = match &self.medium {
+            PlanarMedium::Viscous(p) => *p,
+            PlanarMedium::Friction { coefficients } => {
+                let crawl = friction::crawl(&self.s, &self.sdot, coefficients);
+                for (f, c) in self.forces.chunks_mut(2).zip(&crawl.forces) {
+                    f.copy_from_slice(c);
+                }
+                return Ok(crawl.motion);
+            }
+        };
+        mobility(&self.s, self.params.radius(), pairwise, &mut self.g);
         if !mobility::cholesky(&mut self.g, m) {
             return Err(PhysicsError::MobilityNotPositive);
         }
@@ -395,33 +439,37 @@ impl PlanarSwimmer {
             self.joint_rates[k] = clip(linkage.joints[k], joint_rates[k], -self.joint_max, self.joint_max);
         }
         let before = self.lab_centroid(linkage);
+        // The step's smooth pieces: the whole step in a fluid; on a substrate, cut where the set of
+        // sticking spheres changes.
+        let breaks = match self.medium {
+            PlanarMedium::Viscous(_) => vec![0.0, dt],
+            PlanarMedium::Friction { .. } => self.stick_slip_breaks(linkage, dt)?,
+        };
         let nodes = self.rule.fractions.len();
         let mut spins = [0.0; 32];
         let mut velocities = [[0.0; 2]; 32];
-        for k in 0..nodes {
-            let t = self.rule.fractions[k] * dt;
-            for j in 0..na {
-                self.lengths[j] = linkage.lengths[j] + self.length_rates[j] * t;
+        let (mut dx, mut theta) = ([0.0; 2], linkage.heading);
+        for piece in breaks.windows(2) {
+            let (a, h) = (piece[0], piece[1] - piece[0]);
+            if h <= 0.0 {
+                continue;
             }
-            for j in 0..nj {
-                self.joints[j] = linkage.joints[j] + self.joint_rates[j] * t;
+            for k in 0..nodes {
+                let motion = self.motion_at(linkage, a + self.rule.fractions[k] * h)?;
+                spins[k] = motion.spin;
+                velocities[k] = motion.velocity;
             }
-            let motion = self.solve(false)?;
-            spins[k] = motion.spin;
-            velocities[k] = motion.velocity;
+            for k in 0..nodes {
+                let at = theta + h * (0..nodes).map(|j| self.integration[k * nodes + j] * spins[j]).sum::<f64>();
+                let (c, s) = (at.cos(), at.sin());
+                let u = velocities[k];
+                let w = self.rule.weights[k] * h;
+                dx[0] += w * (c * u[0] - s * u[1]);
+                dx[1] += w * (s * u[0] + c * u[1]);
+            }
+            theta += h * (0..nodes).map(|k| self.rule.weights[k] * spins[k]).sum::<f64>();
         }
-        let mut dx = [0.0; 2];
-        let mut turn = 0.0;
-        for k in 0..nodes {
-            let theta =
-                linkage.heading + dt * (0..nodes).map(|j| self.integration[k * nodes + j] * spins[j]).sum::<f64>();
-            let (c, s) = (theta.cos(), theta.sin());
-            let u = velocities[k];
-            let w = self.rule.weights[k] * dt;
-            dx[0] += w * (c * u[0] - s * u[1]);
-            dx[1] += w * (s * u[0] + c * u[1]);
-            turn += w * spins[k];
-        }
+        let turn = theta - linkage.heading;
         linkage.origin = [linkage.origin[0] + dx[0], linkage.origin[1] + dx[1]];
         linkage.heading += turn;
         for j in 0..na {
@@ -437,6 +485,58 @@ impl PlanarSwimmer {
 }
 
 impl PlanarSwimmer {
+    /// The body-frame motion at time `t` of the step that starts from `linkage` with the clipped
+    /// rates held in the buffers.
+    fn motion_at(&mut self, linkage: &Linkage, t: f64) -> Result<RigidMotion, PhysicsError> {
+        for (l, (l0, r)) in self.lengths.iter_mut().zip(linkage.lengths.iter().zip(&self.length_rates)) {
+            *l = l0 + r * t;
+        }
+        for (b, (b0, r)) in self.joints.iter_mut().zip(linkage.joints.iter().zip(&self.joint_rates)) {
+            *b = b0 + r * t;
+        }
+        self.solve(false)
+    }
+
+    /// The spheres that stick at time `t` of the step (on a substrate).
+    fn stuck_at(&mut self, linkage: &Linkage, t: f64) -> Vec<usize> {
+        let PlanarMedium::Friction { coefficients } = &self.medium else { return vec![] };
+        for (l, (l0, r)) in self.lengths.iter_mut().zip(linkage.lengths.iter().zip(&self.length_rates)) {
+            *l = l0 + r * t;
+        }
+        for (b, (b0, r)) in self.joints.iter_mut().zip(linkage.joints.iter().zip(&self.joint_rates)) {
+            *b = b0 + r * t;
+        }
+        body_shape(&self.lengths, &self.joints, &self.length_rates, &self.joint_rates, &mut self.s, &mut self.sdot);
+        friction::crawl(&self.s, &self.sdot, coefficients).stuck
+    }
+
+    /// `0 = t_0 < t_1 < … = Δt`, the times the set of sticking spheres changes in the step: found
+    /// on a grid of 8 pieces, then bisected to round-off (a change between two grid points that
+    /// changes back before the next is not seen).
+    fn stick_slip_breaks(&mut self, linkage: &Linkage, dt: f64) -> Result<Vec<f64>, PhysicsError> {
+        const GRID: usize = 8;
+        let mut breaks = vec![0.0];
+        let mut prev = self.stuck_at(linkage, 0.0);
+        for g in 1..=GRID {
+            let t = dt * g as f64 / GRID as f64;
+            let here = self.stuck_at(linkage, t);
+            if here != prev {
+                let (mut lo, mut hi) = (dt * (g - 1) as f64 / GRID as f64, t);
+                for _ in 0..64 {
+                    let mid = 0.5 * (lo + hi);
+                    if mid <= lo || mid >= hi {
+                        break;
+                    }
+                    if self.stuck_at(linkage, mid) == prev { lo = mid } else { hi = mid }
+                }
+                breaks.push(0.5 * (lo + hi));
+                prev = here;
+            }
+        }
+        breaks.push(dt);
+        Ok(breaks)
+    }
+
     /// `linkage`'s centroid in the lab, by the body-frame buffer (no allocation).
     fn lab_centroid(&mut self, linkage: &Linkage) -> [f64; 2] {
         body_shape(&linkage.lengths, &linkage.joints, &[], &[], &mut self.s, &mut []);

@@ -8,7 +8,7 @@ fn params() -> RobotValidParams {
 }
 
 fn swimmer(n: usize, pairwise: Pairwise) -> PlanarSwimmer {
-    PlanarSwimmer::new(params(), pairwise, n, DEFAULT_JOINT_MAX).unwrap()
+    PlanarSwimmer::new(params(), PlanarMedium::Viscous(pairwise), n, DEFAULT_JOINT_MAX).unwrap()
 }
 
 /// A straight linkage moves as the 1D chain does, step by step, to 1e-12: the same Oseen
@@ -123,7 +123,7 @@ fn the_step_converges_to_a_fine_subdivision() {
     let mut coarse = Linkage::new([0.0, 0.0], 0.0, &[0.7, 0.9], &[-0.5], &p, DEFAULT_JOINT_MAX).unwrap();
     let mut refined = coarse.clone();
     swimmer(3, Pairwise::Oseen).step(&mut coarse, &rates.0, &rates.1).unwrap();
-    let mut sw = PlanarSwimmer::new(fine, Pairwise::Oseen, 3, DEFAULT_JOINT_MAX).unwrap();
+    let mut sw = PlanarSwimmer::new(fine, PlanarMedium::Viscous(Pairwise::Oseen), 3, DEFAULT_JOINT_MAX).unwrap();
     for _ in 0..64 {
         sw.step(&mut refined, &rates.0, &rates.1).unwrap();
     }
@@ -142,7 +142,12 @@ fn rates_are_clipped_to_land_on_the_bounds() {
     assert_eq!(link.joints(), &[DEFAULT_JOINT_MAX]);
     let err = swimmer(3, Pairwise::Oseen).step(&mut link, &[0.0], &[0.0]).unwrap_err();
     assert!(err.to_string().contains("2 arms"), "{err}");
-    assert!(PlanarSwimmer::new(p, Pairwise::Oseen, 3, 3.5).unwrap_err().to_string().contains("joint_angle"));
+    assert!(
+        PlanarSwimmer::new(p, PlanarMedium::Viscous(Pairwise::Oseen), 3, 3.5)
+            .unwrap_err()
+            .to_string()
+            .contains("joint_angle")
+    );
 }
 
 /// Bending the middle joint of a straight three-sphere robot at `β̇` turns its body at
@@ -160,7 +165,7 @@ fn bending_turns_the_body_back_at_the_rate_the_balance_gives() {
     for pairwise in [Pairwise::Oseen, Pairwise::Rpy] {
         for r in [0.1, 0.01] {
             let p = RobotParams { radius: r, ..RobotParams::default() }.check().unwrap();
-            let mut sw = PlanarSwimmer::new(p, pairwise, 3, DEFAULT_JOINT_MAX).unwrap();
+            let mut sw = PlanarSwimmer::new(p, PlanarMedium::Viscous(pairwise), 3, DEFAULT_JOINT_MAX).unwrap();
             let m = sw.rigid_motion(&[0.8, 0.8], &[0.0], &[0.0, 0.0], &[1.0]).unwrap();
             assert_abs_diff_eq!(m.spin, -0.5, epsilon = 1e-14);
         }
@@ -170,7 +175,7 @@ fn bending_turns_the_body_back_at_the_rate_the_balance_gives() {
     let mut errors = vec![];
     for r in [0.1, 0.03, 0.01, 0.003] {
         let p = RobotParams { radius: r, ..RobotParams::default() }.check().unwrap();
-        let mut sw = PlanarSwimmer::new(p, Pairwise::Oseen, 3, DEFAULT_JOINT_MAX).unwrap();
+        let mut sw = PlanarSwimmer::new(p, PlanarMedium::Viscous(Pairwise::Oseen), 3, DEFAULT_JOINT_MAX).unwrap();
         let m = sw.rigid_motion(&[l1, l2], &[0.0], &[0.0, 0.0], &[1.0]).unwrap();
         assert!(m.spin < 0.0, "the body turns against the bending arm");
         errors.push((m.spin / point - 1.0).abs());
@@ -322,5 +327,113 @@ mod crawling {
         assert_abs_diff_eq!(three.velocity[0], 3.0 * one.velocity[0], epsilon = 1e-12);
         assert_abs_diff_eq!(three.velocity[1], 3.0 * one.velocity[1], epsilon = 1e-12);
         assert_abs_diff_eq!(three.spin, 3.0 * one.spin, epsilon = 1e-12);
+    }
+}
+
+mod crawling_steps {
+    use super::*;
+
+    fn on_substrate(p: RobotValidParams, c: &[f64]) -> PlanarSwimmer {
+        PlanarSwimmer::new(p, PlanarMedium::Friction { coefficients: c.to_vec() }, c.len(), DEFAULT_JOINT_MAX).unwrap()
+    }
+
+    /// A straight linkage on the substrate steps as the 1D chain on friction does, to 1e-12.
+    #[test]
+    fn a_straight_crawl_step_is_the_1d_step() {
+        let c = [1.0, 1.3, 0.8, 1.15];
+        let p = params();
+        let mut chain = Chain::from_arms(0.0, &[0.8, 0.7, 0.9], &p).unwrap();
+        let mut sim = Simulator::new(p, Medium::Friction { coefficients: c.to_vec() }, 4).unwrap();
+        let mut link = Linkage::new([0.0, 0.0], 0.0, &[0.8, 0.7, 0.9], &[0.0, 0.0], &p, DEFAULT_JOINT_MAX).unwrap();
+        let mut sw = on_substrate(p, &c);
+        for t in 0..40 {
+            let rates: Vec<f64> = (0..3).map(|k| 0.2 + ((t + 3 * k) as f64 * 0.7).sin()).collect();
+            let one = sim.step(&mut chain, &rates).unwrap().reward;
+            let two = sw.step(&mut link, &rates, &[0.0, 0.0]).unwrap();
+            assert_abs_diff_eq!(two.displacement[0], one, epsilon = 1e-12);
+            assert_abs_diff_eq!(two.displacement[1], 0.0, epsilon = 1e-12);
+            assert_abs_diff_eq!(two.turn, 0.0, epsilon = 1e-12);
+        }
+    }
+
+    /// A stroke whose sticking sphere changes inside the step is cut there: the step agrees with
+    /// the same step in 64 pieces, to 1e-12.
+    #[test]
+    fn a_stick_slip_change_inside_a_step_is_found_and_integrated() {
+        let c = [1.0, 1.1, 0.9];
+        let p = params();
+        let start = Linkage::new([0.0, 0.0], 0.0, &[0.8, 0.75], &[0.9], &p, DEFAULT_JOINT_MAX).unwrap();
+        let (lr, jr) = ([0.8, -0.9], [-1.0]);
+        let mut sw = on_substrate(p, &c);
+        // Find a step with a change in it, along a short walk of the joint.
+        let mut link = start.clone();
+        let mut found = None;
+        for _ in 0..30 {
+            sw.length_rates.copy_from_slice(&lr);
+            sw.joint_rates.copy_from_slice(&jr);
+            let breaks = sw.stick_slip_breaks(&link, p.dt()).unwrap();
+            if breaks.len() > 2 {
+                found = Some(link.clone());
+                break;
+            }
+            sw.step(&mut link, &lr, &jr).unwrap();
+        }
+        let mut coarse = found.expect("a stick-slip change inside one of the steps");
+        let mut refined = coarse.clone();
+        on_substrate(p, &c).step(&mut coarse, &lr, &jr).unwrap();
+        let fine = RobotParams { dt: p.dt() / 64.0, ..*p.params() }.check().unwrap();
+        let mut sw = on_substrate(fine, &c);
+        for _ in 0..64 {
+            sw.step(&mut refined, &lr, &jr).unwrap();
+        }
+        assert_abs_diff_eq!(coarse.origin[0], refined.origin[0], epsilon = 1e-12);
+        assert_abs_diff_eq!(coarse.origin[1], refined.origin[1], epsilon = 1e-12);
+        assert_abs_diff_eq!(coarse.heading, refined.heading, epsilon = 1e-12);
+    }
+
+    /// On the substrate too a reciprocal stroke returns to its start, and a rotated start rotates
+    /// the trajectory.
+    #[test]
+    fn a_reciprocal_crawl_returns_and_a_rotated_one_rotates() {
+        let c = [1.0, 1.2, 0.9];
+        let p = params();
+        let path: Vec<([f64; 2], [f64; 1])> =
+            (0..12).map(|t| ([0.9 * (t as f64).cos(), -0.15], [0.8 * (0.5 * t as f64).sin()])).collect();
+        let run = |origin: [f64; 2], heading: f64, back: bool| {
+            let mut link = Linkage::new(origin, heading, &[0.7, 0.8], &[0.2], &p, DEFAULT_JOINT_MAX).unwrap();
+            let mut sw = on_substrate(p, &c);
+            for (l, b) in &path {
+                sw.step(&mut link, l, b).unwrap();
+            }
+            if back {
+                for (l, b) in path.iter().rev() {
+                    sw.step(&mut link, &[-l[0], -l[1]], &[-b[0]]).unwrap();
+                }
+            }
+            link
+        };
+        let there = run([1.0, 2.0], 0.3, false);
+        assert!((there.heading - 0.3).abs() > 1e-3, "the stroke turned the robot");
+        let back = run([1.0, 2.0], 0.3, true);
+        assert_abs_diff_eq!(back.origin[0], 1.0, epsilon = 1e-12);
+        assert_abs_diff_eq!(back.origin[1], 2.0, epsilon = 1e-12);
+        assert_abs_diff_eq!(back.heading, 0.3, epsilon = 1e-12);
+        let a = run([0.0, 0.0], 0.0, false);
+        let (alpha, shift) = (-1.2_f64, [0.5, 4.0]);
+        let b = run(shift, alpha, false);
+        let (co, si) = (alpha.cos(), alpha.sin());
+        assert_abs_diff_eq!(b.origin[0], shift[0] + co * a.origin[0] - si * a.origin[1], epsilon = 1e-12);
+        assert_abs_diff_eq!(b.origin[1], shift[1] + si * a.origin[0] + co * a.origin[1], epsilon = 1e-12);
+        assert_abs_diff_eq!(b.heading, a.heading + alpha, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn bad_coefficients_are_refused_by_name() {
+        let p = params();
+        let short = PlanarSwimmer::new(p, PlanarMedium::Friction { coefficients: vec![1.0; 2] }, 3, DEFAULT_JOINT_MAX);
+        assert!(short.unwrap_err().to_string().contains("coefficients"));
+        let zero =
+            PlanarSwimmer::new(p, PlanarMedium::Friction { coefficients: vec![1.0, 0.0, 1.0] }, 3, DEFAULT_JOINT_MAX);
+        assert!(zero.unwrap_err().to_string().contains("coefficients"));
     }
 }
