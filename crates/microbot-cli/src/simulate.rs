@@ -39,11 +39,55 @@ pub struct Args {
     /// Seed of the noise stream (with --kt; the same seed gives the same output).
     #[arg(long, requires = "kt", default_value_t = 0)]
     noise_seed: u64,
+    /// A linkage in the plane instead of a chain on a line (viscous or friction): the actions'
+    /// columns are a1,…,a(N−1) then the joint rates w2,…,w(N−1); the output has each sphere's x
+    /// and y, the heading, the shape and the step's dx, dy and turn (docs/physics.md §11).
+    #[arg(long)]
+    planar: bool,
+    /// With --planar: the initial joint angles b2,…,b(N−1) in radians, within ±2π/3 (default 0).
+    #[arg(long, requires = "planar", allow_hyphen_values = true)]
+    joints: Option<String>,
+    /// With --planar in the fluid: the pair interaction.
+    #[arg(long, requires = "planar", value_enum, default_value_t = PairwiseChoice::Oseen)]
+    pairwise: PairwiseChoice,
+}
+
+/// The pair interaction of the planar fluid (`--pairwise`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PairwiseChoice {
+    /// The Oseen tensor (the paper's, on a line).
+    Oseen,
+    /// The Rotne–Prager–Yamakawa tensor.
+    Rpy,
 }
 
 /// `microbot simulate`: bad options are reported before the input is read.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let Args { medium, chain, init, actions, kt, noise_seed } = args;
+    let Args { medium, chain, init, actions, kt, noise_seed, planar, joints, pairwise } = args;
+    if planar {
+        let ChainArgs { contacts, radius, friction, beta, relaxation_time, substeps, flow } = chain;
+        if contacts.is_some() || beta.is_some() || relaxation_time.is_some() || substeps.is_some() || flow.is_some() {
+            anyhow::bail!("--planar: --contacts, --beta, --relaxation-time, --substeps and --flow are not planar yet");
+        }
+        if kt.is_some() {
+            anyhow::bail!("--planar: --kt (Brownian noise) is not planar yet");
+        }
+        let list = |flag: &str, text: &str| csvio::parse_list(flag, text).map_err(anyhow::Error::msg);
+        let spec = crate::planar::PlanarSpec {
+            medium,
+            pairwise: match pairwise {
+                PairwiseChoice::Oseen => microbot_physics::planar::Pairwise::Oseen,
+                PairwiseChoice::Rpy => microbot_physics::planar::Pairwise::Rpy,
+            },
+            radius,
+            friction: friction.map(|f| list("--friction", &f)).transpose()?,
+            init: list("--init", &init)?,
+            joints: joints.map(|j| list("--joints", &j)).transpose()?,
+        };
+        crate::planar::build(&spec)?;
+        let table = csvio::read_table(&actions)?;
+        return crate::print_stdout(&crate::planar::planar_csv(&spec, &table)?);
+    }
     let mut spec = chain.spec(medium, &init)?;
     spec.noise = kt.map(|kt| Noise { kt, seed: noise_seed });
     build(&spec)?;

@@ -195,3 +195,56 @@ fn simulate_in_mucus_and_in_a_flow() {
         assert_refused(&args, "a1,a2\n", needle);
     }
 }
+
+/// `--planar`: the documented columns; a straight linkage moves as the chain on a line does (the
+/// same x positions and rewards, y and heading 0); a bent stroke turns it; options that are not
+/// planar yet, a joint beyond ±2π/3 and a header without the joint rates are refused in one line.
+#[test]
+fn simulate_planar_is_the_line_when_straight_and_turns_when_bent() {
+    let line_actions = "a1,a2\n-1,0\n0,-1\n1,0\n0,1\n";
+    let planar_actions = "a1,a2,w2\n-1,0,0\n0,-1,0\n1,0,0\n0,1,0\n";
+    let (code, line, err) =
+        microbot(&["simulate", "--medium", "viscous", "--init", "1,1", "--actions", "-"], line_actions);
+    assert_eq!(code, 0, "{err}");
+    let (code, plane, err) =
+        microbot(&["simulate", "--planar", "--medium", "viscous", "--init", "1,1", "--actions", "-"], planar_actions);
+    assert_eq!(code, 0, "{err}");
+    let plane: Vec<&str> = plane.lines().collect();
+    assert_eq!(plane[0], "step,x1,y1,x2,y2,x3,y3,heading,L1,L2,b2,dx,dy,turn");
+    for (l, p) in line.lines().skip(1).zip(plane.iter().skip(1)) {
+        let l: Vec<f64> = l.split(',').map(|c| c.parse().unwrap()).collect();
+        let p: Vec<f64> = p.split(',').map(|c| c.parse().unwrap()).collect();
+        for i in 0..3 {
+            approx::assert_abs_diff_eq!(p[1 + 2 * i], l[1 + i], epsilon = 1e-12);
+            approx::assert_abs_diff_eq!(p[2 + 2 * i], 0.0, epsilon = 1e-15);
+        }
+        approx::assert_abs_diff_eq!(p[11], l[6], epsilon = 1e-12); // dx is the reward
+        assert_eq!((p[7], p[12], p[13]), (0.0, 0.0, 0.0));
+    }
+    let bent = "a1,a2,w2\n-1,0,0\n0,0,1\n1,0,0\n0,0,-1\n";
+    for medium in [&["--medium", "viscous"][..], &["--medium", "friction", "--friction", "1,2,1"]] {
+        let mut args = vec!["simulate", "--planar", "--init", "1,1", "--actions", "-"];
+        args.extend(medium);
+        let (code, out, err) = microbot(&args, bent);
+        let medium = medium[1];
+        assert_eq!(code, 0, "{medium}: {err}");
+        let last: Vec<f64> = out.lines().last().unwrap().split(',').map(|c| c.parse().unwrap()).collect();
+        assert!(last[7].abs() > 1e-4, "{medium}: a closed bent cycle turns the robot ({})", last[7]);
+        assert_eq!(&last[8..11], &[1.0, 1.0, 0.0], "{medium}: back to its shape");
+    }
+    for (args, words) in [
+        (vec!["--medium", "mixed", "--contacts", "f,s,b"], "not planar yet"),
+        (vec!["--medium", "viscous", "--kt", "1e-4"], "not planar yet"),
+        (vec!["--medium", "viscous", "--joints", "3"], "joint_angle"),
+    ] {
+        let mut all = vec!["simulate", "--planar", "--init", "1,1", "--actions", "-"];
+        all.extend(args);
+        let (code, _, err) = microbot(&all, planar_actions);
+        assert_eq!(code, 1);
+        assert!(err.contains(words) && err.lines().count() == 1, "{err}");
+    }
+    let (code, _, err) =
+        microbot(&["simulate", "--planar", "--medium", "viscous", "--init", "1,1", "--actions", "-"], line_actions);
+    assert_eq!(code, 1);
+    assert!(err.contains("a1,a2,w2"), "{err}");
+}
