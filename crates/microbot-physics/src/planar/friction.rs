@@ -15,7 +15,9 @@
 //! and a kink where one does: the minimiser is found on each face — every sphere `j` stuck in
 //! turn (`U = −ṡ_j − Ω ẑ × s_j`, a convex function of `Ω` alone, whose monotone derivative is
 //! bracketed and bisected to round-off) and none stuck (Newton's method on the smooth `D`, from the
-//! weighted least-squares motion) — and the face of least dissipation wins. Two spheres stick at
+//! weighted least-squares motion) — and the face of least dissipation wins. A stuck face whose
+//! holding force lies inside its sphere's cone meets every optimality condition, so the smooth
+//! face is searched only when none does. Two spheres stick at
 //! once only where the stroke keeps their distance (a still arm between them); how they share the
 //! holding force is then statically indeterminate, and the least `Σ |F_i|²/c_i` is taken.
 
@@ -66,13 +68,27 @@ pub fn crawl(s: &[[f64; 2]], sdot: &[[f64; 2]], c: &[f64]) -> Crawl {
             best = Some((d, xi, stuck));
         }
     };
+    // A stuck face whose holding force lies inside the sphere's cone satisfies every optimality
+    // condition (the face's own spin balances the torque), so it is the minimiser and the smooth
+    // face need not be searched.
+    let mut certain = false;
     for j in 0..n {
         let omega = stuck_spin(s, sdot, c, j);
         let r = cross_z(s[j]);
         let xi = [-sdot[j][0] - omega * r[0], -sdot[j][1] - omega * r[1], omega];
         consider(dissipation(xi), xi, Some(j));
+        let (mut fx, mut fy) = (0.0, 0.0);
+        for i in (0..n).filter(|&i| i != j) {
+            let v = velocity(xi, i);
+            let m = norm(v);
+            if m > 0.0 {
+                fx -= c[i] * v[0] / m;
+                fy -= c[i] * v[1] / m;
+            }
+        }
+        certain |= (fx * fx + fy * fy).sqrt() <= c[j];
     }
-    if let Some(xi) = sliding(s, sdot, c) {
+    if !certain && let Some(xi) = sliding(s, sdot, c) {
         consider(dissipation(xi), xi, None);
     }
     let (d, xi, stuck) = best.expect("at least one face");
@@ -159,7 +175,8 @@ fn stuck_spin(s: &[[f64; 2]], sdot: &[[f64; 2]], c: &[f64], j: usize) -> f64 {
     while slope(hi) < 0.0 && hi < 1e12 {
         hi *= 2.0;
     }
-    for _ in 0..200 {
+    // Bisection to 1e-16 of the bracket's scale (≈ 55 halvings from [−1, 1]).
+    while hi - lo > 1e-16 * (1.0 + lo.abs().max(hi.abs())) {
         let mid = 0.5 * (lo + hi);
         if mid <= lo || mid >= hi {
             break;
@@ -235,12 +252,19 @@ fn sliding(s: &[[f64; 2]], sdot: &[[f64; 2]], c: &[f64]) -> Option<[f64; 3]> {
         }
         let mut step = [-g[0], -g[1], -g[2]];
         super::mobility::cholesky_solve(&h, 3, &mut step);
+        let size = xi.iter().map(|x| x.abs()).fold(1.0, f64::max);
+        if step.iter().map(|x| x.abs()).fold(0.0, f64::max) <= 1e-15 * size {
+            return Some(xi); // converged to round-off
+        }
         let (d0, mut t) = (d(xi), 1.0);
         loop {
             let trial = [xi[0] + t * step[0], xi[1] + t * step[1], xi[2] + t * step[2]];
-            if d(trial) <= d0 || t < 1e-12 {
+            if d(trial) <= d0 {
                 xi = trial;
                 break;
+            }
+            if t < 1e-12 {
+                return Some(xi); // no descent left: a kink or round-off
             }
             t *= 0.5;
         }
