@@ -25,7 +25,6 @@ pub mod evaluate;
 pub mod figures;
 pub mod job;
 pub mod merge;
-pub mod planar;
 pub mod reproduce;
 pub mod simulate;
 pub mod train;

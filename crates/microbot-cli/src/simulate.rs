@@ -17,6 +17,8 @@ use thiserror::Error;
 
 use crate::csvio::{self, Table};
 
+pub mod planar;
+
 /// The arguments of `microbot simulate`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -73,7 +75,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             anyhow::bail!("--planar: --kt (Brownian noise) is not planar yet");
         }
         let list = |flag: &str, text: &str| csvio::parse_list(flag, text).map_err(anyhow::Error::msg);
-        let spec = crate::planar::PlanarSpec {
+        let spec = planar::PlanarSpec {
             medium,
             pairwise: match pairwise {
                 PairwiseChoice::Oseen => microbot_physics::planar::Pairwise::Oseen,
@@ -84,9 +86,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             init: list("--init", &init)?,
             joints: joints.map(|j| list("--joints", &j)).transpose()?,
         };
-        crate::planar::build(&spec)?;
+        planar::build(&spec)?;
         let table = csvio::read_table(&actions)?;
-        return crate::print_stdout(&crate::planar::planar_csv(&spec, &table)?);
+        return crate::print_stdout(&planar::planar_csv(&spec, &table)?);
     }
     let mut spec = chain.spec(medium, &init)?;
     spec.noise = kt.map(|kt| Noise { kt, seed: noise_seed });

@@ -13,7 +13,7 @@ use microbot_physics::RobotParams;
 use microbot_physics::planar::{DEFAULT_JOINT_MAX, Linkage, Pairwise, PlanarMedium, PlanarSwimmer};
 
 use crate::csvio::Table;
-use crate::simulate::{MediumChoice, SimulateError};
+use super::{MediumChoice, SimulateError};
 
 /// What `simulate --planar` needs besides the action table.
 #[derive(Debug, Clone, PartialEq)]
@@ -36,7 +36,7 @@ pub struct PlanarSpec {
 /// succeeded).
 ///
 /// ```
-/// use microbot_cli::planar::{planar_csv, PlanarSpec};
+/// use microbot_cli::simulate::planar::{planar_csv, PlanarSpec};
 /// use microbot_cli::simulate::MediumChoice;
 /// use microbot_physics::planar::Pairwise;
 /// let spec = PlanarSpec { medium: MediumChoice::Viscous, pairwise: Pairwise::Oseen, radius: None, friction: None, init: vec![1.0, 1.0], joints: None };
