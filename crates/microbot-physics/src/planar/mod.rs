@@ -412,6 +412,33 @@ impl PlanarSwimmer {
         length_rates: &[f64],
         joint_rates: &[f64],
     ) -> Result<PlanarStep, PhysicsError> {
+        self.step_part(linkage, length_rates, joint_rates, 1.0)
+    }
+
+    /// The first `fraction ∈ [0, 1]` of the action step [`Self::step`] would take (the rates
+    /// clipped for the whole step): where a step cut short by a contact ends.
+    ///
+    /// ```
+    /// use microbot_physics::RobotValidParams;
+    /// use microbot_physics::planar::{DEFAULT_JOINT_MAX, Linkage, Pairwise, PlanarMedium, PlanarSwimmer};
+    /// let p = RobotValidParams::default();
+    /// let mut sw = PlanarSwimmer::new(p, PlanarMedium::Viscous(Pairwise::Oseen), 3, DEFAULT_JOINT_MAX).unwrap();
+    /// let start = Linkage::new([0.0, 0.0], 0.0, &[0.8, 0.8], &[0.2], &p, DEFAULT_JOINT_MAX).unwrap();
+    /// let (mut whole, mut half, mut none) = (start.clone(), start.clone(), start.clone());
+    /// sw.step(&mut whole, &[1.0, 0.0], &[0.5]).unwrap();
+    /// sw.step_part(&mut half, &[1.0, 0.0], &[0.5], 0.5).unwrap();
+    /// sw.step_part(&mut none, &[1.0, 0.0], &[0.5], 0.0).unwrap();
+    /// assert!((whole.lengths()[0] - 0.9).abs() < 1e-12 && (half.lengths()[0] - 0.85).abs() < 1e-12);
+    /// assert_eq!(none, start);
+    /// ```
+    pub fn step_part(
+        &mut self,
+        linkage: &mut Linkage,
+        length_rates: &[f64],
+        joint_rates: &[f64],
+        fraction: f64,
+    ) -> Result<PlanarStep, PhysicsError> {
+        let fraction = if fraction.is_finite() { fraction.clamp(0.0, 1.0) } else { 0.0 };
         let (na, nj) = (self.n - 1, self.n - 2);
         if linkage.lengths.len() != na {
             return Err(PhysicsError::LengthMismatch {
@@ -439,11 +466,12 @@ impl PlanarSwimmer {
             self.joint_rates[k] = clip(linkage.joints[k], joint_rates[k], -self.joint_max, self.joint_max);
         }
         let before = self.lab_centroid(linkage);
+        let horizon = fraction * dt;
         // The step's smooth pieces: the whole step in a fluid; on a substrate, cut where the set of
         // sticking spheres changes.
         let breaks = match self.medium {
-            PlanarMedium::Viscous(_) => vec![0.0, dt],
-            PlanarMedium::Friction { .. } => self.stick_slip_breaks(linkage, dt)?,
+            PlanarMedium::Viscous(_) => vec![0.0, horizon],
+            PlanarMedium::Friction { .. } => self.stick_slip_breaks(linkage, horizon)?,
         };
         let nodes = self.rule.fractions.len();
         let mut spins = [0.0; 32];
@@ -473,11 +501,12 @@ impl PlanarSwimmer {
         linkage.origin = [linkage.origin[0] + dx[0], linkage.origin[1] + dx[1]];
         linkage.heading += turn;
         for j in 0..na {
-            linkage.lengths[j] =
-                (linkage.lengths[j] + self.length_rates[j] * dt).clamp(self.params.arm_min(), self.params.arm_max());
+            linkage.lengths[j] = (linkage.lengths[j] + self.length_rates[j] * horizon)
+                .clamp(self.params.arm_min(), self.params.arm_max());
         }
         for j in 0..nj {
-            linkage.joints[j] = (linkage.joints[j] + self.joint_rates[j] * dt).clamp(-self.joint_max, self.joint_max);
+            linkage.joints[j] =
+                (linkage.joints[j] + self.joint_rates[j] * horizon).clamp(-self.joint_max, self.joint_max);
         }
         let after = self.lab_centroid(linkage);
         Ok(PlanarStep { displacement: [after[0] - before[0], after[1] - before[1]], turn })
