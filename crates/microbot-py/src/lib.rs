@@ -23,6 +23,7 @@
 //! argument or the configuration key); nothing panics across the boundary on user input.
 
 mod contextual;
+mod planar;
 mod recurrent;
 mod robot;
 mod setup;
@@ -347,6 +348,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Agent>()?;
     m.add_class::<contextual::Contextual>()?;
     m.add_class::<recurrent::Recurrent>()?;
+    m.add_class::<planar::Planar>()?;
     m.add_function(wrap_pyfunction!(paired, m)?)?;
     // The package's version is the workspace's, in one place (pyproject.toml reads it too).
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -4,13 +4,14 @@
 //! Each episode starts a robot at the origin with a random heading `θ ~ U[0, 2π)`, arm lengths
 //! `L_k ~ U[L_min, L_max]` and joints `β_k ~ U[−β_max/2, β_max/2]`, and puts a target at distance
 //! `d` from its centroid `c`, at a random bearing. The observation is what the robot can sense in
-//! its own frame:
+//! its own frame, every entry bounded:
 //!
 //! ```text
 //!   (L_1, …, L_{N−1}, β_2, …, β_{N−1}, ρ/d, cos ψ, sin ψ),    ρ = |g − c|,  ψ = ∠(g − c) − θ,
 //! ```
 //!
-//! the action the length rates and then the joint rates (clipped by the physics), and the reward
+//! (`ρ/d` saturated at [`FAR`], where a robot is lost), the action the length rates and then the
+//! joint rates (clipped by the physics), and the reward
 //! the step's progress `ρ_before − ρ_after`. An episode ends (terminated) when `ρ ≤ r_success`, or
 //! is cut (truncated) after `max_steps`. The medium is never observed.
 //!
@@ -32,6 +33,9 @@ use rand::RngExt;
 use rand_pcg::Pcg64;
 
 use crate::ExperimentError;
+
+/// Where the observed distances (over `d`) saturate.
+pub const FAR: f64 = 10.0;
 
 /// The task: how far the target is, how close counts, how long an episode may last.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -228,7 +232,7 @@ impl TargetEnv {
         let (c, g) = (r.centroid(), self.targets[e]);
         let psi = (g[1] - c[1]).atan2(g[0] - c[0]) - r.heading;
         let at = 2 * self.n - 3;
-        o[at] = (self.distance(e) / self.task.distance) as f32;
+        o[at] = (self.distance(e) / self.task.distance).min(FAR) as f32;
         o[at + 1] = psi.cos() as f32;
         o[at + 2] = psi.sin() as f32;
         if self.task.obstacles > 0 {
@@ -242,7 +246,7 @@ impl TargetEnv {
                 .expect("at least one obstacle");
             let gap = ((nearest[0] - c[0]).powi(2) + (nearest[1] - c[1]).powi(2)).sqrt() - self.task.obstacle_radius;
             let phi = (nearest[1] - c[1]).atan2(nearest[0] - c[0]) - r.heading;
-            o[at + 3] = (gap / self.task.distance) as f32;
+            o[at + 3] = (gap / self.task.distance).min(FAR) as f32;
             o[at + 4] = phi.cos() as f32;
             o[at + 5] = phi.sin() as f32;
         }

@@ -34,6 +34,7 @@ from .contextual import ContextualPPO, Switching
 
 #: The package's version: the Rust workspace's, compiled in (pyproject.toml reads the same).
 __version__ = _core.__version__
+from .planar import PlanarTargetEnv
 from .recurrent import RecurrentPPO
 
 
@@ -46,7 +47,7 @@ def paired(a, b):
     b = np.asarray(b, dtype=np.float64).ravel()
     return _core.paired(a.tolist(), b.tolist())
 
-__all__ = ["RobotEnv", "RobotVectorEnv", "Detector", "load_agent", "Agent", "ContextualPPO", "RecurrentPPO", "Switching", "paired", "EVENTS"]
+__all__ = ["RobotEnv", "RobotVectorEnv", "PlanarTargetEnv", "Detector", "load_agent", "Agent", "ContextualPPO", "RecurrentPPO", "Switching", "paired", "EVENTS"]
 
 _MAX_SEED = 2**63 - 1
 
@@ -499,3 +500,4 @@ def load_agent(run_dir, job):
 
 
 gym.register(id="microbot/Robot-v0", entry_point="microbot_locomotion:RobotEnv", vector_entry_point="microbot_locomotion:RobotVectorEnv")
+gym.register(id="microbot/PlanarTarget-v0", entry_point="microbot_locomotion.planar:PlanarTargetEnv")

@@ -1,0 +1,75 @@
+"""The planar robot steering to a target (``experiments::world::target``) as a Gymnasium
+environment: ``gym.make("microbot/PlanarTarget-v0", medium="friction")``.
+
+A linkage of spheres in the plane — arms that stretch, joints that bend — swims in a viscous
+fluid or crawls on a dry substrate (``microbot_physics::planar``). Each episode puts a target at
+``distance`` arm lengths in a random direction, and ``obstacles`` disks of radius
+``obstacle_radius`` between the robot and it; no sphere ever ends a step inside one.
+
+* **Observation** (float32, bounded): the arm lengths, the joint angles, the target's distance
+  over ``distance`` (saturated at 10) and the cosine and sine of its bearing in the robot's frame;
+  with obstacles, the nearest one's surface distance and bearing likewise.
+* **Action**: the length rates, then the joint rates, in ``[-1, 1]`` (the physics clips at the
+  bounds).
+* **Reward**: the step's progress towards the target; ``terminated`` within
+  ``success_radius``, ``truncated`` after ``max_steps``.
+* ``info``: ``positions`` (the spheres, in the lab), ``heading``, ``target``, ``obstacles``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from . import _checks, _core
+
+_MAX_SEED = 2**63 - 1
+
+
+class PlanarTargetEnv(gym.Env):
+    """One planar robot steering to a target (see the module documentation)."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, medium="viscous", spheres=3, distance=10.0, success_radius=1.0, max_steps=1000,
+                 obstacles=0, obstacle_radius=1.0, joint_max=2 * math.pi / 3, pairwise="oseen", friction=None):
+        spheres = _checks.integer("spheres", spheres, 3, 64)
+        if not isinstance(medium, str):
+            raise TypeError(f"medium: expected 'viscous' or 'friction', got {type(medium).__name__}")
+        if friction is not None:
+            friction = [_checks.real(f"friction[{i}]", c) for i, c in enumerate(friction)]
+        self._core = _core.Planar(
+            1, medium, spheres, _checks.real("distance", distance), _checks.real("success_radius", success_radius),
+            _checks.integer("max_steps", max_steps, 1), _checks.integer("obstacles", obstacles, 0, 1 << 16),
+            _checks.real("obstacle_radius", obstacle_radius), _checks.real("joint_max", joint_max), pairwise, friction,
+        )
+        lo, hi = self._core.obs_bounds()
+        self.observation_space = spaces.Box(np.array(lo, np.float32), np.array(hi, np.float32), dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, (self._core.act_dim,), np.float32)
+
+    def reset(self, *, seed=None, options=None):
+        if seed is not None:
+            seed = _checks.integer("seed", seed)
+        super().reset(seed=seed)
+        s = seed if seed is not None else int(self.np_random.integers(_MAX_SEED))
+        obs = np.frombuffer(self._core.reset(s), dtype=np.float32).copy()
+        return obs, self._info()
+
+    def step(self, action):
+        a = _checks.array("action", action, (self._core.act_dim,), np.float32, "length and joint rates, in [-1, 1]")
+        obs, rew, term, trunc, final = self._core.step(a.tobytes())
+        terminated, truncated = bool(term[0]), bool(trunc[0])
+        ended = terminated or truncated
+        out = np.frombuffer(final if ended else obs, dtype=np.float32).copy()
+        return out, float(np.frombuffer(rew, dtype=np.float32)[0]), terminated, truncated, self._info()
+
+    def _info(self):
+        return {
+            "positions": np.asarray(self._core.positions(0), dtype=np.float64),
+            "heading": self._core.heading(0),
+            "target": np.asarray(self._core.target(0), dtype=np.float64),
+            "obstacles": np.asarray(self._core.obstacles(0), dtype=np.float64).reshape(-1, 2),
+        }

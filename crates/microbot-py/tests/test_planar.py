@@ -1,0 +1,76 @@
+"""The planar robot steering to a target, from Python: Gymnasium's checker, seeding, the reward
+as progress, obstacles no sphere enters, and the refusals."""
+
+from __future__ import annotations
+
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import microbot_locomotion as mbl
+
+
+@pytest.mark.parametrize("kwargs", [{}, {"medium": "friction"}, {"medium": "friction", "obstacles": 3, "distance": 12.0},
+                                    {"pairwise": "rpy", "spheres": 4}])
+def test_gymnasium_check_env_passes(kwargs):
+    env = mbl.PlanarTargetEnv(**kwargs)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(env, skip_render_check=True)
+    assert [str(w.message) for w in caught] == [], kwargs
+
+
+def test_the_reward_is_progress_and_the_seed_repeats_the_course():
+    def run(seed):
+        env = gym.make("microbot/PlanarTarget-v0", medium="friction", max_steps=60)
+        obs, info = env.reset(seed=seed)
+        assert obs.shape == (6,) and np.isclose(obs[3], 1.0)
+        rng = np.random.default_rng(1)
+        trace = [obs]
+        for _ in range(60):
+            before = np.linalg.norm(info["target"] - info["positions"].mean(axis=0))
+            obs, r, term, trunc, info = env.step(rng.uniform(-1, 1, 3).astype(np.float32))
+            trace.append(obs)
+            if not (term or trunc):
+                after = np.linalg.norm(info["target"] - info["positions"].mean(axis=0))
+                assert r == pytest.approx(before - after, abs=1e-6)
+        assert trunc, "cut at max_steps"
+        return np.array(trace)
+
+    assert np.array_equal(run(4), run(4))
+    assert not np.array_equal(run(4), run(5))
+
+
+def test_no_sphere_ends_a_step_inside_an_obstacle():
+    env = mbl.PlanarTargetEnv(medium="friction", obstacles=4, obstacle_radius=1.4, distance=12.0, max_steps=300)
+    _, info = env.reset(seed=2)
+    rng = np.random.default_rng(0)
+    for _ in range(300):
+        _, _, term, trunc, info = env.step(rng.uniform(-1, 1, 3).astype(np.float32))
+        gaps = np.linalg.norm(info["positions"][:, None, :] - info["obstacles"][None, :, :], axis=2) - 1.4 - 0.1
+        assert gaps.min() >= 0.0
+        if term or trunc:
+            env.reset()
+
+
+@pytest.mark.parametrize(
+    "kwargs, error, words",
+    [
+        ({"medium": "honey"}, ValueError, ["medium", "friction"]),
+        ({"pairwise": "stokeslet"}, ValueError, ["pairwise", "rpy"]),
+        ({"distance": -1.0}, ValueError, ["target.distance"]),
+        ({"success_radius": 20.0}, ValueError, ["target.success_radius"]),
+        ({"obstacles": 2, "obstacle_radius": 2.5}, ValueError, ["target.obstacle_radius"]),
+        ({"spheres": 2}, ValueError, ["spheres"]),
+        ({"medium": "viscous", "friction": [1, 1, 1]}, ValueError, ["friction"]),
+        ({"friction": [1.0, -1.0, 1.0], "medium": "friction"}, ValueError, ["coefficients"]),
+        ({"max_steps": 0}, ValueError, ["max_steps"]),
+    ],
+)
+def test_bad_arguments_are_refused_by_name(kwargs, error, words):
+    with pytest.raises(error) as e:
+        mbl.PlanarTargetEnv(**kwargs)
+    assert all(w in str(e.value) for w in words), str(e.value)
