@@ -104,3 +104,11 @@ def test_the_sb3_vec_env_gives_its_frames_to_sb3s_render():
     tiled = venv.render()
     assert tiled.shape == (480, 600, 3)
     assert RobotVecEnv(2).get_images() == [None, None]
+
+
+@pytest.mark.parametrize("kwargs", [{}, {"medium": "friction", "obstacles": 2, "distance": 12.0}])
+def test_sb3_check_env_passes_on_the_planar_env(kwargs):
+    """SB3's checker finds nothing to warn about in the planar target environment."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sb3_check_env(mbl.PlanarTargetEnv(**kwargs), warn=True)
