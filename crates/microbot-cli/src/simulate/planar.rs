@@ -12,8 +12,8 @@ use std::fmt::Write as _;
 use microbot_physics::RobotParams;
 use microbot_physics::planar::{DEFAULT_JOINT_MAX, Linkage, Pairwise, PlanarMedium, PlanarSwimmer};
 
-use crate::csvio::Table;
 use super::{MediumChoice, SimulateError};
+use crate::csvio::Table;
 
 /// What `simulate --planar` needs besides the action table.
 #[derive(Debug, Clone, PartialEq)]
