@@ -157,17 +157,20 @@ fn stuck_spin(s: &[[f64; 2]], sdot: &[[f64; 2]], c: &[f64], j: usize) -> f64 {
             (a, b, c[i])
         })
         .collect();
-    // D_j'(Ω) = Σ c_i (a_i + Ω b_i)·b_i / |a_i + Ω b_i| (a subgradient's midpoint at a kink).
-    let slope = |w: f64| -> f64 {
-        terms
-            .iter()
-            .map(|(a, b, ci)| {
-                let v = [a[0] + w * b[0], a[1] + w * b[1]];
-                let m = norm(v);
-                if m == 0.0 { 0.0 } else { ci * (v[0] * b[0] + v[1] * b[1]) / m }
-            })
-            .sum()
+    // D_j'(Ω) = Σ c_i (a_i + Ω b_i)·b_i / |a_i + Ω b_i| (a subgradient's midpoint at a kink), and
+    // D_j''(Ω) = Σ c_i (|a_i|²|b_i|² − (a_i·b_i)²) / |a_i + Ω b_i|³ ≥ 0.
+    let slope_and_curvature = |w: f64| -> (f64, f64) {
+        terms.iter().fold((0.0, 0.0), |(s, k), (a, b, ci)| {
+            let v = [a[0] + w * b[0], a[1] + w * b[1]];
+            let m = norm(v);
+            if m == 0.0 {
+                return (s, k);
+            }
+            let cross = a[0] * b[1] - a[1] * b[0];
+            (s + ci * (v[0] * b[0] + v[1] * b[1]) / m, k + ci * cross * cross / (m * m * m))
+        })
     };
+    let slope = |w: f64| slope_and_curvature(w).0;
     let (mut lo, mut hi) = (-1.0, 1.0);
     while slope(lo) > 0.0 && lo > -1e12 {
         lo *= 2.0;
@@ -175,15 +178,28 @@ fn stuck_spin(s: &[[f64; 2]], sdot: &[[f64; 2]], c: &[f64], j: usize) -> f64 {
     while slope(hi) < 0.0 && hi < 1e12 {
         hi *= 2.0;
     }
-    // Bisection to 1e-16 of the bracket's scale (≈ 55 halvings from [−1, 1]).
-    while hi - lo > 1e-16 * (1.0 + lo.abs().max(hi.abs())) {
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
-            break;
+    // Newton's method kept inside the bracket [lo, hi] (bisection where a Newton step would leave
+    // it), to a few units in the last place.
+    let mut w = 0.5 * (lo + hi);
+    for _ in 0..200 {
+        let (s, k) = slope_and_curvature(w);
+        if s == 0.0 {
+            return w;
         }
-        if slope(mid) < 0.0 { lo = mid } else { hi = mid }
+        if s < 0.0 {
+            lo = w
+        } else {
+            hi = w
+        }
+        let newton = if k > 0.0 { w - s / k } else { f64::NAN };
+        let next = if newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+        let tol = 4.0 * f64::EPSILON * (1.0 + w.abs());
+        if (next - w).abs() <= tol || hi - lo <= tol {
+            return next;
+        }
+        w = next;
     }
-    0.5 * (lo + hi)
+    w
 }
 
 /// The minimiser of `D` where no sphere sticks, by Newton's method with backtracking from the
