@@ -64,16 +64,7 @@ impl Chain {
                 reason: format!("must be finite, got {x1}"),
             });
         }
-        for (i, &l) in arms.iter().enumerate() {
-            if !(l.is_finite() && l >= params.arm_min() && l <= params.arm_max()) {
-                return Err(PhysicsError::ArmOutOfBounds {
-                    index: i + 1,
-                    length: l,
-                    min: params.arm_min(),
-                    max: params.arm_max(),
-                });
-            }
-        }
+        params.check_arms(arms)?;
         Ok(Self { x1, arms: arms.to_vec(), stress: Vec::new(), time: 0.0 })
     }
 

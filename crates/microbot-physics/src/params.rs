@@ -127,6 +127,18 @@ impl RobotValidParams {
     pub fn params(&self) -> &RobotParams {
         &self.raw
     }
+    /// Every arm length finite and in `[L_min, L_max]`, or the first that is not (1-based).
+    pub(crate) fn check_arms(&self, arms: &[f64]) -> Result<(), PhysicsError> {
+        match arms.iter().position(|&l| !(l.is_finite() && l >= self.arm_min() && l <= self.arm_max())) {
+            Some(i) => Err(PhysicsError::ArmOutOfBounds {
+                index: i + 1,
+                length: arms[i],
+                min: self.arm_min(),
+                max: self.arm_max(),
+            }),
+            None => Ok(()),
+        }
+    }
 }
 
 impl Default for RobotValidParams {

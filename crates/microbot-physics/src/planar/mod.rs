@@ -130,16 +130,7 @@ impl Linkage {
                 reason: format!("origin and heading must be finite, got {origin:?}, {heading}"),
             });
         }
-        for (i, &l) in lengths.iter().enumerate() {
-            if !(l.is_finite() && l >= params.arm_min() && l <= params.arm_max()) {
-                return Err(PhysicsError::ArmOutOfBounds {
-                    index: i + 1,
-                    length: l,
-                    min: params.arm_min(),
-                    max: params.arm_max(),
-                });
-            }
-        }
+        params.check_arms(lengths)?;
         if let Some(b) = joints.iter().find(|b| !(b.is_finite() && b.abs() <= joint_max)) {
             return Err(PhysicsError::InvalidParam {
                 field: PhysicsParam::JointAngle,
@@ -161,18 +152,35 @@ impl Linkage {
 
     /// The spheres' positions in the lab.
     pub fn positions(&self) -> Vec<[f64; 2]> {
-        let mut body = vec![[0.0; 2]; self.lengths.len() + 1];
-        body_shape(&self.lengths, &self.joints, &[], &[], &mut body, &mut []);
-        let (c, s) = (self.heading.cos(), self.heading.sin());
-        body.iter().map(|b| [self.origin[0] + c * b[0] - s * b[1], self.origin[1] + s * b[0] + c * b[1]]).collect()
+        body_points(&self.lengths, &self.joints).map(|b| self.to_lab(b)).collect()
     }
 
-    /// The centroid of the spheres in the lab.
+    /// The centroid of the spheres in the lab (no allocation).
     pub fn centroid(&self) -> [f64; 2] {
-        let p = self.positions();
-        let n = p.len() as f64;
-        [p.iter().map(|q| q[0]).sum::<f64>() / n, p.iter().map(|q| q[1]).sum::<f64>() / n]
+        let n = (self.lengths.len() + 1) as f64;
+        let sum = body_points(&self.lengths, &self.joints).fold([0.0; 2], |a, b| [a[0] + b[0], a[1] + b[1]]);
+        self.to_lab([sum[0] / n, sum[1] / n])
     }
+
+    /// A body-frame point in the lab.
+    fn to_lab(&self, b: [f64; 2]) -> [f64; 2] {
+        let (c, s) = (self.heading.cos(), self.heading.sin());
+        [self.origin[0] + c * b[0] - s * b[1], self.origin[1] + s * b[0] + c * b[1]]
+    }
+}
+
+/// The body-frame positions `s_1 = 0, s_2, …, s_N` of the shape `(lengths, joints)`. (The
+/// solver's [`body_shape`] walks the same chain fused with the velocities, which measured 1.5×
+/// faster per step than building on this iterator.)
+fn body_points<'a>(lengths: &'a [f64], joints: &'a [f64]) -> impl Iterator<Item = [f64; 2]> + 'a {
+    let mut phi = 0.0;
+    std::iter::once([0.0, 0.0]).chain(lengths.iter().enumerate().scan([0.0, 0.0], move |p, (k, l)| {
+        if k > 0 {
+            phi += joints[k - 1];
+        }
+        *p = [p[0] + l * phi.cos(), p[1] + l * phi.sin()];
+        Some(*p)
+    }))
 }
 
 /// Body-frame positions `s` of the shape `(lengths, joints)` and, if `velocities` is not empty,
@@ -465,7 +473,7 @@ impl PlanarSwimmer {
         for k in 0..nj {
             self.joint_rates[k] = clip(linkage.joints[k], joint_rates[k], -self.joint_max, self.joint_max);
         }
-        let before = self.lab_centroid(linkage);
+        let before = linkage.centroid();
         let horizon = fraction * dt;
         // The step's smooth pieces: the whole step in a fluid; on a substrate, cut where the set of
         // sticking spheres changes.
@@ -508,7 +516,7 @@ impl PlanarSwimmer {
             linkage.joints[j] =
                 (linkage.joints[j] + self.joint_rates[j] * horizon).clamp(-self.joint_max, self.joint_max);
         }
-        let after = self.lab_centroid(linkage);
+        let after = linkage.centroid();
         Ok(PlanarStep { displacement: [after[0] - before[0], after[1] - before[1]], turn })
     }
 }
@@ -517,24 +525,24 @@ impl PlanarSwimmer {
     /// The body-frame motion at time `t` of the step that starts from `linkage` with the clipped
     /// rates held in the buffers.
     fn motion_at(&mut self, linkage: &Linkage, t: f64) -> Result<RigidMotion, PhysicsError> {
+        self.shape_at(linkage, t);
+        self.solve(false)
+    }
+
+    /// The shape at time `t` of the step that starts from `linkage`, into the buffers.
+    fn shape_at(&mut self, linkage: &Linkage, t: f64) {
         for (l, (l0, r)) in self.lengths.iter_mut().zip(linkage.lengths.iter().zip(&self.length_rates)) {
             *l = l0 + r * t;
         }
         for (b, (b0, r)) in self.joints.iter_mut().zip(linkage.joints.iter().zip(&self.joint_rates)) {
             *b = b0 + r * t;
         }
-        self.solve(false)
     }
 
     /// The spheres that stick at time `t` of the step (on a substrate).
     fn stuck_at(&mut self, linkage: &Linkage, t: f64) -> Vec<usize> {
+        self.shape_at(linkage, t);
         let PlanarMedium::Friction { coefficients } = &self.medium else { return vec![] };
-        for (l, (l0, r)) in self.lengths.iter_mut().zip(linkage.lengths.iter().zip(&self.length_rates)) {
-            *l = l0 + r * t;
-        }
-        for (b, (b0, r)) in self.joints.iter_mut().zip(linkage.joints.iter().zip(&self.joint_rates)) {
-            *b = b0 + r * t;
-        }
         body_shape(&self.lengths, &self.joints, &self.length_rates, &self.joint_rates, &mut self.s, &mut self.sdot);
         friction::crawl(&self.s, &self.sdot, coefficients).stuck
     }
@@ -564,15 +572,6 @@ impl PlanarSwimmer {
         }
         breaks.push(dt);
         Ok(breaks)
-    }
-
-    /// `linkage`'s centroid in the lab, by the body-frame buffer (no allocation).
-    fn lab_centroid(&mut self, linkage: &Linkage) -> [f64; 2] {
-        body_shape(&linkage.lengths, &linkage.joints, &[], &[], &mut self.s, &mut []);
-        let n = self.s.len() as f64;
-        let (bx, by) = (self.s.iter().map(|s| s[0]).sum::<f64>() / n, self.s.iter().map(|s| s[1]).sum::<f64>() / n);
-        let (c, s) = (linkage.heading.cos(), linkage.heading.sin());
-        [linkage.origin[0] + c * bx - s * by, linkage.origin[1] + s * bx + c * by]
     }
 }
 
