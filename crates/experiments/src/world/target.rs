@@ -277,9 +277,10 @@ impl VecEnv for TargetEnv {
                 *r = if a.is_finite() { f64::from(*a) * self.params.rate_max() } else { 0.0 };
             }
             let before = self.distance(e);
-            let start = self.robots[e].clone();
+            // The start is kept only where an obstacle may cut the step.
+            let start = (self.task.obstacles > 0).then(|| self.robots[e].clone());
             self.swimmer.step(&mut self.robots[e], &rates[..na], &rates[na..k]).expect("well-sized, finite rates");
-            if self.clearance(e) < 0.0 {
+            if let Some(start) = start.filter(|_| self.clearance(e) < 0.0) {
                 // The contact rule: the last fraction of the step that keeps every sphere out.
                 let (mut lo, mut hi) = (0.0, 1.0);
                 for _ in 0..40 {
