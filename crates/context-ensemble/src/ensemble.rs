@@ -119,6 +119,33 @@ pub struct Ensemble {
     device: Device,
     /// Wall time spent fitting (not part of the state).
     fit_time: Duration,
+    /// A hash of each stored pair ([`pair_key`]), slot for slot: `forget` scans these instead
+    /// of the pairs (derived from the memory, not part of the state).
+    keys: Vec<u64>,
+}
+
+/// A hash of a pair's bits, `−0` read as `+0`: pairs equal as numbers have equal keys (a pair
+/// with a NaN equals nothing, whatever its key).
+fn pair_key(x: &[f64], y: &[f64]) -> u64 {
+    x.iter().chain(y).fold(0xcbf2_9ce4_8422_2325, |h: u64, &v| {
+        (h.rotate_left(5) ^ (v + 0.0).to_bits()).wrapping_mul(0x517c_c1b7_2722_0a95)
+    })
+}
+
+/// The last slot of `keys` holding `k`: eight keys at a time, so that the compare runs on
+/// vector instructions.
+fn last_key(keys: &[u64], k: u64) -> Option<usize> {
+    let split = keys.len() - keys.len() % 8;
+    if let Some(i) = keys[split..].iter().rposition(|&v| v == k) {
+        return Some(split + i);
+    }
+    let chunks = keys[..split].chunks_exact(8);
+    for (c, chunk) in chunks.enumerate().rev() {
+        if chunk.iter().fold(false, |any, &v| any | (v == k)) {
+            return chunk.iter().rposition(|&v| v == k).map(|i| c * 8 + i);
+        }
+    }
+    None
 }
 
 impl Ensemble {
@@ -158,6 +185,7 @@ impl Ensemble {
                 last_fit: None,
             },
             device: params.backend().device(),
+            keys: Vec::new(),
             cfg: params.clone(),
             fit_time: Duration::ZERO,
         })
@@ -238,6 +266,8 @@ impl Ensemble {
         {
             return Err(EnsembleError::Corrupt("scaler dimensions do not match the model".into()));
         }
+        model.keys =
+            (0..rows).map(|i| pair_key(&l.memory_x[i * dx..(i + 1) * dx], &l.memory_y[i * dy..(i + 1) * dy])).collect();
         model.learned = state.learned;
         Ok(model)
     }
@@ -470,10 +500,12 @@ impl PartialModel for Ensemble {
             Some(i) if i == n => {
                 self.learned.memory_x.extend_from_slice(x);
                 self.learned.memory_y.extend_from_slice(y);
+                self.keys.push(pair_key(x, y));
             }
             Some(i) => {
                 self.learned.memory_x[i * dx..(i + 1) * dx].copy_from_slice(x);
                 self.learned.memory_y[i * dy..(i + 1) * dy].copy_from_slice(y);
+                self.keys[i] = pair_key(x, y);
             }
             None => {}
         }
@@ -488,10 +520,22 @@ impl PartialModel for Ensemble {
     /// the last fit learned; the next fit no longer sees it), and count it as not observed.
     fn forget(&mut self, x: &[f64], y: &[f64]) {
         let (dx, dy) = (self.input_dim, self.output_dim);
-        let n = self.memory_len();
-        let found = (0..n).rev().find(|&i| {
-            self.learned.memory_x[i * dx..(i + 1) * dx] == *x && self.learned.memory_y[i * dy..(i + 1) * dy] == *y
-        });
+        // The last slot holding the pair: equal pairs have equal keys, so only slots with the
+        // pair's key are compared.
+        let k = pair_key(x, y);
+        let mut end = self.memory_len();
+        let found = loop {
+            match last_key(&self.keys[..end], k) {
+                Some(i)
+                    if self.learned.memory_x[i * dx..(i + 1) * dx] == *x
+                        && self.learned.memory_y[i * dy..(i + 1) * dy] == *y =>
+                {
+                    break Some(i);
+                }
+                Some(i) => end = i,
+                None => break None,
+            }
+        };
         if let Some(i) = found {
             // Move the last slot into the hole: the memory stays compact.
             for (mem, d) in [(&mut self.learned.memory_x, dx), (&mut self.learned.memory_y, dy)] {
@@ -499,6 +543,7 @@ impl PartialModel for Ensemble {
                 mem.copy_within(last.., i * d);
                 mem.truncate(last);
             }
+            self.keys.swap_remove(i);
             self.learned.head = 0;
         }
         self.learned.seen = self.learned.seen.saturating_sub(1);
@@ -555,5 +600,66 @@ mod tests {
         for (k, b) in kept.iter().zip(&best) {
             approx::assert_relative_eq!(*k, *b, max_relative = 1e-12);
         }
+    }
+
+    /// `forget` as it was written first: the last slot equal to the pair, found by comparing
+    /// every slot.
+    fn forget_by_scan(m: &mut Ensemble, x: &[f64], y: &[f64]) {
+        let (dx, dy) = (m.input_dim, m.output_dim);
+        let found = (0..m.memory_len()).rev().find(|&i| {
+            m.learned.memory_x[i * dx..(i + 1) * dx] == *x && m.learned.memory_y[i * dy..(i + 1) * dy] == *y
+        });
+        if let Some(i) = found {
+            for (mem, d) in [(&mut m.learned.memory_x, dx), (&mut m.learned.memory_y, dy)] {
+                let last = mem.len() - d;
+                mem.copy_within(last.., i * d);
+                mem.truncate(last);
+            }
+            m.learned.head = 0;
+        }
+        m.learned.seen = m.learned.seen.saturating_sub(1);
+    }
+
+    proptest::proptest! {
+        /// Through any run of observations and forgettings — pairs drawn from a few values, so
+        /// that copies, `−0` beside `+0` and NaNs are common, in either memory, full or not —
+        /// the keys stay those of the stored pairs, and forgetting through them leaves the
+        /// state that comparing every slot leaves.
+        #[test]
+        fn forgetting_through_keys_is_forgetting_by_scan(
+            ops in proptest::collection::vec((proptest::bool::weighted(0.6), 0usize..5, 0usize..5), 1..120),
+            newest in proptest::bool::ANY,
+        ) {
+            let values = [0.0, -0.0, 1.5, f64::NAN, -2.0];
+            let memory = if newest { MemoryKind::Newest } else { MemoryKind::Reservoir };
+            let p = EnsembleParams { members: 2, hidden: vec![4], weight_decay: vec![0.0, 0.0], capacity: 9, memory, first_fit: u64::MAX, ..EnsembleParams::default() };
+            let mut m = Ensemble::new(2, 1, &p.check().unwrap()).unwrap();
+            for (observe, a, b) in ops {
+                let (x, y) = ([values[a], values[b]], [values[(a + b) % 5]]);
+                if observe {
+                    m.observe(&x, &y);
+                } else {
+                    let mut scanned = m.clone();
+                    forget_by_scan(&mut scanned, &x, &y);
+                    m.forget(&x, &y);
+                    proptest::prop_assert_eq!(format!("{:?}", m.learned), format!("{:?}", scanned.learned));
+                }
+                let keys: Vec<u64> = (0..m.memory_len())
+                    .map(|i| pair_key(&m.learned.memory_x[2 * i..2 * i + 2], &m.learned.memory_y[i..i + 1]))
+                    .collect();
+                proptest::prop_assert_eq!(&m.keys, &keys);
+            }
+        }
+    }
+
+    /// The key search finds the last slot holding a key, in the vector part and in the tail.
+    #[test]
+    fn the_key_search_finds_the_last_match() {
+        let keys: Vec<u64> = (0..21).map(|i| i % 10).collect();
+        assert_eq!(last_key(&keys, 3), Some(13));
+        assert_eq!(last_key(&keys, 0), Some(20));
+        assert_eq!(last_key(&keys[..16], 7), Some(7));
+        assert_eq!(last_key(&keys, 11), None);
+        assert_eq!(last_key(&[], 0), None);
     }
 }
