@@ -457,9 +457,9 @@ pub(crate) fn specialist_rate(on: &TrainedAgents<'_>, m: crate::world::MediumIx)
     per_seed.iter().sum::<f64>() / per_seed.len() as f64 / exp.episode_steps() as f64
 }
 
-/// `one(agent)` for every agent of `on`, on the experiment's threads: each worker drives copies
-/// of its agents (an agent's models keep scratch space) and each result is put in its agent's
-/// place, so the outcome does not depend on the thread count. Progress is logged as `what`.
+/// `one(agent)` for every agent of `on`, on the experiment's threads: each worker takes the next
+/// agent not yet taken and drives a copy of it (an agent's models keep scratch space), and each
+/// result is put in its agent's place, so the outcome does not depend on the thread count. Progress is logged as `what`.
 pub(crate) fn each_agent<T: Send>(
     on: &TrainedAgents<'_>,
     what: &'static str,
@@ -478,13 +478,26 @@ pub(crate) fn each_agent<T: Send>(
         out
     };
     let mut results: Vec<Option<Result<T, ExperimentError>>> = (0..total).map(|_| None).collect();
+    // Each worker takes the next agent not yet taken, so a slow agent holds up one worker only.
+    // (The copies are made here: an agent's scratch space is not shared between threads.)
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let copies: Vec<std::sync::Mutex<Option<Agent>>> =
+        on.agents.iter().map(|(_, a)| std::sync::Mutex::new(Some(a.clone()))).collect();
     std::thread::scope(|scope| {
         let handles: Vec<_> = (0..threads)
-            .map(|t| {
-                let timed = &timed;
-                let mine: Vec<(usize, Agent)> =
-                    (t..total).step_by(threads).map(|i| (i, on.agents[i].1.clone())).collect();
-                scope.spawn(move || mine.into_iter().map(|(i, a)| (i, timed(&a))).collect::<Vec<_>>())
+            .map(|_| {
+                let (timed, next, copies) = (&timed, &next, &copies);
+                scope.spawn(move || {
+                    let mut mine = vec![];
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        if i >= total {
+                            return mine;
+                        }
+                        let agent = copies[i].lock().expect("no panics while locked").take().expect("taken once");
+                        mine.push((i, timed(&agent)));
+                    }
+                })
             })
             .collect();
         for h in handles {
