@@ -143,6 +143,30 @@ impl Recipe {
         recurrent: false,
         told_contacts: false,
     };
+
+    /// The recipe as training reads it: what acts at deployment only — learning only where it
+    /// opened ([`Recipe::learns_opened_only`], and leaving that rule out), being told its
+    /// contacts ([`Recipe::told_contacts`]: training media are uniform, so the contacts tell the
+    /// medium) — set as [`Recipe::PLAIN`] has it. Two kinds with the same training recipe, seed
+    /// slot and training schedule train the same agent, bit for bit
+    /// ([`AgentKind::trains_as`](super::AgentKind::trains_as)).
+    ///
+    /// ```
+    /// use experiments::kinds::{AdaptiveRule, AgentKind, Recipe};
+    /// let adaptive = AgentKind::Adaptive.recipe();
+    /// let without = Recipe { without: Some(AdaptiveRule::LearnOpened), ..adaptive };
+    /// assert_eq!(without.trained(), adaptive.trained());
+    /// let no_probe = Recipe { without: Some(AdaptiveRule::Probe), ..adaptive };
+    /// assert_ne!(no_probe.trained(), adaptive.trained());
+    /// ```
+    pub fn trained(self) -> Recipe {
+        Recipe {
+            learns_opened_only: false,
+            without: self.without.filter(|rule| *rule != AdaptiveRule::LearnOpened),
+            told_contacts: false,
+            ..self
+        }
+    }
 }
 
 /// What a kind is, as plain data: its words, colour, role, place and recipe.

@@ -254,6 +254,40 @@ impl AgentKind {
         }
     }
 
+    /// The kind whose training this kind's is, bit for bit, if another kind of `exp` comes first
+    /// with the same seed slot, training schedule and [training recipe](Recipe::trained): a kind
+    /// that differs from it only at deployment (`adaptive_no_learn_opened` trains as `adaptive`,
+    /// `oracle_contact` as `oracle`). A run takes that kind's trained agent instead of training
+    /// it again (`crate::reproduce`; `tests/twins.rs` trains both and compares).
+    ///
+    /// ```
+    /// use experiments::config::{AdaptiveConfig, ExperimentConfig};
+    /// use experiments::kinds::AgentKind;
+    /// let mut cfg = ExperimentConfig::default();
+    /// cfg.detection.adaptive = Some(AdaptiveConfig { leave_one_out: true, ..AdaptiveConfig::default() });
+    /// cfg.training.contact_oracle = true;
+    /// let exp = cfg.check().unwrap();
+    /// assert_eq!(AgentKind::AdaptiveNoLearnOpened.trains_as(&exp).unwrap(), Some(AgentKind::Adaptive));
+    /// assert_eq!(AgentKind::OracleContact.trains_as(&exp).unwrap(), Some(AgentKind::Oracle));
+    /// assert_eq!(AgentKind::AdaptiveNoProbe.trains_as(&exp).unwrap(), None);
+    /// assert_eq!(AgentKind::Adaptive.trains_as(&exp).unwrap(), None);
+    /// ```
+    pub fn trains_as(&self, exp: &dyn Roster) -> Result<Option<AgentKind>, ExperimentError> {
+        let key = |k: &AgentKind| -> Result<_, ExperimentError> {
+            Ok((k.seed_slot(exp), k.training_schedule(exp)?, k.recipe().trained()))
+        };
+        let mine = key(self)?;
+        for k in Self::all(exp) {
+            if k == *self {
+                return Ok(None);
+            }
+            if key(&k)? == mine {
+                return Ok(Some(k));
+            }
+        }
+        Ok(None)
+    }
+
     /// The medium schedule the agent trains in: the training cycle, `switch_every_episodes`
     /// episodes per medium, or a specialist's one medium.
     pub fn training_schedule(&self, exp: &dyn Roster) -> Result<Schedule, ExperimentError> {

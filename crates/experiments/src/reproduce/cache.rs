@@ -116,9 +116,55 @@ fn copy(src: &Path, dst: &Path) -> Result<(), ExperimentError> {
     crate::fsio::write_atomic(dst, &bytes)
 }
 
+/// The job `job`'s kind trains as ([`crate::kinds::AgentKind::trains_as`]), the same seed and
+/// partial model, if there is one.
+pub(crate) fn twin_of(exp: &Experiment, job: &Job) -> Result<Option<Job>, ExperimentError> {
+    Ok(job.kind.trains_as(exp)?.map(|kind| Job { kind, ..job.clone() }))
+}
+
+/// Finish `job` from its twin's trained agent, if its kind trains as another
+/// ([`crate::kinds::AgentKind::trains_as`]) whose job `dir` holds finished in this configuration:
+/// load that agent, evaluate it as `job` and save both into `dir`. What is written is what
+/// training `job` would have written (`tests/twins.rs` trains both and compares), but for its
+/// seconds, which are this evaluation's; the detector's cost is the twin's training's.
+pub(crate) fn finish_from_twin(
+    exp: &Experiment,
+    dir: &Path,
+    job: &Job,
+    start: std::time::Instant,
+) -> Result<Option<(JobResult, f64, Option<DetectorCost>)>, ExperimentError> {
+    let Some(twin) = twin_of(exp, job)? else { return Ok(None) };
+    let Some(file) = read_job_file(dir, &twin)? else { return Ok(None) };
+    if !exp.is_job_key(&file.config) {
+        return Ok(None);
+    }
+    let job_exp = job.experiment(exp)?;
+    let saved = dir.join("jobs").join(twin.name());
+    let agent = Agent::load(job, &job_exp, &saved)?;
+    let result = evaluate_trained(job, &agent, file.result.training, &job_exp)?;
+    copy_files(&saved, &dir.join("jobs").join(job.name()))?;
+    let seconds = start.elapsed().as_secs_f64();
+    let out = JobFile {
+        format: JOB_FORMAT.into(),
+        config: exp.job_key(),
+        result: result.clone(),
+        seconds,
+        detector: file.detector,
+    };
+    let json = serde_json::to_string(&out).expect("job results serialise");
+    crate::fsio::write_atomic(&job_path(dir, job), json.as_bytes())?;
+    tracing::info!(job = %job.name(), twin = %twin.name(), seconds = seconds.round(), "trains as its twin: its agent taken and evaluated");
+    Ok(Some((result, seconds, file.detector)))
+}
+
 /// Copy the saved agent of `job` (the files of `from/jobs/<job>/`) into `to/jobs/<job>/`.
 fn copy_agent(from: &Path, to: &Path, job: &Job) -> Result<(), ExperimentError> {
-    let (src, dst) = (from.join("jobs").join(job.name()), to.join("jobs").join(job.name()));
+    copy_files(&from.join("jobs").join(job.name()), &to.join("jobs").join(job.name()))
+}
+
+/// Copy the files of the folder `src` into the folder `dst` (made if missing).
+fn copy_files(src: &Path, dst: &Path) -> Result<(), ExperimentError> {
+    let (src, dst) = (src.to_path_buf(), dst.to_path_buf());
     std::fs::create_dir_all(&dst).map_err(|source| ExperimentError::Io { path: dst.clone(), source })?;
     let entries = std::fs::read_dir(&src).map_err(|source| ExperimentError::Io { path: src.clone(), source })?;
     for entry in entries {

@@ -28,6 +28,8 @@
 
 pub mod cache;
 pub mod shard;
+#[cfg(test)]
+mod twin_tests;
 
 use std::path::Path;
 use std::sync::Mutex;
@@ -107,6 +109,9 @@ fn train_save(
     report: &dyn Fn(u64),
     start: Instant,
 ) -> Result<(JobResult, f64, Option<crate::jobs::DetectorCost>), ExperimentError> {
+    if let Some(finished) = cache::finish_from_twin(exp, dir, job, start)? {
+        return Ok(finished);
+    }
     let (agent, result) = train_and_evaluate(job.clone(), exp, report)?;
     let seconds = start.elapsed().as_secs_f64();
     agent.save(&dir.join("jobs").join(job.name()))?;
@@ -165,47 +170,58 @@ fn execute_locked(
     let episodes = exp.episodes();
     let timing = Mutex::new(Timing { threads, ..Timing::default() });
     tracing::info!(jobs = jobs.len(), threads, episodes, "starting");
-    let results: Vec<Result<JobResult, ExperimentError>> = pool.install(|| {
-        jobs.par_iter()
-            .map(|job| {
-                if let Some((result, seconds, detector)) = load_job(dir, job, exp)? {
-                    tracing::info!(job = %job.name(), "already finished: loaded");
-                    let mut t = timing.lock().expect("no panics while locked");
-                    t.resumed.push(job.name());
-                    t.jobs.push((job.name(), seconds));
-                    t.detectors.extend(detector.map(|d| (job.name(), d)));
-                    return Ok(result);
-                }
-                if let Workers::Processes { program, args } = workers {
-                    let (result, seconds, detector) = run_in_process(program, args, exp, dir, job)?;
-                    let mut t = timing.lock().expect("no panics while locked");
-                    t.jobs.push((job.name(), seconds));
-                    t.detectors.extend(detector.map(|d| (job.name(), d)));
-                    return Ok(result);
-                }
-                let bar = multi.add(ProgressBar::new(episodes));
-                bar.set_style(progress_style());
-                bar.set_prefix(job.name());
-                let job_start = Instant::now();
-                let tick = (episodes / 10).max(1);
-                let report = |done: u64| {
-                    bar.set_position(done);
-                    if !on_terminal && done.is_multiple_of(tick) {
-                        let secs = job_start.elapsed().as_secs_f64();
-                        let eta = secs / done as f64 * (episodes - done) as f64;
-                        tracing::info!(job = %job.name(), done, of = episodes, elapsed_s = secs.round(), eta_s = eta.round(), "training");
-                    }
-                };
-                let (result, seconds, detector) = train_save(exp, dir, job, &report, job_start)?;
-                bar.finish_and_clear();
-                let mut t = timing.lock().expect("no panics while locked");
-                t.jobs.push((job.name(), seconds));
-                t.detectors.extend(detector.map(|d| (job.name(), d)));
-                Ok(result)
-            })
-            .collect()
-    });
-    let results = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+    // A job whose kind trains as another kind's job of this list waits for it, then takes its
+    // agent (`cache::finish_from_twin`): two phases, each in parallel.
+    let mut waits = vec![false; jobs.len()];
+    for (w, job) in waits.iter_mut().zip(jobs) {
+        *w = cache::twin_of(exp, job)?.is_some_and(|twin| jobs.contains(&twin));
+    }
+    let run_one = |job: &Job| -> Result<JobResult, ExperimentError> {
+        if let Some((result, seconds, detector)) = load_job(dir, job, exp)? {
+            tracing::info!(job = %job.name(), "already finished: loaded");
+            let mut t = timing.lock().expect("no panics while locked");
+            t.resumed.push(job.name());
+            t.jobs.push((job.name(), seconds));
+            t.detectors.extend(detector.map(|d| (job.name(), d)));
+            return Ok(result);
+        }
+        if let Workers::Processes { program, args } = workers {
+            let (result, seconds, detector) = run_in_process(program, args, exp, dir, job)?;
+            let mut t = timing.lock().expect("no panics while locked");
+            t.jobs.push((job.name(), seconds));
+            t.detectors.extend(detector.map(|d| (job.name(), d)));
+            return Ok(result);
+        }
+        let bar = multi.add(ProgressBar::new(episodes));
+        bar.set_style(progress_style());
+        bar.set_prefix(job.name());
+        let job_start = Instant::now();
+        let tick = (episodes / 10).max(1);
+        let report = |done: u64| {
+            bar.set_position(done);
+            if !on_terminal && done.is_multiple_of(tick) {
+                let secs = job_start.elapsed().as_secs_f64();
+                let eta = secs / done as f64 * (episodes - done) as f64;
+                tracing::info!(job = %job.name(), done, of = episodes, elapsed_s = secs.round(), eta_s = eta.round(), "training");
+            }
+        };
+        let (result, seconds, detector) = train_save(exp, dir, job, &report, job_start)?;
+        bar.finish_and_clear();
+        let mut t = timing.lock().expect("no panics while locked");
+        t.jobs.push((job.name(), seconds));
+        t.detectors.extend(detector.map(|d| (job.name(), d)));
+        Ok(result)
+    };
+    let mut results: Vec<Option<JobResult>> = vec![None; jobs.len()];
+    for phase in [false, true] {
+        let mine: Vec<usize> = (0..jobs.len()).filter(|&i| waits[i] == phase).collect();
+        let done: Vec<Result<JobResult, ExperimentError>> =
+            pool.install(|| mine.par_iter().map(|&i| run_one(&jobs[i])).collect());
+        for (i, r) in mine.into_iter().zip(done) {
+            results[i] = Some(r?);
+        }
+    }
+    let results: Vec<JobResult> = results.into_iter().map(|r| r.expect("every job run in one phase")).collect();
     let mut timing = timing.into_inner().expect("no panics while locked");
     timing.jobs.sort_by(|a, b| a.0.cmp(&b.0));
     timing.detectors.sort_by(|a, b| a.0.cmp(&b.0));
