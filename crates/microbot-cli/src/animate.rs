@@ -1,4 +1,7 @@
-//! `microbot animate`: an SVG movie of a prescribed gait or of a trained agent.
+//! `microbot animate`: an SVG movie of a prescribed gait or of a trained agent, on a line or in
+//! the plane ([`planar`]).
+
+mod planar;
 
 use std::path::PathBuf;
 
@@ -61,6 +64,8 @@ pub struct Args {
     /// Write only frame K as a still picture (frame 0 is the start; FRAMES_PER_STEP per step).
     #[arg(long, allow_hyphen_values = true)]
     frame: Option<usize>,
+    #[command(flatten)]
+    planar: planar::PlanarArgs,
 }
 
 /// `microbot animate`: writes the movie (or one still) to `--out`.
@@ -76,6 +81,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         && !dir.is_dir()
     {
         anyhow::bail!("--out {}: the folder {} does not exist", args.out, dir.display());
+    }
+    if args.planar.planar {
+        if args.frame.is_some() || args.frames_per_step != 4 || args.zoom != 1.0 {
+            anyhow::bail!(
+                "--planar draws one frame per step, the whole course in view: no --frame, --frames-per-step or --zoom"
+            );
+        }
+        let svg = planar::film(&args)?.svg(args.seconds_per_step, args.width)?;
+        return match out {
+            None => crate::print_stdout(&svg),
+            Some(path) => Ok(experiments::fsio::write_atomic(&path, svg.as_bytes())?),
+        };
     }
     let frame = args.frame;
     let film = match (&args.actions, &args.run, &args.job) {

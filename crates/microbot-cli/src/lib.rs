@@ -97,7 +97,7 @@ enum Command {
     ///
     /// Example: printf 'a1,a2\n-1,0\n1,-1\n0,1\n' | microbot animate --medium friction --init 1,1 --actions - --out crawl.svg
     #[command(verbatim_doc_comment)]
-    Animate(animate::Args),
+    Animate(Box<animate::Args>),
     /// Print the configuration a command would run, resolved (a profile's `extends` laid out,
     /// every key written) and checked: the text a run writes to its folder's config.toml.
     Config(config::Args),
@@ -122,7 +122,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Reproduce(a) => reproduce::run(a),
         Command::Train(a) => train::run(a),
         Command::Evaluate(a) => evaluate::run(a),
-        Command::Animate(a) => animate::run(a),
+        Command::Animate(a) => animate::run(*a),
         Command::Config(a) => config::run(a),
         Command::Figures(a) => figures::run(a),
         Command::CompareNoise(a) => compare::run(a),

@@ -67,25 +67,10 @@ pub enum PairwiseChoice {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let Args { medium, chain, init, actions, kt, noise_seed, planar, joints, pairwise } = args;
     if planar {
-        let ChainArgs { contacts, radius, friction, beta, relaxation_time, substeps, flow } = chain;
-        if contacts.is_some() || beta.is_some() || relaxation_time.is_some() || substeps.is_some() || flow.is_some() {
-            anyhow::bail!("--planar: --contacts, --beta, --relaxation-time, --substeps and --flow are not planar yet");
-        }
         if kt.is_some() {
             anyhow::bail!("--planar: --kt (Brownian noise) is not planar yet");
         }
-        let list = |flag: &str, text: &str| csvio::parse_list(flag, text).map_err(anyhow::Error::msg);
-        let spec = planar::PlanarSpec {
-            medium,
-            pairwise: match pairwise {
-                PairwiseChoice::Oseen => microbot_physics::planar::Pairwise::Oseen,
-                PairwiseChoice::Rpy => microbot_physics::planar::Pairwise::Rpy,
-            },
-            radius,
-            friction: friction.map(|f| list("--friction", &f)).transpose()?,
-            init: list("--init", &init)?,
-            joints: joints.map(|j| list("--joints", &j)).transpose()?,
-        };
+        let spec = chain.planar_spec(medium, pairwise, &init, joints.as_deref())?;
         planar::build(&spec)?;
         let table = csvio::read_table(&actions)?;
         return crate::print_stdout(&planar::planar_csv(&spec, &table)?);
@@ -160,6 +145,33 @@ pub fn parse_flow(text: &str) -> anyhow::Result<Flow> {
 }
 
 impl ChainArgs {
+    /// The planar linkage these options describe (`--planar`), from `--init` and `--joints`;
+    /// the options the plane does not have yet are refused by name.
+    pub fn planar_spec(
+        &self,
+        medium: MediumChoice,
+        pairwise: PairwiseChoice,
+        init: &str,
+        joints: Option<&str>,
+    ) -> anyhow::Result<planar::PlanarSpec> {
+        let ChainArgs { contacts, radius, friction, beta, relaxation_time, substeps, flow } = self;
+        if contacts.is_some() || beta.is_some() || relaxation_time.is_some() || substeps.is_some() || flow.is_some() {
+            anyhow::bail!("--planar: --contacts, --beta, --relaxation-time, --substeps and --flow are not planar yet");
+        }
+        let list = |flag: &str, text: &str| csvio::parse_list(flag, text).map_err(anyhow::Error::msg);
+        Ok(planar::PlanarSpec {
+            medium,
+            pairwise: match pairwise {
+                PairwiseChoice::Oseen => microbot_physics::planar::Pairwise::Oseen,
+                PairwiseChoice::Rpy => microbot_physics::planar::Pairwise::Rpy,
+            },
+            radius: *radius,
+            friction: friction.as_deref().map(|f| list("--friction", f)).transpose()?,
+            init: list("--init", init)?,
+            joints: joints.map(|j| list("--joints", j)).transpose()?,
+        })
+    }
+
     /// Whether any chain option was given.
     pub fn given(&self) -> bool {
         self.contacts.is_some()

@@ -24,11 +24,14 @@
 //! * `render` — the SVG, one function per part of the picture;
 //! * [`specs`] — the films of trained agents and the report's movies (the paper's SI Movies 1–3);
 //! * [`picture`] — one robot as it stands, drawn as an RGB image ([`Picture`], [`Scene`],
-//!   [`RobotEnv::draw`](crate::world::RobotEnv::draw)): the Python package's `render()`.
+//!   [`RobotEnv::draw`](crate::world::RobotEnv::draw)): the Python package's `render()`;
+//! * [`plane`] — a planar robot on its course, drawn the same way ([`PlaneScene`]);
+//! * [`plane_film`] — a planar course as an animated SVG ([`PlaneFilm`]).
 
 pub mod film;
 pub mod picture;
 pub mod plane;
+pub mod plane_film;
 mod render;
 pub mod specs;
 
@@ -38,6 +41,7 @@ use thiserror::Error;
 pub use film::{Film, Shot};
 pub use picture::{Picture, Scene};
 pub use plane::PlaneScene;
+pub use plane_film::PlaneFilm;
 pub use specs::{MovieSpec, agent_film, movies, write_movies};
 
 use render::render;

@@ -112,7 +112,7 @@ impl PlaneScene<'_> {
 
 /// The contact of sphere `i` standing at `x` in `medium`: the medium's one, its own in a mixture,
 /// its region's at an interface.
-fn contact_of(medium: &PlanarMedium, i: usize, x: [f64; 2]) -> Contact {
+pub(super) fn contact_of(medium: &PlanarMedium, i: usize, x: [f64; 2]) -> Contact {
     match medium {
         PlanarMedium::Viscous(_) => Contact::Fluid,
         PlanarMedium::Friction { .. } => Contact::Substrate,

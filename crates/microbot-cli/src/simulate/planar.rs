@@ -45,15 +45,7 @@ pub struct PlanarSpec {
 /// assert!(out.starts_with("step,x1,y1,x2,y2,x3,y3,heading,L1,L2,b2,dx,dy,turn\n0,0,0,1,0,2,0,0,1,1,0,0,0,0\n1,"));
 /// ```
 pub fn planar_csv(spec: &PlanarSpec, actions: &Table) -> Result<String, SimulateError> {
-    let (mut sw, mut link) = build(spec)?;
     let n = spec.init.len() + 1;
-    let expected: Vec<String> = (1..n).map(|i| format!("a{i}")).chain((2..n).map(|i| format!("w{i}"))).collect();
-    if actions.header != expected {
-        return Err(SimulateError::Header {
-            expected: expected.join(","),
-            found: experiments::text::abbreviated(&actions.header.join(",")),
-        });
-    }
     let mut out = String::from("step");
     for i in 1..=n {
         let _ = write!(out, ",x{i},y{i}");
@@ -66,13 +58,34 @@ pub fn planar_csv(spec: &PlanarSpec, actions: &Table) -> Result<String, Simulate
         let _ = write!(out, ",b{i}");
     }
     out.push_str(",dx,dy,turn\n");
-    row(&mut out, 0, &link, [0.0, 0.0], 0.0);
+    walk(spec, actions, |k, link, d, turn| row(&mut out, k, link, d, turn))?;
+    Ok(out)
+}
+
+/// Steps the linkage of `spec` through `actions` (their header checked, as [`planar_csv`]
+/// reads them): `each(k, linkage, displacement, turn)` sees the start (`k = 0`, no motion),
+/// then the linkage after each step `k`. Returns the swimmer it stepped with.
+pub fn walk(
+    spec: &PlanarSpec,
+    actions: &Table,
+    mut each: impl FnMut(usize, &Linkage, [f64; 2], f64),
+) -> Result<PlanarSwimmer, SimulateError> {
+    let (mut sw, mut link) = build(spec)?;
+    let n = spec.init.len() + 1;
+    let expected: Vec<String> = (1..n).map(|i| format!("a{i}")).chain((2..n).map(|i| format!("w{i}"))).collect();
+    if actions.header != expected {
+        return Err(SimulateError::Header {
+            expected: expected.join(","),
+            found: experiments::text::abbreviated(&actions.header.join(",")),
+        });
+    }
+    each(0, &link, [0.0, 0.0], 0.0);
     for (k, (rates, &line)) in actions.rows.iter().zip(&actions.lines).enumerate() {
         let (lengths, joint_rates) = rates.split_at(n - 1);
         let step = sw.step(&mut link, lengths, joint_rates).map_err(|error| SimulateError::Step { line, error })?;
-        row(&mut out, k + 1, &link, step.displacement, step.turn);
+        each(k + 1, &link, step.displacement, step.turn);
     }
-    Ok(out)
+    Ok(sw)
 }
 
 /// The swimmer and the linkage of `spec` (its options checked: what `simulate --planar` reports
