@@ -3,22 +3,28 @@
 //!
 //! ```text
 //! cargo run --release -p microbot-experiments --example planar_specialist -- \
-//!     MEDIUM DISTANCE MAX_STEPS UPDATES [SEED] [GAMMA]
+//!     MEDIUM DISTANCE MAX_STEPS UPDATES [SEED] [GAMMA] [JOINT_MAX] [TRAIN_STEPS] [MINIBATCH] [SAVE]
 //! ```
 //!
 //! `MEDIUM` is `viscous` (Oseen) or `friction` (coefficients 1); the robot is the planar linkage
 //! of three spheres with the paper's parameters (`RobotValidParams::default()`), on
 //! `experiments::world::target::TargetEnv` with the target `DISTANCE` away, success within
-//! 0.5, episodes cut at `MAX_STEPS`. PPO is the crate's default (tanh, 64-64 networks, learning
-//! rate 3·10⁻⁴ annealed, 10 epochs) with minibatches of 256, `GAMMA` (default 0.99), and an update
-//! every 8 robots × 256 steps. Every 20 updates it tests the deterministic policy on 32 fresh
-//! courses (seed 999) and prints the share reached and their mean steps; at the end it prints
+//! 0.5, test episodes cut at `MAX_STEPS` and training ones at `TRAIN_STEPS` (default `MAX_STEPS`;
+//! a cut episode is bootstrapped, so shorter ones train the same task), joints within
+//! `±JOINT_MAX` (default `microbot_physics::planar::DEFAULT_JOINT_MAX`, 2π/3; a small one keeps
+//! the robot straight). PPO is the crate's default (tanh, 64-64 networks, learning rate 3·10⁻⁴
+//! annealed, 10 epochs) with minibatches of `MINIBATCH` (default 256), `GAMMA` (default 0.99),
+//! and an update every 8 robots × 256 steps. Every 20 updates it tests the deterministic policy
+//! on 32 fresh courses (seed 999) and prints the share reached, their mean steps, the mean
+//! distance left (0 for a course reached) and the share of action entries beyond ±1 (rates
+//! clipped at their bound); at the end it prints
 //! 48 more courses (seed 4242) one by one: the target's initial bearing in the robot's frame, the
 //! step it was reached (or `-`), and the distance left. Then it traces two curves from the origin
 //! heading along `+x` with the same policy, waypoints one unit apart
 //! (`experiments::world::target::path`): a circle of radius 3 and a figure eight of half-width 3,
 //! each within 100 steps per unit of length, and prints the waypoints reached, the steps and the
-//! centroid's mean and largest distance from the curve. A first probe, not a study: one seed,
+//! centroid's mean and largest distance from the curve. With `SAVE`, the learner is saved
+//! there (a `microbot-rl` checkpoint that `microbot animate --planar --policy` films). A first probe, not a study: one seed,
 //! one scale. Bad arguments are refused in one line, exit code 2.
 
 use experiments::world::target::{Curve, PathTrace, TargetEnv, TargetTask};
@@ -40,7 +46,7 @@ fn main() {
 fn run() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     if args.len() < 4 {
-        return Err("usage: planar_specialist MEDIUM DISTANCE MAX_STEPS UPDATES [SEED] [GAMMA]".into());
+        return Err("usage: planar_specialist MEDIUM DISTANCE MAX_STEPS UPDATES [SEED] [GAMMA] [JOINT_MAX] [TRAIN_STEPS] [MINIBATCH] [SAVE]".into());
     }
     let medium = match args[0].as_str() {
         "viscous" => PlanarMedium::Viscous(Pairwise::Oseen),
@@ -56,32 +62,43 @@ fn run() -> Result<(), String> {
     let (distance, max_steps, updates) = (real(1, "DISTANCE")?, whole(2, "MAX_STEPS", 0)?, whole(3, "UPDATES", 0)?);
     let seed = whole(4, "SEED", 0)?;
     let gamma = if args.len() > 5 { real(5, "GAMMA")? } else { 0.99 };
+    let joint_max = if args.len() > 6 { real(6, "JOINT_MAX")? } else { DEFAULT_JOINT_MAX };
+    let train_steps = whole(7, "TRAIN_STEPS", max_steps)?;
+    let minibatch = whole(8, "MINIBATCH", 256)? as usize;
+    let save = args.get(9).map(std::path::PathBuf::from);
     let task = TargetTask {
         distance,
         success_radius: SUCCESS_RADIUS,
         max_steps,
-        joint_max: DEFAULT_JOINT_MAX,
+        joint_max,
         obstacles: 0,
         obstacle_radius: 1.0,
     };
     let p = RobotValidParams::default();
-    let mut env = TargetEnv::new(p, medium.clone(), 3, ROBOTS, task, seed).map_err(|e| e.to_string())?;
-    let params = PpoParams { total_updates: updates, gamma, minibatch_size: 256, seed, ..PpoParams::default() }.check();
+    let training = TargetTask { max_steps: train_steps, ..task };
+    let mut env = TargetEnv::new(p, medium.clone(), 3, ROBOTS, training, seed).map_err(|e| e.to_string())?;
+    let params =
+        PpoParams { total_updates: updates, gamma, minibatch_size: minibatch, seed, ..PpoParams::default() }.check();
     let mut ppo =
         Ppo::new(params.map_err(|e| e.to_string())?, env.obs_dim(), env.act_dim()).map_err(|e| e.to_string())?;
     let mut buffer = RolloutBuffer::new(ROBOTS, env.obs_dim(), env.act_dim());
     println!("# planar_specialist {}", args.join(" "));
-    println!("# update  env_steps  train_return  test_reached  test_mean_steps");
+    println!("# update  env_steps  train_return  test_reached  test_mean_steps  test_mean_left  test_clipped");
     for u in 1..=updates {
         let stats = ppo.collect(&mut env, ROLLOUT, &mut buffer).map_err(|e| e.to_string())?;
         ppo.update(&buffer).map_err(|e| e.to_string())?;
         if u % 20 == 0 || u == updates {
             let returns = &stats.episode_returns;
             let mean = if returns.is_empty() { f64::NAN } else { returns.iter().sum::<f64>() / returns.len() as f64 };
-            let courses = test(&mut ppo, &medium, task, 32, 999)?;
+            let (courses, clipped) = test_actions(&mut ppo, &medium, task, 32, 999)?;
             let reached: Vec<u64> = courses.iter().filter_map(|c| c.1).collect();
             let steps = reached.iter().sum::<u64>() as f64 / reached.len().max(1) as f64;
-            println!("{u} {} {mean:.3} {:.3} {steps:.0}", ppo.env_steps(), reached.len() as f64 / 32.0);
+            let left = courses.iter().map(|c| if c.1.is_some() { 0.0 } else { c.2 }).sum::<f64>() / 32.0;
+            println!(
+                "{u} {} {mean:.3} {:.3} {steps:.0} {left:.3} {clipped:.3}",
+                ppo.env_steps(),
+                reached.len() as f64 / 32.0
+            );
         }
     }
     println!("# test courses (seed 4242): bearing_deg  reached_at_step  distance_left");
@@ -97,6 +114,10 @@ fn run() -> Result<(), String> {
     {
         let (reached, of, steps, trace) = trace_path(&mut ppo, &medium, task, curve)?;
         println!("{name} {reached}/{of} {steps} {:.3} {:.3}", trace.mean, trace.max);
+    }
+    if let Some(path) = save {
+        ppo.save(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        println!("# learner saved to {} (microbot animate --planar --policy)", path.display());
     }
     Ok(())
 }
@@ -143,15 +164,25 @@ fn trace_path(
     Ok((reached, waypoints.len(), steps, PathTrace::of(&curve, &centroids)))
 }
 
+/// How one test course went: the target's initial bearing in the robot's frame (degrees), the
+/// step it was reached, the distance left.
+type Course = (f64, Option<u64>, f64);
+
 /// Runs `n` fresh courses (from `seed`) with the deterministic policy: per course, the target's
 /// initial bearing in the robot's frame (degrees), the step it was reached, the distance left.
-fn test(
+fn test(ppo: &mut Ppo, medium: &PlanarMedium, task: TargetTask, n: usize, seed: u64) -> Result<Vec<Course>, String> {
+    Ok(test_actions(ppo, medium, task, n, seed)?.0)
+}
+
+/// [`test`], and the share of the policy's action entries beyond ±1 while the courses ran
+/// (where the rates clip at their bound).
+fn test_actions(
     ppo: &mut Ppo,
     medium: &PlanarMedium,
     task: TargetTask,
     n: usize,
     seed: u64,
-) -> Result<Vec<(f64, Option<u64>, f64)>, String> {
+) -> Result<(Vec<Course>, f64), String> {
     let mut env =
         TargetEnv::new(RobotValidParams::default(), medium.clone(), 3, n, task, seed).map_err(|e| e.to_string())?;
     let od = env.obs_dim();
@@ -162,8 +193,15 @@ fn test(
         (0..n).map(|i| (f64::from(obs[i * od + 5].atan2(obs[i * od + 4])).to_degrees(), None, f64::NAN)).collect();
     let mut done = vec![false; n];
     let mut batch = StepBatch::new(n, od);
+    let (mut clipped, mut entries) = (0u64, 0u64);
     for t in 1..=task.max_steps {
         let actions = ppo.mean_action(&obs, n);
+        for (i, a) in actions.chunks(actions.len() / n).enumerate() {
+            if !done[i] {
+                clipped += a.iter().filter(|v| v.abs() > 1.0).count() as u64;
+                entries += a.len() as u64;
+            }
+        }
         env.step(&actions, &mut batch);
         for (i, course) in out.iter_mut().enumerate() {
             if !done[i] && (batch.terminated[i] || batch.truncated[i]) {
@@ -177,5 +215,5 @@ fn test(
             break;
         }
     }
-    Ok(out)
+    Ok((out, clipped as f64 / entries.max(1) as f64))
 }
