@@ -1,14 +1,21 @@
 #!/usr/bin/env bash
-# The table of docs/studies.md §12 from friction.txt and viscous.txt (planar_specialist's
-# output): per run, the last test of the learning curve, the 48 held-out courses, the paths.
+# The table of docs/studies.md §12 from the runs' outputs (planar_specialist's, one file each):
+# per run, its settings, the last test of the learning curve, the 48 held-out courses, the paths.
 # Usage: bash summary.sh > summary.md
 set -euo pipefail
 cd "$(dirname "$0")"
-echo "| medium | target distance | episode cap | env steps | reached (last test, 32) | reached (48 more) | their mean steps | circle of radius 3 | figure eight of 3 |"
-echo "|---|---|---|---|---|---|---|---|---|"
-for run in friction viscous; do
+echo "| run | medium | target distance | test episode cap | training episode cap | γ | joint bound | minibatch | env steps | reached (last test, 32) | reached (48 more) | their mean steps | circle of radius 3 | figure eight of 3 |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+for run in friction viscous viscous-short viscous-straight viscous-long; do
+  [ -f "$run.txt" ] || continue
   awk -v run="$run" '
-    NR == 1 { d = $4; cap = $5 }
+    NR == 1 {
+      medium = $3; d = $4; cap = $5
+      gamma = (NF >= 8) ? $8 : 0.99
+      joints = (NF >= 9) ? sprintf("%.4g", $9) : "2.094"
+      train = (NF >= 10) ? $10 : cap
+      batch = (NF >= 11) ? $11 : 256
+    }
     /^# update/ { part = "curve"; next }
     /^# test courses/ { part = "courses"; next }
     /^# paths/ { part = "paths"; next }
@@ -18,6 +25,6 @@ for run in friction viscous; do
     part == "paths" { p[$1] = $2 " waypoints in " $3 " steps, mean gap " $4 ", max " $5 }
     END {
       mean = (r > 0) ? sprintf("%.0f", s / r) : "—"
-      printf "| %s | %s | %s | %s | %.0f %% | %d of %d | %s | %s | %s |\n", run, d, cap, steps, 100 * last, r, n, mean, p["circle-3"], p["eight-3"]
+      printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %.0f %% | %d of %d | %s | %s | %s |\n", run, medium, d, cap, train, gamma, joints, batch, steps, 100 * last, r, n, mean, p["circle-3"], p["eight-3"]
     }' "$run.txt"
 done
