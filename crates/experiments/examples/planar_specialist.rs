@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! cargo run --release -p microbot-experiments --example planar_specialist -- \
-//!     MEDIUM DISTANCE MAX_STEPS UPDATES [SEED] [GAMMA] [JOINT_MAX] [TRAIN_STEPS] [MINIBATCH] [SAVE]
+//!     MEDIUM DISTANCE MAX_STEPS UPDATES [SEED] [GAMMA] [JOINT_MAX] [TRAIN_STEPS] [MINIBATCH] [SAVE] [OBSTACLES] [OBSTACLE_RADIUS]
 //! ```
 //!
 //! `MEDIUM` is `viscous` (Oseen) or `friction` (coefficients 1); the robot is the planar linkage
@@ -23,8 +23,10 @@
 //! heading along `+x` with the same policy, waypoints one unit apart
 //! (`experiments::world::target::path`): a circle of radius 3 and a figure eight of half-width 3,
 //! each within 100 steps per unit of length, and prints the waypoints reached, the steps and the
-//! centroid's mean and largest distance from the curve. With `SAVE`, the learner is saved
-//! there (a `microbot-rl` checkpoint that `microbot animate --planar --policy` films). A first probe, not a study: one seed,
+//! centroid's mean and largest distance from the curve (not with obstacles, which a path does not
+//! have). With `SAVE` (`-`: none), the learner is saved there (a `microbot-rl` checkpoint that
+//! `microbot animate --planar --policy` films). `OBSTACLES` disks of radius `OBSTACLE_RADIUS`
+//! (default 0.5) lie on every course's way (`TargetTask`; default none). A first probe, not a study: one seed,
 //! one scale. Bad arguments are refused in one line, exit code 2.
 
 use experiments::world::target::{Curve, PathTrace, TargetEnv, TargetTask};
@@ -46,7 +48,7 @@ fn main() {
 fn run() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     if args.len() < 4 {
-        return Err("usage: planar_specialist MEDIUM DISTANCE MAX_STEPS UPDATES [SEED] [GAMMA] [JOINT_MAX] [TRAIN_STEPS] [MINIBATCH] [SAVE]".into());
+        return Err("usage: planar_specialist MEDIUM DISTANCE MAX_STEPS UPDATES [SEED] [GAMMA] [JOINT_MAX] [TRAIN_STEPS] [MINIBATCH] [SAVE] [OBSTACLES] [OBSTACLE_RADIUS]".into());
     }
     let medium = match args[0].as_str() {
         "viscous" => PlanarMedium::Viscous(Pairwise::Oseen),
@@ -65,15 +67,11 @@ fn run() -> Result<(), String> {
     let joint_max = if args.len() > 6 { real(6, "JOINT_MAX")? } else { DEFAULT_JOINT_MAX };
     let train_steps = whole(7, "TRAIN_STEPS", max_steps)?;
     let minibatch = whole(8, "MINIBATCH", 256)? as usize;
-    let save = args.get(9).map(std::path::PathBuf::from);
-    let task = TargetTask {
-        distance,
-        success_radius: SUCCESS_RADIUS,
-        max_steps,
-        joint_max,
-        obstacles: 0,
-        obstacle_radius: 1.0,
-    };
+    let save = args.get(9).filter(|s| *s != "-").map(std::path::PathBuf::from);
+    let obstacles = whole(10, "OBSTACLES", 0)? as usize;
+    let obstacle_radius = if args.len() > 11 { real(11, "OBSTACLE_RADIUS")? } else { 0.5 };
+    let task =
+        TargetTask { distance, success_radius: SUCCESS_RADIUS, max_steps, joint_max, obstacles, obstacle_radius };
     let p = RobotValidParams::default();
     let training = TargetTask { max_steps: train_steps, ..task };
     let mut env = TargetEnv::new(p, medium.clone(), 3, ROBOTS, training, seed).map_err(|e| e.to_string())?;
@@ -109,9 +107,9 @@ fn run() -> Result<(), String> {
         println!("{bearing:.1} {at} {left:.3}");
     }
     println!("# paths from the origin along +x, waypoints 1 apart: curve  reached/of  steps  mean_gap  max_gap");
-    for (name, curve) in
-        [("circle-3", Curve::Circle { radius: 3.0 }), ("eight-3", Curve::FigureEight { half_width: 3.0 })]
-    {
+    let curves = [("circle-3", Curve::Circle { radius: 3.0 }), ("eight-3", Curve::FigureEight { half_width: 3.0 })];
+    // A path has no obstacles, which a policy trained with them reads: it is not traced.
+    for (name, curve) in curves.into_iter().filter(|_| obstacles == 0) {
         let (reached, of, steps, trace) = trace_path(&mut ppo, &medium, task, curve)?;
         println!("{name} {reached}/{of} {steps} {:.3} {:.3}", trace.mean, trace.max);
     }

@@ -4,9 +4,9 @@
 # Usage: bash summary.sh > summary.md
 set -euo pipefail
 cd "$(dirname "$0")"
-echo "| run | medium | target distance | test episode cap | training episode cap | γ | joint bound | minibatch | env steps | reached (last test, 32) | reached (48 more) | their mean steps | circle of radius 3 | figure eight of 3 |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
-for run in friction viscous viscous-short viscous-straight viscous-long; do
+echo "| run | medium | target distance | test episode cap | training episode cap | γ | joint bound | minibatch | obstacles | env steps | reached (last test, 32) | reached (48 more) | their mean steps | circle of radius 3 | figure eight of 3 |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+for run in friction friction-10 friction-10-obstacle viscous viscous-short viscous-straight viscous-long; do
   [ -f "$run.txt" ] || continue
   awk -v run="$run" '
     NR == 1 {
@@ -15,6 +15,7 @@ for run in friction viscous viscous-short viscous-straight viscous-long; do
       joints = (NF >= 9) ? sprintf("%.4g", $9) : "2.094"
       train = (NF >= 10) ? $10 : cap
       batch = (NF >= 11) ? $11 : 256
+      obstacles = (NF >= 13 && $13 > 0) ? $13 " of radius " ((NF >= 14) ? $14 : 0.5) : "none"
     }
     /^# update/ { part = "curve"; next }
     /^# test courses/ { part = "courses"; next }
@@ -25,6 +26,7 @@ for run in friction viscous viscous-short viscous-straight viscous-long; do
     part == "paths" { p[$1] = $2 " waypoints in " $3 " steps, mean gap " $4 ", max " $5 }
     END {
       mean = (r > 0) ? sprintf("%.0f", s / r) : "—"
-      printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %.0f %% | %d of %d | %s | %s | %s |\n", run, medium, d, cap, train, gamma, joints, batch, steps, 100 * last, r, n, mean, p["circle-3"], p["eight-3"]
+      if (!("circle-3" in p)) { p["circle-3"] = "not traced"; p["eight-3"] = "not traced" }
+      printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.0f %% | %d of %d | %s | %s | %s |\n", run, medium, d, cap, train, gamma, joints, batch, obstacles, steps, 100 * last, r, n, mean, p["circle-3"], p["eight-3"]
     }' "$run.txt"
 done
