@@ -1,7 +1,7 @@
 //! `microbot animate`: an SVG movie of a prescribed gait or of a trained agent, on a line or in
 //! the plane ([`planar`]).
 
-mod planar;
+pub mod planar;
 
 use std::path::PathBuf;
 
