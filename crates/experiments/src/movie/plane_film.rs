@@ -23,6 +23,7 @@ use microbot_physics::planar::{PlanarMedium, Region};
 
 use super::MovieError;
 use super::plane::contact_of;
+use super::render::{px, xml};
 use crate::plot::{FLUID_SHADE, SUBSTRATE_SHADE, contact_tone, hex};
 
 /// A planar course as it was run: the spheres' positions after each step, and what it ran in.
@@ -40,13 +41,6 @@ pub struct PlaneFilm {
     pub obstacles: (Vec<[f64; 2]>, f64),
     /// The title written in the top left corner.
     pub title: String,
-}
-
-/// A number of pixels with two decimals, trailing zeros dropped.
-fn px(v: f64) -> String {
-    let s = format!("{v:.2}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" { "0".into() } else { s.to_string() }
 }
 
 /// The polygon `poly` cut to its part where `n · x ≥ offset` (one Sutherland–Hodgman pass).
@@ -269,7 +263,7 @@ impl PlaneFilm {
             }
             o += "</circle>\n";
         }
-        let title = self.title.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;");
+        let title = xml(&self.title);
         let _ = writeln!(
             o,
             "<text x=\"10\" y=\"22\" font-family=\"sans-serif\" font-size=\"16\" fill=\"#1c1917\">{title}</text>"

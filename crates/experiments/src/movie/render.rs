@@ -10,7 +10,7 @@ use microbot_physics::{Contact, Medium};
 use super::{Film, Frame, Movie};
 
 /// A number of pixels with two decimals, trailing zeros dropped.
-fn px(v: f64) -> String {
+pub(super) fn px(v: f64) -> String {
     let s = format!("{v:.2}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
     if s == "-0" { "0".into() } else { s.to_string() }
@@ -560,7 +560,7 @@ fn strip_curve(sc: &Scene<'_>, ax: &StripAxes, o: &mut String) {
         writeln!(o, "<line x1=\"{v}\" x2=\"{v}\" y1=\"{}\" y2=\"{}\" stroke=\"#1c1917\">{el}</line>", px(sy0), px(sy1));
 }
 /// Text escaped for XML.
-fn xml(s: &str) -> String {
+pub(super) fn xml(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
 
