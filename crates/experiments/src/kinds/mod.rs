@@ -258,7 +258,7 @@ impl AgentKind {
     /// with the same seed slot, training schedule and [training recipe](Recipe::trained): a kind
     /// that differs from it only at deployment (`adaptive_no_learn_opened` trains as `adaptive`,
     /// `oracle_contact` as `oracle`). A run takes that kind's trained agent instead of training
-    /// it again (`crate::reproduce`; `tests/twins.rs` trains both and compares).
+    /// it again (`crate::reproduce`; its `twin_tests.rs` trains both and compares).
     ///
     /// ```
     /// use experiments::config::{AdaptiveConfig, ExperimentConfig};

@@ -30,6 +30,20 @@ pub(crate) fn job_path(dir: &Path, job: &Job) -> PathBuf {
     dir.join("jobs").join(format!("{}.json", job.name()))
 }
 
+/// Write the job file of `job` into `dir` (atomically): finished in `exp`'s configuration.
+pub(crate) fn write_job_file(
+    dir: &Path,
+    job: &Job,
+    exp: &Experiment,
+    result: &JobResult,
+    seconds: f64,
+    detector: Option<DetectorCost>,
+) -> Result<(), ExperimentError> {
+    let file = JobFile { format: JOB_FORMAT.into(), config: exp.job_key(), result: result.clone(), seconds, detector };
+    let json = serde_json::to_string(&file).expect("job results serialise");
+    crate::fsio::write_atomic(&job_path(dir, job), json.as_bytes())
+}
+
 /// Load a finished job if its file exists and matches the configuration.
 pub(crate) fn load_job(
     dir: &Path,
@@ -125,8 +139,8 @@ pub(crate) fn twin_of(exp: &Experiment, job: &Job) -> Result<Option<Job>, Experi
 /// Finish `job` from its twin's trained agent, if its kind trains as another
 /// ([`crate::kinds::AgentKind::trains_as`]) whose job `dir` holds finished in this configuration:
 /// load that agent, evaluate it as `job` and save both into `dir`. What is written is what
-/// training `job` would have written (`tests/twins.rs` trains both and compares), but for its
-/// seconds, which are this evaluation's; the detector's cost is the twin's training's.
+/// training `job` would have written (`reproduce/twin_tests.rs` trains both and compares), but
+/// for its seconds, which are this evaluation's; the detector's cost is the twin's training's.
 pub(crate) fn finish_from_twin(
     exp: &Experiment,
     dir: &Path,
@@ -144,15 +158,7 @@ pub(crate) fn finish_from_twin(
     let result = evaluate_trained(job, &agent, file.result.training, &job_exp)?;
     copy_files(&saved, &dir.join("jobs").join(job.name()))?;
     let seconds = start.elapsed().as_secs_f64();
-    let out = JobFile {
-        format: JOB_FORMAT.into(),
-        config: exp.job_key(),
-        result: result.clone(),
-        seconds,
-        detector: file.detector,
-    };
-    let json = serde_json::to_string(&out).expect("job results serialise");
-    crate::fsio::write_atomic(&job_path(dir, job), json.as_bytes())?;
+    write_job_file(dir, job, exp, &result, seconds, file.detector)?;
     tracing::info!(job = %job.name(), twin = %twin.name(), seconds = seconds.round(), "trains as its twin: its agent taken and evaluated");
     Ok(Some((result, seconds, file.detector)))
 }
@@ -218,15 +224,7 @@ fn evaluate_adopted(exp: &Experiment, from: &Path, to: &Path, job: Job, file: Jo
     }
     let result = evaluate_trained(&job, &agent, training, &job_exp)?;
     copy_agent(from, to, &job)?;
-    let out = JobFile {
-        format: JOB_FORMAT.into(),
-        config: exp.job_key(),
-        result,
-        seconds: file.seconds,
-        detector: file.detector,
-    };
-    let json = serde_json::to_string(&out).expect("job results serialise");
-    crate::fsio::write_atomic(&job_path(to, &job), json.as_bytes())?;
+    write_job_file(to, &job, exp, &result, file.seconds, file.detector)?;
     tracing::info!(job = %job.name(), "trained agent taken over and evaluated");
     Ok(job)
 }

@@ -48,7 +48,7 @@ use crate::fsio::{lock_folder, write_atomic};
 use crate::jobs::{Job, JobResult, Timing};
 use crate::movie::write_movies;
 use crate::outputs::{self, summarize};
-use cache::{JOB_FORMAT, JobFile, job_path, load_job};
+use cache::load_job;
 
 fn progress_style() -> ProgressStyle {
     ProgressStyle::with_template("{prefix:>24} [{bar:30}] {pos}/{len} episodes  {elapsed_precise} ETA {eta_precise}")
@@ -116,9 +116,7 @@ fn train_save(
     let seconds = start.elapsed().as_secs_f64();
     agent.save(&dir.join("jobs").join(job.name()))?;
     let detector = agent.detector().map(|_| agent.detector_cost());
-    let file = JobFile { format: JOB_FORMAT.into(), config: exp.job_key(), result: result.clone(), seconds, detector };
-    let json = serde_json::to_string(&file).expect("job results serialise");
-    write_atomic(&job_path(dir, job), json.as_bytes())?;
+    cache::write_job_file(dir, job, exp, &result, seconds, detector)?;
     tracing::info!(job = %job.name(), seconds = seconds.round(), contexts = agent.n_contexts(), "finished");
     Ok((result, seconds, detector))
 }
