@@ -3,7 +3,6 @@
 
 use experiments::movie::Picture;
 use experiments::world::target::{TargetEnv, TargetTask};
-use microbot_physics::Contact;
 use microbot_physics::RobotValidParams;
 use microbot_physics::planar::{Pairwise, PlanarMedium, Region};
 use microbot_rl::{StepBatch, VecEnv};
@@ -68,13 +67,7 @@ impl Planar {
             ("viscous", None) => PlanarMedium::Viscous(pairwise),
             ("viscous", Some(_)) => return Err(value_error("friction: only for medium='friction'")),
             ("friction", c) => PlanarMedium::Friction { coefficients: c.unwrap_or_else(|| vec![1.0; spheres]) },
-            ("shore", c) => PlanarMedium::Interface {
-                region: Region::HalfPlane { normal: [1.0, 0.0], offset: 0.0 }, // each course's own
-                inside: Contact::Substrate,
-                outside: Contact::Fluid,
-                coefficients: c.unwrap_or_else(|| vec![1.0; spheres]),
-                pairwise,
-            },
+            ("shore", c) => TargetEnv::shore_medium(c.unwrap_or_else(|| vec![1.0; spheres]), pairwise),
             (other, _) => {
                 return Err(value_error(format!("medium: expected 'viscous', 'friction' or 'shore', got {other:?}")));
             }

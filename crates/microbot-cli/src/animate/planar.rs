@@ -9,8 +9,8 @@ use std::path::Path;
 use anyhow::Context as _;
 use experiments::movie::{MAX_STEPS, PlaneFilm};
 use experiments::world::target::{TargetEnv, TargetTask};
-use microbot_physics::planar::{DEFAULT_JOINT_MAX, Pairwise, PlanarMedium, Region};
-use microbot_physics::{Contact, RobotParams, RobotValidParams};
+use microbot_physics::planar::{DEFAULT_JOINT_MAX, Pairwise, PlanarMedium};
+use microbot_physics::{RobotParams, RobotValidParams};
 use microbot_rl::{Ppo, StepBatch, VecEnv};
 
 use super::Args;
@@ -110,16 +110,7 @@ fn policy_film(args: &Args, path: &Path) -> anyhow::Result<PlaneFilm> {
     }
     let friction = || vec![1.0; 3];
     let (medium, words) = match (args.medium, p.shore_at) {
-        (_, Some(_)) => (
-            PlanarMedium::Interface {
-                region: Region::HalfPlane { normal: [1.0, 0.0], offset: 0.0 }, // each course's own
-                inside: Contact::Substrate,
-                outside: Contact::Fluid,
-                coefficients: friction(),
-                pairwise: p.pairwise(),
-            },
-            "across a shore",
-        ),
+        (_, Some(_)) => (TargetEnv::shore_medium(friction(), p.pairwise()), "across a shore"),
         (Some(MediumChoice::Viscous), None) => (PlanarMedium::Viscous(p.pairwise()), "in the fluid"),
         (Some(MediumChoice::Friction), None) => {
             (PlanarMedium::Friction { coefficients: friction() }, "on the substrate")

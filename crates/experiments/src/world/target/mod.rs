@@ -184,6 +184,27 @@ impl TargetEnv {
         Ok(env)
     }
 
+    /// The medium of courses with a shore ([`TargetEnv::with_shore`]): the fluid before it, the
+    /// substrate of friction coefficients `coefficients` beyond, `pairwise` among the spheres in
+    /// the fluid. Its region is a placeholder that each course replaces with its own.
+    ///
+    /// ```
+    /// use experiments::world::target::TargetEnv;
+    /// use microbot_physics::Contact;
+    /// use microbot_physics::planar::{Pairwise, PlanarMedium};
+    /// let m = TargetEnv::shore_medium(vec![1.0; 3], Pairwise::Oseen);
+    /// assert!(matches!(m, PlanarMedium::Interface { inside: Contact::Substrate, outside: Contact::Fluid, .. }));
+    /// ```
+    pub fn shore_medium(coefficients: Vec<f64>, pairwise: microbot_physics::planar::Pairwise) -> PlanarMedium {
+        PlanarMedium::Interface {
+            region: Region::HalfPlane { normal: [1.0, 0.0], offset: 0.0 },
+            inside: microbot_physics::Contact::Substrate,
+            outside: microbot_physics::Contact::Fluid,
+            coefficients,
+            pairwise,
+        }
+    }
+
     /// Puts a shore across every course: the line perpendicular to the way from the start
     /// centroid `c` to the target `g`, a fraction `at ∈ (0, 1)` of the way along, the target's
     /// side the region of the medium's interface. The medium must be a
@@ -193,12 +214,9 @@ impl TargetEnv {
     /// ```
     /// use experiments::world::target::{TargetEnv, TargetTask};
     /// use microbot_physics::{Contact, RobotValidParams};
-    /// use microbot_physics::planar::{DEFAULT_JOINT_MAX, Pairwise, PlanarMedium, Region};
+    /// use microbot_physics::planar::{DEFAULT_JOINT_MAX, Pairwise};
     /// let task = TargetTask { distance: 6.0, success_radius: 0.5, max_steps: 500, joint_max: DEFAULT_JOINT_MAX, obstacles: 0, obstacle_radius: 1.0 };
-    /// let shore = PlanarMedium::Interface {
-    ///     region: Region::HalfPlane { normal: [1.0, 0.0], offset: 0.0 }, // replaced per course
-    ///     inside: Contact::Substrate, outside: Contact::Fluid, coefficients: vec![1.0; 3], pairwise: Pairwise::Oseen,
-    /// };
+    /// let shore = TargetEnv::shore_medium(vec![1.0; 3], Pairwise::Oseen);
     /// let env = TargetEnv::new(RobotValidParams::default(), shore, 3, 2, task, 5).unwrap().with_shore(0.5).unwrap();
     /// let (c, g) = (env.robot(0).centroid(), env.target(0));
     /// let mid = [0.5 * (c[0] + g[0]), 0.5 * (c[1] + g[1])];

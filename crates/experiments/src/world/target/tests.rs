@@ -203,13 +203,7 @@ fn the_curves_run_where_their_formulas_say() {
 }
 
 fn shore_medium() -> PlanarMedium {
-    PlanarMedium::Interface {
-        region: microbot_physics::planar::Region::HalfPlane { normal: [1.0, 0.0], offset: 0.0 },
-        inside: microbot_physics::Contact::Substrate,
-        outside: microbot_physics::Contact::Fluid,
-        coefficients: vec![1.0, 1.2, 0.9],
-        pairwise: Pairwise::Oseen,
-    }
+    TargetEnv::shore_medium(vec![1.0, 1.2, 0.9], Pairwise::Oseen)
 }
 
 /// A course with a shore: the robot starts in the fluid and its target lies on the substrate
