@@ -20,6 +20,8 @@ pub struct Planar {
     task: TargetTask,
     /// Where the shore crosses each course (a `"shore"` medium).
     shore_at: Option<f64>,
+    /// The surroundings of every course: a constant flow and thermal noise.
+    surroundings: Surroundings,
     env: TargetEnv,
     batch: StepBatch,
     obs: Vec<f32>,
@@ -27,8 +29,15 @@ pub struct Planar {
 
 impl Planar {
     fn build(&self, seed: u64) -> PyResult<TargetEnv> {
-        build(&self.medium, self.spheres, self.num_envs, self.task, self.shore_at, seed)
+        build(&self.medium, self.spheres, self.num_envs, self.task, self.shore_at, self.surroundings, seed)
     }
+}
+
+/// A constant background flow `(speed, direction)` and thermal noise `k_BT` (0: none).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Surroundings {
+    flow: Option<(f64, f64)>,
+    kt: f64,
 }
 
 #[pymethods]
@@ -37,9 +46,11 @@ impl Planar {
     /// obstacle_radius, joint_max, pairwise, friction, shore_at)`: `medium` is `"viscous"`,
     /// `"friction"` or `"shore"` (the start in the fluid, the target on a substrate beyond a shore
     /// `shore_at` of the way along, default 0.5), `pairwise` `"oseen"` or `"rpy"`, `friction` the
-    /// coefficients (default 1 each).
+    /// coefficients (default 1 each); `flow_speed` a constant background flow blowing along the
+    /// lab direction `flow_direction` (radians; the viscous fluid only), `kt` thermal noise
+    /// (`k_BT`, 0 for none; its kicks are seeded by `reset`'s seed).
     #[new]
-    #[pyo3(signature = (num_envs, medium, spheres, distance, success_radius, max_steps, obstacles, obstacle_radius, joint_max, pairwise, friction=None, shore_at=None))]
+    #[pyo3(signature = (num_envs, medium, spheres, distance, success_radius, max_steps, obstacles, obstacle_radius, joint_max, pairwise, friction=None, shore_at=None, flow_speed=None, flow_direction=0.0, kt=0.0))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         num_envs: usize,
@@ -54,6 +65,9 @@ impl Planar {
         pairwise: &str,
         friction: Option<Vec<f64>>,
         shore_at: Option<f64>,
+        flow_speed: Option<f64>,
+        flow_direction: f64,
+        kt: f64,
     ) -> PyResult<Self> {
         if num_envs == 0 || num_envs > 1 << 20 {
             return Err(value_error(format!("num_envs: must be in 1..=1048576, got {num_envs}")));
@@ -78,10 +92,11 @@ impl Planar {
             (_, Some(_)) => return Err(value_error("shore_at: only for medium='shore'")),
         };
         let task = TargetTask { distance, success_radius, max_steps, joint_max, obstacles, obstacle_radius };
-        let env = build(&medium, spheres, num_envs, task, shore_at, 0)?;
+        let surroundings = Surroundings { flow: flow_speed.map(|v| (v, flow_direction)), kt };
+        let env = build(&medium, spheres, num_envs, task, shore_at, surroundings, 0)?;
         let (od, n) = (env.obs_dim(), num_envs);
         let batch = StepBatch::new(n, od);
-        Ok(Self { medium, spheres, num_envs, task, shore_at, env, batch, obs: vec![0.0; n * od] })
+        Ok(Self { medium, spheres, num_envs, task, shore_at, surroundings, env, batch, obs: vec![0.0; n * od] })
     }
 
     /// Start anew from `seed` (every start, target and obstacle derives from it); the first
@@ -210,21 +225,29 @@ impl Planar {
     }
 }
 
-/// The planar robots' environment, with a shore `shore_at` of the way along if given.
+/// The planar robots' environment, with a shore `shore_at` of the way along if given, in its
+/// surroundings (the noise's stream seeded from `seed` too).
 fn build(
     medium: &PlanarMedium,
     spheres: usize,
     num_envs: usize,
     task: TargetTask,
     shore_at: Option<f64>,
+    surroundings: Surroundings,
     seed: u64,
 ) -> PyResult<TargetEnv> {
-    let env = TargetEnv::new(RobotValidParams::default(), medium.clone(), spheres, num_envs, task, seed)
+    let mut env = TargetEnv::new(RobotValidParams::default(), medium.clone(), spheres, num_envs, task, seed)
         .map_err(value_error)?;
-    match shore_at {
-        Some(at) => env.with_shore(at).map_err(value_error),
-        None => Ok(env),
+    if let Some(at) = shore_at {
+        env = env.with_shore(at).map_err(value_error)?;
     }
+    if let Some((speed, direction)) = surroundings.flow {
+        env = env.with_flow(microbot_physics::Flow::Constant { speed }, direction).map_err(value_error)?;
+    }
+    if surroundings.kt != 0.0 {
+        env = env.with_thermal_noise(surroundings.kt, seed ^ 0x6b1d_7e52_c3a9_0f84).map_err(value_error)?;
+    }
+    Ok(env)
 }
 
 /// A half-plane's `(normal, offset)`.

@@ -14,7 +14,7 @@ import microbot_locomotion as mbl
 
 
 @pytest.mark.parametrize("kwargs", [{}, {"medium": "friction"}, {"medium": "friction", "obstacles": 3, "distance": 12.0},
-                                    {"pairwise": "rpy", "spheres": 4}])
+                                    {"pairwise": "rpy", "spheres": 4}, {"flow_speed": 0.07, "kt": 1e-4}])
 def test_gymnasium_check_env_passes(kwargs):
     env = mbl.PlanarTargetEnv(**kwargs)
     with warnings.catch_warnings(record=True) as caught:
@@ -68,6 +68,9 @@ def test_no_sphere_ends_a_step_inside_an_obstacle():
         ({"medium": "viscous", "friction": [1, 1, 1]}, ValueError, ["friction"]),
         ({"friction": [1.0, -1.0, 1.0], "medium": "friction"}, ValueError, ["coefficients"]),
         ({"max_steps": 0}, ValueError, ["max_steps"]),
+        ({"medium": "friction", "flow_speed": 0.1}, ValueError, ["flow", "viscous fluid"]),
+        ({"kt": -1e-3}, ValueError, ["kt"]),
+        ({"flow_speed": float("nan")}, ValueError, ["flow_speed"]),
     ],
 )
 def test_bad_arguments_are_refused_by_name(kwargs, error, words):
@@ -100,3 +103,26 @@ def test_a_shore_course_starts_in_the_fluid_with_the_target_on_the_substrate_bey
     with pytest.raises(ValueError, match="target.shore"):
         mbl.PlanarTargetEnv(medium="shore", shore_at=1.5)
     assert "shore" not in mbl.PlanarTargetEnv().reset(seed=0)[1]
+
+
+def test_a_flow_carries_the_robot_and_noise_repeats_with_the_seed():
+    """flow_speed: holding its shape, the robot drifts by flow_speed·Δt a step along
+    flow_direction; kt: thermal noise, the same for the same seed, not the quiet course."""
+    env = mbl.PlanarTargetEnv(flow_speed=0.07, flow_direction=1.0, max_steps=50)
+    _, info = env.reset(seed=3)
+    start = info["positions"].mean(axis=0)
+    for t in range(1, 21):
+        _, _, _, _, info = env.step(np.zeros(3, np.float32))
+        carried = 0.07 * 0.1 * t * np.array([np.cos(1.0), np.sin(1.0)])
+        assert np.allclose(info["positions"].mean(axis=0) - start, carried, atol=1e-9)
+
+    def run(kt, seed):
+        env = mbl.PlanarTargetEnv(kt=kt, max_steps=50)
+        obs, _ = env.reset(seed=seed)
+        trace = [obs]
+        for t in range(30):
+            trace.append(env.step(np.full(3, np.sin(t), np.float32))[0])
+        return np.array(trace)
+
+    assert np.array_equal(run(1e-3, 4), run(1e-3, 4))
+    assert not np.array_equal(run(1e-3, 4), run(0.0, 4))

@@ -47,6 +47,8 @@ pub(crate) struct Batch {
     z: Vec<Lanes>,
     /// `ξ = (U_x, U_y, Ω)` per lane, after a solve.
     xi: [Lanes; 3],
+    /// The rigid resistance `Pᵀ K P` per lane after a solve: `(00, 01, 02, 11, 12, 22)`.
+    rigid: [Lanes; 6],
 }
 
 impl Batch {
@@ -63,6 +65,7 @@ impl Batch {
             v: rows(m),
             z: rows(4 * m),
             xi: [[0.0; LANES]; 3],
+            rigid: [[0.0; LANES]; 6],
         }
     }
 
@@ -93,6 +96,17 @@ impl Batch {
     /// The rigid motion of `lane` after [`Self::solve`]: `(U_x, U_y, Ω)`.
     pub(crate) fn motion(&self, lane: usize) -> [f64; 3] {
         [self.xi[0][lane], self.xi[1][lane], self.xi[2][lane]]
+    }
+
+    /// The rigid mobility `M = (Pᵀ K P)⁻¹` of `lane` after [`Self::solve`] (body frame, about
+    /// sphere 1; `(00, 01, 02, 11, 12, 22)` of the symmetric `3 × 3` in `(U_x, U_y, Ω)`): how the
+    /// robot, its shape held, moves under an external force and torque. By the adjugate.
+    pub(crate) fn rigid_mobility(&self, lane: usize) -> [f64; 6] {
+        let [a00, a01, a02, a11, a12, a22] = self.rigid.map(|r| r[lane]);
+        let (c00, c01, c02) = (a11 * a22 - a12 * a12, a02 * a12 - a01 * a22, a01 * a12 - a02 * a11);
+        let (c11, c12, c22) = (a00 * a22 - a02 * a02, a01 * a02 - a00 * a12, a00 * a11 - a01 * a01);
+        let det = a00 * c00 + a01 * c01 + a02 * c02;
+        [c00, c01, c02, c11, c12, c22].map(|c| c / det)
     }
 
     /// Solves every lane (module documentation); `false` if a lane's mobility is not positive
@@ -219,6 +233,9 @@ impl Batch {
         for l in 0..LANES {
             let (a00, a01, a02, a11, a12, a22) =
                 (a[0][0][l], a[0][1][l], a[0][2][l], a[1][1][l], a[1][2][l], a[2][2][l]);
+            for (r, v) in self.rigid.iter_mut().zip([a00, a01, a02, a11, a12, a22]) {
+                r[l] = v;
+            }
             let d0 = a00;
             let (l10, l20) = (a01 / d0, a02 / d0);
             let d1 = a11 - l10 * a01;

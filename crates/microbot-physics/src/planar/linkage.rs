@@ -13,6 +13,9 @@ pub struct Linkage {
     pub heading: f64,
     pub(super) lengths: Vec<f64>,
     pub(super) joints: Vec<f64>,
+    /// The clock a background flow reads: 0 (or what [`Linkage::at_time`] set) plus the time of
+    /// every step taken.
+    pub(super) time: f64,
 }
 
 impl Linkage {
@@ -59,7 +62,35 @@ impl Linkage {
                 reason: format!("joint angles must lie in [−{joint_max}, {joint_max}], got {b}"),
             });
         }
-        Ok(Self { origin, heading, lengths: lengths.to_vec(), joints: joints.to_vec() })
+        Ok(Self { origin, heading, lengths: lengths.to_vec(), joints: joints.to_vec(), time: 0.0 })
+    }
+
+    /// The linkage's clock `t`: its start (0, or what [`Linkage::at_time`] set) plus the time of
+    /// each step (`Δt`, or the part of it a cut-short step took).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The same linkage with its clock at `t` (a robot that starts a new episode in a flow that
+    /// has been running since `t = 0`).
+    ///
+    /// ```
+    /// use microbot_physics::RobotValidParams;
+    /// use microbot_physics::planar::{DEFAULT_JOINT_MAX, Linkage};
+    /// let p = RobotValidParams::default();
+    /// let l = Linkage::new([0.0, 0.0], 0.0, &[1.0, 1.0], &[0.0], &p, DEFAULT_JOINT_MAX).unwrap();
+    /// assert_eq!(l.clone().at_time(12.5).unwrap().time(), 12.5);
+    /// assert!(l.at_time(f64::INFINITY).is_err());
+    /// ```
+    pub fn at_time(mut self, t: f64) -> Result<Self, PhysicsError> {
+        if !t.is_finite() {
+            return Err(PhysicsError::InvalidParam {
+                field: PhysicsParam::Time,
+                reason: format!("must be finite, got {t}"),
+            });
+        }
+        self.time = t;
+        Ok(self)
     }
 
     /// Arm lengths `L_1 … L_{N−1}`.

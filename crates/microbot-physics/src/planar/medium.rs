@@ -104,6 +104,21 @@ impl Region {
 }
 
 impl PlanarMedium {
+    /// Short name: `viscous`, `friction`, `mixed` or `interface`.
+    ///
+    /// ```
+    /// use microbot_physics::planar::{Pairwise, PlanarMedium};
+    /// assert_eq!(PlanarMedium::Viscous(Pairwise::Oseen).name(), "viscous");
+    /// ```
+    pub fn name(&self) -> &'static str {
+        match self {
+            PlanarMedium::Viscous(_) => "viscous",
+            PlanarMedium::Friction { .. } => "friction",
+            PlanarMedium::Mixed { .. } => "mixed",
+            PlanarMedium::Interface { .. } => "interface",
+        }
+    }
+
     /// The medium itself where a mixed one is uniform: all in the fluid only, the viscous fluid;
     /// all on the substrate only, the substrate.
     pub(super) fn simplest(self) -> Self {

@@ -59,9 +59,12 @@ mod linkage;
 mod medium;
 mod mobility;
 mod prox;
+mod surroundings;
 
 #[cfg(test)]
 mod mixed_tests;
+#[cfg(test)]
+mod surroundings_tests;
 #[cfg(test)]
 mod tests;
 
@@ -95,6 +98,9 @@ pub struct PlanarStep {
     pub displacement: [f64; 2],
     /// The heading's change `Δθ`.
     pub turn: f64,
+    /// What a background flow carried the robot (`[0, 0]` without one): `displacement −
+    /// advection` is the displacement relative to the flow.
+    pub advection: [f64; 2],
 }
 
 /// Steps planar linkages of `N` spheres in a viscous fluid: the buffers of one solve, reused.
@@ -122,6 +128,10 @@ pub struct PlanarSwimmer {
     length_rates: Vec<f64>,
     joint_rates: Vec<f64>,
     forces: Vec<f64>,
+    /// A uniform background flow ([`surroundings`]), if any.
+    flow: Option<surroundings::PlanarFlow>,
+    /// Thermal noise ([`surroundings`]), if any.
+    thermal: Option<surroundings::Thermal>,
 }
 
 impl PlanarSwimmer {
@@ -202,6 +212,8 @@ impl PlanarSwimmer {
             length_rates: vec![0.0; n_spheres - 1],
             joint_rates: vec![0.0; n_spheres - 2],
             forces: vec![0.0; m],
+            flow: None,
+            thermal: None,
         })
     }
 
@@ -398,13 +410,17 @@ impl PlanarSwimmer {
         let nodes = self.rule.fractions.len();
         let mut spins = [0.0; 32];
         let mut velocities = [[0.0; 2]; 32];
+        // The rigid mobility at the nodes, for the thermal kick of a wholly fluid step.
+        let mut mobilities = [[0.0; 6]; 32];
+        let noisy = self.thermal.is_some() && matches!(self.stepping, PlanarMedium::Viscous(_));
         let (mut dx, mut theta) = ([0.0; 2], linkage.heading);
         for piece in breaks.windows(2) {
             let (a, h) = (piece[0], piece[1] - piece[0]);
             if h <= 0.0 {
                 continue;
             }
-            self.motions_at(linkage, a, h, &mut spins[..nodes], &mut velocities[..nodes])?;
+            let m = if noisy { Some(&mut mobilities[..nodes]) } else { None };
+            self.motions_at(linkage, a, h, &mut spins[..nodes], &mut velocities[..nodes], m)?;
             for k in 0..nodes {
                 let at = theta + h * (0..nodes).map(|j| self.integration[k * nodes + j] * spins[j]).sum::<f64>();
                 let (s, c) = at.sin_cos();
@@ -416,9 +432,23 @@ impl PlanarSwimmer {
             theta += h * (0..nodes).map(|k| self.rule.weights[k] * spins[k]).sum::<f64>();
         }
         self.breaks = breaks;
+        if let Some(th) = self.thermal.as_mut().filter(|_| noisy && horizon > 0.0) {
+            let mut mean = [0.0; 6];
+            for (k, m) in mobilities[..nodes].iter().enumerate() {
+                mean.iter_mut().zip(m).for_each(|(a, v)| *a += self.rule.weights[k] * v);
+            }
+            let [kx, ky, kt] = th.kick(&mean, horizon, linkage.heading);
+            dx = [dx[0] + kx, dx[1] + ky];
+            theta += kt;
+        }
+        let advection = match self.flow.as_mut() {
+            Some(f) => f.carry(linkage.time, horizon),
+            None => [0.0; 2],
+        };
         let turn = theta - linkage.heading;
-        linkage.origin = [linkage.origin[0] + dx[0], linkage.origin[1] + dx[1]];
+        linkage.origin = [linkage.origin[0] + dx[0] + advection[0], linkage.origin[1] + dx[1] + advection[1]];
         linkage.heading += turn;
+        linkage.time += horizon;
         for j in 0..na {
             linkage.lengths[j] = (linkage.lengths[j] + self.length_rates[j] * horizon)
                 .clamp(self.params.arm_min(), self.params.arm_max());
@@ -428,14 +458,14 @@ impl PlanarSwimmer {
                 (linkage.joints[j] + self.joint_rates[j] * horizon).clamp(-self.joint_max, self.joint_max);
         }
         let after = linkage.centroid();
-        Ok(PlanarStep { displacement: [after[0] - before[0], after[1] - before[1]], turn })
+        Ok(PlanarStep { displacement: [after[0] - before[0], after[1] - before[1]], turn, advection })
     }
 }
 
 impl PlanarSwimmer {
     /// The body-frame motions at the quadrature nodes `a + τ_k h` of the step that starts from
     /// `linkage` with the clipped rates held in the buffers: in a fluid, [`batch::LANES`] nodes
-    /// per solve.
+    /// per solve, and, if asked for, the rigid mobility at each node.
     fn motions_at(
         &mut self,
         linkage: &Linkage,
@@ -443,6 +473,7 @@ impl PlanarSwimmer {
         h: f64,
         spins: &mut [f64],
         velocities: &mut [[f64; 2]],
+        mut mobilities: Option<&mut [[f64; 6]]>,
     ) -> Result<(), PhysicsError> {
         let nodes = spins.len();
         let PlanarMedium::Viscous(pairwise) = self.stepping else {
@@ -476,6 +507,9 @@ impl PlanarSwimmer {
                 let [ux, uy, spin] = self.batch.motion(lane);
                 spins[first + lane] = spin;
                 velocities[first + lane] = [ux, uy];
+                if let Some(m) = mobilities.as_deref_mut() {
+                    m[first + lane] = self.batch.rigid_mobility(lane);
+                }
             }
         }
         Ok(())

@@ -5,7 +5,10 @@ A linkage of spheres in the plane — arms that stretch, joints that bend — sw
 fluid or crawls on a dry substrate (``microbot_physics::planar``). With ``medium="shore"`` each
 course starts in the fluid and its target lies on a substrate beyond a straight shore across the
 way, ``shore_at`` of it along (default 0.5); a sphere touches the substrate where its centre has
-crossed, and the robot is not told where the shore is. Each episode puts a target at
+crossed, and the robot is not told where the shore is. ``flow_speed`` puts every course (in the
+viscous fluid) in a constant background flow blowing along the lab direction ``flow_direction``
+(radians), and ``kt`` adds thermal noise at ``k_BT = kt`` (``microbot_physics::planar``'s
+surroundings; the noise is seeded by ``reset``'s seed); the robot is told of neither. Each episode puts a target at
 ``distance`` arm lengths in a random direction, and ``obstacles`` disks of radius
 ``obstacle_radius`` between the robot and it; no sphere ever ends a step inside one.
 
@@ -49,7 +52,7 @@ class PlanarTargetEnv(gym.Env):
 
     def __init__(self, medium="viscous", spheres=3, distance=10.0, success_radius=1.0, max_steps=1000,
                  obstacles=0, obstacle_radius=1.0, joint_max=2 * math.pi / 3, pairwise="oseen", friction=None,
-                 shore_at=None, render_mode=None, width=400, height=400):
+                 shore_at=None, flow_speed=None, flow_direction=0.0, kt=0.0, render_mode=None, width=400, height=400):
         self.render_mode = _render.check(render_mode)
         self._size = _render.size(width, height)
         self._ended = False
@@ -64,6 +67,8 @@ class PlanarTargetEnv(gym.Env):
             _checks.integer("max_steps", max_steps, 1), _checks.integer("obstacles", obstacles, 0, 1 << 16),
             _checks.real("obstacle_radius", obstacle_radius), _checks.real("joint_max", joint_max), pairwise, friction,
             None if shore_at is None else _checks.real("shore_at", shore_at),
+            None if flow_speed is None else _checks.real("flow_speed", flow_speed),
+            _checks.real("flow_direction", flow_direction), _checks.real("kt", kt),
         )
         lo, hi = self._core.obs_bounds()
         self.observation_space = spaces.Box(np.array(lo, np.float32), np.array(hi, np.float32), dtype=np.float32)

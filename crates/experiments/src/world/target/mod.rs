@@ -244,6 +244,39 @@ impl TargetEnv {
         Ok(self)
     }
 
+    /// Every course in a uniform background `flow` blowing along the lab direction `direction`
+    /// (radians; [`PlanarSwimmer::with_flow`]): the viscous fluid only. The robot is not told of
+    /// it; it feels it through the bearing and distance of its target. Each episode's clock
+    /// starts at 0.
+    ///
+    /// ```
+    /// use experiments::world::target::{TargetEnv, TargetTask};
+    /// use microbot_physics::{Flow, RobotValidParams};
+    /// use microbot_physics::planar::{DEFAULT_JOINT_MAX, Pairwise, PlanarMedium};
+    /// let task = TargetTask { distance: 10.0, success_radius: 0.5, max_steps: 500, joint_max: DEFAULT_JOINT_MAX, obstacles: 0, obstacle_radius: 1.0 };
+    /// let fluid = PlanarMedium::Viscous(Pairwise::Oseen);
+    /// let env = TargetEnv::new(RobotValidParams::default(), fluid, 3, 2, task, 5).unwrap();
+    /// let env = env.with_flow(Flow::Constant { speed: 0.07 }, 0.0).unwrap();
+    /// assert_eq!(env.flow().unwrap().1, 0.0);
+    /// ```
+    pub fn with_flow(mut self, flow: microbot_physics::Flow, direction: f64) -> Result<Self, ExperimentError> {
+        self.swimmer = self.swimmer.clone().with_flow(flow, direction)?;
+        Ok(self)
+    }
+
+    /// The courses' background flow and its direction, if any.
+    pub fn flow(&self) -> Option<(&microbot_physics::Flow, f64)> {
+        self.swimmer.flow()
+    }
+
+    /// Thermal noise at `k_BT = kt` on every robot ([`PlanarSwimmer::with_thermal_noise`]), the
+    /// kicks from one stream seeded by `seed` and drawn robot after robot, so that a run is
+    /// the same whatever else runs beside it.
+    pub fn with_thermal_noise(mut self, kt: f64, seed: u64) -> Result<Self, ExperimentError> {
+        self.swimmer = self.swimmer.clone().with_thermal_noise(kt, seed)?;
+        Ok(self)
+    }
+
     /// Robot `e`'s shore, on a course with one.
     pub fn shore(&self, e: usize) -> Option<Region> {
         self.shores[e]

@@ -257,3 +257,62 @@ fn a_shore_is_refused_without_an_interface_or_off_the_way() {
         assert!(env.with_shore(at).is_err(), "{at}");
     }
 }
+
+/// A uniform flow carries every robot of the batch: holding its shape, each centroid moves by
+/// exactly `U Δt e(φ)` a step (to 1e-12), which is its reward's share of the way to the target.
+#[test]
+fn a_flow_carries_every_robot_of_the_batch() {
+    let fluid = PlanarMedium::Viscous(Pairwise::Oseen);
+    let flow = microbot_physics::Flow::Constant { speed: 0.07 };
+    let mut e =
+        TargetEnv::new(RobotValidParams::default(), fluid, 3, 3, task(), 4).unwrap().with_flow(flow, 2.0).unwrap();
+    let mut obs = vec![0.0; 3 * 6];
+    e.reset(&mut obs);
+    let mut out = StepBatch::new(3, 6);
+    let starts: Vec<[f64; 2]> = (0..3).map(|i| e.robot(i).centroid()).collect();
+    for t in 1..=20 {
+        e.step(&[0.0; 9], &mut out);
+        for (i, s) in starts.iter().enumerate() {
+            let c = e.robot(i).centroid();
+            let carried = 0.07 * 0.1 * t as f64;
+            assert!(
+                (c[0] - s[0] - carried * 2.0f64.cos()).abs() < 1e-12
+                    && (c[1] - s[1] - carried * 2.0f64.sin()).abs() < 1e-12
+            );
+        }
+    }
+    let ground = TargetEnv::new(
+        RobotValidParams::default(),
+        PlanarMedium::Friction { coefficients: vec![1.0; 3] },
+        3,
+        3,
+        task(),
+        4,
+    );
+    let err = ground.unwrap().with_flow(microbot_physics::Flow::Constant { speed: 0.07 }, 0.0).unwrap_err();
+    assert!(err.to_string().contains("viscous fluid"), "{err}");
+}
+
+/// Thermal noise is seeded: two batches of the same seeds see the same observations, bit for bit,
+/// and they are not the quiet batch's.
+#[test]
+fn noisy_courses_are_a_function_of_their_seeds() {
+    let run = |kt: f64| {
+        let fluid = PlanarMedium::Viscous(Pairwise::Oseen);
+        let mut e = TargetEnv::new(RobotValidParams::default(), fluid, 3, 3, task(), 9)
+            .unwrap()
+            .with_thermal_noise(kt, 17)
+            .unwrap();
+        let mut obs = vec![0.0; 3 * 6];
+        e.reset(&mut obs);
+        let mut out = StepBatch::new(3, 6);
+        let mut seen = vec![];
+        for t in 0..30 {
+            e.step(&wave(t), &mut out);
+            seen.extend_from_slice(&out.obs);
+        }
+        seen
+    };
+    assert_eq!(run(1e-3), run(1e-3));
+    assert_ne!(run(1e-3), run(0.0));
+}
