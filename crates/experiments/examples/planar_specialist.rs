@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! cargo run --release -p microbot-experiments --example planar_specialist -- \
-//!     MEDIUM DISTANCE MAX_STEPS UPDATES [SEED] [GAMMA] [JOINT_MAX] [TRAIN_STEPS] [MINIBATCH] [SAVE] [OBSTACLES] [OBSTACLE_RADIUS]
+//!     MEDIUM DISTANCE MAX_STEPS UPDATES [SEED] [GAMMA] [JOINT_MAX] [TRAIN_STEPS] [MINIBATCH] [SAVE] [OBSTACLES] [OBSTACLE_RADIUS] [FLOW]
 //! ```
 //!
 //! `MEDIUM` is `viscous` (Oseen) or `friction` (coefficients 1); the robot is the planar linkage
@@ -26,7 +26,9 @@
 //! centroid's mean and largest distance from the curve (not with obstacles, which a path does not
 //! have). With `SAVE` (`-`: none), the learner is saved there (a `microbot-rl` checkpoint that
 //! `microbot animate --planar --policy` films). `OBSTACLES` disks of radius `OBSTACLE_RADIUS`
-//! (default 0.5) lie on every course's way (`TargetTask`; default none). A first probe, not a study: one seed,
+//! (default 0.5) lie on every course's way (`TargetTask`; default none). `FLOW` (default 0) puts
+//! every course, training and tests, in the fluid in a constant flow of that speed along `+x`
+//! (`TargetEnv::with_flow`). A first probe, not a study: one seed,
 //! one scale. Bad arguments are refused in one line, exit code 2.
 
 use experiments::world::target::{Curve, PathTrace, TargetEnv, TargetTask};
@@ -48,7 +50,7 @@ fn main() {
 fn run() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     if args.len() < 4 {
-        return Err("usage: planar_specialist MEDIUM DISTANCE MAX_STEPS UPDATES [SEED] [GAMMA] [JOINT_MAX] [TRAIN_STEPS] [MINIBATCH] [SAVE] [OBSTACLES] [OBSTACLE_RADIUS]".into());
+        return Err("usage: planar_specialist MEDIUM DISTANCE MAX_STEPS UPDATES [SEED] [GAMMA] [JOINT_MAX] [TRAIN_STEPS] [MINIBATCH] [SAVE] [OBSTACLES] [OBSTACLE_RADIUS] [FLOW]".into());
     }
     let medium = match args[0].as_str() {
         "viscous" => PlanarMedium::Viscous(Pairwise::Oseen),
@@ -70,11 +72,13 @@ fn run() -> Result<(), String> {
     let save = args.get(9).filter(|s| *s != "-").map(std::path::PathBuf::from);
     let obstacles = whole(10, "OBSTACLES", 0)? as usize;
     let obstacle_radius = if args.len() > 11 { real(11, "OBSTACLE_RADIUS")? } else { 0.5 };
+    let flow = if args.len() > 12 { real(12, "FLOW")? } else { 0.0 };
+    let flow = (flow != 0.0).then_some(flow);
     let task =
         TargetTask { distance, success_radius: SUCCESS_RADIUS, max_steps, joint_max, obstacles, obstacle_radius };
     let p = RobotValidParams::default();
     let training = TargetTask { max_steps: train_steps, ..task };
-    let mut env = TargetEnv::new(p, medium.clone(), 3, ROBOTS, training, seed).map_err(|e| e.to_string())?;
+    let mut env = courses(TargetEnv::new(p, medium.clone(), 3, ROBOTS, training, seed), flow)?;
     let params =
         PpoParams { total_updates: updates, gamma, minibatch_size: minibatch, seed, ..PpoParams::default() }.check();
     let mut ppo =
@@ -88,7 +92,7 @@ fn run() -> Result<(), String> {
         if u % 20 == 0 || u == updates {
             let returns = &stats.episode_returns;
             let mean = if returns.is_empty() { f64::NAN } else { returns.iter().sum::<f64>() / returns.len() as f64 };
-            let (courses, clipped) = test_actions(&mut ppo, &medium, task, 32, 999)?;
+            let (courses, clipped) = test_actions(&mut ppo, &medium, flow, task, 32, 999)?;
             let reached: Vec<u64> = courses.iter().filter_map(|c| c.1).collect();
             let steps = reached.iter().sum::<u64>() as f64 / reached.len().max(1) as f64;
             let left = courses.iter().map(|c| if c.1.is_some() { 0.0 } else { c.2 }).sum::<f64>() / 32.0;
@@ -100,7 +104,7 @@ fn run() -> Result<(), String> {
         }
     }
     println!("# test courses (seed 4242): bearing_deg  reached_at_step  distance_left");
-    let mut courses = test(&mut ppo, &medium, task, 48, 4242)?;
+    let mut courses = test(&mut ppo, &medium, flow, task, 48, 4242)?;
     courses.sort_by(|a, b| a.0.total_cmp(&b.0));
     for (bearing, reached, left) in courses {
         let at = reached.map_or("-".to_string(), |s| s.to_string());
@@ -110,7 +114,7 @@ fn run() -> Result<(), String> {
     let curves = [("circle-3", Curve::Circle { radius: 3.0 }), ("eight-3", Curve::FigureEight { half_width: 3.0 })];
     // A path has no obstacles, which a policy trained with them reads: it is not traced.
     for (name, curve) in curves.into_iter().filter(|_| obstacles == 0) {
-        let (reached, of, steps, trace) = trace_path(&mut ppo, &medium, task, curve)?;
+        let (reached, of, steps, trace) = trace_path(&mut ppo, &medium, flow, task, curve)?;
         println!("{name} {reached}/{of} {steps} {:.3} {:.3}", trace.mean, trace.max);
     }
     if let Some(path) = save {
@@ -126,13 +130,14 @@ fn run() -> Result<(), String> {
 fn trace_path(
     ppo: &mut Ppo,
     medium: &PlanarMedium,
+    flow: Option<f64>,
     task: TargetTask,
     curve: Curve,
 ) -> Result<(usize, usize, u64, PathTrace), String> {
     let p = RobotValidParams::default();
     let budget = (100.0 * curve.length()).ceil() as u64;
     let task = TargetTask { max_steps: budget, ..task };
-    let mut env = TargetEnv::new(p, medium.clone(), 3, 1, task, 0).map_err(|e| e.to_string())?;
+    let mut env = courses(TargetEnv::new(p, medium.clone(), 3, 1, task, 0), flow)?;
     let od = env.obs_dim();
     let mut obs = vec![0.0; od];
     let start = Linkage::new([-0.8, 0.0], 0.0, &[0.8, 0.8], &[0.0], &p, task.joint_max).map_err(|e| e.to_string())?;
@@ -168,8 +173,24 @@ type Course = (f64, Option<u64>, f64);
 
 /// Runs `n` fresh courses (from `seed`) with the deterministic policy: per course, the target's
 /// initial bearing in the robot's frame (degrees), the step it was reached, the distance left.
-fn test(ppo: &mut Ppo, medium: &PlanarMedium, task: TargetTask, n: usize, seed: u64) -> Result<Vec<Course>, String> {
-    Ok(test_actions(ppo, medium, task, n, seed)?.0)
+fn test(
+    ppo: &mut Ppo,
+    medium: &PlanarMedium,
+    flow: Option<f64>,
+    task: TargetTask,
+    n: usize,
+    seed: u64,
+) -> Result<Vec<Course>, String> {
+    Ok(test_actions(ppo, medium, flow, task, n, seed)?.0)
+}
+
+/// The courses of `env`, in a constant flow of speed `flow` along `+x` if given.
+fn courses(env: Result<TargetEnv, experiments::ExperimentError>, flow: Option<f64>) -> Result<TargetEnv, String> {
+    let env = env.map_err(|e| e.to_string())?;
+    match flow {
+        Some(speed) => env.with_flow(microbot_physics::Flow::Constant { speed }, 0.0).map_err(|e| e.to_string()),
+        None => Ok(env),
+    }
 }
 
 /// [`test`], and the share of the policy's action entries beyond ±1 while the courses ran
@@ -177,12 +198,12 @@ fn test(ppo: &mut Ppo, medium: &PlanarMedium, task: TargetTask, n: usize, seed: 
 fn test_actions(
     ppo: &mut Ppo,
     medium: &PlanarMedium,
+    flow: Option<f64>,
     task: TargetTask,
     n: usize,
     seed: u64,
 ) -> Result<(Vec<Course>, f64), String> {
-    let mut env =
-        TargetEnv::new(RobotValidParams::default(), medium.clone(), 3, n, task, seed).map_err(|e| e.to_string())?;
+    let mut env = courses(TargetEnv::new(RobotValidParams::default(), medium.clone(), 3, n, task, seed), flow)?;
     let od = env.obs_dim();
     let mut obs = vec![0.0; n * od];
     env.reset(&mut obs);

@@ -4,9 +4,9 @@
 # Usage: bash summary.sh > summary.md
 set -euo pipefail
 cd "$(dirname "$0")"
-echo "| run | medium | target distance | test episode cap | training episode cap | γ | joint bound | minibatch | obstacles | env steps | reached (last test, 32) | reached (48 more) | their mean steps | circle of radius 3 | figure eight of 3 |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
-for run in friction friction-10 friction-10-obstacle viscous viscous-short viscous-straight viscous-long; do
+echo "| run | medium | target distance | test episode cap | training episode cap | γ | joint bound | minibatch | obstacles | env steps | reached (last test, 32) | reached (48 more) | their mean steps | circle of radius 3 | figure eight of 3 | flow along +x |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+for run in friction friction-10 friction-10-obstacle viscous viscous-short viscous-straight viscous-long viscous-flow; do
   [ -f "$run.txt" ] || continue
   awk -v run="$run" '
     NR == 1 {
@@ -16,6 +16,7 @@ for run in friction friction-10 friction-10-obstacle viscous viscous-short visco
       train = (NF >= 10) ? $10 : cap
       batch = (NF >= 11) ? $11 : 256
       obstacles = (NF >= 13 && $13 > 0) ? $13 " of radius " ((NF >= 14) ? $14 : 0.5) : "none"
+      flow = (NF >= 15 && $15 != 0) ? $15 : "none"
     }
     /^# update/ { part = "curve"; next }
     /^# test courses/ { part = "courses"; next }
@@ -27,6 +28,6 @@ for run in friction friction-10 friction-10-obstacle viscous viscous-short visco
     END {
       mean = (r > 0) ? sprintf("%.0f", s / r) : "—"
       if (!("circle-3" in p)) { p["circle-3"] = "not traced"; p["eight-3"] = "not traced" }
-      printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.0f %% | %d of %d | %s | %s | %s |\n", run, medium, d, cap, train, gamma, joints, batch, obstacles, steps, 100 * last, r, n, mean, p["circle-3"], p["eight-3"]
+      printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.0f %% | %d of %d | %s | %s | %s | %s |\n", run, medium, d, cap, train, gamma, joints, batch, obstacles, steps, 100 * last, r, n, mean, p["circle-3"], p["eight-3"], flow
     }' "$run.txt"
 done
