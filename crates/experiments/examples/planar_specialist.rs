@@ -104,7 +104,7 @@ fn run() -> Result<(), String> {
         }
     }
     println!("# test courses (seed 4242): bearing_deg  reached_at_step  distance_left");
-    let mut courses = test(&mut ppo, &medium, flow, task, 48, 4242)?;
+    let mut courses = test_actions(&mut ppo, &medium, flow, task, 48, 4242)?.0;
     courses.sort_by(|a, b| a.0.total_cmp(&b.0));
     for (bearing, reached, left) in courses {
         let at = reached.map_or("-".to_string(), |s| s.to_string());
@@ -171,19 +171,6 @@ fn trace_path(
 /// step it was reached, the distance left.
 type Course = (f64, Option<u64>, f64);
 
-/// Runs `n` fresh courses (from `seed`) with the deterministic policy: per course, the target's
-/// initial bearing in the robot's frame (degrees), the step it was reached, the distance left.
-fn test(
-    ppo: &mut Ppo,
-    medium: &PlanarMedium,
-    flow: Option<f64>,
-    task: TargetTask,
-    n: usize,
-    seed: u64,
-) -> Result<Vec<Course>, String> {
-    Ok(test_actions(ppo, medium, flow, task, n, seed)?.0)
-}
-
 /// The courses of `env`, in a constant flow of speed `flow` along `+x` if given.
 fn courses(env: Result<TargetEnv, experiments::ExperimentError>, flow: Option<f64>) -> Result<TargetEnv, String> {
     let env = env.map_err(|e| e.to_string())?;
@@ -193,8 +180,10 @@ fn courses(env: Result<TargetEnv, experiments::ExperimentError>, flow: Option<f6
     }
 }
 
-/// [`test`], and the share of the policy's action entries beyond ±1 while the courses ran
-/// (where the rates clip at their bound).
+/// Runs `n` fresh courses (from `seed`) with the deterministic policy: per course, the target's
+/// initial bearing in the robot's frame (degrees), the step it was reached, the distance left;
+/// and the share of the policy's action entries beyond ±1 while the courses ran (where the rates
+/// clip at their bound).
 fn test_actions(
     ppo: &mut Ppo,
     medium: &PlanarMedium,

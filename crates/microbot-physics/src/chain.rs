@@ -127,13 +127,7 @@ impl Chain {
     /// assert!(Chain::from_arms(0.0, &[1.0, 1.0], &RobotValidParams::default()).unwrap().at_time(f64::NAN).is_err());
     /// ```
     pub fn at_time(mut self, t: f64) -> Result<Self, PhysicsError> {
-        if !t.is_finite() {
-            return Err(PhysicsError::InvalidParam {
-                field: PhysicsParam::Time,
-                reason: format!("must be finite, got {t}"),
-            });
-        }
-        self.time = t;
+        self.time = check_clock(t)?;
         Ok(self)
     }
 
@@ -170,4 +164,16 @@ impl Chain {
     pub(crate) fn set_x1(&mut self, x1: f64) {
         self.x1 = x1;
     }
+}
+
+/// A robot's clock `t`, which must be finite (what [`Chain::at_time`] and
+/// [`crate::planar::Linkage::at_time`] accept).
+pub(crate) fn check_clock(t: f64) -> Result<f64, PhysicsError> {
+    if !t.is_finite() {
+        return Err(PhysicsError::InvalidParam {
+            field: PhysicsParam::Time,
+            reason: format!("must be finite, got {t}"),
+        });
+    }
+    Ok(t)
 }

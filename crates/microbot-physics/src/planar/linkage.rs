@@ -83,13 +83,7 @@ impl Linkage {
     /// assert!(l.at_time(f64::INFINITY).is_err());
     /// ```
     pub fn at_time(mut self, t: f64) -> Result<Self, PhysicsError> {
-        if !t.is_finite() {
-            return Err(PhysicsError::InvalidParam {
-                field: PhysicsParam::Time,
-                reason: format!("must be finite, got {t}"),
-            });
-        }
-        self.time = t;
+        self.time = crate::chain::check_clock(t)?;
         Ok(self)
     }
 

@@ -411,8 +411,9 @@ impl PlanarSwimmer {
         let nodes = self.rule.fractions.len();
         let mut spins = [0.0; 32];
         let mut velocities = [[0.0; 2]; 32];
-        // The rigid mobility at the nodes, for the thermal kick of a wholly fluid step.
-        let mut mobilities = [[0.0; 6]; 32];
+        // The step's Gauss–Legendre mean of the rigid mobility, for the thermal kick of a wholly
+        // fluid step.
+        let mut mobility = [0.0; 6];
         let noisy = self.thermal.is_some() && matches!(self.stepping, PlanarMedium::Viscous(_));
         let (mut dx, mut theta) = ([0.0; 2], linkage.heading);
         for piece in breaks.windows(2) {
@@ -420,7 +421,7 @@ impl PlanarSwimmer {
             if h <= 0.0 {
                 continue;
             }
-            let m = if noisy { Some(&mut mobilities[..nodes]) } else { None };
+            let m = if noisy { Some(&mut mobility) } else { None };
             self.motions_at(linkage, a, h, &mut spins[..nodes], &mut velocities[..nodes], m)?;
             for k in 0..nodes {
                 let at = theta + h * (0..nodes).map(|j| self.integration[k * nodes + j] * spins[j]).sum::<f64>();
@@ -434,11 +435,7 @@ impl PlanarSwimmer {
         }
         self.breaks = breaks;
         if let Some(th) = self.thermal.as_mut().filter(|_| noisy && horizon > 0.0) {
-            let mut mean = [0.0; 6];
-            for (k, m) in mobilities[..nodes].iter().enumerate() {
-                mean.iter_mut().zip(m).for_each(|(a, v)| *a += self.rule.weights[k] * v);
-            }
-            let [kx, ky, kt] = th.kick(&mean, horizon, linkage.heading);
+            let [kx, ky, kt] = th.kick(&mobility, horizon, linkage.heading);
             dx = [dx[0] + kx, dx[1] + ky];
             theta += kt;
         }
@@ -466,7 +463,8 @@ impl PlanarSwimmer {
 impl PlanarSwimmer {
     /// The body-frame motions at the quadrature nodes `a + τ_k h` of the step that starts from
     /// `linkage` with the clipped rates held in the buffers: in a fluid, [`batch::LANES`] nodes
-    /// per solve, and, if asked for, the rigid mobility at each node.
+    /// per solve, and, if asked for, the rule's weighted sum of the rigid mobility at the nodes
+    /// added to `mobility` (the step's mean over a fluid step's one piece).
     fn motions_at(
         &mut self,
         linkage: &Linkage,
@@ -474,7 +472,7 @@ impl PlanarSwimmer {
         h: f64,
         spins: &mut [f64],
         velocities: &mut [[f64; 2]],
-        mut mobilities: Option<&mut [[f64; 6]]>,
+        mut mobility: Option<&mut [f64; 6]>,
     ) -> Result<(), PhysicsError> {
         let nodes = spins.len();
         let PlanarMedium::Viscous(pairwise) = self.stepping else {
@@ -508,8 +506,9 @@ impl PlanarSwimmer {
                 let [ux, uy, spin] = self.batch.motion(lane);
                 spins[first + lane] = spin;
                 velocities[first + lane] = [ux, uy];
-                if let Some(m) = mobilities.as_deref_mut() {
-                    m[first + lane] = self.batch.rigid_mobility(lane);
+                if let Some(mean) = mobility.as_deref_mut() {
+                    let w = self.rule.weights[first + lane];
+                    mean.iter_mut().zip(self.batch.rigid_mobility(lane)).for_each(|(a, v)| *a += w * v);
                 }
             }
         }

@@ -44,7 +44,7 @@ use rand_distr::{Distribution, StandardNormal};
 use rand_pcg::Pcg64;
 
 use super::linkage::body_shape;
-use super::{PlanarMedium, PlanarSwimmer, batch};
+use super::{PlanarMedium, PlanarSwimmer};
 use crate::error::PhysicsParam;
 use crate::flow::FlowState;
 use crate::{Flow, PhysicsError};
@@ -200,15 +200,16 @@ impl PlanarSwimmer {
                 return Err(PhysicsError::LengthMismatch { what, expected, got });
             }
         }
-        let (zero_l, zero_j) = (vec![0.0; self.n - 1], vec![0.0; self.n - 2]);
-        body_shape(lengths, joints, &zero_l, &zero_j, &mut self.s, &mut self.sdot);
-        let mut b = batch::Batch::new(self.n);
-        b.load(0, &self.s, &self.sdot);
-        b.pad(1);
-        if !b.solve(self.params.radius(), pairwise) {
+        // The shape held still (a step sets its own rates before it reads them).
+        self.length_rates.iter_mut().for_each(|r| *r = 0.0);
+        self.joint_rates.iter_mut().for_each(|r| *r = 0.0);
+        body_shape(lengths, joints, &self.length_rates, &self.joint_rates, &mut self.s, &mut self.sdot);
+        self.batch.load(0, &self.s, &self.sdot);
+        self.batch.pad(1);
+        if !self.batch.solve(self.params.radius(), pairwise) {
             return Err(PhysicsError::MobilityNotPositive);
         }
-        let [m00, m01, m02, m11, m12, m22] = b.rigid_mobility(0);
+        let [m00, m01, m02, m11, m12, m22] = self.batch.rigid_mobility(0);
         Ok([[m00, m01, m02], [m01, m11, m12], [m02, m12, m22]])
     }
 }
