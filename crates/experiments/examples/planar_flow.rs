@@ -19,10 +19,10 @@
 //! targets it missed, measured from the flow (0°: the target lies downstream). A probe, not a
 //! study: one learner, one seed of courses. Bad arguments are refused in one line, exit code 2.
 
-use experiments::world::target::{TargetEnv, TargetTask};
+use experiments::world::target::{CourseRun, TargetEnv, TargetTask, drive_courses, learned_speed, time_ratio};
 use microbot_physics::planar::{DEFAULT_JOINT_MAX, Pairwise, PlanarMedium};
 use microbot_physics::{Flow, RobotValidParams};
-use microbot_rl::{Ppo, StepBatch, VecEnv};
+use microbot_rl::{Ppo, VecEnv};
 
 const SUCCESS_RADIUS: f64 = 0.5;
 const SEED: u64 = 4242;
@@ -50,7 +50,7 @@ fn run() -> Result<(), String> {
         None => 48,
     };
     let path = std::path::Path::new(&args[0]);
-    let mut ppo = Ppo::load(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let ppo = Ppo::load(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let task = TargetTask {
         distance,
         success_radius: SUCCESS_RADIUS,
@@ -60,61 +60,40 @@ fn run() -> Result<(), String> {
         obstacle_radius: 1.0,
     };
     println!("# planar_flow {}", args.join(" "));
-    let calm = drive(&mut ppo, task, courses, None, kt)?;
-    let reached: Vec<&Outcome> = calm.iter().filter(|c| c.steps.is_some()).collect();
-    if reached.is_empty() {
+    let calm = drive(&ppo, task, courses, None, kt)?;
+    let reached = calm.iter().filter(|c| c.reached_at.is_some()).count();
+    if reached == 0 {
         return Err("the policy reached no flow-free course: it has no speed to measure".into());
     }
     let dt = RobotValidParams::default().dt();
-    let mut speeds: Vec<f64> = reached
-        .iter()
-        .filter(|c| c.rho.len() >= 2)
-        .map(|c| {
-            let (t, half) = (c.rho.len(), c.rho.len() / 2);
-            (c.rho[half - 1] - c.rho[t - 1]) / ((t - half) as f64 * dt)
-        })
-        .collect();
-    speeds.sort_by(f64::total_cmp);
-    let Some(&speed) = speeds.get(speeds.len() / 2) else {
+    let Some(speed) = learned_speed(&calm, dt) else {
         return Err("every course was reached in one step: no speed to measure".into());
     };
-    let straight = (distance - SUCCESS_RADIUS) / speed;
     println!(
-        "# learned speed v = {speed:.4}: the median closing speed over the second halves of the {} flow-free courses reached",
-        reached.len()
+        "# learned speed v = {speed:.4}: the median closing speed over the second halves of the {reached} flow-free courses reached"
     );
     println!("# flow/v  flow_speed  reached  of  mean_time_over_straight  missed_bearings_from_flow_deg");
     for fraction in [0.0, 0.25, 0.5, 0.75] {
         let outcomes =
-            if fraction == 0.0 { calm.clone() } else { drive(&mut ppo, task, courses, Some(fraction * speed), kt)? };
-        let done: Vec<f64> = outcomes.iter().filter_map(|c| c.steps).map(|s| s as f64 * dt / straight).collect();
-        let ratio = if done.is_empty() { f64::NAN } else { done.iter().sum::<f64>() / done.len() as f64 };
-        let mut missed: Vec<f64> = outcomes.iter().filter(|c| c.steps.is_none()).map(|c| c.bearing).collect();
+            if fraction == 0.0 { calm.clone() } else { drive(&ppo, task, courses, Some(fraction * speed), kt)? };
+        let done = outcomes.iter().filter(|c| c.reached_at.is_some()).count();
+        let ratio = time_ratio(&outcomes, dt, speed, distance, SUCCESS_RADIUS).unwrap_or(f64::NAN);
+        let mut missed: Vec<f64> = outcomes.iter().filter(|c| c.reached_at.is_none()).map(|c| c.lab_bearing).collect();
         missed.sort_by(f64::total_cmp);
         let missed: Vec<String> = missed.iter().map(|b| format!("{b:.0}")).collect();
         println!(
             "{fraction} {:.4} {} {courses} {ratio:.2} {}",
             fraction * speed,
-            done.len(),
+            done,
             if missed.is_empty() { "-".into() } else { missed.join(",") }
         );
     }
     Ok(())
 }
 
-/// How one course went: the target's lab bearing from the start centroid, measured from the
-/// flow's direction `+x` (degrees, in `(−180, 180]`), the step it was reached, the distance to
-/// the target after each step.
-#[derive(Debug, Clone)]
-struct Outcome {
-    bearing: f64,
-    steps: Option<u64>,
-    rho: Vec<f64>,
-}
-
 /// Drives `n` courses (seed [`SEED`]) with the deterministic policy, in a constant flow of
 /// `flow` along `+x` (none if `None`) and thermal noise `kt`.
-fn drive(ppo: &mut Ppo, task: TargetTask, n: usize, flow: Option<f64>, kt: f64) -> Result<Vec<Outcome>, String> {
+fn drive(ppo: &Ppo, task: TargetTask, n: usize, flow: Option<f64>, kt: f64) -> Result<Vec<CourseRun>, String> {
     let fluid = PlanarMedium::Viscous(Pairwise::Oseen);
     let mut env = TargetEnv::new(RobotValidParams::default(), fluid, 3, n, task, SEED).map_err(|e| e.to_string())?;
     if let Some(speed) = flow {
@@ -130,35 +109,5 @@ fn drive(ppo: &mut Ppo, task: TargetTask, n: usize, flow: Option<f64>, kt: f64) 
             env.act_dim()
         ));
     }
-    let mut obs = vec![0.0; n * od];
-    env.reset(&mut obs);
-    let mut out: Vec<Outcome> = (0..n)
-        .map(|i| {
-            let (c, g) = (env.robot(i).centroid(), env.target(i));
-            Outcome { bearing: (g[1] - c[1]).atan2(g[0] - c[0]).to_degrees(), steps: None, rho: vec![] }
-        })
-        .collect();
-    let mut done = vec![false; n];
-    let mut batch = StepBatch::new(n, od);
-    for t in 1..=task.max_steps {
-        let actions = ppo.mean_action(&obs, n);
-        env.step(&actions, &mut batch);
-        for (i, course) in out.iter_mut().enumerate() {
-            if done[i] {
-                continue;
-            }
-            let ended = batch.terminated[i] || batch.truncated[i];
-            let o = if ended { &batch.final_obs } else { &batch.obs };
-            course.rho.push(f64::from(o[i * od + 3]) * task.distance);
-            if ended {
-                done[i] = true;
-                course.steps = batch.terminated[i].then_some(t);
-            }
-        }
-        obs.copy_from_slice(&batch.obs);
-        if done.iter().all(|d| *d) {
-            break;
-        }
-    }
-    Ok(out)
+    Ok(drive_courses(&mut env, |obs, n| ppo.mean_action(obs, n)))
 }

@@ -489,7 +489,9 @@ impl VecEnv for TargetEnv {
     }
 }
 
+pub mod drive;
 pub mod path;
+pub use drive::{CourseRun, drive_courses, learned_speed, time_ratio};
 pub use path::{Curve, PathTrace};
 
 #[cfg(test)]

@@ -316,3 +316,51 @@ fn noisy_courses_are_a_function_of_their_seeds() {
     assert_eq!(run(1e-3), run(1e-3));
     assert_ne!(run(1e-3), run(0.0));
 }
+
+/// `drive_courses` records each course as stepping by hand sees it: the distance after every
+/// step, the step its target was reached, and nothing after a course has ended.
+#[test]
+fn driven_courses_record_what_stepping_by_hand_sees() {
+    let near = TargetTask { success_radius: 9.999, max_steps: 40, ..task() };
+    let mut t = 0;
+    let runs = drive_courses(&mut env(5, near), |_, _| {
+        t += 1;
+        wave(t - 1)
+    });
+    let mut e = env(5, near);
+    let mut obs = vec![0.0; 18];
+    e.reset(&mut obs);
+    let mut out = StepBatch::new(3, 6);
+    let mut by_hand: Vec<(Vec<f64>, Option<u64>)> = vec![(vec![], None); 3];
+    let mut open = [true; 3];
+    for t in 0..40 {
+        let at_start: Vec<[f64; 2]> = (0..3).map(|i| e.target(i)).collect();
+        e.step(&wave(t), &mut out);
+        for i in 0..3 {
+            if !open[i] {
+                continue;
+            }
+            let c = if out.terminated[i] || out.truncated[i] {
+                e.finished(i).unwrap().robot.centroid()
+            } else {
+                e.robot(i).centroid()
+            };
+            by_hand[i].0.push((c[0] - at_start[i][0]).hypot(c[1] - at_start[i][1]));
+            if out.terminated[i] || out.truncated[i] {
+                open[i] = false;
+                by_hand[i].1 = out.terminated[i].then_some(t as u64 + 1);
+            }
+        }
+        if !open.iter().any(|o| *o) {
+            break;
+        }
+    }
+    assert!(runs.iter().any(|r| r.reached_at.is_some()), "some course is reached 0.001 closer");
+    for (run, (rho, reached)) in runs.iter().zip(&by_hand) {
+        assert_eq!(run.reached_at, *reached);
+        assert_eq!(run.rho.len(), rho.len());
+        for (a, b) in run.rho.iter().zip(rho) {
+            approx::assert_relative_eq!(*a, *b, max_relative = 1e-6);
+        }
+    }
+}
