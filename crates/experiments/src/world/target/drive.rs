@@ -124,7 +124,8 @@ pub fn drive_courses<F: FnMut(&[f32], usize) -> Vec<f32>>(env: &mut TargetEnv, m
 /// use experiments::world::target::{CourseRun, learned_speed};
 /// let run = |rho: Vec<f64>| CourseRun { body_bearing: 0.0, lab_bearing: 0.0, reached_at: Some(rho.len() as u64), rho };
 /// let runs = [run(vec![3.0, 2.0, 1.0, 0.0]), run(vec![2.0, 1.5, 1.0, 0.5]), run(vec![9.0, 9.0])];
-/// assert_eq!(learned_speed(&runs, 1.0), Some(1.0)); // speeds 1, 0.5 and 0: the upper median
+/// assert_eq!(learned_speed(&runs, 1.0), Some(0.5)); // speeds 1, 0.5 and 0: their median
+/// assert_eq!(learned_speed(&runs[..2], 1.0), Some(1.0)); // of two, the upper one
 /// ```
 pub fn learned_speed(runs: &[CourseRun], dt: f64) -> Option<f64> {
     let mut speeds: Vec<f64> = runs.iter().filter_map(|r| r.closing_speed(dt)).collect();
