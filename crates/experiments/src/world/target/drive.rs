@@ -36,7 +36,7 @@ pub struct CourseRun {
 }
 
 impl CourseRun {
-    /// The distance left when the course ended (the start distance if it never stepped).
+    /// The distance left when the course ended (NaN if it never stepped).
     pub fn left(&self) -> f64 {
         self.rho.last().copied().unwrap_or(f64::NAN)
     }
