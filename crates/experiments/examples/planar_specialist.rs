@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! cargo run --release -p microbot-experiments --example planar_specialist -- \
-//!     MEDIUM DISTANCE MAX_STEPS UPDATES [SEED] [GAMMA] [JOINT_MAX] [TRAIN_STEPS] [MINIBATCH] [SAVE] [OBSTACLES] [OBSTACLE_RADIUS] [FLOW]
+//!     MEDIUM DISTANCE MAX_STEPS UPDATES [SEED] [GAMMA] [JOINT_MAX] [TRAIN_STEPS] [MINIBATCH] [SAVE] [OBSTACLES] [OBSTACLE_RADIUS] [FLOW] [OBS]
 //! ```
 //!
 //! `MEDIUM` is `viscous` (Oseen) or `friction` (coefficients 1); the robot is the planar linkage
@@ -28,7 +28,9 @@
 //! `microbot animate --planar --policy` films). `OBSTACLES` disks of radius `OBSTACLE_RADIUS`
 //! (default 0.5) lie on every course's way (`TargetTask`; default none). `FLOW` (default 0) puts
 //! every course, training and tests, in the fluid in a constant flow of that speed along `+x`
-//! (`TargetEnv::with_flow`). A first probe, not a study: one seed,
+//! (`TargetEnv::with_flow`). `OBS` is `raw` (the default: the policy and the critic see the
+//! observation as the env gives it) or `normalized` (PPO's running observation normalisation,
+//! `PpoParams::normalize_obs`, kept in the saved learner). A first probe, not a study: one seed,
 //! one scale. Bad arguments are refused in one line, exit code 2.
 
 use experiments::world::target::{Curve, PathTrace, TargetEnv, TargetTask};
@@ -50,7 +52,7 @@ fn main() {
 fn run() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     if args.len() < 4 {
-        return Err("usage: planar_specialist MEDIUM DISTANCE MAX_STEPS UPDATES [SEED] [GAMMA] [JOINT_MAX] [TRAIN_STEPS] [MINIBATCH] [SAVE] [OBSTACLES] [OBSTACLE_RADIUS] [FLOW]".into());
+        return Err("usage: planar_specialist MEDIUM DISTANCE MAX_STEPS UPDATES [SEED] [GAMMA] [JOINT_MAX] [TRAIN_STEPS] [MINIBATCH] [SAVE] [OBSTACLES] [OBSTACLE_RADIUS] [FLOW] [OBS]".into());
     }
     let medium = match args[0].as_str() {
         "viscous" => PlanarMedium::Viscous(Pairwise::Oseen),
@@ -74,13 +76,25 @@ fn run() -> Result<(), String> {
     let obstacle_radius = if args.len() > 11 { real(11, "OBSTACLE_RADIUS")? } else { 0.5 };
     let flow = if args.len() > 12 { real(12, "FLOW")? } else { 0.0 };
     let flow = (flow != 0.0).then_some(flow);
+    let normalize_obs = match args.get(13).map_or("raw", String::as_str) {
+        "raw" => false,
+        "normalized" => true,
+        other => return Err(format!("OBS must be `raw` or `normalized`, got `{other}`")),
+    };
     let task =
         TargetTask { distance, success_radius: SUCCESS_RADIUS, max_steps, joint_max, obstacles, obstacle_radius };
     let p = RobotValidParams::default();
     let training = TargetTask { max_steps: train_steps, ..task };
     let mut env = courses(TargetEnv::new(p, medium.clone(), 3, ROBOTS, training, seed), flow)?;
-    let params =
-        PpoParams { total_updates: updates, gamma, minibatch_size: minibatch, seed, ..PpoParams::default() }.check();
+    let params = PpoParams {
+        total_updates: updates,
+        gamma,
+        minibatch_size: minibatch,
+        normalize_obs,
+        seed,
+        ..PpoParams::default()
+    }
+    .check();
     let mut ppo =
         Ppo::new(params.map_err(|e| e.to_string())?, env.obs_dim(), env.act_dim()).map_err(|e| e.to_string())?;
     let mut buffer = RolloutBuffer::new(ROBOTS, env.obs_dim(), env.act_dim());

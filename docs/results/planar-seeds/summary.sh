@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # The ten-seed table of docs/studies.md §12 (the crawler at ten arm lengths, registered in
 # docs/preregistration-planar.md) from the training and test outputs of seeds 1-10, and the two
-# registered verdicts. Usage: bash summary.sh > summary.md
+# registered verdicts. Usage: bash summary.sh > summary.md; for a later registration's seeds in a
+# folder of their own, bash summary.sh DIR FIRST LAST (e.g. normalized 11 20).
 set -euo pipefail
-cd "$(dirname "$0")"
+cd "$(dirname "$0")/${1:-.}"
+seeds=$(seq "${2:-1}" "${3:-10}")
 echo "| seed | last training test, reached (of 32) | seed 4242, reached (of 48) | test courses reached (of 100) | learned speed v | time / straight-line time |"
 echo "|---|---|---|---|---|---|"
-for s in 1 2 3 4 5 6 7 8 9 10; do
+for s in $seeds; do
   last=$(awk '/^1500 / { printf "%.0f", $4 * 32 }' "train-s$s.txt")
   held=$(awk '/^# test courses/ { on = 1; next } /^#/ { on = 0 } on && $2 != "-" { n++ } END { print n + 0 }' "train-s$s.txt")
   awk -F'[ =]' -v s="$s" -v last="$last" -v held="$held" '/^summary/ {
@@ -38,4 +40,4 @@ awk -F'[ =]' '
       verdict = (worst <= 2) ? "holds" : "fails"
       printf "| P2 time / straight-line time ≤ 2 in every seed that reached a course | %.3f [%.3f, %.3f] | %d seeds reached a course; the largest %.3f | **%s** |\n", mean, mean - half, mean + half, m, worst, verdict
     }
-  }' test-s{1,2,3,4,5,6,7,8,9,10}.txt
+  }' $(for s in $seeds; do echo "test-s$s.txt"; done)
