@@ -17,10 +17,9 @@
 //! (`experiments::world::target::drive`'s definitions). Bad arguments are refused in one line,
 //! exit code 2.
 
-use experiments::world::target::{TargetEnv, TargetTask, drive_courses, learned_speed, time_ratio};
-use microbot_physics::RobotValidParams;
+use experiments::world::target::{TargetTask, test_report};
 use microbot_physics::planar::{DEFAULT_JOINT_MAX, Pairwise, PlanarMedium};
-use microbot_rl::{Ppo, VecEnv};
+use microbot_rl::Ppo;
 
 const SUCCESS_RADIUS: f64 = 0.5;
 
@@ -56,34 +55,7 @@ fn run() -> Result<(), String> {
         obstacles: 0,
         obstacle_radius: 1.0,
     };
-    let p = RobotValidParams::default();
-    let mut env = TargetEnv::new(p, medium, 3, courses, task, seed).map_err(|e| e.to_string())?;
-    if (ppo.obs_dim(), ppo.act_dim()) != (env.obs_dim(), env.act_dim()) {
-        return Err(format!(
-            "the policy reads {} numbers and sets {}; these courses give {} and take {}",
-            ppo.obs_dim(),
-            ppo.act_dim(),
-            env.obs_dim(),
-            env.act_dim()
-        ));
-    }
-    let runs = drive_courses(&mut env, |obs, n| ppo.mean_action(obs, n));
-    println!("# planar_courses {}", args.join(" "));
-    println!("# course  body_bearing_deg  lab_bearing_deg  reached_at_step  distance_left  closing_speed");
-    for (i, r) in runs.iter().enumerate() {
-        let at = r.reached_at.map_or("-".to_string(), |s| s.to_string());
-        let v = r.closing_speed(p.dt()).map_or("-".to_string(), |v| format!("{v:.5}"));
-        println!("{i} {:.1} {:.1} {at} {:.3} {v}", r.body_bearing, r.lab_bearing, r.left());
-    }
-    let reached = runs.iter().filter(|r| r.reached_at.is_some()).count();
-    let speed = learned_speed(&runs, p.dt());
-    let ratio = speed.and_then(|v| time_ratio(&runs, p.dt(), v, distance, SUCCESS_RADIUS));
-    let show = |x: Option<f64>, digits: usize| x.map_or("-".to_string(), |x| format!("{x:.digits$}"));
-    println!(
-        "summary reached={reached} of={courses} success={:.3} speed={} time_ratio={}",
-        reached as f64 / courses as f64,
-        show(speed, 5),
-        show(ratio, 3)
-    );
+    let header = format!("planar_courses {}", args.join(" "));
+    test_report(&ppo, &medium, task, courses, seed, &header, &mut |l| println!("{l}")).map_err(|e| e.to_string())?;
     Ok(())
 }

@@ -491,8 +491,10 @@ impl VecEnv for TargetEnv {
 
 pub mod drive;
 pub mod path;
+pub mod specialist;
 pub use drive::{CourseRun, drive_courses, learned_speed, time_ratio};
 pub use path::{Curve, PathTrace};
+pub use specialist::{SpecialistSpec, TestSummary, test_report, train_specialist};
 
 #[cfg(test)]
 mod tests;
