@@ -12,6 +12,7 @@
 //! | 1 | [`plot`] | SVG drawing shared by the figures and the studies (→ `fsio`) |
 //! | 1 | [`world`] | media, schedules, the robot as a PPO environment, partial models (→ `seeds`) |
 //! | 2 | [`kinds`] | the kinds of agent, one file each: [`kinds::AgentKind`], their roles and recipes (→ `world`) |
+//! | 2 | [`planar`] | the planar studies: a specialist per seed trained to steer, tested on fixed courses, the seeds' table and verdicts (→ `world`, `stats`, `fsio`) |
 //! | 3 | [`config`] | the TOML schema, checked into an [`config::Experiment`], limits, study settings (→ `kinds`, `world`, `text`) |
 //! | 4 | [`jobs`] | [`jobs::Job`] and the records a job produces (plain data) |
 //! | 5 | [`agent`] | the agents: training, scoring, gaits, test traces, the step loop [`agent::drive`] |
@@ -34,6 +35,7 @@ pub mod jobs;
 pub mod kinds;
 pub mod movie;
 pub mod outputs;
+pub mod planar;
 pub mod plot;
 pub mod reproduce;
 pub mod seeds;

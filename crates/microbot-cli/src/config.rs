@@ -8,8 +8,14 @@ pub struct Args {
 }
 
 /// `microbot config`: print the resolved configuration (every key, `extends` laid out), after
-/// checking it; this is the text a run writes to its folder's `config.toml`.
+/// checking it; this is the text a run writes to its folder's `config.toml` (a planar study's
+/// too).
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(planar) = args.experiment.planar()? {
+        planar.check()?;
+        print!("{}", planar.to_toml());
+        return Ok(());
+    }
     let cfg = args.experiment.load()?;
     cfg.check()?;
     print!("{}", cfg.to_toml());

@@ -149,8 +149,8 @@ impl Profile {
     /// `--profile`'s parser: a shipped name, or an error naming the closest one and how to list
     /// them all.
     pub fn parse(name: &str) -> Result<Profile, String> {
-        use experiments::config::profiles::{SHIPPED, closest};
-        if let Some((n, _)) = SHIPPED.iter().find(|(n, _)| *n == name) {
+        use experiments::config::profiles::{PLANAR, SHIPPED, closest};
+        if let Some((n, _)) = SHIPPED.iter().chain(PLANAR).find(|(n, _)| *n == name) {
             return Ok(Profile(n));
         }
         let hint = closest(name).map_or(String::new(), |c| format!("the closest is `{c}`; "));
@@ -160,9 +160,9 @@ impl Profile {
 
 /// `microbot profiles`: every shipped profile, one a line, with its title.
 pub fn profiles_list() -> String {
-    use experiments::config::profiles::{SHIPPED, title};
-    let width = SHIPPED.iter().map(|(n, _)| n.len()).max().unwrap_or(0);
-    SHIPPED.iter().map(|(n, _)| format!("{n:width$}  {}\n", title(n).unwrap_or_default())).collect()
+    use experiments::config::profiles::{PLANAR, SHIPPED, title};
+    let width = SHIPPED.iter().chain(PLANAR).map(|(n, _)| n.len()).max().unwrap_or(0);
+    SHIPPED.iter().chain(PLANAR).map(|(n, _)| format!("{n:width$}  {}\n", title(n).unwrap_or_default())).collect()
 }
 
 /// `--profile` / `--config`: which experiment a command runs.
@@ -189,6 +189,27 @@ impl ExperimentArgs {
             }),
             None => Ok(ExperimentConfig::profile(self.profile.as_ref().unwrap_or(&Profile::PAPER).name())?),
         }
+    }
+
+    /// The planar study `--profile` or `--config` names, if it is one (a profile of
+    /// `configs/planar/`, or a file with a `[planar]` table).
+    pub fn planar(&self) -> anyhow::Result<Option<experiments::planar::PlanarStudyConfig>> {
+        use experiments::planar::{PlanarStudyConfig, is_planar};
+        let text = match (&self.config, &self.profile) {
+            (Some(path), _) => {
+                let text = std::fs::read_to_string(path).with_context(|| path.display().to_string())?;
+                if !is_planar(&text) {
+                    return Ok(None);
+                }
+                text
+            }
+            (None, Some(p)) => match experiments::config::profiles::planar(p.name()) {
+                Some(text) => text.to_string(),
+                None => return Ok(None),
+            },
+            (None, None) => return Ok(None),
+        };
+        Ok(Some(PlanarStudyConfig::from_toml(&text).with_context(|| self.name())?))
     }
 
     /// The configuration's name in a message: its file, or the shipped profile.
@@ -251,7 +272,8 @@ mod tests {
     /// refuses another name in one short line naming the closest.
     #[test]
     fn the_profile_choices_are_the_shipped_profiles() {
-        for (name, _) in experiments::config::profiles::SHIPPED {
+        use experiments::config::profiles::{PLANAR, SHIPPED};
+        for (name, _) in SHIPPED.iter().chain(PLANAR) {
             assert_eq!(Profile::parse(name).unwrap().name(), *name);
         }
         let err = Profile::parse("study-nosie").unwrap_err();

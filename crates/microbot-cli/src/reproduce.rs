@@ -47,6 +47,16 @@ pub enum WorkerChoice {
 pub fn run(args: Args) -> anyhow::Result<()> {
     crate::init_tracing(true);
     let Args { experiment, out, shard, threads, workers, agents_from } = args;
+    if let Some(mut planar) = experiment.planar()? {
+        if shard.is_some() || agents_from.is_some() || workers != WorkerChoice::Processes {
+            anyhow::bail!("{}: a planar study takes --out and --threads only", experiment.name());
+        }
+        if let Some(t) = threads {
+            planar.run.threads = t;
+        }
+        let study = planar.check().with_context(|| experiment.name())?;
+        return run_planar(&study, &out);
+    }
     let mut cfg = experiment.load()?;
     if let Some(t) = threads {
         cfg.run.threads = t;
@@ -79,6 +89,28 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         timing.resumed.len(),
         timing.total_seconds,
         timing.threads,
+        out.display()
+    );
+    Ok(())
+}
+
+/// A planar study ([`experiments::planar`]): every seed, then the table and the verdicts.
+fn run_planar(study: &experiments::planar::PlanarStudy, out: &std::path::Path) -> anyhow::Result<()> {
+    let start = std::time::Instant::now();
+    let outcomes = experiments::planar::run(study, out)?;
+    let rows: Vec<_> = outcomes.iter().map(experiments::planar::SeedRow::of).collect();
+    let v = experiments::planar::verdicts(&rows);
+    let (m, lo, hi) = v.success;
+    eprintln!(
+        "P1 mean success {m:.3} [{lo:.3}, {hi:.3}]: {}; P2 time within 2x: {}",
+        v.p1,
+        v.p2.unwrap_or("no course reached")
+    );
+    eprintln!(
+        "done: {} seeds in {:.1} s on {} threads; outputs in {}",
+        outcomes.len(),
+        start.elapsed().as_secs_f64(),
+        study.config().run.threads,
         out.display()
     );
     Ok(())

@@ -29,6 +29,21 @@ use crate::text::abbreviated;
 /// by name): a new profile is one file there.
 pub const SHIPPED: &[(&str, &str)] = include!(concat!(env!("OUT_DIR"), "/profiles.rs"));
 
+/// The planar studies shipped in `configs/planar/`, by name (`microbot reproduce --profile NAME`
+/// runs them; they are [`crate::planar::PlanarStudyConfig`]s, not experiments on the line).
+pub const PLANAR: &[(&str, &str)] = include!(concat!(env!("OUT_DIR"), "/planar_profiles.rs"));
+
+/// The text of the shipped planar study `name`.
+///
+/// ```
+/// use experiments::config::profiles::planar;
+/// assert!(planar("study-planar").unwrap().contains("[planar]"));
+/// assert!(planar("paper").is_none());
+/// ```
+pub fn planar(name: &str) -> Option<&'static str> {
+    PLANAR.iter().find(|(n, _)| *n == name).map(|(_, text)| *text)
+}
+
 /// The title of a shipped profile: the first sentence of its leading comment.
 ///
 /// ```
@@ -38,7 +53,8 @@ pub const SHIPPED: &[(&str, &str)] = include!(concat!(env!("OUT_DIR"), "/profile
 /// assert_eq!(title("no-such-profile"), None);
 /// ```
 pub fn title(name: &str) -> Option<String> {
-    let comment: Vec<&str> = shipped(name)?.lines().map_while(|l| l.strip_prefix('#')).map(str::trim).collect();
+    let comment: Vec<&str> =
+        shipped(name).or_else(|| planar(name))?.lines().map_while(|l| l.strip_prefix('#')).map(str::trim).collect();
     let text = comment.join(" ");
     // The first full stop that ends a sentence ("et al." does not).
     let end = text.match_indices(". ").map(|(i, _)| i).find(|&i| !text[..i].ends_with(" al"));
@@ -55,7 +71,7 @@ pub fn title(name: &str) -> Option<String> {
 /// assert_eq!(closest("zzzzzzzzzzzzzzzzzzzzzzzzzzzz"), None);
 /// ```
 pub fn closest(name: &str) -> Option<&'static str> {
-    let (best, distance) = SHIPPED.iter().map(|(n, _)| (*n, edits(name, n))).min_by_key(|&(_, d)| d)?;
+    let (best, distance) = SHIPPED.iter().chain(PLANAR).map(|(n, _)| (*n, edits(name, n))).min_by_key(|&(_, d)| d)?;
     (2 * distance <= best.chars().count().max(name.chars().count())).then_some(best)
 }
 
@@ -146,6 +162,12 @@ fn load(name: &str, origin: &Origin) -> Result<(String, Origin, String), Experim
             let id = file_id(&path);
             Ok((text, Origin::File(path), id))
         }
+        _ if planar(name).is_some() => Err(ExperimentError::config(
+            "profile",
+            format!(
+                "`{name}` is a planar study, not an experiment on the line: `microbot reproduce --profile {name}` runs it"
+            ),
+        )),
         _ => {
             Err(ExperimentError::UnknownProfile { name: abbreviated(name), closest: closest(name).map(str::to_string) })
         }
