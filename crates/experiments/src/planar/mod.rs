@@ -20,6 +20,7 @@
 //! learners/s<S>.json seed S's learner (a microbot-rl checkpoint; microbot animate --planar --policy)
 //! test-s<S>.txt      its test courses, one a line, and their summary line
 //! summary.md         the seeds' table and the two verdicts
+//! timing.json        wall-clock seconds, per seed and in all (the only file that differs between runs)
 //! ```
 //!
 //! A seed whose three files exist in a folder of the same configuration is read back, not
@@ -271,9 +272,23 @@ pub struct SeedOutcome {
     pub summary: TestSummary,
 }
 
+/// Wall-clock seconds of a planar run (`timing.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanarTiming {
+    /// The whole run.
+    pub total_seconds: f64,
+    /// Seeds at a time.
+    pub threads: usize,
+    /// Per seed trained here: its seconds (training, saving, testing).
+    pub seeds: Vec<(u64, f64)>,
+    /// The seeds read back from the folder.
+    pub resumed: Vec<u64>,
+}
+
 /// Runs (or resumes) every seed of `study` into `out` and writes the outputs (module
 /// documentation); returns the seeds' outcomes in the configuration's order.
 pub fn run(study: &PlanarStudy, out: &Path) -> Result<Vec<SeedOutcome>, ExperimentError> {
+    let start = std::time::Instant::now();
     let _lock = lock_folder(out)?;
     let text = study.cfg.to_toml();
     let cfg_path = out.join("config.toml");
@@ -291,7 +306,8 @@ pub fn run(study: &PlanarStudy, out: &Path) -> Result<Vec<SeedOutcome>, Experime
     let seeds = &study.cfg.planar.seeds;
     let threads = study.cfg.run.threads.clamp(1, seeds.len());
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let mut outcomes: Vec<Option<Result<SeedOutcome, ExperimentError>>> = (0..seeds.len()).map(|_| None).collect();
+    type Timed = Result<((SeedOutcome, bool), f64), ExperimentError>;
+    let mut outcomes: Vec<Option<Timed>> = (0..seeds.len()).map(|_| None).collect();
     std::thread::scope(|scope| {
         let workers: Vec<_> = (0..threads)
             .map(|_| {
@@ -301,7 +317,9 @@ pub fn run(study: &PlanarStudy, out: &Path) -> Result<Vec<SeedOutcome>, Experime
                     loop {
                         let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                         let Some(&seed) = seeds.get(i) else { return mine };
-                        mine.push((i, one_seed(study, out, seed)));
+                        let started = std::time::Instant::now();
+                        let r = one_seed(study, out, seed).map(|o| (o, started.elapsed().as_secs_f64()));
+                        mine.push((i, r));
                     }
                 })
             })
@@ -312,15 +330,28 @@ pub fn run(study: &PlanarStudy, out: &Path) -> Result<Vec<SeedOutcome>, Experime
             }
         }
     });
-    let outcomes: Vec<SeedOutcome> =
+    let timed: Vec<((SeedOutcome, bool), f64)> =
         outcomes.into_iter().map(|o| o.expect("every seed run")).collect::<Result<_, _>>()?;
+    let mut timing = PlanarTiming { total_seconds: 0.0, threads, seeds: vec![], resumed: vec![] };
+    for ((o, resumed), seconds) in &timed {
+        if *resumed {
+            timing.resumed.push(o.seed);
+        } else {
+            timing.seeds.push((o.seed, *seconds));
+        }
+    }
+    let outcomes: Vec<SeedOutcome> = timed.into_iter().map(|((o, _), _)| o).collect();
     let rows: Vec<SeedRow> = outcomes.iter().map(SeedRow::of).collect();
     write_atomic(&out.join("summary.md"), summary_markdown(&study.cfg.run.label, &rows).as_bytes())?;
+    timing.total_seconds = start.elapsed().as_secs_f64();
+    let json = serde_json::to_string_pretty(&timing).expect("timing serialises");
+    write_atomic(&out.join("timing.json"), json.as_bytes())?;
     Ok(outcomes)
 }
 
-/// Seed `seed`: read back from `out` if its files are there, else trained, saved and tested.
-fn one_seed(study: &PlanarStudy, out: &Path, seed: u64) -> Result<SeedOutcome, ExperimentError> {
+/// Seed `seed`: read back from `out` if its files are there (`true`), else trained, saved and
+/// tested.
+fn one_seed(study: &PlanarStudy, out: &Path, seed: u64) -> Result<(SeedOutcome, bool), ExperimentError> {
     let p = &study.cfg.planar;
     let (train_path, test_path) = (out.join(format!("train-s{seed}.txt")), out.join(format!("test-s{seed}.txt")));
     let learner = out.join("learners").join(format!("s{seed}.json"));
@@ -334,11 +365,12 @@ fn one_seed(study: &PlanarStudy, out: &Path, seed: u64) -> Result<SeedOutcome, E
         let summary = summary::parse_summary_line(&test)
             .ok_or_else(|| ExperimentError::Corrupt { path: test_path.clone(), reason: "no summary line".into() })?;
         tracing::info!(seed, "already finished: read back");
-        return Ok(SeedOutcome { seed, train: read(&train_path)?, test, summary });
+        return Ok((SeedOutcome { seed, train: read(&train_path)?, test, summary }, true));
     }
     let header = format!("{} seed {seed}", study.cfg.run.label);
     let mut train = String::new();
-    let tick = (p.updates / 10).max(1) * 20;
+    // About ten lines a seed: the curve prints every 20 updates.
+    let tick = (p.updates / 200).max(1) * 20;
     let ppo = train_specialist(&study.spec(seed), &header, &mut |l| {
         if l.split(' ').next().and_then(|u| u.parse::<u64>().ok()).is_some_and(|u| u % tick == 0) {
             tracing::info!(seed, line = l, "training");
@@ -360,7 +392,7 @@ fn one_seed(study: &PlanarStudy, out: &Path, seed: u64) -> Result<SeedOutcome, E
     write_atomic(&test_path, test.as_bytes())?;
     write_atomic(&train_path, train.as_bytes())?;
     tracing::info!(seed, reached = summary.reached, of = summary.of, "finished");
-    Ok(SeedOutcome { seed, train, test, summary })
+    Ok((SeedOutcome { seed, train, test, summary }, false))
 }
 
 #[cfg(test)]

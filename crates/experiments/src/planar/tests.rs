@@ -76,13 +76,14 @@ fn a_study_is_the_same_bytes_on_any_threads_and_resumes() {
             "summary.md",
             "test-s3.txt",
             "test-s4.txt",
+            "timing.json",
             "train-s3.txt",
             "train-s4.txt"
         ]
     );
-    // Only the configuration's thread count differs.
+    // Only the configuration's thread count and the timing differ.
     for ((name, x), (_, y)) in fa.iter().zip(&fb) {
-        if name != "config.toml" {
+        if name != "config.toml" && name != "timing.json" {
             assert!(x == y, "{name} differs between one thread and two");
         }
     }
@@ -92,7 +93,10 @@ fn a_study_is_the_same_bytes_on_any_threads_and_resumes() {
             && a[0].test.starts_with("# tiny seed 3: 3 test courses of seed 7171\n")
     );
     assert_eq!(run(&tiny(1).check().unwrap(), &one).unwrap(), a);
-    assert_eq!(files(&one), fa);
+    let untimed = |f: Vec<(String, Vec<u8>)>| f.into_iter().filter(|(n, _)| n != "timing.json").collect::<Vec<_>>();
+    assert_eq!(untimed(files(&one)), untimed(fa));
+    let timing: PlanarTiming = serde_json::from_slice(&std::fs::read(one.join("timing.json")).unwrap()).unwrap();
+    assert_eq!((timing.resumed, timing.seeds), (vec![3, 4], vec![]), "the second run read both seeds back");
     let err = run(&tiny(2).check().unwrap(), &one).unwrap_err().to_string();
     assert!(err.contains("another configuration"), "{err}");
     for d in [one, two] {
