@@ -1,6 +1,6 @@
 //! # Planar studies: specialists that steer, trained per seed and tested on fixed courses
 //!
-//! A planar study (a profile such as `configs/study-planar.toml`, run by `microbot reproduce`)
+//! A planar study (a profile such as `configs/planar/study-planar.toml`, run by `microbot reproduce`)
 //! trains one PPO specialist per seed to steer the planar linkage to targets in one medium
 //! ([`crate::world::target::train_specialist`]), then drives each learner through the same fresh
 //! test courses ([`crate::world::target::test_report`]), and tabulates the seeds against issue
