@@ -237,6 +237,7 @@ impl PlanarStudy {
             success_radius: p.success_radius,
             max_steps: p.test_steps,
             joint_max: p.joint_max,
+            // No obstacles, so their radius is never read; 1.0 is `planar_courses`' value.
             obstacles: 0,
             obstacle_radius: 1.0,
         }
@@ -247,6 +248,7 @@ impl PlanarStudy {
         let p = &self.cfg.planar;
         SpecialistSpec {
             medium: self.medium.clone(),
+            // `planar_specialist`'s default radius: unread without obstacles, as in the example.
             task: TargetTask { obstacle_radius: 0.5, ..self.task() },
             train_steps: p.train_steps,
             updates: p.updates,
