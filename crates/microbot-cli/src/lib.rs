@@ -149,8 +149,8 @@ impl Profile {
     /// `--profile`'s parser: a shipped name, or an error naming the closest one and how to list
     /// them all.
     pub fn parse(name: &str) -> Result<Profile, String> {
-        use experiments::config::profiles::{PLANAR, SHIPPED, closest};
-        if let Some((n, _)) = SHIPPED.iter().chain(PLANAR).find(|(n, _)| *n == name) {
+        use experiments::config::profiles::{all, closest};
+        if let Some((n, _)) = all().find(|(n, _)| *n == name) {
             return Ok(Profile(n));
         }
         let hint = closest(name).map_or(String::new(), |c| format!("the closest is `{c}`; "));
@@ -160,9 +160,9 @@ impl Profile {
 
 /// `microbot profiles`: every shipped profile, one a line, with its title.
 pub fn profiles_list() -> String {
-    use experiments::config::profiles::{PLANAR, SHIPPED, title};
-    let width = SHIPPED.iter().chain(PLANAR).map(|(n, _)| n.len()).max().unwrap_or(0);
-    SHIPPED.iter().chain(PLANAR).map(|(n, _)| format!("{n:width$}  {}\n", title(n).unwrap_or_default())).collect()
+    use experiments::config::profiles::{all, title};
+    let width = all().map(|(n, _)| n.len()).max().unwrap_or(0);
+    all().map(|(n, _)| format!("{n:width$}  {}\n", title(n).unwrap_or_default())).collect()
 }
 
 /// `--profile` / `--config`: which experiment a command runs.
@@ -272,9 +272,8 @@ mod tests {
     /// refuses another name in one short line naming the closest.
     #[test]
     fn the_profile_choices_are_the_shipped_profiles() {
-        use experiments::config::profiles::{PLANAR, SHIPPED};
-        for (name, _) in SHIPPED.iter().chain(PLANAR) {
-            assert_eq!(Profile::parse(name).unwrap().name(), *name);
+        for (name, _) in experiments::config::profiles::all() {
+            assert_eq!(Profile::parse(name).unwrap().name(), name);
         }
         let err = Profile::parse("study-nosie").unwrap_err();
         assert_eq!(err, "no such profile (the closest is `study-noise`; `microbot profiles` lists them)");

@@ -33,6 +33,17 @@ pub const SHIPPED: &[(&str, &str)] = include!(concat!(env!("OUT_DIR"), "/profile
 /// runs them; they are [`crate::planar::PlanarStudyConfig`]s, not experiments on the line).
 pub const PLANAR: &[(&str, &str)] = include!(concat!(env!("OUT_DIR"), "/planar_profiles.rs"));
 
+/// Every shipped profile's name and text: the experiments of [`SHIPPED`], then the planar
+/// studies of [`PLANAR`] (what `--profile` takes).
+///
+/// ```
+/// use experiments::config::profiles::all;
+/// assert!(all().any(|(n, _)| n == "paper") && all().any(|(n, _)| n == "study-planar"));
+/// ```
+pub fn all() -> impl Iterator<Item = (&'static str, &'static str)> {
+    SHIPPED.iter().chain(PLANAR).copied()
+}
+
 /// The text of the shipped planar study `name`.
 ///
 /// ```
@@ -71,7 +82,7 @@ pub fn title(name: &str) -> Option<String> {
 /// assert_eq!(closest("zzzzzzzzzzzzzzzzzzzzzzzzzzzz"), None);
 /// ```
 pub fn closest(name: &str) -> Option<&'static str> {
-    let (best, distance) = SHIPPED.iter().chain(PLANAR).map(|(n, _)| (*n, edits(name, n))).min_by_key(|&(_, d)| d)?;
+    let (best, distance) = all().map(|(n, _)| (n, edits(name, n))).min_by_key(|&(_, d)| d)?;
     (2 * distance <= best.chars().count().max(name.chars().count())).then_some(best)
 }
 

@@ -307,33 +307,21 @@ pub fn run(study: &PlanarStudy, out: &Path) -> Result<Vec<SeedOutcome>, Experime
     }
     let seeds = &study.cfg.planar.seeds;
     let threads = study.cfg.run.threads.clamp(1, seeds.len());
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    type Timed = Result<((SeedOutcome, bool), f64), ExperimentError>;
-    let mut outcomes: Vec<Option<Timed>> = (0..seeds.len()).map(|_| None).collect();
-    std::thread::scope(|scope| {
-        let workers: Vec<_> = (0..threads)
-            .map(|_| {
-                let next = &next;
-                scope.spawn(move || {
-                    let mut mine = vec![];
-                    loop {
-                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        let Some(&seed) = seeds.get(i) else { return mine };
-                        let started = std::time::Instant::now();
-                        let r = one_seed(study, out, seed).map(|o| (o, started.elapsed().as_secs_f64()));
-                        mine.push((i, r));
-                    }
-                })
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| ExperimentError::Threads { threads, reason: e.to_string() })?;
+    // Each seed is timed on its own; the results come back in the seeds' order.
+    let timed: Vec<((SeedOutcome, bool), f64)> = pool.install(|| {
+        use rayon::prelude::*;
+        seeds
+            .par_iter()
+            .map(|&seed| {
+                let started = std::time::Instant::now();
+                one_seed(study, out, seed).map(|o| (o, started.elapsed().as_secs_f64()))
             })
-            .collect();
-        for w in workers {
-            for (i, r) in w.join().expect("a planar worker panicked") {
-                outcomes[i] = Some(r);
-            }
-        }
-    });
-    let timed: Vec<((SeedOutcome, bool), f64)> =
-        outcomes.into_iter().map(|o| o.expect("every seed run")).collect::<Result<_, _>>()?;
+            .collect::<Result<_, _>>()
+    })?;
     let mut timing = PlanarTiming { total_seconds: 0.0, threads, seeds: vec![], resumed: vec![] };
     for ((o, resumed), seconds) in &timed {
         if *resumed {
